@@ -1,0 +1,22 @@
+//! # vp4d — occlusion-aware view planning for 4D capture
+//!
+//! Plans trajectories for camera drones filming moving actors in a known set
+//! so that the views give the best material for 4D reconstruction (the VP4D
+//! thesis, chapter 3). Read `ARCHITECTURE.md` for the map of the
+//! modules and the conventions.
+//!
+//! - [`world`]: the immutable world model (height map, actors, drones, time).
+//! - [`scenario`]: loading and saving scenario files (native YAML/JSON/TOML,
+//!   GreedyPerspectives import).
+//! - [`error`]: the one error type; every message names file, field and value.
+
+pub mod error;
+pub mod scenario;
+pub mod world;
+
+pub use error::{Error, ErrorKind, Result};
+pub use scenario::Scenario;
+pub use world::World;
+
+/// The crate version (`CARGO_PKG_VERSION`).
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");

@@ -1,0 +1,250 @@
+//! Numeric grids from `.npy` and CSV files (height maps, start configurations).
+
+use std::path::Path;
+
+use crate::error::{Error, Result};
+
+/// A dense 2-D array of numbers, row-major: `values[r * cols + c]`.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Grid {
+    pub rows: usize,
+    pub cols: usize,
+    pub values: Vec<f64>,
+}
+
+impl Grid {
+    pub fn get(&self, r: usize, c: usize) -> f64 {
+        self.values[r * self.cols + c]
+    }
+}
+
+/// Reads a 2-D `.npy` file of any real dtype, in C or Fortran order.
+pub(crate) fn read_npy(path: &Path) -> Result<Grid> {
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    npy_from_bytes(&bytes).map_err(|e| e.in_file(path))
+}
+
+/// Parses `.npy` bytes; see [`read_npy`].
+pub(crate) fn npy_from_bytes(bytes: &[u8]) -> Result<Grid> {
+    let bad = |m: String| Error::parse("", format!("not a valid .npy file: {m}"));
+    let npy = npyz::NpyFile::new(bytes).map_err(|e| bad(e.to_string()))?;
+    let shape = npy.shape().to_vec();
+    if shape.len() != 2 {
+        return Err(Error::invalid(
+            "shape",
+            format!("{shape:?}"),
+            "a height map must be a 2-D array",
+        ));
+    }
+    let (rows, cols) = (shape[0] as usize, shape[1] as usize);
+    let order = npy.order();
+    let dtype = npy.dtype();
+    let values: Vec<f64> = match dtype.descr().trim_matches('\'') {
+        d if d.ends_with("f8") => npy.into_vec::<f64>().map_err(|e| bad(e.to_string()))?,
+        d if d.ends_with("f4") => npy
+            .into_vec::<f32>()
+            .map_err(|e| bad(e.to_string()))?
+            .into_iter()
+            .map(f64::from)
+            .collect(),
+        d if d.ends_with("i8") => npy
+            .into_vec::<i64>()
+            .map_err(|e| bad(e.to_string()))?
+            .into_iter()
+            .map(|v| v as f64)
+            .collect(),
+        d if d.ends_with("i4") => npy
+            .into_vec::<i32>()
+            .map_err(|e| bad(e.to_string()))?
+            .into_iter()
+            .map(f64::from)
+            .collect(),
+        d if d.ends_with("i2") => npy
+            .into_vec::<i16>()
+            .map_err(|e| bad(e.to_string()))?
+            .into_iter()
+            .map(f64::from)
+            .collect(),
+        d if d.ends_with("u1") => npy
+            .into_vec::<u8>()
+            .map_err(|e| bad(e.to_string()))?
+            .into_iter()
+            .map(f64::from)
+            .collect(),
+        d if d.ends_with("u2") => npy
+            .into_vec::<u16>()
+            .map_err(|e| bad(e.to_string()))?
+            .into_iter()
+            .map(f64::from)
+            .collect(),
+        d if d.ends_with("u4") => npy
+            .into_vec::<u32>()
+            .map_err(|e| bad(e.to_string()))?
+            .into_iter()
+            .map(f64::from)
+            .collect(),
+        d => {
+            return Err(Error::unsupported(
+                "dtype",
+                format!("unsupported .npy dtype {d}; use float64, float32 or an integer type"),
+            ));
+        }
+    };
+    if values.len() != rows * cols {
+        return Err(bad(format!(
+            "shape {shape:?} needs {} values, the file has {}",
+            rows * cols,
+            values.len()
+        )));
+    }
+    let values = match order {
+        npyz::Order::C => values,
+        // Fortran order stores element [r][c] at r + c * rows.
+        npyz::Order::Fortran => (0..rows * cols)
+            .map(|k| values[(k / cols) + (k % cols) * rows])
+            .collect(),
+    };
+    Ok(Grid { rows, cols, values })
+}
+
+/// Reads CSV rows of numbers, whitespace around cells allowed, `#` comments
+/// skipped. A first row that is entirely non-numeric is a header and skipped
+/// when `header_allowed`. All rows must have the same length.
+pub(crate) fn read_csv(path: &Path, header_allowed: bool) -> Result<Grid> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    csv_from_str(&text, header_allowed).map_err(|e| e.in_file(path))
+}
+
+/// Parses CSV text; see [`read_csv`]. Fields are named `row R, column C`
+/// (1-based, as a spreadsheet shows them).
+pub(crate) fn csv_from_str(text: &str, header_allowed: bool) -> Result<Grid> {
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .trim(csv::Trim::All)
+        .flexible(true)
+        .comment(Some(b'#'))
+        .from_reader(text.as_bytes());
+    let mut values = Vec::new();
+    let mut cols = 0usize;
+    let mut rows = 0usize;
+    for (k, record) in reader.records().enumerate() {
+        let record = record.map_err(|e| Error::parse("", format!("malformed CSV: {e}")))?;
+        let line = record.position().map_or(k + 1, |p| p.line() as usize);
+        if record.iter().all(str::is_empty) {
+            continue;
+        }
+        if rows == 0 && header_allowed && record.iter().all(|c| c.parse::<f64>().is_err()) {
+            continue;
+        }
+        if rows == 0 {
+            cols = record.len();
+        } else if record.len() != cols {
+            return Err(Error::invalid(
+                format!("row {line}"),
+                format!("{} cells", record.len()),
+                format!("expected {cols} like the first row"),
+            ));
+        }
+        for (c, cell) in record.iter().enumerate() {
+            let v: f64 = cell.parse().map_err(|_| {
+                Error::parse(
+                    format!("row {line}, column {}", c + 1),
+                    format!("`{cell}` is not a number"),
+                )
+            })?;
+            values.push(v);
+        }
+        rows += 1;
+    }
+    if rows == 0 {
+        return Err(Error::invalid(
+            "",
+            "no rows",
+            "the CSV file holds no numbers",
+        ));
+    }
+    Ok(Grid { rows, cols, values })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn csv_accepts_spaces_headers_and_comments() {
+        let g = csv_from_str("x,y,z,theta\n8,8 ,5,-1.5\n# note\n 1 , 2,3,4\n", true).unwrap();
+        assert_eq!((g.rows, g.cols), (2, 4));
+        assert_eq!(g.get(0, 1), 8.0);
+        assert_eq!(g.get(1, 0), 1.0);
+        let e = csv_from_str("1,2\n3,abc\n", false).unwrap_err();
+        assert_eq!(e.field(), "row 2, column 2");
+        assert!(e.message().contains("abc"));
+        assert!(
+            csv_from_str("1,2\n3\n", false)
+                .unwrap_err()
+                .field()
+                .starts_with("row 2")
+        );
+        assert!(csv_from_str("x,y\n", true).is_err());
+        assert!(csv_from_str("x,y\n1,2\n", false).is_err());
+    }
+
+    fn npy_bytes(descr: &str, fortran: bool, shape: &str, data: &[u8]) -> Vec<u8> {
+        let mut header = format!(
+            "{{'descr': '{descr}', 'fortran_order': {}, 'shape': {shape}, }}",
+            if fortran { "True" } else { "False" }
+        );
+        while (10 + header.len() + 1) % 64 != 0 {
+            header.push(' ');
+        }
+        header.push('\n');
+        let mut out = b"\x93NUMPY\x01\x00".to_vec();
+        out.extend_from_slice(&(header.len() as u16).to_le_bytes());
+        out.extend_from_slice(header.as_bytes());
+        out.extend_from_slice(data);
+        out
+    }
+
+    #[test]
+    fn npy_c_and_fortran_order_agree() {
+        let vals: Vec<u8> = [1.0f64, 2.0, 3.0, 4.0, 5.0, 6.0]
+            .iter()
+            .flat_map(|v| v.to_le_bytes())
+            .collect();
+        let c = npy_from_bytes(&npy_bytes("<f8", false, "(2, 3)", &vals)).unwrap();
+        assert_eq!((c.rows, c.cols), (2, 3));
+        assert_eq!(c.get(0, 2), 3.0);
+        assert_eq!(c.get(1, 0), 4.0);
+        // The same logical array written in Fortran order: columns first.
+        let f_vals: Vec<u8> = [1.0f64, 4.0, 2.0, 5.0, 3.0, 6.0]
+            .iter()
+            .flat_map(|v| v.to_le_bytes())
+            .collect();
+        let f = npy_from_bytes(&npy_bytes("<f8", true, "(2, 3)", &f_vals)).unwrap();
+        assert_eq!(c, f);
+        let i: Vec<u8> = [1i32, 2, 3, 4]
+            .iter()
+            .flat_map(|v| v.to_le_bytes())
+            .collect();
+        assert_eq!(
+            npy_from_bytes(&npy_bytes("<i4", false, "(2, 2)", &i))
+                .unwrap()
+                .get(1, 1),
+            4.0
+        );
+        assert!(
+            npy_from_bytes(&npy_bytes("<f8", false, "(6,)", &vals))
+                .unwrap_err()
+                .message()
+                .contains("2-D")
+        );
+        assert!(npy_from_bytes(&npy_bytes("<f8", false, "(4, 4)", &vals)).is_err());
+        assert!(npy_from_bytes(b"not numpy").is_err());
+        assert_eq!(
+            npy_from_bytes(&npy_bytes("|S4", false, "(2, 2)", &[0; 16]))
+                .unwrap_err()
+                .kind(),
+            crate::ErrorKind::Unsupported
+        );
+    }
+}

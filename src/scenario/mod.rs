@@ -1,0 +1,230 @@
+//! Scenario files: a [`World`] plus the planner settings that travel with it.
+//!
+//! Two families are read, detected from the content:
+//! - **native** files (`format: vp4d-scenario`, schema [`native`], in YAML,
+//!   JSON or TOML), documented in `docs/scenario-format.md`;
+//! - **GreedyPerspectives** files (`planner:` at the top, the reference
+//!   implementation's `seq.yaml`/`nocol.yaml`/`rr.yaml`/`form.yaml`), imported
+//!   by [`gp`] with every convention of the reference reproduced.
+//!
+//! Either can be written back as a native file ([`Scenario::to_native`]).
+
+pub mod gp;
+pub(crate) mod grid;
+pub mod native;
+mod text;
+
+pub use text::Format;
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+use crate::world::{World, check};
+
+/// A loaded scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    /// The validated world.
+    pub world: World,
+    /// Planner settings from the file, when it has any.
+    pub planner: Option<PlannerSpec>,
+}
+
+/// Which family a scenario file belongs to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SourceKind {
+    /// `format: vp4d-scenario`.
+    Native,
+    /// A GreedyPerspectives experiment file.
+    GreedyPerspectives,
+}
+
+/// Planner settings carried by a scenario file (`planner:` block).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlannerSpec {
+    /// Which planner the file asks for.
+    pub method: PlannerMethod,
+    /// Planning rounds; more than 1 is round-robin re-planning.
+    #[serde(default = "default_iterations")]
+    pub iterations: u32,
+    /// Whether drones avoid each other.
+    #[serde(default = "default_true")]
+    pub inter_robot_constraints: bool,
+    /// Orientations tried by the formation planner.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub orientation_resolution: Option<u32>,
+    /// Formation baseline settings.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub formation: Option<FormationSpec>,
+}
+
+fn default_iterations() -> u32 {
+    1
+}
+
+fn default_true() -> bool {
+    true
+}
+
+/// Planner kinds named in scenario files.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PlannerMethod {
+    /// Sequential greedy planning (thesis Algorithm 2).
+    Sequential,
+    /// Actor-formation baseline (thesis 3.9.1).
+    Formation,
+    /// Joint optimum (only for tiny problems).
+    Optimal,
+    /// Per-step greedy choice.
+    Myopic,
+}
+
+/// The formation baseline's settings (thesis 3.9.1).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FormationSpec {
+    /// Flight altitude, metres.
+    pub altitude: f64,
+    /// Drones assigned to each actor.
+    pub drones_per_actor: u32,
+    /// Formation radius around the actor, metres.
+    pub radius: f64,
+    /// Camera of the formation drones.
+    pub camera: native::CameraFile,
+}
+
+impl PlannerSpec {
+    fn validate(&self) -> Result<()> {
+        if self.iterations == 0 {
+            return Err(Error::invalid("iterations", 0, "must be >= 1"));
+        }
+        if self.orientation_resolution == Some(0) {
+            return Err(Error::invalid("orientation_resolution", 0, "must be >= 1"));
+        }
+        if let Some(f) = &self.formation {
+            check::positive("formation.altitude", f.altitude)?;
+            check::positive("formation.radius", f.radius)?;
+            if f.drones_per_actor == 0 {
+                return Err(Error::invalid(
+                    "formation.drones_per_actor",
+                    0,
+                    "must be >= 1",
+                ));
+            }
+            f.camera
+                .to_camera()
+                .validate()
+                .map_err(|e| e.at("formation.camera"))?;
+        }
+        Ok(())
+    }
+}
+
+#[derive(Deserialize)]
+struct Probe {
+    format: Option<serde::de::IgnoredAny>,
+    planner: Option<serde::de::IgnoredAny>,
+}
+
+impl Scenario {
+    /// Loads a native or GreedyPerspectives file; the format comes from the
+    /// extension (`.yaml`, `.yml`, `.json`, `.toml`; anything else is read as
+    /// YAML, of which JSON is a subset). Errors name the file.
+    pub fn load(path: impl AsRef<Path>) -> Result<Scenario> {
+        let path = path.as_ref();
+        let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+        let text = String::from_utf8(bytes).map_err(|e| {
+            Error::parse(
+                "",
+                format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to()),
+            )
+            .in_file(path)
+        })?;
+        let format = Format::from_path(path).unwrap_or(Format::Yaml);
+        let base = path.parent().unwrap_or(Path::new("."));
+        Self::from_text_named(&text, format, base, name_of(path)).map_err(|e| e.in_file(path))
+    }
+
+    /// Loads a scenario from text; relative file references (height maps)
+    /// resolve against `base_dir`.
+    pub fn from_text(text: &str, format: Format, base_dir: &Path) -> Result<Scenario> {
+        Self::from_text_named(text, format, base_dir, String::from("scenario"))
+    }
+
+    fn from_text_named(
+        text: &str,
+        format: Format,
+        base_dir: &Path,
+        name: String,
+    ) -> Result<Scenario> {
+        match detect(text, format)? {
+            SourceKind::Native => {
+                let file: native::ScenarioFile = text::from_text(text, format)?;
+                let named = file.name.is_some();
+                let mut s = file.into_scenario(base_dir)?;
+                if !named {
+                    s.world = s.world.renamed(name);
+                }
+                Ok(s)
+            }
+            SourceKind::GreedyPerspectives => gp::from_text(text, format, base_dir, name),
+        }
+    }
+
+    /// The scenario as a native file in `format`, height map inline.
+    pub fn to_native(&self, format: Format) -> Result<String> {
+        text::to_text(&native::ScenarioFile::from_scenario(self), format)
+    }
+
+    /// Writes the scenario as a native file, format from the extension.
+    pub fn save_native(&self, path: impl AsRef<Path>) -> Result<()> {
+        let path = path.as_ref();
+        let format = Format::from_path(path).ok_or_else(|| {
+            Error::unsupported(
+                "",
+                "cannot tell the output format: use a .yaml, .yml, .json or .toml extension",
+            )
+            .in_file(path)
+        })?;
+        let text = self.to_native(format)?;
+        std::fs::write(path, text).map_err(|e| Error::io(path, e))
+    }
+}
+
+/// Which family a text belongs to, without building anything.
+pub fn detect(text: &str, format: Format) -> Result<SourceKind> {
+    let probe: Probe = text::from_text(text, format)?;
+    match (probe.format.is_some(), probe.planner.is_some()) {
+        (true, _) => Ok(SourceKind::Native),
+        (false, true) => Ok(SourceKind::GreedyPerspectives),
+        (false, false) => Err(Error::parse(
+            "",
+            format!(
+                "not a scenario: a native file starts with `format: {}`, a GreedyPerspectives file with `planner:`",
+                native::FORMAT_TAG
+            ),
+        )),
+    }
+}
+
+/// `split/seq` for `.../split/seq.yaml`: the folder tells GreedyPerspectives
+/// experiments apart, whose files all share four names.
+fn name_of(path: &Path) -> String {
+    let stem = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "scenario".into());
+    match path.parent().and_then(Path::file_name) {
+        Some(dir) => format!("{}/{stem}", dir.to_string_lossy()),
+        None => stem,
+    }
+}
+
+/// Convenience for [`Scenario::load`].
+pub fn load(path: impl AsRef<Path>) -> Result<Scenario> {
+    Scenario::load(path)
+}

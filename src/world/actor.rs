@@ -1,0 +1,514 @@
+//! Actors: the people being filmed. Each is a rigid shape whose faces are the
+//! coverage units of the objective, moved along a known trajectory.
+
+use glam::{DVec2, DVec3};
+
+use super::check;
+use crate::error::{Error, Result};
+
+/// A planar pose on the ground: position in metres, yaw in radians (0 = +x,
+/// counter-clockwise positive).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Pose2 {
+    /// x in metres.
+    pub x: f64,
+    /// y in metres.
+    pub y: f64,
+    /// Heading in radians, 0 along +x, counter-clockwise positive.
+    pub yaw: f64,
+}
+
+impl Pose2 {
+    /// A pose from its parts.
+    pub const fn new(x: f64, y: f64, yaw: f64) -> Self {
+        Pose2 { x, y, yaw }
+    }
+
+    /// Maps a point of the actor's local frame (x forward, y left, z up; origin
+    /// at the base centre on the ground) into the world.
+    pub fn transform(&self, p: DVec3) -> DVec3 {
+        let (s, c) = self.yaw.sin_cos();
+        DVec3::new(self.x + c * p.x - s * p.y, self.y + s * p.x + c * p.y, p.z)
+    }
+}
+
+/// How a box's surface is split into coverage faces.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum BoxFaces {
+    /// Six faces, one per side (two triangles each).
+    #[default]
+    Sides,
+    /// Twelve faces, one per triangle (the GreedyPerspectives convention).
+    Triangles,
+}
+
+/// The geometry of an actor, in its local frame: x forward (the yaw
+/// direction), y left, z up, base centred on the origin at z = 0.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ActorShape {
+    /// A rectangular box: `length` along local x, `width` along local y.
+    Box {
+        /// Extent along local x in metres.
+        length: f64,
+        /// Extent along local y in metres.
+        width: f64,
+        /// Height in metres.
+        height: f64,
+        /// Face split.
+        faces: BoxFaces,
+    },
+    /// A regular N-sided polygonal cylinder (Jiang & Isler's actor model): one
+    /// face per side, plus the top and the bottom.
+    Cylinder {
+        /// Number of sides, >= 3.
+        sides: u32,
+        /// Circumradius in metres (distance from the axis to a vertical edge).
+        radius: f64,
+        /// Height in metres.
+        height: f64,
+    },
+    /// A triangle mesh. Triangles wind counter-clockwise seen from outside.
+    Mesh {
+        /// Vertices in the local frame, metres.
+        vertices: Vec<DVec3>,
+        /// Vertex indices, three per triangle.
+        triangles: Vec<[u32; 3]>,
+        /// Faces as lists of triangle indices; `None` makes each triangle a face.
+        faces: Option<Vec<Vec<u32>>>,
+    },
+}
+
+/// Largest accepted cylinder side count / mesh triangle count; far above any
+/// sensible coverage model, low enough to keep a typo from exhausting memory.
+pub const MAX_CYLINDER_SIDES: u32 = 1024;
+/// See [`MAX_CYLINDER_SIDES`].
+pub const MAX_MESH_TRIANGLES: usize = 1 << 20;
+
+/// One coverage unit: one or more triangles of the actor's surface in its
+/// local frame, with their total area.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Face {
+    triangles: Vec<[DVec3; 3]>,
+    area: f64,
+    normal: DVec3,
+}
+
+impl Face {
+    fn new(triangles: Vec<[DVec3; 3]>) -> Self {
+        let mut area = 0.0;
+        let mut n = DVec3::ZERO;
+        for t in &triangles {
+            let c = (t[1] - t[0]).cross(t[2] - t[0]);
+            area += 0.5 * c.length();
+            n += c;
+        }
+        Face {
+            triangles,
+            area,
+            normal: n.normalize_or_zero(),
+        }
+    }
+
+    /// The triangles, local frame, counter-clockwise seen from outside.
+    pub fn triangles(&self) -> &[[DVec3; 3]] {
+        &self.triangles
+    }
+
+    /// Total area in m².
+    pub fn area(&self) -> f64 {
+        self.area
+    }
+
+    /// Area-weighted outward unit normal in the local frame (zero when the
+    /// triangles cancel out).
+    pub fn normal(&self) -> DVec3 {
+        self.normal
+    }
+}
+
+impl ActorShape {
+    /// Checks the dimensions; `field` is the path of the shape for messages.
+    pub(crate) fn validate(&self) -> Result<()> {
+        match self {
+            ActorShape::Box {
+                length,
+                width,
+                height,
+                ..
+            } => {
+                check::positive("length", *length)?;
+                check::positive("width", *width)?;
+                check::positive("height", *height)?;
+            }
+            ActorShape::Cylinder {
+                sides,
+                radius,
+                height,
+            } => {
+                if *sides < 3 || *sides > MAX_CYLINDER_SIDES {
+                    return Err(Error::invalid(
+                        "sides",
+                        sides,
+                        format!("must be within 3..={MAX_CYLINDER_SIDES}"),
+                    ));
+                }
+                check::positive("radius", *radius)?;
+                check::positive("height", *height)?;
+            }
+            ActorShape::Mesh {
+                vertices,
+                triangles,
+                faces,
+            } => {
+                if triangles.is_empty() {
+                    return Err(Error::invalid(
+                        "triangles",
+                        "[]",
+                        "a mesh needs at least one triangle",
+                    ));
+                }
+                if triangles.len() > MAX_MESH_TRIANGLES {
+                    return Err(Error::invalid(
+                        "triangles",
+                        format!("{} triangles", triangles.len()),
+                        format!("at most {MAX_MESH_TRIANGLES} are accepted"),
+                    ));
+                }
+                for (k, v) in vertices.iter().enumerate() {
+                    for (a, c) in v.to_array().iter().enumerate() {
+                        check::finite(&format!("vertices[{k}][{a}]"), *c)?;
+                    }
+                }
+                for (k, t) in triangles.iter().enumerate() {
+                    for (a, &i) in t.iter().enumerate() {
+                        if i as usize >= vertices.len() {
+                            return Err(Error::invalid(
+                                format!("triangles[{k}][{a}]"),
+                                i,
+                                format!(
+                                    "vertex index out of range (the mesh has {} vertices)",
+                                    vertices.len()
+                                ),
+                            ));
+                        }
+                    }
+                    let [a, b, c] = t.map(|i| vertices[i as usize]);
+                    if (b - a).cross(c - a).length() <= 1e-12 {
+                        return Err(Error::invalid(
+                            format!("triangles[{k}]"),
+                            format!("{t:?}"),
+                            "degenerate triangle (zero area)",
+                        ));
+                    }
+                }
+                if let Some(faces) = faces {
+                    let mut owner = vec![usize::MAX; triangles.len()];
+                    for (f, tris) in faces.iter().enumerate() {
+                        if tris.is_empty() {
+                            return Err(Error::invalid(
+                                format!("faces[{f}]"),
+                                "[]",
+                                "a face needs at least one triangle",
+                            ));
+                        }
+                        for (k, &t) in tris.iter().enumerate() {
+                            let field = format!("faces[{f}][{k}]");
+                            let Some(slot) = owner.get_mut(t as usize) else {
+                                return Err(Error::invalid(
+                                    field,
+                                    t,
+                                    format!(
+                                        "triangle index out of range (the mesh has {} triangles)",
+                                        triangles.len()
+                                    ),
+                                ));
+                            };
+                            if *slot != usize::MAX {
+                                return Err(Error::invalid(
+                                    field,
+                                    t,
+                                    format!("triangle already belongs to faces[{}]", *slot),
+                                ));
+                            }
+                            *slot = f;
+                        }
+                    }
+                    if let Some(t) = owner.iter().position(|&o| o == usize::MAX) {
+                        return Err(Error::invalid(
+                            "faces",
+                            format!("triangle {t}"),
+                            "every triangle must belong to exactly one face",
+                        ));
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The coverage faces of a validated shape, local frame.
+    pub(crate) fn faces(&self) -> Vec<Face> {
+        match self {
+            ActorShape::Box {
+                length,
+                width,
+                height,
+                faces,
+            } => {
+                let (l, w) = (0.5 * length, 0.5 * width);
+                let outline = [
+                    DVec2::new(l, -w),
+                    DVec2::new(l, w),
+                    DVec2::new(-l, w),
+                    DVec2::new(-l, -w),
+                ];
+                let groups = prism(&outline, *height);
+                match faces {
+                    BoxFaces::Sides => groups.into_iter().map(Face::new).collect(),
+                    BoxFaces::Triangles => groups
+                        .into_iter()
+                        .flatten()
+                        .map(|t| Face::new(vec![t]))
+                        .collect(),
+                }
+            }
+            ActorShape::Cylinder {
+                sides,
+                radius,
+                height,
+            } => {
+                let n = *sides as usize;
+                let outline: Vec<DVec2> = (0..n)
+                    .map(|k| {
+                        let a = std::f64::consts::TAU * k as f64 / n as f64;
+                        DVec2::new(radius * a.cos(), radius * a.sin())
+                    })
+                    .collect();
+                prism(&outline, *height)
+                    .into_iter()
+                    .map(Face::new)
+                    .collect()
+            }
+            ActorShape::Mesh {
+                vertices,
+                triangles,
+                faces,
+            } => {
+                let tri = |t: &[u32; 3]| t.map(|i| vertices[i as usize]);
+                match faces {
+                    None => triangles.iter().map(|t| Face::new(vec![tri(t)])).collect(),
+                    Some(faces) => faces
+                        .iter()
+                        .map(|f| {
+                            Face::new(f.iter().map(|&t| tri(&triangles[t as usize])).collect())
+                        })
+                        .collect(),
+                }
+            }
+        }
+    }
+
+    /// Radius of the smallest vertical cylinder about the local z axis that
+    /// holds the shape (for collision and culling).
+    pub fn bounding_radius(&self) -> f64 {
+        match self {
+            ActorShape::Box { length, width, .. } => 0.5 * length.hypot(*width),
+            ActorShape::Cylinder { radius, .. } => *radius,
+            ActorShape::Mesh { vertices, .. } => vertices
+                .iter()
+                .map(|v| v.truncate().length())
+                .fold(0.0, f64::max),
+        }
+    }
+
+    /// Top of the shape above its base, metres.
+    pub fn top(&self) -> f64 {
+        match self {
+            ActorShape::Box { height, .. } | ActorShape::Cylinder { height, .. } => *height,
+            ActorShape::Mesh { vertices, .. } => vertices
+                .iter()
+                .map(|v| v.z)
+                .fold(f64::NEG_INFINITY, f64::max),
+        }
+    }
+}
+
+/// A vertical prism over a counter-clockwise outline from z = 0 to `height`:
+/// one group of two triangles per side (side k runs from vertex k to k+1),
+/// then the top fan, then the bottom fan. All wound outward.
+fn prism(outline: &[DVec2], height: f64) -> Vec<Vec<[DVec3; 3]>> {
+    let n = outline.len();
+    let b = |k: usize| outline[k % n].extend(0.0);
+    let t = |k: usize| outline[k % n].extend(height);
+    let mut groups: Vec<Vec<[DVec3; 3]>> = (0..n)
+        .map(|k| vec![[b(k), b(k + 1), t(k + 1)], [b(k), t(k + 1), t(k)]])
+        .collect();
+    groups.push((1..n - 1).map(|k| [t(0), t(k), t(k + 1)]).collect());
+    groups.push((1..n - 1).map(|k| [b(0), b(k + 1), b(k)]).collect());
+    groups
+}
+
+/// An actor: shape, faces, trajectory (one pose per time step) and safety radius.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Actor {
+    pub(crate) name: String,
+    pub(crate) shape: ActorShape,
+    pub(crate) faces: Vec<Face>,
+    pub(crate) trajectory: Vec<Pose2>,
+    pub(crate) safety_radius: f64,
+}
+
+impl Actor {
+    /// Display name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The shape it was built from.
+    pub fn shape(&self) -> &ActorShape {
+        &self.shape
+    }
+
+    /// Its coverage faces, local frame.
+    pub fn faces(&self) -> &[Face] {
+        &self.faces
+    }
+
+    /// One pose per time step (`trajectory()[t]`, length = horizon).
+    pub fn trajectory(&self) -> &[Pose2] {
+        &self.trajectory
+    }
+
+    /// The pose at step `t`.
+    pub fn pose(&self, t: usize) -> Pose2 {
+        self.trajectory[t]
+    }
+
+    /// Radius around the actor that drones must not enter, metres.
+    pub fn safety_radius(&self) -> f64 {
+        self.safety_radius
+    }
+
+    /// Face `f`'s triangles in the world at step `t`.
+    pub fn world_triangles(&self, f: usize, t: usize) -> impl Iterator<Item = [DVec3; 3]> + '_ {
+        let pose = self.pose(t);
+        self.faces[f]
+            .triangles
+            .iter()
+            .map(move |tri| tri.map(|p| pose.transform(p)))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn total_area(faces: &[Face]) -> f64 {
+        faces.iter().map(Face::area).sum()
+    }
+
+    #[test]
+    fn box_faces_have_the_right_areas_and_outward_normals() {
+        let shape = ActorShape::Box {
+            length: 2.0,
+            width: 1.0,
+            height: 3.0,
+            faces: BoxFaces::Sides,
+        };
+        let faces = shape.faces();
+        assert_eq!(faces.len(), 6);
+        assert!((total_area(&faces) - 2.0 * (2.0 + 6.0 + 3.0)).abs() < 1e-12);
+        // Side 0 is +x (length/2 out), area width * height.
+        assert!((faces[0].normal() - DVec3::X).length() < 1e-12);
+        assert!((faces[0].area() - 3.0).abs() < 1e-12);
+        assert!((faces[4].normal() - DVec3::Z).length() < 1e-12);
+        assert!((faces[5].normal() + DVec3::Z).length() < 1e-12);
+        // Every face's normal points away from the centre.
+        let centre = DVec3::new(0.0, 0.0, 1.5);
+        for f in &faces {
+            for t in f.triangles() {
+                let c = (t[0] + t[1] + t[2]) / 3.0;
+                assert!((t[1] - t[0]).cross(t[2] - t[0]).dot(c - centre) > 0.0);
+            }
+        }
+        let tri = ActorShape::Box {
+            length: 1.0,
+            width: 1.0,
+            height: 2.5,
+            faces: BoxFaces::Triangles,
+        }
+        .faces();
+        assert_eq!(tri.len(), 12);
+        assert!((total_area(&tri) - (4.0 * 2.5 + 2.0)).abs() < 1e-12);
+        assert!(tri.iter().all(|f| f.area() > 0.0));
+    }
+
+    #[test]
+    fn cylinder_faces() {
+        let shape = ActorShape::Cylinder {
+            sides: 6,
+            radius: 1.0,
+            height: 2.0,
+        };
+        let faces = shape.faces();
+        assert_eq!(faces.len(), 8);
+        // Regular hexagon of circumradius 1: side length 1, area 3 sqrt(3) / 2.
+        assert!((faces[0].area() - 2.0).abs() < 1e-12);
+        assert!((faces[6].area() - 1.5 * 3f64.sqrt()).abs() < 1e-12);
+        let n0 = faces[0].normal();
+        assert!(
+            (n0 - DVec3::new(30f64.to_radians().cos(), 30f64.to_radians().sin(), 0.0)).length()
+                < 1e-12
+        );
+    }
+
+    #[test]
+    fn mesh_validation_names_the_bad_part() {
+        let v = vec![DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z];
+        let ok = ActorShape::Mesh {
+            vertices: v.clone(),
+            triangles: vec![[0, 1, 2], [0, 1, 3]],
+            faces: Some(vec![vec![0, 1]]),
+        };
+        ok.validate().unwrap();
+        assert_eq!(ok.faces().len(), 1);
+        assert!((ok.faces()[0].area() - 1.0).abs() < 1e-12);
+        let bad_index = ActorShape::Mesh {
+            vertices: v.clone(),
+            triangles: vec![[0, 1, 7]],
+            faces: None,
+        };
+        assert_eq!(bad_index.validate().unwrap_err().field(), "triangles[0][2]");
+        let degenerate = ActorShape::Mesh {
+            vertices: v.clone(),
+            triangles: vec![[0, 1, 1]],
+            faces: None,
+        };
+        assert!(
+            degenerate
+                .validate()
+                .unwrap_err()
+                .message()
+                .contains("degenerate")
+        );
+        let twice = ActorShape::Mesh {
+            vertices: v.clone(),
+            triangles: vec![[0, 1, 2]],
+            faces: Some(vec![vec![0], vec![0]]),
+        };
+        assert_eq!(twice.validate().unwrap_err().field(), "faces[1][0]");
+        let orphan = ActorShape::Mesh {
+            vertices: v,
+            triangles: vec![[0, 1, 2], [0, 1, 3]],
+            faces: Some(vec![vec![1]]),
+        };
+        assert!(orphan.validate().is_err());
+    }
+
+    #[test]
+    fn pose_transform_rotates_counter_clockwise() {
+        let p = Pose2::new(1.0, 2.0, std::f64::consts::FRAC_PI_2);
+        let w = p.transform(DVec3::new(1.0, 0.0, 0.5));
+        assert!((w - DVec3::new(1.0, 3.0, 0.5)).length() < 1e-12);
+    }
+}

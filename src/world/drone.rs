@@ -1,0 +1,132 @@
+//! Camera drones: start pose, pinhole camera on a tilted mount, motion limits.
+
+use glam::DVec2;
+
+use super::check;
+use crate::error::{Error, Result};
+
+/// A drone pose: position in metres, yaw in radians (0 = +x, counter-clockwise).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct DronePose {
+    /// x in metres.
+    pub x: f64,
+    /// y in metres.
+    pub y: f64,
+    /// Altitude above the ground (z = 0) in metres.
+    pub z: f64,
+    /// Heading in radians, 0 along +x, counter-clockwise positive.
+    pub yaw: f64,
+}
+
+impl DronePose {
+    /// A pose from its parts.
+    pub const fn new(x: f64, y: f64, z: f64, yaw: f64) -> Self {
+        DronePose { x, y, z, yaw }
+    }
+}
+
+/// A pinhole camera on a mount tilted about the drone's right axis.
+///
+/// At `tilt = 0` the camera looks straight down with the top of the image
+/// towards the drone's heading; `tilt` raises the optical axis towards the
+/// heading, so `tilt = pi/2` looks at the horizon and the corpus's 1.4 rad
+/// looks about 10 degrees below it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Camera {
+    /// Focal length in pixels.
+    pub focal_px: f64,
+    /// Image width in pixels.
+    pub width: u32,
+    /// Image height in pixels.
+    pub height: u32,
+    /// Principal point in pixels from the top-left corner; the image centre
+    /// when built with [`Camera::new`].
+    pub principal_point: DVec2,
+    /// Mount tilt from straight down, radians, within `[0, pi]`.
+    pub tilt: f64,
+}
+
+/// Largest accepted image side in pixels.
+pub const MAX_IMAGE_SIDE: u32 = 1 << 16;
+
+impl Camera {
+    /// A camera with the principal point at the image centre.
+    pub fn new(focal_px: f64, width: u32, height: u32, tilt: f64) -> Self {
+        Camera {
+            focal_px,
+            width,
+            height,
+            principal_point: DVec2::new(width as f64 / 2.0, height as f64 / 2.0),
+            tilt,
+        }
+    }
+
+    /// Vertical field of view in radians (for a centred principal point).
+    pub fn vertical_fov(&self) -> f64 {
+        2.0 * (self.height as f64 / (2.0 * self.focal_px)).atan()
+    }
+
+    /// Horizontal field of view in radians (for a centred principal point).
+    pub fn horizontal_fov(&self) -> f64 {
+        2.0 * (self.width as f64 / (2.0 * self.focal_px)).atan()
+    }
+
+    pub(crate) fn validate(&self) -> Result<()> {
+        check::positive("focal_px", self.focal_px)?;
+        for (name, v) in [("width", self.width), ("height", self.height)] {
+            if v == 0 || v > MAX_IMAGE_SIDE {
+                return Err(Error::invalid(
+                    name,
+                    v,
+                    format!("must be within 1..={MAX_IMAGE_SIDE} pixels"),
+                ));
+            }
+        }
+        check::in_range(
+            "principal_point[0]",
+            self.principal_point.x,
+            0.0,
+            self.width as f64,
+        )?;
+        check::in_range(
+            "principal_point[1]",
+            self.principal_point.y,
+            0.0,
+            self.height as f64,
+        )?;
+        check::in_range("tilt", self.tilt, 0.0, std::f64::consts::PI)?;
+        Ok(())
+    }
+}
+
+/// Motion limits; the lattice derives its action set from them (thesis eq. 3.1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MotionLimits {
+    /// Maximum horizontal speed in m/s.
+    pub max_speed: f64,
+    /// Maximum yaw rate in rad/s.
+    pub max_yaw_rate: f64,
+}
+
+impl MotionLimits {
+    pub(crate) fn validate(&self) -> Result<()> {
+        check::non_negative("max_speed", self.max_speed)?;
+        check::non_negative("max_yaw_rate", self.max_yaw_rate)?;
+        Ok(())
+    }
+}
+
+/// A camera drone.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Drone {
+    /// Display name.
+    pub name: String,
+    /// Pose at t = 0; the altitude `z` is kept for the whole plan.
+    pub start: DronePose,
+    /// The camera.
+    pub camera: Camera,
+    /// Motion limits.
+    pub limits: MotionLimits,
+    /// Radius (metres) that must stay clear of other drones and actors.
+    pub safety_radius: f64,
+}

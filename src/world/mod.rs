@@ -1,0 +1,585 @@
+//! The world model: the static set (height map), the actors and their
+//! trajectories, the drones, time, and the lattice conventions.
+//!
+//! # Conventions (native)
+//! Metres, radians, seconds. Right-handed frame, z up, ground at z = 0.
+//! Yaw 0 looks along +x, counter-clockwise positive. Time steps are indexed
+//! `t = 0 .. horizon - 1`; step `t` happens at `t * step` seconds; every actor
+//! trajectory has exactly one pose per step; drones are at their start pose at
+//! `t = 0`. Imported GreedyPerspectives worlds are converted into these
+//! conventions on load (see [`crate::scenario::gp`]).
+//!
+//! A [`World`] is immutable once built and `Send + Sync`: build it with a
+//! [`WorldBuilder`], which validates every field.
+
+mod actor;
+pub(crate) mod check;
+mod drone;
+mod heightmap;
+
+pub use actor::{Actor, ActorShape, BoxFaces, Face, MAX_CYLINDER_SIDES, MAX_MESH_TRIANGLES, Pose2};
+pub use drone::{Camera, Drone, DronePose, MAX_IMAGE_SIDE, MotionLimits};
+pub use heightmap::{HeightMap, MAX_MAP_SIDE};
+
+use std::f64::consts::TAU;
+
+use crate::error::{Error, Result};
+
+/// Where a world's conventions come from; later stages pick their defaults
+/// (render scale, planner bonuses, motion model) from it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Profile {
+    /// vp4d's own conventions.
+    #[default]
+    Native,
+    /// Imported from GreedyPerspectives: reproduces the reference code.
+    GreedyPerspectives,
+}
+
+/// The planning horizon.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TimeGrid {
+    /// Number of time steps (>= 1); actors have one pose per step.
+    pub horizon: usize,
+    /// Duration of one step in seconds.
+    pub step: f64,
+}
+
+/// Largest accepted horizon, in steps.
+pub const MAX_HORIZON: usize = 100_000;
+
+/// How a continuous start yaw is mapped to a lattice heading.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum StartHeading {
+    /// The nearest heading.
+    #[default]
+    Nearest,
+    /// Truncation towards zero, then wrapped (the GreedyPerspectives rule).
+    Truncate,
+}
+
+/// Which actions the lattice offers per step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum MotionModel {
+    /// Derived from each drone's motion limits and the step duration.
+    #[default]
+    Limits,
+    /// dx, dy in {-1, 0, 1} cells and heading -1, 0, +1 step, whatever the
+    /// limits (what the GreedyPerspectives code executes).
+    OneCell,
+}
+
+/// The planning lattice: drone states are (cell i, cell j, heading k, t) over
+/// the height-map cells; a state sits at the cell centre at the drone's
+/// altitude with yaw `heading_zero_yaw + 2 pi k / headings`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Lattice {
+    /// Number of discrete headings (>= 1).
+    pub headings: u32,
+    /// Yaw of heading 0 in radians (pi/2 on GreedyPerspectives worlds, whose
+    /// heading 0 looks along +y).
+    pub heading_zero_yaw: f64,
+    /// Rule for the start heading.
+    pub start_heading: StartHeading,
+    /// Action set.
+    pub motion: MotionModel,
+}
+
+impl Default for Lattice {
+    fn default() -> Self {
+        Lattice {
+            headings: 8,
+            heading_zero_yaw: 0.0,
+            start_heading: StartHeading::Nearest,
+            motion: MotionModel::Limits,
+        }
+    }
+}
+
+/// Largest accepted number of lattice headings.
+pub const MAX_HEADINGS: u32 = 3600;
+
+impl Lattice {
+    /// Yaw of heading `k`, radians.
+    pub fn yaw_of(&self, k: u32) -> f64 {
+        self.heading_zero_yaw + TAU * k as f64 / self.headings as f64
+    }
+
+    /// The heading index of a continuous yaw under the start-heading rule.
+    pub fn heading_of(&self, yaw: f64) -> u32 {
+        let steps = (yaw - self.heading_zero_yaw) / (TAU / self.headings as f64);
+        let k = match self.start_heading {
+            StartHeading::Nearest => steps.round(),
+            StartHeading::Truncate => steps.trunc(),
+        };
+        (k as i64).rem_euclid(self.headings as i64) as u32
+    }
+
+    fn validate(&self) -> Result<()> {
+        if self.headings == 0 || self.headings > MAX_HEADINGS {
+            return Err(Error::invalid(
+                "lattice.headings",
+                self.headings,
+                format!("must be within 1..={MAX_HEADINGS}"),
+            ));
+        }
+        check::finite("lattice.heading_zero_yaw", self.heading_zero_yaw)?;
+        Ok(())
+    }
+}
+
+/// A validated world. Cheap to share: wrap it in an `Arc`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct World {
+    name: String,
+    profile: Profile,
+    map: HeightMap,
+    time: TimeGrid,
+    lattice: Lattice,
+    render_scale: f64,
+    actors: Vec<Actor>,
+    drones: Vec<Drone>,
+}
+
+const _: () = {
+    const fn assert_send_sync<T: Send + Sync>() {}
+    assert_send_sync::<World>();
+};
+
+impl World {
+    /// A builder for a world on `map` over `time`.
+    pub fn builder(map: HeightMap, time: TimeGrid) -> WorldBuilder {
+        WorldBuilder::new(map, time)
+    }
+
+    /// Display name (from the file, or given to the builder).
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Where its conventions come from.
+    pub fn profile(&self) -> Profile {
+        self.profile
+    }
+
+    /// The height map.
+    pub fn map(&self) -> &HeightMap {
+        &self.map
+    }
+
+    /// Horizon and step duration.
+    pub fn time(&self) -> TimeGrid {
+        self.time
+    }
+
+    /// The planning lattice.
+    pub fn lattice(&self) -> Lattice {
+        self.lattice
+    }
+
+    /// Default render scale for pixel-density queries (1 = full resolution).
+    pub fn render_scale(&self) -> f64 {
+        self.render_scale
+    }
+
+    /// The actors.
+    pub fn actors(&self) -> &[Actor] {
+        &self.actors
+    }
+
+    /// The drones.
+    pub fn drones(&self) -> &[Drone] {
+        &self.drones
+    }
+
+    /// Total number of coverage faces over all actors.
+    pub fn face_count(&self) -> usize {
+        self.actors.iter().map(|a| a.faces().len()).sum()
+    }
+
+    /// Lattice start state `(i, j, heading)` of drone `d`.
+    pub fn start_state(&self, d: usize) -> (usize, usize, u32) {
+        let s = self.drones[d].start;
+        let (i, j) = self
+            .map
+            .cell_at(s.x, s.y)
+            .expect("validated: drone starts on the map");
+        (i, j, self.lattice.heading_of(s.yaw))
+    }
+
+    /// The same world under another display name.
+    pub fn renamed(mut self, name: impl Into<String>) -> World {
+        self.name = name.into();
+        self
+    }
+
+    /// The same world with new drone start poses (one per drone), validated
+    /// like the original (e.g. a start configuration from `starts.csv`).
+    pub fn with_drone_starts(&self, starts: &[DronePose]) -> Result<World> {
+        if starts.len() != self.drones.len() {
+            return Err(Error::invalid(
+                "starts",
+                format!("{} poses", starts.len()),
+                format!("expected one per drone ({})", self.drones.len()),
+            ));
+        }
+        let mut w = self.clone();
+        for (d, (drone, start)) in w.drones.iter_mut().zip(starts).enumerate() {
+            drone.start = *start;
+            validate_drone(&self.map, &self.actors, drone)
+                .map_err(|e| e.at(&format!("drones[{d}]")))?;
+        }
+        Ok(w)
+    }
+}
+
+/// Everything needed to build an [`Actor`]; the builder derives the faces.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ActorSpec {
+    /// Display name; `actor{i}` when `None`.
+    pub name: Option<String>,
+    /// Geometry in the local frame.
+    pub shape: ActorShape,
+    /// One pose per step (or fewer, with [`TrajectoryExtend::HoldLast`]).
+    pub trajectory: Vec<Pose2>,
+    /// What to do with a trajectory shorter than the horizon.
+    pub extend: TrajectoryExtend,
+    /// Radius drones must keep clear of, metres.
+    pub safety_radius: f64,
+}
+
+/// How a trajectory shorter than the horizon is completed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TrajectoryExtend {
+    /// It is not: a length other than the horizon is an error.
+    #[default]
+    Exact,
+    /// The last pose is held until the horizon.
+    HoldLast,
+}
+
+/// Builds and validates a [`World`].
+#[derive(Debug, Clone)]
+pub struct WorldBuilder {
+    name: String,
+    profile: Profile,
+    map: HeightMap,
+    time: TimeGrid,
+    lattice: Lattice,
+    render_scale: f64,
+    actors: Vec<ActorSpec>,
+    drones: Vec<Drone>,
+}
+
+impl WorldBuilder {
+    /// A builder with no actors and drones, the native lattice and render scale 1.
+    pub fn new(map: HeightMap, time: TimeGrid) -> Self {
+        WorldBuilder {
+            name: String::from("world"),
+            profile: Profile::Native,
+            map,
+            time,
+            lattice: Lattice::default(),
+            render_scale: 1.0,
+            actors: Vec::new(),
+            drones: Vec::new(),
+        }
+    }
+
+    /// Sets the display name.
+    pub fn name(mut self, name: impl Into<String>) -> Self {
+        self.name = name.into();
+        self
+    }
+
+    /// Sets the profile.
+    pub fn profile(mut self, profile: Profile) -> Self {
+        self.profile = profile;
+        self
+    }
+
+    /// Sets the lattice.
+    pub fn lattice(mut self, lattice: Lattice) -> Self {
+        self.lattice = lattice;
+        self
+    }
+
+    /// Sets the default render scale, within (0, 1].
+    pub fn render_scale(mut self, scale: f64) -> Self {
+        self.render_scale = scale;
+        self
+    }
+
+    /// Adds an actor.
+    pub fn actor(mut self, actor: ActorSpec) -> Self {
+        self.actors.push(actor);
+        self
+    }
+
+    /// Adds a drone.
+    pub fn drone(mut self, drone: Drone) -> Self {
+        self.drones.push(drone);
+        self
+    }
+
+    /// Validates every field and builds the world. Errors name the field path
+    /// (`drones[2].camera.focal_px`) and the value.
+    pub fn build(self) -> Result<World> {
+        let WorldBuilder {
+            name,
+            profile,
+            map,
+            time,
+            lattice,
+            render_scale,
+            actors,
+            drones,
+        } = self;
+        if time.horizon == 0 || time.horizon > MAX_HORIZON {
+            return Err(Error::invalid(
+                "time.horizon",
+                time.horizon,
+                format!("must be within 1..={MAX_HORIZON} steps"),
+            ));
+        }
+        check::positive("time.step", time.step)?;
+        lattice.validate()?;
+        if !(render_scale.is_finite() && render_scale > 0.0 && render_scale <= 1.0) {
+            return Err(Error::invalid(
+                "render_scale",
+                render_scale,
+                "must be within (0, 1]",
+            ));
+        }
+        if actors.is_empty() {
+            return Err(Error::invalid(
+                "actors",
+                "[]",
+                "a world needs at least one actor",
+            ));
+        }
+        let actors = actors
+            .into_iter()
+            .enumerate()
+            .map(|(a, spec)| {
+                build_actor(a, spec, time.horizon).map_err(|e| e.at(&format!("actors[{a}]")))
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let drones = drones
+            .into_iter()
+            .enumerate()
+            .map(|(d, mut drone)| {
+                if drone.name.is_empty() {
+                    drone.name = format!("drone{d}");
+                }
+                validate_drone(&map, &actors, &drone).map_err(|e| e.at(&format!("drones[{d}]")))?;
+                Ok(drone)
+            })
+            .collect::<Result<Vec<_>>>()?;
+        Ok(World {
+            name,
+            profile,
+            map,
+            time,
+            lattice,
+            render_scale,
+            actors,
+            drones,
+        })
+    }
+}
+
+fn build_actor(a: usize, spec: ActorSpec, horizon: usize) -> Result<Actor> {
+    spec.shape.validate().map_err(|e| e.at("shape"))?;
+    let mut trajectory = spec.trajectory;
+    if trajectory.is_empty() {
+        return Err(Error::invalid(
+            "trajectory",
+            "[]",
+            format!("needs one pose per time step ({horizon})"),
+        ));
+    }
+    for (k, p) in trajectory.iter().enumerate() {
+        for (c, v) in [p.x, p.y, p.yaw].into_iter().enumerate() {
+            check::finite(&format!("trajectory[{k}][{c}]"), v)?;
+        }
+    }
+    match (trajectory.len().cmp(&horizon), spec.extend) {
+        (std::cmp::Ordering::Equal, _) => {}
+        (std::cmp::Ordering::Less, TrajectoryExtend::HoldLast) => {
+            let last = *trajectory.last().expect("non-empty");
+            trajectory.resize(horizon, last);
+        }
+        (std::cmp::Ordering::Less, TrajectoryExtend::Exact) => {
+            return Err(Error::invalid(
+                "trajectory",
+                format!("{} poses", trajectory.len()),
+                format!(
+                    "shorter than the horizon ({horizon} steps); set `extend: hold_last` to hold the last pose"
+                ),
+            ));
+        }
+        (std::cmp::Ordering::Greater, _) => {
+            return Err(Error::invalid(
+                "trajectory",
+                format!("{} poses", trajectory.len()),
+                format!("longer than the horizon ({horizon} steps)"),
+            ));
+        }
+    }
+    check::non_negative("safety_radius", spec.safety_radius)?;
+    Ok(Actor {
+        name: spec.name.unwrap_or_else(|| format!("actor{a}")),
+        faces: spec.shape.faces(),
+        shape: spec.shape,
+        trajectory,
+        safety_radius: spec.safety_radius,
+    })
+}
+
+fn validate_drone(map: &HeightMap, actors: &[Actor], drone: &Drone) -> Result<()> {
+    let s = drone.start;
+    for (c, v) in [s.x, s.y, s.z, s.yaw].into_iter().enumerate() {
+        check::finite(&format!("start[{c}]"), v)?;
+    }
+    check::positive("start[2]", s.z)?;
+    let Some((i, j)) = map.cell_at(s.x, s.y) else {
+        let (lo, hi) = map.extent();
+        return Err(Error::invalid(
+            "start",
+            format!("({}, {})", s.x, s.y),
+            format!(
+                "outside the map (x in [{}, {}), y in [{}, {}))",
+                lo.x, hi.x, lo.y, hi.y
+            ),
+        ));
+    };
+    if map.is_obstacle(i, j, s.z) {
+        return Err(Error::invalid(
+            "start",
+            format!("({}, {}, {})", s.x, s.y, s.z),
+            format!(
+                "inside an obstacle: cell ({i}, {j}) is {} m high, at or above the drone's altitude",
+                map.height(i, j)
+            ),
+        ));
+    }
+    drone.camera.validate().map_err(|e| e.at("camera"))?;
+    drone.limits.validate().map_err(|e| e.at("limits"))?;
+    check::non_negative("safety_radius", drone.safety_radius)?;
+    for (a, actor) in actors.iter().enumerate() {
+        let p = actor.pose(0);
+        let clearance = actor.safety_radius + drone.safety_radius;
+        let dist = (p.x - s.x).hypot(p.y - s.y);
+        if clearance > 0.0 && dist < clearance {
+            return Err(Error::invalid(
+                "start",
+                format!("({}, {})", s.x, s.y),
+                format!(
+                    "{dist:.3} m from actors[{a}] at t = 0, inside the safety distance {clearance} m"
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    pub(crate) fn tiny() -> WorldBuilder {
+        let mut h = vec![0.0; 25];
+        h[2 * 5 + 2] = 6.0;
+        let map = HeightMap::new(5, 5, 1.0, glam::DVec2::ZERO, h).unwrap();
+        World::builder(
+            map,
+            TimeGrid {
+                horizon: 3,
+                step: 0.5,
+            },
+        )
+        .actor(ActorSpec {
+            name: None,
+            shape: ActorShape::Box {
+                length: 1.0,
+                width: 1.0,
+                height: 2.0,
+                faces: BoxFaces::Sides,
+            },
+            trajectory: vec![Pose2::new(1.5, 1.5, 0.0); 3],
+            extend: TrajectoryExtend::Exact,
+            safety_radius: 0.5,
+        })
+        .drone(Drone {
+            name: String::new(),
+            start: DronePose::new(4.5, 4.5, 5.0, 0.0),
+            camera: Camera::new(500.0, 640, 480, 1.4),
+            limits: MotionLimits {
+                max_speed: 1.0,
+                max_yaw_rate: 1.0,
+            },
+            safety_radius: 0.3,
+        })
+    }
+
+    #[test]
+    fn builds_and_names_defaults() {
+        let w = tiny().build().unwrap();
+        assert_eq!(w.actors()[0].name(), "actor0");
+        assert_eq!(w.drones()[0].name, "drone0");
+        assert_eq!(w.face_count(), 6);
+        assert_eq!(w.start_state(0), (4, 4, 0));
+    }
+
+    #[test]
+    fn drone_inside_obstacle_is_rejected() {
+        let w = tiny().build().unwrap();
+        let e = w
+            .with_drone_starts(&[DronePose::new(2.5, 2.5, 5.0, 0.0)])
+            .unwrap_err();
+        assert_eq!(e.field(), "drones[0].start");
+        assert!(e.message().contains("inside an obstacle"), "{e}");
+        assert!(
+            w.with_drone_starts(&[DronePose::new(9.0, 2.5, 5.0, 0.0)])
+                .unwrap_err()
+                .message()
+                .contains("outside the map")
+        );
+        assert!(
+            w.with_drone_starts(&[DronePose::new(1.6, 1.6, 5.0, 0.0)])
+                .unwrap_err()
+                .message()
+                .contains("safety")
+        );
+    }
+
+    #[test]
+    fn heading_rules() {
+        let mut l = Lattice {
+            headings: 8,
+            heading_zero_yaw: 0.0,
+            start_heading: StartHeading::Truncate,
+            motion: MotionModel::OneCell,
+        };
+        assert_eq!(l.heading_of(-1.0), 7);
+        assert_eq!(l.heading_of(3.1415), 3);
+        assert_eq!(l.heading_of(-3.1415), 5);
+        assert_eq!(l.heading_of(0.7), 0);
+        l.start_heading = StartHeading::Nearest;
+        assert_eq!(l.heading_of(0.7), 1);
+        assert_eq!(l.heading_of(-0.1), 0);
+        assert!((l.yaw_of(2) - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+    }
+
+    #[test]
+    fn short_trajectories_need_an_extension_rule() {
+        let mut b = tiny();
+        b.actors[0].trajectory.truncate(2);
+        let e = b.clone().build().unwrap_err();
+        assert_eq!(e.field(), "actors[0].trajectory");
+        b.actors[0].extend = TrajectoryExtend::HoldLast;
+        let w = b.build().unwrap();
+        assert_eq!(w.actors()[0].trajectory().len(), 3);
+    }
+}
