@@ -431,9 +431,9 @@ impl Scenario {
                 "start set",
                 k,
                 format!(
-                    "the file has {} configurations (0..{})",
+                    "the file has {} configurations (0 to {})",
                     sets.len(),
-                    sets.len()
+                    sets.len().saturating_sub(1)
                 ),
             )
             .in_file(starts_csv)
