@@ -40,22 +40,11 @@ pub type Result<T, E = Error> = std::result::Result<T, E>;
 
 impl Error {
     fn new(kind: ErrorKind, field: impl Into<String>, message: impl Into<String>) -> Self {
-        Error {
-            kind,
-            file: None,
-            field: field.into(),
-            value: None,
-            message: message.into(),
-            source: None,
-        }
+        Error { kind, file: None, field: field.into(), value: None, message: message.into(), source: None }
     }
 
     /// A value outside its domain: `field` is the path, `value` what was found.
-    pub fn invalid(
-        field: impl Into<String>,
-        value: impl fmt::Display,
-        reason: impl Into<String>,
-    ) -> Self {
+    pub fn invalid(field: impl Into<String>, value: impl fmt::Display, reason: impl Into<String>) -> Self {
         let mut e = Self::new(ErrorKind::Invalid, field, reason);
         e.value = Some(value.to_string());
         e
@@ -161,13 +150,9 @@ mod tests {
 
     #[test]
     fn message_names_file_field_and_value() {
-        let e = Error::invalid("camera.focal_px", -5.0, "must be positive")
-            .at("drones[2]")
-            .in_file(Path::new("a.yaml"));
-        assert_eq!(
-            e.to_string(),
-            "a.yaml: drones[2].camera.focal_px = -5: must be positive"
-        );
+        let e =
+            Error::invalid("camera.focal_px", -5.0, "must be positive").at("drones[2]").in_file(Path::new("a.yaml"));
+        assert_eq!(e.to_string(), "a.yaml: drones[2].camera.focal_px = -5: must be positive");
         assert_eq!(e.kind(), ErrorKind::Invalid);
         assert_eq!(join_path("a", "[1].b"), "a[1].b");
         assert_eq!(join_path("", "x"), "x");

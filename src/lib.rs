@@ -10,6 +10,8 @@
 //!   GreedyPerspectives import).
 //! - [`error`]: the one error type; every message names file, field and value.
 
+#![warn(missing_docs)]
+
 pub mod error;
 pub mod scenario;
 pub mod world;

@@ -145,7 +145,12 @@ fn corridor_actors_walk_through_the_gap() {
     for (a, actor) in w.actors().iter().enumerate() {
         let mut crossed = false;
         for (t, p) in actor.trajectory().iter().enumerate() {
-            assert!(!strictly_inside_obstacle(&w, p.x, p.y, 5.0), "actor {a} at t={t} is inside a wall: ({}, {})", p.x, p.y);
+            assert!(
+                !strictly_inside_obstacle(&w, p.x, p.y, 5.0),
+                "actor {a} at t={t} is inside a wall: ({}, {})",
+                p.x,
+                p.y
+            );
             assert!(w.map().cell_at(p.x, p.y).is_some(), "actor {a} on the map");
             if (10.0..20.0).contains(&p.y) {
                 assert!((14.0..=16.0).contains(&p.x), "actor {a} at t={t} is in the gap x in [14, 16]: {}", p.x);
@@ -169,10 +174,10 @@ fn every_start_configuration_loads() {
         let csv = corpus_dir().join(exp).join("starts.csv");
         let sets = vp4d::scenario::gp::start_configurations(&csv, s.world.drones().len()).unwrap();
         assert_eq!(sets.len(), 10, "{exp}: 10 start configurations");
-        for k in 0..10 {
+        for (k, set) in sets.iter().enumerate() {
             let w = s.with_gp_starts(&csv, k).unwrap_or_else(|e| panic!("{exp} set {k}: {e}")).world;
-            for (d, drone) in w.drones().iter().enumerate() {
-                assert_eq!(drone.start, sets[k][d]);
+            for (drone, start) in w.drones().iter().zip(set) {
+                assert_eq!(drone.start, *start);
             }
         }
         assert!(s.with_gp_starts(&csv, 10).is_err());

@@ -27,8 +27,8 @@ use super::text::{self, Format};
 use super::{FormationSpec, PlannerMethod, PlannerSpec, Scenario, grid};
 use crate::error::{Error, Result};
 use crate::world::{
-    ActorShape, ActorSpec, BoxFaces, Camera, Drone, DronePose, Lattice, MotionLimits, MotionModel,
-    Pose2, Profile, StartHeading, TimeGrid, TrajectoryExtend, World,
+    ActorShape, ActorSpec, BoxFaces, Camera, Drone, DronePose, Lattice, MotionLimits, MotionModel, Pose2, Profile,
+    StartHeading, TimeGrid, TrajectoryExtend, World,
 };
 
 /// Side of the reference's box actors, metres.
@@ -175,11 +175,7 @@ impl GpCamera {
     fn to_camera(&self, field: &str) -> Result<Camera> {
         let [focal, w, h] = self.intrinsics;
         let side = |k: usize, v: f64| -> Result<u32> {
-            if v.is_finite()
-                && v >= 1.0
-                && v.fract() == 0.0
-                && v <= crate::world::MAX_IMAGE_SIDE as f64
-            {
+            if v.is_finite() && v >= 1.0 && v.fract() == 0.0 && v <= crate::world::MAX_IMAGE_SIDE as f64 {
                 Ok(v as u32)
             } else {
                 Err(Error::invalid(
@@ -205,10 +201,7 @@ pub fn from_text(text: &str, format: Format, base_dir: &Path, name: String) -> R
             if sr.grid_size != g {
                 return Err(Error::unsupported(
                     "planner.world.state_resolution.gridSize",
-                    format!(
-                        "{} differs from map.gridSize ({g}); the lattice must use the map's cells",
-                        sr.grid_size
-                    ),
+                    format!("{} differs from map.gridSize ({g}); the lattice must use the map's cells", sr.grid_size),
                 ));
             }
             sr.heading
@@ -231,16 +224,14 @@ pub fn from_text(text: &str, format: Format, base_dir: &Path, name: String) -> R
 
     let map_path = resolve_map(&w.map.file, base_dir)?;
     let grid = grid::read_npy(&map_path)?;
+    grid.check_heights(false).map_err(|e| e.in_file(&map_path))?;
     // Heights are stored in cells; cell (i, j) = npy[i][j] for any shape.
-    let map = grid_to_map(&grid, Layout::Xy, g, DVec2::ZERO, g)
-        .map_err(|e| e.at("planner.world.map").in_file(&map_path))?;
+    let map =
+        grid_to_map(&grid, Layout::Xy, g, DVec2::ZERO, g).map_err(|e| e.at("planner.world.map").in_file(&map_path))?;
 
     let step = w.time.step_size;
     let limits = match &w.action_space {
-        Some(a) => MotionLimits {
-            max_speed: a.max_translation_velocity,
-            max_yaw_rate: a.max_rotation_speed,
-        },
+        Some(a) => MotionLimits { max_speed: a.max_translation_velocity, max_yaw_rate: a.max_rotation_speed },
         // The formation files have none: state the one-cell model's reach.
         None => MotionLimits {
             max_speed: std::f64::consts::SQRT_2 * g / step,
@@ -254,27 +245,16 @@ pub fn from_text(text: &str, format: Format, base_dir: &Path, name: String) -> R
         start_heading: StartHeading::Truncate,
         motion: MotionModel::OneCell,
     };
-    let mut b = World::builder(
-        map,
-        TimeGrid {
-            horizon: w.time.horizon,
-            step,
-        },
-    )
-    .name(name)
-    .profile(Profile::GreedyPerspectives)
-    .lattice(lattice)
-    .render_scale(RENDER_SCALE);
+    let mut b = World::builder(map, TimeGrid { horizon: w.time.horizon, step })
+        .name(name)
+        .profile(Profile::GreedyPerspectives)
+        .lattice(lattice)
+        .render_scale(RENDER_SCALE);
     for a in &w.actors {
         b = b.actor(ActorSpec {
             name: None,
             shape: reference_actor_shape(),
-            trajectory: a
-                .actor
-                .trajectory
-                .iter()
-                .map(|&[x, y, theta]| Pose2::new(x, y, theta))
-                .collect(),
+            trajectory: a.actor.trajectory.iter().map(|&[x, y, theta]| Pose2::new(x, y, theta)).collect(),
             extend: TrajectoryExtend::Exact,
             safety_radius: 0.0,
         });
@@ -284,10 +264,7 @@ pub fn from_text(text: &str, format: Format, base_dir: &Path, name: String) -> R
         b = b.drone(Drone {
             name: String::new(),
             start: DronePose::new(x, y, z, theta + YAW_OFFSET),
-            camera: a
-                .agent
-                .camera
-                .to_camera(&format!("planner.world.agents[{i}].agent.camera"))?,
+            camera: a.agent.camera.to_camera(&format!("planner.world.agents[{i}].agent.camera"))?,
             limits,
             safety_radius: 0.0,
         });
@@ -309,27 +286,20 @@ pub fn from_text(text: &str, format: Format, base_dir: &Path, name: String) -> R
     let planner = PlannerSpec {
         method,
         iterations: p.iterations.unwrap_or(1),
-        inter_robot_constraints: p
-            .inter_robot_collision_constraints
-            .unwrap_or(method != PlannerMethod::Formation),
+        inter_robot_constraints: p.inter_robot_collision_constraints.unwrap_or(method != PlannerMethod::Formation),
         orientation_resolution: p.orientation_resolution,
         formation,
     };
-    planner.validate().map_err(|e| e.at("planner"))?;
-    Ok(Scenario {
-        world,
-        planner: Some(planner),
-    })
+    planner.validate().map_err(|e| {
+        let field = gp_field(&crate::error::join_path("planner", e.field()));
+        e.with_field(field)
+    })?;
+    Ok(Scenario { world, planner: Some(planner) })
 }
 
 /// The reference's actor: a 1 x 1 x 2.5 m box, one face per triangle.
 pub fn reference_actor_shape() -> ActorShape {
-    ActorShape::Box {
-        length: ACTOR_SIDE,
-        width: ACTOR_SIDE,
-        height: ACTOR_HEIGHT,
-        faces: BoxFaces::Triangles,
-    }
+    ActorShape::Box { length: ACTOR_SIDE, width: ACTOR_SIDE, height: ACTOR_HEIGHT, faces: BoxFaces::Triangles }
 }
 
 fn resolve_map(file: &str, base_dir: &Path) -> Result<PathBuf> {
@@ -341,16 +311,8 @@ fn resolve_map(file: &str, base_dir: &Path) -> Result<PathBuf> {
     if let Some(found) = tried.iter().find(|p| p.is_file()) {
         return Ok(found.clone());
     }
-    let list = tried
-        .iter()
-        .map(|p| p.display().to_string())
-        .collect::<Vec<_>>()
-        .join(", ");
-    Err(Error::invalid(
-        "planner.world.map.file",
-        file,
-        format!("no such file (looked for {list})"),
-    ))
+    let list = tried.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ");
+    Err(Error::invalid("planner.world.map.file", file, format!("no such file (looked for {list})")))
 }
 
 /// Translates a native field path into the GreedyPerspectives file's names,
@@ -374,6 +336,17 @@ fn gp_field(native: &str) -> String {
         let (idx, tail) = rest.split_once(']').unwrap_or((rest, ""));
         return format!("{w}.actors[{idx}].actor{tail}");
     }
+    if let Some(rest) = native.strip_prefix("planner.formation.") {
+        let rest = match rest {
+            "altitude" => "height",
+            "drones_per_actor" => "agents_per_actor",
+            "camera.focal_px" => "camera.intrinsics[0]",
+            "camera.width" => "camera.intrinsics[1]",
+            "camera.height" => "camera.intrinsics[2]",
+            other => other,
+        };
+        return format!("{w}.formation.{rest}");
+    }
     match native {
         "drones" => format!("{w}.agents"),
         "actors" => format!("{w}.actors"),
@@ -390,14 +363,12 @@ fn gp_field(native: &str) -> String {
 pub fn start_configurations(path: &Path, drones: usize) -> Result<Vec<Vec<DronePose>>> {
     let g = grid::read_csv(path, true)?;
     if g.cols != 4 {
-        return Err(Error::invalid(
-            "row 1",
-            format!("{} columns", g.cols),
-            "expected 4: x, y, z, theta",
-        )
-        .in_file(path));
+        return Err(Error::invalid("row 1", format!("{} columns", g.cols), "expected 4: x, y, z, theta").in_file(path));
     }
-    if drones == 0 || g.rows % drones != 0 {
+    if drones == 0 {
+        return Err(Error::invalid("drones", 0, "a start configuration needs at least one drone").in_file(path));
+    }
+    if g.rows % drones != 0 {
         return Err(Error::invalid(
             "",
             format!("{} rows", g.rows),
@@ -408,14 +379,7 @@ pub fn start_configurations(path: &Path, drones: usize) -> Result<Vec<Vec<DroneP
     let mut sets = Vec::with_capacity(g.rows / drones);
     for r0 in (0..g.rows).step_by(drones) {
         let set = (r0..r0 + drones)
-            .map(|r| {
-                DronePose::new(
-                    g.get(r, 0),
-                    g.get(r, 1),
-                    g.get(r, 2),
-                    g.get(r, 3) + YAW_OFFSET,
-                )
-            })
+            .map(|r| DronePose::new(g.get(r, 0), g.get(r, 1), g.get(r, 2), g.get(r, 3) + YAW_OFFSET))
             .collect();
         sets.push(set);
     }
@@ -430,22 +394,30 @@ impl Scenario {
             Error::invalid(
                 "start set",
                 k,
-                format!(
-                    "the file has {} configurations (0 to {})",
-                    sets.len(),
-                    sets.len().saturating_sub(1)
-                ),
+                format!("the file has {} configurations (0 to {})", sets.len(), sets.len().saturating_sub(1)),
             )
             .in_file(starts_csv)
         })?;
-        let world = self
-            .world
-            .with_drone_starts(set)
-            .map_err(|e| e.in_file(starts_csv))?;
-        Ok(Scenario {
-            world,
-            planner: self.planner.clone(),
-        })
+        // Name the CSV's set and row rather than the world's drone field.
+        let n = self.world.drones().len();
+        let world = self.world.with_drone_starts(set).map_err(|e| {
+            let field = match e.field().strip_prefix("drones[").and_then(|r| r.split_once(']')) {
+                Some((d, tail)) => {
+                    let d: usize = d.parse().unwrap_or(0);
+                    let column = match tail {
+                        ".start[0]" => ", x",
+                        ".start[1]" => ", y",
+                        ".start[2]" => ", z",
+                        ".start[3]" => ", theta",
+                        _ => "",
+                    };
+                    format!("set {k}, drone {d} (data row {}){column}", k * n + d + 1)
+                }
+                None => e.field().to_string(),
+            };
+            e.with_field(field).in_file(starts_csv)
+        })?;
+        Ok(Scenario { world, planner: self.planner.clone() })
     }
 }
 
@@ -455,26 +427,11 @@ mod tests {
 
     #[test]
     fn field_paths_use_the_reference_names() {
-        assert_eq!(
-            gp_field("drones[2].camera.focal_px"),
-            "planner.world.agents[2].agent.camera.intrinsics[0]"
-        );
-        assert_eq!(
-            gp_field("drones[1].start"),
-            "planner.world.agents[1].agent.startPose"
-        );
-        assert_eq!(
-            gp_field("drones[1].start[2]"),
-            "planner.world.agents[1].agent.startPose[2]"
-        );
-        assert_eq!(
-            gp_field("actors[0].trajectory[3][1]"),
-            "planner.world.actors[0].actor.trajectory[3][1]"
-        );
+        assert_eq!(gp_field("drones[2].camera.focal_px"), "planner.world.agents[2].agent.camera.intrinsics[0]");
+        assert_eq!(gp_field("drones[1].start"), "planner.world.agents[1].agent.startPose");
+        assert_eq!(gp_field("drones[1].start[2]"), "planner.world.agents[1].agent.startPose[2]");
+        assert_eq!(gp_field("actors[0].trajectory[3][1]"), "planner.world.actors[0].actor.trajectory[3][1]");
         assert_eq!(gp_field("time.step"), "planner.world.time.stepSize");
-        assert_eq!(
-            gp_field("drones[0].limits.max_speed"),
-            "planner.world.action_space.max_translation_velocity"
-        );
+        assert_eq!(gp_field("drones[0].limits.max_speed"), "planner.world.action_space.max_translation_velocity");
     }
 }

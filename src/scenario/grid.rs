@@ -16,6 +16,20 @@ impl Grid {
     pub fn get(&self, r: usize, c: usize) -> f64 {
         self.values[r * self.cols + c]
     }
+
+    /// Checks that every value is a valid height (finite, >= 0), naming the
+    /// offending cell as the file shows it: `[r][c]` for `.npy`, `row R,
+    /// column C` (1-based) for CSV.
+    pub fn check_heights(&self, csv_style: bool) -> Result<()> {
+        for (k, &v) in self.values.iter().enumerate() {
+            if !(v.is_finite() && v >= 0.0) {
+                let (r, c) = (k / self.cols, k % self.cols);
+                let field = if csv_style { format!("row {}, column {}", r + 1, c + 1) } else { format!("[{r}][{c}]") };
+                return Err(Error::invalid(field, v, "a height must be a finite number >= 0"));
+            }
+        }
+        Ok(())
+    }
 }
 
 /// Reads a 2-D `.npy` file of any real dtype, in C or Fortran order.
@@ -24,65 +38,62 @@ pub(crate) fn read_npy(path: &Path) -> Result<Grid> {
     npy_from_bytes(&bytes).map_err(|e| e.in_file(path))
 }
 
+/// Largest accepted grid, in values: far above any height map, low enough
+/// that a corrupt header cannot make the reader allocate without bound.
+pub(crate) const MAX_GRID_VALUES: u64 = 1 << 28;
+
+/// The `shape` of a `.npy` header, read before npyz sees it: npyz multiplies
+/// the dimensions unchecked, and a hostile header must not overflow that.
+fn npy_shape(bytes: &[u8]) -> Option<Vec<u64>> {
+    let (len, start) = match bytes.get(6)? {
+        1 => (u16::from_le_bytes([*bytes.get(8)?, *bytes.get(9)?]) as usize, 10usize),
+        _ => (u32::from_le_bytes(bytes.get(8..12)?.try_into().ok()?) as usize, 12),
+    };
+    let header = std::str::from_utf8(bytes.get(start..start.checked_add(len)?)?).ok()?;
+    let tuple = header.split("'shape'").nth(1)?.split_once('(')?.1.split_once(')')?.0;
+    tuple.split(',').map(str::trim).filter(|t| !t.is_empty()).map(|t| t.parse().ok()).collect()
+}
+
 /// Parses `.npy` bytes; see [`read_npy`].
 pub(crate) fn npy_from_bytes(bytes: &[u8]) -> Result<Grid> {
     let bad = |m: String| Error::parse("", format!("not a valid .npy file: {m}"));
+    if let Some(shape) = npy_shape(bytes) {
+        let count = shape.iter().try_fold(1u64, |acc, &d| acc.checked_mul(d));
+        if count.is_none_or(|n| n > MAX_GRID_VALUES) {
+            return Err(Error::invalid("shape", format!("{shape:?}"), format!("more than {MAX_GRID_VALUES} values")));
+        }
+    }
     let npy = npyz::NpyFile::new(bytes).map_err(|e| bad(e.to_string()))?;
     let shape = npy.shape().to_vec();
     if shape.len() != 2 {
-        return Err(Error::invalid(
-            "shape",
-            format!("{shape:?}"),
-            "a height map must be a 2-D array",
-        ));
+        return Err(Error::invalid("shape", format!("{shape:?}"), "a height map must be a 2-D array"));
     }
     let (rows, cols) = (shape[0] as usize, shape[1] as usize);
     let order = npy.order();
     let dtype = npy.dtype();
     let values: Vec<f64> = match dtype.descr().trim_matches('\'') {
         d if d.ends_with("f8") => npy.into_vec::<f64>().map_err(|e| bad(e.to_string()))?,
-        d if d.ends_with("f4") => npy
-            .into_vec::<f32>()
-            .map_err(|e| bad(e.to_string()))?
-            .into_iter()
-            .map(f64::from)
-            .collect(),
-        d if d.ends_with("i8") => npy
-            .into_vec::<i64>()
-            .map_err(|e| bad(e.to_string()))?
-            .into_iter()
-            .map(|v| v as f64)
-            .collect(),
-        d if d.ends_with("i4") => npy
-            .into_vec::<i32>()
-            .map_err(|e| bad(e.to_string()))?
-            .into_iter()
-            .map(f64::from)
-            .collect(),
-        d if d.ends_with("i2") => npy
-            .into_vec::<i16>()
-            .map_err(|e| bad(e.to_string()))?
-            .into_iter()
-            .map(f64::from)
-            .collect(),
-        d if d.ends_with("u1") => npy
-            .into_vec::<u8>()
-            .map_err(|e| bad(e.to_string()))?
-            .into_iter()
-            .map(f64::from)
-            .collect(),
-        d if d.ends_with("u2") => npy
-            .into_vec::<u16>()
-            .map_err(|e| bad(e.to_string()))?
-            .into_iter()
-            .map(f64::from)
-            .collect(),
-        d if d.ends_with("u4") => npy
-            .into_vec::<u32>()
-            .map_err(|e| bad(e.to_string()))?
-            .into_iter()
-            .map(f64::from)
-            .collect(),
+        d if d.ends_with("f4") => {
+            npy.into_vec::<f32>().map_err(|e| bad(e.to_string()))?.into_iter().map(f64::from).collect()
+        }
+        d if d.ends_with("i8") => {
+            npy.into_vec::<i64>().map_err(|e| bad(e.to_string()))?.into_iter().map(|v| v as f64).collect()
+        }
+        d if d.ends_with("i4") => {
+            npy.into_vec::<i32>().map_err(|e| bad(e.to_string()))?.into_iter().map(f64::from).collect()
+        }
+        d if d.ends_with("i2") => {
+            npy.into_vec::<i16>().map_err(|e| bad(e.to_string()))?.into_iter().map(f64::from).collect()
+        }
+        d if d.ends_with("u1") => {
+            npy.into_vec::<u8>().map_err(|e| bad(e.to_string()))?.into_iter().map(f64::from).collect()
+        }
+        d if d.ends_with("u2") => {
+            npy.into_vec::<u16>().map_err(|e| bad(e.to_string()))?.into_iter().map(f64::from).collect()
+        }
+        d if d.ends_with("u4") => {
+            npy.into_vec::<u32>().map_err(|e| bad(e.to_string()))?.into_iter().map(f64::from).collect()
+        }
         d => {
             return Err(Error::unsupported(
                 "dtype",
@@ -91,19 +102,16 @@ pub(crate) fn npy_from_bytes(bytes: &[u8]) -> Result<Grid> {
         }
     };
     if values.len() != rows * cols {
-        return Err(bad(format!(
-            "shape {shape:?} needs {} values, the file has {}",
-            rows * cols,
-            values.len()
-        )));
+        return Err(bad(format!("shape {shape:?} needs {} values, the file has {}", rows * cols, values.len())));
     }
     let values = match order {
         npyz::Order::C => values,
         // Fortran order stores element [r][c] at r + c * rows.
-        npyz::Order::Fortran => (0..rows * cols)
-            .map(|k| values[(k / cols) + (k % cols) * rows])
-            .collect(),
+        npyz::Order::Fortran => (0..rows * cols).map(|k| values[(k / cols) + (k % cols) * rows]).collect(),
     };
+    if rows == 0 || cols == 0 {
+        return Err(Error::invalid("shape", format!("{shape:?}"), "the array is empty"));
+    }
     Ok(Grid { rows, cols, values })
 }
 
@@ -147,21 +155,14 @@ pub(crate) fn csv_from_str(text: &str, header_allowed: bool) -> Result<Grid> {
         }
         for (c, cell) in record.iter().enumerate() {
             let v: f64 = cell.parse().map_err(|_| {
-                Error::parse(
-                    format!("row {line}, column {}", c + 1),
-                    format!("`{cell}` is not a number"),
-                )
+                Error::parse(format!("row {line}, column {}", c + 1), format!("`{cell}` is not a number"))
             })?;
             values.push(v);
         }
         rows += 1;
     }
     if rows == 0 {
-        return Err(Error::invalid(
-            "",
-            "no rows",
-            "the CSV file holds no numbers",
-        ));
+        return Err(Error::invalid("", "no rows", "the CSV file holds no numbers"));
     }
     Ok(Grid { rows, cols, values })
 }
@@ -179,12 +180,7 @@ mod tests {
         let e = csv_from_str("1,2\n3,abc\n", false).unwrap_err();
         assert_eq!(e.field(), "row 2, column 2");
         assert!(e.message().contains("abc"));
-        assert!(
-            csv_from_str("1,2\n3\n", false)
-                .unwrap_err()
-                .field()
-                .starts_with("row 2")
-        );
+        assert!(csv_from_str("1,2\n3\n", false).unwrap_err().field().starts_with("row 2"));
         assert!(csv_from_str("x,y\n", true).is_err());
         assert!(csv_from_str("x,y\n1,2\n", false).is_err());
     }
@@ -207,43 +203,22 @@ mod tests {
 
     #[test]
     fn npy_c_and_fortran_order_agree() {
-        let vals: Vec<u8> = [1.0f64, 2.0, 3.0, 4.0, 5.0, 6.0]
-            .iter()
-            .flat_map(|v| v.to_le_bytes())
-            .collect();
+        let vals: Vec<u8> = [1.0f64, 2.0, 3.0, 4.0, 5.0, 6.0].iter().flat_map(|v| v.to_le_bytes()).collect();
         let c = npy_from_bytes(&npy_bytes("<f8", false, "(2, 3)", &vals)).unwrap();
         assert_eq!((c.rows, c.cols), (2, 3));
         assert_eq!(c.get(0, 2), 3.0);
         assert_eq!(c.get(1, 0), 4.0);
         // The same logical array written in Fortran order: columns first.
-        let f_vals: Vec<u8> = [1.0f64, 4.0, 2.0, 5.0, 3.0, 6.0]
-            .iter()
-            .flat_map(|v| v.to_le_bytes())
-            .collect();
+        let f_vals: Vec<u8> = [1.0f64, 4.0, 2.0, 5.0, 3.0, 6.0].iter().flat_map(|v| v.to_le_bytes()).collect();
         let f = npy_from_bytes(&npy_bytes("<f8", true, "(2, 3)", &f_vals)).unwrap();
         assert_eq!(c, f);
-        let i: Vec<u8> = [1i32, 2, 3, 4]
-            .iter()
-            .flat_map(|v| v.to_le_bytes())
-            .collect();
-        assert_eq!(
-            npy_from_bytes(&npy_bytes("<i4", false, "(2, 2)", &i))
-                .unwrap()
-                .get(1, 1),
-            4.0
-        );
-        assert!(
-            npy_from_bytes(&npy_bytes("<f8", false, "(6,)", &vals))
-                .unwrap_err()
-                .message()
-                .contains("2-D")
-        );
+        let i: Vec<u8> = [1i32, 2, 3, 4].iter().flat_map(|v| v.to_le_bytes()).collect();
+        assert_eq!(npy_from_bytes(&npy_bytes("<i4", false, "(2, 2)", &i)).unwrap().get(1, 1), 4.0);
+        assert!(npy_from_bytes(&npy_bytes("<f8", false, "(6,)", &vals)).unwrap_err().message().contains("2-D"));
         assert!(npy_from_bytes(&npy_bytes("<f8", false, "(4, 4)", &vals)).is_err());
         assert!(npy_from_bytes(b"not numpy").is_err());
         assert_eq!(
-            npy_from_bytes(&npy_bytes("|S4", false, "(2, 2)", &[0; 16]))
-                .unwrap_err()
-                .kind(),
+            npy_from_bytes(&npy_bytes("|S4", false, "(2, 2)", &[0; 16])).unwrap_err().kind(),
             crate::ErrorKind::Unsupported
         );
     }

@@ -109,16 +109,9 @@ impl PlannerSpec {
             check::positive("formation.altitude", f.altitude)?;
             check::positive("formation.radius", f.radius)?;
             if f.drones_per_actor == 0 {
-                return Err(Error::invalid(
-                    "formation.drones_per_actor",
-                    0,
-                    "must be >= 1",
-                ));
+                return Err(Error::invalid("formation.drones_per_actor", 0, "must be >= 1"));
             }
-            f.camera
-                .to_camera()
-                .validate()
-                .map_err(|e| e.at("formation.camera"))?;
+            f.camera.to_camera().validate().map_err(|e| e.at("formation.camera"))?;
         }
         Ok(())
     }
@@ -138,11 +131,7 @@ impl Scenario {
         let path = path.as_ref();
         let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
         let text = String::from_utf8(bytes).map_err(|e| {
-            Error::parse(
-                "",
-                format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to()),
-            )
-            .in_file(path)
+            Error::parse("", format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to())).in_file(path)
         })?;
         let format = Format::from_path(path).unwrap_or(Format::Yaml);
         let base = path.parent().unwrap_or(Path::new("."));
@@ -155,12 +144,7 @@ impl Scenario {
         Self::from_text_named(text, format, base_dir, String::from("scenario"))
     }
 
-    fn from_text_named(
-        text: &str,
-        format: Format,
-        base_dir: &Path,
-        name: String,
-    ) -> Result<Scenario> {
+    fn from_text_named(text: &str, format: Format, base_dir: &Path, name: String) -> Result<Scenario> {
         match detect(text, format)? {
             SourceKind::Native => {
                 let file: native::ScenarioFile = text::from_text(text, format)?;
@@ -184,11 +168,8 @@ impl Scenario {
     pub fn save_native(&self, path: impl AsRef<Path>) -> Result<()> {
         let path = path.as_ref();
         let format = Format::from_path(path).ok_or_else(|| {
-            Error::unsupported(
-                "",
-                "cannot tell the output format: use a .yaml, .yml, .json or .toml extension",
-            )
-            .in_file(path)
+            Error::unsupported("", "cannot tell the output format: use a .yaml, .yml, .json or .toml extension")
+                .in_file(path)
         })?;
         let text = self.to_native(format)?;
         std::fs::write(path, text).map_err(|e| Error::io(path, e))
@@ -214,10 +195,7 @@ pub fn detect(text: &str, format: Format) -> Result<SourceKind> {
 /// `split/seq` for `.../split/seq.yaml`: the folder tells GreedyPerspectives
 /// experiments apart, whose files all share four names.
 fn name_of(path: &Path) -> String {
-    let stem = path
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "scenario".into());
+    let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "scenario".into());
     match path.parent().and_then(Path::file_name) {
         Some(dir) => format!("{}/{stem}", dir.to_string_lossy()),
         None => stem,

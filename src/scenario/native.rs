@@ -10,10 +10,10 @@ use serde::{Deserialize, Serialize};
 
 use super::grid::{self, Grid};
 use super::{PlannerSpec, Scenario};
-use crate::error::{Error, Result};
+use crate::error::{Error, ErrorKind, Result};
 use crate::world::{
-    ActorShape, ActorSpec, BoxFaces, Camera, Drone, DronePose, HeightMap, Lattice, MotionLimits,
-    MotionModel, Pose2, Profile, StartHeading, TimeGrid, TrajectoryExtend, World,
+    ActorShape, ActorSpec, BoxFaces, Camera, Drone, DronePose, HeightMap, Lattice, MotionLimits, MotionModel, Pose2,
+    Profile, StartHeading, TimeGrid, TrajectoryExtend, World,
 };
 
 /// The value of the `format` key that marks a native scenario file.
@@ -103,11 +103,7 @@ pub struct HeightMapFile {
     #[serde(default = "one", skip_serializing_if = "is_one")]
     pub height_scale: f64,
     /// Inline grid.
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        serialize_with = "flow_rows_opt"
-    )]
+    #[serde(default, skip_serializing_if = "Option::is_none", serialize_with = "flow_rows_opt")]
     pub heights: Option<Vec<Vec<f64>>>,
     /// Path of a 2-D `.npy` file, relative to the scenario file.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -123,10 +119,7 @@ fn flow<T: Serialize, S: serde::Serializer>(v: &T, s: S) -> std::result::Result<
     serde_saphyr::FlowSeq(v).serialize(s)
 }
 
-fn flow_rows<T: Serialize, S: serde::Serializer>(
-    rows: &[T],
-    s: S,
-) -> std::result::Result<S::Ok, S::Error> {
+fn flow_rows<T: Serialize, S: serde::Serializer>(rows: &[T], s: S) -> std::result::Result<S::Ok, S::Error> {
     s.collect_seq(rows.iter().map(serde_saphyr::FlowSeq))
 }
 
@@ -259,11 +252,7 @@ pub enum ShapeFile {
         #[serde(serialize_with = "flow_rows")]
         triangles: Vec<[u32; 3]>,
         /// Triangle indices per face; one face per triangle when absent.
-        #[serde(
-            default,
-            skip_serializing_if = "Option::is_none",
-            serialize_with = "flow_rows_opt"
-        )]
+        #[serde(default, skip_serializing_if = "Option::is_none", serialize_with = "flow_rows_opt")]
         faces: Option<Vec<Vec<u32>>>,
     },
 }
@@ -371,8 +360,7 @@ impl CameraFile {
 
     /// The block for a camera; the principal point is written only when off-centre.
     pub fn from_camera(c: &Camera) -> Self {
-        let centred =
-            Camera::new(c.focal_px, c.width, c.height, c.tilt).principal_point == c.principal_point;
+        let centred = Camera::new(c.focal_px, c.width, c.height, c.tilt).principal_point == c.principal_point;
         CameraFile {
             focal_px: c.focal_px,
             width: c.width,
@@ -387,11 +375,7 @@ impl ScenarioFile {
     /// Builds the scenario; relative grid paths resolve against `base_dir`.
     pub fn into_scenario(self, base_dir: &Path) -> Result<Scenario> {
         if self.format != FORMAT_TAG {
-            return Err(Error::invalid(
-                "format",
-                &self.format,
-                format!("must be `{FORMAT_TAG}`"),
-            ));
+            return Err(Error::invalid("format", &self.format, format!("must be `{FORMAT_TAG}`")));
         }
         if self.version != SCHEMA_VERSION {
             return Err(Error::unsupported(
@@ -403,33 +387,20 @@ impl ScenarioFile {
                 ),
             ));
         }
-        let map = self
-            .height_map
-            .load(base_dir)
-            .map_err(|e| e.at("height_map"))?;
-        let mut b = World::builder(
-            map,
-            TimeGrid {
-                horizon: self.time.horizon,
-                step: self.time.step,
-            },
-        )
-        .name(self.name.unwrap_or_else(|| "scenario".into()))
-        .profile(match self.profile {
-            ProfileFile::Native => Profile::Native,
-            ProfileFile::GreedyPerspectives => Profile::GreedyPerspectives,
-        })
-        .lattice(self.lattice.into())
-        .render_scale(self.render_scale.unwrap_or(1.0));
+        let map = self.height_map.load(base_dir)?;
+        let mut b = World::builder(map, TimeGrid { horizon: self.time.horizon, step: self.time.step })
+            .name(self.name.unwrap_or_else(|| "scenario".into()))
+            .profile(match self.profile {
+                ProfileFile::Native => Profile::Native,
+                ProfileFile::GreedyPerspectives => Profile::GreedyPerspectives,
+            })
+            .lattice(self.lattice.into())
+            .render_scale(self.render_scale.unwrap_or(1.0));
         for a in self.actors {
             b = b.actor(ActorSpec {
                 name: a.name,
                 shape: a.shape.into_shape(),
-                trajectory: a
-                    .trajectory
-                    .iter()
-                    .map(|&[x, y, yaw]| Pose2::new(x, y, yaw))
-                    .collect(),
+                trajectory: a.trajectory.iter().map(|&[x, y, yaw]| Pose2::new(x, y, yaw)).collect(),
                 extend: match a.extend {
                     ExtendFile::Exact => TrajectoryExtend::Exact,
                     ExtendFile::HoldLast => TrajectoryExtend::HoldLast,
@@ -443,10 +414,7 @@ impl ScenarioFile {
                 name: d.name.unwrap_or_default(),
                 start: DronePose::new(x, y, z, yaw),
                 camera: d.camera.to_camera(),
-                limits: MotionLimits {
-                    max_speed: d.limits.max_speed,
-                    max_yaw_rate: d.limits.max_yaw_rate,
-                },
+                limits: MotionLimits { max_speed: d.limits.max_speed, max_yaw_rate: d.limits.max_yaw_rate },
                 safety_radius: d.safety_radius,
             });
         }
@@ -454,19 +422,14 @@ impl ScenarioFile {
         if let Some(p) = &self.planner {
             p.validate().map_err(|e| e.at("planner"))?;
         }
-        Ok(Scenario {
-            world,
-            planner: self.planner,
-        })
+        Ok(Scenario { world, planner: self.planner })
     }
 
     /// The file for a scenario, with the height map inline (self-contained).
     pub fn from_scenario(s: &Scenario) -> Self {
         let w = &s.world;
         let m = w.map();
-        let heights = (0..m.nx())
-            .map(|i| (0..m.ny()).map(|j| m.height(i, j)).collect())
-            .collect();
+        let heights = (0..m.nx()).map(|i| (0..m.ny()).map(|j| m.height(i, j)).collect()).collect();
         ScenarioFile {
             format: FORMAT_TAG.into(),
             version: SCHEMA_VERSION,
@@ -475,10 +438,7 @@ impl ScenarioFile {
                 Profile::Native => ProfileFile::Native,
                 Profile::GreedyPerspectives => ProfileFile::GreedyPerspectives,
             },
-            time: TimeFile {
-                horizon: w.time().horizon,
-                step: w.time().step,
-            },
+            time: TimeFile { horizon: w.time().horizon, step: w.time().step },
             height_map: HeightMapFile {
                 cell_size: m.cell_size(),
                 origin: m.origin().to_array(),
@@ -508,10 +468,7 @@ impl ScenarioFile {
                     name: Some(d.name.clone()),
                     start: [d.start.x, d.start.y, d.start.z, d.start.yaw],
                     camera: CameraFile::from_camera(&d.camera),
-                    limits: LimitsFile {
-                        max_speed: d.limits.max_speed,
-                        max_yaw_rate: d.limits.max_yaw_rate,
-                    },
+                    limits: LimitsFile { max_speed: d.limits.max_speed, max_yaw_rate: d.limits.max_yaw_rate },
                     safety_radius: d.safety_radius,
                 })
                 .collect(),
@@ -523,12 +480,7 @@ impl ScenarioFile {
 impl ShapeFile {
     fn into_shape(self) -> ActorShape {
         match self {
-            ShapeFile::Box {
-                length,
-                width,
-                height,
-                faces,
-            } => ActorShape::Box {
+            ShapeFile::Box { length, width, height, faces } => ActorShape::Box {
                 length,
                 width,
                 height,
@@ -537,35 +489,16 @@ impl ShapeFile {
                     BoxFacesFile::Triangles => BoxFaces::Triangles,
                 },
             },
-            ShapeFile::Cylinder {
-                sides,
-                radius,
-                height,
-            } => ActorShape::Cylinder {
-                sides,
-                radius,
-                height,
-            },
-            ShapeFile::Mesh {
-                vertices,
-                triangles,
-                faces,
-            } => ActorShape::Mesh {
-                vertices: vertices.into_iter().map(DVec3::from_array).collect(),
-                triangles,
-                faces,
-            },
+            ShapeFile::Cylinder { sides, radius, height } => ActorShape::Cylinder { sides, radius, height },
+            ShapeFile::Mesh { vertices, triangles, faces } => {
+                ActorShape::Mesh { vertices: vertices.into_iter().map(DVec3::from_array).collect(), triangles, faces }
+            }
         }
     }
 
     fn from_shape(s: &ActorShape) -> Self {
         match s {
-            ActorShape::Box {
-                length,
-                width,
-                height,
-                faces,
-            } => ShapeFile::Box {
+            ActorShape::Box { length, width, height, faces } => ShapeFile::Box {
                 length: *length,
                 width: *width,
                 height: *height,
@@ -574,20 +507,10 @@ impl ShapeFile {
                     BoxFaces::Triangles => BoxFacesFile::Triangles,
                 },
             },
-            ActorShape::Cylinder {
-                sides,
-                radius,
-                height,
-            } => ShapeFile::Cylinder {
-                sides: *sides,
-                radius: *radius,
-                height: *height,
-            },
-            ActorShape::Mesh {
-                vertices,
-                triangles,
-                faces,
-            } => ShapeFile::Mesh {
+            ActorShape::Cylinder { sides, radius, height } => {
+                ShapeFile::Cylinder { sides: *sides, radius: *radius, height: *height }
+            }
+            ActorShape::Mesh { vertices, triangles, faces } => ShapeFile::Mesh {
                 vertices: vertices.iter().map(|v| v.to_array()).collect(),
                 triangles: triangles.clone(),
                 faces: faces.clone(),
@@ -597,66 +520,56 @@ impl ShapeFile {
 }
 
 impl HeightMapFile {
+    /// The height map. Errors about this block name `height_map.*` fields;
+    /// errors inside a referenced `.npy` or CSV file name that file and the
+    /// cell as the file shows it.
     fn load(&self, base_dir: &Path) -> Result<HeightMap> {
-        let sources = [
-            self.heights.is_some(),
-            self.npy.is_some(),
-            self.csv.is_some(),
-        ];
+        let here = |e: Error| e.at("height_map");
+        let sources = [self.heights.is_some(), self.npy.is_some(), self.csv.is_some()];
         let count = sources.iter().filter(|&&s| s).count();
         if count != 1 {
-            return Err(Error::invalid(
+            return Err(here(Error::invalid(
                 "",
                 format!("{count} sources"),
                 "give exactly one of `heights`, `npy` or `csv`",
-            ));
+            )));
         }
-        crate::world::check::positive("height_scale", self.height_scale)?;
+        crate::world::check::positive("height_scale", self.height_scale).map_err(here)?;
+        // Missing files are the YAML's fault (the key names them); bad
+        // content is the grid file's.
+        let from_file = |key: &str, path: &Path, grid: Result<Grid>, csv: bool| -> Result<Grid> {
+            let grid = grid.map_err(|e| if e.kind() == ErrorKind::Io { here(e.at(key)) } else { e })?;
+            grid.check_heights(csv).map_err(|e| e.in_file(path))?;
+            Ok(grid)
+        };
         let grid = if let Some(rows) = &self.heights {
             let cols = rows.first().map_or(0, Vec::len);
             if rows.is_empty() || cols == 0 {
-                return Err(Error::invalid(
-                    "heights",
-                    "[]",
-                    "needs at least one row with one value",
-                ));
+                return Err(here(Error::invalid("heights", "[]", "needs at least one row with one value")));
             }
             if let Some((r, row)) = rows.iter().enumerate().find(|(_, row)| row.len() != cols) {
-                return Err(Error::invalid(
+                return Err(here(Error::invalid(
                     format!("heights[{r}]"),
                     format!("{} values", row.len()),
                     format!("expected {cols} like heights[0]"),
-                ));
+                )));
             }
-            Grid {
-                rows: rows.len(),
-                cols,
-                values: rows.concat(),
-            }
+            let grid = Grid { rows: rows.len(), cols, values: rows.concat() };
+            grid.check_heights(false).map_err(|e| here(e.at("heights")))?;
+            grid
         } else if let Some(p) = &self.npy {
-            grid::read_npy(&base_dir.join(p)).map_err(|e| e.at("npy"))?
+            let path = base_dir.join(p);
+            from_file("npy", &path, grid::read_npy(&path), false)?
         } else {
-            let p = self.csv.as_ref().expect("one source");
-            grid::read_csv(&base_dir.join(p), false).map_err(|e| e.at("csv"))?
+            let path = base_dir.join(self.csv.as_ref().expect("one source"));
+            from_file("csv", &path, grid::read_csv(&path, false), true)?
         };
-        grid_to_map(
-            &grid,
-            self.layout,
-            self.cell_size,
-            DVec2::from_array(self.origin),
-            self.height_scale,
-        )
+        grid_to_map(&grid, self.layout, self.cell_size, DVec2::from_array(self.origin), self.height_scale).map_err(here)
     }
 }
 
 /// A grid as a height map: axis order, then scale to metres.
-pub(crate) fn grid_to_map(
-    grid: &Grid,
-    layout: Layout,
-    cell_size: f64,
-    origin: DVec2,
-    scale: f64,
-) -> Result<HeightMap> {
+pub(crate) fn grid_to_map(grid: &Grid, layout: Layout, cell_size: f64, origin: DVec2, scale: f64) -> Result<HeightMap> {
     let (nx, ny) = match layout {
         Layout::Xy => (grid.rows, grid.cols),
         Layout::Yx => (grid.cols, grid.rows),

@@ -102,11 +102,7 @@ impl Face {
             area += 0.5 * c.length();
             n += c;
         }
-        Face {
-            triangles,
-            area,
-            normal: n.normalize_or_zero(),
-        }
+        Face { triangles, area, normal: n.normalize_or_zero() }
     }
 
     /// The triangles, local frame, counter-clockwise seen from outside.
@@ -130,42 +126,21 @@ impl ActorShape {
     /// Checks the dimensions; `field` is the path of the shape for messages.
     pub(crate) fn validate(&self) -> Result<()> {
         match self {
-            ActorShape::Box {
-                length,
-                width,
-                height,
-                ..
-            } => {
+            ActorShape::Box { length, width, height, .. } => {
                 check::positive("length", *length)?;
                 check::positive("width", *width)?;
                 check::positive("height", *height)?;
             }
-            ActorShape::Cylinder {
-                sides,
-                radius,
-                height,
-            } => {
+            ActorShape::Cylinder { sides, radius, height } => {
                 if *sides < 3 || *sides > MAX_CYLINDER_SIDES {
-                    return Err(Error::invalid(
-                        "sides",
-                        sides,
-                        format!("must be within 3..={MAX_CYLINDER_SIDES}"),
-                    ));
+                    return Err(Error::invalid("sides", sides, format!("must be within 3..={MAX_CYLINDER_SIDES}")));
                 }
                 check::positive("radius", *radius)?;
                 check::positive("height", *height)?;
             }
-            ActorShape::Mesh {
-                vertices,
-                triangles,
-                faces,
-            } => {
+            ActorShape::Mesh { vertices, triangles, faces } => {
                 if triangles.is_empty() {
-                    return Err(Error::invalid(
-                        "triangles",
-                        "[]",
-                        "a mesh needs at least one triangle",
-                    ));
+                    return Err(Error::invalid("triangles", "[]", "a mesh needs at least one triangle"));
                 }
                 if triangles.len() > MAX_MESH_TRIANGLES {
                     return Err(Error::invalid(
@@ -185,10 +160,7 @@ impl ActorShape {
                             return Err(Error::invalid(
                                 format!("triangles[{k}][{a}]"),
                                 i,
-                                format!(
-                                    "vertex index out of range (the mesh has {} vertices)",
-                                    vertices.len()
-                                ),
+                                format!("vertex index out of range (the mesh has {} vertices)", vertices.len()),
                             ));
                         }
                     }
@@ -217,10 +189,7 @@ impl ActorShape {
                                 return Err(Error::invalid(
                                     field,
                                     t,
-                                    format!(
-                                        "triangle index out of range (the mesh has {} triangles)",
-                                        triangles.len()
-                                    ),
+                                    format!("triangle index out of range (the mesh has {} triangles)", triangles.len()),
                                 ));
                             };
                             if *slot != usize::MAX {
@@ -249,34 +218,16 @@ impl ActorShape {
     /// The coverage faces of a validated shape, local frame.
     pub(crate) fn faces(&self) -> Vec<Face> {
         match self {
-            ActorShape::Box {
-                length,
-                width,
-                height,
-                faces,
-            } => {
+            ActorShape::Box { length, width, height, faces } => {
                 let (l, w) = (0.5 * length, 0.5 * width);
-                let outline = [
-                    DVec2::new(l, -w),
-                    DVec2::new(l, w),
-                    DVec2::new(-l, w),
-                    DVec2::new(-l, -w),
-                ];
+                let outline = [DVec2::new(l, -w), DVec2::new(l, w), DVec2::new(-l, w), DVec2::new(-l, -w)];
                 let groups = prism(&outline, *height);
                 match faces {
                     BoxFaces::Sides => groups.into_iter().map(Face::new).collect(),
-                    BoxFaces::Triangles => groups
-                        .into_iter()
-                        .flatten()
-                        .map(|t| Face::new(vec![t]))
-                        .collect(),
+                    BoxFaces::Triangles => groups.into_iter().flatten().map(|t| Face::new(vec![t])).collect(),
                 }
             }
-            ActorShape::Cylinder {
-                sides,
-                radius,
-                height,
-            } => {
+            ActorShape::Cylinder { sides, radius, height } => {
                 let n = *sides as usize;
                 let outline: Vec<DVec2> = (0..n)
                     .map(|k| {
@@ -284,24 +235,15 @@ impl ActorShape {
                         DVec2::new(radius * a.cos(), radius * a.sin())
                     })
                     .collect();
-                prism(&outline, *height)
-                    .into_iter()
-                    .map(Face::new)
-                    .collect()
+                prism(&outline, *height).into_iter().map(Face::new).collect()
             }
-            ActorShape::Mesh {
-                vertices,
-                triangles,
-                faces,
-            } => {
+            ActorShape::Mesh { vertices, triangles, faces } => {
                 let tri = |t: &[u32; 3]| t.map(|i| vertices[i as usize]);
                 match faces {
                     None => triangles.iter().map(|t| Face::new(vec![tri(t)])).collect(),
                     Some(faces) => faces
                         .iter()
-                        .map(|f| {
-                            Face::new(f.iter().map(|&t| tri(&triangles[t as usize])).collect())
-                        })
+                        .map(|f| Face::new(f.iter().map(|&t| tri(&triangles[t as usize])).collect()))
                         .collect(),
                 }
             }
@@ -314,10 +256,7 @@ impl ActorShape {
         match self {
             ActorShape::Box { length, width, .. } => 0.5 * length.hypot(*width),
             ActorShape::Cylinder { radius, .. } => *radius,
-            ActorShape::Mesh { vertices, .. } => vertices
-                .iter()
-                .map(|v| v.truncate().length())
-                .fold(0.0, f64::max),
+            ActorShape::Mesh { vertices, .. } => vertices.iter().map(|v| v.truncate().length()).fold(0.0, f64::max),
         }
     }
 
@@ -325,10 +264,7 @@ impl ActorShape {
     pub fn top(&self) -> f64 {
         match self {
             ActorShape::Box { height, .. } | ActorShape::Cylinder { height, .. } => *height,
-            ActorShape::Mesh { vertices, .. } => vertices
-                .iter()
-                .map(|v| v.z)
-                .fold(f64::NEG_INFINITY, f64::max),
+            ActorShape::Mesh { vertices, .. } => vertices.iter().map(|v| v.z).fold(f64::NEG_INFINITY, f64::max),
         }
     }
 }
@@ -340,9 +276,8 @@ fn prism(outline: &[DVec2], height: f64) -> Vec<Vec<[DVec3; 3]>> {
     let n = outline.len();
     let b = |k: usize| outline[k % n].extend(0.0);
     let t = |k: usize| outline[k % n].extend(height);
-    let mut groups: Vec<Vec<[DVec3; 3]>> = (0..n)
-        .map(|k| vec![[b(k), b(k + 1), t(k + 1)], [b(k), t(k + 1), t(k)]])
-        .collect();
+    let mut groups: Vec<Vec<[DVec3; 3]>> =
+        (0..n).map(|k| vec![[b(k), b(k + 1), t(k + 1)], [b(k), t(k + 1), t(k)]]).collect();
     groups.push((1..n - 1).map(|k| [t(0), t(k), t(k + 1)]).collect());
     groups.push((1..n - 1).map(|k| [b(0), b(k + 1), b(k)]).collect());
     groups
@@ -392,10 +327,7 @@ impl Actor {
     /// Face `f`'s triangles in the world at step `t`.
     pub fn world_triangles(&self, f: usize, t: usize) -> impl Iterator<Item = [DVec3; 3]> + '_ {
         let pose = self.pose(t);
-        self.faces[f]
-            .triangles
-            .iter()
-            .map(move |tri| tri.map(|p| pose.transform(p)))
+        self.faces[f].triangles.iter().map(move |tri| tri.map(|p| pose.transform(p)))
     }
 }
 
@@ -409,12 +341,7 @@ mod tests {
 
     #[test]
     fn box_faces_have_the_right_areas_and_outward_normals() {
-        let shape = ActorShape::Box {
-            length: 2.0,
-            width: 1.0,
-            height: 3.0,
-            faces: BoxFaces::Sides,
-        };
+        let shape = ActorShape::Box { length: 2.0, width: 1.0, height: 3.0, faces: BoxFaces::Sides };
         let faces = shape.faces();
         assert_eq!(faces.len(), 6);
         assert!((total_area(&faces) - 2.0 * (2.0 + 6.0 + 3.0)).abs() < 1e-12);
@@ -431,13 +358,7 @@ mod tests {
                 assert!((t[1] - t[0]).cross(t[2] - t[0]).dot(c - centre) > 0.0);
             }
         }
-        let tri = ActorShape::Box {
-            length: 1.0,
-            width: 1.0,
-            height: 2.5,
-            faces: BoxFaces::Triangles,
-        }
-        .faces();
+        let tri = ActorShape::Box { length: 1.0, width: 1.0, height: 2.5, faces: BoxFaces::Triangles }.faces();
         assert_eq!(tri.len(), 12);
         assert!((total_area(&tri) - (4.0 * 2.5 + 2.0)).abs() < 1e-12);
         assert!(tri.iter().all(|f| f.area() > 0.0));
@@ -445,21 +366,14 @@ mod tests {
 
     #[test]
     fn cylinder_faces() {
-        let shape = ActorShape::Cylinder {
-            sides: 6,
-            radius: 1.0,
-            height: 2.0,
-        };
+        let shape = ActorShape::Cylinder { sides: 6, radius: 1.0, height: 2.0 };
         let faces = shape.faces();
         assert_eq!(faces.len(), 8);
         // Regular hexagon of circumradius 1: side length 1, area 3 sqrt(3) / 2.
         assert!((faces[0].area() - 2.0).abs() < 1e-12);
         assert!((faces[6].area() - 1.5 * 3f64.sqrt()).abs() < 1e-12);
         let n0 = faces[0].normal();
-        assert!(
-            (n0 - DVec3::new(30f64.to_radians().cos(), 30f64.to_radians().sin(), 0.0)).length()
-                < 1e-12
-        );
+        assert!((n0 - DVec3::new(30f64.to_radians().cos(), 30f64.to_radians().sin(), 0.0)).length() < 1e-12);
     }
 
     #[test]
@@ -473,35 +387,15 @@ mod tests {
         ok.validate().unwrap();
         assert_eq!(ok.faces().len(), 1);
         assert!((ok.faces()[0].area() - 1.0).abs() < 1e-12);
-        let bad_index = ActorShape::Mesh {
-            vertices: v.clone(),
-            triangles: vec![[0, 1, 7]],
-            faces: None,
-        };
+        let bad_index = ActorShape::Mesh { vertices: v.clone(), triangles: vec![[0, 1, 7]], faces: None };
         assert_eq!(bad_index.validate().unwrap_err().field(), "triangles[0][2]");
-        let degenerate = ActorShape::Mesh {
-            vertices: v.clone(),
-            triangles: vec![[0, 1, 1]],
-            faces: None,
-        };
-        assert!(
-            degenerate
-                .validate()
-                .unwrap_err()
-                .message()
-                .contains("degenerate")
-        );
-        let twice = ActorShape::Mesh {
-            vertices: v.clone(),
-            triangles: vec![[0, 1, 2]],
-            faces: Some(vec![vec![0], vec![0]]),
-        };
+        let degenerate = ActorShape::Mesh { vertices: v.clone(), triangles: vec![[0, 1, 1]], faces: None };
+        assert!(degenerate.validate().unwrap_err().message().contains("degenerate"));
+        let twice =
+            ActorShape::Mesh { vertices: v.clone(), triangles: vec![[0, 1, 2]], faces: Some(vec![vec![0], vec![0]]) };
         assert_eq!(twice.validate().unwrap_err().field(), "faces[1][0]");
-        let orphan = ActorShape::Mesh {
-            vertices: v,
-            triangles: vec![[0, 1, 2], [0, 1, 3]],
-            faces: Some(vec![vec![1]]),
-        };
+        let orphan =
+            ActorShape::Mesh { vertices: v, triangles: vec![[0, 1, 2], [0, 1, 3]], faces: Some(vec![vec![1]]) };
         assert!(orphan.validate().is_err());
     }
 

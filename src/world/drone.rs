@@ -52,13 +52,7 @@ pub const MAX_IMAGE_SIDE: u32 = 1 << 16;
 impl Camera {
     /// A camera with the principal point at the image centre.
     pub fn new(focal_px: f64, width: u32, height: u32, tilt: f64) -> Self {
-        Camera {
-            focal_px,
-            width,
-            height,
-            principal_point: DVec2::new(width as f64 / 2.0, height as f64 / 2.0),
-            tilt,
-        }
+        Camera { focal_px, width, height, principal_point: DVec2::new(width as f64 / 2.0, height as f64 / 2.0), tilt }
     }
 
     /// Vertical field of view in radians (for a centred principal point).
@@ -75,25 +69,11 @@ impl Camera {
         check::positive("focal_px", self.focal_px)?;
         for (name, v) in [("width", self.width), ("height", self.height)] {
             if v == 0 || v > MAX_IMAGE_SIDE {
-                return Err(Error::invalid(
-                    name,
-                    v,
-                    format!("must be within 1..={MAX_IMAGE_SIDE} pixels"),
-                ));
+                return Err(Error::invalid(name, v, format!("must be within 1..={MAX_IMAGE_SIDE} pixels")));
             }
         }
-        check::in_range(
-            "principal_point[0]",
-            self.principal_point.x,
-            0.0,
-            self.width as f64,
-        )?;
-        check::in_range(
-            "principal_point[1]",
-            self.principal_point.y,
-            0.0,
-            self.height as f64,
-        )?;
+        check::in_range("principal_point[0]", self.principal_point.x, 0.0, self.width as f64)?;
+        check::in_range("principal_point[1]", self.principal_point.y, 0.0, self.height as f64)?;
         check::in_range("tilt", self.tilt, 0.0, std::f64::consts::PI)?;
         Ok(())
     }

@@ -19,34 +19,24 @@ pub struct HeightMap {
     heights: Vec<f64>,
 }
 
+/// Smallest accepted cell side in metres (a micrometre): below it a value is
+/// a unit error, not a set.
+pub const MIN_CELL_SIZE: f64 = 1e-6;
+
 /// Largest accepted side in cells; larger maps are almost surely a unit error
 /// and would make the lattice unwieldy.
 pub const MAX_MAP_SIDE: usize = 1 << 14;
 
 impl HeightMap {
     /// Validates and builds a height map. `heights` is x-major, metres, `>= 0`.
-    pub fn new(
-        nx: usize,
-        ny: usize,
-        cell_size: f64,
-        origin: DVec2,
-        heights: Vec<f64>,
-    ) -> Result<Self> {
+    pub fn new(nx: usize, ny: usize, cell_size: f64, origin: DVec2, heights: Vec<f64>) -> Result<Self> {
         if nx == 0 || nx > MAX_MAP_SIDE {
-            return Err(Error::invalid(
-                "nx",
-                nx,
-                format!("must be within 1..={MAX_MAP_SIDE} cells"),
-            ));
+            return Err(Error::invalid("nx", nx, format!("must be within 1..={MAX_MAP_SIDE} cells")));
         }
         if ny == 0 || ny > MAX_MAP_SIDE {
-            return Err(Error::invalid(
-                "ny",
-                ny,
-                format!("must be within 1..={MAX_MAP_SIDE} cells"),
-            ));
+            return Err(Error::invalid("ny", ny, format!("must be within 1..={MAX_MAP_SIDE} cells")));
         }
-        check::positive("cell_size", cell_size)?;
+        check::in_range("cell_size", cell_size, MIN_CELL_SIZE, 1e6)?;
         check::finite("origin[0]", origin.x)?;
         check::finite("origin[1]", origin.y)?;
         if heights.len() != nx * ny {
@@ -60,13 +50,7 @@ impl HeightMap {
             let field = format!("heights[{}][{}]", k / ny, k % ny);
             check::non_negative(&field, h)?;
         }
-        Ok(HeightMap {
-            nx,
-            ny,
-            cell_size,
-            origin,
-            heights,
-        })
+        Ok(HeightMap { nx, ny, cell_size, origin, heights })
     }
 
     /// A flat map (all heights 0).
@@ -163,7 +147,7 @@ mod tests {
     #[test]
     fn cells_and_obstacles() {
         let mut h = vec![0.0; 6];
-        h[1 * 3 + 2] = 5.0;
+        h[3 + 2] = 5.0; // cell (1, 2) with ny = 3
         let m = HeightMap::new(2, 3, 2.0, DVec2::new(-1.0, 0.0), h).unwrap();
         assert_eq!(m.height(1, 2), 5.0);
         assert_eq!(m.cell_at(-1.0, 0.0), Some((0, 0)));

@@ -19,7 +19,7 @@ mod heightmap;
 
 pub use actor::{Actor, ActorShape, BoxFaces, Face, MAX_CYLINDER_SIDES, MAX_MESH_TRIANGLES, Pose2};
 pub use drone::{Camera, Drone, DronePose, MAX_IMAGE_SIDE, MotionLimits};
-pub use heightmap::{HeightMap, MAX_MAP_SIDE};
+pub use heightmap::{HeightMap, MAX_MAP_SIDE, MIN_CELL_SIZE};
 
 use std::f64::consts::TAU;
 
@@ -200,10 +200,7 @@ impl World {
     /// Lattice start state `(i, j, heading)` of drone `d`.
     pub fn start_state(&self, d: usize) -> (usize, usize, u32) {
         let s = self.drones[d].start;
-        let (i, j) = self
-            .map
-            .cell_at(s.x, s.y)
-            .expect("validated: drone starts on the map");
+        let (i, j) = self.map.cell_at(s.x, s.y).expect("validated: drone starts on the map");
         (i, j, self.lattice.heading_of(s.yaw))
     }
 
@@ -226,9 +223,9 @@ impl World {
         let mut w = self.clone();
         for (d, (drone, start)) in w.drones.iter_mut().zip(starts).enumerate() {
             drone.start = *start;
-            validate_drone(&self.map, &self.actors, drone)
-                .map_err(|e| e.at(&format!("drones[{d}]")))?;
+            validate_drone(&self.map, &self.actors, drone).map_err(|e| e.at(&format!("drones[{d}]")))?;
         }
+        check_drone_separation(&w.drones)?;
         Ok(w)
     }
 }
@@ -325,16 +322,7 @@ impl WorldBuilder {
     /// Validates every field and builds the world. Errors name the field path
     /// (`drones[2].camera.focal_px`) and the value.
     pub fn build(self) -> Result<World> {
-        let WorldBuilder {
-            name,
-            profile,
-            map,
-            time,
-            lattice,
-            render_scale,
-            actors,
-            drones,
-        } = self;
+        let WorldBuilder { name, profile, map, time, lattice, render_scale, actors, drones } = self;
         if time.horizon == 0 || time.horizon > MAX_HORIZON {
             return Err(Error::invalid(
                 "time.horizon",
@@ -345,25 +333,15 @@ impl WorldBuilder {
         check::positive("time.step", time.step)?;
         lattice.validate()?;
         if !(render_scale.is_finite() && render_scale > 0.0 && render_scale <= 1.0) {
-            return Err(Error::invalid(
-                "render_scale",
-                render_scale,
-                "must be within (0, 1]",
-            ));
+            return Err(Error::invalid("render_scale", render_scale, "must be within (0, 1]"));
         }
         if actors.is_empty() {
-            return Err(Error::invalid(
-                "actors",
-                "[]",
-                "a world needs at least one actor",
-            ));
+            return Err(Error::invalid("actors", "[]", "a world needs at least one actor"));
         }
         let actors = actors
             .into_iter()
             .enumerate()
-            .map(|(a, spec)| {
-                build_actor(a, spec, time.horizon).map_err(|e| e.at(&format!("actors[{a}]")))
-            })
+            .map(|(a, spec)| build_actor(a, spec, &map, time.horizon).map_err(|e| e.at(&format!("actors[{a}]"))))
             .collect::<Result<Vec<_>>>()?;
         let drones = drones
             .into_iter()
@@ -376,32 +354,28 @@ impl WorldBuilder {
                 Ok(drone)
             })
             .collect::<Result<Vec<_>>>()?;
-        Ok(World {
-            name,
-            profile,
-            map,
-            time,
-            lattice,
-            render_scale,
-            actors,
-            drones,
-        })
+        check_drone_separation(&drones)?;
+        Ok(World { name, profile, map, time, lattice, render_scale, actors, drones })
     }
 }
 
-fn build_actor(a: usize, spec: ActorSpec, horizon: usize) -> Result<Actor> {
+fn build_actor(a: usize, spec: ActorSpec, map: &HeightMap, horizon: usize) -> Result<Actor> {
     spec.shape.validate().map_err(|e| e.at("shape"))?;
     let mut trajectory = spec.trajectory;
     if trajectory.is_empty() {
-        return Err(Error::invalid(
-            "trajectory",
-            "[]",
-            format!("needs one pose per time step ({horizon})"),
-        ));
+        return Err(Error::invalid("trajectory", "[]", format!("needs one pose per time step ({horizon})")));
     }
     for (k, p) in trajectory.iter().enumerate() {
         for (c, v) in [p.x, p.y, p.yaw].into_iter().enumerate() {
             check::finite(&format!("trajectory[{k}][{c}]"), v)?;
+        }
+        if map.cell_at(p.x, p.y).is_none() {
+            let (lo, hi) = map.extent();
+            return Err(Error::invalid(
+                format!("trajectory[{k}]"),
+                format!("({}, {})", p.x, p.y),
+                format!("outside the map (x in [{}, {}), y in [{}, {}))", lo.x, hi.x, lo.y, hi.y),
+            ));
         }
     }
     match (trajectory.len().cmp(&horizon), spec.extend) {
@@ -414,9 +388,7 @@ fn build_actor(a: usize, spec: ActorSpec, horizon: usize) -> Result<Actor> {
             return Err(Error::invalid(
                 "trajectory",
                 format!("{} poses", trajectory.len()),
-                format!(
-                    "shorter than the horizon ({horizon} steps); set `extend: hold_last` to hold the last pose"
-                ),
+                format!("shorter than the horizon ({horizon} steps); set `extend: hold_last` to hold the last pose"),
             ));
         }
         (std::cmp::Ordering::Greater, _) => {
@@ -437,6 +409,25 @@ fn build_actor(a: usize, spec: ActorSpec, horizon: usize) -> Result<Actor> {
     })
 }
 
+/// Drones with safety radii must not start inside each other's (drones
+/// without one, like the reference's, may share a start cell).
+fn check_drone_separation(drones: &[Drone]) -> Result<()> {
+    for (d, a) in drones.iter().enumerate() {
+        for (e, b) in drones.iter().enumerate().skip(d + 1) {
+            let clearance = a.safety_radius + b.safety_radius;
+            let dist = (a.start.x - b.start.x).hypot(a.start.y - b.start.y);
+            if clearance > 0.0 && dist < clearance && (a.start.z - b.start.z).abs() < clearance {
+                return Err(Error::invalid(
+                    format!("drones[{e}].start"),
+                    format!("({}, {}, {})", b.start.x, b.start.y, b.start.z),
+                    format!("{dist:.3} m from drones[{d}], inside their safety distance {clearance} m"),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
 fn validate_drone(map: &HeightMap, actors: &[Actor], drone: &Drone) -> Result<()> {
     let s = drone.start;
     for (c, v) in [s.x, s.y, s.z, s.yaw].into_iter().enumerate() {
@@ -448,10 +439,7 @@ fn validate_drone(map: &HeightMap, actors: &[Actor], drone: &Drone) -> Result<()
         return Err(Error::invalid(
             "start",
             format!("({}, {})", s.x, s.y),
-            format!(
-                "outside the map (x in [{}, {}), y in [{}, {}))",
-                lo.x, hi.x, lo.y, hi.y
-            ),
+            format!("outside the map (x in [{}, {}), y in [{}, {}))", lo.x, hi.x, lo.y, hi.y),
         ));
     };
     if map.is_obstacle(i, j, s.z) {
@@ -475,9 +463,7 @@ fn validate_drone(map: &HeightMap, actors: &[Actor], drone: &Drone) -> Result<()
             return Err(Error::invalid(
                 "start",
                 format!("({}, {})", s.x, s.y),
-                format!(
-                    "{dist:.3} m from actors[{a}] at t = 0, inside the safety distance {clearance} m"
-                ),
+                format!("{dist:.3} m from actors[{a}] at t = 0, inside the safety distance {clearance} m"),
             ));
         }
     }
@@ -492,35 +478,21 @@ mod tests {
         let mut h = vec![0.0; 25];
         h[2 * 5 + 2] = 6.0;
         let map = HeightMap::new(5, 5, 1.0, glam::DVec2::ZERO, h).unwrap();
-        World::builder(
-            map,
-            TimeGrid {
-                horizon: 3,
-                step: 0.5,
-            },
-        )
-        .actor(ActorSpec {
-            name: None,
-            shape: ActorShape::Box {
-                length: 1.0,
-                width: 1.0,
-                height: 2.0,
-                faces: BoxFaces::Sides,
-            },
-            trajectory: vec![Pose2::new(1.5, 1.5, 0.0); 3],
-            extend: TrajectoryExtend::Exact,
-            safety_radius: 0.5,
-        })
-        .drone(Drone {
-            name: String::new(),
-            start: DronePose::new(4.5, 4.5, 5.0, 0.0),
-            camera: Camera::new(500.0, 640, 480, 1.4),
-            limits: MotionLimits {
-                max_speed: 1.0,
-                max_yaw_rate: 1.0,
-            },
-            safety_radius: 0.3,
-        })
+        World::builder(map, TimeGrid { horizon: 3, step: 0.5 })
+            .actor(ActorSpec {
+                name: None,
+                shape: ActorShape::Box { length: 1.0, width: 1.0, height: 2.0, faces: BoxFaces::Sides },
+                trajectory: vec![Pose2::new(1.5, 1.5, 0.0); 3],
+                extend: TrajectoryExtend::Exact,
+                safety_radius: 0.5,
+            })
+            .drone(Drone {
+                name: String::new(),
+                start: DronePose::new(4.5, 4.5, 5.0, 0.0),
+                camera: Camera::new(500.0, 640, 480, 1.4),
+                limits: MotionLimits { max_speed: 1.0, max_yaw_rate: 1.0 },
+                safety_radius: 0.3,
+            })
     }
 
     #[test]
@@ -535,9 +507,7 @@ mod tests {
     #[test]
     fn drone_inside_obstacle_is_rejected() {
         let w = tiny().build().unwrap();
-        let e = w
-            .with_drone_starts(&[DronePose::new(2.5, 2.5, 5.0, 0.0)])
-            .unwrap_err();
+        let e = w.with_drone_starts(&[DronePose::new(2.5, 2.5, 5.0, 0.0)]).unwrap_err();
         assert_eq!(e.field(), "drones[0].start");
         assert!(e.message().contains("inside an obstacle"), "{e}");
         assert!(
@@ -546,12 +516,26 @@ mod tests {
                 .message()
                 .contains("outside the map")
         );
-        assert!(
-            w.with_drone_starts(&[DronePose::new(1.6, 1.6, 5.0, 0.0)])
-                .unwrap_err()
-                .message()
-                .contains("safety")
-        );
+        assert!(w.with_drone_starts(&[DronePose::new(1.6, 1.6, 5.0, 0.0)]).unwrap_err().message().contains("safety"));
+    }
+
+    #[test]
+    fn actors_stay_on_the_map_and_drones_apart() {
+        let mut b = tiny();
+        b.actors[0].trajectory[2] = Pose2::new(5.5, 1.0, 0.0);
+        let e = b.build().unwrap_err();
+        assert_eq!(e.field(), "actors[0].trajectory[2]");
+        assert!(e.message().contains("outside the map"), "{e}");
+        let mut b = tiny();
+        let second = b.drones[0].clone();
+        b = b.drone(second);
+        let e = b.clone().build().unwrap_err();
+        assert_eq!(e.field(), "drones[1].start");
+        // Without safety radii (the reference's drones) a shared start is allowed.
+        for d in &mut b.drones {
+            d.safety_radius = 0.0;
+        }
+        assert!(b.build().is_ok());
     }
 
     #[test]
@@ -563,8 +547,10 @@ mod tests {
             motion: MotionModel::OneCell,
         };
         assert_eq!(l.heading_of(-1.0), 7);
-        assert_eq!(l.heading_of(3.1415), 3);
-        assert_eq!(l.heading_of(-3.1415), 5);
+        // The corpus writes pi as 3.1415: just below 4 steps, so heading 3.
+        let corpus_pi = 31415.0 / 10000.0;
+        assert_eq!(l.heading_of(corpus_pi), 3);
+        assert_eq!(l.heading_of(-corpus_pi), 5);
         assert_eq!(l.heading_of(0.7), 0);
         l.start_heading = StartHeading::Nearest;
         assert_eq!(l.heading_of(0.7), 1);

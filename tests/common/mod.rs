@@ -7,9 +7,9 @@ use std::path::PathBuf;
 /// beside the repository (where CI has it). A missing corpus fails the test:
 /// it must not pass by skipping.
 pub fn corpus_dir() -> PathBuf {
-    let dir = std::env::var_os("VP4D_CORPUS").map(PathBuf::from).unwrap_or_else(|| {
-        PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/corpus/greedy-perspectives"))
-    });
+    let dir = std::env::var_os("VP4D_CORPUS")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/corpus/greedy-perspectives")));
     assert!(
         dir.join("split/seq.yaml").is_file(),
         "GreedyPerspectives corpus not found at {} (set VP4D_CORPUS)",

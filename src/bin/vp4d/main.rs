@@ -10,11 +10,7 @@ use vp4d::Scenario;
 use vp4d::world::{ActorShape, MotionModel, Profile, StartHeading};
 
 #[derive(Parser)]
-#[command(
-    name = "vp4d",
-    version,
-    about = "Occlusion-aware multi-drone view planning for 4D capture"
-)]
+#[command(name = "vp4d", version, about = "Occlusion-aware multi-drone view planning for 4D capture")]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -120,39 +116,17 @@ fn summary(s: &Scenario) -> String {
     altitudes.sort_by(f64::total_cmp);
     altitudes.dedup();
     for z in altitudes {
-        let _ = writeln!(
-            out,
-            "obstacles {} cells at or above {z} m (drone altitude)",
-            m.obstacle_count(z)
-        );
+        let _ = writeln!(out, "obstacles {} cells at or above {z} m (drone altitude)", m.obstacle_count(z));
     }
     let t = w.time();
-    let _ = writeln!(
-        out,
-        "time      {} steps of {} s ({:.2} s)",
-        t.horizon,
-        t.step,
-        t.horizon as f64 * t.step
-    );
-    let _ = writeln!(
-        out,
-        "actors    {} with {} faces in all",
-        w.actors().len(),
-        w.face_count()
-    );
+    let _ = writeln!(out, "time      {} steps of {} s ({:.2} s)", t.horizon, t.step, t.horizon as f64 * t.step);
+    let _ = writeln!(out, "actors    {} with {} faces in all", w.actors().len(), w.face_count());
     for a in w.actors() {
         let shape = match a.shape() {
-            ActorShape::Box {
-                length,
-                width,
-                height,
-                ..
-            } => format!("box {length} x {width} x {height} m"),
-            ActorShape::Cylinder {
-                sides,
-                radius,
-                height,
-            } => format!("{sides}-sided cylinder r {radius} m, h {height} m"),
+            ActorShape::Box { length, width, height, .. } => format!("box {length} x {width} x {height} m"),
+            ActorShape::Cylinder { sides, radius, height } => {
+                format!("{sides}-sided cylinder r {radius} m, h {height} m")
+            }
             ActorShape::Mesh { triangles, .. } => format!("mesh of {} triangles", triangles.len()),
         };
         let (p0, p1) = (a.pose(0), a.pose(t.horizon - 1));
@@ -209,11 +183,7 @@ fn summary(s: &Scenario) -> String {
             "planner   {:?}, {} iteration(s), inter-robot constraints {}",
             p.method,
             p.iterations,
-            if p.inter_robot_constraints {
-                "on"
-            } else {
-                "off"
-            }
+            if p.inter_robot_constraints { "on" } else { "off" }
         );
     }
     out
