@@ -90,6 +90,12 @@ impl Error {
         self
     }
 
+    /// Replaces the reason.
+    pub(crate) fn with_message(mut self, message: String) -> Self {
+        self.message = message;
+        self
+    }
+
     /// The coarse kind.
     pub fn kind(&self) -> ErrorKind {
         self.kind

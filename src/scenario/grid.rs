@@ -10,6 +10,9 @@ pub(crate) struct Grid {
     pub rows: usize,
     pub cols: usize,
     pub values: Vec<f64>,
+    /// For CSV grids, the file line of each row (comments and blank lines
+    /// skipped), so that messages point where an editor does.
+    pub lines: Option<Vec<usize>>,
 }
 
 impl Grid {
@@ -24,7 +27,11 @@ impl Grid {
         for (k, &v) in self.values.iter().enumerate() {
             if !(v.is_finite() && v >= 0.0) {
                 let (r, c) = (k / self.cols, k % self.cols);
-                let field = if csv_style { format!("row {}, column {}", r + 1, c + 1) } else { format!("[{r}][{c}]") };
+                let field = match (&self.lines, csv_style) {
+                    (Some(lines), true) => format!("row {}, column {}", lines[r], c + 1),
+                    (None, true) => format!("row {}, column {}", r + 1, c + 1),
+                    _ => format!("[{r}][{c}]"),
+                };
                 return Err(Error::invalid(field, v, "a height must be a finite number >= 0"));
             }
         }
@@ -112,7 +119,7 @@ pub(crate) fn npy_from_bytes(bytes: &[u8]) -> Result<Grid> {
     if rows == 0 || cols == 0 {
         return Err(Error::invalid("shape", format!("{shape:?}"), "the array is empty"));
     }
-    Ok(Grid { rows, cols, values })
+    Ok(Grid { rows, cols, values, lines: None })
 }
 
 /// Reads CSV rows of numbers, whitespace around cells allowed, `#` comments
@@ -135,6 +142,7 @@ pub(crate) fn csv_from_str(text: &str, header_allowed: bool) -> Result<Grid> {
     let mut values = Vec::new();
     let mut cols = 0usize;
     let mut rows = 0usize;
+    let mut lines = Vec::new();
     for (k, record) in reader.records().enumerate() {
         let record = record.map_err(|e| Error::parse("", format!("malformed CSV: {e}")))?;
         let line = record.position().map_or(k + 1, |p| p.line() as usize);
@@ -159,12 +167,13 @@ pub(crate) fn csv_from_str(text: &str, header_allowed: bool) -> Result<Grid> {
             })?;
             values.push(v);
         }
+        lines.push(line);
         rows += 1;
     }
     if rows == 0 {
         return Err(Error::invalid("", "no rows", "the CSV file holds no numbers"));
     }
-    Ok(Grid { rows, cols, values })
+    Ok(Grid { rows, cols, values, lines: Some(lines) })
 }
 
 #[cfg(test)]

@@ -178,7 +178,11 @@ impl Scenario {
 
 /// Which family a text belongs to, without building anything.
 pub fn detect(text: &str, format: Format) -> Result<SourceKind> {
-    let probe: Probe = text::from_text(text, format)?;
+    // The probe's type name must not leak into messages: say what a user wrote wrong.
+    let probe: Probe = text::from_text(text, format).map_err(|e| {
+        let m = e.message().replace("struct Probe", "a mapping of scenario keys");
+        e.with_message(m)
+    })?;
     match (probe.format.is_some(), probe.planner.is_some()) {
         (true, _) => Ok(SourceKind::Native),
         (false, true) => Ok(SourceKind::GreedyPerspectives),

@@ -554,7 +554,7 @@ impl HeightMapFile {
                     format!("expected {cols} like heights[0]"),
                 )));
             }
-            let grid = Grid { rows: rows.len(), cols, values: rows.concat() };
+            let grid = Grid { rows: rows.len(), cols, values: rows.concat(), lines: None };
             grid.check_heights(false).map_err(|e| here(e.at("heights")))?;
             grid
         } else if let Some(p) = &self.npy {
