@@ -8,11 +8,15 @@
 //! - [`world`]: the immutable world model (height map, actors, drones, time).
 //! - [`scenario`]: loading and saving scenario files (native YAML/JSON/TOML,
 //!   GreedyPerspectives import).
+//! - [`coverage`]: occlusion-aware pixel counts per actor face (PPA).
+//! - [`plan`]: the drone lattice and the planners.
 //! - [`error`]: the one error type; every message names file, field and value.
 
 #![warn(missing_docs)]
 
+pub mod coverage;
 pub mod error;
+pub mod plan;
 pub mod scenario;
 pub mod world;
 

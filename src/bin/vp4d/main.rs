@@ -35,6 +35,11 @@ enum Command {
         #[command(flatten)]
         starts: StartsArgs,
     },
+    /// Measure performance (prints a table).
+    Bench {
+        #[command(subcommand)]
+        what: BenchWhat,
+    },
     /// Convert a scenario (e.g. a GreedyPerspectives file) into a native scenario file.
     Convert {
         /// Scenario file to read.
@@ -44,6 +49,27 @@ enum Command {
         to: PathBuf,
         #[command(flatten)]
         starts: StartsArgs,
+    },
+}
+
+#[derive(Subcommand)]
+enum BenchWhat {
+    /// Pixel-density queries per second over every distinct reachable lattice view.
+    Coverage {
+        /// Scenario file.
+        file: PathBuf,
+        /// Render scale in (0, 1]; default: the world's (0.1 on GreedyPerspectives worlds).
+        #[arg(long)]
+        render_scale: Option<f64>,
+        /// Threads for the parallel run (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Renderer: fast (default) or reference.
+        #[arg(long, default_value = "fast")]
+        renderer: String,
+        /// Time each configuration at least this long, seconds.
+        #[arg(long, default_value_t = 2.0)]
+        seconds: f64,
     },
 }
 
@@ -72,6 +98,9 @@ fn run(command: Command) -> vp4d::Result<()> {
             let s = load(&file, &starts)?;
             print!("{}", summary(&s));
             Ok(())
+        }
+        Command::Bench { what: BenchWhat::Coverage { file, render_scale, threads, renderer, seconds } } => {
+            bench_coverage(&file, render_scale, threads, &renderer, seconds)
         }
         Command::Convert { file, to, starts } => {
             let s = load(&file, &starts)?;
@@ -187,4 +216,35 @@ fn summary(s: &Scenario) -> String {
         );
     }
     out
+}
+
+fn bench_coverage(file: &Path, scale: Option<f64>, threads: Option<usize>, renderer: &str, seconds: f64) -> vp4d::Result<()> {
+    use std::time::Instant;
+    use vp4d::coverage::{CoverageEngine, CoverageOptions, Renderer};
+    let renderer = match renderer {
+        "fast" => Renderer::Fast,
+        "reference" => Renderer::Reference,
+        other => return Err(vp4d::Error::invalid("--renderer", other, "expected fast or reference")),
+    };
+    let s = Scenario::load(file)?;
+    let views = vp4d::plan::lattice::distinct_views(&s.world);
+    let cores = threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    println!("scenario {}: {} distinct reachable views", s.world.name(), views.len());
+    println!("{:<10} {:>8} {:>12} {:>14} {:>12}", "threads", "scale", "queries/s", "queries/s/core", "us/query");
+    for n in [1, cores] {
+        let opts = CoverageOptions { render_scale: scale, renderer, threads: Some(n), ..Default::default() };
+        let engine = CoverageEngine::new(&s.world, opts)?;
+        let start = Instant::now();
+        let mut done = 0usize;
+        while start.elapsed().as_secs_f64() < seconds {
+            let images = engine.query_many(&views)?;
+            done += images.len();
+        }
+        let rate = done as f64 / start.elapsed().as_secs_f64();
+        println!("{:<10} {:>8} {:>12.0} {:>14.0} {:>12.2}", n, engine.render_scale(), rate, rate / n as f64, 1e6 / rate * n as f64);
+        if cores == 1 {
+            break;
+        }
+    }
+    Ok(())
 }

@@ -1,0 +1,317 @@
+//! Occlusion-aware pixel-density queries (thesis 3.4.3, 3.5.1): how many
+//! pixels of each actor face a camera at a pose sees at a time step, through
+//! the height map's boxes and the other actors, and the pixel density
+//! PPA = pixels / face area (px/m²).
+//!
+//! Two renderers share one rasteriser ([`raster`]): the **reference**
+//! draws every occluding cell and actor triangle into a full-frame z-buffer
+//! (simple, kept as the test oracle), the **fast** path (the default) works
+//! only inside the actors' projected footprints and draws only the cells that
+//! can stand between the camera and an actor. Both give identical counts.
+//!
+//! Counts are reported at full resolution: rendering at `render_scale` s,
+//! every render pixel stands for 1/s² camera pixels.
+
+mod camera;
+mod raster;
+mod render;
+mod scene;
+
+pub use camera::{DEFAULT_FAR, DEFAULT_NEAR, View};
+pub use render::{BACKGROUND, OCCLUDER};
+
+use std::sync::Arc;
+
+use rayon::prelude::*;
+
+use crate::error::{Error, Result};
+use crate::world::{Camera, DronePose, World, check};
+
+/// Which renderer answers queries.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Renderer {
+    /// Footprint-restricted rendering (default).
+    #[default]
+    Fast,
+    /// Full-frame z-buffer over everything (the oracle; slower).
+    Reference,
+}
+
+/// Options of a [`CoverageEngine`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CoverageOptions {
+    /// Render scale in (0, 1]; `None` takes the world's default (0.1 on
+    /// GreedyPerspectives worlds, as the reference renders 400 x 300).
+    pub render_scale: Option<f64>,
+    /// Near plane, metres.
+    pub near: f64,
+    /// Far plane, metres.
+    pub far: f64,
+    /// Renderer.
+    pub renderer: Renderer,
+    /// Worker threads for batches: `None` uses rayon's global pool, `Some(0)`
+    /// or `Some(1)` only the caller's thread, `Some(n)` a pool of `n` threads.
+    pub threads: Option<usize>,
+}
+
+impl Default for CoverageOptions {
+    fn default() -> Self {
+        CoverageOptions {
+            render_scale: None,
+            near: DEFAULT_NEAR,
+            far: DEFAULT_FAR,
+            renderer: Renderer::Fast,
+            threads: None,
+        }
+    }
+}
+
+/// Face indexing shared by all images of an engine.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FaceLayout {
+    /// `offsets[a]..offsets[a + 1]` are actor `a`'s global face indices.
+    pub offsets: Vec<usize>,
+    /// Area of every face, m², by global index.
+    pub areas: Vec<f64>,
+}
+
+impl FaceLayout {
+    fn new(world: &World) -> FaceLayout {
+        let mut offsets = vec![0];
+        let mut areas = Vec::new();
+        for a in world.actors() {
+            areas.extend(a.faces().iter().map(|f| f.area()));
+            offsets.push(areas.len());
+        }
+        FaceLayout { offsets, areas }
+    }
+
+    /// `(actor, face)` of a global face index.
+    pub fn locate(&self, global: usize) -> (usize, usize) {
+        let a = self.offsets.partition_point(|&o| o <= global) - 1;
+        (a, global - self.offsets[a])
+    }
+}
+
+/// One face's share of a view.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FaceCoverage {
+    /// Actor index.
+    pub actor: usize,
+    /// Face index within the actor.
+    pub face: usize,
+    /// Pixels at full resolution.
+    pub pixels: f64,
+    /// Pixels per square metre of face.
+    pub ppa: f64,
+}
+
+/// The result of one query: pixels per face.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CoverageImage {
+    counts: Vec<u32>,
+    pixel_weight: f64,
+    layout: Arc<FaceLayout>,
+}
+
+impl CoverageImage {
+    /// Render pixels per global face (before scaling to full resolution).
+    pub fn raw_counts(&self) -> &[u32] {
+        &self.counts
+    }
+
+    /// Full-resolution pixels per render pixel (1 / scale²).
+    pub fn pixel_weight(&self) -> f64 {
+        self.pixel_weight
+    }
+
+    /// The face indexing.
+    pub fn layout(&self) -> &FaceLayout {
+        &self.layout
+    }
+
+    /// Full-resolution pixels of global face `g`.
+    pub fn pixels(&self, g: usize) -> f64 {
+        self.counts[g] as f64 * self.pixel_weight
+    }
+
+    /// PPA (px/m²) of global face `g`.
+    pub fn ppa(&self, g: usize) -> f64 {
+        self.pixels(g) / self.layout.areas[g]
+    }
+
+    /// Full-resolution pixels of face `face` of actor `actor`.
+    pub fn face_pixels(&self, actor: usize, face: usize) -> f64 {
+        self.pixels(self.layout.offsets[actor] + face)
+    }
+
+    /// Full-resolution pixels over all faces of `actor`.
+    pub fn actor_pixels(&self, actor: usize) -> f64 {
+        let r = self.layout.offsets[actor]..self.layout.offsets[actor + 1];
+        self.counts[r].iter().map(|&c| c as u64).sum::<u64>() as f64 * self.pixel_weight
+    }
+
+    /// Full-resolution pixels over all faces.
+    pub fn total_pixels(&self) -> f64 {
+        self.counts.iter().map(|&c| c as u64).sum::<u64>() as f64 * self.pixel_weight
+    }
+
+    /// Every face in global order (zeros included).
+    pub fn faces(&self) -> impl Iterator<Item = FaceCoverage> + '_ {
+        (0..self.counts.len()).map(|g| {
+            let (actor, face) = self.layout.locate(g);
+            FaceCoverage { actor, face, pixels: self.pixels(g), ppa: self.ppa(g) }
+        })
+    }
+}
+
+/// One query of a batch.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Query {
+    /// The camera.
+    pub camera: Camera,
+    /// Where the drone is.
+    pub pose: DronePose,
+    /// Time step.
+    pub t: usize,
+}
+
+/// A full-frame image of face ids, for people (see [`CoverageEngine::id_image`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct IdImage {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// Row-major owner per pixel: a global face index, [`OCCLUDER`] or [`BACKGROUND`].
+    pub owners: Vec<u32>,
+}
+
+/// Answers pixel-density queries on one world. Immutable and `Sync`: share it
+/// between threads.
+#[derive(Debug)]
+pub struct CoverageEngine {
+    scene: scene::Scene,
+    layout: Arc<FaceLayout>,
+    options: CoverageOptions,
+    scale: f64,
+    horizon: usize,
+    pool: Option<rayon::ThreadPool>,
+}
+
+const _: () = {
+    const fn assert_send_sync<T: Send + Sync>() {}
+    assert_send_sync::<CoverageEngine>();
+};
+
+impl CoverageEngine {
+    /// Prepares `world` for queries.
+    pub fn new(world: &World, options: CoverageOptions) -> Result<CoverageEngine> {
+        let scale = options.render_scale.unwrap_or(world.render_scale());
+        if !(scale.is_finite() && scale > 0.0 && scale <= 1.0) {
+            return Err(Error::invalid("render_scale", scale, "must be within (0, 1]"));
+        }
+        check::positive("near", options.near)?;
+        if !(options.far.is_finite() && options.far > options.near) {
+            return Err(Error::invalid(
+                "far",
+                options.far,
+                format!("must be finite and beyond near ({})", options.near),
+            ));
+        }
+        let pool = match options.threads {
+            Some(n) if n > 1 => Some(
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(n)
+                    .build()
+                    .map_err(|e| Error::unsupported("threads", format!("cannot start {n} threads: {e}")))?,
+            ),
+            _ => None,
+        };
+        Ok(CoverageEngine {
+            scene: scene::Scene::new(world),
+            layout: Arc::new(FaceLayout::new(world)),
+            options,
+            scale,
+            horizon: world.time().horizon,
+            pool,
+        })
+    }
+
+    /// The render scale in use.
+    pub fn render_scale(&self) -> f64 {
+        self.scale
+    }
+
+    /// The options it was built with.
+    pub fn options(&self) -> CoverageOptions {
+        self.options
+    }
+
+    /// The face indexing of its images.
+    pub fn layout(&self) -> &FaceLayout {
+        &self.layout
+    }
+
+    /// The view a query renders.
+    pub fn view(&self, camera: &Camera, pose: &DronePose) -> View {
+        View::new(camera, pose, self.scale, self.options.near, self.options.far)
+    }
+
+    fn check(&self, camera: &Camera, pose: &DronePose, t: usize) -> Result<()> {
+        if t >= self.horizon {
+            return Err(Error::invalid("t", t, format!("beyond the horizon (steps 0..{})", self.horizon)));
+        }
+        for (c, v) in [pose.x, pose.y, pose.z, pose.yaw].into_iter().enumerate() {
+            check::finite(&format!("pose[{c}]"), v)?;
+        }
+        camera.validate().map_err(|e| e.at("camera"))
+    }
+
+    fn render(&self, q: &Query, scratch: &mut render::Scratch) -> CoverageImage {
+        let view = self.view(&q.camera, &q.pose);
+        let mut counts = vec![0u32; self.scene.face_count];
+        match self.options.renderer {
+            Renderer::Fast => render::fast(&self.scene, &view, q.t, scratch, &mut counts),
+            Renderer::Reference => render::count_owners(&render::reference(&self.scene, &view, q.t), &mut counts),
+        }
+        CoverageImage { counts, pixel_weight: view.pixel_weight, layout: self.layout.clone() }
+    }
+
+    /// Pixels per face seen by `camera` at `pose` at step `t`.
+    pub fn query(&self, camera: &Camera, pose: &DronePose, t: usize) -> Result<CoverageImage> {
+        self.check(camera, pose, t)?;
+        Ok(self.render(&Query { camera: *camera, pose: *pose, t }, &mut render::Scratch::default()))
+    }
+
+    /// Many queries at once, in parallel; results in query order, identical
+    /// whatever the thread count. Validates every query before rendering any.
+    pub fn query_many(&self, queries: &[Query]) -> Result<Vec<CoverageImage>> {
+        for (k, q) in queries.iter().enumerate() {
+            self.check(&q.camera, &q.pose, q.t).map_err(|e| e.at(&format!("queries[{k}]")))?;
+        }
+        let run =
+            || queries.par_iter().map_init(render::Scratch::default, |s, q| self.render(q, s)).collect::<Vec<_>>();
+        Ok(match (&self.pool, self.options.threads) {
+            (Some(pool), _) => pool.install(run),
+            (None, Some(0 | 1)) => {
+                let mut s = render::Scratch::default();
+                queries.iter().map(|q| self.render(q, &mut s)).collect()
+            }
+            (None, _) => run(),
+        })
+    }
+
+    /// The full frame as face ids (reference renderer), for pictures.
+    pub fn id_image(&self, camera: &Camera, pose: &DronePose, t: usize) -> Result<IdImage> {
+        self.check(camera, pose, t)?;
+        let view = self.view(camera, pose);
+        Ok(IdImage { width: view.width, height: view.height, owners: render::reference(&self.scene, &view, t) })
+    }
+}
+
+/// One query on a world with default options (see [`CoverageEngine`] to
+/// answer many).
+pub fn coverage(world: &World, camera: &Camera, pose: &DronePose, t: usize) -> Result<CoverageImage> {
+    CoverageEngine::new(world, CoverageOptions::default())?.query(camera, pose, t)
+}

@@ -1,0 +1,347 @@
+//! The two renderers: the full-frame reference and the fast footprint path.
+//! Both draw through [`super::raster`] and resolve visibility with the same
+//! depth keys, so they agree pixel for pixel.
+
+use glam::{DVec2, DVec3};
+
+use super::camera::View;
+use super::raster::{Setup, setup_camera_polygon};
+use super::scene::{ActorBounds, Cell, Scene, cell_quads, faces_eye};
+
+/// Owner code of a pixel nothing covers.
+pub const BACKGROUND: u32 = u32::MAX;
+/// Owner code of a pixel where an occluder (a height-map box) is nearest.
+pub const OCCLUDER: u32 = u32::MAX - 1;
+
+/// A pixel's visibility key: inverse depth (as f32: positive floats order
+/// like their bit patterns) in the high half, the tie-break rank in the low
+/// half. The surface with the largest key is the one seen, so occluders win
+/// ties (rank `u32::MAX`), then lower face ids; background is 0.
+#[inline]
+fn key(w: f64, rank: u32) -> u64 {
+    ((w as f32).to_bits() as u64) << 32 | rank as u64
+}
+
+#[inline]
+fn face_rank(face: u32) -> u32 {
+    u32::MAX - 1 - face
+}
+
+const OCCLUDER_RANK: u32 = u32::MAX;
+
+/// The owner code of a key.
+#[inline]
+fn owner_of(key: u64) -> u32 {
+    match key as u32 {
+        0 => BACKGROUND,
+        OCCLUDER_RANK => OCCLUDER,
+        rank => u32::MAX - 1 - rank,
+    }
+}
+
+/// Draws `s` over rows `rows` and, per row, columns `cols(r)`, into `buf`
+/// (row `r` starting at `r * stride - c0`), keeping the larger key.
+#[inline]
+fn draw(s: &Setup, rank: u32, buf: &mut [u64], stride: usize, (r0, c0): (i32, i32), rows: (i32, i32), cols: impl Fn(i32) -> (i32, i32)) {
+    for j in rows.0.max(s.rows.0)..=rows.1.min(s.rows.1) {
+        let (lo, hi) = cols(j);
+        let Some((lo, hi, k)) = s.span(j, lo, hi) else { continue };
+        let row = (j - r0) as usize * stride;
+        let line = &mut buf[row + (lo - c0) as usize..=row + (hi - c0) as usize];
+        for (px, i) in line.iter_mut().zip(lo..) {
+            *px = (*px).max(key(s.depth_at(i, k), rank));
+        }
+    }
+}
+
+fn to_camera<const N: usize>(view: &View, v: &[DVec3; N]) -> [DVec3; N] {
+    v.map(|p| view.to_camera(p))
+}
+
+/// Renders the whole frame: every occluding cell's camera-facing faces and
+/// every camera-facing actor triangle into a full z-buffer. Returns the owner
+/// of each pixel, row-major.
+pub(crate) fn reference(scene: &Scene, view: &View, t: usize) -> Vec<u32> {
+    let (w, h) = (view.width as usize, view.height as usize);
+    let mut buf = vec![0u64; w * h];
+    let all_rows = (0, h as i32 - 1);
+    let all_cols = |_| (0, w as i32 - 1);
+    for c in &scene.cells {
+        cell_quads(c, view.eye, |quad| {
+            setup_camera_polygon(view, &to_camera(view, &quad), |s| {
+                draw(&s, OCCLUDER_RANK, &mut buf, w, (0, 0), all_rows, all_cols)
+            })
+        });
+    }
+    for tri in &scene.steps[t].tris {
+        if faces_eye(&tri.v, view.eye) {
+            setup_camera_polygon(view, &to_camera(view, &tri.v), |s| {
+                draw(&s, face_rank(tri.face), &mut buf, w, (0, 0), all_rows, all_cols)
+            });
+        }
+    }
+    buf.into_iter().map(owner_of).collect()
+}
+
+/// Reusable buffers of the fast renderer (one per thread).
+#[derive(Debug, Default)]
+pub(crate) struct Scratch {
+    setups: Vec<(Setup, u32)>,
+    actors: Vec<Footprint>,
+    buf: Vec<u64>,
+    extents: Vec<Extent>,
+    cells: Vec<(f64, usize)>,
+    stamp: Vec<u32>,
+    generation: u32,
+}
+
+/// One row of an actor's footprint: its columns and the inverse depth of
+/// its farthest pixel there.
+#[derive(Debug, Clone, Copy)]
+struct Extent {
+    lo: i32,
+    hi: i32,
+    farthest: f64,
+}
+
+const EMPTY: Extent = Extent { lo: i32::MAX, hi: i32::MIN, farthest: f64::INFINITY };
+
+/// Where one visible actor lands on the image.
+#[derive(Debug, Clone, Copy)]
+struct Footprint {
+    actor: usize,
+    /// Its setups: `setups[start..end]`.
+    start: usize,
+    end: usize,
+    /// Inclusive bounds.
+    rows: (i32, i32),
+    cols: (i32, i32),
+    /// Inverse depth of its farthest drawn point.
+    farthest: f64,
+    /// Its per-row column extents: `extents[ext..ext + rows]`.
+    ext: usize,
+}
+
+/// Slack for the conservative culling tests, metres: far above rounding
+/// error, far below anything that changes which cells can occlude.
+const CULL_SLACK: f64 = 1e-6;
+
+/// Whether a sphere (camera coordinates) can reach into the view frustum.
+fn sphere_in_frustum(view: &View, c: DVec3, r: f64) -> bool {
+    if c.z + r < view.near || c.z - r > view.far {
+        return false;
+    }
+    let (f, cx, cy) = (view.focal, view.principal.x, view.principal.y);
+    let (w, h) = (view.width as f64, view.height as f64);
+    // Inward normals of the four side planes through the eye.
+    let planes = [DVec3::new(f, 0.0, cx), DVec3::new(-f, 0.0, w - cx), DVec3::new(0.0, f, cy), DVec3::new(0.0, -f, h - cy)];
+    planes.iter().all(|n| n.dot(c) >= -r * n.length())
+}
+
+/// Counts the pixels of every face at step `t`, drawing only inside the
+/// actors' projected footprints and, per actor, only the cells that can
+/// stand in front of it. `counts` (one per global face) is overwritten.
+pub(crate) fn fast(scene: &Scene, view: &View, t: usize, scratch: &mut Scratch, counts: &mut [u32]) {
+    counts.fill(0);
+    let step = &scene.steps[t];
+    let s = scratch;
+    s.setups.clear();
+    s.actors.clear();
+    let mut ext = 0;
+    for (a, bounds) in step.actors.iter().enumerate() {
+        let half = 0.5 * bounds.top.max(0.0);
+        let centre = view.to_camera(bounds.center.extend(half));
+        if !sphere_in_frustum(view, centre, bounds.radius.hypot(half) + CULL_SLACK) {
+            continue;
+        }
+        let start = s.setups.len();
+        let mut fp = Footprint { actor: a, start, end: start, rows: (i32::MAX, i32::MIN), cols: (i32::MAX, i32::MIN), farthest: f64::INFINITY, ext };
+        for tri in &step.tris[bounds.start..bounds.end] {
+            if faces_eye(&tri.v, view.eye) {
+                setup_camera_polygon(view, &to_camera(view, &tri.v), |st| {
+                    fp.farthest = fp.farthest.min(st.farthest);
+                    fp.rows = (fp.rows.0.min(st.rows.0), fp.rows.1.max(st.rows.1));
+                    fp.cols = (fp.cols.0.min(st.cols.0), fp.cols.1.max(st.cols.1));
+                    s.setups.push((st, tri.face));
+                });
+            }
+        }
+        fp.end = s.setups.len();
+        if fp.end > start {
+            ext += (fp.rows.1 - fp.rows.0 + 1) as usize;
+            s.actors.push(fp);
+        }
+    }
+    if s.actors.is_empty() {
+        return;
+    }
+    let r0 = s.actors.iter().map(|f| f.rows.0).min().expect("non-empty");
+    let r1 = s.actors.iter().map(|f| f.rows.1).max().expect("non-empty");
+    let c0 = s.actors.iter().map(|f| f.cols.0).min().expect("non-empty");
+    let c1 = s.actors.iter().map(|f| f.cols.1).max().expect("non-empty");
+    let bw = (c1 - c0 + 1) as usize;
+    s.buf.clear();
+    s.buf.resize(bw * (r1 - r0 + 1) as usize, 0);
+    s.extents.clear();
+    s.extents.resize(ext, EMPTY);
+
+    // Actors into the footprint buffer, recording each actor's row extents.
+    for fp in &s.actors {
+        for (st, face) in &s.setups[fp.start..fp.end] {
+            let rank = face_rank(*face);
+            for j in st.rows.0..=st.rows.1 {
+                let Some((lo, hi, k)) = st.span(j, c0, c1) else { continue };
+                let e = &mut s.extents[fp.ext + (j - fp.rows.0) as usize];
+                // Depth is affine along the row: the far end is an end.
+                let far = st.depth_at(lo, k).min(st.depth_at(hi, k));
+                *e = Extent { lo: e.lo.min(lo), hi: e.hi.max(hi), farthest: e.farthest.min(far) };
+                let row = (j - r0) as usize * bw;
+                let line = &mut s.buf[row + (lo - c0) as usize..=row + (hi - c0) as usize];
+                for (px, i) in line.iter_mut().zip(lo..) {
+                    *px = (*px).max(key(st.depth_at(i, k), rank));
+                }
+            }
+        }
+    }
+
+    // Occluders, actor by actor: only cells between the eye and the actor,
+    // tall enough to reach a line of sight to it, nearer than its farthest
+    // point and overlapping its footprint; drawn only over its row extents.
+    // A cell drawn for two actors writes the same keys twice: harmless.
+    for n in 0..s.actors.len() {
+        let fp = s.actors[n];
+        collect_cells(scene, view, &step.actors[fp.actor], s);
+        let extents = &s.extents[fp.ext..fp.ext + (fp.rows.1 - fp.rows.0 + 1) as usize];
+        for &(_, idx) in &s.cells {
+            let cell = scene.grid[idx].as_ref().expect("collected cells occlude");
+            if !cell_may_cover(view, cell, fp.rows.0, extents) {
+                continue;
+            }
+            cell_quads(cell, view.eye, |quad| {
+                setup_camera_polygon(view, &to_camera(view, &quad), |st| {
+                    // Rounding slack: a pixel's interpolated depth can exceed
+                    // the vertices' by a few ulps.
+                    if st.nearest * (1.0 + 1e-9) < fp.farthest || st.cols.1 < fp.cols.0 || st.cols.0 > fp.cols.1 {
+                        return;
+                    }
+                    let cols = |j: i32| {
+                        let e = extents[(j - fp.rows.0) as usize];
+                        // A row whose actor pixels are all farther than
+                        // the polygon's nearest point cannot be hidden.
+                        if st.nearest * (1.0 + 1e-9) < e.farthest { (i32::MAX, i32::MIN) } else { (e.lo, e.hi) }
+                    };
+                    draw(&st, OCCLUDER_RANK, &mut s.buf, bw, (r0, c0), fp.rows, cols);
+                })
+            });
+        }
+    }
+
+    for &k in &s.buf {
+        let rank = k as u32;
+        if rank != 0 && rank != OCCLUDER_RANK {
+            counts[(u32::MAX - 1 - rank) as usize] += 1;
+        }
+    }
+}
+
+/// The cells that may stand between the eye and an actor, nearest first,
+/// into `s.cells`.
+fn collect_cells(scene: &Scene, view: &View, b: &ActorBounds, s: &mut Scratch) {
+    s.cells.clear();
+    if s.stamp.len() != scene.grid.len() {
+        s.stamp = vec![0; scene.grid.len()];
+        s.generation = 0;
+    }
+    s.generation = s.generation.wrapping_add(1);
+    if s.generation == 0 {
+        s.stamp.fill(0);
+        s.generation = 1;
+    }
+    let eye = view.eye;
+    let eye2 = DVec2::new(eye.x, eye.y);
+    let g = scene.cell_size;
+    let half_diag = g * std::f64::consts::FRAC_1_SQRT_2;
+    let reach = b.radius + half_diag + CULL_SLACK;
+    let lo = eye2.min(b.center) - DVec2::splat(b.radius + CULL_SLACK);
+    let hi = eye2.max(b.center) + DVec2::splat(b.radius + CULL_SLACK);
+    let to_cell = |v: f64, o: f64, n: usize| (((v - o) / g).floor().max(0.0) as usize).min(n.saturating_sub(1));
+    let (i0, i1) = (to_cell(lo.x, scene.origin.x, scene.nx), to_cell(hi.x, scene.origin.x, scene.nx));
+    let (j0, j1) = (to_cell(lo.y, scene.origin.y, scene.ny), to_cell(hi.y, scene.origin.y, scene.ny));
+    let l_min = ((b.center - eye2).length() - b.radius).max(0.0);
+    for i in i0..=i1 {
+        for j in j0..=j1 {
+            let idx = i * scene.ny + j;
+            let Some(cell) = &scene.grid[idx] else { continue };
+            if s.stamp[idx] == s.generation {
+                continue;
+            }
+            let centre = (cell.lo + cell.hi) * 0.5;
+            if point_segment_distance(centre, eye2, b.center) > reach {
+                continue;
+            }
+            if eye.z > 0.0 && l_min > 0.0 {
+                // A sight line from the eye to a point of the actor (z >= 0)
+                // is at height >= eye.z (1 - d / l_min) at horizontal
+                // distance d: lower cells cannot reach it.
+                let d_far = [cell.lo, cell.hi, DVec2::new(cell.lo.x, cell.hi.y), DVec2::new(cell.hi.x, cell.lo.y)]
+                    .iter()
+                    .map(|c| (*c - eye2).length())
+                    .fold(0.0, f64::max);
+                if cell.h < eye.z * (1.0 - d_far / l_min) - CULL_SLACK {
+                    continue;
+                }
+            }
+            s.stamp[idx] = s.generation;
+            s.cells.push(((centre - eye2).length_squared(), idx));
+        }
+    }
+    // Nearest first, in a fixed order.
+    s.cells.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+}
+
+/// Whether a cell's box can hide any pixel of an actor whose footprint rows
+/// start at `r0` with `extents`: some row where the box's projection meets
+/// the actor's columns and the box's nearest point is nearer than the
+/// actor's farthest pixel there (conservative: `true` when unsure).
+fn cell_may_cover(view: &View, c: &Cell, r0: i32, extents: &[Extent]) -> bool {
+    let mut min = DVec2::splat(f64::INFINITY);
+    let mut max = DVec2::splat(f64::NEG_INFINITY);
+    let mut nearest_z = f64::INFINITY;
+    for (x, y) in [(c.lo.x, c.lo.y), (c.hi.x, c.lo.y), (c.lo.x, c.hi.y), (c.hi.x, c.hi.y)] {
+        for z in [0.0, c.h] {
+            let p = view.to_camera(DVec3::new(x, y, z));
+            if p.z <= view.near {
+                return true; // crosses the near plane: no bounds from projection
+            }
+            nearest_z = nearest_z.min(p.z);
+            let q = view.project(p);
+            min = min.min(q);
+            max = max.max(q);
+        }
+    }
+    let nearest = (1.0 / nearest_z) * (1.0 + 1e-9);
+    // Rows whose centre lies within the projection (one pixel of slack).
+    let first = ((min.y - 1.5).floor() as i64).max(r0 as i64);
+    let last = ((max.y + 0.5).ceil() as i64).min(r0 as i64 + extents.len() as i64 - 1);
+    (first..=last).any(|j| {
+        let e = extents[(j - r0 as i64) as usize];
+        e.lo <= e.hi && nearest >= e.farthest && max.x + 1.0 >= e.lo as f64 && min.x - 1.0 <= e.hi as f64 + 1.0
+    })
+}
+
+fn point_segment_distance(p: DVec2, a: DVec2, b: DVec2) -> f64 {
+    let ab = b - a;
+    let len2 = ab.length_squared();
+    let t = if len2 > 0.0 { ((p - a).dot(ab) / len2).clamp(0.0, 1.0) } else { 0.0 };
+    (p - (a + ab * t)).length()
+}
+
+/// Per-face counts of an owner image (as [`reference`] returns).
+pub(crate) fn count_owners(owners: &[u32], counts: &mut [u32]) {
+    counts.fill(0);
+    for &o in owners {
+        if o < OCCLUDER {
+            counts[o as usize] += 1;
+        }
+    }
+}

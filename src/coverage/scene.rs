@@ -1,0 +1,156 @@
+//! The geometry a renderer draws, prepared once per world: actor triangles
+//! in world coordinates for every time step, and the occluding cells.
+
+use glam::{DVec2, DVec3};
+
+use crate::world::World;
+
+/// One actor triangle at one time step.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct ActorTri {
+    pub v: [DVec3; 3],
+    /// Global face index (faces of actor 0 first, then actor 1, ...).
+    pub face: u32,
+}
+
+/// Where an actor is at one time step, for culling.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct ActorBounds {
+    /// Position on the ground.
+    pub center: DVec2,
+    /// Radius of a vertical cylinder about `center` holding the shape.
+    pub radius: f64,
+    /// Top of the shape, metres above the ground.
+    pub top: f64,
+    /// Its triangles: `tris[start..end]` of the step.
+    pub start: usize,
+    pub end: usize,
+}
+
+/// All actor geometry at one time step.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Step {
+    pub tris: Vec<ActorTri>,
+    pub actors: Vec<ActorBounds>,
+}
+
+/// A height-map cell with a non-zero height: a box from z = 0 to `h`.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Cell {
+    pub lo: DVec2,
+    pub hi: DVec2,
+    pub h: f64,
+}
+
+/// Prepared geometry of a world.
+#[derive(Debug, Clone)]
+pub(crate) struct Scene {
+    pub steps: Vec<Step>,
+    /// Occluding cells, indexed `i * ny + j`, `None` for flat ground.
+    pub grid: Vec<Option<Cell>>,
+    /// Every occluding cell, in index order.
+    pub cells: Vec<Cell>,
+    pub nx: usize,
+    pub ny: usize,
+    pub origin: DVec2,
+    pub cell_size: f64,
+    pub face_count: usize,
+}
+
+impl Scene {
+    pub fn new(world: &World) -> Scene {
+        let m = world.map();
+        let (nx, ny, g, o) = (m.nx(), m.ny(), m.cell_size(), m.origin());
+        // Cell corners come from one formula so that neighbours share
+        // bit-identical vertices.
+        let corner = |i: usize, j: usize| DVec2::new(o.x + i as f64 * g, o.y + j as f64 * g);
+        let mut grid = vec![None; nx * ny];
+        let mut cells = Vec::new();
+        for i in 0..nx {
+            for j in 0..ny {
+                let h = m.height(i, j);
+                if h > 0.0 {
+                    let c = Cell { lo: corner(i, j), hi: corner(i + 1, j + 1), h };
+                    grid[i * ny + j] = Some(c);
+                    cells.push(c);
+                }
+            }
+        }
+        let steps = (0..world.time().horizon)
+            .map(|t| {
+                let mut step = Step::default();
+                let mut face = 0u32;
+                for actor in world.actors() {
+                    let pose = actor.pose(t);
+                    let start = step.tris.len();
+                    for f in 0..actor.faces().len() {
+                        for v in actor.world_triangles(f, t) {
+                            step.tris.push(ActorTri { v, face });
+                        }
+                        face += 1;
+                    }
+                    step.actors.push(ActorBounds {
+                        center: DVec2::new(pose.x, pose.y),
+                        radius: actor.shape().bounding_radius(),
+                        top: actor.shape().top(),
+                        start,
+                        end: step.tris.len(),
+                    });
+                }
+                step
+            })
+            .collect();
+        Scene { steps, grid, cells, nx, ny, origin: o, cell_size: g, face_count: world.face_count() }
+    }
+}
+
+/// Whether a triangle (counter-clockwise seen from outside) faces `eye`.
+#[inline]
+pub(crate) fn faces_eye(v: &[DVec3; 3], eye: DVec3) -> bool {
+    (v[1] - v[0]).cross(v[2] - v[0]).dot(eye - v[0]) > 0.0
+}
+
+/// The faces of a cell's box that face `eye` (top and up to two sides; the
+/// bottom lies on the ground and is never seen from above it), as quads
+/// wound outward. Both renderers draw exactly these.
+pub(crate) fn cell_quads(c: &Cell, eye: DVec3, mut emit: impl FnMut([DVec3; 4])) {
+    let (x0, y0, x1, y1, h) = (c.lo.x, c.lo.y, c.hi.x, c.hi.y, c.h);
+    let p = |x: f64, y: f64, z: f64| DVec3::new(x, y, z);
+    let mut quad = |a: DVec3, b: DVec3, cc: DVec3, d: DVec3| emit([a, b, cc, d]);
+    if eye.z > h {
+        quad(p(x0, y0, h), p(x1, y0, h), p(x1, y1, h), p(x0, y1, h));
+    }
+    if eye.x > x1 {
+        quad(p(x1, y0, 0.0), p(x1, y1, 0.0), p(x1, y1, h), p(x1, y0, h));
+    } else if eye.x < x0 {
+        quad(p(x0, y1, 0.0), p(x0, y0, 0.0), p(x0, y0, h), p(x0, y1, h));
+    }
+    if eye.y > y1 {
+        quad(p(x1, y1, 0.0), p(x0, y1, 0.0), p(x0, y1, h), p(x1, y1, h));
+    } else if eye.y < y0 {
+        quad(p(x0, y0, 0.0), p(x1, y0, 0.0), p(x1, y0, h), p(x0, y0, h));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cell_faces_point_at_the_eye() {
+        let c = Cell { lo: DVec2::new(0.0, 0.0), hi: DVec2::new(1.0, 1.0), h: 2.0 };
+        for eye in [DVec3::new(3.0, 0.5, 5.0), DVec3::new(-2.0, -2.0, 1.0), DVec3::new(0.5, 4.0, 3.0)] {
+            let mut n = 0;
+            cell_quads(&c, eye, |q| {
+                assert!(faces_eye(&[q[0], q[1], q[2]], eye), "{q:?} from {eye}");
+                assert!(faces_eye(&[q[0], q[2], q[3]], eye), "{q:?} from {eye}");
+                n += 1;
+            });
+            assert!(n >= 1);
+        }
+        // Directly above: only the top.
+        let mut n = 0;
+        cell_quads(&c, DVec3::new(0.5, 0.5, 5.0), |_| n += 1);
+        assert_eq!(n, 1);
+    }
+}
