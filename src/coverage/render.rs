@@ -54,6 +54,43 @@ fn draw(s: &Setup, rank: u32, buf: &mut [u64], stride: usize, (r0, c0): (i32, i3
     }
 }
 
+/// Draws an occluder polygon over an actor's row extents, skipping rows where
+/// the polygon is behind every actor pixel (depth is affine along a row, so
+/// its nearest point over a span is an end of it). Afterwards each extent is
+/// shrunk past its ends' hidden pixels, so that later (farther) occluders
+/// skip what is already hidden.
+#[inline]
+fn draw_occluder(s: &Setup, buf: &mut [u64], stride: usize, (r0, c0): (i32, i32), er0: i32, extents: &mut [Extent]) {
+    let first = s.rows.0.max(er0);
+    let last = s.rows.1.min(er0 + extents.len() as i32 - 1);
+    for j in first..=last {
+        let e = extents[(j - er0) as usize];
+        if e.lo > e.hi || behind(s.nearest, e.farthest) {
+            continue;
+        }
+        let Some((lo, hi, k)) = s.span(j, e.lo, e.hi) else { continue };
+        if behind(s.depth_at(lo, k).max(s.depth_at(hi, k)), e.farthest) {
+            continue;
+        }
+        let row = (j - r0) as usize * stride;
+        let line = &mut buf[row + (lo - c0) as usize..=row + (hi - c0) as usize];
+        for (px, i) in line.iter_mut().zip(lo..) {
+            *px = (*px).max(key(s.depth_at(i, k), OCCLUDER_RANK));
+        }
+        let e = &mut extents[(j - er0) as usize];
+        let shows_actor = |i: i32| {
+            let rank = buf[row + (i - c0) as usize] as u32;
+            rank != 0 && rank != OCCLUDER_RANK
+        };
+        while e.lo <= e.hi && !shows_actor(e.lo) {
+            e.lo += 1;
+        }
+        while e.hi >= e.lo && !shows_actor(e.hi) {
+            e.hi -= 1;
+        }
+    }
+}
+
 fn to_camera<const N: usize>(view: &View, v: &[DVec3; N]) -> [DVec3; N] {
     v.map(|p| view.to_camera(p))
 }
@@ -125,6 +162,19 @@ struct Footprint {
 /// Slack for the conservative culling tests, metres: far above rounding
 /// error, far below anything that changes which cells can occlude.
 const CULL_SLACK: f64 = 1e-6;
+
+/// Relative slack of depth culling: keys hold inverse depth as f32, so two
+/// depths closer than its precision (about 1.2e-7) may tie, and a tie goes
+/// to the occluder. Culling only what is farther by more than this keeps the
+/// fast path exactly equal to the reference.
+const DEPTH_SLACK: f64 = 1e-6;
+
+/// Whether something whose nearest inverse depth is `nearest` is certainly
+/// behind a surface at inverse depth `farthest`.
+#[inline]
+fn behind(nearest: f64, farthest: f64) -> bool {
+    nearest * (1.0 + DEPTH_SLACK) < farthest
+}
 
 /// Whether a sphere (camera coordinates) can reach into the view frustum.
 fn sphere_in_frustum(view: &View, c: DVec3, r: f64) -> bool {
@@ -211,26 +261,18 @@ pub(crate) fn fast(scene: &Scene, view: &View, t: usize, scratch: &mut Scratch, 
     for n in 0..s.actors.len() {
         let fp = s.actors[n];
         collect_cells(scene, view, &step.actors[fp.actor], s);
-        let extents = &s.extents[fp.ext..fp.ext + (fp.rows.1 - fp.rows.0 + 1) as usize];
+        let extents = &mut s.extents[fp.ext..fp.ext + (fp.rows.1 - fp.rows.0 + 1) as usize];
         for &(_, idx) in &s.cells {
             let cell = scene.grid[idx].as_ref().expect("collected cells occlude");
-            if !cell_may_cover(view, cell, fp.rows.0, extents) {
+            if !cell_may_cover(view, cell, fp.rows.0, &*extents) {
                 continue;
             }
             cell_quads(cell, view.eye, |quad| {
                 setup_camera_polygon(view, &to_camera(view, &quad), |st| {
-                    // Rounding slack: a pixel's interpolated depth can exceed
-                    // the vertices' by a few ulps.
-                    if st.nearest * (1.0 + 1e-9) < fp.farthest || st.cols.1 < fp.cols.0 || st.cols.0 > fp.cols.1 {
+                    if behind(st.nearest, fp.farthest) || st.cols.1 < fp.cols.0 || st.cols.0 > fp.cols.1 {
                         return;
                     }
-                    let cols = |j: i32| {
-                        let e = extents[(j - fp.rows.0) as usize];
-                        // A row whose actor pixels are all farther than
-                        // the polygon's nearest point cannot be hidden.
-                        if st.nearest * (1.0 + 1e-9) < e.farthest { (i32::MAX, i32::MIN) } else { (e.lo, e.hi) }
-                    };
-                    draw(&st, OCCLUDER_RANK, &mut s.buf, bw, (r0, c0), fp.rows, cols);
+                    draw_occluder(&st, &mut s.buf, bw, (r0, c0), fp.rows.0, extents);
                 })
             });
         }
@@ -319,13 +361,13 @@ fn cell_may_cover(view: &View, c: &Cell, r0: i32, extents: &[Extent]) -> bool {
             max = max.max(q);
         }
     }
-    let nearest = (1.0 / nearest_z) * (1.0 + 1e-9);
+    let nearest = 1.0 / nearest_z;
     // Rows whose centre lies within the projection (one pixel of slack).
     let first = ((min.y - 1.5).floor() as i64).max(r0 as i64);
     let last = ((max.y + 0.5).ceil() as i64).min(r0 as i64 + extents.len() as i64 - 1);
     (first..=last).any(|j| {
         let e = extents[(j - r0 as i64) as usize];
-        e.lo <= e.hi && nearest >= e.farthest && max.x + 1.0 >= e.lo as f64 && min.x - 1.0 <= e.hi as f64 + 1.0
+        e.lo <= e.hi && !behind(nearest, e.farthest) && max.x + 1.0 >= e.lo as f64 && min.x - 1.0 <= e.hi as f64 + 1.0
     })
 }
 
