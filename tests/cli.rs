@@ -88,3 +88,88 @@ fn convert_writes_a_native_file_that_validates() {
     assert_eq!(out.status.code(), Some(2));
     assert!(text(&out.stderr).contains("output format"));
 }
+
+#[test]
+fn query_prints_json_and_writes_the_id_image() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = corpus_dir().join("split/seq.yaml");
+    let png_path = dir.path().join("view.png");
+    let out = vp4d(&[
+        "query",
+        file.to_str().unwrap(),
+        "--drone",
+        "1",
+        "--t",
+        "2",
+        "--json",
+        "--png",
+        png_path.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
+    let faces = v["faces"].as_array().expect("faces");
+    assert!(!faces.is_empty());
+    // The contract: actor, face, pixels (full resolution), ppa; zero faces omitted.
+    let w = vp4d::Scenario::load(&file).unwrap().world;
+    let engine = vp4d::coverage::CoverageEngine::new(&w, Default::default()).unwrap();
+    let lattice = vp4d::plan::Lattice::new(&w, 1);
+    let img = engine.query(&w.drones()[1].camera, &lattice.pose(lattice.start()), 2).unwrap();
+    for f in faces {
+        let (a, k) = (f["actor"].as_u64().unwrap() as usize, f["face"].as_u64().unwrap() as usize);
+        assert_eq!(f["pixels"].as_f64().unwrap(), img.face_pixels(a, k));
+        assert!(f["pixels"].as_f64().unwrap() > 0.0);
+        let area = w.actors()[a].faces()[k].area();
+        assert!((f["ppa"].as_f64().unwrap() - img.face_pixels(a, k) / area).abs() < 1e-9);
+    }
+    let actors = v["actors"].as_array().unwrap();
+    assert_eq!(actors.len(), 2);
+    assert_eq!(actors[0]["pixels"].as_f64().unwrap(), img.actor_pixels(0));
+    // The picture: render resolution, face colours present, occluders grey.
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&png_path).unwrap()));
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    assert_eq!((info.width, info.height), (400, 300));
+    let px: Vec<[u8; 3]> = buf.chunks(3).map(|c| [c[0], c[1], c[2]]).collect();
+    let grey = px.iter().filter(|p| **p == [128, 128, 128]).count();
+    let coloured = px.iter().filter(|p| p[0] != p[1] || p[1] != p[2]).count();
+    assert!(grey > 1000, "occluders drawn ({grey})");
+    assert!(coloured as f64 >= img.total_pixels() / 100.0 * 0.99, "every counted pixel is coloured ({coloured})");
+}
+
+#[test]
+fn query_takes_a_native_pose_and_rejects_bad_ones() {
+    let file = corpus_dir().join("split/seq.yaml");
+    let f = file.to_str().unwrap();
+    // Native yaw 0 looks along +x: from (10, 4) the actors at x 15-17 are ahead.
+    let out = vp4d(&["query", f, "--pose", "10,4,5,0", "--json"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(!v["faces"].as_array().unwrap().is_empty());
+    assert_eq!(v["pose"]["yaw"].as_f64().unwrap(), 0.0);
+    // Looking the other way: nothing.
+    let out = vp4d(&["query", f, "--pose=10,4,5,3.14159", "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(v["faces"].as_array().unwrap().is_empty());
+    for (args, needle) in [
+        (vec!["query", f, "--pose", "1,2,3"], "--pose"),
+        (vec!["query", f, "--drone", "9"], "--drone"),
+        (vec!["query", f, "--t", "99"], "beyond the horizon"),
+        (vec!["query", f, "--render-scale", "3"], "render_scale"),
+    ] {
+        let out = vp4d(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = text(&out.stderr);
+        assert!(err.contains(needle) && err.lines().count() == 1, "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn bench_coverage_prints_a_table() {
+    let file = corpus_dir().join("split/seq.yaml");
+    let out = vp4d(&["bench", "coverage", file.to_str().unwrap(), "--seconds", "0.2", "--threads", "1"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let s = text(&out.stdout);
+    assert!(s.contains("46113 distinct reachable views"), "{s}");
+    assert!(s.contains("queries/s/core"));
+}

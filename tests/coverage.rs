@@ -162,7 +162,7 @@ fn unoccluded_faces_match_their_projected_area() {
             let img = engine(&w, scale, Renderer::Fast).query(&camera(tilt), &pose, 0).unwrap();
             let oracle = Pinhole::new(&camera(tilt), &pose, scale);
             for (f, face) in w.actors()[0].faces().iter().enumerate() {
-                let normal = DVec3::from(face.normal());
+                let normal = face.normal();
                 let rotated = DVec3::new(
                     normal.x * yaw_actor.cos() - normal.y * yaw_actor.sin(),
                     normal.x * yaw_actor.sin() + normal.y * yaw_actor.cos(),
@@ -280,7 +280,12 @@ fn random_queries(w: &World, n: usize, seed: u64) -> Vec<Query> {
         }
         let pose = if out.len() % 4 == 3 {
             let c = m.cell_center(i, j);
-            DronePose::new(c.x + lcg(&mut seed) - 0.5, c.y + lcg(&mut seed) - 0.5, 1.0 + 6.0 * lcg(&mut seed), lcg(&mut seed) * 7.0)
+            DronePose::new(
+                c.x + lcg(&mut seed) - 0.5,
+                c.y + lcg(&mut seed) - 0.5,
+                1.0 + 6.0 * lcg(&mut seed),
+                lcg(&mut seed) * 7.0,
+            )
         } else {
             let lattice = Lattice::new(w, d);
             let k = (lcg(&mut seed) * w.lattice().headings as f64) as u16;
@@ -312,7 +317,10 @@ fn batches_do_not_depend_on_the_thread_count() {
     let w = corpus_world("forest");
     let queries = random_queries(&w, 300, 99);
     let run = |threads| {
-        CoverageEngine::new(&w, CoverageOptions { threads, ..Default::default() }).unwrap().query_many(&queries).unwrap()
+        CoverageEngine::new(&w, CoverageOptions { threads, ..Default::default() })
+            .unwrap()
+            .query_many(&queries)
+            .unwrap()
     };
     let one = run(Some(1));
     assert_eq!(one, run(Some(3)));
@@ -360,7 +368,11 @@ fn render_scale_accuracy_report() {
         }
         assert!(total > 0.0);
         let rel = diff / total;
-        report += &format!("{exp}: sum |dPPA| = {diff:.0} px/m2 over {} states, {:.2}% of sum PPA {total:.0}\n", queries.len(), 100.0 * rel);
+        report += &format!(
+            "{exp}: sum |dPPA| = {diff:.0} px/m2 over {} states, {:.2}% of sum PPA {total:.0}\n",
+            queries.len(),
+            100.0 * rel
+        );
         assert!(rel < 0.1, "{exp}: scale 0.1 within 10% of full resolution in total ({rel})");
     }
     println!("{report}");

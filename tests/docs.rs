@@ -33,7 +33,7 @@ fn architecture_names_every_module_folder() {
         let shown = if entry.path().is_dir() { format!("src/{name}/") } else { format!("src/{name}") };
         assert!(arch.contains(&shown), "ARCHITECTURE.md does not mention {shown}");
     }
-    for folder in ["world", "scenario"] {
+    for folder in ["world", "scenario", "coverage", "plan", "bin/vp4d"] {
         for file in std::fs::read_dir(src.join(folder)).unwrap() {
             let name = file.unwrap().file_name().to_string_lossy().into_owned();
             if name != "mod.rs" {

@@ -50,3 +50,36 @@ fn gp_lattice_is_the_one_cell_model() {
         }
     }
 }
+
+#[test]
+fn the_view_cache_keys_by_camera_and_state() {
+    use vp4d::coverage::{CoverageEngine, CoverageOptions};
+    use vp4d::plan::ViewCache;
+    let w = vp4d::Scenario::load(common::corpus_dir().join("split/seq.yaml")).unwrap().world;
+    let engine = CoverageEngine::new(&w, CoverageOptions::default()).unwrap();
+    let cache = ViewCache::new(&w, &engine);
+    // Drone 0 has tilt 1.2, drones 1-3 tilt 1.4: the same state is two views.
+    let s = Lattice::new(&w, 0).start();
+    let a = cache.get(0, s).unwrap();
+    let b = cache.get(1, s).unwrap();
+    let c = cache.get(2, s).unwrap();
+    assert_eq!(cache.len(), 2);
+    assert_ne!(a.raw_counts(), b.raw_counts(), "different tilts see differently");
+    assert!(std::sync::Arc::ptr_eq(&b, &c), "equal cameras share the view");
+    assert_eq!(cache.stats(), (1, 2));
+    // Cached views are exactly the direct query.
+    let direct = engine.query(&w.drones()[0].camera, &Lattice::new(&w, 0).pose(s), 0).unwrap();
+    assert_eq!(*a, direct);
+    // Prefetching a layer renders each missing view once, in one batch.
+    let layer = &Lattice::new(&w, 1).reachable()[3];
+    cache.prefetch(1, layer).unwrap();
+    let n = cache.len();
+    cache.prefetch(1, layer).unwrap();
+    assert_eq!(cache.len(), n);
+    for &st in layer {
+        assert_eq!(
+            *cache.get(1, st).unwrap(),
+            engine.query(&w.drones()[1].camera, &Lattice::new(&w, 1).pose(st), 3).unwrap()
+        );
+    }
+}

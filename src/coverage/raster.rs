@@ -113,7 +113,13 @@ impl Setup {
     /// Sets up a convex polygon given by its screen vertices (in order) and
     /// its inverse-depth plane `w = a x + b y + c`; `None` when it is
     /// degenerate or misses the `width x height` image.
-    pub fn new(s: &[DVec2], depth: [f64; 3], (farthest, nearest): (f64, f64), width: u32, height: u32) -> Option<Setup> {
+    pub fn new(
+        s: &[DVec2],
+        depth: [f64; 3],
+        (farthest, nearest): (f64, f64),
+        width: u32,
+        height: u32,
+    ) -> Option<Setup> {
         let n = s.len();
         if !(3..=MAX_EDGES).contains(&n) {
             return None;
@@ -138,7 +144,15 @@ impl Setup {
             edges[k] = Edge::new(edge(p, q, centroid)?);
         }
         // Left edges first, then right, then horizontal (a stable order).
-        edges[..n].sort_by_key(|e| if e.a > 0.0 { 0 } else if e.a < 0.0 { 1 } else { 2 });
+        edges[..n].sort_by_key(|e| {
+            if e.a > 0.0 {
+                0
+            } else if e.a < 0.0 {
+                1
+            } else {
+                2
+            }
+        });
         let n_left = edges[..n].iter().filter(|e| e.a > 0.0).count();
         let n_right = edges[..n].iter().filter(|e| e.a < 0.0).count();
         let lo = |v: f64| (v - 0.5).ceil().max(-1.0);
@@ -278,7 +292,7 @@ pub(crate) fn setup_camera_polygon(view: &View, poly: &[DVec3], mut emit: impl F
     let mut screen = [DVec2::ZERO; MAX_EDGES];
     let mut emit_clipped = |pts: &[DVec3]| {
         let k = pts.len();
-        if k < 3 || k > MAX_EDGES {
+        if !(3..=MAX_EDGES).contains(&k) {
             return;
         }
         let (mut farthest, mut nearest) = (f64::INFINITY, 0.0f64);
@@ -357,7 +371,12 @@ mod tests {
         use crate::world::{Camera, DronePose};
         let view = View::new(&Camera::new(100.0, 200, 100, 0.0), &DronePose::new(0.0, 0.0, 10.0, 0.0), 1.0, 0.1, 100.0);
         // A tilted quad below the camera, in camera coordinates.
-        let quad = [DVec3::new(-1.0, -1.0, 4.0), DVec3::new(1.0, -1.0, 5.0), DVec3::new(1.0, 1.0, 5.0), DVec3::new(-1.0, 1.0, 4.0)];
+        let quad = [
+            DVec3::new(-1.0, -1.0, 4.0),
+            DVec3::new(1.0, -1.0, 5.0),
+            DVec3::new(1.0, 1.0, 5.0),
+            DVec3::new(-1.0, 1.0, 4.0),
+        ];
         let mut setups = Vec::new();
         setup_camera_polygon(&view, &quad, |s| setups.push(s));
         assert_eq!(setups.len(), 1);
@@ -368,7 +387,12 @@ mod tests {
         assert!((w - 1.0 / 4.75).abs() < 1e-12, "{w}");
         assert!((s.nearest - 0.25).abs() < 1e-12);
         // A quad crossing the near plane is clipped, not dropped.
-        let crossing = [DVec3::new(-1.0, -1.0, -1.0), DVec3::new(1.0, -1.0, -1.0), DVec3::new(1.0, 1.0, 3.0), DVec3::new(-1.0, 1.0, 3.0)];
+        let crossing = [
+            DVec3::new(-1.0, -1.0, -1.0),
+            DVec3::new(1.0, -1.0, -1.0),
+            DVec3::new(1.0, 1.0, 3.0),
+            DVec3::new(-1.0, 1.0, 3.0),
+        ];
         let mut n = 0;
         setup_camera_polygon(&view, &crossing, |_| n += 1);
         assert_eq!(n, 1);

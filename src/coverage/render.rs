@@ -42,7 +42,15 @@ fn owner_of(key: u64) -> u32 {
 /// Draws `s` over rows `rows` and, per row, columns `cols(r)`, into `buf`
 /// (row `r` starting at `r * stride - c0`), keeping the larger key.
 #[inline]
-fn draw(s: &Setup, rank: u32, buf: &mut [u64], stride: usize, (r0, c0): (i32, i32), rows: (i32, i32), cols: impl Fn(i32) -> (i32, i32)) {
+fn draw(
+    s: &Setup,
+    rank: u32,
+    buf: &mut [u64],
+    stride: usize,
+    (r0, c0): (i32, i32),
+    rows: (i32, i32),
+    cols: impl Fn(i32) -> (i32, i32),
+) {
     for j in rows.0.max(s.rows.0)..=rows.1.min(s.rows.1) {
         let (lo, hi) = cols(j);
         let Some((lo, hi, k)) = s.span(j, lo, hi) else { continue };
@@ -184,7 +192,8 @@ fn sphere_in_frustum(view: &View, c: DVec3, r: f64) -> bool {
     let (f, cx, cy) = (view.focal, view.principal.x, view.principal.y);
     let (w, h) = (view.width as f64, view.height as f64);
     // Inward normals of the four side planes through the eye.
-    let planes = [DVec3::new(f, 0.0, cx), DVec3::new(-f, 0.0, w - cx), DVec3::new(0.0, f, cy), DVec3::new(0.0, -f, h - cy)];
+    let planes =
+        [DVec3::new(f, 0.0, cx), DVec3::new(-f, 0.0, w - cx), DVec3::new(0.0, f, cy), DVec3::new(0.0, -f, h - cy)];
     planes.iter().all(|n| n.dot(c) >= -r * n.length())
 }
 
@@ -205,7 +214,15 @@ pub(crate) fn fast(scene: &Scene, view: &View, t: usize, scratch: &mut Scratch, 
             continue;
         }
         let start = s.setups.len();
-        let mut fp = Footprint { actor: a, start, end: start, rows: (i32::MAX, i32::MIN), cols: (i32::MAX, i32::MIN), farthest: f64::INFINITY, ext };
+        let mut fp = Footprint {
+            actor: a,
+            start,
+            end: start,
+            rows: (i32::MAX, i32::MIN),
+            cols: (i32::MAX, i32::MIN),
+            farthest: f64::INFINITY,
+            ext,
+        };
         for tri in &step.tris[bounds.start..bounds.end] {
             if faces_eye(&tri.v, view.eye) {
                 setup_camera_polygon(view, &to_camera(view, &tri.v), |st| {

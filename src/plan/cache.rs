@@ -1,0 +1,99 @@
+//! A cache of rendered views keyed by (camera, lattice state), so that a
+//! planner never renders the same view twice. Two drones share an entry only
+//! when their cameras (intrinsics, tilt) and altitudes are identical: the
+//! reference code keys by state alone and so scores a drone with another
+//! drone's camera; this cache does not.
+
+use std::collections::HashMap;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
+
+use super::lattice::{Lattice, State, camera_key};
+use crate::coverage::{CoverageEngine, CoverageImage, Query};
+use crate::error::Result;
+use crate::world::World;
+
+type Key = ([u64; 7], State);
+
+/// Rendered views of one world's lattice states. `Sync`: planners may fill
+/// it from several threads; results do not depend on the order.
+#[derive(Debug)]
+pub struct ViewCache<'a> {
+    world: &'a World,
+    engine: &'a CoverageEngine,
+    views: Mutex<HashMap<Key, Arc<CoverageImage>>>,
+    hits: AtomicU64,
+    misses: AtomicU64,
+}
+
+impl<'a> ViewCache<'a> {
+    /// An empty cache rendering with `engine` (built on `world`).
+    pub fn new(world: &'a World, engine: &'a CoverageEngine) -> ViewCache<'a> {
+        ViewCache {
+            world,
+            engine,
+            views: Mutex::new(HashMap::new()),
+            hits: AtomicU64::new(0),
+            misses: AtomicU64::new(0),
+        }
+    }
+
+    fn key(&self, drone: usize, s: State) -> Key {
+        let d = &self.world.drones()[drone];
+        (camera_key(&d.camera, d.start.z), s)
+    }
+
+    fn query(&self, drone: usize, s: State) -> Query {
+        let lattice = Lattice::new(self.world, drone);
+        Query { camera: self.world.drones()[drone].camera, pose: lattice.pose(s), t: s.t as usize }
+    }
+
+    /// The view of `drone` at lattice state `s`, rendered on first use.
+    pub fn get(&self, drone: usize, s: State) -> Result<Arc<CoverageImage>> {
+        let key = self.key(drone, s);
+        if let Some(img) = self.views.lock().expect("no panics while locked").get(&key) {
+            self.hits.fetch_add(1, Ordering::Relaxed);
+            return Ok(img.clone());
+        }
+        self.misses.fetch_add(1, Ordering::Relaxed);
+        let q = self.query(drone, s);
+        let img = Arc::new(self.engine.query(&q.camera, &q.pose, q.t)?);
+        Ok(self.views.lock().expect("no panics while locked").entry(key).or_insert(img).clone())
+    }
+
+    /// Renders, in one parallel batch, every view of `states` (of `drone`)
+    /// not yet cached.
+    pub fn prefetch(&self, drone: usize, states: &[State]) -> Result<()> {
+        let missing: Vec<State> = {
+            let views = self.views.lock().expect("no panics while locked");
+            let mut m: Vec<State> =
+                states.iter().copied().filter(|&s| !views.contains_key(&self.key(drone, s))).collect();
+            m.sort();
+            m.dedup();
+            m
+        };
+        let queries: Vec<Query> = missing.iter().map(|&s| self.query(drone, s)).collect();
+        let images = self.engine.query_many(&queries)?;
+        self.misses.fetch_add(images.len() as u64, Ordering::Relaxed);
+        let mut views = self.views.lock().expect("no panics while locked");
+        for (s, img) in missing.into_iter().zip(images) {
+            views.entry(self.key(drone, s)).or_insert_with(|| Arc::new(img));
+        }
+        Ok(())
+    }
+
+    /// Number of distinct views held.
+    pub fn len(&self) -> usize {
+        self.views.lock().expect("no panics while locked").len()
+    }
+
+    /// Whether nothing is cached yet.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// `(hits, renders)` so far.
+    pub fn stats(&self) -> (u64, u64) {
+        (self.hits.load(Ordering::Relaxed), self.misses.load(Ordering::Relaxed))
+    }
+}
