@@ -399,3 +399,21 @@ fn bad_queries_are_errors() {
     let r = CoverageEngine::new(&w, CoverageOptions { near: 2.0, far: 1.0, ..Default::default() });
     assert_eq!(r.unwrap_err().field(), "far");
 }
+
+#[test]
+fn fast_path_equals_the_reference_on_the_bundled_scenarios() {
+    // Boxes, 8-sided cylinders and a triangle mesh; inline, CSV and .npy maps.
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/scenarios");
+    for name in ["split", "large", "merge", "corridor", "forest", "bottleneck"] {
+        let w = vp4d::Scenario::load(dir.join(format!("{name}.yaml"))).unwrap().world;
+        for (scale, n) in [(0.1, 300), (0.25, 40)] {
+            let queries = random_queries(&w, n, 11 + name.len() as u64);
+            let fast = engine(&w, scale, Renderer::Fast).query_many(&queries).unwrap();
+            let reference = engine(&w, scale, Renderer::Reference).query_many(&queries).unwrap();
+            for (k, (a, b)) in fast.iter().zip(&reference).enumerate() {
+                assert_eq!(a.raw_counts(), b.raw_counts(), "{name} at scale {scale}: query {k} {:?}", queries[k]);
+            }
+            assert!(fast.iter().any(|i| i.total_pixels() > 0.0), "{name}: some view sees an actor");
+        }
+    }
+}

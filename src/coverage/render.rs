@@ -135,6 +135,7 @@ pub(crate) struct Scratch {
     actors: Vec<Footprint>,
     buf: Vec<u64>,
     extents: Vec<Extent>,
+    rows: Vec<Extent>,
     cells: Vec<(f64, usize)>,
     stamp: Vec<u32>,
     generation: u32,
@@ -208,8 +209,8 @@ pub(crate) fn fast(scene: &Scene, view: &View, t: usize, scratch: &mut Scratch, 
     s.actors.clear();
     let mut ext = 0;
     for (a, bounds) in step.actors.iter().enumerate() {
-        let half = 0.5 * bounds.top.max(0.0);
-        let centre = view.to_camera(bounds.center.extend(half));
+        let half = 0.5 * (bounds.top - bounds.bottom);
+        let centre = view.to_camera(bounds.center.extend(bounds.bottom + half));
         if !sphere_in_frustum(view, centre, bounds.radius.hypot(half) + CULL_SLACK) {
             continue;
         }
@@ -295,10 +296,26 @@ pub(crate) fn fast(scene: &Scene, view: &View, t: usize, scratch: &mut Scratch, 
         }
     }
 
-    for &k in &s.buf {
-        let rank = k as u32;
-        if rank != 0 && rank != OCCLUDER_RANK {
-            counts[(u32::MAX - 1 - rank) as usize] += 1;
+    // Count within the union of the actors' (shrunk) row extents: outside
+    // them every pixel is background or hidden.
+    s.rows.clear();
+    s.rows.resize((r1 - r0 + 1) as usize, EMPTY);
+    for fp in &s.actors {
+        for (n, e) in s.extents[fp.ext..fp.ext + (fp.rows.1 - fp.rows.0 + 1) as usize].iter().enumerate() {
+            let u = &mut s.rows[(fp.rows.0 - r0) as usize + n];
+            (u.lo, u.hi) = (u.lo.min(e.lo), u.hi.max(e.hi));
+        }
+    }
+    for (r, u) in s.rows.iter().enumerate() {
+        if u.lo > u.hi {
+            continue;
+        }
+        let row = r * bw;
+        for &k in &s.buf[row + (u.lo - c0) as usize..=row + (u.hi - c0) as usize] {
+            let rank = k as u32;
+            if rank != 0 && rank != OCCLUDER_RANK {
+                counts[(u32::MAX - 1 - rank) as usize] += 1;
+            }
         }
     }
 }
@@ -338,15 +355,16 @@ fn collect_cells(scene: &Scene, view: &View, b: &ActorBounds, s: &mut Scratch) {
             if point_segment_distance(centre, eye2, b.center) > reach {
                 continue;
             }
-            if eye.z > 0.0 && l_min > 0.0 {
-                // A sight line from the eye to a point of the actor (z >= 0)
-                // is at height >= eye.z (1 - d / l_min) at horizontal
-                // distance d: lower cells cannot reach it.
+            if l_min > 0.0 {
+                // A sight line from the eye to a point of the actor (at or
+                // above its bottom) is, at horizontal distance d, at height
+                // >= eye.z - (d / l_min) max(0, eye.z - bottom): lower cells
+                // cannot reach it.
                 let d_far = [cell.lo, cell.hi, DVec2::new(cell.lo.x, cell.hi.y), DVec2::new(cell.hi.x, cell.lo.y)]
                     .iter()
                     .map(|c| (*c - eye2).length())
                     .fold(0.0, f64::max);
-                if cell.h < eye.z * (1.0 - d_far / l_min) - CULL_SLACK {
+                if cell.h < eye.z - d_far / l_min * (eye.z - b.bottom).max(0.0) - CULL_SLACK {
                     continue;
                 }
             }

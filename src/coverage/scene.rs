@@ -20,7 +20,8 @@ pub(crate) struct ActorBounds {
     pub center: DVec2,
     /// Radius of a vertical cylinder about `center` holding the shape.
     pub radius: f64,
-    /// Top of the shape, metres above the ground.
+    /// Lowest and highest point of the shape at this step, metres.
+    pub bottom: f64,
     pub top: f64,
     /// Its triangles: `tris[start..end]` of the step.
     pub start: usize,
@@ -89,13 +90,15 @@ impl Scene {
                         }
                         face += 1;
                     }
-                    step.actors.push(ActorBounds {
-                        center: DVec2::new(pose.x, pose.y),
-                        radius: actor.shape().bounding_radius(),
-                        top: actor.shape().top(),
-                        start,
-                        end: step.tris.len(),
-                    });
+                    // Bounds from the placed triangles themselves, whatever the shape.
+                    let center = DVec2::new(pose.x, pose.y);
+                    let (mut radius, mut bottom, mut top) = (0.0f64, f64::INFINITY, f64::NEG_INFINITY);
+                    for v in step.tris[start..].iter().flat_map(|t| t.v) {
+                        radius = radius.max((v.truncate() - center).length());
+                        bottom = bottom.min(v.z);
+                        top = top.max(v.z);
+                    }
+                    step.actors.push(ActorBounds { center, radius, bottom, top, start, end: step.tris.len() });
                 }
                 step
             })
