@@ -9,6 +9,7 @@
 //! - [`scenario`]: loading and saving scenario files (native YAML/JSON/TOML,
 //!   GreedyPerspectives import).
 //! - [`coverage`]: occlusion-aware pixel counts per actor face (PPA).
+//! - [`objective`]: view reward (sqrt of summed PPA per face), bonuses, the coverage ledger.
 //! - [`plan`]: the drone lattice and the planners.
 //! - [`error`]: the one error type; every message names file, field and value.
 
@@ -16,6 +17,7 @@
 
 pub mod coverage;
 pub mod error;
+pub mod objective;
 pub mod plan;
 pub mod scenario;
 pub mod world;

@@ -173,3 +173,90 @@ fn bench_coverage_prints_a_table() {
     assert!(s.contains("46113 distinct reachable views"), "{s}");
     assert!(s.contains("queries/s/core"));
 }
+
+#[test]
+fn plan_writes_json_and_evaluate_scores_it_the_same() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = corpus_dir().join("corridor/seq.yaml");
+    let csv = corpus_dir().join("corridor/starts.csv");
+    let out_path = dir.path().join("plan.json");
+    let out = vp4d(&[
+        "plan",
+        file.to_str().unwrap(),
+        "--planner",
+        "sequential",
+        "--starts",
+        csv.to_str().unwrap(),
+        "--start-index",
+        "3",
+        "--json",
+        out_path.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out_path).unwrap()).unwrap();
+    let per_step = v["view_reward_per_step"].as_array().unwrap();
+    assert_eq!(per_step.len(), 17);
+    let mean = per_step.iter().map(|x| x.as_f64().unwrap()).sum::<f64>() / 17.0;
+    assert!((v["mean_view_reward"].as_f64().unwrap() - mean).abs() < 1e-6);
+    assert!((v["mean_view_reward_per_drone"].as_f64().unwrap() - mean / 2.0).abs() < 1e-6);
+    assert_eq!(v["collisions"].as_u64(), Some(0));
+    assert!(v["wall_seconds"].as_f64().unwrap() > 0.0);
+    let trs = v["trajectories"].as_array().unwrap();
+    assert_eq!(trs.len(), 2);
+    for tr in trs {
+        let poses = tr["poses"].as_array().unwrap();
+        assert_eq!(poses.len(), 17);
+        for (t, p) in poses.iter().enumerate() {
+            assert_eq!(p["t"].as_u64(), Some(t as u64));
+            for k in ["x", "y", "z", "yaw", "pitch"] {
+                assert!(p[k].as_f64().is_some(), "pose field {k}");
+            }
+        }
+        // Cell centres at the 5 m altitude; pitch = angle below the horizon.
+        assert_eq!(poses[0]["z"].as_f64(), Some(5.0));
+        assert!(poses[0]["x"].as_f64().unwrap().fract() == 0.5);
+    }
+    // The same scenario with the same starts, evaluated from the file: the same numbers.
+    let starts_world = dir.path().join("world.yaml");
+    let conv = vp4d(&[
+        "convert",
+        file.to_str().unwrap(),
+        "--starts",
+        csv.to_str().unwrap(),
+        "--start-set",
+        "3",
+        "--to",
+        starts_world.to_str().unwrap(),
+    ]);
+    assert!(conv.status.success());
+    let eval_path = dir.path().join("eval.json");
+    let out = vp4d(&[
+        "evaluate",
+        starts_world.to_str().unwrap(),
+        "--trajectories",
+        out_path.to_str().unwrap(),
+        "--json",
+        eval_path.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let e: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&eval_path).unwrap()).unwrap();
+    assert_eq!(e["view_reward_per_step"], v["view_reward_per_step"]);
+    assert_eq!(e["collisions"], v["collisions"]);
+}
+
+#[test]
+fn plan_rejects_bad_arguments_in_one_line() {
+    let file = corpus_dir().join("split/seq.yaml");
+    let f = file.to_str().unwrap();
+    for (args, needle) in [
+        (vec!["plan", f, "--planner", "astar"], "--planner"),
+        (vec!["plan", f, "--iterations", "0"], "--iterations"),
+        (vec!["plan", "/nonexistent/x.yaml"], "x.yaml"),
+        (vec!["evaluate", f, "--trajectories", "/nonexistent/t.json"], "t.json"),
+    ] {
+        let out = vp4d(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = text(&out.stderr);
+        assert!(err.contains(needle) && err.trim_end().lines().count() == 1, "{args:?}: {err}");
+    }
+}

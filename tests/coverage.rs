@@ -417,3 +417,19 @@ fn fast_path_equals_the_reference_on_the_bundled_scenarios() {
         }
     }
 }
+
+#[test]
+fn a_camera_inside_a_wall_sees_nothing() {
+    let w = world(set(&[(16, 20, 10.0)]), vec![actor(0.0, 0.0, 0.0, slab())]);
+    // Cell (16, 20) spans x in [-4, -3], y in [0, 1]; the eye inside it, looking at the actor.
+    let inside = DronePose::new(-3.5, 0.5, 1.5, 0.0);
+    for r in [Renderer::Fast, Renderer::Reference] {
+        assert_eq!(engine(&w, 0.5, r).query(&camera(FRAC_PI_2), &inside, 0).unwrap().total_pixels(), 0.0, "{r:?}");
+    }
+    let e = engine(&w, 0.5, Renderer::Fast);
+    let img = e.id_image(&camera(FRAC_PI_2), &inside, 0).unwrap();
+    assert!(img.owners.iter().all(|&o| o == vp4d::coverage::OCCLUDER));
+    // Just outside its face, the actor is in view again.
+    let outside = DronePose::new(-3.0, 0.5, 1.5, 0.0);
+    assert!(e.query(&camera(FRAC_PI_2), &outside, 0).unwrap().total_pixels() > 0.0);
+}

@@ -76,7 +76,8 @@ pub struct FaceLayout {
 }
 
 impl FaceLayout {
-    fn new(world: &World) -> FaceLayout {
+    /// The layout of a world's faces.
+    pub fn new(world: &World) -> FaceLayout {
         let mut offsets = vec![0];
         let mut areas = Vec::new();
         for a in world.actors() {
@@ -115,6 +116,20 @@ pub struct CoverageImage {
 }
 
 impl CoverageImage {
+    /// An image from per-face render-pixel counts (e.g. from another
+    /// renderer); `pixel_weight` full-resolution pixels per count.
+    pub fn from_counts(counts: Vec<u32>, pixel_weight: f64, layout: Arc<FaceLayout>) -> Result<CoverageImage> {
+        if counts.len() != layout.areas.len() {
+            return Err(Error::invalid(
+                "counts",
+                format!("{} faces", counts.len()),
+                format!("the layout has {} faces", layout.areas.len()),
+            ));
+        }
+        check::positive("pixel_weight", pixel_weight)?;
+        Ok(CoverageImage { counts, pixel_weight, layout })
+    }
+
     /// Render pixels per global face (before scaling to full resolution).
     pub fn raw_counts(&self) -> &[u32] {
         &self.counts

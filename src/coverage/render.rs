@@ -108,6 +108,10 @@ fn to_camera<const N: usize>(view: &View, v: &[DVec3; N]) -> [DVec3; N] {
 /// of each pixel, row-major.
 pub(crate) fn reference(scene: &Scene, view: &View, t: usize) -> Vec<u32> {
     let (w, h) = (view.width as usize, view.height as usize);
+    if scene.eye_inside_occluder(view.eye) {
+        // A camera inside a box sees its inside faces, which culling drops.
+        return vec![OCCLUDER; w * h];
+    }
     let mut buf = vec![0u64; w * h];
     let all_rows = (0, h as i32 - 1);
     let all_cols = |_| (0, w as i32 - 1);
@@ -203,6 +207,9 @@ fn sphere_in_frustum(view: &View, c: DVec3, r: f64) -> bool {
 /// stand in front of it. `counts` (one per global face) is overwritten.
 pub(crate) fn fast(scene: &Scene, view: &View, t: usize, scratch: &mut Scratch, counts: &mut [u32]) {
     counts.fill(0);
+    if scene.eye_inside_occluder(view.eye) {
+        return;
+    }
     let step = &scene.steps[t];
     let s = scratch;
     s.setups.clear();

@@ -107,6 +107,26 @@ impl Scene {
     }
 }
 
+impl Scene {
+    /// Whether `eye` is inside an occluding cell's box (then the camera sees
+    /// the box from inside: nothing else). A point on a box's boundary is
+    /// outside.
+    pub fn eye_inside_occluder(&self, eye: DVec3) -> bool {
+        let fx = (eye.x - self.origin.x) / self.cell_size;
+        let fy = (eye.y - self.origin.y) / self.cell_size;
+        if !(fx >= 0.0 && fy >= 0.0) {
+            return false;
+        }
+        let (i, j) = (fx.floor() as usize, fy.floor() as usize);
+        if i >= self.nx || j >= self.ny {
+            return false;
+        }
+        self.grid[i * self.ny + j].as_ref().is_some_and(|c| {
+            eye.x > c.lo.x && eye.x < c.hi.x && eye.y > c.lo.y && eye.y < c.hi.y && eye.z > 0.0 && eye.z < c.h
+        })
+    }
+}
+
 /// Whether a triangle (counter-clockwise seen from outside) faces `eye`.
 #[inline]
 pub(crate) fn faces_eye(v: &[DVec3; 3], eye: DVec3) -> bool {

@@ -1,8 +1,172 @@
-//! Planning on the time-expanded lattice of drone states (thesis 3.4.1,
-//! 3.5.2): the lattice itself and the view cache the planners render through.
+//! Planning on the time-expanded lattice of drone states (thesis 3.4–3.6,
+//! 3.9): the lattice, the view cache, single-drone value iteration,
+//! sequential greedy planning with and without inter-robot constraints, the
+//! formation baseline, and the evaluation of any trajectories.
 
 pub mod cache;
+pub mod constraints;
+pub mod evaluate;
+pub mod formation;
 pub mod lattice;
+pub mod sequential;
+pub mod single;
 
 pub use cache::ViewCache;
+pub use evaluate::{Evaluation, Trajectory, evaluate};
+pub use formation::Formation;
 pub use lattice::{Action, Lattice, State, distinct_views};
+
+use std::time::Instant;
+
+use crate::coverage::{CoverageEngine, CoverageOptions};
+use crate::error::Result;
+use crate::objective::Bonuses;
+use crate::scenario::Scenario;
+use crate::world::World;
+
+/// Which planner runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PlannerKind {
+    /// Sequential greedy with inter-robot collision constraints.
+    Sequential,
+    /// Sequential greedy ignoring other drones (collisions counted).
+    SequentialUnconstrained,
+    /// The actor-formation baseline.
+    Formation,
+}
+
+impl PlannerKind {
+    /// The CLI / JSON name.
+    pub fn name(self) -> &'static str {
+        match self {
+            PlannerKind::Sequential => "sequential",
+            PlannerKind::SequentialUnconstrained => "sequential-unconstrained",
+            PlannerKind::Formation => "formation",
+        }
+    }
+
+    /// The kind of a CLI / JSON name.
+    pub fn from_name(name: &str) -> Option<PlannerKind> {
+        [PlannerKind::Sequential, PlannerKind::SequentialUnconstrained, PlannerKind::Formation]
+            .into_iter()
+            .find(|k| k.name() == name)
+    }
+}
+
+/// Everything a planning run needs besides the world.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanSettings {
+    /// The planner.
+    pub planner: PlannerKind,
+    /// Rounds of sequential planning (> 1: round robin).
+    pub iterations: u32,
+    /// Decision bonuses (never in the reported reward).
+    pub bonuses: Bonuses,
+    /// Rendering options.
+    pub coverage: CoverageOptions,
+    /// The formation baseline's parameters.
+    pub formation: Formation,
+}
+
+impl PlanSettings {
+    /// The settings a scenario file asks for, with the world's defaults
+    /// (bonuses, render scale) where it says nothing.
+    pub fn for_scenario(s: &Scenario) -> PlanSettings {
+        let w = &s.world;
+        let spec = s.planner.as_ref();
+        let planner = match spec {
+            Some(p) if p.method == crate::scenario::PlannerMethod::Formation => PlannerKind::Formation,
+            Some(p) if !p.inter_robot_constraints => PlannerKind::SequentialUnconstrained,
+            _ => PlannerKind::Sequential,
+        };
+        let first = w.drones().first();
+        let formation = match spec.and_then(|p| p.formation.as_ref()) {
+            Some(f) => Formation {
+                per_actor: f.drones_per_actor as usize,
+                radius: f.radius,
+                altitude: f.altitude,
+                camera: f.camera.to_camera(),
+                orientations: spec.and_then(|p| p.orientation_resolution).unwrap_or(8) as usize,
+                first_actor_only: false,
+            },
+            None => Formation {
+                per_actor: (w.drones().len() / w.actors().len()).max(1),
+                radius: 5.0,
+                altitude: first.map_or(5.0, |d| d.start.z),
+                camera: first.map_or(crate::world::Camera::new(2500.0, 4000, 3000, 1.4), |d| d.camera),
+                orientations: 8,
+                first_actor_only: false,
+            },
+        };
+        PlanSettings {
+            planner,
+            iterations: spec.map_or(1, |p| p.iterations),
+            bonuses: Bonuses::for_world(w),
+            coverage: CoverageOptions::default(),
+            formation,
+        }
+    }
+}
+
+/// A finished plan.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plan {
+    /// The planner that made it.
+    pub planner: PlannerKind,
+    /// One trajectory per drone (world drones, or formation drones).
+    pub trajectories: Vec<Trajectory>,
+    /// The lattice states behind the trajectories (sequential planners).
+    pub states: Option<Vec<Vec<State>>>,
+    /// The plan's score.
+    pub evaluation: Evaluation,
+    /// Planning time, seconds (rendering included).
+    pub wall_seconds: f64,
+    /// Distinct views rendered.
+    pub views_rendered: u64,
+}
+
+/// Plans `world`. `progress(fraction)` is called along the way; returning
+/// false cancels (the result is then `Ok(None)`).
+pub fn run(world: &World, settings: &PlanSettings, progress: &mut dyn FnMut(f64) -> bool) -> Result<Option<Plan>> {
+    let start = Instant::now();
+    let engine = CoverageEngine::new(world, settings.coverage)?;
+    let (trajectories, states, rendered) = match settings.planner {
+        PlannerKind::Formation => {
+            let t = formation::plan(world, &engine, &settings.formation)?;
+            progress(1.0);
+            (t, None, 0)
+        }
+        kind => {
+            let cache = ViewCache::new(world, &engine);
+            let constraints = kind == PlannerKind::Sequential;
+            let Some(states) =
+                sequential::plan(world, &cache, constraints, settings.iterations, settings.bonuses, progress)?
+            else {
+                return Ok(None);
+            };
+            let trajectories = states
+                .iter()
+                .enumerate()
+                .map(|(d, path)| {
+                    let lattice = Lattice::new(world, d);
+                    Trajectory {
+                        drone: d,
+                        camera: world.drones()[d].camera,
+                        safety_radius: world.drones()[d].safety_radius,
+                        poses: path.iter().map(|&s| lattice.pose(s)).collect(),
+                    }
+                })
+                .collect();
+            (trajectories, Some(states), cache.stats().1)
+        }
+    };
+    let evaluation = evaluate(world, &engine, &trajectories)?;
+    Ok(Some(Plan {
+        planner: settings.planner,
+        trajectories,
+        states,
+        evaluation,
+        wall_seconds: start.elapsed().as_secs_f64(),
+        views_rendered: rendered,
+    }))
+}

@@ -49,3 +49,53 @@ pub fn coverage(
     }
     Ok(())
 }
+
+/// Planning time per scenario: mean and best of `runs`, views rendered, peak memory.
+pub fn plan(files: &[std::path::PathBuf], planner: &str, runs: usize, threads: Option<usize>) -> vp4d::Result<()> {
+    use vp4d::plan::{PlanSettings, PlannerKind};
+    let kind = PlannerKind::from_name(planner).ok_or_else(|| {
+        vp4d::Error::invalid("--planner", planner, "expected sequential, sequential-unconstrained or formation")
+    })?;
+    println!(
+        "{:<16} {:>7} {:>8} {:>8} {:>10} {:>10} {:>12} {:>10}",
+        "scenario", "drones", "steps", "views", "mean s", "best s", "reward/drone", "peak MB"
+    );
+    for file in files {
+        let s = Scenario::load(file)?;
+        let mut settings = PlanSettings::for_scenario(&s);
+        settings.planner = kind;
+        settings.coverage.threads = threads;
+        let mut times = Vec::new();
+        let mut last = None;
+        for _ in 0..runs.max(1) {
+            let p = vp4d::plan::run(&s.world, &settings, &mut |_| true)?.expect("not cancelled");
+            times.push(p.wall_seconds);
+            last = Some(p);
+        }
+        let p = last.expect("at least one run");
+        let mean = times.iter().sum::<f64>() / times.len() as f64;
+        let best = times.iter().copied().fold(f64::INFINITY, f64::min);
+        println!(
+            "{:<16} {:>7} {:>8} {:>8} {:>10.3} {:>10.3} {:>12.1} {:>10.1}",
+            s.world.name(),
+            p.trajectories.len(),
+            s.world.time().horizon,
+            p.views_rendered,
+            mean,
+            best,
+            p.evaluation.mean_view_reward_per_drone,
+            peak_mb()
+        );
+    }
+    Ok(())
+}
+
+/// Peak resident memory of this process so far (Linux), MB; 0 elsewhere.
+fn peak_mb() -> f64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines().find(|l| l.starts_with("VmHWM:")).and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok())
+        })
+        .map_or(0.0, |kb| kb / 1024.0)
+}

@@ -9,6 +9,7 @@ use clap::{Parser, Subcommand};
 use vp4d::Scenario;
 
 mod bench;
+mod plan;
 mod query;
 mod summary;
 
@@ -40,6 +41,21 @@ enum Command {
     },
     /// The first-person view of a drone: pixels and PPA per actor face, and an id-coloured picture.
     Query(query::QueryArgs),
+    /// Plan the drones' trajectories (sequential greedy or the formation baseline).
+    Plan(plan::PlanArgs),
+    /// Score given trajectories with the objective.
+    Evaluate(plan::EvaluateArgs),
+    /// Reproduce a table of the thesis on the GreedyPerspectives corpus.
+    Reproduce {
+        /// Which table: table-3.2.
+        table: String,
+        /// The corpus folder (holding split/, large/, merge/, corridor/, forest/).
+        #[arg(long)]
+        corpus: PathBuf,
+        /// Start configurations per scenario (the paper uses 10).
+        #[arg(long, default_value_t = 10)]
+        configs: usize,
+    },
     /// Measure performance (prints a table).
     Bench {
         #[command(subcommand)]
@@ -59,6 +75,20 @@ enum Command {
 
 #[derive(Subcommand)]
 enum BenchWhat {
+    /// Sequential planning time at the file's start poses.
+    Plan {
+        /// Scenario files.
+        files: Vec<PathBuf>,
+        /// sequential | sequential-unconstrained | formation.
+        #[arg(long, default_value = "sequential")]
+        planner: String,
+        /// Runs per file (the best is reported with the mean).
+        #[arg(long, default_value_t = 3)]
+        runs: usize,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+    },
     /// Pixel-density queries per second over every distinct reachable lattice view.
     Coverage {
         /// Scenario file.
@@ -105,6 +135,15 @@ fn run(command: Command) -> vp4d::Result<()> {
             Ok(())
         }
         Command::Query(args) => query::run(&args),
+        Command::Plan(args) => plan::plan(&args),
+        Command::Evaluate(args) => plan::evaluate(&args),
+        Command::Reproduce { table, corpus, configs } => match table.as_str() {
+            "table-3.2" => plan::table_3_2(&corpus, configs),
+            other => Err(vp4d::Error::invalid("table", other, "expected table-3.2")),
+        },
+        Command::Bench { what: BenchWhat::Plan { files, planner, runs, threads } } => {
+            bench::plan(&files, &planner, runs, threads)
+        }
         Command::Bench { what: BenchWhat::Coverage { file, render_scale, threads, renderer, seconds } } => {
             bench::coverage(&file, render_scale, threads, &renderer, seconds)
         }

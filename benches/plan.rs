@@ -1,0 +1,26 @@
+//! Sequential planning time on the corpus scenarios at their YAML start
+//! poses (the goals: <= 1 s Split and Corridor, <= 2 s Large).
+//! `cargo bench --bench plan`.
+
+use std::path::PathBuf;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use vp4d::plan::PlanSettings;
+
+fn bench(c: &mut Criterion) {
+    let dir = std::env::var_os("VP4D_CORPUS")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/corpus/greedy-perspectives")));
+    let mut group = c.benchmark_group("sequential plan");
+    group.sample_size(10);
+    group.measurement_time(std::time::Duration::from_secs(10));
+    for exp in ["split", "corridor", "merge", "forest", "large"] {
+        let s = vp4d::Scenario::load(dir.join(exp).join("seq.yaml")).expect("corpus scenario");
+        let settings = PlanSettings::for_scenario(&s);
+        group.bench_function(exp, |b| b.iter(|| vp4d::plan::run(&s.world, &settings, &mut |_| true).unwrap()));
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,351 @@
+//! `vp4d plan`, `vp4d evaluate`, `vp4d reproduce table-3.2`.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+use vp4d::Scenario;
+use vp4d::coverage::CoverageEngine;
+use vp4d::plan::{Evaluation, Plan, PlanSettings, PlannerKind, Trajectory};
+use vp4d::world::{DronePose, World};
+
+#[derive(clap::Args)]
+pub struct PlanArgs {
+    /// Scenario file.
+    file: PathBuf,
+    /// sequential | sequential-unconstrained | formation (default: what the file asks for).
+    #[arg(long)]
+    planner: Option<String>,
+    /// Rounds of sequential planning (> 1: round robin; default: the file's).
+    #[arg(long)]
+    iterations: Option<u32>,
+    /// A GreedyPerspectives starts.csv whose configuration replaces the drone starts.
+    #[arg(long, value_name = "CSV")]
+    starts: Option<PathBuf>,
+    /// Which configuration of --starts (0-based).
+    #[arg(long, default_value_t = 0, requires = "starts")]
+    start_index: usize,
+    /// Render scale in (0, 1] (default: the world's).
+    #[arg(long)]
+    render_scale: Option<f64>,
+    /// Worker threads (default: all cores; 1: the calling thread only).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Formation baseline as the reference code runs it: only the first
+    /// actor's formation orientation is optimised.
+    #[arg(long)]
+    reference_formation: bool,
+    /// Write the plan as JSON here (`-` for standard output).
+    #[arg(long, value_name = "OUT")]
+    json: Option<PathBuf>,
+}
+
+#[derive(Serialize, Deserialize)]
+pub struct PoseJson {
+    pub t: usize,
+    #[serde(default)]
+    pub time: f64,
+    pub x: f64,
+    pub y: f64,
+    pub z: f64,
+    pub yaw: f64,
+    #[serde(default)]
+    pub pitch: f64,
+}
+
+#[derive(Serialize, Deserialize)]
+pub struct TrajectoryJson {
+    pub drone: usize,
+    pub poses: Vec<PoseJson>,
+}
+
+#[derive(Serialize)]
+struct PlanJson<'a> {
+    schema: &'static str,
+    scenario: &'a str,
+    planner: &'static str,
+    view_reward_per_step: &'a [f64],
+    mean_view_reward: f64,
+    mean_view_reward_per_drone: f64,
+    collisions: usize,
+    conflict_events: usize,
+    wall_seconds: f64,
+    views_rendered: u64,
+    drones: usize,
+    trajectories: Vec<TrajectoryJson>,
+}
+
+fn trajectories_json(world: &World, trs: &[Trajectory]) -> Vec<TrajectoryJson> {
+    let step = world.time().step;
+    trs.iter()
+        .map(|tr| TrajectoryJson {
+            drone: tr.drone,
+            poses: tr
+                .poses
+                .iter()
+                .enumerate()
+                .map(|(t, p)| PoseJson {
+                    t,
+                    time: t as f64 * step,
+                    x: p.x,
+                    y: p.y,
+                    z: p.z,
+                    yaw: p.yaw,
+                    pitch: std::f64::consts::FRAC_PI_2 - tr.camera.tilt,
+                })
+                .collect(),
+        })
+        .collect()
+}
+
+fn write_json(out: &Path, text: &str) -> vp4d::Result<()> {
+    if out == Path::new("-") {
+        println!("{text}");
+        Ok(())
+    } else {
+        std::fs::write(out, text.to_string() + "\n").map_err(|e| vp4d::Error::io(out, e))
+    }
+}
+
+fn settings_for(s: &Scenario, a: &PlanArgs) -> vp4d::Result<PlanSettings> {
+    let mut settings = PlanSettings::for_scenario(s);
+    if let Some(p) = &a.planner {
+        settings.planner = PlannerKind::from_name(p).ok_or_else(|| {
+            vp4d::Error::invalid("--planner", p, "expected sequential, sequential-unconstrained or formation")
+        })?;
+    }
+    if let Some(k) = a.iterations {
+        if k == 0 {
+            return Err(vp4d::Error::invalid("--iterations", 0, "must be >= 1"));
+        }
+        settings.iterations = k;
+    }
+    settings.coverage.render_scale = a.render_scale.or(settings.coverage.render_scale);
+    settings.coverage.threads = a.threads;
+    settings.formation.first_actor_only = a.reference_formation;
+    Ok(settings)
+}
+
+/// Runs a plan with a progress bar on a terminal.
+fn run_plan(world: &World, settings: &PlanSettings) -> vp4d::Result<Plan> {
+    let bar = std::io::stderr().is_terminal().then(|| {
+        let b = indicatif::ProgressBar::new(1000);
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{spinner} planning [{bar:40}] {percent}% {elapsed}")
+                .expect("valid template"),
+        );
+        b
+    });
+    let plan = vp4d::plan::run(world, settings, &mut |f| {
+        if let Some(b) = &bar {
+            b.set_position((f * 1000.0) as u64);
+        }
+        true
+    })?
+    .expect("never cancelled");
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    Ok(plan)
+}
+
+pub fn plan(a: &PlanArgs) -> vp4d::Result<()> {
+    let mut s = Scenario::load(&a.file)?;
+    if let Some(csv) = &a.starts {
+        s = s.with_gp_starts(csv, a.start_index)?;
+    }
+    let settings = settings_for(&s, a)?;
+    let p = run_plan(&s.world, &settings)?;
+    let e = &p.evaluation;
+    println!(
+        "{}: {} on {} drones, mean view reward {:.1} ({:.1} per drone), {} drones in collisions, {:.2} s, {} views rendered",
+        s.world.name(),
+        p.planner.name(),
+        p.trajectories.len(),
+        e.mean_view_reward,
+        e.mean_view_reward_per_drone,
+        e.collisions,
+        p.wall_seconds,
+        p.views_rendered
+    );
+    if let Some(out) = &a.json {
+        let json = PlanJson {
+            schema: "vp4d-plan/1",
+            scenario: s.world.name(),
+            planner: p.planner.name(),
+            view_reward_per_step: &e.view_reward_per_step,
+            mean_view_reward: e.mean_view_reward,
+            mean_view_reward_per_drone: e.mean_view_reward_per_drone,
+            collisions: e.collisions,
+            conflict_events: e.conflict_events,
+            wall_seconds: p.wall_seconds,
+            views_rendered: p.views_rendered,
+            drones: p.trajectories.len(),
+            trajectories: trajectories_json(&s.world, &p.trajectories),
+        };
+        write_json(out, &serde_json::to_string_pretty(&json).expect("plain data"))?;
+    }
+    Ok(())
+}
+
+#[derive(clap::Args)]
+pub struct EvaluateArgs {
+    /// Scenario file.
+    file: PathBuf,
+    /// JSON file holding `trajectories` (as `vp4d plan --json` writes), or just that array.
+    #[arg(long)]
+    trajectories: PathBuf,
+    /// Write the scores as JSON here (`-` for standard output).
+    #[arg(long, value_name = "OUT")]
+    json: Option<PathBuf>,
+}
+
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum TrajectoriesFile {
+    Object { trajectories: Vec<TrajectoryJson> },
+    Array(Vec<TrajectoryJson>),
+}
+
+#[derive(Serialize)]
+struct EvaluationJson<'a> {
+    schema: &'static str,
+    view_reward_per_step: &'a [f64],
+    mean_view_reward: f64,
+    mean_view_reward_per_drone: f64,
+    collisions: usize,
+    conflict_events: usize,
+}
+
+pub fn evaluate(a: &EvaluateArgs) -> vp4d::Result<()> {
+    let s = Scenario::load(&a.file)?;
+    let w = &s.world;
+    let text = std::fs::read_to_string(&a.trajectories).map_err(|e| vp4d::Error::io(&a.trajectories, e))?;
+    let file: TrajectoriesFile = serde_json::from_str(&text)
+        .map_err(|e| vp4d::Error::parse("trajectories", e.to_string()).in_file(&a.trajectories))?;
+    let list = match file {
+        TrajectoriesFile::Object { trajectories } | TrajectoriesFile::Array(trajectories) => trajectories,
+    };
+    let mut trs = Vec::new();
+    for (k, tr) in list.iter().enumerate() {
+        let Some(drone) = w.drones().get(tr.drone) else {
+            return Err(vp4d::Error::invalid(
+                format!("trajectories[{k}].drone"),
+                tr.drone,
+                format!("the world has {} drones", w.drones().len()),
+            )
+            .in_file(&a.trajectories));
+        };
+        let mut poses: Vec<(usize, DronePose)> =
+            tr.poses.iter().map(|p| (p.t, DronePose::new(p.x, p.y, p.z, p.yaw))).collect();
+        poses.sort_by_key(|p| p.0);
+        if poses.iter().enumerate().any(|(i, p)| p.0 != i) {
+            return Err(vp4d::Error::invalid(
+                format!("trajectories[{k}].poses"),
+                "t values",
+                "need one pose per step t = 0, 1, ...",
+            )
+            .in_file(&a.trajectories));
+        }
+        trs.push(Trajectory {
+            drone: tr.drone,
+            camera: drone.camera,
+            safety_radius: drone.safety_radius,
+            poses: poses.into_iter().map(|p| p.1).collect(),
+        });
+    }
+    let engine = CoverageEngine::new(w, Default::default())?;
+    let e: Evaluation = vp4d::plan::evaluate(w, &engine, &trs).map_err(|e| e.in_file(&a.trajectories))?;
+    println!(
+        "{}: {} trajectories, mean view reward {:.1} ({:.1} per drone), {} drones in collisions",
+        w.name(),
+        trs.len(),
+        e.mean_view_reward,
+        e.mean_view_reward_per_drone,
+        e.collisions
+    );
+    if let Some(out) = &a.json {
+        let json = EvaluationJson {
+            schema: "vp4d-evaluation/1",
+            view_reward_per_step: &e.view_reward_per_step,
+            mean_view_reward: e.mean_view_reward,
+            mean_view_reward_per_drone: e.mean_view_reward_per_drone,
+            collisions: e.collisions,
+            conflict_events: e.conflict_events,
+        };
+        write_json(out, &serde_json::to_string_pretty(&json).expect("plain data"))?;
+    }
+    Ok(())
+}
+
+/// `vp4d reproduce table-3.2`: five scenarios x 10 start configurations x
+/// {formation, sequential without and with inter-robot constraints}.
+pub fn table_3_2(corpus: &Path, configs: usize) -> vp4d::Result<()> {
+    let paper = [
+        ("split", 1380.0, (1352.0, 34.0, 0.4), (1351.0, 35.0)),
+        ("large", 1413.0, (1390.0, 27.0, 10.7), (1381.0, 27.0)),
+        ("merge", 1149.0, (1275.0, 26.0, 0.2), (1274.0, 28.0)),
+        ("corridor", 1612.0, (1808.0, 86.0, 0.8), (1812.0, 85.0)),
+        ("forest", 2114.0, (2534.0, 73.0, 0.2), (2505.0, 116.0)),
+    ];
+    println!("Table 3.2: mean view reward per robot over {configs} start configurations (this run | paper)");
+    println!(
+        "{:<9} | {:>7} {:>7} {:>7} | {:>22} {:>19} | {:>11} {:>11} | {:>7}",
+        "test", "form.", "(ref.)", "paper", "seq. w/o inter-robot", "paper", "sequential", "paper", "time/s"
+    );
+    for (name, p_form, p_nocol, p_seq) in paper {
+        let dir = corpus.join(name);
+        let seq = Scenario::load(dir.join("seq.yaml"))?;
+        let form = Scenario::load(dir.join("form.yaml"))?;
+        let csv = dir.join("starts.csv");
+        let start = std::time::Instant::now();
+        let mut f = PlanSettings::for_scenario(&form);
+        f.planner = PlannerKind::Formation;
+        // Per robot of the sequential team, as the paper reports Forest (its
+        // formation gets a third drone "for free" but is divided by two).
+        let robots = seq.world.drones().len() as f64;
+        let formation = run_plan(&form.world, &f)?.evaluation.mean_view_reward / robots;
+        f.formation.first_actor_only = true;
+        let formation_ref = run_plan(&form.world, &f)?.evaluation.mean_view_reward / robots;
+        let (mut nocol, mut constrained, mut rc) = (Vec::new(), Vec::new(), Vec::new());
+        for k in 0..configs {
+            let s = seq.with_gp_starts(&csv, k)?;
+            let mut settings = PlanSettings::for_scenario(&s);
+            settings.planner = PlannerKind::SequentialUnconstrained;
+            let p = run_plan(&s.world, &settings)?;
+            nocol.push(p.evaluation.mean_view_reward_per_drone);
+            rc.push(p.evaluation.collisions as f64);
+            settings.planner = PlannerKind::Sequential;
+            constrained.push(run_plan(&s.world, &settings)?.evaluation.mean_view_reward_per_drone);
+        }
+        let (m1, s1) = mean_std(&nocol);
+        let (m2, s2) = mean_std(&constrained);
+        let (r, _) = mean_std(&rc);
+        println!(
+            "{:<9} | {:>7.0} {:>7.0} {:>7.0} | {:>4.0} ± {:>3.0} r_c {:>4.1} | {:>4.0} ± {:>3.0} r_c {:>4.1} | {:>4.0} ± {:>4.0} | {:>4.0} ± {:>4.0} | {:>7.1}",
+            name,
+            formation,
+            formation_ref,
+            p_form,
+            m1,
+            s1,
+            r,
+            p_nocol.0,
+            p_nocol.1,
+            p_nocol.2,
+            m2,
+            s2,
+            p_seq.0,
+            p_seq.1,
+            start.elapsed().as_secs_f64()
+        );
+    }
+    Ok(())
+}
+
+fn mean_std(v: &[f64]) -> (f64, f64) {
+    let n = v.len().max(1) as f64;
+    let m = v.iter().sum::<f64>() / n;
+    let var = v.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / n;
+    (m, var.sqrt())
+}

@@ -1,0 +1,148 @@
+//! Single-drone planning by value iteration on the time-expanded DAG
+//! (thesis 3.5.2): every state's value is computed once, in one backward
+//! pass over the layers, so the result is the exact optimum of the drone's
+//! marginal reward given the drones fixed before it.
+
+use super::cache::ViewCache;
+use super::constraints::{FreeSpace, Occupancy};
+use super::lattice::{Action, Lattice, State};
+use crate::error::{Error, Result};
+use crate::objective::{Bonuses, CoverageLedger};
+use crate::world::World;
+
+/// What the single-drone planner optimises against.
+pub struct Context<'a> {
+    /// The world.
+    pub world: &'a World,
+    /// Rendered views.
+    pub cache: &'a ViewCache<'a>,
+    /// Summed PPA of the drones fixed so far.
+    pub ledger: &'a CoverageLedger,
+    /// Their cells, when inter-robot constraints are on.
+    pub occupancy: Option<&'a Occupancy>,
+    /// Bonuses added to decisions (never to the reported reward).
+    pub bonuses: Bonuses,
+}
+
+/// A single drone's optimal plan.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SinglePlan {
+    /// One state per step, from the start.
+    pub states: Vec<State>,
+    /// Its marginal view reward (without bonuses), summed over steps.
+    pub gain: f64,
+    /// The optimised value (marginal view reward plus bonuses).
+    pub value: f64,
+}
+
+/// The actions in the order ties are broken: standing still first, then
+/// the lattice's sorted order.
+fn ordered_actions(lattice: &Lattice) -> Vec<Action> {
+    let mut a: Vec<Action> = lattice.actions().to_vec();
+    a.sort_by_key(|x| (!x.is_stationary(), *x));
+    a
+}
+
+/// Plans drone `d` by one backward pass of value iteration.
+pub fn plan(ctx: &Context, d: usize) -> Result<SinglePlan> {
+    let world = ctx.world;
+    let lattice = Lattice::new(world, d);
+    let free = FreeSpace::new(world, d);
+    let actions = ordered_actions(&lattice);
+    let horizon = world.time().horizon;
+    let m = world.map();
+    let headings = world.lattice().headings as usize;
+    let slot = |s: &State| (s.i as usize * m.ny() + s.j as usize) * headings + s.k as usize;
+    let step = |s: State, a: Action| -> Option<State> {
+        let n = lattice.apply(s, a)?;
+        if !free.allows(n) || ctx.occupancy.is_some_and(|o| o.conflicts(s, n)) {
+            return None;
+        }
+        Some(n)
+    };
+
+    // Forward: the reachable layers, with a dense index per layer.
+    let start = lattice.start();
+    let mut layers: Vec<Vec<State>> = vec![vec![start]];
+    let mut index: Vec<Vec<u32>> = Vec::with_capacity(horizon);
+    let cells = m.nx() * m.ny() * headings;
+    let mut first = vec![u32::MAX; cells];
+    first[slot(&start)] = 0;
+    index.push(first);
+    for t in 1..horizon {
+        let mut idx = vec![u32::MAX; cells];
+        let mut layer = Vec::new();
+        for &s in &layers[t - 1] {
+            for &a in &actions {
+                if let Some(n) = step(s, a) {
+                    let k = slot(&n);
+                    if idx[k] == u32::MAX {
+                        idx[k] = layer.len() as u32;
+                        layer.push(n);
+                    }
+                }
+            }
+        }
+        if layer.is_empty() {
+            return Err(Error::invalid(
+                format!("drones[{d}]"),
+                format!("step {t}"),
+                "no feasible state: the drone is boxed in by obstacles, actors or other drones",
+            ));
+        }
+        layers.push(layer);
+        index.push(idx);
+    }
+
+    // Views and marginal gains of every reachable state, rendered in batches.
+    let mut gains: Vec<Vec<f64>> = Vec::with_capacity(horizon);
+    for (t, layer) in layers.iter().enumerate() {
+        ctx.cache.prefetch(d, layer)?;
+        let mut g = Vec::with_capacity(layer.len());
+        for &s in layer {
+            g.push(ctx.ledger.gain(t, &*ctx.cache.get(d, s)?));
+        }
+        gains.push(g);
+    }
+
+    // Backward: one pass, best action per state (first best in tie order).
+    let mut value = vec![vec![0.0f64; 0]; horizon];
+    value[horizon - 1] = vec![0.0; layers[horizon - 1].len()];
+    let mut choice: Vec<Vec<u32>> = vec![Vec::new(); horizon];
+    for t in (0..horizon - 1).rev() {
+        let (next_value, next_gain, next_index) = (&value[t + 1], &gains[t + 1], &index[t + 1]);
+        let mut v = Vec::with_capacity(layers[t].len());
+        let mut c = Vec::with_capacity(layers[t].len());
+        for &s in &layers[t] {
+            let mut best = (f64::NEG_INFINITY, u32::MAX);
+            for (ai, &a) in actions.iter().enumerate() {
+                let Some(n) = step(s, a) else { continue };
+                let k = next_index[slot(&n)] as usize;
+                let val = next_gain[k] + ctx.bonuses.of(a) + next_value[k];
+                if val > best.0 {
+                    best = (val, ai as u32);
+                }
+            }
+            v.push(best.0);
+            c.push(best.1);
+        }
+        value[t] = v;
+        choice[t] = c;
+    }
+    if !value[0][0].is_finite() {
+        return Err(Error::invalid(format!("drones[{d}]"), "start", "no feasible trajectory over the whole horizon"));
+    }
+
+    // Follow the policy from the start.
+    let mut states = vec![start];
+    let mut gain = gains[0][0];
+    let mut s = start;
+    for t in 0..horizon - 1 {
+        let n_idx = index[t][slot(&s)] as usize;
+        let a = actions[choice[t][n_idx] as usize];
+        s = step(s, a).expect("the chosen action is feasible");
+        gain += gains[t + 1][index[t + 1][slot(&s)] as usize];
+        states.push(s);
+    }
+    Ok(SinglePlan { states, gain, value: gains[0][0] + value[0][0] })
+}

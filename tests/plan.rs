@@ -1,0 +1,236 @@
+//! The objective and the planners: submodularity, the single-drone optimum
+//! against brute force, constraints, determinism, formation, evaluation.
+
+mod common;
+
+use std::sync::Arc;
+
+use glam::DVec2;
+use proptest::prelude::*;
+use vp4d::coverage::{CoverageEngine, CoverageImage, CoverageOptions, FaceLayout};
+use vp4d::objective::{Bonuses, CoverageLedger};
+use vp4d::plan::single::{self, Context};
+use vp4d::plan::{Action, Lattice, PlanSettings, PlannerKind, State, ViewCache};
+use vp4d::world::{
+    ActorShape, ActorSpec, BoxFaces, Camera, Drone, DronePose, HeightMap, Lattice as LatticeSpec, MotionLimits,
+    MotionModel, Pose2, StartHeading, TimeGrid, TrajectoryExtend, World,
+};
+
+fn layout(faces: usize) -> Arc<FaceLayout> {
+    Arc::new(FaceLayout { offsets: vec![0, faces], areas: vec![1.0; faces] })
+}
+
+fn image(counts: &[u32], l: &Arc<FaceLayout>) -> CoverageImage {
+    CoverageImage::from_counts(counts.to_vec(), 1.0, l.clone()).unwrap()
+}
+
+fn reward(views: &[&CoverageImage], faces: usize) -> f64 {
+    let mut ledger = CoverageLedger::new(1, faces);
+    for v in views {
+        ledger.add(0, v);
+    }
+    ledger.view_reward(0)
+}
+
+proptest! {
+    /// R(A) <= R(B) for A within B, and the gain of C shrinks as the set grows.
+    #[test]
+    fn view_reward_is_monotone_and_submodular(views in prop::collection::vec(prop::collection::vec(0u32..500, 6), 1..6), c in prop::collection::vec(0u32..500, 6), split in 0usize..6) {
+        let l = layout(6);
+        let imgs: Vec<CoverageImage> = views.iter().map(|v| image(v, &l)).collect();
+        let c = image(&c, &l);
+        let k = split.min(imgs.len());
+        let a: Vec<&CoverageImage> = imgs[..k].iter().collect();
+        let b: Vec<&CoverageImage> = imgs.iter().collect();
+        let (ra, rb) = (reward(&a, 6), reward(&b, 6));
+        prop_assert!(ra <= rb + 1e-9);
+        let with = |s: &[&CoverageImage]| { let mut s = s.to_vec(); s.push(&c); reward(&s, 6) };
+        prop_assert!(with(&a) - ra >= with(&b) - rb - 1e-9);
+        // The ledger's gain is exactly the difference.
+        let mut ledger = CoverageLedger::new(1, 6);
+        for v in &b { ledger.add(0, v); }
+        prop_assert!((ledger.gain(0, &c) - (with(&b) - rb)).abs() < 1e-9);
+        ledger.remove(0, b[0]);
+        let rest: Vec<&CoverageImage> = b[1..].to_vec();
+        prop_assert!((ledger.view_reward(0) - reward(&rest, 6)).abs() < 1e-6);
+    }
+}
+
+/// A tiny world: 5 x 5 cells, a wall, one actor walking, one drone.
+fn tiny(horizon: usize) -> World {
+    let mut h = vec![0.0; 25];
+    h[2 * 5 + 1] = 6.0;
+    h[2 * 5 + 2] = 6.0;
+    let map = HeightMap::new(5, 5, 1.0, DVec2::ZERO, h).unwrap();
+    World::builder(map, TimeGrid { horizon, step: 1.0 })
+        .lattice(LatticeSpec {
+            headings: 4,
+            heading_zero_yaw: 0.0,
+            start_heading: StartHeading::Nearest,
+            motion: MotionModel::OneCell,
+        })
+        .render_scale(0.05)
+        .actor(ActorSpec {
+            name: None,
+            shape: ActorShape::Box { length: 0.5, width: 0.6, height: 1.8, faces: BoxFaces::Sides },
+            trajectory: (0..horizon).map(|t| Pose2::new(3.5, 0.6 + 0.9 * t as f64, 1.57)).collect(),
+            extend: TrajectoryExtend::Exact,
+            safety_radius: 0.0,
+        })
+        .drone(Drone {
+            name: String::new(),
+            start: DronePose::new(0.5, 0.5, 5.0, 0.0),
+            camera: Camera::new(500.0, 640, 480, 1.2),
+            limits: MotionLimits { max_speed: 1.5, max_yaw_rate: 1.6 },
+            safety_radius: 0.0,
+        })
+        .build()
+        .unwrap()
+}
+
+#[test]
+fn value_iteration_finds_the_brute_force_optimum() {
+    for horizon in [3, 4] {
+        let w = tiny(horizon);
+        let engine = CoverageEngine::new(&w, CoverageOptions::default()).unwrap();
+        let cache = ViewCache::new(&w, &engine);
+        let ledger = CoverageLedger::new(horizon, w.face_count());
+        for bonuses in [
+            Bonuses::NONE,
+            Bonuses::for_world(&w),
+            Bonuses { stay: 50.0, keep_heading: 20.0, stationary: 5.0, rule: vp4d::objective::BonusRule::Intended },
+        ] {
+            let ctx = Context { world: &w, cache: &cache, ledger: &ledger, occupancy: None, bonuses };
+            let vi = single::plan(&ctx, 0).unwrap();
+            // Enumerate every action sequence.
+            let lattice = Lattice::new(&w, 0);
+            let actions: Vec<Action> = lattice.actions().to_vec();
+            let mut best = f64::NEG_INFINITY;
+            let mut stack: Vec<(State, f64)> =
+                vec![(lattice.start(), ledger.gain(0, &cache.get(0, lattice.start()).unwrap()))];
+            while let Some((s, v)) = stack.pop() {
+                if s.t as usize == horizon - 1 {
+                    best = best.max(v);
+                    continue;
+                }
+                for &a in &actions {
+                    if let Some(n) = lattice.apply(s, a) {
+                        stack.push((n, v + bonuses.of(a) + ledger.gain(n.t as usize, &cache.get(0, n).unwrap())));
+                    }
+                }
+            }
+            assert!(
+                (vi.value - best).abs() < 1e-9 * best.abs().max(1.0),
+                "horizon {horizon}: VI {} vs brute force {best}",
+                vi.value
+            );
+            assert!(vi.gain > 0.0);
+            assert_eq!(vi.states.len(), horizon);
+        }
+    }
+}
+
+fn corpus(exp: &str, file: &str) -> vp4d::Scenario {
+    vp4d::Scenario::load(common::corpus_dir().join(exp).join(format!("{file}.yaml"))).unwrap()
+}
+
+fn run(s: &vp4d::Scenario, kind: PlannerKind, threads: Option<usize>) -> vp4d::plan::Plan {
+    let mut settings = PlanSettings::for_scenario(s);
+    settings.planner = kind;
+    settings.coverage.threads = threads;
+    vp4d::plan::run(&s.world, &settings, &mut |_| true).unwrap().unwrap()
+}
+
+#[test]
+fn constrained_plans_never_share_cells_and_plans_are_deterministic() {
+    for exp in ["split", "corridor"] {
+        let s = corpus(exp, "seq");
+        let a = run(&s, PlannerKind::Sequential, Some(1));
+        let b = run(&s, PlannerKind::Sequential, None);
+        assert_eq!(a.trajectories, b.trajectories, "{exp}: the same plan with 1 and all threads");
+        assert_eq!(a.evaluation, b.evaluation);
+        assert_eq!(a.evaluation.collisions, 0, "{exp}");
+        let states = a.states.as_ref().unwrap();
+        for t in 0..s.world.time().horizon {
+            for (i, p) in states.iter().enumerate() {
+                for q in &states[i + 1..] {
+                    assert!((p[t].i, p[t].j) != (q[t].i, q[t].j), "{exp}: same cell at t={t}");
+                }
+            }
+        }
+        // Every move is one the motion model allows, into free cells.
+        for (d, path) in states.iter().enumerate() {
+            let l = Lattice::new(&s.world, d);
+            assert_eq!(path[0], l.start());
+            for w in path.windows(2) {
+                assert!(l.actions().iter().any(|&a| l.apply(w[0], a) == Some(w[1])), "{exp}: drone {d} jumps");
+            }
+        }
+        // The reported reward is the evaluation of the trajectories.
+        let engine = CoverageEngine::new(&s.world, CoverageOptions::default()).unwrap();
+        assert_eq!(vp4d::plan::evaluate(&s.world, &engine, &a.trajectories).unwrap(), a.evaluation);
+        assert!(a.evaluation.mean_view_reward_per_drone > 500.0);
+    }
+}
+
+#[test]
+fn unconstrained_planning_counts_its_collisions() {
+    // Corridor at its YAML starts: both drones want the gap.
+    let s = corpus("corridor", "nocol");
+    let free = run(&s, PlannerKind::SequentialUnconstrained, None);
+    let constrained = run(&s, PlannerKind::Sequential, None);
+    assert!(free.evaluation.mean_view_reward >= constrained.evaluation.mean_view_reward - 1e-9);
+    assert_eq!(constrained.evaluation.collisions, 0);
+    // Round robin never loses reward against a single pass (each re-plan is optimal given the others).
+    let mut settings = PlanSettings::for_scenario(&corpus("split", "rr"));
+    assert_eq!(settings.iterations, 5);
+    settings.planner = PlannerKind::SequentialUnconstrained;
+    let s = corpus("split", "rr");
+    let rr = vp4d::plan::run(&s.world, &settings, &mut |_| true).unwrap().unwrap();
+    settings.iterations = 1;
+    let once = vp4d::plan::run(&s.world, &settings, &mut |_| true).unwrap().unwrap();
+    assert!(rr.evaluation.mean_view_reward >= once.evaluation.mean_view_reward * 0.999);
+}
+
+#[test]
+fn formation_places_drones_around_each_actor() {
+    let s = corpus("forest", "form");
+    let p = run(&s, PlannerKind::Formation, None);
+    // One drone per actor in Forest: three, one more than the sequential planner gets.
+    assert_eq!(p.trajectories.len(), 3);
+    for (d, tr) in p.trajectories.iter().enumerate() {
+        for (t, pose) in tr.poses.iter().enumerate() {
+            let a = s.world.actors()[d].pose(t);
+            assert!(((pose.x - a.x).hypot(pose.y - a.y) - 4.0).abs() < 1e-9, "radius 4");
+            assert_eq!(pose.z, 5.0);
+            // Looking at the actor.
+            let dir = (a.y - pose.y).atan2(a.x - pose.x);
+            assert!((dir - pose.yaw).abs() < 1e-9);
+        }
+    }
+    let split = run(&corpus("split", "form"), PlannerKind::Formation, None);
+    assert_eq!(split.trajectories.len(), 4);
+    // Two per actor, a quarter turn apart.
+    let (a, b) = (&split.trajectories[0].poses[0], &split.trajectories[1].poses[0]);
+    let c = corpus("split", "form").world.actors()[0].pose(0);
+    let (ua, ub) = ((a.x - c.x, a.y - c.y), (b.x - c.x, b.y - c.y));
+    assert!((ua.0 * ub.0 + ua.1 * ub.1).abs() < 1e-9, "separated by pi/2");
+    // Optimising every actor's orientation is at least as good as only the first's.
+    let mut settings = PlanSettings::for_scenario(&corpus("split", "form"));
+    settings.formation.first_actor_only = true;
+    let reference = vp4d::plan::run(&corpus("split", "form").world, &settings, &mut |_| true).unwrap().unwrap();
+    assert!(split.evaluation.mean_view_reward >= reference.evaluation.mean_view_reward - 1e-9);
+}
+
+#[test]
+fn cancelling_stops_the_plan() {
+    let s = corpus("split", "seq");
+    let settings = PlanSettings::for_scenario(&s);
+    let mut calls = 0;
+    let r = vp4d::plan::run(&s.world, &settings, &mut |_| {
+        calls += 1;
+        calls < 2
+    })
+    .unwrap();
+    assert!(r.is_none());
+}
