@@ -234,3 +234,43 @@ fn cancelling_stops_the_plan() {
     .unwrap();
     assert!(r.is_none());
 }
+
+#[test]
+fn safety_radii_keep_drones_off_walls_and_actors() {
+    use vp4d::plan::constraints::FreeSpace;
+    let mut w = tiny(3);
+    // The wall cells (2, 1) and (2, 2) are 6 m tall; cells next to them are
+    // 0.5 m from their faces.
+    let free = FreeSpace::new(&w, 0);
+    let at = |i, j, t| State { i, j, k: 0, t };
+    assert!(!free.allows(at(2, 1, 0)), "inside the wall");
+    assert!(free.allows(at(1, 1, 0)), "no radius: the neighbour is free");
+    let with_radius = |r: f64| {
+        let mut b = World::builder(w.map().clone(), w.time()).lattice(w.lattice()).actor(ActorSpec {
+            name: None,
+            shape: w.actors()[0].shape().clone(),
+            trajectory: w.actors()[0].trajectory().to_vec(),
+            extend: TrajectoryExtend::Exact,
+            safety_radius: 0.8,
+        });
+        let mut d = w.drones()[0].clone();
+        d.safety_radius = r;
+        b = b.drone(d);
+        b.build().unwrap()
+    };
+    w = with_radius(0.6);
+    let free = FreeSpace::new(&w, 0);
+    assert!(!free.allows(at(1, 1, 0)), "0.5 m from the wall < 0.6 m radius");
+    assert!(free.allows(at(0, 1, 0)), "1.5 m away");
+    // The actor walks up x = 3.5 from y = 0.6: its 0.8 m plus the drone's
+    // 0.6 m keep the drone out of cell (3, 0) at t = 0 but not at t = 2.
+    assert!(!free.allows(at(3, 0, 0)));
+    assert!(free.allows(at(3, 0, 2)));
+    // A plan never enters a blocked state.
+    let engine = CoverageEngine::new(&w, CoverageOptions::default()).unwrap();
+    let cache = ViewCache::new(&w, &engine);
+    let ledger = CoverageLedger::new(3, w.face_count());
+    let ctx = Context { world: &w, cache: &cache, ledger: &ledger, occupancy: None, bonuses: Bonuses::NONE };
+    let p = single::plan(&ctx, 0).unwrap();
+    assert!(p.states[1..].iter().all(|&s| free.allows(s)));
+}
