@@ -245,20 +245,21 @@ fn safety_radii_keep_drones_off_walls_and_actors() {
     let at = |i, j, t| State { i, j, k: 0, t };
     assert!(!free.allows(at(2, 1, 0)), "inside the wall");
     assert!(free.allows(at(1, 1, 0)), "no radius: the neighbour is free");
-    let with_radius = |r: f64| {
-        let mut b = World::builder(w.map().clone(), w.time()).lattice(w.lattice()).actor(ActorSpec {
+    // The same world with a 0.6 m drone safety radius and a 0.8 m actor one.
+    let mut drone = w.drones()[0].clone();
+    drone.safety_radius = 0.6;
+    w = World::builder(w.map().clone(), w.time())
+        .lattice(w.lattice())
+        .actor(ActorSpec {
             name: None,
             shape: w.actors()[0].shape().clone(),
             trajectory: w.actors()[0].trajectory().to_vec(),
             extend: TrajectoryExtend::Exact,
             safety_radius: 0.8,
-        });
-        let mut d = w.drones()[0].clone();
-        d.safety_radius = r;
-        b = b.drone(d);
-        b.build().unwrap()
-    };
-    w = with_radius(0.6);
+        })
+        .drone(drone)
+        .build()
+        .unwrap();
     let free = FreeSpace::new(&w, 0);
     assert!(!free.allows(at(1, 1, 0)), "0.5 m from the wall < 0.6 m radius");
     assert!(free.allows(at(0, 1, 0)), "1.5 m away");
