@@ -21,6 +21,8 @@ pub enum ErrorKind {
     Invalid,
     /// A valid request that this build or this file format cannot serve.
     Unsupported,
+    /// No valid plan exists (a drone boxed in by obstacles, actors or drones).
+    Infeasible,
 }
 
 /// The error returned by every fallible vp4d call.
@@ -53,6 +55,11 @@ impl Error {
     /// Malformed text at `field` (empty for the whole document).
     pub fn parse(field: impl Into<String>, message: impl Into<String>) -> Self {
         Self::new(ErrorKind::Parse, field, message)
+    }
+
+    /// No valid plan exists; `field` names what is stuck.
+    pub fn infeasible(field: impl Into<String>, message: impl Into<String>) -> Self {
+        Self::new(ErrorKind::Infeasible, field, message)
     }
 
     /// A request this build or format cannot serve.

@@ -17,6 +17,7 @@
 
 pub mod coverage;
 pub mod error;
+pub mod ffi;
 pub mod objective;
 pub mod plan;
 pub mod scenario;

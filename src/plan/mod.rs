@@ -7,6 +7,7 @@ pub mod cache;
 pub mod constraints;
 pub mod evaluate;
 pub mod formation;
+pub mod json;
 pub mod lattice;
 pub mod sequential;
 pub mod single;

@@ -84,10 +84,9 @@ pub fn plan(ctx: &Context, d: usize) -> Result<SinglePlan> {
             }
         }
         if layer.is_empty() {
-            return Err(Error::invalid(
+            return Err(Error::infeasible(
                 format!("drones[{d}]"),
-                format!("step {t}"),
-                "no feasible state: the drone is boxed in by obstacles, actors or other drones",
+                format!("no feasible state at step {t}: the drone is boxed in by obstacles, actors or other drones"),
             ));
         }
         layers.push(layer);
@@ -130,7 +129,7 @@ pub fn plan(ctx: &Context, d: usize) -> Result<SinglePlan> {
         choice[t] = c;
     }
     if !value[0][0].is_finite() {
-        return Err(Error::invalid(format!("drones[{d}]"), "start", "no feasible trajectory over the whole horizon"));
+        return Err(Error::infeasible(format!("drones[{d}]"), "no feasible trajectory over the whole horizon"));
     }
 
     // Follow the policy from the start.

@@ -319,6 +319,16 @@ impl WorldBuilder {
         self
     }
 
+    /// Adds an actor in place (for hosts that build step by step).
+    pub fn add_actor(&mut self, actor: ActorSpec) {
+        self.actors.push(actor);
+    }
+
+    /// Adds a drone in place.
+    pub fn add_drone(&mut self, drone: Drone) {
+        self.drones.push(drone);
+    }
+
     /// Validates every field and builds the world. Errors name the field path
     /// (`drones[2].camera.focal_px`) and the value.
     pub fn build(self) -> Result<World> {

@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 use vp4d::Scenario;
 use vp4d::coverage::CoverageEngine;
+use vp4d::plan::json::TrajectoryJson;
 use vp4d::plan::{Evaluation, Plan, PlanSettings, PlannerKind, Trajectory};
 use vp4d::world::{DronePose, World};
 
@@ -38,64 +39,6 @@ pub struct PlanArgs {
     /// Write the plan as JSON here (`-` for standard output).
     #[arg(long, value_name = "OUT")]
     json: Option<PathBuf>,
-}
-
-#[derive(Serialize, Deserialize)]
-pub struct PoseJson {
-    pub t: usize,
-    #[serde(default)]
-    pub time: f64,
-    pub x: f64,
-    pub y: f64,
-    pub z: f64,
-    pub yaw: f64,
-    #[serde(default)]
-    pub pitch: f64,
-}
-
-#[derive(Serialize, Deserialize)]
-pub struct TrajectoryJson {
-    pub drone: usize,
-    pub poses: Vec<PoseJson>,
-}
-
-#[derive(Serialize)]
-struct PlanJson<'a> {
-    schema: &'static str,
-    scenario: &'a str,
-    planner: &'static str,
-    view_reward_per_step: &'a [f64],
-    mean_view_reward: f64,
-    mean_view_reward_per_drone: f64,
-    collisions: usize,
-    conflict_events: usize,
-    wall_seconds: f64,
-    views_rendered: u64,
-    drones: usize,
-    trajectories: Vec<TrajectoryJson>,
-}
-
-fn trajectories_json(world: &World, trs: &[Trajectory]) -> Vec<TrajectoryJson> {
-    let step = world.time().step;
-    trs.iter()
-        .map(|tr| TrajectoryJson {
-            drone: tr.drone,
-            poses: tr
-                .poses
-                .iter()
-                .enumerate()
-                .map(|(t, p)| PoseJson {
-                    t,
-                    time: t as f64 * step,
-                    x: p.x,
-                    y: p.y,
-                    z: p.z,
-                    yaw: p.yaw,
-                    pitch: std::f64::consts::FRAC_PI_2 - tr.camera.tilt,
-                })
-                .collect(),
-        })
-        .collect()
 }
 
 fn write_json(out: &Path, text: &str) -> vp4d::Result<()> {
@@ -169,21 +112,7 @@ pub fn plan(a: &PlanArgs) -> vp4d::Result<()> {
         p.views_rendered
     );
     if let Some(out) = &a.json {
-        let json = PlanJson {
-            schema: "vp4d-plan/1",
-            scenario: s.world.name(),
-            planner: p.planner.name(),
-            view_reward_per_step: &e.view_reward_per_step,
-            mean_view_reward: e.mean_view_reward,
-            mean_view_reward_per_drone: e.mean_view_reward_per_drone,
-            collisions: e.collisions,
-            conflict_events: e.conflict_events,
-            wall_seconds: p.wall_seconds,
-            views_rendered: p.views_rendered,
-            drones: p.trajectories.len(),
-            trajectories: trajectories_json(&s.world, &p.trajectories),
-        };
-        write_json(out, &serde_json::to_string_pretty(&json).expect("plain data"))?;
+        write_json(out, &vp4d::plan::json::plan_json(&s.world, &p))?;
     }
     Ok(())
 }

@@ -1,0 +1,359 @@
+/* The C harness of vp4d's ABI: every entry point, its negative cases, struct
+ * layouts, 8 threads on one world. Built by tests/c_abi.rs with
+ * cc -std=c99 -Wall -Wextra -Wpedantic -Werror, linked statically and
+ * dynamically. Usage: harness SCENARIO.yaml OUT.txt
+ * OUT.txt receives the plan (trajectories and rewards) for the Rust side to
+ * compare with its own plan of the same scenario. */
+#define _POSIX_C_SOURCE 200809L
+#include <math.h>
+#include <pthread.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "vp4d.h"
+
+/* C99 has no _Static_assert: a negative array size fails the build. */
+#define STATIC_ASSERT(cond, name) typedef char static_assert_##name[(cond) ? 1 : -1]
+STATIC_ASSERT(sizeof(vp4d_pose) == 32, pose_size);
+STATIC_ASSERT(sizeof(vp4d_pose2) == 24, pose2_size);
+STATIC_ASSERT(sizeof(vp4d_face_coverage) == 24, face_coverage_size);
+STATIC_ASSERT(offsetof(vp4d_face_coverage, pixels) == 8, face_coverage_pixels);
+STATIC_ASSERT(sizeof(vp4d_world_info_t) == 48, world_info_size);
+STATIC_ASSERT(offsetof(vp4d_world_info_t, cell_size) == 32, world_info_cell_size);
+STATIC_ASSERT(sizeof(vp4d_coverage_desc) == 24, coverage_desc_size);
+STATIC_ASSERT(offsetof(vp4d_coverage_desc, render_scale) == 16, coverage_desc_scale);
+STATIC_ASSERT(sizeof(vp4d_plan_summary_t) == 40, plan_summary_size);
+STATIC_ASSERT(offsetof(vp4d_plan_summary_t, mean_view_reward) == 16, plan_summary_mean);
+STATIC_ASSERT(sizeof(vp4d_actor_desc) == 56, actor_desc_size);
+STATIC_ASSERT(offsetof(vp4d_actor_desc, length) == 16, actor_desc_length);
+STATIC_ASSERT(sizeof(vp4d_drone_desc) == 104, drone_desc_size);
+STATIC_ASSERT(offsetof(vp4d_drone_desc, start) == 16, drone_desc_start);
+STATIC_ASSERT(offsetof(vp4d_plan_desc, stationary_bonus) == 24, plan_desc_bonus);
+STATIC_ASSERT(offsetof(vp4d_plan_desc, progress) == 40, plan_desc_progress);
+STATIC_ASSERT(sizeof(vp4d_plan_desc) == 56, plan_desc_size);
+
+static int failures = 0;
+
+#define CHECK(cond)                                                                        \
+    do {                                                                                   \
+        if (!(cond)) {                                                                     \
+            fprintf(stderr, "%s:%d: check failed: %s (last error: %s)\n", __FILE__, __LINE__, \
+                    #cond, vp4d_last_error_message());                                     \
+            failures++;                                                                    \
+        }                                                                                  \
+    } while (0)
+
+#define EXPECT(call, status) CHECK((call) == (status))
+
+static int contains(const char *haystack, const char *needle) { return strstr(haystack, needle) != NULL; }
+
+static void test_versions_and_errors(void) {
+    char small[4];
+    char buf[256];
+    size_t len = 0;
+    CHECK(vp4d_abi_version() == VP4D_ABI_VERSION);
+    CHECK(strcmp(vp4d_version_string(), "0.1.0") == 0);
+    CHECK(strcmp(vp4d_status_str(VP4D_STATUS_PARSE), "VP4D_STATUS_PARSE") == 0);
+    CHECK(strcmp(vp4d_status_str(12345), "VP4D_STATUS_UNKNOWN") == 0);
+    /* A panic inside becomes a status with a message; nothing unwinds into C. */
+    EXPECT(vp4d_test_panic(), VP4D_STATUS_PANIC);
+    CHECK(contains(vp4d_last_error_message(), "panic"));
+    EXPECT(vp4d_last_error_copy(small, sizeof small, &len), VP4D_STATUS_BUFFER_TOO_SMALL);
+    CHECK(len == strlen(vp4d_last_error_message()) + 1);
+    EXPECT(vp4d_last_error_copy(buf, sizeof buf, &len), VP4D_STATUS_OK);
+    CHECK(contains(buf, "vp4d_test_panic"));
+    EXPECT(vp4d_last_error_copy(buf, sizeof buf, NULL), VP4D_STATUS_NULL_ARGUMENT);
+}
+
+static void test_world_loading(const char *path) {
+    vp4d_world *w = (vp4d_world *)0x1; /* must stay untouched on failure */
+    vp4d_world_info_t info;
+    EXPECT(vp4d_world_load(NULL, &w), VP4D_STATUS_NULL_ARGUMENT);
+    CHECK(w == (vp4d_world *)0x1);
+    EXPECT(vp4d_world_load(path, NULL), VP4D_STATUS_NULL_ARGUMENT);
+    EXPECT(vp4d_world_load("/nonexistent/x.yaml", &w), VP4D_STATUS_IO);
+    CHECK(contains(vp4d_last_error_message(), "x.yaml"));
+    CHECK(w == (vp4d_world *)0x1);
+    {
+        const char *bad = "format: vp4d-scenario\nversion: 1\ntime: {horizon: 0, step: 1}\n";
+        EXPECT(vp4d_world_load_from_memory(bad, strlen(bad), VP4D_FORMAT_YAML, &w), VP4D_STATUS_PARSE);
+        CHECK(contains(vp4d_last_error_message(), "missing field"));
+        EXPECT(vp4d_world_load_from_memory(bad, strlen(bad), 99, &w), VP4D_STATUS_INVALID_ARGUMENT);
+        EXPECT(vp4d_world_load_from_memory(NULL, 0, VP4D_FORMAT_YAML, &w), VP4D_STATUS_NULL_ARGUMENT);
+    }
+    EXPECT(vp4d_world_load(path, &w), VP4D_STATUS_OK);
+    CHECK(strcmp(vp4d_last_error_message(), "") == 0);
+    memset(&info, 0, sizeof info);
+    EXPECT(vp4d_world_info(w, &info), VP4D_STATUS_INVALID_ARGUMENT); /* struct_size not set */
+    info.struct_size = sizeof info;
+    EXPECT(vp4d_world_info(w, &info), VP4D_STATUS_OK);
+    CHECK(info.actors == 2 && info.faces == 24 && info.drones == 4 && info.steps == 15);
+    CHECK(info.map_nx == 30 && info.map_ny == 30 && info.cell_size == 1.0);
+    EXPECT(vp4d_world_info(NULL, &info), VP4D_STATUS_NULL_ARGUMENT);
+    EXPECT(vp4d_world_info(w, NULL), VP4D_STATUS_NULL_ARGUMENT);
+    vp4d_world_free(w);
+    vp4d_world_free(NULL);
+}
+
+static void test_builder(void) {
+    double heights[36];
+    vp4d_world_builder *b = NULL;
+    vp4d_world *w = NULL;
+    vp4d_actor_desc actor;
+    vp4d_drone_desc drone;
+    vp4d_pose2 traj[3] = {{1.5, 1.5, 0.0}, {1.6, 1.5, 0.0}, {1.7, 1.5, 0.0}};
+    vp4d_world_info_t info;
+    int i;
+    for (i = 0; i < 36; i++) heights[i] = 0.0;
+    heights[3 * 6 + 2] = 6.0; /* cell (x = 3, y = 2): x-major */
+    EXPECT(vp4d_world_builder_new(NULL, 6, 6, 1.0, 0.0, 0.0, 3, 1.0, &b), VP4D_STATUS_NULL_ARGUMENT);
+    EXPECT(vp4d_world_builder_new(heights, 6, 6, -1.0, 0.0, 0.0, 3, 1.0, &b), VP4D_STATUS_INVALID_ARGUMENT);
+    CHECK(contains(vp4d_last_error_message(), "height_map.cell_size"));
+    EXPECT(vp4d_world_builder_new(heights, 6, 6, 1.0, 0.0, 0.0, 3, 1.0, &b), VP4D_STATUS_OK);
+    memset(&actor, 0, sizeof actor);
+    actor.struct_size = sizeof actor;
+    actor.shape = VP4D_SHAPE_CYLINDER;
+    actor.faces_or_sides = 8;
+    actor.radius = 0.35;
+    actor.height = 1.8;
+    EXPECT(vp4d_world_builder_add_actor(b, &actor, NULL, 3), VP4D_STATUS_NULL_ARGUMENT);
+    EXPECT(vp4d_world_builder_add_actor(b, &actor, traj, 3), VP4D_STATUS_OK);
+    memset(&drone, 0, sizeof drone);
+    drone.struct_size = sizeof drone;
+    drone.width = 640;
+    drone.height = 480;
+    drone.focal_px = 500.0;
+    drone.tilt = 1.2;
+    drone.start.x = 3.5; /* inside the 6 m cell (3, 2): rejected at build */
+    drone.start.y = 2.5;
+    drone.start.z = 5.0;
+    drone.max_speed = 1.0;
+    drone.max_yaw_rate = 1.0;
+    EXPECT(vp4d_world_builder_add_drone(b, &drone), VP4D_STATUS_OK);
+    EXPECT(vp4d_world_builder_build(b, NULL), VP4D_STATUS_NULL_ARGUMENT);
+    EXPECT(vp4d_world_builder_build(b, &w), VP4D_STATUS_INVALID_ARGUMENT);
+    CHECK(contains(vp4d_last_error_message(), "drones[0].start") && contains(vp4d_last_error_message(), "obstacle"));
+    CHECK(w == NULL);
+    EXPECT(vp4d_world_builder_build(b, &w), VP4D_STATUS_INVALID_ARGUMENT); /* used up */
+    vp4d_world_builder_free(b);
+    /* Again, with the drone in a free cell. */
+    EXPECT(vp4d_world_builder_new(heights, 6, 6, 1.0, 0.0, 0.0, 3, 1.0, &b), VP4D_STATUS_OK);
+    EXPECT(vp4d_world_builder_add_actor(b, &actor, traj, 3), VP4D_STATUS_OK);
+    drone.start.x = 4.5;
+    drone.start.y = 4.5;
+    drone.start.yaw = -2.3;
+    EXPECT(vp4d_world_builder_add_drone(b, &drone), VP4D_STATUS_OK);
+    EXPECT(vp4d_world_builder_build(b, &w), VP4D_STATUS_OK);
+    vp4d_world_builder_free(b);
+    info.struct_size = sizeof info;
+    EXPECT(vp4d_world_info(w, &info), VP4D_STATUS_OK);
+    CHECK(info.actors == 1 && info.faces == 10 && info.drones == 1 && info.steps == 3);
+    vp4d_world_free(w);
+    vp4d_world_builder_free(NULL);
+}
+
+typedef struct {
+    const vp4d_coverage *engine;
+    vp4d_pose pose;
+    uint32_t t;
+    double total;
+    int status;
+} query_job;
+
+static void *run_query(void *arg) {
+    query_job *job = (query_job *)arg;
+    vp4d_face_coverage faces[64];
+    size_t len = 0, k;
+    int round;
+    job->total = 0.0;
+    for (round = 0; round < 20; round++) {
+        double total = 0.0;
+        job->status = vp4d_coverage_query(job->engine, 1, job->t, &job->pose, faces, 64, &len);
+        if (job->status != VP4D_STATUS_OK) return NULL;
+        for (k = 0; k < len; k++) total += faces[k].pixels;
+        if (round > 0 && total != job->total) job->status = -1;
+        job->total = total;
+    }
+    return NULL;
+}
+
+static void test_coverage(const char *path) {
+    vp4d_world *w = NULL;
+    vp4d_coverage *e = NULL;
+    vp4d_coverage_desc desc;
+    vp4d_face_coverage faces[64];
+    vp4d_pose pose = {15.5, 1.5, 5.0, 1.5707963267948966};
+    vp4d_pose nan_pose = {NAN, 1.5, 5.0, 0.0};
+    vp4d_pose batch[3];
+    uint32_t steps[3] = {0, 1, 2};
+    double pixels[3 * 24];
+    size_t len = 0, k;
+    double total = 0.0;
+    query_job jobs[8];
+    pthread_t threads[8];
+    int i;
+    EXPECT(vp4d_world_load(path, &w), VP4D_STATUS_OK);
+    EXPECT(vp4d_coverage_desc_init(&desc), VP4D_STATUS_OK);
+    CHECK(desc.struct_size == sizeof desc && desc.threads == 0 && desc.render_scale == 0.0);
+    desc.backend = VP4D_BACKEND_GPU;
+    EXPECT(vp4d_coverage_new(w, &desc, &e), VP4D_STATUS_UNSUPPORTED);
+    desc.backend = VP4D_BACKEND_CPU;
+    desc.render_scale = 3.0;
+    EXPECT(vp4d_coverage_new(w, &desc, &e), VP4D_STATUS_INVALID_ARGUMENT);
+    CHECK(contains(vp4d_last_error_message(), "render_scale"));
+    desc.render_scale = 0.0;
+    EXPECT(vp4d_coverage_new(NULL, &desc, &e), VP4D_STATUS_NULL_ARGUMENT);
+    EXPECT(vp4d_coverage_new(w, &desc, &e), VP4D_STATUS_OK);
+    EXPECT(vp4d_coverage_query(e, 0, 0, &pose, faces, 64, &len), VP4D_STATUS_OK);
+    CHECK(len > 0);
+    for (k = 0; k < len; k++) {
+        CHECK(faces[k].pixels > 0.0 && faces[k].ppa > 0.0 && faces[k].actor < 2 && faces[k].face < 12);
+        total += faces[k].pixels;
+    }
+    /* Too small: the required count is reported, nothing written. */
+    faces[0].actor = 77;
+    EXPECT(vp4d_coverage_query(e, 0, 0, &pose, faces, 1, &len), VP4D_STATUS_BUFFER_TOO_SMALL);
+    CHECK(len > 1 && faces[0].actor == 77);
+    EXPECT(vp4d_coverage_query(e, 9, 0, &pose, faces, 64, &len), VP4D_STATUS_OUT_OF_RANGE);
+    EXPECT(vp4d_coverage_query(e, 0, 99, &pose, faces, 64, &len), VP4D_STATUS_INVALID_ARGUMENT);
+    EXPECT(vp4d_coverage_query(e, 0, 0, &nan_pose, faces, 64, &len), VP4D_STATUS_INVALID_ARGUMENT);
+    CHECK(contains(vp4d_last_error_message(), "pose[0]"));
+    EXPECT(vp4d_coverage_query(e, 0, 0, NULL, faces, 64, &len), VP4D_STATUS_NULL_ARGUMENT);
+    EXPECT(vp4d_coverage_query(e, 0, 0, &pose, faces, 64, NULL), VP4D_STATUS_NULL_ARGUMENT);
+    /* Batch: the same pose three times at three steps; step 0 equals the single query. */
+    for (i = 0; i < 3; i++) batch[i] = pose;
+    EXPECT(vp4d_coverage_query_batch(e, 0, batch, steps, 3, pixels, 10, &len), VP4D_STATUS_BUFFER_TOO_SMALL);
+    CHECK(len == 3 * 24);
+    EXPECT(vp4d_coverage_query_batch(e, 0, batch, steps, 3, pixels, 3 * 24, &len), VP4D_STATUS_OK);
+    {
+        double first = 0.0;
+        for (k = 0; k < 24; k++) first += pixels[k];
+        CHECK(first == total);
+    }
+    /* Eight threads on one world and one engine: the same answers as serial. */
+    for (i = 0; i < 8; i++) {
+        jobs[i].engine = e;
+        jobs[i].pose.x = 12.5 + (double)(i % 4);
+        jobs[i].pose.y = 2.5;
+        jobs[i].pose.z = 5.0;
+        jobs[i].pose.yaw = 1.3;
+        jobs[i].t = (uint32_t)(i % 3);
+        CHECK(pthread_create(&threads[i], NULL, run_query, &jobs[i]) == 0);
+    }
+    for (i = 0; i < 8; i++) {
+        query_job serial = jobs[i];
+        CHECK(pthread_join(threads[i], NULL) == 0);
+        CHECK(jobs[i].status == VP4D_STATUS_OK);
+        run_query(&serial);
+        CHECK(serial.status == VP4D_STATUS_OK && serial.total == jobs[i].total);
+    }
+    vp4d_coverage_free(e);
+    vp4d_coverage_free(NULL);
+    vp4d_world_free(w);
+}
+
+static int progress_calls = 0;
+static int32_t count_progress(void *user, double fraction) {
+    (void)user;
+    CHECK(fraction >= 0.0 && fraction <= 1.0);
+    progress_calls++;
+    return 1;
+}
+static int32_t cancel_progress(void *user, double fraction) {
+    (void)fraction;
+    *(int *)user += 1;
+    return 0;
+}
+
+static void test_plan(const char *path, FILE *out) {
+    vp4d_world *w = NULL;
+    vp4d_plan *p = NULL;
+    vp4d_plan_desc desc;
+    vp4d_plan_summary_t summary;
+    vp4d_pose poses[64];
+    vp4d_pose all[4 * 15];
+    double rewards[64];
+    size_t len = 0, json_len = 0, k;
+    char tiny[8];
+    char *json;
+    int cancelled = 0;
+    uint32_t d;
+    EXPECT(vp4d_world_load(path, &w), VP4D_STATUS_OK);
+    EXPECT(vp4d_plan_desc_init(&desc), VP4D_STATUS_OK);
+    desc.progress = cancel_progress;
+    desc.user = &cancelled;
+    EXPECT(vp4d_plan_run(w, &desc, &p), VP4D_STATUS_CANCELLED);
+    CHECK(cancelled == 1 && p == NULL);
+    desc.progress = count_progress;
+    desc.user = NULL;
+    desc.planner = 42;
+    EXPECT(vp4d_plan_run(w, &desc, &p), VP4D_STATUS_INVALID_ARGUMENT);
+    desc.planner = VP4D_PLANNER_SEQUENTIAL;
+    desc.threads = 2;
+    EXPECT(vp4d_plan_run(NULL, &desc, &p), VP4D_STATUS_NULL_ARGUMENT);
+    EXPECT(vp4d_plan_run(w, &desc, &p), VP4D_STATUS_OK);
+    CHECK(progress_calls > 0);
+    summary.struct_size = sizeof summary;
+    EXPECT(vp4d_plan_summary(p, &summary), VP4D_STATUS_OK);
+    CHECK(summary.drones == 4 && summary.steps == 15 && summary.collisions == 0);
+    CHECK(summary.mean_view_reward > 0.0 && fabs(summary.mean_view_reward_per_drone * 4 - summary.mean_view_reward) < 1e-9);
+    EXPECT(vp4d_plan_view_rewards(p, rewards, 2, &len), VP4D_STATUS_BUFFER_TOO_SMALL);
+    CHECK(len == 15);
+    EXPECT(vp4d_plan_view_rewards(p, rewards, 64, &len), VP4D_STATUS_OK);
+    for (k = 0; k < len; k++) fprintf(out, "reward %zu %.17g\n", k, rewards[k]);
+    for (d = 0; d < summary.drones; d++) {
+        EXPECT(vp4d_plan_trajectory(p, d, poses, 64, &len), VP4D_STATUS_OK);
+        CHECK(len == 15);
+        for (k = 0; k < len; k++) {
+            fprintf(out, "pose %u %zu %.17g %.17g %.17g %.17g\n", d, k, poses[k].x, poses[k].y, poses[k].z, poses[k].yaw);
+            all[d * 15 + k] = poses[k];
+        }
+    }
+    EXPECT(vp4d_plan_trajectory(p, 4, poses, 64, &len), VP4D_STATUS_OUT_OF_RANGE);
+    EXPECT(vp4d_plan_to_json(p, tiny, sizeof tiny, &json_len), VP4D_STATUS_BUFFER_TOO_SMALL);
+    json = (char *)malloc(json_len);
+    CHECK(json != NULL);
+    EXPECT(vp4d_plan_to_json(p, json, json_len, &json_len), VP4D_STATUS_OK);
+    CHECK(contains(json, "\"mean_view_reward_per_drone\"") && contains(json, "vp4d-plan/1"));
+    free(json);
+    /* Evaluating the plan's own trajectories reproduces its score. */
+    {
+        vp4d_plan_summary_t again;
+        double again_rewards[15];
+        again.struct_size = sizeof again;
+        EXPECT(vp4d_evaluate(w, all, 4 * 15 - 1, NULL, 0, &again), VP4D_STATUS_INVALID_ARGUMENT);
+        EXPECT(vp4d_evaluate(w, all, 4 * 15, again_rewards, 3, &again), VP4D_STATUS_BUFFER_TOO_SMALL);
+        EXPECT(vp4d_evaluate(w, all, 4 * 15, again_rewards, 15, &again), VP4D_STATUS_OK);
+        CHECK(again.mean_view_reward == summary.mean_view_reward && again.collisions == summary.collisions);
+        for (k = 0; k < 15; k++) CHECK(again_rewards[k] == rewards[k]);
+    }
+    vp4d_plan_free(p);
+    vp4d_plan_free(NULL);
+    vp4d_world_free(w);
+}
+
+int main(int argc, char **argv) {
+    FILE *out;
+    if (argc != 3) {
+        fprintf(stderr, "usage: %s SCENARIO.yaml OUT.txt\n", argv[0]);
+        return 2;
+    }
+    out = fopen(argv[2], "w");
+    if (out == NULL) {
+        perror(argv[2]);
+        return 2;
+    }
+    test_versions_and_errors();
+    test_world_loading(argv[1]);
+    test_builder();
+    test_coverage(argv[1]);
+    test_plan(argv[1], out);
+    fclose(out);
+    if (failures > 0) {
+        fprintf(stderr, "%d checks failed\n", failures);
+        return 1;
+    }
+    printf("all C ABI checks passed\n");
+    return 0;
+}

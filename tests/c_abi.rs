@@ -1,0 +1,117 @@
+//! The C harness (tests/c/harness.c) against the checked-in header, linked
+//! statically and dynamically, under valgrind when it is installed (CI
+//! installs it); its plan must equal the Rust plan of the same scenario.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// `target/<profile>`, where cargo left libvp4d.a and libvp4d.so.
+fn lib_dir() -> PathBuf {
+    let exe = std::env::current_exe().unwrap();
+    let dir = exe.parent().and_then(Path::parent).unwrap().to_path_buf();
+    assert!(
+        dir.join("libvp4d.a").is_file() && dir.join("libvp4d.so").is_file(),
+        "libvp4d.a/.so not in {}",
+        dir.display()
+    );
+    dir
+}
+
+fn compile(out: &Path, link: &[&str]) {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut cmd = Command::new("cc");
+    cmd.args(["-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Werror", "-O1", "-g", "-pthread"])
+        .arg("-I")
+        .arg(root.join("include"))
+        .arg(root.join("tests/c/harness.c"))
+        .arg("-o")
+        .arg(out)
+        .args(link)
+        .args(["-lm", "-ldl", "-lpthread"]);
+    let status = cmd.status().expect("cc runs");
+    assert!(status.success(), "compiling the C harness failed: {cmd:?}");
+}
+
+fn run(cmd: &mut Command) -> String {
+    let out = cmd.output().expect("the harness runs");
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(out.status.success(), "{cmd:?} failed:\n{stdout}\n{stderr}");
+    assert!(stdout.contains("all C ABI checks passed"), "{stdout}\n{stderr}");
+    stdout
+}
+
+/// The harness's plan output, as the Rust API computes it.
+fn rust_plan_lines(scenario: &Path) -> String {
+    use vp4d::plan::{PlanSettings, PlannerKind};
+    let s = vp4d::Scenario::load(scenario).unwrap();
+    let mut settings = PlanSettings::for_scenario(&s);
+    settings.planner = PlannerKind::Sequential;
+    let p = vp4d::plan::run(&s.world, &settings, &mut |_| true).unwrap().unwrap();
+    let mut out = String::new();
+    for (t, r) in p.evaluation.view_reward_per_step.iter().enumerate() {
+        out += &format!("reward {t} {}\n", c_float(*r));
+    }
+    for tr in &p.trajectories {
+        for (t, q) in tr.poses.iter().enumerate() {
+            out += &format!(
+                "pose {} {t} {} {} {} {}\n",
+                tr.drone,
+                c_float(q.x),
+                c_float(q.y),
+                c_float(q.z),
+                c_float(q.yaw)
+            );
+        }
+    }
+    out
+}
+
+/// C's `%.17g`, which round-trips a double: compare the values, not the text.
+fn c_float(v: f64) -> String {
+    format!("{v:e}")
+}
+
+fn normalise(text: &str) -> String {
+    text.lines()
+        .map(|l| {
+            l.split(' ')
+                .map(|w| w.parse::<f64>().map(c_float).unwrap_or_else(|_| w.to_string()))
+                .collect::<Vec<_>>()
+                .join(" ")
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+        + "\n"
+}
+
+#[test]
+fn the_c_harness_passes_linked_both_ways_and_matches_rust() {
+    let libs = lib_dir();
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = common::corpus_dir().join("split/seq.yaml");
+    let expected = normalise(&rust_plan_lines(&scenario));
+    let (stat, dynamic) = (dir.path().join("harness_static"), dir.path().join("harness_dynamic"));
+    compile(&stat, &[libs.join("libvp4d.a").to_str().unwrap()]);
+    let rpath = format!("-Wl,-rpath,{}", libs.display());
+    compile(&dynamic, &["-L", libs.to_str().unwrap(), "-lvp4d", &rpath]);
+    for exe in [&stat, &dynamic] {
+        let out = dir.path().join("plan.txt");
+        run(Command::new(exe).arg(&scenario).arg(&out));
+        let got = normalise(&std::fs::read_to_string(&out).unwrap());
+        assert!(got == expected, "{}: the C plan differs from the Rust plan", exe.display());
+    }
+    // Memory errors and leaks: valgrind, when present (CI installs it).
+    if Command::new("valgrind").arg("--version").output().is_ok_and(|o| o.status.success()) {
+        let out = dir.path().join("plan-valgrind.txt");
+        run(Command::new("valgrind")
+            .args(["--error-exitcode=1", "--leak-check=full", "--errors-for-leak-kinds=definite", "--quiet"])
+            .arg(&dynamic)
+            .arg(&scenario)
+            .arg(&out));
+    } else {
+        assert!(std::env::var_os("CI").is_none(), "CI must run the harness under valgrind");
+    }
+}
