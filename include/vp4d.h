@@ -5,6 +5,8 @@
  * - Fallible calls return a vp4d_status (VP4D_STATUS_OK = 0). Outputs are
  *   written only on success; buffer-filling calls always report the required
  *   length in *len and return VP4D_STATUS_BUFFER_TOO_SMALL when it does not fit.
+ *   An output buffer may be NULL when its capacity is 0: the call then only
+ *   reports the length (OK when nothing needs to be written).
  * - vp4d_last_error_message() explains the last failure on the calling thread.
  * - Every pointer argument is checked for NULL (VP4D_STATUS_NULL_ARGUMENT);
  *   a non-NULL pointer must be valid for the documented access and every

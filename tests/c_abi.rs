@@ -4,20 +4,8 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
-
-/// `target/<profile>`, where cargo left libvp4d.a and libvp4d.so.
-fn lib_dir() -> PathBuf {
-    let exe = std::env::current_exe().unwrap();
-    let dir = exe.parent().and_then(Path::parent).unwrap().to_path_buf();
-    assert!(
-        dir.join("libvp4d.a").is_file() && dir.join("libvp4d.so").is_file(),
-        "libvp4d.a/.so not in {}",
-        dir.display()
-    );
-    dir
-}
 
 fn compile(out: &Path, link: &[&str]) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -89,7 +77,7 @@ fn normalise(text: &str) -> String {
 
 #[test]
 fn the_c_harness_passes_linked_both_ways_and_matches_rust() {
-    let libs = lib_dir();
+    let libs = common::lib_dir();
     let dir = tempfile::tempdir().unwrap();
     let scenario = common::corpus_dir().join("split/seq.yaml");
     let expected = normalise(&rust_plan_lines(&scenario));

@@ -22,3 +22,17 @@ pub fn corpus_dir() -> PathBuf {
 pub const EXPERIMENTS: [&str; 5] = ["split", "large", "merge", "corridor", "forest"];
 /// Planner files per experiment.
 pub const FILES: [&str; 4] = ["seq", "nocol", "rr", "form"];
+
+/// Where cargo left `libvp4d.a` and `libvp4d.so` for this test run: the
+/// test binary's own `deps` folder (a plain `cargo test` builds every crate
+/// type there; only `cargo build` copies them one level up).
+pub fn lib_dir() -> PathBuf {
+    let exe = std::env::current_exe().expect("test binary path");
+    let deps = exe.parent().expect("deps folder").to_path_buf();
+    for dir in [deps.clone(), deps.parent().expect("profile folder").to_path_buf()] {
+        if dir.join("libvp4d.a").is_file() && dir.join("libvp4d.so").is_file() {
+            return dir;
+        }
+    }
+    panic!("libvp4d.a / libvp4d.so not found next to {}", exe.display());
+}

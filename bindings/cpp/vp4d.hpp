@@ -1,0 +1,231 @@
+// vp4d.hpp: a header-only C++17 RAII wrapper over the vp4d C ABI (vp4d.h).
+//
+// Ownership: every handle class (World, Coverage, Plan) owns exactly one
+// vp4d object from the call that created it until its destructor, which
+// calls the matching vp4d_*_free. The classes are move-only; a moved-from
+// object holds NULL (and freeing NULL is a no-op in vp4d). get() lends the
+// raw pointer without transferring ownership. Engines and plans keep what
+// they need, so they stay valid after the World they were made from dies.
+//
+// Errors: every failing call throws vp4d::Error, carrying the vp4d_status
+// and a copy of vp4d_last_error_message() taken on the failing thread right
+// after the call (so the message survives later vp4d calls).
+//
+// Threads: worlds, coverage engines and plans are immutable; their const
+// member functions may be called on one object from many threads at once.
+// Moving or destroying an object needs exclusive access, as usual in C++.
+
+#ifndef VP4D_HPP
+#define VP4D_HPP
+
+#include <cstddef>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "vp4d.h"
+
+namespace vp4d {
+
+/// A failed vp4d call: its status and the library's message for it.
+class Error : public std::runtime_error {
+public:
+    Error(vp4d_status status, const std::string& message)
+        : std::runtime_error(std::string(vp4d_status_str(status)) + ": " + message), status_(status),
+          message_(message) {}
+
+    /// The VP4D_STATUS_* code of the failure.
+    vp4d_status status() const noexcept { return status_; }
+    /// vp4d_last_error_message() as it was right after the failure.
+    const std::string& message() const noexcept { return message_; }
+
+private:
+    vp4d_status status_;
+    std::string message_;
+};
+
+/// Throws vp4d::Error unless `status` is VP4D_STATUS_OK. Call it right after
+/// the vp4d call, on the same thread, so the last error message is its own.
+inline void check(vp4d_status status) {
+    if (status != VP4D_STATUS_OK) {
+        // Copy the message before any other vp4d call can replace it.
+        std::string message = vp4d_last_error_message();
+        throw Error(status, message);
+    }
+}
+
+namespace detail {
+
+/// The two-call buffer protocol: `call(ptr, cap, &len)` once with cap 0 to
+/// learn the length (BUFFER_TOO_SMALL is expected then, OK when it is
+/// empty), then again into a buffer of that size.
+template <typename T, typename Call>
+std::vector<T> fetch(Call&& call) {
+    std::size_t len = 0;
+    vp4d_status s = call(static_cast<T*>(nullptr), std::size_t{0}, &len);
+    if (s == VP4D_STATUS_OK && len == 0) {
+        return {};
+    }
+    if (s != VP4D_STATUS_BUFFER_TOO_SMALL && s != VP4D_STATUS_OK) {
+        check(s);
+    }
+    std::vector<T> out(len);
+    std::size_t got = 0;
+    check(call(out.data(), out.size(), &got));
+    out.resize(got);
+    return out;
+}
+
+}  // namespace detail
+
+/// An immutable world (scenario). Owns a vp4d_world*.
+class World {
+public:
+    /// Loads a scenario file (native YAML/JSON/TOML or GreedyPerspectives).
+    static World load(const std::string& path) {
+        vp4d_world* w = nullptr;
+        check(vp4d_world_load(path.c_str(), &w));
+        return World(w);
+    }
+
+    /// Loads a scenario from text in `format` (VP4D_FORMAT_*). Relative file
+    /// references resolve against the current directory.
+    static World from_memory(std::string_view text, uint32_t format) {
+        vp4d_world* w = nullptr;
+        // An empty string_view may have a NULL data(), which vp4d would reject.
+        check(vp4d_world_load_from_memory(text.empty() ? "" : text.data(), text.size(), format, &w));
+        return World(w);
+    }
+
+    /// Takes ownership of a world made elsewhere (e.g. by a builder).
+    explicit World(vp4d_world* owned) noexcept : ptr_(owned) {}
+    World(World&& other) noexcept : ptr_(std::exchange(other.ptr_, nullptr)) {}
+    World& operator=(World&& other) noexcept {
+        if (this != &other) {
+            vp4d_world_free(ptr_);
+            ptr_ = std::exchange(other.ptr_, nullptr);
+        }
+        return *this;
+    }
+    World(const World&) = delete;
+    World& operator=(const World&) = delete;
+    ~World() { vp4d_world_free(ptr_); }
+
+    /// Counts and sizes of the world.
+    vp4d_world_info_t info() const {
+        vp4d_world_info_t info{};
+        info.struct_size = sizeof(vp4d_world_info_t);
+        check(vp4d_world_info(ptr_, &info));
+        return info;
+    }
+
+    /// The raw handle, still owned by this object.
+    const vp4d_world* get() const noexcept { return ptr_; }
+
+private:
+    vp4d_world* ptr_;
+};
+
+/// A pixel-density engine on one world. Owns a vp4d_coverage*.
+class Coverage {
+public:
+    /// Prepares `world` for queries; `desc` NULL means the defaults. The
+    /// engine copies what it needs: `world` may be destroyed first.
+    explicit Coverage(const World& world, const vp4d_coverage_desc* desc = nullptr) {
+        check(vp4d_coverage_new(world.get(), desc, &ptr_));
+    }
+    Coverage(Coverage&& other) noexcept : ptr_(std::exchange(other.ptr_, nullptr)) {}
+    Coverage& operator=(Coverage&& other) noexcept {
+        if (this != &other) {
+            vp4d_coverage_free(ptr_);
+            ptr_ = std::exchange(other.ptr_, nullptr);
+        }
+        return *this;
+    }
+    Coverage(const Coverage&) = delete;
+    Coverage& operator=(const Coverage&) = delete;
+    ~Coverage() { vp4d_coverage_free(ptr_); }
+
+    /// The faces drone `drone` sees at `pose` at step `t` (pixels > 0, in
+    /// (actor, face) order). Thread-safe on a shared engine.
+    std::vector<vp4d_face_coverage> query(uint32_t drone, uint32_t t, const vp4d_pose& pose) const {
+        return detail::fetch<vp4d_face_coverage>([&](vp4d_face_coverage* out, std::size_t cap, std::size_t* len) {
+            return vp4d_coverage_query(ptr_, drone, t, &pose, out, cap, len);
+        });
+    }
+
+    /// The raw handle, still owned by this object.
+    const vp4d_coverage* get() const noexcept { return ptr_; }
+
+private:
+    vp4d_coverage* ptr_ = nullptr;
+};
+
+/// A finished plan. Owns a vp4d_plan*; immutable, readable from many threads.
+class Plan {
+public:
+    /// Plans `world` (blocking); `desc` NULL means the defaults. Throws
+    /// Error with CANCELLED or INFEASIBLE as vp4d_plan_run reports them.
+    static Plan run(const World& world, const vp4d_plan_desc* desc = nullptr) {
+        vp4d_plan* p = nullptr;
+        check(vp4d_plan_run(world.get(), desc, &p));
+        return Plan(p);
+    }
+
+    explicit Plan(vp4d_plan* owned) noexcept : ptr_(owned) {}
+    Plan(Plan&& other) noexcept : ptr_(std::exchange(other.ptr_, nullptr)) {}
+    Plan& operator=(Plan&& other) noexcept {
+        if (this != &other) {
+            vp4d_plan_free(ptr_);
+            ptr_ = std::exchange(other.ptr_, nullptr);
+        }
+        return *this;
+    }
+    Plan(const Plan&) = delete;
+    Plan& operator=(const Plan&) = delete;
+    ~Plan() { vp4d_plan_free(ptr_); }
+
+    vp4d_plan_summary_t summary() const {
+        vp4d_plan_summary_t s{};
+        s.struct_size = sizeof(vp4d_plan_summary_t);
+        check(vp4d_plan_summary(ptr_, &s));
+        return s;
+    }
+
+    /// Drone `drone`'s trajectory, one pose per step.
+    std::vector<vp4d_pose> trajectory(uint32_t drone) const {
+        return detail::fetch<vp4d_pose>([&](vp4d_pose* out, std::size_t cap, std::size_t* len) {
+            return vp4d_plan_trajectory(ptr_, drone, out, cap, len);
+        });
+    }
+
+    /// The view reward at every step.
+    std::vector<double> view_rewards() const {
+        return detail::fetch<double>([&](double* out, std::size_t cap, std::size_t* len) {
+            return vp4d_plan_view_rewards(ptr_, out, cap, len);
+        });
+    }
+
+    /// The plan as JSON (schema vp4d-plan/1), without the trailing NUL.
+    std::string json() const {
+        std::vector<char> buf = detail::fetch<char>([&](char* out, std::size_t cap, std::size_t* len) {
+            return vp4d_plan_to_json(ptr_, out, cap, len);
+        });
+        // *len counts the NUL terminator; drop it.
+        std::size_t n = buf.empty() ? 0 : buf.size() - 1;
+        return std::string(buf.data(), n);
+    }
+
+    /// The raw handle, still owned by this object.
+    const vp4d_plan* get() const noexcept { return ptr_; }
+
+private:
+    vp4d_plan* ptr_;
+};
+
+}  // namespace vp4d
+
+#endif  // VP4D_HPP

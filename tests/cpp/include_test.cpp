@@ -1,0 +1,99 @@
+// Compiles vp4d.h and vp4d.hpp together as C++17 and exercises the wrapper.
+// Built and run by tests/cpp_wrapper.rs. Usage: include_test SCENARIO.yaml
+// (a GreedyPerspectives scenario such as split/seq.yaml).
+#include "vp4d.h"
+#include "vp4d.hpp"
+
+#include <cstdio>
+#include <exception>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+static_assert(!std::is_copy_constructible_v<vp4d::World>, "World is move-only");
+static_assert(std::is_nothrow_move_constructible_v<vp4d::World>, "World moves");
+static_assert(!std::is_copy_constructible_v<vp4d::Coverage>, "Coverage is move-only");
+static_assert(std::is_nothrow_move_constructible_v<vp4d::Coverage>, "Coverage moves");
+static_assert(!std::is_copy_assignable_v<vp4d::Plan>, "Plan is move-only");
+static_assert(std::is_nothrow_move_assignable_v<vp4d::Plan>, "Plan moves");
+
+namespace {
+
+int failures = 0;
+
+void expect(bool cond, const char* what, int line) {
+    if (!cond) {
+        std::fprintf(stderr, "include_test.cpp:%d: check failed: %s\n", line, what);
+        ++failures;
+    }
+}
+
+#define EXPECT(cond) expect((cond), #cond, __LINE__)
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    if (argc != 2) {
+        std::fprintf(stderr, "usage: %s SCENARIO.yaml\n", argc > 0 ? argv[0] : "include_test");
+        return 2;
+    }
+    try {
+        vp4d::World world = vp4d::World::load(argv[1]);
+        const vp4d_world_info_t info = world.info();
+        EXPECT(info.actors == 2);
+        EXPECT(info.faces == 24);
+        EXPECT(info.drones == 4);
+        EXPECT(info.steps == 15);
+
+        // Moving keeps one owner; the moved-from handle is empty.
+        vp4d::World moved = std::move(world);
+        EXPECT(world.get() == nullptr);
+        EXPECT(moved.get() != nullptr);
+
+        vp4d::Coverage coverage(moved);
+        const vp4d_pose pose{15.5, 1.5, 5.0, 1.5707963267948966};
+        const std::vector<vp4d_face_coverage> seen = coverage.query(0, 0, pose);
+        EXPECT(!seen.empty());
+        for (const vp4d_face_coverage& f : seen) {
+            EXPECT(f.actor < info.actors);
+            EXPECT(f.pixels > 0.0);
+        }
+
+        const vp4d::Plan plan = vp4d::Plan::run(moved);
+        const vp4d_plan_summary_t summary = plan.summary();
+        EXPECT(summary.drones == 4);
+        EXPECT(summary.steps == 15);
+        for (uint32_t d = 0; d < 4; ++d) {
+            EXPECT(plan.trajectory(d).size() == 15);
+        }
+        EXPECT(plan.view_rewards().size() == 15);
+        const std::string json = plan.json();
+        EXPECT(json.find("vp4d-plan/1") != std::string::npos);
+
+        // An out-of-range drone throws with its status.
+        try {
+            (void)plan.trajectory(99);
+            expect(false, "trajectory(99) should throw", __LINE__);
+        } catch (const vp4d::Error& e) {
+            EXPECT(e.status() == VP4D_STATUS_OUT_OF_RANGE);
+        }
+
+        try {
+            (void)vp4d::World::load("/nonexistent.yaml");
+            expect(false, "loading /nonexistent.yaml should throw", __LINE__);
+        } catch (const vp4d::Error& e) {
+            EXPECT(e.status() == VP4D_STATUS_IO);
+            EXPECT(e.message().find("nonexistent.yaml") != std::string::npos);
+        }
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "unexpected exception: %s\n", e.what());
+        return 1;
+    }
+    if (failures != 0) {
+        std::fprintf(stderr, "%d C++ wrapper check(s) failed\n", failures);
+        return 1;
+    }
+    std::printf("C++ wrapper checks passed\n");
+    return 0;
+}
