@@ -87,7 +87,7 @@ fn the_c_harness_passes_linked_both_ways_and_matches_rust() {
     compile(&dynamic, &["-L", libs.to_str().unwrap(), "-lvp4d", &rpath]);
     for exe in [&stat, &dynamic] {
         let out = dir.path().join("plan.txt");
-        run(Command::new(exe).arg(&scenario).arg(&out));
+        run(Command::new(exe).env("LD_LIBRARY_PATH", &libs).arg(&scenario).arg(&out));
         let got = normalise(&std::fs::read_to_string(&out).unwrap());
         assert!(got == expected, "{}: the C plan differs from the Rust plan", exe.display());
     }
@@ -95,6 +95,7 @@ fn the_c_harness_passes_linked_both_ways_and_matches_rust() {
     if Command::new("valgrind").arg("--version").output().is_ok_and(|o| o.status.success()) {
         let out = dir.path().join("plan-valgrind.txt");
         run(Command::new("valgrind")
+            .env("LD_LIBRARY_PATH", &libs)
             .args(["--error-exitcode=1", "--leak-check=full", "--errors-for-leak-kinds=definite", "--quiet"])
             .arg(&dynamic)
             .arg(&scenario)

@@ -31,7 +31,8 @@ fn the_cpp_wrapper_compiles_and_passes() {
     assert!(status.success(), "compiling the C++ wrapper test failed: {cc:?}");
 
     let scenario = common::corpus_dir().join("split/seq.yaml");
-    let out = Command::new(&exe).arg(&scenario).output().expect("include_test runs");
+    // cargo's LD_LIBRARY_PATH may list an older uplifted libvp4d.so first.
+    let out = Command::new(&exe).env("LD_LIBRARY_PATH", &libs).arg(&scenario).output().expect("include_test runs");
     let stdout = String::from_utf8_lossy(&out.stdout);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "include_test failed ({}):\n{stdout}\n{stderr}", out.status);

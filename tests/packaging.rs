@@ -60,7 +60,8 @@ fn install_then_build_with_pkg_config_and_cmake() {
             .arg(format!("-Wl,-rpath,{}", prefix.join("lib").display()))
             .args(["-lpthread", "-ldl", "-lm"]);
         ok(&mut cc);
-        assert!(ok(Command::new(&exe).arg(&scenario)).contains("mean view reward"));
+        let installed = prefix.join("lib");
+        assert!(ok(Command::new(&exe).env("LD_LIBRARY_PATH", &installed).arg(&scenario)).contains("mean view reward"));
     }
     if have("cmake") {
         let build = dir.path().join("build");
@@ -71,7 +72,7 @@ fn install_then_build_with_pkg_config_and_cmake() {
             .arg(&build)
             .arg(format!("-DCMAKE_PREFIX_PATH={}", prefix.display())));
         ok(Command::new("cmake").arg("--build").arg(&build));
-        let out = ok(Command::new(build.join("vp4d_plan")).arg(&scenario));
+        let out = ok(Command::new(build.join("vp4d_plan")).env("LD_LIBRARY_PATH", prefix.join("lib")).arg(&scenario));
         assert!(out.contains("drone 3:") && out.contains("mean view reward per drone"), "{out}");
     }
 }
