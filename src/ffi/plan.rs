@@ -73,24 +73,49 @@ pub struct vp4d_plan_summary_t {
     pub wall_seconds: f64,
 }
 
+fn default_desc() -> vp4d_plan_desc {
+    vp4d_plan_desc {
+        struct_size: std::mem::size_of::<vp4d_plan_desc>() as u32,
+        planner: VP4D_PLANNER_FROM_FILE,
+        iterations: 0,
+        threads: 0,
+        override_bonus: 0,
+        reserved: 0,
+        stationary_bonus: 0.0,
+        render_scale: 0.0,
+        progress: None,
+        user: std::ptr::null_mut(),
+    }
+}
+
+/// The summary record of an evaluation.
+fn summary_of(e: &crate::plan::Evaluation, drones: usize, wall_seconds: f64) -> vp4d_plan_summary_t {
+    vp4d_plan_summary_t {
+        struct_size: std::mem::size_of::<vp4d_plan_summary_t>() as u32,
+        drones: drones as u32,
+        steps: e.view_reward_per_step.len() as u32,
+        collisions: e.collisions as u32,
+        mean_view_reward: e.mean_view_reward,
+        mean_view_reward_per_drone: e.mean_view_reward_per_drone,
+        wall_seconds,
+    }
+}
+
+/// Checks the caller-set `struct_size` of a summary record.
+fn check_summary(s: &vp4d_plan_summary_t) -> FfiResult {
+    if (s.struct_size as usize) < std::mem::size_of::<vp4d_plan_summary_t>() {
+        return Err(invalid(format!("summary.struct_size = {}: set it to sizeof(vp4d_plan_summary_t)", s.struct_size)));
+    }
+    Ok(())
+}
+
 /// Fills `*desc` with defaults: the file's planner and rounds, the world's
 /// bonuses and render scale, the caller's thread only, no callback.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn vp4d_plan_desc_init(desc: *mut vp4d_plan_desc) -> vp4d_status {
     guard(|| {
         let d = unsafe { desc.as_mut() }.ok_or_else(|| null("desc"))?;
-        *d = vp4d_plan_desc {
-            struct_size: std::mem::size_of::<vp4d_plan_desc>() as u32,
-            planner: VP4D_PLANNER_FROM_FILE,
-            iterations: 0,
-            threads: 0,
-            override_bonus: 0,
-            reserved: 0,
-            stationary_bonus: 0.0,
-            render_scale: 0.0,
-            progress: None,
-            user: std::ptr::null_mut(),
-        };
+        *d = default_desc();
         Ok(())
     })
 }
@@ -114,18 +139,7 @@ pub unsafe extern "C" fn vp4d_plan_run(
         if out.is_null() {
             return Err(null("out"));
         }
-        let mut d = vp4d_plan_desc {
-            struct_size: 0,
-            planner: VP4D_PLANNER_FROM_FILE,
-            iterations: 0,
-            threads: 0,
-            override_bonus: 0,
-            reserved: 0,
-            stationary_bonus: 0.0,
-            render_scale: 0.0,
-            progress: None,
-            user: std::ptr::null_mut(),
-        };
+        let mut d = default_desc();
         if let Some(given) = unsafe { desc.as_ref() } {
             if (given.struct_size as usize) < std::mem::size_of::<vp4d_plan_desc>() {
                 return Err(invalid(format!(
@@ -222,22 +236,8 @@ pub unsafe extern "C" fn vp4d_plan_summary(plan: *const vp4d_plan, summary: *mut
     guard(|| {
         let p = unsafe { plan_ref(plan) }?;
         let s = unsafe { summary.as_mut() }.ok_or_else(|| null("summary"))?;
-        if (s.struct_size as usize) < std::mem::size_of::<vp4d_plan_summary_t>() {
-            return Err(invalid(format!(
-                "summary.struct_size = {}: set it to sizeof(vp4d_plan_summary_t)",
-                s.struct_size
-            )));
-        }
-        let e = &p.plan.evaluation;
-        *s = vp4d_plan_summary_t {
-            struct_size: std::mem::size_of::<vp4d_plan_summary_t>() as u32,
-            drones: p.plan.trajectories.len() as u32,
-            steps: e.view_reward_per_step.len() as u32,
-            collisions: e.collisions as u32,
-            mean_view_reward: e.mean_view_reward,
-            mean_view_reward_per_drone: e.mean_view_reward_per_drone,
-            wall_seconds: p.plan.wall_seconds,
-        };
+        check_summary(s)?;
+        *s = summary_of(&p.plan.evaluation, p.plan.trajectories.len(), p.plan.wall_seconds);
         Ok(())
     })
 }
@@ -274,12 +274,7 @@ pub unsafe extern "C" fn vp4d_evaluate(
     guard(|| {
         let w = &unsafe { world.as_ref() }.ok_or_else(|| null("world"))?.scenario.world;
         let s = unsafe { summary.as_mut() }.ok_or_else(|| null("summary"))?;
-        if (s.struct_size as usize) < std::mem::size_of::<vp4d_plan_summary_t>() {
-            return Err(invalid(format!(
-                "summary.struct_size = {}: set it to sizeof(vp4d_plan_summary_t)",
-                s.struct_size
-            )));
-        }
+        check_summary(s)?;
         let (drones, steps) = (w.drones().len(), w.time().horizon);
         if count != drones * steps {
             return Err(invalid(format!("count = {count}: expected drones * steps = {drones} * {steps}")));
@@ -307,15 +302,7 @@ pub unsafe extern "C" fn vp4d_evaluate(
         if !rewards.is_null() {
             unsafe { std::ptr::copy_nonoverlapping(e.view_reward_per_step.as_ptr(), rewards, steps) };
         }
-        *s = vp4d_plan_summary_t {
-            struct_size: std::mem::size_of::<vp4d_plan_summary_t>() as u32,
-            drones: drones as u32,
-            steps: steps as u32,
-            collisions: e.collisions as u32,
-            mean_view_reward: e.mean_view_reward,
-            mean_view_reward_per_drone: e.mean_view_reward_per_drone,
-            wall_seconds: 0.0,
-        };
+        *s = summary_of(&e, drones, 0.0);
         Ok(())
     })
 }
