@@ -275,3 +275,21 @@ fn safety_radii_keep_drones_off_walls_and_actors() {
     let p = single::plan(&ctx, 0).unwrap();
     assert!(p.states[1..].iter().all(|&s| free.allows(s)));
 }
+
+#[test]
+fn the_reference_cache_renders_what_the_reference_renders() {
+    // The corpus README's render counts of the reference program (its cache
+    // keyed by state only): Corridor 29,758 and Forest 49,099 exactly, Split
+    // 28,038-28,042. Keyed by camera as well, vp4d renders more: drones with
+    // tilt 1.2 and 1.4 each get their own views.
+    for (exp, reference) in [("corridor", 29_758u64), ("forest", 49_099)] {
+        let s = corpus(exp, "seq");
+        let mut settings = PlanSettings::for_scenario(&s);
+        settings.reference_shared_cache = true;
+        let shared = vp4d::plan::run(&s.world, &settings, &mut |_| true).unwrap().unwrap();
+        assert_eq!(shared.views_rendered, reference, "{exp}");
+        settings.reference_shared_cache = false;
+        let own = vp4d::plan::run(&s.world, &settings, &mut |_| true).unwrap().unwrap();
+        assert!(own.views_rendered > reference, "{exp}: {} views", own.views_rendered);
+    }
+}

@@ -24,6 +24,7 @@ pub struct ViewCache<'a> {
     views: Mutex<HashMap<Key, Arc<CoverageImage>>>,
     hits: AtomicU64,
     misses: AtomicU64,
+    shared: bool,
 }
 
 impl<'a> ViewCache<'a> {
@@ -35,10 +36,21 @@ impl<'a> ViewCache<'a> {
             views: Mutex::new(HashMap::new()),
             hits: AtomicU64::new(0),
             misses: AtomicU64::new(0),
+            shared: false,
         }
     }
 
+    /// A cache that, like the GreedyPerspectives code, keys views by lattice
+    /// state only: a drone then plans with whatever camera first rendered
+    /// the state. Only for measuring that behaviour's effect.
+    pub fn shared_like_reference(world: &'a World, engine: &'a CoverageEngine) -> ViewCache<'a> {
+        ViewCache { shared: true, ..ViewCache::new(world, engine) }
+    }
+
     fn key(&self, drone: usize, s: State) -> Key {
+        if self.shared {
+            return ([0; 7], s);
+        }
         let d = &self.world.drones()[drone];
         (camera_key(&d.camera, d.start.z), s)
     }

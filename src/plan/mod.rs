@@ -67,6 +67,10 @@ pub struct PlanSettings {
     pub coverage: CoverageOptions,
     /// The formation baseline's parameters.
     pub formation: Formation,
+    /// Reproduce the reference code's view cache keyed by state only (drones
+    /// plan with other drones' images); plans are still scored with each
+    /// drone's own camera. For measuring that behaviour, not for use.
+    pub reference_shared_cache: bool,
 }
 
 impl PlanSettings {
@@ -105,6 +109,7 @@ impl PlanSettings {
             bonuses: Bonuses::for_world(w),
             coverage: CoverageOptions::default(),
             formation,
+            reference_shared_cache: false,
         }
     }
 }
@@ -138,7 +143,11 @@ pub fn run(world: &World, settings: &PlanSettings, progress: &mut dyn FnMut(f64)
             (t, None, 0)
         }
         kind => {
-            let cache = ViewCache::new(world, &engine);
+            let cache = if settings.reference_shared_cache {
+                ViewCache::shared_like_reference(world, &engine)
+            } else {
+                ViewCache::new(world, &engine)
+            };
             let constraints = kind == PlannerKind::Sequential;
             let Some(states) =
                 sequential::plan(world, &cache, constraints, settings.iterations, settings.bonuses, progress)?

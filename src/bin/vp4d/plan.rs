@@ -36,6 +36,10 @@ pub struct PlanArgs {
     /// actor's formation orientation is optimised.
     #[arg(long)]
     reference_formation: bool,
+    /// Plan with a view cache keyed by state only, as the reference code
+    /// does (drones plan with other drones' images); scored with their own.
+    #[arg(long)]
+    reference_cache: bool,
     /// Write the plan as JSON here (`-` for standard output).
     #[arg(long, value_name = "OUT")]
     json: Option<PathBuf>,
@@ -66,6 +70,7 @@ fn settings_for(s: &Scenario, a: &PlanArgs) -> vp4d::Result<PlanSettings> {
     settings.coverage.render_scale = a.render_scale.or(settings.coverage.render_scale);
     settings.coverage.threads = a.threads;
     settings.formation.first_actor_only = a.reference_formation;
+    settings.reference_shared_cache = a.reference_cache;
     Ok(settings)
 }
 
@@ -219,8 +224,17 @@ pub fn table_3_2(corpus: &Path, configs: usize) -> vp4d::Result<()> {
     ];
     println!("Table 3.2: mean view reward per robot over {configs} start configurations (this run | paper)");
     println!(
-        "{:<9} | {:>7} {:>7} {:>7} | {:>22} {:>19} | {:>11} {:>11} | {:>7}",
-        "test", "form.", "(ref.)", "paper", "seq. w/o inter-robot", "paper", "sequential", "paper", "time/s"
+        "{:<9} | {:>7} {:>7} {:>7} | {:>22} {:>19} | {:>11} {:>11} {:>11} | {:>7}",
+        "test",
+        "form.",
+        "(ref.)",
+        "paper",
+        "seq. w/o inter-robot",
+        "paper",
+        "sequential",
+        "(ref. cache)",
+        "paper",
+        "time/s"
     );
     for (name, p_form, p_nocol, p_seq) in paper {
         let dir = corpus.join(name);
@@ -236,7 +250,7 @@ pub fn table_3_2(corpus: &Path, configs: usize) -> vp4d::Result<()> {
         let formation = run_plan(&form.world, &f)?.evaluation.mean_view_reward / robots;
         f.formation.first_actor_only = true;
         let formation_ref = run_plan(&form.world, &f)?.evaluation.mean_view_reward / robots;
-        let (mut nocol, mut constrained, mut rc) = (Vec::new(), Vec::new(), Vec::new());
+        let (mut nocol, mut constrained, mut rc, mut shared) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         for k in 0..configs {
             let s = seq.with_gp_starts(&csv, k)?;
             let mut settings = PlanSettings::for_scenario(&s);
@@ -246,12 +260,16 @@ pub fn table_3_2(corpus: &Path, configs: usize) -> vp4d::Result<()> {
             rc.push(p.evaluation.collisions as f64);
             settings.planner = PlannerKind::Sequential;
             constrained.push(run_plan(&s.world, &settings)?.evaluation.mean_view_reward_per_drone);
+            // The same, planned through the reference's state-only view cache.
+            settings.reference_shared_cache = true;
+            shared.push(run_plan(&s.world, &settings)?.evaluation.mean_view_reward_per_drone);
         }
         let (m1, s1) = mean_std(&nocol);
         let (m2, s2) = mean_std(&constrained);
         let (r, _) = mean_std(&rc);
+        let (m3, s3) = mean_std(&shared);
         println!(
-            "{:<9} | {:>7.0} {:>7.0} {:>7.0} | {:>4.0} ± {:>3.0} r_c {:>4.1} | {:>4.0} ± {:>3.0} r_c {:>4.1} | {:>4.0} ± {:>4.0} | {:>4.0} ± {:>4.0} | {:>7.1}",
+            "{:<9} | {:>7.0} {:>7.0} {:>7.0} | {:>4.0} ± {:>3.0} r_c {:>4.1} | {:>4.0} ± {:>3.0} r_c {:>4.1} | {:>4.0} ± {:>4.0} | {:>4.0} ± {:>4.0} | {:>4.0} ± {:>4.0} | {:>7.1}",
             name,
             formation,
             formation_ref,
@@ -264,6 +282,8 @@ pub fn table_3_2(corpus: &Path, configs: usize) -> vp4d::Result<()> {
             p_nocol.2,
             m2,
             s2,
+            m3,
+            s3,
             p_seq.0,
             p_seq.1,
             start.elapsed().as_secs_f64()
