@@ -128,6 +128,15 @@ fn records(e: &vp4d_coverage, img: &CoverageImage, out: &mut Vec<vp4d_face_cover
     }
 }
 
+/// The engine and the length output every query needs.
+unsafe fn engine_and_len<'a>(engine: *const vp4d_coverage, len: *mut usize) -> Result<&'a vp4d_coverage, Failure> {
+    let e = unsafe { engine.as_ref() }.ok_or_else(|| null("engine"))?;
+    if len.is_null() {
+        return Err(null("len"));
+    }
+    Ok(e)
+}
+
 unsafe fn query_of(e: &vp4d_coverage, drone: u32, t: u32, pose: *const vp4d_pose) -> Result<Query, Failure> {
     let camera = *e
         .cameras
@@ -141,7 +150,7 @@ unsafe fn query_of(e: &vp4d_coverage, drone: u32, t: u32, pose: *const vp4d_pose
 /// conventions) at step `t`: one record per face with pixels > 0, in
 /// (actor, face) order, into `out` (capacity `cap`). `*len` receives the
 /// number of records; BUFFER_TOO_SMALL when `cap` is less (nothing written).
-/// Thread-safe on a shared engine.
+/// On any other failure `*len` is left untouched. Thread-safe on a shared engine.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn vp4d_coverage_query(
     engine: *const vp4d_coverage,
@@ -153,10 +162,7 @@ pub unsafe extern "C" fn vp4d_coverage_query(
     len: *mut usize,
 ) -> vp4d_status {
     guard(|| {
-        let e = unsafe { engine.as_ref() }.ok_or_else(|| null("engine"))?;
-        if len.is_null() {
-            return Err(null("len"));
-        }
+        let e = unsafe { engine_and_len(engine, len) }?;
         let q = unsafe { query_of(e, drone, t, pose) }?;
         let img = e.engine.query(&q.camera, &q.pose, q.t)?;
         let mut recs = Vec::new();
@@ -169,7 +175,9 @@ pub unsafe extern "C" fn vp4d_coverage_query(
 /// queries), in parallel on the engine's threads. Writes into `pixels` the
 /// full-resolution pixel count of every face for every query: `pixels[i *
 /// faces + g]` for global face `g` (faces of actor 0 first; see
-/// `vp4d_world_info_t.faces`), capacity `cap` doubles; `*len` = `n * faces`.
+/// `vp4d_world_info_t.faces`), capacity `cap` doubles; `*len` = `n * faces`,
+/// reported once the drone index and pointers are checked (BUFFER_TOO_SMALL
+/// before any rendering when `cap` is less).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn vp4d_coverage_query_batch(
     engine: *const vp4d_coverage,
@@ -182,22 +190,12 @@ pub unsafe extern "C" fn vp4d_coverage_query_batch(
     len: *mut usize,
 ) -> vp4d_status {
     guard(|| {
-        let e = unsafe { engine.as_ref() }.ok_or_else(|| null("engine"))?;
-        if len.is_null() {
-            return Err(null("len"));
-        }
+        let e = unsafe { engine_and_len(engine, len) }?;
         if n > 0 && (poses.is_null() || steps.is_null()) {
             return Err(null(if poses.is_null() { "poses" } else { "steps" }));
         }
         let faces = e.faces_of.len();
         let need = n.checked_mul(faces).ok_or_else(|| invalid("n * faces overflows".into()))?;
-        unsafe { *len = need };
-        if cap < need || (pixels.is_null() && need > 0) {
-            return Err(Failure(
-                VP4D_STATUS_BUFFER_TOO_SMALL,
-                format!("the buffer holds {cap} values, {need} are needed"),
-            ));
-        }
         let (ps, ts) = if n == 0 {
             (&[][..], &[][..])
         } else {
@@ -205,6 +203,13 @@ pub unsafe extern "C" fn vp4d_coverage_query_batch(
         };
         let queries =
             ps.iter().zip(ts).map(|(p, &t)| unsafe { query_of(e, drone, t, p) }).collect::<Result<Vec<_>, _>>()?;
+        unsafe { *len = need };
+        if cap < need || (pixels.is_null() && need > 0) {
+            return Err(Failure(
+                VP4D_STATUS_BUFFER_TOO_SMALL,
+                format!("the buffer holds {cap} values, {need} are needed"),
+            ));
+        }
         let images = e.engine.query_many(&queries)?;
         let values: Vec<f64> = images.iter().flat_map(|img| (0..faces).map(move |g| img.pixels(g))).collect();
         unsafe { copy_out(&values, pixels, cap, len) }

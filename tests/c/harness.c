@@ -223,6 +223,9 @@ static void test_coverage(const char *path) {
     EXPECT(vp4d_coverage_query(e, 0, 0, &pose, faces, 64, NULL), VP4D_STATUS_NULL_ARGUMENT);
     /* Batch: the same pose three times at three steps; step 0 equals the single query. */
     for (i = 0; i < 3; i++) batch[i] = pose;
+    len = 7;
+    EXPECT(vp4d_coverage_query_batch(e, 9, batch, steps, 3, pixels, 3 * 24, &len), VP4D_STATUS_OUT_OF_RANGE);
+    CHECK(len == 7);
     EXPECT(vp4d_coverage_query_batch(e, 0, batch, steps, 3, pixels, 10, &len), VP4D_STATUS_BUFFER_TOO_SMALL);
     CHECK(len == 3 * 24);
     EXPECT(vp4d_coverage_query_batch(e, 0, batch, steps, 3, pixels, 3 * 24, &len), VP4D_STATUS_OK);
