@@ -32,7 +32,9 @@
 #include <stdint.h>
 
 /**
- * Backends for `vp4d_coverage_desc.backend`.
+ * Backends for `vp4d_coverage_desc.backend` and `vp4d_plan_desc.backend`:
+ * a hardware GPU if this build has the GPU backend and one is found, else
+ * the CPU (software GPU adapters are never chosen automatically).
  */
 #define VP4D_BACKEND_AUTO 0
 
@@ -42,7 +44,11 @@
 #define VP4D_BACKEND_CPU 1
 
 /**
- * The GPU renderer (not in this build: UNSUPPORTED).
+ * The GPU renderer (wgpu: Vulkan, Metal, DX12 or GL; any adapter, software
+ * ones included; `VP4D_GPU_ADAPTER` picks one by name). UNSUPPORTED when the
+ * library was built without it or no adapter is found. Counts agree with
+ * the CPU's to a few pixels per face (hardware rasterisation snaps vertices
+ * to its sub-pixel grid), not bit for bit.
  */
 #define VP4D_BACKEND_GPU 2
 
@@ -245,9 +251,9 @@ typedef struct {
    */
   uint32_t override_bonus;
   /**
-   * Reserved, 0.
+   * `VP4D_BACKEND_*` for rendering views (0 = auto).
    */
-  uint32_t reserved;
+  uint32_t backend;
   /**
    * Bonus per drone and step without motion (see `override_bonus`).
    */
@@ -535,6 +541,14 @@ vp4d_status vp4d_coverage_desc_init(vp4d_coverage_desc *desc);
  * keeps its own copy of what it needs: the world may be freed first.
  */
 vp4d_status vp4d_coverage_new(const vp4d_world *world, const vp4d_coverage_desc *desc, vp4d_coverage **out);
+
+/**
+ * Copies into `(buf, cap)` what answers the engine's queries, as text: `cpu`,
+ * or `gpu: <adapter> (<type>, <api>)`, e.g. `gpu: llvmpipe (LLVM 15.0.6,
+ * 256 bits) (Cpu, Vulkan)`. `*len` receives the size needed including the
+ * NUL; BUFFER_TOO_SMALL when `cap` is less. Thread-safe.
+ */
+vp4d_status vp4d_coverage_backend_name(const vp4d_coverage *engine, char *buf, size_t cap, size_t *len);
 
 /**
  * Frees an engine. NULL is a no-op.

@@ -57,6 +57,29 @@ fn rust_plan_lines(scenario: &Path) -> String {
     out
 }
 
+/// What the harness should expect of the GPU backend (what the Rust API
+/// does), and the counts it should print: the same queries through Rust.
+fn rust_gpu_lines(scenario: &Path) -> (&'static str, String) {
+    use vp4d::coverage::{Backend, CoverageEngine, CoverageOptions};
+    let w = vp4d::Scenario::load(scenario).unwrap().world;
+    let engine = match CoverageEngine::new(&w, CoverageOptions { backend: Backend::Gpu, ..Default::default() }) {
+        Ok(e) => e,
+        Err(e) => {
+            assert_eq!(e.kind(), vp4d::ErrorKind::Unsupported, "{e}");
+            return ("unsupported", String::new());
+        }
+    };
+    let pose = vp4d::world::DronePose::new(15.5, 1.5, 5.0, std::f64::consts::FRAC_PI_2);
+    let mut out = String::new();
+    for t in 0..3 {
+        let img = engine.query(&w.drones()[0].camera, &pose, t).unwrap();
+        for f in img.faces().filter(|f| f.pixels > 0.0) {
+            out += &format!("gpu {t} {} {} {}\n", f.actor, f.face, c_float(f.pixels));
+        }
+    }
+    ("ok", out)
+}
+
 /// C's `%.17g`, which round-trips a double: compare the values, not the text.
 fn c_float(v: f64) -> String {
     format!("{v:e}")
@@ -85,17 +108,27 @@ fn the_c_harness_passes_linked_both_ways_and_matches_rust() {
     compile(&stat, &[libs.join("libvp4d.a").to_str().unwrap()]);
     let rpath = format!("-Wl,-rpath,{}", libs.display());
     compile(&dynamic, &["-L", libs.to_str().unwrap(), "-lvp4d", &rpath]);
+    let (gpu_mode, gpu_expected) = rust_gpu_lines(&scenario);
     for exe in [&stat, &dynamic] {
         let out = dir.path().join("plan.txt");
-        run(Command::new(exe).env("LD_LIBRARY_PATH", &libs).arg(&scenario).arg(&out));
+        let stdout = run(Command::new(exe)
+            .env("LD_LIBRARY_PATH", &libs)
+            .env("VP4D_HARNESS_GPU", gpu_mode)
+            .arg(&scenario)
+            .arg(&out));
         let got = normalise(&std::fs::read_to_string(&out).unwrap());
         assert!(got == expected, "{}: the C plan differs from the Rust plan", exe.display());
+        let gpu_got: String = stdout.lines().filter(|l| l.starts_with("gpu ")).map(|l| format!("{l}\n")).collect();
+        assert_eq!(normalise(&gpu_got), normalise(&gpu_expected), "{}: C GPU counts differ from Rust's", exe.display());
     }
     // Memory errors and leaks: valgrind, when present (CI installs it).
     if Command::new("valgrind").arg("--version").output().is_ok_and(|o| o.status.success()) {
         let out = dir.path().join("plan-valgrind.txt");
+        // Off the GPU: loading a Vulkan driver under valgrind reports the
+        // driver's and the loader's own errors.
         run(Command::new("valgrind")
             .env("LD_LIBRARY_PATH", &libs)
+            .env("VP4D_GPU", "off")
             .args(["--error-exitcode=1", "--leak-check=full", "--errors-for-leak-kinds=definite", "--quiet"])
             .arg(&dynamic)
             .arg(&scenario)

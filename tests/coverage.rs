@@ -7,7 +7,6 @@ use std::f64::consts::{FRAC_PI_2, PI};
 
 use glam::{DVec2, DVec3};
 use vp4d::coverage::{CoverageEngine, CoverageOptions, Query, Renderer};
-use vp4d::plan::Lattice;
 use vp4d::world::{
     ActorShape, ActorSpec, BoxFaces, Camera, Drone, DronePose, HeightMap, MotionLimits, Pose2, TimeGrid,
     TrajectoryExtend, World,
@@ -140,11 +139,6 @@ fn face_polygon(w: &World, a: usize, f: usize) -> Vec<DVec3> {
     vec![tris[0][0], tris[0][1], tris[0][2], tris[1][2]]
 }
 
-fn lcg(seed: &mut u64) -> f64 {
-    *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-    (*seed >> 11) as f64 / (1u64 << 53) as f64
-}
-
 // ---------------------------------------------------------------- oracles
 
 #[test]
@@ -264,43 +258,11 @@ fn corpus_world(exp: &str) -> World {
     vp4d::Scenario::load(common::corpus_dir().join(exp).join("seq.yaml")).unwrap().world
 }
 
-/// Random lattice states (free cells, any heading and step) and random
-/// continuous poses of a world's drones.
-fn random_queries(w: &World, n: usize, seed: u64) -> Vec<Query> {
-    let mut seed = seed;
-    let m = w.map();
-    let mut out = Vec::with_capacity(n);
-    while out.len() < n {
-        let d = (lcg(&mut seed) * w.drones().len() as f64) as usize;
-        let drone = &w.drones()[d];
-        let t = (lcg(&mut seed) * w.time().horizon as f64) as usize;
-        let (i, j) = ((lcg(&mut seed) * m.nx() as f64) as usize, (lcg(&mut seed) * m.ny() as f64) as usize);
-        if m.is_obstacle(i, j, drone.start.z) {
-            continue;
-        }
-        let pose = if out.len() % 4 == 3 {
-            let c = m.cell_center(i, j);
-            DronePose::new(
-                c.x + lcg(&mut seed) - 0.5,
-                c.y + lcg(&mut seed) - 0.5,
-                1.0 + 6.0 * lcg(&mut seed),
-                lcg(&mut seed) * 7.0,
-            )
-        } else {
-            let lattice = Lattice::new(w, d);
-            let k = (lcg(&mut seed) * w.lattice().headings as f64) as u16;
-            lattice.pose(vp4d::plan::State { i: i as u16, j: j as u16, k, t: t as u32 })
-        };
-        out.push(Query { camera: drone.camera, pose, t });
-    }
-    out
-}
-
 #[test]
 fn fast_path_equals_the_reference_on_every_corpus_scenario() {
     for exp in common::EXPERIMENTS {
         let w = corpus_world(exp);
-        let queries = random_queries(&w, 1000, 0x5eed ^ exp.len() as u64);
+        let queries = common::random_queries(&w, 1000, 0x5eed ^ exp.len() as u64);
         let fast = engine(&w, 0.1, Renderer::Fast).query_many(&queries).unwrap();
         let reference = engine(&w, 0.1, Renderer::Reference).query_many(&queries).unwrap();
         let mut seen = 0;
@@ -315,7 +277,7 @@ fn fast_path_equals_the_reference_on_every_corpus_scenario() {
 #[test]
 fn batches_do_not_depend_on_the_thread_count() {
     let w = corpus_world("forest");
-    let queries = random_queries(&w, 300, 99);
+    let queries = common::random_queries(&w, 300, 99);
     let run = |threads| {
         CoverageEngine::new(&w, CoverageOptions { threads, ..Default::default() })
             .unwrap()
@@ -356,7 +318,7 @@ fn render_scale_accuracy_report() {
     let mut report = String::new();
     for exp in ["split", "forest"] {
         let w = corpus_world(exp);
-        let queries: Vec<Query> = random_queries(&w, 400, 7).into_iter().take(60).collect();
+        let queries: Vec<Query> = common::random_queries(&w, 400, 7).into_iter().take(60).collect();
         let coarse = engine(&w, 0.1, Renderer::Fast).query_many(&queries).unwrap();
         let fine = engine(&w, 1.0, Renderer::Fast).query_many(&queries).unwrap();
         let (mut diff, mut total) = (0.0, 0.0);
@@ -407,7 +369,7 @@ fn fast_path_equals_the_reference_on_the_bundled_scenarios() {
     for name in ["split", "large", "merge", "corridor", "forest", "bottleneck"] {
         let w = vp4d::Scenario::load(dir.join(format!("{name}.yaml"))).unwrap().world;
         for (scale, n) in [(0.1, 300), (0.25, 40)] {
-            let queries = random_queries(&w, n, 11 + name.len() as u64);
+            let queries = common::random_queries(&w, n, 11 + name.len() as u64);
             let fast = engine(&w, scale, Renderer::Fast).query_many(&queries).unwrap();
             let reference = engine(&w, scale, Renderer::Reference).query_many(&queries).unwrap();
             for (k, (a, b)) in fast.iter().zip(&reference).enumerate() {

@@ -12,17 +12,21 @@
 //! Counts are reported at full resolution: rendering at `render_scale` s,
 //! every render pixel stands for 1/s² camera pixels.
 
+mod backend;
 mod camera;
+#[cfg(feature = "gpu")]
+mod gpu;
 mod raster;
 mod render;
 mod scene;
 
+pub use backend::{Backend, BackendInfo};
 pub use camera::{DEFAULT_FAR, DEFAULT_NEAR, View};
 pub use render::{BACKGROUND, OCCLUDER};
 
 use std::sync::Arc;
 
-use rayon::prelude::*;
+use backend::{CoverageBackend, CpuBackend, ViewAt};
 
 use crate::error::{Error, Result};
 use crate::world::{Camera, DronePose, World, check};
@@ -47,8 +51,10 @@ pub struct CoverageOptions {
     pub near: f64,
     /// Far plane, metres.
     pub far: f64,
-    /// Renderer.
+    /// CPU renderer (the GPU has one).
     pub renderer: Renderer,
+    /// CPU or GPU.
+    pub backend: Backend,
     /// Worker threads for batches: `None` uses rayon's global pool, `Some(0)`
     /// or `Some(1)` only the caller's thread, `Some(n)` a pool of `n` threads.
     pub threads: Option<usize>,
@@ -61,6 +67,7 @@ impl Default for CoverageOptions {
             near: DEFAULT_NEAR,
             far: DEFAULT_FAR,
             renderer: Renderer::Fast,
+            backend: Backend::Auto,
             threads: None,
         }
     }
@@ -202,16 +209,27 @@ pub struct IdImage {
     pub owners: Vec<u32>,
 }
 
+/// Where the CPU renderer runs a batch.
+#[derive(Debug)]
+enum Threads {
+    /// rayon's global pool.
+    Global,
+    /// Only the caller's thread.
+    Caller,
+    /// A pool of the engine's own.
+    Pool(rayon::ThreadPool),
+}
+
 /// Answers pixel-density queries on one world. Immutable and `Sync`: share it
 /// between threads.
 #[derive(Debug)]
 pub struct CoverageEngine {
-    scene: scene::Scene,
+    scene: Arc<scene::Scene>,
     layout: Arc<FaceLayout>,
     options: CoverageOptions,
     scale: f64,
     horizon: usize,
-    pool: Option<rayon::ThreadPool>,
+    backend: Box<dyn CoverageBackend>,
 }
 
 const _: () = {
@@ -220,7 +238,10 @@ const _: () = {
 };
 
 impl CoverageEngine {
-    /// Prepares `world` for queries.
+    /// Prepares `world` for queries. With [`Backend::Gpu`] this opens the GPU
+    /// (once per process) and uploads the world's geometry; it fails with
+    /// kind `Unsupported` when the build lacks the `gpu` feature or no
+    /// adapter is found.
     pub fn new(world: &World, options: CoverageOptions) -> Result<CoverageEngine> {
         let scale = options.render_scale.unwrap_or(world.render_scale());
         if !(scale.is_finite() && scale > 0.0 && scale <= 1.0) {
@@ -234,23 +255,64 @@ impl CoverageEngine {
                 format!("must be finite and beyond near ({})", options.near),
             ));
         }
-        let pool = match options.threads {
-            Some(n) if n > 1 => Some(
+        let scene = Arc::new(scene::Scene::new(world));
+        let backend = Self::backend_for(&scene, &options)?;
+        Ok(CoverageEngine {
+            scene,
+            layout: Arc::new(FaceLayout::new(world)),
+            options,
+            scale,
+            horizon: world.time().horizon,
+            backend,
+        })
+    }
+
+    fn cpu(scene: &Arc<scene::Scene>, options: &CoverageOptions) -> Result<Box<dyn CoverageBackend>> {
+        let threads = match options.threads {
+            Some(n) if n > 1 => Threads::Pool(
                 rayon::ThreadPoolBuilder::new()
                     .num_threads(n)
                     .build()
                     .map_err(|e| Error::unsupported("threads", format!("cannot start {n} threads: {e}")))?,
             ),
-            _ => None,
+            Some(_) => Threads::Caller,
+            None => Threads::Global,
         };
-        Ok(CoverageEngine {
-            scene: scene::Scene::new(world),
-            layout: Arc::new(FaceLayout::new(world)),
-            options,
-            scale,
-            horizon: world.time().horizon,
-            pool,
-        })
+        Ok(Box::new(CpuBackend::new(scene.clone(), options.renderer, threads)))
+    }
+
+    #[cfg(feature = "gpu")]
+    fn backend_for(scene: &Arc<scene::Scene>, options: &CoverageOptions) -> Result<Box<dyn CoverageBackend>> {
+        let gpu_renderer = || {
+            if options.renderer == Renderer::Reference {
+                return Err(Error::invalid("renderer", "reference", "the reference renderer runs on the CPU only"));
+            }
+            Ok(())
+        };
+        match options.backend {
+            Backend::Cpu => Self::cpu(scene, options),
+            Backend::Gpu => {
+                gpu_renderer()?;
+                Ok(Box::new(gpu::GpuBackend::new(scene, gpu::Context::shared()?)?))
+            }
+            Backend::Auto => match gpu::Context::shared() {
+                Ok(ctx) if !ctx.is_software() && options.renderer == Renderer::Fast => {
+                    Ok(Box::new(gpu::GpuBackend::new(scene, ctx)?))
+                }
+                _ => Self::cpu(scene, options),
+            },
+        }
+    }
+
+    #[cfg(not(feature = "gpu"))]
+    fn backend_for(scene: &Arc<scene::Scene>, options: &CoverageOptions) -> Result<Box<dyn CoverageBackend>> {
+        match options.backend {
+            Backend::Gpu => Err(Error::unsupported(
+                "backend",
+                "gpu: this build of vp4d has no GPU backend (build with the cargo feature `gpu`)",
+            )),
+            Backend::Cpu | Backend::Auto => Self::cpu(scene, options),
+        }
     }
 
     /// The render scale in use.
@@ -261,6 +323,11 @@ impl CoverageEngine {
     /// The options it was built with.
     pub fn options(&self) -> CoverageOptions {
         self.options
+    }
+
+    /// What renders its queries (the choice `Backend::Auto` made).
+    pub fn backend(&self) -> BackendInfo {
+        self.backend.info()
     }
 
     /// The face indexing of its images.
@@ -283,41 +350,41 @@ impl CoverageEngine {
         camera.validate().map_err(|e| e.at("camera"))
     }
 
-    fn render(&self, q: &Query, scratch: &mut render::Scratch) -> CoverageImage {
-        let view = self.view(&q.camera, &q.pose);
-        let mut counts = vec![0u32; self.scene.face_count];
-        match self.options.renderer {
-            Renderer::Fast => render::fast(&self.scene, &view, q.t, scratch, &mut counts),
-            Renderer::Reference => render::count_owners(&render::reference(&self.scene, &view, q.t), &mut counts),
-        }
-        CoverageImage { counts, pixel_weight: view.pixel_weight, layout: self.layout.clone() }
-    }
-
     /// Pixels per face seen by `camera` at `pose` at step `t`.
     pub fn query(&self, camera: &Camera, pose: &DronePose, t: usize) -> Result<CoverageImage> {
         self.check(camera, pose, t)?;
-        Ok(self.render(&Query { camera: *camera, pose: *pose, t }, &mut render::Scratch::default()))
+        Ok(self.render(&[Query { camera: *camera, pose: *pose, t }])?.remove(0))
     }
 
-    /// Many queries at once, in parallel; results in query order, identical
-    /// whatever the thread count. Validates every query before rendering any.
+    /// Many queries at once (in parallel on the CPU, in one submission per
+    /// batch on the GPU); results in query order, identical whatever the
+    /// thread count or batch size. Validates every query before rendering any.
     pub fn query_many(&self, queries: &[Query]) -> Result<Vec<CoverageImage>> {
         for (k, q) in queries.iter().enumerate() {
             self.check(&q.camera, &q.pose, q.t).map_err(|e| e.at(&format!("queries[{k}]")))?;
         }
-        let run =
-            || queries.par_iter().map_init(render::Scratch::default, |s, q| self.render(q, s)).collect::<Vec<_>>();
-        Ok(match (&self.pool, self.options.threads) {
-            (Some(pool), _) => pool.install(run),
-            (None, Some(0 | 1)) => {
-                let mut s = render::Scratch::default();
-                queries.iter().map(|q| self.render(q, &mut s)).collect()
-            }
-            (None, _) => run(),
-        })
+        self.render(queries)
     }
 
-    /// The full frame as face ids (reference renderer), for pictures.
+    fn render(&self, queries: &[Query]) -> Result<Vec<CoverageImage>> {
+        let views: Vec<ViewAt> =
+            queries.iter().map(|q| ViewAt { view: self.view(&q.camera, &q.pose), t: q.t }).collect();
+        let faces = self.scene.face_count;
+        let mut counts = vec![0u32; faces * views.len()];
+        self.backend.count(&views, &mut counts)?;
+        Ok(views
+            .iter()
+            .enumerate()
+            .map(|(k, v)| CoverageImage {
+                counts: counts[k * faces..(k + 1) * faces].to_vec(),
+                pixel_weight: v.view.pixel_weight,
+                layout: self.layout.clone(),
+            })
+            .collect())
+    }
+
+    /// The full frame as face ids, for pictures: always the CPU reference
+    /// renderer, whatever the backend.
     pub fn id_image(&self, camera: &Camera, pose: &DronePose, t: usize) -> Result<IdImage> {
         self.check(camera, pose, t)?;
         let view = self.view(camera, pose);

@@ -2,7 +2,7 @@
 
 use super::status::*;
 use super::world::{vp4d_pose, vp4d_world, world_ref};
-use crate::coverage::{CoverageEngine, CoverageImage, CoverageOptions, Query, Renderer};
+use crate::coverage::{Backend, CoverageEngine, CoverageImage, CoverageOptions, Query, Renderer};
 use crate::world::{Camera, DronePose, World};
 
 /// A pixel-density engine on one world. Opaque; immutable, so one engine
@@ -13,11 +13,17 @@ pub struct vp4d_coverage {
     faces_of: Vec<(u32, u32)>,
 }
 
-/// Backends for `vp4d_coverage_desc.backend`.
+/// Backends for `vp4d_coverage_desc.backend` and `vp4d_plan_desc.backend`:
+/// a hardware GPU if this build has the GPU backend and one is found, else
+/// the CPU (software GPU adapters are never chosen automatically).
 pub const VP4D_BACKEND_AUTO: u32 = 0;
 /// The CPU renderer.
 pub const VP4D_BACKEND_CPU: u32 = 1;
-/// The GPU renderer (not in this build: UNSUPPORTED).
+/// The GPU renderer (wgpu: Vulkan, Metal, DX12 or GL; any adapter, software
+/// ones included; `VP4D_GPU_ADAPTER` picks one by name). UNSUPPORTED when the
+/// library was built without it or no adapter is found. Counts agree with
+/// the CPU's to a few pixels per face (hardware rasterisation snaps vertices
+/// to its sub-pixel grid), not bit for bit.
 pub const VP4D_BACKEND_GPU: u32 = 2;
 /// The CPU reference renderer (full frame; slow, for checks).
 pub const VP4D_BACKEND_CPU_REFERENCE: u32 = 3;
@@ -92,22 +98,44 @@ pub unsafe extern "C" fn vp4d_coverage_new(
             }
             d = *given;
         }
-        let renderer = match d.backend {
-            VP4D_BACKEND_AUTO | VP4D_BACKEND_CPU => Renderer::Fast,
-            VP4D_BACKEND_CPU_REFERENCE => Renderer::Reference,
-            VP4D_BACKEND_GPU => {
-                return Err(Failure(VP4D_STATUS_UNSUPPORTED, "the GPU backend is not part of this build".into()));
-            }
-            other => return Err(invalid(format!("desc.backend = {other}: expected a VP4D_BACKEND_* value"))),
-        };
+        let (backend, renderer) = backend_of(d.backend)?;
         let render_scale = if d.render_scale == 0.0 { None } else { Some(d.render_scale) };
         let threads = Some(d.threads as usize);
-        let engine = CoverageEngine::new(w, CoverageOptions { render_scale, renderer, threads, ..Default::default() })?;
+        let engine =
+            CoverageEngine::new(w, CoverageOptions { render_scale, renderer, backend, threads, ..Default::default() })?;
         let l = engine.layout();
         let faces_of = (0..l.areas.len()).map(|g| l.locate(g)).map(|(a, f)| (a as u32, f as u32)).collect();
         let cameras = w.drones().iter().map(|d| d.camera).collect();
         unsafe { *out = Box::into_raw(Box::new(vp4d_coverage { engine, cameras, faces_of })) };
         Ok(())
+    })
+}
+
+/// The backend and CPU renderer of a `VP4D_BACKEND_*` value.
+pub(crate) fn backend_of(code: u32) -> Result<(Backend, Renderer), Failure> {
+    Ok(match code {
+        VP4D_BACKEND_AUTO => (Backend::Auto, Renderer::Fast),
+        VP4D_BACKEND_CPU => (Backend::Cpu, Renderer::Fast),
+        VP4D_BACKEND_GPU => (Backend::Gpu, Renderer::Fast),
+        VP4D_BACKEND_CPU_REFERENCE => (Backend::Cpu, Renderer::Reference),
+        other => return Err(invalid(format!("desc.backend = {other}: expected a VP4D_BACKEND_* value"))),
+    })
+}
+
+/// Copies into `(buf, cap)` what answers the engine's queries, as text: `cpu`,
+/// or `gpu: <adapter> (<type>, <api>)`, e.g. `gpu: llvmpipe (LLVM 15.0.6,
+/// 256 bits) (Cpu, Vulkan)`. `*len` receives the size needed including the
+/// NUL; BUFFER_TOO_SMALL when `cap` is less. Thread-safe.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn vp4d_coverage_backend_name(
+    engine: *const vp4d_coverage,
+    buf: *mut std::ffi::c_char,
+    cap: usize,
+    len: *mut usize,
+) -> vp4d_status {
+    guard(|| {
+        let e = unsafe { engine.as_ref() }.ok_or_else(|| null("engine"))?;
+        unsafe { copy_out_str(e.engine.backend().to_string().as_bytes(), buf, cap, len) }
     })
 }
 

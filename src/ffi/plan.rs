@@ -41,8 +41,8 @@ pub struct vp4d_plan_desc {
     pub threads: u32,
     /// 1: use `stationary_bonus` as the only bonus; 0: the world's defaults.
     pub override_bonus: u32,
-    /// Reserved, 0.
-    pub reserved: u32,
+    /// `VP4D_BACKEND_*` for rendering views (0 = auto).
+    pub backend: u32,
     /// Bonus per drone and step without motion (see `override_bonus`).
     pub stationary_bonus: f64,
     /// Render scale in (0, 1]; 0 = the world's default.
@@ -80,7 +80,7 @@ fn default_desc() -> vp4d_plan_desc {
         iterations: 0,
         threads: 0,
         override_bonus: 0,
-        reserved: 0,
+        backend: super::coverage::VP4D_BACKEND_AUTO,
         stationary_bonus: 0.0,
         render_scale: 0.0,
         progress: None,
@@ -174,6 +174,7 @@ pub unsafe extern "C" fn vp4d_plan_run(
             settings.coverage.render_scale = Some(d.render_scale);
         }
         settings.coverage.threads = Some(d.threads as usize);
+        (settings.coverage.backend, settings.coverage.renderer) = super::coverage::backend_of(d.backend)?;
         let (callback, user) = (d.progress, d.user);
         let mut progress = |f: f64| match callback {
             // SAFETY: the host's callback, called with its own user pointer.

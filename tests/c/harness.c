@@ -3,7 +3,10 @@
  * cc -std=c99 -Wall -Wextra -Wpedantic -Werror, linked statically and
  * dynamically. Usage: harness SCENARIO.yaml OUT.txt
  * OUT.txt receives the plan (trajectories and rewards) for the Rust side to
- * compare with its own plan of the same scenario. */
+ * compare with its own plan of the same scenario.
+ * VP4D_HARNESS_GPU: "ok" (the GPU backend must open; its counts are printed
+ * as "gpu T ACTOR FACE PIXELS" lines for the Rust side), "unsupported" (it
+ * must fail with UNSUPPORTED) or unset (not tried, e.g. under valgrind). */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <pthread.h>
@@ -196,8 +199,34 @@ static void test_coverage(const char *path) {
     EXPECT(vp4d_world_load(path, &w), VP4D_STATUS_OK);
     EXPECT(vp4d_coverage_desc_init(&desc), VP4D_STATUS_OK);
     CHECK(desc.struct_size == sizeof desc && desc.threads == 0 && desc.render_scale == 0.0);
-    desc.backend = VP4D_BACKEND_GPU;
-    EXPECT(vp4d_coverage_new(w, &desc, &e), VP4D_STATUS_UNSUPPORTED);
+    {
+        const char *mode = getenv("VP4D_HARNESS_GPU");
+        char name[256];
+        desc.backend = VP4D_BACKEND_GPU;
+        if (mode && strcmp(mode, "unsupported") == 0) {
+            EXPECT(vp4d_coverage_new(w, &desc, &e), VP4D_STATUS_UNSUPPORTED);
+            CHECK(contains(vp4d_last_error_message(), "gpu"));
+        } else if (mode && strcmp(mode, "ok") == 0) {
+            uint32_t t;
+            EXPECT(vp4d_coverage_new(w, &desc, &e), VP4D_STATUS_OK);
+            EXPECT(vp4d_coverage_backend_name(e, name, 2, &len), VP4D_STATUS_BUFFER_TOO_SMALL);
+            CHECK(len > 5);
+            EXPECT(vp4d_coverage_backend_name(e, name, sizeof name, &len), VP4D_STATUS_OK);
+            CHECK(strncmp(name, "gpu: ", 5) == 0 && strlen(name) + 1 == len);
+            for (t = 0; t < 3; t++) {
+                EXPECT(vp4d_coverage_query(e, 0, t, &pose, faces, 64, &len), VP4D_STATUS_OK);
+                for (k = 0; k < len; k++) {
+                    printf("gpu %u %u %u %.17g\n", t, faces[k].actor, faces[k].face, faces[k].pixels);
+                }
+            }
+            vp4d_coverage_free(e);
+            e = NULL;
+        }
+        EXPECT(vp4d_coverage_backend_name(NULL, name, sizeof name, &len), VP4D_STATUS_NULL_ARGUMENT);
+    }
+    desc.backend = 99;
+    EXPECT(vp4d_coverage_new(w, &desc, &e), VP4D_STATUS_INVALID_ARGUMENT);
+    CHECK(contains(vp4d_last_error_message(), "desc.backend = 99"));
     desc.backend = VP4D_BACKEND_CPU;
     desc.render_scale = 3.0;
     EXPECT(vp4d_coverage_new(w, &desc, &e), VP4D_STATUS_INVALID_ARGUMENT);
@@ -205,6 +234,11 @@ static void test_coverage(const char *path) {
     desc.render_scale = 0.0;
     EXPECT(vp4d_coverage_new(NULL, &desc, &e), VP4D_STATUS_NULL_ARGUMENT);
     EXPECT(vp4d_coverage_new(w, &desc, &e), VP4D_STATUS_OK);
+    {
+        char name[8];
+        EXPECT(vp4d_coverage_backend_name(e, name, sizeof name, &len), VP4D_STATUS_OK);
+        CHECK(strcmp(name, "cpu") == 0 && len == 4);
+    }
     EXPECT(vp4d_coverage_query(e, 0, 0, &pose, faces, 64, &len), VP4D_STATUS_OK);
     CHECK(len > 0);
     for (k = 0; k < len; k++) {

@@ -3,6 +3,10 @@
 
 use std::path::PathBuf;
 
+use vp4d::coverage::Query;
+use vp4d::plan::Lattice;
+use vp4d::world::{DronePose, World};
+
 /// The corpus folder: `$VP4D_CORPUS`, else `../shared/corpus/greedy-perspectives`
 /// beside the repository (where CI has it). A missing corpus fails the test:
 /// it must not pass by skipping.
@@ -35,4 +39,42 @@ pub fn lib_dir() -> PathBuf {
         }
     }
     panic!("libvp4d.a / libvp4d.so not found next to {}", exe.display());
+}
+
+/// A deterministic uniform number in [0, 1).
+pub fn lcg(seed: &mut u64) -> f64 {
+    *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    (*seed >> 11) as f64 / (1u64 << 53) as f64
+}
+
+/// Random lattice states (free cells, any heading and step) and random
+/// continuous poses of a world's drones.
+pub fn random_queries(w: &World, n: usize, seed: u64) -> Vec<Query> {
+    let mut seed = seed;
+    let m = w.map();
+    let mut out = Vec::with_capacity(n);
+    while out.len() < n {
+        let d = (lcg(&mut seed) * w.drones().len() as f64) as usize;
+        let drone = &w.drones()[d];
+        let t = (lcg(&mut seed) * w.time().horizon as f64) as usize;
+        let (i, j) = ((lcg(&mut seed) * m.nx() as f64) as usize, (lcg(&mut seed) * m.ny() as f64) as usize);
+        if m.is_obstacle(i, j, drone.start.z) {
+            continue;
+        }
+        let pose = if out.len() % 4 == 3 {
+            let c = m.cell_center(i, j);
+            DronePose::new(
+                c.x + lcg(&mut seed) - 0.5,
+                c.y + lcg(&mut seed) - 0.5,
+                1.0 + 6.0 * lcg(&mut seed),
+                lcg(&mut seed) * 7.0,
+            )
+        } else {
+            let lattice = Lattice::new(w, d);
+            let k = (lcg(&mut seed) * w.lattice().headings as f64) as u16;
+            lattice.pose(vp4d::plan::State { i: i as u16, j: j as u16, k, t: t as u32 })
+        };
+        out.push(Query { camera: drone.camera, pose, t });
+    }
+    out
 }

@@ -50,6 +50,63 @@ pub fn coverage(
     Ok(())
 }
 
+/// The GPU backend's views per second for each batch size, and its setup:
+/// opening the device (once per process) and uploading the world (once per
+/// engine) are timed apart from the batches.
+pub fn gpu(file: &Path, scale: Option<f64>, batches: &str, seconds: f64, with_cpu: bool) -> vp4d::Result<()> {
+    use std::time::Instant;
+    use vp4d::coverage::{Backend, CoverageEngine, CoverageOptions};
+    let sizes = batches
+        .split(',')
+        .map(|b| b.trim().parse::<usize>().ok().filter(|&n| n > 0))
+        .collect::<Option<Vec<_>>>()
+        .ok_or_else(|| vp4d::Error::invalid("--batches", batches, "expected positive integers, e.g. 1,64,1024"))?;
+    let s = Scenario::load(file)?;
+    let views = vp4d::plan::lattice::distinct_views(&s.world);
+    if views.is_empty() {
+        return Err(vp4d::Error::invalid("file", file.display(), "the scenario has no reachable views"));
+    }
+    let opts = |backend| CoverageOptions { render_scale: scale, backend, ..Default::default() };
+    let start = Instant::now();
+    let gpu = CoverageEngine::new(&s.world, opts(Backend::Gpu))?;
+    let first = start.elapsed().as_secs_f64();
+    let start = Instant::now();
+    let again = CoverageEngine::new(&s.world, opts(Backend::Gpu))?;
+    let upload = start.elapsed().as_secs_f64();
+    drop(again);
+    let start = Instant::now();
+    gpu.query_many(&views[..1])?;
+    let warm = start.elapsed().as_secs_f64();
+    println!("scenario {}: {} distinct reachable views, scale {}", s.world.name(), views.len(), gpu.render_scale());
+    println!("backend  {}", gpu.backend());
+    println!(
+        "setup    device {:.1} ms (once per process), world upload {:.1} ms (per engine), first batch {:.1} ms",
+        1e3 * (first - upload).max(0.0),
+        1e3 * upload,
+        1e3 * warm
+    );
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let cpu = if with_cpu { Some(CoverageEngine::new(&s.world, opts(Backend::Cpu))?) } else { None };
+    println!("{:<22} {:>8} {:>12} {:>12}", "backend", "batch", "views/s", "ms/batch");
+    for &b in &sizes {
+        let engines = std::iter::once(("gpu".to_string(), &gpu))
+            .chain(cpu.as_ref().map(|c| (format!("cpu ({cores} threads)"), c)));
+        for (name, engine) in engines {
+            let t0 = Instant::now();
+            let (mut done, mut batches, mut at) = (0usize, 0usize, 0usize);
+            while t0.elapsed().as_secs_f64() < seconds || batches == 0 {
+                let batch: Vec<_> = (0..b).map(|k| views[(at + k) % views.len()]).collect();
+                at = (at + b) % views.len();
+                done += engine.query_many(&batch)?.len();
+                batches += 1;
+            }
+            let secs = t0.elapsed().as_secs_f64();
+            println!("{:<22} {:>8} {:>12.0} {:>12.3}", name, b, done as f64 / secs, 1e3 * secs / batches as f64);
+        }
+    }
+    Ok(())
+}
+
 /// Planning time per scenario: mean and best of `runs`, views rendered, peak memory.
 pub fn plan(files: &[std::path::PathBuf], planner: &str, runs: usize, threads: Option<usize>) -> vp4d::Result<()> {
     use vp4d::plan::{PlanSettings, PlannerKind};

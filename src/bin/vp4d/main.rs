@@ -89,6 +89,24 @@ enum BenchWhat {
         #[arg(long)]
         threads: Option<usize>,
     },
+    /// Views per second of the GPU backend for several batch sizes, setup
+    /// separated out, beside the CPU backend on the same views.
+    Gpu {
+        /// Scenario file.
+        file: PathBuf,
+        /// Render scale in (0, 1]; default: the world's (0.1 on GreedyPerspectives worlds).
+        #[arg(long)]
+        render_scale: Option<f64>,
+        /// Batch sizes, comma-separated.
+        #[arg(long, default_value = "1,64,1024")]
+        batches: String,
+        /// Time each configuration at least this long, seconds.
+        #[arg(long, default_value_t = 2.0)]
+        seconds: f64,
+        /// Also time the CPU backend (all cores) on the same batches.
+        #[arg(long, default_value_t = true, action = clap::ArgAction::Set)]
+        cpu: bool,
+    },
     /// Pixel-density queries per second over every distinct reachable lattice view.
     Coverage {
         /// Scenario file.
@@ -143,6 +161,9 @@ fn run(command: Command) -> vp4d::Result<()> {
         },
         Command::Bench { what: BenchWhat::Plan { files, planner, runs, threads } } => {
             bench::plan(&files, &planner, runs, threads)
+        }
+        Command::Bench { what: BenchWhat::Gpu { file, render_scale, batches, seconds, cpu } } => {
+            bench::gpu(&file, render_scale, &batches, seconds, cpu)
         }
         Command::Bench { what: BenchWhat::Coverage { file, render_scale, threads, renderer, seconds } } => {
             bench::coverage(&file, render_scale, threads, &renderer, seconds)

@@ -1,0 +1,137 @@
+//! What renders a batch of views: the CPU renderers or the GPU (feature
+//! `gpu`), behind one trait so that the engine, the planners and the C ABI
+//! do not care which.
+
+use std::fmt;
+use std::sync::Arc;
+
+use rayon::prelude::*;
+
+use super::camera::View;
+use super::render;
+use super::scene::Scene;
+use super::{Renderer, Threads};
+use crate::error::{Error, Result};
+
+/// Which hardware answers queries.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Backend {
+    /// A hardware GPU when this build has the `gpu` feature and one is found,
+    /// otherwise the CPU. Software adapters (lavapipe, WARP) are never picked
+    /// automatically: they are slower than the CPU renderer.
+    #[default]
+    Auto,
+    /// The CPU renderers.
+    Cpu,
+    /// The GPU (any adapter, software ones included); `Unsupported` when the
+    /// build lacks the `gpu` feature or no adapter is found.
+    Gpu,
+}
+
+impl Backend {
+    /// Parses `auto`, `cpu` or `gpu`.
+    pub fn parse(field: &str, s: &str) -> Result<Backend> {
+        match s {
+            "auto" => Ok(Backend::Auto),
+            "cpu" => Ok(Backend::Cpu),
+            "gpu" => Ok(Backend::Gpu),
+            other => Err(Error::invalid(field, other, "expected auto, cpu or gpu")),
+        }
+    }
+}
+
+/// What a [`super::CoverageEngine`] renders with.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct BackendInfo {
+    /// [`Backend::Cpu`] or [`Backend::Gpu`] (never `Auto`: the choice made).
+    pub backend: Backend,
+    /// The GPU adapter's name (`None` on the CPU).
+    pub adapter: Option<String>,
+    /// Adapter type as wgpu reports it: `DiscreteGpu`, `IntegratedGpu`,
+    /// `Cpu` (a software rasteriser), ...
+    pub device_type: Option<String>,
+    /// Graphics API: `Vulkan`, `Metal`, `Dx12`, `Gl`.
+    pub api: Option<String>,
+}
+
+impl fmt::Display for BackendInfo {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match (&self.adapter, &self.device_type, &self.api) {
+            (Some(a), Some(t), Some(api)) => write!(f, "gpu: {a} ({t}, {api})"),
+            _ => write!(f, "cpu"),
+        }
+    }
+}
+
+/// One view of a batch, at its time step.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct ViewAt {
+    pub view: View,
+    pub t: usize,
+}
+
+/// Counts render pixels per face for batches of views. Implementations are
+/// shared between threads and must give counts that do not depend on the
+/// batch's size, order or thread count.
+pub(crate) trait CoverageBackend: Send + Sync + fmt::Debug {
+    /// What renders.
+    fn info(&self) -> BackendInfo;
+
+    /// Writes view `k`'s counts to `counts[k * faces..(k + 1) * faces]`,
+    /// `faces` being the scene's face count. Views are already validated.
+    fn count(&self, views: &[ViewAt], counts: &mut [u32]) -> Result<()>;
+}
+
+/// The CPU renderers on rayon.
+#[derive(Debug)]
+pub(crate) struct CpuBackend {
+    scene: Arc<Scene>,
+    renderer: Renderer,
+    threads: Threads,
+}
+
+impl CpuBackend {
+    pub fn new(scene: Arc<Scene>, renderer: Renderer, threads: Threads) -> CpuBackend {
+        CpuBackend { scene, renderer, threads }
+    }
+
+    fn render(&self, v: &ViewAt, scratch: &mut render::Scratch, counts: &mut [u32]) {
+        match self.renderer {
+            Renderer::Fast => render::fast(&self.scene, &v.view, v.t, scratch, counts),
+            Renderer::Reference => {
+                counts.fill(0);
+                render::count_owners(&render::reference(&self.scene, &v.view, v.t), counts)
+            }
+        }
+    }
+}
+
+impl CoverageBackend for CpuBackend {
+    fn info(&self) -> BackendInfo {
+        BackendInfo { backend: Backend::Cpu, adapter: None, device_type: None, api: None }
+    }
+
+    fn count(&self, views: &[ViewAt], counts: &mut [u32]) -> Result<()> {
+        let faces = self.scene.face_count;
+        if faces == 0 {
+            return Ok(());
+        }
+        let par = |counts: &mut [u32]| {
+            counts
+                .par_chunks_mut(faces)
+                .zip(views.par_iter())
+                .for_each_init(render::Scratch::default, |s, (c, v)| self.render(v, s, c))
+        };
+        match &self.threads {
+            Threads::Pool(pool) => pool.install(|| par(counts)),
+            Threads::Global => par(counts),
+            Threads::Caller => {
+                let mut s = render::Scratch::default();
+                for (c, v) in counts.chunks_mut(faces).zip(views) {
+                    self.render(v, &mut s, c);
+                }
+            }
+        }
+        Ok(())
+    }
+}

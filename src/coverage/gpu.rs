@@ -1,0 +1,688 @@
+//! The wgpu backend (cargo feature `gpu`): batches of views rasterised into
+//! the tiles of an atlas texture array, one render pass per layer, then
+//! histogrammed into per-view, per-face counts by a compute pass and read
+//! back once per batch. Headless: Vulkan, Metal, DX12 or GL, whichever the
+//! platform has (lavapipe on machines without a GPU).
+//!
+//! Same pixel-centre sampling and tie rules as the CPU renderer (occluders
+//! win depth ties, then lower face ids), but the hardware snaps vertices to
+//! its sub-pixel grid and interpolates depth in f32, so a pixel whose centre
+//! lies within that grid's step of an edge, or where two surfaces are equally
+//! near, may go the other way: counts agree with the CPU's to a few pixels
+//! per face (measured in `tests/gpu.rs`), not bit for bit.
+
+use std::sync::{Arc, Mutex, OnceLock};
+
+use wgpu::util::DeviceExt;
+
+use super::backend::{Backend, BackendInfo, CoverageBackend, ViewAt};
+use super::camera::View;
+use super::scene::Scene;
+use crate::error::{Error, Result};
+
+const ID_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
+const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+/// Id of an occluder pixel; face `g` is `FIRST_FACE + g`, background 0.
+const OCCLUDER_ID: u32 = 1;
+const FIRST_FACE: u32 = 2;
+/// Largest atlas side we ask for (the adapter's limit may be lower).
+const ATLAS_SIDE: u32 = 4096;
+/// Pixels of id layers one round may use (4 bytes each, plus one depth layer).
+const ROUND_PIXELS: u64 = 64 << 20;
+/// Most views per submission.
+const MAX_BATCH: usize = 16384;
+/// Uniform offsets must be multiples of this (the WebGPU minimum's maximum).
+const PARAMS_STRIDE: u64 = 256;
+
+/// The process's GPU: one device shared by every engine.
+pub(crate) struct Context {
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    info: wgpu::AdapterInfo,
+    occluders: wgpu::RenderPipeline,
+    actors: wgpu::RenderPipeline,
+    histogram: wgpu::ComputePipeline,
+    raster_layout: wgpu::BindGroupLayout,
+    histogram_layout: wgpu::BindGroupLayout,
+}
+
+impl std::fmt::Debug for Context {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Context").field("adapter", &self.info.name).field("backend", &self.info.backend).finish()
+    }
+}
+
+static SHARED: OnceLock<std::result::Result<Arc<Context>, String>> = OnceLock::new();
+
+/// Adapters, best first: hardware before software, native APIs before GL.
+fn rank(info: &wgpu::AdapterInfo) -> (u8, u8) {
+    let kind = match info.device_type {
+        wgpu::DeviceType::DiscreteGpu => 0,
+        wgpu::DeviceType::IntegratedGpu => 1,
+        wgpu::DeviceType::VirtualGpu => 2,
+        wgpu::DeviceType::Other => 3,
+        wgpu::DeviceType::Cpu => 4,
+    };
+    let api = match info.backend {
+        wgpu::Backend::Vulkan | wgpu::Backend::Metal | wgpu::Backend::Dx12 => 0,
+        _ => 1,
+    };
+    (kind, api)
+}
+
+impl Context {
+    /// The shared context, opened on first use. The adapter may be chosen by
+    /// name with `VP4D_GPU_ADAPTER` (a case-insensitive substring) and the
+    /// APIs with wgpu's `WGPU_BACKEND` (e.g. `vulkan`, `gl`); `VP4D_GPU=off`
+    /// keeps the process off the GPU (no driver is loaded).
+    pub fn shared() -> Result<Arc<Context>> {
+        SHARED
+            .get_or_init(|| Context::open().map(Arc::new))
+            .as_ref()
+            .map(Arc::clone)
+            .map_err(|m| Error::unsupported("backend", format!("gpu: {m}")))
+    }
+
+    /// Whether the adapter is a software rasteriser.
+    pub fn is_software(&self) -> bool {
+        self.info.device_type == wgpu::DeviceType::Cpu
+    }
+
+    fn open() -> std::result::Result<Context, String> {
+        if std::env::var("VP4D_GPU").is_ok_and(|v| v == "off") {
+            return Err("disabled by VP4D_GPU=off".into());
+        }
+        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        let mut adapters = pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()));
+        let seen: Vec<String> =
+            adapters.iter().map(|a| a.get_info()).map(|i| format!("{} ({:?})", i.name, i.backend)).collect();
+        adapters.sort_by_key(|a| rank(&a.get_info()));
+        let adapter = match std::env::var("VP4D_GPU_ADAPTER") {
+            Ok(want) => {
+                let want_lc = want.to_lowercase();
+                adapters.into_iter().find(|a| a.get_info().name.to_lowercase().contains(&want_lc)).ok_or_else(|| {
+                    format!("no adapter matches VP4D_GPU_ADAPTER={want:?}; found: [{}]", seen.join(", "))
+                })?
+            }
+            Err(_) => adapters.into_iter().next().ok_or_else(|| {
+                "no GPU adapter found (wgpu looked for Vulkan, Metal, DX12 and GL); on Linux without a GPU, \
+                 Mesa's lavapipe (package mesa-vulkan-drivers) provides a software one"
+                    .to_string()
+            })?,
+        };
+        let info = adapter.get_info();
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("vp4d"),
+            required_features: wgpu::Features::empty(),
+            required_limits: adapter.limits(),
+            experimental_features: Default::default(),
+            memory_hints: wgpu::MemoryHints::Performance,
+            trace: Default::default(),
+        }))
+        .map_err(|e| format!("cannot open {}: {e}", info.name))?;
+        // Errors are caught by error scopes around each batch; anything else
+        // is reported, never a panic (the default handler panics).
+        device.on_uncaptured_error(Arc::new(|e| eprintln!("vp4d: GPU error: {e}")));
+        Ok(Self::build(device, queue, info))
+    }
+
+    fn build(device: wgpu::Device, queue: wgpu::Queue, info: wgpu::AdapterInfo) -> Context {
+        let raster = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("raster.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/raster.wgsl").into()),
+        });
+        let hist = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("histogram.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/histogram.wgsl").into()),
+        });
+        let raster_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("views"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::VERTEX,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Storage { read_only: true },
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Storage { read_only: true },
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
+            ],
+        });
+        let histogram_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("histogram"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::COMPUTE,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Uint,
+                        view_dimension: wgpu::TextureViewDimension::D2Array,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::COMPUTE,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Storage { read_only: false },
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 2,
+                    visibility: wgpu::ShaderStages::COMPUTE,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: true,
+                        min_binding_size: wgpu::BufferSize::new(32),
+                    },
+                    count: None,
+                },
+            ],
+        });
+        let raster_pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("raster"),
+            bind_group_layouts: &[Some(&raster_layout)],
+            immediate_size: 0,
+        });
+        let vertex_layout = wgpu::VertexBufferLayout {
+            array_stride: VERTEX_BYTES,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &[
+                wgpu::VertexAttribute { format: wgpu::VertexFormat::Float32x3, offset: 0, shader_location: 0 },
+                wgpu::VertexAttribute { format: wgpu::VertexFormat::Uint32, offset: 12, shader_location: 1 },
+                wgpu::VertexAttribute { format: wgpu::VertexFormat::Float32x4, offset: 16, shader_location: 2 },
+            ],
+        };
+        let pipeline = |label: &str| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(label),
+                layout: Some(&raster_pipeline_layout),
+                vertex: wgpu::VertexState {
+                    module: &raster,
+                    entry_point: Some("vs_main"),
+                    compilation_options: Default::default(),
+                    buffers: &[Some(vertex_layout.clone())],
+                },
+                // Both kinds of geometry are wound counter-clockwise seen from
+                // outside; the CPU renderer draws only camera-facing faces too.
+                primitive: wgpu::PrimitiveState {
+                    topology: wgpu::PrimitiveTopology::TriangleList,
+                    front_face: wgpu::FrontFace::Ccw,
+                    cull_mode: Some(wgpu::Face::Back),
+                    ..Default::default()
+                },
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: DEPTH_FORMAT,
+                    depth_write_enabled: Some(true),
+                    // Strictly nearer wins: with occluders drawn first and
+                    // faces in id order, ties go as on the CPU.
+                    depth_compare: Some(wgpu::CompareFunction::Greater),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                multisample: Default::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: &raster,
+                    entry_point: Some("fs_main"),
+                    compilation_options: Default::default(),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format: ID_FORMAT,
+                        blend: None,
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        let occluders = pipeline("occluders");
+        let actors = pipeline("actors");
+        let histogram = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some("histogram"),
+            layout: Some(&device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("histogram"),
+                bind_group_layouts: &[Some(&histogram_layout)],
+                immediate_size: 0,
+            })),
+            module: &hist,
+            entry_point: Some("histogram"),
+            compilation_options: Default::default(),
+            cache: None,
+        });
+        Context { device, queue, info, occluders, actors, histogram, raster_layout, histogram_layout }
+    }
+}
+
+/// The atlas of one batch shape: `layers` layers of `cols x rows` tiles.
+#[derive(Debug)]
+struct Targets {
+    shape: Shape,
+    layer_views: Vec<wgpu::TextureView>,
+    array_view: wgpu::TextureView,
+    depth: wgpu::TextureView,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Shape {
+    tile: (u32, u32),
+    cols: u32,
+    rows: u32,
+    layers: u32,
+}
+
+impl Shape {
+    fn per_layer(&self) -> usize {
+        (self.cols * self.rows) as usize
+    }
+
+    /// Top-left pixel of tile `slot` of a layer.
+    fn origin(&self, slot: usize) -> (u32, u32) {
+        ((slot as u32 % self.cols) * self.tile.0, (slot as u32 / self.cols) * self.tile.1)
+    }
+
+    fn size(&self) -> (u32, u32) {
+        (self.cols * self.tile.0, self.rows * self.tile.1)
+    }
+}
+
+/// One world's geometry on the GPU.
+#[derive(Debug)]
+pub(crate) struct GpuBackend {
+    ctx: Arc<Context>,
+    scene: Arc<Scene>,
+    vertices: Option<wgpu::Buffer>,
+    /// Vertex range of the occluders.
+    occluders: std::ops::Range<u32>,
+    /// Vertex range of step `t`'s actor triangles: `steps[t]..steps[t + 1]`.
+    steps: Vec<u32>,
+    targets: Mutex<Option<Targets>>,
+}
+
+/// A vertex: position, id, its surface's plane `n . p = d` (n, d).
+const VERTEX_BYTES: u64 = 32;
+
+fn push(bytes: &mut Vec<u8>, p: glam::DVec3, id: u32, plane: [f64; 4]) {
+    for c in [p.x, p.y, p.z] {
+        bytes.extend_from_slice(&(c as f32).to_le_bytes());
+    }
+    bytes.extend_from_slice(&id.to_le_bytes());
+    for c in plane {
+        bytes.extend_from_slice(&(c as f32).to_le_bytes());
+    }
+}
+
+/// The plane of a triangle, unit normal outward (counter-clockwise seen
+/// from outside): exact for axis-aligned faces, so that coplanar ones tie.
+fn plane_of(v: &[glam::DVec3; 3]) -> [f64; 4] {
+    let n = (v[1] - v[0]).cross(v[2] - v[0]).normalize_or_zero();
+    [n.x, n.y, n.z, n.dot(v[0])]
+}
+
+/// An occluder's depth is scaled by this before the test: a wall wins over
+/// an actor face lying on it, as equal keys go to occluders on the CPU.
+const OCCLUDER_DEPTH_FACTOR: f64 = 1.0 + 1.0 / (1u64 << 21) as f64;
+
+impl GpuBackend {
+    /// Uploads `scene`: every box face but the bottom (culling keeps the ones
+    /// facing the camera, as the CPU renderer draws), then every step's
+    /// actor triangles.
+    pub fn new(scene: &Arc<Scene>, ctx: Arc<Context>) -> Result<GpuBackend> {
+        let mut bytes = Vec::new();
+        let mut n = 0u32;
+        let mut quad = |bytes: &mut Vec<u8>, q: [glam::DVec3; 4]| {
+            let plane = plane_of(&[q[0], q[1], q[2]]);
+            for k in [0, 1, 2, 0, 2, 3] {
+                push(bytes, q[k], OCCLUDER_ID, plane);
+            }
+            n += 6;
+        };
+        for c in &scene.cells {
+            let (x0, y0, x1, y1, h) = (c.lo.x, c.lo.y, c.hi.x, c.hi.y, c.h);
+            let p = glam::DVec3::new;
+            quad(&mut bytes, [p(x0, y0, h), p(x1, y0, h), p(x1, y1, h), p(x0, y1, h)]);
+            quad(&mut bytes, [p(x1, y0, 0.0), p(x1, y1, 0.0), p(x1, y1, h), p(x1, y0, h)]);
+            quad(&mut bytes, [p(x0, y1, 0.0), p(x0, y0, 0.0), p(x0, y0, h), p(x0, y1, h)]);
+            quad(&mut bytes, [p(x1, y1, 0.0), p(x0, y1, 0.0), p(x0, y1, h), p(x1, y1, h)]);
+            quad(&mut bytes, [p(x0, y0, 0.0), p(x1, y0, 0.0), p(x1, y0, h), p(x0, y0, h)]);
+        }
+        let occluders = 0..n;
+        let mut steps = vec![n];
+        for step in &scene.steps {
+            for tri in &step.tris {
+                let plane = plane_of(&tri.v);
+                for v in tri.v {
+                    push(&mut bytes, v, FIRST_FACE + tri.face, plane);
+                }
+                n += 3;
+            }
+            steps.push(n);
+        }
+        let vertices = (!bytes.is_empty()).then(|| {
+            ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("scene"),
+                contents: &bytes,
+                usage: wgpu::BufferUsages::VERTEX,
+            })
+        });
+        Ok(GpuBackend { ctx, scene: scene.clone(), vertices, occluders, steps, targets: Mutex::new(None) })
+    }
+
+    /// The atlas shape for `n` views of at most `tile` pixels: no larger than
+    /// the batch needs (a render pass clears all of it).
+    fn shape(&self, tile: (u32, u32), n: usize) -> Result<Shape> {
+        let limits = self.ctx.device.limits();
+        let max = limits.max_texture_dimension_2d;
+        if tile.0 > max || tile.1 > max {
+            return Err(Error::unsupported(
+                "render_scale",
+                format!("views of {} x {} px exceed the adapter's {max} px textures", tile.0, tile.1),
+            ));
+        }
+        let side = ATLAS_SIDE.min(max);
+        let cols_max = (side / tile.0).max(1);
+        let rows_max = (side / tile.1).max(1);
+        let n = n as u64;
+        let cols = (cols_max as u64).min(n) as u32;
+        let rows = (rows_max as u64).min(n.div_ceil(cols as u64)) as u32;
+        let per_layer = (cols * rows) as u64;
+        let layer_px = per_layer * (tile.0 * tile.1) as u64;
+        let layers_max = (ROUND_PIXELS / layer_px).clamp(1, limits.max_texture_array_layers as u64);
+        let layers = layers_max.min(n.div_ceil(per_layer)) as u32;
+        Ok(Shape { tile, cols, rows, layers })
+    }
+
+    fn targets(&self, shape: Shape) -> Targets {
+        let (w, h) = shape.size();
+        let d = &self.ctx.device;
+        let ids = d.create_texture(&wgpu::TextureDescriptor {
+            label: Some("face ids"),
+            size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: shape.layers },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: ID_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        });
+        let depth = d.create_texture(&wgpu::TextureDescriptor {
+            label: Some("depth"),
+            size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: DEPTH_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+            view_formats: &[],
+        });
+        let layer_views = (0..shape.layers)
+            .map(|l| {
+                ids.create_view(&wgpu::TextureViewDescriptor {
+                    dimension: Some(wgpu::TextureViewDimension::D2),
+                    base_array_layer: l,
+                    array_layer_count: Some(1),
+                    ..Default::default()
+                })
+            })
+            .collect();
+        let array_view = ids.create_view(&wgpu::TextureViewDescriptor {
+            dimension: Some(wgpu::TextureViewDimension::D2Array),
+            ..Default::default()
+        });
+        Targets { shape, layer_views, array_view, depth: depth.create_view(&Default::default()) }
+    }
+
+    fn batch(&self, views: &[ViewAt], counts: &mut [u32]) -> Result<()> {
+        let faces = self.scene.face_count;
+        let tile = views.iter().fold((1, 1), |(w, h), v| (w.max(v.view.width), h.max(v.view.height)));
+        let shape = self.shape(tile, views.len())?;
+        let mut guard = self.targets.lock().unwrap_or_else(|p| p.into_inner());
+        if guard.as_ref().is_none_or(|t| t.shape != shape) {
+            *guard = Some(self.targets(shape));
+        }
+        let targets = guard.as_ref().expect("just made");
+        let ctx = &self.ctx;
+        let d = &ctx.device;
+        let validation = d.push_error_scope(wgpu::ErrorFilter::Validation);
+        let memory = d.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+
+        let mut rows = Vec::with_capacity(views.len() * 64);
+        for v in views {
+            for r in clip_rows(&v.view) {
+                for c in r {
+                    rows.extend_from_slice(&(c as f32).to_le_bytes());
+                }
+            }
+        }
+        let matrices = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("view matrices"),
+            contents: &rows,
+            usage: wgpu::BufferUsages::STORAGE,
+        });
+        let per_round = shape.per_layer() * shape.layers as usize;
+        let mut cams = Vec::with_capacity(views.len() * 96);
+        for (k, v) in views.iter().enumerate() {
+            let (x, y) = shape.origin(k % shape.per_layer());
+            let view = &v.view;
+            let k_depth = view.near / (1.0 - view.near / view.far);
+            let vec4 = |a: glam::DVec3, w: f64| [a.x, a.y, a.z, w];
+            let data = [
+                vec4(view.eye, 1.0),
+                vec4(view.right, 0.0),
+                vec4(view.down, 0.0),
+                vec4(view.forward, 0.0),
+                [view.focal, view.principal.x, view.principal.y, OCCLUDER_DEPTH_FACTOR],
+                [x as f64, y as f64, k_depth, k_depth / view.far],
+            ];
+            for c in data.iter().flatten() {
+                cams.extend_from_slice(&(*c as f32).to_le_bytes());
+            }
+        }
+        let cameras = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("view cameras"),
+            contents: &cams,
+            usage: wgpu::BufferUsages::STORAGE,
+        });
+        let count_bytes = (views.len() * faces * 4) as u64;
+        let totals = d.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("counts"),
+            size: count_bytes,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        });
+        let readback = d.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size: count_bytes,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let rounds = views.len().div_ceil(per_round);
+        let mut params = vec![0u8; rounds * PARAMS_STRIDE as usize];
+        for r in 0..rounds {
+            let p = [
+                shape.tile.0,
+                shape.tile.1,
+                shape.cols,
+                shape.per_layer() as u32,
+                faces as u32,
+                (r * per_round) as u32,
+                views.len() as u32,
+                0,
+            ];
+            for (k, x) in p.iter().enumerate() {
+                let o = r * PARAMS_STRIDE as usize + 4 * k;
+                params[o..o + 4].copy_from_slice(&x.to_le_bytes());
+            }
+        }
+        let params = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("histogram params"),
+            contents: &params,
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        let raster_group = d.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("views"),
+            layout: &ctx.raster_layout,
+            entries: &[
+                wgpu::BindGroupEntry { binding: 0, resource: matrices.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 1, resource: cameras.as_entire_binding() },
+            ],
+        });
+        let histogram_group = d.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("histogram"),
+            layout: &ctx.histogram_layout,
+            entries: &[
+                wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(&targets.array_view) },
+                wgpu::BindGroupEntry { binding: 1, resource: totals.as_entire_binding() },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                        buffer: &params,
+                        offset: 0,
+                        size: wgpu::BufferSize::new(32),
+                    }),
+                },
+            ],
+        });
+
+        let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("coverage batch") });
+        let (aw, ah) = shape.size();
+        for r in 0..rounds {
+            let first = r * per_round;
+            let in_round = &views[first..views.len().min(first + per_round)];
+            let layers = in_round.len().div_ceil(shape.per_layer());
+            for (l, layer) in in_round.chunks(shape.per_layer()).enumerate() {
+                let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some("face ids"),
+                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                        view: &targets.layer_views[l],
+                        depth_slice: None,
+                        resolve_target: None,
+                        ops: wgpu::Operations {
+                            load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                            store: wgpu::StoreOp::Store,
+                        },
+                    })],
+                    depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                        view: &targets.depth,
+                        depth_ops: Some(wgpu::Operations {
+                            load: wgpu::LoadOp::Clear(0.0),
+                            store: wgpu::StoreOp::Discard,
+                        }),
+                        stencil_ops: None,
+                    }),
+                    timestamp_writes: None,
+                    occlusion_query_set: None,
+                    multiview_mask: None,
+                });
+                let Some(vertices) = &self.vertices else { continue };
+                pass.set_bind_group(0, &raster_group, &[]);
+                pass.set_vertex_buffer(0, vertices.slice(..));
+                // All occluders first, then all actors: tiles are disjoint,
+                // and within a tile the order is the tie rule's.
+                for (pipeline, actors) in [(&ctx.occluders, false), (&ctx.actors, true)] {
+                    pass.set_pipeline(pipeline);
+                    for (slot, v) in layer.iter().enumerate() {
+                        let range = if actors { self.steps[v.t]..self.steps[v.t + 1] } else { self.occluders.clone() };
+                        if range.is_empty() || self.scene.eye_inside_occluder(v.view.eye) {
+                            continue;
+                        }
+                        let (x, y) = shape.origin(slot);
+                        let (w, h) = (v.view.width, v.view.height);
+                        pass.set_viewport(x as f32, y as f32, w as f32, h as f32, 0.0, 1.0);
+                        pass.set_scissor_rect(x, y, w, h);
+                        let k = (first + l * shape.per_layer() + slot) as u32;
+                        pass.draw(range, k..k + 1);
+                    }
+                }
+            }
+            let mut pass = enc
+                .begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("histogram"), timestamp_writes: None });
+            pass.set_pipeline(&ctx.histogram);
+            pass.set_bind_group(0, &histogram_group, &[(r as u64 * PARAMS_STRIDE) as u32]);
+            pass.dispatch_workgroups(aw.div_ceil(16), ah.div_ceil(16), layers as u32);
+        }
+        enc.copy_buffer_to_buffer(&totals, 0, &readback, 0, count_bytes);
+        ctx.queue.submit([enc.finish()]);
+        let (tx, rx) = std::sync::mpsc::channel();
+        readback.slice(..).map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        let gpu_error = |e: String| Error::unsupported("backend", format!("gpu: {e}"));
+        d.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| gpu_error(e.to_string()))?;
+        if let Some(e) = pollster::block_on(memory.pop()) {
+            return Err(gpu_error(e.to_string()));
+        }
+        if let Some(e) = pollster::block_on(validation.pop()) {
+            return Err(gpu_error(e.to_string()));
+        }
+        rx.recv().map_err(|e| gpu_error(e.to_string()))?.map_err(|e| gpu_error(e.to_string()))?;
+        let data = readback.slice(..).get_mapped_range().map_err(|e| gpu_error(e.to_string()))?;
+        for (c, b) in counts.iter_mut().zip(data.chunks_exact(4)) {
+            *c = u32::from_le_bytes([b[0], b[1], b[2], b[3]]);
+        }
+        Ok(())
+    }
+}
+
+/// Rows of the world-to-clip matrix of `v` (computed in f64): x and y map
+/// the image (pixel centres at +0.5, y down) to the viewport, depth is
+/// `near k (1/z - 1/far)` with `k = 1 / (1 - near/far)`: 1 at the near
+/// plane, 0 at the far one, and affine in inverse depth as the CPU's key.
+fn clip_rows(v: &View) -> [[f64; 4]; 4] {
+    let plane = |axis: glam::DVec3| [axis.x, axis.y, axis.z, -axis.dot(v.eye)];
+    let (xc, yc, zc) = (plane(v.right), plane(v.down), plane(v.forward));
+    let (w, h) = (v.width as f64, v.height as f64);
+    let (sx, ox) = (2.0 * v.focal / w, 2.0 * v.principal.x / w - 1.0);
+    let (sy, oy) = (-2.0 * v.focal / h, 1.0 - 2.0 * v.principal.y / h);
+    let k = v.near / (1.0 - v.near / v.far);
+    let mut rows = [[0.0; 4]; 4];
+    for i in 0..4 {
+        rows[0][i] = sx * xc[i] + ox * zc[i];
+        rows[1][i] = sy * yc[i] + oy * zc[i];
+        rows[2][i] = -k / v.far * zc[i];
+        rows[3][i] = zc[i];
+    }
+    rows[2][3] += k;
+    rows
+}
+
+impl CoverageBackend for GpuBackend {
+    fn info(&self) -> BackendInfo {
+        let i = &self.ctx.info;
+        BackendInfo {
+            backend: Backend::Gpu,
+            adapter: Some(i.name.clone()),
+            device_type: Some(format!("{:?}", i.device_type)),
+            api: Some(format!("{:?}", i.backend)),
+        }
+    }
+
+    fn count(&self, views: &[ViewAt], counts: &mut [u32]) -> Result<()> {
+        let faces = self.scene.face_count;
+        if faces == 0 || views.is_empty() {
+            return Ok(());
+        }
+        let limits = self.ctx.device.limits();
+        let by_storage = (limits.max_storage_buffer_binding_size as u64 / (64 * faces as u64)).max(1) as usize;
+        let per_batch = MAX_BATCH.min(by_storage);
+        for (v, c) in views.chunks(per_batch).zip(counts.chunks_mut(per_batch * faces)) {
+            self.batch(v, c)?;
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,200 @@
+//! The GPU backend against the CPU renderer (feature `gpu`).
+//!
+//! Without an adapter these tests fail when `VP4D_REQUIRE_GPU=1` (CI sets
+//! it and installs lavapipe) and otherwise say so on stderr and return: a
+//! developer machine may have no Vulkan at all. `VP4D_EXPECT_ADAPTER` names
+//! (a substring of) the adapter the run must use.
+#![cfg(feature = "gpu")]
+
+mod common;
+
+use vp4d::coverage::{Backend, CoverageEngine, CoverageImage, CoverageOptions, Query};
+use vp4d::plan::{PlanSettings, PlannerKind};
+use vp4d::world::{DronePose, World};
+
+fn gpu_engine(w: &World, scale: f64) -> Option<CoverageEngine> {
+    let opts = CoverageOptions { render_scale: Some(scale), backend: Backend::Gpu, ..Default::default() };
+    match CoverageEngine::new(w, opts) {
+        Ok(e) => {
+            let info = e.backend();
+            assert_eq!(info.backend, Backend::Gpu);
+            if let Ok(want) = std::env::var("VP4D_EXPECT_ADAPTER") {
+                let name = info.adapter.clone().unwrap_or_default();
+                assert!(name.to_lowercase().contains(&want.to_lowercase()), "adapter {info} is not {want:?}");
+            }
+            Some(e)
+        }
+        Err(e) => {
+            assert_ne!(std::env::var("VP4D_REQUIRE_GPU").as_deref(), Ok("1"), "VP4D_REQUIRE_GPU=1 but: {e}");
+            assert_eq!(e.kind(), vp4d::ErrorKind::Unsupported, "{e}");
+            eprintln!("no GPU adapter here, GPU test not run: {e}");
+            None
+        }
+    }
+}
+
+fn cpu_engine(w: &World, scale: f64) -> CoverageEngine {
+    CoverageEngine::new(w, CoverageOptions { render_scale: Some(scale), backend: Backend::Cpu, ..Default::default() })
+        .unwrap()
+}
+
+fn corpus_world(exp: &str) -> World {
+    vp4d::Scenario::load(common::corpus_dir().join(exp).join("seq.yaml")).unwrap().world
+}
+
+fn bundled(name: &str) -> vp4d::Scenario {
+    vp4d::Scenario::load(format!("{}/examples/scenarios/{name}", env!("CARGO_MANIFEST_DIR"))).unwrap()
+}
+
+/// How far a GPU count may be from the CPU's, in render pixels: hardware
+/// rasterisation snaps vertices to a sub-pixel grid (1/256 px on lavapipe),
+/// so only centres within about that step of an edge can flip; their number
+/// grows with the face's perimeter, about the square root of its area.
+fn face_bound(cpu: u32, gpu: u32) -> u64 {
+    2 + (cpu.max(gpu) as f64).sqrt() as u64 / 4
+}
+
+/// Compares two runs of the same queries face by face; returns (pixels,
+/// sum |diff|, views equal pixel for pixel).
+fn compare(what: &str, queries: &[Query], cpu: &[CoverageImage], gpu: &[CoverageImage]) -> (u64, u64, usize) {
+    let (mut total, mut diff, mut equal) = (0u64, 0u64, 0usize);
+    for (k, (a, b)) in cpu.iter().zip(gpu).enumerate() {
+        assert_eq!(a.pixel_weight(), b.pixel_weight());
+        let mut view_diff = 0;
+        for (g, (&p, &q)) in a.raw_counts().iter().zip(b.raw_counts()).enumerate() {
+            let d = (p as i64 - q as i64).unsigned_abs();
+            assert!(d <= face_bound(p, q), "{what}: query {k} {:?} face {g}: cpu {p} gpu {q}", queries[k]);
+            total += p as u64;
+            view_diff += d;
+        }
+        diff += view_diff;
+        equal += (view_diff == 0) as usize;
+    }
+    (total, diff, equal)
+}
+
+#[test]
+fn gpu_counts_match_the_cpu_on_every_corpus_scenario() {
+    for exp in common::EXPERIMENTS {
+        let w = corpus_world(exp);
+        let Some(gpu) = gpu_engine(&w, 0.1) else { return };
+        let queries = common::random_queries(&w, 250, 0x6e1 ^ exp.len() as u64);
+        let cpu = cpu_engine(&w, 0.1).query_many(&queries).unwrap();
+        let got = gpu.query_many(&queries).unwrap();
+        let (total, diff, equal) = compare(exp, &queries, &cpu, &got);
+        eprintln!(
+            "{exp}: {} views, {total} px, sum |gpu - cpu| = {diff} px ({:.4} %), {equal} views equal",
+            queries.len(),
+            100.0 * diff as f64 / total as f64
+        );
+        assert!(total > 10_000, "{exp}: the views see actors");
+        assert!(diff as f64 <= 1e-3 * total as f64, "{exp}: {diff} of {total} px differ");
+        assert!(equal * 2 > queries.len(), "{exp}: most views are equal pixel for pixel ({equal})");
+    }
+}
+
+#[test]
+fn gpu_counts_match_the_cpu_on_cylinders_meshes_and_other_scales() {
+    for (name, scale) in [("bottleneck.yaml", 0.1), ("forest.yaml", 0.25), ("tiny.json", 0.1), ("merge.yaml", 0.1)] {
+        let w = bundled(name).world;
+        let Some(gpu) = gpu_engine(&w, scale) else { return };
+        let queries = common::random_queries(&w, 60, 0xb0 ^ name.len() as u64);
+        let cpu = cpu_engine(&w, scale).query_many(&queries).unwrap();
+        let (total, diff, _) = compare(name, &queries, &cpu, &gpu.query_many(&queries).unwrap());
+        assert!(diff as f64 <= 2e-3 * total as f64 + 4.0, "{name} at {scale}: {diff} of {total} px differ");
+    }
+}
+
+#[test]
+fn gpu_counts_do_not_depend_on_the_batch() {
+    let w = corpus_world("forest");
+    let Some(gpu) = gpu_engine(&w, 0.1) else { return };
+    let queries = common::random_queries(&w, 90, 7);
+    let all = gpu.query_many(&queries).unwrap();
+    let mut pieces = Vec::new();
+    for chunk in queries.chunks(13) {
+        pieces.extend(gpu.query_many(chunk).unwrap());
+    }
+    assert_eq!(all, pieces);
+    for (q, img) in queries.iter().zip(&all).take(5) {
+        assert_eq!(&gpu.query(&q.camera, &q.pose, q.t).unwrap(), img);
+    }
+    // A second engine on the same device, and threads sharing one engine.
+    let other = gpu_engine(&w, 0.1).unwrap();
+    assert_eq!(other.query_many(&queries).unwrap(), all);
+    std::thread::scope(|s| {
+        let handles: Vec<_> = (0..3).map(|_| s.spawn(|| gpu.query_many(&queries[..20]).unwrap())).collect();
+        for h in handles {
+            assert_eq!(h.join().unwrap(), all[..20]);
+        }
+    });
+}
+
+#[test]
+fn views_of_different_sizes_share_a_batch() {
+    let w = corpus_world("split");
+    let Some(gpu) = gpu_engine(&w, 0.1) else { return };
+    let mut queries = common::random_queries(&w, 40, 11);
+    for (k, q) in queries.iter_mut().enumerate() {
+        if k % 2 == 1 {
+            q.camera = vp4d::world::Camera::new(1800.0, 3000, 2000, q.camera.tilt);
+        }
+    }
+    let cpu = cpu_engine(&w, 0.1).query_many(&queries).unwrap();
+    let got = gpu.query_many(&queries).unwrap();
+    compare("mixed sizes", &queries, &cpu, &got);
+    let alone: Vec<_> = queries.iter().map(|q| gpu.query(&q.camera, &q.pose, q.t).unwrap()).collect();
+    assert_eq!(got, alone);
+}
+
+#[test]
+fn a_gpu_camera_inside_a_wall_sees_nothing_and_errors_are_clear() {
+    let w = corpus_world("corridor");
+    let Some(gpu) = gpu_engine(&w, 0.1) else { return };
+    let cam = w.drones()[0].camera;
+    // Corridor walls are at y 10..19: a camera inside one sees its inside.
+    let inside = gpu.query(&cam, &DronePose::new(5.5, 12.5, 2.0, 0.0), 0).unwrap();
+    assert_eq!(inside.total_pixels(), 0.0);
+    let e = gpu.query(&cam, &DronePose::new(f64::NAN, 1.0, 5.0, 0.0), 0).unwrap_err();
+    assert_eq!(e.field(), "pose[0]");
+    let opts =
+        CoverageOptions { backend: Backend::Gpu, renderer: vp4d::coverage::Renderer::Reference, ..Default::default() };
+    let e = CoverageEngine::new(&w, opts).unwrap_err();
+    assert_eq!((e.kind(), e.field()), (vp4d::ErrorKind::Invalid, "renderer"));
+}
+
+#[test]
+fn auto_does_not_pick_a_software_adapter() {
+    let w = corpus_world("split");
+    let Some(gpu) = gpu_engine(&w, 0.1) else { return };
+    let auto = CoverageEngine::new(&w, CoverageOptions::default()).unwrap();
+    if gpu.backend().device_type.as_deref() == Some("Cpu") {
+        assert_eq!(auto.backend().backend, Backend::Cpu, "auto chose {}", auto.backend());
+    } else {
+        assert_eq!(auto.backend(), gpu.backend());
+    }
+}
+
+#[test]
+fn a_plan_on_the_gpu_equals_the_plan_on_the_cpu() {
+    for (name, scale, planner) in [
+        ("tiny.json", 0.05, PlannerKind::Sequential),
+        ("split.yaml", 0.05, PlannerKind::Sequential),
+        ("split.yaml", 0.05, PlannerKind::Formation),
+    ] {
+        let s = bundled(name);
+        if gpu_engine(&s.world, scale).is_none() {
+            return;
+        }
+        let mut settings = PlanSettings::for_scenario(&s);
+        settings.planner = planner;
+        settings.coverage.render_scale = Some(scale);
+        settings.coverage.backend = Backend::Cpu;
+        let cpu = vp4d::plan::run(&s.world, &settings, &mut |_| true).unwrap().unwrap();
+        settings.coverage.backend = Backend::Gpu;
+        let gpu = vp4d::plan::run(&s.world, &settings, &mut |_| true).unwrap().unwrap();
+        assert_eq!(cpu.trajectories, gpu.trajectories, "{name} {planner:?}: the plans differ");
+        let (a, b) = (cpu.evaluation.mean_view_reward, gpu.evaluation.mean_view_reward);
+        assert!((a - b).abs() <= 1e-3 * a, "{name} {planner:?}: reward {a} vs {b}");
+    }
+}
