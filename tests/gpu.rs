@@ -3,7 +3,9 @@
 //! Without an adapter these tests fail when `VP4D_REQUIRE_GPU=1` (CI sets
 //! it and installs lavapipe) and otherwise say so on stderr and return: a
 //! developer machine may have no Vulkan at all. `VP4D_EXPECT_ADAPTER` names
-//! (a substring of) the adapter the run must use.
+//! (a substring of) the adapter the run must use, `VP4D_EXPECT_API` its API
+//! (`Vulkan`, `Gl`, ...); `VP4D_REQUIRE_GL=1` runs the parity tests a second
+//! time on wgpu's GL backend, in a child process.
 #![cfg(feature = "gpu")]
 
 mod common;
@@ -21,6 +23,9 @@ fn gpu_engine(w: &World, scale: f64) -> Option<CoverageEngine> {
             if let Ok(want) = std::env::var("VP4D_EXPECT_ADAPTER") {
                 let name = info.adapter.clone().unwrap_or_default();
                 assert!(name.to_lowercase().contains(&want.to_lowercase()), "adapter {info} is not {want:?}");
+            }
+            if let Ok(want) = std::env::var("VP4D_EXPECT_API") {
+                assert_eq!(info.api.as_deref(), Some(want.as_str()), "adapter {info}");
             }
             Some(e)
         }
@@ -83,7 +88,8 @@ fn gpu_counts_match_the_cpu_on_every_corpus_scenario() {
         let got = gpu.query_many(&queries).unwrap();
         let (total, diff, equal) = compare(exp, &queries, &cpu, &got);
         eprintln!(
-            "{exp}: {} views, {total} px, sum |gpu - cpu| = {diff} px ({:.4} %), {equal} views equal",
+            "{exp} on {}: {} views, {total} px, sum |gpu - cpu| = {diff} px ({:.4} %), {equal} views equal",
+            gpu.backend(),
             queries.len(),
             100.0 * diff as f64 / total as f64
         );
@@ -197,4 +203,22 @@ fn a_plan_on_the_gpu_equals_the_plan_on_the_cpu() {
         let (a, b) = (cpu.evaluation.mean_view_reward, gpu.evaluation.mean_view_reward);
         assert!((a - b).abs() <= 1e-3 * a, "{name} {planner:?}: reward {a} vs {b}");
     }
+}
+
+#[test]
+fn the_gl_backend_passes_the_same_tests() {
+    if std::env::var("VP4D_REQUIRE_GL").as_deref() != Ok("1") || std::env::var("WGPU_BACKEND").is_ok() {
+        return;
+    }
+    // The device is chosen once per process: a child process runs on GL.
+    let out = std::process::Command::new(std::env::current_exe().unwrap())
+        .args(["--test-threads", "2", "gpu_counts", "plan_on_the_gpu", "views_of_different"])
+        .env("WGPU_BACKEND", "gl")
+        .env("VP4D_EXPECT_API", "Gl")
+        .env("VP4D_REQUIRE_GPU", "1")
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "the GPU tests on GL failed:\n{text}");
+    assert!(text.contains("5 passed"), "{text}");
 }

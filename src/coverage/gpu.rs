@@ -403,7 +403,9 @@ impl GpuBackend {
         let per_layer = (cols * rows) as u64;
         let layer_px = per_layer * (tile.0 * tile.1) as u64;
         let layers_max = (ROUND_PIXELS / layer_px).clamp(1, limits.max_texture_array_layers as u64);
-        let layers = layers_max.min(n.div_ceil(per_layer)) as u32;
+        // At least two layers: GL makes a one-layer texture a plain 2D one,
+        // which the histogram's array binding then does not see.
+        let layers = layers_max.min(n.div_ceil(per_layer)).max(2) as u32;
         Ok(Shape { tile, cols, rows, layers })
     }
 

@@ -11,6 +11,7 @@ pub fn coverage(
     scale: Option<f64>,
     threads: Option<usize>,
     renderer: &str,
+    backend: &str,
     seconds: f64,
 ) -> vp4d::Result<()> {
     use std::time::Instant;
@@ -20,14 +21,18 @@ pub fn coverage(
         "reference" => Renderer::Reference,
         other => return Err(vp4d::Error::invalid("--renderer", other, "expected fast or reference")),
     };
+    let backend = vp4d::coverage::Backend::parse("--backend", backend)?;
     let s = Scenario::load(file)?;
     let views = vp4d::plan::lattice::distinct_views(&s.world);
     let cores = threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     println!("scenario {}: {} distinct reachable views", s.world.name(), views.len());
     println!("{:<10} {:>8} {:>12} {:>14} {:>12}", "threads", "scale", "queries/s", "queries/s/core", "us/query");
     for n in [1, cores] {
-        let opts = CoverageOptions { render_scale: scale, renderer, threads: Some(n), ..Default::default() };
+        let opts = CoverageOptions { render_scale: scale, renderer, backend, threads: Some(n), ..Default::default() };
         let engine = CoverageEngine::new(&s.world, opts)?;
+        if n == 1 {
+            println!("backend {}", engine.backend());
+        }
         let start = Instant::now();
         let mut done = 0usize;
         while start.elapsed().as_secs_f64() < seconds {

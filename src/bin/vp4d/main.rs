@@ -120,6 +120,9 @@ enum BenchWhat {
         /// Renderer: fast (default) or reference.
         #[arg(long, default_value = "fast")]
         renderer: String,
+        /// auto, cpu (default here) or gpu.
+        #[arg(long, default_value = "cpu")]
+        backend: String,
         /// Time each configuration at least this long, seconds.
         #[arg(long, default_value_t = 2.0)]
         seconds: f64,
@@ -165,8 +168,8 @@ fn run(command: Command) -> vp4d::Result<()> {
         Command::Bench { what: BenchWhat::Gpu { file, render_scale, batches, seconds, cpu } } => {
             bench::gpu(&file, render_scale, &batches, seconds, cpu)
         }
-        Command::Bench { what: BenchWhat::Coverage { file, render_scale, threads, renderer, seconds } } => {
-            bench::coverage(&file, render_scale, threads, &renderer, seconds)
+        Command::Bench { what: BenchWhat::Coverage { file, render_scale, threads, renderer, backend, seconds } } => {
+            bench::coverage(&file, render_scale, threads, &renderer, &backend, seconds)
         }
         Command::Convert { file, to, starts } => {
             let s = load(&file, &starts)?;

@@ -32,6 +32,9 @@ pub struct PlanArgs {
     /// Worker threads (default: all cores; 1: the calling thread only).
     #[arg(long)]
     threads: Option<usize>,
+    /// Renderer: auto (a hardware GPU if the build has one, else the CPU), cpu or gpu.
+    #[arg(long, default_value = "auto")]
+    backend: String,
     /// Formation baseline as the reference code runs it: only the first
     /// actor's formation orientation is optimised.
     #[arg(long)]
@@ -69,6 +72,7 @@ fn settings_for(s: &Scenario, a: &PlanArgs) -> vp4d::Result<PlanSettings> {
     }
     settings.coverage.render_scale = a.render_scale.or(settings.coverage.render_scale);
     settings.coverage.threads = a.threads;
+    settings.coverage.backend = vp4d::coverage::Backend::parse("--backend", &a.backend)?;
     settings.formation.first_actor_only = a.reference_formation;
     settings.reference_shared_cache = a.reference_cache;
     Ok(settings)

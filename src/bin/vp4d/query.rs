@@ -28,6 +28,9 @@ pub struct QueryArgs {
     /// Render scale in (0, 1]; default: the world's (0.1 on GreedyPerspectives worlds).
     #[arg(long)]
     render_scale: Option<f64>,
+    /// Renderer: auto (a hardware GPU if the build has one, else the CPU), cpu or gpu.
+    #[arg(long, default_value = "auto")]
+    backend: String,
     /// Write the id-coloured view here (PNG, render resolution).
     #[arg(long, value_name = "OUT.png")]
     png: Option<PathBuf>,
@@ -70,6 +73,8 @@ struct QueryJson {
     pose: PoseJson,
     render_scale: f64,
     image: [u32; 2],
+    /// What rendered: `cpu` or `gpu: <adapter> (<type>, <api>)`.
+    backend: String,
 }
 
 fn parse_pose(text: &str) -> vp4d::Result<DronePose> {
@@ -139,7 +144,9 @@ pub fn run(a: &QueryArgs) -> vp4d::Result<()> {
             l.pose(l.start())
         }
     };
-    let engine = CoverageEngine::new(w, CoverageOptions { render_scale: a.render_scale, ..Default::default() })?;
+    let backend = vp4d::coverage::Backend::parse("--backend", &a.backend)?;
+    let engine =
+        CoverageEngine::new(w, CoverageOptions { render_scale: a.render_scale, backend, ..Default::default() })?;
     let camera = w.drones()[a.drone].camera;
     let img = engine.query(&camera, &pose, a.t)?;
     let view = engine.view(&camera, &pose);
@@ -166,12 +173,13 @@ pub fn run(a: &QueryArgs) -> vp4d::Result<()> {
             pose: PoseJson { x: pose.x, y: pose.y, z: pose.z, yaw: pose.yaw },
             render_scale: engine.render_scale(),
             image: [view.width, view.height],
+            backend: engine.backend().to_string(),
         };
         println!("{}", serde_json::to_string(&out).expect("plain data serialises"));
         return Ok(());
     }
     println!(
-        "drone {} at ({:.3}, {:.3}, {:.3}) yaw {:.1} deg, t = {}; render {}x{} (scale {})",
+        "drone {} at ({:.3}, {:.3}, {:.3}) yaw {:.1} deg, t = {}; render {}x{} (scale {}, {})",
         a.drone,
         pose.x,
         pose.y,
@@ -180,7 +188,8 @@ pub fn run(a: &QueryArgs) -> vp4d::Result<()> {
         a.t,
         view.width,
         view.height,
-        engine.render_scale()
+        engine.render_scale(),
+        engine.backend()
     );
     println!("{:>6} {:>5} {:>12} {:>12}", "actor", "face", "pixels", "ppa px/m2");
     for f in &faces {
