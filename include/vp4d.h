@@ -44,11 +44,11 @@
 #define VP4D_BACKEND_CPU 1
 
 /**
- * The GPU renderer (wgpu: Vulkan, Metal, DX12 or GL; any adapter, software
- * ones included; `VP4D_GPU_ADAPTER` picks one by name). UNSUPPORTED when the
- * library was built without it or no adapter is found. Counts agree with
- * the CPU's to a few pixels per face (hardware rasterisation snaps vertices
- * to its sub-pixel grid), not bit for bit.
+ * The GPU renderer's compute path (wgpu: Vulkan, Metal, DX12 or GL; any
+ * adapter, software ones included; `VP4D_GPU_ADAPTER` picks one by name,
+ * `VP4D_GPU=off` forbids the GPU). UNSUPPORTED when the library was built
+ * without it or no adapter is found. Counts equal the CPU's but for rare
+ * f32 rounding at edges.
  */
 #define VP4D_BACKEND_GPU 2
 
@@ -56,6 +56,12 @@
  * The CPU reference renderer (full frame; slow, for checks).
  */
 #define VP4D_BACKEND_CPU_REFERENCE 3
+
+/**
+ * The GPU renderer's raster path (for GPUs with strong raster hardware):
+ * counts within a few pixels per face of the CPU's (sub-pixel snapping).
+ */
+#define VP4D_BACKEND_GPU_RASTER 4
 
 /**
  * Planners for `vp4d_plan_desc.planner`.

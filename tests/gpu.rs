@@ -10,12 +10,16 @@
 
 mod common;
 
-use vp4d::coverage::{Backend, CoverageEngine, CoverageImage, CoverageOptions, Query};
+use vp4d::coverage::{Backend, CoverageEngine, CoverageImage, CoverageOptions, GpuPath, Query};
 use vp4d::plan::{PlanSettings, PlannerKind};
 use vp4d::world::{DronePose, World};
 
 fn gpu_engine(w: &World, scale: f64) -> Option<CoverageEngine> {
-    let opts = CoverageOptions { render_scale: Some(scale), backend: Backend::Gpu, ..Default::default() };
+    gpu_engine_on(w, scale, GpuPath::Compute)
+}
+
+fn gpu_engine_on(w: &World, scale: f64, gpu_path: GpuPath) -> Option<CoverageEngine> {
+    let opts = CoverageOptions { render_scale: Some(scale), backend: Backend::Gpu, gpu_path, ..Default::default() };
     match CoverageEngine::new(w, opts) {
         Ok(e) => {
             let info = e.backend();
@@ -54,7 +58,8 @@ fn bundled(name: &str) -> vp4d::Scenario {
 /// How far a GPU count may be from the CPU's, in render pixels: hardware
 /// rasterisation snaps vertices to a sub-pixel grid (1/256 px on lavapipe),
 /// so only centres within about that step of an edge can flip; their number
-/// grows with the face's perimeter, about the square root of its area.
+/// grows with the face's perimeter, about the square root of its area. (The
+/// compute path differs only by f32 rounding, far less.)
 fn face_bound(cpu: u32, gpu: u32) -> u64 {
     2 + (cpu.max(gpu) as f64).sqrt() as u64 / 4
 }
@@ -80,41 +85,69 @@ fn compare(what: &str, queries: &[Query], cpu: &[CoverageImage], gpu: &[Coverage
 
 #[test]
 fn gpu_counts_match_the_cpu_on_every_corpus_scenario() {
+    corpus_parity(GpuPath::Raster);
+}
+
+#[test]
+fn gpu_counts_match_the_cpu_on_every_corpus_scenario_compute_path() {
+    corpus_parity(GpuPath::Compute);
+}
+
+fn corpus_parity(path: GpuPath) {
     for exp in common::EXPERIMENTS {
         let w = corpus_world(exp);
-        let Some(gpu) = gpu_engine(&w, 0.1) else { return };
+        let Some(gpu) = gpu_engine_on(&w, 0.1, path) else { return };
         let queries = common::random_queries(&w, 250, 0x6e1 ^ exp.len() as u64);
         let cpu = cpu_engine(&w, 0.1).query_many(&queries).unwrap();
         let got = gpu.query_many(&queries).unwrap();
         let (total, diff, equal) = compare(exp, &queries, &cpu, &got);
         eprintln!(
-            "{exp} on {}: {} views, {total} px, sum |gpu - cpu| = {diff} px ({:.4} %), {equal} views equal",
+            "{exp} ({path:?}) on {}: {} views, {total} px, sum |gpu - cpu| = {diff} px ({:.4} %), {equal} views equal",
             gpu.backend(),
             queries.len(),
             100.0 * diff as f64 / total as f64
         );
         assert!(total > 10_000, "{exp}: the views see actors");
-        assert!(diff as f64 <= 1e-3 * total as f64, "{exp}: {diff} of {total} px differ");
-        assert!(equal * 2 > queries.len(), "{exp}: most views are equal pixel for pixel ({equal})");
+        // The compute path is the CPU's arithmetic in f32: nearly exact.
+        let (share, equal_share) = if path == GpuPath::Compute { (1e-4, 0.98) } else { (1e-3, 0.5) };
+        assert!(diff as f64 <= share * total as f64, "{exp} ({path:?}): {diff} of {total} px differ");
+        assert!(equal as f64 >= equal_share * queries.len() as f64, "{exp} ({path:?}): {equal} views equal");
     }
 }
 
+const PATHS: [GpuPath; 2] = [GpuPath::Compute, GpuPath::Raster];
+
 #[test]
 fn gpu_counts_match_the_cpu_on_cylinders_meshes_and_other_scales() {
-    for (name, scale) in [("bottleneck.yaml", 0.1), ("forest.yaml", 0.25), ("tiny.json", 0.1), ("merge.yaml", 0.1)] {
+    for (name, scale, path) in [
+        ("bottleneck.yaml", 0.1, GpuPath::Compute),
+        ("bottleneck.yaml", 0.1, GpuPath::Raster),
+        ("forest.yaml", 0.25, GpuPath::Compute),
+        ("forest.yaml", 0.25, GpuPath::Raster),
+        ("tiny.json", 0.1, GpuPath::Compute),
+        ("tiny.json", 0.1, GpuPath::Raster),
+        ("merge.yaml", 0.1, GpuPath::Compute),
+        ("split.yaml", 0.02, GpuPath::Raster),
+    ] {
         let w = bundled(name).world;
-        let Some(gpu) = gpu_engine(&w, scale) else { return };
+        let Some(gpu) = gpu_engine_on(&w, scale, path) else { return };
         let queries = common::random_queries(&w, 60, 0xb0 ^ name.len() as u64);
         let cpu = cpu_engine(&w, scale).query_many(&queries).unwrap();
         let (total, diff, _) = compare(name, &queries, &cpu, &gpu.query_many(&queries).unwrap());
-        assert!(diff as f64 <= 2e-3 * total as f64 + 4.0, "{name} at {scale}: {diff} of {total} px differ");
+        assert!(diff as f64 <= 2e-3 * total as f64 + 4.0, "{name} at {scale} ({path:?}): {diff} of {total} px differ");
     }
 }
 
 #[test]
 fn gpu_counts_do_not_depend_on_the_batch() {
+    for path in PATHS {
+        batch_independence(path);
+    }
+}
+
+fn batch_independence(path: GpuPath) {
     let w = corpus_world("forest");
-    let Some(gpu) = gpu_engine(&w, 0.1) else { return };
+    let Some(gpu) = gpu_engine_on(&w, 0.1, path) else { return };
     let queries = common::random_queries(&w, 90, 7);
     let all = gpu.query_many(&queries).unwrap();
     let mut pieces = Vec::new();
@@ -126,7 +159,7 @@ fn gpu_counts_do_not_depend_on_the_batch() {
         assert_eq!(&gpu.query(&q.camera, &q.pose, q.t).unwrap(), img);
     }
     // A second engine on the same device, and threads sharing one engine.
-    let other = gpu_engine(&w, 0.1).unwrap();
+    let other = gpu_engine_on(&w, 0.1, path).unwrap();
     assert_eq!(other.query_many(&queries).unwrap(), all);
     std::thread::scope(|s| {
         let handles: Vec<_> = (0..3).map(|_| s.spawn(|| gpu.query_many(&queries[..20]).unwrap())).collect();
@@ -138,8 +171,14 @@ fn gpu_counts_do_not_depend_on_the_batch() {
 
 #[test]
 fn views_of_different_sizes_share_a_batch() {
+    for path in PATHS {
+        mixed_sizes(path);
+    }
+}
+
+fn mixed_sizes(path: GpuPath) {
     let w = corpus_world("split");
-    let Some(gpu) = gpu_engine(&w, 0.1) else { return };
+    let Some(gpu) = gpu_engine_on(&w, 0.1, path) else { return };
     let mut queries = common::random_queries(&w, 40, 11);
     for (k, q) in queries.iter_mut().enumerate() {
         if k % 2 == 1 {
@@ -183,10 +222,11 @@ fn auto_does_not_pick_a_software_adapter() {
 
 #[test]
 fn a_plan_on_the_gpu_equals_the_plan_on_the_cpu() {
-    for (name, scale, planner) in [
-        ("tiny.json", 0.05, PlannerKind::Sequential),
-        ("split.yaml", 0.05, PlannerKind::Sequential),
-        ("split.yaml", 0.05, PlannerKind::Formation),
+    for (name, scale, planner, path) in [
+        ("tiny.json", 0.05, PlannerKind::Sequential, GpuPath::Compute),
+        ("tiny.json", 0.05, PlannerKind::Sequential, GpuPath::Raster),
+        ("split.yaml", 0.05, PlannerKind::Sequential, GpuPath::Compute),
+        ("split.yaml", 0.05, PlannerKind::Formation, GpuPath::Raster),
     ] {
         let s = bundled(name);
         if gpu_engine(&s.world, scale).is_none() {
@@ -198,8 +238,9 @@ fn a_plan_on_the_gpu_equals_the_plan_on_the_cpu() {
         settings.coverage.backend = Backend::Cpu;
         let cpu = vp4d::plan::run(&s.world, &settings, &mut |_| true).unwrap().unwrap();
         settings.coverage.backend = Backend::Gpu;
+        settings.coverage.gpu_path = path;
         let gpu = vp4d::plan::run(&s.world, &settings, &mut |_| true).unwrap().unwrap();
-        assert_eq!(cpu.trajectories, gpu.trajectories, "{name} {planner:?}: the plans differ");
+        assert_eq!(cpu.trajectories, gpu.trajectories, "{name} {planner:?} ({path:?}): the plans differ");
         let (a, b) = (cpu.evaluation.mean_view_reward, gpu.evaluation.mean_view_reward);
         assert!((a - b).abs() <= 1e-3 * a, "{name} {planner:?}: reward {a} vs {b}");
     }
@@ -220,5 +261,5 @@ fn the_gl_backend_passes_the_same_tests() {
         .unwrap();
     let text = String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "the GPU tests on GL failed:\n{text}");
-    assert!(text.contains("5 passed"), "{text}");
+    assert!(text.contains("6 passed"), "{text}");
 }

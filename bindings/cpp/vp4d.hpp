@@ -157,6 +157,15 @@ public:
         });
     }
 
+    /// What answers the queries: "cpu" or "gpu: <adapter> (<type>, <api>)".
+    std::string backend_name() const {
+        std::vector<char> buf = detail::fetch<char>([&](char* out, std::size_t cap, std::size_t* len) {
+            return vp4d_coverage_backend_name(ptr_, out, cap, len);
+        });
+        std::size_t n = buf.empty() ? 0 : buf.size() - 1;
+        return std::string(buf.data(), n);
+    }
+
     /// The raw handle, still owned by this object.
     const vp4d_coverage* get() const noexcept { return ptr_; }
 

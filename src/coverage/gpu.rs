@@ -1,20 +1,27 @@
-//! The wgpu backend (cargo feature `gpu`): batches of views rasterised into
-//! the tiles of an atlas texture array, one render pass per layer, then
-//! histogrammed into per-view, per-face counts by a compute pass and read
-//! back once per batch. Headless: Vulkan, Metal, DX12 or GL, whichever the
-//! platform has (lavapipe on machines without a GPU).
+//! The wgpu backend (cargo feature `gpu`), headless on Vulkan, Metal, DX12
+//! or GL (lavapipe or llvmpipe on machines without a GPU). Two paths, both
+//! reading back once per batch:
 //!
-//! Same pixel-centre sampling and tie rules as the CPU renderer (occluders
-//! win depth ties, then lower face ids), but the hardware snaps vertices to
-//! its sub-pixel grid and interpolates depth in f32, so a pixel whose centre
-//! lies within that grid's step of an edge, or where two surfaces are equally
-//! near, may go the other way: counts agree with the CPU's to a few pixels
-//! per face (measured in `tests/gpu.rs`), not bit for bit.
+//! - **compute** (default, `shaders/footprint.wgsl`): one invocation per
+//!   pixel of the 8 x 8 tiles under the actors' projected bounds; the pixel's
+//!   ray against the actors' triangles (edge tests in eye-relative f32 with
+//!   the CPU's shared-edge rule), then a march through the height map that
+//!   lets a box hide the hit only where the ray crosses one of its faces past
+//!   the near plane, as the CPU draws them. Counts equal the CPU's but for
+//!   f32-versus-f64 rounding at edges (1 pixel in 312,000 measured).
+//! - **raster** (`shaders/raster.wgsl`, `shaders/histogram.wgsl`): every box
+//!   face and actor triangle drawn into the tiles of an atlas texture array
+//!   (one render pass per layer), depth from each surface's plane so that
+//!   coplanar faces tie as on the CPU, then histogrammed by a compute pass.
+//!   The hardware snaps vertices to its sub-pixel grid, so centres within
+//!   that step of an edge may flip: a few pixels per face, bounded in
+//!   `tests/gpu.rs`.
 
 use std::sync::{Arc, Mutex, OnceLock};
 
 use wgpu::util::DeviceExt;
 
+use super::GpuPath;
 use super::backend::{Backend, BackendInfo, CoverageBackend, ViewAt};
 use super::camera::View;
 use super::scene::Scene;
@@ -44,6 +51,8 @@ pub(crate) struct Context {
     histogram: wgpu::ComputePipeline,
     raster_layout: wgpu::BindGroupLayout,
     histogram_layout: wgpu::BindGroupLayout,
+    footprint: wgpu::ComputePipeline,
+    footprint_layout: wgpu::BindGroupLayout,
 }
 
 impl std::fmt::Debug for Context {
@@ -265,7 +274,65 @@ impl Context {
             compilation_options: Default::default(),
             cache: None,
         });
-        Context { device, queue, info, occluders, actors, histogram, raster_layout, histogram_layout }
+        let fp = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("footprint.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/footprint.wgsl").into()),
+        });
+        let storage = |binding, read_only| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Storage { read_only },
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        };
+        let footprint_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("footprint"),
+            entries: &[
+                storage(0, true),
+                storage(1, true),
+                storage(2, true),
+                storage(3, true),
+                storage(4, true),
+                storage(5, false),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 6,
+                    visibility: wgpu::ShaderStages::COMPUTE,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: wgpu::BufferSize::new(48),
+                    },
+                    count: None,
+                },
+            ],
+        });
+        let footprint = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some("footprint"),
+            layout: Some(&device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("footprint"),
+                bind_group_layouts: &[Some(&footprint_layout)],
+                immediate_size: 0,
+            })),
+            module: &fp,
+            entry_point: Some("footprint"),
+            compilation_options: Default::default(),
+            cache: None,
+        });
+        Context {
+            device,
+            queue,
+            info,
+            occluders,
+            actors,
+            histogram,
+            raster_layout,
+            histogram_layout,
+            footprint,
+            footprint_layout,
+        }
     }
 }
 
@@ -312,6 +379,11 @@ pub(crate) struct GpuBackend {
     /// Vertex range of step `t`'s actor triangles: `steps[t]..steps[t + 1]`.
     steps: Vec<u32>,
     targets: Mutex<Option<Targets>>,
+    path: GpuPath,
+    /// The compute path's scene: triangles, per-step ranges, heights.
+    triangles: wgpu::Buffer,
+    step_ranges: wgpu::Buffer,
+    heights: wgpu::Buffer,
 }
 
 /// A vertex: position, id, its surface's plane `n . p = d` (n, d).
@@ -342,7 +414,7 @@ impl GpuBackend {
     /// Uploads `scene`: every box face but the bottom (culling keeps the ones
     /// facing the camera, as the CPU renderer draws), then every step's
     /// actor triangles.
-    pub fn new(scene: &Arc<Scene>, ctx: Arc<Context>) -> Result<GpuBackend> {
+    pub fn new(scene: &Arc<Scene>, ctx: Arc<Context>, path: GpuPath) -> Result<GpuBackend> {
         let mut bytes = Vec::new();
         let mut n = 0u32;
         let mut quad = |bytes: &mut Vec<u8>, q: [glam::DVec3; 4]| {
@@ -380,7 +452,54 @@ impl GpuBackend {
                 usage: wgpu::BufferUsages::VERTEX,
             })
         });
-        Ok(GpuBackend { ctx, scene: scene.clone(), vertices, occluders, steps, targets: Mutex::new(None) })
+        // The compute path's copy: triangles of every step, 64 bytes each.
+        let (mut tris, mut ranges) = (Vec::new(), Vec::new());
+        let mut first = 0u32;
+        for step in &scene.steps {
+            for tri in &step.tris {
+                for v in tri.v {
+                    for c in [v.x as f32, v.y as f32, v.z as f32] {
+                        tris.extend_from_slice(&c.to_le_bytes());
+                    }
+                    tris.extend_from_slice(&tri.face.to_le_bytes());
+                }
+                for c in plane_of(&tri.v) {
+                    tris.extend_from_slice(&(c as f32).to_le_bytes());
+                }
+            }
+            for b in &step.actors {
+                ranges.extend_from_slice(&(first + b.start as u32).to_le_bytes());
+                ranges.extend_from_slice(&((b.end - b.start) as u32).to_le_bytes());
+            }
+            first += step.tris.len() as u32;
+        }
+        let mut heights = Vec::with_capacity(scene.grid.len() * 4);
+        for cell in &scene.grid {
+            heights.extend_from_slice(&cell.map_or(0.0f32, |c| c.h as f32).to_le_bytes());
+        }
+        let storage = |label, mut bytes: Vec<u8>| {
+            bytes.resize(bytes.len().max(16), 0);
+            ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(label),
+                contents: &bytes,
+                usage: wgpu::BufferUsages::STORAGE,
+            })
+        };
+        let triangles = storage("triangles", tris);
+        let step_ranges = storage("steps", ranges);
+        let heights = storage("heights", heights);
+        Ok(GpuBackend {
+            ctx,
+            scene: scene.clone(),
+            vertices,
+            occluders,
+            steps,
+            targets: Mutex::new(None),
+            path,
+            triangles,
+            step_ranges,
+            heights,
+        })
     }
 
     /// The atlas shape for `n` views of at most `tile` pixels: no larger than
@@ -507,12 +626,6 @@ impl GpuBackend {
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
             mapped_at_creation: false,
         });
-        let readback = d.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("readback"),
-            size: count_bytes,
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
         let rounds = views.len().div_ceil(per_round);
         let mut params = vec![0u8; rounds * PARAMS_STRIDE as usize];
         for r in 0..rounds {
@@ -618,8 +731,181 @@ impl GpuBackend {
             pass.set_bind_group(0, &histogram_group, &[(r as u64 * PARAMS_STRIDE) as u32]);
             pass.dispatch_workgroups(aw.div_ceil(16), ah.div_ceil(16), layers as u32);
         }
-        enc.copy_buffer_to_buffer(&totals, 0, &readback, 0, count_bytes);
-        ctx.queue.submit([enc.finish()]);
+        self.read_back(enc, &totals, count_bytes, counts, (validation, memory))
+    }
+}
+
+impl GpuBackend {
+    /// Pixel rectangles `[x0, x1) x [y0, y1)` holding each actor's
+    /// projection at step `t` (conservative: its bounding box), `None` for
+    /// an actor that cannot be seen.
+    fn footprints(&self, v: &View, t: usize, out: &mut Vec<Option<[u32; 4]>>) {
+        out.clear();
+        let (w, h) = (v.width as f64, v.height as f64);
+        for b in &self.scene.steps[t].actors {
+            let pts: [glam::DVec3; 8] = std::array::from_fn(|k| {
+                let dx = if k & 1 == 0 { -b.radius } else { b.radius };
+                let dy = if k & 2 == 0 { -b.radius } else { b.radius };
+                let z = if k & 4 == 0 { b.bottom } else { b.top };
+                v.to_camera(glam::DVec3::new(b.center.x + dx, b.center.y + dy, z))
+            });
+            if pts.iter().all(|p| p.z < v.near) || pts.iter().all(|p| p.z > v.far) {
+                out.push(None);
+                continue;
+            }
+            let (lo, hi) = if pts.iter().any(|p| p.z < v.near) {
+                // Crossing the near plane: its projection is unbounded.
+                (glam::DVec2::ZERO, glam::DVec2::new(w, h))
+            } else {
+                pts.iter()
+                    .map(|&p| v.project(p))
+                    .fold((glam::DVec2::splat(f64::INFINITY), glam::DVec2::splat(f64::NEG_INFINITY)), |(lo, hi), s| {
+                        (lo.min(s), hi.max(s))
+                    })
+            };
+            let x0 = (lo.x - 1.0).floor().clamp(0.0, w) as u32;
+            let y0 = (lo.y - 1.0).floor().clamp(0.0, h) as u32;
+            let x1 = (hi.x + 1.0).ceil().clamp(0.0, w) as u32;
+            let y1 = (hi.y + 1.0).ceil().clamp(0.0, h) as u32;
+            out.push((x0 < x1 && y0 < y1).then_some([x0, y0, x1, y1]));
+        }
+    }
+
+    /// The compute-only path: only the actors' footprints, no rasteriser.
+    fn footprint_batch(&self, views: &[ViewAt], counts: &mut [u32]) -> Result<()> {
+        const TILE: u32 = 8;
+        const ROW: u32 = 65535;
+        let faces = self.scene.face_count;
+        let ctx = &self.ctx;
+        let d = &ctx.device;
+        let mut cams = Vec::with_capacity(views.len() * 96);
+        let mut tiles = Vec::new();
+        let mut n_tiles = 0u32;
+        let mut rects = Vec::new();
+        for (k, v) in views.iter().enumerate() {
+            let view = &v.view;
+            let vec4 = |a: glam::DVec3, w: f64| [a.x as f32, a.y as f32, a.z as f32, w as f32];
+            let data = [
+                vec4(view.eye, 1.0),
+                vec4(view.right, 0.0),
+                vec4(view.down, 0.0),
+                vec4(view.forward, 0.0),
+                [view.focal as f32, view.principal.x as f32, view.principal.y as f32, view.near as f32],
+                [view.far as f32, f32::from_bits(v.t as u32), 0.0, 0.0],
+            ];
+            for c in data.iter().flatten() {
+                cams.extend_from_slice(&c.to_le_bytes());
+            }
+            if self.scene.eye_inside_occluder(view.eye) {
+                continue;
+            }
+            self.footprints(view, v.t, &mut rects);
+            let Some([x0, y0, x1, y1]) = rects
+                .iter()
+                .flatten()
+                .copied()
+                .reduce(|a, b| [a[0].min(b[0]), a[1].min(b[1]), a[2].max(b[2]), a[3].max(b[3])])
+            else {
+                continue;
+            };
+            // Only the tiles under some actor, each with the actors to test.
+            for ty in (y0..y1).step_by(TILE as usize) {
+                for tx in (x0..x1).step_by(TILE as usize) {
+                    let mut mask = 0u32;
+                    for (a, r) in rects.iter().enumerate() {
+                        if let Some(r) = r
+                            && tx < r[2]
+                            && tx + TILE > r[0]
+                            && ty < r[3]
+                            && ty + TILE > r[1]
+                        {
+                            mask |= 1 << a.min(31);
+                        }
+                    }
+                    if mask == 0 {
+                        continue;
+                    }
+                    for c in [k as u32, tx | (ty << 16), x1 | (y1 << 16), mask] {
+                        tiles.extend_from_slice(&c.to_le_bytes());
+                    }
+                    n_tiles += 1;
+                }
+            }
+        }
+        if n_tiles == 0 {
+            counts.fill(0);
+            return Ok(());
+        }
+        let validation = d.push_error_scope(wgpu::ErrorFilter::Validation);
+        let memory = d.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let buffer = |label, bytes: &[u8], usage| {
+            d.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(label), contents: bytes, usage })
+        };
+        let cameras = buffer("cameras", &cams, wgpu::BufferUsages::STORAGE);
+        let tile_buf = buffer("tiles", &tiles, wgpu::BufferUsages::STORAGE);
+        let m = self.scene.origin;
+        let mut params = Vec::with_capacity(32);
+        for c in [self.scene.nx as u32, self.scene.ny as u32, faces as u32, n_tiles] {
+            params.extend_from_slice(&c.to_le_bytes());
+        }
+        for c in [m.x as f32, m.y as f32, self.scene.cell_size as f32] {
+            params.extend_from_slice(&c.to_le_bytes());
+        }
+        params.extend_from_slice(&ROW.to_le_bytes());
+        for c in [self.scene.steps.first().map_or(0, |s| s.actors.len()) as u32, 0, 0, 0] {
+            params.extend_from_slice(&c.to_le_bytes());
+        }
+        let params = buffer("footprint params", &params, wgpu::BufferUsages::UNIFORM);
+        let count_bytes = (views.len() * faces * 4) as u64;
+        let totals = d.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("counts"),
+            size: count_bytes,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        });
+        let group = d.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("footprint"),
+            layout: &ctx.footprint_layout,
+            entries: &[
+                wgpu::BindGroupEntry { binding: 0, resource: cameras.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 1, resource: tile_buf.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 2, resource: self.triangles.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 3, resource: self.step_ranges.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 4, resource: self.heights.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 5, resource: totals.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 6, resource: params.as_entire_binding() },
+            ],
+        });
+        let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("footprint batch") });
+        {
+            let mut pass = enc
+                .begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("footprint"), timestamp_writes: None });
+            pass.set_pipeline(&ctx.footprint);
+            pass.set_bind_group(0, &group, &[]);
+            pass.dispatch_workgroups(n_tiles.min(ROW), n_tiles.div_ceil(ROW), 1);
+        }
+        self.read_back(enc, &totals, count_bytes, counts, (validation, memory))
+    }
+
+    /// Copies `totals` out, submits `enc`, waits, checks the error scopes
+    /// and writes the counts.
+    fn read_back(
+        &self,
+        mut enc: wgpu::CommandEncoder,
+        totals: &wgpu::Buffer,
+        bytes: u64,
+        counts: &mut [u32],
+        (validation, memory): (wgpu::ErrorScopeGuard, wgpu::ErrorScopeGuard),
+    ) -> Result<()> {
+        let d = &self.ctx.device;
+        let readback = d.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size: bytes,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        enc.copy_buffer_to_buffer(totals, 0, &readback, 0, bytes);
+        self.ctx.queue.submit([enc.finish()]);
         let (tx, rx) = std::sync::mpsc::channel();
         readback.slice(..).map_async(wgpu::MapMode::Read, move |r| {
             let _ = tx.send(r);
@@ -683,7 +969,10 @@ impl CoverageBackend for GpuBackend {
         let by_storage = (limits.max_storage_buffer_binding_size as u64 / (64 * faces as u64)).max(1) as usize;
         let per_batch = MAX_BATCH.min(by_storage);
         for (v, c) in views.chunks(per_batch).zip(counts.chunks_mut(per_batch * faces)) {
-            self.batch(v, c)?;
+            match self.path {
+                GpuPath::Raster => self.batch(v, c)?,
+                GpuPath::Compute => self.footprint_batch(v, c)?,
+            }
         }
         Ok(())
     }

@@ -41,6 +41,21 @@ pub enum Renderer {
     Reference,
 }
 
+/// How the GPU backend renders.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum GpuPath {
+    /// Compute only (default): one invocation per pixel of the actors'
+    /// footprints, testing actor triangles and marching the height map. Same
+    /// counts as the CPU renderer but for rare f32 rounding at edges; no
+    /// raster hardware needed (data-centre GPUs have little).
+    #[default]
+    Compute,
+    /// The raster pipeline: every box and actor triangle drawn into face-id
+    /// tiles, then histogrammed. Counts within a few pixels per face of the
+    /// CPU's (the hardware's sub-pixel snapping).
+    Raster,
+}
+
 /// Options of a [`CoverageEngine`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CoverageOptions {
@@ -55,6 +70,8 @@ pub struct CoverageOptions {
     pub renderer: Renderer,
     /// CPU or GPU.
     pub backend: Backend,
+    /// The GPU backend's path.
+    pub gpu_path: GpuPath,
     /// Worker threads for batches: `None` uses rayon's global pool, `Some(0)`
     /// or `Some(1)` only the caller's thread, `Some(n)` a pool of `n` threads.
     pub threads: Option<usize>,
@@ -68,6 +85,7 @@ impl Default for CoverageOptions {
             far: DEFAULT_FAR,
             renderer: Renderer::Fast,
             backend: Backend::Auto,
+            gpu_path: GpuPath::Compute,
             threads: None,
         }
     }
@@ -293,11 +311,11 @@ impl CoverageEngine {
             Backend::Cpu => Self::cpu(scene, options),
             Backend::Gpu => {
                 gpu_renderer()?;
-                Ok(Box::new(gpu::GpuBackend::new(scene, gpu::Context::shared()?)?))
+                Ok(Box::new(gpu::GpuBackend::new(scene, gpu::Context::shared()?, options.gpu_path)?))
             }
             Backend::Auto => match gpu::Context::shared() {
                 Ok(ctx) if !ctx.is_software() && options.renderer == Renderer::Fast => {
-                    Ok(Box::new(gpu::GpuBackend::new(scene, ctx)?))
+                    Ok(Box::new(gpu::GpuBackend::new(scene, ctx, options.gpu_path)?))
                 }
                 _ => Self::cpu(scene, options),
             },

@@ -2,7 +2,7 @@
 
 use super::status::*;
 use super::world::{vp4d_pose, vp4d_world, world_ref};
-use crate::coverage::{Backend, CoverageEngine, CoverageImage, CoverageOptions, Query, Renderer};
+use crate::coverage::{Backend, CoverageEngine, CoverageImage, CoverageOptions, GpuPath, Query, Renderer};
 use crate::world::{Camera, DronePose, World};
 
 /// A pixel-density engine on one world. Opaque; immutable, so one engine
@@ -19,14 +19,17 @@ pub struct vp4d_coverage {
 pub const VP4D_BACKEND_AUTO: u32 = 0;
 /// The CPU renderer.
 pub const VP4D_BACKEND_CPU: u32 = 1;
-/// The GPU renderer (wgpu: Vulkan, Metal, DX12 or GL; any adapter, software
-/// ones included; `VP4D_GPU_ADAPTER` picks one by name). UNSUPPORTED when the
-/// library was built without it or no adapter is found. Counts agree with
-/// the CPU's to a few pixels per face (hardware rasterisation snaps vertices
-/// to its sub-pixel grid), not bit for bit.
+/// The GPU renderer's compute path (wgpu: Vulkan, Metal, DX12 or GL; any
+/// adapter, software ones included; `VP4D_GPU_ADAPTER` picks one by name,
+/// `VP4D_GPU=off` forbids the GPU). UNSUPPORTED when the library was built
+/// without it or no adapter is found. Counts equal the CPU's but for rare
+/// f32 rounding at edges.
 pub const VP4D_BACKEND_GPU: u32 = 2;
 /// The CPU reference renderer (full frame; slow, for checks).
 pub const VP4D_BACKEND_CPU_REFERENCE: u32 = 3;
+/// The GPU renderer's raster path (for GPUs with strong raster hardware):
+/// counts within a few pixels per face of the CPU's (sub-pixel snapping).
+pub const VP4D_BACKEND_GPU_RASTER: u32 = 4;
 
 /// Options of `vp4d_coverage_new`; fill with `vp4d_coverage_desc_init`.
 #[repr(C)]
@@ -98,11 +101,10 @@ pub unsafe extern "C" fn vp4d_coverage_new(
             }
             d = *given;
         }
-        let (backend, renderer) = backend_of(d.backend)?;
         let render_scale = if d.render_scale == 0.0 { None } else { Some(d.render_scale) };
-        let threads = Some(d.threads as usize);
-        let engine =
-            CoverageEngine::new(w, CoverageOptions { render_scale, renderer, backend, threads, ..Default::default() })?;
+        let mut options = CoverageOptions { render_scale, threads: Some(d.threads as usize), ..Default::default() };
+        apply_backend(d.backend, &mut options)?;
+        let engine = CoverageEngine::new(w, options)?;
         let l = engine.layout();
         let faces_of = (0..l.areas.len()).map(|g| l.locate(g)).map(|(a, f)| (a as u32, f as u32)).collect();
         let cameras = w.drones().iter().map(|d| d.camera).collect();
@@ -111,15 +113,17 @@ pub unsafe extern "C" fn vp4d_coverage_new(
     })
 }
 
-/// The backend and CPU renderer of a `VP4D_BACKEND_*` value.
-pub(crate) fn backend_of(code: u32) -> Result<(Backend, Renderer), Failure> {
-    Ok(match code {
-        VP4D_BACKEND_AUTO => (Backend::Auto, Renderer::Fast),
-        VP4D_BACKEND_CPU => (Backend::Cpu, Renderer::Fast),
-        VP4D_BACKEND_GPU => (Backend::Gpu, Renderer::Fast),
-        VP4D_BACKEND_CPU_REFERENCE => (Backend::Cpu, Renderer::Reference),
+/// Sets the backend, CPU renderer and GPU path of a `VP4D_BACKEND_*` value.
+pub(crate) fn apply_backend(code: u32, o: &mut CoverageOptions) -> Result<(), Failure> {
+    (o.backend, o.renderer, o.gpu_path) = match code {
+        VP4D_BACKEND_AUTO => (Backend::Auto, Renderer::Fast, GpuPath::Compute),
+        VP4D_BACKEND_CPU => (Backend::Cpu, Renderer::Fast, GpuPath::Compute),
+        VP4D_BACKEND_GPU => (Backend::Gpu, Renderer::Fast, GpuPath::Compute),
+        VP4D_BACKEND_CPU_REFERENCE => (Backend::Cpu, Renderer::Reference, GpuPath::Compute),
+        VP4D_BACKEND_GPU_RASTER => (Backend::Gpu, Renderer::Fast, GpuPath::Raster),
         other => return Err(invalid(format!("desc.backend = {other}: expected a VP4D_BACKEND_* value"))),
-    })
+    };
+    Ok(())
 }
 
 /// Copies into `(buf, cap)` what answers the engine's queries, as text: `cpu`,

@@ -174,7 +174,7 @@ pub unsafe extern "C" fn vp4d_plan_run(
             settings.coverage.render_scale = Some(d.render_scale);
         }
         settings.coverage.threads = Some(d.threads as usize);
-        (settings.coverage.backend, settings.coverage.renderer) = super::coverage::backend_of(d.backend)?;
+        super::coverage::apply_backend(d.backend, &mut settings.coverage)?;
         let (callback, user) = (d.progress, d.user);
         let mut progress = |f: f64| match callback {
             // SAFETY: the host's callback, called with its own user pointer.

@@ -52,6 +52,9 @@ int main(int argc, char** argv) {
         EXPECT(moved.get() != nullptr);
 
         vp4d::Coverage coverage(moved);
+        // Auto never takes a software adapter; a hardware GPU may answer.
+        const std::string backend = coverage.backend_name();
+        EXPECT(backend == "cpu" || backend.rfind("gpu: ", 0) == 0);
         const vp4d_pose pose{15.5, 1.5, 5.0, 1.5707963267948966};
         const std::vector<vp4d_face_coverage> seen = coverage.query(0, 0, pose);
         EXPECT(!seen.empty());

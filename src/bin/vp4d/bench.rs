@@ -60,7 +60,7 @@ pub fn coverage(
 /// engine) are timed apart from the batches.
 pub fn gpu(file: &Path, scale: Option<f64>, batches: &str, seconds: f64, with_cpu: bool) -> vp4d::Result<()> {
     use std::time::Instant;
-    use vp4d::coverage::{Backend, CoverageEngine, CoverageOptions};
+    use vp4d::coverage::{Backend, CoverageEngine, CoverageOptions, GpuPath};
     let sizes = batches
         .split(',')
         .map(|b| b.trim().parse::<usize>().ok().filter(|&n| n > 0))
@@ -71,30 +71,35 @@ pub fn gpu(file: &Path, scale: Option<f64>, batches: &str, seconds: f64, with_cp
     if views.is_empty() {
         return Err(vp4d::Error::invalid("file", file.display(), "the scenario has no reachable views"));
     }
-    let opts = |backend| CoverageOptions { render_scale: scale, backend, ..Default::default() };
+    let opts = |backend, gpu_path| CoverageOptions { render_scale: scale, backend, gpu_path, ..Default::default() };
     let start = Instant::now();
-    let gpu = CoverageEngine::new(&s.world, opts(Backend::Gpu))?;
+    let raster = CoverageEngine::new(&s.world, opts(Backend::Gpu, GpuPath::Raster))?;
     let first = start.elapsed().as_secs_f64();
     let start = Instant::now();
-    let again = CoverageEngine::new(&s.world, opts(Backend::Gpu))?;
+    let compute = CoverageEngine::new(&s.world, opts(Backend::Gpu, GpuPath::Compute))?;
     let upload = start.elapsed().as_secs_f64();
-    drop(again);
-    let start = Instant::now();
-    gpu.query_many(&views[..1])?;
-    let warm = start.elapsed().as_secs_f64();
-    println!("scenario {}: {} distinct reachable views, scale {}", s.world.name(), views.len(), gpu.render_scale());
-    println!("backend  {}", gpu.backend());
+    let mut warm = Vec::new();
+    for e in [&raster, &compute] {
+        let start = Instant::now();
+        e.query_many(&views[..1])?;
+        warm.push(start.elapsed().as_secs_f64());
+    }
+    println!("scenario {}: {} distinct reachable views, scale {}", s.world.name(), views.len(), raster.render_scale());
+    println!("backend  {}", raster.backend());
     println!(
-        "setup    device {:.1} ms (once per process), world upload {:.1} ms (per engine), first batch {:.1} ms",
+        "setup    device {:.1} ms (once per process), world upload {:.1} ms (per engine), \
+         first batch {:.1} ms raster / {:.1} ms compute",
         1e3 * (first - upload).max(0.0),
         1e3 * upload,
-        1e3 * warm
+        1e3 * warm[0],
+        1e3 * warm[1]
     );
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let cpu = if with_cpu { Some(CoverageEngine::new(&s.world, opts(Backend::Cpu))?) } else { None };
+    let cpu = if with_cpu { Some(CoverageEngine::new(&s.world, opts(Backend::Cpu, GpuPath::Raster))?) } else { None };
     println!("{:<22} {:>8} {:>12} {:>12}", "backend", "batch", "views/s", "ms/batch");
     for &b in &sizes {
-        let engines = std::iter::once(("gpu".to_string(), &gpu))
+        let engines = [("gpu raster".to_string(), &raster), ("gpu compute".to_string(), &compute)]
+            .into_iter()
             .chain(cpu.as_ref().map(|c| (format!("cpu ({cores} threads)"), c)));
         for (name, engine) in engines {
             let t0 = Instant::now();
