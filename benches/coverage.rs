@@ -6,7 +6,7 @@
 use std::path::PathBuf;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use vp4d::coverage::{CoverageEngine, CoverageOptions, Query};
+use vp4d::coverage::{Backend, CoverageEngine, CoverageOptions, Query};
 
 fn corpus(exp: &str) -> vp4d::World {
     let dir = std::env::var_os("VP4D_CORPUS")
@@ -33,9 +33,11 @@ fn bench(c: &mut Criterion) {
             group.measurement_time(std::time::Duration::from_secs(8));
         }
         for (name, threads) in [("1 thread", Some(1)), ("all threads", None)] {
-            let engine =
-                CoverageEngine::new(&world, CoverageOptions { render_scale: scale, threads, ..Default::default() })
-                    .unwrap();
+            let engine = CoverageEngine::new(
+                &world,
+                CoverageOptions { render_scale: scale, threads, backend: Backend::Cpu, ..Default::default() },
+            )
+            .unwrap();
             group.bench_function(name, |b| b.iter(|| engine.query_many(&views).unwrap()));
         }
         group.finish();

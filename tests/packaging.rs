@@ -76,3 +76,22 @@ fn install_then_build_with_pkg_config_and_cmake() {
         assert!(out.contains("drone 3:") && out.contains("mean view reward per drone"), "{out}");
     }
 }
+
+/// The GPU backend is opt-in: without the `gpu` feature wgpu is not even in
+/// the dependency graph (so a CPU-only build never compiles it).
+#[test]
+fn wgpu_is_only_in_the_gpu_build() {
+    let tree = |features: &[&str]| {
+        Command::new(env!("CARGO"))
+            .args(["tree", "--offline", "-e", "normal", "-i", "wgpu"])
+            .args(features)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .expect("cargo tree runs")
+    };
+    let without = tree(&[]);
+    assert!(!without.status.success(), "wgpu in the default build:\n{}", String::from_utf8_lossy(&without.stdout));
+    let with = tree(&["--features", "gpu"]);
+    assert!(with.status.success(), "{}", String::from_utf8_lossy(&with.stderr));
+    assert!(String::from_utf8_lossy(&with.stdout).starts_with("wgpu v30."), "wgpu 30 is pinned");
+}

@@ -966,7 +966,7 @@ impl CoverageBackend for GpuBackend {
             return Ok(());
         }
         let limits = self.ctx.device.limits();
-        let by_storage = (limits.max_storage_buffer_binding_size as u64 / (64 * faces as u64)).max(1) as usize;
+        let by_storage = (limits.max_storage_buffer_binding_size / (64 * faces as u64)).max(1) as usize;
         let per_batch = MAX_BATCH.min(by_storage);
         for (v, c) in views.chunks(per_batch).zip(counts.chunks_mut(per_batch * faces)) {
             match self.path {
