@@ -8,7 +8,7 @@
 //!   the CPU's shared-edge rule), then a march through the height map that
 //!   lets a box hide the hit only where the ray crosses one of its faces past
 //!   the near plane, as the CPU draws them. Counts equal the CPU's but for
-//!   f32-versus-f64 rounding at edges (1 pixel in 312,000 measured).
+//!   f32-versus-f64 rounding at edges (1 pixel in 943,385 measured on the corpus).
 //! - **raster** (`shaders/raster.wgsl`, `shaders/histogram.wgsl`): every box
 //!   face and actor triangle drawn into the tiles of an atlas texture array
 //!   (one render pass per layer), depth from each surface's plane so that
