@@ -3,18 +3,7 @@
 // bounds: the pixel's ray is tested against the triangles of those actors at
 // the view's step (nearest wins, ties to the lower face id), then marched
 // through the height map up to that hit; a box face on the way hides it.
-// Visible hits are counted per view and face.
-
-struct Camera {
-    eye: vec4<f32>,
-    right: vec4<f32>,
-    down: vec4<f32>,
-    forward: vec4<f32>,
-    // focal, cx, cy (render pixels), near.
-    intrinsics: vec4<f32>,
-    // far, time step (as u32 bits), unused, unused.
-    extra: vec4<f32>,
-}
+// Visible hits are counted per view and face. Camera, pixel_ray: camera.wgsl.
 
 struct Triangle {
     // Vertices; a.w holds the global face id's bits.
@@ -101,15 +90,13 @@ fn footprint(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_id)
         return;
     }
     let c = cameras[tile.x];
-    let f = c.intrinsics.x;
     let near = c.intrinsics.w;
-    let far = c.extra.x;
-    let ray = c.forward.xyz + c.right.xyz * ((f32(x) + 0.5 - c.intrinsics.y) / f)
-        + c.down.xyz * ((f32(y) + 0.5 - c.intrinsics.z) / f);
+    let far = c.depth.x;
+    let ray = pixel_ray(c, f32(x) + 0.5, f32(y) + 0.5);
     let eye = c.eye.xyz;
 
     // Nearest actor triangle the ray hits within [near, far].
-    let base = bitcast<u32>(c.extra.y) * params.actors;
+    let base = bitcast<u32>(c.tile.z) * params.actors;
     var best_w = 0.0;
     var best_face = 0xffffffffu;
     var mask = tile.w;

@@ -7,7 +7,7 @@
 // fragment's depth comes from its surface's plane and the pixel's ray, not
 // from interpolation, so that coplanar surfaces (two actors' tops at one
 // height) tie exactly, and the first drawn (occluders, then lower face ids)
-// wins as on the CPU.
+// wins as on the CPU. Camera, pixel_ray, inverse_depth: camera.wgsl.
 
 struct VertexIn {
     @location(0) position: vec3<f32>,
@@ -21,18 +21,6 @@ struct VertexOut {
     @location(0) @interpolate(flat) id: u32,
     @location(1) @interpolate(flat) plane: vec4<f32>,
     @location(2) @interpolate(flat) view: u32,
-}
-
-// A view's camera in the world, for the per-pixel rays.
-struct Camera {
-    eye: vec4<f32>,
-    right: vec4<f32>,
-    down: vec4<f32>,
-    forward: vec4<f32>,
-    // focal, cx, cy (render pixels), occluder depth factor.
-    intrinsics: vec4<f32>,
-    // Tile origin in the atlas (pixels), depth scale k and offset k / far.
-    tile: vec4<f32>,
 }
 
 // Rows of every view's world-to-clip matrix: view k is rows[4k .. 4k + 3].
@@ -60,17 +48,13 @@ struct FragmentOut {
 @fragment
 fn fs_main(in: VertexOut) -> FragmentOut {
     let c = cameras[in.view];
-    // The pixel centre relative to the view's tile, then its ray (unit
-    // length along the optical axis, so 1 / z is n . ray / (d - n . eye)).
+    // The pixel centre relative to the view's tile.
     let uv = in.clip.xy - c.tile.xy;
-    let f = c.intrinsics.x;
-    let ray = c.forward.xyz + c.right.xyz * ((uv.x - c.intrinsics.y) / f) + c.down.xyz * ((uv.y - c.intrinsics.z) / f);
-    let n = in.plane.xyz;
-    let inv_z = dot(n, ray) / (in.plane.w - dot(n, c.eye.xyz));
-    var depth = c.tile.z * inv_z - c.tile.w;
+    let inv_z = inverse_depth(in.plane, c.eye.xyz, pixel_ray(c, uv.x, uv.y));
+    var depth = c.depth.y * inv_z - c.depth.z;
     if in.id == 1u {
         // Occluders win near-ties with actors (a face lying on a wall).
-        depth = depth * c.intrinsics.w;
+        depth = depth * c.depth.w;
     }
     var out: FragmentOut;
     out.id = in.id;

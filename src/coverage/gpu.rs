@@ -136,14 +136,9 @@ impl Context {
     }
 
     fn build(device: wgpu::Device, queue: wgpu::Queue, info: wgpu::AdapterInfo) -> Context {
-        let raster = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("raster.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/raster.wgsl").into()),
-        });
-        let hist = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("histogram.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/histogram.wgsl").into()),
-        });
+        let raster = shader(&device, "raster.wgsl", include_str!("../../shaders/raster.wgsl"));
+        let hist = shader(&device, "histogram.wgsl", include_str!("../../shaders/histogram.wgsl"));
+        let fp = shader(&device, "footprint.wgsl", include_str!("../../shaders/footprint.wgsl"));
         let storage = |binding, visibility, read_only| {
             buffer_entry(binding, visibility, wgpu::BufferBindingType::Storage { read_only }, false, None)
         };
@@ -227,22 +222,7 @@ impl Context {
         };
         let occluders = pipeline("occluders");
         let actors = pipeline("actors");
-        let histogram = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("histogram"),
-            layout: Some(&device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                label: Some("histogram"),
-                bind_group_layouts: &[Some(&histogram_layout)],
-                immediate_size: 0,
-            })),
-            module: &hist,
-            entry_point: Some("histogram"),
-            compilation_options: Default::default(),
-            cache: None,
-        });
-        let fp = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("footprint.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/footprint.wgsl").into()),
-        });
+        let histogram = compute_pipeline(&device, "histogram", &histogram_layout, &hist);
         let footprint_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("footprint"),
             entries: &[
@@ -255,18 +235,7 @@ impl Context {
                 buffer_entry(6, compute, wgpu::BufferBindingType::Uniform, false, wgpu::BufferSize::new(48)),
             ],
         });
-        let footprint = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("footprint"),
-            layout: Some(&device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                label: Some("footprint"),
-                bind_group_layouts: &[Some(&footprint_layout)],
-                immediate_size: 0,
-            })),
-            module: &fp,
-            entry_point: Some("footprint"),
-            compilation_options: Default::default(),
-            cache: None,
-        });
+        let footprint = compute_pipeline(&device, "footprint", &footprint_layout, &fp);
         Context {
             device,
             queue,
@@ -280,6 +249,36 @@ impl Context {
             footprint_layout,
         }
     }
+}
+
+/// A WGSL module: `camera.wgsl` and then `source`.
+fn shader(device: &wgpu::Device, label: &str, source: &str) -> wgpu::ShaderModule {
+    let text = format!("{}\n{source}", include_str!("../../shaders/camera.wgsl"));
+    device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some(label),
+        source: wgpu::ShaderSource::Wgsl(text.into()),
+    })
+}
+
+/// A compute pipeline of one bind group.
+fn compute_pipeline(
+    device: &wgpu::Device,
+    label: &str,
+    layout: &wgpu::BindGroupLayout,
+    module: &wgpu::ShaderModule,
+) -> wgpu::ComputePipeline {
+    device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        label: Some(label),
+        layout: Some(&device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some(label),
+            bind_group_layouts: &[Some(layout)],
+            immediate_size: 0,
+        })),
+        module,
+        entry_point: Some(label),
+        compilation_options: Default::default(),
+        cache: None,
+    })
 }
 
 /// A buffer binding of a bind group layout.
@@ -330,21 +329,37 @@ impl Shape {
     }
 }
 
-/// One world's geometry on the GPU.
+/// One world's geometry on the GPU, in the form its path reads.
 #[derive(Debug)]
 pub(crate) struct GpuBackend {
     ctx: Arc<Context>,
     scene: Arc<Scene>,
+    data: SceneData,
+}
+
+#[derive(Debug)]
+enum SceneData {
+    Raster(RasterScene),
+    Compute(ComputeScene),
+}
+
+/// The raster path's vertices and its reusable atlas.
+#[derive(Debug)]
+struct RasterScene {
     vertices: Option<wgpu::Buffer>,
     /// Vertex range of the occluders.
     occluders: std::ops::Range<u32>,
     /// Vertex range of step `t`'s actor triangles: `steps[t]..steps[t + 1]`.
     steps: Vec<u32>,
     targets: Mutex<Option<Targets>>,
-    path: GpuPath,
-    /// The compute path's scene: triangles, per-step ranges, heights.
+}
+
+/// The compute path's triangles (64 bytes each), their ranges per step and
+/// actor, and the cell heights.
+#[derive(Debug)]
+struct ComputeScene {
     triangles: wgpu::Buffer,
-    step_ranges: wgpu::Buffer,
+    ranges: wgpu::Buffer,
     heights: wgpu::Buffer,
 }
 
@@ -368,15 +383,44 @@ fn plane_of(v: &[glam::DVec3; 3]) -> [f64; 4] {
     [n.x, n.y, n.z, n.dot(v[0])]
 }
 
+/// The `Camera` of `shaders/camera.wgsl` for view `v` at step `t`, its tile
+/// at `origin` (raster path).
+fn camera_block(v: &View, t: usize, origin: (u32, u32), out: &mut Vec<u8>) {
+    let k = v.near / (1.0 - v.near / v.far);
+    let vec4 = |a: glam::DVec3, w: f64| [a.x as f32, a.y as f32, a.z as f32, w as f32];
+    let block = [
+        vec4(v.eye, 1.0),
+        vec4(v.right, 0.0),
+        vec4(v.down, 0.0),
+        vec4(v.forward, 0.0),
+        [v.focal as f32, v.principal.x as f32, v.principal.y as f32, v.near as f32],
+        [v.far as f32, k as f32, (k / v.far) as f32, OCCLUDER_DEPTH_FACTOR as f32],
+        [origin.0 as f32, origin.1 as f32, f32::from_bits(t as u32), 0.0],
+    ];
+    for c in block.iter().flatten() {
+        out.extend_from_slice(&c.to_le_bytes());
+    }
+}
+
 /// An occluder's depth is scaled by this before the test: a wall wins over
 /// an actor face lying on it, as equal keys go to occluders on the CPU.
 const OCCLUDER_DEPTH_FACTOR: f64 = 1.0 + 1.0 / (1u64 << 21) as f64;
 
 impl GpuBackend {
-    /// Uploads `scene`: every box face but the bottom (culling keeps the ones
-    /// facing the camera, as the CPU renderer draws), then every step's
-    /// actor triangles.
+    /// Uploads `scene` for `path`.
     pub fn new(scene: &Arc<Scene>, ctx: Arc<Context>, path: GpuPath) -> Result<GpuBackend> {
+        let data = match path {
+            GpuPath::Raster => SceneData::Raster(RasterScene::new(scene, &ctx)),
+            GpuPath::Compute => SceneData::Compute(ComputeScene::new(scene, &ctx)),
+        };
+        Ok(GpuBackend { ctx, scene: scene.clone(), data })
+    }
+}
+
+impl RasterScene {
+    /// Every box face but the bottom (culling keeps the ones facing the
+    /// camera, as the CPU renderer draws), then every step's actor triangles.
+    fn new(scene: &Scene, ctx: &Context) -> RasterScene {
         let mut bytes = Vec::new();
         let mut n = 0u32;
         let mut quad = |bytes: &mut Vec<u8>, q: [glam::DVec3; 4]| {
@@ -414,7 +458,12 @@ impl GpuBackend {
                 usage: wgpu::BufferUsages::VERTEX,
             })
         });
-        // The compute path's copy: triangles of every step, 64 bytes each.
+        RasterScene { vertices, occluders, steps, targets: Mutex::new(None) }
+    }
+}
+
+impl ComputeScene {
+    fn new(scene: &Scene, ctx: &Context) -> ComputeScene {
         let (mut tris, mut ranges) = (Vec::new(), Vec::new());
         let mut first = 0u32;
         for step in &scene.steps {
@@ -447,23 +496,15 @@ impl GpuBackend {
                 usage: wgpu::BufferUsages::STORAGE,
             })
         };
-        let triangles = storage("triangles", tris);
-        let step_ranges = storage("steps", ranges);
-        let heights = storage("heights", heights);
-        Ok(GpuBackend {
-            ctx,
-            scene: scene.clone(),
-            vertices,
-            occluders,
-            steps,
-            targets: Mutex::new(None),
-            path,
-            triangles,
-            step_ranges,
-            heights,
-        })
+        ComputeScene {
+            triangles: storage("triangles", tris),
+            ranges: storage("ranges", ranges),
+            heights: storage("heights", heights),
+        }
     }
+}
 
+impl GpuBackend {
     /// The atlas shape for `n` views of at most `tile` pixels: no larger than
     /// the batch needs (a render pass clears all of it).
     fn shape(&self, tile: (u32, u32), n: usize) -> Result<Shape> {
@@ -530,11 +571,11 @@ impl GpuBackend {
         Targets { shape, layer_views, array_view, depth: depth.create_view(&Default::default()) }
     }
 
-    fn batch(&self, views: &[ViewAt], counts: &mut [u32]) -> Result<()> {
+    fn raster_batch(&self, rs: &RasterScene, views: &[ViewAt], counts: &mut [u32]) -> Result<()> {
         let faces = self.scene.face_count;
         let tile = views.iter().fold((1, 1), |(w, h), v| (w.max(v.view.width), h.max(v.view.height)));
         let shape = self.shape(tile, views.len())?;
-        let mut guard = self.targets.lock().unwrap_or_else(|p| p.into_inner());
+        let mut guard = rs.targets.lock().unwrap_or_else(|p| p.into_inner());
         if guard.as_ref().is_none_or(|t| t.shape != shape) {
             *guard = Some(self.targets(shape));
         }
@@ -558,23 +599,9 @@ impl GpuBackend {
             usage: wgpu::BufferUsages::STORAGE,
         });
         let per_round = shape.per_layer() * shape.layers as usize;
-        let mut cams = Vec::with_capacity(views.len() * 96);
+        let mut cams = Vec::with_capacity(views.len() * 112);
         for (k, v) in views.iter().enumerate() {
-            let (x, y) = shape.origin(k % shape.per_layer());
-            let view = &v.view;
-            let k_depth = view.near / (1.0 - view.near / view.far);
-            let vec4 = |a: glam::DVec3, w: f64| [a.x, a.y, a.z, w];
-            let data = [
-                vec4(view.eye, 1.0),
-                vec4(view.right, 0.0),
-                vec4(view.down, 0.0),
-                vec4(view.forward, 0.0),
-                [view.focal, view.principal.x, view.principal.y, OCCLUDER_DEPTH_FACTOR],
-                [x as f64, y as f64, k_depth, k_depth / view.far],
-            ];
-            for c in data.iter().flatten() {
-                cams.extend_from_slice(&(*c as f32).to_le_bytes());
-            }
+            camera_block(&v.view, v.t, shape.origin(k % shape.per_layer()), &mut cams);
         }
         let cameras = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("view cameras"),
@@ -666,7 +693,7 @@ impl GpuBackend {
                     occlusion_query_set: None,
                     multiview_mask: None,
                 });
-                let Some(vertices) = &self.vertices else { continue };
+                let Some(vertices) = &rs.vertices else { continue };
                 pass.set_bind_group(0, &raster_group, &[]);
                 pass.set_vertex_buffer(0, vertices.slice(..));
                 // All occluders first, then all actors: tiles are disjoint,
@@ -674,7 +701,7 @@ impl GpuBackend {
                 for (pipeline, actors) in [(&ctx.occluders, false), (&ctx.actors, true)] {
                     pass.set_pipeline(pipeline);
                     for (slot, v) in layer.iter().enumerate() {
-                        let range = if actors { self.steps[v.t]..self.steps[v.t + 1] } else { self.occluders.clone() };
+                        let range = if actors { rs.steps[v.t]..rs.steps[v.t + 1] } else { rs.occluders.clone() };
                         if range.is_empty() || self.scene.eye_inside_occluder(v.view.eye) {
                             continue;
                         }
@@ -734,30 +761,19 @@ impl GpuBackend {
     }
 
     /// The compute-only path: only the actors' footprints, no rasteriser.
-    fn footprint_batch(&self, views: &[ViewAt], counts: &mut [u32]) -> Result<()> {
+    fn footprint_batch(&self, c: &ComputeScene, views: &[ViewAt], counts: &mut [u32]) -> Result<()> {
         const TILE: u32 = 8;
         const ROW: u32 = 65535;
         let faces = self.scene.face_count;
         let ctx = &self.ctx;
         let d = &ctx.device;
-        let mut cams = Vec::with_capacity(views.len() * 96);
+        let mut cams = Vec::with_capacity(views.len() * 112);
         let mut tiles = Vec::new();
         let mut n_tiles = 0u32;
         let mut rects = Vec::new();
         for (k, v) in views.iter().enumerate() {
             let view = &v.view;
-            let vec4 = |a: glam::DVec3, w: f64| [a.x as f32, a.y as f32, a.z as f32, w as f32];
-            let data = [
-                vec4(view.eye, 1.0),
-                vec4(view.right, 0.0),
-                vec4(view.down, 0.0),
-                vec4(view.forward, 0.0),
-                [view.focal as f32, view.principal.x as f32, view.principal.y as f32, view.near as f32],
-                [view.far as f32, f32::from_bits(v.t as u32), 0.0, 0.0],
-            ];
-            for c in data.iter().flatten() {
-                cams.extend_from_slice(&c.to_le_bytes());
-            }
+            camera_block(view, v.t, (0, 0), &mut cams);
             if self.scene.eye_inside_occluder(view.eye) {
                 continue;
             }
@@ -831,9 +847,9 @@ impl GpuBackend {
             entries: &[
                 wgpu::BindGroupEntry { binding: 0, resource: cameras.as_entire_binding() },
                 wgpu::BindGroupEntry { binding: 1, resource: tile_buf.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 2, resource: self.triangles.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 3, resource: self.step_ranges.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 4, resource: self.heights.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 2, resource: c.triangles.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 3, resource: c.ranges.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 4, resource: c.heights.as_entire_binding() },
                 wgpu::BindGroupEntry { binding: 5, resource: totals.as_entire_binding() },
                 wgpu::BindGroupEntry { binding: 6, resource: params.as_entire_binding() },
             ],
@@ -931,9 +947,9 @@ impl CoverageBackend for GpuBackend {
         let by_storage = (limits.max_storage_buffer_binding_size / (64 * faces as u64)).max(1) as usize;
         let per_batch = MAX_BATCH.min(by_storage);
         for (v, c) in views.chunks(per_batch).zip(counts.chunks_mut(per_batch * faces)) {
-            match self.path {
-                GpuPath::Raster => self.batch(v, c)?,
-                GpuPath::Compute => self.footprint_batch(v, c)?,
+            match &self.data {
+                SceneData::Raster(r) => self.raster_batch(r, v, c)?,
+                SceneData::Compute(s) => self.footprint_batch(s, v, c)?,
             }
         }
         Ok(())
