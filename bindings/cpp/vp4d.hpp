@@ -79,6 +79,13 @@ std::vector<T> fetch(Call&& call) {
     return out;
 }
 
+/// `fetch` for a NUL-terminated string, returned without the NUL.
+template <typename Call>
+std::string fetch_string(Call&& call) {
+    std::vector<char> buf = fetch<char>(std::forward<Call>(call));
+    return std::string(buf.data(), buf.empty() ? 0 : buf.size() - 1);
+}
+
 }  // namespace detail
 
 /// An immutable world (scenario). Owns a vp4d_world*.
@@ -159,11 +166,9 @@ public:
 
     /// What answers the queries: "cpu" or "gpu: <adapter> (<type>, <api>)".
     std::string backend_name() const {
-        std::vector<char> buf = detail::fetch<char>([&](char* out, std::size_t cap, std::size_t* len) {
+        return detail::fetch_string([&](char* out, std::size_t cap, std::size_t* len) {
             return vp4d_coverage_backend_name(ptr_, out, cap, len);
         });
-        std::size_t n = buf.empty() ? 0 : buf.size() - 1;
-        return std::string(buf.data(), n);
     }
 
     /// The raw handle, still owned by this object.
@@ -220,12 +225,9 @@ public:
 
     /// The plan as JSON (schema vp4d-plan/1), without the trailing NUL.
     std::string json() const {
-        std::vector<char> buf = detail::fetch<char>([&](char* out, std::size_t cap, std::size_t* len) {
+        return detail::fetch_string([&](char* out, std::size_t cap, std::size_t* len) {
             return vp4d_plan_to_json(ptr_, out, cap, len);
         });
-        // *len counts the NUL terminator; drop it.
-        std::size_t n = buf.empty() ? 0 : buf.size() - 1;
-        return std::string(buf.data(), n);
     }
 
     /// The raw handle, still owned by this object.
