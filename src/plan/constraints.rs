@@ -17,6 +17,10 @@ pub struct Occupancy {
     paths: Vec<Vec<(u16, u16)>>,
     /// Cells blocked at every step (the reference's start-cell rule).
     always: Vec<(u16, u16)>,
+    /// Cells forbidden at one step: `(t, cell)` (coordinated planning).
+    cells: Vec<(u32, (u16, u16))>,
+    /// Moves forbidden between `t` and `t + 1`: `(t, from, to)`.
+    moves: Vec<(u32, (u16, u16), (u16, u16))>,
 }
 
 impl Occupancy {
@@ -35,11 +39,22 @@ impl Occupancy {
         self.always.push(cell);
     }
 
+    /// Forbids `cell` at step `t`.
+    pub fn forbid_cell(&mut self, t: u32, cell: (u16, u16)) {
+        self.cells.push((t, cell));
+    }
+
+    /// Forbids moving from `from` at step `t` to `to` at `t + 1`.
+    pub fn forbid_move(&mut self, t: u32, from: (u16, u16), to: (u16, u16)) {
+        self.moves.push((t, from, to));
+    }
+
     /// Whether moving from `from` (at t) to `to` (at t + 1) meets a planned
-    /// drone: the same cell at t + 1, or the two swapping cells.
+    /// drone (the same cell at t + 1, or the two swapping cells) or breaks
+    /// a constraint.
     pub fn conflicts(&self, from: State, to: State) -> bool {
         let (a, b) = ((from.i, from.j), (to.i, to.j));
-        if self.always.contains(&b) {
+        if self.always.contains(&b) || self.cells.contains(&(to.t, b)) || self.moves.contains(&(from.t, a, b)) {
             return true;
         }
         let t = from.t as usize;

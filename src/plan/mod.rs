@@ -1,18 +1,24 @@
 //! Planning on the time-expanded lattice of drone states (thesis 3.4–3.6,
 //! 3.9): the lattice, the view cache, single-drone value iteration,
 //! sequential greedy planning with and without inter-robot constraints, the
-//! formation baseline, and the evaluation of any trajectories.
+//! coordinated (CBS-style) planner and the best-first view search (3.5.3,
+//! 3.7), the formation baseline, and the evaluation of any trajectories.
 
 pub mod cache;
 pub mod constraints;
+pub mod coordinated;
 pub mod evaluate;
 pub mod formation;
 pub mod json;
 pub mod lattice;
+pub mod search;
 pub mod sequential;
 pub mod single;
 
 pub use cache::ViewCache;
+pub use coordinated::{CoordinatedParams, first_breach};
+pub use search::SearchParams;
+pub use single::LowLevel;
 pub use evaluate::{Evaluation, Trajectory, evaluate};
 pub use formation::Formation;
 pub use lattice::{Action, Lattice, State, distinct_views};
@@ -34,23 +40,40 @@ pub enum PlannerKind {
     SequentialUnconstrained,
     /// The actor-formation baseline.
     Formation,
+    /// Coordinated (CBS-style) planning, value iteration per drone.
+    Coordinated,
+    /// Coordinated planning with the best-first view search per drone.
+    CoordinatedSearch,
+    /// Sequential greedy with inter-robot constraints, view search per drone.
+    ViewSearch,
 }
 
 impl PlannerKind {
+    /// Every planner.
+    pub const ALL: [PlannerKind; 6] = [
+        PlannerKind::Sequential,
+        PlannerKind::SequentialUnconstrained,
+        PlannerKind::Formation,
+        PlannerKind::Coordinated,
+        PlannerKind::CoordinatedSearch,
+        PlannerKind::ViewSearch,
+    ];
+
     /// The CLI / JSON name.
     pub fn name(self) -> &'static str {
         match self {
             PlannerKind::Sequential => "sequential",
             PlannerKind::SequentialUnconstrained => "sequential-unconstrained",
             PlannerKind::Formation => "formation",
+            PlannerKind::Coordinated => "coordinated",
+            PlannerKind::CoordinatedSearch => "coordinated-search",
+            PlannerKind::ViewSearch => "view-search",
         }
     }
 
     /// The kind of a CLI / JSON name.
     pub fn from_name(name: &str) -> Option<PlannerKind> {
-        [PlannerKind::Sequential, PlannerKind::SequentialUnconstrained, PlannerKind::Formation]
-            .into_iter()
-            .find(|k| k.name() == name)
+        PlannerKind::ALL.into_iter().find(|k| k.name() == name)
     }
 }
 
@@ -110,6 +133,8 @@ impl PlanSettings {
             coverage: CoverageOptions::default(),
             formation,
             reference_shared_cache: false,
+            search: SearchParams::default(),
+            coordinated_nodes: CoordinatedParams::default().max_nodes,
         }
     }
 }
@@ -148,10 +173,21 @@ pub fn run(world: &World, settings: &PlanSettings, progress: &mut dyn FnMut(f64)
             } else {
                 ViewCache::new(world, &engine)
             };
-            let constraints = kind == PlannerKind::Sequential;
-            let Some(states) =
-                sequential::plan(world, &cache, constraints, settings.iterations, settings.bonuses, progress)?
-            else {
+            let search = LowLevel::ViewSearch(settings.search);
+            let states = match kind {
+                PlannerKind::Coordinated | PlannerKind::CoordinatedSearch => {
+                    let low_level =
+                        if kind == PlannerKind::Coordinated { LowLevel::ValueIteration } else { search };
+                    let params = CoordinatedParams { low_level, max_nodes: settings.coordinated_nodes };
+                    coordinated::plan(world, &cache, settings.bonuses, &params, progress)?.map(|(s, _)| s)
+                }
+                _ => {
+                    let constraints = kind != PlannerKind::SequentialUnconstrained;
+                    let low_level = if kind == PlannerKind::ViewSearch { search } else { LowLevel::ValueIteration };
+                    sequential::plan(world, &cache, constraints, settings.iterations, settings.bonuses, &low_level, progress)?
+                }
+            };
+            let Some(states) = states else {
                 return Ok(None);
             };
             let trajectories = states

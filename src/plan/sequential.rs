@@ -5,7 +5,7 @@
 use super::cache::ViewCache;
 use super::constraints::Occupancy;
 use super::lattice::{Lattice, State};
-use super::single::{self, Context};
+use super::single::{Context, LowLevel};
 use crate::error::Result;
 use crate::objective::{Bonuses, CoverageLedger};
 use crate::world::{Profile, World};
@@ -17,6 +17,7 @@ pub fn plan(
     constraints: bool,
     iterations: u32,
     bonuses: Bonuses,
+    low_level: &LowLevel,
     progress: &mut dyn FnMut(f64) -> bool,
 ) -> Result<Option<Vec<Vec<State>>>> {
     let n = world.drones().len();
@@ -37,7 +38,7 @@ pub fn plan(
             }
             let occupancy = constraints.then(|| occupancy_of(world, &plans, d));
             let ctx = Context { world, cache, ledger: &ledger, occupancy: occupancy.as_ref(), bonuses };
-            let p = single::plan(&ctx, d)?;
+            let p = low_level.plan(&ctx, d)?;
             for (t, &s) in p.states.iter().enumerate() {
                 ledger.add(t, &*cache.get(d, s)?);
             }

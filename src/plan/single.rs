@@ -37,10 +37,40 @@ pub struct SinglePlan {
 
 /// The actions in the order ties are broken: standing still first, then
 /// the lattice's sorted order.
-fn ordered_actions(lattice: &Lattice) -> Vec<Action> {
+pub(crate) fn ordered_actions(lattice: &Lattice) -> Vec<Action> {
     let mut a: Vec<Action> = lattice.actions().to_vec();
     a.sort_by_key(|x| (!x.is_stationary(), *x));
     a
+}
+
+/// The state action `a` leads to from `s`, if the lattice, the free space
+/// and the other drones (or the drone's constraints) allow it.
+pub(crate) fn allowed_step(ctx: &Context, lattice: &Lattice, free: &FreeSpace, s: State, a: Action) -> Option<State> {
+    let n = lattice.apply(s, a)?;
+    if !free.allows(n) || ctx.occupancy.is_some_and(|o| o.conflicts(s, n)) {
+        return None;
+    }
+    Some(n)
+}
+
+/// Which single-drone planner a multi-drone planner calls.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum LowLevel {
+    /// Value iteration: the optimum, every reachable state rendered.
+    #[default]
+    ValueIteration,
+    /// Best-first view search: fast, renders only what it visits.
+    ViewSearch(super::search::SearchParams),
+}
+
+impl LowLevel {
+    /// Plans drone `d` against `ctx`.
+    pub fn plan(&self, ctx: &Context, d: usize) -> Result<SinglePlan> {
+        match self {
+            LowLevel::ValueIteration => plan(ctx, d),
+            LowLevel::ViewSearch(p) => super::search::plan(ctx, d, p),
+        }
+    }
 }
 
 /// Plans drone `d` by one backward pass of value iteration.
@@ -53,13 +83,7 @@ pub fn plan(ctx: &Context, d: usize) -> Result<SinglePlan> {
     let m = world.map();
     let headings = world.lattice().headings as usize;
     let slot = |s: &State| (s.i as usize * m.ny() + s.j as usize) * headings + s.k as usize;
-    let step = |s: State, a: Action| -> Option<State> {
-        let n = lattice.apply(s, a)?;
-        if !free.allows(n) || ctx.occupancy.is_some_and(|o| o.conflicts(s, n)) {
-            return None;
-        }
-        Some(n)
-    };
+    let step = |s: State, a: Action| allowed_step(ctx, &lattice, &free, s, a);
 
     // Forward: the reachable layers, with a dense index per layer.
     let start = lattice.start();
