@@ -58,7 +58,8 @@ pub fn first_breach(world: &World, paths: &[Vec<State>]) -> Option<Breach> {
             for b in a + 1..paths.len() {
                 let (sa, sb) = (paths[a][t], paths[b][t]);
                 let clearance = world.drones()[a].safety_radius + world.drones()[b].safety_radius;
-                let (ca, cb) = (m.cell_center(sa.i as usize, sa.j as usize), m.cell_center(sb.i as usize, sb.j as usize));
+                let (ca, cb) =
+                    (m.cell_center(sa.i as usize, sa.j as usize), m.cell_center(sb.i as usize, sb.j as usize));
                 if (sa.i, sa.j) == (sb.i, sb.j) || (clearance > 0.0 && ca.distance(cb) < clearance) {
                     return Some(Breach { a, b, t, swap: false });
                 }

@@ -17,11 +17,11 @@ pub mod single;
 
 pub use cache::ViewCache;
 pub use coordinated::{CoordinatedParams, first_breach};
-pub use search::SearchParams;
-pub use single::LowLevel;
 pub use evaluate::{Evaluation, Trajectory, evaluate};
 pub use formation::Formation;
 pub use lattice::{Action, Lattice, State, distinct_views};
+pub use search::SearchParams;
+pub use single::LowLevel;
 
 use std::time::Instant;
 
@@ -94,6 +94,10 @@ pub struct PlanSettings {
     /// plan with other drones' images); plans are still scored with each
     /// drone's own camera. For measuring that behaviour, not for use.
     pub reference_shared_cache: bool,
+    /// The view search's parameters (planners `view-search`, `coordinated-search`).
+    pub search: SearchParams,
+    /// Most constraint-tree nodes the coordinated planners expand.
+    pub coordinated_nodes: usize,
 }
 
 impl PlanSettings {
@@ -176,15 +180,22 @@ pub fn run(world: &World, settings: &PlanSettings, progress: &mut dyn FnMut(f64)
             let search = LowLevel::ViewSearch(settings.search);
             let states = match kind {
                 PlannerKind::Coordinated | PlannerKind::CoordinatedSearch => {
-                    let low_level =
-                        if kind == PlannerKind::Coordinated { LowLevel::ValueIteration } else { search };
+                    let low_level = if kind == PlannerKind::Coordinated { LowLevel::ValueIteration } else { search };
                     let params = CoordinatedParams { low_level, max_nodes: settings.coordinated_nodes };
                     coordinated::plan(world, &cache, settings.bonuses, &params, progress)?.map(|(s, _)| s)
                 }
                 _ => {
                     let constraints = kind != PlannerKind::SequentialUnconstrained;
                     let low_level = if kind == PlannerKind::ViewSearch { search } else { LowLevel::ValueIteration };
-                    sequential::plan(world, &cache, constraints, settings.iterations, settings.bonuses, &low_level, progress)?
+                    sequential::plan(
+                        world,
+                        &cache,
+                        constraints,
+                        settings.iterations,
+                        settings.bonuses,
+                        &low_level,
+                        progress,
+                    )?
                 }
             };
             let Some(states) = states else {

@@ -136,7 +136,13 @@ pub fn plan(ctx: &Context, d: usize, params: &SearchParams) -> Result<SinglePlan
             }
             labels.insert(
                 n,
-                Label { key, gain: label.gain + g, value: label.value + g + bonus, parent: Some(node.state), processed: false },
+                Label {
+                    key,
+                    gain: label.gain + g,
+                    value: label.value + g + bonus,
+                    parent: Some(node.state),
+                    processed: false,
+                },
             );
             order += 1;
             heap.push(Node { key, order, state: n });
