@@ -1,11 +1,13 @@
 //! Sequential planning time on the corpus scenarios at their YAML start
-//! poses (the goals: <= 1 s Split and Corridor, <= 2 s Large).
-//! `cargo bench --bench plan`.
+//! poses (the goals: <= 1 s Split and Corridor, <= 2 s Large), and
+//! the coordinated planner and the view search on the bundled corridor-8 and
+//! bottleneck scenarios (goals: coordinated <= 10 s, view search <= 50 ms on
+//! the corridor). `cargo bench --bench plan`.
 
 use std::path::PathBuf;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use vp4d::plan::PlanSettings;
+use vp4d::plan::{PlanSettings, PlannerKind};
 
 fn bench(c: &mut Criterion) {
     let dir = std::env::var_os("VP4D_CORPUS")
@@ -18,6 +20,21 @@ fn bench(c: &mut Criterion) {
         let s = vp4d::Scenario::load(dir.join(exp).join("seq.yaml")).expect("corpus scenario");
         let settings = PlanSettings::for_scenario(&s);
         group.bench_function(exp, |b| b.iter(|| vp4d::plan::run(&s.world, &settings, &mut |_| true).unwrap()));
+    }
+    group.finish();
+    let mut group = c.benchmark_group("coordinated plan");
+    group.sample_size(10);
+    for name in ["corridor-8", "bottleneck"] {
+        let file = format!("{}/examples/scenarios/{name}.yaml", env!("CARGO_MANIFEST_DIR"));
+        let s = vp4d::Scenario::load(file).expect("bundled scenario");
+        for kind in [PlannerKind::Coordinated, PlannerKind::CoordinatedSearch, PlannerKind::ViewSearch] {
+            let mut settings = PlanSettings::for_scenario(&s);
+            settings.planner = kind;
+            settings.coverage.backend = vp4d::coverage::Backend::Cpu;
+            group.bench_function(format!("{name}/{}", kind.name()), |b| {
+                b.iter(|| vp4d::plan::run(&s.world, &settings, &mut |_| true).unwrap())
+            });
+        }
     }
     group.finish();
 }

@@ -84,6 +84,21 @@
 #define VP4D_PLANNER_FROM_FILE 3
 
 /**
+ * Coordinated (CBS-style) planning, value iteration per drone: no breaches.
+ */
+#define VP4D_PLANNER_COORDINATED 4
+
+/**
+ * Coordinated planning with the best-first view search per drone (fast).
+ */
+#define VP4D_PLANNER_COORDINATED_SEARCH 5
+
+/**
+ * Sequential greedy with inter-robot constraints, view search per drone.
+ */
+#define VP4D_PLANNER_VIEW_SEARCH 6
+
+/**
  * Major version of this header (checked against Cargo.toml by the tests).
  */
 #define VP4D_VERSION_MAJOR 0

@@ -211,6 +211,7 @@ class Scenario:
         self.name, self.comment, self.map, self.steps = name, comment, m, steps
         self.source = source  # ("heights",) | ("csv", layout) | ("npy",)
         self.actors, self.drones = [], []
+        self.render_scale = None  # the file's default render scale, if not 1
 
     def actor(self, name, shape, traj):
         assert len(traj) == self.steps, (name, len(traj))
@@ -389,6 +390,28 @@ def corridor():
     return sc, True
 
 
+def corridor8():
+    m = Map(30, 30)
+    for i in range(6, 26):
+        # Two-cell-thick 7 - 8 m walls around a 1 m wide corridor (y 14..15).
+        m.rect(i, i + 1, 12, 14, 7.0 + (i % 2))
+        m.rect(i, i + 1, 15, 17, 7.0 + ((i + 1) % 2))
+    sc = Scenario("corridor-8", [
+        "Corridor for the ego-centric test of thesis 3.10.1 (Figure 3.13, Table",
+        "3.3): 8 steps, 2 drones, 2 actors walking one behind the other into a",
+        "1 m wide corridor between 7 - 8 m walls. The drones start outside and",
+        "can only follow in single file inside it: a greedy drone that takes",
+        "the best cell behind the actors leaves the other a worse one. Rendered",
+        "at 400 x 300 (render_scale 0.1), as the thesis's experiments are.",
+    ], m, 8, ("heights",))
+    sc.render_scale = 0.1
+    sc.actor("leader", BOX, walk([(6.5, 14.5), (29.0, 14.5)], 1.3, sc.steps))
+    sc.actor("follower", CYL, walk([(4.5, 14.5), (29.0, 14.5)], 1.3, sc.steps))
+    sc.drone("d0", 2.5, 13.5, look_at=(6.0, 14.5))
+    sc.drone("d1", 1.5, 15.5, look_at=(6.0, 14.5))
+    return sc, True
+
+
 def forest():
     paths = [
         ("ranger", CYL, [(1.0, 8.0), (6.0, 5.5), (11.0, 9.0), (16.0, 6.5), (21.0, 10.5), (27.0, 12.0)], 1.1),
@@ -550,6 +573,10 @@ def to_yaml(sc):
         "time:",
         f"  horizon: {sc.steps}",
         f"  step: {num(STEP)}",
+    ]
+    if sc.render_scale is not None:
+        out.append(f"render_scale: {num(sc.render_scale)}")
+    out += [
         "height_map:",
         f"  cell_size: {num(hm['cell_size'])}",
         f"  origin: {flow(hm['origin'])}",
@@ -679,7 +706,7 @@ def to_toml(sc):
 def main():
     only_check = "--check" in sys.argv[1:]
     outputs = {}
-    for make in (split, large, merge, corridor, forest, bottleneck, tiny):
+    for make in (split, large, merge, corridor, corridor8, forest, bottleneck, tiny):
         sc, collision = make()
         check(sc, collision)
         print(draw(sc), end="\n\n")

@@ -22,6 +22,12 @@ pub const VP4D_PLANNER_SEQUENTIAL_UNCONSTRAINED: u32 = 1;
 pub const VP4D_PLANNER_FORMATION: u32 = 2;
 /// What the scenario file asks for.
 pub const VP4D_PLANNER_FROM_FILE: u32 = 3;
+/// Coordinated (CBS-style) planning, value iteration per drone: no breaches.
+pub const VP4D_PLANNER_COORDINATED: u32 = 4;
+/// Coordinated planning with the best-first view search per drone (fast).
+pub const VP4D_PLANNER_COORDINATED_SEARCH: u32 = 5;
+/// Sequential greedy with inter-robot constraints, view search per drone.
+pub const VP4D_PLANNER_VIEW_SEARCH: u32 = 6;
 
 /// Progress callback: `fraction` in [0, 1]; return 0 to cancel, non-zero to
 /// go on. Called on the thread that called `vp4d_plan_run`.
@@ -155,6 +161,9 @@ pub unsafe extern "C" fn vp4d_plan_run(
             VP4D_PLANNER_SEQUENTIAL_UNCONSTRAINED => PlannerKind::SequentialUnconstrained,
             VP4D_PLANNER_FORMATION => PlannerKind::Formation,
             VP4D_PLANNER_FROM_FILE => settings.planner,
+            VP4D_PLANNER_COORDINATED => PlannerKind::Coordinated,
+            VP4D_PLANNER_COORDINATED_SEARCH => PlannerKind::CoordinatedSearch,
+            VP4D_PLANNER_VIEW_SEARCH => PlannerKind::ViewSearch,
             other => return Err(invalid(format!("desc.planner = {other}: expected a VP4D_PLANNER_* value"))),
         };
         if d.iterations > 0 {

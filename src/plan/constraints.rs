@@ -10,6 +10,9 @@ use parry3d::shape::Cuboid;
 use super::lattice::State;
 use crate::world::World;
 
+/// A lattice cell `(i, j)`.
+type Cell = (u16, u16);
+
 /// The cells of other drones' plans, per step.
 #[derive(Debug, Clone, Default)]
 pub struct Occupancy {
@@ -20,7 +23,7 @@ pub struct Occupancy {
     /// Cells forbidden at one step: `(t, cell)` (coordinated planning).
     cells: Vec<(u32, (u16, u16))>,
     /// Moves forbidden between `t` and `t + 1`: `(t, from, to)`.
-    moves: Vec<(u32, (u16, u16), (u16, u16))>,
+    moves: Vec<(u32, Cell, Cell)>,
 }
 
 impl Occupancy {

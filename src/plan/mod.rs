@@ -71,6 +71,10 @@ impl PlannerKind {
         }
     }
 
+    /// What a bad planner name is told.
+    pub const EXPECTED: &'static str =
+        "expected sequential, sequential-unconstrained, formation, coordinated, coordinated-search or view-search";
+
     /// The kind of a CLI / JSON name.
     pub fn from_name(name: &str) -> Option<PlannerKind> {
         PlannerKind::ALL.into_iter().find(|k| k.name() == name)

@@ -326,6 +326,14 @@ static void test_plan(const char *path, FILE *out) {
     desc.user = NULL;
     desc.planner = 42;
     EXPECT(vp4d_plan_run(w, &desc, &p), VP4D_STATUS_INVALID_ARGUMENT);
+    /* The coordinated planner with the view search: no breaches. */
+    desc.planner = VP4D_PLANNER_COORDINATED_SEARCH;
+    EXPECT(vp4d_plan_run(w, &desc, &p), VP4D_STATUS_OK);
+    summary.struct_size = sizeof summary;
+    EXPECT(vp4d_plan_summary(p, &summary), VP4D_STATUS_OK);
+    CHECK(summary.drones == 4 && summary.collisions == 0 && summary.mean_view_reward > 0.0);
+    vp4d_plan_free(p);
+    p = NULL;
     desc.planner = VP4D_PLANNER_SEQUENTIAL;
     desc.threads = 2;
     EXPECT(vp4d_plan_run(NULL, &desc, &p), VP4D_STATUS_NULL_ARGUMENT);

@@ -120,9 +120,8 @@ pub fn gpu(file: &Path, scale: Option<f64>, batches: &str, seconds: f64, with_cp
 /// Planning time per scenario: mean and best of `runs`, views rendered, peak memory.
 pub fn plan(files: &[std::path::PathBuf], planner: &str, runs: usize, threads: Option<usize>) -> vp4d::Result<()> {
     use vp4d::plan::{PlanSettings, PlannerKind};
-    let kind = PlannerKind::from_name(planner).ok_or_else(|| {
-        vp4d::Error::invalid("--planner", planner, "expected sequential, sequential-unconstrained or formation")
-    })?;
+    let kind = PlannerKind::from_name(planner)
+        .ok_or_else(|| vp4d::Error::invalid("--planner", planner, PlannerKind::EXPECTED))?;
     println!(
         "{:<16} {:>7} {:>8} {:>8} {:>10} {:>10} {:>12} {:>10}",
         "scenario", "drones", "steps", "views", "mean s", "best s", "reward/drone", "peak MB"

@@ -47,11 +47,17 @@ enum Command {
     Evaluate(plan::EvaluateArgs),
     /// Reproduce a table of the thesis on the GreedyPerspectives corpus.
     Reproduce {
-        /// Which table: table-3.2.
+        /// Which table: table-3.2 (the corpus) or table-3.3 (bundled scenarios).
         table: String,
-        /// The corpus folder (holding split/, large/, merge/, corridor/, forest/).
+        /// The corpus folder (holding split/, large/, merge/, corridor/, forest/); table-3.2.
         #[arg(long)]
-        corpus: PathBuf,
+        corpus: Option<PathBuf>,
+        /// Scenarios of table-3.3.
+        #[arg(long, num_args = 1.., default_values = ["examples/scenarios/corridor-8.yaml", "examples/scenarios/bottleneck.yaml"])]
+        scenario: Vec<PathBuf>,
+        /// Render scale of table-3.3 (default: each world's).
+        #[arg(long)]
+        render_scale: Option<f64>,
         /// Start configurations per scenario (the paper uses 10).
         #[arg(long, default_value_t = 10)]
         configs: usize,
@@ -79,7 +85,7 @@ enum BenchWhat {
     Plan {
         /// Scenario files.
         files: Vec<PathBuf>,
-        /// sequential | sequential-unconstrained | formation.
+        /// sequential | sequential-unconstrained | formation | coordinated | coordinated-search | view-search.
         #[arg(long, default_value = "sequential")]
         planner: String,
         /// Runs per file (the best is reported with the mean).
@@ -158,9 +164,15 @@ fn run(command: Command) -> vp4d::Result<()> {
         Command::Query(args) => query::run(&args),
         Command::Plan(args) => plan::plan(&args),
         Command::Evaluate(args) => plan::evaluate(&args),
-        Command::Reproduce { table, corpus, configs } => match table.as_str() {
-            "table-3.2" => plan::table_3_2(&corpus, configs),
-            other => Err(vp4d::Error::invalid("table", other, "expected table-3.2")),
+        Command::Reproduce { table, corpus, configs, scenario, render_scale } => match table.as_str() {
+            "table-3.2" => match corpus {
+                Some(c) => plan::table_3_2(&c, configs),
+                None => {
+                    Err(vp4d::Error::invalid("--corpus", "missing", "table-3.2 reads the GreedyPerspectives corpus"))
+                }
+            },
+            "table-3.3" => plan::table_3_3(&scenario, render_scale),
+            other => Err(vp4d::Error::invalid("table", other, "expected table-3.2 or table-3.3")),
         },
         Command::Bench { what: BenchWhat::Plan { files, planner, runs, threads } } => {
             bench::plan(&files, &planner, runs, threads)

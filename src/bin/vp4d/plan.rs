@@ -14,7 +14,8 @@ use vp4d::world::{DronePose, World};
 pub struct PlanArgs {
     /// Scenario file.
     file: PathBuf,
-    /// sequential | sequential-unconstrained | formation (default: what the file asks for).
+    /// sequential | sequential-unconstrained | formation | coordinated | coordinated-search | view-search
+    /// (default: what the file asks for).
     #[arg(long)]
     planner: Option<String>,
     /// Rounds of sequential planning (> 1: round robin; default: the file's).
@@ -60,9 +61,8 @@ fn write_json(out: &Path, text: &str) -> vp4d::Result<()> {
 fn settings_for(s: &Scenario, a: &PlanArgs) -> vp4d::Result<PlanSettings> {
     let mut settings = PlanSettings::for_scenario(s);
     if let Some(p) = &a.planner {
-        settings.planner = PlannerKind::from_name(p).ok_or_else(|| {
-            vp4d::Error::invalid("--planner", p, "expected sequential, sequential-unconstrained or formation")
-        })?;
+        settings.planner =
+            PlannerKind::from_name(p).ok_or_else(|| vp4d::Error::invalid("--planner", p, PlannerKind::EXPECTED))?;
     }
     if let Some(k) = a.iterations {
         if k == 0 {
@@ -301,4 +301,54 @@ fn mean_std(v: &[f64]) -> (f64, f64) {
     let m = v.iter().sum::<f64>() / n;
     let var = v.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / n;
     (m, var.sqrt())
+}
+
+/// `vp4d reproduce table-3.3`: sequential planning with value iteration, the
+/// coordinated planner with value iteration and with the view search, and
+/// the unconstrained upper reference, on scenarios where the inter-robot
+/// constraints bind (thesis 3.10.1, Table 3.3, Figures 3.13-3.15).
+pub fn table_3_3(files: &[PathBuf], render_scale: Option<f64>) -> vp4d::Result<()> {
+    let paper = [
+        ("Sequential w/ Value Itr.", 4127.0, 482.0),
+        ("Coordinated w/ Value Itr.", 4662.0, 3981.0),
+        ("Coordinated w/ View Search", 3922.0, 2.7),
+    ];
+    let methods = [
+        (PlannerKind::Sequential, "sequential + value iteration"),
+        (PlannerKind::Coordinated, "coordinated + value iteration"),
+        (PlannerKind::CoordinatedSearch, "coordinated + view search"),
+        (PlannerKind::SequentialUnconstrained, "no inter-robot constraints"),
+    ];
+    println!("Table 3.3 (reward = view reward summed over the horizon, all drones; the paper's is 'scaled')");
+    println!("paper, corridor: {}", paper.map(|(m, r, t)| format!("{m} {r:.0} in {t} s")).join("; "));
+    for file in files {
+        let s = Scenario::load(file)?;
+        println!();
+        println!(
+            "{} ({} steps, {} drones, {} actors)",
+            s.world.name(),
+            s.world.time().horizon,
+            s.world.drones().len(),
+            s.world.actors().len()
+        );
+        println!("{:<30} {:>10} {:>9} {:>9} {:>8}  reward per step", "method", "reward", "time/s", "views", "breach");
+        for (kind, label) in methods {
+            let mut settings = PlanSettings::for_scenario(&s);
+            settings.planner = kind;
+            settings.coverage.render_scale = render_scale.or(settings.coverage.render_scale);
+            let p = run_plan(&s.world, &settings)?;
+            let e = &p.evaluation;
+            let steps: Vec<String> = e.view_reward_per_step.iter().map(|r| format!("{r:.0}")).collect();
+            println!(
+                "{:<30} {:>10.0} {:>9.3} {:>9} {:>8}  {}",
+                label,
+                e.view_reward_per_step.iter().sum::<f64>(),
+                p.wall_seconds,
+                p.views_rendered,
+                e.conflict_events,
+                steps.join(" ")
+            );
+        }
+    }
+    Ok(())
 }
