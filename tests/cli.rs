@@ -260,3 +260,26 @@ fn plan_rejects_bad_arguments_in_one_line() {
         assert!(err.contains(needle) && err.trim_end().lines().count() == 1, "{args:?}: {err}");
     }
 }
+
+#[test]
+fn reproduce_table_3_3_prints_every_method_and_breaches() {
+    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/scenarios/corridor-8.yaml");
+    let out = vp4d(&["reproduce", "table-3.3", "--scenario", file, "--render-scale", "0.05"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    let row = |label: &str| -> Vec<String> {
+        let line = stdout.lines().find(|l| l.starts_with(label)).unwrap_or_else(|| panic!("{label}:\n{stdout}"));
+        line[label.len()..].split_whitespace().map(str::to_string).collect()
+    };
+    for label in ["sequential + value iteration", "coordinated + value iteration", "coordinated + view search"] {
+        let r = row(label);
+        // reward, time, views, breaches, then one reward per step (8 steps).
+        assert_eq!(r.len(), 4 + 8, "{label}: {r:?}");
+        assert_eq!(r[3], "0", "{label}: breaches");
+        assert!(r[0].parse::<f64>().unwrap() > 0.0);
+    }
+    assert!(row("no inter-robot constraints")[0].parse::<f64>().unwrap() > 0.0);
+    let bad = vp4d(&["reproduce", "table-3.2"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(text(&bad.stderr).contains("--corpus"), "{}", text(&bad.stderr));
+}

@@ -18,6 +18,8 @@ const EXPECTED: &[(&str, usize, usize, usize, bool)] = &[
     ("large", 18, 6, 10, false),
     ("merge", 4, 2, 17, true),
     ("corridor", 2, 2, 17, true),
+    // The ego-centric corridor of thesis 3.10.1 (Table 3.3): 8 steps, 2 drones, 2 actors.
+    ("corridor-8", 2, 2, 8, true),
     ("forest", 2, 3, 20, true),
     ("bottleneck", 4, 4, 11, true),
     ("tiny", 1, 1, 6, true),
