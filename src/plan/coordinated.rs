@@ -7,12 +7,12 @@
 //! (or that move) and re-plans it against the others' pixels. The first
 //! conflict-free node popped is the plan.
 
-use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
 use super::cache::ViewCache;
 use super::constraints::Occupancy;
 use super::lattice::State;
+use super::search::Ranked;
 use super::single::{Context, LowLevel};
 use crate::error::{Error, Result};
 use crate::objective::{Bonuses, CoverageLedger};
@@ -75,31 +75,12 @@ pub fn first_breach(world: &World, paths: &[Vec<State>]) -> Option<Breach> {
     None
 }
 
+/// A constraint-tree node; its rank is the objective.
 #[derive(Debug, Clone)]
 struct Node {
     paths: Vec<Vec<State>>,
     constraints: Vec<Occupancy>,
     ledger: CoverageLedger,
-    /// The objective: view reward summed over the horizon.
-    g: f64,
-    order: u64,
-}
-
-impl PartialEq for Node {
-    fn eq(&self, other: &Self) -> bool {
-        self.cmp(other) == Ordering::Equal
-    }
-}
-impl Eq for Node {}
-impl PartialOrd for Node {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
-}
-impl Ord for Node {
-    fn cmp(&self, other: &Self) -> Ordering {
-        self.g.total_cmp(&other.g).then_with(|| other.order.cmp(&self.order))
-    }
 }
 
 fn objective(ledger: &CoverageLedger) -> f64 {
@@ -142,9 +123,10 @@ pub fn plan(
     }
     let mut order = 0u64;
     let mut open = BinaryHeap::new();
-    open.push(Node { g: objective(&ledger), paths, constraints: vec![Occupancy::new(); n], ledger, order });
+    let g = objective(&ledger);
+    open.push(Ranked { key: g, order, item: Node { paths, constraints: vec![Occupancy::new(); n], ledger } });
     stats.created = 1;
-    while let Some(node) = open.pop() {
+    while let Some(Ranked { item: node, .. }) = open.pop() {
         let Some(breach) = first_breach(world, &node.paths) else {
             progress(1.0);
             return Ok(Some((node.paths, stats)));
@@ -189,7 +171,7 @@ pub fn plan(
             paths[who] = p.states;
             order += 1;
             stats.created += 1;
-            open.push(Node { g: objective(&ledger), paths, constraints, ledger, order });
+            open.push(Ranked { key: objective(&ledger), order, item: Node { paths, constraints, ledger } });
         }
     }
     Err(Error::infeasible(

@@ -38,26 +38,28 @@ impl Default for SearchParams {
     }
 }
 
-#[derive(Debug, Clone, Copy)]
-struct Node {
-    key: f64,
-    /// Insertion order: ties go to the earlier node (deterministic).
-    order: u64,
-    state: State,
+/// A heap entry ordered by `key`, largest first, ties to the earlier
+/// `order` (so heaps pop deterministically). Shared with the coordinated
+/// planner's constraint tree.
+#[derive(Debug, Clone)]
+pub(crate) struct Ranked<T> {
+    pub key: f64,
+    pub order: u64,
+    pub item: T,
 }
 
-impl PartialEq for Node {
+impl<T> PartialEq for Ranked<T> {
     fn eq(&self, other: &Self) -> bool {
         self.cmp(other) == Ordering::Equal
     }
 }
-impl Eq for Node {}
-impl PartialOrd for Node {
+impl<T> Eq for Ranked<T> {}
+impl<T> PartialOrd for Ranked<T> {
     fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
         Some(self.cmp(other))
     }
 }
-impl Ord for Node {
+impl<T> Ord for Ranked<T> {
     fn cmp(&self, other: &Self) -> Ordering {
         self.key.total_cmp(&other.key).then_with(|| other.order.cmp(&self.order))
     }
@@ -95,33 +97,33 @@ pub fn plan(ctx: &Context, d: usize, params: &SearchParams) -> Result<SinglePlan
     labels.insert(start, Label { key: g0 - params.allowance, gain: g0, value: g0, parent: None, processed: false });
     let mut heap = BinaryHeap::new();
     let mut order = 0u64;
-    heap.push(Node { key: g0 - params.allowance, order, state: start });
+    heap.push(Ranked { key: g0 - params.allowance, order, item: start });
     let mut expanded = 0usize;
     let mut best_partial = start;
     let goal = loop {
         let Some(node) = heap.pop() else {
             return Err(Error::infeasible(format!("drones[{d}]"), "no feasible trajectory over the whole horizon"));
         };
-        let label = labels[&node.state];
+        let label = labels[&node.item];
         if label.processed || node.key < label.key {
             continue; // a stale heap entry
         }
-        if node.state.t as usize + 1 == horizon {
-            break node.state;
+        if node.item.t as usize + 1 == horizon {
+            break node.item;
         }
-        labels.get_mut(&node.state).expect("labelled").processed = true;
-        if (node.state.t, label.key) > (best_partial.t, labels[&best_partial].key) {
-            best_partial = node.state;
+        labels.get_mut(&node.item).expect("labelled").processed = true;
+        if (node.item.t, label.key) > (best_partial.t, labels[&best_partial].key) {
+            best_partial = node.item;
         }
         expanded += 1;
         if params.budget.is_some_and(|b| expanded > b) {
             return complete_greedily(ctx, d, &lattice, &free, &actions, &labels, best_partial, &gain_of);
         }
-        let t = node.state.t as i32;
+        let t = node.item.t as i32;
         let weight = params.discount.powi(t + 1);
         let mut next: Vec<(State, Action)> = Vec::new();
         for &a in &actions {
-            if let Some(n) = allowed_step(ctx, &lattice, &free, node.state, a) {
+            if let Some(n) = allowed_step(ctx, &lattice, &free, node.item, a) {
                 next.push((n, a));
             }
         }
@@ -140,12 +142,12 @@ pub fn plan(ctx: &Context, d: usize, params: &SearchParams) -> Result<SinglePlan
                     key,
                     gain: label.gain + g,
                     value: label.value + g + bonus,
-                    parent: Some(node.state),
+                    parent: Some(node.item),
                     processed: false,
                 },
             );
             order += 1;
-            heap.push(Node { key, order, state: n });
+            heap.push(Ranked { key, order, item: n });
         }
     };
     Ok(backtrack(&labels, goal))
