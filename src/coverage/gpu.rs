@@ -608,13 +608,7 @@ impl GpuBackend {
             contents: &cams,
             usage: wgpu::BufferUsages::STORAGE,
         });
-        let count_bytes = (views.len() * faces * 4) as u64;
-        let totals = d.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("counts"),
-            size: count_bytes,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-            mapped_at_creation: false,
-        });
+        let (totals, count_bytes) = self.counts_buffer(views.len());
         let rounds = views.len().div_ceil(per_round);
         let mut params = vec![0u8; rounds * PARAMS_STRIDE as usize];
         for r in 0..rounds {
@@ -834,13 +828,7 @@ impl GpuBackend {
             params.extend_from_slice(&c.to_le_bytes());
         }
         let params = buffer("footprint params", &params, wgpu::BufferUsages::UNIFORM);
-        let count_bytes = (views.len() * faces * 4) as u64;
-        let totals = d.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("counts"),
-            size: count_bytes,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-            mapped_at_creation: false,
-        });
+        let (totals, count_bytes) = self.counts_buffer(views.len());
         let group = d.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("footprint"),
             layout: &ctx.footprint_layout,
@@ -863,6 +851,18 @@ impl GpuBackend {
             pass.dispatch_workgroups(n_tiles.min(ROW), n_tiles.div_ceil(ROW), 1);
         }
         self.read_back(enc, &totals, count_bytes, counts, (validation, memory))
+    }
+
+    /// The zeroed per-view, per-face counts of a batch of `n` views, and its size.
+    fn counts_buffer(&self, n: usize) -> (wgpu::Buffer, u64) {
+        let bytes = (n * self.scene.face_count * 4) as u64;
+        let buffer = self.ctx.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("counts"),
+            size: bytes,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        });
+        (buffer, bytes)
     }
 
     /// Copies `totals` out, submits `enc`, waits, checks the error scopes
