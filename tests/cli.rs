@@ -6,8 +6,10 @@ use std::process::{Command, Output};
 
 use common::corpus_dir;
 
+/// Runs the program off the GPU (`auto` then never loads a Vulkan driver,
+/// whose loader may print to stderr, which these tests read).
 fn vp4d(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_vp4d")).args(args).output().expect("run vp4d")
+    Command::new(env!("CARGO_BIN_EXE_vp4d")).args(args).env("VP4D_GPU", "off").output().expect("run vp4d")
 }
 
 fn text(b: &[u8]) -> String {

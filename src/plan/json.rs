@@ -40,11 +40,62 @@ pub struct TrajectoryJson {
     pub poses: Vec<PoseJson>,
 }
 
+/// The world a plan was made on, in brief.
+#[derive(Serialize)]
+struct WorldJson<'a> {
+    name: &'a str,
+    profile: &'static str,
+    /// Cells along x and y, cell size (m), origin (m).
+    map: MapJson,
+    horizon: usize,
+    /// Seconds per step.
+    step: f64,
+    actors: usize,
+    drones: usize,
+}
+
+#[derive(Serialize)]
+struct MapJson {
+    nx: usize,
+    ny: usize,
+    cell_size: f64,
+    origin: [f64; 2],
+}
+
+/// The settings a plan was made with.
+#[derive(Serialize)]
+struct SettingsJson {
+    planner: &'static str,
+    iterations: u32,
+    /// `null`: the world's default.
+    render_scale: Option<f64>,
+    backend: &'static str,
+    bonuses: BonusesJson,
+    search: SearchJson,
+    coordinated_nodes: usize,
+}
+
+#[derive(Serialize)]
+struct BonusesJson {
+    stay: f64,
+    keep_heading: f64,
+    stationary: f64,
+}
+
+#[derive(Serialize)]
+struct SearchJson {
+    discount: f64,
+    allowance: f64,
+    budget: Option<usize>,
+}
+
 #[derive(Serialize)]
 struct PlanJson<'a> {
     schema: &'static str,
     scenario: &'a str,
     planner: &'static str,
+    world: WorldJson<'a>,
+    settings: SettingsJson,
     view_reward_per_step: &'a [f64],
     mean_view_reward: f64,
     mean_view_reward_per_drone: f64,
@@ -87,6 +138,47 @@ pub fn plan_json(world: &World, p: &Plan) -> String {
         schema: PLAN_SCHEMA,
         scenario: world.name(),
         planner: p.planner.name(),
+        world: WorldJson {
+            name: world.name(),
+            profile: match world.profile() {
+                crate::world::Profile::Native => "native",
+                crate::world::Profile::GreedyPerspectives => "greedy-perspectives",
+            },
+            map: MapJson {
+                nx: world.map().nx(),
+                ny: world.map().ny(),
+                cell_size: world.map().cell_size(),
+                origin: [world.map().origin().x, world.map().origin().y],
+            },
+            horizon: world.time().horizon,
+            step: world.time().step,
+            actors: world.actors().len(),
+            drones: world.drones().len(),
+        },
+        settings: {
+            let st = &p.settings;
+            SettingsJson {
+                planner: st.planner.name(),
+                iterations: st.iterations,
+                render_scale: st.coverage.render_scale,
+                backend: match st.coverage.backend {
+                    crate::coverage::Backend::Auto => "auto",
+                    crate::coverage::Backend::Cpu => "cpu",
+                    crate::coverage::Backend::Gpu => "gpu",
+                },
+                bonuses: BonusesJson {
+                    stay: st.bonuses.stay,
+                    keep_heading: st.bonuses.keep_heading,
+                    stationary: st.bonuses.stationary,
+                },
+                search: SearchJson {
+                    discount: st.search.discount,
+                    allowance: st.search.allowance,
+                    budget: st.search.budget,
+                },
+                coordinated_nodes: st.coordinated_nodes,
+            }
+        },
         view_reward_per_step: &e.view_reward_per_step,
         mean_view_reward: e.mean_view_reward,
         mean_view_reward_per_drone: e.mean_view_reward_per_drone,

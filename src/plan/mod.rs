@@ -162,6 +162,8 @@ pub struct Plan {
     pub wall_seconds: f64,
     /// Distinct views rendered.
     pub views_rendered: u64,
+    /// The settings it was made with.
+    pub settings: PlanSettings,
 }
 
 /// Plans `world`. `progress(fraction)` is called along the way; returning
@@ -229,5 +231,6 @@ pub fn run(world: &World, settings: &PlanSettings, progress: &mut dyn FnMut(f64)
         evaluation,
         wall_seconds: start.elapsed().as_secs_f64(),
         views_rendered: rendered,
+        settings: settings.clone(),
     }))
 }

@@ -9,6 +9,7 @@ use clap::{Parser, Subcommand};
 use vp4d::Scenario;
 
 mod bench;
+mod pictures;
 mod plan;
 mod query;
 mod summary;
@@ -41,8 +42,10 @@ enum Command {
     },
     /// The first-person view of a drone: pixels and PPA per actor face, and an id-coloured picture.
     Query(query::QueryArgs),
-    /// Plan the drones' trajectories (sequential greedy or the formation baseline).
+    /// Plan the drones' trajectories; with --out, write plan.json, trajectories.csv and pictures.
     Plan(plan::PlanArgs),
+    /// Re-draw the pictures of a saved plan (topdown.png, views.png, reward.png).
+    Render(plan::RenderArgs),
     /// Score given trajectories with the objective.
     Evaluate(plan::EvaluateArgs),
     /// Reproduce a table of the thesis on the GreedyPerspectives corpus.
@@ -163,6 +166,7 @@ fn run(command: Command) -> vp4d::Result<()> {
         }
         Command::Query(args) => query::run(&args),
         Command::Plan(args) => plan::plan(&args),
+        Command::Render(args) => plan::render(&args),
         Command::Evaluate(args) => plan::evaluate(&args),
         Command::Reproduce { table, corpus, configs, scenario, render_scale } => match table.as_str() {
             "table-3.2" => match corpus {

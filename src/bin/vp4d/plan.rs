@@ -47,6 +47,49 @@ pub struct PlanArgs {
     /// Write the plan as JSON here (`-` for standard output).
     #[arg(long, value_name = "OUT")]
     json: Option<PathBuf>,
+    /// Write plan.json, trajectories.csv, topdown.png, views.png and reward.png into this folder.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Also plan with these planners (comma-separated) and plot their rewards in reward.png.
+    #[arg(long, value_name = "PLANNERS", value_delimiter = ',')]
+    compare: Vec<String>,
+}
+
+#[derive(clap::Args)]
+pub struct RenderArgs {
+    /// Scenario file the plan was made on.
+    file: PathBuf,
+    /// The plan (plan.json as `plan --out` or `plan --json` writes it).
+    #[arg(long, value_name = "plan.json")]
+    plan: PathBuf,
+    /// Folder for topdown.png, views.png and reward.png.
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+}
+
+/// Makes `dir` (and its parents) or says why not.
+fn output_dir(dir: &Path) -> vp4d::Result<()> {
+    std::fs::create_dir_all(dir).map_err(|e| vp4d::Error::io(dir, e))?;
+    // Fail now, not after planning, when the folder is not writable.
+    let probe = dir.join(".vp4d-write-test");
+    std::fs::write(&probe, b"").map_err(|e| vp4d::Error::io(dir, e))?;
+    let _ = std::fs::remove_file(probe);
+    Ok(())
+}
+
+/// One row per drone and step: drone, t, time, x, y, z, yaw, pitch.
+fn trajectories_csv(world: &World, trs: &[Trajectory]) -> String {
+    let mut out = String::from("drone,t,time,x,y,z,yaw,pitch\n");
+    for tr in vp4d::plan::json::trajectories_json(world, trs) {
+        for p in tr.poses {
+            out += &format!("{},{},{},{},{},{},{},{}\n", tr.drone, p.t, p.time, p.x, p.y, p.z, p.yaw, p.pitch);
+        }
+    }
+    out
+}
+
+fn write_file(path: &Path, text: &str) -> vp4d::Result<()> {
+    std::fs::write(path, text).map_err(|e| vp4d::Error::io(path, e))
 }
 
 fn write_json(out: &Path, text: &str) -> vp4d::Result<()> {
@@ -107,6 +150,16 @@ pub fn plan(a: &PlanArgs) -> vp4d::Result<()> {
         s = s.with_gp_starts(csv, a.start_index)?;
     }
     let settings = settings_for(&s, a)?;
+    let compare = a
+        .compare
+        .iter()
+        .map(|name| {
+            PlannerKind::from_name(name).ok_or_else(|| vp4d::Error::invalid("--compare", name, PlannerKind::EXPECTED))
+        })
+        .collect::<vp4d::Result<Vec<_>>>()?;
+    if let Some(dir) = &a.out {
+        output_dir(dir)?;
+    }
     let p = run_plan(&s.world, &settings)?;
     let e = &p.evaluation;
     println!(
@@ -123,6 +176,41 @@ pub fn plan(a: &PlanArgs) -> vp4d::Result<()> {
     if let Some(out) = &a.json {
         write_json(out, &vp4d::plan::json::plan_json(&s.world, &p))?;
     }
+    if let Some(dir) = &a.out {
+        let mut series = vec![(p.planner.name().to_string(), e.view_reward_per_step.clone())];
+        for kind in compare.into_iter().filter(|&k| k != p.planner) {
+            let other = run_plan(&s.world, &PlanSettings { planner: kind, ..settings.clone() })?;
+            println!("  compared: {} mean view reward {:.1}", kind.name(), other.evaluation.mean_view_reward);
+            series.push((kind.name().to_string(), other.evaluation.view_reward_per_step));
+        }
+        write_file(&dir.join("plan.json"), &(vp4d::plan::json::plan_json(&s.world, &p) + "\n"))?;
+        write_file(&dir.join("trajectories.csv"), &trajectories_csv(&s.world, &p.trajectories))?;
+        crate::pictures::write_all(dir, &s.world, &p.trajectories, &series)?;
+        println!("wrote {}: plan.json, trajectories.csv, topdown.png, views.png, reward.png", dir.display());
+    }
+    Ok(())
+}
+
+/// The pictures of a saved plan, its rewards from the file.
+pub fn render(a: &RenderArgs) -> vp4d::Result<()> {
+    let s = Scenario::load(&a.file)?;
+    let trs = read_trajectories(&s.world, &a.plan)?;
+    let text = std::fs::read_to_string(&a.plan).map_err(|e| vp4d::Error::io(&a.plan, e))?;
+    let value: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| vp4d::Error::parse("plan", e.to_string()).in_file(&a.plan))?;
+    let name = value.get("planner").and_then(|v| v.as_str()).unwrap_or("plan").to_string();
+    let rewards: Vec<f64> = match value.get("view_reward_per_step") {
+        Some(v) => serde_json::from_value(v.clone())
+            .map_err(|e| vp4d::Error::parse("view_reward_per_step", e.to_string()).in_file(&a.plan))?,
+        // A bare trajectories file: score it.
+        None => {
+            vp4d::plan::evaluate(&s.world, &CoverageEngine::new(&s.world, Default::default())?, &trs)?
+                .view_reward_per_step
+        }
+    };
+    output_dir(&a.out)?;
+    crate::pictures::write_all(&a.out, &s.world, &trs, &[(name, rewards)])?;
+    println!("wrote {}: topdown.png, views.png, reward.png", a.out.display());
     Ok(())
 }
 
@@ -155,12 +243,12 @@ struct EvaluationJson<'a> {
     conflict_events: usize,
 }
 
-pub fn evaluate(a: &EvaluateArgs) -> vp4d::Result<()> {
-    let s = Scenario::load(&a.file)?;
-    let w = &s.world;
-    let text = std::fs::read_to_string(&a.trajectories).map_err(|e| vp4d::Error::io(&a.trajectories, e))?;
-    let file: TrajectoriesFile = serde_json::from_str(&text)
-        .map_err(|e| vp4d::Error::parse("trajectories", e.to_string()).in_file(&a.trajectories))?;
+/// The trajectories of a plan file (as `plan --json` writes it, or just its
+/// `trajectories` array), with the world's cameras.
+fn read_trajectories(w: &World, path: &Path) -> vp4d::Result<Vec<Trajectory>> {
+    let text = std::fs::read_to_string(path).map_err(|e| vp4d::Error::io(path, e))?;
+    let file: TrajectoriesFile =
+        serde_json::from_str(&text).map_err(|e| vp4d::Error::parse("trajectories", e.to_string()).in_file(path))?;
     let list = match file {
         TrajectoriesFile::Object { trajectories } | TrajectoriesFile::Array(trajectories) => trajectories,
     };
@@ -172,7 +260,7 @@ pub fn evaluate(a: &EvaluateArgs) -> vp4d::Result<()> {
                 tr.drone,
                 format!("the world has {} drones", w.drones().len()),
             )
-            .in_file(&a.trajectories));
+            .in_file(path));
         };
         let mut poses: Vec<(usize, DronePose)> =
             tr.poses.iter().map(|p| (p.t, DronePose::new(p.x, p.y, p.z, p.yaw))).collect();
@@ -183,7 +271,7 @@ pub fn evaluate(a: &EvaluateArgs) -> vp4d::Result<()> {
                 "t values",
                 "need one pose per step t = 0, 1, ...",
             )
-            .in_file(&a.trajectories));
+            .in_file(path));
         }
         trs.push(Trajectory {
             drone: tr.drone,
@@ -192,6 +280,13 @@ pub fn evaluate(a: &EvaluateArgs) -> vp4d::Result<()> {
             poses: poses.into_iter().map(|p| p.1).collect(),
         });
     }
+    Ok(trs)
+}
+
+pub fn evaluate(a: &EvaluateArgs) -> vp4d::Result<()> {
+    let s = Scenario::load(&a.file)?;
+    let w = &s.world;
+    let trs = read_trajectories(w, &a.trajectories)?;
     let engine = CoverageEngine::new(w, Default::default())?;
     let e: Evaluation = vp4d::plan::evaluate(w, &engine, &trs).map_err(|e| e.in_file(&a.trajectories))?;
     println!(
