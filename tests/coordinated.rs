@@ -4,6 +4,7 @@
 use glam::DVec2;
 use vp4d::coverage::{CoverageEngine, CoverageOptions};
 use vp4d::objective::{Bonuses, CoverageLedger};
+use vp4d::plan::conflict::BreachKind;
 use vp4d::plan::constraints::FreeSpace;
 use vp4d::plan::coordinated::{self, CoordinatedParams};
 use vp4d::plan::search::{self, SearchParams};
@@ -136,10 +137,10 @@ fn breaches_are_found_in_step_order() {
     let a = vec![s(0, 0, 0), s(1, 0, 1), s(2, 0, 2)];
     let b = vec![s(1, 0, 0), s(1, 0, 1), s(1, 0, 2)];
     let hit = first_breach(&w, &[a.clone(), b]).unwrap();
-    assert_eq!((hit.a, hit.b, hit.t, hit.swap), (0, 1, 1, false));
+    assert_eq!((hit.a, hit.b, hit.t, hit.kind), (0, 1, 1, BreachKind::AtStep));
     let swap = vec![s(1, 0, 0), s(0, 0, 1), s(0, 1, 2)];
     let hit = first_breach(&w, &[a.clone(), swap]).unwrap();
-    assert_eq!((hit.t, hit.swap), (0, true));
+    assert_eq!((hit.t, hit.kind), (0, BreachKind::Move));
     let apart = vec![s(2, 1, 0), s(3, 1, 1), s(4, 1, 2)];
     assert_eq!(first_breach(&w, &[a, apart]), None);
 }

@@ -305,6 +305,7 @@ pub unsafe extern "C" fn vp4d_evaluate(
                 camera: w.drones()[d].camera,
                 safety_radius: w.drones()[d].safety_radius,
                 poses: all[d * steps..(d + 1) * steps].iter().map(|p| DronePose::new(p.x, p.y, p.z, p.yaw)).collect(),
+                pitch: None,
             })
             .collect();
         let engine = CoverageEngine::new(w, Default::default())?;

@@ -2,66 +2,137 @@
 //! altitude, its safety radius against them (parry distance queries), the
 //! actors' safety radii, and the drones already planned.
 
-use glam::DVec2;
+use glam::{DVec2, DVec3};
 use parry3d::math::{Pose, Vector};
 use parry3d::query::PointQuery;
 use parry3d::shape::Cuboid;
 
+use super::conflict::{self, Grid, Place};
 use super::lattice::State;
 use crate::world::World;
 
 /// A lattice cell `(i, j)`.
 type Cell = (u16, u16);
 
-/// The cells of other drones' plans, per step.
+/// A drone already planned, as the one being planned must avoid it.
+#[derive(Debug, Clone)]
+struct Planned {
+    /// Place per step.
+    places: Vec<Place>,
+    /// Length of its move from step t to t + 1.
+    moves: Vec<f64>,
+    /// Its safety radius, metres.
+    radius: f64,
+}
+
+/// What a drone being planned must keep clear of: the drones planned before
+/// it (by the one conflict rule of [`super::conflict`]), cells blocked for
+/// the whole horizon, and the coordinated planner's per-step cell and move
+/// constraints.
 #[derive(Debug, Clone, Default)]
 pub struct Occupancy {
-    /// `paths[d][t]` = cell of planned drone `d` at step `t`.
-    paths: Vec<Vec<(u16, u16)>>,
-    /// Cells blocked at every step (the reference's start-cell rule).
-    always: Vec<(u16, u16)>,
-    /// Cells forbidden at one step: `(t, cell)` (coordinated planning).
-    cells: Vec<(u32, (u16, u16))>,
-    /// Moves forbidden between `t` and `t + 1`: `(t, from, to)`.
-    moves: Vec<(u32, Cell, Cell)>,
+    /// The map's grid (set once a planned drone is added).
+    grid: Option<Grid>,
+    /// The planning drone's own safety radius.
+    radius: f64,
+    /// Drones planned before.
+    planned: Vec<Planned>,
+    /// Cells blocked at every step (the reference's start-cell rule), as
+    /// [`cell_key`]s: planning scans these lists for every move, and plain
+    /// integers compare fastest.
+    always: Vec<u32>,
+    /// Cells forbidden at one step: `t << 32 | cell_key` (coordinated planning).
+    cells: Vec<u64>,
+    /// Moves forbidden between `t` and `t + 1`: `t << 64 | from << 32 | to`.
+    moves: Vec<u128>,
+}
+
+fn cell_key(c: Cell) -> u32 {
+    (c.0 as u32) << 16 | c.1 as u32
+}
+
+fn step_key(t: u32, c: Cell) -> u64 {
+    (t as u64) << 32 | cell_key(c) as u64
+}
+
+fn move_key(t: u32, from: Cell, to: Cell) -> u128 {
+    (t as u128) << 64 | (cell_key(from) as u128) << 32 | cell_key(to) as u128
 }
 
 impl Occupancy {
-    /// Nothing planned yet.
+    /// Nothing planned yet, no constraint.
     pub fn new() -> Occupancy {
         Occupancy::default()
     }
 
-    /// Adds a planned drone's cells.
-    pub fn add(&mut self, states: &[State]) {
-        self.paths.push(states.iter().map(|s| (s.i, s.j)).collect());
+    /// Nothing planned yet for drone `d` of `world` (its radius set for the
+    /// drones added later).
+    pub fn for_drone(world: &World, d: usize) -> Occupancy {
+        Occupancy { grid: Some(Grid::of(world.map())), radius: world.drones()[d].safety_radius, ..Occupancy::default() }
+    }
+
+    /// Adds planned drone `e`'s lattice path.
+    pub fn add(&mut self, world: &World, e: usize, states: &[State]) {
+        let lattice = super::lattice::Lattice::new(world, e);
+        self.grid.get_or_insert_with(|| Grid::of(world.map()));
+        let places: Vec<Place> = states
+            .iter()
+            .map(|&s| Place { p: conflict::position(&lattice.pose(s)), cell: Some((s.i as usize, s.j as usize)) })
+            .collect();
+        let moves = places.windows(2).map(|w| w[0].p.distance(w[1].p)).collect();
+        self.planned.push(Planned { places, moves, radius: world.drones()[e].safety_radius });
     }
 
     /// Blocks a cell for the whole horizon.
-    pub fn block_always(&mut self, cell: (u16, u16)) {
-        self.always.push(cell);
+    pub fn block_always(&mut self, cell: Cell) {
+        self.always.push(cell_key(cell));
     }
 
     /// Forbids `cell` at step `t`.
-    pub fn forbid_cell(&mut self, t: u32, cell: (u16, u16)) {
-        self.cells.push((t, cell));
+    pub fn forbid_cell(&mut self, t: u32, cell: Cell) {
+        self.cells.push(step_key(t, cell));
     }
 
     /// Forbids moving from `from` at step `t` to `to` at `t + 1`.
-    pub fn forbid_move(&mut self, t: u32, from: (u16, u16), to: (u16, u16)) {
-        self.moves.push((t, from, to));
+    pub fn forbid_move(&mut self, t: u32, from: Cell, to: Cell) {
+        self.moves.push(move_key(t, from, to));
     }
 
-    /// Whether moving from `from` (at t) to `to` (at t + 1) meets a planned
-    /// drone (the same cell at t + 1, or the two swapping cells) or breaks
-    /// a constraint.
-    pub fn conflicts(&self, from: State, to: State) -> bool {
+    /// Whether moving from `from` (at t) to `to` (at t + 1) breaches a
+    /// planned drone or a constraint; `position` gives a state's position
+    /// (asked only when there are planned drones).
+    pub fn conflicts(&self, from: State, to: State, position: &dyn Fn(State) -> DVec3) -> bool {
         let (a, b) = ((from.i, from.j), (to.i, to.j));
-        if self.always.contains(&b) || self.cells.contains(&(to.t, b)) || self.moves.contains(&(from.t, a, b)) {
+        if (!self.always.is_empty() && self.always.contains(&cell_key(b)))
+            || (!self.cells.is_empty() && self.cells.contains(&step_key(to.t, b)))
+            || (!self.moves.is_empty() && self.moves.contains(&move_key(from.t, a, b)))
+        {
             return true;
         }
+        let Some(grid) = &self.grid else { return false };
+        if self.planned.is_empty() {
+            return false;
+        }
+        let place = |s: State| Place { p: position(s), cell: Some((s.i as usize, s.j as usize)) };
+        let (pf, pt) = (place(from), place(to));
         let t = from.t as usize;
-        self.paths.iter().any(|p| p.get(t + 1) == Some(&b) || (p.get(t) == Some(&b) && p.get(t + 1) == Some(&a)))
+        let own_move = pf.p.distance(pt.p);
+        self.planned.iter().any(|o| match (o.places.get(t), o.places.get(t + 1)) {
+            (Some(&o0), Some(&o1)) => {
+                let clearance = self.radius + o.radius;
+                // Planning checks every move against every planned drone, and
+                // most are far away: no breach is possible when both
+                // relative positions are farther than the largest breach
+                // distance plus the two moves' lengths.
+                let reach = conflict::reach(grid, clearance) + own_move + o.moves[t];
+                let r2 = reach * reach;
+                if (pt.p - o1.p).length_squared() >= r2 && (pf.p - o0.p).length_squared() >= r2 {
+                    return false;
+                }
+                conflict::places_into_step(grid, pf, pt, o0, o1, clearance)
+            }
+            _ => false,
+        })
     }
 }
 

@@ -92,6 +92,6 @@ pub fn plan(world: &World, engine: &CoverageEngine, f: &Formation) -> Result<Vec
     Ok(poses
         .into_iter()
         .enumerate()
-        .map(|(d, poses)| Trajectory { drone: d, camera: f.camera, safety_radius: 0.0, poses })
+        .map(|(d, poses)| Trajectory { drone: d, camera: f.camera, safety_radius: 0.0, poses, pitch: None })
         .collect())
 }

@@ -1,11 +1,13 @@
 //! The plan as JSON (schema `vp4d-plan/1`), shared by the CLI and the C ABI.
 //! Poses are in native conventions; `pitch` is the camera's angle below the
-//! horizon (informational).
+//! horizon (the mount's tilt is pi/2 - pitch), and each trajectory carries
+//! the camera it was flown with, so that `evaluate` replays it exactly.
 
 use serde::{Deserialize, Serialize};
 
 use super::{Plan, Trajectory};
-use crate::world::World;
+use crate::error::{Error, Result};
+use crate::world::{Camera, DronePose, World};
 
 /// The schema tag written in every plan file.
 pub const PLAN_SCHEMA: &str = "vp4d-plan/1";
@@ -26,9 +28,39 @@ pub struct PoseJson {
     pub z: f64,
     /// Radians, 0 along +x.
     pub yaw: f64,
-    /// Camera angle below the horizon, radians.
-    #[serde(default)]
-    pub pitch: f64,
+    /// Camera angle below the horizon, radians (the mount's tilt is
+    /// pi/2 - pitch). Absent: the drone's mount.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pitch: Option<f64>,
+}
+
+/// A trajectory's own camera, in pixels.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CameraJson {
+    /// Focal length, pixels.
+    pub focal: f64,
+    /// Image width, pixels.
+    pub width: u32,
+    /// Image height, pixels.
+    pub height: u32,
+    /// Principal point `[x, y]` in pixels from the top-left corner; absent:
+    /// the image centre.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub principal_point: Option<[f64; 2]>,
+}
+
+impl CameraJson {
+    /// The JSON form of a camera (its tilt travels as the poses' pitch).
+    pub fn of(c: &Camera) -> CameraJson {
+        let centred = c.principal_point == glam::DVec2::new(c.width as f64 / 2.0, c.height as f64 / 2.0);
+        CameraJson {
+            focal: c.focal_px,
+            width: c.width,
+            height: c.height,
+            principal_point: (!centred).then_some([c.principal_point.x, c.principal_point.y]),
+        }
+    }
 }
 
 /// One drone's trajectory.
@@ -36,8 +68,109 @@ pub struct PoseJson {
 pub struct TrajectoryJson {
     /// Drone index.
     pub drone: usize,
+    /// The camera it was flown with; absent: the world drone's camera (on a
+    /// world without drones, the caller's default, e.g. the formation's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub camera: Option<CameraJson>,
+    /// Safety radius for conflicts, metres; absent: the world drone's (0
+    /// without one).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub safety_radius: Option<f64>,
     /// One pose per step.
     pub poses: Vec<PoseJson>,
+}
+
+/// A trajectories file: a plan as `vp4d plan --json` writes it, or just its
+/// `trajectories` array.
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum TrajectoriesFile {
+    Object { trajectories: Vec<TrajectoryJson> },
+    Array(Vec<TrajectoryJson>),
+}
+
+/// Reads the trajectories of a plan file's text (a plan object with
+/// `trajectories`, or just that array).
+pub fn parse_trajectories(text: &str) -> Result<Vec<TrajectoryJson>> {
+    let file: TrajectoriesFile = serde_json::from_str(text).map_err(|e| {
+        Error::parse(
+            "trajectories",
+            format!("{e} (expected a plan object with `trajectories`, or an array of {{drone, poses}})"),
+        )
+    })?;
+    Ok(match file {
+        TrajectoriesFile::Object { trajectories } | TrajectoriesFile::Array(trajectories) => trajectories,
+    })
+}
+
+/// The trajectories to score on `world`. Each trajectory's camera is its own
+/// `camera`, else the world drone's, else (a world without drones, such as a
+/// formation file) `default_camera`; each pose's `pitch`, when given, sets
+/// that pose's tilt (pi/2 - pitch), else the camera's mount tilt is used
+/// (the world drone's, or `default_camera`'s).
+pub fn trajectories_from_json(
+    world: &World,
+    list: &[TrajectoryJson],
+    default_camera: Option<Camera>,
+) -> Result<Vec<Trajectory>> {
+    let mut out = Vec::with_capacity(list.len());
+    for (k, tr) in list.iter().enumerate() {
+        let drone = world.drones().get(tr.drone);
+        let mount = drone.map(|d| d.camera).or(default_camera);
+        let pitched = tr.poses.iter().any(|p| p.pitch.is_some());
+        let camera = match (tr.camera, mount) {
+            (Some(c), _) if !(c.focal.is_finite() && c.focal > 0.0) => {
+                return Err(Error::invalid(format!("trajectories[{k}].camera.focal"), c.focal, "must be > 0 pixels"));
+            }
+            (Some(c), m) if m.is_some() || pitched => {
+                // Without a mount, every pose's pitch sets the tilt.
+                let mut cam = Camera::new(c.focal, c.width, c.height, m.map_or(0.0, |m| m.tilt));
+                if let Some([x, y]) = c.principal_point {
+                    cam.principal_point = glam::DVec2::new(x, y);
+                }
+                cam
+            }
+            (None, Some(m)) => m,
+            _ => {
+                return Err(Error::invalid(
+                    format!("trajectories[{k}].drone"),
+                    tr.drone,
+                    format!(
+                        "the world has {} drones: give the trajectory a `camera` {{focal, width, height}} and poses with `pitch`",
+                        world.drones().len()
+                    ),
+                ));
+            }
+        };
+        let mut poses: Vec<&PoseJson> = tr.poses.iter().collect();
+        poses.sort_by_key(|p| p.t);
+        if poses.iter().enumerate().any(|(i, p)| p.t != i) {
+            return Err(Error::invalid(
+                format!("trajectories[{k}].poses"),
+                "t values",
+                "need one pose per step t = 0, 1, ...",
+            ));
+        }
+        let given = poses.iter().filter(|p| p.pitch.is_some()).count();
+        if given != 0 && given != poses.len() {
+            return Err(Error::invalid(
+                format!("trajectories[{k}].poses"),
+                format!("pitch on {given} of {} poses", poses.len()),
+                "give every pose a pitch or none",
+            ));
+        }
+        out.push(Trajectory {
+            drone: tr.drone,
+            camera,
+            safety_radius: tr.safety_radius.unwrap_or(drone.map_or(0.0, |d| d.safety_radius)),
+            poses: poses.iter().map(|p| DronePose::new(p.x, p.y, p.z, p.yaw)).collect(),
+            pitch: (given > 0).then(|| poses.iter().map(|p| p.pitch.unwrap_or_default()).collect()),
+        });
+    }
+    for (k, tr) in out.iter().enumerate() {
+        tr.validate(k, world.time().horizon)?;
+    }
+    Ok(out)
 }
 
 /// The world a plan was made on, in brief.
@@ -73,6 +206,9 @@ struct SettingsJson {
     bonuses: BonusesJson,
     search: SearchJson,
     coordinated_nodes: usize,
+    focal_weight: f64,
+    /// Seconds; `null`: none.
+    time_budget: Option<f64>,
 }
 
 #[derive(Serialize)]
@@ -104,7 +240,26 @@ struct PlanJson<'a> {
     wall_seconds: f64,
     views_rendered: u64,
     drones: usize,
+    /// Planner statistics (the coordinated planners' tree).
+    stats: StatsJson,
     trajectories: Vec<TrajectoryJson>,
+}
+
+#[derive(Serialize)]
+struct StatsJson {
+    /// A coordinated planner's node or time budget ran out: the plan is the
+    /// best breach-free plan found by then (false for other planners).
+    coordinated_budget_exhausted: bool,
+    coordinated_nodes_expanded: usize,
+    coordinated_nodes_created: usize,
+    coordinated_nodes_pruned: usize,
+    /// The plan is the sequential incumbent the tree could not beat.
+    coordinated_from_incumbent: bool,
+    /// The incumbent's view reward summed over the horizon.
+    coordinated_incumbent_objective: Option<f64>,
+    /// Seconds on the sequential incumbent, and in the tree.
+    coordinated_incumbent_seconds: f64,
+    coordinated_tree_seconds: f64,
 }
 
 /// The trajectories as JSON records.
@@ -113,6 +268,8 @@ pub fn trajectories_json(world: &World, trs: &[Trajectory]) -> Vec<TrajectoryJso
     trs.iter()
         .map(|tr| TrajectoryJson {
             drone: tr.drone,
+            camera: Some(CameraJson::of(&tr.camera)),
+            safety_radius: Some(tr.safety_radius),
             poses: tr
                 .poses
                 .iter()
@@ -124,7 +281,7 @@ pub fn trajectories_json(world: &World, trs: &[Trajectory]) -> Vec<TrajectoryJso
                     y: p.y,
                     z: p.z,
                     yaw: p.yaw,
-                    pitch: std::f64::consts::FRAC_PI_2 - tr.camera.tilt,
+                    pitch: Some(std::f64::consts::FRAC_PI_2 - tr.camera_at(t).tilt),
                 })
                 .collect(),
         })
@@ -177,6 +334,8 @@ pub fn plan_json(world: &World, p: &Plan) -> String {
                     budget: st.search.budget,
                 },
                 coordinated_nodes: st.coordinated_nodes,
+                focal_weight: st.focal_weight,
+                time_budget: st.time_budget,
             }
         },
         view_reward_per_step: &e.view_reward_per_step,
@@ -187,6 +346,19 @@ pub fn plan_json(world: &World, p: &Plan) -> String {
         wall_seconds: p.wall_seconds,
         views_rendered: p.views_rendered,
         drones: p.trajectories.len(),
+        stats: {
+            let c = p.coordinated.unwrap_or_default();
+            StatsJson {
+                coordinated_budget_exhausted: c.budget_exhausted,
+                coordinated_nodes_expanded: c.expanded,
+                coordinated_nodes_created: c.created,
+                coordinated_nodes_pruned: c.pruned,
+                coordinated_from_incumbent: c.from_incumbent,
+                coordinated_incumbent_objective: c.incumbent_objective,
+                coordinated_incumbent_seconds: c.incumbent_seconds,
+                coordinated_tree_seconds: c.tree_seconds,
+            }
+        },
         trajectories: trajectories_json(world, &p.trajectories),
     };
     serde_json::to_string_pretty(&json).expect("plain data serialises")

@@ -5,6 +5,7 @@
 //! 3.7), the formation baseline, and the evaluation of any trajectories.
 
 pub mod cache;
+pub mod conflict;
 pub mod constraints;
 pub mod coordinated;
 pub mod evaluate;
@@ -16,7 +17,7 @@ pub mod sequential;
 pub mod single;
 
 pub use cache::ViewCache;
-pub use coordinated::{CoordinatedParams, first_breach};
+pub use coordinated::{CoordinatedParams, CoordinatedStats, first_breach};
 pub use evaluate::{Evaluation, Trajectory, evaluate};
 pub use formation::Formation;
 pub use lattice::{Action, Lattice, State, distinct_views};
@@ -102,6 +103,12 @@ pub struct PlanSettings {
     pub search: SearchParams,
     /// Most constraint-tree nodes the coordinated planners expand.
     pub coordinated_nodes: usize,
+    /// The coordinated planners' focal factor `w >= 1` (1: best-first).
+    pub focal_weight: f64,
+    /// Most seconds the coordinated planners spend in their constraint tree
+    /// (the sequential incumbent and the root are always made); `None`: no
+    /// limit. When it runs out the best breach-free plan found is returned.
+    pub time_budget: Option<f64>,
 }
 
 impl PlanSettings {
@@ -143,6 +150,8 @@ impl PlanSettings {
             reference_shared_cache: false,
             search: SearchParams::default(),
             coordinated_nodes: CoordinatedParams::default().max_nodes,
+            focal_weight: CoordinatedParams::default().focal_weight,
+            time_budget: None,
         }
     }
 }
@@ -164,13 +173,22 @@ pub struct Plan {
     pub views_rendered: u64,
     /// The settings it was made with.
     pub settings: PlanSettings,
+    /// What the coordinated planners' constraint tree did (`None` for the
+    /// other planners).
+    pub coordinated: Option<CoordinatedStats>,
 }
 
 /// Plans `world`. `progress(fraction)` is called along the way; returning
 /// false cancels (the result is then `Ok(None)`).
 pub fn run(world: &World, settings: &PlanSettings, progress: &mut dyn FnMut(f64) -> bool) -> Result<Option<Plan>> {
     let start = Instant::now();
+    if let Some(b) = settings.time_budget
+        && !(b.is_finite() && b >= 0.0)
+    {
+        return Err(crate::error::Error::invalid("time_budget", b, "must be a finite number of seconds >= 0"));
+    }
     let engine = CoverageEngine::new(world, settings.coverage)?;
+    let mut tree = None;
     let (trajectories, states, rendered) = match settings.planner {
         PlannerKind::Formation => {
             let t = formation::plan(world, &engine, &settings.formation)?;
@@ -187,8 +205,19 @@ pub fn run(world: &World, settings: &PlanSettings, progress: &mut dyn FnMut(f64)
             let states = match kind {
                 PlannerKind::Coordinated | PlannerKind::CoordinatedSearch => {
                     let low_level = if kind == PlannerKind::Coordinated { LowLevel::ValueIteration } else { search };
-                    let params = CoordinatedParams { low_level, max_nodes: settings.coordinated_nodes };
-                    coordinated::plan(world, &cache, settings.bonuses, &params, progress)?.map(|(s, _)| s)
+                    let params = CoordinatedParams {
+                        low_level,
+                        max_nodes: settings.coordinated_nodes,
+                        focal_weight: settings.focal_weight,
+                        time_budget: settings.time_budget.map(std::time::Duration::from_secs_f64),
+                        // Only rayon's global pool; a caller that gave a
+                        // thread count keeps vp4d to it.
+                        parallel: settings.coverage.threads.is_none(),
+                    };
+                    coordinated::plan(world, &cache, settings.bonuses, &params, progress)?.map(|(s, st)| {
+                        tree = Some(st);
+                        s
+                    })
                 }
                 _ => {
                     let constraints = kind != PlannerKind::SequentialUnconstrained;
@@ -217,6 +246,7 @@ pub fn run(world: &World, settings: &PlanSettings, progress: &mut dyn FnMut(f64)
                         camera: world.drones()[d].camera,
                         safety_radius: world.drones()[d].safety_radius,
                         poses: path.iter().map(|&s| lattice.pose(s)).collect(),
+                        pitch: None,
                     }
                 })
                 .collect();
@@ -232,5 +262,6 @@ pub fn run(world: &World, settings: &PlanSettings, progress: &mut dyn FnMut(f64)
         wall_seconds: start.elapsed().as_secs_f64(),
         views_rendered: rendered,
         settings: settings.clone(),
+        coordinated: tree,
     }))
 }

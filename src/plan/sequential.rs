@@ -52,14 +52,14 @@ pub fn plan(
 /// The cells drone `d` must avoid: the other planned drones' paths, and on
 /// GreedyPerspectives worlds (as the reference does) every other drone's
 /// start cell for the whole horizon.
-fn occupancy_of(world: &World, plans: &[Option<Vec<State>>], d: usize) -> Occupancy {
-    let mut o = Occupancy::new();
+pub(crate) fn occupancy_of(world: &World, plans: &[Option<Vec<State>>], d: usize) -> Occupancy {
+    let mut o = Occupancy::for_drone(world, d);
     for (e, p) in plans.iter().enumerate() {
         if e == d {
             continue;
         }
         if let Some(p) = p {
-            o.add(p);
+            o.add(world, e, p);
         }
         if world.profile() == Profile::GreedyPerspectives {
             let s = Lattice::new(world, e).start();

@@ -4,6 +4,7 @@
 //! marginal reward given the drones fixed before it.
 
 use super::cache::ViewCache;
+use super::conflict::position;
 use super::constraints::{FreeSpace, Occupancy};
 use super::lattice::{Action, Lattice, State};
 use crate::error::{Error, Result};
@@ -47,7 +48,12 @@ pub(crate) fn ordered_actions(lattice: &Lattice) -> Vec<Action> {
 /// and the other drones (or the drone's constraints) allow it.
 pub(crate) fn allowed_step(ctx: &Context, lattice: &Lattice, free: &FreeSpace, s: State, a: Action) -> Option<State> {
     let n = lattice.apply(s, a)?;
-    if !free.allows(n) || ctx.occupancy.is_some_and(|o| o.conflicts(s, n)) {
+    if !free.allows(n) {
+        return None;
+    }
+    if let Some(o) = ctx.occupancy
+        && o.conflicts(s, n, &|x| position(&lattice.pose(x)))
+    {
         return None;
     }
     Some(n)

@@ -3,12 +3,11 @@
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 use vp4d::Scenario;
 use vp4d::coverage::CoverageEngine;
-use vp4d::plan::json::TrajectoryJson;
 use vp4d::plan::{Evaluation, Plan, PlanSettings, PlannerKind, Trajectory};
-use vp4d::world::{DronePose, World};
+use vp4d::world::World;
 
 #[derive(clap::Args)]
 pub struct PlanArgs {
@@ -44,6 +43,19 @@ pub struct PlanArgs {
     /// does (drones plan with other drones' images); scored with their own.
     #[arg(long)]
     reference_cache: bool,
+    /// Coordinated planners: most seconds in the constraint tree; when it
+    /// runs out the best breach-free plan found (at worst the sequential
+    /// plan) is returned.
+    #[arg(long, value_name = "SECONDS")]
+    time_budget: Option<f64>,
+    /// Coordinated planners: most constraint-tree nodes expanded.
+    #[arg(long, value_name = "N")]
+    coordinated_nodes: Option<usize>,
+    /// Coordinated planners: the focal factor w >= 1 (among open nodes
+    /// within a factor w of the best objective, expand the one with the
+    /// fewest breaches; 1 = best-first).
+    #[arg(long, value_name = "W")]
+    focal_weight: Option<f64>,
     /// Write the plan as JSON here (`-` for standard output).
     #[arg(long, value_name = "OUT")]
     json: Option<PathBuf>,
@@ -82,7 +94,17 @@ fn trajectories_csv(world: &World, trs: &[Trajectory]) -> String {
     let mut out = String::from("drone,t,time,x,y,z,yaw,pitch\n");
     for tr in vp4d::plan::json::trajectories_json(world, trs) {
         for p in tr.poses {
-            out += &format!("{},{},{},{},{},{},{},{}\n", tr.drone, p.t, p.time, p.x, p.y, p.z, p.yaw, p.pitch);
+            out += &format!(
+                "{},{},{},{},{},{},{},{}\n",
+                tr.drone,
+                p.t,
+                p.time,
+                p.x,
+                p.y,
+                p.z,
+                p.yaw,
+                p.pitch.unwrap_or_default()
+            );
         }
     }
     out
@@ -118,6 +140,21 @@ fn settings_for(s: &Scenario, a: &PlanArgs) -> vp4d::Result<PlanSettings> {
     settings.coverage.backend = vp4d::coverage::Backend::parse("--backend", &a.backend)?;
     settings.formation.first_actor_only = a.reference_formation;
     settings.reference_shared_cache = a.reference_cache;
+    if let Some(b) = a.time_budget {
+        if !(b.is_finite() && b >= 0.0) {
+            return Err(vp4d::Error::invalid("--time-budget", b, "must be a number of seconds >= 0"));
+        }
+        settings.time_budget = Some(b);
+    }
+    if let Some(n) = a.coordinated_nodes {
+        settings.coordinated_nodes = n;
+    }
+    if let Some(w) = a.focal_weight {
+        if !(w.is_finite() && w >= 1.0) {
+            return Err(vp4d::Error::invalid("--focal-weight", w, "must be >= 1"));
+        }
+        settings.focal_weight = w;
+    }
     Ok(settings)
 }
 
@@ -194,7 +231,7 @@ pub fn plan(a: &PlanArgs) -> vp4d::Result<()> {
 /// The pictures of a saved plan, its rewards from the file.
 pub fn render(a: &RenderArgs) -> vp4d::Result<()> {
     let s = Scenario::load(&a.file)?;
-    let trs = read_trajectories(&s.world, &a.plan)?;
+    let trs = read_trajectories(&s, &a.plan)?;
     let text = std::fs::read_to_string(&a.plan).map_err(|e| vp4d::Error::io(&a.plan, e))?;
     let value: serde_json::Value =
         serde_json::from_str(&text).map_err(|e| vp4d::Error::parse("plan", e.to_string()).in_file(&a.plan))?;
@@ -226,13 +263,6 @@ pub struct EvaluateArgs {
     json: Option<PathBuf>,
 }
 
-#[derive(Deserialize)]
-#[serde(untagged)]
-enum TrajectoriesFile {
-    Object { trajectories: Vec<TrajectoryJson> },
-    Array(Vec<TrajectoryJson>),
-}
-
 #[derive(Serialize)]
 struct EvaluationJson<'a> {
     schema: &'static str,
@@ -244,49 +274,20 @@ struct EvaluationJson<'a> {
 }
 
 /// The trajectories of a plan file (as `plan --json` writes it, or just its
-/// `trajectories` array), with the world's cameras.
-fn read_trajectories(w: &World, path: &Path) -> vp4d::Result<Vec<Trajectory>> {
+/// `trajectories` array): each with its own camera and pitch when it has
+/// them, else the world drone's camera, else (a world without drones) the
+/// formation block's.
+fn read_trajectories(s: &Scenario, path: &Path) -> vp4d::Result<Vec<Trajectory>> {
     let text = std::fs::read_to_string(path).map_err(|e| vp4d::Error::io(path, e))?;
-    let file: TrajectoriesFile =
-        serde_json::from_str(&text).map_err(|e| vp4d::Error::parse("trajectories", e.to_string()).in_file(path))?;
-    let list = match file {
-        TrajectoriesFile::Object { trajectories } | TrajectoriesFile::Array(trajectories) => trajectories,
-    };
-    let mut trs = Vec::new();
-    for (k, tr) in list.iter().enumerate() {
-        let Some(drone) = w.drones().get(tr.drone) else {
-            return Err(vp4d::Error::invalid(
-                format!("trajectories[{k}].drone"),
-                tr.drone,
-                format!("the world has {} drones", w.drones().len()),
-            )
-            .in_file(path));
-        };
-        let mut poses: Vec<(usize, DronePose)> =
-            tr.poses.iter().map(|p| (p.t, DronePose::new(p.x, p.y, p.z, p.yaw))).collect();
-        poses.sort_by_key(|p| p.0);
-        if poses.iter().enumerate().any(|(i, p)| p.0 != i) {
-            return Err(vp4d::Error::invalid(
-                format!("trajectories[{k}].poses"),
-                "t values",
-                "need one pose per step t = 0, 1, ...",
-            )
-            .in_file(path));
-        }
-        trs.push(Trajectory {
-            drone: tr.drone,
-            camera: drone.camera,
-            safety_radius: drone.safety_radius,
-            poses: poses.into_iter().map(|p| p.1).collect(),
-        });
-    }
-    Ok(trs)
+    let list = vp4d::plan::json::parse_trajectories(&text).map_err(|e| e.in_file(path))?;
+    let formation = PlanSettings::for_scenario(s).formation.camera;
+    vp4d::plan::json::trajectories_from_json(&s.world, &list, Some(formation)).map_err(|e| e.in_file(path))
 }
 
 pub fn evaluate(a: &EvaluateArgs) -> vp4d::Result<()> {
     let s = Scenario::load(&a.file)?;
     let w = &s.world;
-    let trs = read_trajectories(w, &a.trajectories)?;
+    let trs = read_trajectories(&s, &a.trajectories)?;
     let engine = CoverageEngine::new(w, Default::default())?;
     let e: Evaluation = vp4d::plan::evaluate(w, &engine, &trs).map_err(|e| e.in_file(&a.trajectories))?;
     println!(

@@ -1,0 +1,292 @@
+//! The one inter-drone conflict rule. The planners' constraints
+//! ([`Occupancy`](super::constraints::Occupancy)), the coordinated planner's
+//! constraint tree and the evaluation of any trajectories all call these
+//! functions, so that a plan one of them calls breach-free is breach-free for
+//! all of them.
+//!
+//! Drones are balls of their safety radius, flying straight lines at constant
+//! speed between the poses of consecutive steps (all drones over the same
+//! interval). Two drones breach
+//!
+//! - **at a step** when they are closer than the sum of their radii (3D), or
+//!   in one map cell at altitudes less than `max(cell size, summed radii)`
+//!   apart (the lattice's notion of two drones in one place, which also holds
+//!   for drones of radius 0);
+//! - **during a step's move** when their closest approach while both fly
+//!   their straight moves is closer than the summed radii (crossing diagonals
+//!   included), or when they exchange cells at such altitudes (a swap).
+//!
+//! A radius of 0 makes a drone a point: two points breach only by meeting
+//! (closer than [`MEETING_DISTANCE`]) or by the cell rules.
+
+use glam::{DVec2, DVec3};
+
+use crate::world::{DronePose, HeightMap};
+
+/// Two drones closer than this meet, whatever their radii (a floor for
+/// drones of radius 0, whose straight moves can cross at one point).
+pub const MEETING_DISTANCE: f64 = 1e-6;
+
+/// The map's cell grid, all the conflict rule needs of the world (small and
+/// `Copy`, so constraint sets carry it instead of the height map).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Grid {
+    origin: DVec2,
+    cell: f64,
+    nx: usize,
+    ny: usize,
+}
+
+impl Grid {
+    /// The grid of a height map.
+    pub fn of(map: &HeightMap) -> Grid {
+        Grid { origin: map.origin(), cell: map.cell_size(), nx: map.nx(), ny: map.ny() }
+    }
+
+    /// The cell holding `p`, if it is on the map.
+    pub fn cell_at(&self, p: DVec3) -> Option<(usize, usize)> {
+        let fx = ((p.x - self.origin.x) / self.cell).floor();
+        let fy = ((p.y - self.origin.y) / self.cell).floor();
+        (fx.is_finite()
+            && fy.is_finite()
+            && fx >= 0.0
+            && fy >= 0.0
+            && (fx as usize) < self.nx
+            && (fy as usize) < self.ny)
+            .then_some((fx as usize, fy as usize))
+    }
+
+    /// The cell size, metres.
+    pub fn cell_size(&self) -> f64 {
+        self.cell
+    }
+
+    /// Whether two drones at altitudes `dz` apart share a cell's space.
+    fn stacked(&self, dz: f64, clearance: f64) -> bool {
+        dz.abs() < self.cell.max(clearance)
+    }
+}
+
+/// A distance no breach between two drones at one instant reaches: the
+/// clearance, or the farthest two points of one cell at stacked altitudes
+/// can be apart (used to skip far drones before the exact tests).
+pub fn reach(grid: &Grid, clearance: f64) -> f64 {
+    let g = grid.cell;
+    clearance.max(MEETING_DISTANCE).max((2.0 * g * g + g.max(clearance).powi(2)).sqrt()) * (1.0 + 1e-9)
+}
+
+/// A drone's position at a pose.
+pub fn position(p: &DronePose) -> DVec3 {
+    DVec3::new(p.x, p.y, p.z)
+}
+
+/// A drone's position and the map cell it is in (`None` off the map).
+/// Lattice planners know the cell of a state, so they skip the lookup.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Place {
+    /// Position, metres.
+    pub p: DVec3,
+    /// Its map cell.
+    pub cell: Option<(usize, usize)>,
+}
+
+impl Place {
+    /// The place of a position on `grid`.
+    pub fn on(grid: &Grid, p: DVec3) -> Place {
+        Place { p, cell: grid.cell_at(p) }
+    }
+}
+
+/// [`at_step`] on places.
+pub fn places_at_step(grid: &Grid, a: Place, b: Place, clearance: f64) -> bool {
+    a.p.distance(b.p) < clearance.max(MEETING_DISTANCE)
+        || (a.cell.is_some() && a.cell == b.cell && grid.stacked(a.p.z - b.p.z, clearance))
+}
+
+/// [`during_move`] on places.
+pub fn places_during_move(grid: &Grid, a0: Place, a1: Place, b0: Place, b1: Place, clearance: f64) -> bool {
+    closest_approach(a0.p, a1.p, b0.p, b1.p).0 < clearance.max(MEETING_DISTANCE)
+        || (a0.cell.is_some()
+            && b0.cell.is_some()
+            && a0.cell != b0.cell
+            && a1.cell == b0.cell
+            && b1.cell == a0.cell
+            && grid.stacked(a0.p.z - b0.p.z, clearance))
+}
+
+/// [`into_step`] on places.
+pub fn places_into_step(grid: &Grid, a0: Place, a1: Place, b0: Place, b1: Place, clearance: f64) -> bool {
+    places_at_step(grid, a1, b1, clearance)
+        || (!places_at_step(grid, a0, b0, clearance) && places_during_move(grid, a0, a1, b0, b1, clearance))
+}
+
+/// Whether two drones at `a` and `b` (at one instant) breach; `clearance`
+/// is the sum of their safety radii.
+pub fn at_step(grid: &Grid, a: DVec3, b: DVec3, clearance: f64) -> bool {
+    places_at_step(grid, Place::on(grid, a), Place::on(grid, b), clearance)
+}
+
+/// The closest approach of two drones flying `a0 -> a1` and `b0 -> b1` over
+/// the same interval at constant speeds: the distance and the fraction of
+/// the interval (in [0, 1]) at which it happens.
+pub fn closest_approach(a0: DVec3, a1: DVec3, b0: DVec3, b1: DVec3) -> (f64, f64) {
+    let d0 = a0 - b0;
+    let v = (a1 - a0) - (b1 - b0);
+    let vv = v.length_squared();
+    let tau = if vv > 0.0 { (-d0.dot(v) / vv).clamp(0.0, 1.0) } else { 0.0 };
+    ((d0 + v * tau).length(), tau)
+}
+
+/// Whether the moves `a0 -> a1` and `b0 -> b1` of one step breach on the
+/// way: closest approach under the clearance, or a swap of cells. The end
+/// points themselves are [`at_step`]'s to judge.
+pub fn during_move(grid: &Grid, a0: DVec3, a1: DVec3, b0: DVec3, b1: DVec3, clearance: f64) -> bool {
+    let on = |p| Place::on(grid, p);
+    places_during_move(grid, on(a0), on(a1), on(b0), on(b1), clearance)
+}
+
+/// Whether a drone moving `a0 -> a1` meets one moving `b0 -> b1` in the same
+/// step: a breach at the end, or on the way when the start was clear (a
+/// breach at the start is the previous step's, or the given starts').
+/// What a planner checks before taking a move.
+pub fn into_step(grid: &Grid, a0: DVec3, a1: DVec3, b0: DVec3, b1: DVec3, clearance: f64) -> bool {
+    let on = |p| Place::on(grid, p);
+    places_into_step(grid, on(a0), on(a1), on(b0), on(b1), clearance)
+}
+
+/// Where a breach happens.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BreachKind {
+    /// At step `t` itself ([`at_step`]).
+    AtStep,
+    /// While moving from step `t` to `t + 1` ([`during_move`]).
+    Move,
+}
+
+/// A breach between drones `a < b`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Breach {
+    /// The first drone, `a < b`.
+    pub a: usize,
+    /// The other drone.
+    pub b: usize,
+    /// Step (for a move: the step it starts from).
+    pub t: usize,
+    /// At the step, or on the way to the next.
+    pub kind: BreachKind,
+}
+
+/// The drones of a joint plan: one position per step each, and radii.
+pub struct Fleet<'a> {
+    /// The map's grid.
+    pub grid: Grid,
+    /// `positions[d][t]`.
+    pub positions: &'a [Vec<DVec3>],
+    /// Safety radius per drone, metres.
+    pub radii: &'a [f64],
+}
+
+impl Fleet<'_> {
+    fn steps(&self) -> usize {
+        self.positions.iter().map(Vec::len).min().unwrap_or(0)
+    }
+
+    /// Whether drones `a` and `b` breach at step `t` (`AtStep`) or between
+    /// `t` and `t + 1` (`Move`).
+    pub fn breaches(&self, a: usize, b: usize, t: usize, kind: BreachKind) -> bool {
+        let (pa, pb) = (&self.positions[a], &self.positions[b]);
+        let clearance = self.radii[a] + self.radii[b];
+        match kind {
+            BreachKind::AtStep => at_step(&self.grid, pa[t], pb[t], clearance),
+            // A move whose end points breach is the end points' breach: a
+            // start breach is nobody's move, and one at t + 1 is reported
+            // there, so that each encounter counts once.
+            BreachKind::Move => {
+                t + 1 < pa.len().min(pb.len())
+                    && !at_step(&self.grid, pa[t], pb[t], clearance)
+                    && !at_step(&self.grid, pa[t + 1], pb[t + 1], clearance)
+                    && during_move(&self.grid, pa[t], pa[t + 1], pb[t], pb[t + 1], clearance)
+            }
+        }
+    }
+
+    /// Every breach, in time order: the breaches at step t (by drone pair),
+    /// then those on the way to t + 1. `skip_start` leaves out breaches at
+    /// step 0 (fixed starts no planner can change).
+    pub fn all(&self, skip_start: bool) -> impl Iterator<Item = Breach> + '_ {
+        let n = self.positions.len();
+        let pairs = move || (0..n).flat_map(move |a| (a + 1..n).map(move |b| (a, b)));
+        (0..self.steps()).flat_map(move |t| {
+            [BreachKind::AtStep, BreachKind::Move].into_iter().flat_map(move |kind| {
+                pairs()
+                    .filter(move |&(a, b)| {
+                        !(skip_start && t == 0 && kind == BreachKind::AtStep) && self.breaches(a, b, t, kind)
+                    })
+                    .map(move |(a, b)| Breach { a, b, t, kind })
+            })
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn grid() -> Grid {
+        Grid { origin: DVec2::ZERO, cell: 1.0, nx: 20, ny: 20 }
+    }
+
+    fn p(x: f64, y: f64) -> DVec3 {
+        DVec3::new(x, y, 5.0)
+    }
+
+    #[test]
+    fn passing_closer_than_the_radii_between_legal_end_points_is_a_breach() {
+        // The held-out case of issue 12: both end points are 1.0 m apart or
+        // more, the moves pass 0.949 m apart.
+        let (a0, a1, b0, b1) = (p(2.5, 13.5), p(2.5, 11.5), p(2.5, 10.5), p(3.5, 11.5));
+        let (d, tau) = closest_approach(a0, a1, b0, b1);
+        assert!((d - 0.9f64.sqrt()).abs() < 1e-12, "{d}");
+        assert!((tau - 0.9).abs() < 1e-12, "{tau}");
+        assert!(!at_step(&grid(), a0, b0, 1.0) && !at_step(&grid(), a1, b1, 1.0));
+        assert!(during_move(&grid(), a0, a1, b0, b1, 1.0));
+        assert!(!during_move(&grid(), a0, a1, b0, b1, 0.9));
+    }
+
+    #[test]
+    fn crossing_diagonals_and_swaps_breach_even_for_points() {
+        let g = grid();
+        assert!(during_move(&g, p(0.5, 0.5), p(1.5, 1.5), p(1.5, 0.5), p(0.5, 1.5), 0.0));
+        assert!(during_move(&g, p(0.5, 0.5), p(1.5, 0.5), p(1.5, 0.5), p(0.5, 0.5), 0.0));
+        // Parallel moves one cell apart do not.
+        assert!(!during_move(&g, p(0.5, 0.5), p(1.5, 1.5), p(1.5, 0.5), p(2.5, 1.5), 0.0));
+        // A swap 10 m apart in altitude is no breach.
+        let high = DVec3::new(1.5, 0.5, 15.0);
+        assert!(!during_move(&g, p(0.5, 0.5), p(1.5, 0.5), high, DVec3::new(0.5, 0.5, 15.0), 0.0));
+    }
+
+    #[test]
+    fn one_cell_is_a_breach_only_at_close_altitudes() {
+        let g = grid();
+        assert!(at_step(&g, p(0.2, 0.2), p(0.8, 0.8), 0.0));
+        assert!(!at_step(&g, p(0.5, 0.5), DVec3::new(0.5, 0.5, 9.0), 0.0));
+        assert!(at_step(&g, p(0.5, 0.5), DVec3::new(0.5, 0.5, 5.9), 0.0));
+        assert!(!at_step(&g, p(0.5, 0.5), p(1.5, 0.5), 0.9));
+        assert!(at_step(&g, p(0.5, 0.5), p(1.5, 0.5), 1.1));
+    }
+
+    #[test]
+    fn fleet_lists_breaches_in_time_order() {
+        let positions = vec![vec![p(0.5, 0.5), p(1.5, 1.5), p(2.5, 2.5)], vec![p(1.5, 0.5), p(0.5, 1.5), p(2.5, 2.5)]];
+        let radii = [0.0, 0.0];
+        let f = Fleet { grid: grid(), positions: &positions, radii: &radii };
+        let all: Vec<Breach> = f.all(false).collect();
+        assert_eq!(
+            all,
+            vec![
+                Breach { a: 0, b: 1, t: 0, kind: BreachKind::Move },
+                Breach { a: 0, b: 1, t: 2, kind: BreachKind::AtStep }
+            ]
+        );
+    }
+}
