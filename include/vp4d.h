@@ -682,12 +682,6 @@ const char *vp4d_last_error_message(void);
 vp4d_status vp4d_last_error_copy(char *buf, size_t cap, size_t *len);
 
 /**
- * Test-only: panics inside the boundary and returns VP4D_STATUS_PANIC, to
- * show that no panic crosses into the host.
- */
-vp4d_status vp4d_test_panic(void);
-
-/**
  * Loads a scenario file (native YAML/JSON/TOML or GreedyPerspectives,
  * detected) into `*out`.
  *

@@ -27,6 +27,8 @@ fn the_checked_in_header_is_fresh() {
     let checked_in = std::fs::read_to_string(&path).unwrap_or_default();
     assert!(checked_in == fresh, "include/vp4d.h is stale: regenerate with VP4D_BLESS=1 cargo test --test header");
     assert_eq!(fresh.matches("vp4d_status vp4d_plan_run(").count(), 1, "each function declared once");
+    // A test hook, not API: tests/c/harness.c declares it itself.
+    assert!(!fresh.contains("vp4d_test_panic"), "vp4d_test_panic must stay out of the header");
 }
 
 #[test]

@@ -207,8 +207,14 @@ pub unsafe extern "C" fn vp4d_last_error_copy(buf: *mut c_char, cap: usize, len:
     }
 }
 
-/// Test-only: panics inside the boundary and returns VP4D_STATUS_PANIC, to
-/// show that no panic crosses into the host.
+/// Test hook, deliberately not in `include/vp4d.h` (cbindgen.toml lists it
+/// under `[export] exclude`): panics inside the boundary and returns
+/// VP4D_STATUS_PANIC, so that tests/c/harness.c, which declares it itself,
+/// can show that no panic crosses into the host. The symbol stays in the
+/// library (a separate test-only build of the C library would not be the
+/// library the harness checks); it is harmless to call, and not part of the
+/// API: it may change or go without an ABI bump.
+#[doc(hidden)]
 #[unsafe(no_mangle)]
 pub extern "C" fn vp4d_test_panic() -> vp4d_status {
     guard(|| panic!("vp4d_test_panic was called"))

@@ -16,6 +16,12 @@
 
 #include "vp4d.h"
 
+/* A test hook the library exports but the header leaves out on purpose
+ * (cbindgen.toml, [export] exclude): it panics inside the boundary and must
+ * return VP4D_STATUS_PANIC. Declared here, the one place that calls it, so
+ * that hosts never see it as API. */
+vp4d_status vp4d_test_panic(void);
+
 /* C99 has no _Static_assert: a negative array size fails the build. */
 #define STATIC_ASSERT(cond, name) typedef char static_assert_##name[(cond) ? 1 : -1]
 STATIC_ASSERT(sizeof(vp4d_pose) == 32, pose_size);
