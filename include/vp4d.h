@@ -8,17 +8,40 @@
  *   An output buffer may be NULL when its capacity is 0: the call then only
  *   reports the length (OK when nothing needs to be written).
  * - vp4d_last_error_message() explains the last failure on the calling thread.
- * - Every pointer argument is checked for NULL (VP4D_STATUS_NULL_ARGUMENT);
- *   a non-NULL pointer must be valid for the documented access and every
- *   length must be the true length of its buffer. Every _free(NULL) is a
- *   no-op. Objects are owned by the caller from the call that creates them
- *   until their _free, and must not be used after it; vp4d never keeps a
- *   pointer to caller memory after a call returns.
- * - Structs passed in start with struct_size: set it to sizeof(the struct)
- *   (the _desc_init functions do), so that fields can be added later.
- * - Threads: worlds, coverage engines and plans are immutable and may be used
- *   from many threads at once; a builder needs exclusive access. Internal
- *   worker threads are an option; 0 means only the calling thread.
+ * - Every pointer argument is checked for NULL (VP4D_STATUS_NULL_ARGUMENT)
+ *   and for alignment (VP4D_STATUS_INVALID_ARGUMENT). What vp4d cannot check
+ *   is the caller's part, the pointer rules (the library's soundness rests
+ *   on them; its sources cite them by name):
+ *   "handle": a vp4d_world*, vp4d_world_builder*, vp4d_coverage* or
+ *     vp4d_plan* is NULL or was returned by its constructor and not yet
+ *     passed to its _free. Objects are owned by the caller from the call
+ *     that creates them until their _free (every _free(NULL) is a no-op),
+ *     and must not be used during or after it.
+ *   "in": a non-NULL input pointer points to initialised data of its type,
+ *     and a (pointer, length) pair to that many elements (NULL is allowed
+ *     when the length is 0 unless the function says otherwise); the caller
+ *     does not change them during the call.
+ *   "out": a non-NULL output pointer is writable for its type (it need not
+ *     be initialised), and a (pointer, capacity) pair for that many
+ *     elements; outputs overlap neither each other nor any input, and
+ *     nothing else reads or writes them during the call.
+ *   "string": a char* argument is NUL-terminated UTF-8.
+ *   "struct_size": a struct that starts with struct_size has it set to
+ *     sizeof(the struct) (the _desc_init functions do; for a struct that a
+ *     call fills, set struct_size alone), so that fields can be added later;
+ *     a smaller value is refused before anything else of it is read.
+ *   "callback": a callback pointer is NULL or a function of its type; vp4d
+ *     calls it only during the call that received it, on the calling
+ *     thread, with the user pointer given beside it, and it must return
+ *     normally (no longjmp, no C++ exception: an unwinding callback aborts).
+ * - Lifetimes: vp4d never keeps a pointer to caller memory after a call
+ *   returns (inputs are copied); pointers that vp4d returns say how long
+ *   they stay valid (static strings: the whole process).
+ * - Threads: worlds, coverage engines and plans are immutable and may be
+ *   used from many threads at once; a builder needs exclusive access (one
+ *   call at a time; it may move between threads). Every other call is
+ *   thread-safe. Internal worker threads are an option; 0 means only the
+ *   calling thread.
  * - No panic crosses this boundary: an internal bug returns VP4D_STATUS_PANIC.
  * - Units: metres, radians, seconds; z up; yaw 0 along +x, counter-clockwise.
  */
@@ -243,7 +266,10 @@ typedef struct {
 
 /**
  * Progress callback: `fraction` in [0, 1]; return 0 to cancel, non-zero to
- * go on. Called on the thread that called `vp4d_plan_run`.
+ * go on. Called only during `vp4d_plan_run`, on the thread that called it,
+ * with `vp4d_plan_desc.user`; it must return normally (no longjmp, no C++
+ * exception) and may call vp4d functions other than `_free` on the world
+ * being planned.
  */
 typedef int32_t (*vp4d_progress_fn)(void *user, double fraction);
 
@@ -552,14 +578,16 @@ extern "C" {
 #endif // __cplusplus
 
 /**
- * Fills `*desc` with defaults (auto backend, caller's thread, world scale).
+ * Fills `*desc` (caller-owned; its old contents are ignored) with
+ * defaults: auto backend, caller's thread, world scale. Thread-safe.
  */
 vp4d_status vp4d_coverage_desc_init(vp4d_coverage_desc *desc);
 
 /**
- * Prepares `world` for queries into `*out` (free with
- * `vp4d_coverage_free`). `desc` may be NULL for the defaults. The engine
- * keeps its own copy of what it needs: the world may be freed first.
+ * Prepares `world` for queries into `*out` (owned by the caller, free
+ * with `vp4d_coverage_free`). `desc` may be NULL for the defaults; it is
+ * read during the call only. The engine keeps its own copy of what it
+ * needs: the world may be freed first. Thread-safe on a shared world.
  */
 vp4d_status vp4d_coverage_new(const vp4d_world *world, const vp4d_coverage_desc *desc, vp4d_coverage **out);
 
@@ -567,82 +595,99 @@ vp4d_status vp4d_coverage_new(const vp4d_world *world, const vp4d_coverage_desc 
  * Copies into `(buf, cap)` what answers the engine's queries, as text: `cpu`,
  * or `gpu: <adapter> (<type>, <api>)`, e.g. `gpu: llvmpipe (LLVM 15.0.6,
  * 256 bits) (Cpu, Vulkan)`. `*len` receives the size needed including the
- * NUL; BUFFER_TOO_SMALL when `cap` is less. Thread-safe.
+ * NUL; BUFFER_TOO_SMALL when `cap` is less. `buf` is caller-owned (NULL
+ * when `cap` is 0). Thread-safe.
  */
 vp4d_status vp4d_coverage_backend_name(const vp4d_coverage *engine, char *buf, size_t cap, size_t *len);
 
 /**
- * Frees an engine. NULL is a no-op.
+ * Frees an engine. NULL is a no-op. No other call may use the engine
+ * during or after this call.
  */
 void vp4d_coverage_free(vp4d_coverage *engine);
 
 /**
  * The faces that drone `drone`'s camera sees at `*pose` (native
  * conventions) at step `t`: one record per face with pixels > 0, in
- * (actor, face) order, into `out` (capacity `cap`). `*len` receives the
- * number of records; BUFFER_TOO_SMALL when `cap` is less (nothing written).
- * On any other failure `*len` is left untouched. Thread-safe on a shared engine.
+ * (actor, face) order, into `out` (caller-owned, capacity `cap`; NULL when
+ * `cap` is 0). `*len` receives the number of records; BUFFER_TOO_SMALL
+ * when `cap` is less (nothing written). On any other failure `*len` is
+ * left untouched. Thread-safe on a shared engine.
  */
 vp4d_status vp4d_coverage_query(const vp4d_coverage *engine, uint32_t drone, uint32_t t, const vp4d_pose *pose, vp4d_face_coverage *out, size_t cap, size_t *len);
 
 /**
  * Many poses of one drone at once (`poses[i]` at step `steps[i]`, `n`
- * queries), in parallel on the engine's threads. Writes into `pixels` the
- * full-resolution pixel count of every face for every query: `pixels[i *
- * faces + g]` for global face `g` (faces of actor 0 first; see
- * `vp4d_world_info_t.faces`), capacity `cap` doubles; `*len` = `n * faces`,
+ * queries; both arrays may be NULL when `n` is 0), in parallel on the
+ * engine's threads. Writes into `pixels` (caller-owned, capacity `cap`
+ * doubles; NULL when `cap` is 0) the full-resolution pixel count of every
+ * face for every query: `pixels[i * faces + g]` for global face `g` (faces
+ * of actor 0 first; see `vp4d_world_info_t.faces`); `*len` = `n * faces`,
  * reported once the drone index and pointers are checked (BUFFER_TOO_SMALL
- * before any rendering when `cap` is less).
+ * before any rendering when `cap` is less). Thread-safe on a shared engine.
  */
 vp4d_status vp4d_coverage_query_batch(const vp4d_coverage *engine, uint32_t drone, const vp4d_pose *poses, const uint32_t *steps, size_t n, double *pixels, size_t cap, size_t *len);
 
 /**
- * Fills `*desc` with defaults: the file's planner and rounds, the world's
- * bonuses and render scale, the caller's thread only, no callback.
+ * Fills `*desc` (caller-owned; its old contents are ignored) with
+ * defaults: the file's planner and rounds, the world's bonuses and render
+ * scale, the caller's thread only, no callback. Thread-safe.
  */
 vp4d_status vp4d_plan_desc_init(vp4d_plan_desc *desc);
 
 /**
- * Plans `world` into `*out` (free with `vp4d_plan_free`). `desc` may be
- * NULL for the defaults. Returns CANCELLED when the callback asked to stop,
- * INFEASIBLE when a drone has no valid trajectory. Blocks the calling
- * thread; the world may be shared with other threads meanwhile.
+ * Plans `world` into `*out` (owned by the caller, free with
+ * `vp4d_plan_free`). `desc` may be NULL for the defaults; it is read
+ * during the call only, and its `progress` callback is called only during
+ * the call, on the calling thread, with `desc->user`. Returns CANCELLED
+ * when the callback asked to stop, INFEASIBLE when a drone has no valid
+ * trajectory. Blocks the calling thread; the world may be shared with
+ * other threads meanwhile, and the plan does not depend on it afterwards.
  */
 vp4d_status vp4d_plan_run(const vp4d_world *world, const vp4d_plan_desc *desc, vp4d_plan **out);
 
 /**
- * Frees a plan. NULL is a no-op.
+ * Frees a plan. NULL is a no-op. No other call may use the plan during or
+ * after this call.
  */
 void vp4d_plan_free(vp4d_plan *plan);
 
 /**
  * Trajectory `drone` as one pose per step (native conventions) into `out`
- * (capacity `cap`); `*len` = number of steps; BUFFER_TOO_SMALL if `cap` is less.
+ * (caller-owned, capacity `cap`; NULL when `cap` is 0); `*len` = number of
+ * steps; BUFFER_TOO_SMALL if `cap` is less. Thread-safe on a shared plan.
  */
 vp4d_status vp4d_plan_trajectory(const vp4d_plan *plan, uint32_t drone, vp4d_pose *out, size_t cap, size_t *len);
 
 /**
- * The view reward at every step into `out`; `*len` = number of steps.
+ * The view reward at every step into `out` (caller-owned, capacity `cap`
+ * doubles; NULL when `cap` is 0); `*len` = number of steps;
+ * BUFFER_TOO_SMALL if `cap` is less. Thread-safe on a shared plan.
  */
 vp4d_status vp4d_plan_view_rewards(const vp4d_plan *plan, double *out, size_t cap, size_t *len);
 
 /**
- * Fills `*summary` (whose `struct_size` the caller set).
+ * Fills `*summary` (caller-owned; the caller sets `summary->struct_size`,
+ * the rest is written on success). Thread-safe on a shared plan.
  */
 vp4d_status vp4d_plan_summary(const vp4d_plan *plan, vp4d_plan_summary_t *summary);
 
 /**
  * The plan as JSON (schema `vp4d-plan/1`, as `vp4d plan --json` writes),
- * NUL-terminated, into `buf`; `*len` = bytes needed including the NUL.
+ * NUL-terminated, into `buf` (caller-owned, `cap` bytes; NULL when `cap`
+ * is 0); `*len` = bytes needed including the NUL; BUFFER_TOO_SMALL if
+ * `cap` is less. Thread-safe on a shared plan.
  */
 vp4d_status vp4d_plan_to_json(const vp4d_plan *plan, char *buf, size_t cap, size_t *len);
 
 /**
  * Scores given trajectories: `poses` holds `drones * steps` poses,
  * drone-major (`poses[d * steps + t]`, every world drone, every step),
- * filmed with the world's cameras. Fills `*summary` (its `wall_seconds`
- * is 0) and, when `rewards` is not NULL, the per-step view reward
- * (`steps` doubles).
+ * filmed with the world's cameras; read during the call only. Fills
+ * `*summary` (caller-owned, `struct_size` set by the caller; its
+ * `wall_seconds` is 0) and, when `rewards` is not NULL, the per-step view
+ * reward (`steps` doubles into the caller's `rewards_cap`;
+ * BUFFER_TOO_SMALL when that is less). Thread-safe on a shared world.
  */
 vp4d_status vp4d_evaluate(const vp4d_world *world, const vp4d_pose *poses, size_t count, double *rewards, size_t rewards_cap, vp4d_plan_summary_t *summary);
 
@@ -662,22 +707,26 @@ const char *vp4d_version_string(void);
 
 /**
  * A static NUL-terminated name for a status ("VP4D_STATUS_PARSE"), or
- * "VP4D_STATUS_UNKNOWN". Valid for the life of the process; thread-safe.
+ * "VP4D_STATUS_UNKNOWN". Valid for the life of the process; do not free
+ * it. Thread-safe.
  */
 const char *vp4d_status_str(vp4d_status status);
 
 /**
  * The message of the last failed call on this thread ("" after a success).
  *
- * Valid until the next vp4d call on this thread; owned by vp4d, do not
- * free. Hosts that hop threads should use `vp4d_last_error_copy`.
+ * Owned by vp4d, do not free; valid until the next vp4d call on this
+ * thread (calls on other threads do not touch it). Hosts that hop threads
+ * should use `vp4d_last_error_copy`. Never fails.
  */
 const char *vp4d_last_error_message(void);
 
 /**
  * Copies the last error message of this thread (NUL-terminated) into
- * `buf`. `*len` receives the required size including the NUL; returns
- * BUFFER_TOO_SMALL when `cap` is less. Does not change the last error.
+ * `buf` (caller-owned, `cap` bytes; may be NULL when `cap` is 0). `*len`
+ * receives the required size including the NUL; returns BUFFER_TOO_SMALL
+ * when `cap` is less. Does not change the last error. Thread-safe: reads
+ * the calling thread's message only.
  */
 vp4d_status vp4d_last_error_copy(char *buf, size_t cap, size_t *len);
 
@@ -685,15 +734,18 @@ vp4d_status vp4d_last_error_copy(char *buf, size_t cap, size_t *len);
  * Loads a scenario file (native YAML/JSON/TOML or GreedyPerspectives,
  * detected) into `*out`.
  *
- * `path` is a NUL-terminated UTF-8 path. On success `*out` owns a new world:
- * free it with `vp4d_world_free`. On failure `*out` is untouched.
+ * `path` is a NUL-terminated UTF-8 path, read during the call only. On
+ * success `*out` owns a new world: free it with `vp4d_world_free`. On
+ * failure `*out` is untouched. Thread-safe: any thread may load worlds.
  */
 vp4d_status vp4d_world_load(const char *path, vp4d_world **out);
 
 /**
  * Loads a scenario from `len` bytes of UTF-8 text in `format`
- * (`VP4D_FORMAT_*`). Relative file references (height maps) resolve
- * against the current directory. Ownership as `vp4d_world_load`.
+ * (`VP4D_FORMAT_*`); `text` need not be NUL-terminated, is read during the
+ * call only and must not be NULL (even when `len` is 0). Relative file
+ * references (height maps) resolve against the current directory.
+ * Ownership and threads as `vp4d_world_load`.
  */
 vp4d_status vp4d_world_load_from_memory(const char *text, size_t len, uint32_t format, vp4d_world **out);
 
@@ -705,8 +757,9 @@ vp4d_status vp4d_world_load_from_memory(const char *text, size_t len, uint32_t f
 void vp4d_world_free(vp4d_world *world);
 
 /**
- * Fills `*info` (whose `struct_size` the caller set) with the world's
- * counts. Thread-safe on a shared world.
+ * Fills `*info` (caller-owned; the caller sets `info->struct_size`, the
+ * rest is written on success) with the world's counts. Thread-safe on a
+ * shared world.
  */
 vp4d_status vp4d_world_info(const vp4d_world *world, vp4d_world_info_t *info);
 
@@ -714,32 +767,39 @@ vp4d_status vp4d_world_info(const vp4d_world *world, vp4d_world_info_t *info);
  * Starts a world: a height map of `nx * ny` cells (x-major:
  * `heights[i * ny + j]` is cell (x = i, y = j), metres), `cell_size`
  * metres, corner of cell (0, 0) at (`origin_x`, `origin_y`); `horizon`
- * steps of `step` seconds. The heights are copied. On success `*out` owns
- * the builder: finish it with `vp4d_world_builder_build` or free it with
- * `vp4d_world_builder_free`.
+ * steps of `step` seconds. `heights` must not be NULL; the heights are
+ * copied (the array may be freed once the call returns). On success `*out` owns the builder: finish it
+ * with `vp4d_world_builder_build` and free it with
+ * `vp4d_world_builder_free`. Thread-safe; the new builder then needs
+ * exclusive access (one call at a time, from any thread).
  */
 vp4d_status vp4d_world_builder_new(const double *heights, size_t nx, size_t ny, double cell_size, double origin_x, double origin_y, uint32_t horizon, double step, vp4d_world_builder **out);
 
 /**
- * Adds an actor with `len` trajectory poses (one per step). Values are
- * checked when the world is built. The poses are copied.
+ * Adds an actor with `len` trajectory poses (one per step; `trajectory`
+ * may be NULL when `len` is 0). Values are checked when the world is
+ * built. `desc` and the poses are copied, read during the call only. The
+ * builder needs exclusive access.
  */
 vp4d_status vp4d_world_builder_add_actor(vp4d_world_builder *builder, const vp4d_actor_desc *desc, const vp4d_pose2 *trajectory, size_t len);
 
 /**
- * Adds a drone. Values are checked when the world is built.
+ * Adds a drone. Values are checked when the world is built. `desc` is
+ * copied, read during the call only. The builder needs exclusive access.
  */
 vp4d_status vp4d_world_builder_add_drone(vp4d_world_builder *builder, const vp4d_drone_desc *desc);
 
 /**
  * Validates everything and builds the world into `*out` (owned by the
  * caller, free with `vp4d_world_free`). The builder is used up either way
- * (free it afterwards); the message names the bad field on failure.
+ * (free it afterwards); the message names the bad field on failure. The
+ * builder needs exclusive access; the world is then shareable.
  */
 vp4d_status vp4d_world_builder_build(vp4d_world_builder *builder, vp4d_world **out);
 
 /**
- * Frees a builder. NULL is a no-op.
+ * Frees a builder (built or not). NULL is a no-op. No other call may use
+ * the builder during or after this call.
  */
 void vp4d_world_builder_free(vp4d_world_builder *builder);
 

@@ -61,25 +61,39 @@ pub struct vp4d_face_coverage {
     pub ppa: f64,
 }
 
-/// Fills `*desc` with defaults (auto backend, caller's thread, world scale).
+// SAFETY: #[repr(C)], and its first field is `struct_size: u32` (asserted below).
+unsafe impl StructSize for vp4d_coverage_desc {
+    const NAME: &'static str = "vp4d_coverage_desc";
+}
+// What the impl above rests on: `struct_size` is a u32 at offset 0.
+const _: () = {
+    assert!(std::mem::offset_of!(vp4d_coverage_desc, struct_size) == 0);
+    let _: fn(&vp4d_coverage_desc) -> u32 = |d| d.struct_size;
+};
+
+/// Fills `*desc` (caller-owned; its old contents are ignored) with
+/// defaults: auto backend, caller's thread, world scale. Thread-safe.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn vp4d_coverage_desc_init(desc: *mut vp4d_coverage_desc) -> vp4d_status {
     guard(|| {
-        let d = unsafe { desc.as_mut() }.ok_or_else(|| null("desc"))?;
-        *d = vp4d_coverage_desc {
+        // SAFETY: `desc` is NULL or valid for writing a vp4d_coverage_desc
+        // (header rule "out").
+        let d = unsafe { out_arg(desc, "desc") }?;
+        d.write(vp4d_coverage_desc {
             struct_size: std::mem::size_of::<vp4d_coverage_desc>() as u32,
             backend: VP4D_BACKEND_AUTO,
             threads: 0,
             reserved: 0,
             render_scale: 0.0,
-        };
+        });
         Ok(())
     })
 }
 
-/// Prepares `world` for queries into `*out` (free with
-/// `vp4d_coverage_free`). `desc` may be NULL for the defaults. The engine
-/// keeps its own copy of what it needs: the world may be freed first.
+/// Prepares `world` for queries into `*out` (owned by the caller, free
+/// with `vp4d_coverage_free`). `desc` may be NULL for the defaults; it is
+/// read during the call only. The engine keeps its own copy of what it
+/// needs: the world may be freed first. Thread-safe on a shared world.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn vp4d_coverage_new(
     world: *const vp4d_world,
@@ -87,20 +101,21 @@ pub unsafe extern "C" fn vp4d_coverage_new(
     out: *mut *mut vp4d_coverage,
 ) -> vp4d_status {
     guard(|| {
+        // SAFETY: `world` is NULL or a live world handle (header rule "handle").
         let w: &World = unsafe { world_ref(world) }?;
-        if out.is_null() {
-            return Err(null("out"));
-        }
-        let mut d = vp4d_coverage_desc { struct_size: 0, backend: 0, threads: 0, reserved: 0, render_scale: 0.0 };
-        if let Some(given) = unsafe { desc.as_ref() } {
-            if (given.struct_size as usize) < std::mem::size_of::<vp4d_coverage_desc>() {
-                return Err(invalid(format!(
-                    "desc.struct_size = {}: set it to sizeof(vp4d_coverage_desc)",
-                    given.struct_size
-                )));
-            }
-            d = *given;
-        }
+        // SAFETY: `out` is NULL or valid for writing one pointer, apart from
+        // the other arguments (header rule "out").
+        let out = unsafe { out_arg(out, "out") }?;
+        // SAFETY: `desc` is NULL or a vp4d_coverage_desc with struct_size
+        // set, whole when that is large enough, unchanged during the call
+        // (header rules "in" and "struct_size").
+        let d = unsafe { opt_sized_ref_arg(desc, "desc") }?.copied().unwrap_or(vp4d_coverage_desc {
+            struct_size: 0,
+            backend: 0,
+            threads: 0,
+            reserved: 0,
+            render_scale: 0.0,
+        });
         let render_scale = if d.render_scale == 0.0 { None } else { Some(d.render_scale) };
         let mut options = CoverageOptions { render_scale, threads: Some(d.threads as usize), ..Default::default() };
         apply_backend(d.backend, &mut options)?;
@@ -108,7 +123,7 @@ pub unsafe extern "C" fn vp4d_coverage_new(
         let l = engine.layout();
         let faces_of = (0..l.areas.len()).map(|g| l.locate(g)).map(|(a, f)| (a as u32, f as u32)).collect();
         let cameras = w.drones().iter().map(|d| d.camera).collect();
-        unsafe { *out = Box::into_raw(Box::new(vp4d_coverage { engine, cameras, faces_of })) };
+        new_handle(out, vp4d_coverage { engine, cameras, faces_of });
         Ok(())
     })
 }
@@ -129,7 +144,8 @@ pub(crate) fn apply_backend(code: u32, o: &mut CoverageOptions) -> Result<(), Fa
 /// Copies into `(buf, cap)` what answers the engine's queries, as text: `cpu`,
 /// or `gpu: <adapter> (<type>, <api>)`, e.g. `gpu: llvmpipe (LLVM 15.0.6,
 /// 256 bits) (Cpu, Vulkan)`. `*len` receives the size needed including the
-/// NUL; BUFFER_TOO_SMALL when `cap` is less. Thread-safe.
+/// NUL; BUFFER_TOO_SMALL when `cap` is less. `buf` is caller-owned (NULL
+/// when `cap` is 0). Thread-safe.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn vp4d_coverage_backend_name(
     engine: *const vp4d_coverage,
@@ -138,17 +154,22 @@ pub unsafe extern "C" fn vp4d_coverage_backend_name(
     len: *mut usize,
 ) -> vp4d_status {
     guard(|| {
-        let e = unsafe { engine.as_ref() }.ok_or_else(|| null("engine"))?;
+        // SAFETY: `engine` is NULL or a live engine handle (header rule "handle").
+        let e = unsafe { ref_arg(engine, "engine") }?;
+        // SAFETY: `buf` is NULL or has `cap` writable bytes, `len` is NULL or
+        // a writable size_t, neither overlapping the other (header rule "out").
         unsafe { copy_out_str(e.engine.backend().to_string().as_bytes(), buf, cap, len) }
     })
 }
 
-/// Frees an engine. NULL is a no-op.
+/// Frees an engine. NULL is a no-op. No other call may use the engine
+/// during or after this call.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn vp4d_coverage_free(engine: *mut vp4d_coverage) {
-    if !engine.is_null() {
-        let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| drop(unsafe { Box::from_raw(engine) })));
-    }
+    // SAFETY: `engine` is NULL or a handle from vp4d_coverage_new that the
+    // host frees once and no other call uses during or after this one
+    // (header rule "handle").
+    unsafe { free_handle(engine) }
 }
 
 fn records(e: &vp4d_coverage, img: &CoverageImage, out: &mut Vec<vp4d_face_coverage>) {
@@ -160,29 +181,26 @@ fn records(e: &vp4d_coverage, img: &CoverageImage, out: &mut Vec<vp4d_face_cover
     }
 }
 
-/// The engine and the length output every query needs.
-unsafe fn engine_and_len<'a>(engine: *const vp4d_coverage, len: *mut usize) -> Result<&'a vp4d_coverage, Failure> {
-    let e = unsafe { engine.as_ref() }.ok_or_else(|| null("engine"))?;
-    if len.is_null() {
-        return Err(null("len"));
-    }
-    Ok(e)
+/// Drone `drone`'s camera, OUT_OF_RANGE for a drone the world lacks.
+fn camera_of(e: &vp4d_coverage, drone: u32) -> Result<Camera, Failure> {
+    e.cameras
+        .get(drone as usize)
+        .copied()
+        .ok_or_else(|| out_of_range(format!("drone = {drone}: the world has {} drones", e.cameras.len())))
 }
 
-unsafe fn query_of(e: &vp4d_coverage, drone: u32, t: u32, pose: *const vp4d_pose) -> Result<Query, Failure> {
-    let camera = *e
-        .cameras
-        .get(drone as usize)
-        .ok_or_else(|| out_of_range(format!("drone = {drone}: the world has {} drones", e.cameras.len())))?;
-    let p = unsafe { pose.as_ref() }.ok_or_else(|| null("pose"))?;
-    Ok(Query { camera, pose: DronePose::new(p.x, p.y, p.z, p.yaw), t: t as usize })
+/// Drone `drone`'s camera at `pose`, step `t`.
+fn query_of(e: &vp4d_coverage, drone: u32, t: u32, pose: &vp4d_pose) -> Result<Query, Failure> {
+    let camera = camera_of(e, drone)?;
+    Ok(Query { camera, pose: DronePose::new(pose.x, pose.y, pose.z, pose.yaw), t: t as usize })
 }
 
 /// The faces that drone `drone`'s camera sees at `*pose` (native
 /// conventions) at step `t`: one record per face with pixels > 0, in
-/// (actor, face) order, into `out` (capacity `cap`). `*len` receives the
-/// number of records; BUFFER_TOO_SMALL when `cap` is less (nothing written).
-/// On any other failure `*len` is left untouched. Thread-safe on a shared engine.
+/// (actor, face) order, into `out` (caller-owned, capacity `cap`; NULL when
+/// `cap` is 0). `*len` receives the number of records; BUFFER_TOO_SMALL
+/// when `cap` is less (nothing written). On any other failure `*len` is
+/// left untouched. Thread-safe on a shared engine.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn vp4d_coverage_query(
     engine: *const vp4d_coverage,
@@ -194,22 +212,31 @@ pub unsafe extern "C" fn vp4d_coverage_query(
     len: *mut usize,
 ) -> vp4d_status {
     guard(|| {
-        let e = unsafe { engine_and_len(engine, len) }?;
-        let q = unsafe { query_of(e, drone, t, pose) }?;
-        let img = e.engine.query(&q.camera, &q.pose, q.t)?;
+        // SAFETY: `engine` is NULL or a live engine handle (header rule "handle").
+        let e = unsafe { ref_arg(engine, "engine") }?;
+        not_null(len, "len")?;
+        let camera = camera_of(e, drone)?;
+        // SAFETY: `pose` is NULL or a vp4d_pose the host does not change
+        // during the call (header rule "in").
+        let p = unsafe { ref_arg(pose, "pose") }?;
+        let img = e.engine.query(&camera, &DronePose::new(p.x, p.y, p.z, p.yaw), t as usize)?;
         let mut recs = Vec::new();
         records(e, &img, &mut recs);
-        unsafe { copy_out(&recs, out, cap, len) }
+        // SAFETY: `out` is NULL or has `cap` writable records and `len` is a
+        // writable size_t, neither overlapping the other nor `pose` (header
+        // rule "out").
+        unsafe { copy_out(&recs, out, cap, len, "records") }
     })
 }
 
 /// Many poses of one drone at once (`poses[i]` at step `steps[i]`, `n`
-/// queries), in parallel on the engine's threads. Writes into `pixels` the
-/// full-resolution pixel count of every face for every query: `pixels[i *
-/// faces + g]` for global face `g` (faces of actor 0 first; see
-/// `vp4d_world_info_t.faces`), capacity `cap` doubles; `*len` = `n * faces`,
+/// queries; both arrays may be NULL when `n` is 0), in parallel on the
+/// engine's threads. Writes into `pixels` (caller-owned, capacity `cap`
+/// doubles; NULL when `cap` is 0) the full-resolution pixel count of every
+/// face for every query: `pixels[i * faces + g]` for global face `g` (faces
+/// of actor 0 first; see `vp4d_world_info_t.faces`); `*len` = `n * faces`,
 /// reported once the drone index and pointers are checked (BUFFER_TOO_SMALL
-/// before any rendering when `cap` is less).
+/// before any rendering when `cap` is less). Thread-safe on a shared engine.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn vp4d_coverage_query_batch(
     engine: *const vp4d_coverage,
@@ -222,28 +249,26 @@ pub unsafe extern "C" fn vp4d_coverage_query_batch(
     len: *mut usize,
 ) -> vp4d_status {
     guard(|| {
-        let e = unsafe { engine_and_len(engine, len) }?;
-        if n > 0 && (poses.is_null() || steps.is_null()) {
-            return Err(null(if poses.is_null() { "poses" } else { "steps" }));
-        }
+        // SAFETY: `engine` is NULL or a live engine handle (header rule "handle").
+        let e = unsafe { ref_arg(engine, "engine") }?;
+        // SAFETY: `len` is NULL or a writable size_t that no other argument
+        // overlaps (header rule "out").
+        let len = unsafe { out_arg(len, "len") }?;
+        // SAFETY: `poses` and `steps` are NULL or point to `n` elements each
+        // that the host does not change during the call (header rule "in").
+        let (ps, ts) = unsafe { (slice_arg(poses, n, "poses")?, slice_arg(steps, n, "steps")?) };
         let faces = e.faces_of.len();
         let need = n.checked_mul(faces).ok_or_else(|| invalid("n * faces overflows".into()))?;
-        let (ps, ts) = if n == 0 {
-            (&[][..], &[][..])
-        } else {
-            unsafe { (std::slice::from_raw_parts(poses, n), std::slice::from_raw_parts(steps, n)) }
-        };
-        let queries =
-            ps.iter().zip(ts).map(|(p, &t)| unsafe { query_of(e, drone, t, p) }).collect::<Result<Vec<_>, _>>()?;
-        unsafe { *len = need };
-        if cap < need || (pixels.is_null() && need > 0) {
-            return Err(Failure(
-                VP4D_STATUS_BUFFER_TOO_SMALL,
-                format!("the buffer holds {cap} values, {need} are needed"),
-            ));
-        }
+        let queries = ps.iter().zip(ts).map(|(p, &t)| query_of(e, drone, t, p)).collect::<Result<Vec<_>, _>>()?;
+        len.write(need);
+        // SAFETY: `pixels` is NULL or has `cap` writable doubles, apart from
+        // every other argument (header rule "out").
+        let dst = unsafe { out_buf_arg(pixels, cap, need, "pixels", "values") }?;
         let images = e.engine.query_many(&queries)?;
-        let values: Vec<f64> = images.iter().flat_map(|img| (0..faces).map(move |g| img.pixels(g))).collect();
-        unsafe { copy_out(&values, pixels, cap, len) }
+        let values = images.iter().flat_map(|img| (0..faces).map(move |g| img.pixels(g)));
+        for (d, v) in dst.iter_mut().zip(values) {
+            d.write(v);
+        }
+        Ok(())
     })
 }

@@ -6,10 +6,12 @@
 //! thread-local message explains the last failure; no panic crosses the
 //! boundary (each body runs under `catch_unwind`).
 #![allow(non_camel_case_types)]
-// One safety contract covers every function and is stated once, in the
-// header's preamble: each pointer is NULL or valid for the documented
-// access, each length is the true length of its buffer, handles come from
-// their constructor and are not used after their _free.
+// One safety contract covers every exported function and is stated once,
+// in the header's preamble (cbindgen.toml), as named pointer rules:
+// "handle", "in", "out", "string", "struct_size", "callback". Every
+// `// SAFETY:` comment in this module cites the rule it rests on; the
+// argument helpers in status.rs are the only places that turn a raw
+// pointer into a reference.
 #![allow(clippy::missing_safety_doc)]
 
 mod coverage;
@@ -36,4 +38,16 @@ const _: () = {
     assert!(size_of::<vp4d_drone_desc>() == 104 && offset_of!(vp4d_drone_desc, start) == 16);
     assert!(offset_of!(vp4d_plan_desc, stationary_bonus) == 24 && offset_of!(vp4d_plan_desc, progress) == 40);
     assert!(size_of::<vp4d_plan_desc>() == 56);
+};
+
+// The header's thread rules: worlds, engines and plans are shared between
+// threads through `const` pointers (Sync); a builder may be handed from one
+// thread to another between calls (Send).
+const _: () = {
+    const fn shared<T: Send + Sync>() {}
+    const fn movable<T: Send>() {}
+    shared::<vp4d_world>();
+    shared::<vp4d_coverage>();
+    shared::<vp4d_plan>();
+    movable::<vp4d_world_builder>();
 };

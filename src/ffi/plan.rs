@@ -3,7 +3,7 @@
 use std::ffi::{c_char, c_void};
 
 use super::status::*;
-use super::world::{vp4d_pose, vp4d_world};
+use super::world::{vp4d_pose, vp4d_world, world_ref};
 use crate::coverage::CoverageEngine;
 use crate::plan::{Plan, PlanSettings, PlannerKind, Trajectory};
 use crate::world::DronePose;
@@ -30,7 +30,10 @@ pub const VP4D_PLANNER_COORDINATED_SEARCH: u32 = 5;
 pub const VP4D_PLANNER_VIEW_SEARCH: u32 = 6;
 
 /// Progress callback: `fraction` in [0, 1]; return 0 to cancel, non-zero to
-/// go on. Called on the thread that called `vp4d_plan_run`.
+/// go on. Called only during `vp4d_plan_run`, on the thread that called it,
+/// with `vp4d_plan_desc.user`; it must return normally (no longjmp, no C++
+/// exception) and may call vp4d functions other than `_free` on the world
+/// being planned.
 pub type vp4d_progress_fn = Option<unsafe extern "C" fn(user: *mut c_void, fraction: f64) -> i32>;
 
 /// Options of `vp4d_plan_run`; fill with `vp4d_plan_desc_init`.
@@ -107,33 +110,54 @@ fn summary_of(e: &crate::plan::Evaluation, drones: usize, wall_seconds: f64) -> 
     }
 }
 
-/// Checks the caller-set `struct_size` of a summary record.
-fn check_summary(s: &vp4d_plan_summary_t) -> FfiResult {
-    if (s.struct_size as usize) < std::mem::size_of::<vp4d_plan_summary_t>() {
-        return Err(invalid(format!("summary.struct_size = {}: set it to sizeof(vp4d_plan_summary_t)", s.struct_size)));
-    }
-    Ok(())
+// SAFETY: #[repr(C)], and its first field is `struct_size: u32` (asserted below).
+unsafe impl StructSize for vp4d_plan_desc {
+    const NAME: &'static str = "vp4d_plan_desc";
 }
+// SAFETY: #[repr(C)], and its first field is `struct_size: u32` (asserted below).
+unsafe impl StructSize for vp4d_plan_summary_t {
+    const NAME: &'static str = "vp4d_plan_summary_t";
+}
+// What the two impls above rest on: `struct_size` is a u32 at offset 0.
+const _: () = {
+    assert!(std::mem::offset_of!(vp4d_plan_desc, struct_size) == 0);
+    assert!(std::mem::offset_of!(vp4d_plan_summary_t, struct_size) == 0);
+    let _: fn(&vp4d_plan_desc) -> u32 = |d| d.struct_size;
+    let _: fn(&vp4d_plan_summary_t) -> u32 = |s| s.struct_size;
+};
 
-/// Fills `*desc` with defaults: the file's planner and rounds, the world's
-/// bonuses and render scale, the caller's thread only, no callback.
+/// Fills `*desc` (caller-owned; its old contents are ignored) with
+/// defaults: the file's planner and rounds, the world's bonuses and render
+/// scale, the caller's thread only, no callback. Thread-safe.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn vp4d_plan_desc_init(desc: *mut vp4d_plan_desc) -> vp4d_status {
     guard(|| {
-        let d = unsafe { desc.as_mut() }.ok_or_else(|| null("desc"))?;
-        *d = default_desc();
+        // SAFETY: `desc` is NULL or valid for writing a vp4d_plan_desc
+        // (header rule "out").
+        let d = unsafe { out_arg(desc, "desc") }?;
+        d.write(default_desc());
         Ok(())
     })
 }
 
+/// The plan behind a handle argument named `plan`.
+///
+/// # Safety
+///
+/// `p` is NULL or a live plan handle (header rule "handle").
 unsafe fn plan_ref<'a>(p: *const vp4d_plan) -> Result<&'a vp4d_plan, Failure> {
-    unsafe { p.as_ref() }.ok_or_else(|| null("plan"))
+    // SAFETY: a non-NULL `p` is a live handle from vp4d_plan_run, never
+    // written after it was made (this function's contract).
+    unsafe { ref_arg(p, "plan") }
 }
 
-/// Plans `world` into `*out` (free with `vp4d_plan_free`). `desc` may be
-/// NULL for the defaults. Returns CANCELLED when the callback asked to stop,
-/// INFEASIBLE when a drone has no valid trajectory. Blocks the calling
-/// thread; the world may be shared with other threads meanwhile.
+/// Plans `world` into `*out` (owned by the caller, free with
+/// `vp4d_plan_free`). `desc` may be NULL for the defaults; it is read
+/// during the call only, and its `progress` callback is called only during
+/// the call, on the calling thread, with `desc->user`. Returns CANCELLED
+/// when the callback asked to stop, INFEASIBLE when a drone has no valid
+/// trajectory. Blocks the calling thread; the world may be shared with
+/// other threads meanwhile, and the plan does not depend on it afterwards.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn vp4d_plan_run(
     world: *const vp4d_world,
@@ -141,20 +165,15 @@ pub unsafe extern "C" fn vp4d_plan_run(
     out: *mut *mut vp4d_plan,
 ) -> vp4d_status {
     guard(|| {
-        let w = unsafe { world.as_ref() }.ok_or_else(|| null("world"))?;
-        if out.is_null() {
-            return Err(null("out"));
-        }
-        let mut d = default_desc();
-        if let Some(given) = unsafe { desc.as_ref() } {
-            if (given.struct_size as usize) < std::mem::size_of::<vp4d_plan_desc>() {
-                return Err(invalid(format!(
-                    "desc.struct_size = {}: set it to sizeof(vp4d_plan_desc)",
-                    given.struct_size
-                )));
-            }
-            d = *given;
-        }
+        // SAFETY: `world` is NULL or a live world handle (header rule "handle").
+        let w = unsafe { ref_arg(world, "world") }?;
+        // SAFETY: `out` is NULL or valid for writing one pointer, apart from
+        // the other arguments (header rule "out").
+        let out = unsafe { out_arg(out, "out") }?;
+        // SAFETY: `desc` is NULL or a vp4d_plan_desc with struct_size set,
+        // whole when that is large enough, unchanged during the call (header
+        // rules "in" and "struct_size"; its callback: rule "callback").
+        let d = unsafe { opt_sized_ref_arg(desc, "desc") }?.copied().unwrap_or_else(default_desc);
         let mut settings = PlanSettings::for_scenario(&w.scenario);
         settings.planner = match d.planner {
             VP4D_PLANNER_SEQUENTIAL => PlannerKind::Sequential,
@@ -185,29 +204,38 @@ pub unsafe extern "C" fn vp4d_plan_run(
         settings.coverage.threads = Some(d.threads as usize);
         super::coverage::apply_backend(d.backend, &mut settings.coverage)?;
         let (callback, user) = (d.progress, d.user);
+        // The closure holds `user`, a raw pointer, so it is neither Send nor
+        // Sync: plan::run can only call it on this thread, during this call.
         let mut progress = |f: f64| match callback {
-            // SAFETY: the host's callback, called with its own user pointer.
+            // SAFETY: `cb` is a function of vp4d_progress_fn's signature, and
+            // the host asked for it to be called with `user`, on the calling
+            // thread during vp4d_plan_run, which is when and where this runs
+            // (header rule "callback"). An unwinding callback would abort
+            // (extern "C"), never unwind through Rust.
             Some(cb) => (unsafe { cb(user, f) }) != 0,
             None => true,
         };
         let plan = crate::plan::run(&w.scenario.world, &settings, &mut progress)?
             .ok_or_else(|| Failure(VP4D_STATUS_CANCELLED, "planning was cancelled by the progress callback".into()))?;
         let json = crate::plan::json::plan_json(&w.scenario.world, &plan);
-        unsafe { *out = Box::into_raw(Box::new(vp4d_plan { plan, json })) };
+        new_handle(out, vp4d_plan { plan, json });
         Ok(())
     })
 }
 
-/// Frees a plan. NULL is a no-op.
+/// Frees a plan. NULL is a no-op. No other call may use the plan during or
+/// after this call.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn vp4d_plan_free(plan: *mut vp4d_plan) {
-    if !plan.is_null() {
-        let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| drop(unsafe { Box::from_raw(plan) })));
-    }
+    // SAFETY: `plan` is NULL or a handle from vp4d_plan_run that the host
+    // frees once and no other call uses during or after this one (header
+    // rule "handle").
+    unsafe { free_handle(plan) }
 }
 
 /// Trajectory `drone` as one pose per step (native conventions) into `out`
-/// (capacity `cap`); `*len` = number of steps; BUFFER_TOO_SMALL if `cap` is less.
+/// (caller-owned, capacity `cap`; NULL when `cap` is 0); `*len` = number of
+/// steps; BUFFER_TOO_SMALL if `cap` is less. Thread-safe on a shared plan.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn vp4d_plan_trajectory(
     plan: *const vp4d_plan,
@@ -217,16 +245,21 @@ pub unsafe extern "C" fn vp4d_plan_trajectory(
     len: *mut usize,
 ) -> vp4d_status {
     guard(|| {
+        // SAFETY: `plan` is NULL or a live plan handle (header rule "handle").
         let p = unsafe { plan_ref(plan) }?;
         let tr = p.plan.trajectories.get(drone as usize).ok_or_else(|| {
             out_of_range(format!("drone = {drone}: the plan has {} trajectories", p.plan.trajectories.len()))
         })?;
         let poses: Vec<vp4d_pose> = tr.poses.iter().map(|q| vp4d_pose { x: q.x, y: q.y, z: q.z, yaw: q.yaw }).collect();
-        unsafe { copy_out(&poses, out, cap, len) }
+        // SAFETY: `out` is NULL or has `cap` writable poses and `len` is NULL
+        // or a writable size_t, neither overlapping the other (header rule "out").
+        unsafe { copy_out(&poses, out, cap, len, "poses") }
     })
 }
 
-/// The view reward at every step into `out`; `*len` = number of steps.
+/// The view reward at every step into `out` (caller-owned, capacity `cap`
+/// doubles; NULL when `cap` is 0); `*len` = number of steps;
+/// BUFFER_TOO_SMALL if `cap` is less. Thread-safe on a shared plan.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn vp4d_plan_view_rewards(
     plan: *const vp4d_plan,
@@ -235,25 +268,34 @@ pub unsafe extern "C" fn vp4d_plan_view_rewards(
     len: *mut usize,
 ) -> vp4d_status {
     guard(|| {
+        // SAFETY: `plan` is NULL or a live plan handle (header rule "handle").
         let p = unsafe { plan_ref(plan) }?;
-        unsafe { copy_out(&p.plan.evaluation.view_reward_per_step, out, cap, len) }
+        // SAFETY: `out` is NULL or has `cap` writable doubles and `len` is
+        // NULL or a writable size_t, neither overlapping the other (header
+        // rule "out").
+        unsafe { copy_out(&p.plan.evaluation.view_reward_per_step, out, cap, len, "values") }
     })
 }
 
-/// Fills `*summary` (whose `struct_size` the caller set).
+/// Fills `*summary` (caller-owned; the caller sets `summary->struct_size`,
+/// the rest is written on success). Thread-safe on a shared plan.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn vp4d_plan_summary(plan: *const vp4d_plan, summary: *mut vp4d_plan_summary_t) -> vp4d_status {
     guard(|| {
+        // SAFETY: `plan` is NULL or a live plan handle (header rule "handle").
         let p = unsafe { plan_ref(plan) }?;
-        let s = unsafe { summary.as_mut() }.ok_or_else(|| null("summary"))?;
-        check_summary(s)?;
-        *s = summary_of(&p.plan.evaluation, p.plan.trajectories.len(), p.plan.wall_seconds);
+        // SAFETY: `summary` is NULL or a caller-owned vp4d_plan_summary_t of
+        // at least its struct_size bytes (header rules "out" and "struct_size").
+        let s = unsafe { sized_out_arg(summary, "summary") }?;
+        s.write(summary_of(&p.plan.evaluation, p.plan.trajectories.len(), p.plan.wall_seconds));
         Ok(())
     })
 }
 
 /// The plan as JSON (schema `vp4d-plan/1`, as `vp4d plan --json` writes),
-/// NUL-terminated, into `buf`; `*len` = bytes needed including the NUL.
+/// NUL-terminated, into `buf` (caller-owned, `cap` bytes; NULL when `cap`
+/// is 0); `*len` = bytes needed including the NUL; BUFFER_TOO_SMALL if
+/// `cap` is less. Thread-safe on a shared plan.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn vp4d_plan_to_json(
     plan: *const vp4d_plan,
@@ -262,16 +304,21 @@ pub unsafe extern "C" fn vp4d_plan_to_json(
     len: *mut usize,
 ) -> vp4d_status {
     guard(|| {
+        // SAFETY: `plan` is NULL or a live plan handle (header rule "handle").
         let p = unsafe { plan_ref(plan) }?;
+        // SAFETY: `buf` is NULL or has `cap` writable bytes and `len` is NULL
+        // or a writable size_t, neither overlapping the other (header rule "out").
         unsafe { copy_out_str(p.json.as_bytes(), buf, cap, len) }
     })
 }
 
 /// Scores given trajectories: `poses` holds `drones * steps` poses,
 /// drone-major (`poses[d * steps + t]`, every world drone, every step),
-/// filmed with the world's cameras. Fills `*summary` (its `wall_seconds`
-/// is 0) and, when `rewards` is not NULL, the per-step view reward
-/// (`steps` doubles).
+/// filmed with the world's cameras; read during the call only. Fills
+/// `*summary` (caller-owned, `struct_size` set by the caller; its
+/// `wall_seconds` is 0) and, when `rewards` is not NULL, the per-step view
+/// reward (`steps` doubles into the caller's `rewards_cap`;
+/// BUFFER_TOO_SMALL when that is less). Thread-safe on a shared world.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn vp4d_evaluate(
     world: *const vp4d_world,
@@ -282,23 +329,26 @@ pub unsafe extern "C" fn vp4d_evaluate(
     summary: *mut vp4d_plan_summary_t,
 ) -> vp4d_status {
     guard(|| {
-        let w = &unsafe { world.as_ref() }.ok_or_else(|| null("world"))?.scenario.world;
-        let s = unsafe { summary.as_mut() }.ok_or_else(|| null("summary"))?;
-        check_summary(s)?;
+        // SAFETY: `world` is NULL or a live world handle (header rule "handle").
+        let w = unsafe { world_ref(world) }?;
+        // SAFETY: `summary` is NULL or a caller-owned vp4d_plan_summary_t of
+        // at least its struct_size bytes, apart from the other arguments
+        // (header rules "out" and "struct_size").
+        let s = unsafe { sized_out_arg(summary, "summary") }?;
         let (drones, steps) = (w.drones().len(), w.time().horizon);
         if count != drones * steps {
             return Err(invalid(format!("count = {count}: expected drones * steps = {drones} * {steps}")));
         }
-        if poses.is_null() && count > 0 {
-            return Err(null("poses"));
-        }
-        if !rewards.is_null() && rewards_cap < steps {
-            return Err(Failure(
-                VP4D_STATUS_BUFFER_TOO_SMALL,
-                format!("rewards holds {rewards_cap} values, {steps} are needed"),
-            ));
-        }
-        let all = if count == 0 { &[][..] } else { unsafe { std::slice::from_raw_parts(poses, count) } };
+        // SAFETY: `poses` is NULL or points to `count` poses the host does
+        // not change during the call (header rule "in").
+        let all = unsafe { slice_arg(poses, count, "poses") }?;
+        let rewards = if rewards.is_null() {
+            None
+        } else {
+            // SAFETY: a non-NULL `rewards` has `rewards_cap` writable
+            // doubles, apart from the other arguments (header rule "out").
+            Some(unsafe { out_buf_arg(rewards, rewards_cap, steps, "rewards", "values") }?)
+        };
         let trs: Vec<Trajectory> = (0..drones)
             .map(|d| Trajectory {
                 drone: d,
@@ -309,10 +359,12 @@ pub unsafe extern "C" fn vp4d_evaluate(
             .collect();
         let engine = CoverageEngine::new(w, Default::default())?;
         let e = crate::plan::evaluate(w, &engine, &trs)?;
-        if !rewards.is_null() {
-            unsafe { std::ptr::copy_nonoverlapping(e.view_reward_per_step.as_ptr(), rewards, steps) };
+        if let Some(dst) = rewards {
+            for (d, &r) in dst.iter_mut().zip(&e.view_reward_per_step) {
+                d.write(r);
+            }
         }
-        *s = summary_of(&e, drones, 0.0);
+        s.write(summary_of(&e, drones, 0.0));
         Ok(())
     })
 }

@@ -1,7 +1,17 @@
-//! Status codes, versions, the last-error message and the panic boundary.
+//! Status codes, versions, the last-error message, the panic boundary and
+//! the checks every argument passes through.
+//!
+//! The argument helpers (`not_null`, `ref_arg`, `mut_arg`, `out_arg`,
+//! `slice_arg`, `out_buf_arg`, `cstr_arg`, `sized_ref_arg`,
+//! `opt_sized_ref_arg`, `sized_out_arg`, `check_struct_size`) are the only places in the C layer
+//! that turn a raw pointer into a reference. Each checks NULL (and
+//! alignment and length limits) and names the argument in its message;
+//! what it cannot check, the pointer rules in the header's preamble (quoted
+//! in their `# Safety` sections) promise.
 
 use std::cell::RefCell;
-use std::ffi::{CString, c_char};
+use std::ffi::{CStr, CString, c_char};
+use std::mem::{MaybeUninit, align_of, size_of};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
 use crate::error::{Error, ErrorKind};
@@ -49,7 +59,9 @@ thread_local! {
 
 fn set_last_error(message: &str) {
     let c = CString::new(message.replace('\0', " ")).expect("NULs replaced");
-    LAST_ERROR.with(|e| *e.borrow_mut() = c);
+    // During thread teardown (a host calling from a TLS destructor) the
+    // slot may be gone: the message is lost, nothing panics.
+    let _ = LAST_ERROR.try_with(|e| *e.borrow_mut() = c);
 }
 
 /// A failure on its way out: a status and its message.
@@ -106,43 +118,290 @@ pub(crate) fn guard(body: impl FnOnce() -> FfiResult) -> vp4d_status {
     }
 }
 
-/// Copies `bytes` plus a NUL into `(buf, cap)`, reporting the required
-/// length (including the NUL) in `*len`; BUFFER_TOO_SMALL when it does not fit.
-pub(crate) unsafe fn copy_out_str(bytes: &[u8], buf: *mut c_char, cap: usize, len: *mut usize) -> FfiResult {
-    if len.is_null() {
-        return Err(null("len"));
-    }
-    let need = bytes.len() + 1;
-    // SAFETY: len is non-null and points to a caller-owned size_t.
-    unsafe { *len = need };
-    if buf.is_null() || cap < need {
-        return Err(Failure(VP4D_STATUS_BUFFER_TOO_SMALL, format!("the buffer needs {need} bytes, has {cap}")));
-    }
-    // SAFETY: buf has at least cap >= need writable bytes (caller contract).
-    unsafe {
-        std::ptr::copy_nonoverlapping(bytes.as_ptr(), buf as *mut u8, bytes.len());
-        *buf.add(bytes.len()) = 0;
+// ---------------------------------------------------------------------------
+// Argument checks. The lifetime `'a` of a returned reference is the call:
+// nothing here keeps a reference past the exported function that made it.
+
+/// Rejects NULL; for pointers whose extent a later check decides.
+pub(crate) fn not_null<T>(p: *const T, name: &str) -> FfiResult {
+    if p.is_null() { Err(null(name)) } else { Ok(()) }
+}
+
+/// Rejects NULL and a pointer not aligned for `T` (dereferencing it would
+/// be undefined behaviour, so the call fails instead).
+fn checked<T>(p: *const T, name: &str) -> FfiResult {
+    not_null(p, name)?;
+    if !p.is_aligned() {
+        return Err(invalid(format!("{name} = {p:p}: not aligned to {} bytes", align_of::<T>())));
     }
     Ok(())
 }
 
+/// Rejects `len` elements of `T` that no buffer can hold: a slice may span
+/// at most `isize::MAX` bytes.
+fn check_extent<T>(len: usize, name: &str) -> FfiResult {
+    if size_of::<T>() != 0 && len > isize::MAX as usize / size_of::<T>() {
+        return Err(invalid(format!("{name}: {len} elements of {} bytes exceed any buffer", size_of::<T>())));
+    }
+    Ok(())
+}
+
+/// A shared reference to the input (or handle) `p`.
+///
+/// # Safety
+///
+/// `p` is NULL or points to an initialised `T` that nothing writes during
+/// `'a` (header rules "handle" and "in").
+pub(crate) unsafe fn ref_arg<'a, T>(p: *const T, name: &str) -> Result<&'a T, Failure> {
+    checked(p, name)?;
+    // SAFETY: `checked` rejected NULL and misalignment; the caller promises
+    // the rest: `p` points to an initialised T nothing writes during 'a.
+    Ok(unsafe { &*p })
+}
+
+/// An exclusive reference to the handle `p`.
+///
+/// # Safety
+///
+/// `p` is NULL or points to an initialised `T` that nothing else reads or
+/// writes during `'a` (header rule "handle": a builder needs exclusive access).
+pub(crate) unsafe fn mut_arg<'a, T>(p: *mut T, name: &str) -> Result<&'a mut T, Failure> {
+    checked(p, name)?;
+    // SAFETY: `checked` rejected NULL and misalignment; the caller promises
+    // an initialised T that no one else uses during 'a.
+    Ok(unsafe { &mut *p })
+}
+
+/// The output slot `p` (`*out`, `*len`), to be written only on success.
+/// It may hold garbage: it is never read.
+///
+/// # Safety
+///
+/// `p` is NULL or valid for writing one `T`, and nothing else reads or
+/// writes it during `'a` (header rule "out").
+pub(crate) unsafe fn out_arg<'a, T>(p: *mut T, name: &str) -> Result<&'a mut MaybeUninit<T>, Failure> {
+    checked(p, name)?;
+    // SAFETY: `checked` rejected NULL and misalignment; MaybeUninit<T> has
+    // T's layout and accepts any bytes, so the caller's promise that `p` is
+    // writable and not used by anything else during 'a is all it needs.
+    Ok(unsafe { &mut *p.cast::<MaybeUninit<T>>() })
+}
+
+/// The input array `(p, len)`. NULL is accepted when `len` is 0 (and any
+/// pointer then gives the empty slice).
+///
+/// # Safety
+///
+/// When `len > 0`, `p` is NULL or points to `len` initialised `T` that
+/// nothing writes during `'a` (header rule "in").
+pub(crate) unsafe fn slice_arg<'a, T>(p: *const T, len: usize, name: &str) -> Result<&'a [T], Failure> {
+    if len == 0 {
+        return Ok(&[]);
+    }
+    checked(p, name)?;
+    check_extent::<T>(len, name)?;
+    // SAFETY: `p` is non-NULL and aligned (`checked`), `len` elements fit
+    // in isize::MAX bytes (`check_extent`), and the caller promises `len`
+    // initialised elements nothing writes during 'a.
+    Ok(unsafe { std::slice::from_raw_parts(p, len) })
+}
+
+/// The first `need` slots of the output buffer `(p, cap)`. A NULL `p` is a
+/// buffer of capacity 0 (so asking only for the length works); when `need`
+/// does not fit, BUFFER_TOO_SMALL names the buffer, its capacity and the
+/// need, and nothing is written. The slots are uninitialised to Rust: they
+/// are written, never read.
+///
+/// # Safety
+///
+/// `p` is NULL or valid for writing `cap` elements of `T`, and nothing else
+/// reads or writes them during `'a` (header rule "out"). Only the first
+/// `need <= cap` are ever touched.
+pub(crate) unsafe fn out_buf_arg<'a, T>(
+    p: *mut T,
+    cap: usize,
+    need: usize,
+    name: &str,
+    unit: &str,
+) -> Result<&'a mut [MaybeUninit<T>], Failure> {
+    if need == 0 {
+        return Ok(&mut []);
+    }
+    if p.is_null() || cap < need {
+        return Err(Failure(VP4D_STATUS_BUFFER_TOO_SMALL, format!("{name} holds {cap} {unit}, {need} are needed")));
+    }
+    checked(p, name)?;
+    check_extent::<T>(need, name)?;
+    // SAFETY: `p` is non-NULL and aligned, `need` elements fit in isize::MAX
+    // bytes, and need <= cap elements are writable and unshared during 'a
+    // by the caller's promise; MaybeUninit accepts whatever they hold.
+    Ok(unsafe { std::slice::from_raw_parts_mut(p.cast::<MaybeUninit<T>>(), need) })
+}
+
+/// The NUL-terminated string `p` (its UTF-8 is checked by the caller, so
+/// that the NULL checks of later arguments come first).
+///
+/// # Safety
+///
+/// `p` is NULL or points to a NUL-terminated string, readable up to and
+/// including the NUL, that nothing writes during `'a` (header rule "string").
+pub(crate) unsafe fn cstr_arg<'a>(p: *const c_char, name: &str) -> Result<&'a CStr, Failure> {
+    not_null(p, name)?;
+    // SAFETY: `p` is non-NULL; the caller promises a NUL within readable,
+    // unchanging memory. c_char has alignment 1.
+    Ok(unsafe { CStr::from_ptr(p) })
+}
+
+/// Structs that hosts pass with `uint32_t struct_size` first, so that
+/// fields can be added without breaking old callers.
+///
+/// # Safety
+///
+/// The implementor is `#[repr(C)]` and its first field, at offset 0, is
+/// `struct_size: u32` (each impl is next to a const assertion of that).
+pub(crate) unsafe trait StructSize: Sized {
+    /// The C type name, for the message ("set it to sizeof(NAME)").
+    const NAME: &'static str;
+}
+
+/// Fails unless `given` (a `struct_size` field) is at least `min`; the
+/// message names the argument, the value and the C type.
+pub(crate) fn check_struct_size(given: u32, min: usize, arg: &str, type_name: &str) -> FfiResult {
+    if (given as usize) < min {
+        return Err(invalid(format!("{arg}.struct_size = {given}: expected {min} (set it to sizeof({type_name}))")));
+    }
+    Ok(())
+}
+
+/// Reads the `struct_size` of `*p` alone (the rest may be uninitialised,
+/// or, from an older caller, shorter than `T`) and checks it.
+///
+/// # Safety
+///
+/// `p` is non-NULL, aligned, and its first 4 bytes are readable and hold
+/// the caller-set `struct_size`.
+unsafe fn check_sized<T: StructSize>(p: *const T, arg: &str) -> FfiResult {
+    // SAFETY: T: StructSize puts `struct_size: u32` at offset 0, and p is
+    // aligned for T, so for u32; the caller promises those 4 bytes readable.
+    let given = unsafe { p.cast::<u32>().read() };
+    check_struct_size(given, size_of::<T>(), arg, T::NAME)
+}
+
+/// A struct passed in (`vp4d_*_desc`) after checking its `struct_size`
+/// first: a `struct_size` below `sizeof(T)` fails before the rest is read.
+///
+/// # Safety
+///
+/// `p` is NULL or points to a `T` whose `struct_size` is set; when that
+/// size is at least `sizeof(T)`, the whole `T` is initialised and nothing
+/// writes it during `'a` (header rules "in" and "struct_size").
+pub(crate) unsafe fn sized_ref_arg<'a, T: StructSize>(p: *const T, arg: &str) -> Result<&'a T, Failure> {
+    checked(p, arg)?;
+    // SAFETY: p is non-NULL and aligned; its struct_size is set and readable
+    // (caller contract).
+    unsafe { check_sized(p, arg) }?;
+    // SAFETY: struct_size >= sizeof(T) was just checked, so by the caller's
+    // promise the whole T is initialised and unchanging during 'a.
+    Ok(unsafe { &*p })
+}
+
+/// An optional struct passed in: `None` for NULL (the defaults), else as
+/// `sized_ref_arg`.
+///
+/// # Safety
+///
+/// As `sized_ref_arg`.
+pub(crate) unsafe fn opt_sized_ref_arg<'a, T: StructSize>(p: *const T, arg: &str) -> Result<Option<&'a T>, Failure> {
+    if p.is_null() {
+        return Ok(None);
+    }
+    // SAFETY: the caller's promise for `p` is sized_ref_arg's contract.
+    unsafe { sized_ref_arg(p, arg) }.map(Some)
+}
+
+/// A struct filled by the call (`vp4d_world_info_t`, `vp4d_plan_summary_t`)
+/// whose caller set only `struct_size`: checks it and returns the slot to
+/// write the whole struct into.
+///
+/// # Safety
+///
+/// `p` is NULL or valid for reading its `struct_size` and, when that is at
+/// least `sizeof(T)`, for writing a whole `T`, with nothing else using it
+/// during `'a` (header rules "out" and "struct_size").
+pub(crate) unsafe fn sized_out_arg<'a, T: StructSize>(p: *mut T, arg: &str) -> Result<&'a mut MaybeUninit<T>, Failure> {
+    checked(p, arg)?;
+    // SAFETY: p is non-NULL and aligned; its struct_size is set (caller contract).
+    unsafe { check_sized(p, arg) }?;
+    // SAFETY: struct_size >= sizeof(T), so the caller promises sizeof(T)
+    // writable bytes nothing else uses during 'a; MaybeUninit<T> has T's
+    // layout and needs no initialised contents.
+    Ok(unsafe { &mut *p.cast::<MaybeUninit<T>>() })
+}
+
+/// Hands `value` to the host as a new handle in `*out` (owned by the host
+/// until it passes the handle to `free_handle::<T>`).
+pub(crate) fn new_handle<T>(out: &mut MaybeUninit<*mut T>, value: T) {
+    out.write(Box::into_raw(Box::new(value)));
+}
+
+/// Frees a handle made by `new_handle::<T>`; NULL is a no-op. A panic in a
+/// destructor is caught (it leaks, never unwinds into the host).
+///
+/// # Safety
+///
+/// `p` is NULL or came from `new_handle::<T>`, was not freed before, and no
+/// other call uses it during or after this one (header rule "handle").
+pub(crate) unsafe fn free_handle<T>(p: *mut T) {
+    if !p.is_null() {
+        // SAFETY: a non-NULL `p` is a Box<T> from new_handle that the host
+        // gives back exactly once and never uses again (caller contract).
+        let owned = unsafe { Box::from_raw(p) };
+        let _ = catch_unwind(AssertUnwindSafe(|| drop(owned)));
+    }
+}
+
+/// Copies `bytes` plus a NUL into `(buf, cap)`, reporting the required
+/// length (including the NUL) in `*len`; BUFFER_TOO_SMALL when it does not fit.
+///
+/// # Safety
+///
+/// `len` is NULL or valid for writing a `size_t`; `buf` is NULL or valid
+/// for writing `cap` bytes; they do not overlap (header rule "out").
+pub(crate) unsafe fn copy_out_str(bytes: &[u8], buf: *mut c_char, cap: usize, len: *mut usize) -> FfiResult {
+    // SAFETY: `len` is NULL or a writable size_t no other argument aliases
+    // (this function's contract, from header rule "out").
+    let len = unsafe { out_arg(len, "len") }?;
+    let need = bytes.len() + 1;
+    len.write(need);
+    // SAFETY: `buf` is NULL or has `cap` writable bytes, apart from `len`
+    // (this function's contract); c_char and u8 have the same layout.
+    let dst = unsafe { out_buf_arg(buf.cast::<u8>(), cap, need, "buf", "bytes") }?;
+    let (text, nul) = dst.split_at_mut(bytes.len());
+    for (d, &b) in text.iter_mut().zip(bytes) {
+        d.write(b);
+    }
+    nul[0].write(0);
+    Ok(())
+}
+
 /// Copies `items` into `(out, cap)`, reporting the count in `*len`;
-/// BUFFER_TOO_SMALL (with `*len` set) when it does not fit.
-pub(crate) unsafe fn copy_out<T: Copy>(items: &[T], out: *mut T, cap: usize, len: *mut usize) -> FfiResult {
-    if len.is_null() {
-        return Err(null("len"));
-    }
-    // SAFETY: len is non-null and points to a caller-owned size_t.
-    unsafe { *len = items.len() };
-    if items.len() > cap || (out.is_null() && !items.is_empty()) {
-        return Err(Failure(
-            VP4D_STATUS_BUFFER_TOO_SMALL,
-            format!("the buffer holds {cap} records, {} are needed", items.len()),
-        ));
-    }
-    if !items.is_empty() {
-        // SAFETY: out has room for cap >= items.len() records (caller contract).
-        unsafe { std::ptr::copy_nonoverlapping(items.as_ptr(), out, items.len()) };
+/// BUFFER_TOO_SMALL (with `*len` set; `unit` names the items in its
+/// message) when it does not fit.
+///
+/// # Safety
+///
+/// `len` is NULL or valid for writing a `size_t`; `out` is NULL or valid
+/// for writing `cap` elements; they do not overlap (header rule "out").
+pub(crate) unsafe fn copy_out<T: Copy>(items: &[T], out: *mut T, cap: usize, len: *mut usize, unit: &str) -> FfiResult {
+    // SAFETY: `len` is NULL or a writable size_t no other argument aliases
+    // (this function's contract).
+    let len = unsafe { out_arg(len, "len") }?;
+    len.write(items.len());
+    // SAFETY: `out` is NULL or has `cap` writable elements, apart from `len`
+    // (this function's contract).
+    let dst = unsafe { out_buf_arg(out, cap, items.len(), "out", unit) }?;
+    for (d, &item) in dst.iter_mut().zip(items) {
+        d.write(item);
     }
     Ok(())
 }
@@ -164,7 +423,8 @@ pub extern "C" fn vp4d_version_string() -> *const c_char {
 }
 
 /// A static NUL-terminated name for a status ("VP4D_STATUS_PARSE"), or
-/// "VP4D_STATUS_UNKNOWN". Valid for the life of the process; thread-safe.
+/// "VP4D_STATUS_UNKNOWN". Valid for the life of the process; do not free
+/// it. Thread-safe.
 #[unsafe(no_mangle)]
 pub extern "C" fn vp4d_status_str(status: vp4d_status) -> *const c_char {
     let s: &'static str = match status {
@@ -187,20 +447,31 @@ pub extern "C" fn vp4d_status_str(status: vp4d_status) -> *const c_char {
 
 /// The message of the last failed call on this thread ("" after a success).
 ///
-/// Valid until the next vp4d call on this thread; owned by vp4d, do not
-/// free. Hosts that hop threads should use `vp4d_last_error_copy`.
+/// Owned by vp4d, do not free; valid until the next vp4d call on this
+/// thread (calls on other threads do not touch it). Hosts that hop threads
+/// should use `vp4d_last_error_copy`. Never fails.
 #[unsafe(no_mangle)]
 pub extern "C" fn vp4d_last_error_message() -> *const c_char {
-    LAST_ERROR.with(|e| e.borrow().as_ptr())
+    // The CString's buffer stays put until set_last_error replaces it, which
+    // only a later vp4d call on this thread does.
+    LAST_ERROR.try_with(|e| e.borrow().as_ptr()).unwrap_or(c"".as_ptr())
 }
 
 /// Copies the last error message of this thread (NUL-terminated) into
-/// `buf`. `*len` receives the required size including the NUL; returns
-/// BUFFER_TOO_SMALL when `cap` is less. Does not change the last error.
+/// `buf` (caller-owned, `cap` bytes; may be NULL when `cap` is 0). `*len`
+/// receives the required size including the NUL; returns BUFFER_TOO_SMALL
+/// when `cap` is less. Does not change the last error. Thread-safe: reads
+/// the calling thread's message only.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn vp4d_last_error_copy(buf: *mut c_char, cap: usize, len: *mut usize) -> vp4d_status {
-    let message = LAST_ERROR.with(|e| e.borrow().as_bytes().to_vec());
-    match catch_unwind(AssertUnwindSafe(|| unsafe { copy_out_str(&message, buf, cap, len) })) {
+    let message = LAST_ERROR.try_with(|e| e.borrow().as_bytes().to_vec()).unwrap_or_default();
+    let copy = || {
+        // SAFETY: `buf` is NULL or has `cap` writable bytes and `len` is NULL
+        // or a writable size_t, not overlapping (header rule "out"): that is
+        // copy_out_str's contract.
+        unsafe { copy_out_str(&message, buf, cap, len) }
+    };
+    match catch_unwind(AssertUnwindSafe(copy)) {
         Ok(Ok(())) => VP4D_STATUS_OK,
         Ok(Err(Failure(status, _))) => status,
         Err(_) => VP4D_STATUS_PANIC,

@@ -1,7 +1,7 @@
 //! Worlds: loading from files or memory, a builder for hosts that hold
 //! their scene in memory, and counts.
 
-use std::ffi::{CStr, c_char};
+use std::ffi::c_char;
 use std::path::Path;
 
 use glam::DVec2;
@@ -143,48 +143,66 @@ pub struct vp4d_drone_desc {
     pub safety_radius: f64,
 }
 
+// SAFETY: #[repr(C)], and its first field is `struct_size: u32` (asserted below).
+unsafe impl StructSize for vp4d_world_info_t {
+    const NAME: &'static str = "vp4d_world_info_t";
+}
+// SAFETY: #[repr(C)], and its first field is `struct_size: u32` (asserted below).
+unsafe impl StructSize for vp4d_actor_desc {
+    const NAME: &'static str = "vp4d_actor_desc";
+}
+// SAFETY: #[repr(C)], and its first field is `struct_size: u32` (asserted below).
+unsafe impl StructSize for vp4d_drone_desc {
+    const NAME: &'static str = "vp4d_drone_desc";
+}
+// What the three impls above rest on: `struct_size` is a u32 at offset 0.
+const _: () = {
+    assert!(std::mem::offset_of!(vp4d_world_info_t, struct_size) == 0);
+    assert!(std::mem::offset_of!(vp4d_actor_desc, struct_size) == 0);
+    assert!(std::mem::offset_of!(vp4d_drone_desc, struct_size) == 0);
+    let _: fn(&vp4d_world_info_t) -> u32 = |s| s.struct_size;
+    let _: fn(&vp4d_actor_desc) -> u32 = |d| d.struct_size;
+    let _: fn(&vp4d_drone_desc) -> u32 = |d| d.struct_size;
+};
+
+/// The world behind a handle argument named `world`.
+///
+/// # Safety
+///
+/// `w` is NULL or a live world handle (header rule "handle").
 pub(crate) unsafe fn world_ref<'a>(w: *const vp4d_world) -> Result<&'a World, Failure> {
-    // SAFETY: a non-null world comes from vp4d_world_load/_build (caller contract).
-    unsafe { w.as_ref() }.map(|w| &w.scenario.world).ok_or_else(|| null("world"))
-}
-
-fn check_size(given: u32, expected: usize, name: &str) -> FfiResult {
-    if (given as usize) < expected {
-        return Err(invalid(format!("{name}.struct_size = {given}: expected {expected} (set it to sizeof({name}))")));
-    }
-    Ok(())
-}
-
-unsafe fn write_world(out: *mut *mut vp4d_world, scenario: Scenario) {
-    // SAFETY: out was checked non-null by the caller of this helper.
-    unsafe { *out = Box::into_raw(Box::new(vp4d_world { scenario })) };
+    // SAFETY: a non-NULL `w` is a live handle from vp4d_world_load/_build,
+    // never written after it was made (this function's contract).
+    unsafe { ref_arg(w, "world") }.map(|w| &w.scenario.world)
 }
 
 /// Loads a scenario file (native YAML/JSON/TOML or GreedyPerspectives,
 /// detected) into `*out`.
 ///
-/// `path` is a NUL-terminated UTF-8 path. On success `*out` owns a new world:
-/// free it with `vp4d_world_free`. On failure `*out` is untouched.
+/// `path` is a NUL-terminated UTF-8 path, read during the call only. On
+/// success `*out` owns a new world: free it with `vp4d_world_free`. On
+/// failure `*out` is untouched. Thread-safe: any thread may load worlds.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn vp4d_world_load(path: *const c_char, out: *mut *mut vp4d_world) -> vp4d_status {
     guard(|| {
-        if path.is_null() {
-            return Err(null("path"));
-        }
-        if out.is_null() {
-            return Err(null("out"));
-        }
-        // SAFETY: path is a NUL-terminated string (caller contract).
-        let path = unsafe { CStr::from_ptr(path) }.to_str().map_err(|_| invalid("path is not UTF-8".into()))?;
+        // SAFETY: `path` is NULL or a NUL-terminated string the host does not
+        // change during the call (header rule "string").
+        let path = unsafe { cstr_arg(path, "path") }?;
+        // SAFETY: `out` is NULL or valid for writing one pointer, apart from
+        // `path` (header rule "out").
+        let out = unsafe { out_arg(out, "out") }?;
+        let path = path.to_str().map_err(|_| invalid("path is not UTF-8".into()))?;
         let s = Scenario::load(Path::new(path))?;
-        unsafe { write_world(out, s) };
+        new_handle(out, vp4d_world { scenario: s });
         Ok(())
     })
 }
 
 /// Loads a scenario from `len` bytes of UTF-8 text in `format`
-/// (`VP4D_FORMAT_*`). Relative file references (height maps) resolve
-/// against the current directory. Ownership as `vp4d_world_load`.
+/// (`VP4D_FORMAT_*`); `text` need not be NUL-terminated, is read during the
+/// call only and must not be NULL (even when `len` is 0). Relative file
+/// references (height maps) resolve against the current directory.
+/// Ownership and threads as `vp4d_world_load`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn vp4d_world_load_from_memory(
     text: *const c_char,
@@ -193,24 +211,24 @@ pub unsafe extern "C" fn vp4d_world_load_from_memory(
     out: *mut *mut vp4d_world,
 ) -> vp4d_status {
     guard(|| {
-        if text.is_null() {
-            return Err(null("text"));
-        }
-        if out.is_null() {
-            return Err(null("out"));
-        }
+        not_null(text, "text")?;
+        // SAFETY: `out` is NULL or valid for writing one pointer, apart from
+        // `text` (header rule "out").
+        let out = unsafe { out_arg(out, "out") }?;
         let format = match format {
             VP4D_FORMAT_YAML => Format::Yaml,
             VP4D_FORMAT_JSON => Format::Json,
             VP4D_FORMAT_TOML => Format::Toml,
             other => return Err(invalid(format!("format = {other}: expected VP4D_FORMAT_YAML, _JSON or _TOML"))),
         };
-        // SAFETY: text points to len readable bytes (caller contract).
-        let bytes = unsafe { std::slice::from_raw_parts(text as *const u8, len) };
+        // SAFETY: `text` points to `len` readable bytes the host does not
+        // change during the call (header rule "in"); c_char and u8 have the
+        // same layout.
+        let bytes = unsafe { slice_arg(text.cast::<u8>(), len, "text") }?;
         let text =
             std::str::from_utf8(bytes).map_err(|e| Failure(VP4D_STATUS_PARSE, format!("text is not UTF-8: {e}")))?;
         let s = Scenario::from_text(text, format, Path::new("."))?;
-        unsafe { write_world(out, s) };
+        new_handle(out, vp4d_world { scenario: s });
         Ok(())
     })
 }
@@ -220,22 +238,25 @@ pub unsafe extern "C" fn vp4d_world_load_from_memory(
 /// hold what they need).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn vp4d_world_free(world: *mut vp4d_world) {
-    if !world.is_null() {
-        // SAFETY: world came from Box::into_raw in this module.
-        let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| drop(unsafe { Box::from_raw(world) })));
-    }
+    // SAFETY: `world` is NULL or a handle from vp4d_world_load/_build that
+    // the host frees once and no other call uses during or after this one
+    // (header rule "handle").
+    unsafe { free_handle(world) }
 }
 
-/// Fills `*info` (whose `struct_size` the caller set) with the world's
-/// counts. Thread-safe on a shared world.
+/// Fills `*info` (caller-owned; the caller sets `info->struct_size`, the
+/// rest is written on success) with the world's counts. Thread-safe on a
+/// shared world.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn vp4d_world_info(world: *const vp4d_world, info: *mut vp4d_world_info_t) -> vp4d_status {
     guard(|| {
+        // SAFETY: `world` is NULL or a live world handle (header rule "handle").
         let w = unsafe { world_ref(world) }?;
-        // SAFETY: a non-null info points to a caller-owned struct.
-        let out = unsafe { info.as_mut() }.ok_or_else(|| null("info"))?;
-        check_size(out.struct_size, std::mem::size_of::<vp4d_world_info_t>(), "vp4d_world_info_t")?;
-        *out = vp4d_world_info_t {
+        // SAFETY: `info` is NULL or a caller-owned vp4d_world_info_t of at
+        // least its struct_size bytes, apart from the world (header rules
+        // "out" and "struct_size").
+        let out = unsafe { sized_out_arg(info, "info") }?;
+        out.write(vp4d_world_info_t {
             struct_size: std::mem::size_of::<vp4d_world_info_t>() as u32,
             actors: w.actors().len() as u32,
             faces: w.face_count() as u32,
@@ -246,7 +267,7 @@ pub unsafe extern "C" fn vp4d_world_info(world: *const vp4d_world, info: *mut vp
             reserved: 0,
             cell_size: w.map().cell_size(),
             step_seconds: w.time().step,
-        };
+        });
         Ok(())
     })
 }
@@ -254,9 +275,11 @@ pub unsafe extern "C" fn vp4d_world_info(world: *const vp4d_world, info: *mut vp
 /// Starts a world: a height map of `nx * ny` cells (x-major:
 /// `heights[i * ny + j]` is cell (x = i, y = j), metres), `cell_size`
 /// metres, corner of cell (0, 0) at (`origin_x`, `origin_y`); `horizon`
-/// steps of `step` seconds. The heights are copied. On success `*out` owns
-/// the builder: finish it with `vp4d_world_builder_build` or free it with
-/// `vp4d_world_builder_free`.
+/// steps of `step` seconds. `heights` must not be NULL; the heights are
+/// copied (the array may be freed once the call returns). On success `*out` owns the builder: finish it
+/// with `vp4d_world_builder_build` and free it with
+/// `vp4d_world_builder_free`. Thread-safe; the new builder then needs
+/// exclusive access (one call at a time, from any thread).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn vp4d_world_builder_new(
     heights: *const f64,
@@ -270,35 +293,42 @@ pub unsafe extern "C" fn vp4d_world_builder_new(
     out: *mut *mut vp4d_world_builder,
 ) -> vp4d_status {
     guard(|| {
-        if heights.is_null() {
-            return Err(null("heights"));
-        }
-        if out.is_null() {
-            return Err(null("out"));
-        }
+        not_null(heights, "heights")?;
+        // SAFETY: `out` is NULL or valid for writing one pointer, apart from
+        // `heights` (header rule "out").
+        let out = unsafe { out_arg(out, "out") }?;
         let n = nx.checked_mul(ny).ok_or_else(|| invalid(format!("nx * ny overflows ({nx} x {ny})")))?;
         if n > 1 << 28 {
             return Err(invalid(format!("nx * ny = {n}: too many cells")));
         }
-        // SAFETY: heights points to nx * ny doubles (caller contract).
-        let h = unsafe { std::slice::from_raw_parts(heights, n) }.to_vec();
+        // SAFETY: `heights` points to nx * ny = n doubles the host does not
+        // change during the call (header rule "in"; the length is nx * ny).
+        let h = unsafe { slice_arg(heights, n, "heights") }?.to_vec();
         let map =
             HeightMap::new(nx, ny, cell_size, DVec2::new(origin_x, origin_y), h).map_err(|e| e.at("height_map"))?;
         let b = World::builder(map, TimeGrid { horizon: horizon as usize, step }).name("built");
-        // SAFETY: out is non-null.
-        unsafe { *out = Box::into_raw(Box::new(vp4d_world_builder { inner: Some(b) })) };
+        new_handle(out, vp4d_world_builder { inner: Some(b) });
         Ok(())
     })
 }
 
+/// The unbuilt builder behind a handle argument named `builder`.
+///
+/// # Safety
+///
+/// `b` is NULL or a live builder handle no other call uses meanwhile
+/// (header rule "handle").
 unsafe fn builder_mut<'a>(b: *mut vp4d_world_builder) -> Result<&'a mut WorldBuilder, Failure> {
-    // SAFETY: a non-null builder comes from vp4d_world_builder_new.
-    let b = unsafe { b.as_mut() }.ok_or_else(|| null("builder"))?;
+    // SAFETY: a non-NULL `b` is a live handle from vp4d_world_builder_new
+    // to which this call has exclusive access (this function's contract).
+    let b = unsafe { mut_arg(b, "builder") }?;
     b.inner.as_mut().ok_or_else(|| invalid("builder was already built".into()))
 }
 
-/// Adds an actor with `len` trajectory poses (one per step). Values are
-/// checked when the world is built. The poses are copied.
+/// Adds an actor with `len` trajectory poses (one per step; `trajectory`
+/// may be NULL when `len` is 0). Values are checked when the world is
+/// built. `desc` and the poses are copied, read during the call only. The
+/// builder needs exclusive access.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn vp4d_world_builder_add_actor(
     builder: *mut vp4d_world_builder,
@@ -307,14 +337,16 @@ pub unsafe extern "C" fn vp4d_world_builder_add_actor(
     len: usize,
 ) -> vp4d_status {
     guard(|| {
+        // SAFETY: `builder` is NULL or a live builder handle this call has to
+        // itself (header rule "handle").
         let b = unsafe { builder_mut(builder) }?;
-        // SAFETY: a non-null desc points to a caller-owned struct.
-        let d = unsafe { desc.as_ref() }.ok_or_else(|| null("desc"))?;
-        check_size(d.struct_size, std::mem::size_of::<vp4d_actor_desc>(), "vp4d_actor_desc")?;
-        if trajectory.is_null() && len > 0 {
-            return Err(null("trajectory"));
-        }
-        let poses = if len == 0 { &[][..] } else { unsafe { std::slice::from_raw_parts(trajectory, len) } };
+        // SAFETY: `desc` is NULL or a vp4d_actor_desc with struct_size set,
+        // whole when that is sizeof(vp4d_actor_desc), unchanged during the
+        // call (header rules "in" and "struct_size").
+        let d = unsafe { sized_ref_arg(desc, "desc") }?;
+        // SAFETY: `trajectory` is NULL or points to `len` poses the host does
+        // not change during the call (header rule "in").
+        let poses = unsafe { slice_arg(trajectory, len, "trajectory") }?;
         let shape = match d.shape {
             VP4D_SHAPE_BOX => ActorShape::Box {
                 length: d.length,
@@ -339,16 +371,21 @@ pub unsafe extern "C" fn vp4d_world_builder_add_actor(
     })
 }
 
-/// Adds a drone. Values are checked when the world is built.
+/// Adds a drone. Values are checked when the world is built. `desc` is
+/// copied, read during the call only. The builder needs exclusive access.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn vp4d_world_builder_add_drone(
     builder: *mut vp4d_world_builder,
     desc: *const vp4d_drone_desc,
 ) -> vp4d_status {
     guard(|| {
+        // SAFETY: `builder` is NULL or a live builder handle this call has to
+        // itself (header rule "handle").
         let b = unsafe { builder_mut(builder) }?;
-        let d = unsafe { desc.as_ref() }.ok_or_else(|| null("desc"))?;
-        check_size(d.struct_size, std::mem::size_of::<vp4d_drone_desc>(), "vp4d_drone_desc")?;
+        // SAFETY: `desc` is NULL or a vp4d_drone_desc with struct_size set,
+        // whole when that is sizeof(vp4d_drone_desc), unchanged during the
+        // call (header rules "in" and "struct_size").
+        let d = unsafe { sized_ref_arg(desc, "desc") }?;
         let mut camera = Camera::new(d.focal_px, d.width, d.height, d.tilt);
         if d.has_principal_point != 0 {
             camera.principal_point = DVec2::new(d.cx, d.cy);
@@ -367,29 +404,33 @@ pub unsafe extern "C" fn vp4d_world_builder_add_drone(
 
 /// Validates everything and builds the world into `*out` (owned by the
 /// caller, free with `vp4d_world_free`). The builder is used up either way
-/// (free it afterwards); the message names the bad field on failure.
+/// (free it afterwards); the message names the bad field on failure. The
+/// builder needs exclusive access; the world is then shareable.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn vp4d_world_builder_build(
     builder: *mut vp4d_world_builder,
     out: *mut *mut vp4d_world,
 ) -> vp4d_status {
     guard(|| {
-        if out.is_null() {
-            return Err(null("out"));
-        }
-        let b = unsafe { builder.as_mut() }.ok_or_else(|| null("builder"))?;
+        // SAFETY: `out` is NULL or valid for writing one pointer, apart from
+        // the builder (header rule "out").
+        let out = unsafe { out_arg(out, "out") }?;
+        // SAFETY: `builder` is NULL or a live builder handle this call has to
+        // itself (header rule "handle").
+        let b = unsafe { mut_arg(builder, "builder") }?;
         let inner = b.inner.take().ok_or_else(|| invalid("builder was already built".into()))?;
         let world = inner.build()?;
-        unsafe { write_world(out, Scenario { world, planner: None }) };
+        new_handle(out, vp4d_world { scenario: Scenario { world, planner: None } });
         Ok(())
     })
 }
 
-/// Frees a builder. NULL is a no-op.
+/// Frees a builder (built or not). NULL is a no-op. No other call may use
+/// the builder during or after this call.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn vp4d_world_builder_free(builder: *mut vp4d_world_builder) {
-    if !builder.is_null() {
-        // SAFETY: builder came from Box::into_raw in this module.
-        let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| drop(unsafe { Box::from_raw(builder) })));
-    }
+    // SAFETY: `builder` is NULL or a handle from vp4d_world_builder_new that
+    // the host frees once and no other call uses during or after this one
+    // (header rule "handle").
+    unsafe { free_handle(builder) }
 }
