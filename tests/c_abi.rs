@@ -137,3 +137,141 @@ fn the_c_harness_passes_linked_both_ways_and_matches_rust() {
         assert!(std::env::var_os("CI").is_none(), "CI must run the harness under valgrind");
     }
 }
+
+/// The text of `vp4d_last_error_message()`.
+fn last_error() -> String {
+    let p = vp4d::ffi::vp4d_last_error_message();
+    // SAFETY: vp4d_last_error_message returns a NUL-terminated string that
+    // stays valid until the next vp4d call on this thread; it is copied here
+    // before any.
+    unsafe { std::ffi::CStr::from_ptr(p) }.to_string_lossy().into_owned()
+}
+
+/// The argument checks of src/ffi, from Rust: each failure has its status,
+/// names the argument (and the value), and leaves the outputs untouched.
+/// Cases a C caller could only write with undefined behaviour of its own
+/// (a misaligned pointer) live here rather than in the harness.
+#[test]
+fn argument_checks_name_the_argument_and_leave_outputs_alone() {
+    use std::ptr::{null, null_mut};
+    use vp4d::ffi::*;
+    let path = std::ffi::CString::new(common::corpus_dir().join("split/seq.yaml").to_str().unwrap()).unwrap();
+    let mut world: *mut vp4d_world = null_mut();
+    // SAFETY: `path` is a NUL-terminated string and `world` a writable
+    // pointer, both alive for the call.
+    let status = unsafe { vp4d_world_load(path.as_ptr(), &mut world) };
+    assert_eq!(status, VP4D_STATUS_OK);
+
+    // SAFETY: the NULL `text` is refused before any access; `world` is a
+    // writable pointer.
+    let status = unsafe { vp4d_world_load_from_memory(null(), 0, VP4D_FORMAT_YAML, &mut world) };
+    assert_eq!(status, VP4D_STATUS_NULL_ARGUMENT);
+    assert_eq!(last_error(), "text is NULL");
+    assert!(!world.is_null(), "out untouched");
+
+    // struct_size too small: the argument, its value and the type are named.
+    let mut info = vp4d_world_info_t { struct_size: 8, actors: 77, ..Default::default() };
+    // SAFETY: `world` is a live handle, `info` a writable struct.
+    let status = unsafe { vp4d_world_info(world, &mut info) };
+    assert_eq!(status, VP4D_STATUS_INVALID_ARGUMENT);
+    assert_eq!(last_error(), "info.struct_size = 8: expected 48 (set it to sizeof(vp4d_world_info_t))");
+    assert_eq!(info.actors, 77, "nothing written on failure");
+    // A misaligned pointer is refused, not dereferenced.
+    let mut raw = [0u64; 8];
+    let misaligned = (raw.as_mut_ptr() as *mut u8).wrapping_add(4) as *mut vp4d_world_info_t;
+    // SAFETY: `world` is live; `misaligned` points into `raw` with room for
+    // the struct, and vp4d must reject it before any access.
+    let status = unsafe { vp4d_world_info(world, misaligned) };
+    assert_eq!(status, VP4D_STATUS_INVALID_ARGUMENT);
+    assert!(
+        last_error().starts_with("info = 0x") && last_error().ends_with(": not aligned to 8 bytes"),
+        "{}",
+        last_error()
+    );
+    assert_eq!(raw, [0u64; 8]);
+    // SAFETY: the NULL world is refused; `info` is a writable struct.
+    let status = unsafe { vp4d_world_info(null(), &mut info) };
+    assert_eq!(status, VP4D_STATUS_NULL_ARGUMENT);
+    assert_eq!(last_error(), "world is NULL");
+
+    // An optional desc: NULL means the defaults, a bad struct_size is named.
+    let mut engine: *mut vp4d_coverage = null_mut();
+    let mut desc =
+        vp4d_coverage_desc { struct_size: 4, backend: VP4D_BACKEND_CPU, threads: 0, reserved: 0, render_scale: 0.0 };
+    // SAFETY: a live world, an initialised desc, a writable out.
+    let status = unsafe { vp4d_coverage_new(world, &desc, &mut engine) };
+    assert_eq!(status, VP4D_STATUS_INVALID_ARGUMENT);
+    assert_eq!(last_error(), "desc.struct_size = 4: expected 24 (set it to sizeof(vp4d_coverage_desc))");
+    assert!(engine.is_null());
+    desc.struct_size = std::mem::size_of::<vp4d_coverage_desc>() as u32;
+    // SAFETY: as above.
+    let status = unsafe { vp4d_coverage_new(world, &desc, &mut engine) };
+    assert_eq!(status, VP4D_STATUS_OK);
+
+    // Output buffers: NULL is a buffer of capacity 0; the length is reported.
+    let pose = vp4d_pose { x: 15.5, y: 1.5, z: 5.0, yaw: std::f64::consts::FRAC_PI_2 };
+    let mut len = 0usize;
+    // SAFETY: a live engine, an initialised pose, a NULL buffer with a
+    // capacity of 0, a writable len.
+    let status = unsafe { vp4d_coverage_query(engine, 0, 0, &pose, null_mut(), 0, &mut len) };
+    assert_eq!(status, VP4D_STATUS_BUFFER_TOO_SMALL);
+    assert!(len > 0);
+    assert_eq!(last_error(), format!("out holds 0 records, {len} are needed"));
+    // Input arrays: NULL is fine with a length of 0, named otherwise.
+    // SAFETY: NULL arrays with n = 0, a NULL buffer of capacity 0, a writable len.
+    let status = unsafe { vp4d_coverage_query_batch(engine, 0, null(), null(), 0, null_mut(), 0, &mut len) };
+    assert_eq!(status, VP4D_STATUS_OK);
+    assert_eq!(len, 0);
+    let steps = [0u32, 1];
+    // SAFETY: NULL poses with n = 2 (must be refused), `steps` has 2 elements.
+    let status = unsafe { vp4d_coverage_query_batch(engine, 0, null(), steps.as_ptr(), 2, null_mut(), 0, &mut len) };
+    assert_eq!(status, VP4D_STATUS_NULL_ARGUMENT);
+    assert_eq!(last_error(), "poses is NULL");
+    let mut pixels = [0.0f64; 3];
+    let poses = [pose, pose];
+    // SAFETY: 2 poses and 2 steps; `pixels` has room for 3 doubles, as said.
+    let status = unsafe {
+        vp4d_coverage_query_batch(engine, 0, poses.as_ptr(), steps.as_ptr(), 2, pixels.as_mut_ptr(), 3, &mut len)
+    };
+    assert_eq!(status, VP4D_STATUS_BUFFER_TOO_SMALL);
+    assert_eq!(last_error(), "pixels holds 3 values, 48 are needed");
+    assert_eq!((len, pixels), (48, [0.0; 3]));
+    let mut name = [0 as std::ffi::c_char; 2];
+    // SAFETY: a live engine, a 2-byte buffer, a writable len.
+    let status = unsafe { vp4d_coverage_backend_name(engine, name.as_mut_ptr(), 2, &mut len) };
+    assert_eq!(status, VP4D_STATUS_BUFFER_TOO_SMALL);
+    assert_eq!(last_error(), "buf holds 2 bytes, 4 are needed");
+    assert_eq!((len, name), (4, [0; 2]));
+
+    // A builder's trajectory may be NULL when it has no poses.
+    let heights = [0.0f64; 4];
+    let mut builder: *mut vp4d_world_builder = null_mut();
+    // SAFETY: 2 x 2 heights, a writable out.
+    let status = unsafe { vp4d_world_builder_new(heights.as_ptr(), 2, 2, 1.0, 0.0, 0.0, 1, 1.0, &mut builder) };
+    assert_eq!(status, VP4D_STATUS_OK);
+    let actor = vp4d_actor_desc {
+        struct_size: std::mem::size_of::<vp4d_actor_desc>() as u32,
+        shape: VP4D_SHAPE_BOX,
+        faces_or_sides: 0,
+        reserved: 0,
+        length: 1.0,
+        width: 1.0,
+        radius: 0.0,
+        height: 2.0,
+        safety_radius: 0.0,
+    };
+    // SAFETY: a live builder used by this thread alone, an initialised desc,
+    // a NULL trajectory with len 0, then with len 1 (must be refused).
+    unsafe {
+        assert_eq!(vp4d_world_builder_add_actor(builder, &actor, null(), 0), VP4D_STATUS_OK);
+        assert_eq!(vp4d_world_builder_add_actor(builder, &actor, null(), 1), VP4D_STATUS_NULL_ARGUMENT);
+    }
+    assert_eq!(last_error(), "trajectory is NULL");
+
+    // SAFETY: each handle is live, freed once, and not used afterwards.
+    unsafe {
+        vp4d_world_builder_free(builder);
+        vp4d_coverage_free(engine);
+        vp4d_world_free(world);
+    }
+}

@@ -95,6 +95,8 @@ static void test_world_loading(const char *path) {
     CHECK(strcmp(vp4d_last_error_message(), "") == 0);
     memset(&info, 0, sizeof info);
     EXPECT(vp4d_world_info(w, &info), VP4D_STATUS_INVALID_ARGUMENT); /* struct_size not set */
+    CHECK(contains(vp4d_last_error_message(), "info.struct_size = 0") &&
+          contains(vp4d_last_error_message(), "sizeof(vp4d_world_info_t)"));
     info.struct_size = sizeof info;
     EXPECT(vp4d_world_info(w, &info), VP4D_STATUS_OK);
     CHECK(info.actors == 2 && info.faces == 24 && info.drones == 4 && info.steps == 15);
@@ -335,6 +337,11 @@ static void test_plan(const char *path, FILE *out) {
     /* The coordinated planner with the view search: no breaches. */
     desc.planner = VP4D_PLANNER_COORDINATED_SEARCH;
     EXPECT(vp4d_plan_run(w, &desc, &p), VP4D_STATUS_OK);
+    summary.struct_size = 0;
+    EXPECT(vp4d_plan_summary(p, &summary), VP4D_STATUS_INVALID_ARGUMENT);
+    CHECK(contains(vp4d_last_error_message(), "summary.struct_size = 0"));
+    EXPECT(vp4d_plan_summary(p, NULL), VP4D_STATUS_NULL_ARGUMENT);
+    CHECK(strcmp(vp4d_last_error_message(), "summary is NULL") == 0);
     summary.struct_size = sizeof summary;
     EXPECT(vp4d_plan_summary(p, &summary), VP4D_STATUS_OK);
     CHECK(summary.drones == 4 && summary.collisions == 0 && summary.mean_view_reward > 0.0);
