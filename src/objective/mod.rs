@@ -5,10 +5,38 @@
 //! objective monotone and submodular. A small stationarity bonus `R_s`
 //! rewards drones that do not move. The *reported* view reward never
 //! includes bonuses.
+//!
+//! The objective knows nothing of the planners: a decision reaches it as a
+//! plain [`Move`] (cells along x and y, heading steps), which the planners'
+//! lattice actions convert into.
 
 use crate::coverage::CoverageImage;
-use crate::plan::Action;
 use crate::world::{Profile, World};
+
+/// A drone's move over one step, in lattice units: what the stationarity
+/// bonus (eq. 3.3) is decided on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub struct Move {
+    /// Cells along x.
+    pub di: i32,
+    /// Cells along y.
+    pub dj: i32,
+    /// Heading steps (counter-clockwise positive).
+    pub dk: i32,
+}
+
+impl Move {
+    /// Whether the drone neither translates nor turns.
+    pub fn is_stationary(&self) -> bool {
+        self.di == 0 && self.dj == 0 && self.dk == 0
+    }
+}
+
+impl From<(i32, i32, i32)> for Move {
+    fn from((di, dj, dk): (i32, i32, i32)) -> Move {
+        Move { di, dj, dk }
+    }
+}
 
 /// How a stationarity bonus is decided.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -54,8 +82,10 @@ impl Bonuses {
         }
     }
 
-    /// The bonus an action earns.
-    pub fn of(&self, a: Action) -> f64 {
+    /// The bonus a move earns (a [`Move`], a `(di, dj, dk)` triple or a
+    /// planner's lattice action).
+    pub fn of(&self, m: impl Into<Move>) -> f64 {
+        let a = m.into();
         match self.rule {
             BonusRule::Intended => {
                 let still = a.di == 0 && a.dj == 0;
@@ -162,7 +192,7 @@ mod tests {
     #[test]
     fn bonus_rules() {
         let gp = Bonuses { stay: 100.0, keep_heading: 200.0, stationary: 0.0, rule: BonusRule::AsExecuted };
-        let a = |di, dj, dk| Action { di, dj, dk };
+        let a = |di, dj, dk| Move { di, dj, dk };
         assert_eq!(gp.of(a(0, 0, 0)), 100.0);
         assert_eq!(gp.of(a(1, -1, 0)), 100.0, "the executed test fires on anti-diagonals");
         assert_eq!(gp.of(a(1, 0, 0)), 0.0);

@@ -42,6 +42,13 @@ impl Action {
     }
 }
 
+/// What the objective's stationarity bonus sees of an action.
+impl From<Action> for crate::objective::Move {
+    fn from(a: Action) -> crate::objective::Move {
+        crate::objective::Move { di: a.di, dj: a.dj, dk: a.dk }
+    }
+}
+
 /// Rounding slack when comparing reach with cell distances, so that a limit
 /// of exactly one cell per step allows one cell.
 const REACH_SLACK: f64 = 1e-9;
