@@ -7,7 +7,7 @@
 use std::path::PathBuf;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use vp4d::plan::{PlanSettings, PlannerKind};
+use vp4d::plan::PlannerKind;
 
 fn bench(c: &mut Criterion) {
     let dir = std::env::var_os("VP4D_CORPUS")
@@ -18,7 +18,7 @@ fn bench(c: &mut Criterion) {
     group.measurement_time(std::time::Duration::from_secs(10));
     for exp in ["split", "corridor", "merge", "forest", "large"] {
         let s = vp4d::Scenario::load(dir.join(exp).join("seq.yaml")).expect("corpus scenario");
-        let settings = PlanSettings::for_scenario(&s);
+        let settings = vp4d::setup::plan_settings(&s).unwrap();
         group.bench_function(exp, |b| b.iter(|| vp4d::plan::run(&s.world, &settings, &mut |_| true).unwrap()));
     }
     group.finish();
@@ -28,7 +28,7 @@ fn bench(c: &mut Criterion) {
         let file = format!("{}/examples/scenarios/{name}.yaml", env!("CARGO_MANIFEST_DIR"));
         let s = vp4d::Scenario::load(file).expect("bundled scenario");
         for kind in [PlannerKind::Coordinated, PlannerKind::CoordinatedSearch, PlannerKind::ViewSearch] {
-            let mut settings = PlanSettings::for_scenario(&s);
+            let mut settings = vp4d::setup::plan_settings(&s).unwrap();
             settings.planner = kind;
             settings.coverage.backend = vp4d::coverage::Backend::Cpu;
             group.bench_function(format!("{name}/{}", kind.name()), |b| {

@@ -11,6 +11,8 @@
 //! - [`coverage`]: occlusion-aware pixel counts per actor face (PPA).
 //! - [`objective`]: view reward (sqrt of summed PPA per face), bonuses, the coverage ledger.
 //! - [`plan`]: the drone lattice and the planners.
+//! - [`setup`]: a scenario file's planner block as plan settings (above
+//!   both `scenario` and `plan`; shared by the CLI and the C ABI).
 //! - [`error`]: the one error type; every message names file, field and value.
 
 #![warn(missing_docs)]
@@ -21,6 +23,7 @@ pub mod ffi;
 pub mod objective;
 pub mod plan;
 pub mod scenario;
+pub mod setup;
 pub mod world;
 
 pub use error::{Error, ErrorKind, Result};

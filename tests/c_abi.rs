@@ -33,9 +33,9 @@ fn run(cmd: &mut Command) -> String {
 
 /// The harness's plan output, as the Rust API computes it.
 fn rust_plan_lines(scenario: &Path) -> String {
-    use vp4d::plan::{PlanSettings, PlannerKind};
+    use vp4d::plan::PlannerKind;
     let s = vp4d::Scenario::load(scenario).unwrap();
-    let mut settings = PlanSettings::for_scenario(&s);
+    let mut settings = vp4d::setup::plan_settings(&s).unwrap();
     settings.planner = PlannerKind::Sequential;
     let p = vp4d::plan::run(&s.world, &settings, &mut |_| true).unwrap().unwrap();
     let mut out = String::new();

@@ -8,7 +8,7 @@ use vp4d::plan::constraints::FreeSpace;
 use vp4d::plan::coordinated::{self, CoordinatedParams};
 use vp4d::plan::search::{self, SearchParams};
 use vp4d::plan::single::{self, Context, LowLevel};
-use vp4d::plan::{Lattice, PlanSettings, PlannerKind, State, ViewCache, first_breach, sequential};
+use vp4d::plan::{Lattice, PlannerKind, State, ViewCache, first_breach, sequential};
 use vp4d::world::{
     ActorShape, ActorSpec, BoxFaces, Camera, Drone, DronePose, HeightMap, Lattice as LatticeSpec, MotionLimits,
     MotionModel, Pose2, StartHeading, TimeGrid, TrajectoryExtend, World,
@@ -188,7 +188,7 @@ fn coordinated_plans_are_breach_free_and_no_worse_than_sequential_on_tiny_worlds
 #[test]
 fn the_new_planners_run_end_to_end_without_breaches() {
     let s = vp4d::Scenario::load(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/scenarios/bottleneck.yaml")).unwrap();
-    let mut settings = PlanSettings::for_scenario(&s);
+    let mut settings = vp4d::setup::plan_settings(&s).unwrap();
     settings.coverage.render_scale = Some(0.05);
     let mut rewards = Vec::new();
     for kind in [

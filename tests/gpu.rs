@@ -11,7 +11,7 @@
 mod common;
 
 use vp4d::coverage::{Backend, CoverageEngine, CoverageImage, CoverageOptions, GpuPath, Query};
-use vp4d::plan::{PlanSettings, PlannerKind};
+use vp4d::plan::PlannerKind;
 use vp4d::world::{DronePose, World};
 
 fn gpu_engine(w: &World, scale: f64) -> Option<CoverageEngine> {
@@ -232,7 +232,7 @@ fn a_plan_on_the_gpu_equals_the_plan_on_the_cpu() {
         if gpu_engine(&s.world, scale).is_none() {
             return;
         }
-        let mut settings = PlanSettings::for_scenario(&s);
+        let mut settings = vp4d::setup::plan_settings(&s).unwrap();
         settings.planner = planner;
         settings.coverage.render_scale = Some(scale);
         settings.coverage.backend = Backend::Cpu;

@@ -52,6 +52,15 @@ fn gp_lattice_is_the_one_cell_model() {
 }
 
 #[test]
+fn the_limits_model_on_split_is_the_8_neighbourhood() {
+    let s = vp4d::Scenario::load(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/scenarios/split.yaml")).unwrap();
+    let l = Lattice::new(&s.world, 0);
+    // 1.5 m/s x 1 s on 1 m cells: the 8-neighbourhood; 0.8 rad/s: one heading step.
+    assert_eq!(l.actions().len(), 27);
+    assert!(l.actions().contains(&Action::STAY));
+}
+
+#[test]
 fn the_view_cache_keys_by_camera_and_state() {
     use vp4d::coverage::{CoverageEngine, CoverageOptions};
     use vp4d::plan::ViewCache;

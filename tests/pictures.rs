@@ -46,7 +46,7 @@ fn plan_out_writes_the_files_and_they_agree_with_the_api() {
 
     // The same plan through the API.
     let s = vp4d::Scenario::load(&file).unwrap();
-    let mut settings = vp4d::plan::PlanSettings::for_scenario(&s);
+    let mut settings = vp4d::setup::plan_settings(&s).unwrap();
     settings.coverage.render_scale = Some(0.05);
     let p = vp4d::plan::run(&s.world, &settings, &mut |_| true).unwrap().unwrap();
     let horizon = s.world.time().horizon;

@@ -135,7 +135,7 @@ fn corpus(exp: &str, file: &str) -> vp4d::Scenario {
 }
 
 fn run(s: &vp4d::Scenario, kind: PlannerKind, threads: Option<usize>) -> vp4d::plan::Plan {
-    let mut settings = PlanSettings::for_scenario(s);
+    let mut settings = vp4d::setup::plan_settings(s).unwrap();
     settings.planner = kind;
     settings.coverage.threads = threads;
     vp4d::plan::run(&s.world, &settings, &mut |_| true).unwrap().unwrap()
@@ -182,7 +182,7 @@ fn unconstrained_planning_counts_its_collisions() {
     assert!(free.evaluation.mean_view_reward >= constrained.evaluation.mean_view_reward - 1e-9);
     assert_eq!(constrained.evaluation.collisions, 0);
     // Round robin never loses reward against a single pass (each re-plan is optimal given the others).
-    let mut settings = PlanSettings::for_scenario(&corpus("split", "rr"));
+    let mut settings = vp4d::setup::plan_settings(&corpus("split", "rr")).unwrap();
     assert_eq!(settings.iterations, 5);
     settings.planner = PlannerKind::SequentialUnconstrained;
     let s = corpus("split", "rr");
@@ -216,7 +216,7 @@ fn formation_places_drones_around_each_actor() {
     let (ua, ub) = ((a.x - c.x, a.y - c.y), (b.x - c.x, b.y - c.y));
     assert!((ua.0 * ub.0 + ua.1 * ub.1).abs() < 1e-9, "separated by pi/2");
     // Optimising every actor's orientation is at least as good as only the first's.
-    let mut settings = PlanSettings::for_scenario(&corpus("split", "form"));
+    let mut settings = vp4d::setup::plan_settings(&corpus("split", "form")).unwrap();
     settings.formation.first_actor_only = true;
     let reference = vp4d::plan::run(&corpus("split", "form").world, &settings, &mut |_| true).unwrap().unwrap();
     assert!(split.evaluation.mean_view_reward >= reference.evaluation.mean_view_reward - 1e-9);
@@ -225,7 +225,7 @@ fn formation_places_drones_around_each_actor() {
 #[test]
 fn cancelling_stops_the_plan() {
     let s = corpus("split", "seq");
-    let settings = PlanSettings::for_scenario(&s);
+    let settings = vp4d::setup::plan_settings(&s).unwrap();
     let mut calls = 0;
     let r = vp4d::plan::run(&s.world, &settings, &mut |_| {
         calls += 1;
@@ -284,7 +284,7 @@ fn the_reference_cache_renders_what_the_reference_renders() {
     // tilt 1.2 and 1.4 each get their own views.
     for (exp, reference) in [("corridor", 29_758u64), ("forest", 49_099)] {
         let s = corpus(exp, "seq");
-        let mut settings = PlanSettings::for_scenario(&s);
+        let mut settings = vp4d::setup::plan_settings(&s).unwrap();
         settings.reference_shared_cache = true;
         let shared = vp4d::plan::run(&s.world, &settings, &mut |_| true).unwrap().unwrap();
         assert_eq!(shared.views_rendered, reference, "{exp}");

@@ -5,7 +5,7 @@ use std::ffi::{c_char, c_void};
 use super::status::*;
 use super::world::{vp4d_pose, vp4d_world};
 use crate::coverage::CoverageEngine;
-use crate::plan::{Plan, PlanSettings, PlannerKind, Trajectory};
+use crate::plan::{Plan, PlannerKind, Trajectory};
 use crate::world::DronePose;
 
 /// A finished plan. Opaque; immutable, safe to read from many threads.
@@ -155,17 +155,17 @@ pub unsafe extern "C" fn vp4d_plan_run(
             }
             d = *given;
         }
-        let mut settings = PlanSettings::for_scenario(&w.scenario);
-        settings.planner = match d.planner {
+        let planner = match d.planner {
             VP4D_PLANNER_SEQUENTIAL => PlannerKind::Sequential,
             VP4D_PLANNER_SEQUENTIAL_UNCONSTRAINED => PlannerKind::SequentialUnconstrained,
             VP4D_PLANNER_FORMATION => PlannerKind::Formation,
-            VP4D_PLANNER_FROM_FILE => settings.planner,
+            VP4D_PLANNER_FROM_FILE => crate::setup::planner_kind(&w.scenario)?,
             VP4D_PLANNER_COORDINATED => PlannerKind::Coordinated,
             VP4D_PLANNER_COORDINATED_SEARCH => PlannerKind::CoordinatedSearch,
             VP4D_PLANNER_VIEW_SEARCH => PlannerKind::ViewSearch,
             other => return Err(invalid(format!("desc.planner = {other}: expected a VP4D_PLANNER_* value"))),
         };
+        let mut settings = crate::setup::plan_settings_with(&w.scenario, planner);
         if d.iterations > 0 {
             settings.iterations = d.iterations;
         }

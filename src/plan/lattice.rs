@@ -198,17 +198,3 @@ pub(crate) fn camera_key(c: &crate::world::Camera, z: f64) -> [u64; 7] {
         0,
     ]
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn one_cell_model_has_27_actions() {
-        let s = crate::Scenario::load(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/scenarios/split.yaml")).unwrap();
-        let l = Lattice::new(&s.world, 0);
-        // 1.5 m/s x 1 s on 1 m cells: the 8-neighbourhood; 0.8 rad/s: one heading step.
-        assert_eq!(l.actions().len(), 27);
-        assert!(l.actions().contains(&Action::STAY));
-    }
-}

@@ -3,6 +3,10 @@
 //! sequential greedy planning with and without inter-robot constraints, the
 //! coordinated (CBS-style) planner and the best-first view search (3.5.3,
 //! 3.7), the formation baseline, and the evaluation of any trajectories.
+//!
+//! The planners know worlds, views and the objective, not file formats:
+//! [`crate::setup`] turns a scenario file's planner block into
+//! [`PlanSettings`].
 
 pub mod cache;
 pub mod constraints;
@@ -28,7 +32,6 @@ use std::time::Instant;
 use crate::coverage::{CoverageEngine, CoverageOptions};
 use crate::error::Result;
 use crate::objective::Bonuses;
-use crate::scenario::Scenario;
 use crate::world::World;
 
 /// Which planner runs.
@@ -105,41 +108,26 @@ pub struct PlanSettings {
 }
 
 impl PlanSettings {
-    /// The settings a scenario file asks for, with the world's defaults
-    /// (bonuses, render scale) where it says nothing.
-    pub fn for_scenario(s: &Scenario) -> PlanSettings {
-        let w = &s.world;
-        let spec = s.planner.as_ref();
-        let planner = match spec {
-            Some(p) if p.method == crate::scenario::PlannerMethod::Formation => PlannerKind::Formation,
-            Some(p) if !p.inter_robot_constraints => PlannerKind::SequentialUnconstrained,
-            _ => PlannerKind::Sequential,
-        };
-        let first = w.drones().first();
-        let formation = match spec.and_then(|p| p.formation.as_ref()) {
-            Some(f) => Formation {
-                per_actor: f.drones_per_actor as usize,
-                radius: f.radius,
-                altitude: f.altitude,
-                camera: f.camera.to_camera(),
-                orientations: spec.and_then(|p| p.orientation_resolution).unwrap_or(8) as usize,
-                first_actor_only: false,
-            },
-            None => Formation {
-                per_actor: (w.drones().len() / w.actors().len()).max(1),
+    /// The settings of `planner` on `world` with the world's defaults: its
+    /// profile's bonuses, its render scale, one round, and a formation of as
+    /// many drones per actor as the world's drones make, at the first
+    /// drone's altitude with its camera. (A scenario file's planner block:
+    /// [`crate::setup::plan_settings`].)
+    pub fn new(world: &World, planner: PlannerKind) -> PlanSettings {
+        let first = world.drones().first();
+        PlanSettings {
+            planner,
+            iterations: 1,
+            bonuses: Bonuses::for_world(world),
+            coverage: CoverageOptions::default(),
+            formation: Formation {
+                per_actor: (world.drones().len() / world.actors().len().max(1)).max(1),
                 radius: 5.0,
                 altitude: first.map_or(5.0, |d| d.start.z),
                 camera: first.map_or(crate::world::Camera::new(2500.0, 4000, 3000, 1.4), |d| d.camera),
                 orientations: 8,
                 first_actor_only: false,
             },
-        };
-        PlanSettings {
-            planner,
-            iterations: spec.map_or(1, |p| p.iterations),
-            bonuses: Bonuses::for_world(w),
-            coverage: CoverageOptions::default(),
-            formation,
             reference_shared_cache: false,
             search: SearchParams::default(),
             coordinated_nodes: CoordinatedParams::default().max_nodes,

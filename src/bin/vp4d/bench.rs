@@ -119,7 +119,7 @@ pub fn gpu(file: &Path, scale: Option<f64>, batches: &str, seconds: f64, with_cp
 
 /// Planning time per scenario: mean and best of `runs`, views rendered, peak memory.
 pub fn plan(files: &[std::path::PathBuf], planner: &str, runs: usize, threads: Option<usize>) -> vp4d::Result<()> {
-    use vp4d::plan::{PlanSettings, PlannerKind};
+    use vp4d::plan::PlannerKind;
     let kind = PlannerKind::from_name(planner)
         .ok_or_else(|| vp4d::Error::invalid("--planner", planner, PlannerKind::EXPECTED))?;
     println!(
@@ -128,8 +128,7 @@ pub fn plan(files: &[std::path::PathBuf], planner: &str, runs: usize, threads: O
     );
     for file in files {
         let s = Scenario::load(file)?;
-        let mut settings = PlanSettings::for_scenario(&s);
-        settings.planner = kind;
+        let mut settings = vp4d::setup::plan_settings_with(&s, kind);
         settings.coverage.threads = threads;
         let mut times = Vec::new();
         let mut last = None;

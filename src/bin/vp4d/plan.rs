@@ -8,6 +8,7 @@ use vp4d::Scenario;
 use vp4d::coverage::CoverageEngine;
 use vp4d::plan::json::TrajectoryJson;
 use vp4d::plan::{Evaluation, Plan, PlanSettings, PlannerKind, Trajectory};
+use vp4d::setup::plan_settings_with;
 use vp4d::world::{DronePose, World};
 
 #[derive(clap::Args)]
@@ -102,11 +103,13 @@ fn write_json(out: &Path, text: &str) -> vp4d::Result<()> {
 }
 
 fn settings_for(s: &Scenario, a: &PlanArgs) -> vp4d::Result<PlanSettings> {
-    let mut settings = PlanSettings::for_scenario(s);
-    if let Some(p) = &a.planner {
-        settings.planner =
-            PlannerKind::from_name(p).ok_or_else(|| vp4d::Error::invalid("--planner", p, PlannerKind::EXPECTED))?;
-    }
+    let planner = match &a.planner {
+        Some(p) => {
+            PlannerKind::from_name(p).ok_or_else(|| vp4d::Error::invalid("--planner", p, PlannerKind::EXPECTED))?
+        }
+        None => vp4d::setup::planner_kind(s).map_err(|e| e.in_file(&a.file))?,
+    };
+    let mut settings = plan_settings_with(s, planner);
     if let Some(k) = a.iterations {
         if k == 0 {
             return Err(vp4d::Error::invalid("--iterations", 0, "must be >= 1"));
@@ -341,8 +344,7 @@ pub fn table_3_2(corpus: &Path, configs: usize) -> vp4d::Result<()> {
         let form = Scenario::load(dir.join("form.yaml"))?;
         let csv = dir.join("starts.csv");
         let start = std::time::Instant::now();
-        let mut f = PlanSettings::for_scenario(&form);
-        f.planner = PlannerKind::Formation;
+        let mut f = plan_settings_with(&form, PlannerKind::Formation);
         // Per robot of the sequential team, as the paper reports Forest (its
         // formation gets a third drone "for free" but is divided by two).
         let robots = seq.world.drones().len() as f64;
@@ -352,8 +354,7 @@ pub fn table_3_2(corpus: &Path, configs: usize) -> vp4d::Result<()> {
         let (mut nocol, mut constrained, mut rc, mut shared) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         for k in 0..configs {
             let s = seq.with_gp_starts(&csv, k)?;
-            let mut settings = PlanSettings::for_scenario(&s);
-            settings.planner = PlannerKind::SequentialUnconstrained;
+            let mut settings = plan_settings_with(&s, PlannerKind::SequentialUnconstrained);
             let p = run_plan(&s.world, &settings)?;
             nocol.push(p.evaluation.mean_view_reward_per_drone);
             rc.push(p.evaluation.collisions as f64);
@@ -428,8 +429,7 @@ pub fn table_3_3(files: &[PathBuf], render_scale: Option<f64>) -> vp4d::Result<(
         );
         println!("{:<30} {:>10} {:>9} {:>9} {:>8}  reward per step", "method", "reward", "time/s", "views", "breach");
         for (kind, label) in methods {
-            let mut settings = PlanSettings::for_scenario(&s);
-            settings.planner = kind;
+            let mut settings = plan_settings_with(&s, kind);
             settings.coverage.render_scale = render_scale.or(settings.coverage.render_scale);
             let p = run_plan(&s.world, &settings)?;
             let e = &p.evaluation;

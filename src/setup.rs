@@ -1,0 +1,50 @@
+//! From a scenario file to a planning run: the planner and settings that a
+//! file's `planner:` block asks for. This sits above both [`crate::scenario`]
+//! (file formats, which know only the world) and [`crate::plan`] (the
+//! planners, which know no file format); the CLI and the C ABI share it.
+
+use crate::error::Result;
+use crate::plan::{Formation, PlanSettings, PlannerKind};
+use crate::scenario::{PlannerMethod, Scenario};
+
+/// The planner a scenario asks for: `planner.method` with
+/// `planner.inter_robot_constraints`; sequential when the file has no
+/// planner block.
+pub fn planner_kind(s: &Scenario) -> Result<PlannerKind> {
+    let Some(p) = &s.planner else {
+        return Ok(PlannerKind::Sequential);
+    };
+    Ok(match p.method {
+        PlannerMethod::Formation => PlannerKind::Formation,
+        _ if !p.inter_robot_constraints => PlannerKind::SequentialUnconstrained,
+        _ => PlannerKind::Sequential,
+    })
+}
+
+/// The settings a scenario asks for, with `planner` as the planner: the
+/// file's rounds and formation block, the world's defaults where it says
+/// nothing (bonuses, render scale).
+pub fn plan_settings_with(s: &Scenario, planner: PlannerKind) -> PlanSettings {
+    let mut settings = PlanSettings::new(&s.world, planner);
+    let Some(spec) = &s.planner else {
+        return settings;
+    };
+    settings.iterations = spec.iterations;
+    if let Some(f) = &spec.formation {
+        settings.formation = Formation {
+            per_actor: f.drones_per_actor as usize,
+            radius: f.radius,
+            altitude: f.altitude,
+            camera: f.camera.to_camera(),
+            orientations: spec.orientation_resolution.unwrap_or(8) as usize,
+            first_actor_only: false,
+        };
+    }
+    settings
+}
+
+/// The settings a scenario asks for: [`plan_settings_with`] its
+/// [`planner_kind`].
+pub fn plan_settings(s: &Scenario) -> Result<PlanSettings> {
+    Ok(plan_settings_with(s, planner_kind(s)?))
+}
