@@ -99,6 +99,11 @@
 #define VP4D_PLANNER_VIEW_SEARCH 6
 
 /**
+ * The myopic baseline: each drone takes the best next step only, drones in order.
+ */
+#define VP4D_PLANNER_MYOPIC 7
+
+/**
  * Major version of this header (checked against Cargo.toml by the tests).
  */
 #define VP4D_VERSION_MAJOR 0

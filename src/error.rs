@@ -97,6 +97,12 @@ impl Error {
         self
     }
 
+    /// Records the offending value (`field = value: reason`).
+    pub fn with_value(mut self, value: impl fmt::Display) -> Self {
+        self.value = Some(value.to_string());
+        self
+    }
+
     /// Replaces the reason.
     pub(crate) fn with_message(mut self, message: String) -> Self {
         self.message = message;

@@ -3,22 +3,40 @@
 //! (file formats, which know only the world) and [`crate::plan`] (the
 //! planners, which know no file format); the CLI and the C ABI share it.
 
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::plan::{Formation, PlanSettings, PlannerKind};
 use crate::scenario::{PlannerMethod, Scenario};
 
 /// The planner a scenario asks for: `planner.method` with
 /// `planner.inter_robot_constraints`; sequential when the file has no
-/// planner block.
+/// planner block. `optimal` (the joint optimum) is not implemented, and the
+/// myopic baseline always keeps drones apart: both are `Unsupported` errors
+/// naming the field.
 pub fn planner_kind(s: &Scenario) -> Result<PlannerKind> {
     let Some(p) = &s.planner else {
         return Ok(PlannerKind::Sequential);
     };
-    Ok(match p.method {
-        PlannerMethod::Formation => PlannerKind::Formation,
-        _ if !p.inter_robot_constraints => PlannerKind::SequentialUnconstrained,
-        _ => PlannerKind::Sequential,
-    })
+    match p.method {
+        PlannerMethod::Formation => Ok(PlannerKind::Formation),
+        PlannerMethod::Sequential if p.inter_robot_constraints => Ok(PlannerKind::Sequential),
+        PlannerMethod::Sequential => Ok(PlannerKind::SequentialUnconstrained),
+        PlannerMethod::Myopic if p.inter_robot_constraints => Ok(PlannerKind::Myopic),
+        PlannerMethod::Myopic => Err(Error::unsupported(
+            "planner.inter_robot_constraints",
+            "the myopic planner always keeps drones apart; set it to true (in a GreedyPerspectives file: \
+             inter_robot_collision_constraints), or plan with sequential-unconstrained",
+        )
+        .with_value(false)),
+        PlannerMethod::Optimal => Err(Error::unsupported(
+            "planner.method",
+            format!(
+                "the joint optimum is not implemented (it is exponential in the number of drones); \
+                 plan with another planner: {}",
+                PlannerKind::ALL.map(PlannerKind::name).join(", ")
+            ),
+        )
+        .with_value("optimal")),
+    }
 }
 
 /// The settings a scenario asks for, with `planner` as the planner: the

@@ -1,5 +1,7 @@
 //! The objective and the planners: submodularity, the single-drone optimum
-//! against brute force, constraints, determinism, formation, evaluation.
+//! against brute force, the myopic baseline against a brute-force one-step
+//! look-ahead, constraints, determinism, formation, evaluation, cancelling,
+//! worlds without drones.
 
 mod common;
 
@@ -12,9 +14,10 @@ use vp4d::objective::{Bonuses, CoverageLedger};
 use vp4d::plan::single::{self, Context};
 use vp4d::plan::{Action, Lattice, PlanSettings, PlannerKind, State, ViewCache};
 use vp4d::world::{
-    ActorShape, ActorSpec, BoxFaces, Camera, Drone, DronePose, HeightMap, Lattice as LatticeSpec, MotionLimits,
-    MotionModel, Pose2, StartHeading, TimeGrid, TrajectoryExtend, World,
+    ActorShape, ActorSpec, BoxFaces, HeightMap, Lattice as LatticeSpec, MotionLimits, MotionModel, Pose2, StartHeading,
+    TimeGrid, TrajectoryExtend, World,
 };
+use vp4d::world::{Camera, Drone, DronePose};
 
 fn layout(faces: usize) -> Arc<FaceLayout> {
     Arc::new(FaceLayout { offsets: vec![0, faces], areas: vec![1.0; faces] })
@@ -58,11 +61,16 @@ proptest! {
 
 /// A tiny world: 5 x 5 cells, a wall, one actor walking, one drone.
 fn tiny(horizon: usize) -> World {
+    tiny_with(horizon, &[(DronePose::new(0.5, 0.5, 5.0, 0.0), 1.2)])
+}
+
+/// The tiny world with drones at these starts, with these camera tilts.
+fn tiny_with(horizon: usize, drones: &[(DronePose, f64)]) -> World {
     let mut h = vec![0.0; 25];
     h[2 * 5 + 1] = 6.0;
     h[2 * 5 + 2] = 6.0;
     let map = HeightMap::new(5, 5, 1.0, DVec2::ZERO, h).unwrap();
-    World::builder(map, TimeGrid { horizon, step: 1.0 })
+    let builder = World::builder(map, TimeGrid { horizon, step: 1.0 })
         .lattice(LatticeSpec {
             headings: 4,
             heading_zero_yaw: 0.0,
@@ -76,13 +84,17 @@ fn tiny(horizon: usize) -> World {
             trajectory: (0..horizon).map(|t| Pose2::new(3.5, 0.6 + 0.9 * t as f64, 1.57)).collect(),
             extend: TrajectoryExtend::Exact,
             safety_radius: 0.0,
-        })
-        .drone(Drone {
-            name: String::new(),
-            start: DronePose::new(0.5, 0.5, 5.0, 0.0),
-            camera: Camera::new(500.0, 640, 480, 1.2),
-            limits: MotionLimits { max_speed: 1.5, max_yaw_rate: 1.6 },
-            safety_radius: 0.0,
+        });
+    drones
+        .iter()
+        .fold(builder, |b, &(start, tilt)| {
+            b.drone(Drone {
+                name: String::new(),
+                start,
+                camera: Camera::new(500.0, 640, 480, tilt),
+                limits: MotionLimits { max_speed: 1.5, max_yaw_rate: 1.6 },
+                safety_radius: 0.0,
+            })
         })
         .build()
         .unwrap()
@@ -127,6 +139,192 @@ fn value_iteration_finds_the_brute_force_optimum() {
             assert!(vi.gain > 0.0);
             assert_eq!(vi.states.len(), horizon);
         }
+    }
+}
+
+/// The myopic baseline by brute force: drones in order, each at every step
+/// trying every action (standing still first, then the lattice's order; the
+/// first best wins) for the one with the largest next-step gain plus bonus,
+/// never onto another planned drone's cell or across its move.
+fn brute_force_myopic(w: &World, cache: &ViewCache, bonuses: Bonuses) -> (Vec<Vec<State>>, f64) {
+    let horizon = w.time().horizon;
+    let mut ledger = CoverageLedger::new(horizon, w.face_count());
+    let mut plans: Vec<Vec<State>> = Vec::new();
+    for d in 0..w.drones().len() {
+        let lattice = Lattice::new(w, d);
+        let mut actions = lattice.actions().to_vec();
+        actions.sort_by_key(|&a| (a != Action::STAY, a));
+        let cell = |s: State| (s.i, s.j);
+        let mut path = vec![lattice.start()];
+        for t in 0..horizon - 1 {
+            let s = path[t];
+            let mut best: Option<(f64, State)> = None;
+            for &a in &actions {
+                let Some(n) = lattice.apply(s, a) else { continue };
+                let meets =
+                    |p: &Vec<State>| cell(p[t + 1]) == cell(n) || (cell(p[t]) == cell(n) && cell(p[t + 1]) == cell(s));
+                if plans.iter().any(meets) {
+                    continue;
+                }
+                let v = ledger.gain(t + 1, &cache.get(d, n).unwrap()) + bonuses.of(a);
+                if best.is_none_or(|(b, _)| v > b) {
+                    best = Some((v, n));
+                }
+            }
+            path.push(best.expect("the tiny world has no dead ends").1);
+        }
+        for (t, &s) in path.iter().enumerate() {
+            ledger.add(t, &cache.get(d, s).unwrap());
+        }
+        plans.push(path);
+    }
+    let mean = (0..horizon).map(|t| ledger.view_reward(t)).sum::<f64>() / horizon as f64;
+    (plans, mean)
+}
+
+#[test]
+fn myopic_planning_is_the_brute_force_one_step_look_ahead() {
+    // Two drones a cell apart (they compete for cells), the actor walking
+    // past the wall; bonuses that decide some steps, and none.
+    let starts = [(DronePose::new(0.5, 0.5, 5.0, 0.0), 1.2), (DronePose::new(1.5, 0.5, 5.0, 1.5), 1.0)];
+    for horizon in [4, 5] {
+        let w = tiny_with(horizon, &starts);
+        let engine = CoverageEngine::new(&w, CoverageOptions::default()).unwrap();
+        let cache = ViewCache::new(&w, &engine);
+        for bonuses in [
+            Bonuses::for_world(&w),
+            Bonuses::NONE,
+            Bonuses { stay: 30.0, keep_heading: 10.0, stationary: 5.0, rule: vp4d::objective::BonusRule::Intended },
+        ] {
+            let (expected, mean) = brute_force_myopic(&w, &cache, bonuses);
+            let mut settings = PlanSettings::new(&w, PlannerKind::Myopic);
+            settings.bonuses = bonuses;
+            let p = vp4d::plan::run(&w, &settings, &mut |_| true).unwrap().unwrap();
+            assert_eq!(p.planner, PlannerKind::Myopic);
+            assert_eq!(p.states.as_ref(), Some(&expected), "horizon {horizon}, {bonuses:?}");
+            assert!((p.evaluation.mean_view_reward - mean).abs() < 1e-9 * mean.max(1.0));
+            assert_eq!(p.evaluation.collisions, 0);
+        }
+        // One drone: value iteration's optimum is never below the myopic
+        // plan's value (both with bonuses, against the same ledger).
+        let ledger = CoverageLedger::new(horizon, w.face_count());
+        let ctx =
+            Context { world: &w, cache: &cache, ledger: &ledger, occupancy: None, bonuses: Bonuses::for_world(&w) };
+        let (vi, my) = (single::plan(&ctx, 0).unwrap(), vp4d::plan::myopic::plan(&ctx, 0).unwrap());
+        assert!(vi.value >= my.value - 1e-9, "VI {} < myopic {}", vi.value, my.value);
+        assert_eq!(my.states, brute_force_myopic(&tiny_with(horizon, &starts[..1]), &cache, ctx.bonuses).0[0]);
+    }
+}
+
+#[test]
+fn myopic_planning_steers_clear_of_dead_ends() {
+    // The actor jumps onto the drone's corner at step 2, its 1.5 m safety
+    // radius closing the 2 x 2 cells there. A huge bonus for standing still
+    // makes staying the best next step at step 1, and from there every
+    // step-2 state is closed: greedy without looking ahead would be stuck.
+    // The myopic planner looks ahead for feasibility only and moves out.
+    let horizon = 4;
+    let map = HeightMap::new(5, 5, 1.0, DVec2::ZERO, vec![0.0; 25]).unwrap();
+    let w = World::builder(map, TimeGrid { horizon, step: 1.0 })
+        .lattice(LatticeSpec {
+            headings: 4,
+            heading_zero_yaw: 0.0,
+            start_heading: StartHeading::Nearest,
+            motion: MotionModel::OneCell,
+        })
+        .render_scale(0.05)
+        .actor(ActorSpec {
+            name: None,
+            shape: ActorShape::Box { length: 0.5, width: 0.6, height: 1.8, faces: BoxFaces::Sides },
+            trajectory: [(4.5, 4.5), (4.5, 4.5), (0.5, 0.5), (0.5, 0.5)].map(|(x, y)| Pose2::new(x, y, 0.0)).to_vec(),
+            extend: TrajectoryExtend::Exact,
+            safety_radius: 1.5,
+        })
+        .drone(Drone {
+            name: String::new(),
+            start: DronePose::new(0.5, 0.5, 5.0, std::f64::consts::FRAC_PI_4),
+            camera: Camera::new(500.0, 640, 480, 1.2),
+            limits: MotionLimits { max_speed: 1.5, max_yaw_rate: 1.6 },
+            safety_radius: 0.0,
+        })
+        .build()
+        .unwrap();
+    let free = vp4d::plan::constraints::FreeSpace::new(&w, 0);
+    let lattice = Lattice::new(&w, 0);
+    let stayed = lattice.apply(lattice.start(), Action::STAY).unwrap();
+    assert!(free.allows(stayed));
+    let out =
+        |s: State| lattice.actions().iter().filter_map(|&a| lattice.apply(s, a)).filter(|&n| free.allows(n)).count();
+    assert_eq!(out(stayed), 0, "standing still at step 1 leads into a dead end");
+    let mut settings = PlanSettings::new(&w, PlannerKind::Myopic);
+    settings.bonuses =
+        Bonuses { stay: 1e6, keep_heading: 1e6, stationary: 1e6, rule: vp4d::objective::BonusRule::Intended };
+    let p = vp4d::plan::run(&w, &settings, &mut |_| true).unwrap().unwrap();
+    let states = &p.states.unwrap()[0];
+    assert_eq!(states.len(), horizon);
+    assert_ne!(states[1], stayed, "{states:?}");
+    assert!(states[1..].iter().all(|&s| free.allows(s)), "{states:?}");
+    // Once out, it stands still (the bonus) as long as the cell stays free.
+    assert_eq!((states[2].i, states[2].j, states[2].k), (states[3].i, states[3].j, states[3].k));
+}
+
+#[test]
+fn myopic_planning_scores_at_most_sequential_on_the_corpus() {
+    // Value iteration is optimal per drone; greedy in time is not.
+    let s = corpus("split", "seq");
+    let seq = run(&s, PlannerKind::Sequential, None);
+    let my = run(&s, PlannerKind::Myopic, None);
+    assert_eq!(my.planner, PlannerKind::Myopic);
+    assert_eq!(my.trajectories.len(), 4);
+    assert_eq!(my.evaluation.collisions, 0);
+    let (m, q) = (my.evaluation.mean_view_reward, seq.evaluation.mean_view_reward);
+    assert!(m <= q, "myopic {m} > sequential {q}");
+    assert!(m > 0.5 * q, "myopic {m} vs sequential {q}: it still films the actors");
+    // It renders only the next step's candidates, not every reachable state.
+    assert!(my.views_rendered * 5 < seq.views_rendered, "{} vs {} views", my.views_rendered, seq.views_rendered);
+    // Every move is one the motion model allows, with no two drones in one cell.
+    let states = my.states.as_ref().unwrap();
+    for (d, path) in states.iter().enumerate() {
+        let l = Lattice::new(&s.world, d);
+        assert_eq!(path[0], l.start());
+        for w in path.windows(2) {
+            assert!(l.actions().iter().any(|&a| l.apply(w[0], a) == Some(w[1])), "drone {d} jumps");
+        }
+    }
+    for t in 0..s.world.time().horizon {
+        for (i, p) in states.iter().enumerate() {
+            for q in &states[i + 1..] {
+                assert!((p[t].i, p[t].j) != (q[t].i, q[t].j), "same cell at t={t}");
+            }
+        }
+    }
+}
+
+#[test]
+fn scenario_files_ask_for_myopic_and_optimal_is_an_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let method = |m: &'static str| move |t: &str| t.replacen("method: sequential", &format!("method: {m}"), 1);
+    let myopic = common::corpus_variant(dir.path(), "split", "seq", "myopic.yaml", method("myopic"));
+    let s = vp4d::Scenario::load(&myopic).unwrap();
+    assert_eq!(vp4d::setup::planner_kind(&s).unwrap(), PlannerKind::Myopic);
+    assert_eq!(vp4d::setup::plan_settings(&s).unwrap().planner, PlannerKind::Myopic);
+    let optimal = common::corpus_variant(dir.path(), "split", "seq", "optimal.yaml", method("optimal"));
+    let s = vp4d::Scenario::load(&optimal).unwrap();
+    let e = vp4d::setup::plan_settings(&s).unwrap_err();
+    assert_eq!(e.kind(), vp4d::ErrorKind::Unsupported);
+    assert_eq!((e.field(), e.value()), ("planner.method", Some("optimal")));
+    assert!(e.to_string().starts_with("planner.method = optimal: "), "{e}");
+    // Another planner may still be asked for explicitly.
+    assert_eq!(vp4d::setup::plan_settings_with(&s, PlannerKind::Sequential).planner, PlannerKind::Sequential);
+    // Myopic planning always keeps drones apart.
+    let loose = common::corpus_variant(dir.path(), "split", "nocol", "loose.yaml", method("myopic"));
+    let e = vp4d::setup::plan_settings(&vp4d::Scenario::load(&loose).unwrap()).unwrap_err();
+    assert_eq!(e.kind(), vp4d::ErrorKind::Unsupported);
+    assert_eq!(e.field(), "planner.inter_robot_constraints", "{e}");
+    // Every planner has a name the CLI and JSON read back.
+    for k in PlannerKind::ALL {
+        assert_eq!(PlannerKind::from_name(k.name()), Some(k));
+        assert!(PlannerKind::EXPECTED.contains(k.name()), "{}", k.name());
     }
 }
 

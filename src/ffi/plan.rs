@@ -28,6 +28,8 @@ pub const VP4D_PLANNER_COORDINATED: u32 = 4;
 pub const VP4D_PLANNER_COORDINATED_SEARCH: u32 = 5;
 /// Sequential greedy with inter-robot constraints, view search per drone.
 pub const VP4D_PLANNER_VIEW_SEARCH: u32 = 6;
+/// The myopic baseline: each drone takes the best next step only, drones in order.
+pub const VP4D_PLANNER_MYOPIC: u32 = 7;
 
 /// Progress callback: `fraction` in [0, 1]; return 0 to cancel, non-zero to
 /// go on. Called on the thread that called `vp4d_plan_run`.
@@ -163,6 +165,7 @@ pub unsafe extern "C" fn vp4d_plan_run(
             VP4D_PLANNER_COORDINATED => PlannerKind::Coordinated,
             VP4D_PLANNER_COORDINATED_SEARCH => PlannerKind::CoordinatedSearch,
             VP4D_PLANNER_VIEW_SEARCH => PlannerKind::ViewSearch,
+            VP4D_PLANNER_MYOPIC => PlannerKind::Myopic,
             other => return Err(invalid(format!("desc.planner = {other}: expected a VP4D_PLANNER_* value"))),
         };
         let mut settings = crate::setup::plan_settings_with(&w.scenario, planner);

@@ -2,7 +2,8 @@
 //! 3.9): the lattice, the view cache, single-drone value iteration,
 //! sequential greedy planning with and without inter-robot constraints, the
 //! coordinated (CBS-style) planner and the best-first view search (3.5.3,
-//! 3.7), the formation baseline, and the evaluation of any trajectories.
+//! 3.7), the myopic and formation baselines, and the evaluation of any
+//! trajectories.
 //!
 //! The planners know worlds, views and the objective, not file formats:
 //! [`crate::setup`] turns a scenario file's planner block into
@@ -15,6 +16,7 @@ pub mod evaluate;
 pub mod formation;
 pub mod json;
 pub mod lattice;
+pub mod myopic;
 pub mod search;
 pub mod sequential;
 pub mod single;
@@ -49,17 +51,21 @@ pub enum PlannerKind {
     CoordinatedSearch,
     /// Sequential greedy with inter-robot constraints, view search per drone.
     ViewSearch,
+    /// The myopic baseline: each drone takes the best next step only (greedy
+    /// in time), drones in order with inter-robot constraints.
+    Myopic,
 }
 
 impl PlannerKind {
     /// Every planner.
-    pub const ALL: [PlannerKind; 6] = [
+    pub const ALL: [PlannerKind; 7] = [
         PlannerKind::Sequential,
         PlannerKind::SequentialUnconstrained,
         PlannerKind::Formation,
         PlannerKind::Coordinated,
         PlannerKind::CoordinatedSearch,
         PlannerKind::ViewSearch,
+        PlannerKind::Myopic,
     ];
 
     /// The CLI / JSON name.
@@ -71,12 +77,13 @@ impl PlannerKind {
             PlannerKind::Coordinated => "coordinated",
             PlannerKind::CoordinatedSearch => "coordinated-search",
             PlannerKind::ViewSearch => "view-search",
+            PlannerKind::Myopic => "myopic",
         }
     }
 
     /// What a bad planner name is told.
-    pub const EXPECTED: &'static str =
-        "expected sequential, sequential-unconstrained, formation, coordinated, coordinated-search or view-search";
+    pub const EXPECTED: &'static str = "expected sequential, sequential-unconstrained, formation, coordinated, \
+                                        coordinated-search, view-search or myopic";
 
     /// The kind of a CLI / JSON name.
     pub fn from_name(name: &str) -> Option<PlannerKind> {
@@ -173,6 +180,15 @@ pub fn run(world: &World, settings: &PlanSettings, progress: &mut dyn FnMut(f64)
             };
             let search = LowLevel::ViewSearch(settings.search);
             let states = match kind {
+                PlannerKind::Myopic => sequential::plan(
+                    world,
+                    &cache,
+                    true,
+                    settings.iterations,
+                    settings.bonuses,
+                    &LowLevel::Myopic,
+                    progress,
+                )?,
                 PlannerKind::Coordinated | PlannerKind::CoordinatedSearch => {
                     let low_level = if kind == PlannerKind::Coordinated { LowLevel::ValueIteration } else { search };
                     let params = CoordinatedParams { low_level, max_nodes: settings.coordinated_nodes };

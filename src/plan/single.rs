@@ -61,6 +61,8 @@ pub enum LowLevel {
     ValueIteration,
     /// Best-first view search: fast, renders only what it visits.
     ViewSearch(super::search::SearchParams),
+    /// One step at a time, the best next step only (the myopic baseline).
+    Myopic,
 }
 
 impl LowLevel {
@@ -69,6 +71,7 @@ impl LowLevel {
         match self {
             LowLevel::ValueIteration => plan(ctx, d),
             LowLevel::ViewSearch(p) => super::search::plan(ctx, d, p),
+            LowLevel::Myopic => super::myopic::plan(ctx, d),
         }
     }
 }

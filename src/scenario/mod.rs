@@ -77,9 +77,11 @@ pub enum PlannerMethod {
     Sequential,
     /// Actor-formation baseline (thesis 3.9.1).
     Formation,
-    /// Joint optimum (only for tiny problems).
+    /// The joint optimum. Read and written, but not planned: planning it
+    /// is an `Unsupported` error (`vp4d::setup::planner_kind`).
     Optimal,
-    /// Per-step greedy choice.
+    /// The myopic baseline: each drone takes the best next step only
+    /// (planner `myopic`).
     Myopic,
 }
 

@@ -78,3 +78,29 @@ pub fn random_queries(w: &World, n: usize, seed: u64) -> Vec<Query> {
     }
     out
 }
+
+/// Writes `<exp>/<file>.yaml` of the corpus, edited by `edit`, into `dir`
+/// as `name` (with the experiment's `map.npy` beside it, where the importer
+/// finds it) and returns its path.
+pub fn corpus_variant(
+    dir: &std::path::Path,
+    exp: &str,
+    file: &str,
+    name: &str,
+    edit: impl Fn(&str) -> String,
+) -> PathBuf {
+    let src = corpus_dir().join(exp);
+    let text = std::fs::read_to_string(src.join(format!("{file}.yaml"))).unwrap();
+    let edited = edit(&text);
+    assert_ne!(edited, text, "the edit of {exp}/{file}.yaml changed nothing");
+    std::fs::copy(src.join("map.npy"), dir.join("map.npy")).unwrap();
+    let path = dir.join(name);
+    std::fs::write(&path, edited).unwrap();
+    path
+}
+
+/// A GreedyPerspectives file's text with an empty `agents` list.
+pub fn without_agents(text: &str) -> String {
+    let cut = text.find("    agents:").expect("an agents list");
+    format!("{}    agents: []\n", &text[..cut])
+}

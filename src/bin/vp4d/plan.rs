@@ -15,7 +15,7 @@ use vp4d::world::{DronePose, World};
 pub struct PlanArgs {
     /// Scenario file.
     file: PathBuf,
-    /// sequential | sequential-unconstrained | formation | coordinated | coordinated-search | view-search
+    /// sequential | sequential-unconstrained | formation | coordinated | coordinated-search | view-search | myopic
     /// (default: what the file asks for).
     #[arg(long)]
     planner: Option<String>,

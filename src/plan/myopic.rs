@@ -1,0 +1,105 @@
+//! The myopic baseline (the reference implementation's `method: myopic`):
+//! greedy in time. At every step a drone takes the action whose next step
+//! alone earns the most: the marginal view gain of the view it lands on
+//! plus the action's bonus, against the drones fixed before it. Drones are
+//! planned in order, each against the ones before it, with the inter-robot
+//! constraints and free space of sequential planning: [`plan`] is a
+//! single-drone planner ([`super::LowLevel::Myopic`]) that
+//! [`super::sequential::plan`] calls, so it shares sequential planning's
+//! ledger, occupancy and round robin.
+//!
+//! A greedy step must not lead into a dead end (a state from which no
+//! feasible trajectory reaches the horizon: a drone walled in by an actor's
+//! safety radius or by another drone's path). The states the drone can
+//! reach are therefore first marked by whether the horizon can still be
+//! reached from them, and only those are candidates; that look-ahead is
+//! about feasibility only, never reward. Only the candidates of the steps
+//! taken are rendered.
+
+use super::constraints::FreeSpace;
+use super::lattice::{Lattice, State};
+use super::single::{Context, SinglePlan, allowed_step, ordered_actions};
+use crate::error::{Error, Result};
+
+/// Plans drone `d` one step at a time; ties go to the first action in the
+/// order of [`ordered_actions`] (standing still first).
+pub fn plan(ctx: &Context, d: usize) -> Result<SinglePlan> {
+    let world = ctx.world;
+    let lattice = Lattice::new(world, d);
+    let free = FreeSpace::new(world, d);
+    let actions = ordered_actions(&lattice);
+    let horizon = world.time().horizon;
+    let m = world.map();
+    let headings = world.lattice().headings as usize;
+    let cells = m.nx() * m.ny() * headings;
+    let slot = |s: &State| (s.i as usize * m.ny() + s.j as usize) * headings + s.k as usize;
+    let step = |s: State, a| allowed_step(ctx, &lattice, &free, s, a);
+
+    // Forward: the reachable layers.
+    let start = lattice.start();
+    let mut layers: Vec<Vec<State>> = vec![vec![start]];
+    let mut seen = vec![u32::MAX; cells];
+    for t in 1..horizon {
+        let mut layer = Vec::new();
+        for &s in &layers[t - 1] {
+            for &a in &actions {
+                let Some(n) = step(s, a) else { continue };
+                if seen[slot(&n)] != t as u32 {
+                    seen[slot(&n)] = t as u32;
+                    layer.push(n);
+                }
+            }
+        }
+        if layer.is_empty() {
+            return Err(Error::infeasible(
+                format!("drones[{d}]"),
+                format!("no feasible state at step {t}: the drone is boxed in by obstacles, actors or other drones"),
+            ));
+        }
+        layers.push(layer);
+    }
+
+    // Backward: which reachable states still reach the horizon.
+    let mut viable: Vec<Vec<bool>> = vec![Vec::new(); horizon];
+    let mut last = vec![false; cells];
+    for s in &layers[horizon - 1] {
+        last[slot(s)] = true;
+    }
+    viable[horizon - 1] = last;
+    for t in (0..horizon - 1).rev() {
+        let mut v = vec![false; cells];
+        for &s in &layers[t] {
+            v[slot(&s)] = actions.iter().any(|&a| step(s, a).is_some_and(|n| viable[t + 1][slot(&n)]));
+        }
+        viable[t] = v;
+    }
+    if !viable[0][slot(&start)] {
+        return Err(Error::infeasible(format!("drones[{d}]"), "no feasible trajectory over the whole horizon"));
+    }
+
+    // Greedy in time: the best next step among those that stay viable.
+    let mut states = vec![start];
+    let mut gain = ctx.ledger.gain(0, &*ctx.cache.get(d, start)?);
+    let mut value = gain;
+    let mut s = start;
+    for t in 0..horizon - 1 {
+        let candidates: Vec<_> =
+            actions.iter().filter_map(|&a| step(s, a).filter(|n| viable[t + 1][slot(n)]).map(|n| (a, n))).collect();
+        let next: Vec<State> = candidates.iter().map(|&(_, n)| n).collect();
+        ctx.cache.prefetch(d, &next)?;
+        let mut best: Option<(f64, f64, State)> = None;
+        for &(a, n) in &candidates {
+            let g = ctx.ledger.gain(t + 1, &*ctx.cache.get(d, n)?);
+            let v = g + ctx.bonuses.of(a);
+            if best.is_none_or(|(bv, _, _)| v > bv) {
+                best = Some((v, g, n));
+            }
+        }
+        let (v, g, n) = best.expect("a viable state has a viable successor");
+        value += v;
+        gain += g;
+        s = n;
+        states.push(s);
+    }
+    Ok(SinglePlan { states, gain, value })
+}
