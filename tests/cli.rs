@@ -285,3 +285,57 @@ fn reproduce_table_3_3_prints_every_method_and_breaches() {
     assert_eq!(bad.status.code(), Some(2));
     assert!(text(&bad.stderr).contains("--corpus"), "{}", text(&bad.stderr));
 }
+
+#[test]
+fn plan_runs_a_myopic_file_and_refuses_optimal_and_empty_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let method = |m: &'static str| move |t: &str| t.replacen("method: sequential", &format!("method: {m}"), 1);
+    let myopic = common::corpus_variant(dir.path(), "split", "seq", "myopic.yaml", method("myopic"));
+    let optimal = common::corpus_variant(dir.path(), "split", "seq", "optimal.yaml", method("optimal"));
+    let empty = common::corpus_variant(dir.path(), "split", "seq", "empty.yaml", common::without_agents);
+    let (myopic, optimal, empty) = (myopic.to_str().unwrap(), optimal.to_str().unwrap(), empty.to_str().unwrap());
+
+    // The file's method, and --planner myopic on a sequential file: the same plan.
+    let out = vp4d(&["plan", myopic]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let from_file = text(&out.stdout);
+    assert!(from_file.contains("myopic on 4 drones"), "{from_file}");
+    let seq = corpus_dir().join("split/seq.yaml");
+    let out = vp4d(&["plan", seq.to_str().unwrap(), "--planner", "myopic"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let reward = |s: &str| s.split("mean view reward ").nth(1).unwrap().split(' ').next().unwrap().to_string();
+    assert_eq!(reward(&text(&out.stdout)), reward(&from_file));
+
+    // `optimal` is not planned: exit 2, one line naming the file and the field.
+    let out = vp4d(&["plan", optimal]);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out.stdout));
+    let err = text(&out.stderr);
+    assert!(err.contains(&format!("{optimal}: planner.method = optimal: ")), "{err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    // ... but the file is valid, and another planner may be asked for.
+    assert!(vp4d(&["validate", optimal]).status.success());
+    let out = vp4d(&["plan", optimal, "--planner", "myopic"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+
+    // No drones: nothing to plan, for every planner of the world's drones.
+    assert!(vp4d(&["validate", empty]).status.success(), "validate accepts it");
+    for planner in [None, Some("sequential-unconstrained"), Some("myopic"), Some("coordinated"), Some("view-search")] {
+        let mut args = vec!["plan", empty];
+        if let Some(p) = planner {
+            args.extend(["--planner", p]);
+        }
+        let out = vp4d(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {}", text(&out.stdout));
+        let err = text(&out.stderr);
+        assert!(
+            err.starts_with("error: ") && err.contains(&format!("{empty}: drones = []: the world has no drones")),
+            "{args:?}: {err}"
+        );
+        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+        assert!(!text(&out.stdout).contains("0 drones"), "{args:?}");
+    }
+    // Formation makes its own drones.
+    let out = vp4d(&["plan", empty, "--planner", "formation"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(text(&out.stdout).contains("formation on 2 drones"), "{}", text(&out.stdout));
+}

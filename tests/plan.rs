@@ -433,6 +433,96 @@ fn cancelling_stops_the_plan() {
     assert!(r.is_none());
 }
 
+/// The same scenario with no drones: nothing to plan, for every planner
+/// but formation (which makes its own drones).
+#[test]
+fn a_world_without_drones_is_an_error_for_planners_of_its_drones() {
+    let dir = tempfile::tempdir().unwrap();
+    let empty = common::corpus_variant(dir.path(), "split", "seq", "empty.yaml", common::without_agents);
+    let s = vp4d::Scenario::load(&empty).unwrap();
+    assert!(s.world.drones().is_empty());
+    for kind in PlannerKind::ALL {
+        let settings = vp4d::setup::plan_settings_with(&s, kind);
+        let r = vp4d::plan::run(&s.world, &settings, &mut |_| true);
+        if kind.plans_world_drones() {
+            let e = r.unwrap_err();
+            assert_eq!(e.kind(), vp4d::ErrorKind::Invalid, "{kind:?}");
+            assert_eq!(e.field(), "drones");
+            assert!(e.to_string().contains("no drones") && e.to_string().contains(kind.name()), "{e}");
+        } else {
+            assert_eq!(kind, PlannerKind::Formation);
+            assert_eq!(r.unwrap().unwrap().trajectories.len(), 2, "one formation drone per actor");
+        }
+    }
+}
+
+/// The C ABI: INVALID_ARGUMENT on a world without drones, UNSUPPORTED for a
+/// file that asks for `optimal`, and VP4D_PLANNER_MYOPIC plans.
+#[test]
+fn the_c_abi_refuses_what_it_cannot_plan_and_plans_myopic() {
+    use std::ffi::{CStr, CString};
+    use vp4d::ffi::*;
+    let dir = tempfile::tempdir().unwrap();
+    let load = |path: &std::path::Path| {
+        let c = CString::new(path.to_str().unwrap()).unwrap();
+        let mut w = std::ptr::null_mut();
+        assert_eq!(unsafe { vp4d_world_load(c.as_ptr(), &mut w) }, VP4D_STATUS_OK);
+        w
+    };
+    let last_error = || unsafe { CStr::from_ptr(vp4d_last_error_message()) }.to_string_lossy().into_owned();
+    let mut desc = std::mem::MaybeUninit::<vp4d_plan_desc>::uninit();
+    assert_eq!(unsafe { vp4d_plan_desc_init(desc.as_mut_ptr()) }, VP4D_STATUS_OK);
+    let mut desc = unsafe { desc.assume_init() };
+    let plan = |w, desc: &vp4d_plan_desc| {
+        let mut p = std::ptr::null_mut();
+        let status = unsafe { vp4d_plan_run(w, desc, &mut p) };
+        (status, p)
+    };
+
+    let empty = load(&common::corpus_variant(dir.path(), "split", "seq", "empty.yaml", common::without_agents));
+    for planner in [
+        VP4D_PLANNER_FROM_FILE,
+        VP4D_PLANNER_SEQUENTIAL,
+        VP4D_PLANNER_SEQUENTIAL_UNCONSTRAINED,
+        VP4D_PLANNER_COORDINATED,
+        VP4D_PLANNER_COORDINATED_SEARCH,
+        VP4D_PLANNER_VIEW_SEARCH,
+        VP4D_PLANNER_MYOPIC,
+    ] {
+        desc.planner = planner;
+        let (status, p) = plan(empty, &desc);
+        assert_eq!(status, VP4D_STATUS_INVALID_ARGUMENT, "planner {planner}");
+        assert!(p.is_null());
+        assert!(last_error().contains("drones = []: the world has no drones"), "{}", last_error());
+    }
+    desc.planner = VP4D_PLANNER_FORMATION;
+    let (status, p) = plan(empty, &desc);
+    assert_eq!(status, VP4D_STATUS_OK, "{}", last_error());
+    unsafe { vp4d_plan_free(p) };
+    unsafe { vp4d_world_free(empty) };
+
+    let optimal = load(&common::corpus_variant(dir.path(), "split", "seq", "optimal.yaml", |t| {
+        t.replacen("method: sequential", "method: optimal", 1)
+    }));
+    desc.planner = VP4D_PLANNER_FROM_FILE;
+    let (status, p) = plan(optimal, &desc);
+    assert_eq!(status, VP4D_STATUS_UNSUPPORTED);
+    assert!(p.is_null());
+    assert!(last_error().contains("planner.method = optimal: "), "{}", last_error());
+    desc.planner = VP4D_PLANNER_MYOPIC;
+    let (status, p) = plan(optimal, &desc);
+    assert_eq!(status, VP4D_STATUS_OK, "{}", last_error());
+    let mut summary =
+        vp4d_plan_summary_t { struct_size: std::mem::size_of::<vp4d_plan_summary_t>() as u32, ..Default::default() };
+    assert_eq!(unsafe { vp4d_plan_summary(p, &mut summary) }, VP4D_STATUS_OK);
+    assert_eq!(summary.drones, 4);
+    assert_eq!(summary.collisions, 0);
+    let rust = run(&corpus("split", "seq"), PlannerKind::Myopic, None);
+    assert!((summary.mean_view_reward - rust.evaluation.mean_view_reward).abs() < 1e-9);
+    unsafe { vp4d_plan_free(p) };
+    unsafe { vp4d_world_free(optimal) };
+}
+
 #[test]
 fn safety_radii_keep_drones_off_walls_and_actors() {
     use vp4d::plan::constraints::FreeSpace;

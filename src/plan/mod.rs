@@ -32,7 +32,7 @@ pub use single::LowLevel;
 use std::time::Instant;
 
 use crate::coverage::{CoverageEngine, CoverageOptions};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::objective::Bonuses;
 use crate::world::World;
 
@@ -88,6 +88,12 @@ impl PlannerKind {
     /// The kind of a CLI / JSON name.
     pub fn from_name(name: &str) -> Option<PlannerKind> {
         PlannerKind::ALL.into_iter().find(|k| k.name() == name)
+    }
+
+    /// Whether it plans the world's drones (every planner but formation,
+    /// which makes its own).
+    pub fn plans_world_drones(self) -> bool {
+        self != PlannerKind::Formation
     }
 }
 
@@ -162,8 +168,21 @@ pub struct Plan {
 }
 
 /// Plans `world`. `progress(fraction)` is called along the way; returning
-/// false cancels (the result is then `Ok(None)`).
+/// false cancels (the result is then `Ok(None)`). A world without drones is
+/// an error for every planner that plans the world's drones.
 pub fn run(world: &World, settings: &PlanSettings, progress: &mut dyn FnMut(f64) -> bool) -> Result<Option<Plan>> {
+    if settings.planner.plans_world_drones() && world.drones().is_empty() {
+        return Err(Error::invalid(
+            "drones",
+            "[]",
+            format!(
+                "the world has no drones, so the {} planner has nothing to plan; add drones \
+                 (in a GreedyPerspectives file: planner.world.agents), or use the formation planner, \
+                 which makes its own",
+                settings.planner.name()
+            ),
+        ));
+    }
     let start = Instant::now();
     let engine = CoverageEngine::new(world, settings.coverage)?;
     let (trajectories, states, rendered) = match settings.planner {

@@ -163,7 +163,7 @@ pub fn plan(a: &PlanArgs) -> vp4d::Result<()> {
     if let Some(dir) = &a.out {
         output_dir(dir)?;
     }
-    let p = run_plan(&s.world, &settings)?;
+    let p = run_plan(&s.world, &settings).map_err(|e| e.in_file(&a.file))?;
     let e = &p.evaluation;
     println!(
         "{}: {} on {} drones, mean view reward {:.1} ({:.1} per drone), {} drones in collisions, {:.2} s, {} views rendered",
