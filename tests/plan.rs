@@ -19,44 +19,67 @@ use vp4d::world::{
 };
 use vp4d::world::{Camera, Drone, DronePose};
 
-fn layout(faces: usize) -> Arc<FaceLayout> {
-    Arc::new(FaceLayout { offsets: vec![0, faces], areas: vec![1.0; faces] })
+/// Face areas (m²) and full-resolution pixels per render pixel of the
+/// synthetic views: not 1, so that the ledger has to use both.
+const AREAS: [f64; 6] = [0.5, 1.0, 2.0, 0.25, 3.0, 1.5];
+const WEIGHT: f64 = 4.0;
+
+fn image(counts: &[u32]) -> CoverageImage {
+    let l = Arc::new(FaceLayout { offsets: vec![0, AREAS.len()], areas: AREAS.to_vec() });
+    CoverageImage::from_counts(counts.to_vec(), WEIGHT, l).unwrap()
 }
 
-fn image(counts: &[u32], l: &Arc<FaceLayout>) -> CoverageImage {
-    CoverageImage::from_counts(counts.to_vec(), 1.0, l.clone()).unwrap()
+/// The view reward of a set of views straight from its definition (eq.
+/// 3.2), computed here and not by the ledger: per face, the square root of
+/// the summed PPA (pixels x weight / area), summed over the faces.
+fn oracle(views: &[&[u32]]) -> f64 {
+    (0..AREAS.len()).map(|f| views.iter().map(|v| v[f] as f64 * WEIGHT / AREAS[f]).sum::<f64>().sqrt()).sum()
 }
 
-fn reward(views: &[&CoverageImage], faces: usize) -> f64 {
-    let mut ledger = CoverageLedger::new(1, faces);
+fn ledger_of(views: &[&[u32]]) -> CoverageLedger {
+    let mut ledger = CoverageLedger::new(1, AREAS.len());
     for v in views {
-        ledger.add(0, v);
+        ledger.add(0, &image(v));
     }
-    ledger.view_reward(0)
+    ledger
 }
 
 proptest! {
-    /// R(A) <= R(B) for A within B, and the gain of C shrinks as the set grows.
+    /// R(A) <= R(B) for A within B, and the gain of C shrinks as the set
+    /// grows, on the definition; the ledger's rewards and gains are the
+    /// definition's (so they have both properties).
     #[test]
     fn view_reward_is_monotone_and_submodular(views in prop::collection::vec(prop::collection::vec(0u32..500, 6), 1..6), c in prop::collection::vec(0u32..500, 6), split in 0usize..6) {
-        let l = layout(6);
-        let imgs: Vec<CoverageImage> = views.iter().map(|v| image(v, &l)).collect();
-        let c = image(&c, &l);
-        let k = split.min(imgs.len());
-        let a: Vec<&CoverageImage> = imgs[..k].iter().collect();
-        let b: Vec<&CoverageImage> = imgs.iter().collect();
-        let (ra, rb) = (reward(&a, 6), reward(&b, 6));
-        prop_assert!(ra <= rb + 1e-9);
-        let with = |s: &[&CoverageImage]| { let mut s = s.to_vec(); s.push(&c); reward(&s, 6) };
-        prop_assert!(with(&a) - ra >= with(&b) - rb - 1e-9);
-        // The ledger's gain is exactly the difference.
-        let mut ledger = CoverageLedger::new(1, 6);
-        for v in &b { ledger.add(0, v); }
-        prop_assert!((ledger.gain(0, &c) - (with(&b) - rb)).abs() < 1e-9);
-        ledger.remove(0, b[0]);
-        let rest: Vec<&CoverageImage> = b[1..].to_vec();
-        prop_assert!((ledger.view_reward(0) - reward(&rest, 6)).abs() < 1e-6);
+        let b: Vec<&[u32]> = views.iter().map(Vec::as_slice).collect();
+        let a: Vec<&[u32]> = b[..split.min(b.len())].to_vec();
+        let with = |s: &[&[u32]]| { let mut s = s.to_vec(); s.push(&c); oracle(&s) };
+        let (ra, rb) = (oracle(&a), oracle(&b));
+        prop_assert!(ra <= rb + 1e-9, "monotone: {ra} > {rb}");
+        prop_assert!(with(&a) - ra >= with(&b) - rb - 1e-9, "submodular");
+        // The ledger against the definition: rewards, exact gains, removal.
+        let tol = 1e-9 * rb.max(1.0);
+        let (la, mut lb) = (ledger_of(&a), ledger_of(&b));
+        prop_assert!((la.view_reward(0) - ra).abs() < tol, "ledger {} vs {ra}", la.view_reward(0));
+        prop_assert!((lb.view_reward(0) - rb).abs() < tol, "ledger {} vs {rb}", lb.view_reward(0));
+        let img = image(&c);
+        prop_assert!((la.gain(0, &img) - (with(&a) - ra)).abs() < tol);
+        prop_assert!((lb.gain(0, &img) - (with(&b) - rb)).abs() < tol);
+        for (f, &area) in AREAS.iter().enumerate() {
+            let summed: f64 = b.iter().map(|v| v[f] as f64 * WEIGHT / area).sum();
+            prop_assert!((lb.ppa(0, f) - summed).abs() < 1e-9 * summed.max(1.0));
+        }
+        lb.remove(0, &image(b[0]));
+        prop_assert!((lb.view_reward(0) - oracle(&b[1..])).abs() < 1e-6);
     }
+}
+
+#[test]
+fn the_oracle_is_the_definition() {
+    // Two views of face 0 (area 0.5) with 2 and 7 render pixels at weight 4:
+    // PPA 16 + 56 = 72; one of face 4 (area 3) with 12: PPA 16.
+    let (v1, v2) = ([2, 0, 0, 0, 12, 0], [7, 0, 0, 0, 0, 0]);
+    assert!((oracle(&[&v1, &v2]) - (72f64.sqrt() + 4.0)).abs() < 1e-12);
+    assert!((ledger_of(&[&v1, &v2]).view_reward(0) - (72f64.sqrt() + 4.0)).abs() < 1e-12);
 }
 
 /// A tiny world: 5 x 5 cells, a wall, one actor walking, one drone.
@@ -421,16 +444,30 @@ fn formation_places_drones_around_each_actor() {
 }
 
 #[test]
-fn cancelling_stops_the_plan() {
+fn cancelling_stops_the_plan_at_the_callback() {
     let s = corpus("split", "seq");
-    let settings = vp4d::setup::plan_settings(&s).unwrap();
-    let mut calls = 0;
-    let r = vp4d::plan::run(&s.world, &settings, &mut |_| {
-        calls += 1;
-        calls < 2
-    })
-    .unwrap();
-    assert!(r.is_none());
+    // (planner, the call that returns false): the first, or one after a drone is planned.
+    for (kind, stop_at) in [
+        (PlannerKind::Sequential, 1),
+        (PlannerKind::Sequential, 2),
+        (PlannerKind::SequentialUnconstrained, 3),
+        (PlannerKind::Myopic, 2),
+        (PlannerKind::ViewSearch, 3),
+        (PlannerKind::Coordinated, 1),
+        (PlannerKind::CoordinatedSearch, 2),
+    ] {
+        let mut settings = vp4d::setup::plan_settings(&s).unwrap();
+        settings.planner = kind;
+        let mut calls: Vec<f64> = Vec::new();
+        let r = vp4d::plan::run(&s.world, &settings, &mut |f| {
+            calls.push(f);
+            calls.len() < stop_at
+        })
+        .unwrap();
+        assert!(r.is_none(), "{kind:?}: a cancelled run returns no plan");
+        assert_eq!(calls.len(), stop_at, "{kind:?}: progress was called again after it returned false: {calls:?}");
+        assert!(calls.iter().all(|&f| f < 1.0), "{kind:?}: it did not finish: {calls:?}");
+    }
 }
 
 /// The same scenario with no drones: nothing to plan, for every planner
