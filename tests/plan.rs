@@ -503,15 +503,20 @@ fn the_c_abi_refuses_what_it_cannot_plan_and_plans_myopic() {
     let load = |path: &std::path::Path| {
         let c = CString::new(path.to_str().unwrap()).unwrap();
         let mut w = std::ptr::null_mut();
+        // SAFETY: a NUL-terminated path that outlives the call, and a valid out pointer.
         assert_eq!(unsafe { vp4d_world_load(c.as_ptr(), &mut w) }, VP4D_STATUS_OK);
         w
     };
+    // SAFETY: the message is a NUL-terminated string valid until this thread's next vp4d call.
     let last_error = || unsafe { CStr::from_ptr(vp4d_last_error_message()) }.to_string_lossy().into_owned();
     let mut desc = std::mem::MaybeUninit::<vp4d_plan_desc>::uninit();
+    // SAFETY: a valid pointer to writable storage for one descriptor.
     assert_eq!(unsafe { vp4d_plan_desc_init(desc.as_mut_ptr()) }, VP4D_STATUS_OK);
+    // SAFETY: vp4d_plan_desc_init filled every field.
     let mut desc = unsafe { desc.assume_init() };
     let plan = |w, desc: &vp4d_plan_desc| {
         let mut p = std::ptr::null_mut();
+        // SAFETY: a live world handle, a filled descriptor and a valid out pointer.
         let status = unsafe { vp4d_plan_run(w, desc, &mut p) };
         (status, p)
     };
@@ -535,7 +540,9 @@ fn the_c_abi_refuses_what_it_cannot_plan_and_plans_myopic() {
     desc.planner = VP4D_PLANNER_FORMATION;
     let (status, p) = plan(empty, &desc);
     assert_eq!(status, VP4D_STATUS_OK, "{}", last_error());
+    // SAFETY: handles from vp4d_plan_run and vp4d_world_load, each freed once.
     unsafe { vp4d_plan_free(p) };
+    // SAFETY: as above; the plan does not borrow the world.
     unsafe { vp4d_world_free(empty) };
 
     let optimal = load(&common::corpus_variant(dir.path(), "split", "seq", "optimal.yaml", |t| {
@@ -551,12 +558,15 @@ fn the_c_abi_refuses_what_it_cannot_plan_and_plans_myopic() {
     assert_eq!(status, VP4D_STATUS_OK, "{}", last_error());
     let mut summary =
         vp4d_plan_summary_t { struct_size: std::mem::size_of::<vp4d_plan_summary_t>() as u32, ..Default::default() };
+    // SAFETY: a live plan handle and a summary record with its struct_size set.
     assert_eq!(unsafe { vp4d_plan_summary(p, &mut summary) }, VP4D_STATUS_OK);
     assert_eq!(summary.drones, 4);
     assert_eq!(summary.collisions, 0);
     let rust = run(&corpus("split", "seq"), PlannerKind::Myopic, None);
     assert!((summary.mean_view_reward - rust.evaluation.mean_view_reward).abs() < 1e-9);
+    // SAFETY: handles from vp4d_plan_run and vp4d_world_load, each freed once.
     unsafe { vp4d_plan_free(p) };
+    // SAFETY: as above.
     unsafe { vp4d_world_free(optimal) };
 }
 
