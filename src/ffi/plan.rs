@@ -5,7 +5,7 @@ use std::ffi::{c_char, c_void};
 use super::status::*;
 use super::world::{vp4d_pose, vp4d_world, world_ref};
 use crate::coverage::CoverageEngine;
-use crate::plan::{Plan, PlanSettings, PlannerKind, Trajectory};
+use crate::plan::{Plan, PlannerKind, Trajectory};
 use crate::world::DronePose;
 
 /// A finished plan. Opaque; immutable, safe to read from many threads.
@@ -28,6 +28,8 @@ pub const VP4D_PLANNER_COORDINATED: u32 = 4;
 pub const VP4D_PLANNER_COORDINATED_SEARCH: u32 = 5;
 /// Sequential greedy with inter-robot constraints, view search per drone.
 pub const VP4D_PLANNER_VIEW_SEARCH: u32 = 6;
+/// The myopic baseline: each drone takes the best next step only, drones in order.
+pub const VP4D_PLANNER_MYOPIC: u32 = 7;
 
 /// Progress callback: `fraction` in [0, 1]; return 0 to cancel, non-zero to
 /// go on. Called only during `vp4d_plan_run`, on the thread that called it,
@@ -174,17 +176,18 @@ pub unsafe extern "C" fn vp4d_plan_run(
         // whole when that is large enough, unchanged during the call (header
         // rules "in" and "struct_size"; its callback: rule "callback").
         let d = unsafe { opt_sized_ref_arg(desc, "desc") }?.copied().unwrap_or_else(default_desc);
-        let mut settings = PlanSettings::for_scenario(&w.scenario);
-        settings.planner = match d.planner {
+        let planner = match d.planner {
             VP4D_PLANNER_SEQUENTIAL => PlannerKind::Sequential,
             VP4D_PLANNER_SEQUENTIAL_UNCONSTRAINED => PlannerKind::SequentialUnconstrained,
             VP4D_PLANNER_FORMATION => PlannerKind::Formation,
-            VP4D_PLANNER_FROM_FILE => settings.planner,
+            VP4D_PLANNER_FROM_FILE => crate::setup::planner_kind(&w.scenario)?,
             VP4D_PLANNER_COORDINATED => PlannerKind::Coordinated,
             VP4D_PLANNER_COORDINATED_SEARCH => PlannerKind::CoordinatedSearch,
             VP4D_PLANNER_VIEW_SEARCH => PlannerKind::ViewSearch,
+            VP4D_PLANNER_MYOPIC => PlannerKind::Myopic,
             other => return Err(invalid(format!("desc.planner = {other}: expected a VP4D_PLANNER_* value"))),
         };
+        let mut settings = crate::setup::plan_settings_with(&w.scenario, planner);
         if d.iterations > 0 {
             settings.iterations = d.iterations;
         }

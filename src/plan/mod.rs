@@ -2,7 +2,12 @@
 //! 3.9): the lattice, the view cache, single-drone value iteration,
 //! sequential greedy planning with and without inter-robot constraints, the
 //! coordinated (CBS-style) planner and the best-first view search (3.5.3,
-//! 3.7), the formation baseline, and the evaluation of any trajectories.
+//! 3.7), the myopic and formation baselines, and the evaluation of any
+//! trajectories.
+//!
+//! The planners know worlds, views and the objective, not file formats:
+//! [`crate::setup`] turns a scenario file's planner block into
+//! [`PlanSettings`].
 
 pub mod cache;
 pub mod conflict;
@@ -12,6 +17,7 @@ pub mod evaluate;
 pub mod formation;
 pub mod json;
 pub mod lattice;
+pub mod myopic;
 pub mod search;
 pub mod sequential;
 pub mod single;
@@ -27,9 +33,8 @@ pub use single::LowLevel;
 use std::time::Instant;
 
 use crate::coverage::{CoverageEngine, CoverageOptions};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::objective::Bonuses;
-use crate::scenario::Scenario;
 use crate::world::World;
 
 /// Which planner runs.
@@ -47,17 +52,21 @@ pub enum PlannerKind {
     CoordinatedSearch,
     /// Sequential greedy with inter-robot constraints, view search per drone.
     ViewSearch,
+    /// The myopic baseline: each drone takes the best next step only (greedy
+    /// in time), drones in order with inter-robot constraints.
+    Myopic,
 }
 
 impl PlannerKind {
     /// Every planner.
-    pub const ALL: [PlannerKind; 6] = [
+    pub const ALL: [PlannerKind; 7] = [
         PlannerKind::Sequential,
         PlannerKind::SequentialUnconstrained,
         PlannerKind::Formation,
         PlannerKind::Coordinated,
         PlannerKind::CoordinatedSearch,
         PlannerKind::ViewSearch,
+        PlannerKind::Myopic,
     ];
 
     /// The CLI / JSON name.
@@ -69,16 +78,23 @@ impl PlannerKind {
             PlannerKind::Coordinated => "coordinated",
             PlannerKind::CoordinatedSearch => "coordinated-search",
             PlannerKind::ViewSearch => "view-search",
+            PlannerKind::Myopic => "myopic",
         }
     }
 
     /// What a bad planner name is told.
-    pub const EXPECTED: &'static str =
-        "expected sequential, sequential-unconstrained, formation, coordinated, coordinated-search or view-search";
+    pub const EXPECTED: &'static str = "expected sequential, sequential-unconstrained, formation, coordinated, \
+                                        coordinated-search, view-search or myopic";
 
     /// The kind of a CLI / JSON name.
     pub fn from_name(name: &str) -> Option<PlannerKind> {
         PlannerKind::ALL.into_iter().find(|k| k.name() == name)
+    }
+
+    /// Whether it plans the world's drones (every planner but formation,
+    /// which makes its own).
+    pub fn plans_world_drones(self) -> bool {
+        self != PlannerKind::Formation
     }
 }
 
@@ -112,41 +128,26 @@ pub struct PlanSettings {
 }
 
 impl PlanSettings {
-    /// The settings a scenario file asks for, with the world's defaults
-    /// (bonuses, render scale) where it says nothing.
-    pub fn for_scenario(s: &Scenario) -> PlanSettings {
-        let w = &s.world;
-        let spec = s.planner.as_ref();
-        let planner = match spec {
-            Some(p) if p.method == crate::scenario::PlannerMethod::Formation => PlannerKind::Formation,
-            Some(p) if !p.inter_robot_constraints => PlannerKind::SequentialUnconstrained,
-            _ => PlannerKind::Sequential,
-        };
-        let first = w.drones().first();
-        let formation = match spec.and_then(|p| p.formation.as_ref()) {
-            Some(f) => Formation {
-                per_actor: f.drones_per_actor as usize,
-                radius: f.radius,
-                altitude: f.altitude,
-                camera: f.camera.to_camera(),
-                orientations: spec.and_then(|p| p.orientation_resolution).unwrap_or(8) as usize,
-                first_actor_only: false,
-            },
-            None => Formation {
-                per_actor: (w.drones().len() / w.actors().len()).max(1),
+    /// The settings of `planner` on `world` with the world's defaults: its
+    /// profile's bonuses, its render scale, one round, and a formation of as
+    /// many drones per actor as the world's drones make, at the first
+    /// drone's altitude with its camera. (A scenario file's planner block:
+    /// [`crate::setup::plan_settings`].)
+    pub fn new(world: &World, planner: PlannerKind) -> PlanSettings {
+        let first = world.drones().first();
+        PlanSettings {
+            planner,
+            iterations: 1,
+            bonuses: Bonuses::for_world(world),
+            coverage: CoverageOptions::default(),
+            formation: Formation {
+                per_actor: (world.drones().len() / world.actors().len().max(1)).max(1),
                 radius: 5.0,
                 altitude: first.map_or(5.0, |d| d.start.z),
                 camera: first.map_or(crate::world::Camera::new(2500.0, 4000, 3000, 1.4), |d| d.camera),
                 orientations: 8,
                 first_actor_only: false,
             },
-        };
-        PlanSettings {
-            planner,
-            iterations: spec.map_or(1, |p| p.iterations),
-            bonuses: Bonuses::for_world(w),
-            coverage: CoverageOptions::default(),
-            formation,
             reference_shared_cache: false,
             search: SearchParams::default(),
             coordinated_nodes: CoordinatedParams::default().max_nodes,
@@ -179,8 +180,21 @@ pub struct Plan {
 }
 
 /// Plans `world`. `progress(fraction)` is called along the way; returning
-/// false cancels (the result is then `Ok(None)`).
+/// false cancels (the result is then `Ok(None)`). A world without drones is
+/// an error for every planner that plans the world's drones.
 pub fn run(world: &World, settings: &PlanSettings, progress: &mut dyn FnMut(f64) -> bool) -> Result<Option<Plan>> {
+    if settings.planner.plans_world_drones() && world.drones().is_empty() {
+        return Err(Error::invalid(
+            "drones",
+            "[]",
+            format!(
+                "the world has no drones, so the {} planner has nothing to plan; add drones \
+                 (in a GreedyPerspectives file: planner.world.agents), or use the formation planner, \
+                 which makes its own",
+                settings.planner.name()
+            ),
+        ));
+    }
     let start = Instant::now();
     if let Some(b) = settings.time_budget
         && !(b.is_finite() && b >= 0.0)
@@ -203,6 +217,15 @@ pub fn run(world: &World, settings: &PlanSettings, progress: &mut dyn FnMut(f64)
             };
             let search = LowLevel::ViewSearch(settings.search);
             let states = match kind {
+                PlannerKind::Myopic => sequential::plan(
+                    world,
+                    &cache,
+                    true,
+                    settings.iterations,
+                    settings.bonuses,
+                    &LowLevel::Myopic,
+                    progress,
+                )?,
                 PlannerKind::Coordinated | PlannerKind::CoordinatedSearch => {
                     let low_level = if kind == PlannerKind::Coordinated { LowLevel::ValueIteration } else { search };
                     let params = CoordinatedParams {
