@@ -28,8 +28,12 @@
  *   "string": a char* argument is NUL-terminated UTF-8.
  *   "struct_size": a struct that starts with struct_size has it set to
  *     sizeof(the struct) (the _desc_init functions do; for a struct that a
- *     call fills, set struct_size alone), so that fields can be added later;
- *     a smaller value is refused before anything else of it is read.
+ *     call fills, set struct_size alone), so that fields can be added later.
+ *     A struct that grew names its older sizes (VP4D_PLAN_DESC_SIZE_V1,
+ *     VP4D_PLAN_SUMMARY_SIZE_V1): a caller built against that header passes
+ *     the older size and vp4d reads or writes only that many bytes (newer
+ *     inputs take their defaults). A value below the oldest size is refused
+ *     before anything else of the struct is read.
  *   "callback": a callback pointer is NULL or a function of its type; vp4d
  *     calls it only during the call that received it, on the calling
  *     thread, with the user pointer given beside it, and it must return
@@ -127,6 +131,17 @@
 #define VP4D_PLANNER_MYOPIC 7
 
 /**
+ * `struct_size` of a `vp4d_plan_desc` from a 0.1 header (without the
+ * coordinated planners' budgets).
+ */
+#define VP4D_PLAN_DESC_SIZE_V1 56
+
+/**
+ * `struct_size` of a `vp4d_plan_summary_t` from a 0.1 header.
+ */
+#define VP4D_PLAN_SUMMARY_SIZE_V1 40
+
+/**
  * Major version of this header (checked against Cargo.toml by the tests).
  */
 #define VP4D_VERSION_MAJOR 0
@@ -134,7 +149,7 @@
 /**
  * Minor version.
  */
-#define VP4D_VERSION_MINOR 1
+#define VP4D_VERSION_MINOR 2
 
 /**
  * Patch version.
@@ -322,6 +337,27 @@ typedef struct {
    * Passed to `progress` unchanged.
    */
   void *user;
+  /**
+   * Coordinated planners: most seconds in the constraint tree (the
+   * sequential plan they start from is always made); when it runs out the
+   * best breach-free plan found is returned. 0 = no limit.
+   */
+  double time_budget_seconds;
+  /**
+   * Coordinated planners: the focal factor w >= 1 (among open nodes
+   * within a factor w of the best objective, the one with the fewest
+   * breaches is expanded; 1 = best-first). 0 = the default (1.01).
+   */
+  double focal_weight;
+  /**
+   * Coordinated planners: most constraint-tree nodes expanded; 0 = the
+   * default (200).
+   */
+  uint32_t coordinated_nodes;
+  /**
+   * Reserved, 0.
+   */
+  uint32_t reserved;
 } vp4d_plan_desc;
 
 /**
@@ -356,7 +392,92 @@ typedef struct {
    * Planning time, seconds.
    */
   double wall_seconds;
+  /**
+   * Conflicting (drone pair, step) events.
+   */
+  uint32_t conflict_events;
+  /**
+   * Coordinated planners: constraint-tree nodes expanded (0 otherwise).
+   */
+  uint32_t coordinated_nodes_expanded;
+  /**
+   * Coordinated planners: 1 when the node or time budget ran out, so the
+   * plan is the best breach-free plan found by then (0 otherwise).
+   */
+  uint32_t coordinated_budget_exhausted;
+  /**
+   * Coordinated planners: 1 when the plan is the sequential plan the
+   * tree started from and could not beat (0 otherwise).
+   */
+  uint32_t coordinated_from_incumbent;
 } vp4d_plan_summary_t;
+
+/**
+ * One trajectory for `vp4d_evaluate_trajectories`; fill with
+ * `vp4d_trajectory_desc_init`, then set `poses` (and what else applies).
+ */
+typedef struct {
+  /**
+   * `sizeof(vp4d_trajectory_desc)`.
+   */
+  uint32_t struct_size;
+  /**
+   * World drone it was flown by (its camera and safety radius are the
+   * defaults); on a world without drones only an index.
+   */
+  uint32_t drone;
+  /**
+   * 1: film with `focal`, `width`, `height` (and the principal point)
+   * below; 0: the world drone's camera, or on a world without drones
+   * (formation files) the formation block's.
+   */
+  uint32_t has_camera;
+  /**
+   * Image width, pixels (with `has_camera`).
+   */
+  uint32_t width;
+  /**
+   * Image height, pixels (with `has_camera`).
+   */
+  uint32_t height;
+  /**
+   * Reserved, 0.
+   */
+  uint32_t reserved;
+  /**
+   * Focal length, pixels (with `has_camera`).
+   */
+  double focal;
+  /**
+   * Principal point from the top-left corner, pixels; negative (the
+   * default): the image centre (with `has_camera`).
+   */
+  double principal_x;
+  /**
+   * See `principal_x`.
+   */
+  double principal_y;
+  /**
+   * Safety radius for conflicts, metres; negative (the default): the
+   * world drone's (0 without one).
+   */
+  double safety_radius;
+  /**
+   * One pose per step (`poses_len` = the world's horizon); read during
+   * the call only.
+   */
+  const vp4d_pose *poses;
+  /**
+   * Number of poses.
+   */
+  size_t poses_len;
+  /**
+   * NULL: the camera's mount tilt at every step; else `poses_len` gimbal
+   * pitches (camera angle below the horizon, radians, in [-pi/2, pi/2];
+   * tilt = pi/2 - pitch), as `vp4d_plan_to_json` writes them.
+   */
+  const double *pitch;
+} vp4d_trajectory_desc;
 
 /**
  * Counts and sizes of a world.
@@ -697,6 +818,26 @@ vp4d_status vp4d_plan_to_json(const vp4d_plan *plan, char *buf, size_t cap, size
 vp4d_status vp4d_evaluate(const vp4d_world *world, const vp4d_pose *poses, size_t count, double *rewards, size_t rewards_cap, vp4d_plan_summary_t *summary);
 
 /**
+ * Fills `*desc` (caller-owned; its old contents are ignored) with the
+ * defaults: drone 0, the drone's camera and radius, no poses, no pitch.
+ * Thread-safe.
+ */
+vp4d_status vp4d_trajectory_desc_init(vp4d_trajectory_desc *desc);
+
+/**
+ * Scores trajectories each flown with its own camera and gimbal pitch
+ * (`count` descriptors at `trajectories`, read during the call only; any
+ * number of them, in any order of drones). Fills `*summary` (caller-owned,
+ * `struct_size` set by the caller; its `wall_seconds` is 0) and, when
+ * `rewards` is not NULL, the per-step view reward (`steps` doubles into
+ * the caller's `rewards_cap`; BUFFER_TOO_SMALL when that is less).
+ * INVALID_ARGUMENT names the trajectory and field of a bad value (NaN,
+ * wrong length, a pitch outside [-pi/2, pi/2], a drone index without a
+ * camera). Thread-safe on a shared world.
+ */
+vp4d_status vp4d_evaluate_trajectories(const vp4d_world *world, const vp4d_trajectory_desc *trajectories, size_t count, double *rewards, size_t rewards_cap, vp4d_plan_summary_t *summary);
+
+/**
  * The ABI version of the loaded library; compare with `VP4D_ABI_VERSION`.
  *
  * Thread-safe; never fails.
@@ -704,7 +845,7 @@ vp4d_status vp4d_evaluate(const vp4d_world *world, const vp4d_pose *poses, size_
 uint32_t vp4d_abi_version(void);
 
 /**
- * The library version as a static NUL-terminated string ("0.1.0").
+ * The library version as a static NUL-terminated string ("0.2.0").
  *
  * The pointer is valid for the life of the process; do not free it. Thread-safe.
  */

@@ -33,11 +33,14 @@ const _: () = {
     assert!(size_of::<vp4d_face_coverage>() == 24 && offset_of!(vp4d_face_coverage, pixels) == 8);
     assert!(size_of::<vp4d_world_info_t>() == 48 && offset_of!(vp4d_world_info_t, cell_size) == 32);
     assert!(size_of::<vp4d_coverage_desc>() == 24 && offset_of!(vp4d_coverage_desc, render_scale) == 16);
-    assert!(size_of::<vp4d_plan_summary_t>() == 40 && offset_of!(vp4d_plan_summary_t, mean_view_reward) == 16);
+    assert!(size_of::<vp4d_plan_summary_t>() == 56 && offset_of!(vp4d_plan_summary_t, mean_view_reward) == 16);
+    assert!(offset_of!(vp4d_plan_summary_t, conflict_events) == 40);
     assert!(size_of::<vp4d_actor_desc>() == 56 && offset_of!(vp4d_actor_desc, length) == 16);
     assert!(size_of::<vp4d_drone_desc>() == 104 && offset_of!(vp4d_drone_desc, start) == 16);
     assert!(offset_of!(vp4d_plan_desc, stationary_bonus) == 24 && offset_of!(vp4d_plan_desc, progress) == 40);
-    assert!(size_of::<vp4d_plan_desc>() == 56);
+    assert!(size_of::<vp4d_plan_desc>() == 80 && offset_of!(vp4d_plan_desc, time_budget_seconds) == 56);
+    assert!(size_of::<vp4d_trajectory_desc>() == 80 && offset_of!(vp4d_trajectory_desc, focal) == 24);
+    assert!(offset_of!(vp4d_trajectory_desc, poses) == 56 && offset_of!(vp4d_trajectory_desc, pitch) == 72);
 };
 
 // The header's thread rules: worlds, engines and plans are shared between

@@ -62,7 +62,26 @@ pub struct vp4d_plan_desc {
     pub progress: vp4d_progress_fn,
     /// Passed to `progress` unchanged.
     pub user: *mut c_void,
+    // Fields below were added in 0.2; a caller built against 0.1 passes
+    // the shorter struct_size and gets their defaults.
+    /// Coordinated planners: most seconds in the constraint tree (the
+    /// sequential plan they start from is always made); when it runs out the
+    /// best breach-free plan found is returned. 0 = no limit.
+    pub time_budget_seconds: f64,
+    /// Coordinated planners: the focal factor w >= 1 (among open nodes
+    /// within a factor w of the best objective, the one with the fewest
+    /// breaches is expanded; 1 = best-first). 0 = the default (1.01).
+    pub focal_weight: f64,
+    /// Coordinated planners: most constraint-tree nodes expanded; 0 = the
+    /// default (200).
+    pub coordinated_nodes: u32,
+    /// Reserved, 0.
+    pub reserved: u32,
 }
+
+/// `struct_size` of a `vp4d_plan_desc` from a 0.1 header (without the
+/// coordinated planners' budgets).
+pub const VP4D_PLAN_DESC_SIZE_V1: u32 = 56;
 
 /// Summary of a plan.
 #[repr(C)]
@@ -82,7 +101,28 @@ pub struct vp4d_plan_summary_t {
     pub mean_view_reward_per_drone: f64,
     /// Planning time, seconds.
     pub wall_seconds: f64,
+    // Fields below were added in 0.2; a caller built against 0.1 passes
+    // the shorter struct_size and gets only the fields above.
+    /// Conflicting (drone pair, step) events.
+    pub conflict_events: u32,
+    /// Coordinated planners: constraint-tree nodes expanded (0 otherwise).
+    pub coordinated_nodes_expanded: u32,
+    /// Coordinated planners: 1 when the node or time budget ran out, so the
+    /// plan is the best breach-free plan found by then (0 otherwise).
+    pub coordinated_budget_exhausted: u32,
+    /// Coordinated planners: 1 when the plan is the sequential plan the
+    /// tree started from and could not beat (0 otherwise).
+    pub coordinated_from_incumbent: u32,
 }
+
+/// `struct_size` of a `vp4d_plan_summary_t` from a 0.1 header.
+pub const VP4D_PLAN_SUMMARY_SIZE_V1: u32 = 40;
+
+// The 0.1 layouts end where these constants say.
+const _: () = {
+    assert!(std::mem::offset_of!(vp4d_plan_desc, time_budget_seconds) == VP4D_PLAN_DESC_SIZE_V1 as usize);
+    assert!(std::mem::offset_of!(vp4d_plan_summary_t, conflict_events) == VP4D_PLAN_SUMMARY_SIZE_V1 as usize);
+};
 
 fn default_desc() -> vp4d_plan_desc {
     vp4d_plan_desc {
@@ -96,11 +136,20 @@ fn default_desc() -> vp4d_plan_desc {
         render_scale: 0.0,
         progress: None,
         user: std::ptr::null_mut(),
+        time_budget_seconds: 0.0,
+        focal_weight: 0.0,
+        coordinated_nodes: 0,
+        reserved: 0,
     }
 }
 
-/// The summary record of an evaluation.
-fn summary_of(e: &crate::plan::Evaluation, drones: usize, wall_seconds: f64) -> vp4d_plan_summary_t {
+/// The summary record of an evaluation (and a coordinated run's stats).
+fn summary_of(
+    e: &crate::plan::Evaluation,
+    drones: usize,
+    wall_seconds: f64,
+    tree: Option<&crate::plan::CoordinatedStats>,
+) -> vp4d_plan_summary_t {
     vp4d_plan_summary_t {
         struct_size: std::mem::size_of::<vp4d_plan_summary_t>() as u32,
         drones: drones as u32,
@@ -109,7 +158,26 @@ fn summary_of(e: &crate::plan::Evaluation, drones: usize, wall_seconds: f64) -> 
         mean_view_reward: e.mean_view_reward,
         mean_view_reward_per_drone: e.mean_view_reward_per_drone,
         wall_seconds,
+        conflict_events: e.conflict_events as u32,
+        coordinated_nodes_expanded: tree.map_or(0, |t| t.expanded as u32),
+        coordinated_budget_exhausted: tree.is_some_and(|t| t.budget_exhausted) as u32,
+        coordinated_from_incumbent: tree.is_some_and(|t| t.from_incumbent) as u32,
     }
+}
+
+/// Writes a summary into a caller's struct of the current or the 0.1 size.
+///
+/// # Safety
+///
+/// `summary` is NULL or a caller-owned vp4d_plan_summary_t of at least its
+/// struct_size bytes, apart from the other arguments (header rules "out"
+/// and "struct_size").
+unsafe fn put_summary(summary: *mut vp4d_plan_summary_t, value: &vp4d_plan_summary_t) -> FfiResult {
+    // SAFETY: the caller's promise for `summary` is versioned_out_arg's contract.
+    let n = unsafe { versioned_out_arg(summary, "summary", VP4D_PLAN_SUMMARY_SIZE_V1 as usize) }?;
+    // SAFETY: versioned_out_arg checked `summary` and that it holds n bytes.
+    unsafe { write_versioned(summary, value, n) };
+    Ok(())
 }
 
 // SAFETY: #[repr(C)], and its first field is `struct_size: u32` (asserted below).
@@ -172,10 +240,15 @@ pub unsafe extern "C" fn vp4d_plan_run(
         // SAFETY: `out` is NULL or valid for writing one pointer, apart from
         // the other arguments (header rule "out").
         let out = unsafe { out_arg(out, "out") }?;
-        // SAFETY: `desc` is NULL or a vp4d_plan_desc with struct_size set,
-        // whole when that is large enough, unchanged during the call (header
-        // rules "in" and "struct_size"; its callback: rule "callback").
-        let d = unsafe { opt_sized_ref_arg(desc, "desc") }?.copied().unwrap_or_else(default_desc);
+        let d = if desc.is_null() {
+            default_desc()
+        } else {
+            // SAFETY: `desc` is a vp4d_plan_desc of its struct_size bytes
+            // (the current or the 0.1 size), unchanged during the call
+            // (header rules "in" and "struct_size"; its callback: rule
+            // "callback").
+            unsafe { versioned_ref_arg(desc, "desc", VP4D_PLAN_DESC_SIZE_V1 as usize, default_desc()) }?
+        };
         let planner = match d.planner {
             VP4D_PLANNER_SEQUENTIAL => PlannerKind::Sequential,
             VP4D_PLANNER_SEQUENTIAL_UNCONSTRAINED => PlannerKind::SequentialUnconstrained,
@@ -206,6 +279,24 @@ pub unsafe extern "C" fn vp4d_plan_run(
         }
         settings.coverage.threads = Some(d.threads as usize);
         super::coverage::apply_backend(d.backend, &mut settings.coverage)?;
+        if !(d.time_budget_seconds.is_finite() && d.time_budget_seconds >= 0.0) {
+            return Err(invalid(format!(
+                "desc.time_budget_seconds = {}: must be a finite number of seconds >= 0 (0: no limit)",
+                d.time_budget_seconds
+            )));
+        }
+        if d.time_budget_seconds > 0.0 {
+            settings.time_budget = Some(d.time_budget_seconds);
+        }
+        if d.focal_weight != 0.0 {
+            if !(d.focal_weight.is_finite() && d.focal_weight >= 1.0) {
+                return Err(invalid(format!("desc.focal_weight = {}: must be >= 1 (0: the default)", d.focal_weight)));
+            }
+            settings.focal_weight = d.focal_weight;
+        }
+        if d.coordinated_nodes > 0 {
+            settings.coordinated_nodes = d.coordinated_nodes as usize;
+        }
         let (callback, user) = (d.progress, d.user);
         // The closure holds `user`, a raw pointer, so it is neither Send nor
         // Sync: plan::run can only call it on this thread, during this call.
@@ -287,11 +378,11 @@ pub unsafe extern "C" fn vp4d_plan_summary(plan: *const vp4d_plan, summary: *mut
     guard(|| {
         // SAFETY: `plan` is NULL or a live plan handle (header rule "handle").
         let p = unsafe { plan_ref(plan) }?;
+        let value =
+            summary_of(&p.plan.evaluation, p.plan.trajectories.len(), p.plan.wall_seconds, p.plan.coordinated.as_ref());
         // SAFETY: `summary` is NULL or a caller-owned vp4d_plan_summary_t of
         // at least its struct_size bytes (header rules "out" and "struct_size").
-        let s = unsafe { sized_out_arg(summary, "summary") }?;
-        s.write(summary_of(&p.plan.evaluation, p.plan.trajectories.len(), p.plan.wall_seconds));
-        Ok(())
+        unsafe { put_summary(summary, &value) }
     })
 }
 
@@ -334,10 +425,10 @@ pub unsafe extern "C" fn vp4d_evaluate(
     guard(|| {
         // SAFETY: `world` is NULL or a live world handle (header rule "handle").
         let w = unsafe { world_ref(world) }?;
+        // Checked before the work; written after it.
         // SAFETY: `summary` is NULL or a caller-owned vp4d_plan_summary_t of
-        // at least its struct_size bytes, apart from the other arguments
-        // (header rules "out" and "struct_size").
-        let s = unsafe { sized_out_arg(summary, "summary") }?;
+        // at least its struct_size bytes (header rules "out" and "struct_size").
+        unsafe { versioned_out_arg(summary, "summary", VP4D_PLAN_SUMMARY_SIZE_V1 as usize) }?;
         let (drones, steps) = (w.drones().len(), w.time().horizon);
         if count != drones * steps {
             return Err(invalid(format!("count = {count}: expected drones * steps = {drones} * {steps}")));
@@ -368,7 +459,179 @@ pub unsafe extern "C" fn vp4d_evaluate(
                 d.write(r);
             }
         }
-        s.write(summary_of(&e, drones, 0.0));
+        // SAFETY: as checked above (header rules "out" and "struct_size").
+        unsafe { put_summary(summary, &summary_of(&e, drones, 0.0, None)) }
+    })
+}
+
+/// One trajectory for `vp4d_evaluate_trajectories`; fill with
+/// `vp4d_trajectory_desc_init`, then set `poses` (and what else applies).
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct vp4d_trajectory_desc {
+    /// `sizeof(vp4d_trajectory_desc)`.
+    pub struct_size: u32,
+    /// World drone it was flown by (its camera and safety radius are the
+    /// defaults); on a world without drones only an index.
+    pub drone: u32,
+    /// 1: film with `focal`, `width`, `height` (and the principal point)
+    /// below; 0: the world drone's camera, or on a world without drones
+    /// (formation files) the formation block's.
+    pub has_camera: u32,
+    /// Image width, pixels (with `has_camera`).
+    pub width: u32,
+    /// Image height, pixels (with `has_camera`).
+    pub height: u32,
+    /// Reserved, 0.
+    pub reserved: u32,
+    /// Focal length, pixels (with `has_camera`).
+    pub focal: f64,
+    /// Principal point from the top-left corner, pixels; negative (the
+    /// default): the image centre (with `has_camera`).
+    pub principal_x: f64,
+    /// See `principal_x`.
+    pub principal_y: f64,
+    /// Safety radius for conflicts, metres; negative (the default): the
+    /// world drone's (0 without one).
+    pub safety_radius: f64,
+    /// One pose per step (`poses_len` = the world's horizon); read during
+    /// the call only.
+    pub poses: *const vp4d_pose,
+    /// Number of poses.
+    pub poses_len: usize,
+    /// NULL: the camera's mount tilt at every step; else `poses_len` gimbal
+    /// pitches (camera angle below the horizon, radians, in [-pi/2, pi/2];
+    /// tilt = pi/2 - pitch), as `vp4d_plan_to_json` writes them.
+    pub pitch: *const f64,
+}
+
+// SAFETY: #[repr(C)], and its first field is `struct_size: u32` (asserted below).
+unsafe impl StructSize for vp4d_trajectory_desc {
+    const NAME: &'static str = "vp4d_trajectory_desc";
+}
+const _: () = assert!(std::mem::offset_of!(vp4d_trajectory_desc, struct_size) == 0);
+
+/// Fills `*desc` (caller-owned; its old contents are ignored) with the
+/// defaults: drone 0, the drone's camera and radius, no poses, no pitch.
+/// Thread-safe.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn vp4d_trajectory_desc_init(desc: *mut vp4d_trajectory_desc) -> vp4d_status {
+    guard(|| {
+        // SAFETY: `desc` is NULL or valid for writing a vp4d_trajectory_desc
+        // (header rule "out").
+        let d = unsafe { out_arg(desc, "desc") }?;
+        d.write(vp4d_trajectory_desc {
+            struct_size: std::mem::size_of::<vp4d_trajectory_desc>() as u32,
+            drone: 0,
+            has_camera: 0,
+            width: 0,
+            height: 0,
+            reserved: 0,
+            focal: 0.0,
+            principal_x: -1.0,
+            principal_y: -1.0,
+            safety_radius: -1.0,
+            poses: std::ptr::null(),
+            poses_len: 0,
+            pitch: std::ptr::null(),
+        });
         Ok(())
+    })
+}
+
+/// Scores trajectories each flown with its own camera and gimbal pitch
+/// (`count` descriptors at `trajectories`, read during the call only; any
+/// number of them, in any order of drones). Fills `*summary` (caller-owned,
+/// `struct_size` set by the caller; its `wall_seconds` is 0) and, when
+/// `rewards` is not NULL, the per-step view reward (`steps` doubles into
+/// the caller's `rewards_cap`; BUFFER_TOO_SMALL when that is less).
+/// INVALID_ARGUMENT names the trajectory and field of a bad value (NaN,
+/// wrong length, a pitch outside [-pi/2, pi/2], a drone index without a
+/// camera). Thread-safe on a shared world.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn vp4d_evaluate_trajectories(
+    world: *const vp4d_world,
+    trajectories: *const vp4d_trajectory_desc,
+    count: usize,
+    rewards: *mut f64,
+    rewards_cap: usize,
+    summary: *mut vp4d_plan_summary_t,
+) -> vp4d_status {
+    guard(|| {
+        // SAFETY: `world` is NULL or a live world handle (header rule "handle").
+        let handle = unsafe { ref_arg(world, "world") }?;
+        let w = &handle.scenario.world;
+        // SAFETY: `summary` is NULL or a caller-owned vp4d_plan_summary_t of
+        // at least its struct_size bytes (header rules "out" and "struct_size").
+        unsafe { versioned_out_arg(summary, "summary", VP4D_PLAN_SUMMARY_SIZE_V1 as usize) }?;
+        // SAFETY: `trajectories` is NULL or points to `count` descriptors the
+        // host does not change during the call (header rule "in").
+        let descs = unsafe { slice_arg(trajectories, count, "trajectories") }?;
+        let steps = w.time().horizon;
+        let rewards = if rewards.is_null() {
+            None
+        } else {
+            // SAFETY: a non-NULL `rewards` has `rewards_cap` writable
+            // doubles, apart from the other arguments (header rule "out").
+            Some(unsafe { out_buf_arg(rewards, rewards_cap, steps, "rewards", "values") }?)
+        };
+        let formation = crate::setup::plan_settings_with(&handle.scenario, PlannerKind::Formation).formation.camera;
+        let mut trs = Vec::with_capacity(descs.len());
+        for (k, d) in descs.iter().enumerate() {
+            let field = |f: &str| format!("trajectories[{k}].{f}");
+            check_struct_size(
+                d.struct_size,
+                std::mem::size_of::<vp4d_trajectory_desc>(),
+                &format!("trajectories[{k}]"),
+                "vp4d_trajectory_desc",
+            )?;
+            // SAFETY: `poses` is NULL or points to `poses_len` poses, and
+            // `pitch` NULL or to `poses_len` doubles, unchanged during the
+            // call (header rule "in").
+            let poses = unsafe { slice_arg(d.poses, d.poses_len, &field("poses")) }?;
+            let pitch = if d.pitch.is_null() {
+                None
+            } else {
+                // SAFETY: as above.
+                Some(unsafe { slice_arg(d.pitch, d.poses_len, &field("pitch")) }?.to_vec())
+            };
+            let drone = w.drones().get(d.drone as usize);
+            let mount = drone.map(|x| x.camera).unwrap_or(formation);
+            if drone.is_none() && !w.drones().is_empty() && d.has_camera == 0 {
+                return Err(out_of_range(format!(
+                    "{} = {}: the world has {} drones (give the trajectory a camera)",
+                    field("drone"),
+                    d.drone,
+                    w.drones().len()
+                )));
+            }
+            let camera = if d.has_camera != 0 {
+                let mut c = crate::world::Camera::new(d.focal, d.width, d.height, mount.tilt);
+                if d.principal_x >= 0.0 || d.principal_y >= 0.0 {
+                    c.principal_point = glam::DVec2::new(d.principal_x, d.principal_y);
+                }
+                c
+            } else {
+                mount
+            };
+            let safety_radius =
+                if d.safety_radius < 0.0 { drone.map_or(0.0, |x| x.safety_radius) } else { d.safety_radius };
+            trs.push(Trajectory {
+                drone: d.drone as usize,
+                camera,
+                safety_radius,
+                poses: poses.iter().map(|p| DronePose::new(p.x, p.y, p.z, p.yaw)).collect(),
+                pitch,
+            });
+        }
+        let engine = CoverageEngine::new(w, Default::default())?;
+        let e = crate::plan::evaluate(w, &engine, &trs)?;
+        if let Some(dst) = rewards {
+            for (d, &r) in dst.iter_mut().zip(&e.view_reward_per_step) {
+                d.write(r);
+            }
+        }
+        // SAFETY: as checked above (header rules "out" and "struct_size").
+        unsafe { put_summary(summary, &summary_of(&e, trs.len(), 0.0, None)) }
     })
 }

@@ -47,7 +47,7 @@ pub const VP4D_STATUS_PANIC: vp4d_status = 11;
 /// Major version of this header (checked against Cargo.toml by the tests).
 pub const VP4D_VERSION_MAJOR: u32 = 0;
 /// Minor version.
-pub const VP4D_VERSION_MINOR: u32 = 1;
+pub const VP4D_VERSION_MINOR: u32 = 2;
 /// Patch version.
 pub const VP4D_VERSION_PATCH: u32 = 0;
 /// Version of the binary interface: bumped on any incompatible change.
@@ -338,6 +338,71 @@ pub(crate) unsafe fn sized_out_arg<'a, T: StructSize>(p: *mut T, arg: &str) -> R
     Ok(unsafe { &mut *p.cast::<MaybeUninit<T>>() })
 }
 
+/// A struct passed in that has grown since its first version: a caller
+/// built against an older header sets a smaller `struct_size` (at least
+/// `first_size`, the first version's size); the fields it knows are read
+/// and the newer ones keep their values in `defaults`.
+///
+/// # Safety
+///
+/// `p` is NULL or aligned and valid for reading its `struct_size` bytes
+/// (at most `sizeof(T)` are read), unchanged during the call (header rules
+/// "in" and "struct_size").
+pub(crate) unsafe fn versioned_ref_arg<T: StructSize + Copy>(
+    p: *const T,
+    arg: &str,
+    first_size: usize,
+    defaults: T,
+) -> Result<T, Failure> {
+    checked(p, arg)?;
+    // SAFETY: p is non-NULL and aligned; T: StructSize puts struct_size, a
+    // u32, at offset 0, readable by the caller's promise.
+    let given = unsafe { p.cast::<u32>().read() } as usize;
+    check_struct_size(given as u32, first_size, arg, T::NAME)?;
+    let n = given.min(size_of::<T>());
+    let mut out = defaults;
+    // SAFETY: the caller promises `given` readable bytes at p, of which n
+    // are copied; `out` is a T of size_of::<T>() >= n bytes; they do not
+    // overlap (out is a local). Every field of these plain #[repr(C)]
+    // structs is valid for any bytes the host wrote into it (integers,
+    // floats, nullable function and data pointers).
+    unsafe { std::ptr::copy_nonoverlapping(p.cast::<u8>(), (&raw mut out).cast::<u8>(), n) };
+    Ok(out)
+}
+
+/// A struct filled by the call that has grown since its first version:
+/// checks `struct_size` (at least `first_size`) and returns how many bytes
+/// of the struct to write (the caller's size, at most `sizeof(T)`).
+///
+/// # Safety
+///
+/// `p` is NULL or aligned, valid for reading its `struct_size` and for
+/// writing that many bytes (header rules "out" and "struct_size").
+pub(crate) unsafe fn versioned_out_arg<T: StructSize>(
+    p: *mut T,
+    arg: &str,
+    first_size: usize,
+) -> Result<usize, Failure> {
+    checked(p, arg)?;
+    // SAFETY: p is non-NULL and aligned; struct_size (a u32 at offset 0,
+    // T: StructSize) is readable by the caller's promise.
+    let given = unsafe { p.cast::<u32>().read() } as usize;
+    check_struct_size(given as u32, first_size, arg, T::NAME)?;
+    Ok(given.min(size_of::<T>()))
+}
+
+/// Writes the first `n` bytes of `value` to `p` (from `versioned_out_arg`).
+///
+/// # Safety
+///
+/// `p` is valid for writing `n <= sizeof(T)` bytes, as `versioned_out_arg`
+/// checked.
+pub(crate) unsafe fn write_versioned<T>(p: *mut T, value: &T, n: usize) {
+    // SAFETY: `value` is a whole T (>= n bytes); the caller promises n
+    // writable bytes at p, which is caller memory and so not `value`.
+    unsafe { std::ptr::copy_nonoverlapping((value as *const T).cast::<u8>(), p.cast::<u8>(), n) };
+}
+
 /// Hands `value` to the host as a new handle in `*out` (owned by the host
 /// until it passes the handle to `free_handle::<T>`).
 pub(crate) fn new_handle<T>(out: &mut MaybeUninit<*mut T>, value: T) {
@@ -414,7 +479,7 @@ pub extern "C" fn vp4d_abi_version() -> u32 {
     VP4D_ABI_VERSION
 }
 
-/// The library version as a static NUL-terminated string ("0.1.0").
+/// The library version as a static NUL-terminated string ("0.2.0").
 ///
 /// The pointer is valid for the life of the process; do not free it. Thread-safe.
 #[unsafe(no_mangle)]

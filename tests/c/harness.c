@@ -32,7 +32,8 @@ STATIC_ASSERT(sizeof(vp4d_world_info_t) == 48, world_info_size);
 STATIC_ASSERT(offsetof(vp4d_world_info_t, cell_size) == 32, world_info_cell_size);
 STATIC_ASSERT(sizeof(vp4d_coverage_desc) == 24, coverage_desc_size);
 STATIC_ASSERT(offsetof(vp4d_coverage_desc, render_scale) == 16, coverage_desc_scale);
-STATIC_ASSERT(sizeof(vp4d_plan_summary_t) == 40, plan_summary_size);
+STATIC_ASSERT(sizeof(vp4d_plan_summary_t) == 56, plan_summary_size);
+STATIC_ASSERT(offsetof(vp4d_plan_summary_t, conflict_events) == VP4D_PLAN_SUMMARY_SIZE_V1, plan_summary_v1);
 STATIC_ASSERT(offsetof(vp4d_plan_summary_t, mean_view_reward) == 16, plan_summary_mean);
 STATIC_ASSERT(sizeof(vp4d_actor_desc) == 56, actor_desc_size);
 STATIC_ASSERT(offsetof(vp4d_actor_desc, length) == 16, actor_desc_length);
@@ -40,7 +41,10 @@ STATIC_ASSERT(sizeof(vp4d_drone_desc) == 104, drone_desc_size);
 STATIC_ASSERT(offsetof(vp4d_drone_desc, start) == 16, drone_desc_start);
 STATIC_ASSERT(offsetof(vp4d_plan_desc, stationary_bonus) == 24, plan_desc_bonus);
 STATIC_ASSERT(offsetof(vp4d_plan_desc, progress) == 40, plan_desc_progress);
-STATIC_ASSERT(sizeof(vp4d_plan_desc) == 56, plan_desc_size);
+STATIC_ASSERT(sizeof(vp4d_plan_desc) == 80, plan_desc_size);
+STATIC_ASSERT(offsetof(vp4d_plan_desc, time_budget_seconds) == VP4D_PLAN_DESC_SIZE_V1, plan_desc_v1);
+STATIC_ASSERT(sizeof(vp4d_trajectory_desc) == 80, trajectory_desc_size);
+STATIC_ASSERT(offsetof(vp4d_trajectory_desc, poses) == 56, trajectory_desc_poses);
 
 static int failures = 0;
 
@@ -62,7 +66,7 @@ static void test_versions_and_errors(void) {
     char buf[256];
     size_t len = 0;
     CHECK(vp4d_abi_version() == VP4D_ABI_VERSION);
-    CHECK(strcmp(vp4d_version_string(), "0.1.0") == 0);
+    CHECK(strcmp(vp4d_version_string(), "0.2.0") == 0);
     CHECK(strcmp(vp4d_status_str(VP4D_STATUS_PARSE), "VP4D_STATUS_PARSE") == 0);
     CHECK(strcmp(vp4d_status_str(12345), "VP4D_STATUS_UNKNOWN") == 0);
     /* A panic inside becomes a status with a message; nothing unwinds into C. */
@@ -385,6 +389,92 @@ static void test_plan(const char *path, FILE *out) {
         EXPECT(vp4d_evaluate(w, all, 4 * 15, again_rewards, 15, &again), VP4D_STATUS_OK);
         CHECK(again.mean_view_reward == summary.mean_view_reward && again.collisions == summary.collisions);
         for (k = 0; k < 15; k++) CHECK(again_rewards[k] == rewards[k]);
+    }
+    /* Each trajectory with its own camera and pitch. */
+    {
+        vp4d_trajectory_desc tr[4];
+        vp4d_world_info_t info;
+        vp4d_plan_summary_t mine;
+        double mine_rewards[15], pitch[4][15];
+        info.struct_size = sizeof info;
+        EXPECT(vp4d_world_info(w, &info), VP4D_STATUS_OK);
+        for (d = 0; d < 4; d++) {
+            EXPECT(vp4d_trajectory_desc_init(&tr[d]), VP4D_STATUS_OK);
+            tr[d].drone = d;
+            tr[d].poses = &all[d * 15];
+            tr[d].poses_len = 15;
+        }
+        mine.struct_size = sizeof mine;
+        EXPECT(vp4d_evaluate_trajectories(w, tr, 4, mine_rewards, 15, &mine), VP4D_STATUS_OK);
+        for (k = 0; k < 15; k++) CHECK(mine_rewards[k] == rewards[k]);
+        CHECK(mine.drones == 4 && mine.conflict_events == 0);
+        /* A gimbal pitched 0.1 rad below the horizon sees other pixels. */
+        for (d = 0; d < 4; d++) {
+            for (k = 0; k < 15; k++) pitch[d][k] = 0.1;
+            tr[d].pitch = pitch[d];
+        }
+        EXPECT(vp4d_evaluate_trajectories(w, tr, 4, mine_rewards, 15, &mine), VP4D_STATUS_OK);
+        CHECK(mine.mean_view_reward != summary.mean_view_reward);
+        pitch[2][7] = 2.0;
+        EXPECT(vp4d_evaluate_trajectories(w, tr, 4, NULL, 0, &mine), VP4D_STATUS_INVALID_ARGUMENT);
+        CHECK(contains(vp4d_last_error_message(), "trajectories[2].poses[7].pitch"));
+        pitch[2][7] = 0.1;
+        /* A camera of its own: a quarter of the focal length sees more. */
+        tr[0].has_camera = 1;
+        tr[0].focal = 625.0;
+        tr[0].width = 4000;
+        tr[0].height = 3000;
+        EXPECT(vp4d_evaluate_trajectories(w, tr, 4, NULL, 0, &mine), VP4D_STATUS_OK);
+        tr[0].focal = NAN;
+        EXPECT(vp4d_evaluate_trajectories(w, tr, 4, NULL, 0, &mine), VP4D_STATUS_INVALID_ARGUMENT);
+        tr[0].has_camera = 0;
+        tr[1].poses_len = 14;
+        EXPECT(vp4d_evaluate_trajectories(w, tr, 4, NULL, 0, &mine), VP4D_STATUS_INVALID_ARGUMENT);
+        tr[1].poses_len = 15;
+        tr[3].drone = 9;
+        EXPECT(vp4d_evaluate_trajectories(w, tr, 4, NULL, 0, &mine), VP4D_STATUS_OUT_OF_RANGE);
+        EXPECT(vp4d_evaluate_trajectories(w, NULL, 1, NULL, 0, &mine), VP4D_STATUS_NULL_ARGUMENT);
+        /* A 0.1 caller's summary: only its 40 bytes are written. */
+        mine.struct_size = VP4D_PLAN_SUMMARY_SIZE_V1;
+        mine.conflict_events = 12345;
+        tr[3].drone = 3;
+        EXPECT(vp4d_evaluate_trajectories(w, tr, 4, NULL, 0, &mine), VP4D_STATUS_OK);
+        CHECK(mine.conflict_events == 12345 && mine.drones == 4);
+        mine.struct_size = VP4D_PLAN_SUMMARY_SIZE_V1 - 8;
+        EXPECT(vp4d_evaluate_trajectories(w, tr, 4, NULL, 0, &mine), VP4D_STATUS_INVALID_ARGUMENT);
+    }
+    /* The coordinated planner's budgets, and a 0.1 caller's descriptor. */
+    {
+        vp4d_plan *q = NULL;
+        vp4d_plan_summary_t qs;
+        vp4d_plan_desc old;
+        EXPECT(vp4d_plan_desc_init(&desc), VP4D_STATUS_OK);
+        desc.planner = VP4D_PLANNER_COORDINATED_SEARCH;
+        desc.time_budget_seconds = NAN;
+        EXPECT(vp4d_plan_run(w, &desc, &q), VP4D_STATUS_INVALID_ARGUMENT);
+        CHECK(contains(vp4d_last_error_message(), "desc.time_budget_seconds"));
+        desc.time_budget_seconds = 0.0;
+        desc.focal_weight = 0.5;
+        EXPECT(vp4d_plan_run(w, &desc, &q), VP4D_STATUS_INVALID_ARGUMENT);
+        CHECK(contains(vp4d_last_error_message(), "desc.focal_weight"));
+        desc.focal_weight = 0.0;
+        desc.coordinated_nodes = 1;
+        EXPECT(vp4d_plan_run(w, &desc, &q), VP4D_STATUS_OK);
+        qs.struct_size = sizeof qs;
+        EXPECT(vp4d_plan_summary(q, &qs), VP4D_STATUS_OK);
+        CHECK(qs.coordinated_nodes_expanded <= 1 && qs.conflict_events == 0);
+        vp4d_plan_free(q);
+        q = NULL;
+        /* Fields past a 0.1 struct_size are not read: NaN there is ignored. */
+        old = desc;
+        old.struct_size = VP4D_PLAN_DESC_SIZE_V1;
+        old.time_budget_seconds = NAN;
+        old.focal_weight = NAN;
+        EXPECT(vp4d_plan_run(w, &old, &q), VP4D_STATUS_OK);
+        vp4d_plan_free(q);
+        q = NULL;
+        old.struct_size = VP4D_PLAN_DESC_SIZE_V1 - 4;
+        EXPECT(vp4d_plan_run(w, &old, &q), VP4D_STATUS_INVALID_ARGUMENT);
     }
     vp4d_plan_free(p);
     vp4d_plan_free(NULL);
