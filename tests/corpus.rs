@@ -86,7 +86,10 @@ fn reference_conventions_are_reproduced() {
     let w = &s.world;
     // Actors: 1 x 1 x 2.5 m boxes whatever the YAML geometry says (1 x 1 x 1).
     for a in w.actors() {
-        assert_eq!(*a.shape(), ActorShape::Box { length: 1.0, width: 1.0, height: 2.5, faces: BoxFaces::Triangles });
+        assert_eq!(
+            *a.shape(),
+            ActorShape::Box { length: 1.0, width: 1.0, height: 2.5, faces: BoxFaces::GreedyPerspectives }
+        );
         let area: f64 = a.faces().iter().map(|f| f.area()).sum();
         assert!((area - (4.0 * 2.5 + 2.0)).abs() < 1e-12);
         assert!(a.faces().iter().all(|f| f.triangles().len() == 1));

@@ -3,8 +3,12 @@
 //! The reference's conventions, as the corpus README documents them, become
 //! explicit world settings here so that numbers computed on imported worlds
 //! compare with the paper's:
-//! - actors are 1 x 1 x 2.5 m boxes whatever their `geometry` block says, with
-//!   each of the 12 triangles one coverage face;
+//! - actors are 1 x 1 x 2.5 m boxes whatever their `geometry` block says, made
+//!   of the reference's own 12 triangles (its diagonals, its face order 0..11;
+//!   [`BoxFaces::GreedyPerspectives`]), each one coverage face; the box turns by
+//!   the trajectory's theta about z exactly as the reference turns it (the
+//!   actor's native yaw is theta itself: the +pi/2 below is the drones'
+//!   camera convention, not the actors');
 //! - `map.npy[i][j]` is the height of cell (x = i, y = j), in cells (times
 //!   `map.gridSize` for metres), for any shape;
 //! - drone yaw 0 looks along +y in the reference: native yaw = theta + pi/2,
@@ -254,6 +258,9 @@ pub fn from_text(text: &str, format: Format, base_dir: &Path, name: String) -> R
         b = b.actor(ActorSpec {
             name: None,
             shape: reference_actor_shape(),
+            // The reference turns its box's local frame by theta about z, as
+            // native yaw does: no offset here (the corpus README's triangles,
+            // rotated by theta and moved to (x, y), are the world's).
             trajectory: a.actor.trajectory.iter().map(|&[x, y, theta]| Pose2::new(x, y, theta)).collect(),
             extend: TrajectoryExtend::Exact,
             safety_radius: 0.0,
@@ -297,9 +304,10 @@ pub fn from_text(text: &str, format: Format, base_dir: &Path, name: String) -> R
     Ok(Scenario { world, planner: Some(planner) })
 }
 
-/// The reference's actor: a 1 x 1 x 2.5 m box, one face per triangle.
+/// The reference's actor: a 1 x 1 x 2.5 m box of the reference's 12
+/// triangles, one face per triangle.
 pub fn reference_actor_shape() -> ActorShape {
-    ActorShape::Box { length: ACTOR_SIDE, width: ACTOR_SIDE, height: ACTOR_HEIGHT, faces: BoxFaces::Triangles }
+    ActorShape::Box { length: ACTOR_SIDE, width: ACTOR_SIDE, height: ACTOR_HEIGHT, faces: BoxFaces::GreedyPerspectives }
 }
 
 fn resolve_map(file: &str, base_dir: &Path) -> Result<PathBuf> {

@@ -230,7 +230,8 @@ pub enum ShapeFile {
         width: f64,
         /// Metres.
         height: f64,
-        /// `sides` (6 faces) or `triangles` (12).
+        /// `sides` (6 faces), `triangles` (12) or `greedy_perspectives` (the
+        /// reference's 12 triangles).
         #[serde(default)]
         faces: BoxFacesFile,
     },
@@ -266,6 +267,8 @@ pub enum BoxFacesFile {
     Sides,
     /// One face per triangle.
     Triangles,
+    /// The GreedyPerspectives reference's 12 triangles, one face each.
+    GreedyPerspectives,
 }
 
 /// `drones[i]`.
@@ -487,6 +490,7 @@ impl ShapeFile {
                 faces: match faces {
                     BoxFacesFile::Sides => BoxFaces::Sides,
                     BoxFacesFile::Triangles => BoxFaces::Triangles,
+                    BoxFacesFile::GreedyPerspectives => BoxFaces::GreedyPerspectives,
                 },
             },
             ShapeFile::Cylinder { sides, radius, height } => ActorShape::Cylinder { sides, radius, height },
@@ -505,6 +509,7 @@ impl ShapeFile {
                 faces: match faces {
                     BoxFaces::Sides => BoxFacesFile::Sides,
                     BoxFaces::Triangles => BoxFacesFile::Triangles,
+                    BoxFaces::GreedyPerspectives => BoxFacesFile::GreedyPerspectives,
                 },
             },
             ActorShape::Cylinder { sides, radius, height } => {

@@ -38,8 +38,69 @@ pub enum BoxFaces {
     /// Six faces, one per side (two triangles each).
     #[default]
     Sides,
-    /// Twelve faces, one per triangle (the GreedyPerspectives convention).
+    /// Twelve faces, one per triangle of [`BoxFaces::Sides`]' split (each
+    /// side's diagonal runs from its first bottom corner to its second top
+    /// corner; the top and bottom are fans from the (+x, -y) corner), in the
+    /// same order: +x, +y, -x, -y, top, bottom.
     Triangles,
+    /// Twelve faces, the GreedyPerspectives reference's own triangles, in its
+    /// face order and with its diagonals (see [`REFERENCE_BOX_TRIANGLES`]).
+    /// The reward takes a square root per face, so which diagonal splits a
+    /// side changes the score even when the side's pixel total is the same.
+    GreedyPerspectives,
+}
+
+/// The GreedyPerspectives reference's box, as its code builds it (corpus
+/// README): corners `v0 (-x, -y, 0)`, `v1 (+x, -y, 0)`, `v2 (+x, +y, 0)`,
+/// `v3 (-x, +y, 0)` and `v4..v7` the same at the top, with x = length / 2 and
+/// y = width / 2 (the reference's w along local x, l along local y); its 12
+/// triangles by corner index in face-id order: bottom, side x = -length/2,
+/// side y = -width/2, side x = +length/2, side y = +width/2, top. The
+/// reference winds some of them inward; [`BoxFaces::GreedyPerspectives`]
+/// keeps each triangle's corners and first corner and winds it outward (the
+/// renderers cull back faces).
+pub const REFERENCE_BOX_TRIANGLES: [[usize; 3]; 12] = [
+    [0, 1, 2],
+    [2, 3, 0],
+    [0, 4, 7],
+    [7, 3, 0],
+    [0, 1, 5],
+    [5, 4, 0],
+    [1, 5, 6],
+    [6, 1, 2],
+    [3, 7, 6],
+    [6, 3, 2],
+    [4, 5, 6],
+    [6, 7, 4],
+];
+
+/// The reference box's corners `v0..v7` (see [`REFERENCE_BOX_TRIANGLES`]).
+pub fn reference_box_corners(length: f64, width: f64, height: f64) -> [DVec3; 8] {
+    let (x, y) = (0.5 * length, 0.5 * width);
+    [
+        DVec3::new(-x, -y, 0.0),
+        DVec3::new(x, -y, 0.0),
+        DVec3::new(x, y, 0.0),
+        DVec3::new(-x, y, 0.0),
+        DVec3::new(-x, -y, height),
+        DVec3::new(x, -y, height),
+        DVec3::new(x, y, height),
+        DVec3::new(-x, y, height),
+    ]
+}
+
+/// The reference's 12 triangles, each wound outward (local frame).
+fn reference_box(length: f64, width: f64, height: f64) -> Vec<[DVec3; 3]> {
+    let v = reference_box_corners(length, width, height);
+    let centre = DVec3::new(0.0, 0.0, 0.5 * height);
+    REFERENCE_BOX_TRIANGLES
+        .iter()
+        .map(|&[a, b, c]| {
+            let (a, b, c) = (v[a], v[b], v[c]);
+            let outward = (b - a).cross(c - a).dot((a + b + c) / 3.0 - centre) > 0.0;
+            if outward { [a, b, c] } else { [a, c, b] }
+        })
+        .collect()
 }
 
 /// The geometry of an actor, in its local frame: x forward (the yaw
@@ -221,10 +282,11 @@ impl ActorShape {
             ActorShape::Box { length, width, height, faces } => {
                 let (l, w) = (0.5 * length, 0.5 * width);
                 let outline = [DVec2::new(l, -w), DVec2::new(l, w), DVec2::new(-l, w), DVec2::new(-l, -w)];
-                let groups = prism(&outline, *height);
+                let one_per_triangle = |tris: Vec<[DVec3; 3]>| tris.into_iter().map(|t| Face::new(vec![t])).collect();
                 match faces {
-                    BoxFaces::Sides => groups.into_iter().map(Face::new).collect(),
-                    BoxFaces::Triangles => groups.into_iter().flatten().map(|t| Face::new(vec![t])).collect(),
+                    BoxFaces::Sides => prism(&outline, *height).into_iter().map(Face::new).collect(),
+                    BoxFaces::Triangles => one_per_triangle(prism(&outline, *height).into_iter().flatten().collect()),
+                    BoxFaces::GreedyPerspectives => one_per_triangle(reference_box(*length, *width, *height)),
                 }
             }
             ActorShape::Cylinder { sides, radius, height } => {
@@ -362,6 +424,47 @@ mod tests {
         assert_eq!(tri.len(), 12);
         assert!((total_area(&tri) - (4.0 * 2.5 + 2.0)).abs() < 1e-12);
         assert!(tri.iter().all(|f| f.area() > 0.0));
+    }
+
+    #[test]
+    fn reference_box_has_the_reference_triangles_wound_outward() {
+        let (l, w, h) = (1.0, 0.6, 2.5);
+        let faces = ActorShape::Box { length: l, width: w, height: h, faces: BoxFaces::GreedyPerspectives }.faces();
+        assert_eq!(faces.len(), 12);
+        assert!((total_area(&faces) - 2.0 * (l * w + l * h + w * h)).abs() < 1e-12);
+        let v = reference_box_corners(l, w, h);
+        let centre = DVec3::new(0.0, 0.0, 0.5 * h);
+        // Face normals: bottom, -x, -y, +x, +y, top, two triangles each.
+        let normals = [-DVec3::Z, -DVec3::X, -DVec3::Y, DVec3::X, DVec3::Y, DVec3::Z];
+        for (f, (face, idx)) in faces.iter().zip(REFERENCE_BOX_TRIANGLES).enumerate() {
+            let [t] = face.triangles() else { panic!("face {f}: one triangle") };
+            let mut got: Vec<[u64; 3]> = t.iter().map(|p| p.to_array().map(f64::to_bits)).collect();
+            let mut want: Vec<[u64; 3]> = idx.iter().map(|&i| v[i].to_array().map(f64::to_bits)).collect();
+            assert_eq!(t[0], v[idx[0]], "face {f} keeps its first corner");
+            got.sort_unstable();
+            want.sort_unstable();
+            assert_eq!(got, want, "face {f}: the reference's corners");
+            assert!((face.normal() - normals[f / 2]).length() < 1e-12, "face {f} faces outward");
+            let c = (t[0] + t[1] + t[2]) / 3.0;
+            assert!((t[1] - t[0]).cross(t[2] - t[0]).dot(c - centre) > 0.0);
+        }
+        // The diagonals differ from the native split's on four of six sides.
+        let native = ActorShape::Box { length: l, width: w, height: h, faces: BoxFaces::Triangles }.faces();
+        let diagonal_of = |a: &Face, b: &Face| {
+            let (ta, tb) = (a.triangles()[0], b.triangles()[0]);
+            let mut shared: Vec<[u64; 3]> =
+                ta.iter().filter(|p| tb.contains(p)).map(|p| p.to_array().map(f64::to_bits)).collect();
+            shared.sort_unstable();
+            shared
+        };
+        // Native side order +x, +y, -x, -y, top, bottom; reference -z, -x, -y, +x, +y, +z.
+        let same = [(0, 3), (1, 4), (2, 1), (3, 2), (4, 5), (5, 0)]
+            .iter()
+            .filter(|&&(n, r)| {
+                diagonal_of(&native[2 * n], &native[2 * n + 1]) == diagonal_of(&faces[2 * r], &faces[2 * r + 1])
+            })
+            .count();
+        assert_eq!(same, 2, "+x and -y share their diagonals");
     }
 
     #[test]

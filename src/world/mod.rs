@@ -17,7 +17,10 @@ pub(crate) mod check;
 mod drone;
 mod heightmap;
 
-pub use actor::{Actor, ActorShape, BoxFaces, Face, MAX_CYLINDER_SIDES, MAX_MESH_TRIANGLES, Pose2};
+pub use actor::{
+    Actor, ActorShape, BoxFaces, Face, MAX_CYLINDER_SIDES, MAX_MESH_TRIANGLES, Pose2, REFERENCE_BOX_TRIANGLES,
+    reference_box_corners,
+};
 pub use drone::{Camera, Drone, DronePose, MAX_IMAGE_SIDE, MotionLimits};
 pub use heightmap::{HeightMap, MAX_MAP_SIDE, MIN_CELL_SIZE};
 
