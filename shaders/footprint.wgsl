@@ -55,11 +55,14 @@ fn edge_inside(p: vec3<f32>, q: vec3<f32>, ray: vec3<f32>) -> bool {
     return e > 0.0 || (e == 0.0 && !swap);
 }
 
-// Where the ray enters the box [lo, hi] (camera depth), or a huge value
-// when it misses it. The CPU renderer draws boxes as their camera-facing
-// faces, so a box occludes from where the ray crosses one of them: a box
-// whose front face the near plane cut away hides nothing.
-fn box_entry(eye: vec3<f32>, ray: vec3<f32>, lo: vec3<f32>, hi: vec3<f32>) -> f32 {
+// Where the ray first meets the surface of the box [lo, hi] at or beyond
+// the near plane (camera depth), or a huge value when it does not. The CPU
+// renderer draws a box as its camera-facing faces, and every face when the
+// eye is within near of it (on its boundary, or near enough for the near
+// plane to cut a front face away): so a box occludes from where the ray
+// enters it, or, when that is nearer than the near plane, from where it
+// leaves it.
+fn box_surface(eye: vec3<f32>, ray: vec3<f32>, lo: vec3<f32>, hi: vec3<f32>, near: f32) -> f32 {
     var enter = -1e30;
     var exit = 1e30;
     for (var a = 0; a < 3; a++) {
@@ -74,7 +77,10 @@ fn box_entry(eye: vec3<f32>, ray: vec3<f32>, lo: vec3<f32>, hi: vec3<f32>) -> f3
             exit = min(exit, max(t0, t1));
         }
     }
-    return select(1e30, enter, enter <= exit);
+    if enter > exit {
+        return 1e30;
+    }
+    return select(exit, enter, enter >= near);
 }
 
 @compute @workgroup_size(8, 8, 1)
@@ -166,7 +172,7 @@ fn footprint(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_id)
             let h = heights[u32(i) * params.ny + u32(j)];
             if h > 0.0 {
                 let lo = vec3<f32>(params.origin.x + f32(i) * g, params.origin.y + f32(j) * g, 0.0);
-                let t = box_entry(eye, ray, lo, vec3<f32>(lo.x + g, lo.y + g, h));
+                let t = box_surface(eye, ray, lo, vec3<f32>(lo.x + g, lo.y + g, h), near);
                 if t >= near && t <= t_hit {
                     return;
                 }

@@ -11,7 +11,7 @@ use std::path::Path;
 use common::{EXPERIMENTS, corpus_dir};
 use glam::DVec3;
 use vp4d::Scenario;
-use vp4d::coverage::{CoverageEngine, CoverageOptions};
+use vp4d::coverage::{CoverageEngine, CoverageOptions, Renderer};
 use vp4d::world::{Camera, DronePose, World};
 
 // ------------------------------------------------ the README's box, by hand
@@ -180,8 +180,12 @@ fn ray_triangle(o: DVec3, d: DVec3, tri: &[DVec3; 3]) -> Option<f64> {
     (u >= 0.0 && v >= 0.0 && u + v <= 1.0 && t > 0.0).then_some(t)
 }
 
-fn ray_box(o: DVec3, d: DVec3, lo: DVec3, hi: DVec3) -> Option<f64> {
-    let (mut t0, mut t1) = (0.0f64, f64::INFINITY);
+/// Where the ray `o + t d` first meets the surface of the box [lo, hi] at or
+/// beyond `t_near`: its entry, or its exit when the entry is nearer (the box
+/// is drawn without back-face culling and clipped at the near plane, as
+/// OpenGL draws it).
+fn ray_box(o: DVec3, d: DVec3, lo: DVec3, hi: DVec3, t_near: f64) -> Option<f64> {
+    let (mut t0, mut t1) = (f64::NEG_INFINITY, f64::INFINITY);
     for a in 0..3 {
         let (oa, da) = (o[a], d[a]);
         if da == 0.0 {
@@ -197,8 +201,15 @@ fn ray_box(o: DVec3, d: DVec3, lo: DVec3, hi: DVec3) -> Option<f64> {
         t0 = t0.max(n);
         t1 = t1.min(f);
     }
-    (t0 <= t1).then_some(t0)
+    if t0 > t1 {
+        return None;
+    }
+    let first = if t0 >= t_near { t0 } else { t1 };
+    (first >= t_near).then_some(first)
 }
+
+/// vp4d's default near plane, metres of camera depth.
+const NEAR: f64 = 0.05;
 
 /// Pixels (full resolution, 100 per render pixel) per actor triangle of a
 /// view, the box triangles built from `table` at the YAML rows, the height
@@ -244,7 +255,8 @@ fn ray_cast(w: &World, rows: &[Vec<[f64; 3]>], table: &[[usize; 3]; 12], v: RefV
                 }
             }
             let Some((t, a, f)) = best else { continue };
-            if cells.iter().any(|&(lo, hi)| ray_box(eye, d, lo, hi).is_some_and(|tb| tb < t)) {
+            // The ray's camera depth is t * RF (d's forward component).
+            if cells.iter().any(|&(lo, hi)| ray_box(eye, d, lo, hi, NEAR / RF).is_some_and(|tb| tb <= t)) {
                 continue;
             }
             counts[a][f] += 100;
@@ -377,5 +389,78 @@ fn pinned_per_triangle_pixels_on_split() {
     ];
     for (k, pin) in pins {
         assert_eq!(vp4d_counts(w, &engine, views[k])[0], pin, "view {k}: {:?}", views[k]);
+    }
+}
+
+// ------------------------------ a camera on a box's boundary (Forest)
+
+/// Forest formation views whose camera sits on the boundary of a tree's box
+/// (the formation flies through trees): the reference draws boxes without
+/// back-face culling, so a camera on the shared face of two trees, or on a
+/// tree's wall looking into it, sees the tree from inside; one on a tree's
+/// corner looking away sees out.
+fn forest_boundary_views() -> Vec<RefView> {
+    let v = |t, x, y, z, theta, tilt| RefView { t, x, y, z, theta, tilt };
+    vec![
+        // Between trees (10, 17) and (11, 17), looking at actor 0 (11, 13.5) along -y.
+        v(2, 11.0, 17.5, 5.0, std::f64::consts::PI, 1.4),
+        // On the corner of tree (17, 13), looking away from it at actor 0 (13, 13) along -x.
+        v(0, 17.0, 13.0, 5.0, FRAC_PI_2, 1.4),
+        // On tree (17, 13)'s wall x = 17, looking into it (+x) and away from
+        // it, at actors 1 (14, 11) and 2 (15, 13) (native yaw atan2(-1.5, -2.5)).
+        v(0, 17.0, 13.5, 5.0, -FRAC_PI_2, 1.4),
+        v(0, 17.0, 13.5, 5.0, (-1.5f64).atan2(-2.5) - FRAC_PI_2, 1.4),
+        // 3 cm outside that wall (within the 5 cm near plane), looking into it.
+        v(0, 16.97, 13.5, 5.0, -FRAC_PI_2 + 0.3, 1.4),
+    ]
+}
+
+#[test]
+fn a_camera_on_a_box_boundary_sees_what_an_unculled_box_shows() {
+    let (s, rows) = load("forest", "seq");
+    let w = &s.world;
+    let fast = CoverageEngine::new(w, CoverageOptions::default()).unwrap();
+    let reference =
+        CoverageEngine::new(w, CoverageOptions { renderer: Renderer::Reference, ..Default::default() }).unwrap();
+    let mut sees = Vec::new();
+    for v in forest_boundary_views() {
+        let want = ray_cast(w, &rows, &README_TRIANGLES, v);
+        assert_eq!(vp4d_counts(w, &fast, v), want, "{v:?}: fast renderer vs the ray caster");
+        assert_eq!(vp4d_counts(w, &reference, v), want, "{v:?}: reference renderer vs the ray caster");
+        sees.push(want.iter().flatten().sum::<u64>() > 0);
+    }
+    // Between two trees and into a wall: nothing; on the corner and on the
+    // wall looking away: the actors.
+    assert_eq!(sees, [false, true, false, true, false]);
+}
+
+#[cfg(feature = "gpu")]
+#[test]
+fn the_gpu_paths_agree_on_a_box_boundary() {
+    use vp4d::coverage::{Backend, GpuPath};
+    let (s, _) = load("forest", "seq");
+    let w = &s.world;
+    let cpu = CoverageEngine::new(w, CoverageOptions { backend: Backend::Cpu, ..Default::default() }).unwrap();
+    for path in [GpuPath::Compute, GpuPath::Raster] {
+        let opts = CoverageOptions { backend: Backend::Gpu, gpu_path: path, ..Default::default() };
+        let gpu = match CoverageEngine::new(w, opts) {
+            Ok(e) => e,
+            Err(e) => {
+                assert_ne!(std::env::var("VP4D_REQUIRE_GPU").as_deref(), Ok("1"), "VP4D_REQUIRE_GPU=1 but: {e}");
+                eprintln!("no GPU adapter here, GPU test not run: {e}");
+                return;
+            }
+        };
+        for v in forest_boundary_views().into_iter().chain(split_views()) {
+            let (c, g) = (vp4d_counts(w, &cpu, v), vp4d_counts(w, &gpu, v));
+            for (a, (c, g)) in c.iter().zip(&g).enumerate() {
+                for (f, (c, g)) in c.iter().zip(g).enumerate() {
+                    // The raster path snaps vertices to its sub-pixel grid:
+                    // a few render pixels (100 each) may flip at an edge.
+                    let slack = if path == GpuPath::Raster { 800 } else { 100 };
+                    assert!(c.abs_diff(*g) <= slack, "{path:?} {v:?} actor {a} face {f}: cpu {c}, gpu {g}");
+                }
+            }
+        }
     }
 }

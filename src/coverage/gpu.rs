@@ -188,8 +188,9 @@ impl Context {
                     compilation_options: Default::default(),
                     buffers: &[Some(vertex_layout.clone())],
                 },
-                // Both kinds of geometry are wound counter-clockwise seen from
-                // outside; the CPU renderer draws only camera-facing faces too.
+                // Actor triangles are wound counter-clockwise seen from
+                // outside and culled from behind, as on the CPU; box faces
+                // come with both windings (never culled).
                 primitive: wgpu::PrimitiveState {
                     topology: wgpu::PrimitiveTopology::TriangleList,
                     front_face: wgpu::FrontFace::Ccw,
@@ -418,8 +419,9 @@ impl GpuBackend {
 }
 
 impl RasterScene {
-    /// Every box face but the bottom (culling keeps the ones facing the
-    /// camera, as the CPU renderer draws), then every step's actor triangles.
+    /// Every box face from both sides (culling keeps the ones facing the
+    /// camera: a box without back-face culling, as the CPU renderer draws),
+    /// then every step's actor triangles.
     fn new(scene: &Scene, ctx: &Context) -> RasterScene {
         let mut bytes = Vec::new();
         let mut n = 0u32;
@@ -433,11 +435,20 @@ impl RasterScene {
         for c in &scene.cells {
             let (x0, y0, x1, y1, h) = (c.lo.x, c.lo.y, c.hi.x, c.hi.y, c.h);
             let p = glam::DVec3::new;
-            quad(&mut bytes, [p(x0, y0, h), p(x1, y0, h), p(x1, y1, h), p(x0, y1, h)]);
-            quad(&mut bytes, [p(x1, y0, 0.0), p(x1, y1, 0.0), p(x1, y1, h), p(x1, y0, h)]);
-            quad(&mut bytes, [p(x0, y1, 0.0), p(x0, y0, 0.0), p(x0, y0, h), p(x0, y1, h)]);
-            quad(&mut bytes, [p(x1, y1, 0.0), p(x0, y1, 0.0), p(x0, y1, h), p(x1, y1, h)]);
-            quad(&mut bytes, [p(x0, y0, 0.0), p(x1, y0, 0.0), p(x1, y0, h), p(x0, y0, h)]);
+            for q in [
+                [p(x0, y0, h), p(x1, y0, h), p(x1, y1, h), p(x0, y1, h)],
+                [p(x1, y0, 0.0), p(x1, y1, 0.0), p(x1, y1, h), p(x1, y0, h)],
+                [p(x0, y1, 0.0), p(x0, y0, 0.0), p(x0, y0, h), p(x0, y1, h)],
+                [p(x1, y1, 0.0), p(x0, y1, 0.0), p(x0, y1, h), p(x1, y1, h)],
+                [p(x0, y0, 0.0), p(x1, y0, 0.0), p(x1, y0, h), p(x0, y0, h)],
+                [p(x0, y0, 0.0), p(x0, y1, 0.0), p(x1, y1, 0.0), p(x1, y0, 0.0)],
+            ] {
+                // Both sides: a box is drawn without culling, as the CPU
+                // draws it when the eye is at it (elsewhere its back faces
+                // lie behind its front faces).
+                quad(&mut bytes, q);
+                quad(&mut bytes, [q[3], q[2], q[1], q[0]]);
+            }
         }
         let occluders = 0..n;
         let mut steps = vec![n];

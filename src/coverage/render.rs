@@ -116,7 +116,7 @@ pub(crate) fn reference(scene: &Scene, view: &View, t: usize) -> Vec<u32> {
     let all_rows = (0, h as i32 - 1);
     let all_cols = |_| (0, w as i32 - 1);
     for c in &scene.cells {
-        cell_quads(c, view.eye, |quad| {
+        cell_quads(c, view.eye, view.near, |quad| {
             setup_camera_polygon(view, &to_camera(view, &quad), |s| {
                 draw(&s, OCCLUDER_RANK, &mut buf, w, (0, 0), all_rows, all_cols)
             })
@@ -292,7 +292,7 @@ pub(crate) fn fast(scene: &Scene, view: &View, t: usize, scratch: &mut Scratch, 
             if !cell_may_cover(view, cell, fp.rows.0, &*extents) {
                 continue;
             }
-            cell_quads(cell, view.eye, |quad| {
+            cell_quads(cell, view.eye, view.near, |quad| {
                 setup_camera_polygon(view, &to_camera(view, &quad), |st| {
                     if behind(st.nearest, fp.farthest) || st.cols.1 < fp.cols.0 || st.cols.0 > fp.cols.1 {
                         return;

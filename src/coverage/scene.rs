@@ -136,22 +136,58 @@ pub(crate) fn faces_eye(v: &[DVec3; 3], eye: DVec3) -> bool {
 /// The faces of a cell's box that face `eye` (top and up to two sides; the
 /// bottom lies on the ground and is never seen from above it), as quads
 /// wound outward. Both renderers draw exactly these.
-pub(crate) fn cell_quads(c: &Cell, eye: DVec3, mut emit: impl FnMut([DVec3; 4])) {
+///
+/// When the eye is within `near` of the box (on its boundary: touching a
+/// wall, or between two adjacent boxes; or so close that the near plane
+/// cuts a front face away) every face is given, each wound towards the eye:
+/// the box then shows its far faces from inside, as a box drawn without
+/// back-face culling does (the GreedyPerspectives reference's renders). Far
+/// from the box the back faces lie behind its front faces, so drawing them
+/// would change nothing.
+pub(crate) fn cell_quads(c: &Cell, eye: DVec3, near: f64, mut emit: impl FnMut([DVec3; 4])) {
     let (x0, y0, x1, y1, h) = (c.lo.x, c.lo.y, c.hi.x, c.hi.y, c.h);
     let p = |x: f64, y: f64, z: f64| DVec3::new(x, y, z);
-    let mut quad = |a: DVec3, b: DVec3, cc: DVec3, d: DVec3| emit([a, b, cc, d]);
+    let top = [p(x0, y0, h), p(x1, y0, h), p(x1, y1, h), p(x0, y1, h)];
+    let east = [p(x1, y0, 0.0), p(x1, y1, 0.0), p(x1, y1, h), p(x1, y0, h)];
+    let west = [p(x0, y1, 0.0), p(x0, y0, 0.0), p(x0, y0, h), p(x0, y1, h)];
+    let north = [p(x1, y1, 0.0), p(x0, y1, 0.0), p(x0, y1, h), p(x1, y1, h)];
+    let south = [p(x0, y0, 0.0), p(x1, y0, 0.0), p(x1, y0, h), p(x0, y0, h)];
+    let close = eye.x >= x0 - near
+        && eye.x <= x1 + near
+        && eye.y >= y0 - near
+        && eye.y <= y1 + near
+        && eye.z >= -near
+        && eye.z <= h + near;
+    if close {
+        let bottom = [p(x0, y0, 0.0), p(x0, y1, 0.0), p(x1, y1, 0.0), p(x1, y0, 0.0)];
+        // (face, eye in front of it, eye on its plane: seen edge-on, left out).
+        let faces = [
+            (top, eye.z > h, eye.z == h),
+            (east, eye.x > x1, eye.x == x1),
+            (west, eye.x < x0, eye.x == x0),
+            (north, eye.y > y1, eye.y == y1),
+            (south, eye.y < y0, eye.y == y0),
+            (bottom, eye.z < 0.0, eye.z == 0.0),
+        ];
+        for (q, front, edge_on) in faces {
+            if !edge_on {
+                emit(if front { q } else { [q[3], q[2], q[1], q[0]] });
+            }
+        }
+        return;
+    }
     if eye.z > h {
-        quad(p(x0, y0, h), p(x1, y0, h), p(x1, y1, h), p(x0, y1, h));
+        emit(top);
     }
     if eye.x > x1 {
-        quad(p(x1, y0, 0.0), p(x1, y1, 0.0), p(x1, y1, h), p(x1, y0, h));
+        emit(east);
     } else if eye.x < x0 {
-        quad(p(x0, y1, 0.0), p(x0, y0, 0.0), p(x0, y0, h), p(x0, y1, h));
+        emit(west);
     }
     if eye.y > y1 {
-        quad(p(x1, y1, 0.0), p(x0, y1, 0.0), p(x0, y1, h), p(x1, y1, h));
+        emit(north);
     } else if eye.y < y0 {
-        quad(p(x0, y0, 0.0), p(x1, y0, 0.0), p(x1, y0, h), p(x0, y0, h));
+        emit(south);
     }
 }
 
@@ -164,7 +200,7 @@ mod tests {
         let c = Cell { lo: DVec2::new(0.0, 0.0), hi: DVec2::new(1.0, 1.0), h: 2.0 };
         for eye in [DVec3::new(3.0, 0.5, 5.0), DVec3::new(-2.0, -2.0, 1.0), DVec3::new(0.5, 4.0, 3.0)] {
             let mut n = 0;
-            cell_quads(&c, eye, |q| {
+            cell_quads(&c, eye, 0.05, |q| {
                 assert!(faces_eye(&[q[0], q[1], q[2]], eye), "{q:?} from {eye}");
                 assert!(faces_eye(&[q[0], q[2], q[3]], eye), "{q:?} from {eye}");
                 n += 1;
@@ -173,7 +209,32 @@ mod tests {
         }
         // Directly above: only the top.
         let mut n = 0;
-        cell_quads(&c, DVec3::new(0.5, 0.5, 5.0), |_| n += 1);
+        cell_quads(&c, DVec3::new(0.5, 0.5, 5.0), 0.05, |_| n += 1);
+        assert_eq!(n, 1);
+    }
+
+    #[test]
+    fn a_box_at_the_eye_shows_every_face_towards_it() {
+        let c = Cell { lo: DVec2::new(0.0, 0.0), hi: DVec2::new(1.0, 1.0), h: 2.0 };
+        // On the wall x = 1, on the shared face of two boxes (y = 1), on an
+        // edge, within near of the wall outside: every face not edge-on,
+        // each facing the eye.
+        for (eye, faces) in [
+            (DVec3::new(1.0, 0.5, 1.0), 5),
+            (DVec3::new(0.5, 1.0, 1.5), 5),
+            (DVec3::new(1.0, 1.0, 1.5), 4),
+            (DVec3::new(1.03, 0.5, 1.0), 6),
+        ] {
+            let mut n = 0;
+            cell_quads(&c, eye, 0.05, |q| {
+                assert!(faces_eye(&[q[0], q[1], q[2]], eye), "{q:?} from {eye}");
+                n += 1;
+            });
+            assert_eq!(n, faces, "{eye}");
+        }
+        // Beyond near: the camera-facing faces only.
+        let mut n = 0;
+        cell_quads(&c, DVec3::new(1.2, 0.5, 1.0), 0.05, |_| n += 1);
         assert_eq!(n, 1);
     }
 }
