@@ -464,3 +464,39 @@ fn the_gpu_paths_agree_on_a_box_boundary() {
         }
     }
 }
+
+// ------------------------------------------------ the formation figures
+
+/// The corpus README's figures of the reference's own formation runs: mean
+/// view reward summed over drones, at the YAML start poses (`form.yaml`).
+const README_FORMATION: [(&str, f64); 5] =
+    [("split", 5518.2), ("large", 25446.5), ("merge", 4597.1), ("corridor", 3223.9), ("forest", 4227.6)];
+
+fn formation_reward(exp: &str, reference: bool) -> f64 {
+    let (s, _) = load(exp, "form");
+    let mut settings = vp4d::plan::PlanSettings::for_scenario(&s);
+    assert_eq!(settings.planner, vp4d::plan::PlannerKind::Formation);
+    assert_eq!(engine_scale(&s.world), 0.1, "the reference's render scale");
+    settings.formation.first_actor_only = reference;
+    vp4d::plan::run(&s.world, &settings, &mut |_| true).unwrap().unwrap().evaluation.mean_view_reward
+}
+
+fn engine_scale(w: &World) -> f64 {
+    CoverageEngine::new(w, CoverageOptions::default()).unwrap().render_scale()
+}
+
+#[test]
+fn the_reference_formation_lands_on_the_readme_figures() {
+    let mut report = Vec::new();
+    for (exp, want) in README_FORMATION {
+        let reference = formation_reward(exp, true);
+        let thesis = formation_reward(exp, false);
+        let off = reference / want - 1.0;
+        report.push(format!("{exp}: {reference:.1} vs {want} ({:+.2} %), thesis method {thesis:.1}", 100.0 * off));
+        assert!(off.abs() < 0.005, "{}", report.join("; "));
+        // The thesis's formation (all actors, the joint objective) does at
+        // least as well as the reference's.
+        assert!(thesis >= reference, "{}", report.join("; "));
+    }
+    eprintln!("{}", report.join("\n"));
+}

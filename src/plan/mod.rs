@@ -173,8 +173,9 @@ pub fn run(world: &World, settings: &PlanSettings, progress: &mut dyn FnMut(f64)
     let engine = CoverageEngine::new(world, settings.coverage)?;
     let (trajectories, states, rendered) = match settings.planner {
         PlannerKind::Formation => {
-            let t = formation::plan(world, &engine, &settings.formation)?;
-            progress(1.0);
+            let Some(t) = formation::plan(world, &engine, &settings.formation, progress)? else {
+                return Ok(None);
+            };
             (t, None, 0)
         }
         kind => {

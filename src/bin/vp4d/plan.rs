@@ -36,8 +36,9 @@ pub struct PlanArgs {
     /// Renderer: auto (a hardware GPU if the build has one, else the CPU), cpu or gpu.
     #[arg(long, default_value = "auto")]
     backend: String,
-    /// Formation baseline as the reference code runs it: only the first
-    /// actor's formation orientation is optimised.
+    /// Formation baseline as the reference code runs it: formations turn
+    /// with the actor, only the first actor's orientation is optimised (by
+    /// its drones' plain PPA sum), its fixed camera (focal 2500, 4000 x 3000).
     #[arg(long)]
     reference_formation: bool,
     /// Plan with a view cache keyed by state only, as the reference code
