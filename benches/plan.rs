@@ -1,5 +1,6 @@
 //! Sequential planning time on the corpus scenarios at their YAML start
-//! poses (the issue's goals: <= 1 s Split and Corridor, <= 2 s Large), and
+//! poses (the issue's goals: <= 1 s Split and Corridor, <= 2 s Large), with
+//! value iteration and with the view search per drone, and
 //! the coordinated planner and the view search on the bundled corridor-8 and
 //! bottleneck scenarios (goals: coordinated <= 10 s, view search <= 50 ms on
 //! the corridor). `cargo bench --bench plan`.
@@ -19,6 +20,17 @@ fn bench(c: &mut Criterion) {
     for exp in ["split", "corridor", "merge", "forest", "large"] {
         let s = vp4d::Scenario::load(dir.join(exp).join("seq.yaml")).expect("corpus scenario");
         let settings = vp4d::setup::plan_settings(&s).unwrap();
+        group.bench_function(exp, |b| b.iter(|| vp4d::plan::run(&s.world, &settings, &mut |_| true).unwrap()));
+    }
+    group.finish();
+    // The same with the view search per drone (issue 12's goal: >= 5x less
+    // time than the group above, >= 80 % of its reward; the rewards and the
+    // whole table: `cargo test --release --test search -- --ignored table`).
+    let mut group = c.benchmark_group("view search plan");
+    group.sample_size(10);
+    for exp in ["split", "corridor", "merge", "forest", "large"] {
+        let s = vp4d::Scenario::load(dir.join(exp).join("seq.yaml")).expect("corpus scenario");
+        let settings = vp4d::setup::plan_settings_with(&s, PlannerKind::ViewSearch);
         group.bench_function(exp, |b| b.iter(|| vp4d::plan::run(&s.world, &settings, &mut |_| true).unwrap()));
     }
     group.finish();

@@ -1,0 +1,116 @@
+//! The view search at its default settings against value iteration:
+//! sequential planning of every drone, the same world, the same objective.
+
+mod common;
+
+use vp4d::coverage::Backend;
+use vp4d::plan::search::SearchParams;
+use vp4d::plan::{Plan, PlannerKind};
+
+fn load(name: &str) -> vp4d::Scenario {
+    let path = if name.ends_with("seq.yaml") {
+        common::corpus_dir().join(name)
+    } else {
+        std::path::PathBuf::from(format!("{}/examples/scenarios/{name}", env!("CARGO_MANIFEST_DIR")))
+    };
+    vp4d::Scenario::load(path).unwrap()
+}
+
+fn plan(s: &vp4d::Scenario, kind: PlannerKind, search: SearchParams, scale: Option<f64>) -> Plan {
+    let mut settings = vp4d::setup::plan_settings_with(s, kind);
+    settings.search = search;
+    settings.coverage.backend = Backend::Cpu;
+    if scale.is_some() {
+        settings.coverage.render_scale = scale;
+    }
+    vp4d::plan::run(&s.world, &settings, &mut |_| true).unwrap().unwrap()
+}
+
+#[test]
+fn the_default_view_search_keeps_most_of_value_iterations_reward_with_few_views() {
+    for name in
+        ["split/seq.yaml", "corridor/seq.yaml", "forest/seq.yaml", "bottleneck.yaml", "forest.yaml", "tiny.json"]
+    {
+        let s = load(name);
+        let vi = plan(&s, PlannerKind::Sequential, SearchParams::default(), Some(0.05));
+        let vs = plan(&s, PlannerKind::ViewSearch, SearchParams::default(), Some(0.05));
+        let (r_vi, r_vs) = (vi.evaluation.mean_view_reward, vs.evaluation.mean_view_reward);
+        eprintln!(
+            "{name}: value iteration {r_vi:.1} ({} views), view search {r_vs:.1} ({} views)",
+            vi.views_rendered, vs.views_rendered
+        );
+        assert!(r_vi > 0.0, "{name}: the drones see the actors");
+        assert!(r_vs >= 0.8 * r_vi, "{name}: view search {r_vs:.1} < 80 % of value iteration's {r_vi:.1}");
+        assert!(
+            10 * vs.views_rendered <= vi.views_rendered,
+            "{name}: view search rendered {} views, value iteration {}",
+            vs.views_rendered,
+            vi.views_rendered
+        );
+        assert_eq!(vs.evaluation.conflict_events, 0, "{name}: inter-robot constraints hold");
+        assert_eq!(vs.states.as_ref().map(|p| p.len()), Some(s.world.drones().len()));
+    }
+}
+
+#[test]
+fn the_thesis_search_is_greedy_whatever_the_discount() {
+    // Rewards are non-negative, so the best child of the state just popped
+    // tops the heap: the discount never changes what is popped.
+    let s = load("split/seq.yaml");
+    let at = |discount| {
+        let p = plan(&s, PlannerKind::ViewSearch, SearchParams { discount, ..SearchParams::THESIS }, Some(0.05));
+        (p.states, p.views_rendered)
+    };
+    let (a, b, c) = (at(0.9), at(0.5), at(1.0));
+    assert_eq!(a, b);
+    assert_eq!(a, c);
+}
+
+/// The table of issue 12: per scenario, value iteration, the thesis's search
+/// (as it was the default before) and the default search: mean view reward,
+/// best wall time of `VP4D_RUNS` (3) runs, views rendered. At the
+/// scenarios' own render scales (full resolution on native worlds: several
+/// minutes in all). `cargo test --release --test search -- --ignored
+/// --nocapture table`; `VP4D_SCENARIOS=split/seq.yaml,tiny.json` picks;
+/// `VP4D_COORDINATED=1` compares the coordinated planners instead
+/// (`coordinated` against `coordinated-search`).
+#[test]
+#[ignore]
+fn table() {
+    let all = "split/seq.yaml,large/seq.yaml,merge/seq.yaml,corridor/seq.yaml,forest/seq.yaml,bottleneck.yaml,\
+               corridor-8.yaml,corridor.yaml,forest.yaml,large.yaml,merge.yaml,split.yaml,tiny.json,tiny.toml";
+    let names = std::env::var("VP4D_SCENARIOS").unwrap_or(all.into());
+    let runs: usize = std::env::var("VP4D_RUNS").ok().and_then(|r| r.parse().ok()).unwrap_or(3);
+    let (exact, searching) = if std::env::var_os("VP4D_COORDINATED").is_some() {
+        (PlannerKind::Coordinated, PlannerKind::CoordinatedSearch)
+    } else {
+        (PlannerKind::Sequential, PlannerKind::ViewSearch)
+    };
+    println!(
+        "| scenario | VI reward | VI s | VI views | thesis reward | % | s | x | views | search reward | % | s | x | views |"
+    );
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    for name in names.split(',') {
+        let s = load(name);
+        let mut row = Vec::new();
+        for (kind, search) in
+            [(exact, SearchParams::default()), (searching, SearchParams::THESIS), (searching, SearchParams::default())]
+        {
+            let mut best = f64::INFINITY;
+            let mut last = None;
+            for _ in 0..runs.max(1) {
+                let p = plan(&s, kind, search, None);
+                best = best.min(p.wall_seconds);
+                last = Some(p);
+            }
+            let p = last.unwrap();
+            row.push((p.evaluation.mean_view_reward, best, p.views_rendered));
+        }
+        let vi = row[0];
+        let mut line = format!("| {name} | {:.1} | {:.3} | {} |", vi.0, vi.1, vi.2);
+        for r in &row[1..] {
+            line += &format!(" {:.1} | {:.1} | {:.3} | {:.1} | {} |", r.0, 100.0 * r.0 / vi.0, r.1, vi.1 / r.1, r.2);
+        }
+        println!("{line}");
+    }
+}
