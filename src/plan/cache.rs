@@ -4,6 +4,7 @@
 //! reference code keys by state alone and so scores a drone with another
 //! drone's camera; this cache does not.
 
+use std::any::{Any, TypeId};
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
@@ -25,6 +26,19 @@ pub struct ViewCache<'a> {
     hits: AtomicU64,
     misses: AtomicU64,
     shared: bool,
+    memo: Memo,
+}
+
+/// Values derived once per camera, by type (see [`ViewCache::memo`]).
+#[derive(Default)]
+struct Memo(Mutex<HashMap<(TypeId, [u64; 7]), MemoValue>>);
+
+type MemoValue = Arc<dyn Any + Send + Sync>;
+
+impl std::fmt::Debug for Memo {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Memo({} values)", self.0.lock().map_or(0, |m| m.len()))
+    }
 }
 
 impl<'a> ViewCache<'a> {
@@ -37,6 +51,7 @@ impl<'a> ViewCache<'a> {
             hits: AtomicU64::new(0),
             misses: AtomicU64::new(0),
             shared: false,
+            memo: Memo::default(),
         }
     }
 
@@ -92,6 +107,19 @@ impl<'a> ViewCache<'a> {
             views.entry(self.key(drone, s)).or_insert_with(|| Arc::new(img));
         }
         Ok(())
+    }
+
+    /// A value derived from this world for the camera of `drone`
+    /// (intrinsics, tilt, altitude), built by `make` the first time a `T`
+    /// is asked for that camera and kept as long as the cache: what a
+    /// planner knows of a camera's views without rendering them (the view
+    /// search's estimated views), shared by every drone with that camera.
+    pub(crate) fn memo<T: Any + Send + Sync>(&self, drone: usize, make: impl FnOnce() -> T) -> Arc<T> {
+        let d = &self.world.drones()[drone];
+        let key = (TypeId::of::<T>(), camera_key(&d.camera, d.start.z));
+        let value =
+            self.memo.0.lock().expect("no panics while locked").entry(key).or_insert_with(|| Arc::new(make())).clone();
+        value.downcast::<T>().expect("memo values are keyed by their type")
     }
 
     /// Number of distinct views held.

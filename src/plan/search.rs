@@ -39,28 +39,35 @@
 //! each face's pixels are its triangles' areas projected into the
 //! full-resolution image (back faces culled, clipped to the near plane and
 //! the image borders), times the fraction of four rays from the camera to
-//! the actor that no height-map cell blocks; the faces' PPA then enter the
-//! ledger's marginal gain as rendered ones would. On a view no occluder cuts
-//! into, the estimate is the rendered gain to sampling error; occlusion the
-//! rays miss and actors hiding each other make it optimistic. Children are
-//! not rendered when generated: a child enters the heap with its estimated
-//! gain and is rendered when it reaches the top, then goes back with its
-//! true gain (lazy evaluation), so the views rendered are the states popped.
+//! its actor that neither a height-map cell nor another actor (a vertical
+//! cylinder) blocks; the faces' PPA then enter the ledger's marginal gain as
+//! rendered ones would. On a view nothing cuts into, the estimate is the
+//! rendered gain to sampling error; partial occlusion between the rays
+//! makes it err either way. The estimated views do not depend on the
+//! ledger, so the view cache keeps them per camera for every drone that
+//! carries it and every re-plan (`ViewCache::memo`); only the ledger's
+//! square roots and the backward pass are per drone.
+//!
+//! Children are not rendered when generated: a child enters the heap with
+//! its estimated gain and is rendered when it reaches the top, then goes
+//! back with its true gain (lazy evaluation), so the views rendered are the
+//! states popped. While one renders, the states the search is likely to pop
+//! next (the best children by estimated key from it on) render beside it
+//! on the pool's other threads; what the search decides never depends on
+//! it, only how many views are rendered and how soon.
 //!
 //! With `lookahead = 1` and an estimate that never falls below the true
 //! gain, the first complete trajectory popped is optimal, but proving it
-//! means rendering every alternative whose estimate is higher, and an
-//! optimistic estimate makes many. With `lookahead < 1` the search trusts
-//! what it has rendered over the estimate: a path's key grows with every
-//! step whose rendered gain is at least `lookahead` times what the estimate
-//! promised for it, so the search follows the heuristic's plan and renders
-//! alternatives only where the views fall that far short. The default
-//! `0.8` allows the estimate's usual optimism (10 - 25 % on the bundled
-//! bottleneck, where actors walk in file): the plans stay within a few per
-//! cent of value iteration's while the search renders one to three views
-//! per drone and step.
-//! With `gamma = 1` the allowance adds the same constant to every complete
-//! estimate and changes nothing.
+//! means rendering every alternative whose estimate is higher. With
+//! `lookahead < 1` the search trusts what it has rendered over the
+//! estimate: a path's key grows with every step whose rendered gain is at
+//! least `lookahead` times what the estimate promised for it, so the
+//! search follows the heuristic's plan and renders alternatives only where
+//! the views fall that far short. At the default `0.8` the plans stay
+//! within a few per cent of value iteration's (on every corpus and bundled
+//! scenario; `tests/search.rs`) while the search renders one to four views
+//! per drone and step. With `gamma = 1` the allowance adds the same
+//! constant to every complete estimate and changes nothing.
 //!
 //! A `budget` bounds the states expanded (for online use): when it runs out
 //! the best partial trajectory (the deepest, then the largest key) is
@@ -68,7 +75,8 @@
 //! reward alone without lookahead).
 
 use std::cmp::Ordering;
-use std::collections::{BinaryHeap, HashMap};
+use std::collections::{BinaryHeap, HashMap, HashSet};
+use std::sync::OnceLock;
 
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
@@ -78,7 +86,8 @@ use super::lattice::{Action, Lattice, State};
 use super::single::{Context, SinglePlan, allowed_step, ordered_actions};
 use crate::coverage::{DEFAULT_FAR, DEFAULT_NEAR, View};
 use crate::error::{Error, Result};
-use crate::world::{Actor, HeightMap, World};
+use crate::objective::CoverageLedger;
+use crate::world::{Actor, DronePose, HeightMap, World};
 
 /// Parameters of [`plan`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -202,6 +211,44 @@ impl Search<'_> {
         self.heuristic.map_or(0.0, |h| self.params.lookahead * h.togo(s))
     }
 
+    /// Renders, in one parallel batch with `s`, the states the search is
+    /// likely to pop next: the best children by estimated key from `s` on,
+    /// as many as the thread pool has threads. What the search decides does
+    /// not depend on it (it reads only the gains of the states it pops),
+    /// only how many views are rendered and how fast.
+    fn speculate(&self, s: State, requested: &mut HashSet<State>) -> Result<()> {
+        let Some(h) = self.heuristic else { return Ok(()) };
+        let threads = rayon::current_num_threads();
+        if threads < 2 {
+            return Ok(());
+        }
+        let horizon = self.ctx.world.time().horizon;
+        let mut batch = Vec::with_capacity(threads);
+        let mut cur = s;
+        loop {
+            if requested.insert(cur) {
+                batch.push(cur);
+            }
+            if batch.len() >= threads || cur.t as usize + 1 >= horizon {
+                break;
+            }
+            let w = self.weight(cur.t + 1);
+            let key = |(n, a): &(State, Action)| {
+                w * (h.estimate(*n) + self.ctx.bonuses.of(*a)) + self.params.lookahead * h.togo(*n)
+            };
+            let mut best: Option<((State, Action), f64)> = None;
+            for x in self.successors(cur) {
+                let k = key(&x);
+                if best.is_none_or(|b| k > b.1) {
+                    best = Some((x, k));
+                }
+            }
+            let Some(((n, _), _)) = best else { break };
+            cur = n;
+        }
+        self.ctx.cache.prefetch(self.d, &batch)
+    }
+
     fn successors(&self, s: State) -> Vec<(State, Action)> {
         let mut next = Vec::new();
         for &a in self.actions {
@@ -231,6 +278,7 @@ impl Search<'_> {
         heap.push(Ranked { key: acc0 + self.ahead(start), order, item: start });
         let mut expanded = 0usize;
         let mut best_partial = start;
+        let mut requested: HashSet<State> = HashSet::new();
         let goal = loop {
             let Some(node) = heap.pop() else {
                 return Err(Error::infeasible(format!("drones[{d}]"), "no feasible trajectory over the whole horizon"));
@@ -243,6 +291,7 @@ impl Search<'_> {
             if !label.exact {
                 // Lazy evaluation: render the state now that it is on top and
                 // put it back with its true reward.
+                self.speculate(s, &mut requested)?;
                 let real = self.gain_of(s)?;
                 let delta = real - label.own;
                 order += 1;
@@ -381,15 +430,13 @@ fn backtrack(labels: &HashMap<State, Label>, goal: State) -> SinglePlan {
 /// needs no rendering, and the best discounted key the rest of the horizon
 /// can add on those estimates (one backward pass of value iteration).
 struct Heuristic {
-    slots: usize,
     ny: usize,
     headings: usize,
-    /// Per step: dense slot -> position in the layer (`u32::MAX`: unreachable).
-    index: Vec<Vec<u32>>,
-    /// Per step and position: the estimated marginal gain.
+    /// Per step, per dense slot `(i ny + j) headings + k`: the estimated
+    /// marginal gain (0 where unreachable).
     estimate: Vec<Vec<f64>>,
-    /// Per step and position: the best key the rest adds (`-inf`: the
-    /// horizon cannot be finished from there).
+    /// Per step and slot: the best key the rest adds (`-inf` where
+    /// unreachable or the horizon cannot be finished from).
     togo: Vec<Vec<f64>>,
 }
 
@@ -405,99 +452,112 @@ impl Heuristic {
         let world = ctx.world;
         let horizon = world.time().horizon;
         let m = world.map();
+        let (nx, ny) = (m.nx(), m.ny());
         let headings = world.lattice().headings as usize;
-        let slots = m.nx() * m.ny() * headings;
-        let ny = m.ny();
-        let slot = |s: &State| (s.i as usize * ny + s.j as usize) * headings + s.k as usize;
+        let slots = nx * ny * headings;
+        // Each action as a cell offset and a heading step.
+        let moves: Vec<(i64, i64, usize)> = actions
+            .iter()
+            .map(|a| (a.di as i64, a.dj as i64, (a.dk as i64).rem_euclid(headings as i64) as usize))
+            .collect();
+        // The cells free at each step (obstacles, actors' safety radii;
+        // other drones are left out: a relaxation, the search avoids them).
+        let open: Vec<Vec<bool>> = (0..horizon)
+            .map(|t| {
+                (0..nx * ny)
+                    .map(|c| free.allows(State { i: (c / ny) as u16, j: (c % ny) as u16, k: 0, t: t as u32 }))
+                    .collect()
+            })
+            .collect();
+        // The successor slot of cell (i, j), heading k under move `mv`, if free at step t.
+        let child = |t: usize, i: usize, j: usize, k: usize, mv: &(i64, i64, usize)| -> Option<usize> {
+            let (ci, cj) = (i as i64 + mv.0, j as i64 + mv.1);
+            if ci < 0 || cj < 0 || ci >= nx as i64 || cj >= ny as i64 {
+                return None;
+            }
+            let c = ci as usize * ny + cj as usize;
+            open[t][c].then_some(c * headings + (k + mv.2) % headings)
+        };
 
-        // Forward: the reachable layers, each state's moves kept for the
-        // backward pass. Other drones are left out (a relaxation: the
-        // estimate stays optimistic, the search itself avoids them).
+        // Forward: the reachable slots.
         let start = lattice.start();
-        let mut layers: Vec<Vec<State>> = vec![vec![start]];
-        let mut index: Vec<Vec<u32>> = Vec::with_capacity(horizon);
-        // Per step t < horizon - 1: CSR offsets per state, then (child position, action).
-        let mut offsets: Vec<Vec<u32>> = Vec::with_capacity(horizon);
-        let mut edges: Vec<Vec<(u32, u8)>> = Vec::with_capacity(horizon);
-        let mut first = vec![u32::MAX; slots];
-        first[slot(&start)] = 0;
-        index.push(first);
+        let mut reach: Vec<Vec<bool>> = vec![vec![false; slots]; horizon];
+        reach[0][(start.i as usize * ny + start.j as usize) * headings + start.k as usize] = true;
         for t in 1..horizon {
-            let mut idx = vec![u32::MAX; slots];
-            let mut layer = Vec::new();
-            let mut off = Vec::with_capacity(layers[t - 1].len() + 1);
-            let mut e = Vec::new();
-            for &s in &layers[t - 1] {
-                off.push(e.len() as u32);
-                for (ai, &a) in actions.iter().enumerate() {
-                    let Some(n) = lattice.apply(s, a).filter(|n| free.allows(*n)) else { continue };
-                    let k = slot(&n);
-                    if idx[k] == u32::MAX {
-                        idx[k] = layer.len() as u32;
-                        layer.push(n);
+            let (before, after) = reach.split_at_mut(t);
+            let (prev, next) = (&before[t - 1], &mut after[0]);
+            for (sl, _) in prev.iter().enumerate().filter(|x| *x.1) {
+                let (c, k) = (sl / headings, sl % headings);
+                for mv in &moves {
+                    if let Some(n) = child(t, c / ny, c % ny, k, mv) {
+                        next[n] = true;
                     }
-                    e.push((idx[k], ai as u8));
                 }
             }
-            off.push(e.len() as u32);
-            layers.push(layer);
-            index.push(idx);
-            offsets.push(off);
-            edges.push(e);
         }
 
-        // Estimated gains, layer by layer.
-        let est = Estimator::new(world, d);
-        let estimate: Vec<Vec<f64>> = layers
-            .iter()
-            .enumerate()
-            .map(|(t, layer)| {
-                let vis = est.visibility(lattice, t, layer);
-                layer.par_iter().map(|&s| est.gain(ctx, lattice, &vis, s)).collect()
+        // Estimated gains of the reachable slots, cell by cell, from the
+        // estimated views the cache keeps for this camera.
+        let est = ctx.cache.memo(d, || Estimates::new(world, d));
+        let estimate: Vec<Vec<f64>> = (0..horizon)
+            .map(|t| {
+                let mut e = vec![0.0; slots];
+                e.par_chunks_mut(headings).zip(reach[t].par_chunks(headings)).enumerate().for_each(
+                    |(c, (out, wanted))| {
+                        if wanted.iter().any(|&r| r) {
+                            est.gains(ctx.ledger, t, c, wanted, out);
+                        }
+                    },
+                );
+                e
             })
             .collect();
 
         // Backward: the best rest of the horizon.
         let bonus: Vec<f64> = actions.iter().map(|&a| ctx.bonuses.of(a) - params.allowance).collect();
-        let mut togo: Vec<Vec<f64>> = vec![Vec::new(); horizon];
-        togo[horizon - 1] = vec![0.0; layers[horizon - 1].len()];
+        let mut togo: Vec<Vec<f64>> = vec![vec![f64::NEG_INFINITY; slots]; horizon];
+        for (sl, v) in togo[horizon - 1].iter_mut().enumerate() {
+            if reach[horizon - 1][sl] {
+                *v = 0.0;
+            }
+        }
         for t in (0..horizon - 1).rev() {
             let w = params.discount.powi(t as i32 + 1);
-            let (next_togo, next_est) = (&togo[t + 1], &estimate[t + 1]);
-            let (off, e) = (&offsets[t], &edges[t]);
-            togo[t] = (0..layers[t].len())
-                .map(|p| {
-                    e[off[p] as usize..off[p + 1] as usize]
-                        .iter()
-                        .map(|&(k, ai)| w * (next_est[k as usize] + bonus[ai as usize]) + next_togo[k as usize])
-                        .fold(f64::NEG_INFINITY, f64::max)
-                })
-                .collect();
+            let (now, later) = togo.split_at_mut(t + 1);
+            let (next_togo, next_est) = (&later[0], &estimate[t + 1]);
+            for (sl, v) in now[t].iter_mut().enumerate() {
+                if !reach[t][sl] {
+                    continue;
+                }
+                let (c, k) = (sl / headings, sl % headings);
+                for (mv, b) in moves.iter().zip(&bonus) {
+                    if let Some(n) = child(t + 1, c / ny, c % ny, k, mv) {
+                        *v = v.max(w * (next_est[n] + b) + next_togo[n]);
+                    }
+                }
+            }
         }
-        if togo[0][0] == f64::NEG_INFINITY {
+        let h = Heuristic { ny, headings, estimate, togo };
+        if h.togo(start) == f64::NEG_INFINITY {
             return Err(Error::infeasible(format!("drones[{d}]"), "no feasible trajectory over the whole horizon"));
         }
-        Ok(Heuristic { slots, ny, headings, index, estimate, togo })
+        Ok(h)
     }
 
-    fn position(&self, s: State) -> Option<(usize, usize)> {
-        let k = (s.i as usize * self.ny + s.j as usize) * self.headings + s.k as usize;
+    fn slot(&self, s: State) -> Option<(usize, usize)> {
         let t = s.t as usize;
-        if t >= self.index.len() || k >= self.slots {
-            return None;
-        }
-        let p = self.index[t][k];
-        (p != u32::MAX).then_some((t, p as usize))
+        let sl = (s.i as usize * self.ny + s.j as usize) * self.headings + s.k as usize;
+        (t < self.togo.len() && sl < self.togo[t].len()).then_some((t, sl))
     }
 
     /// The estimated marginal gain of `s` (0 where unreachable).
     fn estimate(&self, s: State) -> f64 {
-        self.position(s).map_or(0.0, |(t, p)| self.estimate[t][p])
+        self.slot(s).map_or(0.0, |(t, sl)| self.estimate[t][sl])
     }
 
     /// The best key the rest of the horizon adds from `s` on the estimates.
     fn togo(&self, s: State) -> f64 {
-        self.position(s).map_or(f64::NEG_INFINITY, |(t, p)| self.togo[t][p])
+        self.slot(s).map_or(f64::NEG_INFINITY, |(t, sl)| self.togo[t][sl])
     }
 }
 
@@ -506,32 +566,75 @@ struct ActorAt {
     /// Bounding sphere of its triangles.
     centre: DVec3,
     radius: f64,
-    /// Vertical axis base and height, for the visibility rays.
+    /// Vertical axis base and height, for the visibility rays, and the
+    /// largest horizontal distance of its vertices from the axis.
     base: DVec2,
     height: f64,
+    footprint: f64,
     /// Its distinct vertices in the world.
     vertices: Vec<DVec3>,
     /// (global face index, area, triangles as vertex indices).
     faces: Vec<(usize, f64, Vec<[u32; 3]>)>,
 }
 
-/// Estimates a view's marginal gain without rendering it.
-struct Estimator<'w> {
-    world: &'w World,
+impl ActorAt {
+    /// Whether the actor stands in the way of the segment from `eye` to
+    /// `p`: the segment enters the vertical cylinder on its axis (of the
+    /// radius of about its footprint's area, 0.8 of the largest) between
+    /// its ends and below its top.
+    fn hides(&self, eye: DVec3, p: DVec3) -> bool {
+        let r = 0.8 * self.footprint;
+        let (e, d) = (eye.truncate(), (p - eye).truncate());
+        let f = e - self.base;
+        let a = d.length_squared();
+        let (b, c) = (f.dot(d), f.length_squared() - r * r);
+        let disc = b * b - a * c;
+        if a <= 0.0 || disc <= 0.0 {
+            return false;
+        }
+        let (u0, u1) = ((-b - disc.sqrt()) / a, ((-b + disc.sqrt()) / a).min(1.0));
+        if u0 <= 0.0 || u0 >= u1 {
+            return false;
+        }
+        let z = |u: f64| eye.z + (p.z - eye.z) * u;
+        z(u0).min(z(u1)) < self.height
+    }
+}
+
+/// Estimated views of one camera (intrinsics, tilt, altitude) on one
+/// world: per step and cell, per heading, the PPA the estimate gives each
+/// face the view would see. They do not depend on the ledger, so the view
+/// cache keeps them ([`ViewCache::memo`](super::cache::ViewCache::memo)) for
+/// every drone with that camera and every re-plan; each cell is estimated
+/// the first time a search reaches it.
+pub(crate) struct Estimates {
+    map: HeightMap,
+    /// The camera's altitude.
+    z: f64,
     /// Per step, per actor.
     actors: Vec<Vec<ActorAt>>,
-    /// See [`Estimator::new`].
+    /// The camera's side planes through the eye (inward unit normals,
+    /// camera frame): the same at every pose.
     planes: [DVec3; 4],
-    /// The camera's view at each heading (the eye to be placed).
+    /// The camera's full-resolution view at each heading (the eye to be placed).
     headings: Vec<View>,
+    /// `[t * cells + (i ny + j)]`.
+    cells: Vec<OnceLock<CellEstimate>>,
+}
+
+/// The estimated views of one cell at one step.
+struct CellEstimate {
+    /// `faces[starts[k]..starts[k + 1]]`: heading `k`'s (global face, PPA).
+    starts: Vec<u32>,
+    faces: Vec<(u32, f64)>,
 }
 
 /// Rays per actor for the visibility fraction: points on its axis and
-/// beside it, as (lateral offset in bounding radii, height fraction).
+/// beside it, as (lateral offset in footprint radii, height fraction).
 const RAYS: [(f64, f64); 4] = [(0.0, 0.25), (0.0, 0.8), (-0.6, 0.5), (0.6, 0.5)];
 
-impl<'w> Estimator<'w> {
-    fn new(world: &'w World, drone: usize) -> Estimator<'w> {
+impl Estimates {
+    fn new(world: &World, drone: usize) -> Estimates {
         let horizon = world.time().horizon;
         let mut offset = 0;
         let mut per_actor: Vec<(usize, &Actor)> = Vec::new();
@@ -572,6 +675,10 @@ impl<'w> Estimator<'w> {
                             radius: 0.5 * (hi - lo).length(),
                             base: DVec2::new(pose.x, pose.y),
                             height: hi.z.max(0.0),
+                            footprint: vertices
+                                .iter()
+                                .map(|v| (v.truncate() - DVec2::new(pose.x, pose.y)).length())
+                                .fold(0.0, f64::max),
                             vertices,
                             faces,
                         }
@@ -579,107 +686,114 @@ impl<'w> Estimator<'w> {
                     .collect()
             })
             .collect();
-        // The camera's side planes through the eye (inward unit normals,
-        // camera frame): the same at every pose.
-        let cam = &world.drones()[drone].camera;
+        let drone = &world.drones()[drone];
+        let cam = &drone.camera;
         let (f, w, h) = (cam.focal_px, cam.width as f64, cam.height as f64);
         let (px, py) = (cam.principal_point.x, cam.principal_point.y);
         let planes =
             [DVec3::new(f, 0.0, px), DVec3::new(-f, 0.0, w - px), DVec3::new(0.0, f, py), DVec3::new(0.0, -f, h - py)]
                 .map(|n| n.normalize());
-        let lattice = Lattice::new(world, drone);
-        let headings = (0..world.lattice().headings as u16)
-            .map(|k| View::new(cam, &lattice.pose(State { i: 0, j: 0, k, t: 0 }), 1.0, DEFAULT_NEAR, DEFAULT_FAR))
-            .collect();
-        Estimator { world, actors, planes, headings }
-    }
-
-    /// The visible fraction of every actor at step `t` from every cell of
-    /// `layer`, by cell.
-    fn visibility(&self, lattice: &Lattice, t: usize, layer: &[State]) -> HashMap<(u16, u16), Vec<f64>> {
-        let mut cells: Vec<(u16, u16)> = layer.iter().map(|s| (s.i, s.j)).collect();
-        cells.sort_unstable();
-        cells.dedup();
-        let map = self.world.map();
-        let actors = &self.actors[t];
-        cells
-            .par_iter()
-            .map(|&(i, j)| {
-                let eye = self.view(lattice, State { i, j, k: 0, t: t as u32 }).eye;
-                let views: Vec<View> = self.headings.iter().map(|v| View { eye, ..*v }).collect();
-                let fractions = actors
-                    .iter()
-                    .map(|a| {
-                        // Only actors some heading can see need their rays.
-                        if !views.iter().any(|v| self.sphere_in_view(v, a.centre, a.radius)) {
-                            return 0.0;
-                        }
-                        let along = (a.base - eye.truncate()).normalize_or_zero();
-                        let side = DVec2::new(-along.y, along.x) * a.radius;
-                        let seen = RAYS
-                            .iter()
-                            .filter(|&&(l, h)| {
-                                let p = a.base + side * l;
-                                unblocked(map, eye, DVec3::new(p.x, p.y, h * a.height))
-                            })
-                            .count();
-                        seen as f64 / RAYS.len() as f64
-                    })
-                    .collect();
-                ((i, j), fractions)
+        let z = drone.start.z;
+        let headings = (0..world.lattice().headings)
+            .map(|k| {
+                let pose = DronePose::new(0.0, 0.0, z, world.lattice().yaw_of(k));
+                View::new(cam, &pose, 1.0, DEFAULT_NEAR, DEFAULT_FAR)
             })
-            .collect()
+            .collect();
+        let m = world.map();
+        let cells = (0..horizon * m.nx() * m.ny()).map(|_| OnceLock::new()).collect();
+        Estimates { map: m.clone(), z, actors, planes, headings, cells }
     }
 
-    /// The estimated marginal gain of state `s`: the projected, clipped
-    /// area of every front face in full-resolution pixels, times its actor's
-    /// visible fraction, over the face's area, into the ledger's gain.
-    fn gain(&self, ctx: &Context, lattice: &Lattice, vis: &HashMap<(u16, u16), Vec<f64>>, s: State) -> f64 {
-        let t = s.t as usize;
-        let view = self.view(lattice, s);
-        let (w, h) = (view.width as f64, view.height as f64);
-        let fractions = &vis[&(s.i, s.j)];
-        let mut cam: Vec<DVec3> = Vec::new();
-        let mut image: Vec<Option<DVec2>> = Vec::new();
-        let mut g = 0.0;
-        for (a, actor) in self.actors[t].iter().enumerate() {
-            let v = fractions[a];
-            if v <= 0.0 || !self.sphere_in_view(&view, actor.centre, actor.radius) {
-                continue;
-            }
-            cam.clear();
-            cam.extend(actor.vertices.iter().map(|&p| view.to_camera(p)));
-            image.clear();
-            image.extend(cam.iter().map(|&c| {
-                let q = (c.z >= view.near).then(|| view.project(c))?;
-                (q.x >= 0.0 && q.x <= w && q.y >= 0.0 && q.y <= h).then_some(q)
-            }));
-            for (face, area, tris) in &actor.faces {
-                let mut px = 0.0;
-                for tri in tris {
-                    let c = tri.map(|k| cam[k as usize]);
-                    // Back faces (the eye is the camera frame's origin).
-                    if (c[1] - c[0]).cross(c[2] - c[0]).dot(c[0]) >= 0.0 {
-                        continue;
-                    }
-                    px += match tri.map(|k| image[k as usize]) {
-                        [Some(p0), Some(p1), Some(p2)] => 0.5 * (p1 - p0).perp_dot(p2 - p0).abs(),
-                        _ => clipped_pixels(&view, &c),
-                    };
-                }
-                if px > 0.0 && *area > 0.0 {
-                    let l = ctx.ledger.ppa(t, *face);
-                    g += (l + v * px / area).sqrt() - l.sqrt();
-                }
+    /// The estimated marginal gains at cell `c` (`i ny + j`) and step `t`
+    /// against `ledger`, into `out[k]` for every heading `k` with
+    /// `wanted[k]`.
+    fn gains(&self, ledger: &CoverageLedger, t: usize, c: usize, wanted: &[bool], out: &mut [f64]) {
+        let cells = self.map.nx() * self.map.ny();
+        let e = self.cells[t * cells + c].get_or_init(|| self.estimate(t, c));
+        for (k, o) in out.iter_mut().enumerate() {
+            if wanted[k] {
+                *o = e.faces[e.starts[k] as usize..e.starts[k + 1] as usize]
+                    .iter()
+                    .map(|&(f, p)| {
+                        let l = ledger.ppa(t, f as usize);
+                        (l + p).sqrt() - l.sqrt()
+                    })
+                    .sum();
             }
         }
-        g
     }
 
-    /// The full-resolution view of state `s`.
-    fn view(&self, lattice: &Lattice, s: State) -> View {
-        let p = lattice.pose(s);
-        View { eye: DVec3::new(p.x, p.y, p.z), ..self.headings[s.k as usize] }
+    /// Estimates cell `c` at step `t`: per heading, the projected, clipped
+    /// area of every front face in full-resolution pixels, times its
+    /// actor's visible fraction from the cell, over the face's area.
+    fn estimate(&self, t: usize, c: usize) -> CellEstimate {
+        let ny = self.map.ny();
+        let centre = self.map.cell_center(c / ny, c % ny);
+        let eye = DVec3::new(centre.x, centre.y, self.z);
+        let actors = &self.actors[t];
+        let views: Vec<View> = self.headings.iter().map(|v| View { eye, ..*v }).collect();
+        let fractions: Vec<f64> = actors
+            .iter()
+            .enumerate()
+            .map(|(n, a)| {
+                // Only actors some heading can see need their rays.
+                if !views.iter().any(|v| self.sphere_in_view(v, a.centre, a.radius)) {
+                    return 0.0;
+                }
+                let along = (a.base - eye.truncate()).normalize_or_zero();
+                let side = DVec2::new(-along.y, along.x) * a.footprint;
+                let seen = RAYS
+                    .iter()
+                    .filter(|&&(l, h)| {
+                        let q = a.base + side * l;
+                        let p = DVec3::new(q.x, q.y, h * a.height);
+                        unblocked(&self.map, eye, p)
+                            && !actors.iter().enumerate().any(|(o, b)| o != n && b.hides(eye, p))
+                    })
+                    .count();
+                seen as f64 / RAYS.len() as f64
+            })
+            .collect();
+        let mut starts = vec![0u32];
+        let mut faces = Vec::new();
+        let mut cam: Vec<DVec3> = Vec::new();
+        let mut image: Vec<Option<DVec2>> = Vec::new();
+        for view in &views {
+            let (w, h) = (view.width as f64, view.height as f64);
+            for (a, actor) in actors.iter().enumerate() {
+                let v = fractions[a];
+                if v <= 0.0 || !self.sphere_in_view(view, actor.centre, actor.radius) {
+                    continue;
+                }
+                cam.clear();
+                cam.extend(actor.vertices.iter().map(|&p| view.to_camera(p)));
+                image.clear();
+                image.extend(cam.iter().map(|&c| {
+                    let q = (c.z >= view.near).then(|| view.project(c))?;
+                    (q.x >= 0.0 && q.x <= w && q.y >= 0.0 && q.y <= h).then_some(q)
+                }));
+                for (face, area, tris) in &actor.faces {
+                    let mut px = 0.0;
+                    for tri in tris {
+                        let c = tri.map(|k| cam[k as usize]);
+                        // Back faces (the eye is the camera frame's origin).
+                        if (c[1] - c[0]).cross(c[2] - c[0]).dot(c[0]) >= 0.0 {
+                            continue;
+                        }
+                        px += match tri.map(|k| image[k as usize]) {
+                            [Some(p0), Some(p1), Some(p2)] => 0.5 * (p1 - p0).perp_dot(p2 - p0).abs(),
+                            _ => clipped_pixels(view, &c),
+                        };
+                    }
+                    if px > 0.0 && *area > 0.0 {
+                        faces.push((*face as u32, v * px / area));
+                    }
+                }
+            }
+            starts.push(faces.len() as u32);
+        }
+        CellEstimate { starts, faces }
     }
 
     /// Whether a sphere may overlap the view frustum (near plane and the
@@ -852,13 +966,17 @@ mod tests {
         let cache = ViewCache::new(w, &engine);
         let lattice = Lattice::new(w, 0);
         let s = lattice.start();
-        let est = Estimator::new(w, 0);
-        let vis = est.visibility(&lattice, 0, &[s]);
+        let est = Estimates::new(w, 0);
+        let headings = w.lattice().headings as usize;
+        let mut wanted = vec![false; headings];
+        wanted[s.k as usize] = true;
         let mut ledger = CoverageLedger::new(2, w.face_count());
         let mut out = [(0.0, 0.0); 2];
         for o in &mut out {
             let ctx = Context { world: w, cache: &cache, ledger: &ledger, occupancy: None, bonuses: Bonuses::NONE };
-            *o = (est.gain(&ctx, &lattice, &vis, s), ledger.gain(0, &cache.get(0, s).unwrap()));
+            let mut e = vec![0.0; headings];
+            est.gains(ctx.ledger, 0, s.i as usize * w.map().ny() + s.j as usize, &wanted, &mut e);
+            *o = (e[s.k as usize], ledger.gain(0, &cache.get(0, s).unwrap()));
             ledger.add(0, &cache.get(0, s).unwrap());
         }
         out
