@@ -1,24 +1,93 @@
 //! Single-drone best-first view search (thesis Algorithm 1, 3.5.3): a
-//! max-heap of partial trajectories keyed by their discounted cumulative
-//! reward, a processed-state set, dominance pruning (a state is kept only
-//! with the best key that reached it) and backtracking from the first state
-//! popped at the last step. Views are rendered only for the states the
-//! search touches, which is what makes it fast.
+//! max-heap of partial trajectories, a processed-state set, dominance
+//! pruning (a state is kept only with the best key that reached it) and
+//! backtracking from the first state popped at the last step. Views are
+//! rendered only for the states the search reaches, which is what makes it
+//! fast.
 //!
-//! The key of a partial trajectory is `sum_k gamma^k (r_k - allowance)`.
-//! With `allowance = 0` and `gamma < 1` it is the thesis's search: it dives
-//! towards early reward and returns a good, not always optimal, plan. With
-//! `gamma = 1` and an `allowance` no smaller than any step's reward, every
-//! edge cost `allowance - r_k` is non-negative and all complete trajectories
-//! have the same length, so the search is Dijkstra's algorithm on the
-//! time-expanded DAG and returns value iteration's optimum.
+//! The key of a partial trajectory ending in state `s` at step `t` is
+//!
+//! ```text
+//! sum_{k <= t} gamma^k (r_k - allowance)  +  lookahead * h(s)
+//! ```
+//!
+//! where `r_k` is step `k`'s marginal view reward plus its decision bonus
+//! and `h(s)` is the heuristic's estimate of the best that the rest of the
+//! horizon adds to the first sum from `s` (below).
+//!
+//! **Without lookahead** (`lookahead = 0`; [`SearchParams::THESIS`] is the
+//! thesis's discount 0.9) it is the search as published, and that is a
+//! greedy one: with `allowance = 0` every step adds a non-negative reward,
+//! so the best child of the state just popped has the largest key in the
+//! heap and is popped next. The search follows the largest immediate reward
+//! to the last step, whatever the discount (all children of a state share
+//! its weight), and dominance pruning never fires (each step's states have
+//! one parent). It cannot plan a turn or a move that pays off later; where
+//! it sees nothing, every neighbour scores zero and the stationarity bonus
+//! keeps it in place (on corpus Split the drones lose the actors for their
+//! last steps: 60 % of value iteration's reward). It also renders every
+//! child of every state it expands. With `gamma = 1` and an `allowance` no
+//! smaller than any step's reward, every edge cost `allowance - r_k` is
+//! non-negative and all complete trajectories have the same length, so the
+//! search is Dijkstra's algorithm on the time-expanded DAG and returns value
+//! iteration's optimum, rendering most of the lattice to prove it.
+//!
+//! **With lookahead** (the default) it is A* on the same DAG. The heuristic
+//! is one backward pass of value iteration over the drone's reachable
+//! states (obstacles and actors' safety radii; other drones left out, a
+//! relaxation) on an *estimated* marginal gain that needs no rendering:
+//! each face's pixels are its triangles' areas projected into the
+//! full-resolution image (back faces culled, clipped to the near plane and
+//! the image borders), times the fraction of four rays from the camera to
+//! its actor that neither a height-map cell nor another actor (a vertical
+//! cylinder) blocks; the faces' PPA then enter the ledger's marginal gain as
+//! rendered ones would. On a view nothing cuts into, the estimate is the
+//! rendered gain to sampling error; partial occlusion between the rays
+//! makes it err either way. The estimated views do not depend on the
+//! ledger, so the view cache keeps them per camera for every drone that
+//! carries it and every re-plan (`ViewCache::memo`); only the ledger's
+//! square roots and the backward pass are per drone.
+//!
+//! Children are not rendered when generated: a child enters the heap with
+//! its estimated gain and is rendered when it reaches the top, then goes
+//! back with its true gain (lazy evaluation), so the views rendered are the
+//! states popped. While one renders, the states the search is likely to pop
+//! next (the best children by estimated key from it on) render beside it
+//! on the pool's other threads; what the search decides never depends on
+//! it, only how many views are rendered and how soon.
+//!
+//! With `lookahead = 1` and an estimate that never falls below the true
+//! gain, the first complete trajectory popped is optimal, but proving it
+//! means rendering every alternative whose estimate is higher. With
+//! `lookahead < 1` the search trusts what it has rendered over the
+//! estimate: a path's key grows with every step whose rendered gain is at
+//! least `lookahead` times what the estimate promised for it, so the
+//! search follows the heuristic's plan and renders alternatives only where
+//! the views fall that far short. At the default `0.8` the plans stay
+//! within a few per cent of value iteration's (on every corpus and bundled
+//! scenario; `tests/search.rs`) while the search renders one to four views
+//! per drone and step. With `gamma = 1` the allowance adds the same
+//! constant to every complete estimate and changes nothing.
+//!
+//! A `budget` bounds the states expanded (for online use): when it runs out
+//! the best partial trajectory (the deepest, then the largest key) is
+//! completed greedily on the key, one step at a time (on the immediate
+//! reward alone without lookahead).
 
 use std::cmp::Ordering;
-use std::collections::{BinaryHeap, HashMap};
+use std::collections::{BinaryHeap, HashMap, HashSet};
+use std::sync::OnceLock;
 
+use glam::{DVec2, DVec3};
+use rayon::prelude::*;
+
+use super::constraints::FreeSpace;
 use super::lattice::{Action, Lattice, State};
 use super::single::{Context, SinglePlan, allowed_step, ordered_actions};
+use crate::coverage::{DEFAULT_FAR, DEFAULT_NEAR, View};
 use crate::error::{Error, Result};
+use crate::objective::CoverageLedger;
+use crate::world::{Actor, DronePose, HeightMap, World};
 
 /// Parameters of [`plan`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -28,13 +97,27 @@ pub struct SearchParams {
     /// Reward allowance per step subtracted in the key (see the module docs).
     pub allowance: f64,
     /// Most states expanded; when reached the best partial trajectory is
-    /// completed greedily (bounded effort for online use). `None`: no limit.
+    /// completed greedily on the key (bounded effort for online use).
+    /// `None`: no limit.
     pub budget: Option<usize>,
+    /// Weight of the heuristic's estimate of the rest of the horizon in the
+    /// key, `>= 0`: 0 is the thesis's search (no heuristic is computed), 1 is
+    /// A*, in between the search follows the heuristic's plan more closely
+    /// (see the module docs).
+    pub lookahead: f64,
+}
+
+impl SearchParams {
+    /// The search as the thesis publishes it (Algorithm 1): discount 0.9, no
+    /// lookahead, no budget.
+    pub const THESIS: SearchParams = SearchParams { discount: 0.9, allowance: 0.0, budget: None, lookahead: 0.0 };
 }
 
 impl Default for SearchParams {
+    /// The undiscounted reward (value iteration's objective), no allowance,
+    /// no budget, lookahead 0.8.
     fn default() -> Self {
-        SearchParams { discount: 0.9, allowance: 0.0, budget: None }
+        SearchParams { discount: 1.0, allowance: 0.0, budget: None, lookahead: 0.8 }
     }
 }
 
@@ -65,17 +148,6 @@ impl<T> Ord for Ranked<T> {
     }
 }
 
-/// What the search knows of a state: its best key, the reward (without
-/// bonuses) along that path, and where it came from.
-#[derive(Debug, Clone, Copy)]
-struct Label {
-    key: f64,
-    gain: f64,
-    value: f64,
-    parent: Option<State>,
-    processed: bool,
-}
-
 /// Plans drone `d` by best-first view search.
 pub fn plan(ctx: &Context, d: usize, params: &SearchParams) -> Result<SinglePlan> {
     if !(params.discount > 0.0 && params.discount <= 1.0) {
@@ -84,73 +156,261 @@ pub fn plan(ctx: &Context, d: usize, params: &SearchParams) -> Result<SinglePlan
     if !(params.allowance.is_finite() && params.allowance >= 0.0) {
         return Err(Error::invalid("search.allowance", params.allowance, "must be finite and >= 0"));
     }
-    let world = ctx.world;
-    let lattice = Lattice::new(world, d);
-    let free = super::constraints::FreeSpace::new(world, d);
+    if !(params.lookahead.is_finite() && params.lookahead >= 0.0) {
+        return Err(Error::invalid("search.lookahead", params.lookahead, "must be finite and >= 0"));
+    }
+    let lattice = Lattice::new(ctx.world, d);
+    let free = FreeSpace::new(ctx.world, d);
     let actions: Vec<Action> = ordered_actions(&lattice);
-    let horizon = world.time().horizon;
-    let gain_of = |s: State| -> Result<f64> { Ok(ctx.ledger.gain(s.t as usize, &*ctx.cache.get(d, s)?)) };
+    let heuristic =
+        if params.lookahead > 0.0 { Some(Heuristic::new(ctx, d, &lattice, &free, &actions, params)?) } else { None };
+    Search { ctx, d, lattice: &lattice, free: &free, actions: &actions, params, heuristic: heuristic.as_ref() }.run()
+}
 
-    let start = lattice.start();
-    let g0 = gain_of(start)?;
-    let mut labels: HashMap<State, Label> = HashMap::new();
-    labels.insert(start, Label { key: g0 - params.allowance, gain: g0, value: g0, parent: None, processed: false });
-    let mut heap = BinaryHeap::new();
-    let mut order = 0u64;
-    heap.push(Ranked { key: g0 - params.allowance, order, item: start });
-    let mut expanded = 0usize;
-    let mut best_partial = start;
-    let goal = loop {
-        let Some(node) = heap.pop() else {
-            return Err(Error::infeasible(format!("drones[{d}]"), "no feasible trajectory over the whole horizon"));
+/// What the search knows of a state: its best path's key terms, the reward
+/// along that path, and where it came from.
+#[derive(Debug, Clone, Copy)]
+struct Label {
+    /// Discounted cumulative key of the best path here (without the heuristic).
+    acc: f64,
+    /// The state's own marginal gain as `acc` counts it: rendered when
+    /// `exact`, else the heuristic's estimate.
+    own: f64,
+    exact: bool,
+    /// Marginal view reward (without bonuses) along the path.
+    gain: f64,
+    /// Marginal view reward plus bonuses along the path.
+    value: f64,
+    parent: Option<State>,
+    processed: bool,
+    /// The heap entry that is current for this state.
+    order: u64,
+}
+
+struct Search<'a> {
+    ctx: &'a Context<'a>,
+    d: usize,
+    lattice: &'a Lattice<'a>,
+    free: &'a FreeSpace,
+    actions: &'a [Action],
+    params: &'a SearchParams,
+    heuristic: Option<&'a Heuristic>,
+}
+
+impl Search<'_> {
+    fn gain_of(&self, s: State) -> Result<f64> {
+        Ok(self.ctx.ledger.gain(s.t as usize, &*self.ctx.cache.get(self.d, s)?))
+    }
+
+    fn weight(&self, t: u32) -> f64 {
+        self.params.discount.powi(t as i32)
+    }
+
+    /// The heuristic's term of a state's key (0 without lookahead).
+    fn ahead(&self, s: State) -> f64 {
+        self.heuristic.map_or(0.0, |h| self.params.lookahead * h.togo(s))
+    }
+
+    /// Renders, in one parallel batch with `s`, the states the search is
+    /// likely to pop next: the best children by estimated key from `s` on,
+    /// as many as the thread pool has threads. What the search decides does
+    /// not depend on it (it reads only the gains of the states it pops),
+    /// only how many views are rendered and how fast.
+    fn speculate(&self, s: State, requested: &mut HashSet<State>) -> Result<()> {
+        let Some(h) = self.heuristic else { return Ok(()) };
+        let threads = rayon::current_num_threads();
+        if threads < 2 {
+            return Ok(());
+        }
+        let horizon = self.ctx.world.time().horizon;
+        let mut batch = Vec::with_capacity(threads);
+        let mut cur = s;
+        loop {
+            if requested.insert(cur) {
+                batch.push(cur);
+            }
+            if batch.len() >= threads || cur.t as usize + 1 >= horizon {
+                break;
+            }
+            let w = self.weight(cur.t + 1);
+            let key = |(n, a): &(State, Action)| {
+                w * (h.estimate(*n) + self.ctx.bonuses.of(*a)) + self.params.lookahead * h.togo(*n)
+            };
+            let mut best: Option<((State, Action), f64)> = None;
+            for x in self.successors(cur) {
+                let k = key(&x);
+                if best.is_none_or(|b| k > b.1) {
+                    best = Some((x, k));
+                }
+            }
+            let Some(((n, _), _)) = best else { break };
+            cur = n;
+        }
+        self.ctx.cache.prefetch(self.d, &batch)
+    }
+
+    fn successors(&self, s: State) -> Vec<(State, Action)> {
+        let mut next = Vec::new();
+        for &a in self.actions {
+            if let Some(n) = allowed_step(self.ctx, self.lattice, self.free, s, a) {
+                if self.heuristic.is_none_or(|h| h.togo(n) > f64::NEG_INFINITY) {
+                    next.push((n, a));
+                }
+            }
+        }
+        next
+    }
+
+    fn run(&self) -> Result<SinglePlan> {
+        let d = self.d;
+        let horizon = self.ctx.world.time().horizon;
+        let allowance = self.params.allowance;
+        let start = self.lattice.start();
+        let g0 = self.gain_of(start)?;
+        let mut labels: HashMap<State, Label> = HashMap::new();
+        let acc0 = g0 - allowance;
+        labels.insert(
+            start,
+            Label { acc: acc0, own: g0, exact: true, gain: g0, value: g0, parent: None, processed: false, order: 0 },
+        );
+        let mut heap = BinaryHeap::new();
+        let mut order = 0u64;
+        heap.push(Ranked { key: acc0 + self.ahead(start), order, item: start });
+        let mut expanded = 0usize;
+        let mut best_partial = start;
+        let mut requested: HashSet<State> = HashSet::new();
+        let goal = loop {
+            let Some(node) = heap.pop() else {
+                return Err(Error::infeasible(format!("drones[{d}]"), "no feasible trajectory over the whole horizon"));
+            };
+            let s = node.item;
+            let label = labels[&s];
+            if label.processed || node.order != label.order {
+                continue; // a stale heap entry
+            }
+            if !label.exact {
+                // Lazy evaluation: render the state now that it is on top and
+                // put it back with its true reward.
+                self.speculate(s, &mut requested)?;
+                let real = self.gain_of(s)?;
+                let delta = real - label.own;
+                order += 1;
+                let l = labels.get_mut(&s).expect("labelled");
+                l.acc += self.weight(s.t) * delta;
+                l.gain += delta;
+                l.value += delta;
+                l.own = real;
+                l.exact = true;
+                l.order = order;
+                heap.push(Ranked { key: l.acc + self.ahead(s), order, item: s });
+                continue;
+            }
+            if s.t as usize + 1 == horizon {
+                break s;
+            }
+            labels.get_mut(&s).expect("labelled").processed = true;
+            if (s.t, label.acc + self.ahead(s)) > (best_partial.t, labels[&best_partial].acc + self.ahead(best_partial))
+            {
+                best_partial = s;
+            }
+            expanded += 1;
+            if self.params.budget.is_some_and(|b| expanded > b) {
+                return self.complete(&labels, best_partial);
+            }
+            let weight = self.weight(s.t + 1);
+            let next = self.successors(s);
+            if self.heuristic.is_none() {
+                // The thesis's search renders every child at once.
+                self.ctx.cache.prefetch(d, &next.iter().map(|x| x.0).collect::<Vec<_>>())?;
+            }
+            for (n, a) in next {
+                let known = labels.get(&n).filter(|l| l.exact).map(|l| l.own);
+                let (own, exact) = match (known, self.heuristic) {
+                    (Some(g), _) => (g, true),
+                    (None, Some(h)) => (h.estimate(n), false),
+                    (None, None) => (self.gain_of(n)?, true),
+                };
+                let bonus = self.ctx.bonuses.of(a);
+                let acc = label.acc + weight * (own + bonus - allowance);
+                match labels.get(&n) {
+                    Some(l) if l.processed || l.acc >= acc => continue,
+                    _ => {}
+                }
+                order += 1;
+                labels.insert(
+                    n,
+                    Label {
+                        acc,
+                        own,
+                        exact,
+                        gain: label.gain + own,
+                        value: label.value + own + bonus,
+                        parent: Some(s),
+                        processed: false,
+                        order,
+                    },
+                );
+                heap.push(Ranked { key: acc + self.ahead(n), order, item: n });
+            }
         };
-        let label = labels[&node.item];
-        if label.processed || node.key < label.key {
-            continue; // a stale heap entry
-        }
-        if node.item.t as usize + 1 == horizon {
-            break node.item;
-        }
-        labels.get_mut(&node.item).expect("labelled").processed = true;
-        if (node.item.t, label.key) > (best_partial.t, labels[&best_partial].key) {
-            best_partial = node.item;
-        }
-        expanded += 1;
-        if params.budget.is_some_and(|b| expanded > b) {
-            return complete_greedily(ctx, d, &lattice, &free, &actions, &labels, best_partial, &gain_of);
-        }
-        let t = node.item.t as i32;
-        let weight = params.discount.powi(t + 1);
-        let mut next: Vec<(State, Action)> = Vec::new();
-        for &a in &actions {
-            if let Some(n) = allowed_step(ctx, &lattice, &free, node.item, a) {
-                next.push((n, a));
+        Ok(backtrack(&labels, goal))
+    }
+
+    /// Finishes the best partial trajectory step by step, taking the move
+    /// with the largest key: immediate reward plus bonus, plus the
+    /// heuristic's estimate of the rest. With a heuristic, children are
+    /// rendered in the order of their estimated key until the best rendered
+    /// one beats every estimate left.
+    fn complete(&self, labels: &HashMap<State, Label>, from: State) -> Result<SinglePlan> {
+        let mut plan = backtrack(labels, from);
+        let horizon = self.ctx.world.time().horizon;
+        let mut s = from;
+        while (s.t as usize) + 1 < horizon {
+            let weight = self.weight(s.t + 1);
+            let next = self.successors(s);
+            // (key, gain, rendered, state, bonus) per child.
+            let mut cand: Vec<(f64, f64, bool, State, f64)> = Vec::with_capacity(next.len());
+            if self.heuristic.is_none() {
+                self.ctx.cache.prefetch(self.d, &next.iter().map(|x| x.0).collect::<Vec<_>>())?;
             }
-        }
-        ctx.cache.prefetch(d, &next.iter().map(|x| x.0).collect::<Vec<_>>())?;
-        for (n, a) in next {
-            let g = gain_of(n)?;
-            let bonus = ctx.bonuses.of(a);
-            let key = label.key + weight * (g + bonus - params.allowance);
-            match labels.get(&n) {
-                Some(l) if l.processed || l.key >= key => continue,
-                _ => {}
+            for &(n, a) in &next {
+                let bonus = self.ctx.bonuses.of(a);
+                let (g, exact) = match self.heuristic {
+                    Some(h) => (h.estimate(n), false),
+                    None => (self.gain_of(n)?, true),
+                };
+                cand.push((weight * (g + bonus) + self.ahead(n), g, exact, n, bonus));
             }
-            labels.insert(
-                n,
-                Label {
-                    key,
-                    gain: label.gain + g,
-                    value: label.value + g + bonus,
-                    parent: Some(node.item),
-                    processed: false,
-                },
-            );
-            order += 1;
-            heap.push(Ranked { key, order, item: n });
+            let pick = loop {
+                // First best in action order.
+                let mut best: Option<usize> = None;
+                for (k, c) in cand.iter().enumerate() {
+                    if best.is_none_or(|b| c.0 > cand[b].0) {
+                        best = Some(k);
+                    }
+                }
+                let Some(b) = best else {
+                    return Err(Error::infeasible(
+                        format!("drones[{}]", self.d),
+                        format!("the search budget ran out and step {} has no feasible move", s.t + 1),
+                    ));
+                };
+                if cand[b].2 {
+                    break b;
+                }
+                let real = self.gain_of(cand[b].3)?;
+                cand[b].0 += weight * (real - cand[b].1);
+                cand[b].1 = real;
+                cand[b].2 = true;
+            };
+            let (_, g, _, n, bonus) = cand[pick];
+            plan.states.push(n);
+            plan.gain += g;
+            plan.value += g + bonus;
+            s = n;
         }
-    };
-    Ok(backtrack(&labels, goal))
+        Ok(plan)
+    }
 }
 
 fn backtrack(labels: &HashMap<State, Label>, goal: State) -> SinglePlan {
@@ -165,42 +425,592 @@ fn backtrack(labels: &HashMap<State, Label>, goal: State) -> SinglePlan {
     SinglePlan { states, gain: l.gain, value: l.value }
 }
 
-/// Finishes the best partial trajectory step by step, taking the action
-/// with the largest immediate reward.
-#[allow(clippy::too_many_arguments)]
-fn complete_greedily(
-    ctx: &Context,
-    d: usize,
-    lattice: &Lattice,
-    free: &super::constraints::FreeSpace,
-    actions: &[Action],
-    labels: &HashMap<State, Label>,
-    from: State,
-    gain_of: &dyn Fn(State) -> Result<f64>,
-) -> Result<SinglePlan> {
-    let mut plan = backtrack(labels, from);
-    let horizon = ctx.world.time().horizon;
-    let mut s = from;
-    while (s.t as usize) + 1 < horizon {
-        let mut best: Option<(f64, State, f64)> = None;
-        for &a in actions {
-            let Some(n) = allowed_step(ctx, lattice, free, s, a) else { continue };
-            let g = gain_of(n)?;
-            let v = g + ctx.bonuses.of(a);
-            if best.is_none_or(|b| v > b.0) {
-                best = Some((v, n, g));
+/// The search's heuristic: for every state the drone can reach (and from
+/// which it can finish the horizon), an estimate of its marginal gain that
+/// needs no rendering, and the best discounted key the rest of the horizon
+/// can add on those estimates (one backward pass of value iteration).
+struct Heuristic {
+    ny: usize,
+    headings: usize,
+    /// Per step, per dense slot `(i ny + j) headings + k`: the estimated
+    /// marginal gain (0 where unreachable).
+    estimate: Vec<Vec<f64>>,
+    /// Per step and slot: the best key the rest adds (`-inf` where
+    /// unreachable or the horizon cannot be finished from).
+    togo: Vec<Vec<f64>>,
+}
+
+impl Heuristic {
+    fn new(
+        ctx: &Context,
+        d: usize,
+        lattice: &Lattice,
+        free: &FreeSpace,
+        actions: &[Action],
+        params: &SearchParams,
+    ) -> Result<Heuristic> {
+        let world = ctx.world;
+        let horizon = world.time().horizon;
+        let m = world.map();
+        let (nx, ny) = (m.nx(), m.ny());
+        let headings = world.lattice().headings as usize;
+        let slots = nx * ny * headings;
+        // Each action as a cell offset and a heading step.
+        let moves: Vec<(i64, i64, usize)> = actions
+            .iter()
+            .map(|a| (a.di as i64, a.dj as i64, (a.dk as i64).rem_euclid(headings as i64) as usize))
+            .collect();
+        // The cells free at each step (obstacles, actors' safety radii;
+        // other drones are left out: a relaxation, the search avoids them).
+        let open: Vec<Vec<bool>> = (0..horizon)
+            .map(|t| {
+                (0..nx * ny)
+                    .map(|c| free.allows(State { i: (c / ny) as u16, j: (c % ny) as u16, k: 0, t: t as u32 }))
+                    .collect()
+            })
+            .collect();
+        // The successor slot of cell (i, j), heading k under move `mv`, if free at step t.
+        let child = |t: usize, i: usize, j: usize, k: usize, mv: &(i64, i64, usize)| -> Option<usize> {
+            let (ci, cj) = (i as i64 + mv.0, j as i64 + mv.1);
+            if ci < 0 || cj < 0 || ci >= nx as i64 || cj >= ny as i64 {
+                return None;
+            }
+            let c = ci as usize * ny + cj as usize;
+            open[t][c].then_some(c * headings + (k + mv.2) % headings)
+        };
+
+        // Forward: the reachable slots.
+        let start = lattice.start();
+        let mut reach: Vec<Vec<bool>> = vec![vec![false; slots]; horizon];
+        reach[0][(start.i as usize * ny + start.j as usize) * headings + start.k as usize] = true;
+        for t in 1..horizon {
+            let (before, after) = reach.split_at_mut(t);
+            let (prev, next) = (&before[t - 1], &mut after[0]);
+            for (sl, _) in prev.iter().enumerate().filter(|x| *x.1) {
+                let (c, k) = (sl / headings, sl % headings);
+                for mv in &moves {
+                    if let Some(n) = child(t, c / ny, c % ny, k, mv) {
+                        next[n] = true;
+                    }
+                }
             }
         }
-        let Some((v, n, g)) = best else {
-            return Err(Error::infeasible(
-                format!("drones[{d}]"),
-                format!("the search budget ran out and step {} has no feasible move", s.t + 1),
-            ));
-        };
-        plan.states.push(n);
-        plan.gain += g;
-        plan.value += v;
-        s = n;
+
+        // Estimated gains of the reachable slots, cell by cell, from the
+        // estimated views the cache keeps for this camera.
+        let est = ctx.cache.memo(d, || Estimates::new(world, d));
+        let estimate: Vec<Vec<f64>> = (0..horizon)
+            .map(|t| {
+                let mut e = vec![0.0; slots];
+                e.par_chunks_mut(headings).zip(reach[t].par_chunks(headings)).enumerate().for_each(
+                    |(c, (out, wanted))| {
+                        if wanted.iter().any(|&r| r) {
+                            est.gains(ctx.ledger, t, c, wanted, out);
+                        }
+                    },
+                );
+                e
+            })
+            .collect();
+
+        // Backward: the best rest of the horizon.
+        let bonus: Vec<f64> = actions.iter().map(|&a| ctx.bonuses.of(a) - params.allowance).collect();
+        let mut togo: Vec<Vec<f64>> = vec![vec![f64::NEG_INFINITY; slots]; horizon];
+        for (sl, v) in togo[horizon - 1].iter_mut().enumerate() {
+            if reach[horizon - 1][sl] {
+                *v = 0.0;
+            }
+        }
+        for t in (0..horizon - 1).rev() {
+            let w = params.discount.powi(t as i32 + 1);
+            let (now, later) = togo.split_at_mut(t + 1);
+            let (next_togo, next_est) = (&later[0], &estimate[t + 1]);
+            for (sl, v) in now[t].iter_mut().enumerate() {
+                if !reach[t][sl] {
+                    continue;
+                }
+                let (c, k) = (sl / headings, sl % headings);
+                for (mv, b) in moves.iter().zip(&bonus) {
+                    if let Some(n) = child(t + 1, c / ny, c % ny, k, mv) {
+                        *v = v.max(w * (next_est[n] + b) + next_togo[n]);
+                    }
+                }
+            }
+        }
+        let h = Heuristic { ny, headings, estimate, togo };
+        if h.togo(start) == f64::NEG_INFINITY {
+            return Err(Error::infeasible(format!("drones[{d}]"), "no feasible trajectory over the whole horizon"));
+        }
+        Ok(h)
     }
-    Ok(plan)
+
+    fn slot(&self, s: State) -> Option<(usize, usize)> {
+        let t = s.t as usize;
+        let sl = (s.i as usize * self.ny + s.j as usize) * self.headings + s.k as usize;
+        (t < self.togo.len() && sl < self.togo[t].len()).then_some((t, sl))
+    }
+
+    /// The estimated marginal gain of `s` (0 where unreachable).
+    fn estimate(&self, s: State) -> f64 {
+        self.slot(s).map_or(0.0, |(t, sl)| self.estimate[t][sl])
+    }
+
+    /// The best key the rest of the horizon adds from `s` on the estimates.
+    fn togo(&self, s: State) -> f64 {
+        self.slot(s).map_or(f64::NEG_INFINITY, |(t, sl)| self.togo[t][sl])
+    }
+}
+
+/// One actor at one step, as the estimate sees it.
+struct ActorAt {
+    /// Bounding sphere of its triangles.
+    centre: DVec3,
+    radius: f64,
+    /// Vertical axis base and height, for the visibility rays, and the
+    /// largest horizontal distance of its vertices from the axis.
+    base: DVec2,
+    height: f64,
+    footprint: f64,
+    /// Its distinct vertices in the world.
+    vertices: Vec<DVec3>,
+    /// (global face index, area, triangles as vertex indices).
+    faces: Vec<(usize, f64, Vec<[u32; 3]>)>,
+}
+
+impl ActorAt {
+    /// Whether the actor stands in the way of the segment from `eye` to
+    /// `p`: the segment enters the vertical cylinder on its axis (of the
+    /// radius of about its footprint's area, 0.8 of the largest) between
+    /// its ends and below its top.
+    fn hides(&self, eye: DVec3, p: DVec3) -> bool {
+        let r = 0.8 * self.footprint;
+        let (e, d) = (eye.truncate(), (p - eye).truncate());
+        let f = e - self.base;
+        let a = d.length_squared();
+        let (b, c) = (f.dot(d), f.length_squared() - r * r);
+        let disc = b * b - a * c;
+        if a <= 0.0 || disc <= 0.0 {
+            return false;
+        }
+        let (u0, u1) = ((-b - disc.sqrt()) / a, ((-b + disc.sqrt()) / a).min(1.0));
+        if u0 <= 0.0 || u0 >= u1 {
+            return false;
+        }
+        let z = |u: f64| eye.z + (p.z - eye.z) * u;
+        z(u0).min(z(u1)) < self.height
+    }
+}
+
+/// Estimated views of one camera (intrinsics, tilt, altitude) on one
+/// world: per step and cell, per heading, the PPA the estimate gives each
+/// face the view would see. They do not depend on the ledger, so the view
+/// cache keeps them ([`ViewCache::memo`](super::cache::ViewCache::memo)) for
+/// every drone with that camera and every re-plan; each cell is estimated
+/// the first time a search reaches it.
+pub(crate) struct Estimates {
+    map: HeightMap,
+    /// The camera's altitude.
+    z: f64,
+    /// Per step, per actor.
+    actors: Vec<Vec<ActorAt>>,
+    /// The camera's side planes through the eye (inward unit normals,
+    /// camera frame): the same at every pose.
+    planes: [DVec3; 4],
+    /// The camera's full-resolution view at each heading (the eye to be placed).
+    headings: Vec<View>,
+    /// `[t * cells + (i ny + j)]`.
+    cells: Vec<OnceLock<CellEstimate>>,
+}
+
+/// The estimated views of one cell at one step.
+struct CellEstimate {
+    /// `faces[starts[k]..starts[k + 1]]`: heading `k`'s (global face, PPA).
+    starts: Vec<u32>,
+    faces: Vec<(u32, f64)>,
+}
+
+/// Rays per actor for the visibility fraction: points on its axis and
+/// beside it, as (lateral offset in footprint radii, height fraction).
+const RAYS: [(f64, f64); 4] = [(0.0, 0.25), (0.0, 0.8), (-0.6, 0.5), (0.6, 0.5)];
+
+impl Estimates {
+    fn new(world: &World, drone: usize) -> Estimates {
+        let horizon = world.time().horizon;
+        let mut offset = 0;
+        let mut per_actor: Vec<(usize, &Actor)> = Vec::new();
+        for a in world.actors() {
+            per_actor.push((offset, a));
+            offset += a.faces().len();
+        }
+        let actors = (0..horizon)
+            .map(|t| {
+                per_actor
+                    .iter()
+                    .map(|&(off, a)| {
+                        let mut vertices: Vec<DVec3> = Vec::new();
+                        let mut seen: HashMap<[u64; 3], u32> = HashMap::new();
+                        let mut id = |p: DVec3| {
+                            *seen.entry([p.x.to_bits(), p.y.to_bits(), p.z.to_bits()]).or_insert_with(|| {
+                                vertices.push(p);
+                                vertices.len() as u32 - 1
+                            })
+                        };
+                        let faces: Vec<(usize, f64, Vec<[u32; 3]>)> = (0..a.faces().len())
+                            .map(|f| {
+                                (
+                                    off + f,
+                                    a.faces()[f].area(),
+                                    a.world_triangles(f, t).map(|tri| tri.map(&mut id)).collect(),
+                                )
+                            })
+                            .collect();
+                        let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+                        for p in &vertices {
+                            lo = lo.min(*p);
+                            hi = hi.max(*p);
+                        }
+                        let pose = a.pose(t);
+                        ActorAt {
+                            centre: 0.5 * (lo + hi),
+                            radius: 0.5 * (hi - lo).length(),
+                            base: DVec2::new(pose.x, pose.y),
+                            height: hi.z.max(0.0),
+                            footprint: vertices
+                                .iter()
+                                .map(|v| (v.truncate() - DVec2::new(pose.x, pose.y)).length())
+                                .fold(0.0, f64::max),
+                            vertices,
+                            faces,
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+        let drone = &world.drones()[drone];
+        let cam = &drone.camera;
+        let (f, w, h) = (cam.focal_px, cam.width as f64, cam.height as f64);
+        let (px, py) = (cam.principal_point.x, cam.principal_point.y);
+        let planes =
+            [DVec3::new(f, 0.0, px), DVec3::new(-f, 0.0, w - px), DVec3::new(0.0, f, py), DVec3::new(0.0, -f, h - py)]
+                .map(|n| n.normalize());
+        let z = drone.start.z;
+        let headings = (0..world.lattice().headings)
+            .map(|k| {
+                let pose = DronePose::new(0.0, 0.0, z, world.lattice().yaw_of(k));
+                View::new(cam, &pose, 1.0, DEFAULT_NEAR, DEFAULT_FAR)
+            })
+            .collect();
+        let m = world.map();
+        let cells = (0..horizon * m.nx() * m.ny()).map(|_| OnceLock::new()).collect();
+        Estimates { map: m.clone(), z, actors, planes, headings, cells }
+    }
+
+    /// The estimated marginal gains at cell `c` (`i ny + j`) and step `t`
+    /// against `ledger`, into `out[k]` for every heading `k` with
+    /// `wanted[k]`.
+    fn gains(&self, ledger: &CoverageLedger, t: usize, c: usize, wanted: &[bool], out: &mut [f64]) {
+        let cells = self.map.nx() * self.map.ny();
+        let e = self.cells[t * cells + c].get_or_init(|| self.estimate(t, c));
+        for (k, o) in out.iter_mut().enumerate() {
+            if wanted[k] {
+                *o = e.faces[e.starts[k] as usize..e.starts[k + 1] as usize]
+                    .iter()
+                    .map(|&(f, p)| {
+                        let l = ledger.ppa(t, f as usize);
+                        (l + p).sqrt() - l.sqrt()
+                    })
+                    .sum();
+            }
+        }
+    }
+
+    /// Estimates cell `c` at step `t`: per heading, the projected, clipped
+    /// area of every front face in full-resolution pixels, times its
+    /// actor's visible fraction from the cell, over the face's area.
+    fn estimate(&self, t: usize, c: usize) -> CellEstimate {
+        let ny = self.map.ny();
+        let centre = self.map.cell_center(c / ny, c % ny);
+        let eye = DVec3::new(centre.x, centre.y, self.z);
+        let actors = &self.actors[t];
+        let views: Vec<View> = self.headings.iter().map(|v| View { eye, ..*v }).collect();
+        let fractions: Vec<f64> = actors
+            .iter()
+            .enumerate()
+            .map(|(n, a)| {
+                // Only actors some heading can see need their rays.
+                if !views.iter().any(|v| self.sphere_in_view(v, a.centre, a.radius)) {
+                    return 0.0;
+                }
+                let along = (a.base - eye.truncate()).normalize_or_zero();
+                let side = DVec2::new(-along.y, along.x) * a.footprint;
+                let seen = RAYS
+                    .iter()
+                    .filter(|&&(l, h)| {
+                        let q = a.base + side * l;
+                        let p = DVec3::new(q.x, q.y, h * a.height);
+                        unblocked(&self.map, eye, p)
+                            && !actors.iter().enumerate().any(|(o, b)| o != n && b.hides(eye, p))
+                    })
+                    .count();
+                seen as f64 / RAYS.len() as f64
+            })
+            .collect();
+        let mut starts = vec![0u32];
+        let mut faces = Vec::new();
+        let mut cam: Vec<DVec3> = Vec::new();
+        let mut image: Vec<Option<DVec2>> = Vec::new();
+        for view in &views {
+            let (w, h) = (view.width as f64, view.height as f64);
+            for (a, actor) in actors.iter().enumerate() {
+                let v = fractions[a];
+                if v <= 0.0 || !self.sphere_in_view(view, actor.centre, actor.radius) {
+                    continue;
+                }
+                cam.clear();
+                cam.extend(actor.vertices.iter().map(|&p| view.to_camera(p)));
+                image.clear();
+                image.extend(cam.iter().map(|&c| {
+                    let q = (c.z >= view.near).then(|| view.project(c))?;
+                    (q.x >= 0.0 && q.x <= w && q.y >= 0.0 && q.y <= h).then_some(q)
+                }));
+                for (face, area, tris) in &actor.faces {
+                    let mut px = 0.0;
+                    for tri in tris {
+                        let c = tri.map(|k| cam[k as usize]);
+                        // Back faces (the eye is the camera frame's origin).
+                        if (c[1] - c[0]).cross(c[2] - c[0]).dot(c[0]) >= 0.0 {
+                            continue;
+                        }
+                        px += match tri.map(|k| image[k as usize]) {
+                            [Some(p0), Some(p1), Some(p2)] => 0.5 * (p1 - p0).perp_dot(p2 - p0).abs(),
+                            _ => clipped_pixels(view, &c),
+                        };
+                    }
+                    if px > 0.0 && *area > 0.0 {
+                        faces.push((*face as u32, v * px / area));
+                    }
+                }
+            }
+            starts.push(faces.len() as u32);
+        }
+        CellEstimate { starts, faces }
+    }
+
+    /// Whether a sphere may overlap the view frustum (near plane and the
+    /// four image borders).
+    fn sphere_in_view(&self, view: &View, centre: DVec3, radius: f64) -> bool {
+        let c = view.to_camera(centre);
+        c.z + radius >= view.near && self.planes.iter().all(|n| n.dot(c) >= -radius)
+    }
+}
+
+/// The area, in pixels, that a front-facing triangle (camera frame) covers
+/// in the image, clipped to the near plane and the image borders.
+fn clipped_pixels(view: &View, cam: &[DVec3; 3]) -> f64 {
+    let (w, h) = (view.width as f64, view.height as f64);
+    // Near plane.
+    let mut poly = [DVec2::ZERO; 12];
+    let mut len = 0;
+    for k in 0..3 {
+        let (a, b) = (cam[k], cam[(k + 1) % 3]);
+        let (ia, ib) = (a.z >= view.near, b.z >= view.near);
+        if ia {
+            poly[len] = view.project(a);
+            len += 1;
+        }
+        if ia != ib {
+            let u = (view.near - a.z) / (b.z - a.z);
+            poly[len] = view.project(a + (b - a) * u);
+            len += 1;
+        }
+    }
+    // Image borders: x >= 0, x <= w, y >= 0, y <= h.
+    for (axis, bound, keep_above) in [(0, 0.0, true), (0, w, false), (1, 0.0, true), (1, h, false)] {
+        if len == 0 {
+            return 0.0;
+        }
+        let inside = |p: DVec2| {
+            let c = if axis == 0 { p.x } else { p.y };
+            if keep_above { c >= bound } else { c <= bound }
+        };
+        let mut out = [DVec2::ZERO; 12];
+        let mut olen = 0;
+        for k in 0..len {
+            let (a, b) = (poly[k], poly[(k + 1) % len]);
+            let (ia, ib) = (inside(a), inside(b));
+            if ia {
+                out[olen] = a;
+                olen += 1;
+            }
+            if ia != ib && olen < out.len() {
+                let (ca, cb) = if axis == 0 { (a.x, b.x) } else { (a.y, b.y) };
+                let u = (bound - ca) / (cb - ca);
+                out[olen] = a + (b - a) * u;
+                olen += 1;
+            }
+        }
+        poly = out;
+        len = olen;
+    }
+    let mut area = 0.0;
+    for k in 0..len {
+        let (a, b) = (poly[k], poly[(k + 1) % len]);
+        area += a.x * b.y - b.x * a.y;
+    }
+    0.5 * area.abs()
+}
+
+/// Whether the segment from `eye` to `p` passes no height-map cell that
+/// stands above it (cells walked exactly, the segment's lowest point in
+/// each cell compared with the cell's height).
+fn unblocked(map: &HeightMap, eye: DVec3, p: DVec3) -> bool {
+    let g = map.cell_size();
+    let o = map.origin();
+    let (ax, ay) = ((eye.x - o.x) / g, (eye.y - o.y) / g);
+    let (bx, by) = ((p.x - o.x) / g, (p.y - o.y) / g);
+    let (dx, dy) = (bx - ax, by - ay);
+    let (mut i, mut j) = (ax.floor() as i64, ay.floor() as i64);
+    let (si, sj) = (if dx > 0.0 { 1 } else { -1 }, if dy > 0.0 { 1 } else { -1 });
+    let (tdx, tdy) = (
+        if dx != 0.0 { 1.0 / dx.abs() } else { f64::INFINITY },
+        if dy != 0.0 { 1.0 / dy.abs() } else { f64::INFINITY },
+    );
+    let mut tmx = if dx > 0.0 {
+        (i as f64 + 1.0 - ax) / dx
+    } else if dx < 0.0 {
+        (i as f64 - ax) / dx
+    } else {
+        f64::INFINITY
+    };
+    let mut tmy = if dy > 0.0 {
+        (j as f64 + 1.0 - ay) / dy
+    } else if dy < 0.0 {
+        (j as f64 - ay) / dy
+    } else {
+        f64::INFINITY
+    };
+    let z = |t: f64| eye.z + (p.z - eye.z) * t;
+    let mut t0 = 0.0;
+    let (nx, ny) = (map.nx() as i64, map.ny() as i64);
+    for _ in 0..(2 * (nx + ny) + 4) {
+        let t1 = tmx.min(tmy).min(1.0);
+        if (0..nx).contains(&i) && (0..ny).contains(&j) && map.height(i as usize, j as usize) > z(t0).min(z(t1)) {
+            return false;
+        }
+        if t1 >= 1.0 {
+            return true;
+        }
+        if tmx < tmy {
+            i += si;
+            t0 = tmx;
+            tmx += tdx;
+        } else {
+            j += sj;
+            t0 = tmy;
+            tmy += tdy;
+        }
+    }
+    true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::coverage::{CoverageEngine, CoverageOptions};
+    use crate::objective::{Bonuses, CoverageLedger};
+    use crate::plan::ViewCache;
+    use crate::world::{
+        ActorShape, ActorSpec, BoxFaces, Camera, Drone, DronePose, Lattice as LatticeSpec, MotionLimits, MotionModel,
+        Pose2, StartHeading, TimeGrid, TrajectoryExtend,
+    };
+
+    /// A 20 x 10 m flat world, one box actor at (12, 5), one drone at
+    /// (4.5, 5.5, 5) looking along +x; with `wall`, a 6 m wall across x = 8.
+    fn world(wall: bool) -> World {
+        let mut h = vec![0.0; 200];
+        if wall {
+            for j in 0..10 {
+                h[8 * 10 + j] = 6.0;
+            }
+        }
+        let map = HeightMap::new(20, 10, 1.0, DVec2::ZERO, h).unwrap();
+        World::builder(map, TimeGrid { horizon: 2, step: 1.0 })
+            .lattice(LatticeSpec {
+                headings: 8,
+                heading_zero_yaw: 0.0,
+                start_heading: StartHeading::Nearest,
+                motion: MotionModel::OneCell,
+            })
+            .actor(ActorSpec {
+                name: None,
+                shape: ActorShape::Box { length: 0.6, width: 0.8, height: 1.8, faces: BoxFaces::Sides },
+                trajectory: vec![Pose2::new(12.0, 5.0, 0.4), Pose2::new(12.5, 5.2, 0.6)],
+                extend: TrajectoryExtend::Exact,
+                safety_radius: 0.0,
+            })
+            .drone(Drone {
+                name: String::new(),
+                start: DronePose::new(4.5, 5.5, 5.0, 0.0),
+                camera: Camera::new(800.0, 640, 480, 1.2),
+                limits: MotionLimits { max_speed: 1.5, max_yaw_rate: 1.6 },
+                safety_radius: 0.0,
+            })
+            .build()
+            .unwrap()
+    }
+
+    /// (estimated, rendered) marginal gain of the start view, against an
+    /// empty ledger and against one that holds the view once already.
+    fn gains(w: &World) -> [(f64, f64); 2] {
+        let engine = CoverageEngine::new(w, CoverageOptions::default()).unwrap();
+        let cache = ViewCache::new(w, &engine);
+        let lattice = Lattice::new(w, 0);
+        let s = lattice.start();
+        let est = Estimates::new(w, 0);
+        let headings = w.lattice().headings as usize;
+        let mut wanted = vec![false; headings];
+        wanted[s.k as usize] = true;
+        let mut ledger = CoverageLedger::new(2, w.face_count());
+        let mut out = [(0.0, 0.0); 2];
+        for o in &mut out {
+            let ctx = Context { world: w, cache: &cache, ledger: &ledger, occupancy: None, bonuses: Bonuses::NONE };
+            let mut e = vec![0.0; headings];
+            est.gains(ctx.ledger, 0, s.i as usize * w.map().ny() + s.j as usize, &wanted, &mut e);
+            *o = (e[s.k as usize], ledger.gain(0, &cache.get(0, s).unwrap()));
+            ledger.add(0, &cache.get(0, s).unwrap());
+        }
+        out
+    }
+
+    #[test]
+    fn the_estimate_is_the_render_of_an_unoccluded_view() {
+        for (e, r) in gains(&world(false)) {
+            assert!(r > 0.0, "the drone sees the actor");
+            assert!((e - r).abs() <= 0.02 * r, "estimated {e}, rendered {r}");
+        }
+    }
+
+    #[test]
+    fn the_height_map_hides_the_actor_from_the_estimate_too() {
+        for (e, r) in gains(&world(true)) {
+            assert_eq!((e, r), (0.0, 0.0));
+        }
+    }
+
+    #[test]
+    fn clipping_keeps_the_part_in_the_image() {
+        let v = View::new(&Camera::new(100.0, 200, 100, 0.0), &DronePose::new(0.0, 0.0, 10.0, 0.0), 1.0, 0.05, 1e3);
+        // A ground triangle under the camera, half of it right of the image.
+        let tri = [DVec3::new(0.0, 0.0, 0.0), DVec3::new(0.0, -20.0, 0.0), DVec3::new(5.0, 0.0, 0.0)];
+        let cam = tri.map(|p| v.to_camera(p));
+        let inside = clipped_pixels(&v, &cam);
+        let full = 0.5 * (v.project(cam[1]) - v.project(cam[0])).perp_dot(v.project(cam[2]) - v.project(cam[0])).abs();
+        assert!(inside > 0.0 && inside < full, "{inside} of {full}");
+        // Wholly inside: the triangle's own area.
+        let small =
+            [DVec3::new(0.0, 0.0, 0.0), DVec3::new(0.0, -1.0, 0.0), DVec3::new(1.0, 0.0, 0.0)].map(|p| v.to_camera(p));
+        let a =
+            0.5 * (v.project(small[1]) - v.project(small[0])).perp_dot(v.project(small[2]) - v.project(small[0])).abs();
+        assert!((clipped_pixels(&v, &small) - a).abs() < 1e-9);
+    }
 }
