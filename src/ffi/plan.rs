@@ -406,6 +406,30 @@ pub unsafe extern "C" fn vp4d_plan_to_json(
     })
 }
 
+/// Scores `trs` on `w` into the caller's rewards buffer (when given) and
+/// summary: the shared end of both evaluation calls.
+///
+/// # Safety
+///
+/// `summary` passed `versioned_out_arg` in this call (header rules "out"
+/// and "struct_size").
+unsafe fn score(
+    w: &crate::world::World,
+    trs: &[Trajectory],
+    rewards: Option<&mut [std::mem::MaybeUninit<f64>]>,
+    summary: *mut vp4d_plan_summary_t,
+) -> FfiResult {
+    let engine = CoverageEngine::new(w, Default::default())?;
+    let e = crate::plan::evaluate(w, &engine, trs)?;
+    if let Some(dst) = rewards {
+        for (d, &r) in dst.iter_mut().zip(&e.view_reward_per_step) {
+            d.write(r);
+        }
+    }
+    // SAFETY: the caller's promise for `summary` is put_summary's contract.
+    unsafe { put_summary(summary, &summary_of(&e, trs.len(), 0.0, None)) }
+}
+
 /// Scores given trajectories: `poses` holds `drones * steps` poses,
 /// drone-major (`poses[d * steps + t]`, every world drone, every step),
 /// filmed with the world's cameras; read during the call only. Fills
@@ -452,15 +476,8 @@ pub unsafe extern "C" fn vp4d_evaluate(
                 pitch: None,
             })
             .collect();
-        let engine = CoverageEngine::new(w, Default::default())?;
-        let e = crate::plan::evaluate(w, &engine, &trs)?;
-        if let Some(dst) = rewards {
-            for (d, &r) in dst.iter_mut().zip(&e.view_reward_per_step) {
-                d.write(r);
-            }
-        }
-        // SAFETY: as checked above (header rules "out" and "struct_size").
-        unsafe { put_summary(summary, &summary_of(&e, drones, 0.0, None)) }
+        // SAFETY: `summary` was checked above (header rules "out" and "struct_size").
+        unsafe { score(w, &trs, rewards, summary) }
     })
 }
 
@@ -624,14 +641,7 @@ pub unsafe extern "C" fn vp4d_evaluate_trajectories(
                 pitch,
             });
         }
-        let engine = CoverageEngine::new(w, Default::default())?;
-        let e = crate::plan::evaluate(w, &engine, &trs)?;
-        if let Some(dst) = rewards {
-            for (d, &r) in dst.iter_mut().zip(&e.view_reward_per_step) {
-                d.write(r);
-            }
-        }
-        // SAFETY: as checked above (header rules "out" and "struct_size").
-        unsafe { put_summary(summary, &summary_of(&e, trs.len(), 0.0, None)) }
+        // SAFETY: `summary` was checked above (header rules "out" and "struct_size").
+        unsafe { score(w, &trs, rewards, summary) }
     })
 }
