@@ -53,6 +53,20 @@ fn the_default_view_search_keeps_most_of_value_iterations_reward_with_few_views(
 }
 
 #[test]
+fn the_plan_does_not_depend_on_the_thread_count() {
+    // Speculative rendering uses the pool's threads; what the search decides
+    // must not change with them.
+    let s = load("merge/seq.yaml");
+    let on = |threads| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| plan(&s, PlannerKind::ViewSearch, SearchParams::default(), Some(0.05)).states)
+    };
+    let one = on(1);
+    assert_eq!(one, on(4));
+    assert_eq!(one, on(2));
+}
+
+#[test]
 fn the_thesis_search_is_greedy_whatever_the_discount() {
     // Rewards are non-negative, so the best child of the state just popped
     // tops the heap: the discount never changes what is popped.
