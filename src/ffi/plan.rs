@@ -5,6 +5,7 @@ use std::ffi::{c_char, c_void};
 use super::status::*;
 use super::world::{vp4d_pose, vp4d_world, world_ref};
 use crate::coverage::CoverageEngine;
+use crate::plan::evaluate::{Flown, Intrinsics};
 use crate::plan::{Plan, PlannerKind, Trajectory};
 use crate::world::DronePose;
 
@@ -406,6 +407,25 @@ pub unsafe extern "C" fn vp4d_plan_to_json(
     })
 }
 
+/// The optional per-step rewards buffer of the evaluation calls: NULL when
+/// the caller wants none, else `steps` doubles must fit in `cap`.
+///
+/// # Safety
+///
+/// `rewards` is NULL or has `cap` writable doubles, apart from the other
+/// arguments (header rule "out").
+unsafe fn rewards_out<'a>(
+    rewards: *mut f64,
+    cap: usize,
+    steps: usize,
+) -> Result<Option<&'a mut [std::mem::MaybeUninit<f64>]>, Failure> {
+    if rewards.is_null() {
+        return Ok(None);
+    }
+    // SAFETY: the caller's promise for `rewards` is out_buf_arg's contract.
+    Ok(Some(unsafe { out_buf_arg(rewards, cap, steps, "rewards", "values") }?))
+}
+
 /// Scores `trs` on `w` into the caller's rewards buffer (when given) and
 /// summary: the shared end of both evaluation calls.
 ///
@@ -460,13 +480,9 @@ pub unsafe extern "C" fn vp4d_evaluate(
         // SAFETY: `poses` is NULL or points to `count` poses the host does
         // not change during the call (header rule "in").
         let all = unsafe { slice_arg(poses, count, "poses") }?;
-        let rewards = if rewards.is_null() {
-            None
-        } else {
-            // SAFETY: a non-NULL `rewards` has `rewards_cap` writable
-            // doubles, apart from the other arguments (header rule "out").
-            Some(unsafe { out_buf_arg(rewards, rewards_cap, steps, "rewards", "values") }?)
-        };
+        // SAFETY: `rewards` is NULL or has `rewards_cap` writable doubles,
+        // apart from the other arguments (header rule "out").
+        let rewards = unsafe { rewards_out(rewards, rewards_cap, steps) }?;
         let trs: Vec<Trajectory> = (0..drones)
             .map(|d| Trajectory {
                 drone: d,
@@ -585,13 +601,9 @@ pub unsafe extern "C" fn vp4d_evaluate_trajectories(
         // host does not change during the call (header rule "in").
         let descs = unsafe { slice_arg(trajectories, count, "trajectories") }?;
         let steps = w.time().horizon;
-        let rewards = if rewards.is_null() {
-            None
-        } else {
-            // SAFETY: a non-NULL `rewards` has `rewards_cap` writable
-            // doubles, apart from the other arguments (header rule "out").
-            Some(unsafe { out_buf_arg(rewards, rewards_cap, steps, "rewards", "values") }?)
-        };
+        // SAFETY: `rewards` is NULL or has `rewards_cap` writable doubles,
+        // apart from the other arguments (header rule "out").
+        let rewards = unsafe { rewards_out(rewards, rewards_cap, steps) }?;
         let formation = crate::setup::plan_settings_with(&handle.scenario, PlannerKind::Formation).formation.camera;
         let mut trs = Vec::with_capacity(descs.len());
         for (k, d) in descs.iter().enumerate() {
@@ -612,9 +624,8 @@ pub unsafe extern "C" fn vp4d_evaluate_trajectories(
                 // SAFETY: as above.
                 Some(unsafe { slice_arg(d.pitch, d.poses_len, &field("pitch")) }?.to_vec())
             };
-            let drone = w.drones().get(d.drone as usize);
-            let mount = drone.map(|x| x.camera).unwrap_or(formation);
-            if drone.is_none() && !w.drones().is_empty() && d.has_camera == 0 {
+            // An index past the world's drones has no camera to fall back on.
+            if d.drone as usize >= w.drones().len() && !w.drones().is_empty() && d.has_camera == 0 {
                 return Err(out_of_range(format!(
                     "{} = {}: the world has {} drones (give the trajectory a camera)",
                     field("drone"),
@@ -622,24 +633,21 @@ pub unsafe extern "C" fn vp4d_evaluate_trajectories(
                     w.drones().len()
                 )));
             }
-            let camera = if d.has_camera != 0 {
-                let mut c = crate::world::Camera::new(d.focal, d.width, d.height, mount.tilt);
-                if d.principal_x >= 0.0 || d.principal_y >= 0.0 {
-                    c.principal_point = glam::DVec2::new(d.principal_x, d.principal_y);
-                }
-                c
-            } else {
-                mount
-            };
-            let safety_radius =
-                if d.safety_radius < 0.0 { drone.map_or(0.0, |x| x.safety_radius) } else { d.safety_radius };
-            trs.push(Trajectory {
+            let flown = Flown {
                 drone: d.drone as usize,
-                camera,
-                safety_radius,
+                intrinsics: (d.has_camera != 0).then(|| Intrinsics {
+                    focal_px: d.focal,
+                    width: d.width,
+                    height: d.height,
+                    principal_point: (d.principal_x >= 0.0 || d.principal_y >= 0.0)
+                        .then(|| glam::DVec2::new(d.principal_x, d.principal_y)),
+                }),
+                // Negative: the default; NaN goes on to validation.
+                safety_radius: (d.safety_radius.is_nan() || d.safety_radius >= 0.0).then_some(d.safety_radius),
                 poses: poses.iter().map(|p| DronePose::new(p.x, p.y, p.z, p.yaw)).collect(),
                 pitch,
-            });
+            };
+            trs.push(Trajectory::flown(w, k, flown, Some(formation))?);
         }
         // SAFETY: `summary` was checked above (header rules "out" and "struct_size").
         unsafe { score(w, &trs, rewards, summary) }

@@ -6,6 +6,8 @@ use super::conflict::{Fleet, Grid, position};
 use crate::coverage::{CoverageEngine, Query};
 use crate::error::{Error, Result};
 use crate::objective::CoverageLedger;
+use glam::DVec2;
+
 use crate::world::{Camera, DronePose, World};
 
 /// One drone's trajectory: a pose per step, and the camera it films with.
@@ -79,6 +81,79 @@ impl Trajectory {
             ));
         }
         self.camera.validate().map_err(|e| e.at(&format!("trajectories[{k}].camera")))
+    }
+}
+
+/// A camera's intrinsics as a host states them; the tilt comes from the
+/// drone's mount or from the poses' pitch.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Intrinsics {
+    /// Focal length, pixels.
+    pub focal_px: f64,
+    /// Image width, pixels.
+    pub width: u32,
+    /// Image height, pixels.
+    pub height: u32,
+    /// Principal point from the top-left corner, pixels; `None`: the centre.
+    pub principal_point: Option<DVec2>,
+}
+
+/// A trajectory as a host (a plan file, a C caller) gives it: what it says
+/// of its camera and radius, the rest taken from the world on
+/// [`Trajectory::flown`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Flown {
+    /// The world drone that flew it (its camera and radius are the defaults).
+    pub drone: usize,
+    /// Its own intrinsics, if it states them.
+    pub intrinsics: Option<Intrinsics>,
+    /// Its own safety radius, metres, if it states one.
+    pub safety_radius: Option<f64>,
+    /// One pose per step.
+    pub poses: Vec<DronePose>,
+    /// One gimbal pitch per pose, if it states them.
+    pub pitch: Option<Vec<f64>>,
+}
+
+impl Trajectory {
+    /// The trajectory `f` (number `k`, for error paths) on `world`: its
+    /// intrinsics, else the world drone's camera, else `default_camera`
+    /// (e.g. a formation file's); the mount's tilt unless every pose has a
+    /// pitch; its radius, else the world drone's (0 without one). Validated
+    /// against the world's horizon.
+    pub fn flown(world: &World, k: usize, f: Flown, default_camera: Option<Camera>) -> Result<Trajectory> {
+        let drone = world.drones().get(f.drone);
+        let mount = drone.map(|d| d.camera).or(default_camera);
+        let camera = match (f.intrinsics, mount) {
+            // Without a mount, every pose's pitch sets the tilt.
+            (Some(c), m) if m.is_some() || f.pitch.is_some() => {
+                let mut cam = Camera::new(c.focal_px, c.width, c.height, m.map_or(0.0, |m| m.tilt));
+                if let Some(p) = c.principal_point {
+                    cam.principal_point = p;
+                }
+                cam
+            }
+            (None, Some(m)) => m,
+            _ => {
+                return Err(Error::invalid(
+                    format!("trajectories[{k}].drone"),
+                    f.drone,
+                    format!(
+                        "the world has {} drones: give the trajectory a camera (focal, width, height) and a pitch per pose",
+                        world.drones().len()
+                    ),
+                ));
+            }
+        };
+        let tr = Trajectory {
+            drone: f.drone,
+            camera,
+            safety_radius: f.safety_radius.unwrap_or(drone.map_or(0.0, |d| d.safety_radius)),
+            poses: f.poses,
+            pitch: f.pitch,
+        };
+        tr.validate(k, world.time().horizon)?;
+        Ok(tr)
     }
 }
 

@@ -5,6 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::evaluate::{Flown, Intrinsics};
 use super::{Plan, Trajectory};
 use crate::error::{Error, Result};
 use crate::world::{Camera, DronePose, World};
@@ -115,33 +116,6 @@ pub fn trajectories_from_json(
 ) -> Result<Vec<Trajectory>> {
     let mut out = Vec::with_capacity(list.len());
     for (k, tr) in list.iter().enumerate() {
-        let drone = world.drones().get(tr.drone);
-        let mount = drone.map(|d| d.camera).or(default_camera);
-        let pitched = tr.poses.iter().any(|p| p.pitch.is_some());
-        let camera = match (tr.camera, mount) {
-            (Some(c), _) if !(c.focal.is_finite() && c.focal > 0.0) => {
-                return Err(Error::invalid(format!("trajectories[{k}].camera.focal"), c.focal, "must be > 0 pixels"));
-            }
-            (Some(c), m) if m.is_some() || pitched => {
-                // Without a mount, every pose's pitch sets the tilt.
-                let mut cam = Camera::new(c.focal, c.width, c.height, m.map_or(0.0, |m| m.tilt));
-                if let Some([x, y]) = c.principal_point {
-                    cam.principal_point = glam::DVec2::new(x, y);
-                }
-                cam
-            }
-            (None, Some(m)) => m,
-            _ => {
-                return Err(Error::invalid(
-                    format!("trajectories[{k}].drone"),
-                    tr.drone,
-                    format!(
-                        "the world has {} drones: give the trajectory a `camera` {{focal, width, height}} and poses with `pitch`",
-                        world.drones().len()
-                    ),
-                ));
-            }
-        };
         let mut poses: Vec<&PoseJson> = tr.poses.iter().collect();
         poses.sort_by_key(|p| p.t);
         if poses.iter().enumerate().any(|(i, p)| p.t != i) {
@@ -159,16 +133,19 @@ pub fn trajectories_from_json(
                 "give every pose a pitch or none",
             ));
         }
-        out.push(Trajectory {
+        let flown = Flown {
             drone: tr.drone,
-            camera,
-            safety_radius: tr.safety_radius.unwrap_or(drone.map_or(0.0, |d| d.safety_radius)),
+            intrinsics: tr.camera.map(|c| Intrinsics {
+                focal_px: c.focal,
+                width: c.width,
+                height: c.height,
+                principal_point: c.principal_point.map(|[x, y]| glam::DVec2::new(x, y)),
+            }),
+            safety_radius: tr.safety_radius,
             poses: poses.iter().map(|p| DronePose::new(p.x, p.y, p.z, p.yaw)).collect(),
             pitch: (given > 0).then(|| poses.iter().map(|p| p.pitch.unwrap_or_default()).collect()),
-        });
-    }
-    for (k, tr) in out.iter().enumerate() {
-        tr.validate(k, world.time().horizon)?;
+        };
+        out.push(Trajectory::flown(world, k, flown, default_camera)?);
     }
     Ok(out)
 }
