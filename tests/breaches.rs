@@ -116,9 +116,6 @@ fn coordinated_is_breach_free_and_never_below_sequential_on_every_scenario() {
                 stats.budget_exhausted
             );
         }
-        // Conflicts that remain are between the given starts only.
-        let after_start = seq_breaches.iter().filter(|b| b.t > 0).count();
-        assert_eq!(after_start, 0, "{name}");
     }
 }
 

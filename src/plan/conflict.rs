@@ -114,7 +114,10 @@ pub fn places_during_move(grid: &Grid, a0: Place, a1: Place, b0: Place, b1: Plac
             && grid.stacked(a0.p.z - b0.p.z, clearance))
 }
 
-/// [`into_step`] on places.
+/// Whether a drone moving `a0 -> a1` meets one moving `b0 -> b1` in the same
+/// step: a breach at the end, or on the way when the start was clear (a
+/// breach at the start is the previous step's, or the given starts'). What
+/// a planner checks before taking a move.
 pub fn places_into_step(grid: &Grid, a0: Place, a1: Place, b0: Place, b1: Place, clearance: f64) -> bool {
     places_at_step(grid, a1, b1, clearance)
         || (!places_at_step(grid, a0, b0, clearance) && places_during_move(grid, a0, a1, b0, b1, clearance))
@@ -143,15 +146,6 @@ pub fn closest_approach(a0: DVec3, a1: DVec3, b0: DVec3, b1: DVec3) -> (f64, f64
 pub fn during_move(grid: &Grid, a0: DVec3, a1: DVec3, b0: DVec3, b1: DVec3, clearance: f64) -> bool {
     let on = |p| Place::on(grid, p);
     places_during_move(grid, on(a0), on(a1), on(b0), on(b1), clearance)
-}
-
-/// Whether a drone moving `a0 -> a1` meets one moving `b0 -> b1` in the same
-/// step: a breach at the end, or on the way when the start was clear (a
-/// breach at the start is the previous step's, or the given starts').
-/// What a planner checks before taking a move.
-pub fn into_step(grid: &Grid, a0: DVec3, a1: DVec3, b0: DVec3, b1: DVec3, clearance: f64) -> bool {
-    let on = |p| Place::on(grid, p);
-    places_into_step(grid, on(a0), on(a1), on(b0), on(b1), clearance)
 }
 
 /// Where a breach happens.

@@ -8,7 +8,7 @@ use parry3d::query::PointQuery;
 use parry3d::shape::Cuboid;
 
 use super::conflict::{self, Grid, Place};
-use super::lattice::State;
+use super::lattice::{State, state_position};
 use crate::world::World;
 
 /// A lattice cell `(i, j)`.
@@ -73,11 +73,10 @@ impl Occupancy {
 
     /// Adds planned drone `e`'s lattice path.
     pub fn add(&mut self, world: &World, e: usize, states: &[State]) {
-        let lattice = super::lattice::Lattice::new(world, e);
         self.grid.get_or_insert_with(|| Grid::of(world.map()));
         let places: Vec<Place> = states
             .iter()
-            .map(|&s| Place { p: conflict::position(&lattice.pose(s)), cell: Some((s.i as usize, s.j as usize)) })
+            .map(|&s| Place { p: state_position(world, e, s), cell: Some((s.i as usize, s.j as usize)) })
             .collect();
         let moves = places.windows(2).map(|w| w[0].p.distance(w[1].p)).collect();
         self.planned.push(Planned { places, moves, radius: world.drones()[e].safety_radius });

@@ -27,7 +27,7 @@ use std::time::{Duration, Instant};
 use super::cache::ViewCache;
 use super::conflict::{Breach, BreachKind, Fleet, Grid};
 use super::constraints::Occupancy;
-use super::lattice::State;
+use super::lattice::{State, state_position};
 use super::single::{Context, LowLevel};
 use crate::error::{Error, ErrorKind, Result};
 use crate::objective::{Bonuses, CoverageLedger};
@@ -78,22 +78,7 @@ impl CoordinatedParams {
 
 /// The lattice positions of a joint plan and the drones' radii.
 fn positions(world: &World, paths: &[Vec<State>]) -> (Vec<Vec<glam::DVec3>>, Vec<f64>) {
-    // What `Lattice::pose` gives, without building each drone's lattice:
-    // this runs for every node (and, in tests, for every enumerated plan).
-    let m = world.map();
-    let pos = paths
-        .iter()
-        .enumerate()
-        .map(|(d, p)| {
-            let z = world.drones()[d].start.z;
-            p.iter()
-                .map(|s| {
-                    let c = m.cell_center(s.i as usize, s.j as usize);
-                    glam::DVec3::new(c.x, c.y, z)
-                })
-                .collect()
-        })
-        .collect();
+    let pos = paths.iter().enumerate().map(|(d, p)| p.iter().map(|&s| state_position(world, d, s)).collect()).collect();
     (pos, world.drones().iter().map(|d| d.safety_radius).collect())
 }
 

@@ -49,6 +49,14 @@ impl From<Action> for crate::objective::Move {
     }
 }
 
+/// Where drone `drone` is in state `s`: the cell centre at the drone's
+/// altitude ([`Lattice::pose`] without the heading), without building the
+/// drone's lattice (conflict checks ask it for every state of every plan).
+pub fn state_position(world: &World, drone: usize, s: State) -> glam::DVec3 {
+    let c = world.map().cell_center(s.i as usize, s.j as usize);
+    glam::DVec3::new(c.x, c.y, world.drones()[drone].start.z)
+}
+
 /// Rounding slack when comparing reach with cell distances, so that a limit
 /// of exactly one cell per step allows one cell.
 const REACH_SLACK: f64 = 1e-9;
@@ -135,10 +143,15 @@ impl<'w> Lattice<'w> {
         Some(State { i: i as u16, j: j as u16, k: k as u16, t: s.t + 1 })
     }
 
+    /// The position of a state: cell centre at the drone's altitude.
+    pub fn position(&self, s: State) -> glam::DVec3 {
+        state_position(self.world, self.drone, s)
+    }
+
     /// The world pose of a state: cell centre, lattice yaw, the drone's altitude.
     pub fn pose(&self, s: State) -> DronePose {
-        let c = self.world.map().cell_center(s.i as usize, s.j as usize);
-        DronePose::new(c.x, c.y, self.world.drones()[self.drone].start.z, self.world.lattice().yaw_of(s.k as u32))
+        let p = self.position(s);
+        DronePose::new(p.x, p.y, p.z, self.world.lattice().yaw_of(s.k as u32))
     }
 
     /// Every state reachable from the start, layer by layer (`[t]` holds the

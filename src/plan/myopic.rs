@@ -18,7 +18,7 @@
 
 use super::constraints::FreeSpace;
 use super::lattice::{Lattice, State};
-use super::single::{Context, SinglePlan, allowed_step, ordered_actions};
+use super::single::{Context, SinglePlan, allowed_step, forward_layers, ordered_actions, state_slot};
 use crate::error::{Error, Result};
 
 /// Plans drone `d` one step at a time; ties go to the first action in the
@@ -32,32 +32,12 @@ pub fn plan(ctx: &Context, d: usize) -> Result<SinglePlan> {
     let m = world.map();
     let headings = world.lattice().headings as usize;
     let cells = m.nx() * m.ny() * headings;
-    let slot = |s: &State| (s.i as usize * m.ny() + s.j as usize) * headings + s.k as usize;
+    let slot = |s: &State| state_slot(world, s);
     let step = |s: State, a| allowed_step(ctx, &lattice, &free, s, a);
 
     // Forward: the reachable layers.
-    let start = lattice.start();
-    let mut layers: Vec<Vec<State>> = vec![vec![start]];
-    let mut seen = vec![u32::MAX; cells];
-    for t in 1..horizon {
-        let mut layer = Vec::new();
-        for &s in &layers[t - 1] {
-            for &a in &actions {
-                let Some(n) = step(s, a) else { continue };
-                if seen[slot(&n)] != t as u32 {
-                    seen[slot(&n)] = t as u32;
-                    layer.push(n);
-                }
-            }
-        }
-        if layer.is_empty() {
-            return Err(Error::infeasible(
-                format!("drones[{d}]"),
-                format!("no feasible state at step {t}: the drone is boxed in by obstacles, actors or other drones"),
-            ));
-        }
-        layers.push(layer);
-    }
+    let (layers, _) = forward_layers(ctx, d, &lattice, &free, &actions)?;
+    let start = layers[0][0];
 
     // Backward: which reachable states still reach the horizon.
     let mut viable: Vec<Vec<bool>> = vec![Vec::new(); horizon];

@@ -4,7 +4,6 @@
 //! marginal reward given the drones fixed before it.
 
 use super::cache::ViewCache;
-use super::conflict::position;
 use super::constraints::{FreeSpace, Occupancy};
 use super::lattice::{Action, Lattice, State};
 use crate::error::{Error, Result};
@@ -52,7 +51,7 @@ pub(crate) fn allowed_step(ctx: &Context, lattice: &Lattice, free: &FreeSpace, s
         return None;
     }
     if let Some(o) = ctx.occupancy
-        && o.conflicts(s, n, &|x| position(&lattice.pose(x)))
+        && o.conflicts(s, n, &|x| lattice.position(x))
     {
         return None;
     }
@@ -82,33 +81,40 @@ impl LowLevel {
     }
 }
 
-/// Plans drone `d` by one backward pass of value iteration.
-pub fn plan(ctx: &Context, d: usize) -> Result<SinglePlan> {
-    let world = ctx.world;
-    let lattice = Lattice::new(world, d);
-    let free = FreeSpace::new(world, d);
-    let actions = ordered_actions(&lattice);
-    let horizon = world.time().horizon;
-    let m = world.map();
+/// The dense slot of a state's (cell, heading) in per-layer arrays.
+pub(crate) fn state_slot(world: &World, s: &State) -> usize {
     let headings = world.lattice().headings as usize;
-    let slot = |s: &State| (s.i as usize * m.ny() + s.j as usize) * headings + s.k as usize;
-    let step = |s: State, a: Action| allowed_step(ctx, &lattice, &free, s, a);
+    (s.i as usize * world.map().ny() + s.j as usize) * headings + s.k as usize
+}
 
-    // Forward: the reachable layers, with a dense index per layer.
+/// The states drone `d` can reach, layer by layer from its start (what the
+/// single-drone planners share), and per layer a dense index from
+/// [`state_slot`] to the state's place in its layer (`u32::MAX`: unreachable).
+/// A step with no reachable state is `Infeasible`.
+#[allow(clippy::type_complexity)]
+pub(crate) fn forward_layers(
+    ctx: &Context,
+    d: usize,
+    lattice: &Lattice,
+    free: &FreeSpace,
+    actions: &[Action],
+) -> Result<(Vec<Vec<State>>, Vec<Vec<u32>>)> {
+    let world = ctx.world;
+    let horizon = world.time().horizon;
+    let cells = world.map().nx() * world.map().ny() * world.lattice().headings as usize;
     let start = lattice.start();
     let mut layers: Vec<Vec<State>> = vec![vec![start]];
     let mut index: Vec<Vec<u32>> = Vec::with_capacity(horizon);
-    let cells = m.nx() * m.ny() * headings;
     let mut first = vec![u32::MAX; cells];
-    first[slot(&start)] = 0;
+    first[state_slot(world, &start)] = 0;
     index.push(first);
     for t in 1..horizon {
         let mut idx = vec![u32::MAX; cells];
         let mut layer = Vec::new();
         for &s in &layers[t - 1] {
-            for &a in &actions {
-                if let Some(n) = step(s, a) {
-                    let k = slot(&n);
+            for &a in actions {
+                if let Some(n) = allowed_step(ctx, lattice, free, s, a) {
+                    let k = state_slot(world, &n);
                     if idx[k] == u32::MAX {
                         idx[k] = layer.len() as u32;
                         layer.push(n);
@@ -125,6 +131,22 @@ pub fn plan(ctx: &Context, d: usize) -> Result<SinglePlan> {
         layers.push(layer);
         index.push(idx);
     }
+    Ok((layers, index))
+}
+
+/// Plans drone `d` by one backward pass of value iteration.
+pub fn plan(ctx: &Context, d: usize) -> Result<SinglePlan> {
+    let world = ctx.world;
+    let lattice = Lattice::new(world, d);
+    let free = FreeSpace::new(world, d);
+    let actions = ordered_actions(&lattice);
+    let horizon = world.time().horizon;
+    let slot = |s: &State| state_slot(world, s);
+    let step = |s: State, a: Action| allowed_step(ctx, &lattice, &free, s, a);
+
+    // Forward: the reachable layers, with a dense index per layer.
+    let (layers, index) = forward_layers(ctx, d, &lattice, &free, &actions)?;
+    let start = layers[0][0];
 
     // Views and marginal gains of every reachable state, rendered in batches.
     let mut gains: Vec<Vec<f64>> = Vec::with_capacity(horizon);
