@@ -140,6 +140,7 @@ fn crossing_world() -> World {
             trajectory: (0..horizon).map(|t| Pose2::new(5.5, 4.0 + 0.2 * t as f64, 0.0)).collect(),
             extend: TrajectoryExtend::Exact,
             safety_radius: 0.0,
+            placements: None,
         });
     for y in [3.5, 5.5] {
         b = b.drone(Drone {
@@ -194,6 +195,7 @@ fn evaluation_counts_a_pass_closer_than_the_radii_between_legal_end_points() {
             trajectory: vec![Pose2::new(6.5, 3.0, 0.0); 2],
             extend: TrajectoryExtend::Exact,
             safety_radius: 0.0,
+            placements: None,
         })
         .build()
         .unwrap();

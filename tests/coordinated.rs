@@ -37,6 +37,7 @@ fn world(horizon: usize, drones: usize) -> World {
             trajectory: (0..horizon).map(|t| Pose2::new(1.5 + 0.7 * t as f64, 2.5, 0.0)).collect(),
             extend: TrajectoryExtend::Exact,
             safety_radius: 0.0,
+            placements: None,
         });
     for d in 0..drones {
         b = b.drone(Drone {

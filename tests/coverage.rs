@@ -30,6 +30,7 @@ fn actor(x: f64, y: f64, yaw: f64, shape: ActorShape) -> ActorSpec {
         trajectory: vec![Pose2::new(x, y, yaw)],
         extend: TrajectoryExtend::Exact,
         safety_radius: 0.0,
+        placements: None,
     }
 }
 

@@ -107,6 +107,7 @@ fn tiny_with(horizon: usize, drones: &[(DronePose, f64)]) -> World {
             trajectory: (0..horizon).map(|t| Pose2::new(3.5, 0.6 + 0.9 * t as f64, 1.57)).collect(),
             extend: TrajectoryExtend::Exact,
             safety_radius: 0.0,
+            placements: None,
         });
     drones
         .iter()
@@ -262,6 +263,7 @@ fn myopic_planning_steers_clear_of_dead_ends() {
             trajectory: [(4.5, 4.5), (4.5, 4.5), (0.5, 0.5), (0.5, 0.5)].map(|(x, y)| Pose2::new(x, y, 0.0)).to_vec(),
             extend: TrajectoryExtend::Exact,
             safety_radius: 1.5,
+            placements: None,
         })
         .drone(Drone {
             name: String::new(),
@@ -591,6 +593,7 @@ fn safety_radii_keep_drones_off_walls_and_actors() {
             trajectory: w.actors()[0].trajectory().to_vec(),
             extend: TrajectoryExtend::Exact,
             safety_radius: 0.8,
+            placements: None,
         })
         .drone(drone)
         .build()

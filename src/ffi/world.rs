@@ -365,6 +365,7 @@ pub unsafe extern "C" fn vp4d_world_builder_add_actor(
             trajectory: poses.iter().map(|p| Pose2::new(p.x, p.y, p.yaw)).collect(),
             extend: TrajectoryExtend::Exact,
             safety_radius: d.safety_radius,
+            placements: None,
         };
         b.add_actor(spec);
         Ok(())

@@ -947,6 +947,7 @@ mod tests {
                 trajectory: vec![Pose2::new(12.0, 5.0, 0.4), Pose2::new(12.5, 5.2, 0.6)],
                 extend: TrajectoryExtend::Exact,
                 safety_radius: 0.0,
+                placements: None,
             })
             .drone(Drone {
                 name: String::new(),

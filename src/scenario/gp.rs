@@ -264,6 +264,7 @@ pub fn from_text(text: &str, format: Format, base_dir: &Path, name: String) -> R
             trajectory: a.actor.trajectory.iter().map(|&[x, y, theta]| Pose2::new(x, y, theta)).collect(),
             extend: TrajectoryExtend::Exact,
             safety_radius: 0.0,
+            placements: None,
         });
     }
     for (i, a) in w.agents.iter().enumerate() {

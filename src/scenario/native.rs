@@ -409,6 +409,7 @@ impl ScenarioFile {
                     ExtendFile::HoldLast => TrajectoryExtend::HoldLast,
                 },
                 safety_radius: a.safety_radius,
+                placements: None,
             });
         }
         for d in self.drones {

@@ -353,6 +353,7 @@ pub struct Actor {
     pub(crate) faces: Vec<Face>,
     pub(crate) trajectory: Vec<Pose2>,
     pub(crate) safety_radius: f64,
+    pub(crate) placements: Option<Vec<glam::DAffine3>>,
 }
 
 impl Actor {
@@ -386,10 +387,23 @@ impl Actor {
         self.safety_radius
     }
 
+    /// The full rigid placements, one per step, when the actor has them
+    /// (see `ActorSpec::placements`).
+    pub fn placements(&self) -> Option<&[glam::DAffine3]> {
+        self.placements.as_deref()
+    }
+
+    /// Maps a point of the local frame into the world at step `t`.
+    pub fn place(&self, t: usize, p: DVec3) -> DVec3 {
+        match &self.placements {
+            Some(m) => m[t].transform_point3(p),
+            None => self.trajectory[t].transform(p),
+        }
+    }
+
     /// Face `f`'s triangles in the world at step `t`.
     pub fn world_triangles(&self, f: usize, t: usize) -> impl Iterator<Item = [DVec3; 3]> + '_ {
-        let pose = self.pose(t);
-        self.faces[f].triangles.iter().map(move |tri| tri.map(|p| pose.transform(p)))
+        self.faces[f].triangles.iter().map(move |tri| tri.map(|p| self.place(t, p)))
     }
 }
 

@@ -16,6 +16,7 @@ mod actor;
 pub(crate) mod check;
 mod drone;
 mod heightmap;
+mod mesh;
 
 pub use actor::{
     Actor, ActorShape, BoxFaces, Face, MAX_CYLINDER_SIDES, MAX_MESH_TRIANGLES, Pose2, REFERENCE_BOX_TRIANGLES,
@@ -23,8 +24,11 @@ pub use actor::{
 };
 pub use drone::{Camera, Drone, DronePose, MAX_IMAGE_SIDE, MotionLimits};
 pub use heightmap::{HeightMap, MAX_MAP_SIDE, MIN_CELL_SIZE};
+pub use mesh::{MAX_SET_TRIANGLES, SetGeometry, SetMesh};
 
 use std::f64::consts::TAU;
+
+use glam::DVec3;
 
 use crate::error::{Error, Result};
 
@@ -142,6 +146,7 @@ pub struct World {
     render_scale: f64,
     actors: Vec<Actor>,
     drones: Vec<Drone>,
+    set: SetGeometry,
 }
 
 const _: () = {
@@ -195,6 +200,11 @@ impl World {
         &self.drones
     }
 
+    /// The static set meshes (occluders and obstacles beside the height map).
+    pub fn set(&self) -> &SetGeometry {
+        &self.set
+    }
+
     /// Total number of coverage faces over all actors.
     pub fn face_count(&self) -> usize {
         self.actors.iter().map(|a| a.faces().len()).sum()
@@ -226,7 +236,7 @@ impl World {
         let mut w = self.clone();
         for (d, (drone, start)) in w.drones.iter_mut().zip(starts).enumerate() {
             drone.start = *start;
-            validate_drone(&self.map, &self.actors, drone).map_err(|e| e.at(&format!("drones[{d}]")))?;
+            validate_drone(&self.map, &self.set, &self.actors, drone).map_err(|e| e.at(&format!("drones[{d}]")))?;
         }
         check_drone_separation(&w.drones)?;
         Ok(w)
@@ -246,6 +256,21 @@ pub struct ActorSpec {
     pub extend: TrajectoryExtend,
     /// Radius drones must keep clear of, metres.
     pub safety_radius: f64,
+    /// Full rigid placements of the shape's local frame in the world, one per
+    /// step (or fewer, completed like `trajectory`): rotation and translation
+    /// only. When given they place the triangles (a glTF node's animated
+    /// transform, tilted or lifted off the ground), and `trajectory` must be
+    /// the same length: it is what planning and conflicts use (the local
+    /// origin's ground position and heading, [`placement_pose`]).
+    pub placements: Option<Vec<glam::DAffine3>>,
+}
+
+/// The ground pose of a rigid placement: its origin's (x, y) and the heading
+/// of its local +x axis (0 when that axis points straight up or down).
+pub fn placement_pose(m: &glam::DAffine3) -> Pose2 {
+    let x = m.matrix3.x_axis;
+    let yaw = if x.x == 0.0 && x.y == 0.0 { 0.0 } else { x.y.atan2(x.x) };
+    Pose2::new(m.translation.x, m.translation.y, yaw)
 }
 
 /// How a trajectory shorter than the horizon is completed.
@@ -269,6 +294,7 @@ pub struct WorldBuilder {
     render_scale: f64,
     actors: Vec<ActorSpec>,
     drones: Vec<Drone>,
+    meshes: Vec<SetMesh>,
 }
 
 impl WorldBuilder {
@@ -283,6 +309,7 @@ impl WorldBuilder {
             render_scale: 1.0,
             actors: Vec::new(),
             drones: Vec::new(),
+            meshes: Vec::new(),
         }
     }
 
@@ -332,10 +359,21 @@ impl WorldBuilder {
         self.drones.push(drone);
     }
 
+    /// Adds a static set mesh (an occluder and obstacle).
+    pub fn mesh(mut self, mesh: SetMesh) -> Self {
+        self.meshes.push(mesh);
+        self
+    }
+
+    /// Adds a static set mesh in place.
+    pub fn add_mesh(&mut self, mesh: SetMesh) {
+        self.meshes.push(mesh);
+    }
+
     /// Validates every field and builds the world. Errors name the field path
     /// (`drones[2].camera.focal_px`) and the value.
     pub fn build(self) -> Result<World> {
-        let WorldBuilder { name, profile, map, time, lattice, render_scale, actors, drones } = self;
+        let WorldBuilder { name, profile, map, time, lattice, render_scale, actors, drones, meshes } = self;
         if time.horizon == 0 || time.horizon > MAX_HORIZON {
             return Err(Error::invalid(
                 "time.horizon",
@@ -351,6 +389,7 @@ impl WorldBuilder {
         if actors.is_empty() {
             return Err(Error::invalid("actors", "[]", "a world needs at least one actor"));
         }
+        let set = SetGeometry::new(meshes)?;
         let actors = actors
             .into_iter()
             .enumerate()
@@ -363,17 +402,25 @@ impl WorldBuilder {
                 if drone.name.is_empty() {
                     drone.name = format!("drone{d}");
                 }
-                validate_drone(&map, &actors, &drone).map_err(|e| e.at(&format!("drones[{d}]")))?;
+                validate_drone(&map, &set, &actors, &drone).map_err(|e| e.at(&format!("drones[{d}]")))?;
                 Ok(drone)
             })
             .collect::<Result<Vec<_>>>()?;
         check_drone_separation(&drones)?;
-        Ok(World { name, profile, map, time, lattice, render_scale, actors, drones })
+        Ok(World { name, profile, map, time, lattice, render_scale, actors, drones, set })
     }
 }
 
 fn build_actor(a: usize, spec: ActorSpec, map: &HeightMap, horizon: usize) -> Result<Actor> {
     spec.shape.validate().map_err(|e| e.at("shape"))?;
+    let mut placements = spec.placements;
+    if let Some(p) = &mut placements {
+        validate_placements(p, spec.trajectory.len())?;
+        if p.len() < horizon && spec.extend == TrajectoryExtend::HoldLast {
+            let last = *p.last().expect("validated: as long as the trajectory");
+            p.resize(horizon, last);
+        }
+    }
     let mut trajectory = spec.trajectory;
     if trajectory.is_empty() {
         return Err(Error::invalid("trajectory", "[]", format!("needs one pose per time step ({horizon})")));
@@ -419,7 +466,36 @@ fn build_actor(a: usize, spec: ActorSpec, map: &HeightMap, horizon: usize) -> Re
         shape: spec.shape,
         trajectory,
         safety_radius: spec.safety_radius,
+        placements,
     })
+}
+
+fn validate_placements(p: &[glam::DAffine3], trajectory: usize) -> Result<()> {
+    if p.len() != trajectory {
+        return Err(Error::invalid(
+            "placements",
+            format!("{} placements", p.len()),
+            format!("must match the trajectory ({trajectory} poses)"),
+        ));
+    }
+    for (k, m) in p.iter().enumerate() {
+        let cols = m.to_cols_array();
+        for (c, v) in cols.iter().enumerate() {
+            check::finite(&format!("placements[{k}][{c}]"), *v)?;
+        }
+        // Faces keep their local areas only under a rotation.
+        let r = m.matrix3;
+        let off =
+            (r.transpose() * r - glam::DMat3::IDENTITY).to_cols_array().iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        if off > 1e-6 || r.determinant() < 0.0 {
+            return Err(Error::invalid(
+                format!("placements[{k}]"),
+                format!("{:?}", r.to_cols_array()),
+                "must be a rotation and a translation (no scale, shear or mirror)",
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Drones with safety radii must not start inside each other's (drones
@@ -441,7 +517,7 @@ fn check_drone_separation(drones: &[Drone]) -> Result<()> {
     Ok(())
 }
 
-fn validate_drone(map: &HeightMap, actors: &[Actor], drone: &Drone) -> Result<()> {
+fn validate_drone(map: &HeightMap, set: &SetGeometry, actors: &[Actor], drone: &Drone) -> Result<()> {
     let s = drone.start;
     for (c, v) in [s.x, s.y, s.z, s.yaw].into_iter().enumerate() {
         check::finite(&format!("start[{c}]"), v)?;
@@ -464,6 +540,19 @@ fn validate_drone(map: &HeightMap, actors: &[Actor], drone: &Drone) -> Result<()
                 map.height(i, j)
             ),
         ));
+    }
+    if !set.is_empty() {
+        let clearance = set.distance(DVec3::new(s.x, s.y, s.z));
+        if clearance < drone.safety_radius.max(1e-6) {
+            return Err(Error::invalid(
+                "start",
+                format!("({}, {}, {})", s.x, s.y, s.z),
+                format!(
+                    "{clearance:.3} m from a set mesh triangle, inside the drone's safety radius {} m",
+                    drone.safety_radius
+                ),
+            ));
+        }
     }
     drone.camera.validate().map_err(|e| e.at("camera"))?;
     drone.limits.validate().map_err(|e| e.at("limits"))?;
@@ -498,6 +587,7 @@ mod tests {
                 trajectory: vec![Pose2::new(1.5, 1.5, 0.0); 3],
                 extend: TrajectoryExtend::Exact,
                 safety_radius: 0.5,
+                placements: None,
             })
             .drone(Drone {
                 name: String::new(),
