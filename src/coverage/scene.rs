@@ -56,6 +56,9 @@ pub(crate) struct Scene {
     pub origin: DVec2,
     pub cell_size: f64,
     pub face_count: usize,
+    /// Every static set-mesh triangle, world coordinates (two-sided
+    /// occluders), in the order of `World::set().world_triangles()`.
+    pub set_tris: Vec<[DVec3; 3]>,
 }
 
 impl Scene {
@@ -103,7 +106,8 @@ impl Scene {
                 step
             })
             .collect();
-        Scene { steps, grid, cells, nx, ny, origin: o, cell_size: g, face_count: world.face_count() }
+        let set_tris = world.set().world_triangles().collect();
+        Scene { steps, grid, cells, nx, ny, origin: o, cell_size: g, face_count: world.face_count(), set_tris }
     }
 }
 
