@@ -16,6 +16,9 @@ const INK: Rgb = [30, 30, 30];
 const SKY: Rgb = [200, 222, 240];
 const OCCLUDER_GREY: Rgb = [120, 120, 120];
 const BLOCKED: Rgb = [150, 70, 60];
+/// Set-mesh triangles wholly above the drones' altitude (a bridge deck,
+/// a canopy they fly under), drawn see-through.
+const OVERHEAD: Rgb = [120, 150, 200];
 
 /// Distinct colours for actors (warm) and drones (cool).
 const ACTOR_COLOURS: [Rgb; 6] =
@@ -60,6 +63,40 @@ impl Canvas {
         for y in y0..y0 + h {
             for x in x0..x0 + w {
                 self.set(x, y, c);
+            }
+        }
+    }
+
+    /// Fills a triangle (pixel centres inside it), blending `alpha` of `c`
+    /// over what is there.
+    fn triangle(&mut self, p: [(f64, f64); 3], c: Rgb, alpha: f64) {
+        let (x0, x1) = (
+            p.iter().map(|q| q.0).fold(f64::INFINITY, f64::min),
+            p.iter().map(|q| q.0).fold(f64::NEG_INFINITY, f64::max),
+        );
+        let (y0, y1) = (
+            p.iter().map(|q| q.1).fold(f64::INFINITY, f64::min),
+            p.iter().map(|q| q.1).fold(f64::NEG_INFINITY, f64::max),
+        );
+        let edge = |a: (f64, f64), b: (f64, f64), x: f64, y: f64| (b.0 - a.0) * (y - a.1) - (b.1 - a.1) * (x - a.0);
+        let area = edge(p[0], p[1], p[2].0, p[2].1);
+        if area == 0.0 {
+            return;
+        }
+        for y in y0.floor() as i64..=y1.ceil() as i64 {
+            for x in x0.floor() as i64..=x1.ceil() as i64 {
+                let (cx, cy) = (x as f64 + 0.5, y as f64 + 0.5);
+                let w = [edge(p[1], p[2], cx, cy), edge(p[2], p[0], cx, cy), edge(p[0], p[1], cx, cy)];
+                if w.iter().all(|&v| v * area >= 0.0)
+                    && x >= 0
+                    && y >= 0
+                    && x < self.width as i64
+                    && y < self.height as i64
+                {
+                    let old = self.px[(y as u32 * self.width + x as u32) as usize];
+                    let mix = |o: u8, n: u8| (o as f64 * (1.0 - alpha) + n as f64 * alpha).round() as u8;
+                    self.set(x, y, [mix(old[0], c[0]), mix(old[1], c[1]), mix(old[2], c[2])]);
+                }
             }
         }
     }
@@ -143,9 +180,12 @@ fn footprint(v: &View, reach: f64) -> Vec<(f64, f64)> {
 }
 
 /// The top-down plan: the height map shaded by height, the cells that block
-/// flight at the drones' altitude, the actors' and drones' paths with start
-/// (disc) and end (square) markers and time ticks, camera footprints at the
-/// first and middle step (cut 8 m out), and a legend.
+/// flight at the drones' altitude, the set meshes seen from above (shaded by
+/// height; the parts that reach the drones' altitude in the blocking colour,
+/// the parts wholly above it see-through, so that a passage under a bridge
+/// shows), the actors' and drones' paths with start (disc) and end (square)
+/// markers and time ticks, camera footprints at the first and middle step
+/// (cut 8 m out), and a legend.
 pub fn topdown(world: &World, trajectories: &[Trajectory]) -> Canvas {
     let m = world.map();
     let (sx, sy) = (m.nx() as f64 * m.cell_size(), m.ny() as f64 * m.cell_size());
@@ -159,6 +199,8 @@ pub fn topdown(world: &World, trajectories: &[Trajectory]) -> Canvas {
     let max_h =
         (0..m.nx()).flat_map(|i| (0..m.ny()).map(move |j| (i, j))).map(|(i, j)| m.height(i, j)).fold(0.0, f64::max);
     let altitude = world.drones().iter().map(|d| d.start.z).fold(f64::INFINITY, f64::min);
+    let radius = world.drones().iter().map(|d| d.safety_radius).fold(0.0, f64::max);
+    let max_h = world.set().bounds().map_or(max_h, |(_, hi)| max_h.max(hi.z));
     for i in 0..m.nx() {
         for j in 0..m.ny() {
             let hgt = m.height(i, j);
@@ -171,6 +213,24 @@ pub fn topdown(world: &World, trajectories: &[Trajectory]) -> Canvas {
             let (x0, y1) = to_px(o.x + i as f64 * m.cell_size(), o.y + j as f64 * m.cell_size());
             let (x1, y0) = to_px(o.x + (i + 1) as f64 * m.cell_size(), o.y + (j + 1) as f64 * m.cell_size());
             c.rect(x0.round() as i64, y0.round() as i64, (x1 - x0).round() as i64, (y1 - y0).round() as i64, colour);
+        }
+    }
+    // Set meshes from above, lowest first so that higher surfaces cover
+    // lower ones; what is overhead last, over everything.
+    let mut tris: Vec<[glam::DVec3; 3]> = world.set().world_triangles().collect();
+    let top = |t: &[glam::DVec3; 3]| t.iter().map(|v| v.z).fold(f64::NEG_INFINITY, f64::max);
+    let bottom = |t: &[glam::DVec3; 3]| t.iter().map(|v| v.z).fold(f64::INFINITY, f64::min);
+    let overhead = |t: &[glam::DVec3; 3]| bottom(t) > altitude + radius;
+    tris.sort_by(|a, b| overhead(a).cmp(&overhead(b)).then(top(a).total_cmp(&top(b))));
+    for t in &tris {
+        let p = t.map(|v| to_px(v.x, v.y));
+        let shade = if max_h > 0.0 { 225.0 - 125.0 * top(t) / max_h } else { 225.0 };
+        if overhead(t) {
+            c.triangle(p, OVERHEAD, 0.35);
+        } else if top(t) >= altitude - radius {
+            c.triangle(p, BLOCKED.map(|v| (v as f64 * (0.6 + 0.4 * shade / 235.0)) as u8), 1.0);
+        } else {
+            c.triangle(p, [shade as u8; 3], 1.0);
         }
     }
     let horizon = world.time().horizon;
@@ -249,6 +309,11 @@ pub fn topdown(world: &World, trajectories: &[Trajectory]) -> Canvas {
     c.rect(lx, ly, 14, 8, BLOCKED);
     c.text(lx + 20, ly, &format!("blocks flight at {altitude} m"), 1, INK);
     ly += 14;
+    if !world.set().is_empty() {
+        c.rect(lx, ly, 14, 8, [200, 210, 225]);
+        c.text(lx + 20, ly, &format!("set mesh above {:.1} m", altitude + radius), 1, INK);
+        ly += 14;
+    }
     c.rect(lx, ly, 7, 8, [100; 3]);
     c.rect(lx + 7, ly, 7, 8, [220; 3]);
     c.text(lx + 20, ly, &format!("height 0 - {max_h:.1} m"), 1, INK);
