@@ -13,6 +13,7 @@
 //! every render pixel stands for 1/s² camera pixels.
 
 mod backend;
+mod bvh;
 mod camera;
 #[cfg(feature = "gpu")]
 mod gpu;

@@ -1,16 +1,24 @@
 //! The two renderers: the full-frame reference and the fast footprint path.
 //! Both draw through [`super::raster`] and resolve visibility with the same
 //! depth keys, so they agree pixel for pixel.
+//!
+//! Occluders are the height map's boxes and the set meshes' triangles. Set
+//! triangles are two-sided (DCC meshes are open or mixed in winding), so
+//! neither renderer culls their back faces, and a camera inside a closed
+//! mesh sees its inner faces like any other occluder: unlike a height-map
+//! box, a mesh needs no inside test.
 
 use glam::{DVec2, DVec3};
 
+use super::bvh::Plane;
 use super::camera::View;
 use super::raster::{Setup, setup_camera_polygon};
 use super::scene::{ActorBounds, Cell, Scene, cell_quads, faces_eye};
 
 /// Owner code of a pixel nothing covers.
 pub const BACKGROUND: u32 = u32::MAX;
-/// Owner code of a pixel where an occluder (a height-map box) is nearest.
+/// Owner code of a pixel where an occluder (a height-map box or a set-mesh
+/// triangle) is nearest.
 pub const OCCLUDER: u32 = u32::MAX - 1;
 
 /// A pixel's visibility key: inverse depth (as f32: positive floats order
@@ -66,11 +74,20 @@ fn draw(
 /// the polygon is behind every actor pixel (depth is affine along a row, so
 /// its nearest point over a span is an end of it). Afterwards each extent is
 /// shrunk past its ends' hidden pixels, so that later (farther) occluders
-/// skip what is already hidden.
+/// skip what is already hidden. Returns how many extents it emptied, so
+/// that a caller can stop once the actor is wholly hidden.
 #[inline]
-fn draw_occluder(s: &Setup, buf: &mut [u64], stride: usize, (r0, c0): (i32, i32), er0: i32, extents: &mut [Extent]) {
+fn draw_occluder(
+    s: &Setup,
+    buf: &mut [u64],
+    stride: usize,
+    (r0, c0): (i32, i32),
+    er0: i32,
+    extents: &mut [Extent],
+) -> usize {
     let first = s.rows.0.max(er0);
     let last = s.rows.1.min(er0 + extents.len() as i32 - 1);
+    let mut emptied = 0;
     for j in first..=last {
         let e = extents[(j - er0) as usize];
         if e.lo > e.hi || behind(s.nearest, e.farthest) {
@@ -96,16 +113,18 @@ fn draw_occluder(s: &Setup, buf: &mut [u64], stride: usize, (r0, c0): (i32, i32)
         while e.hi >= e.lo && !shows_actor(e.hi) {
             e.hi -= 1;
         }
+        emptied += (e.lo > e.hi) as usize;
     }
+    emptied
 }
 
 fn to_camera<const N: usize>(view: &View, v: &[DVec3; N]) -> [DVec3; N] {
     v.map(|p| view.to_camera(p))
 }
 
-/// Renders the whole frame: every occluding cell's camera-facing faces and
-/// every camera-facing actor triangle into a full z-buffer. Returns the owner
-/// of each pixel, row-major.
+/// Renders the whole frame: every occluding cell's camera-facing faces,
+/// every set triangle (both sides) and every camera-facing actor triangle
+/// into a full z-buffer. Returns the owner of each pixel, row-major.
 pub(crate) fn reference(scene: &Scene, view: &View, t: usize) -> Vec<u32> {
     let (w, h) = (view.width as usize, view.height as usize);
     if scene.eye_inside_occluder(view.eye) {
@@ -120,6 +139,11 @@ pub(crate) fn reference(scene: &Scene, view: &View, t: usize) -> Vec<u32> {
             setup_camera_polygon(view, &to_camera(view, &quad), |s| {
                 draw(&s, OCCLUDER_RANK, &mut buf, w, (0, 0), all_rows, all_cols)
             })
+        });
+    }
+    for tri in &scene.set_tris {
+        setup_camera_polygon(view, &to_camera(view, tri), |s| {
+            draw(&s, OCCLUDER_RANK, &mut buf, w, (0, 0), all_rows, all_cols)
         });
     }
     for tri in &scene.steps[t].tris {
@@ -141,6 +165,9 @@ pub(crate) struct Scratch {
     extents: Vec<Extent>,
     rows: Vec<Extent>,
     cells: Vec<(f64, usize)>,
+    /// Set triangles that may hide the current actor: (nearest depth, index).
+    tris: Vec<(f64, u32)>,
+    bvh_stack: Vec<u32>,
     stamp: Vec<u32>,
     generation: u32,
 }
@@ -301,6 +328,10 @@ pub(crate) fn fast(scene: &Scene, view: &View, t: usize, scratch: &mut Scratch, 
                 })
             });
         }
+        if !scene.set_bvh.is_empty() {
+            let buf = (&mut s.buf[..], bw, (r0, c0));
+            draw_set_triangles(scene, view, &fp, extents, buf, &mut s.tris, &mut s.bvh_stack);
+        }
     }
 
     // Count within the union of the actors' (shrunk) row extents: outside
@@ -323,6 +354,75 @@ pub(crate) fn fast(scene: &Scene, view: &View, t: usize, scratch: &mut Scratch, 
             if rank != 0 && rank != OCCLUDER_RANK {
                 counts[(u32::MAX - 1 - rank) as usize] += 1;
             }
+        }
+    }
+}
+
+/// Draws the set triangles that may hide an actor's remaining (not yet
+/// hidden) pixels, nearest first, over its row extents, stopping once none
+/// is left. The candidates come from the tree: those meeting the pyramid
+/// from the eye through the remaining pixels' rectangle (one pixel of
+/// slack), cut at the near plane and at the depth of their farthest pixel.
+/// Every triangle that can cover one of those pixels centres, nearer or tied,
+/// meets that pyramid, so skipping the others changes no count.
+fn draw_set_triangles(
+    scene: &Scene,
+    view: &View,
+    fp: &Footprint,
+    extents: &mut [Extent],
+    (buf, bw, origin): (&mut [u64], usize, (i32, i32)),
+    tris: &mut Vec<(f64, u32)>,
+    stack: &mut Vec<u32>,
+) {
+    let (mut live, mut cols, mut rows) = (0usize, (i32::MAX, i32::MIN), (i32::MAX, i32::MIN));
+    let mut farthest = f64::INFINITY;
+    for (n, e) in extents.iter().enumerate() {
+        if e.lo <= e.hi {
+            live += 1;
+            cols = (cols.0.min(e.lo), cols.1.max(e.hi));
+            let j = fp.rows.0 + n as i32;
+            rows = (rows.0.min(j), rows.1.max(j));
+            farthest = farthest.min(e.farthest);
+        }
+    }
+    if live == 0 {
+        return;
+    }
+    let (f, cx, cy) = (view.focal, view.principal.x, view.principal.y);
+    let (x0, x1) = (cols.0 as f64 - 0.5, cols.1 as f64 + 1.5);
+    let (y0, y1) = (rows.0 as f64 - 0.5, rows.1 as f64 + 1.5);
+    let (r, d, a) = (view.right, view.down, view.forward);
+    let through_eye = |n: DVec3| {
+        let n = n.normalize();
+        Plane { n, d: n.dot(view.eye) - CULL_SLACK }
+    };
+    let depth0 = a.dot(view.eye);
+    let far = farthest.recip() * (1.0 + 4.0 * DEPTH_SLACK) + CULL_SLACK;
+    let planes = [
+        Plane { n: a, d: depth0 + view.near - CULL_SLACK },
+        Plane { n: -a, d: -(depth0 + far) },
+        // Image x >= x0, x <= x1, y >= y0, y <= y1 as half-spaces through the eye.
+        through_eye(r * f + a * (cx - x0)),
+        through_eye(-r * f + a * (x1 - cx)),
+        through_eye(d * f + a * (cy - y0)),
+        through_eye(-d * f + a * (y1 - cy)),
+    ];
+    tris.clear();
+    scene.set_bvh.visit(&scene.set_tris, &planes, stack, |k| {
+        let z = scene.set_tris[k as usize].iter().map(|p| a.dot(*p)).fold(f64::INFINITY, f64::min);
+        tris.push((z, k));
+    });
+    // Nearest first (extents shrink soonest), in a fixed order.
+    tris.sort_unstable_by(|p, q| p.0.total_cmp(&q.0).then(p.1.cmp(&q.1)));
+    for &(_, k) in tris.iter() {
+        setup_camera_polygon(view, &to_camera(view, &scene.set_tris[k as usize]), |st| {
+            if behind(st.nearest, farthest) || st.cols.1 < cols.0 || st.cols.0 > cols.1 {
+                return;
+            }
+            live -= draw_occluder(&st, buf, bw, origin, fp.rows.0, extents);
+        });
+        if live == 0 {
+            return;
         }
     }
 }

@@ -1,8 +1,10 @@
 //! The geometry a renderer draws, prepared once per world: actor triangles
-//! in world coordinates for every time step, and the occluding cells.
+//! in world coordinates for every time step, the occluding cells, and the
+//! set-mesh triangles with their culling tree.
 
 use glam::{DVec2, DVec3};
 
+use super::bvh::Bvh;
 use crate::world::World;
 
 /// One actor triangle at one time step.
@@ -59,6 +61,9 @@ pub(crate) struct Scene {
     /// Every static set-mesh triangle, world coordinates (two-sided
     /// occluders), in the order of `World::set().world_triangles()`.
     pub set_tris: Vec<[DVec3; 3]>,
+    /// A tree over `set_tris`, so that the fast renderer finds the few set
+    /// triangles between the eye and an actor without visiting all.
+    pub set_bvh: Bvh,
 }
 
 impl Scene {
@@ -106,8 +111,9 @@ impl Scene {
                 step
             })
             .collect();
-        let set_tris = world.set().world_triangles().collect();
-        Scene { steps, grid, cells, nx, ny, origin: o, cell_size: g, face_count: world.face_count(), set_tris }
+        let set_tris: Vec<[DVec3; 3]> = world.set().world_triangles().collect();
+        let set_bvh = Bvh::new(&set_tris);
+        Scene { steps, grid, cells, nx, ny, origin: o, cell_size: g, face_count: world.face_count(), set_tris, set_bvh }
     }
 }
 
