@@ -7,8 +7,13 @@
 //!   implementation's `seq.yaml`/`nocol.yaml`/`rr.yaml`/`form.yaml`), imported
 //!   by [`gp`] with every convention of the reference reproduced.
 //!
-//! Either can be written back as a native file ([`Scenario::to_native`]).
+//! - **glTF 2.0 scenes** (`.gltf`, `.glb`, by extension), read by [`gltf`]
+//!   alone (default roles) or named by a native file (`set: {file: ...}`).
+//!
+//! Any of them can be written back as a native file ([`Scenario::to_native`]);
+//! a scenario from a scene file names the file and its roles.
 
+pub mod gltf;
 pub mod gp;
 pub(crate) mod grid;
 pub mod native;
@@ -30,6 +35,8 @@ pub struct Scenario {
     pub world: World,
     /// Planner settings from the file, when it has any.
     pub planner: Option<PlannerSpec>,
+    /// The glTF scene the world came from and its roles, when it came from one.
+    pub source: Option<native::SceneSource>,
 }
 
 /// Which family a scenario file belongs to.
@@ -126,11 +133,15 @@ struct Probe {
 }
 
 impl Scenario {
-    /// Loads a native or GreedyPerspectives file; the format comes from the
-    /// extension (`.yaml`, `.yml`, `.json`, `.toml`; anything else is read as
-    /// YAML, of which JSON is a subset). Errors name the file.
+    /// Loads a native or GreedyPerspectives file, or a glTF scene (`.gltf`,
+    /// `.glb`) with the default roles; the format comes from the extension
+    /// (`.yaml`, `.yml`, `.json`, `.toml`; anything else is read as YAML, of
+    /// which JSON is a subset). Errors name the file.
     pub fn load(path: impl AsRef<Path>) -> Result<Scenario> {
         let path = path.as_ref();
+        if gltf::is_scene_path(path) {
+            return Self::from_scene(path);
+        }
         let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
         let text = String::from_utf8(bytes).map_err(|e| {
             Error::parse("", format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to())).in_file(path)
@@ -138,6 +149,27 @@ impl Scenario {
         let format = Format::from_path(path).unwrap_or(Format::Yaml);
         let base = path.parent().unwrap_or(Path::new("."));
         Self::from_text_named(&text, format, base, name_of(path)).map_err(|e| e.in_file(path))
+    }
+
+    /// A glTF scene alone as a scenario: the default roles, time, grid and
+    /// drone limits of `examples/scenarios/FORMAT.md`.
+    pub fn from_scene(path: &Path) -> Result<Scenario> {
+        let file_name = path.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default();
+        let file = native::ScenarioFile {
+            format: native::FORMAT_TAG.into(),
+            version: native::SCHEMA_VERSION,
+            name: Some(name_of(path)),
+            profile: native::ProfileFile::Native,
+            time: None,
+            height_map: None,
+            set: Some(native::SetFile { file: Some(file_name), ..native::SetFile::default() }),
+            lattice: native::LatticeFile::default(),
+            render_scale: None,
+            actors: None,
+            drones: None,
+            planner: None,
+        };
+        file.into_scenario(path.parent().unwrap_or(Path::new("."))).map_err(|e| e.in_file(path))
     }
 
     /// Loads a scenario from text; relative file references (height maps)
@@ -162,6 +194,9 @@ impl Scenario {
     }
 
     /// The scenario as a native file in `format`, height map inline.
+    /// A scenario from a scene file names it as it was loaded (relative to
+    /// the working folder or absolute); [`Scenario::save_native`] writes it
+    /// relative to the written file.
     pub fn to_native(&self, format: Format) -> Result<String> {
         text::to_text(&native::ScenarioFile::from_scenario(self), format)
     }
@@ -173,7 +208,8 @@ impl Scenario {
             Error::unsupported("", "cannot tell the output format: use a .yaml, .yml, .json or .toml extension")
                 .in_file(path)
         })?;
-        let text = self.to_native(format)?;
+        let dir = path.parent().unwrap_or(Path::new("."));
+        let text = text::to_text(&native::ScenarioFile::from_scenario_at(self, Some(dir)), format)?;
         std::fs::write(path, text).map_err(|e| Error::io(path, e))
     }
 }

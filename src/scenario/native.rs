@@ -3,17 +3,19 @@
 //! The same structure is read from YAML, JSON and TOML; `docs/scenario-format.md`
 //! documents every field. Unknown keys are errors, so typos never pass silently.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-use glam::{DVec2, DVec3};
+use glam::{DAffine3, DMat3, DQuat, DVec2, DVec3};
 use serde::{Deserialize, Serialize};
 
+pub use super::gltf::FacesMode;
+use super::gltf;
 use super::grid::{self, Grid};
 use super::{PlannerSpec, Scenario};
 use crate::error::{Error, ErrorKind, Result};
 use crate::world::{
     ActorShape, ActorSpec, BoxFaces, Camera, Drone, DronePose, HeightMap, Lattice, MotionLimits, MotionModel, Pose2,
-    Profile, StartHeading, TimeGrid, TrajectoryExtend, World,
+    Profile, SetMesh, StartHeading, TimeGrid, TrajectoryExtend, World, check, placement_pose,
 };
 
 /// The value of the `format` key that marks a native scenario file.
@@ -35,23 +37,63 @@ pub struct ScenarioFile {
     /// Conventions profile.
     #[serde(default)]
     pub profile: ProfileFile,
-    /// Horizon and step.
-    pub time: TimeFile,
-    /// The static set.
-    pub height_map: HeightMapFile,
+    /// Horizon and step (required without a scene file).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub time: Option<TimeFile>,
+    /// The static set as a height map (required without a scene file).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub height_map: Option<HeightMapFile>,
+    /// Set meshes: a glTF scene file and/or inline meshes.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub set: Option<SetFile>,
     /// Lattice conventions.
     #[serde(default)]
     pub lattice: LatticeFile,
-    /// Default render scale in (0, 1]; 1 when absent.
+    /// Default render scale in (0, 1]; 1 when absent (0.1 with a scene file).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub render_scale: Option<f64>,
-    /// The actors.
-    pub actors: Vec<ActorFile>,
-    /// The drones.
-    pub drones: Vec<DroneFile>,
+    /// The actors (required without a scene file).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub actors: Option<Vec<ActorFile>>,
+    /// The drones (required without a scene file).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub drones: Option<Vec<DroneFile>>,
     /// Planner settings carried with the scenario.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub planner: Option<PlannerSpec>,
+}
+
+/// `set`: a glTF scene and/or inline static meshes.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SetFile {
+    /// A `.gltf` or `.glb` file, relative to the scenario file.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub file: Option<String>,
+    /// Cell side of the generated planning grid (no `height_map`), metres.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cell_size: Option<f64>,
+    /// Margin of the generated planning grid around the scene, metres.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub margin: Option<f64>,
+    /// Static meshes given inline, world frame.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub meshes: Vec<MeshFile>,
+}
+
+/// `set.meshes[i]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeshFile {
+    /// Display name (default `mesh<i>`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// `[x, y, z]` per vertex, world frame.
+    #[serde(serialize_with = "flow_rows")]
+    pub vertices: Vec<[f64; 3]>,
+    /// Vertex indices per triangle (two-sided).
+    #[serde(serialize_with = "flow_rows")]
+    pub triangles: Vec<[u32; 3]>,
 }
 
 /// `profile`.
@@ -66,13 +108,18 @@ pub enum ProfileFile {
 }
 
 /// `time`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TimeFile {
-    /// Number of steps.
-    pub horizon: usize,
-    /// Seconds per step.
-    pub step: f64,
+    /// Number of steps (with a scene file: default from its animations).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub horizon: Option<usize>,
+    /// Seconds per step (with a scene file: default 0.5 or its extras).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub step: Option<f64>,
+    /// Scene time of step 0, seconds (scene files only; default the first keyframe).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start: Option<f64>,
 }
 
 /// Axis order of a height grid in a file.
@@ -117,6 +164,13 @@ pub struct HeightMapFile {
 // readable; the wrapper is transparent to JSON and TOML.
 fn flow<T: Serialize, S: serde::Serializer>(v: &T, s: S) -> std::result::Result<S::Ok, S::Error> {
     serde_saphyr::FlowSeq(v).serialize(s)
+}
+
+fn flow_opt<T: Serialize, S: serde::Serializer>(v: &Option<T>, s: S) -> std::result::Result<S::Ok, S::Error> {
+    match v {
+        Some(v) => serde_saphyr::FlowSeq(v).serialize(s),
+        None => s.serialize_none(),
+    }
 }
 
 fn flow_rows<T: Serialize, S: serde::Serializer>(rows: &[T], s: S) -> std::result::Result<S::Ok, S::Error> {
@@ -184,17 +238,28 @@ pub enum MotionFile {
 }
 
 /// `actors[i]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ActorFile {
     /// Display name.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub name: Option<String>,
-    /// Geometry.
-    pub shape: ShapeFile,
-    /// `[x, y, yaw]` per step.
-    #[serde(serialize_with = "flow_rows")]
-    pub trajectory: Vec<[f64; 3]>,
+    /// The scene node this actor is (with `set.file`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub node: Option<String>,
+    /// How a scene node's mesh becomes faces (with `node`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub faces: Option<FacesMode>,
+    /// Geometry (without `node`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shape: Option<ShapeFile>,
+    /// `[x, y, yaw]` per step (without `node`; derived from `placements` when absent).
+    #[serde(default, skip_serializing_if = "Option::is_none", serialize_with = "flow_rows_opt")]
+    pub trajectory: Option<Vec<[f64; 3]>>,
+    /// Rigid placements per step: `[x, y, z, qx, qy, qz, qw]` or the 3 x 4
+    /// matrix row by row `[r00, r01, r02, x, r10, r11, r12, y, r20, r21, r22, z]`.
+    #[serde(default, skip_serializing_if = "Option::is_none", serialize_with = "flow_rows_opt")]
+    pub placements: Option<Vec<Vec<f64>>>,
     /// What to do when the trajectory is shorter than the horizon.
     #[serde(default, skip_serializing_if = "is_default")]
     pub extend: ExtendFile,
@@ -278,16 +343,57 @@ pub struct DroneFile {
     /// Display name.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub name: Option<String>,
-    /// `[x, y, z, yaw]` at t = 0.
-    #[serde(serialize_with = "flow")]
-    pub start: [f64; 4],
-    /// The camera.
-    pub camera: CameraFile,
-    /// Motion limits.
-    pub limits: LimitsFile,
-    /// Metres.
-    #[serde(default, skip_serializing_if = "is_default")]
-    pub safety_radius: f64,
+    /// `[x, y, z, yaw]` at t = 0 (from the camera node with a scene file).
+    #[serde(default, skip_serializing_if = "Option::is_none", serialize_with = "flow_opt")]
+    pub start: Option<[f64; 4]>,
+    /// The camera: its intrinsics, or the name of a scene camera node.
+    pub camera: CameraRef,
+    /// Image `[width, height]` of a scene camera, pixels.
+    #[serde(default, skip_serializing_if = "Option::is_none", serialize_with = "flow_opt")]
+    pub image: Option<[u32; 2]>,
+    /// Motion limits (defaults with a scene camera).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub limits: Option<LimitsFile>,
+    /// Metres (default 0; 0.5 with a scene camera).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub safety_radius: Option<f64>,
+}
+
+/// `drones[i].camera`: a block of intrinsics, or a scene camera node's name.
+#[derive(Debug, Clone, PartialEq)]
+pub enum CameraRef {
+    /// The camera node of that name in the scene file.
+    Node(String),
+    /// Intrinsics and mount tilt.
+    Intrinsics(CameraFile),
+}
+
+impl Serialize for CameraRef {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        match self {
+            CameraRef::Node(n) => s.serialize_str(n),
+            CameraRef::Intrinsics(c) => c.serialize(s),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for CameraRef {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = CameraRef;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a camera block (focal_px, width, height, tilt) or the name of a scene camera node")
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> std::result::Result<CameraRef, E> {
+                Ok(CameraRef::Node(v.to_string()))
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> std::result::Result<CameraRef, A::Error> {
+                CameraFile::deserialize(serde::de::value::MapAccessDeserializer::new(map)).map(CameraRef::Intrinsics)
+            }
+        }
+        d.deserialize_any(V)
+    }
 }
 
 /// `drones[i].camera`.
@@ -374,8 +480,46 @@ impl CameraFile {
     }
 }
 
+fn missing(field: &str, key: &str) -> Error {
+    Error::parse(field, format!("missing field `{key}`"))
+}
+
+fn placement_of(field: &str, v: &[f64]) -> Result<DAffine3> {
+    for (c, x) in v.iter().enumerate() {
+        check::finite(&format!("{field}[{c}]"), *x)?;
+    }
+    match v.len() {
+        7 => {
+            let q = DQuat::from_xyzw(v[3], v[4], v[5], v[6]);
+            if (q.length() - 1.0).abs() > 1e-6 {
+                return Err(Error::invalid(field, format!("{v:?}"), "the quaternion must have unit length"));
+            }
+            Ok(DAffine3::from_rotation_translation(q, DVec3::new(v[0], v[1], v[2])))
+        }
+        12 => Ok(DAffine3::from_mat3_translation(
+            DMat3::from_cols(
+                DVec3::new(v[0], v[4], v[8]),
+                DVec3::new(v[1], v[5], v[9]),
+                DVec3::new(v[2], v[6], v[10]),
+            ),
+            DVec3::new(v[3], v[7], v[11]),
+        )),
+        n => Err(Error::invalid(
+            field,
+            format!("{n} numbers"),
+            "expected [x, y, z, qx, qy, qz, qw] or a 3 x 4 matrix row by row (12 numbers)",
+        )),
+    }
+}
+
+fn placement_row(m: &DAffine3) -> Vec<f64> {
+    let r = m.matrix3;
+    let t = m.translation;
+    vec![r.x_axis.x, r.y_axis.x, r.z_axis.x, t.x, r.x_axis.y, r.y_axis.y, r.z_axis.y, t.y, r.x_axis.z, r.y_axis.z, r.z_axis.z, t.z]
+}
+
 impl ScenarioFile {
-    /// Builds the scenario; relative grid paths resolve against `base_dir`.
+    /// Builds the scenario; relative grid and scene paths resolve against `base_dir`.
     pub fn into_scenario(self, base_dir: &Path) -> Result<Scenario> {
         if self.format != FORMAT_TAG {
             return Err(Error::invalid("format", &self.format, format!("must be `{FORMAT_TAG}`")));
@@ -390,8 +534,39 @@ impl ScenarioFile {
                 ),
             ));
         }
-        let map = self.height_map.load(base_dir)?;
-        let mut b = World::builder(map, TimeGrid { horizon: self.time.horizon, step: self.time.step })
+        let set = self.set.clone().unwrap_or_default();
+        let inline: Vec<SetMesh> = set
+            .meshes
+            .iter()
+            .enumerate()
+            .map(|(m, f)| {
+                SetMesh::new(
+                    f.name.clone().unwrap_or_else(|| format!("mesh{m}")),
+                    f.vertices.iter().map(|&v| DVec3::from_array(v)).collect(),
+                    f.triangles.clone(),
+                )
+            })
+            .collect();
+        if let Some(file) = &set.file {
+            return self.into_scene_scenario(base_dir, file, &set, inline);
+        }
+        if let Some(k) = ["cell_size", "margin"]
+            .into_iter()
+            .zip([set.cell_size, set.margin])
+            .find_map(|(k, v)| v.is_some().then_some(k))
+        {
+            return Err(Error::invalid(format!("set.{k}"), "given", "only applies with `set.file` (a scene file)"));
+        }
+        let time = self.time.ok_or_else(|| missing("", "time"))?;
+        let horizon = time.horizon.ok_or_else(|| missing("time", "horizon"))?;
+        let step = time.step.ok_or_else(|| missing("time", "step"))?;
+        if time.start.is_some() {
+            return Err(Error::invalid("time.start", "given", "only applies with `set.file` (a scene file)"));
+        }
+        let map = self.height_map.as_ref().ok_or_else(|| missing("", "height_map"))?.load(base_dir)?;
+        let actors = self.actors.ok_or_else(|| missing("", "actors"))?;
+        let drones = self.drones.ok_or_else(|| missing("", "drones"))?;
+        let mut b = World::builder(map, TimeGrid { horizon, step })
             .name(self.name.unwrap_or_else(|| "scenario".into()))
             .profile(match self.profile {
                 ProfileFile::Native => Profile::Native,
@@ -399,86 +574,365 @@ impl ScenarioFile {
             })
             .lattice(self.lattice.into())
             .render_scale(self.render_scale.unwrap_or(1.0));
-        for a in self.actors {
+        for m in inline {
+            b = b.mesh(m);
+        }
+        for (i, a) in actors.into_iter().enumerate() {
+            let field = format!("actors[{i}]");
+            for (key, given) in [("node", a.node.is_some()), ("faces", a.faces.is_some())] {
+                if given {
+                    return Err(Error::invalid(format!("{field}.{key}"), "given", "names a scene node: needs `set.file`"));
+                }
+            }
+            let shape = a.shape.ok_or_else(|| missing(&field, "shape"))?;
+            let placements = match &a.placements {
+                None => None,
+                Some(rows) => Some(
+                    rows.iter()
+                        .enumerate()
+                        .map(|(k, r)| placement_of(&format!("{field}.placements[{k}]"), r))
+                        .collect::<Result<Vec<_>>>()?,
+                ),
+            };
+            let trajectory = match (a.trajectory, &placements) {
+                (Some(t), _) => t.iter().map(|&[x, y, yaw]| Pose2::new(x, y, yaw)).collect(),
+                (None, Some(p)) => p.iter().map(placement_pose).collect(),
+                (None, None) => return Err(missing(&field, "trajectory")),
+            };
             b = b.actor(ActorSpec {
                 name: a.name,
-                shape: a.shape.into_shape(),
-                trajectory: a.trajectory.iter().map(|&[x, y, yaw]| Pose2::new(x, y, yaw)).collect(),
+                shape: shape.into_shape(),
+                trajectory,
                 extend: match a.extend {
                     ExtendFile::Exact => TrajectoryExtend::Exact,
                     ExtendFile::HoldLast => TrajectoryExtend::HoldLast,
                 },
                 safety_radius: a.safety_radius,
-                placements: None,
+                placements,
             });
         }
-        for d in self.drones {
-            let [x, y, z, yaw] = d.start;
+        for (i, d) in drones.into_iter().enumerate() {
+            let field = format!("drones[{i}]");
+            let CameraRef::Intrinsics(camera) = d.camera else {
+                return Err(Error::invalid(format!("{field}.camera"), "a node name", "names a scene camera: needs `set.file`"));
+            };
+            if d.image.is_some() {
+                return Err(Error::invalid(format!("{field}.image"), "given", "only applies to a scene camera"));
+            }
+            let [x, y, z, yaw] = d.start.ok_or_else(|| missing(&field, "start"))?;
+            let limits = d.limits.ok_or_else(|| missing(&field, "limits"))?;
             b = b.drone(Drone {
                 name: d.name.unwrap_or_default(),
                 start: DronePose::new(x, y, z, yaw),
-                camera: d.camera.to_camera(),
-                limits: MotionLimits { max_speed: d.limits.max_speed, max_yaw_rate: d.limits.max_yaw_rate },
-                safety_radius: d.safety_radius,
+                camera: camera.to_camera(),
+                limits: MotionLimits { max_speed: limits.max_speed, max_yaw_rate: limits.max_yaw_rate },
+                safety_radius: d.safety_radius.unwrap_or(0.0),
             });
         }
         let world = b.build()?;
         if let Some(p) = &self.planner {
             p.validate().map_err(|e| e.at("planner"))?;
         }
-        Ok(Scenario { world, planner: self.planner })
+        Ok(Scenario { world, planner: self.planner, source: None })
     }
 
-    /// The file for a scenario, with the height map inline (self-contained).
+    fn into_scene_scenario(self, base_dir: &Path, file: &str, set: &SetFile, inline: Vec<SetMesh>) -> Result<Scenario> {
+        let path = base_dir.join(file);
+        let scene = gltf::Scene::load(&path)?;
+        let time = self.time.unwrap_or_default();
+        let actors = match &self.actors {
+            None => None,
+            Some(list) => Some(
+                list.iter()
+                    .enumerate()
+                    .map(|(i, a)| {
+                        let field = format!("actors[{i}]");
+                        for (key, given) in [
+                            ("shape", a.shape.is_some()),
+                            ("trajectory", a.trajectory.is_some()),
+                            ("placements", a.placements.is_some()),
+                            ("extend", a.extend != ExtendFile::Exact),
+                        ] {
+                            if given {
+                                return Err(Error::invalid(
+                                    format!("{field}.{key}"),
+                                    "given",
+                                    "a scene actor's geometry and motion come from its node",
+                                ));
+                            }
+                        }
+                        let node = a.node.clone().ok_or_else(|| missing(&field, "node"))?;
+                        check::non_negative(&format!("{field}.safety_radius"), a.safety_radius)?;
+                        Ok(gltf::ActorRole { name: a.name.clone(), node, faces: a.faces, safety_radius: a.safety_radius })
+                    })
+                    .collect::<Result<Vec<_>>>()?,
+            ),
+        };
+        let drones = match &self.drones {
+            None => None,
+            Some(list) => Some(
+                list.iter()
+                    .enumerate()
+                    .map(|(i, d)| {
+                        let field = format!("drones[{i}]");
+                        let CameraRef::Node(camera) = &d.camera else {
+                            return Err(Error::invalid(
+                                format!("{field}.camera"),
+                                "a camera block",
+                                "with `set.file`, a drone names a scene camera node",
+                            ));
+                        };
+                        if d.start.is_some() {
+                            return Err(Error::invalid(format!("{field}.start"), "given", "comes from the camera node"));
+                        }
+                        Ok(gltf::DroneRole {
+                            name: d.name.clone(),
+                            camera: camera.clone(),
+                            image: d.image,
+                            limits: d
+                                .limits
+                                .map(|l| MotionLimits { max_speed: l.max_speed, max_yaw_rate: l.max_yaw_rate })
+                                .unwrap_or(gltf::DEFAULT_LIMITS),
+                            safety_radius: d.safety_radius.unwrap_or(gltf::DEFAULT_DRONE_SAFETY_RADIUS),
+                        })
+                    })
+                    .collect::<Result<Vec<_>>>()?,
+            ),
+        };
+        let opts = gltf::SceneOptions { step: time.step, horizon: time.horizon, start: time.start, actors, drones };
+        let sw = scene.build(&opts).map_err(|e| if e.file().is_some() { e } else { e.in_file(&path) })?;
+        let map = match &self.height_map {
+            Some(h) => h.load(base_dir)?,
+            None => {
+                let cell = match set.cell_size.or(sw.extras_cell_size) {
+                    Some(c) => check::positive("set.cell_size", c)?,
+                    None => gltf::DEFAULT_CELL_SIZE,
+                };
+                let margin = check::non_negative("set.margin", set.margin.unwrap_or(gltf::DEFAULT_MARGIN))?;
+                let (lo, hi) = sw.ground;
+                let lo = lo - DVec2::splat(margin);
+                let hi = hi + DVec2::splat(margin);
+                let side = |a: f64, b: f64| (((b - a) / cell).ceil().max(1.0)) as usize;
+                let (nx, ny) = (side(lo.x, hi.x), side(lo.y, hi.y));
+                if nx > crate::world::MAX_MAP_SIDE || ny > crate::world::MAX_MAP_SIDE {
+                    return Err(Error::invalid(
+                        "set.cell_size",
+                        cell,
+                        format!("the scene's ground bounds need {nx} x {ny} cells, more than {} a side: raise it", crate::world::MAX_MAP_SIDE),
+                    ));
+                }
+                HeightMap::new(nx, ny, cell, lo, vec![0.0; nx * ny]).map_err(|e| e.at("set"))?
+            }
+        };
+        let scene_meshes = sw.meshes.len();
+        let mut b = World::builder(map, sw.time)
+            .name(self.name.unwrap_or_else(|| "scenario".into()))
+            .profile(match self.profile {
+                ProfileFile::Native => Profile::Native,
+                ProfileFile::GreedyPerspectives => Profile::GreedyPerspectives,
+            })
+            .lattice(self.lattice.into())
+            .render_scale(self.render_scale.unwrap_or(gltf::DEFAULT_RENDER_SCALE));
+        for m in sw.meshes.into_iter().chain(inline) {
+            b = b.mesh(m);
+        }
+        for a in sw.actors {
+            b = b.actor(a);
+        }
+        for d in sw.drones {
+            b = b.drone(d);
+        }
+        let world = b.build()?;
+        if let Some(p) = &self.planner {
+            p.validate().map_err(|e| e.at("planner"))?;
+        }
+        let source = SceneSource {
+            file: path,
+            cell_size: set.cell_size,
+            margin: set.margin,
+            start: sw.start,
+            actors: sw.actor_roles,
+            drones: sw.drone_roles,
+            height_map: self.height_map.is_some(),
+            scene_meshes,
+        };
+        Ok(Scenario { world, planner: self.planner, source: Some(source) })
+    }
+
+    /// The file for a scenario, with the height map inline (self-contained);
+    /// a scenario from a scene file names it (`set.file`, relative to
+    /// `out_dir` when given) and its roles, no geometry copied.
     pub fn from_scenario(s: &Scenario) -> Self {
+        Self::from_scenario_at(s, None)
+    }
+
+    /// [`ScenarioFile::from_scenario`] for a file to be written in `out_dir`.
+    pub fn from_scenario_at(s: &Scenario, out_dir: Option<&Path>) -> Self {
         let w = &s.world;
         let m = w.map();
         let heights = (0..m.nx()).map(|i| (0..m.ny()).map(|j| m.height(i, j)).collect()).collect();
+        let height_map = HeightMapFile {
+            cell_size: m.cell_size(),
+            origin: m.origin().to_array(),
+            layout: Layout::Xy,
+            height_scale: 1.0,
+            heights: Some(heights),
+            npy: None,
+            csv: None,
+        };
+        let mesh_file = |mesh: &SetMesh| MeshFile {
+            name: Some(mesh.name.clone()),
+            vertices: mesh.vertices.iter().map(|v| v.to_array()).collect(),
+            triangles: mesh.triangles.clone(),
+        };
+        let profile = match w.profile() {
+            Profile::Native => ProfileFile::Native,
+            Profile::GreedyPerspectives => ProfileFile::GreedyPerspectives,
+        };
+        let limits = |l: &MotionLimits| LimitsFile { max_speed: l.max_speed, max_yaw_rate: l.max_yaw_rate };
+        if let Some(src) = &s.source {
+            let inline: Vec<MeshFile> = w.set().meshes()[src.scene_meshes..].iter().map(mesh_file).collect();
+            return ScenarioFile {
+                format: FORMAT_TAG.into(),
+                version: SCHEMA_VERSION,
+                name: Some(w.name().to_string()),
+                profile,
+                time: Some(TimeFile { horizon: Some(w.time().horizon), step: Some(w.time().step), start: Some(src.start) }),
+                height_map: src.height_map.then_some(height_map),
+                set: Some(SetFile {
+                    file: Some(relative_path(&src.file, out_dir)),
+                    cell_size: src.cell_size,
+                    margin: src.margin,
+                    meshes: inline,
+                }),
+                lattice: w.lattice().into(),
+                render_scale: Some(w.render_scale()),
+                actors: Some(
+                    src.actors
+                        .iter()
+                        .map(|r| ActorFile {
+                            name: r.name.clone(),
+                            node: Some(r.node.clone()),
+                            faces: r.faces,
+                            safety_radius: r.safety_radius,
+                            ..ActorFile::default()
+                        })
+                        .collect(),
+                ),
+                drones: Some(
+                    src.drones
+                        .iter()
+                        .map(|r| DroneFile {
+                            name: r.name.clone(),
+                            start: None,
+                            camera: CameraRef::Node(r.camera.clone()),
+                            image: r.image,
+                            limits: Some(limits(&r.limits)),
+                            safety_radius: Some(r.safety_radius),
+                        })
+                        .collect(),
+                ),
+                planner: s.planner.clone(),
+            };
+        }
+        let meshes: Vec<MeshFile> = w.set().meshes().iter().map(mesh_file).collect();
         ScenarioFile {
             format: FORMAT_TAG.into(),
             version: SCHEMA_VERSION,
             name: Some(w.name().to_string()),
-            profile: match w.profile() {
-                Profile::Native => ProfileFile::Native,
-                Profile::GreedyPerspectives => ProfileFile::GreedyPerspectives,
-            },
-            time: TimeFile { horizon: w.time().horizon, step: w.time().step },
-            height_map: HeightMapFile {
-                cell_size: m.cell_size(),
-                origin: m.origin().to_array(),
-                layout: Layout::Xy,
-                height_scale: 1.0,
-                heights: Some(heights),
-                npy: None,
-                csv: None,
-            },
+            profile,
+            time: Some(TimeFile { horizon: Some(w.time().horizon), step: Some(w.time().step), start: None }),
+            height_map: Some(height_map),
+            set: (!meshes.is_empty()).then(|| SetFile { meshes, ..SetFile::default() }),
             lattice: w.lattice().into(),
             render_scale: Some(w.render_scale()),
-            actors: w
-                .actors()
-                .iter()
-                .map(|a| ActorFile {
-                    name: Some(a.name().to_string()),
-                    shape: ShapeFile::from_shape(a.shape()),
-                    trajectory: a.trajectory().iter().map(|p| [p.x, p.y, p.yaw]).collect(),
-                    extend: ExtendFile::Exact,
-                    safety_radius: a.safety_radius(),
-                })
-                .collect(),
-            drones: w
-                .drones()
-                .iter()
-                .map(|d| DroneFile {
-                    name: Some(d.name.clone()),
-                    start: [d.start.x, d.start.y, d.start.z, d.start.yaw],
-                    camera: CameraFile::from_camera(&d.camera),
-                    limits: LimitsFile { max_speed: d.limits.max_speed, max_yaw_rate: d.limits.max_yaw_rate },
-                    safety_radius: d.safety_radius,
-                })
-                .collect(),
+            actors: Some(
+                w.actors()
+                    .iter()
+                    .map(|a| ActorFile {
+                        name: Some(a.name().to_string()),
+                        shape: Some(ShapeFile::from_shape(a.shape())),
+                        trajectory: Some(a.trajectory().iter().map(|p| [p.x, p.y, p.yaw]).collect()),
+                        placements: a.placements().map(|p| p.iter().map(placement_row).collect()),
+                        safety_radius: a.safety_radius(),
+                        ..ActorFile::default()
+                    })
+                    .collect(),
+            ),
+            drones: Some(
+                w.drones()
+                    .iter()
+                    .map(|d| DroneFile {
+                        name: Some(d.name.clone()),
+                        start: Some([d.start.x, d.start.y, d.start.z, d.start.yaw]),
+                        camera: CameraRef::Intrinsics(CameraFile::from_camera(&d.camera)),
+                        image: None,
+                        limits: Some(limits(&d.limits)),
+                        safety_radius: (d.safety_radius != 0.0).then_some(d.safety_radius),
+                    })
+                    .collect(),
+            ),
             planner: s.planner.clone(),
         }
     }
+}
+
+/// Where a scenario's scene file came from and the roles it resolved, so
+/// that [`Scenario::to_native`] can name the file instead of copying geometry.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SceneSource {
+    /// The scene file, as resolved on load (the scenario's folder joined with `set.file`).
+    pub file: PathBuf,
+    /// `set.cell_size` as the file gave it.
+    pub cell_size: Option<f64>,
+    /// `set.margin` as the file gave it.
+    pub margin: Option<f64>,
+    /// Scene time of step 0, seconds.
+    pub start: f64,
+    /// Actor roles, every field resolved.
+    pub actors: Vec<gltf::ActorRole>,
+    /// Drone roles, every field resolved.
+    pub drones: Vec<gltf::DroneRole>,
+    /// Whether a `height_map` was given (written inline) or generated.
+    pub height_map: bool,
+    /// How many of the world's set meshes come from the scene (the rest were inline).
+    pub scene_meshes: usize,
+}
+
+/// `target` as a path relative to `dir` (both made absolute), with `/`
+/// separators; as given when `dir` is `None` or no relative path exists.
+fn relative_path(target: &Path, dir: Option<&Path>) -> String {
+    let plain = || target.to_string_lossy().replace('\\', "/");
+    let Some(dir) = dir else { return plain() };
+    let (Ok(t), Ok(d)) = (std::path::absolute(target), std::path::absolute(if dir.as_os_str().is_empty() { Path::new(".") } else { dir })) else {
+        return plain();
+    };
+    fn norm(p: &Path) -> Vec<std::path::Component<'_>> {
+        let mut out: Vec<std::path::Component<'_>> = Vec::new();
+        for c in p.components() {
+            match c {
+                std::path::Component::CurDir => {}
+                std::path::Component::ParentDir if matches!(out.last(), Some(std::path::Component::Normal(_))) => {
+                    out.pop();
+                }
+                other => out.push(other),
+            }
+        }
+        out
+    }
+    let (t, d) = (norm(&t), norm(&d));
+    let common = t.iter().zip(&d).take_while(|(a, b)| a == b).count();
+    if common == 0 {
+        return plain();
+    }
+    let mut rel = PathBuf::new();
+    for _ in common..d.len() {
+        rel.push("..");
+    }
+    for c in &t[common..] {
+        rel.push(c.as_os_str());
+    }
+    rel.to_string_lossy().replace('\\', "/")
 }
 
 impl ShapeFile {

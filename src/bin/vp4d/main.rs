@@ -33,9 +33,9 @@ pub(crate) struct StartsArgs {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Load a scenario (native or GreedyPerspectives), check every field, print a summary.
+    /// Load a scenario (native, GreedyPerspectives or a glTF scene), check every field, print a summary.
     Validate {
-        /// Scenario file (.yaml, .yml, .json, .toml).
+        /// Scenario file (.yaml, .yml, .json, .toml) or glTF scene (.gltf, .glb).
         file: PathBuf,
         #[command(flatten)]
         starts: StartsArgs,
@@ -70,9 +70,10 @@ enum Command {
         #[command(subcommand)]
         what: BenchWhat,
     },
-    /// Convert a scenario (e.g. a GreedyPerspectives file) into a native scenario file.
+    /// Convert a scenario (e.g. a GreedyPerspectives file, or a glTF scene: the
+    /// written file names the scene and its roles) into a native scenario file.
     Convert {
-        /// Scenario file to read.
+        /// Scenario file or glTF scene to read.
         file: PathBuf,
         /// Output file; the format follows its extension (.yaml, .json, .toml).
         #[arg(long, value_name = "OUT")]

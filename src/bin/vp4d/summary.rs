@@ -28,6 +28,20 @@ pub fn summary(s: &Scenario) -> String {
         m.max_height(),
         m.occluder_count()
     );
+    let set = w.set();
+    if !set.is_empty() {
+        let _ = writeln!(out, "set       {} meshes, {} triangles", set.meshes().len(), set.triangle_count());
+    }
+    if let Some(src) = &s.source {
+        let _ = writeln!(
+            out,
+            "scene     {} from t = {} s ({} actor nodes, {} camera nodes)",
+            src.file.display(),
+            src.start,
+            src.actors.len(),
+            src.drones.len()
+        );
+    }
     let mut altitudes: Vec<f64> = w.drones().iter().map(|d| d.start.z).collect();
     altitudes.sort_by(f64::total_cmp);
     altitudes.dedup();

@@ -1,0 +1,1325 @@
+//! glTF 2.0 scenes (`.gltf`, `.glb`) as worlds: the static set, actors from
+//! animated nodes and drones from cameras. The rules are in
+//! `examples/scenarios/FORMAT.md` ("glTF scenes").
+//!
+//! The `gltf` crate parses the JSON (and validates its references) and loads
+//! the buffers; accessors are read here, with every offset, stride and count
+//! checked against the buffer before anything is allocated for it, so that a
+//! file claiming 10^8 triangles is refused by its numbers.
+//!
+//! Axis mapping: vp4d (x, y, z) = glTF (x, -z, y). glTF is +Y up in metres;
+//! the mapping is the one Blender's importer uses, so an exported scene lands
+//! in Blender's own coordinates.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use glam::{DAffine3, DMat3, DMat4, DQuat, DVec2, DVec3};
+use gltf::accessor::{DataType, Dimensions};
+use gltf::animation::{Interpolation, Property};
+use gltf::mesh::Mode;
+
+use crate::error::{Error, Result};
+use crate::world::{
+    ActorShape, ActorSpec, BoxFaces, Camera, Drone, DronePose, MAX_MESH_TRIANGLES, MAX_SET_TRIANGLES, MotionLimits,
+    Pose2, SetMesh, TimeGrid, TrajectoryExtend, check, placement_pose,
+};
+
+/// Step between sampled times when neither the scenario nor the scene's
+/// extras give one, seconds.
+pub const DEFAULT_STEP: f64 = 0.5;
+/// Planning-grid cell side of a scene without a height map, metres.
+pub const DEFAULT_CELL_SIZE: f64 = 1.0;
+/// Margin of the generated planning grid around the scene's ground bounds, metres.
+pub const DEFAULT_MARGIN: f64 = 5.0;
+/// Render scale of worlds made from scenes (4000 x 3000 renders at 400 x 300).
+pub const DEFAULT_RENDER_SCALE: f64 = 0.1;
+/// Default image size of a camera drone, pixels (width x height).
+pub const DEFAULT_IMAGE: [u32; 2] = [4000, 3000];
+/// Default motion limits of a camera drone: m/s and rad/s.
+pub const DEFAULT_LIMITS: MotionLimits = MotionLimits { max_speed: 2.0, max_yaw_rate: 0.8 };
+/// Default safety radius of a camera drone, metres.
+pub const DEFAULT_DRONE_SAFETY_RADIUS: f64 = 0.5;
+/// Sides of a `faces: cylinder` proxy.
+pub const PROXY_CYLINDER_SIDES: u32 = 12;
+
+/// vp4d (x, y, z) = glTF (x, -z, y).
+const AXES: DMat4 = DMat4::from_cols_array(&[
+    1.0, 0.0, 0.0, 0.0, //
+    0.0, 0.0, 1.0, 0.0, //
+    0.0, -1.0, 0.0, 0.0, //
+    0.0, 0.0, 0.0, 1.0,
+]);
+
+/// A glTF point in vp4d's frame.
+pub fn to_vp4d(p: DVec3) -> DVec3 {
+    DVec3::new(p.x, -p.z, p.y)
+}
+
+/// What a node's `extras.vp4d.role` (or an ancestor's, the nearest wins) makes it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Role {
+    /// A moving actor (mesh nodes).
+    Actor,
+    /// Static set geometry, posed at the start time.
+    Set,
+    /// Left out of the world.
+    Ignore,
+    /// A drone (camera nodes).
+    Drone,
+}
+
+/// How an actor's coverage faces are made from its node's mesh.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FacesMode {
+    /// The mesh itself, one face per triangle (rigid meshes; the default).
+    #[default]
+    Mesh,
+    /// The mesh itself, coplanar triangles grouped into one face.
+    MeshGrouped,
+    /// A box fitted to the mesh's bounds (the default of skinned or morphing meshes).
+    Box,
+    /// A 12-sided cylinder fitted to the mesh's bounds.
+    Cylinder,
+}
+
+/// One actor of a scene: which node, and how its faces are made.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ActorRole {
+    /// Display name; the node's name when `None`.
+    pub name: Option<String>,
+    /// The node's name.
+    pub node: String,
+    /// Face mode; `None` picks [`FacesMode::Mesh`] for rigid meshes and
+    /// [`FacesMode::Box`] for skinned or morphing ones.
+    pub faces: Option<FacesMode>,
+    /// Metres drones keep clear of.
+    pub safety_radius: f64,
+}
+
+/// One drone of a scene: which camera node, and what the file does not say.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DroneRole {
+    /// Display name; the camera node's name when `None`.
+    pub name: Option<String>,
+    /// The camera node's name.
+    pub camera: String,
+    /// Image `[width, height]` in pixels; default: height 3000 and width from
+    /// the camera's aspect ratio (4000 without one).
+    pub image: Option<[u32; 2]>,
+    /// Motion limits.
+    pub limits: MotionLimits,
+    /// Metres.
+    pub safety_radius: f64,
+}
+
+/// How a scenario uses a scene file; `None` fields take the scene's extras,
+/// then the defaults.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SceneOptions {
+    /// Seconds per step.
+    pub step: Option<f64>,
+    /// Steps.
+    pub horizon: Option<usize>,
+    /// Scene time of step 0, seconds.
+    pub start: Option<f64>,
+    /// Actors; `None`: every moving mesh node (see FORMAT.md).
+    pub actors: Option<Vec<ActorRole>>,
+    /// Drones; `None`: every camera node.
+    pub drones: Option<Vec<DroneRole>>,
+}
+
+/// A scene turned into world parts, with the resolved roles that reproduce it.
+#[derive(Debug, Clone)]
+pub struct SceneWorld {
+    /// Static meshes, world frame.
+    pub meshes: Vec<SetMesh>,
+    /// Actors, with placements.
+    pub actors: Vec<ActorSpec>,
+    /// Drones.
+    pub drones: Vec<Drone>,
+    /// Horizon and step.
+    pub time: TimeGrid,
+    /// Scene time of step 0.
+    pub start: f64,
+    /// Ground bounds (x, y) of the set, the actors over time and the cameras.
+    pub ground: (DVec2, DVec2),
+    /// The actor roles as resolved (every field explicit).
+    pub actor_roles: Vec<ActorRole>,
+    /// The drone roles as resolved.
+    pub drone_roles: Vec<DroneRole>,
+    /// Planning-grid cell size from the scene's extras, when it has one.
+    pub extras_cell_size: Option<f64>,
+}
+
+#[derive(Debug, Clone, Copy)]
+enum Local {
+    Matrix(DMat4),
+    Trs { t: DVec3, r: DQuat, s: DVec3 },
+}
+
+#[derive(Debug, Clone)]
+struct NodeDef {
+    name: String,
+    parent: Option<usize>,
+    local: Local,
+    mesh: Option<usize>,
+    camera: Option<usize>,
+    skin: Option<usize>,
+    weights: Option<Vec<f64>>,
+    role: Option<Role>,
+    in_scene: bool,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Target {
+    T,
+    R,
+    S,
+    W,
+}
+
+#[derive(Debug, Clone)]
+struct Channel {
+    node: usize,
+    target: Target,
+    interp: Interpolation,
+    times: Vec<f64>,
+    /// Flat values: `width` per key (three times as many for cubic splines:
+    /// in-tangent, value, out-tangent).
+    values: Vec<f64>,
+    width: usize,
+}
+
+#[derive(Debug, Clone)]
+struct Prim {
+    positions: Vec<DVec3>,
+    triangles: Vec<[u32; 3]>,
+    targets: Vec<Vec<DVec3>>,
+    joints: Vec<[u32; 4]>,
+    weights: Vec<[f64; 4]>,
+}
+
+/// A parsed glTF file: node graph, animations, buffers. Meshes are decoded
+/// when a node that uses them is.
+pub struct Scene {
+    path: PathBuf,
+    doc: gltf::Document,
+    buffers: Vec<Vec<u8>>,
+    nodes: Vec<NodeDef>,
+    /// The scene's nodes, parents before children.
+    order: Vec<usize>,
+    channels: Vec<Channel>,
+    step: Option<f64>,
+    cell_size: Option<f64>,
+}
+
+impl std::fmt::Debug for Scene {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Scene").field("path", &self.path).field("nodes", &self.nodes.len()).finish()
+    }
+}
+
+fn node_field(nodes: &[NodeDef], n: usize) -> String {
+    format!("nodes[{n}] {:?}", nodes[n].name)
+}
+
+/// `extras.vp4d` of a glTF object, parsed.
+fn vp4d_extras(extras: &gltf::json::Extras, field: &str) -> Result<Option<serde_json::Map<String, serde_json::Value>>> {
+    let Some(raw) = extras else { return Ok(None) };
+    let v: serde_json::Value = serde_json::from_str(raw.get())
+        .map_err(|e| Error::parse(format!("{field}.extras"), format!("not JSON: {e}")))?;
+    match v.get("vp4d") {
+        None => Ok(None),
+        Some(serde_json::Value::Object(m)) => Ok(Some(m.clone())),
+        Some(other) => Err(Error::invalid(format!("{field}.extras.vp4d"), other, "must be an object")),
+    }
+}
+
+fn extras_number(m: &serde_json::Map<String, serde_json::Value>, key: &str, field: &str) -> Result<Option<f64>> {
+    match m.get(key) {
+        None => Ok(None),
+        Some(v) => match v.as_f64() {
+            Some(x) => check::positive(&format!("{field}.extras.vp4d.{key}"), x).map(Some),
+            None => Err(Error::invalid(format!("{field}.extras.vp4d.{key}"), v, "must be a number")),
+        },
+    }
+}
+
+/// One accessor, checked against its buffer: read component by component.
+struct Components<'a> {
+    bytes: &'a [u8],
+    stride: usize,
+    count: usize,
+    ncomp: usize,
+    dtype: DataType,
+    normalized: bool,
+    /// Byte offset of a matrix column (mat2/mat3 columns of 1- and 2-byte
+    /// types are padded to 4 bytes).
+    column: usize,
+    rows: usize,
+}
+
+impl Components<'_> {
+    fn get(&self, i: usize, c: usize) -> f64 {
+        let size = self.dtype.size();
+        let (col, row) = (c / self.rows, c % self.rows);
+        let at = i * self.stride + col * self.column + row * size;
+        let b = &self.bytes[at..at + size];
+        let n = self.normalized;
+        match self.dtype {
+            DataType::F32 => f32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64,
+            DataType::U32 => u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64,
+            DataType::U16 => {
+                let v = u16::from_le_bytes([b[0], b[1]]) as f64;
+                if n { v / 65535.0 } else { v }
+            }
+            DataType::I16 => {
+                let v = i16::from_le_bytes([b[0], b[1]]) as f64;
+                if n { (v / 32767.0).max(-1.0) } else { v }
+            }
+            DataType::U8 => {
+                let v = b[0] as f64;
+                if n { v / 255.0 } else { v }
+            }
+            DataType::I8 => {
+                let v = b[0] as i8 as f64;
+                if n { (v / 127.0).max(-1.0) } else { v }
+            }
+        }
+    }
+}
+
+fn dims(d: Dimensions) -> (usize, usize) {
+    // (components, rows per column)
+    match d {
+        Dimensions::Scalar => (1, 1),
+        Dimensions::Vec2 => (2, 2),
+        Dimensions::Vec3 => (3, 3),
+        Dimensions::Vec4 => (4, 4),
+        Dimensions::Mat2 => (4, 2),
+        Dimensions::Mat3 => (9, 3),
+        Dimensions::Mat4 => (16, 4),
+    }
+}
+
+impl Scene {
+    /// Parses a `.gltf` or `.glb` file and loads its buffers (external files
+    /// relative to it, data URIs, the GLB binary chunk). Meshes are decoded
+    /// later, node by node.
+    pub fn load(path: &Path) -> Result<Scene> {
+        let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+        Self::from_slice(&bytes, path).map_err(|e| e.in_file(path))
+    }
+
+    fn from_slice(bytes: &[u8], path: &Path) -> Result<Scene> {
+        let g = gltf::Gltf::from_slice(bytes).map_err(|e| Error::parse("", format!("not a valid glTF 2.0 file: {e}")))?;
+        let base = path.parent().unwrap_or(Path::new("."));
+        let doc = g.document;
+        if let Some(ext) = doc.extensions_required().next() {
+            return Err(Error::unsupported("extensionsRequired", format!("extension {ext:?} is not supported")));
+        }
+        let buffers = gltf::import_buffers(&doc, Some(base), g.blob).map_err(|e| match e {
+            gltf::Error::BufferLength { buffer, expected, actual } => Error::invalid(
+                format!("buffers[{buffer}]"),
+                format!("{actual} bytes"),
+                format!("shorter than its byteLength ({expected} bytes)"),
+            ),
+            gltf::Error::Io(e) => Error::invalid("buffers", "external file", format!("cannot load a buffer: {e}")),
+            other => Error::invalid("buffers", "uri", format!("cannot load a buffer: {other}")),
+        })?;
+        let buffers: Vec<Vec<u8>> = buffers.into_iter().map(|d| d.0).collect();
+
+        let mut nodes: Vec<NodeDef> = Vec::new();
+        for n in doc.nodes() {
+            let name = n.name().map(str::to_string).unwrap_or_else(|| format!("node{}", n.index()));
+            let local = match n.transform() {
+                gltf::scene::Transform::Matrix { matrix } => {
+                    Local::Matrix(DMat4::from_cols_array_2d(&matrix.map(|c| c.map(f64::from))))
+                }
+                gltf::scene::Transform::Decomposed { translation, rotation, scale } => Local::Trs {
+                    t: DVec3::from_array(translation.map(f64::from)),
+                    // glTF asks for unit quaternions; exporters round them.
+                    r: DQuat::from_array(rotation.map(f64::from)).normalize(),
+                    s: DVec3::from_array(scale.map(f64::from)),
+                },
+            };
+            let field = format!("nodes[{}] {name:?}", n.index());
+            let role = match vp4d_extras(n.extras(), &field)? {
+                None => None,
+                Some(m) => match m.get("role") {
+                    None => None,
+                    Some(v) => Some(match v.as_str() {
+                        Some("actor") => Role::Actor,
+                        Some("set") => Role::Set,
+                        Some("ignore") => Role::Ignore,
+                        Some("drone") => Role::Drone,
+                        _ => {
+                            return Err(Error::invalid(
+                                format!("{field}.extras.vp4d.role"),
+                                v,
+                                "expected \"actor\", \"set\", \"ignore\" or \"drone\"",
+                            ));
+                        }
+                    }),
+                },
+            };
+            nodes.push(NodeDef {
+                name,
+                parent: None,
+                local,
+                mesh: n.mesh().map(|m| m.index()),
+                camera: n.camera().map(|c| c.index()),
+                skin: n.skin().map(|s| s.index()),
+                weights: n.weights().map(|w| w.iter().map(|&x| x as f64).collect()),
+                role,
+                in_scene: false,
+            });
+        }
+        for n in doc.nodes() {
+            for c in n.children() {
+                if let Some(p) = nodes[c.index()].parent {
+                    return Err(Error::invalid(
+                        format!("nodes[{}].children", n.index()),
+                        c.index(),
+                        format!("node {} already has a parent (nodes[{p}]): the hierarchy must be a tree", c.index()),
+                    ));
+                }
+                nodes[c.index()].parent = Some(n.index());
+            }
+        }
+        // Local transforms must be finite (a NaN would poison every pose below it).
+        for (i, n) in nodes.iter().enumerate() {
+            let finite = match n.local {
+                Local::Matrix(m) => m.is_finite(),
+                Local::Trs { t, r, s } => t.is_finite() && r.is_finite() && s.is_finite(),
+            };
+            if !finite {
+                return Err(Error::invalid(node_field(&nodes, i), "NaN or infinite", "the node's transform must be finite"));
+            }
+        }
+
+        let scene = doc.default_scene().or_else(|| doc.scenes().next());
+        let roots: Vec<usize> = match &scene {
+            Some(s) => s.nodes().map(|n| n.index()).collect(),
+            None => (0..nodes.len()).filter(|&i| nodes[i].parent.is_none()).collect(),
+        };
+        let mut order = Vec::new();
+        let mut stack: Vec<usize> = roots.iter().rev().copied().collect();
+        while let Some(n) = stack.pop() {
+            if nodes[n].in_scene {
+                return Err(Error::invalid(node_field(&nodes, n), "cycle", "the node hierarchy has a cycle"));
+            }
+            if let Some(p) = nodes[n].parent
+                && !nodes[p].in_scene
+            {
+                return Err(Error::invalid(
+                    "scenes",
+                    n,
+                    format!("node {n} is listed as a root but has a parent (nodes[{p}])"),
+                ));
+            }
+            nodes[n].in_scene = true;
+            order.push(n);
+            let children: Vec<usize> = doc.nodes().nth(n).expect("valid index").children().map(|c| c.index()).collect();
+            stack.extend(children.into_iter().rev());
+        }
+
+        let (mut step, mut cell_size) = (None, None);
+        if let Some(s) = &scene {
+            let field = format!("scenes[{}]", s.index());
+            if let Some(m) = vp4d_extras(s.extras(), &field)? {
+                step = extras_number(&m, "step", &field)?;
+                cell_size = extras_number(&m, "cell_size", &field)?;
+            }
+        }
+
+        let mut scene = Scene { path: path.to_path_buf(), doc, buffers, nodes, order, channels: Vec::new(), step, cell_size };
+        scene.channels = scene.read_channels()?;
+        Ok(scene)
+    }
+
+    /// Checks an accessor against its buffer view and buffer; `max` bounds
+    /// its count before anything is read.
+    fn components(&self, acc: &gltf::Accessor, field: &str, max: usize) -> Result<Components<'_>> {
+        if acc.sparse().is_some() {
+            return Err(Error::unsupported(field, format!("accessors[{}] is sparse: not supported", acc.index())));
+        }
+        let count = acc.count();
+        if count > max {
+            return Err(Error::invalid(
+                field,
+                format!("count {count}"),
+                format!("accessors[{}] claims more elements than vp4d accepts here ({max})", acc.index()),
+            ));
+        }
+        let (ncomp, rows) = dims(acc.dimensions());
+        let size = acc.data_type().size();
+        let column = if matches!(acc.dimensions(), Dimensions::Mat2 | Dimensions::Mat3) {
+            (rows * size).div_ceil(4) * 4
+        } else {
+            rows * size
+        };
+        let elem = column * (ncomp / rows);
+        let Some(view) = acc.view() else {
+            return Err(Error::unsupported(field, format!("accessors[{}] has no bufferView", acc.index())));
+        };
+        let buf = &self.buffers[view.buffer().index()];
+        let stride = view.stride().unwrap_or(elem);
+        let bad = |why: String| Error::invalid(field, format!("accessors[{}]", acc.index()), why);
+        if stride < elem {
+            return Err(bad(format!("byteStride {stride} is smaller than an element ({elem} bytes)")));
+        }
+        let view_end = view.offset().checked_add(view.length()).filter(|&e| e <= buf.len()).ok_or_else(|| {
+            bad(format!(
+                "bufferViews[{}] (offset {}, length {}) runs past the end of buffers[{}] ({} bytes)",
+                view.index(),
+                view.offset(),
+                view.length(),
+                view.buffer().index(),
+                buf.len()
+            ))
+        })?;
+        let start = view.offset() + acc.offset();
+        let need = if count == 0 { Some(0) } else { (count - 1).checked_mul(stride).and_then(|n| n.checked_add(elem)) }
+            .and_then(|n| n.checked_add(start));
+        match need {
+            Some(end) if end <= view_end => {}
+            _ => {
+                return Err(bad(format!(
+                    "{count} elements of {elem} bytes (stride {stride}) at offset {} do not fit in bufferViews[{}] ({} bytes)",
+                    acc.offset(),
+                    view.index(),
+                    view.length()
+                )));
+            }
+        }
+        Ok(Components {
+            bytes: &buf[start..view_end],
+            stride,
+            count,
+            ncomp,
+            dtype: acc.data_type(),
+            normalized: acc.normalized(),
+            column,
+            rows,
+        })
+    }
+
+    fn read_floats(&self, acc: &gltf::Accessor, field: &str, max: usize) -> Result<(Vec<f64>, usize)> {
+        let c = self.components(acc, field, max)?;
+        let mut out = Vec::with_capacity(c.count * c.ncomp);
+        for i in 0..c.count {
+            for k in 0..c.ncomp {
+                let v = c.get(i, k);
+                if !v.is_finite() {
+                    return Err(Error::invalid(format!("{field}[{i}][{k}]"), v, "must be a finite number"));
+                }
+                out.push(v);
+            }
+        }
+        Ok((out, c.ncomp))
+    }
+
+    fn read_vec3(&self, acc: &gltf::Accessor, field: &str, max: usize) -> Result<Vec<DVec3>> {
+        if acc.dimensions() != Dimensions::Vec3 {
+            return Err(Error::invalid(field, format!("{:?}", acc.dimensions()), "expected VEC3"));
+        }
+        let (v, _) = self.read_floats(acc, field, max)?;
+        Ok(v.chunks_exact(3).map(|c| DVec3::new(c[0], c[1], c[2])).collect())
+    }
+
+    fn read_channels(&self) -> Result<Vec<Channel>> {
+        let mut out: Vec<Channel> = Vec::new();
+        for anim in self.doc.animations() {
+            for ch in anim.channels() {
+                let field = format!("animations[{}].channels[{}]", anim.index(), ch.index());
+                let node = ch.target().node().index();
+                let target = match ch.target().property() {
+                    Property::Translation => Target::T,
+                    Property::Rotation => Target::R,
+                    Property::Scale => Target::S,
+                    Property::MorphTargetWeights => Target::W,
+                };
+                // One channel per node and property: the first animation's
+                // (the clips of a file play together from scene time 0).
+                if out.iter().any(|c| c.node == node && c.target == target) {
+                    continue;
+                }
+                let s = ch.sampler();
+                let sfield = format!("animations[{}].samplers[{}]", anim.index(), s.index());
+                let input = s.input();
+                if input.dimensions() != Dimensions::Scalar {
+                    return Err(Error::invalid(format!("{sfield}.input"), format!("{:?}", input.dimensions()), "expected SCALAR"));
+                }
+                let limit = MAX_SET_TRIANGLES;
+                let (times, _) = self.read_floats(&input, &format!("{sfield}.input"), limit)?;
+                if times.is_empty() {
+                    return Err(Error::invalid(format!("{sfield}.input"), "[]", "an animation sampler needs a keyframe"));
+                }
+                if let Some(k) = (1..times.len()).find(|&k| times[k] <= times[k - 1]) {
+                    return Err(Error::invalid(
+                        format!("{sfield}.input[{k}]"),
+                        times[k],
+                        format!("keyframe times must increase (the one before is {})", times[k - 1]),
+                    ));
+                }
+                let (values, ncomp) = self.read_floats(&s.output(), &format!("{sfield}.output"), limit.saturating_mul(4))?;
+                let per_key = if s.interpolation() == Interpolation::CubicSpline { 3 } else { 1 };
+                let width = match target {
+                    Target::T | Target::S => 3,
+                    Target::R => 4,
+                    Target::W => values.len() / (times.len() * per_key).max(1),
+                };
+                if (target != Target::W && ncomp != width)
+                    || width == 0
+                    || values.len() != times.len() * per_key * width
+                {
+                    return Err(Error::invalid(
+                        format!("{sfield}.output"),
+                        format!("{} values", values.len()),
+                        format!(
+                            "expected {} keyframes x {per_key} x {width} components for {field} ({:?})",
+                            times.len(),
+                            ch.target().property()
+                        ),
+                    ));
+                }
+                out.push(Channel { node, target, interp: s.interpolation(), times, values, width });
+            }
+        }
+        Ok(out)
+    }
+
+    /// The first and last keyframe time over every channel (0, 0 without animation).
+    fn time_range(&self) -> (f64, f64) {
+        let mut lo = f64::INFINITY;
+        let mut hi = f64::NEG_INFINITY;
+        for c in &self.channels {
+            lo = lo.min(c.times[0]);
+            hi = hi.max(*c.times.last().expect("non-empty"));
+        }
+        if lo.is_finite() { (lo, hi) } else { (0.0, 0.0) }
+    }
+
+    fn local_at(&self, n: usize, t: f64) -> DMat4 {
+        let node = &self.nodes[n];
+        let (mut tr, mut r, mut s) = match node.local {
+            Local::Matrix(m) => {
+                if !self.channels.iter().any(|c| c.node == n && c.target != Target::W) {
+                    return m;
+                }
+                let (s, r, t) = m.to_scale_rotation_translation();
+                (t, r, s)
+            }
+            Local::Trs { t, r, s } => (t, r, s),
+        };
+        for c in self.channels.iter().filter(|c| c.node == n) {
+            let v = sample(c, t);
+            match c.target {
+                Target::T => tr = DVec3::new(v[0], v[1], v[2]),
+                Target::S => s = DVec3::new(v[0], v[1], v[2]),
+                Target::R => r = DQuat::from_xyzw(v[0], v[1], v[2], v[3]).normalize(),
+                Target::W => {}
+            }
+        }
+        DMat4::from_scale_rotation_translation(s, r, tr)
+    }
+
+    /// Every scene node's world matrix at scene time `t`, glTF frame.
+    fn world_at(&self, t: f64) -> Vec<DMat4> {
+        let mut w = vec![DMat4::IDENTITY; self.nodes.len()];
+        for &n in &self.order {
+            let local = self.local_at(n, t);
+            w[n] = match self.nodes[n].parent {
+                Some(p) => w[p] * local,
+                None => local,
+            };
+        }
+        w
+    }
+
+    fn morph_weights_at(&self, n: usize, targets: usize, t: f64) -> Vec<f64> {
+        if let Some(c) = self.channels.iter().find(|c| c.node == n && c.target == Target::W) {
+            let mut v = sample(c, t);
+            v.resize(targets, 0.0);
+            return v;
+        }
+        let node = &self.nodes[n];
+        let mesh_w = node.mesh.and_then(|m| self.doc.meshes().nth(m)).and_then(|m| m.weights().map(|w| w.to_vec()));
+        let mut v = node
+            .weights
+            .clone()
+            .or_else(|| mesh_w.map(|w| w.into_iter().map(f64::from).collect()))
+            .unwrap_or_default();
+        v.resize(targets, 0.0);
+        v
+    }
+
+    fn role_of(&self, n: usize) -> Option<Role> {
+        let mut at = Some(n);
+        while let Some(i) = at {
+            if let Some(r) = self.nodes[i].role {
+                return Some(r);
+            }
+            at = self.nodes[i].parent;
+        }
+        None
+    }
+
+    fn moves(&self, n: usize) -> bool {
+        let node = &self.nodes[n];
+        if node.skin.is_some() || self.channels.iter().any(|c| c.node == n && c.target == Target::W) {
+            return true;
+        }
+        let mut at = Some(n);
+        while let Some(i) = at {
+            if self.channels.iter().any(|c| c.node == i && c.target != Target::W) {
+                return true;
+            }
+            at = self.nodes[i].parent;
+        }
+        false
+    }
+
+    fn find(&self, name: &str, field: &str, what: &str) -> Result<usize> {
+        let hits: Vec<usize> = self.order.iter().copied().filter(|&n| self.nodes[n].name == name).collect();
+        let mut sorted = hits.clone();
+        sorted.sort_unstable();
+        match sorted.as_slice() {
+            [n] => Ok(*n),
+            [] => Err(Error::invalid(field, name, format!("no {what} node of that name in the scene"))),
+            many => Err(Error::invalid(field, name, format!("several nodes have that name ({many:?}): rename them"))),
+        }
+    }
+
+    fn decode_mesh(&self, n: usize) -> Result<Vec<Prim>> {
+        let m = self.nodes[n].mesh.expect("mesh node");
+        let mesh = self.doc.meshes().nth(m).expect("validated index");
+        let skinned = self.nodes[n].skin.is_some();
+        // The triangle total, from the accessors' counts alone, before anything is read.
+        let mut claimed = 0usize;
+        for p in mesh.primitives() {
+            let c = match p.indices() {
+                Some(a) => a.count(),
+                None => p.get(&gltf::Semantic::Positions).map_or(0, |a| a.count()),
+            };
+            claimed = claimed.saturating_add(c / 3);
+        }
+        let field = format!("{}.mesh", node_field(&self.nodes, n));
+        if claimed > MAX_SET_TRIANGLES {
+            return Err(Error::invalid(
+                field,
+                format!("{claimed} triangles"),
+                format!("more than the {MAX_SET_TRIANGLES} set triangles vp4d accepts"),
+            ));
+        }
+        let mut out = Vec::new();
+        for p in mesh.primitives() {
+            let field = format!("{field}.primitives[{}]", p.index());
+            out.push(self.decode_primitive(&p, &field, skinned)?);
+        }
+        Ok(out)
+    }
+
+    fn decode_primitive(&self, p: &gltf::Primitive, field: &str, skinned: bool) -> Result<Prim> {
+        let mode = p.mode();
+        if !matches!(mode, Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan) {
+            return Err(Error::unsupported(
+                format!("{field}.mode"),
+                format!("mode {mode:?} is not triangles: only TRIANGLES, TRIANGLE_STRIP and TRIANGLE_FAN are read"),
+            ));
+        }
+        let Some(pos) = p.get(&gltf::Semantic::Positions) else {
+            return Err(Error::invalid(format!("{field}.attributes"), "no POSITION", "a primitive needs positions"));
+        };
+        let max_vertices = 3 * MAX_SET_TRIANGLES;
+        let positions = self.read_vec3(&pos, &format!("{field}.attributes.POSITION"), max_vertices)?;
+        let nv = positions.len();
+        let index: Vec<u32> = match p.indices() {
+            None => (0..nv as u32).collect(),
+            Some(acc) => {
+                let f = format!("{field}.indices");
+                if acc.dimensions() != Dimensions::Scalar
+                    || !matches!(acc.data_type(), DataType::U8 | DataType::U16 | DataType::U32)
+                {
+                    return Err(Error::invalid(
+                        &f,
+                        format!("{:?} {:?}", acc.data_type(), acc.dimensions()),
+                        "indices must be SCALAR unsigned integers",
+                    ));
+                }
+                let c = self.components(&acc, &f, 3 * MAX_SET_TRIANGLES)?;
+                let mut v = Vec::with_capacity(c.count);
+                for i in 0..c.count {
+                    let x = c.get(i, 0);
+                    if x as usize >= nv {
+                        return Err(Error::invalid(
+                            format!("{f}[{i}]"),
+                            x,
+                            format!("vertex index out of range (the primitive has {nv} vertices)"),
+                        ));
+                    }
+                    v.push(x as u32);
+                }
+                v
+            }
+        };
+        let triangles: Vec<[u32; 3]> = match mode {
+            Mode::Triangles => {
+                if index.len() % 3 != 0 {
+                    return Err(Error::invalid(
+                        format!("{field}.indices"),
+                        format!("{} indices", index.len()),
+                        "TRIANGLES needs a multiple of 3",
+                    ));
+                }
+                index.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect()
+            }
+            Mode::TriangleStrip => (0..index.len().saturating_sub(2))
+                .map(|i| if i % 2 == 0 { [index[i], index[i + 1], index[i + 2]] } else { [index[i + 1], index[i], index[i + 2]] })
+                .collect(),
+            _ => (0..index.len().saturating_sub(2)).map(|i| [index[i + 1], index[i + 2], index[0]]).collect(),
+        };
+        let mut targets = Vec::new();
+        for (k, t) in p.morph_targets().enumerate() {
+            if let Some(acc) = t.positions() {
+                let f = format!("{field}.targets[{k}].POSITION");
+                let d = self.read_vec3(&acc, &f, max_vertices)?;
+                if d.len() != nv {
+                    return Err(Error::invalid(f, format!("{} vertices", d.len()), format!("expected {nv} like POSITION")));
+                }
+                targets.push(d);
+            } else {
+                targets.push(vec![DVec3::ZERO; nv]);
+            }
+        }
+        let (mut joints, mut weights) = (Vec::new(), Vec::new());
+        if skinned {
+            let (Some(ja), Some(wa)) = (p.get(&gltf::Semantic::Joints(0)), p.get(&gltf::Semantic::Weights(0))) else {
+                return Err(Error::invalid(
+                    format!("{field}.attributes"),
+                    "no JOINTS_0/WEIGHTS_0",
+                    "a skinned mesh needs JOINTS_0 and WEIGHTS_0",
+                ));
+            };
+            let fj = format!("{field}.attributes.JOINTS_0");
+            let cj = self.components(&ja, &fj, max_vertices)?;
+            let fw = format!("{field}.attributes.WEIGHTS_0");
+            let (wv, wn) = self.read_floats(&wa, &fw, max_vertices)?;
+            if cj.count != nv || cj.ncomp != 4 || wn != 4 || wv.len() != 4 * nv {
+                return Err(Error::invalid(
+                    format!("{field}.attributes"),
+                    format!("{} joints, {} weights", cj.count, wv.len() / 4),
+                    format!("JOINTS_0 and WEIGHTS_0 need one VEC4 per vertex ({nv})"),
+                ));
+            }
+            for i in 0..nv {
+                joints.push([0, 1, 2, 3].map(|k| cj.get(i, k) as u32));
+                weights.push([wv[4 * i], wv[4 * i + 1], wv[4 * i + 2], wv[4 * i + 3]]);
+            }
+        }
+        Ok(Prim { positions, triangles, targets, joints, weights })
+    }
+
+    /// The node's vertices at scene time `t` in vp4d's world frame: skinned,
+    /// morphed, then placed by its world matrix (a skinned mesh is placed by
+    /// its joints alone, as the spec says).
+    fn deformed_world(&self, n: usize, prims: &[Prim], world: &[DMat4], t: f64) -> Result<Vec<DVec3>> {
+        let node = &self.nodes[n];
+        let joint_mats: Option<Vec<DMat4>> = match node.skin {
+            None => None,
+            Some(s) => {
+                let skin = self.doc.skins().nth(s).expect("validated index");
+                let joints: Vec<usize> = skin.joints().map(|j| j.index()).collect();
+                let field = format!("skins[{s}].inverseBindMatrices");
+                let ibm: Vec<DMat4> = match skin.inverse_bind_matrices() {
+                    None => vec![DMat4::IDENTITY; joints.len()],
+                    Some(acc) => {
+                        let (v, nc) = self.read_floats(&acc, &field, joints.len())?;
+                        if nc != 16 || v.len() != 16 * joints.len() {
+                            return Err(Error::invalid(field, format!("{} values", v.len()), "expected one MAT4 per joint"));
+                        }
+                        v.chunks_exact(16).map(DMat4::from_cols_slice).collect()
+                    }
+                };
+                for &j in &joints {
+                    if !self.nodes[j].in_scene {
+                        return Err(Error::invalid(format!("skins[{s}].joints"), j, "joint node is not in the scene"));
+                    }
+                }
+                Some(joints.iter().zip(&ibm).map(|(&j, b)| world[j] * *b).collect())
+            }
+        };
+        let mut out = Vec::new();
+        for (pi, p) in prims.iter().enumerate() {
+            let w = self.morph_weights_at(n, p.targets.len(), t);
+            for (i, &v0) in p.positions.iter().enumerate() {
+                let mut v = v0;
+                for (k, tgt) in p.targets.iter().enumerate() {
+                    v += w[k] * tgt[i];
+                }
+                let g = match &joint_mats {
+                    None => world[n].transform_point3(v),
+                    Some(m) => {
+                        let mut acc = DVec3::ZERO;
+                        for (k, &j) in p.joints[i].iter().enumerate() {
+                            let wk = p.weights[i][k];
+                            if wk == 0.0 {
+                                continue;
+                            }
+                            let Some(mj) = m.get(j as usize) else {
+                                return Err(Error::invalid(
+                                    format!("{}.mesh.primitives[{pi}].attributes.JOINTS_0[{i}]", node_field(&self.nodes, n)),
+                                    j,
+                                    format!("joint index out of range (the skin has {} joints)", m.len()),
+                                ));
+                            };
+                            acc += wk * mj.transform_point3(v);
+                        }
+                        acc
+                    }
+                };
+                out.push(to_vp4d(g));
+            }
+        }
+        Ok(out)
+    }
+
+    fn camera_drone(&self, n: usize, role: &DroneRole, world: &[DMat4], field: &str) -> Result<Drone> {
+        let cam = self.doc.cameras().nth(self.nodes[n].camera.expect("camera node")).expect("validated index");
+        let gltf::camera::Projection::Perspective(p) = cam.projection() else {
+            return Err(Error::unsupported(
+                field,
+                format!("camera of {} is orthographic: only perspective cameras become drones", node_field(&self.nodes, n)),
+            ));
+        };
+        let m = AXES * world[n];
+        let pos = m.transform_point3(DVec3::ZERO);
+        let dir = m.transform_vector3(DVec3::NEG_Z).normalize_or_zero();
+        let up = m.transform_vector3(DVec3::Y);
+        // Looking straight down or up, the image's top gives the heading.
+        let horiz = if dir.truncate().length() > 1e-9 { dir.truncate() } else { up.truncate() * dir.z.signum() * -1.0 };
+        let yaw = if horiz.length() > 1e-12 { horiz.y.atan2(horiz.x) } else { 0.0 };
+        let tilt = (-dir.z).clamp(-1.0, 1.0).acos();
+        let yfov = p.yfov() as f64;
+        check::in_range(&format!("{field}.yfov"), yfov, 1e-6, std::f64::consts::PI - 1e-6)?;
+        let [w, h] = match role.image {
+            Some(i) => i,
+            None => match p.aspect_ratio() {
+                Some(a) if a.is_finite() && a > 0.0 => [(3000.0 * a as f64).round().max(1.0) as u32, 3000],
+                _ => DEFAULT_IMAGE,
+            },
+        };
+        let focal = (h as f64 / 2.0) / (yfov / 2.0).tan();
+        Ok(Drone {
+            name: role.name.clone().unwrap_or_else(|| self.nodes[n].name.clone()),
+            start: DronePose::new(pos.x, pos.y, pos.z, yaw),
+            camera: Camera::new(focal, w, h, tilt),
+            limits: role.limits,
+            safety_radius: role.safety_radius,
+        })
+    }
+
+    /// The scene as world parts under `opts`.
+    pub fn build(&self, opts: &SceneOptions) -> Result<SceneWorld> {
+        let (lo, hi) = self.time_range();
+        let step = match opts.step.or(self.step) {
+            Some(s) => check::positive("time.step", s)?,
+            None => DEFAULT_STEP,
+        };
+        let start = check::finite("time.start", opts.start.unwrap_or(lo))?;
+        let horizon = match opts.horizon {
+            Some(h) => h,
+            None => ((hi - start) / step + 1e-9).floor().max(0.0) as usize + 1,
+        };
+        if horizon == 0 || horizon > crate::world::MAX_HORIZON {
+            return Err(Error::invalid("time.horizon", horizon, format!("must be within 1..={}", crate::world::MAX_HORIZON)));
+        }
+        let times: Vec<f64> = (0..horizon).map(|k| start + k as f64 * step).collect();
+        let worlds: Vec<Vec<DMat4>> = times.iter().map(|&t| self.world_at(t)).collect();
+
+        // Roles.
+        let mesh_nodes: Vec<usize> = self.order_in_file().into_iter().filter(|&n| self.nodes[n].mesh.is_some()).collect();
+        let actor_roles: Vec<(usize, ActorRole)> = match &opts.actors {
+            Some(list) => list
+                .iter()
+                .enumerate()
+                .map(|(a, r)| {
+                    let f = format!("actors[{a}].node");
+                    let n = self.find(&r.node, &f, "mesh")?;
+                    if self.nodes[n].mesh.is_none() {
+                        return Err(Error::invalid(f, &r.node, "the node has no mesh"));
+                    }
+                    Ok((n, r.clone()))
+                })
+                .collect::<Result<_>>()?,
+            None => mesh_nodes
+                .iter()
+                .copied()
+                .filter(|&n| match self.role_of(n) {
+                    Some(Role::Actor) => true,
+                    Some(_) => false,
+                    None => self.moves(n),
+                })
+                .map(|n| (n, ActorRole { name: None, node: self.nodes[n].name.clone(), faces: None, safety_radius: 0.0 }))
+                .collect(),
+        };
+        let camera_nodes: Vec<usize> = self.order_in_file().into_iter().filter(|&n| self.nodes[n].camera.is_some()).collect();
+        let drone_roles: Vec<(usize, DroneRole)> = match &opts.drones {
+            Some(list) => list
+                .iter()
+                .enumerate()
+                .map(|(d, r)| {
+                    let f = format!("drones[{d}].camera");
+                    let n = self.find(&r.camera, &f, "camera")?;
+                    if self.nodes[n].camera.is_none() {
+                        return Err(Error::invalid(f, &r.camera, "the node has no camera"));
+                    }
+                    Ok((n, r.clone()))
+                })
+                .collect::<Result<_>>()?,
+            None => camera_nodes
+                .iter()
+                .copied()
+                .filter(|&n| matches!(self.role_of(n), None | Some(Role::Drone)))
+                .map(|n| {
+                    (
+                        n,
+                        DroneRole {
+                            name: None,
+                            camera: self.nodes[n].name.clone(),
+                            image: None,
+                            limits: DEFAULT_LIMITS,
+                            safety_radius: DEFAULT_DRONE_SAFETY_RADIUS,
+                        },
+                    )
+                })
+                .collect(),
+        };
+
+        let mut decoded: HashMap<usize, Vec<Prim>> = HashMap::new();
+        let mut ground: Option<(DVec2, DVec2)> = None;
+        let mut grow = |p: DVec3| {
+            let q = p.truncate();
+            ground = Some(match ground {
+                None => (q, q),
+                Some((a, b)) => (a.min(q), b.max(q)),
+            });
+        };
+
+        // The set: every other mesh node not ignored, posed at the start time.
+        let mut meshes = Vec::new();
+        let mut set_total = 0usize;
+        for &n in &mesh_nodes {
+            if actor_roles.iter().any(|(a, _)| *a == n) || self.role_of(n) == Some(Role::Ignore) {
+                continue;
+            }
+            let prims = self.decode_mesh(n)?;
+            let verts = self.deformed_world(n, &prims, &worlds[0], times[0])?;
+            let mut tris = Vec::new();
+            let mut base = 0u32;
+            for p in &prims {
+                tris.extend(p.triangles.iter().map(|t| t.map(|i| i + base)));
+                base += p.positions.len() as u32;
+            }
+            set_total += tris.len();
+            if set_total > MAX_SET_TRIANGLES {
+                return Err(Error::invalid(
+                    format!("{}.mesh", node_field(&self.nodes, n)),
+                    format!("{set_total} set triangles so far"),
+                    format!("at most {MAX_SET_TRIANGLES} are accepted"),
+                ));
+            }
+            if tris.is_empty() {
+                continue;
+            }
+            verts.iter().for_each(|&v| grow(v));
+            meshes.push(SetMesh::new(self.nodes[n].name.clone(), verts, tris));
+            decoded.insert(n, prims);
+        }
+
+        let mut actors = Vec::new();
+        let mut resolved_actors = Vec::new();
+        for (a, (n, role)) in actor_roles.iter().enumerate() {
+            let field = format!("actors[{a}]");
+            let prims = match decoded.remove(n) {
+                Some(p) => p,
+                None => self.decode_mesh(*n)?,
+            };
+            let deforms = self.nodes[*n].skin.is_some() || prims.iter().any(|p| !p.targets.is_empty());
+            let faces = role.faces.unwrap_or(if deforms { FacesMode::Box } else { FacesMode::Mesh });
+            let (spec, positions) = self
+                .actor(*n, &prims, role, faces, deforms, &worlds, &times)
+                .map_err(|e| if e.field().starts_with("nodes[") || e.field().starts_with("skins[") { e } else { e.at(&field) })?;
+            positions.iter().for_each(|&v| grow(v));
+            actors.push(spec);
+            resolved_actors.push(ActorRole { faces: Some(faces), ..role.clone() });
+        }
+
+        let mut drones = Vec::new();
+        let mut resolved_drones = Vec::new();
+        for (d, (n, role)) in drone_roles.iter().enumerate() {
+            let drone = self.camera_drone(*n, role, &worlds[0], &format!("drones[{d}].camera"))?;
+            grow(DVec3::new(drone.start.x, drone.start.y, 0.0));
+            resolved_drones.push(DroneRole { image: Some([drone.camera.width, drone.camera.height]), ..role.clone() });
+            drones.push(drone);
+        }
+        let ground = ground.unwrap_or((DVec2::ZERO, DVec2::ZERO));
+        Ok(SceneWorld {
+            meshes,
+            actors,
+            drones,
+            time: TimeGrid { horizon, step },
+            start,
+            ground,
+            actor_roles: resolved_actors,
+            drone_roles: resolved_drones,
+            extras_cell_size: self.cell_size,
+        })
+    }
+
+    fn order_in_file(&self) -> Vec<usize> {
+        let mut v = self.order.clone();
+        v.sort_unstable();
+        v
+    }
+
+    /// One actor: its spec and every world position it takes (for the grid bounds).
+    #[allow(clippy::too_many_arguments)]
+    fn actor(
+        &self,
+        n: usize,
+        prims: &[Prim],
+        role: &ActorRole,
+        faces: FacesMode,
+        deforms: bool,
+        worlds: &[Vec<DMat4>],
+        times: &[f64],
+    ) -> Result<(ActorSpec, Vec<DVec3>)> {
+        let node = node_field(&self.nodes, n);
+        let name = role.name.clone().unwrap_or_else(|| self.nodes[n].name.clone());
+        let mut local: Vec<DVec3> = prims.iter().flat_map(|p| p.positions.iter().copied()).collect();
+        let mut tris = Vec::new();
+        let mut base = 0u32;
+        for p in prims {
+            tris.extend(p.triangles.iter().map(|t| t.map(|i| i + base)));
+            base += p.positions.len() as u32;
+        }
+        if tris.len() > MAX_MESH_TRIANGLES {
+            return Err(Error::invalid(
+                format!("{node}.mesh"),
+                format!("{} triangles", tris.len()),
+                format!("an actor mesh has at most {MAX_MESH_TRIANGLES} triangles"),
+            ));
+        }
+        let mut seen = Vec::new();
+        if deforms || self.has_animated_scale(n) {
+            if matches!(faces, FacesMode::Mesh | FacesMode::MeshGrouped) {
+                return Err(Error::invalid(
+                    "faces",
+                    format!("{faces:?}"),
+                    format!(
+                        "{node} is skinned, morphs or has animated scale: it is not rigid, use faces: box or cylinder"
+                    ),
+                ));
+            }
+            // Proxy fitted to the deformed world bounds at each step.
+            let mut per_step = Vec::new();
+            for (k, w) in worlds.iter().enumerate() {
+                let v = self.deformed_world(n, prims, w, times[k])?;
+                let (lo, hi) = bounds(&v);
+                seen.extend(v);
+                per_step.push((lo, hi));
+            }
+            let size = per_step.iter().fold(DVec3::ZERO, |m, (lo, hi)| m.max(*hi - *lo));
+            // Every point of a box lies within half its diagonal of the centre.
+            let radius = per_step.iter().map(|(lo, hi)| 0.5 * (hi.truncate() - lo.truncate()).length()).fold(0.0, f64::max);
+            let shape = proxy_shape(faces, size, radius, &node)?;
+            let placements: Vec<DAffine3> = per_step
+                .iter()
+                .map(|(lo, hi)| DAffine3::from_translation(DVec3::new(0.5 * (lo.x + hi.x), 0.5 * (lo.y + hi.y), lo.z)))
+                .collect();
+            return Ok((spec(name, shape, placements, role.safety_radius), seen));
+        }
+        // Rigid: world = R (S C v) + t per step, S constant (checked above).
+        let mut rigid = Vec::new();
+        let mut scale = None;
+        for (k, w) in worlds.iter().enumerate() {
+            let m = AXES * w[n] * AXES.inverse();
+            let a = DMat3::from_mat4(m);
+            let s = DVec3::new(a.x_axis.length(), a.y_axis.length(), a.z_axis.length());
+            if s.min_element() <= 1e-12 {
+                return Err(Error::invalid(format!("{node}"), format!("scale {s:?} at t = {}", times[k]), "zero scale"));
+            }
+            let r = DMat3::from_cols(a.x_axis / s.x, a.y_axis / s.y, a.z_axis / s.z);
+            let off = (r.transpose() * r - DMat3::IDENTITY).to_cols_array().iter().fold(0.0f64, |x, v| x.max(v.abs()));
+            if off > 1e-6 || r.determinant() < 0.0 {
+                return Err(Error::invalid(
+                    format!("{node}"),
+                    format!("t = {}", times[k]),
+                    "its world transform shears or mirrors (a non-uniform scale above a rotation): use faces: box or cylinder",
+                ));
+            }
+            scale = Some(s);
+            rigid.push(DAffine3::from_mat3_translation(r, m.w_axis.truncate()));
+        }
+        let s = scale.expect("horizon >= 1");
+        for v in &mut local {
+            *v = to_vp4d(*v) * s;
+        }
+        let (lo, hi) = bounds(&local);
+        let origin = DVec3::new(0.5 * (lo.x + hi.x), 0.5 * (lo.y + hi.y), lo.z);
+        for v in &mut local {
+            *v -= origin;
+        }
+        let placements: Vec<DAffine3> =
+            rigid.iter().map(|p| DAffine3::from_mat3_translation(p.matrix3, p.translation + p.matrix3 * origin)).collect();
+        for p in &placements {
+            seen.extend(local.iter().map(|&v| p.transform_point3(v)));
+        }
+        let shape = match faces {
+            FacesMode::Mesh | FacesMode::MeshGrouped => {
+                // Zero-area triangles (common in DCC exports) cover nothing: dropped.
+                let tris: Vec<[u32; 3]> = tris
+                    .into_iter()
+                    .filter(|t| {
+                        let [a, b, c] = t.map(|i| local[i as usize]);
+                        (b - a).cross(c - a).length() > 1e-12
+                    })
+                    .collect();
+                if tris.is_empty() {
+                    return Err(Error::invalid(format!("{node}.mesh"), "0 triangles", "the actor's mesh has no triangle of non-zero area"));
+                }
+                let groups = (faces == FacesMode::MeshGrouped).then(|| coplanar_groups(&local, &tris));
+                ActorShape::Mesh { vertices: local, triangles: tris, faces: groups }
+            }
+            _ => {
+                let radius = local.iter().map(|v| v.truncate().length()).fold(0.0, f64::max);
+                proxy_shape(faces, hi - lo, radius, &node)?
+            }
+        };
+        Ok((spec(name, shape, placements, role.safety_radius), seen))
+    }
+
+    fn has_animated_scale(&self, n: usize) -> bool {
+        let mut at = Some(n);
+        while let Some(i) = at {
+            if self.channels.iter().any(|c| c.node == i && c.target == Target::S) {
+                return true;
+            }
+            at = self.nodes[i].parent;
+        }
+        false
+    }
+}
+
+fn spec(name: String, shape: ActorShape, placements: Vec<DAffine3>, safety_radius: f64) -> ActorSpec {
+    ActorSpec {
+        name: Some(name),
+        shape,
+        trajectory: placements.iter().map(placement_pose).collect::<Vec<Pose2>>(),
+        extend: TrajectoryExtend::Exact,
+        safety_radius,
+        placements: Some(placements),
+    }
+}
+
+fn proxy_shape(faces: FacesMode, size: DVec3, radius: f64, node: &str) -> Result<ActorShape> {
+    let eps = 1e-3;
+    match faces {
+        FacesMode::Box => Ok(ActorShape::Box {
+            length: size.x.max(eps),
+            width: size.y.max(eps),
+            height: size.z.max(eps),
+            faces: BoxFaces::Sides,
+        }),
+        FacesMode::Cylinder => Ok(ActorShape::Cylinder {
+            sides: PROXY_CYLINDER_SIDES,
+            // The polygon's inscribed circle encloses the mesh.
+            radius: (radius / (std::f64::consts::PI / PROXY_CYLINDER_SIDES as f64).cos()).max(eps),
+            height: size.z.max(eps),
+        }),
+        _ => Err(Error::invalid(node, format!("{faces:?}"), "not a proxy")),
+    }
+}
+
+fn bounds(v: &[DVec3]) -> (DVec3, DVec3) {
+    v.iter().fold((DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)), |(lo, hi), &p| (lo.min(p), hi.max(p)))
+}
+
+/// Triangles sharing a plane (unit normal and offset within 1e-6) form one
+/// face, faces in the order of their first triangle.
+fn coplanar_groups(v: &[DVec3], tris: &[[u32; 3]]) -> Vec<Vec<u32>> {
+    let mut planes: Vec<(DVec3, f64)> = Vec::new();
+    let mut groups: Vec<Vec<u32>> = Vec::new();
+    for (k, t) in tris.iter().enumerate() {
+        let [a, b, c] = t.map(|i| v[i as usize]);
+        let nrm = (b - a).cross(c - a).normalize();
+        let d = nrm.dot(a);
+        match planes.iter().position(|(n, e)| (*n - nrm).abs().max_element() < 1e-6 && (e - d).abs() < 1e-6) {
+            Some(g) => groups[g].push(k as u32),
+            None => {
+                planes.push((nrm, d));
+                groups.push(vec![k as u32]);
+            }
+        }
+    }
+    groups
+}
+
+/// A channel's value at scene time `t` (glTF 2.0 section 3.11 and appendix C):
+/// before the first key its first value, after the last its last.
+fn sample(c: &Channel, t: f64) -> Vec<f64> {
+    let w = c.width;
+    let cubic = c.interp == Interpolation::CubicSpline;
+    // Value k of the key list (the middle of the triplet for cubic splines).
+    let value = |k: usize| -> &[f64] {
+        if cubic { &c.values[(3 * k + 1) * w..(3 * k + 2) * w] } else { &c.values[k * w..(k + 1) * w] }
+    };
+    let last = c.times.len() - 1;
+    if t <= c.times[0] {
+        return value(0).to_vec();
+    }
+    if t >= c.times[last] {
+        return value(last).to_vec();
+    }
+    let k = c.times.partition_point(|&x| x <= t) - 1;
+    let (t0, t1) = (c.times[k], c.times[k + 1]);
+    let td = t1 - t0;
+    let s = (t - t0) / td;
+    let mut out = match c.interp {
+        Interpolation::Step => value(k).to_vec(),
+        Interpolation::Linear => {
+            if c.target == Target::R {
+                let q0 = DQuat::from_slice(value(k)).normalize();
+                let q1 = DQuat::from_slice(value(k + 1)).normalize();
+                return q0.slerp(q1, s).normalize().to_array().to_vec();
+            }
+            value(k).iter().zip(value(k + 1)).map(|(a, b)| a + s * (b - a)).collect()
+        }
+        Interpolation::CubicSpline => {
+            let out_tangent = &c.values[(3 * k + 2) * w..(3 * k + 3) * w];
+            let in_tangent = &c.values[(3 * (k + 1)) * w..(3 * (k + 1) + 1) * w];
+            let (s2, s3) = (s * s, s * s * s);
+            let (h00, h10, h01, h11) = (2.0 * s3 - 3.0 * s2 + 1.0, s3 - 2.0 * s2 + s, -2.0 * s3 + 3.0 * s2, s3 - s2);
+            (0..w)
+                .map(|i| h00 * value(k)[i] + h10 * td * out_tangent[i] + h01 * value(k + 1)[i] + h11 * td * in_tangent[i])
+                .collect::<Vec<f64>>()
+        }
+    };
+    if c.target == Target::R {
+        let q = DQuat::from_slice(&out).normalize();
+        out = q.to_array().to_vec();
+    }
+    out
+}
+
+/// Whether a path names a glTF scene (by its extension).
+pub fn is_scene_path(path: &Path) -> bool {
+    matches!(
+        path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref(),
+        Some("gltf" | "glb")
+    )
+}

@@ -1,0 +1,421 @@
+//! glTF 2.0 scenes as worlds: the node hierarchy, the axis mapping, animation
+//! sampling for each interpolation, roles by default and by extras, cameras
+//! as drones, writing back, and bad files (one clear error each, no panic).
+//! The files are written by `common/gltf_writer.rs`; every expected pose is
+//! computed by hand in the test.
+
+#[path = "common/gltf_writer.rs"]
+mod gltf_writer;
+
+use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+use std::path::Path;
+use std::process::Command;
+
+use glam::{DAffine3, DQuat, DVec2, DVec3};
+use gltf_writer::{Gltf, LINES, TRIANGLES};
+use serde_json::json;
+use vp4d::Scenario;
+use vp4d::scenario::Format;
+use vp4d::world::{
+    ActorShape, ActorSpec, BoxFaces, Camera, Drone, DronePose, HeightMap, MotionLimits, SetMesh, TimeGrid,
+    TrajectoryExtend, World, placement_pose,
+};
+
+fn close(a: DVec3, b: DVec3, tol: f64) -> bool {
+    (a - b).abs().max_element() <= tol
+}
+
+/// A small tetrahedron in glTF axes whose vp4d bounds' bottom centre is its
+/// local origin: (+-0.5, 0, +-0.5) and the apex (0, 2, 0).
+const TETRA: [[f32; 3]; 4] = [[-0.5, 0.0, -0.5], [0.5, 0.0, -0.5], [0.0, 0.0, 0.5], [0.0, 2.0, 0.0]];
+const TETRA_TRIS: [[u32; 3]; 4] = [[0, 2, 1], [0, 1, 3], [1, 2, 3], [2, 0, 3]];
+
+/// A flat 2 x 2 m quad in the glTF x-z plane (the ground), centred at the origin.
+fn ground_quad(g: &mut Gltf) -> usize {
+    g.mesh(&[[-1.0, 0.0, -1.0], [1.0, 0.0, -1.0], [1.0, 0.0, 1.0], [-1.0, 0.0, 1.0]], &[[0, 2, 1], [0, 3, 2]], TRIANGLES)
+}
+
+fn quat_y(angle: f64) -> [f32; 4] {
+    let q = DQuat::from_rotation_y(angle);
+    [q.x as f32, q.y as f32, q.z as f32, q.w as f32]
+}
+
+fn load(g: &Gltf, name: &str) -> (tempfile::TempDir, Scenario) {
+    let dir = tempfile::tempdir().unwrap();
+    let path = g.write_glb(dir.path(), name);
+    let s = Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    (dir, s)
+}
+
+#[test]
+fn a_vertex_maps_from_y_up_and_a_child_lands_under_its_parent() {
+    let mut g = Gltf::new();
+    let m = g.mesh(&[[1.0, 2.0, 3.0], [1.0, 2.0, 4.0], [2.0, 2.0, 3.0]], &[[0, 1, 2]], TRIANGLES);
+    g.node(json!({"name": "Plain", "mesh": m}));
+    // A child translated by (1, 0, 0) under a parent at (10, 0, 0) turned
+    // 90 degrees about glTF +Y (which takes +x to -z): the child's origin is
+    // at glTF (10, 0, -1), its vertex (0, 1, 0) at glTF (10, 1, -1), which is
+    // vp4d (10, 1, 1).
+    let m2 = g.mesh(&[[0.0, 1.0, 0.0], [0.0, 1.0, 1.0], [1.0, 1.0, 0.0]], &[[0, 1, 2]], TRIANGLES);
+    let child = g.node(json!({"name": "Child", "mesh": m2, "translation": [1.0, 0.0, 0.0]}));
+    g.node(json!({"name": "Parent", "children": [child], "translation": [10.0, 0.0, 0.0], "rotation": quat_y(FRAC_PI_2)}));
+    // A static world needs an actor: one marked by extras.
+    let t = g.mesh(&TETRA, &TETRA_TRIS, TRIANGLES);
+    g.node(json!({"name": "Statue", "mesh": t, "translation": [5.0, 0.0, 5.0], "extras": {"vp4d": {"role": "actor"}}}));
+    let (_d, s) = load(&g, "axes");
+    let set = s.world.set();
+    let names: Vec<&str> = set.meshes().iter().map(|m| m.name.as_str()).collect();
+    assert_eq!(names, ["Plain", "Child"]);
+    assert!(close(set.meshes()[0].vertices[0], DVec3::new(1.0, -3.0, 2.0), 1e-12), "{:?}", set.meshes()[0].vertices);
+    let v = set.meshes()[1].vertices[0];
+    assert!(close(v, DVec3::new(10.0, 1.0, 1.0), 1e-6), "{v:?}");
+    // The statue's origin (bottom centre of its bounds) is its node's position: glTF (5, 0, 5) = vp4d (5, -5, 0).
+    let a = &s.world.actors()[0];
+    assert_eq!(a.name(), "Statue");
+    assert!(close(a.placements().unwrap()[0].translation, DVec3::new(5.0, -5.0, 0.0), 1e-9));
+    assert_eq!(s.world.time().horizon, 1);
+    assert_eq!(s.world.render_scale(), 0.1);
+}
+
+/// One actor node "Runner" at the root (or under `parent`), animated by one
+/// translation channel along glTF +x, plus a static 2 x 2 m ground quad.
+fn animated(interp: &str, times: &[f32], xs: &[f32]) -> Gltf {
+    let mut g = Gltf::new();
+    let q = ground_quad(&mut g);
+    g.node(json!({"name": "Ground", "mesh": q}));
+    let t = g.mesh(&TETRA, &TETRA_TRIS, TRIANGLES);
+    let runner = g.node(json!({"name": "Runner", "mesh": t}));
+    let values: Vec<f32> = xs.iter().flat_map(|&x| [x, 0.0, 0.0]).collect();
+    g.animate(runner, "translation", interp, times, &values);
+    g
+}
+
+fn origins(s: &Scenario, actor: usize) -> Vec<DVec3> {
+    s.world.actors()[actor].placements().unwrap().iter().map(|p| p.translation).collect()
+}
+
+#[test]
+fn step_and_linear_sampling_match_the_spec_and_hold_the_last_key() {
+    // Keys at 0, 1, 2 s; sampled every 0.5 s from 0 to 2: 5 steps.
+    let (_d, s) = load(&animated("STEP", &[0.0, 1.0, 2.0], &[0.0, 2.0, 4.0]), "step");
+    assert_eq!(s.world.time(), TimeGrid { horizon: 5, step: 0.5 });
+    let xs: Vec<f64> = origins(&s, 0).iter().map(|p| p.x).collect();
+    assert_eq!(xs, [0.0, 0.0, 2.0, 2.0, 4.0]);
+    let (_d, s) = load(&animated("LINEAR", &[0.0, 1.0, 2.0], &[0.0, 2.0, 4.0]), "linear");
+    let xs: Vec<f64> = origins(&s, 0).iter().map(|p| p.x).collect();
+    for (x, want) in xs.iter().zip([0.0, 1.0, 2.0, 3.0, 4.0]) {
+        assert!((x - want).abs() < 1e-6, "{xs:?}");
+    }
+    // The ground stays set; the runner is the only actor.
+    assert_eq!(s.world.set().meshes().len(), 1);
+    assert_eq!(s.world.actors().len(), 1);
+    assert_eq!(s.world.actors()[0].name(), "Runner");
+}
+
+#[test]
+fn cubic_spline_sampling_uses_the_tangents_scaled_by_the_interval() {
+    // Keys t = 0 and 2: value 0 with out-tangent 1, value 4 with in-tangent 3.
+    // p(s) = h00 v0 + h10 td b0 + h01 v1 + h11 td a1, td = 2, by hand:
+    // s = 0.25: 0.140625*2*1 + 0.15625*4 - 0.046875*2*3 = 0.625
+    // s = 0.5:  0.125*2 + 0.5*4 - 0.125*6 = 1.5
+    // s = 0.75: 0.046875*2 + 0.84375*4 - 0.140625*6 = 2.625
+    let mut g = Gltf::new();
+    let q = ground_quad(&mut g);
+    g.node(json!({"name": "Ground", "mesh": q}));
+    let t = g.mesh(&TETRA, &TETRA_TRIS, TRIANGLES);
+    let runner = g.node(json!({"name": "Runner", "mesh": t}));
+    // (in-tangent, value, out-tangent) per key, VEC3 each.
+    let values = [9.0, 9.0, 9.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 3.0, 0.0, 0.0, 4.0, 0.0, 0.0, 7.0, 7.0, 7.0];
+    g.animate(runner, "translation", "CUBICSPLINE", &[0.0, 2.0], &values);
+    let (_d, s) = load(&g, "cubic");
+    let xs: Vec<f64> = origins(&s, 0).iter().map(|p| p.x).collect();
+    for (x, want) in xs.iter().zip([0.0, 0.625, 1.5, 2.625, 4.0]) {
+        assert!((x - want).abs() < 1e-6, "{xs:?}");
+    }
+}
+
+#[test]
+fn rotations_slerp_and_parents_compose_and_early_ends_hold() {
+    let mut g = Gltf::new();
+    let q = ground_quad(&mut g);
+    g.node(json!({"name": "Ground", "mesh": q}));
+    let t = g.mesh(&TETRA, &TETRA_TRIS, TRIANGLES);
+    // Spinner: rotation about glTF +Y (= vp4d +z) from 0 to 90 degrees over [0, 1] s.
+    let spinner = g.node(json!({"name": "Spinner", "mesh": t, "translation": [0.0, 0.0, 3.0]}));
+    let mut rot = quat_y(0.0).to_vec();
+    rot.extend(quat_y(FRAC_PI_2));
+    g.animate(spinner, "rotation", "LINEAR", &[0.0, 1.0], &rot);
+    // Child: translation (0,0,0) -> (4,0,0) over [0, 2] s under a parent at
+    // glTF (0, 0, -5) turned 90 degrees about +Y. At t = 0.5 the child is at
+    // local (1, 0, 0), which the parent turns to (0, 0, -1): glTF (0, 0, -6),
+    // vp4d (0, 6, 0).
+    let child = g.node(json!({"name": "Child", "mesh": t}));
+    g.node(json!({"name": "Parent", "children": [child], "translation": [0.0, 0.0, -5.0], "rotation": quat_y(FRAC_PI_2)}));
+    g.animate(child, "translation", "LINEAR", &[0.0, 2.0], &[0.0, 0.0, 0.0, 4.0, 0.0, 0.0]);
+    let (_d, s) = load(&g, "rot");
+    let w = &s.world;
+    let names: Vec<&str> = w.actors().iter().map(|a| a.name()).collect();
+    assert_eq!(names, ["Spinner", "Child"]);
+    assert_eq!(w.time().horizon, 5);
+    let spin = w.actors()[0].trajectory();
+    for (k, want) in [0.0, FRAC_PI_4, FRAC_PI_2, FRAC_PI_2, FRAC_PI_2].into_iter().enumerate() {
+        // The spinner's animation ends at 1 s: it holds 90 degrees after.
+        assert!((spin[k].yaw - want).abs() < 1e-6, "step {k}: {spin:?}");
+        assert!((spin[k].x - 0.0).abs() < 1e-9 && (spin[k].y + 3.0).abs() < 1e-9, "{spin:?}");
+    }
+    let child = origins(&s, 1);
+    assert!(close(child[1], DVec3::new(0.0, 6.0, 0.0), 1e-6), "{child:?}");
+    assert!(close(child[4], DVec3::new(0.0, 9.0, 0.0), 1e-6), "{child:?}");
+    // The parent's turn shows in the child's heading: glTF +x turned to -z is vp4d +y.
+    assert!((w.actors()[1].trajectory()[0].yaw - FRAC_PI_2).abs() < 1e-6);
+    // A world vertex of the child: its apex, glTF local (0, 2, 0), is 2 m above its origin.
+    let apex = w.actors()[1].world_triangles(1, 1).flat_map(|t| t.into_iter()).fold(f64::MIN, |m, p| m.max(p.z));
+    assert!((apex - 2.0).abs() < 1e-6);
+}
+
+fn roles_scene() -> Gltf {
+    let mut g = Gltf::new();
+    let q = ground_quad(&mut g);
+    let t = g.mesh(&TETRA, &TETRA_TRIS, TRIANGLES);
+    g.node(json!({"name": "House", "mesh": q}));
+    let runner = g.node(json!({"name": "Runner", "mesh": t, "translation": [3.0, 0.0, 0.0]}));
+    g.node(json!({"name": "Statue", "mesh": t, "translation": [-3.0, 0.0, 0.0], "extras": {"vp4d": {"role": "actor"}}}));
+    let door = g.node(json!({"name": "Door", "mesh": t, "translation": [0.0, 0.0, 3.0], "extras": {"vp4d": {"role": "set"}}}));
+    // An ignored empty hides its mesh child.
+    let hidden = g.node(json!({"name": "Hidden", "mesh": t}));
+    g.node(json!({"name": "Helpers", "children": [hidden], "extras": {"vp4d": {"role": "ignore"}}}));
+    let cam = g.camera(0.8, Some(1.5));
+    // Looking along vp4d +x, 30 degrees below the horizon: glTF direction (cos 30, -sin 30, 0).
+    let dir = DVec3::new((PI / 6.0).cos(), -(PI / 6.0).sin(), 0.0);
+    let r = DQuat::from_rotation_arc(DVec3::NEG_Z, dir);
+    g.node(json!({"name": "Cam", "camera": cam, "translation": [-8.0, 10.0, -4.0], "rotation": [r.x, r.y, r.z, r.w]}));
+    g.animate(runner, "translation", "LINEAR", &[0.0, 1.0], &[3.0, 0.0, 0.0, 4.0, 0.0, 0.0]);
+    g.animate(door, "rotation", "LINEAR", &[0.0, 1.0], &[quat_y(0.0), quat_y(1.0)].concat());
+    g
+}
+
+#[test]
+fn default_roles_and_extras_overrides() {
+    let (_d, s) = load(&roles_scene(), "roles");
+    let w = &s.world;
+    let actors: Vec<&str> = w.actors().iter().map(|a| a.name()).collect();
+    assert_eq!(actors, ["Runner", "Statue"]);
+    let set: Vec<&str> = w.set().meshes().iter().map(|m| m.name.as_str()).collect();
+    assert_eq!(set, ["House", "Door"]);
+    assert_eq!(w.drones().len(), 1);
+    // Rigid mesh actors: one face per triangle.
+    assert_eq!(w.actors()[0].faces().len(), 4);
+    assert!(matches!(w.actors()[0].shape(), ActorShape::Mesh { .. }));
+}
+
+#[test]
+fn a_camera_becomes_a_drone_with_its_pose_tilt_and_focal_length() {
+    let (_d, s) = load(&roles_scene(), "cam");
+    let d = &s.world.drones()[0];
+    assert_eq!(d.name, "Cam");
+    // glTF (-8, 10, -4) is vp4d (-8, 4, 10): it flies at 10 m.
+    assert!(close(DVec3::new(d.start.x, d.start.y, d.start.z), DVec3::new(-8.0, 4.0, 10.0), 1e-5), "{:?}", d.start);
+    assert!(d.start.yaw.abs() < 1e-6, "{}", d.start.yaw);
+    // 30 degrees below the horizon is 60 degrees from straight down.
+    assert!((d.camera.tilt - PI / 3.0).abs() < 1e-6, "{}", d.camera.tilt);
+    assert_eq!((d.camera.width, d.camera.height), (4500, 3000));
+    let focal = 1500.0 / (0.4f32 as f64).tan();
+    assert!((d.camera.focal_px - focal).abs() < 1e-3 * focal, "{}", d.camera.focal_px);
+    assert_eq!(d.limits, MotionLimits { max_speed: 2.0, max_yaw_rate: 0.8 });
+    assert_eq!(d.safety_radius, 0.5);
+}
+
+#[test]
+fn a_scenario_names_nodes_and_cameras() {
+    let dir = tempfile::tempdir().unwrap();
+    roles_scene().write_glb(dir.path(), "street");
+    let yaml = dir.path().join("street.yaml");
+    std::fs::write(
+        &yaml,
+        "format: vp4d-scenario\nversion: 1\nset: {file: street.glb, cell_size: 0.5, margin: 2}\n\
+         time: {step: 0.25}\nactors:\n  - {node: Statue, faces: box, safety_radius: 0.3}\n\
+         drones:\n  - camera: Cam\n    image: [800, 600]\n    limits: {max_speed: 1.0, max_yaw_rate: 0.5}\n",
+    )
+    .unwrap();
+    let s = Scenario::load(&yaml).unwrap_or_else(|e| panic!("{e}"));
+    let w = &s.world;
+    assert_eq!(w.actors().len(), 1);
+    assert!(matches!(w.actors()[0].shape(), ActorShape::Box { .. }));
+    assert_eq!(w.actors()[0].safety_radius(), 0.3);
+    // The runner, not named, is set now (posed at the start time).
+    let set: Vec<&str> = w.set().meshes().iter().map(|m| m.name.as_str()).collect();
+    assert_eq!(set, ["House", "Runner", "Door"]);
+    assert_eq!(w.time(), TimeGrid { horizon: 5, step: 0.25 });
+    assert_eq!(w.map().cell_size(), 0.5);
+    assert_eq!((w.drones()[0].camera.width, w.drones()[0].camera.height), (800, 600));
+    // The grid covers the camera at x = -8 with the 2 m margin.
+    assert!((w.map().origin().x - -10.0).abs() < 1e-6, "{:?}", w.map().origin());
+
+    let bad = dir.path().join("bad.yaml");
+    std::fs::write(&bad, "format: vp4d-scenario\nversion: 1\nset: {file: street.glb}\nactors:\n  - {node: Nobody}\n").unwrap();
+    let e = Scenario::load(&bad).unwrap_err();
+    assert_eq!(e.field(), "actors[0].node", "{e}");
+    assert!(e.message().contains("no mesh node"), "{e}");
+}
+
+#[test]
+fn writing_back_names_the_scene_and_reloads_the_same_world() {
+    let dir = tempfile::tempdir().unwrap();
+    let glb = roles_scene().write_glb(dir.path(), "street");
+    let s = Scenario::load(&glb).unwrap();
+    let sub = dir.path().join("out");
+    std::fs::create_dir(&sub).unwrap();
+    let yaml = sub.join("street.yaml");
+    s.save_native(&yaml).unwrap();
+    let text = std::fs::read_to_string(&yaml).unwrap();
+    assert!(text.contains("file: ../street.glb"), "{text}");
+    assert!(text.contains("node: Runner") && text.contains("camera: Cam"), "{text}");
+    assert!(!text.contains("vertices"), "no geometry copied:\n{text}");
+    let back = Scenario::load(&yaml).unwrap_or_else(|e| panic!("{e}\n{text}"));
+    assert!(back.world == s.world, "the world changed through {text}");
+    for format in [Format::Json, Format::Toml] {
+        let out = sub.join(format!("street.{}", format.name()));
+        s.save_native(&out).unwrap();
+        assert!(Scenario::load(&out).unwrap().world == s.world, "{}", format.name());
+    }
+}
+
+#[test]
+fn a_world_built_in_code_with_meshes_and_placements_round_trips() {
+    let map = HeightMap::new(10, 10, 1.0, DVec2::ZERO, vec![0.0; 100]).unwrap();
+    let placements: Vec<DAffine3> = (0..3)
+        .map(|k| DAffine3::from_rotation_translation(DQuat::from_rotation_z(0.3 * k as f64 + 0.1), DVec3::new(2.0 + k as f64, 3.0, 0.2)))
+        .collect();
+    let world = World::builder(map, TimeGrid { horizon: 3, step: 0.5 })
+        .mesh(SetMesh::new("wall", vec![DVec3::new(6.0, 6.0, 0.0), DVec3::new(8.0, 6.0, 0.0), DVec3::new(8.0, 6.0, 3.1)], vec![[0, 1, 2]]))
+        .actor(ActorSpec {
+            name: Some("crate".into()),
+            shape: ActorShape::Box { length: 1.0, width: 0.5, height: 1.0, faces: BoxFaces::Sides },
+            trajectory: placements.iter().map(placement_pose).collect(),
+            extend: TrajectoryExtend::Exact,
+            safety_radius: 0.0,
+            placements: Some(placements),
+        })
+        .drone(Drone {
+            name: "d".into(),
+            start: DronePose::new(1.5, 8.5, 5.0, 0.0),
+            camera: Camera::new(500.0, 640, 480, 1.0),
+            limits: MotionLimits { max_speed: 1.0, max_yaw_rate: 1.0 },
+            safety_radius: 0.3,
+        })
+        .build()
+        .unwrap();
+    let s = Scenario { world, planner: None, source: None };
+    for format in [Format::Yaml, Format::Json, Format::Toml] {
+        let text = s.to_native(format).unwrap();
+        let back = Scenario::from_text(&text, format, Path::new(".")).unwrap_or_else(|e| panic!("{e}\n{text}"));
+        assert!(back.world == s.world, "{}:\n{text}", format.name());
+    }
+}
+
+// --- bad files --------------------------------------------------------------
+
+fn expect_error(path: &Path, field: &str, needles: &[&str]) {
+    let e = match std::panic::catch_unwind(|| Scenario::load(path)) {
+        Ok(Err(e)) => e,
+        Ok(Ok(_)) => panic!("{} loaded", path.display()),
+        Err(_) => panic!("{} panicked", path.display()),
+    };
+    let text = e.to_string();
+    assert!(e.field().contains(field), "field `{}` lacks `{field}`: {text}", e.field());
+    for n in needles {
+        assert!(text.contains(n), "`{text}` lacks `{n}`");
+    }
+    assert_eq!(text.lines().count(), 1, "{text}");
+}
+
+fn one_actor() -> Gltf {
+    let mut g = Gltf::new();
+    let t = g.mesh(&TETRA, &TETRA_TRIS, TRIANGLES);
+    g.node(json!({"name": "Statue", "mesh": t, "extras": {"vp4d": {"role": "actor"}}}));
+    g
+}
+
+#[test]
+fn bad_files_give_one_clear_error_each() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+
+    // Truncated GLB.
+    let glb = one_actor().to_glb();
+    let p = d.join("truncated.glb");
+    std::fs::write(&p, &glb[..glb.len() / 2]).unwrap();
+    expect_error(&p, "", &["truncated.glb", "not a valid glTF"]);
+
+    // The buffer is shorter than its byteLength.
+    let mut g = one_actor();
+    g.claimed_buffer_length = Some(g.bin.len() + 64);
+    expect_error(&g.write_glb(d, "short"), "buffers[0]", &["shorter than its byteLength"]);
+
+    // A vertex index past the vertex count.
+    let mut g = Gltf::new();
+    let m = g.mesh(&TETRA, &[[0, 1, 2], [0, 1, 9]], TRIANGLES);
+    g.node(json!({"name": "Bridge", "mesh": m, "extras": {"vp4d": {"role": "actor"}}}));
+    expect_error(&g.write_glb(d, "index"), "nodes[0] \"Bridge\".mesh.primitives[0].indices[5]", &["out of range", "4 vertices"]);
+
+    // A NaN vertex.
+    let mut g = Gltf::new();
+    let m = g.mesh(&[[0.0, 0.0, 0.0], [1.0, f32::NAN, 0.0], [0.0, 1.0, 0.0]], &[[0, 1, 2]], TRIANGLES);
+    g.node(json!({"name": "Bad", "mesh": m}));
+    expect_error(&g.write_glb(d, "nan"), "POSITION[1][1]", &["finite"]);
+
+    // Lines are not triangles.
+    let mut g = one_actor();
+    let m = g.mesh(&TETRA, &[[0, 1, 2]], LINES);
+    g.node(json!({"name": "Wire", "mesh": m}));
+    expect_error(&g.write_glb(d, "lines"), "nodes[1] \"Wire\".mesh.primitives[0].mode", &["Lines", "not triangles"]);
+
+    // 3 * 10^8 indices claimed over a 12-byte view: refused by the count,
+    // before anything is allocated (an allocation of that size would abort
+    // the test process).
+    let mut g = one_actor();
+    let m = g.mesh(&TETRA, &[[0, 1, 2]], TRIANGLES);
+    let ind = g.meshes[m]["primitives"][0]["indices"].as_u64().unwrap() as usize;
+    g.accessors[ind]["count"] = json!(300_000_000u64);
+    g.node(json!({"name": "Huge", "mesh": m}));
+    expect_error(&g.write_glb(d, "huge"), "nodes[1] \"Huge\".mesh", &["100000000 triangles", "16777216"]);
+    // Just under the triangle cap, the view is still too small.
+    g.accessors[ind]["count"] = json!(3_000_000u64);
+    expect_error(&g.write_glb(d, "big"), "indices", &["do not fit"]);
+
+    // A .gltf whose external buffer is missing.
+    let g = one_actor();
+    let p = g.write_gltf(d, "external");
+    assert!(Scenario::load(&p).is_ok());
+    std::fs::remove_file(d.join("external.bin")).unwrap();
+    expect_error(&p, "buffers", &["cannot load a buffer"]);
+
+    // A scene without any actor says so.
+    let mut g = Gltf::new();
+    let q = ground_quad(&mut g);
+    g.node(json!({"name": "Ground", "mesh": q}));
+    expect_error(&g.write_glb(d, "static"), "actors", &["at least one actor"]);
+}
+
+#[test]
+fn the_cli_validates_and_converts_a_scene() {
+    let dir = tempfile::tempdir().unwrap();
+    let glb = roles_scene().write_glb(dir.path(), "street");
+    let run = |args: &[&str]| Command::new(env!("CARGO_BIN_EXE_vp4d")).args(args).env("VP4D_GPU", "off").output().unwrap();
+    let out = run(&["validate", glb.to_str().unwrap()]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    for needle in ["actors    2", "drones    1", "set       2 meshes, 6 triangles", "street.glb", "render scale 0.1"] {
+        assert!(stdout.contains(needle), "summary lacks `{needle}`:\n{stdout}");
+    }
+    let yaml = dir.path().join("street.yaml");
+    let out = run(&["convert", glb.to_str().unwrap(), "--to", yaml.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(std::fs::read_to_string(&yaml).unwrap().contains("file: street.glb"));
+    let bad = dir.path().join("bad.glb");
+    std::fs::write(&bad, b"glTF\x02\x00\x00\x00").unwrap();
+    let out = run(&["validate", bad.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.starts_with("error: ") && stderr.contains("bad.glb") && stderr.lines().count() == 1, "{stderr}");
+}
