@@ -45,7 +45,8 @@ fn the_street_loads_standalone_with_its_roles() {
         names(w.set().meshes().iter().map(|m| m.name.as_str()).collect()),
         ["Buildings.South.0", "Buildings.North.0", "Arch.0", "Footbridge.0", "Tree.0"]
     );
-    assert_eq!(w.set().triangle_count(), 368 - 4 * 12, "the two walkers' 48 triangles are actors, not set");
+    // The file's 368 triangles less the walkers' shared mesh (4 boxes of 10).
+    assert_eq!(w.set().triangle_count(), 368 - 40, "the walkers' triangles are actors, not set");
     // 10 s of animation every 0.5 s (the scene's extras say 0.5).
     assert_eq!((w.time().horizon, w.time().step), (21, 0.5));
     // The walkers are where make_street.py keys them: Walker.A at (-14, -2)
