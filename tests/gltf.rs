@@ -32,7 +32,11 @@ const TETRA_TRIS: [[u32; 3]; 4] = [[0, 2, 1], [0, 1, 3], [1, 2, 3], [2, 0, 3]];
 
 /// A flat 2 x 2 m quad in the glTF x-z plane (the ground), centred at the origin.
 fn ground_quad(g: &mut Gltf) -> usize {
-    g.mesh(&[[-1.0, 0.0, -1.0], [1.0, 0.0, -1.0], [1.0, 0.0, 1.0], [-1.0, 0.0, 1.0]], &[[0, 2, 1], [0, 3, 2]], TRIANGLES)
+    g.mesh(
+        &[[-1.0, 0.0, -1.0], [1.0, 0.0, -1.0], [1.0, 0.0, 1.0], [-1.0, 0.0, 1.0]],
+        &[[0, 2, 1], [0, 3, 2]],
+        TRIANGLES,
+    )
 }
 
 fn quat_y(angle: f64) -> [f32; 4] {
@@ -58,7 +62,9 @@ fn a_vertex_maps_from_y_up_and_a_child_lands_under_its_parent() {
     // vp4d (10, 1, 1).
     let m2 = g.mesh(&[[0.0, 1.0, 0.0], [0.0, 1.0, 1.0], [1.0, 1.0, 0.0]], &[[0, 1, 2]], TRIANGLES);
     let child = g.node(json!({"name": "Child", "mesh": m2, "translation": [1.0, 0.0, 0.0]}));
-    g.node(json!({"name": "Parent", "children": [child], "translation": [10.0, 0.0, 0.0], "rotation": quat_y(FRAC_PI_2)}));
+    g.node(
+        json!({"name": "Parent", "children": [child], "translation": [10.0, 0.0, 0.0], "rotation": quat_y(FRAC_PI_2)}),
+    );
     // A static world needs an actor: one marked by extras.
     let t = g.mesh(&TETRA, &TETRA_TRIS, TRIANGLES);
     g.node(json!({"name": "Statue", "mesh": t, "translation": [5.0, 0.0, 5.0], "extras": {"vp4d": {"role": "actor"}}}));
@@ -150,7 +156,9 @@ fn rotations_slerp_and_parents_compose_and_early_ends_hold() {
     // local (1, 0, 0), which the parent turns to (0, 0, -1): glTF (0, 0, -6),
     // vp4d (0, 6, 0).
     let child = g.node(json!({"name": "Child", "mesh": t}));
-    g.node(json!({"name": "Parent", "children": [child], "translation": [0.0, 0.0, -5.0], "rotation": quat_y(FRAC_PI_2)}));
+    g.node(
+        json!({"name": "Parent", "children": [child], "translation": [0.0, 0.0, -5.0], "rotation": quat_y(FRAC_PI_2)}),
+    );
     g.animate(child, "translation", "LINEAR", &[0.0, 2.0], &[0.0, 0.0, 0.0, 4.0, 0.0, 0.0]);
     let (_d, s) = load(&g, "rot");
     let w = &s.world;
@@ -179,8 +187,11 @@ fn roles_scene() -> Gltf {
     let t = g.mesh(&TETRA, &TETRA_TRIS, TRIANGLES);
     g.node(json!({"name": "House", "mesh": q}));
     let runner = g.node(json!({"name": "Runner", "mesh": t, "translation": [3.0, 0.0, 0.0]}));
-    g.node(json!({"name": "Statue", "mesh": t, "translation": [-3.0, 0.0, 0.0], "extras": {"vp4d": {"role": "actor"}}}));
-    let door = g.node(json!({"name": "Door", "mesh": t, "translation": [0.0, 0.0, 3.0], "extras": {"vp4d": {"role": "set"}}}));
+    g.node(
+        json!({"name": "Statue", "mesh": t, "translation": [-3.0, 0.0, 0.0], "extras": {"vp4d": {"role": "actor"}}}),
+    );
+    let door =
+        g.node(json!({"name": "Door", "mesh": t, "translation": [0.0, 0.0, 3.0], "extras": {"vp4d": {"role": "set"}}}));
     // An ignored empty hides its mesh child.
     let hidden = g.node(json!({"name": "Hidden", "mesh": t}));
     g.node(json!({"name": "Helpers", "children": [hidden], "extras": {"vp4d": {"role": "ignore"}}}));
@@ -252,7 +263,8 @@ fn a_scenario_names_nodes_and_cameras() {
     assert!((w.map().origin().x - -10.0).abs() < 1e-6, "{:?}", w.map().origin());
 
     let bad = dir.path().join("bad.yaml");
-    std::fs::write(&bad, "format: vp4d-scenario\nversion: 1\nset: {file: street.glb}\nactors:\n  - {node: Nobody}\n").unwrap();
+    std::fs::write(&bad, "format: vp4d-scenario\nversion: 1\nset: {file: street.glb}\nactors:\n  - {node: Nobody}\n")
+        .unwrap();
     let e = Scenario::load(&bad).unwrap_err();
     assert_eq!(e.field(), "actors[0].node", "{e}");
     assert!(e.message().contains("no mesh node"), "{e}");
@@ -284,10 +296,19 @@ fn writing_back_names_the_scene_and_reloads_the_same_world() {
 fn a_world_built_in_code_with_meshes_and_placements_round_trips() {
     let map = HeightMap::new(10, 10, 1.0, DVec2::ZERO, vec![0.0; 100]).unwrap();
     let placements: Vec<DAffine3> = (0..3)
-        .map(|k| DAffine3::from_rotation_translation(DQuat::from_rotation_z(0.3 * k as f64 + 0.1), DVec3::new(2.0 + k as f64, 3.0, 0.2)))
+        .map(|k| {
+            DAffine3::from_rotation_translation(
+                DQuat::from_rotation_z(0.3 * k as f64 + 0.1),
+                DVec3::new(2.0 + k as f64, 3.0, 0.2),
+            )
+        })
         .collect();
     let world = World::builder(map, TimeGrid { horizon: 3, step: 0.5 })
-        .mesh(SetMesh::new("wall", vec![DVec3::new(6.0, 6.0, 0.0), DVec3::new(8.0, 6.0, 0.0), DVec3::new(8.0, 6.0, 3.1)], vec![[0, 1, 2]]))
+        .mesh(SetMesh::new(
+            "wall",
+            vec![DVec3::new(6.0, 6.0, 0.0), DVec3::new(8.0, 6.0, 0.0), DVec3::new(8.0, 6.0, 3.1)],
+            vec![[0, 1, 2]],
+        ))
         .actor(ActorSpec {
             name: Some("crate".into()),
             shape: ActorShape::Box { length: 1.0, width: 0.5, height: 1.0, faces: BoxFaces::Sides },
@@ -311,6 +332,92 @@ fn a_world_built_in_code_with_meshes_and_placements_round_trips() {
         let back = Scenario::from_text(&text, format, Path::new(".")).unwrap_or_else(|e| panic!("{e}\n{text}"));
         assert!(back.world == s.world, "{}:\n{text}", format.name());
     }
+}
+
+#[test]
+fn a_skinned_mesh_becomes_a_box_fitted_to_its_deformed_bounds() {
+    let mut g = Gltf::new();
+    let q = ground_quad(&mut g);
+    g.node(json!({"name": "Ground", "mesh": q}));
+    let m = g.mesh(&TETRA, &TETRA_TRIS, TRIANGLES);
+    // The three base vertices follow joint 1, the apex joint 0.
+    let joints: Vec<u8> = [[1u8, 0, 0, 0], [1, 0, 0, 0], [1, 0, 0, 0], [0, 0, 0, 0]].concat();
+    let weights: Vec<f32> = [[1.0f32, 0.0, 0.0, 0.0]; 4].concat();
+    let ja = g.raw(&joints, 5121, 4, "VEC4");
+    let wa = g.floats(&weights, "VEC4");
+    g.meshes[m]["primitives"][0]["attributes"]["JOINTS_0"] = json!(ja);
+    g.meshes[m]["primitives"][0]["attributes"]["WEIGHTS_0"] = json!(wa);
+    let j1 = g.node(json!({"name": "Bone"}));
+    let j0 = g.node(json!({"name": "Root", "children": [j1]}));
+    let ibm: Vec<f32> = [glam::Mat4::IDENTITY.to_cols_array(); 2].concat();
+    let ibm = g.floats(&ibm, "MAT4");
+    g.skins.push(json!({"joints": [j0, j1], "inverseBindMatrices": ibm}));
+    // The skinned node's own transform is ignored (glTF 2.0, 3.7.3.3).
+    g.node(json!({"name": "Body", "mesh": m, "skin": 0, "translation": [100.0, 0.0, 0.0]}));
+    g.animate(j1, "translation", "LINEAR", &[0.0, 1.0], &[0.0, 0.0, 0.0, 2.0, 0.0, 0.0]);
+    let (_d, s) = load(&g, "skin");
+    let a = &s.world.actors()[0];
+    assert_eq!(a.name(), "Body");
+    // Base x spans [-0.5, 0.5] + 2 t, the apex stays at x = 0: bounds x
+    // [-0.5, 0.5], [0, 1.5], [0, 2.5]; y [-0.5, 0.5]; z [0, 2].
+    match a.shape() {
+        ActorShape::Box { length, width, height, .. } => {
+            assert!(
+                (length - 2.5).abs() < 1e-6 && (width - 1.0).abs() < 1e-6 && (height - 2.0).abs() < 1e-6,
+                "{:?}",
+                a.shape()
+            )
+        }
+        other => panic!("{other:?}"),
+    }
+    let xs: Vec<f64> = origins(&s, 0).iter().map(|p| p.x).collect();
+    for (x, want) in xs.iter().zip([0.0, 0.75, 1.25]) {
+        assert!((x - want).abs() < 1e-6, "{xs:?}");
+    }
+    // A rigid mesh of a skinned node is refused, naming the choice.
+    let dir = tempfile::tempdir().unwrap();
+    g.write_glb(dir.path(), "skin");
+    let yaml = dir.path().join("s.yaml");
+    std::fs::write(
+        &yaml,
+        "format: vp4d-scenario\nversion: 1\nset: {file: skin.glb}\nactors: [{node: Body, faces: mesh}]\n",
+    )
+    .unwrap();
+    let e = Scenario::load(&yaml).unwrap_err();
+    assert_eq!(e.field(), "actors[0].faces", "{e}");
+    assert!(e.message().contains("not rigid"), "{e}");
+}
+
+#[test]
+fn coplanar_grouping_and_scene_extras() {
+    // A unit cube, 12 triangles on 6 planes.
+    let v: Vec<[f32; 3]> = (0..8).map(|i| [(i & 1) as f32, ((i >> 1) & 1) as f32, ((i >> 2) & 1) as f32]).collect();
+    let quads = [[0, 1, 3, 2], [4, 6, 7, 5], [0, 4, 5, 1], [2, 3, 7, 6], [0, 2, 6, 4], [1, 5, 7, 3]];
+    let tris: Vec<[u32; 3]> = quads.iter().flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]]).collect();
+    let mut g = Gltf::new();
+    let m = g.mesh(&v, &tris, TRIANGLES);
+    let cube = g.node(json!({"name": "Cube", "mesh": m, "scale": [2.0, 2.0, 2.0]}));
+    g.animate(cube, "translation", "LINEAR", &[0.0, 1.0], &[0.0, 0.0, 0.0, 1.0, 0.0, 0.0]);
+    g.scene_extras = Some(json!({"vp4d": {"step": 0.25, "cell_size": 2.0}}));
+    let dir = tempfile::tempdir().unwrap();
+    g.write_glb(dir.path(), "cube");
+    let s = Scenario::load(dir.path().join("cube.glb")).unwrap();
+    assert_eq!(s.world.time(), TimeGrid { horizon: 5, step: 0.25 });
+    assert_eq!(s.world.map().cell_size(), 2.0);
+    assert_eq!(s.world.actors()[0].faces().len(), 12);
+    // The constant scale is baked: 2 m sides, 4 m^2 per side.
+    let area: f64 = s.world.actors()[0].faces().iter().map(|f| f.area()).sum();
+    assert!((area - 24.0).abs() < 1e-9, "{area}");
+    let yaml = dir.path().join("c.yaml");
+    std::fs::write(
+        &yaml,
+        "format: vp4d-scenario\nversion: 1\nset: {file: cube.glb}\nactors: [{node: Cube, faces: mesh_grouped}]\n",
+    )
+    .unwrap();
+    let s = Scenario::load(&yaml).unwrap();
+    let faces = s.world.actors()[0].faces();
+    assert_eq!(faces.len(), 6);
+    assert!(faces.iter().all(|f| (f.area() - 4.0).abs() < 1e-9));
 }
 
 // --- bad files --------------------------------------------------------------
@@ -356,7 +463,11 @@ fn bad_files_give_one_clear_error_each() {
     let mut g = Gltf::new();
     let m = g.mesh(&TETRA, &[[0, 1, 2], [0, 1, 9]], TRIANGLES);
     g.node(json!({"name": "Bridge", "mesh": m, "extras": {"vp4d": {"role": "actor"}}}));
-    expect_error(&g.write_glb(d, "index"), "nodes[0] \"Bridge\".mesh.primitives[0].indices[5]", &["out of range", "4 vertices"]);
+    expect_error(
+        &g.write_glb(d, "index"),
+        "nodes[0] \"Bridge\".mesh.primitives[0].indices[5]",
+        &["out of range", "4 vertices"],
+    );
 
     // A NaN vertex.
     let mut g = Gltf::new();
@@ -388,20 +499,21 @@ fn bad_files_give_one_clear_error_each() {
     let p = g.write_gltf(d, "external");
     assert!(Scenario::load(&p).is_ok());
     std::fs::remove_file(d.join("external.bin")).unwrap();
-    expect_error(&p, "buffers", &["cannot load a buffer"]);
+    expect_error(&p, "buffers[0].uri", &["external.bin", "cannot read"]);
 
     // A scene without any actor says so.
     let mut g = Gltf::new();
     let q = ground_quad(&mut g);
     g.node(json!({"name": "Ground", "mesh": q}));
-    expect_error(&g.write_glb(d, "static"), "actors", &["at least one actor"]);
+    expect_error(&g.write_glb(d, "static"), "actors", &["no moving mesh node", "role"]);
 }
 
 #[test]
 fn the_cli_validates_and_converts_a_scene() {
     let dir = tempfile::tempdir().unwrap();
     let glb = roles_scene().write_glb(dir.path(), "street");
-    let run = |args: &[&str]| Command::new(env!("CARGO_BIN_EXE_vp4d")).args(args).env("VP4D_GPU", "off").output().unwrap();
+    let run =
+        |args: &[&str]| Command::new(env!("CARGO_BIN_EXE_vp4d")).args(args).env("VP4D_GPU", "off").output().unwrap();
     let out = run(&["validate", glb.to_str().unwrap()]);
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));

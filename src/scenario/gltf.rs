@@ -314,11 +314,27 @@ impl Scene {
     }
 
     fn from_slice(bytes: &[u8], path: &Path) -> Result<Scene> {
-        let g = gltf::Gltf::from_slice(bytes).map_err(|e| Error::parse("", format!("not a valid glTF 2.0 file: {e}")))?;
+        let g =
+            gltf::Gltf::from_slice(bytes).map_err(|e| Error::parse("", format!("not a valid glTF 2.0 file: {e}")))?;
         let base = path.parent().unwrap_or(Path::new("."));
         let doc = g.document;
         if let Some(ext) = doc.extensions_required().next() {
             return Err(Error::unsupported("extensionsRequired", format!("extension {ext:?} is not supported")));
+        }
+        // Name a missing external buffer file by its buffer and uri.
+        for b in doc.buffers() {
+            if let gltf::buffer::Source::Uri(uri) = b.source()
+                && !uri.starts_with("data:")
+            {
+                let file = base.join(urlencoding_decode(uri));
+                if let Err(e) = std::fs::metadata(&file) {
+                    return Err(Error::invalid(
+                        format!("buffers[{}].uri", b.index()),
+                        uri,
+                        format!("cannot read {}: {e}", file.display()),
+                    ));
+                }
+            }
         }
         let buffers = gltf::import_buffers(&doc, Some(base), g.blob).map_err(|e| match e {
             gltf::Error::BufferLength { buffer, expected, actual } => Error::invalid(
@@ -396,7 +412,11 @@ impl Scene {
                 Local::Trs { t, r, s } => t.is_finite() && r.is_finite() && s.is_finite(),
             };
             if !finite {
-                return Err(Error::invalid(node_field(&nodes, i), "NaN or infinite", "the node's transform must be finite"));
+                return Err(Error::invalid(
+                    node_field(&nodes, i),
+                    "NaN or infinite",
+                    "the node's transform must be finite",
+                ));
             }
         }
 
@@ -435,7 +455,8 @@ impl Scene {
             }
         }
 
-        let mut scene = Scene { path: path.to_path_buf(), doc, buffers, nodes, order, channels: Vec::new(), step, cell_size };
+        let mut scene =
+            Scene { path: path.to_path_buf(), doc, buffers, nodes, order, channels: Vec::new(), step, cell_size };
         scene.channels = scene.read_channels()?;
         Ok(scene)
     }
@@ -551,12 +572,20 @@ impl Scene {
                 let sfield = format!("animations[{}].samplers[{}]", anim.index(), s.index());
                 let input = s.input();
                 if input.dimensions() != Dimensions::Scalar {
-                    return Err(Error::invalid(format!("{sfield}.input"), format!("{:?}", input.dimensions()), "expected SCALAR"));
+                    return Err(Error::invalid(
+                        format!("{sfield}.input"),
+                        format!("{:?}", input.dimensions()),
+                        "expected SCALAR",
+                    ));
                 }
                 let limit = MAX_SET_TRIANGLES;
                 let (times, _) = self.read_floats(&input, &format!("{sfield}.input"), limit)?;
                 if times.is_empty() {
-                    return Err(Error::invalid(format!("{sfield}.input"), "[]", "an animation sampler needs a keyframe"));
+                    return Err(Error::invalid(
+                        format!("{sfield}.input"),
+                        "[]",
+                        "an animation sampler needs a keyframe",
+                    ));
                 }
                 if let Some(k) = (1..times.len()).find(|&k| times[k] <= times[k - 1]) {
                     return Err(Error::invalid(
@@ -565,7 +594,8 @@ impl Scene {
                         format!("keyframe times must increase (the one before is {})", times[k - 1]),
                     ));
                 }
-                let (values, ncomp) = self.read_floats(&s.output(), &format!("{sfield}.output"), limit.saturating_mul(4))?;
+                let (values, ncomp) =
+                    self.read_floats(&s.output(), &format!("{sfield}.output"), limit.saturating_mul(4))?;
                 let per_key = if s.interpolation() == Interpolation::CubicSpline { 3 } else { 1 };
                 let width = match target {
                     Target::T | Target::S => 3,
@@ -648,11 +678,8 @@ impl Scene {
         }
         let node = &self.nodes[n];
         let mesh_w = node.mesh.and_then(|m| self.doc.meshes().nth(m)).and_then(|m| m.weights().map(|w| w.to_vec()));
-        let mut v = node
-            .weights
-            .clone()
-            .or_else(|| mesh_w.map(|w| w.into_iter().map(f64::from).collect()))
-            .unwrap_or_default();
+        let mut v =
+            node.weights.clone().or_else(|| mesh_w.map(|w| w.into_iter().map(f64::from).collect())).unwrap_or_default();
         v.resize(targets, 0.0);
         v
     }
@@ -768,7 +795,7 @@ impl Scene {
         };
         let triangles: Vec<[u32; 3]> = match mode {
             Mode::Triangles => {
-                if index.len() % 3 != 0 {
+                if !index.len().is_multiple_of(3) {
                     return Err(Error::invalid(
                         format!("{field}.indices"),
                         format!("{} indices", index.len()),
@@ -778,7 +805,13 @@ impl Scene {
                 index.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect()
             }
             Mode::TriangleStrip => (0..index.len().saturating_sub(2))
-                .map(|i| if i % 2 == 0 { [index[i], index[i + 1], index[i + 2]] } else { [index[i + 1], index[i], index[i + 2]] })
+                .map(|i| {
+                    if i % 2 == 0 {
+                        [index[i], index[i + 1], index[i + 2]]
+                    } else {
+                        [index[i + 1], index[i], index[i + 2]]
+                    }
+                })
                 .collect(),
             _ => (0..index.len().saturating_sub(2)).map(|i| [index[i + 1], index[i + 2], index[0]]).collect(),
         };
@@ -788,7 +821,11 @@ impl Scene {
                 let f = format!("{field}.targets[{k}].POSITION");
                 let d = self.read_vec3(&acc, &f, max_vertices)?;
                 if d.len() != nv {
-                    return Err(Error::invalid(f, format!("{} vertices", d.len()), format!("expected {nv} like POSITION")));
+                    return Err(Error::invalid(
+                        f,
+                        format!("{} vertices", d.len()),
+                        format!("expected {nv} like POSITION"),
+                    ));
                 }
                 targets.push(d);
             } else {
@@ -839,7 +876,11 @@ impl Scene {
                     Some(acc) => {
                         let (v, nc) = self.read_floats(&acc, &field, joints.len())?;
                         if nc != 16 || v.len() != 16 * joints.len() {
-                            return Err(Error::invalid(field, format!("{} values", v.len()), "expected one MAT4 per joint"));
+                            return Err(Error::invalid(
+                                field,
+                                format!("{} values", v.len()),
+                                "expected one MAT4 per joint",
+                            ));
                         }
                         v.chunks_exact(16).map(DMat4::from_cols_slice).collect()
                     }
@@ -871,7 +912,10 @@ impl Scene {
                             }
                             let Some(mj) = m.get(j as usize) else {
                                 return Err(Error::invalid(
-                                    format!("{}.mesh.primitives[{pi}].attributes.JOINTS_0[{i}]", node_field(&self.nodes, n)),
+                                    format!(
+                                        "{}.mesh.primitives[{pi}].attributes.JOINTS_0[{i}]",
+                                        node_field(&self.nodes, n)
+                                    ),
                                     j,
                                     format!("joint index out of range (the skin has {} joints)", m.len()),
                                 ));
@@ -892,7 +936,10 @@ impl Scene {
         let gltf::camera::Projection::Perspective(p) = cam.projection() else {
             return Err(Error::unsupported(
                 field,
-                format!("camera of {} is orthographic: only perspective cameras become drones", node_field(&self.nodes, n)),
+                format!(
+                    "camera of {} is orthographic: only perspective cameras become drones",
+                    node_field(&self.nodes, n)
+                ),
             ));
         };
         let m = AXES * world[n];
@@ -935,13 +982,18 @@ impl Scene {
             None => ((hi - start) / step + 1e-9).floor().max(0.0) as usize + 1,
         };
         if horizon == 0 || horizon > crate::world::MAX_HORIZON {
-            return Err(Error::invalid("time.horizon", horizon, format!("must be within 1..={}", crate::world::MAX_HORIZON)));
+            return Err(Error::invalid(
+                "time.horizon",
+                horizon,
+                format!("must be within 1..={}", crate::world::MAX_HORIZON),
+            ));
         }
         let times: Vec<f64> = (0..horizon).map(|k| start + k as f64 * step).collect();
         let worlds: Vec<Vec<DMat4>> = times.iter().map(|&t| self.world_at(t)).collect();
 
         // Roles.
-        let mesh_nodes: Vec<usize> = self.order_in_file().into_iter().filter(|&n| self.nodes[n].mesh.is_some()).collect();
+        let mesh_nodes: Vec<usize> =
+            self.order_in_file().into_iter().filter(|&n| self.nodes[n].mesh.is_some()).collect();
         let actor_roles: Vec<(usize, ActorRole)> = match &opts.actors {
             Some(list) => list
                 .iter()
@@ -963,10 +1015,13 @@ impl Scene {
                     Some(_) => false,
                     None => self.moves(n),
                 })
-                .map(|n| (n, ActorRole { name: None, node: self.nodes[n].name.clone(), faces: None, safety_radius: 0.0 }))
+                .map(|n| {
+                    (n, ActorRole { name: None, node: self.nodes[n].name.clone(), faces: None, safety_radius: 0.0 })
+                })
                 .collect(),
         };
-        let camera_nodes: Vec<usize> = self.order_in_file().into_iter().filter(|&n| self.nodes[n].camera.is_some()).collect();
+        let camera_nodes: Vec<usize> =
+            self.order_in_file().into_iter().filter(|&n| self.nodes[n].camera.is_some()).collect();
         let drone_roles: Vec<(usize, DroneRole)> = match &opts.drones {
             Some(list) => list
                 .iter()
@@ -1050,9 +1105,9 @@ impl Scene {
             };
             let deforms = self.nodes[*n].skin.is_some() || prims.iter().any(|p| !p.targets.is_empty());
             let faces = role.faces.unwrap_or(if deforms { FacesMode::Box } else { FacesMode::Mesh });
-            let (spec, positions) = self
-                .actor(*n, &prims, role, faces, deforms, &worlds, &times)
-                .map_err(|e| if e.field().starts_with("nodes[") || e.field().starts_with("skins[") { e } else { e.at(&field) })?;
+            let (spec, positions) = self.actor(*n, &prims, role, faces, deforms, &worlds, &times).map_err(|e| {
+                if e.field().starts_with("nodes[") || e.field().starts_with("skins[") { e } else { e.at(&field) }
+            })?;
             positions.iter().for_each(|&v| grow(v));
             actors.push(spec);
             resolved_actors.push(ActorRole { faces: Some(faces), ..role.clone() });
@@ -1135,7 +1190,8 @@ impl Scene {
             }
             let size = per_step.iter().fold(DVec3::ZERO, |m, (lo, hi)| m.max(*hi - *lo));
             // Every point of a box lies within half its diagonal of the centre.
-            let radius = per_step.iter().map(|(lo, hi)| 0.5 * (hi.truncate() - lo.truncate()).length()).fold(0.0, f64::max);
+            let radius =
+                per_step.iter().map(|(lo, hi)| 0.5 * (hi.truncate() - lo.truncate()).length()).fold(0.0, f64::max);
             let shape = proxy_shape(faces, size, radius, &node)?;
             let placements: Vec<DAffine3> = per_step
                 .iter()
@@ -1151,13 +1207,13 @@ impl Scene {
             let a = DMat3::from_mat4(m);
             let s = DVec3::new(a.x_axis.length(), a.y_axis.length(), a.z_axis.length());
             if s.min_element() <= 1e-12 {
-                return Err(Error::invalid(format!("{node}"), format!("scale {s:?} at t = {}", times[k]), "zero scale"));
+                return Err(Error::invalid(node.to_string(), format!("scale {s:?} at t = {}", times[k]), "zero scale"));
             }
             let r = DMat3::from_cols(a.x_axis / s.x, a.y_axis / s.y, a.z_axis / s.z);
             let off = (r.transpose() * r - DMat3::IDENTITY).to_cols_array().iter().fold(0.0f64, |x, v| x.max(v.abs()));
             if off > 1e-6 || r.determinant() < 0.0 {
                 return Err(Error::invalid(
-                    format!("{node}"),
+                    node.to_string(),
                     format!("t = {}", times[k]),
                     "its world transform shears or mirrors (a non-uniform scale above a rotation): use faces: box or cylinder",
                 ));
@@ -1174,8 +1230,10 @@ impl Scene {
         for v in &mut local {
             *v -= origin;
         }
-        let placements: Vec<DAffine3> =
-            rigid.iter().map(|p| DAffine3::from_mat3_translation(p.matrix3, p.translation + p.matrix3 * origin)).collect();
+        let placements: Vec<DAffine3> = rigid
+            .iter()
+            .map(|p| DAffine3::from_mat3_translation(p.matrix3, p.translation + p.matrix3 * origin))
+            .collect();
         for p in &placements {
             seen.extend(local.iter().map(|&v| p.transform_point3(v)));
         }
@@ -1190,7 +1248,11 @@ impl Scene {
                     })
                     .collect();
                 if tris.is_empty() {
-                    return Err(Error::invalid(format!("{node}.mesh"), "0 triangles", "the actor's mesh has no triangle of non-zero area"));
+                    return Err(Error::invalid(
+                        format!("{node}.mesh"),
+                        "0 triangles",
+                        "the actor's mesh has no triangle of non-zero area",
+                    ));
                 }
                 let groups = (faces == FacesMode::MeshGrouped).then(|| coplanar_groups(&local, &tris));
                 ActorShape::Mesh { vertices: local, triangles: tris, faces: groups }
@@ -1305,7 +1367,9 @@ fn sample(c: &Channel, t: f64) -> Vec<f64> {
             let (s2, s3) = (s * s, s * s * s);
             let (h00, h10, h01, h11) = (2.0 * s3 - 3.0 * s2 + 1.0, s3 - 2.0 * s2 + s, -2.0 * s3 + 3.0 * s2, s3 - s2);
             (0..w)
-                .map(|i| h00 * value(k)[i] + h10 * td * out_tangent[i] + h01 * value(k + 1)[i] + h11 * td * in_tangent[i])
+                .map(|i| {
+                    h00 * value(k)[i] + h10 * td * out_tangent[i] + h01 * value(k + 1)[i] + h11 * td * in_tangent[i]
+                })
                 .collect::<Vec<f64>>()
         }
     };
@@ -1316,10 +1380,27 @@ fn sample(c: &Channel, t: f64) -> Vec<f64> {
     out
 }
 
+/// Percent-decoding of a relative URI (glTF URIs are RFC 3986: `my%20file.bin`).
+fn urlencoding_decode(uri: &str) -> String {
+    let b = uri.as_bytes();
+    let mut out = Vec::with_capacity(b.len());
+    let mut i = 0;
+    while i < b.len() {
+        let hex = |c: u8| (c as char).to_digit(16);
+        if b[i] == b'%'
+            && let (Some(h), Some(l)) = (b.get(i + 1).and_then(|&c| hex(c)), b.get(i + 2).and_then(|&c| hex(c)))
+        {
+            out.push((h * 16 + l) as u8);
+            i += 3;
+            continue;
+        }
+        out.push(b[i]);
+        i += 1;
+    }
+    String::from_utf8_lossy(&out).into_owned()
+}
+
 /// Whether a path names a glTF scene (by its extension).
 pub fn is_scene_path(path: &Path) -> bool {
-    matches!(
-        path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref(),
-        Some("gltf" | "glb")
-    )
+    matches!(path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref(), Some("gltf" | "glb"))
 }

@@ -8,8 +8,8 @@ use std::path::{Path, PathBuf};
 use glam::{DAffine3, DMat3, DQuat, DVec2, DVec3};
 use serde::{Deserialize, Serialize};
 
-pub use super::gltf::FacesMode;
 use super::gltf;
+pub use super::gltf::FacesMode;
 use super::grid::{self, Grid};
 use super::{PlannerSpec, Scenario};
 use crate::error::{Error, ErrorKind, Result};
@@ -497,11 +497,7 @@ fn placement_of(field: &str, v: &[f64]) -> Result<DAffine3> {
             Ok(DAffine3::from_rotation_translation(q, DVec3::new(v[0], v[1], v[2])))
         }
         12 => Ok(DAffine3::from_mat3_translation(
-            DMat3::from_cols(
-                DVec3::new(v[0], v[4], v[8]),
-                DVec3::new(v[1], v[5], v[9]),
-                DVec3::new(v[2], v[6], v[10]),
-            ),
+            DMat3::from_cols(DVec3::new(v[0], v[4], v[8]), DVec3::new(v[1], v[5], v[9]), DVec3::new(v[2], v[6], v[10])),
             DVec3::new(v[3], v[7], v[11]),
         )),
         n => Err(Error::invalid(
@@ -515,7 +511,10 @@ fn placement_of(field: &str, v: &[f64]) -> Result<DAffine3> {
 fn placement_row(m: &DAffine3) -> Vec<f64> {
     let r = m.matrix3;
     let t = m.translation;
-    vec![r.x_axis.x, r.y_axis.x, r.z_axis.x, t.x, r.x_axis.y, r.y_axis.y, r.z_axis.y, t.y, r.x_axis.z, r.y_axis.z, r.z_axis.z, t.z]
+    vec![
+        r.x_axis.x, r.y_axis.x, r.z_axis.x, t.x, r.x_axis.y, r.y_axis.y, r.z_axis.y, t.y, r.x_axis.z, r.y_axis.z,
+        r.z_axis.z, t.z,
+    ]
 }
 
 impl ScenarioFile {
@@ -581,7 +580,11 @@ impl ScenarioFile {
             let field = format!("actors[{i}]");
             for (key, given) in [("node", a.node.is_some()), ("faces", a.faces.is_some())] {
                 if given {
-                    return Err(Error::invalid(format!("{field}.{key}"), "given", "names a scene node: needs `set.file`"));
+                    return Err(Error::invalid(
+                        format!("{field}.{key}"),
+                        "given",
+                        "names a scene node: needs `set.file`",
+                    ));
                 }
             }
             let shape = a.shape.ok_or_else(|| missing(&field, "shape"))?;
@@ -614,7 +617,11 @@ impl ScenarioFile {
         for (i, d) in drones.into_iter().enumerate() {
             let field = format!("drones[{i}]");
             let CameraRef::Intrinsics(camera) = d.camera else {
-                return Err(Error::invalid(format!("{field}.camera"), "a node name", "names a scene camera: needs `set.file`"));
+                return Err(Error::invalid(
+                    format!("{field}.camera"),
+                    "a node name",
+                    "names a scene camera: needs `set.file`",
+                ));
             };
             if d.image.is_some() {
                 return Err(Error::invalid(format!("{field}.image"), "given", "only applies to a scene camera"));
@@ -663,7 +670,12 @@ impl ScenarioFile {
                         }
                         let node = a.node.clone().ok_or_else(|| missing(&field, "node"))?;
                         check::non_negative(&format!("{field}.safety_radius"), a.safety_radius)?;
-                        Ok(gltf::ActorRole { name: a.name.clone(), node, faces: a.faces, safety_radius: a.safety_radius })
+                        Ok(gltf::ActorRole {
+                            name: a.name.clone(),
+                            node,
+                            faces: a.faces,
+                            safety_radius: a.safety_radius,
+                        })
                     })
                     .collect::<Result<Vec<_>>>()?,
             ),
@@ -683,7 +695,11 @@ impl ScenarioFile {
                             ));
                         };
                         if d.start.is_some() {
-                            return Err(Error::invalid(format!("{field}.start"), "given", "comes from the camera node"));
+                            return Err(Error::invalid(
+                                format!("{field}.start"),
+                                "given",
+                                "comes from the camera node",
+                            ));
                         }
                         Ok(gltf::DroneRole {
                             name: d.name.clone(),
@@ -718,12 +734,23 @@ impl ScenarioFile {
                     return Err(Error::invalid(
                         "set.cell_size",
                         cell,
-                        format!("the scene's ground bounds need {nx} x {ny} cells, more than {} a side: raise it", crate::world::MAX_MAP_SIDE),
+                        format!(
+                            "the scene's ground bounds need {nx} x {ny} cells, more than {} a side: raise it",
+                            crate::world::MAX_MAP_SIDE
+                        ),
                     ));
                 }
                 HeightMap::new(nx, ny, cell, lo, vec![0.0; nx * ny]).map_err(|e| e.at("set"))?
             }
         };
+        if sw.actors.is_empty() {
+            return Err(Error::invalid(
+                "actors",
+                "[]",
+                "the scene has no moving mesh node: animate one, give it the extras {\"vp4d\": {\"role\": \"actor\"}}, or name it in a scenario's `actors`",
+            )
+            .in_file(&path));
+        }
         let scene_meshes = sw.meshes.len();
         let mut b = World::builder(map, sw.time)
             .name(self.name.unwrap_or_else(|| "scenario".into()))
@@ -797,7 +824,11 @@ impl ScenarioFile {
                 version: SCHEMA_VERSION,
                 name: Some(w.name().to_string()),
                 profile,
-                time: Some(TimeFile { horizon: Some(w.time().horizon), step: Some(w.time().step), start: Some(src.start) }),
+                time: Some(TimeFile {
+                    horizon: Some(w.time().horizon),
+                    step: Some(w.time().step),
+                    start: Some(src.start),
+                }),
                 height_map: src.height_map.then_some(height_map),
                 set: Some(SetFile {
                     file: Some(relative_path(&src.file, out_dir)),
@@ -904,7 +935,10 @@ pub struct SceneSource {
 fn relative_path(target: &Path, dir: Option<&Path>) -> String {
     let plain = || target.to_string_lossy().replace('\\', "/");
     let Some(dir) = dir else { return plain() };
-    let (Ok(t), Ok(d)) = (std::path::absolute(target), std::path::absolute(if dir.as_os_str().is_empty() { Path::new(".") } else { dir })) else {
+    let (Ok(t), Ok(d)) = (
+        std::path::absolute(target),
+        std::path::absolute(if dir.as_os_str().is_empty() { Path::new(".") } else { dir }),
+    ) else {
         return plain();
     };
     fn norm(p: &Path) -> Vec<std::path::Component<'_>> {

@@ -36,7 +36,7 @@ impl Gltf {
     }
 
     fn view(&mut self, bytes: &[u8]) -> usize {
-        while self.bin.len() % 4 != 0 {
+        while !self.bin.len().is_multiple_of(4) {
             self.bin.push(0);
         }
         let offset = self.bin.len();
@@ -75,6 +75,14 @@ impl Gltf {
             acc["max"] = json!(hi);
         }
         self.accessors.push(acc);
+        self.accessors.len() - 1
+    }
+
+    /// An accessor of raw little-endian bytes: `component` is the glTF
+    /// componentType (5121 u8, 5123 u16, ...).
+    pub fn raw(&mut self, bytes: &[u8], component: u32, count: usize, kind: &str) -> usize {
+        let view = self.view(bytes);
+        self.accessors.push(json!({"bufferView": view, "componentType": component, "count": count, "type": kind}));
         self.accessors.len() - 1
     }
 
@@ -176,11 +184,11 @@ impl Gltf {
     /// The binary glTF container.
     pub fn to_glb(&self) -> Vec<u8> {
         let mut js = serde_json::to_vec(&self.json(None)).unwrap();
-        while js.len() % 4 != 0 {
+        while !js.len().is_multiple_of(4) {
             js.push(b' ');
         }
         let mut bin = self.bin.clone();
-        while bin.len() % 4 != 0 {
+        while !bin.len().is_multiple_of(4) {
             bin.push(0);
         }
         let total = 12 + 8 + js.len() + if bin.is_empty() { 0 } else { 8 + bin.len() };
