@@ -420,6 +420,52 @@ fn coplanar_grouping_and_scene_extras() {
     assert!(faces.iter().all(|f| (f.area() - 4.0).abs() < 1e-9));
 }
 
+#[test]
+fn strips_fans_and_embedded_buffers_are_read() {
+    // A quad as a strip (0 1 2, 2 1 3) and as a fan (1 2 0, 2 3 0), from a
+    // .gltf whose buffer is a base64 data URI.
+    let mut g = one_actor();
+    let quad = [[0.0f32, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [1.0, 0.0, -1.0]];
+    let strip = g.mesh(&quad, &[[0, 1, 2], [3, 0, 0]], 5);
+    g.meshes[strip]["primitives"][0]["indices"] = json!(g.indices(&[0, 1, 2, 3]));
+    g.node(json!({"name": "Strip", "mesh": strip}));
+    let fan = g.mesh(&quad, &[[0, 1, 3], [2, 0, 0]], 6);
+    g.meshes[fan]["primitives"][0]["indices"] = json!(g.indices(&[0, 1, 3, 2]));
+    g.node(json!({"name": "Fan", "mesh": fan}));
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("embedded.gltf");
+    let uri = format!("data:application/octet-stream;base64,{}", base64(&g.bin));
+    std::fs::write(&p, serde_json::to_vec(&g.json(Some(&uri))).unwrap()).unwrap();
+    let s = Scenario::load(&p).unwrap_or_else(|e| panic!("{e}"));
+    let set = s.world.set();
+    assert_eq!(set.meshes()[0].triangles, [[0, 1, 2], [2, 1, 3]]);
+    assert_eq!(set.meshes()[1].triangles, [[1, 3, 0], [3, 2, 0]]);
+    // Orthographic cameras are refused by name.
+    g.cameras
+        .push(json!({"type": "orthographic", "orthographic": {"xmag": 1.0, "ymag": 1.0, "znear": 0.1, "zfar": 100.0}}));
+    g.node(json!({"name": "Ortho", "camera": 0, "translation": [0.0, 10.0, 0.0]}));
+    let e = Scenario::load(g.write_glb(dir.path(), "ortho")).unwrap_err();
+    assert_eq!(e.field(), "drones[0].camera", "{e}");
+    assert!(e.message().contains("\"Ortho\"") && e.message().contains("orthographic"), "{e}");
+}
+
+/// Standard base64 with padding (RFC 4648), for data URIs.
+fn base64(b: &[u8]) -> String {
+    const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut out = String::new();
+    for c in b.chunks(3) {
+        let n = (c[0] as u32) << 16 | (*c.get(1).unwrap_or(&0) as u32) << 8 | *c.get(2).unwrap_or(&0) as u32;
+        for k in 0..4 {
+            if k <= c.len() {
+                out.push(A[(n >> (18 - 6 * k) & 63) as usize] as char);
+            } else {
+                out.push('=');
+            }
+        }
+    }
+    out
+}
+
 // --- bad files --------------------------------------------------------------
 
 fn expect_error(path: &Path, field: &str, needles: &[&str]) {
@@ -520,6 +566,13 @@ fn the_cli_validates_and_converts_a_scene() {
     for needle in ["actors    2", "drones    1", "set       2 meshes, 6 triangles", "street.glb", "render scale 0.1"] {
         assert!(stdout.contains(needle), "summary lacks `{needle}`:\n{stdout}");
     }
+    // The scene alone is enough to query and plan.
+    let out = run(&["query", glb.to_str().unwrap(), "--drone", "0", "--t", "0", "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let q: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(q.is_object(), "{q}");
+    let out = run(&["plan", glb.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let yaml = dir.path().join("street.yaml");
     let out = run(&["convert", glb.to_str().unwrap(), "--to", yaml.to_str().unwrap()]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));

@@ -502,7 +502,10 @@ impl Scene {
                 buf.len()
             ))
         })?;
-        let start = view.offset() + acc.offset();
+        let start = view
+            .offset()
+            .checked_add(acc.offset())
+            .ok_or_else(|| bad(format!("byteOffset {} overflows", acc.offset())))?;
         let need = if count == 0 { Some(0) } else { (count - 1).checked_mul(stride).and_then(|n| n.checked_add(elem)) }
             .and_then(|n| n.checked_add(start));
         match need {
@@ -1236,6 +1239,8 @@ impl Scene {
             .collect();
         for p in &placements {
             seen.extend(local.iter().map(|&v| p.transform_point3(v)));
+            // The origin (the planning position) may lie outside the vertices' hull.
+            seen.push(p.translation);
         }
         let shape = match faces {
             FacesMode::Mesh | FacesMode::MeshGrouped => {
