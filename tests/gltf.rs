@@ -389,6 +389,32 @@ fn a_skinned_mesh_becomes_a_box_fitted_to_its_deformed_bounds() {
 }
 
 #[test]
+fn a_morphing_mesh_becomes_a_box_over_its_morphed_bounds() {
+    let mut g = Gltf::new();
+    let q = ground_quad(&mut g);
+    g.node(json!({"name": "Ground", "mesh": q}));
+    let m = g.mesh(&TETRA, &TETRA_TRIS, TRIANGLES);
+    // One target raising the apex by 2 m (glTF +Y); its weight goes 0 -> 1 over [0, 1] s.
+    let d = g.floats(&[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 2.0, 0.0], "VEC3");
+    g.meshes[m]["primitives"][0]["targets"] = json!([{"POSITION": d}]);
+    g.meshes[m]["weights"] = json!([0.0]);
+    let blob = g.node(json!({"name": "Blob", "mesh": m, "translation": [0.0, 0.0, -3.0]}));
+    g.animate(blob, "weights", "LINEAR", &[0.0, 1.0], &[0.0, 1.0]);
+    let (_d, s) = load(&g, "morph");
+    let a = &s.world.actors()[0];
+    assert_eq!(a.name(), "Blob");
+    // Heights 2, 3, 4 m over the steps: the box is 4 m high; it stands on the
+    // ground at the node's position, glTF (0, 0, -3) = vp4d (0, 3, 0).
+    match a.shape() {
+        ActorShape::Box { height, .. } => assert!((height - 4.0).abs() < 1e-6, "{:?}", a.shape()),
+        other => panic!("{other:?}"),
+    }
+    for p in origins(&s, 0) {
+        assert!(close(p, DVec3::new(0.0, 3.0, 0.0), 1e-6), "{p:?}");
+    }
+}
+
+#[test]
 fn coplanar_grouping_and_scene_extras() {
     // A unit cube, 12 triangles on 6 planes.
     let v: Vec<[f32; 3]> = (0..8).map(|i| [(i & 1) as f32, ((i >> 1) & 1) as f32, ((i >> 2) & 1) as f32]).collect();

@@ -172,7 +172,7 @@ struct NodeDef {
     in_scene: bool,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 enum Target {
     T,
     R,
@@ -211,6 +211,9 @@ pub struct Scene {
     /// The scene's nodes, parents before children.
     order: Vec<usize>,
     channels: Vec<Channel>,
+    /// Indices into `channels` per node (sampling looks a node's channels up
+    /// once per node and step).
+    by_node: Vec<Vec<usize>>,
     step: Option<f64>,
     cell_size: Option<f64>,
 }
@@ -455,9 +458,22 @@ impl Scene {
             }
         }
 
-        let mut scene =
-            Scene { path: path.to_path_buf(), doc, buffers, nodes, order, channels: Vec::new(), step, cell_size };
+        let by_node = vec![Vec::new(); nodes.len()];
+        let mut scene = Scene {
+            path: path.to_path_buf(),
+            doc,
+            buffers,
+            nodes,
+            order,
+            channels: Vec::new(),
+            by_node,
+            step,
+            cell_size,
+        };
         scene.channels = scene.read_channels()?;
+        for (k, c) in scene.channels.iter().enumerate() {
+            scene.by_node[c.node].push(k);
+        }
         Ok(scene)
     }
 
@@ -556,6 +572,7 @@ impl Scene {
 
     fn read_channels(&self) -> Result<Vec<Channel>> {
         let mut out: Vec<Channel> = Vec::new();
+        let mut seen = std::collections::HashSet::new();
         for anim in self.doc.animations() {
             for ch in anim.channels() {
                 let field = format!("animations[{}].channels[{}]", anim.index(), ch.index());
@@ -568,7 +585,7 @@ impl Scene {
                 };
                 // One channel per node and property: the first animation's
                 // (the clips of a file play together from scene time 0).
-                if out.iter().any(|c| c.node == node && c.target == target) {
+                if !seen.insert((node, target)) {
                     continue;
                 }
                 let s = ch.sampler();
@@ -636,11 +653,16 @@ impl Scene {
         if lo.is_finite() { (lo, hi) } else { (0.0, 0.0) }
     }
 
+    /// The channels animating node `n`.
+    fn channels_of(&self, n: usize) -> impl Iterator<Item = &Channel> + '_ {
+        self.by_node[n].iter().map(|&c| &self.channels[c])
+    }
+
     fn local_at(&self, n: usize, t: f64) -> DMat4 {
         let node = &self.nodes[n];
         let (mut tr, mut r, mut s) = match node.local {
             Local::Matrix(m) => {
-                if !self.channels.iter().any(|c| c.node == n && c.target != Target::W) {
+                if !self.channels_of(n).any(|c| c.target != Target::W) {
                     return m;
                 }
                 let (s, r, t) = m.to_scale_rotation_translation();
@@ -648,7 +670,7 @@ impl Scene {
             }
             Local::Trs { t, r, s } => (t, r, s),
         };
-        for c in self.channels.iter().filter(|c| c.node == n) {
+        for c in self.channels_of(n) {
             let v = sample(c, t);
             match c.target {
                 Target::T => tr = DVec3::new(v[0], v[1], v[2]),
@@ -674,7 +696,7 @@ impl Scene {
     }
 
     fn morph_weights_at(&self, n: usize, targets: usize, t: f64) -> Vec<f64> {
-        if let Some(c) = self.channels.iter().find(|c| c.node == n && c.target == Target::W) {
+        if let Some(c) = self.channels_of(n).find(|c| c.target == Target::W) {
             let mut v = sample(c, t);
             v.resize(targets, 0.0);
             return v;
@@ -700,12 +722,12 @@ impl Scene {
 
     fn moves(&self, n: usize) -> bool {
         let node = &self.nodes[n];
-        if node.skin.is_some() || self.channels.iter().any(|c| c.node == n && c.target == Target::W) {
+        if node.skin.is_some() || self.channels_of(n).any(|c| c.target == Target::W) {
             return true;
         }
         let mut at = Some(n);
         while let Some(i) = at {
-            if self.channels.iter().any(|c| c.node == i && c.target != Target::W) {
+            if self.channels_of(i).any(|c| c.target != Target::W) {
                 return true;
             }
             at = self.nodes[i].parent;
@@ -1273,7 +1295,7 @@ impl Scene {
     fn has_animated_scale(&self, n: usize) -> bool {
         let mut at = Some(n);
         while let Some(i) = at {
-            if self.channels.iter().any(|c| c.node == i && c.target == Target::S) {
+            if self.channels_of(i).any(|c| c.target == Target::S) {
                 return true;
             }
             at = self.nodes[i].parent;
