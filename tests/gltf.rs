@@ -293,6 +293,34 @@ fn writing_back_names_the_scene_and_reloads_the_same_world() {
 }
 
 #[test]
+fn a_height_map_beside_a_scene_is_the_lattice_and_is_written_back() {
+    let dir = tempfile::tempdir().unwrap();
+    roles_scene().write_glb(dir.path(), "street");
+    let yaml = dir.path().join("hm.yaml");
+    let row = format!("[{}]", vec!["0"; 20].join(", "));
+    let mut rows = vec![row.clone(); 20];
+    rows[0] = format!("[3{}]", ", 0".repeat(19));
+    std::fs::write(
+        &yaml,
+        format!(
+            "format: vp4d-scenario\nversion: 1\nset: {{file: street.glb}}\n\
+             height_map: {{cell_size: 1.0, origin: [-10, -10], heights: [{}]}}\n",
+            rows.join(", ")
+        ),
+    )
+    .unwrap();
+    let s = Scenario::load(&yaml).unwrap_or_else(|e| panic!("{e}"));
+    let m = s.world.map();
+    assert_eq!((m.nx(), m.ny(), m.origin()), (20, 20, DVec2::new(-10.0, -10.0)));
+    assert_eq!(m.height(0, 0), 3.0);
+    let out = dir.path().join("back.yaml");
+    s.save_native(&out).unwrap();
+    let back = Scenario::load(&out).unwrap();
+    assert!(back.world == s.world);
+    assert_eq!(back.world.map().height(0, 0), 3.0);
+}
+
+#[test]
 fn a_world_built_in_code_with_meshes_and_placements_round_trips() {
     let map = HeightMap::new(10, 10, 1.0, DVec2::ZERO, vec![0.0; 100]).unwrap();
     let placements: Vec<DAffine3> = (0..3)
