@@ -9,7 +9,7 @@
 //! (ties in the split order broken by triangle index), so the traversal order
 //! and everything downstream is the same on every run and thread count.
 
-use glam::DVec3;
+use glam::{BVec3, DVec3};
 
 /// Triangles per leaf: small enough that a leaf's box is tight around thin
 /// features (window frames, ledges), large enough to keep the tree shallow.
@@ -34,13 +34,6 @@ pub(crate) struct Plane {
 }
 
 impl Plane {
-    /// Whether a box lies wholly outside: its corner farthest along `n` is.
-    #[inline]
-    fn rejects_box(&self, lo: DVec3, hi: DVec3) -> bool {
-        let p = DVec3::select(self.n.cmpge(DVec3::ZERO), hi, lo);
-        self.n.dot(p) < self.d
-    }
-
     /// Whether every corner of a triangle lies outside (then all of it does).
     #[inline]
     fn rejects_triangle(&self, v: &[DVec3; 3]) -> bool {
@@ -114,29 +107,69 @@ impl Bvh {
     }
 
     /// Calls `f` with the index of every triangle of `tris` (the slice the
-    /// tree was built on) that may meet the intersection of `planes`: no
-    /// plane has all its corners outside. Conservative: a triangle meeting
-    /// the region is always given; some that do not may be. In tree order,
-    /// the same on every call.
-    pub fn visit(&self, tris: &[[DVec3; 3]], planes: &[Plane], stack: &mut Vec<u32>, mut f: impl FnMut(u32)) {
+    /// tree was built on) that may meet the intersection of `planes` (at most
+    /// 8): no plane has all its corners outside. Conservative: a triangle
+    /// meeting the region is always given; some that do not may be. Nearer
+    /// subtrees along `toward` come first, so that a caller drawing
+    /// occluders meets the nearest early and can stop (`f` returning
+    /// `false`) once everything behind them is hidden. The order depends on
+    /// the arguments only.
+    pub fn visit(
+        &self,
+        tris: &[[DVec3; 3]],
+        planes: &[Plane],
+        toward: DVec3,
+        stack: &mut Vec<(u32, u8)>,
+        mut f: impl FnMut(u32) -> bool,
+    ) {
+        debug_assert!(planes.len() <= 8);
         if self.nodes.is_empty() {
             return;
         }
+        // Per plane, which corner of a box is farthest along its normal (and
+        // which nearest): chosen once rather than per node.
+        let mut toward_hi = [BVec3::FALSE; 8];
+        for (m, p) in toward_hi.iter_mut().zip(planes) {
+            *m = p.n.cmpge(DVec3::ZERO);
+        }
         stack.clear();
-        stack.push(0);
-        while let Some(n) = stack.pop() {
-            let node = self.nodes[n as usize];
-            if planes.iter().any(|p| p.rejects_box(node.lo, node.hi)) {
+        // Bit k of the mask: the node lies wholly inside plane k, so that
+        // neither it nor anything below needs that plane's test.
+        stack.push((0, 0));
+        while let Some((n, mut inside)) = stack.pop() {
+            let node = &self.nodes[n as usize];
+            let mut rejected = false;
+            for (k, (p, &m)) in planes.iter().zip(&toward_hi).enumerate() {
+                if inside & (1 << k) != 0 {
+                    continue;
+                }
+                if p.n.dot(DVec3::select(m, node.hi, node.lo)) < p.d {
+                    rejected = true;
+                    break;
+                }
+                if p.n.dot(DVec3::select(m, node.lo, node.hi)) >= p.d {
+                    inside |= 1 << k;
+                }
+            }
+            if rejected {
                 continue;
             }
             if node.count == 0 {
-                stack.push(node.first + 1);
-                stack.push(node.first);
+                let (a, b) = (node.first, node.first + 1);
+                let key = |m: u32| {
+                    let c = &self.nodes[m as usize];
+                    toward.dot(c.lo + c.hi)
+                };
+                let (near, far) = if key(a) <= key(b) { (a, b) } else { (b, a) };
+                stack.push((far, inside));
+                stack.push((near, inside));
                 continue;
             }
             for &k in &self.order[node.first as usize..(node.first + node.count) as usize] {
-                if !planes.iter().any(|p| p.rejects_triangle(&tris[k as usize])) {
-                    f(k);
+                let t = &tris[k as usize];
+                let out = planes.iter().enumerate().any(|(j, p)| inside & (1 << j) == 0 && p.rejects_triangle(t));
+                if !out && !f(k) {
+                    return;
                 }
             }
         }
@@ -168,7 +201,10 @@ mod tests {
             let planes: Vec<Plane> =
                 (0..4).map(|_| Plane { n: DVec3::new(r(), r(), r()).normalize(), d: r() * 0.5 - 3.0 }).collect();
             let mut got = Vec::new();
-            bvh.visit(&tris, &planes, &mut stack, |k| got.push(k));
+            bvh.visit(&tris, &planes, DVec3::new(r(), r(), r()), &mut stack, |k| {
+                got.push(k);
+                true
+            });
             got.sort();
             let want: Vec<u32> = (0..tris.len() as u32)
                 .filter(|&k| !planes.iter().any(|p| p.rejects_triangle(&tris[k as usize])))

@@ -165,9 +165,7 @@ pub(crate) struct Scratch {
     extents: Vec<Extent>,
     rows: Vec<Extent>,
     cells: Vec<(f64, usize)>,
-    /// Set triangles that may hide the current actor: (nearest depth, index).
-    tris: Vec<(f64, u32)>,
-    bvh_stack: Vec<u32>,
+    bvh_stack: Vec<(u32, u8)>,
     stamp: Vec<u32>,
     generation: u32,
 }
@@ -312,7 +310,11 @@ pub(crate) fn fast(scene: &Scene, view: &View, t: usize, scratch: &mut Scratch, 
     // A cell drawn for two actors writes the same keys twice: harmless.
     for n in 0..s.actors.len() {
         let fp = s.actors[n];
-        collect_cells(scene, view, &step.actors[fp.actor], s);
+        if scene.cells.is_empty() {
+            s.cells.clear(); // a mesh-only set: no cell to look for
+        } else {
+            collect_cells(scene, view, &step.actors[fp.actor], s);
+        }
         let extents = &mut s.extents[fp.ext..fp.ext + (fp.rows.1 - fp.rows.0 + 1) as usize];
         for &(_, idx) in &s.cells {
             let cell = scene.grid[idx].as_ref().expect("collected cells occlude");
@@ -330,7 +332,7 @@ pub(crate) fn fast(scene: &Scene, view: &View, t: usize, scratch: &mut Scratch, 
         }
         if !scene.set_bvh.is_empty() {
             let buf = (&mut s.buf[..], bw, (r0, c0));
-            draw_set_triangles(scene, view, &fp, extents, buf, &mut s.tris, &mut s.bvh_stack);
+            draw_set_triangles(scene, view, &fp, extents, buf, &mut s.bvh_stack);
         }
     }
 
@@ -359,8 +361,8 @@ pub(crate) fn fast(scene: &Scene, view: &View, t: usize, scratch: &mut Scratch, 
 }
 
 /// Draws the set triangles that may hide an actor's remaining (not yet
-/// hidden) pixels, nearest first, over its row extents, stopping once none
-/// is left. The candidates come from the tree: those meeting the pyramid
+/// hidden) pixels, roughly nearest first, over its row extents, stopping
+/// once none is left. The candidates come from the tree: those meeting the pyramid
 /// from the eye through the remaining pixels' rectangle (one pixel of
 /// slack), cut at the near plane and at the depth of their farthest pixel.
 /// Every triangle that can cover one of those pixels centres, nearer or tied,
@@ -371,8 +373,7 @@ fn draw_set_triangles(
     fp: &Footprint,
     extents: &mut [Extent],
     (buf, bw, origin): (&mut [u64], usize, (i32, i32)),
-    tris: &mut Vec<(f64, u32)>,
-    stack: &mut Vec<u32>,
+    stack: &mut Vec<(u32, u8)>,
 ) {
     let (mut live, mut cols, mut rows) = (0usize, (i32::MAX, i32::MIN), (i32::MAX, i32::MIN));
     let mut farthest = f64::INFINITY;
@@ -407,24 +408,17 @@ fn draw_set_triangles(
         through_eye(d * f + a * (cy - y0)),
         through_eye(-d * f + a * (y1 - cy)),
     ];
-    tris.clear();
-    scene.set_bvh.visit(&scene.set_tris, &planes, stack, |k| {
-        let z = scene.set_tris[k as usize].iter().map(|p| a.dot(*p)).fold(f64::INFINITY, f64::min);
-        tris.push((z, k));
-    });
-    // Nearest first (extents shrink soonest), in a fixed order.
-    tris.sort_unstable_by(|p, q| p.0.total_cmp(&q.0).then(p.1.cmp(&q.1)));
-    for &(_, k) in tris.iter() {
+    // Roughly nearest first (the tree's front-to-back order), so that
+    // extents shrink soonest; the counts do not depend on the order.
+    scene.set_bvh.visit(&scene.set_tris, &planes, a, stack, |k| {
         setup_camera_polygon(view, &to_camera(view, &scene.set_tris[k as usize]), |st| {
             if behind(st.nearest, farthest) || st.cols.1 < cols.0 || st.cols.0 > cols.1 {
                 return;
             }
             live -= draw_occluder(&st, buf, bw, origin, fp.rows.0, extents);
         });
-        if live == 0 {
-            return;
-        }
-    }
+        live > 0
+    });
 }
 
 /// The cells that may stand between the eye and an actor, nearest first,
