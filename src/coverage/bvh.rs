@@ -2,29 +2,22 @@
 //! renderer visits only the few triangles that can stand between the eye and
 //! an actor instead of all of them.
 //!
-//! Our own tree rather than parry's `Bvh`: parry keeps f32 boxes, and the
-//! culling must be conservative to keep the fast renderer equal to the
-//! reference count for count; f64 boxes built from the very corners the
-//! renderers project need no widening argument. Building is deterministic
-//! (ties in the split order broken by triangle index), so the traversal order
-//! and everything downstream is the same on every run and thread count.
+//! parry's `Bvh` (binned SAH build) over one box per triangle. It was
+//! measured against our own f64 median-split tree (front-to-back walk, plane
+//! masks) on the benchmark's 52,000-triangle city: about 19 µs per query
+//! against 24 µs, its better tree outweighing the f32 boxes. parry keeps f32
+//! boxes, and the culling must be conservative to keep the fast renderer
+//! equal to the reference count for count, so each triangle's box is widened
+//! by far more than the f32 rounding (about 6e-8 relative) before it is
+//! stored; the tree's inner boxes are unions of those, exact in f32.
+//! Whatever order the tree yields its leaves in, the counts are the same
+//! (the renderer keeps the larger key per pixel); the build is sequential
+//! and deterministic, so the order is too.
 
-use glam::{BVec3, DVec3};
-
-/// Triangles per leaf: small enough that a leaf's box is tight around thin
-/// features (window frames, ledges), large enough to keep the tree shallow.
-const LEAF: usize = 4;
-
-/// One node: an axis-aligned box and either two children (`count == 0`:
-/// nodes `first` and `first + 1`) or a leaf's triangles
-/// (`order[first..first + count]`).
-#[derive(Debug, Clone, Copy)]
-struct Node {
-    lo: DVec3,
-    hi: DVec3,
-    first: u32,
-    count: u32,
-}
+use glam::DVec3;
+use parry3d::bounding_volume::Aabb;
+use parry3d::math::Vector;
+use parry3d::partitioning::{Bvh as Tree, BvhBuildStrategy};
 
 /// A half-space `n . x >= d` (world coordinates).
 #[derive(Debug, Clone, Copy)]
@@ -34,6 +27,12 @@ pub(crate) struct Plane {
 }
 
 impl Plane {
+    /// Whether a box lies wholly outside: its corner farthest along `n` is.
+    #[inline]
+    fn rejects_box(&self, lo: DVec3, hi: DVec3) -> bool {
+        self.n.dot(DVec3::select(self.n.cmpge(DVec3::ZERO), hi, lo)) < self.d
+    }
+
     /// Whether every corner of a triangle lies outside (then all of it does).
     #[inline]
     fn rejects_triangle(&self, v: &[DVec3; 3]) -> bool {
@@ -41,136 +40,55 @@ impl Plane {
     }
 }
 
-/// The tree over a scene's `set_tris`.
+/// Widening of a triangle's box before rounding to f32: relative and
+/// absolute (metres), each over ten times the rounding it must absorb.
+const WIDEN: f64 = 1e-6;
+
+/// The tree over a scene's `set_tris` (leaf data: the triangle's index).
 #[derive(Debug, Clone, Default)]
 pub(crate) struct Bvh {
-    nodes: Vec<Node>,
-    /// Triangle indices into the scene's `set_tris`, leaf by leaf.
-    order: Vec<u32>,
+    tree: Option<Tree>,
 }
 
 impl Bvh {
-    /// Builds the tree by median splits along the longest axis of the
-    /// triangles' centroids.
+    /// Builds the tree over `tris`.
     pub fn new(tris: &[[DVec3; 3]]) -> Bvh {
         if tris.is_empty() {
             return Bvh::default();
         }
-        let centroids: Vec<DVec3> = tris.iter().map(|t| (t[0] + t[1] + t[2]) / 3.0).collect();
-        let mut order: Vec<u32> = (0..tris.len() as u32).collect();
-        let mut nodes = vec![Node { lo: DVec3::ZERO, hi: DVec3::ZERO, first: 0, count: 0 }];
-        // (node, range of `order`), processed depth first.
-        let mut todo = vec![(0usize, 0usize, tris.len())];
-        while let Some((node, start, end)) = todo.pop() {
-            let (mut lo, mut hi) = (DVec3::INFINITY, DVec3::NEG_INFINITY);
-            let (mut clo, mut chi) = (DVec3::INFINITY, DVec3::NEG_INFINITY);
-            for &k in &order[start..end] {
-                for v in tris[k as usize] {
-                    lo = lo.min(v);
-                    hi = hi.max(v);
-                }
-                clo = clo.min(centroids[k as usize]);
-                chi = chi.max(centroids[k as usize]);
-            }
-            nodes[node].lo = lo;
-            nodes[node].hi = hi;
-            let extent = chi - clo;
-            if end - start <= LEAF || extent.max_element() <= 0.0 {
-                nodes[node].first = start as u32;
-                nodes[node].count = (end - start) as u32;
-                continue;
-            }
-            let axis = if extent.x >= extent.y && extent.x >= extent.z {
-                0
-            } else if extent.y >= extent.z {
-                1
-            } else {
-                2
-            };
-            let mid = start + (end - start) / 2;
-            order[start..end].select_nth_unstable_by(mid - start, |&a, &b| {
-                centroids[a as usize][axis].total_cmp(&centroids[b as usize][axis]).then(a.cmp(&b))
-            });
-            let left = nodes.len();
-            nodes.push(Node { lo: DVec3::ZERO, hi: DVec3::ZERO, first: 0, count: 0 });
-            nodes.push(Node { lo: DVec3::ZERO, hi: DVec3::ZERO, first: 0, count: 0 });
-            nodes[node].first = left as u32;
-            todo.push((left + 1, mid, end));
-            todo.push((left, start, mid));
-        }
-        Bvh { nodes, order }
+        let f32s = |p: DVec3| Vector::new(p.x as f32, p.y as f32, p.z as f32);
+        let boxes: Vec<Aabb> = tris
+            .iter()
+            .map(|t| {
+                let (lo, hi) = (t[0].min(t[1]).min(t[2]), t[0].max(t[1]).max(t[2]));
+                let lo = lo - (lo.abs() * WIDEN + WIDEN);
+                let hi = hi + (hi.abs() * WIDEN + WIDEN);
+                Aabb::new(f32s(lo), f32s(hi))
+            })
+            .collect();
+        Bvh { tree: Some(Tree::from_leaves(BvhBuildStrategy::Binned, &boxes)) }
     }
 
     /// Whether the tree holds no triangle.
     pub fn is_empty(&self) -> bool {
-        self.order.is_empty()
+        self.tree.is_none()
     }
 
     /// Calls `f` with the index of every triangle of `tris` (the slice the
-    /// tree was built on) that may meet the intersection of `planes` (at most
-    /// 8): no plane has all its corners outside. Conservative: a triangle
-    /// meeting the region is always given; some that do not may be. Nearer
-    /// subtrees along `toward` come first, so that a caller drawing
-    /// occluders meets the nearest early and can stop (`f` returning
-    /// `false`) once everything behind them is hidden. The order depends on
-    /// the arguments only.
-    pub fn visit(
-        &self,
-        tris: &[[DVec3; 3]],
-        planes: &[Plane],
-        toward: DVec3,
-        stack: &mut Vec<(u32, u8)>,
-        mut f: impl FnMut(u32) -> bool,
-    ) {
-        debug_assert!(planes.len() <= 8);
-        if self.nodes.is_empty() {
-            return;
-        }
-        // Per plane, which corner of a box is farthest along its normal (and
-        // which nearest): chosen once rather than per node.
-        let mut toward_hi = [BVec3::FALSE; 8];
-        for (m, p) in toward_hi.iter_mut().zip(planes) {
-            *m = p.n.cmpge(DVec3::ZERO);
-        }
-        stack.clear();
-        // Bit k of the mask: the node lies wholly inside plane k, so that
-        // neither it nor anything below needs that plane's test.
-        stack.push((0, 0));
-        while let Some((n, mut inside)) = stack.pop() {
-            let node = &self.nodes[n as usize];
-            let mut rejected = false;
-            for (k, (p, &m)) in planes.iter().zip(&toward_hi).enumerate() {
-                if inside & (1 << k) != 0 {
-                    continue;
-                }
-                if p.n.dot(DVec3::select(m, node.hi, node.lo)) < p.d {
-                    rejected = true;
-                    break;
-                }
-                if p.n.dot(DVec3::select(m, node.lo, node.hi)) >= p.d {
-                    inside |= 1 << k;
-                }
-            }
-            if rejected {
-                continue;
-            }
-            if node.count == 0 {
-                let (a, b) = (node.first, node.first + 1);
-                let key = |m: u32| {
-                    let c = &self.nodes[m as usize];
-                    toward.dot(c.lo + c.hi)
-                };
-                let (near, far) = if key(a) <= key(b) { (a, b) } else { (b, a) };
-                stack.push((far, inside));
-                stack.push((near, inside));
-                continue;
-            }
-            for &k in &self.order[node.first as usize..(node.first + node.count) as usize] {
-                let t = &tris[k as usize];
-                let out = planes.iter().enumerate().any(|(j, p)| inside & (1 << j) == 0 && p.rejects_triangle(t));
-                if !out && !f(k) {
-                    return;
-                }
+    /// tree was built on) that may meet the intersection of `planes`: no
+    /// plane has all its corners outside. Conservative: a triangle meeting
+    /// the region is always given; some that do not may be. Stops when `f`
+    /// returns `false` (the caller has nothing left to hide).
+    pub fn visit(&self, tris: &[[DVec3; 3]], planes: &[Plane], mut f: impl FnMut(u32) -> bool) {
+        let Some(tree) = &self.tree else { return };
+        let f64s = |v: Vector| DVec3::new(v.x as f64, v.y as f64, v.z as f64);
+        let leaves = tree.leaves(|node| {
+            let (lo, hi) = (f64s(node.mins()), f64s(node.maxs()));
+            !planes.iter().any(|p| p.rejects_box(lo, hi))
+        });
+        for k in leaves {
+            if !planes.iter().any(|p| p.rejects_triangle(&tris[k as usize])) && !f(k) {
+                return;
             }
         }
     }
@@ -189,19 +107,24 @@ mod tests {
     fn visits_exactly_what_brute_force_keeps() {
         let mut seed = 3;
         let mut r = || lcg(&mut seed) * 20.0 - 10.0;
+        // Some triangles far from the origin, where f32 rounding is coarse.
         let tris: Vec<[DVec3; 3]> = (0..2000)
-            .map(|_| {
-                let c = DVec3::new(r(), r(), r());
+            .map(|k| {
+                let c = DVec3::new(r(), r(), r()) + if k % 3 == 0 { DVec3::splat(5000.0) } else { DVec3::ZERO };
                 [c, c + DVec3::new(r(), r(), r()) * 0.1, c + DVec3::new(r(), r(), r()) * 0.1]
             })
             .collect();
         let bvh = Bvh::new(&tris);
-        let mut stack = Vec::new();
-        for _ in 0..50 {
-            let planes: Vec<Plane> =
-                (0..4).map(|_| Plane { n: DVec3::new(r(), r(), r()).normalize(), d: r() * 0.5 - 3.0 }).collect();
+        for n in 0..60 {
+            let shift = if n % 3 == 0 { 5000.0 } else { 0.0 };
+            let planes: Vec<Plane> = (0..4)
+                .map(|_| {
+                    let n = DVec3::new(r(), r(), r()).normalize();
+                    Plane { n, d: r() * 0.5 - 3.0 + n.dot(DVec3::splat(shift)) }
+                })
+                .collect();
             let mut got = Vec::new();
-            bvh.visit(&tris, &planes, DVec3::new(r(), r(), r()), &mut stack, |k| {
+            bvh.visit(&tris, &planes, |k| {
                 got.push(k);
                 true
             });

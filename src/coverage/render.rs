@@ -165,7 +165,6 @@ pub(crate) struct Scratch {
     extents: Vec<Extent>,
     rows: Vec<Extent>,
     cells: Vec<(f64, usize)>,
-    bvh_stack: Vec<(u32, u8)>,
     stamp: Vec<u32>,
     generation: u32,
 }
@@ -332,7 +331,7 @@ pub(crate) fn fast(scene: &Scene, view: &View, t: usize, scratch: &mut Scratch, 
         }
         if !scene.set_bvh.is_empty() {
             let buf = (&mut s.buf[..], bw, (r0, c0));
-            draw_set_triangles(scene, view, &fp, extents, buf, &mut s.bvh_stack);
+            draw_set_triangles(scene, view, &fp, extents, buf);
         }
     }
 
@@ -361,8 +360,7 @@ pub(crate) fn fast(scene: &Scene, view: &View, t: usize, scratch: &mut Scratch, 
 }
 
 /// Draws the set triangles that may hide an actor's remaining (not yet
-/// hidden) pixels, roughly nearest first, over its row extents, stopping
-/// once none is left. The candidates come from the tree: those meeting the pyramid
+/// hidden) pixels over its row extents, stopping once none is left. The candidates come from the tree: those meeting the pyramid
 /// from the eye through the remaining pixels' rectangle (one pixel of
 /// slack), cut at the near plane and at the depth of their farthest pixel.
 /// Every triangle that can cover one of those pixels centres, nearer or tied,
@@ -373,7 +371,6 @@ fn draw_set_triangles(
     fp: &Footprint,
     extents: &mut [Extent],
     (buf, bw, origin): (&mut [u64], usize, (i32, i32)),
-    stack: &mut Vec<(u32, u8)>,
 ) {
     let (mut live, mut cols, mut rows) = (0usize, (i32::MAX, i32::MIN), (i32::MAX, i32::MIN));
     let mut farthest = f64::INFINITY;
@@ -408,9 +405,8 @@ fn draw_set_triangles(
         through_eye(d * f + a * (cy - y0)),
         through_eye(-d * f + a * (y1 - cy)),
     ];
-    // Roughly nearest first (the tree's front-to-back order), so that
-    // extents shrink soonest; the counts do not depend on the order.
-    scene.set_bvh.visit(&scene.set_tris, &planes, a, stack, |k| {
+    // In the tree's order: the counts do not depend on it.
+    scene.set_bvh.visit(&scene.set_tris, &planes, |k| {
         setup_camera_polygon(view, &to_camera(view, &scene.set_tris[k as usize]), |st| {
             if behind(st.nearest, farthest) || st.cols.1 < cols.0 || st.cols.0 > cols.1 {
                 return;
