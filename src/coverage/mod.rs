@@ -1,13 +1,15 @@
 //! Occlusion-aware pixel-density queries (thesis 3.4.3, 3.5.1): how many
 //! pixels of each actor face a camera at a pose sees at a time step, through
-//! the height map's boxes and the other actors, and the pixel density
+//! the height map's boxes, the set meshes' triangles and the other actors,
+//! and the pixel density
 //! PPA = pixels / face area (px/m²).
 //!
 //! Two renderers share one rasteriser ([`raster`]): the **reference**
-//! draws every occluding cell and actor triangle into a full-frame z-buffer
-//! (simple, kept as the test oracle), the **fast** path (the default) works
-//! only inside the actors' projected footprints and draws only the cells that
-//! can stand between the camera and an actor. Both give identical counts.
+//! draws every occluding cell, set triangle and actor triangle into a
+//! full-frame z-buffer (simple, kept as the test oracle), the **fast** path
+//! (the default) works only inside the actors' projected footprints and draws
+//! only the cells and set triangles (found through a tree, [`bvh`]) that can
+//! stand between the camera and an actor. Both give identical counts.
 //!
 //! Counts are reported at full resolution: rendering at `render_scale` s,
 //! every render pixel stands for 1/s² camera pixels.
