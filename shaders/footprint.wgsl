@@ -2,7 +2,9 @@
 // pixel of the 8 x 8 tiles that the host found under some actor's projected
 // bounds: the pixel's ray is tested against the triangles of those actors at
 // the view's step (nearest wins, ties to the lower face id), then marched
-// through the height map up to that hit; a box face on the way hides it.
+// through the height map up to that hit; a box face on the way hides it,
+// and so does any set-mesh triangle (two-sided) the ray meets between the
+// near plane and the hit, found through a bounding volume hierarchy.
 // Visible hits are counted per view and face. Camera, pixel_ray: camera.wgsl.
 
 struct Triangle {
@@ -25,7 +27,8 @@ struct Params {
     // Tiles per dispatch row (the dispatch is 2D past 65535 workgroups).
     row: u32,
     actors: u32,
-    pad0: u32,
+    // Nodes of the set triangles' hierarchy (0: no set meshes).
+    set_nodes: u32,
     pad1: u32,
     pad2: u32,
 }
@@ -42,6 +45,19 @@ struct Params {
 @group(0) @binding(5) var<storage, read_write> counts: array<atomic<u32>>;
 @group(0) @binding(6) var<uniform> params: Params;
 
+// The set triangles' bounding volume hierarchy (src/coverage/gpu.rs, `Bvh`):
+// lo.w and hi.w hold u32 bits a and count; a leaf (count > 0) holds set
+// triangles a .. a + count, an inner node has children i + 1 and a.
+struct Node {
+    lo: vec4<f32>,
+    hi: vec4<f32>,
+}
+
+@group(0) @binding(7) var<storage, read> nodes: array<Node>;
+// In leaf order; the planes' orientation is the file's winding, which only
+// tells the two sides apart.
+@group(0) @binding(8) var<storage, read> set_triangles: array<Triangle>;
+
 // Edge test of the ray against edge p -> q (eye-relative), with the CPU
 // rasteriser's rule for a ray exactly on an edge: the endpoints in a
 // canonical order, so that the two triangles sharing an edge compute exact
@@ -53,6 +69,89 @@ fn edge_inside(p: vec3<f32>, q: vec3<f32>, ray: vec3<f32>) -> bool {
     let v = dot(cross(hi, lo), ray);
     let e = select(v, -v, swap);
     return e > 0.0 || (e == 0.0 && !swap);
+}
+
+// The edge test of a two-sided triangle: `front` when the camera sees the
+// side its winding makes the front. Seen from behind, the inside is where
+// the wound edge functions are negative, and the tie rule turns with them,
+// so that two triangles sharing an edge from opposite sides on the image
+// still take a ray on it exactly once, whatever their windings.
+fn edge_inside_two_sided(p: vec3<f32>, q: vec3<f32>, ray: vec3<f32>, front: bool) -> bool {
+    let swap = p.x > q.x || (p.x == q.x && (p.y > q.y || (p.y == q.y && p.z > q.z)));
+    let lo = select(p, q, swap);
+    let hi = select(q, p, swap);
+    let v = dot(cross(hi, lo), ray);
+    let flip = swap != !front;
+    let e = select(v, -v, flip);
+    return e > 0.0 || (e == 0.0 && !flip);
+}
+
+// Whether the ray meets set triangle `tri` at a camera depth in
+// [near, t_max], from either side.
+fn set_triangle_blocks(tri: Triangle, eye: vec3<f32>, ray: vec3<f32>, near: f32, t_max: f32) -> bool {
+    let n = tri.plane.xyz;
+    let a = tri.a.xyz - eye;
+    // Eye-relative, which keeps precision far from the world's origin.
+    let height = dot(n, a);
+    if height == 0.0 {
+        return false; // edge-on, or degenerate (zero normal): covers no pixel
+    }
+    let w = dot(n, ray) / height; // 1 / z; negative: behind the eye
+    if w * near > 1.0 || w * t_max < 1.0 {
+        return false;
+    }
+    let front = height < 0.0;
+    let b = tri.b.xyz - eye;
+    let c = tri.c.xyz - eye;
+    return edge_inside_two_sided(a, b, ray, front) && edge_inside_two_sided(b, c, ray, front)
+        && edge_inside_two_sided(c, a, ray, front);
+}
+
+// Whether any set triangle meets the ray at a camera depth in [near, t_max]
+// (an any-hit walk of the hierarchy; the host bounds its depth by 30).
+fn set_hides(eye: vec3<f32>, ray: vec3<f32>, near: f32, t_max: f32) -> bool {
+    if params.set_nodes == 0u {
+        return false;
+    }
+    // Reciprocals kept finite: an axis the ray does not move along gives
+    // slab distances of +-1e30 or more, which reject or pass the slab as
+    // infinities would (WGSL leaves infinities to the implementation).
+    var inv: vec3<f32>;
+    for (var k = 0; k < 3; k++) {
+        let d = ray[k];
+        inv[k] = 1.0 / select(d, select(-1e-30, 1e-30, d >= 0.0), abs(d) < 1e-30);
+    }
+    var stack: array<u32, 32>;
+    var sp = 1u;
+    stack[0] = 0u;
+    while sp > 0u {
+        sp -= 1u;
+        let i = stack[sp];
+        let node = nodes[i];
+        let t0 = (node.lo.xyz - eye) * inv;
+        let t1 = (node.hi.xyz - eye) * inv;
+        let lo = min(t0, t1);
+        let hi = max(t0, t1);
+        let enter = max(max(lo.x, lo.y), lo.z);
+        let exit = min(min(hi.x, hi.y), hi.z);
+        if enter > exit || exit < near || enter > t_max {
+            continue;
+        }
+        let a = bitcast<u32>(node.lo.w);
+        let count = bitcast<u32>(node.hi.w);
+        if count == 0u {
+            stack[sp] = a;
+            stack[sp + 1u] = i + 1u;
+            sp += 2u;
+        } else {
+            for (var k = a; k < a + count; k++) {
+                if set_triangle_blocks(set_triangles[k], eye, ray, near, t_max) {
+                    return true;
+                }
+            }
+        }
+    }
+    return false;
 }
 
 // Where the ray first meets the surface of the box [lo, hi] at or beyond
@@ -188,6 +287,9 @@ fn footprint(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_id)
             j += sy;
             ty += dty;
         }
+    }
+    if set_hides(eye, ray, near, t_hit) {
+        return;
     }
     atomicAdd(&counts[tile.x * params.faces + best_face], 1u);
 }

@@ -1,6 +1,7 @@
-// Face-id pass of the GPU backend: draws height-map boxes and actor
-// triangles of one time step into a view's tile of an atlas layer, writing
-// the nearest surface's id (0 background, 1 occluder, 2 + global face).
+// Face-id pass of the GPU backend: draws height-map boxes, set-mesh
+// triangles (two-sided: their pipeline does not cull) and actor triangles
+// of one time step into a view's tile of an atlas layer, writing the
+// nearest surface's id (0 background, 1 occluder, 2 + global face).
 //
 // Depth is reversed (larger is nearer) and affine in 1 / z, the CPU
 // renderer's visibility key, with the near and far planes at 1 and 0. The
@@ -53,7 +54,8 @@ fn fs_main(in: VertexOut) -> FragmentOut {
     let inv_z = inverse_depth(in.plane, c.eye.xyz, pixel_ray(c, uv.x, uv.y));
     var depth = c.depth.y * inv_z - c.depth.z;
     if in.id == 1u {
-        // Occluders win near-ties with actors (a face lying on a wall).
+        // Occluders (boxes and set triangles alike) win near-ties with
+        // actors (a face lying on a wall).
         depth = depth * c.depth.w;
     }
     var out: FragmentOut;

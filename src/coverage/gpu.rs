@@ -7,15 +7,27 @@
 //!   ray against the actors' triangles (edge tests in eye-relative f32 with
 //!   the CPU's shared-edge rule), then a march through the height map that
 //!   lets a box hide the hit only where the ray crosses one of its faces past
-//!   the near plane, as the CPU draws them. Counts equal the CPU's but for
-//!   f32-versus-f64 rounding at edges (1 pixel in 943,385 measured on the corpus).
+//!   the near plane, as the CPU draws them, then an any-hit walk of a
+//!   bounding volume hierarchy over the set-mesh triangles (built on the host
+//!   once per engine, `Bvh`): a set triangle met from either side between
+//!   the near plane and the hit hides it. Counts equal the CPU's but for
+//!   f32-versus-f64 rounding at edges (1 pixel in 943,385 measured on the
+//!   corpus; none in 110,000 on the mesh worlds of `tests/gpu_meshes.rs`).
 //! - **raster** (`shaders/raster.wgsl`, `shaders/histogram.wgsl`): every box
-//!   face and actor triangle drawn into the tiles of an atlas texture array
-//!   (one render pass per layer), depth from each surface's plane so that
-//!   coplanar faces tie as on the CPU, then histogrammed by a compute pass.
-//!   The hardware snaps vertices to its sub-pixel grid, so centres within
-//!   that step of an edge may flip: a few pixels per face, bounded in
-//!   `tests/gpu.rs`.
+//!   face, set triangle (drawn unculled: two-sided) and actor triangle drawn
+//!   into the tiles of an atlas texture array (one render pass per layer),
+//!   depth from each surface's plane so that coplanar faces tie as on the
+//!   CPU, then histogrammed by a compute pass. Set triangles carry the
+//!   occluder id and depth scaling of box faces, so an actor face lying on
+//!   one goes to the occluder as on the CPU. The hardware snaps vertices to
+//!   its sub-pixel grid, so centres within that step of an edge may flip: a
+//!   few pixels per face, bounded in `tests/gpu.rs` and `tests/gpu_meshes.rs`.
+//!
+//! Both paths upload the set triangles once per engine, in the form the path
+//! reads (vertices, or the hierarchy and its triangles); a world with more
+//! than the adapter's buffers hold is refused with `Unsupported` (field
+//! `set`). A world without set meshes binds an empty hierarchy, which the
+//! compute shader skips at once.
 
 use std::sync::{Arc, Mutex, OnceLock};
 
@@ -47,6 +59,8 @@ pub(crate) struct Context {
     queue: wgpu::Queue,
     info: wgpu::AdapterInfo,
     occluders: wgpu::RenderPipeline,
+    /// Set-mesh triangles: two-sided, so drawn without culling.
+    set_occluders: wgpu::RenderPipeline,
     actors: wgpu::RenderPipeline,
     histogram: wgpu::ComputePipeline,
     raster_layout: wgpu::BindGroupLayout,
@@ -178,7 +192,7 @@ impl Context {
                 wgpu::VertexAttribute { format: wgpu::VertexFormat::Float32x4, offset: 16, shader_location: 2 },
             ],
         };
-        let pipeline = |label: &str| {
+        let pipeline = |label: &str, cull_mode: Option<wgpu::Face>| {
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some(label),
                 layout: Some(&raster_pipeline_layout),
@@ -190,11 +204,12 @@ impl Context {
                 },
                 // Actor triangles are wound counter-clockwise seen from
                 // outside and culled from behind, as on the CPU; box faces
-                // come with both windings (never culled).
+                // come with both windings (never culled); set triangles are
+                // drawn unculled.
                 primitive: wgpu::PrimitiveState {
                     topology: wgpu::PrimitiveTopology::TriangleList,
                     front_face: wgpu::FrontFace::Ccw,
-                    cull_mode: Some(wgpu::Face::Back),
+                    cull_mode,
                     ..Default::default()
                 },
                 depth_stencil: Some(wgpu::DepthStencilState {
@@ -221,8 +236,9 @@ impl Context {
                 cache: None,
             })
         };
-        let occluders = pipeline("occluders");
-        let actors = pipeline("actors");
+        let occluders = pipeline("occluders", Some(wgpu::Face::Back));
+        let set_occluders = pipeline("set occluders", None);
+        let actors = pipeline("actors", Some(wgpu::Face::Back));
         let histogram = compute_pipeline(&device, "histogram", &histogram_layout, &hist);
         let footprint_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("footprint"),
@@ -234,6 +250,8 @@ impl Context {
                 storage(4, compute, true),
                 storage(5, compute, false),
                 buffer_entry(6, compute, wgpu::BufferBindingType::Uniform, false, wgpu::BufferSize::new(48)),
+                storage(7, compute, true),
+                storage(8, compute, true),
             ],
         });
         let footprint = compute_pipeline(&device, "footprint", &footprint_layout, &fp);
@@ -242,6 +260,7 @@ impl Context {
             queue,
             info,
             occluders,
+            set_occluders,
             actors,
             histogram,
             raster_layout,
@@ -348,20 +367,28 @@ enum SceneData {
 #[derive(Debug)]
 struct RasterScene {
     vertices: Option<wgpu::Buffer>,
-    /// Vertex range of the occluders.
+    /// Vertex range of the height map's box faces.
     occluders: std::ops::Range<u32>,
+    /// Vertex range of the set-mesh triangles (one winding each: drawn
+    /// unculled).
+    set: std::ops::Range<u32>,
     /// Vertex range of step `t`'s actor triangles: `steps[t]..steps[t + 1]`.
     steps: Vec<u32>,
     targets: Mutex<Option<Targets>>,
 }
 
 /// The compute path's triangles (64 bytes each), their ranges per step and
-/// actor, and the cell heights.
+/// actor, the cell heights, and the set triangles (64 bytes each, in the
+/// order of their bounding volume hierarchy's leaves) with its nodes (32
+/// bytes each; none on a world without set meshes).
 #[derive(Debug)]
 struct ComputeScene {
     triangles: wgpu::Buffer,
     ranges: wgpu::Buffer,
     heights: wgpu::Buffer,
+    set_nodes: wgpu::Buffer,
+    set_tris: wgpu::Buffer,
+    node_count: u32,
 }
 
 /// A vertex: position, id, its surface's plane `n . p = d` (n, d).
@@ -408,8 +435,25 @@ fn camera_block(v: &View, t: usize, origin: (u32, u32), out: &mut Vec<u8>) {
 const OCCLUDER_DEPTH_FACTOR: f64 = 1.0 + 1.0 / (1u64 << 21) as f64;
 
 impl GpuBackend {
-    /// Uploads `scene` for `path`.
+    /// Uploads `scene` for `path`; `Unsupported` when its set meshes need
+    /// larger buffers than the adapter allows.
     pub fn new(scene: &Arc<Scene>, ctx: Arc<Context>, path: GpuPath) -> Result<GpuBackend> {
+        let n = scene.set_tris.len() as u64;
+        let limits = ctx.device.limits();
+        let (need, limit, what) = match path {
+            GpuPath::Raster => (n * 3 * VERTEX_BYTES, limits.max_buffer_size, "buffers"),
+            GpuPath::Compute => (n * 64, limits.max_storage_buffer_binding_size, "storage bindings"),
+        };
+        if need > limit {
+            return Err(Error::unsupported(
+                "set",
+                format!(
+                    "gpu ({path:?} path): {n} set triangles need {need} bytes, but {} allows {what} of at most \
+                     {limit} bytes",
+                    ctx.info.name
+                ),
+            ));
+        }
         let data = match path {
             GpuPath::Raster => SceneData::Raster(RasterScene::new(scene, &ctx)),
             GpuPath::Compute => SceneData::Compute(ComputeScene::new(scene, &ctx)),
@@ -451,6 +495,14 @@ impl RasterScene {
             }
         }
         let occluders = 0..n;
+        for v in &scene.set_tris {
+            let plane = plane_of(v);
+            for p in v {
+                push(&mut bytes, *p, OCCLUDER_ID, plane);
+            }
+            n += 3;
+        }
+        let set = occluders.end..n;
         let mut steps = vec![n];
         for step in &scene.steps {
             for tri in &step.tris {
@@ -469,7 +521,7 @@ impl RasterScene {
                 usage: wgpu::BufferUsages::VERTEX,
             })
         });
-        RasterScene { vertices, occluders, steps, targets: Mutex::new(None) }
+        RasterScene { vertices, occluders, set, steps, targets: Mutex::new(None) }
     }
 }
 
@@ -500,18 +552,134 @@ impl ComputeScene {
             heights.extend_from_slice(&cell.map_or(0.0f32, |c| c.h as f32).to_le_bytes());
         }
         let storage = |label, mut bytes: Vec<u8>| {
-            bytes.resize(bytes.len().max(16), 0);
+            // Never empty, and at least one element of the largest struct
+            // (a bound buffer must hold one).
+            bytes.resize(bytes.len().max(64), 0);
             ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some(label),
                 contents: &bytes,
                 usage: wgpu::BufferUsages::STORAGE,
             })
         };
+        let bvh = Bvh::new(&scene.set_tris);
+        let mut set_tris = Vec::with_capacity(bvh.order.len() * 64);
+        for &k in &bvh.order {
+            let v = &scene.set_tris[k as usize];
+            for p in v {
+                for c in [p.x as f32, p.y as f32, p.z as f32, 0.0] {
+                    set_tris.extend_from_slice(&c.to_le_bytes());
+                }
+            }
+            for c in plane_of(v) {
+                set_tris.extend_from_slice(&(c as f32).to_le_bytes());
+            }
+        }
+        let node_count = bvh.nodes.len() as u32;
         ComputeScene {
             triangles: storage("triangles", tris),
             ranges: storage("ranges", ranges),
             heights: storage("heights", heights),
+            set_nodes: storage("set nodes", bvh.nodes.iter().flatten().flat_map(|w| w.to_le_bytes()).collect()),
+            set_tris: storage("set triangles", set_tris),
+            node_count,
         }
+    }
+}
+
+/// Most set triangles in a leaf of the hierarchy.
+const LEAF_SIZE: usize = 4;
+/// Deepest hierarchy `footprint.wgsl`'s traversal stack holds (it needs
+/// one entry per level, plus one).
+const MAX_BVH_DEPTH: usize = 30;
+
+/// A bounding volume hierarchy over the set triangles for the compute
+/// path's any-hit ray queries, built once per engine: median splits along
+/// the longest axis of the centroids' bounds (deterministic, depth
+/// `log2(n / LEAF_SIZE)` whatever the input). Node `i` is
+/// `[lo.x, lo.y, lo.z, a, hi.x, hi.y, hi.z, count]` (a and count as u32
+/// bits): a leaf when `count > 0`, holding triangles `a..a + count` of
+/// `order`; otherwise its children are `i + 1` and `a`.
+#[derive(Debug)]
+struct Bvh {
+    nodes: Vec<[f32; 8]>,
+    /// Set triangle indices in leaf order.
+    order: Vec<u32>,
+}
+
+impl Bvh {
+    fn new(tris: &[[glam::DVec3; 3]]) -> Bvh {
+        let mut bvh = Bvh { nodes: Vec::new(), order: (0..tris.len() as u32).collect() };
+        if tris.is_empty() {
+            return bvh;
+        }
+        let centroids: Vec<glam::DVec3> = tris.iter().map(|t| (t[0] + t[1] + t[2]) / 3.0).collect();
+        // Boxes are widened so that f32 rounding of the boxes, the eye and
+        // the slab test never drops a triangle the exact ray meets: a few
+        // micrometres on a kilometre-sized set, which costs nothing.
+        let scale = tris.iter().flatten().fold(1.0f64, |m, p| m.max(p.abs().max_element()));
+        let pad = 1e-5 * scale;
+        let mut order = std::mem::take(&mut bvh.order);
+        let depth = bvh.build(tris, &centroids, &mut order, 0, pad);
+        debug_assert!(depth <= MAX_BVH_DEPTH, "depth {depth}");
+        bvh.order = order;
+        bvh
+    }
+
+    /// Appends the subtree over `idx` (which starts at `first` of the
+    /// order); returns its depth.
+    fn build(
+        &mut self,
+        tris: &[[glam::DVec3; 3]],
+        centroids: &[glam::DVec3],
+        idx: &mut [u32],
+        first: usize,
+        pad: f64,
+    ) -> usize {
+        let (mut lo, mut hi) = (glam::DVec3::splat(f64::INFINITY), glam::DVec3::splat(f64::NEG_INFINITY));
+        let (mut clo, mut chi) = (lo, hi);
+        for &k in idx.iter() {
+            for p in tris[k as usize] {
+                lo = lo.min(p);
+                hi = hi.max(p);
+            }
+            clo = clo.min(centroids[k as usize]);
+            chi = chi.max(centroids[k as usize]);
+        }
+        let (lo, hi) = (lo - pad, hi + pad);
+        let node = self.nodes.len();
+        let leaf = idx.len() <= LEAF_SIZE;
+        let (a, count) = if leaf { (first as u32, idx.len() as u32) } else { (0, 0) };
+        self.nodes.push([
+            lo.x as f32,
+            lo.y as f32,
+            lo.z as f32,
+            f32::from_bits(a),
+            hi.x as f32,
+            hi.y as f32,
+            hi.z as f32,
+            f32::from_bits(count),
+        ]);
+        if leaf {
+            return 1;
+        }
+        let extent = chi - clo;
+        let axis = if extent.x >= extent.y && extent.x >= extent.z {
+            0
+        } else if extent.y >= extent.z {
+            1
+        } else {
+            2
+        };
+        let mid = idx.len() / 2;
+        // Ties broken by index: the same hierarchy on every run.
+        idx.select_nth_unstable_by(mid, |&p, &q| {
+            centroids[p as usize][axis].total_cmp(&centroids[q as usize][axis]).then(p.cmp(&q))
+        });
+        let (left, right) = idx.split_at_mut(mid);
+        let dl = self.build(tris, centroids, left, first, pad);
+        self.nodes[node][3] = f32::from_bits(self.nodes.len() as u32);
+        let dr = self.build(tris, centroids, right, first + mid, pad);
+        1 + dl.max(dr)
     }
 }
 
@@ -701,12 +869,22 @@ impl GpuBackend {
                 let Some(vertices) = &rs.vertices else { continue };
                 pass.set_bind_group(0, &raster_group, &[]);
                 pass.set_vertex_buffer(0, vertices.slice(..));
-                // All occluders first, then all actors: tiles are disjoint,
-                // and within a tile the order is the tie rule's.
-                for (pipeline, actors) in [(&ctx.occluders, false), (&ctx.actors, true)] {
+                // All occluders first (boxes, set triangles), then all
+                // actors: tiles are disjoint, and within a tile the order is
+                // the tie rule's.
+                for (pipeline, actors, set) in
+                    [(&ctx.occluders, false, false), (&ctx.set_occluders, false, true), (&ctx.actors, true, false)]
+                {
+                    if set && rs.set.is_empty() {
+                        continue;
+                    }
                     pass.set_pipeline(pipeline);
                     for (slot, v) in layer.iter().enumerate() {
-                        let range = if actors { rs.steps[v.t]..rs.steps[v.t + 1] } else { rs.occluders.clone() };
+                        let range = match (actors, set) {
+                            (true, _) => rs.steps[v.t]..rs.steps[v.t + 1],
+                            (false, true) => rs.set.clone(),
+                            (false, false) => rs.occluders.clone(),
+                        };
                         if range.is_empty() || self.scene.eye_inside_occluder(v.view.eye) {
                             continue;
                         }
@@ -835,8 +1013,8 @@ impl GpuBackend {
             params.extend_from_slice(&c.to_le_bytes());
         }
         params.extend_from_slice(&ROW.to_le_bytes());
-        for c in [self.scene.steps.first().map_or(0, |s| s.actors.len()) as u32, 0, 0, 0] {
-            params.extend_from_slice(&c.to_le_bytes());
+        for x in [self.scene.steps.first().map_or(0, |s| s.actors.len()) as u32, c.node_count, 0, 0] {
+            params.extend_from_slice(&x.to_le_bytes());
         }
         let params = buffer("footprint params", &params, wgpu::BufferUsages::UNIFORM);
         let (totals, count_bytes) = self.counts_buffer(views.len());
@@ -851,6 +1029,8 @@ impl GpuBackend {
                 wgpu::BindGroupEntry { binding: 4, resource: c.heights.as_entire_binding() },
                 wgpu::BindGroupEntry { binding: 5, resource: totals.as_entire_binding() },
                 wgpu::BindGroupEntry { binding: 6, resource: params.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 7, resource: c.set_nodes.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 8, resource: c.set_tris.as_entire_binding() },
             ],
         });
         let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("footprint batch") });

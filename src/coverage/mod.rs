@@ -45,12 +45,13 @@ pub enum Renderer {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum GpuPath {
     /// Compute only (default): one invocation per pixel of the actors'
-    /// footprints, testing actor triangles and marching the height map. Same
+    /// footprints, testing actor triangles, marching the height map and
+    /// walking a hierarchy of the set-mesh triangles (two-sided). Same
     /// counts as the CPU renderer but for rare f32 rounding at edges; no
     /// raster hardware needed (data-centre GPUs have little).
     #[default]
     Compute,
-    /// The raster pipeline: every box and actor triangle drawn into face-id
+    /// The raster pipeline: every box, set and actor triangle drawn into face-id
     /// tiles, then histogrammed. Counts within a few pixels per face of the
     /// CPU's (the hardware's sub-pixel snapping).
     Raster,
