@@ -570,6 +570,7 @@ fn the_gl_backend_passes_the_mesh_tests() {
         "gpu_counts_match_a_ray_cast_through_a_triangle_soup",
         "box_meshes_hide_what_the_same_height_map_boxes_hide",
         "a_mesh_wall_in_front_of_the_camera_hides_everything_past_the_near_plane",
+        "gpu_counts_match_the_cpu_renderers_on_mesh_worlds",
     ];
     let out = std::process::Command::new(std::env::current_exe().unwrap())
         .args(["--test-threads", "2", "--exact"])
