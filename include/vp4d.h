@@ -162,6 +162,17 @@
 #define VP4D_ABI_VERSION 1
 
 /**
+ * Most set triangles a world may have over all its meshes
+ * (`vp4d_world_builder_add_mesh`): 2^24.
+ */
+#define VP4D_MAX_SET_TRIANGLES 16777216
+
+/**
+ * Most triangles of one mesh actor (`vp4d_world_builder_add_mesh_actor`): 2^20.
+ */
+#define VP4D_MAX_MESH_ACTOR_TRIANGLES 1048576
+
+/**
  * Text formats for `vp4d_world_load_from_memory`.
  */
 #define VP4D_FORMAT_YAML 0
@@ -512,9 +523,10 @@ typedef struct {
    */
   uint32_t map_ny;
   /**
-   * Reserved, 0.
+   * Set triangles over all set meshes (0 on height-map worlds; at most
+   * `VP4D_MAX_SET_TRIANGLES`). Reserved (0) in earlier versions.
    */
-  uint32_t reserved;
+  uint32_t set_triangles;
   /**
    * Cell side, metres.
    */
@@ -638,6 +650,74 @@ typedef struct {
    */
   double safety_radius;
 } vp4d_drone_desc;
+
+/**
+ * A mesh actor for `vp4d_world_builder_add_mesh_actor`; fill with
+ * `vp4d_mesh_actor_desc_init`, then set the geometry and the poses. Every
+ * array is read during the call only (the builder copies it).
+ */
+typedef struct {
+  /**
+   * `sizeof(vp4d_mesh_actor_desc)`.
+   */
+  uint32_t struct_size;
+  /**
+   * Reserved, 0.
+   */
+  uint32_t reserved;
+  /**
+   * `3 * vertex_count` doubles: x, y, z of each vertex in the actor's
+   * local frame (metres; x forward, y left, z up, base on z = 0 at the
+   * pose's point).
+   */
+  const double *vertices;
+  /**
+   * Number of vertices.
+   */
+  size_t vertex_count;
+  /**
+   * `3 * triangle_count` vertex indices; triangles wind counter-clockwise
+   * seen from outside.
+   */
+  const uint32_t *indices;
+  /**
+   * Number of triangles, 1 to `VP4D_MAX_MESH_ACTOR_TRIANGLES`.
+   */
+  size_t triangle_count;
+  /**
+   * NULL: every triangle is its own coverage face. Else `triangle_count`
+   * face ids, one per triangle: the triangles with id f make face f, so
+   * the ids must be 0 .. F-1 with every one used (face f's triangles in
+   * index order).
+   */
+  const uint32_t *face_ids;
+  /**
+   * `steps` ground poses (x, y, yaw): the mesh turned by yaw about z,
+   * its base on the ground. NULL when `placements` is given.
+   */
+  const vp4d_pose2 *poses;
+  /**
+   * `7 * steps` doubles: a full rigid placement of the local frame per
+   * step, x, y, z (translation, metres), qx, qy, qz, qw (a unit
+   * quaternion, scalar last as in glTF; normalised when its norm is
+   * within 1e-3 of 1). Planning uses each placement's ground pose (its
+   * origin's x, y and the heading of its local +x). NULL when `poses`
+   * is given.
+   */
+  const double *placements;
+  /**
+   * Number of steps of `poses` or `placements`: the world's horizon.
+   */
+  size_t steps;
+  /**
+   * Radius drones keep clear of, metres.
+   */
+  double safety_radius;
+  /**
+   * NUL-terminated UTF-8 display name; NULL: `actor<index>`.
+   */
+  const char *name;
+} vp4d_mesh_actor_desc;
 
 /**
  * Success.
@@ -934,6 +1014,41 @@ vp4d_status vp4d_world_builder_add_actor(vp4d_world_builder *builder, const vp4d
  * copied, read during the call only. The builder needs exclusive access.
  */
 vp4d_status vp4d_world_builder_add_drone(vp4d_world_builder *builder, const vp4d_drone_desc *desc);
+
+/**
+ * Adds a static triangle mesh of the set (an occluder for coverage and an
+ * obstacle for planning, beside the height map): `vertex_count` vertices
+ * at `vertices` (x, y, z each, world frame, metres, z up) and
+ * `triangle_count` triangles at `indices` (three vertex indices each;
+ * two-sided, so winding does not matter). `name` is a NUL-terminated
+ * UTF-8 display name, or NULL for `mesh<k>`. Checked here: counts (at
+ * least one triangle, at most `VP4D_MAX_SET_TRIANGLES` over all the
+ * builder's meshes, refused before the arrays are read), finite vertices,
+ * indices in range; the message names the array element and its value,
+ * and the builder is unchanged on failure. The arrays are copied and read
+ * during the call only. The builder needs exclusive access.
+ */
+vp4d_status vp4d_world_builder_add_mesh(vp4d_world_builder *builder, const char *name, const double *vertices, size_t vertex_count, const uint32_t *indices, size_t triangle_count);
+
+/**
+ * Fills `*desc` (caller-owned; its old contents are ignored) with the
+ * defaults: no geometry, no poses, safety radius 0, no name. Thread-safe.
+ */
+vp4d_status vp4d_mesh_actor_desc_init(vp4d_mesh_actor_desc *desc);
+
+/**
+ * Adds a mesh actor (`desc`, see `vp4d_mesh_actor_desc`): its triangles
+ * in its local frame, optional face groups, and per step either a ground
+ * pose or a full rigid placement (exactly one of `poses`, `placements`).
+ * Checked here: counts (refused before the arrays are read), finite
+ * vertices, indices in range, face ids, finite placements with unit
+ * quaternions; the rest (degenerate triangles, the trajectory against the
+ * map and the horizon) when the world is built. The message names the
+ * field and the value, and the builder is unchanged on failure.
+ * Everything is copied and read during the call only. The builder needs
+ * exclusive access.
+ */
+vp4d_status vp4d_world_builder_add_mesh_actor(vp4d_world_builder *builder, const vp4d_mesh_actor_desc *desc);
 
 /**
  * Validates everything and builds the world into `*out` (owned by the

@@ -1,6 +1,6 @@
 // vp4d.hpp: a header-only C++17 RAII wrapper over the vp4d C ABI (vp4d.h).
 //
-// Ownership: every handle class (World, Coverage, Plan) owns exactly one
+// Ownership: every handle class (World, WorldBuilder, Coverage, Plan) owns exactly one
 // vp4d object from the call that created it until its destructor, which
 // calls the matching vp4d_*_free. The classes are move-only; a moved-from
 // object holds NULL (and freeing NULL is a no-op in vp4d). get() lends the
@@ -134,6 +134,72 @@ public:
 
 private:
     vp4d_world* ptr_;
+};
+
+/// A world under construction. Owns a vp4d_world_builder*; move-only, and
+/// one call at a time (it may move between threads between calls). Every
+/// add_* copies its arguments.
+class WorldBuilder {
+public:
+    /// A height map of `nx * ny` cells (x-major: heights[i * ny + j] is cell
+    /// (x = i, y = j)), `horizon` steps of `step` seconds.
+    WorldBuilder(const std::vector<double>& heights, std::size_t nx, std::size_t ny, double cell_size,
+                 double origin_x, double origin_y, uint32_t horizon, double step) {
+        if (heights.size() != nx * ny) {
+            throw Error(VP4D_STATUS_INVALID_ARGUMENT, "heights holds " + std::to_string(heights.size()) +
+                                                          " values, nx * ny = " + std::to_string(nx * ny));
+        }
+        check(vp4d_world_builder_new(heights.data(), nx, ny, cell_size, origin_x, origin_y, horizon, step, &ptr_));
+    }
+    WorldBuilder(WorldBuilder&& other) noexcept : ptr_(std::exchange(other.ptr_, nullptr)) {}
+    WorldBuilder& operator=(WorldBuilder&& other) noexcept {
+        if (this != &other) {
+            vp4d_world_builder_free(ptr_);
+            ptr_ = std::exchange(other.ptr_, nullptr);
+        }
+        return *this;
+    }
+    WorldBuilder(const WorldBuilder&) = delete;
+    WorldBuilder& operator=(const WorldBuilder&) = delete;
+    ~WorldBuilder() { vp4d_world_builder_free(ptr_); }
+
+    /// A box or cylinder actor, one ground pose per step.
+    void add_actor(const vp4d_actor_desc& desc, const std::vector<vp4d_pose2>& trajectory) {
+        check(vp4d_world_builder_add_actor(ptr_, &desc, trajectory.data(), trajectory.size()));
+    }
+
+    /// A drone.
+    void add_drone(const vp4d_drone_desc& desc) { check(vp4d_world_builder_add_drone(ptr_, &desc)); }
+
+    /// A static set mesh (occluder and obstacle): x, y, z per vertex (world
+    /// frame), three vertex indices per triangle.
+    void add_mesh(const std::string& name, const std::vector<double>& vertices,
+                  const std::vector<uint32_t>& indices) {
+        if (vertices.size() % 3 != 0 || indices.size() % 3 != 0) {
+            throw Error(VP4D_STATUS_INVALID_ARGUMENT, "add_mesh: vertices (" + std::to_string(vertices.size()) +
+                                                          ") and indices (" + std::to_string(indices.size()) +
+                                                          ") must hold multiples of 3");
+        }
+        check(vp4d_world_builder_add_mesh(ptr_, name.c_str(), vertices.data(), vertices.size() / 3,
+                                          indices.data(), indices.size() / 3));
+    }
+
+    /// A mesh actor described by `desc` (see vp4d_mesh_actor_desc; its
+    /// arrays are read during the call only).
+    void add_mesh_actor(const vp4d_mesh_actor_desc& desc) { check(vp4d_world_builder_add_mesh_actor(ptr_, &desc)); }
+
+    /// Validates and builds the world; the builder is used up either way.
+    World build() {
+        vp4d_world* w = nullptr;
+        check(vp4d_world_builder_build(ptr_, &w));
+        return World(w);
+    }
+
+    /// The raw handle, still owned by this object.
+    vp4d_world_builder* get() noexcept { return ptr_; }
+
+private:
+    vp4d_world_builder* ptr_ = nullptr;
 };
 
 /// A pixel-density engine on one world. Owns a vp4d_coverage*.

@@ -4,13 +4,13 @@
 use std::ffi::c_char;
 use std::path::Path;
 
-use glam::DVec2;
+use glam::{DAffine3, DQuat, DVec2, DVec3};
 
 use super::status::*;
 use crate::scenario::{Format, Scenario};
 use crate::world::{
-    ActorShape, ActorSpec, BoxFaces, Camera, Drone, DronePose, HeightMap, MotionLimits, Pose2, TimeGrid,
-    TrajectoryExtend, World, WorldBuilder,
+    ActorShape, ActorSpec, BoxFaces, Camera, Drone, DronePose, HeightMap, MAX_MESH_TRIANGLES, MAX_SET_TRIANGLES,
+    MotionLimits, Pose2, SetMesh, TimeGrid, TrajectoryExtend, World, WorldBuilder, placement_pose,
 };
 
 /// An immutable world (and the planner settings of its file). Opaque.
@@ -23,7 +23,23 @@ pub struct vp4d_world {
 /// A world under construction. Opaque; needs exclusive access.
 pub struct vp4d_world_builder {
     inner: Option<WorldBuilder>,
+    /// Set meshes added so far (for default names).
+    meshes: usize,
+    /// Set triangles added so far: a host adding mesh after mesh is refused
+    /// once they pass `VP4D_MAX_SET_TRIANGLES`, before more is copied.
+    set_triangles: usize,
 }
+
+/// Most set triangles a world may have over all its meshes
+/// (`vp4d_world_builder_add_mesh`): 2^24.
+pub const VP4D_MAX_SET_TRIANGLES: u32 = 16_777_216;
+/// Most triangles of one mesh actor (`vp4d_world_builder_add_mesh_actor`): 2^20.
+pub const VP4D_MAX_MESH_ACTOR_TRIANGLES: u32 = 1_048_576;
+// cbindgen writes literals only: the limits are spelled out and kept equal here.
+const _: () = assert!(
+    VP4D_MAX_SET_TRIANGLES as usize == MAX_SET_TRIANGLES
+        && VP4D_MAX_MESH_ACTOR_TRIANGLES as usize == MAX_MESH_TRIANGLES
+);
 
 /// Text formats for `vp4d_world_load_from_memory`.
 pub const VP4D_FORMAT_YAML: u32 = 0;
@@ -55,8 +71,9 @@ pub struct vp4d_world_info_t {
     pub map_nx: u32,
     /// Height-map cells along y.
     pub map_ny: u32,
-    /// Reserved, 0.
-    pub reserved: u32,
+    /// Set triangles over all set meshes (0 on height-map worlds; at most
+    /// `VP4D_MAX_SET_TRIANGLES`). Reserved (0) in earlier versions.
+    pub set_triangles: u32,
     /// Cell side, metres.
     pub cell_size: f64,
     /// Step duration, seconds.
@@ -264,7 +281,7 @@ pub unsafe extern "C" fn vp4d_world_info(world: *const vp4d_world, info: *mut vp
             steps: w.time().horizon as u32,
             map_nx: w.map().nx() as u32,
             map_ny: w.map().ny() as u32,
-            reserved: 0,
+            set_triangles: w.set().triangle_count() as u32,
             cell_size: w.map().cell_size(),
             step_seconds: w.time().step,
         });
@@ -307,7 +324,7 @@ pub unsafe extern "C" fn vp4d_world_builder_new(
         let map =
             HeightMap::new(nx, ny, cell_size, DVec2::new(origin_x, origin_y), h).map_err(|e| e.at("height_map"))?;
         let b = World::builder(map, TimeGrid { horizon: horizon as usize, step }).name("built");
-        new_handle(out, vp4d_world_builder { inner: Some(b) });
+        new_handle(out, vp4d_world_builder { inner: Some(b), meshes: 0, set_triangles: 0 });
         Ok(())
     })
 }
@@ -399,6 +416,329 @@ pub unsafe extern "C" fn vp4d_world_builder_add_drone(
             safety_radius: d.safety_radius,
         };
         b.add_drone(drone);
+        Ok(())
+    })
+}
+
+/// A mesh actor for `vp4d_world_builder_add_mesh_actor`; fill with
+/// `vp4d_mesh_actor_desc_init`, then set the geometry and the poses. Every
+/// array is read during the call only (the builder copies it).
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct vp4d_mesh_actor_desc {
+    /// `sizeof(vp4d_mesh_actor_desc)`.
+    pub struct_size: u32,
+    /// Reserved, 0.
+    pub reserved: u32,
+    /// `3 * vertex_count` doubles: x, y, z of each vertex in the actor's
+    /// local frame (metres; x forward, y left, z up, base on z = 0 at the
+    /// pose's point).
+    pub vertices: *const f64,
+    /// Number of vertices.
+    pub vertex_count: usize,
+    /// `3 * triangle_count` vertex indices; triangles wind counter-clockwise
+    /// seen from outside.
+    pub indices: *const u32,
+    /// Number of triangles, 1 to `VP4D_MAX_MESH_ACTOR_TRIANGLES`.
+    pub triangle_count: usize,
+    /// NULL: every triangle is its own coverage face. Else `triangle_count`
+    /// face ids, one per triangle: the triangles with id f make face f, so
+    /// the ids must be 0 .. F-1 with every one used (face f's triangles in
+    /// index order).
+    pub face_ids: *const u32,
+    /// `steps` ground poses (x, y, yaw): the mesh turned by yaw about z,
+    /// its base on the ground. NULL when `placements` is given.
+    pub poses: *const vp4d_pose2,
+    /// `7 * steps` doubles: a full rigid placement of the local frame per
+    /// step, x, y, z (translation, metres), qx, qy, qz, qw (a unit
+    /// quaternion, scalar last as in glTF; normalised when its norm is
+    /// within 1e-3 of 1). Planning uses each placement's ground pose (its
+    /// origin's x, y and the heading of its local +x). NULL when `poses`
+    /// is given.
+    pub placements: *const f64,
+    /// Number of steps of `poses` or `placements`: the world's horizon.
+    pub steps: usize,
+    /// Radius drones keep clear of, metres.
+    pub safety_radius: f64,
+    /// NUL-terminated UTF-8 display name; NULL: `actor<index>`.
+    pub name: *const c_char,
+}
+
+// SAFETY: #[repr(C)], and its first field is `struct_size: u32` (asserted below).
+unsafe impl StructSize for vp4d_mesh_actor_desc {
+    const NAME: &'static str = "vp4d_mesh_actor_desc";
+}
+const _: () = assert!(std::mem::offset_of!(vp4d_mesh_actor_desc, struct_size) == 0);
+
+/// Most vertices of one mesh passed in.
+const MAX_VERTICES: usize = 3 * MAX_SET_TRIANGLES;
+
+/// The vertices `(p, 3 * count)` and triangles `(q, 3 * triangles)` of a
+/// mesh, checked (counts first, so that a huge claim is refused before
+/// anything is read or allocated; then finite vertices and indices in
+/// range), named as the C caller wrote them (`vertices[7]`, `indices[4]`).
+///
+/// # Safety
+///
+/// `p` and `q` are NULL or point to `3 * count` doubles and `3 * triangles`
+/// indices that nothing writes during the call (header rule "in").
+unsafe fn mesh_arrays(
+    (p, count, vname): (*const f64, usize, &str),
+    (q, triangles, iname): (*const u32, usize, &str),
+    max_triangles: usize,
+) -> Result<(Vec<DVec3>, Vec<[u32; 3]>), Failure> {
+    let tname = iname.replace("indices", "triangle_count");
+    let cname = vname.replace("vertices", "vertex_count");
+    if triangles == 0 {
+        return Err(invalid(format!("{tname} = 0: a mesh needs at least one triangle")));
+    }
+    if triangles > max_triangles {
+        return Err(invalid(format!("{tname} = {triangles}: at most {max_triangles} are accepted")));
+    }
+    // Unused vertices are harmless (a shared vertex buffer), but not
+    // without bound: no mesh needs more than three per accepted triangle.
+    if count == 0 || count > MAX_VERTICES {
+        return Err(invalid(format!("{cname} = {count}: expected 1 to {MAX_VERTICES} vertices")));
+    }
+    // SAFETY: `p` is NULL or points to 3 * count doubles the host does not
+    // change during the call (this function's contract); 3 * count cannot
+    // overflow (count <= 3 * 2^24).
+    let v = unsafe { slice_arg(p, 3 * count, vname) }?;
+    // SAFETY: as above for `q` and its 3 * triangles indices.
+    let ix = unsafe { slice_arg(q, 3 * triangles, iname) }?;
+    const AXES: [&str; 3] = ["x", "y", "z"];
+    if let Some(k) = v.iter().position(|c| !c.is_finite()) {
+        return Err(invalid(format!("{vname}[{k}] = {}: must be finite (vertex {}, {})", v[k], k / 3, AXES[k % 3])));
+    }
+    if let Some(k) = ix.iter().position(|&i| i as usize >= count) {
+        return Err(invalid(format!(
+            "{iname}[{k}] = {}: vertex index out of range ({cname} = {count}; triangle {})",
+            ix[k],
+            k / 3
+        )));
+    }
+    let vertices = v.chunks_exact(3).map(|c| DVec3::new(c[0], c[1], c[2])).collect();
+    let tris = ix.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+    Ok((vertices, tris))
+}
+
+/// Adds a static triangle mesh of the set (an occluder for coverage and an
+/// obstacle for planning, beside the height map): `vertex_count` vertices
+/// at `vertices` (x, y, z each, world frame, metres, z up) and
+/// `triangle_count` triangles at `indices` (three vertex indices each;
+/// two-sided, so winding does not matter). `name` is a NUL-terminated
+/// UTF-8 display name, or NULL for `mesh<k>`. Checked here: counts (at
+/// least one triangle, at most `VP4D_MAX_SET_TRIANGLES` over all the
+/// builder's meshes, refused before the arrays are read), finite vertices,
+/// indices in range; the message names the array element and its value,
+/// and the builder is unchanged on failure. The arrays are copied and read
+/// during the call only. The builder needs exclusive access.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn vp4d_world_builder_add_mesh(
+    builder: *mut vp4d_world_builder,
+    name: *const c_char,
+    vertices: *const f64,
+    vertex_count: usize,
+    indices: *const u32,
+    triangle_count: usize,
+) -> vp4d_status {
+    guard(|| {
+        // SAFETY: `builder` is NULL or a live builder handle this call has to
+        // itself (header rule "handle").
+        let handle = unsafe { mut_arg(builder, "builder") }?;
+        if handle.inner.is_none() {
+            return Err(invalid("builder was already built".into()));
+        }
+        let name = if name.is_null() {
+            format!("mesh{}", handle.meshes)
+        } else {
+            // SAFETY: `name` is a NUL-terminated string the host does not
+            // change during the call (header rule "string").
+            let c = unsafe { cstr_arg(name, "name") }?;
+            c.to_str().map_err(|_| invalid("name is not UTF-8".into()))?.to_string()
+        };
+        let room = MAX_SET_TRIANGLES - handle.set_triangles;
+        if triangle_count > room {
+            return Err(invalid(format!(
+                "triangle_count = {triangle_count}: the builder holds {} set triangles, and at most \
+                 {MAX_SET_TRIANGLES} are accepted over all meshes",
+                handle.set_triangles
+            )));
+        }
+        // SAFETY: `vertices` and `indices` are NULL or point to
+        // 3 * vertex_count doubles and 3 * triangle_count indices the host
+        // does not change during the call (header rule "in").
+        let (v, t) =
+            unsafe { mesh_arrays((vertices, vertex_count, "vertices"), (indices, triangle_count, "indices"), room) }?;
+        let b = handle.inner.as_mut().expect("checked above");
+        b.add_mesh(SetMesh::new(name, v, t));
+        handle.meshes += 1;
+        handle.set_triangles += triangle_count;
+        Ok(())
+    })
+}
+
+/// Fills `*desc` (caller-owned; its old contents are ignored) with the
+/// defaults: no geometry, no poses, safety radius 0, no name. Thread-safe.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn vp4d_mesh_actor_desc_init(desc: *mut vp4d_mesh_actor_desc) -> vp4d_status {
+    guard(|| {
+        // SAFETY: `desc` is NULL or valid for writing a vp4d_mesh_actor_desc
+        // (header rule "out").
+        let d = unsafe { out_arg(desc, "desc") }?;
+        d.write(vp4d_mesh_actor_desc {
+            struct_size: std::mem::size_of::<vp4d_mesh_actor_desc>() as u32,
+            reserved: 0,
+            vertices: std::ptr::null(),
+            vertex_count: 0,
+            indices: std::ptr::null(),
+            triangle_count: 0,
+            face_ids: std::ptr::null(),
+            poses: std::ptr::null(),
+            placements: std::ptr::null(),
+            steps: 0,
+            safety_radius: 0.0,
+            name: std::ptr::null(),
+        });
+        Ok(())
+    })
+}
+
+/// The coverage faces of `face_ids` (one id per triangle, 0 .. F-1 each used).
+fn faces_of(ids: &[u32]) -> Result<Vec<Vec<u32>>, Failure> {
+    let n = ids.len();
+    if let Some(k) = ids.iter().position(|&f| f as usize >= n) {
+        return Err(invalid(format!(
+            "desc.face_ids[{k}] = {}: face ids run from 0 to triangle_count - 1 = {}",
+            ids[k],
+            n - 1
+        )));
+    }
+    let faces = ids.iter().map(|&f| f as usize + 1).max().unwrap_or(0);
+    let mut out = vec![Vec::new(); faces];
+    for (t, &f) in ids.iter().enumerate() {
+        out[f as usize].push(t as u32);
+    }
+    if let Some(f) = out.iter().position(Vec::is_empty) {
+        return Err(invalid(format!(
+            "desc.face_ids: face {f} has no triangle (the ids must be 0 .. F-1 with every one used; the largest is {})",
+            faces - 1
+        )));
+    }
+    Ok(out)
+}
+
+/// The rigid placement of one `(x, y, z, qx, qy, qz, qw)` record, number `k`.
+fn placement(k: usize, r: &[f64]) -> Result<DAffine3, Failure> {
+    const NAMES: [&str; 7] = ["x", "y", "z", "qx", "qy", "qz", "qw"];
+    if let Some(c) = r.iter().position(|v| !v.is_finite()) {
+        return Err(invalid(format!(
+            "desc.placements[{}] = {}: must be finite (step {k}, {})",
+            7 * k + c,
+            r[c],
+            NAMES[c]
+        )));
+    }
+    let q = DQuat::from_xyzw(r[3], r[4], r[5], r[6]);
+    let norm = q.length();
+    if (norm - 1.0).abs() > 1e-3 {
+        return Err(invalid(format!(
+            "desc.placements[{}..{}] = ({}, {}, {}, {}): the rotation of step {k} must be a unit quaternion (norm {norm})",
+            7 * k + 3,
+            7 * k + 7,
+            r[3],
+            r[4],
+            r[5],
+            r[6]
+        )));
+    }
+    Ok(DAffine3::from_rotation_translation(q / norm, DVec3::new(r[0], r[1], r[2])))
+}
+
+/// Adds a mesh actor (`desc`, see `vp4d_mesh_actor_desc`): its triangles
+/// in its local frame, optional face groups, and per step either a ground
+/// pose or a full rigid placement (exactly one of `poses`, `placements`).
+/// Checked here: counts (refused before the arrays are read), finite
+/// vertices, indices in range, face ids, finite placements with unit
+/// quaternions; the rest (degenerate triangles, the trajectory against the
+/// map and the horizon) when the world is built. The message names the
+/// field and the value, and the builder is unchanged on failure.
+/// Everything is copied and read during the call only. The builder needs
+/// exclusive access.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn vp4d_world_builder_add_mesh_actor(
+    builder: *mut vp4d_world_builder,
+    desc: *const vp4d_mesh_actor_desc,
+) -> vp4d_status {
+    guard(|| {
+        // SAFETY: `builder` is NULL or a live builder handle this call has to
+        // itself (header rule "handle").
+        let b = unsafe { builder_mut(builder) }?;
+        // SAFETY: `desc` is NULL or a vp4d_mesh_actor_desc with struct_size
+        // set, whole when that is sizeof(vp4d_mesh_actor_desc), unchanged
+        // during the call (header rules "in" and "struct_size").
+        let d = unsafe { sized_ref_arg(desc, "desc") }?;
+        // SAFETY: the desc's arrays are NULL or hold the lengths it states,
+        // unchanged during the call (header rule "in").
+        let (vertices, triangles) = unsafe {
+            mesh_arrays(
+                (d.vertices, d.vertex_count, "desc.vertices"),
+                (d.indices, d.triangle_count, "desc.indices"),
+                MAX_MESH_TRIANGLES,
+            )
+        }?;
+        let faces = if d.face_ids.is_null() {
+            None
+        } else {
+            // SAFETY: a non-NULL `face_ids` points to triangle_count ids the
+            // host does not change during the call (header rule "in").
+            Some(faces_of(unsafe { slice_arg(d.face_ids, d.triangle_count, "desc.face_ids") }?)?)
+        };
+        if d.steps == 0 {
+            return Err(invalid("desc.steps = 0: an actor needs one pose per step".into()));
+        }
+        let (trajectory, placements) = match (d.poses.is_null(), d.placements.is_null()) {
+            (false, true) => {
+                // SAFETY: `poses` points to `steps` poses the host does not
+                // change during the call (header rule "in").
+                let p = unsafe { slice_arg(d.poses, d.steps, "desc.poses") }?;
+                (p.iter().map(|p| Pose2::new(p.x, p.y, p.yaw)).collect(), None)
+            }
+            (true, false) => {
+                let n = d.steps.checked_mul(7).ok_or_else(|| invalid(format!("desc.steps = {}: too many", d.steps)))?;
+                // SAFETY: `placements` points to 7 * steps doubles the host
+                // does not change during the call (header rule "in").
+                let raw = unsafe { slice_arg(d.placements, n, "desc.placements") }?;
+                let m: Vec<DAffine3> =
+                    raw.chunks_exact(7).enumerate().map(|(k, r)| placement(k, r)).collect::<Result<_, _>>()?;
+                (m.iter().map(placement_pose).collect(), Some(m))
+            }
+            (true, true) => {
+                return Err(Failure(
+                    VP4D_STATUS_NULL_ARGUMENT,
+                    "desc.poses and desc.placements are both NULL: set one of them".into(),
+                ));
+            }
+            (false, false) => {
+                return Err(invalid("desc.poses and desc.placements are both set: give one of them".into()));
+            }
+        };
+        let name = if d.name.is_null() {
+            None
+        } else {
+            // SAFETY: a non-NULL `name` is a NUL-terminated string the host
+            // does not change during the call (header rule "string").
+            let c = unsafe { cstr_arg(d.name, "desc.name") }?;
+            Some(c.to_str().map_err(|_| invalid("desc.name is not UTF-8".into()))?.to_string())
+        };
+        b.add_actor(ActorSpec {
+            name,
+            shape: ActorShape::Mesh { vertices, triangles, faces },
+            trajectory,
+            extend: TrajectoryExtend::Exact,
+            safety_radius: d.safety_radius,
+            placements,
+        });
         Ok(())
     })
 }

@@ -1,15 +1,37 @@
 //! Where a drone may be (thesis 3.4.2): the world's obstacles at its
-//! altitude, its safety radius against them (parry distance queries), the
-//! actors' safety radii, and the drones already planned.
+//! altitude (height-map boxes and set meshes), its safety radius against
+//! them (parry distance queries), the actors' safety radii, and the drones
+//! already planned.
+//!
+//! Set meshes block in full 3D: a cell is blocked when a set triangle comes
+//! within the safety radius of the drone at the cell centre and its
+//! altitude, so a drone may fly under a bridge deck or through an arch
+//! where it clears. A thin mesh wall can stand between two free cells, so
+//! on mesh worlds every straight move between cells is checked too
+//! ([`FreeSpace::allows_move`]).
 
 use glam::{DVec2, DVec3};
 use parry3d::math::{Pose, Vector};
 use parry3d::query::PointQuery;
 use parry3d::shape::Cuboid;
 
+use rayon::prelude::*;
+
 use super::conflict::{self, Grid, Place};
-use super::lattice::{State, state_position};
-use crate::world::World;
+use super::lattice::{Lattice, State, state_position};
+use crate::world::{SetGeometry, World};
+
+/// The least clearance a drone keeps from set triangles, metres, when its
+/// safety radius is 0: a drone never sits on a triangle, and a move never
+/// grazes one (parry's distances are f32; a zero clearance would let
+/// rounding decide).
+pub const MESH_MIN_CLEARANCE: f64 = 1e-3;
+
+/// A move segment that cannot be proven clear is split down to this
+/// fraction of a cell and then refused: a refused move comes within the
+/// safety radius plus half of it (plus rounding) of a set triangle, which
+/// bounds how conservative the move check is and how much it costs.
+const MOVE_SPLIT: f64 = 1e-2;
 
 /// A lattice cell `(i, j)`.
 type Cell = (u16, u16);
@@ -135,7 +157,8 @@ impl Occupancy {
     }
 }
 
-/// Which cells a drone may occupy at each step, before other drones.
+/// Which cells a drone may occupy at each step, and (on mesh worlds) which
+/// straight moves between cells it may fly, before other drones.
 #[derive(Debug, Clone)]
 pub struct FreeSpace {
     nx: usize,
@@ -144,6 +167,17 @@ pub struct FreeSpace {
     static_blocked: Vec<bool>,
     /// Per step, cells within an actor's safety distance.
     actor_blocked: Vec<Vec<bool>>,
+    /// Mesh worlds only (else empty): the straight moves that pass within
+    /// the clearance of a set triangle, `[cell * offsets + offset]`, for
+    /// every move offset of the drone's lattice. Static: independent of the
+    /// step and the heading.
+    move_blocked: Vec<bool>,
+    /// The lattice's largest cell offset along either axis.
+    reach: i32,
+    /// `(di + reach) * (2 reach + 1) + (dj + reach)` to the offset's index
+    /// in `move_blocked` (`u32::MAX`: not a move of the lattice).
+    offset_index: Vec<u32>,
+    offsets: usize,
 }
 
 impl FreeSpace {
@@ -210,7 +244,72 @@ impl FreeSpace {
                 blocked
             })
             .collect();
-        FreeSpace { nx, ny, static_blocked, actor_blocked }
+        let mut free = FreeSpace {
+            nx,
+            ny,
+            static_blocked,
+            actor_blocked,
+            move_blocked: Vec::new(),
+            reach: 0,
+            offset_index: Vec::new(),
+            offsets: 0,
+        };
+        if !world.set().is_empty() {
+            free.add_meshes(world, d);
+        }
+        free
+    }
+
+    /// Blocks the cells within the clearance of a set triangle at the
+    /// drone's altitude, and the moves between free cells that pass within
+    /// it.
+    fn add_meshes(&mut self, world: &World, d: usize) {
+        let (m, set) = (world.map(), world.set());
+        let drone = &world.drones()[d];
+        let (z, r) = (drone.start.z, drone.safety_radius.max(MESH_MIN_CLEARANCE));
+        let ny = self.ny;
+        let at = |c: usize| {
+            let p = m.cell_center(c / ny, c % ny);
+            DVec3::new(p.x, p.y, z)
+        };
+        let dist: Vec<f64> = (0..self.nx * ny).into_par_iter().map(|c| set.distance(at(c))).collect();
+        for (b, &dc) in self.static_blocked.iter_mut().zip(&dist) {
+            *b |= dc < r;
+        }
+        let mut offsets: Vec<(i32, i32)> =
+            Lattice::new(world, d).actions().iter().map(|a| (a.di, a.dj)).filter(|&o| o != (0, 0)).collect();
+        offsets.sort();
+        offsets.dedup();
+        let reach = offsets.iter().map(|o| o.0.abs().max(o.1.abs())).max().unwrap_or(0);
+        let side = (2 * reach + 1) as usize;
+        let mut offset_index = vec![u32::MAX; side * side];
+        for (k, o) in offsets.iter().enumerate() {
+            offset_index[(o.0 + reach) as usize * side + (o.1 + reach) as usize] = k as u32;
+        }
+        let split = MOVE_SPLIT * m.cell_size();
+        let (nx, blocked) = (self.nx as i64, &self.static_blocked);
+        let mut move_blocked = vec![false; self.nx * ny * offsets.len()];
+        move_blocked.par_chunks_mut(offsets.len().max(1)).enumerate().for_each(|(c, out)| {
+            if blocked[c] {
+                return;
+            }
+            let (i, j) = ((c / ny) as i64, (c % ny) as i64);
+            for (o, &(di, dj)) in out.iter_mut().zip(&offsets) {
+                let (ti, tj) = (i + di as i64, j + dj as i64);
+                if ti < 0 || tj < 0 || ti >= nx || tj >= ny as i64 {
+                    continue;
+                }
+                let e = ti as usize * ny + tj as usize;
+                if blocked[e] {
+                    continue;
+                }
+                *o = !segment_clear(set, (at(c), dist[c]), (at(e), dist[e]), r, split);
+            }
+        });
+        self.move_blocked = move_blocked;
+        self.reach = reach;
+        self.offset_index = offset_index;
+        self.offsets = offsets.len();
     }
 
     /// Whether the drone may be at `s`.
@@ -222,4 +321,54 @@ impl FreeSpace {
         let k = i * self.ny + j;
         !self.static_blocked[k] && !self.actor_blocked.get(s.t as usize).is_some_and(|b| b[k])
     }
+
+    /// Whether the straight move from `from`'s cell to `to`'s (both free)
+    /// keeps the drone's clearance from every set triangle: always on worlds
+    /// without meshes; standing still (or turning) always does.
+    pub fn allows_move(&self, from: State, to: State) -> bool {
+        self.allows_offset(from.i as usize, from.j as usize, to.i as i32 - from.i as i32, to.j as i32 - from.j as i32)
+    }
+
+    /// [`FreeSpace::allows_move`] from cell `(i, j)` by `(di, dj)` cells.
+    /// An offset the drone's lattice does not have is refused on mesh worlds
+    /// (it was never checked). Whether the cells themselves are free (and
+    /// on the map) is [`FreeSpace::allows`]'s answer, not this one's.
+    pub fn allows_offset(&self, i: usize, j: usize, di: i32, dj: i32) -> bool {
+        if self.move_blocked.is_empty() || (di == 0 && dj == 0) {
+            return true;
+        }
+        if i >= self.nx || j >= self.ny || di.abs() > self.reach || dj.abs() > self.reach {
+            return false;
+        }
+        let side = (2 * self.reach + 1) as usize;
+        let o = self.offset_index[(di + self.reach) as usize * side + (dj + self.reach) as usize];
+        o != u32::MAX && !self.move_blocked[(i * self.ny + j) * self.offsets + o as usize]
+    }
+}
+
+/// Whether the segment from `a` to `b` (each with its distance to the set)
+/// keeps a clearance of at least `r` from every set triangle, proven from
+/// point distances alone: the distance to the set changes by at most the
+/// distance moved, so every point of a segment of length `l` is at least
+/// `(d(a) + d(b) - l) / 2` from the set. A segment that bound cannot clear
+/// is split at its midpoint; one shorter than `split` that still cannot be
+/// proven clear is refused (conservative: it passes within `r + split / 2`
+/// of a triangle). Never optimistic: the bound is exact up to parry's f32
+/// rounding, which `tol` covers.
+fn segment_clear(set: &SetGeometry, (a, da): (DVec3, f64), (b, db): (DVec3, f64), r: f64, split: f64) -> bool {
+    if da < r || db < r {
+        return false;
+    }
+    let l = a.distance(b);
+    // f32 distances are good to a few ulps of the coordinates' magnitude.
+    let tol = 1e-6 * (1.0 + a.abs().max_element().max(b.abs().max_element()));
+    if (da + db - l) / 2.0 >= r + tol {
+        return true;
+    }
+    if l <= split {
+        return false;
+    }
+    let mid = (a + b) / 2.0;
+    let dm = set.distance(mid);
+    segment_clear(set, (a, da), (mid, dm), r, split) && segment_clear(set, (mid, dm), (b, db), r, split)
 }

@@ -39,14 +39,16 @@
 //! each face's pixels are its triangles' areas projected into the
 //! full-resolution image (back faces culled, clipped to the near plane and
 //! the image borders), times the fraction of four rays from the camera to
-//! its actor that neither a height-map cell nor another actor (a vertical
-//! cylinder) blocks; the faces' PPA then enter the ledger's marginal gain as
-//! rendered ones would. On a view nothing cuts into, the estimate is the
-//! rendered gain to sampling error; partial occlusion between the rays
-//! makes it err either way. The estimated views do not depend on the
-//! ledger, so the view cache keeps them per camera for every drone that
-//! carries it and every re-plan (`ViewCache::memo`); only the ledger's
-//! square roots and the backward pass are per drone.
+//! its actor that neither a height-map cell, a set mesh (sphere tracing on
+//! the set's distance) nor another actor (a vertical cylinder) blocks; the
+//! faces' PPA then enter the ledger's marginal gain as rendered ones would.
+//! On a view nothing cuts into, the estimate is the rendered gain to
+//! sampling error; partial occlusion between the rays makes it err either
+//! way. The pass moves as the search does (mesh walls included). The
+//! estimated views do not depend on the ledger, so the view cache keeps
+//! them per camera for every drone that carries it and every re-plan
+//! (`ViewCache::memo`); only the ledger's square roots and the backward
+//! pass are per drone.
 //!
 //! Children are not rendered when generated: a child enters the heap with
 //! its estimated gain and is rendered when it reaches the top, then goes
@@ -87,7 +89,7 @@ use super::single::{Context, SinglePlan, allowed_step, ordered_actions};
 use crate::coverage::{DEFAULT_FAR, DEFAULT_NEAR, View};
 use crate::error::{Error, Result};
 use crate::objective::CoverageLedger;
-use crate::world::{Actor, DronePose, HeightMap, World};
+use crate::world::{Actor, DronePose, HeightMap, SetGeometry, World};
 
 /// Parameters of [`plan`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -476,7 +478,8 @@ impl Heuristic {
                 return None;
             }
             let c = ci as usize * ny + cj as usize;
-            open[t][c].then_some(c * headings + (k + mv.2) % headings)
+            (open[t][c] && free.allows_offset(i, j, mv.0 as i32, mv.1 as i32))
+                .then_some(c * headings + (k + mv.2) % headings)
         };
 
         // Forward: the reachable slots.
@@ -609,6 +612,8 @@ impl ActorAt {
 /// the first time a search reaches it.
 pub(crate) struct Estimates {
     map: HeightMap,
+    /// The set meshes (empty on height-map worlds).
+    set: SetGeometry,
     /// The camera's altitude.
     z: f64,
     /// Per step, per actor.
@@ -702,7 +707,7 @@ impl Estimates {
             .collect();
         let m = world.map();
         let cells = (0..horizon * m.nx() * m.ny()).map(|_| OnceLock::new()).collect();
-        Estimates { map: m.clone(), z, actors, planes, headings, cells }
+        Estimates { map: m.clone(), set: world.set().clone(), z, actors, planes, headings, cells }
     }
 
     /// The estimated marginal gains at cell `c` (`i ny + j`) and step `t`
@@ -749,6 +754,7 @@ impl Estimates {
                         let q = a.base + side * l;
                         let p = DVec3::new(q.x, q.y, h * a.height);
                         unblocked(&self.map, eye, p)
+                            && mesh_unblocked(&self.set, eye, p)
                             && !actors.iter().enumerate().any(|(o, b)| o != n && b.hides(eye, p))
                     })
                     .count();
@@ -860,6 +866,38 @@ fn clipped_pixels(view: &View, cam: &[DVec3; 3]) -> f64 {
     0.5 * area.abs()
 }
 
+/// Steps of [`mesh_unblocked`]'s march before it gives up (and calls the
+/// ray free: the estimate errs towards what the renderer will then show).
+const MESH_MARCH_STEPS: usize = 64;
+
+/// Whether the segment from `eye` to `p` misses the set meshes, by sphere
+/// tracing: from each point the segment is free for the distance to the
+/// nearest triangle, so the march advances by that distance and stops at a
+/// hit (closer than a millimetre) or past `p`. Only point distances, which
+/// the set keeps a BVH for.
+fn mesh_unblocked(set: &SetGeometry, eye: DVec3, p: DVec3) -> bool {
+    if set.is_empty() {
+        return true;
+    }
+    let len = eye.distance(p);
+    if len <= 0.0 {
+        return true;
+    }
+    let dir = (p - eye) / len;
+    let mut s = 0.0;
+    for _ in 0..MESH_MARCH_STEPS {
+        if s >= len {
+            return true;
+        }
+        let d = set.distance(eye + dir * s);
+        if d < 1e-3 {
+            return false;
+        }
+        s += d;
+    }
+    true
+}
+
 /// Whether the segment from `eye` to `p` passes no height-map cell that
 /// stands above it (cells walked exactly, the segment's lowest point in
 /// each cell compared with the cell's height).
@@ -927,6 +965,11 @@ mod tests {
     /// A 20 x 10 m flat world, one box actor at (12, 5), one drone at
     /// (4.5, 5.5, 5) looking along +x; with `wall`, a 6 m wall across x = 8.
     fn world(wall: bool) -> World {
+        world_with(wall, false)
+    }
+
+    /// [`world`], with `mesh`: the wall as a thin set mesh (6 m high, x = 8).
+    fn world_with(wall: bool, mesh: bool) -> World {
         let mut h = vec![0.0; 200];
         if wall {
             for j in 0..10 {
@@ -934,30 +977,34 @@ mod tests {
             }
         }
         let map = HeightMap::new(20, 10, 1.0, DVec2::ZERO, h).unwrap();
-        World::builder(map, TimeGrid { horizon: 2, step: 1.0 })
-            .lattice(LatticeSpec {
-                headings: 8,
-                heading_zero_yaw: 0.0,
-                start_heading: StartHeading::Nearest,
-                motion: MotionModel::OneCell,
-            })
-            .actor(ActorSpec {
-                name: None,
-                shape: ActorShape::Box { length: 0.6, width: 0.8, height: 1.8, faces: BoxFaces::Sides },
-                trajectory: vec![Pose2::new(12.0, 5.0, 0.4), Pose2::new(12.5, 5.2, 0.6)],
-                extend: TrajectoryExtend::Exact,
-                safety_radius: 0.0,
-                placements: None,
-            })
-            .drone(Drone {
-                name: String::new(),
-                start: DronePose::new(4.5, 5.5, 5.0, 0.0),
-                camera: Camera::new(800.0, 640, 480, 1.2),
-                limits: MotionLimits { max_speed: 1.5, max_yaw_rate: 1.6 },
-                safety_radius: 0.0,
-            })
-            .build()
-            .unwrap()
+        let mut b = World::builder(map, TimeGrid { horizon: 2, step: 1.0 });
+        if mesh {
+            let v = [(-1.0, 0.0), (11.0, 0.0), (11.0, 6.0), (-1.0, 6.0)].map(|(y, z)| DVec3::new(8.0, y, z));
+            b.add_mesh(crate::world::SetMesh::new("wall", v.to_vec(), vec![[0, 1, 2], [0, 2, 3]]));
+        }
+        b.lattice(LatticeSpec {
+            headings: 8,
+            heading_zero_yaw: 0.0,
+            start_heading: StartHeading::Nearest,
+            motion: MotionModel::OneCell,
+        })
+        .actor(ActorSpec {
+            name: None,
+            shape: ActorShape::Box { length: 0.6, width: 0.8, height: 1.8, faces: BoxFaces::Sides },
+            trajectory: vec![Pose2::new(12.0, 5.0, 0.4), Pose2::new(12.5, 5.2, 0.6)],
+            extend: TrajectoryExtend::Exact,
+            safety_radius: 0.0,
+            placements: None,
+        })
+        .drone(Drone {
+            name: String::new(),
+            start: DronePose::new(4.5, 5.5, 5.0, 0.0),
+            camera: Camera::new(800.0, 640, 480, 1.2),
+            limits: MotionLimits { max_speed: 1.5, max_yaw_rate: 1.6 },
+            safety_radius: 0.0,
+        })
+        .build()
+        .unwrap()
     }
 
     /// (estimated, rendered) marginal gain of the start view, against an
@@ -981,6 +1028,22 @@ mod tests {
             ledger.add(0, &cache.get(0, s).unwrap());
         }
         out
+    }
+
+    #[test]
+    fn the_estimate_sees_set_meshes() {
+        let w = world_with(false, true);
+        let set = w.set();
+        let eye = DVec3::new(4.5, 5.5, 5.0);
+        assert!(!mesh_unblocked(set, eye, DVec3::new(12.0, 5.0, 1.0)), "through the wall");
+        assert!(mesh_unblocked(set, eye, DVec3::new(7.9, 5.0, 1.0)), "short of it");
+        assert!(mesh_unblocked(set, DVec3::new(4.5, 5.5, 7.0), DVec3::new(12.0, 5.0, 6.5)), "over it");
+        assert!(mesh_unblocked(&SetGeometry::default(), eye, DVec3::new(12.0, 5.0, 1.0)));
+        // The wall hides the actor from the start as the height-map wall does.
+        for (e, _) in gains(&w) {
+            assert_eq!(e, 0.0);
+        }
+        assert!(gains(&world(false))[0].0 > 0.0);
     }
 
     #[test]

@@ -45,6 +45,11 @@ STATIC_ASSERT(sizeof(vp4d_plan_desc) == 80, plan_desc_size);
 STATIC_ASSERT(offsetof(vp4d_plan_desc, time_budget_seconds) == VP4D_PLAN_DESC_SIZE_V1, plan_desc_v1);
 STATIC_ASSERT(sizeof(vp4d_trajectory_desc) == 80, trajectory_desc_size);
 STATIC_ASSERT(offsetof(vp4d_trajectory_desc, poses) == 56, trajectory_desc_poses);
+STATIC_ASSERT(offsetof(vp4d_world_info_t, set_triangles) == 28, world_info_set_triangles);
+STATIC_ASSERT(sizeof(vp4d_mesh_actor_desc) == 88, mesh_actor_desc_size);
+STATIC_ASSERT(offsetof(vp4d_mesh_actor_desc, vertices) == 8, mesh_actor_desc_vertices);
+STATIC_ASSERT(offsetof(vp4d_mesh_actor_desc, steps) == 64, mesh_actor_desc_steps);
+STATIC_ASSERT(offsetof(vp4d_mesh_actor_desc, name) == 80, mesh_actor_desc_name);
 
 static int failures = 0;
 
@@ -166,6 +171,172 @@ static void test_builder(void) {
     CHECK(info.actors == 1 && info.faces == 10 && info.drones == 1 && info.steps == 3);
     vp4d_world_free(w);
     vp4d_world_builder_free(NULL);
+}
+
+/* A bridge deck (an axis-aligned slab: 8 corners, 12 triangles) over
+ * x in [4, 8) of a 12 x 3 corridor, a pyramid mesh actor with face groups
+ * and rigid placements beyond it, a drone that must fly under the deck.
+ * The same world is built in Rust by tests/mesh_abi.rs. */
+static const uint32_t SLAB_QUADS[6][4] = {{0, 1, 3, 2}, {4, 6, 7, 5}, {0, 4, 5, 1},
+                                          {2, 3, 7, 6}, {0, 2, 6, 4}, {1, 5, 7, 3}};
+
+static void test_meshes(void) {
+    double heights[36], deck[24], bad[24], pyramid[15], placements[7 * 12];
+    uint32_t ix[36], bad_ix[36];
+    uint32_t pyramid_ix[18] = {0, 1, 4, 1, 2, 4, 2, 3, 4, 3, 0, 4, 0, 2, 1, 0, 3, 2};
+    uint32_t face_ids[6] = {0, 1, 2, 3, 4, 4};
+    vp4d_pose2 ground[12];
+    vp4d_world_builder *b = NULL;
+    vp4d_world *w = NULL;
+    vp4d_plan *p = NULL;
+    vp4d_mesh_actor_desc actor;
+    vp4d_drone_desc drone;
+    vp4d_world_info_t info;
+    vp4d_pose poses[12];
+    size_t len = 0;
+    int i, k;
+    for (i = 0; i < 36; i++) heights[i] = 0.0;
+    for (k = 0; k < 8; k++) {
+        deck[3 * k] = (k & 1) ? 8.0 : 4.0;
+        deck[3 * k + 1] = (k & 2) ? 3.5 : -0.5;
+        deck[3 * k + 2] = (k & 4) ? 4.5 : 4.0;
+    }
+    for (k = 0; k < 6; k++) {
+        const uint32_t *q = SLAB_QUADS[k];
+        uint32_t t[6];
+        t[0] = q[0], t[1] = q[1], t[2] = q[2], t[3] = q[0], t[4] = q[2], t[5] = q[3];
+        for (i = 0; i < 6; i++) ix[6 * k + i] = t[i];
+    }
+    EXPECT(vp4d_world_builder_new(heights, 12, 3, 1.0, 0.0, 0.0, 12, 1.0, &b), VP4D_STATUS_OK);
+
+    /* Occluder meshes: every bad input refused with its field and value. */
+    EXPECT(vp4d_world_builder_add_mesh(NULL, "deck", deck, 8, ix, 12), VP4D_STATUS_NULL_ARGUMENT);
+    EXPECT(vp4d_world_builder_add_mesh(b, "deck", NULL, 8, ix, 12), VP4D_STATUS_NULL_ARGUMENT);
+    CHECK(strcmp(vp4d_last_error_message(), "vertices is NULL") == 0);
+    EXPECT(vp4d_world_builder_add_mesh(b, "deck", deck, 8, NULL, 12), VP4D_STATUS_NULL_ARGUMENT);
+    CHECK(strcmp(vp4d_last_error_message(), "indices is NULL") == 0);
+    EXPECT(vp4d_world_builder_add_mesh(b, "deck", deck, 8, ix, 0), VP4D_STATUS_INVALID_ARGUMENT);
+    CHECK(contains(vp4d_last_error_message(), "triangle_count = 0"));
+    EXPECT(vp4d_world_builder_add_mesh(b, "deck", deck, 0, ix, 12), VP4D_STATUS_INVALID_ARGUMENT);
+    CHECK(contains(vp4d_last_error_message(), "vertex_count = 0"));
+    memcpy(bad, deck, sizeof bad);
+    bad[13] = NAN;
+    EXPECT(vp4d_world_builder_add_mesh(b, "deck", bad, 8, ix, 12), VP4D_STATUS_INVALID_ARGUMENT);
+    CHECK(contains(vp4d_last_error_message(), "vertices[13] = NaN") && contains(vp4d_last_error_message(), "vertex 4, y"));
+    bad[13] = INFINITY;
+    EXPECT(vp4d_world_builder_add_mesh(b, "deck", bad, 8, ix, 12), VP4D_STATUS_INVALID_ARGUMENT);
+    CHECK(contains(vp4d_last_error_message(), "vertices[13] = inf"));
+    memcpy(bad_ix, ix, sizeof bad_ix);
+    bad_ix[7] = 8;
+    EXPECT(vp4d_world_builder_add_mesh(b, "deck", deck, 8, bad_ix, 12), VP4D_STATUS_INVALID_ARGUMENT);
+    CHECK(contains(vp4d_last_error_message(), "indices[7] = 8") && contains(vp4d_last_error_message(), "out of range"));
+    /* Huge counts are refused before the (short) arrays are read: valgrind
+     * would report a read past them. */
+    EXPECT(vp4d_world_builder_add_mesh(b, "deck", deck, 8, ix, (size_t)VP4D_MAX_SET_TRIANGLES + 1),
+           VP4D_STATUS_INVALID_ARGUMENT);
+    CHECK(contains(vp4d_last_error_message(), "triangle_count = 16777217"));
+    EXPECT(vp4d_world_builder_add_mesh(b, "deck", deck, 8, ix, (size_t)-1), VP4D_STATUS_INVALID_ARGUMENT);
+    EXPECT(vp4d_world_builder_add_mesh(b, "deck", deck, (size_t)-1, ix, 12), VP4D_STATUS_INVALID_ARGUMENT);
+    CHECK(contains(vp4d_last_error_message(), "vertex_count = "));
+    EXPECT(vp4d_world_builder_add_mesh(b, "\xff", deck, 8, ix, 12), VP4D_STATUS_INVALID_ARGUMENT);
+    CHECK(contains(vp4d_last_error_message(), "name is not UTF-8"));
+    EXPECT(vp4d_world_builder_add_mesh(b, "deck", deck, 8, ix, 12), VP4D_STATUS_OK);
+    /* The limit holds over all meshes of a builder. */
+    EXPECT(vp4d_world_builder_add_mesh(b, NULL, deck, 8, ix, VP4D_MAX_SET_TRIANGLES), VP4D_STATUS_INVALID_ARGUMENT);
+    CHECK(contains(vp4d_last_error_message(), "holds 12 set triangles"));
+
+    /* A mesh actor: a 0.6 m square pyramid 1.8 m tall, its base one face. */
+    for (k = 0; k < 4; k++) {
+        pyramid[3 * k] = (k == 1 || k == 2) ? 0.3 : -0.3;
+        pyramid[3 * k + 1] = (k >= 2) ? 0.3 : -0.3;
+        pyramid[3 * k + 2] = 0.0;
+    }
+    pyramid[12] = 0.0, pyramid[13] = 0.0, pyramid[14] = 1.8;
+    for (k = 0; k < 12; k++) {
+        double yaw = 0.2 * k;
+        double *r = &placements[7 * k];
+        r[0] = 10.5, r[1] = 1.5, r[2] = 0.0;
+        r[3] = 0.0, r[4] = 0.0, r[5] = sin(yaw / 2), r[6] = cos(yaw / 2);
+        ground[k].x = 10.5, ground[k].y = 1.5, ground[k].yaw = yaw;
+    }
+    EXPECT(vp4d_mesh_actor_desc_init(NULL), VP4D_STATUS_NULL_ARGUMENT);
+    EXPECT(vp4d_mesh_actor_desc_init(&actor), VP4D_STATUS_OK);
+    CHECK(actor.struct_size == sizeof actor && actor.placements == NULL && actor.face_ids == NULL);
+    EXPECT(vp4d_world_builder_add_mesh_actor(b, NULL), VP4D_STATUS_NULL_ARGUMENT);
+    EXPECT(vp4d_world_builder_add_mesh_actor(b, &actor), VP4D_STATUS_INVALID_ARGUMENT); /* no triangles */
+    CHECK(contains(vp4d_last_error_message(), "desc.triangle_count = 0"));
+    actor.vertices = pyramid;
+    actor.vertex_count = 5;
+    actor.indices = pyramid_ix;
+    actor.triangle_count = 6;
+    actor.face_ids = face_ids;
+    actor.steps = 12;
+    EXPECT(vp4d_world_builder_add_mesh_actor(b, &actor), VP4D_STATUS_NULL_ARGUMENT); /* no poses */
+    CHECK(contains(vp4d_last_error_message(), "desc.poses and desc.placements are both NULL"));
+    actor.poses = ground;
+    actor.placements = placements;
+    EXPECT(vp4d_world_builder_add_mesh_actor(b, &actor), VP4D_STATUS_INVALID_ARGUMENT); /* both */
+    actor.poses = NULL;
+    actor.struct_size = 4;
+    EXPECT(vp4d_world_builder_add_mesh_actor(b, &actor), VP4D_STATUS_INVALID_ARGUMENT);
+    CHECK(contains(vp4d_last_error_message(), "sizeof(vp4d_mesh_actor_desc)"));
+    actor.struct_size = sizeof actor;
+    pyramid_ix[5] = 5;
+    EXPECT(vp4d_world_builder_add_mesh_actor(b, &actor), VP4D_STATUS_INVALID_ARGUMENT);
+    CHECK(contains(vp4d_last_error_message(), "desc.indices[5] = 5"));
+    pyramid_ix[5] = 4;
+    pyramid[7] = NAN;
+    EXPECT(vp4d_world_builder_add_mesh_actor(b, &actor), VP4D_STATUS_INVALID_ARGUMENT);
+    CHECK(contains(vp4d_last_error_message(), "desc.vertices[7] = NaN"));
+    pyramid[7] = 0.3;
+    face_ids[4] = 5, face_ids[5] = 5;
+    EXPECT(vp4d_world_builder_add_mesh_actor(b, &actor), VP4D_STATUS_INVALID_ARGUMENT);
+    CHECK(contains(vp4d_last_error_message(), "face 4 has no triangle"));
+    face_ids[5] = 6;
+    EXPECT(vp4d_world_builder_add_mesh_actor(b, &actor), VP4D_STATUS_INVALID_ARGUMENT);
+    CHECK(contains(vp4d_last_error_message(), "desc.face_ids[5] = 6"));
+    face_ids[4] = 4, face_ids[5] = 4;
+    placements[7 * 3 + 6] = 0.5;
+    EXPECT(vp4d_world_builder_add_mesh_actor(b, &actor), VP4D_STATUS_INVALID_ARGUMENT);
+    CHECK(contains(vp4d_last_error_message(), "step 3 must be a unit quaternion"));
+    placements[7 * 3 + 6] = cos(0.3);
+    placements[7 * 2 + 1] = NAN;
+    EXPECT(vp4d_world_builder_add_mesh_actor(b, &actor), VP4D_STATUS_INVALID_ARGUMENT);
+    CHECK(contains(vp4d_last_error_message(), "desc.placements[15] = NaN") &&
+          contains(vp4d_last_error_message(), "(step 2, y)"));
+    placements[7 * 2 + 1] = 1.5;
+    actor.triangle_count = (size_t)VP4D_MAX_MESH_ACTOR_TRIANGLES + 1;
+    EXPECT(vp4d_world_builder_add_mesh_actor(b, &actor), VP4D_STATUS_INVALID_ARGUMENT);
+    CHECK(contains(vp4d_last_error_message(), "desc.triangle_count = 1048577"));
+    actor.triangle_count = 6;
+    actor.name = "pyramid";
+    EXPECT(vp4d_world_builder_add_mesh_actor(b, &actor), VP4D_STATUS_OK);
+
+    memset(&drone, 0, sizeof drone);
+    drone.struct_size = sizeof drone;
+    drone.width = 640;
+    drone.height = 480;
+    drone.focal_px = 500.0;
+    drone.tilt = 1.2;
+    drone.start.x = 0.5;
+    drone.start.y = 1.5;
+    drone.start.z = 3.0;
+    drone.max_speed = 1.5;
+    drone.max_yaw_rate = 1.6;
+    drone.safety_radius = 0.4;
+    EXPECT(vp4d_world_builder_add_drone(b, &drone), VP4D_STATUS_OK);
+    EXPECT(vp4d_world_builder_build(b, &w), VP4D_STATUS_OK);
+    EXPECT(vp4d_world_builder_add_mesh(b, "late", deck, 8, ix, 12), VP4D_STATUS_INVALID_ARGUMENT);
+    CHECK(contains(vp4d_last_error_message(), "already built"));
+    vp4d_world_builder_free(b);
+    info.struct_size = sizeof info;
+    EXPECT(vp4d_world_info(w, &info), VP4D_STATUS_OK);
+    CHECK(info.set_triangles == 12 && info.actors == 1 && info.faces == 5 && info.steps == 12);
+    EXPECT(vp4d_plan_run(w, NULL, &p), VP4D_STATUS_OK);
+    EXPECT(vp4d_plan_trajectory(p, 0, poses, 12, &len), VP4D_STATUS_OK);
+    CHECK(len == 12);
+    vp4d_plan_free(p);
+    vp4d_world_free(w);
 }
 
 typedef struct {
@@ -495,6 +666,7 @@ int main(int argc, char **argv) {
     test_versions_and_errors();
     test_world_loading(argv[1]);
     test_builder();
+    test_meshes();
     test_coverage(argv[1]);
     test_plan(argv[1], out);
     fclose(out);

@@ -17,6 +17,8 @@ static_assert(!std::is_copy_constructible_v<vp4d::Coverage>, "Coverage is move-o
 static_assert(std::is_nothrow_move_constructible_v<vp4d::Coverage>, "Coverage moves");
 static_assert(!std::is_copy_assignable_v<vp4d::Plan>, "Plan is move-only");
 static_assert(std::is_nothrow_move_assignable_v<vp4d::Plan>, "Plan moves");
+static_assert(!std::is_copy_constructible_v<vp4d::WorldBuilder>, "WorldBuilder is move-only");
+static_assert(std::is_nothrow_move_constructible_v<vp4d::WorldBuilder>, "WorldBuilder moves");
 
 namespace {
 
@@ -30,6 +32,8 @@ void expect(bool cond, const char* what, int line) {
 }
 
 #define EXPECT(cond) expect((cond), #cond, __LINE__)
+
+void check_ok(vp4d_status s) { vp4d::check(s); }
 
 }  // namespace
 
@@ -80,6 +84,36 @@ int main(int argc, char** argv) {
             expect(false, "trajectory(99) should throw", __LINE__);
         } catch (const vp4d::Error& e) {
             EXPECT(e.status() == VP4D_STATUS_OUT_OF_RANGE);
+        }
+
+        // A built world with a set mesh (a 2 x 2 m roof at 4 m) and a mesh
+        // actor (one triangle, rigid placements).
+        {
+            vp4d::WorldBuilder b(std::vector<double>(16, 0.0), 4, 4, 1.0, 0.0, 0.0, 2, 1.0);
+            b.add_mesh("roof", {1, 1, 4, 3, 1, 4, 3, 3, 4, 1, 3, 4}, {0, 1, 2, 0, 2, 3});
+            try {
+                b.add_mesh("bad", {0, 0, 0, 1, 0, 0, 0, 1, 0}, {0, 1, 3});
+                expect(false, "an index out of range should throw", __LINE__);
+            } catch (const vp4d::Error& e) {
+                EXPECT(e.status() == VP4D_STATUS_INVALID_ARGUMENT);
+                EXPECT(e.message().find("indices[2] = 3") != std::string::npos);
+            }
+            const double tri[9] = {0.3, 0, 0, -0.3, 0.3, 0, -0.3, -0.3, 1.5};
+            const uint32_t tri_ix[3] = {0, 1, 2};
+            const double placements[14] = {0.5, 0.5, 0, 0, 0, 0, 1, 0.5, 0.7, 0, 0, 0, 0, 1};
+            vp4d_mesh_actor_desc actor;
+            check_ok(vp4d_mesh_actor_desc_init(&actor));
+            actor.vertices = tri;
+            actor.vertex_count = 3;
+            actor.indices = tri_ix;
+            actor.triangle_count = 1;
+            actor.placements = placements;
+            actor.steps = 2;
+            b.add_mesh_actor(actor);
+            const vp4d::World built = b.build();
+            const vp4d_world_info_t bi = built.info();
+            EXPECT(bi.set_triangles == 2);
+            EXPECT(bi.actors == 1 && bi.faces == 1 && bi.drones == 0);
         }
 
         try {
