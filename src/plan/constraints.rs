@@ -322,9 +322,17 @@ impl FreeSpace {
         !self.static_blocked[k] && !self.actor_blocked.get(s.t as usize).is_some_and(|b| b[k])
     }
 
+    /// Whether moves are checked at all (mesh worlds): without, every
+    /// [`FreeSpace::allows_move`] is true, and hot loops can skip asking.
+    #[inline]
+    pub fn checks_moves(&self) -> bool {
+        !self.move_blocked.is_empty()
+    }
+
     /// Whether the straight move from `from`'s cell to `to`'s (both free)
     /// keeps the drone's clearance from every set triangle: always on worlds
     /// without meshes; standing still (or turning) always does.
+    #[inline]
     pub fn allows_move(&self, from: State, to: State) -> bool {
         self.allows_offset(from.i as usize, from.j as usize, to.i as i32 - from.i as i32, to.j as i32 - from.j as i32)
     }
@@ -333,6 +341,7 @@ impl FreeSpace {
     /// An offset the drone's lattice does not have is refused on mesh worlds
     /// (it was never checked). Whether the cells themselves are free (and
     /// on the map) is [`FreeSpace::allows`]'s answer, not this one's.
+    #[inline]
     pub fn allows_offset(&self, i: usize, j: usize, di: i32, dj: i32) -> bool {
         if self.move_blocked.is_empty() || (di == 0 && dj == 0) {
             return true;

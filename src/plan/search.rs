@@ -471,6 +471,7 @@ impl Heuristic {
                     .collect()
             })
             .collect();
+        let walls = free.checks_moves();
         // The successor slot of cell (i, j), heading k under move `mv`, if free at step t.
         let child = |t: usize, i: usize, j: usize, k: usize, mv: &(i64, i64, usize)| -> Option<usize> {
             let (ci, cj) = (i as i64 + mv.0, j as i64 + mv.1);
@@ -478,7 +479,7 @@ impl Heuristic {
                 return None;
             }
             let c = ci as usize * ny + cj as usize;
-            (open[t][c] && free.allows_offset(i, j, mv.0 as i32, mv.1 as i32))
+            (open[t][c] && (!walls || free.allows_offset(i, j, mv.0 as i32, mv.1 as i32)))
                 .then_some(c * headings + (k + mv.2) % headings)
         };
 
@@ -738,6 +739,7 @@ impl Estimates {
         let eye = DVec3::new(centre.x, centre.y, self.z);
         let actors = &self.actors[t];
         let views: Vec<View> = self.headings.iter().map(|v| View { eye, ..*v }).collect();
+        let meshes = !self.set.is_empty();
         let fractions: Vec<f64> = actors
             .iter()
             .enumerate()
@@ -754,7 +756,7 @@ impl Estimates {
                         let q = a.base + side * l;
                         let p = DVec3::new(q.x, q.y, h * a.height);
                         unblocked(&self.map, eye, p)
-                            && mesh_unblocked(&self.set, eye, p)
+                            && (!meshes || mesh_unblocked(&self.set, eye, p))
                             && !actors.iter().enumerate().any(|(o, b)| o != n && b.hides(eye, p))
                     })
                     .count();

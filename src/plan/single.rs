@@ -47,7 +47,7 @@ pub(crate) fn ordered_actions(lattice: &Lattice) -> Vec<Action> {
 /// and the other drones (or the drone's constraints) allow it.
 pub(crate) fn allowed_step(ctx: &Context, lattice: &Lattice, free: &FreeSpace, s: State, a: Action) -> Option<State> {
     let n = lattice.apply(s, a)?;
-    if !free.allows(n) || !free.allows_move(s, n) {
+    if !free.allows(n) || (free.checks_moves() && !free.allows_move(s, n)) {
         return None;
     }
     if let Some(o) = ctx.occupancy
