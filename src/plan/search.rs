@@ -471,7 +471,11 @@ impl Heuristic {
                     .collect()
             })
             .collect();
+        // Mesh walls between free cells, asked outside `child` so that the
+        // height-map loop stays as tight as it was.
         let walls = free.checks_moves();
+        let crosses =
+            |c: usize, mv: &(i64, i64, usize)| walls && !free.allows_offset(c / ny, c % ny, mv.0 as i32, mv.1 as i32);
         // The successor slot of cell (i, j), heading k under move `mv`, if free at step t.
         let child = |t: usize, i: usize, j: usize, k: usize, mv: &(i64, i64, usize)| -> Option<usize> {
             let (ci, cj) = (i as i64 + mv.0, j as i64 + mv.1);
@@ -479,8 +483,7 @@ impl Heuristic {
                 return None;
             }
             let c = ci as usize * ny + cj as usize;
-            (open[t][c] && (!walls || free.allows_offset(i, j, mv.0 as i32, mv.1 as i32)))
-                .then_some(c * headings + (k + mv.2) % headings)
+            open[t][c].then_some(c * headings + (k + mv.2) % headings)
         };
 
         // Forward: the reachable slots.
@@ -493,7 +496,9 @@ impl Heuristic {
             for (sl, _) in prev.iter().enumerate().filter(|x| *x.1) {
                 let (c, k) = (sl / headings, sl % headings);
                 for mv in &moves {
-                    if let Some(n) = child(t, c / ny, c % ny, k, mv) {
+                    if let Some(n) = child(t, c / ny, c % ny, k, mv)
+                        && !crosses(c, mv)
+                    {
                         next[n] = true;
                     }
                 }
@@ -535,7 +540,9 @@ impl Heuristic {
                 }
                 let (c, k) = (sl / headings, sl % headings);
                 for (mv, b) in moves.iter().zip(&bonus) {
-                    if let Some(n) = child(t + 1, c / ny, c % ny, k, mv) {
+                    if let Some(n) = child(t + 1, c / ny, c % ny, k, mv)
+                        && !crosses(c, mv)
+                    {
                         *v = v.max(w * (next_est[n] + b) + next_togo[n]);
                     }
                 }
@@ -877,6 +884,7 @@ const MESH_MARCH_STEPS: usize = 64;
 /// nearest triangle, so the march advances by that distance and stops at a
 /// hit (closer than a millimetre) or past `p`. Only point distances, which
 /// the set keeps a BVH for.
+#[inline(never)]
 fn mesh_unblocked(set: &SetGeometry, eye: DVec3, p: DVec3) -> bool {
     if set.is_empty() {
         return true;
