@@ -109,11 +109,16 @@ fn the_c_harness_passes_linked_both_ways_and_matches_rust() {
     let rpath = format!("-Wl,-rpath,{}", libs.display());
     compile(&dynamic, &["-L", libs.to_str().unwrap(), "-lvp4d", &rpath]);
     let (gpu_mode, gpu_expected) = rust_gpu_lines(&scenario);
+    // A copy of the glTF street in the temporary folder (the harness writes
+    // a truncated copy beside it).
+    let scene = dir.path().join("street.glb");
+    std::fs::copy(Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/scenes/street.glb"), &scene).unwrap();
     for exe in [&stat, &dynamic] {
         let out = dir.path().join("plan.txt");
         let stdout = run(Command::new(exe)
             .env("LD_LIBRARY_PATH", &libs)
             .env("VP4D_HARNESS_GPU", gpu_mode)
+            .env("VP4D_HARNESS_SCENE", &scene)
             .arg(&scenario)
             .arg(&out));
         let got = normalise(&std::fs::read_to_string(&out).unwrap());
@@ -129,6 +134,7 @@ fn the_c_harness_passes_linked_both_ways_and_matches_rust() {
         run(Command::new("valgrind")
             .env("LD_LIBRARY_PATH", &libs)
             .env("VP4D_GPU", "off")
+            .env("VP4D_HARNESS_SCENE", &scene)
             .args(["--error-exitcode=1", "--leak-check=full", "--errors-for-leak-kinds=definite", "--quiet"])
             .arg(&dynamic)
             .arg(&scenario)

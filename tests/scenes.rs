@@ -67,30 +67,54 @@ fn the_street_loads_standalone_with_its_roles() {
 }
 
 #[test]
-fn drones_fly_under_the_footbridge_but_not_through_its_pillars_or_the_buildings() {
+fn drones_fly_under_the_footbridge_but_not_through_its_pillars_or_into_the_buildings() {
     let s = street();
     let w = &s.world;
     let m = w.map();
-    let free = FreeSpace::new(w, 0);
     let d = &w.drones()[0];
-    let state = |x: f64, y: f64| {
-        let (i, j) = m.cell_at(x, y).unwrap();
-        State { i: i as u16, j: j as u16, k: 0, t: 0 }
+    let free = FreeSpace::new(w, 0);
+    assert!(free.checks_moves(), "a mesh world checks moves against thin walls");
+    let cell = |x: f64, y: f64| m.cell_at(x, y).unwrap();
+    let state = |(i, j): (usize, usize)| State { i: i as u16, j: j as u16, k: 0, t: 0 };
+    // The cells drone 0 can reach from its start with one-cell moves (its
+    // lattice's: 2 m/s over 0.5 s steps is one 1 m cell), through the free
+    // space's own cell and move checks.
+    let start = cell(d.start.x, d.start.y);
+    let mut reached = vec![false; m.nx() * m.ny()];
+    let mut queue = std::collections::VecDeque::from([start]);
+    reached[start.0 * m.ny() + start.1] = true;
+    while let Some((i, j)) = queue.pop_front() {
+        for (di, dj) in [(-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)] {
+            let (ni, nj) = (i as i64 + di, j as i64 + dj);
+            if ni < 0 || nj < 0 || ni >= m.nx() as i64 || nj >= m.ny() as i64 {
+                continue;
+            }
+            let n = (ni as usize, nj as usize);
+            if !reached[n.0 * m.ny() + n.1] && free.allows(state(n)) && free.allows_offset(i, j, di as i32, dj as i32) {
+                reached[n.0 * m.ny() + n.1] = true;
+                queue.push_back(n);
+            }
+        }
+    }
+    let reachable = |x: f64, y: f64| {
+        let (i, j) = cell(x, y);
+        reached[i * m.ny() + j]
     };
-    // Under the deck (6 m up; the drone at 4 m with its safety radius clears it).
-    assert!(free.allows(state(0.5, 3.5)), "under the footbridge");
-    assert!(w.set().distance(DVec3::new(0.5, 3.5, d.start.z)) > d.safety_radius);
-    // Inside a building, and at a pillar: blocked.
-    assert!(!free.allows(state(0.5, -12.5)));
-    assert!(!free.allows(state(0.5, 7.5)));
-    // Every cell the free space allows keeps the safety radius from every
-    // set triangle (checked against parry's distance, independently of how
-    // the free space was computed).
+    // Under the deck (6 m up; the drone at 4 m with its 0.5 m radius clears
+    // it), on both sides of it, and on to Cam.B's side of the street.
+    assert!(reachable(0.5, 3.5) && reachable(0.5, -3.5), "under the footbridge");
+    assert!(reachable(20.5, 5.5), "along the street past the bridge");
+    // A pillar's cell is blocked; a building's inside is out of reach (a
+    // closed mesh's inside is far from its walls, so only the move check
+    // keeps drones out: no move crosses a wall).
+    assert!(!free.allows(state(cell(0.5, 7.5))), "the pillar");
+    assert!(!reachable(0.5, -12.5) && !reachable(12.5, 14.5), "inside a building");
+    // Every reachable cell keeps the safety radius from every set triangle
+    // (parry's distance, independently of how the free space decided).
     for i in 0..m.nx() {
         for j in 0..m.ny() {
-            let s = State { i: i as u16, j: j as u16, k: 0, t: 0 };
             let c = m.cell_center(i, j);
-            if free.allows(s) {
+            if reached[i * m.ny() + j] {
                 assert!(w.set().distance(DVec3::new(c.x, c.y, d.start.z)) >= d.safety_radius, "cell ({i}, {j})");
             }
         }
@@ -106,7 +130,8 @@ fn the_cli_validates_plans_and_queries_the_street_alone() {
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("Walker.A") && text.contains("Cam.B"), "{text}");
 
-    let out = vp4d(&["query", glb, "--drone", "0", "--t", "0", "--pose", "-22,-2,4,0", "--render-scale", "0.1", "--json"]);
+    let out =
+        vp4d(&["query", glb, "--drone", "0", "--t", "0", "--pose", "-22,-2,4,0", "--render-scale", "0.1", "--json"]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let q: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let faces = q["faces"].as_array().unwrap_or_else(|| panic!("{q}"));

@@ -322,6 +322,13 @@ impl FreeSpace {
         !self.static_blocked[k] && !self.actor_blocked.get(s.t as usize).is_some_and(|b| b[k])
     }
 
+    /// Whether cell `(i, j)` is free of the set (height map and meshes) at
+    /// the drone's altitude, whatever the actors do: the static part of
+    /// [`FreeSpace::allows`].
+    pub fn allows_cell(&self, i: usize, j: usize) -> bool {
+        i < self.nx && j < self.ny && !self.static_blocked[i * self.ny + j]
+    }
+
     /// Whether moves are checked at all (mesh worlds): without, every
     /// [`FreeSpace::allows_move`] is true, and hot loops can skip asking.
     #[inline]

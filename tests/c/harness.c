@@ -652,6 +652,40 @@ static void test_plan(const char *path, FILE *out) {
     vp4d_world_free(w);
 }
 
+/* A glTF scene loads through the same call as a scenario file (the
+ * street example: 2 walkers, 2 cameras, 328 set triangles, 21 steps); a
+ * truncated copy of it is a parse error naming the file. */
+static void test_scene_file(const char *path) {
+    vp4d_world *w = NULL;
+    vp4d_world_info_t info;
+    char truncated[4096];
+    FILE *in, *out;
+    unsigned char head[200];
+    size_t n;
+    EXPECT(vp4d_world_load(path, &w), VP4D_STATUS_OK);
+    memset(&info, 0, sizeof info);
+    info.struct_size = sizeof info;
+    EXPECT(vp4d_world_info(w, &info), VP4D_STATUS_OK);
+    CHECK(info.actors == 2 && info.drones == 2 && info.steps == 21 && info.set_triangles == 328);
+    vp4d_world_free(w);
+    w = (vp4d_world *)0x1;
+    snprintf(truncated, sizeof truncated, "%s.truncated.glb", path);
+    in = fopen(path, "rb");
+    CHECK(in != NULL);
+    if (in == NULL) return;
+    n = fread(head, 1, sizeof head, in);
+    fclose(in);
+    out = fopen(truncated, "wb");
+    CHECK(out != NULL);
+    if (out == NULL) return;
+    fwrite(head, 1, n, out);
+    fclose(out);
+    EXPECT(vp4d_world_load(truncated, &w), VP4D_STATUS_PARSE);
+    CHECK(contains(vp4d_last_error_message(), "truncated.glb"));
+    CHECK(w == (vp4d_world *)0x1);
+    remove(truncated);
+}
+
 int main(int argc, char **argv) {
     FILE *out;
     if (argc != 3) {
@@ -667,6 +701,7 @@ int main(int argc, char **argv) {
     test_world_loading(argv[1]);
     test_builder();
     test_meshes();
+    if (getenv("VP4D_HARNESS_SCENE") != NULL) test_scene_file(getenv("VP4D_HARNESS_SCENE"));
     test_coverage(argv[1]);
     test_plan(argv[1], out);
     fclose(out);

@@ -216,21 +216,55 @@ pub fn topdown(world: &World, trajectories: &[Trajectory]) -> Canvas {
         }
     }
     // Set meshes from above, lowest first so that higher surfaces cover
-    // lower ones; what is overhead last, over everything.
-    let mut tris: Vec<[glam::DVec3; 3]> = world.set().world_triangles().collect();
-    let top = |t: &[glam::DVec3; 3]| t.iter().map(|v| v.z).fold(f64::NEG_INFINITY, f64::max);
-    let bottom = |t: &[glam::DVec3; 3]| t.iter().map(|v| v.z).fold(f64::INFINITY, f64::min);
-    let overhead = |t: &[glam::DVec3; 3]| bottom(t) > altitude + radius;
-    tris.sort_by(|a, b| overhead(a).cmp(&overhead(b)).then(top(a).total_cmp(&top(b))));
-    for t in &tris {
-        let p = t.map(|v| to_px(v.x, v.y));
-        let shade = if max_h > 0.0 { 225.0 - 125.0 * top(t) / max_h } else { 225.0 };
-        if overhead(t) {
-            c.triangle(p, OVERHEAD, 0.35);
-        } else if top(t) >= altitude - radius {
-            c.triangle(p, BLOCKED.map(|v| (v as f64 * (0.6 + 0.4 * shade / 235.0)) as u8), 1.0);
-        } else {
-            c.triangle(p, [shade as u8; 3], 1.0);
+    // lower ones. Where they reach the drones' altitude they block: the
+    // cells the free space refuses, and those no drone can reach from its
+    // start (a closed building's inside is far from its walls, but no move
+    // crosses a wall), in the blocking colour; a surface wholly above the
+    // altitude with reachable free space under it (a bridge deck, an arch's
+    // lintel) is drawn last, see-through.
+    if !world.set().is_empty() {
+        let lowest =
+            (0..world.drones().len()).min_by(|&a, &b| world.drones()[a].start.z.total_cmp(&world.drones()[b].start.z));
+        let reach = lowest.map(|d| reachable_cells(world, d));
+        let cell_colour = |i: usize, j: usize| {
+            let r = reach.as_ref()?;
+            (!r[i * m.ny() + j]).then_some(BLOCKED)
+        };
+        for i in 0..m.nx() {
+            for j in 0..m.ny() {
+                if let Some(colour) = cell_colour(i, j) {
+                    let (x0, y1) = to_px(o.x + i as f64 * m.cell_size(), o.y + j as f64 * m.cell_size());
+                    let (x1, y0) = to_px(o.x + (i + 1) as f64 * m.cell_size(), o.y + (j + 1) as f64 * m.cell_size());
+                    let light = colour.map(|v| ((v as u16 + 255) / 2) as u8);
+                    c.rect(
+                        x0.round() as i64,
+                        y0.round() as i64,
+                        (x1 - x0).round() as i64,
+                        (y1 - y0).round() as i64,
+                        light,
+                    );
+                }
+            }
+        }
+        let mut tris: Vec<[glam::DVec3; 3]> = world.set().world_triangles().collect();
+        let top = |t: &[glam::DVec3; 3]| t.iter().map(|v| v.z).fold(f64::NEG_INFINITY, f64::max);
+        let bottom = |t: &[glam::DVec3; 3]| t.iter().map(|v| v.z).fold(f64::INFINITY, f64::min);
+        let over_free = |t: &[glam::DVec3; 3]| {
+            let centre = (t[0] + t[1] + t[2]) / 3.0;
+            bottom(t) > altitude + radius
+                && reach.as_ref().is_some_and(|r| m.cell_at(centre.x, centre.y).is_some_and(|(i, j)| r[i * m.ny() + j]))
+        };
+        tris.sort_by(|a, b| over_free(a).cmp(&over_free(b)).then(top(a).total_cmp(&top(b))));
+        for t in &tris {
+            let p = t.map(|v| to_px(v.x, v.y));
+            let shade = if max_h > 0.0 { 225.0 - 125.0 * top(t) / max_h } else { 225.0 };
+            if over_free(t) {
+                c.triangle(p, OVERHEAD, 0.35);
+            } else if top(t) >= altitude - radius {
+                c.triangle(p, BLOCKED.map(|v| (v as f64 * (0.6 + 0.4 * shade / 235.0)) as u8), 1.0);
+            } else {
+                c.triangle(p, [shade as u8; 3], 1.0);
+            }
         }
     }
     let horizon = world.time().horizon;
@@ -311,7 +345,7 @@ pub fn topdown(world: &World, trajectories: &[Trajectory]) -> Canvas {
     ly += 14;
     if !world.set().is_empty() {
         c.rect(lx, ly, 14, 8, [200, 210, 225]);
-        c.text(lx + 20, ly, &format!("set mesh above {:.1} m", altitude + radius), 1, INK);
+        c.text(lx + 20, ly, "overhead, free under", 1, INK);
         ly += 14;
     }
     c.rect(lx, ly, 7, 8, [100; 3]);
@@ -325,6 +359,34 @@ pub fn topdown(world: &World, trajectories: &[Trajectory]) -> Canvas {
     c.line((bx, by), (bx + 5.0 * scale, by), 2.0, INK);
     c.text((bx + 5.0 * scale) as i64 + 6, by as i64 - 4, "5 m", 1, INK);
     c
+}
+
+/// The cells drone `d` can reach from its start cell through the free
+/// space's own cell and move checks (moves of up to two cells each way; the
+/// free space refuses offsets the drone's lattice does not have).
+fn reachable_cells(world: &World, d: usize) -> Vec<bool> {
+    let m = world.map();
+    let free = vp4d::plan::constraints::FreeSpace::new(world, d);
+    let mut seen = vec![false; m.nx() * m.ny()];
+    let Some(start) = m.cell_at(world.drones()[d].start.x, world.drones()[d].start.y) else { return seen };
+    seen[start.0 * m.ny() + start.1] = true;
+    let mut queue = std::collections::VecDeque::from([start]);
+    while let Some((i, j)) = queue.pop_front() {
+        for di in -2i32..=2 {
+            for dj in -2i32..=2 {
+                let (ni, nj) = (i as i64 + di as i64, j as i64 + dj as i64);
+                if ni < 0 || nj < 0 || ni >= m.nx() as i64 || nj >= m.ny() as i64 || (di == 0 && dj == 0) {
+                    continue;
+                }
+                let (ni, nj) = (ni as usize, nj as usize);
+                if !seen[ni * m.ny() + nj] && free.allows_cell(ni, nj) && free.allows_offset(i, j, di, dj) {
+                    seen[ni * m.ny() + nj] = true;
+                    queue.push_back((ni, nj));
+                }
+            }
+        }
+    }
+    seen
 }
 
 /// Colour of a pixel owner in a first-person view.
