@@ -638,3 +638,111 @@ fn the_cli_validates_and_converts_a_scene() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.starts_with("error: ") && stderr.contains("bad.glb") && stderr.lines().count() == 1, "{stderr}");
 }
+
+/// The same buildings as height-map cells and as glTF box meshes (one node
+/// per building, in glTF's axes, loaded through a native scenario that
+/// names the file beside a flat height map) hide exactly the same pixels of
+/// every face, over many random views.
+#[test]
+fn boxes_as_gltf_meshes_count_like_the_same_height_map() {
+    use vp4d::coverage::{CoverageEngine, CoverageOptions};
+    let (n, cell) = (20usize, 1.0);
+    let origin = DVec2::new(-10.0, -10.0);
+    let mut seed = 0x2545_f491_4f6c_dd1du64;
+    let mut rnd = || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    // Buildings on cells away from the actor's square in the middle.
+    let mut heights = vec![0.0; n * n];
+    let mut g = Gltf::new();
+    for i in 0..n {
+        for j in 0..n {
+            let middle = (7..13).contains(&i) && (7..13).contains(&j);
+            if middle || rnd() > 0.12 {
+                continue;
+            }
+            let h = (1.0 + (rnd() * 8.0).floor()) as f32;
+            heights[i * n + j] = h as f64;
+            let (x0, y0) = ((origin.x + i as f64 * cell) as f32, (origin.y + j as f64 * cell) as f32);
+            let (x1, y1) = (x0 + cell as f32, y0 + cell as f32);
+            // vp4d (x, y, z) is glTF (x, z, -y); corner k: x = bit 0, y = bit 1, z = bit 2.
+            let v: Vec<[f32; 3]> = (0..8)
+                .map(|k| {
+                    let (x, y, z) = (
+                        if k & 1 == 0 { x0 } else { x1 },
+                        if k & 2 == 0 { y0 } else { y1 },
+                        if k & 4 == 0 { 0.0 } else { h },
+                    );
+                    [x, z, -y]
+                })
+                .collect();
+            let quads = [[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]];
+            let tris: Vec<[u32; 3]> = quads.iter().flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]]).collect();
+            let m = g.mesh(&v, &tris, TRIANGLES);
+            g.node(json!({"name": format!("b{i}_{j}"), "mesh": m}));
+        }
+    }
+    // The actor: a rigid tetrahedron node made an actor by its extras.
+    let t = g.mesh(&TETRA, &TETRA_TRIS, TRIANGLES);
+    g.node(json!({"name": "Actor", "mesh": t, "translation": [0.3, 0.0, 0.2], "rotation": quat_y(0.4), "extras": {"vp4d": {"role": "actor"}}}));
+    let dir = tempfile::tempdir().unwrap();
+    g.write_glb(dir.path(), "blocks");
+    let zeros = vec![vec![0.0; n]; n];
+    let yaml = format!(
+        "format: vp4d-scenario\nversion: 1\ntime: {{horizon: 1, step: 1.0}}\n\
+         height_map: {{cell_size: {cell}, origin: [{}, {}], heights: {}}}\n\
+         set: {{file: blocks.glb}}\n",
+        origin.x,
+        origin.y,
+        serde_json::to_string(&zeros).unwrap()
+    );
+    std::fs::write(dir.path().join("blocks.yaml"), yaml).unwrap();
+    let meshes = Scenario::load(dir.path().join("blocks.yaml")).unwrap_or_else(|e| panic!("{e}")).world;
+    assert!(meshes.set().triangle_count() >= 12 * 20, "{} set triangles", meshes.set().triangle_count());
+    assert!((0..n).all(|i| (0..n).all(|j| meshes.map().height(i, j) == 0.0)));
+    let map = HeightMap::new(n, n, cell, origin, heights).unwrap();
+    let a = &meshes.actors()[0];
+    let spec = || ActorSpec {
+        name: None,
+        shape: a.shape().clone(),
+        trajectory: a.trajectory().to_vec(),
+        extend: TrajectoryExtend::Exact,
+        safety_radius: 0.0,
+        placements: a.placements().map(<[_]>::to_vec),
+    };
+    let grid = TimeGrid { horizon: 1, step: 1.0 };
+    let boxes = World::builder(map, grid).actor(spec()).build().unwrap();
+    let flat = HeightMap::new(n, n, cell, origin, vec![0.0; n * n]).unwrap();
+    let free_world = World::builder(flat, grid).actor(spec()).build().unwrap();
+    let opts = CoverageOptions { render_scale: Some(1.0), ..Default::default() };
+    let (em, eb) = (CoverageEngine::new(&meshes, opts).unwrap(), CoverageEngine::new(&boxes, opts).unwrap());
+    let ef = CoverageEngine::new(&free_world, opts).unwrap();
+    let (mut seen, mut hidden) = (0, 0);
+    for k in 0..400 {
+        // Eyes around the actor, outside every building (on free cells).
+        let (x, y, z) = (-9.5 + 19.0 * rnd(), -9.5 + 19.0 * rnd(), 0.5 + 9.0 * rnd());
+        let (i, j) = boxes.map().cell_at(x, y).unwrap();
+        if boxes.map().height(i, j) > 0.0 {
+            continue;
+        }
+        let yaw = (-0.2 - y).atan2(0.3 - x) - 0.2 + 0.4 * rnd();
+        // Tilted to look at the actor's middle, give or take.
+        let aim = (x - 0.3).hypot(y + 0.2).atan2(z - 1.0) - 0.1 + 0.2 * rnd();
+        let mut camera = Camera::new(600.0 + 400.0 * rnd(), 200, 150, aim.clamp(0.0, 3.0));
+        camera.principal_point = DVec2::new(100.0, 75.0);
+        let pose = DronePose::new(x, y, z, yaw);
+        let (cm, cb) = (em.query(&camera, &pose, 0).unwrap(), eb.query(&camera, &pose, 0).unwrap());
+        assert_eq!(cm.raw_counts(), cb.raw_counts(), "view {k} at {pose:?}: glTF boxes vs height map, per face");
+        let free = ef.query(&camera, &pose, 0).unwrap();
+        let (s, f) = (cb.raw_counts().iter().sum::<u32>(), free.raw_counts().iter().sum::<u32>());
+        seen += usize::from(s > 0);
+        hidden += usize::from(s < f);
+    }
+    assert!(
+        seen > 100 && hidden > 20,
+        "{seen} views see the actor, {hidden} partly hidden: the test must exercise occlusion"
+    );
+}
