@@ -746,3 +746,29 @@ fn boxes_as_gltf_meshes_count_like_the_same_height_map() {
         "{seen} views see the actor, {hidden} partly hidden: the test must exercise occlusion"
     );
 }
+
+/// Files that made the gltf crate itself panic (found by mutating the
+/// street example): references to accessors and nodes the file does not
+/// have. Each is one clear error, never a panic.
+#[test]
+fn references_to_missing_objects_are_errors_not_panics() {
+    let dir = tempfile::tempdir().unwrap();
+    let write = |name: &str, edit: &dyn Fn(&mut serde_json::Value)| {
+        let mut g = one_actor();
+        g.animate(0, "translation", "LINEAR", &[0.0, 1.0], &[0.0, 0.0, 0.0, 1.0, 0.0, 0.0]);
+        let bin = format!("{name}.bin");
+        std::fs::write(dir.path().join(&bin), &g.bin).unwrap();
+        let mut v = g.json(Some(&bin));
+        edit(&mut v);
+        let p = dir.path().join(format!("{name}.gltf"));
+        std::fs::write(&p, serde_json::to_vec(&v).unwrap()).unwrap();
+        p
+    };
+    // A POSITION accessor past the end of `accessors` (the crate's own
+    // validator indexes it unchecked).
+    let p = write("position", &|v| v["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = json!(90));
+    expect_error(&p, "", &["position.gltf", "not a valid glTF"]);
+    // An animation channel aimed at a node the file does not have.
+    let p = write("target", &|v| v["animations"][0]["channels"][0]["target"]["node"] = json!(9));
+    expect_error(&p, "animations[0].channels[0].target.node", &["target.gltf", "no such node"]);
+}

@@ -313,7 +313,26 @@ impl Scene {
     /// later, node by node.
     pub fn load(path: &Path) -> Result<Scene> {
         let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-        Self::from_slice(&bytes, path).map_err(|e| e.in_file(path))
+        // The gltf crate (1.4) indexes some of a file's references without
+        // checking them first (its validator reads `accessors[POSITION]`, an
+        // animation target's `node()` unwraps): a malformed file must be an
+        // error, not a host program's crash, so any panic it raises ends here.
+        let loaded = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| Self::from_slice(&bytes, path)));
+        match loaded {
+            Ok(r) => r.map_err(|e| e.in_file(path)),
+            Err(panic) => {
+                let why = panic
+                    .downcast_ref::<&str>()
+                    .map(|s| s.to_string())
+                    .or_else(|| panic.downcast_ref::<String>().cloned())
+                    .unwrap_or_else(|| "an internal check failed".into());
+                Err(Error::parse(
+                    "",
+                    format!("not a valid glTF 2.0 file: it refers to objects it does not have ({why})"),
+                )
+                .in_file(path))
+            }
+        }
     }
 
     fn from_slice(bytes: &[u8], path: &Path) -> Result<Scene> {
@@ -576,6 +595,15 @@ impl Scene {
         for anim in self.doc.animations() {
             for ch in anim.channels() {
                 let field = format!("animations[{}].channels[{}]", anim.index(), ch.index());
+                // `Target::node` unwraps: check the index against the nodes first.
+                let raw = self.doc.as_json().animations[anim.index()].channels[ch.index()].target.node.value();
+                if raw >= self.doc.nodes().len() {
+                    return Err(Error::invalid(
+                        format!("{field}.target.node"),
+                        raw,
+                        format!("no such node (the file has {})", self.doc.nodes().len()),
+                    ));
+                }
                 let node = ch.target().node().index();
                 let target = match ch.target().property() {
                     Property::Translation => Target::T,
