@@ -329,6 +329,42 @@ impl FreeSpace {
         i < self.nx && j < self.ny && !self.static_blocked[i * self.ny + j]
     }
 
+    /// The cells the drone can ever reach from its start cell through free
+    /// cells ([`FreeSpace::allows_cell`]) by the lattice's moves
+    /// ([`FreeSpace::allows_offset`]), in any order: headings, time and the
+    /// actors left out, so every cell of a reachable state is in it. Indexed
+    /// `i * ny + j`. On mesh worlds this is what tells a closed building's
+    /// inside (far from its walls, so not blocked by distance) from the
+    /// street: no move crosses a wall.
+    pub fn reachable_cells(&self, lattice: &Lattice) -> Vec<bool> {
+        let mut seen = vec![false; self.nx * self.ny];
+        let start = lattice.start();
+        let (si, sj) = (start.i as usize, start.j as usize);
+        if !self.allows_cell(si, sj) {
+            return seen;
+        }
+        let mut offsets: Vec<(i32, i32)> =
+            lattice.actions().iter().map(|a| (a.di, a.dj)).filter(|&o| o != (0, 0)).collect();
+        offsets.sort_unstable();
+        offsets.dedup();
+        seen[si * self.ny + sj] = true;
+        let mut queue = std::collections::VecDeque::from([(si, sj)]);
+        while let Some((i, j)) = queue.pop_front() {
+            for &(di, dj) in &offsets {
+                let (ni, nj) = (i as i64 + di as i64, j as i64 + dj as i64);
+                if ni < 0 || nj < 0 || ni >= self.nx as i64 || nj >= self.ny as i64 {
+                    continue;
+                }
+                let (ni, nj) = (ni as usize, nj as usize);
+                if !seen[ni * self.ny + nj] && self.allows_cell(ni, nj) && self.allows_offset(i, j, di, dj) {
+                    seen[ni * self.ny + nj] = true;
+                    queue.push_back((ni, nj));
+                }
+            }
+        }
+        seen
+    }
+
     /// Whether moves are checked at all (mesh worlds): without, every
     /// [`FreeSpace::allows_move`] is true, and hot loops can skip asking.
     #[inline]

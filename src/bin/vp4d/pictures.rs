@@ -7,6 +7,7 @@ use std::path::Path;
 
 use vp4d::coverage::{BACKGROUND, CoverageEngine, CoverageOptions, OCCLUDER, View};
 use vp4d::plan::Trajectory;
+use vp4d::plan::constraints::FreeSpace;
 use vp4d::world::World;
 
 type Rgb = [u8; 3];
@@ -225,7 +226,8 @@ pub fn topdown(world: &World, trajectories: &[Trajectory]) -> Canvas {
     if !world.set().is_empty() {
         let lowest =
             (0..world.drones().len()).min_by(|&a, &b| world.drones()[a].start.z.total_cmp(&world.drones()[b].start.z));
-        let reach = lowest.map(|d| reachable_cells(world, d));
+        let reach =
+            lowest.map(|d| FreeSpace::new(world, d).reachable_cells(&vp4d::plan::lattice::Lattice::new(world, d)));
         let cell_colour = |i: usize, j: usize| {
             let r = reach.as_ref()?;
             (!r[i * m.ny() + j]).then_some(BLOCKED)
@@ -359,34 +361,6 @@ pub fn topdown(world: &World, trajectories: &[Trajectory]) -> Canvas {
     c.line((bx, by), (bx + 5.0 * scale, by), 2.0, INK);
     c.text((bx + 5.0 * scale) as i64 + 6, by as i64 - 4, "5 m", 1, INK);
     c
-}
-
-/// The cells drone `d` can reach from its start cell through the free
-/// space's own cell and move checks (moves of up to two cells each way; the
-/// free space refuses offsets the drone's lattice does not have).
-fn reachable_cells(world: &World, d: usize) -> Vec<bool> {
-    let m = world.map();
-    let free = vp4d::plan::constraints::FreeSpace::new(world, d);
-    let mut seen = vec![false; m.nx() * m.ny()];
-    let Some(start) = m.cell_at(world.drones()[d].start.x, world.drones()[d].start.y) else { return seen };
-    seen[start.0 * m.ny() + start.1] = true;
-    let mut queue = std::collections::VecDeque::from([start]);
-    while let Some((i, j)) = queue.pop_front() {
-        for di in -2i32..=2 {
-            for dj in -2i32..=2 {
-                let (ni, nj) = (i as i64 + di as i64, j as i64 + dj as i64);
-                if ni < 0 || nj < 0 || ni >= m.nx() as i64 || nj >= m.ny() as i64 || (di == 0 && dj == 0) {
-                    continue;
-                }
-                let (ni, nj) = (ni as usize, nj as usize);
-                if !seen[ni * m.ny() + nj] && free.allows_cell(ni, nj) && free.allows_offset(i, j, di, dj) {
-                    seen[ni * m.ny() + nj] = true;
-                    queue.push_back((ni, nj));
-                }
-            }
-        }
-    }
-    seen
 }
 
 /// Colour of a pixel owner in a first-person view.
