@@ -39,8 +39,8 @@
 //! each face's pixels are its triangles' areas projected into the
 //! full-resolution image (back faces culled, clipped to the near plane and
 //! the image borders), times the fraction of four rays from the camera to
-//! its actor that neither a height-map cell, a set mesh (sphere tracing on
-//! the set's distance) nor another actor (a vertical cylinder) blocks; the
+//! its actor that neither a height-map cell, a set mesh (a ray cast through
+//! the set's BVH) nor another actor (a vertical cylinder) blocks; the
 //! faces' PPA then enter the ledger's marginal gain as rendered ones would.
 //! On a view nothing cuts into, the estimate is the rendered gain to
 //! sampling error; partial occlusion between the rays makes it err either
@@ -763,7 +763,7 @@ impl Estimates {
                         let q = a.base + side * l;
                         let p = DVec3::new(q.x, q.y, h * a.height);
                         unblocked(&self.map, eye, p)
-                            && (!meshes || mesh_unblocked(&self.set, eye, p))
+                            && (!meshes || !self.set.blocks_segment(eye, p))
                             && !actors.iter().enumerate().any(|(o, b)| o != n && b.hides(eye, p))
                     })
                     .count();
@@ -873,39 +873,6 @@ fn clipped_pixels(view: &View, cam: &[DVec3; 3]) -> f64 {
         area += a.x * b.y - b.x * a.y;
     }
     0.5 * area.abs()
-}
-
-/// Steps of [`mesh_unblocked`]'s march before it gives up (and calls the
-/// ray free: the estimate errs towards what the renderer will then show).
-const MESH_MARCH_STEPS: usize = 64;
-
-/// Whether the segment from `eye` to `p` misses the set meshes, by sphere
-/// tracing: from each point the segment is free for the distance to the
-/// nearest triangle, so the march advances by that distance and stops at a
-/// hit (closer than a millimetre) or past `p`. Only point distances, which
-/// the set keeps a BVH for.
-#[inline(never)]
-fn mesh_unblocked(set: &SetGeometry, eye: DVec3, p: DVec3) -> bool {
-    if set.is_empty() {
-        return true;
-    }
-    let len = eye.distance(p);
-    if len <= 0.0 {
-        return true;
-    }
-    let dir = (p - eye) / len;
-    let mut s = 0.0;
-    for _ in 0..MESH_MARCH_STEPS {
-        if s >= len {
-            return true;
-        }
-        let d = set.distance(eye + dir * s);
-        if d < 1e-3 {
-            return false;
-        }
-        s += d;
-    }
-    true
 }
 
 /// Whether the segment from `eye` to `p` passes no height-map cell that
@@ -1045,10 +1012,10 @@ mod tests {
         let w = world_with(false, true);
         let set = w.set();
         let eye = DVec3::new(4.5, 5.5, 5.0);
-        assert!(!mesh_unblocked(set, eye, DVec3::new(12.0, 5.0, 1.0)), "through the wall");
-        assert!(mesh_unblocked(set, eye, DVec3::new(7.9, 5.0, 1.0)), "short of it");
-        assert!(mesh_unblocked(set, DVec3::new(4.5, 5.5, 7.0), DVec3::new(12.0, 5.0, 6.5)), "over it");
-        assert!(mesh_unblocked(&SetGeometry::default(), eye, DVec3::new(12.0, 5.0, 1.0)));
+        assert!(set.blocks_segment(eye, DVec3::new(12.0, 5.0, 1.0)), "through the wall");
+        assert!(!set.blocks_segment(eye, DVec3::new(7.9, 5.0, 1.0)), "short of it");
+        assert!(!set.blocks_segment(DVec3::new(4.5, 5.5, 7.0), DVec3::new(12.0, 5.0, 6.5)), "over it");
+        assert!(!SetGeometry::default().blocks_segment(eye, DVec3::new(12.0, 5.0, 1.0)));
         // The wall hides the actor from the start as the height-map wall does.
         for (e, _) in gains(&w) {
             assert_eq!(e, 0.0);

@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use glam::DVec3;
 use parry3d::math::{Pose, Vector};
-use parry3d::query::PointQuery;
+use parry3d::query::{PointQuery, Ray, RayCast};
 use parry3d::shape::TriMesh;
 
 use super::check;
@@ -85,7 +85,9 @@ impl SetMesh {
 /// triangles (parry's `TriMesh` and its BVH), built once.
 #[derive(Debug, Clone, Default)]
 pub struct SetGeometry {
-    meshes: Vec<SetMesh>,
+    /// Shared, so that a copy (the view search's estimate keeps one) costs
+    /// no vertex copy.
+    meshes: Arc<[SetMesh]>,
     collider: Option<Arc<TriMesh>>,
     triangles: usize,
 }
@@ -113,7 +115,7 @@ impl SetGeometry {
             }
         }
         let collider = collider(&meshes)?;
-        Ok(SetGeometry { meshes, collider, triangles: total })
+        Ok(SetGeometry { meshes: meshes.into(), collider, triangles: total })
     }
 
     /// The meshes, in the order they were added.
@@ -147,6 +149,20 @@ impl SetGeometry {
                 mesh.distance_to_point(&Pose::IDENTITY, q, false) as f64
             }
         }
+    }
+
+    /// Whether the segment from `a` to `b` meets a set triangle (false
+    /// without meshes): one ray cast through the collider's BVH, in f32.
+    pub fn blocks_segment(&self, a: DVec3, b: DVec3) -> bool {
+        let Some(mesh) = &self.collider else { return false };
+        let len = a.distance(b);
+        if len <= 0.0 {
+            return false;
+        }
+        let d = (b - a) / len;
+        let ray =
+            Ray::new(Vector::new(a.x as f32, a.y as f32, a.z as f32), Vector::new(d.x as f32, d.y as f32, d.z as f32));
+        mesh.intersects_ray(&Pose::IDENTITY, &ray, len as f32)
     }
 
     /// The axis-aligned bounds of every set vertex, `None` without meshes.
