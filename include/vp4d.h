@@ -817,8 +817,9 @@ void vp4d_coverage_free(vp4d_coverage *engine);
  * conventions) at step `t`: one record per face with pixels > 0, in
  * (actor, face) order, into `out` (caller-owned, capacity `cap`; NULL when
  * `cap` is 0). `*len` receives the number of records; BUFFER_TOO_SMALL
- * when `cap` is less (nothing written). On any other failure `*len` is
- * left untouched. Thread-safe on a shared engine.
+ * when `cap` is less (nothing written), OUT_OF_RANGE for a drone or a step
+ * the world lacks. On any other failure `*len` is left untouched.
+ * Thread-safe on a shared engine.
  */
 vp4d_status vp4d_coverage_query(const vp4d_coverage *engine, uint32_t drone, uint32_t t, const vp4d_pose *pose, vp4d_face_coverage *out, size_t cap, size_t *len);
 
@@ -829,8 +830,10 @@ vp4d_status vp4d_coverage_query(const vp4d_coverage *engine, uint32_t drone, uin
  * doubles; NULL when `cap` is 0) the full-resolution pixel count of every
  * face for every query: `pixels[i * faces + g]` for global face `g` (faces
  * of actor 0 first; see `vp4d_world_info_t.faces`); `*len` = `n * faces`,
- * reported once the drone index and pointers are checked (BUFFER_TOO_SMALL
- * before any rendering when `cap` is less). Thread-safe on a shared engine.
+ * reported once the drone index, the steps and the pointers are checked
+ * (OUT_OF_RANGE names a drone or `steps[i]` the world lacks;
+ * BUFFER_TOO_SMALL before any rendering when `cap` is less). Thread-safe
+ * on a shared engine.
  */
 vp4d_status vp4d_coverage_query_batch(const vp4d_coverage *engine, uint32_t drone, const vp4d_pose *poses, const uint32_t *steps, size_t n, double *pixels, size_t cap, size_t *len);
 

@@ -339,3 +339,26 @@ fn plan_runs_a_myopic_file_and_refuses_optimal_and_empty_files() {
     assert!(out.status.success(), "{}", text(&out.stderr));
     assert!(text(&out.stdout).contains("formation on 2 drones"), "{}", text(&out.stdout));
 }
+
+#[test]
+fn json_to_standard_output_is_only_json() {
+    // `--json -` is for pipes (the Python tests read it): the line for
+    // people goes to standard error then, and standard output parses.
+    let f = corpus_dir().join("split/seq.yaml");
+    let f = f.to_str().unwrap();
+    let out = vp4d(&["plan", f, "--planner", "sequential", "--json", "-"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let plan: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is one JSON document");
+    assert_eq!(plan["schema"], "vp4d-plan/1");
+    assert!(text(&out.stderr).contains("mean view reward"), "{}", text(&out.stderr));
+    let dir = tempfile::tempdir().unwrap();
+    let saved = dir.path().join("plan.json");
+    std::fs::write(&saved, &out.stdout).unwrap();
+    let out = vp4d(&["evaluate", f, "--trajectories", saved.to_str().unwrap(), "--json", "-"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let scores: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is one JSON document");
+    assert_eq!(scores["view_reward_per_step"], plan["view_reward_per_step"]);
+    // With a file, the summary stays on standard output.
+    let out = vp4d(&["plan", f, "--planner", "sequential", "--json", dir.path().join("p.json").to_str().unwrap()]);
+    assert!(text(&out.stdout).contains("mean view reward"));
+}

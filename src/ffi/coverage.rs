@@ -11,6 +11,7 @@ pub struct vp4d_coverage {
     engine: CoverageEngine,
     cameras: Vec<Camera>,
     faces_of: Vec<(u32, u32)>,
+    horizon: usize,
 }
 
 /// Backends for `vp4d_coverage_desc.backend` and `vp4d_plan_desc.backend`:
@@ -123,7 +124,8 @@ pub unsafe extern "C" fn vp4d_coverage_new(
         let l = engine.layout();
         let faces_of = (0..l.areas.len()).map(|g| l.locate(g)).map(|(a, f)| (a as u32, f as u32)).collect();
         let cameras = w.drones().iter().map(|d| d.camera).collect();
-        new_handle(out, vp4d_coverage { engine, cameras, faces_of });
+        let horizon = w.time().horizon;
+        new_handle(out, vp4d_coverage { engine, cameras, faces_of, horizon });
         Ok(())
     })
 }
@@ -189,9 +191,19 @@ fn camera_of(e: &vp4d_coverage, drone: u32) -> Result<Camera, Failure> {
         .ok_or_else(|| out_of_range(format!("drone = {drone}: the world has {} drones", e.cameras.len())))
 }
 
-/// Drone `drone`'s camera at `pose`, step `t`.
-fn query_of(e: &vp4d_coverage, drone: u32, t: u32, pose: &vp4d_pose) -> Result<Query, Failure> {
+/// Step `t` (the argument `field`), OUT_OF_RANGE beyond the horizon: like
+/// a drone, a step is an index (the header's OUT_OF_RANGE).
+fn step_of(e: &vp4d_coverage, t: u32, field: &str) -> Result<(), Failure> {
+    if t as usize >= e.horizon {
+        return Err(out_of_range(format!("{field} = {t}: beyond the horizon (steps 0..{})", e.horizon)));
+    }
+    Ok(())
+}
+
+/// Drone `drone`'s camera at `pose`, step `t` (the argument `field`).
+fn query_of(e: &vp4d_coverage, drone: u32, t: u32, field: &str, pose: &vp4d_pose) -> Result<Query, Failure> {
     let camera = camera_of(e, drone)?;
+    step_of(e, t, field)?;
     Ok(Query { camera, pose: DronePose::new(pose.x, pose.y, pose.z, pose.yaw), t: t as usize })
 }
 
@@ -199,8 +211,9 @@ fn query_of(e: &vp4d_coverage, drone: u32, t: u32, pose: &vp4d_pose) -> Result<Q
 /// conventions) at step `t`: one record per face with pixels > 0, in
 /// (actor, face) order, into `out` (caller-owned, capacity `cap`; NULL when
 /// `cap` is 0). `*len` receives the number of records; BUFFER_TOO_SMALL
-/// when `cap` is less (nothing written). On any other failure `*len` is
-/// left untouched. Thread-safe on a shared engine.
+/// when `cap` is less (nothing written), OUT_OF_RANGE for a drone or a step
+/// the world lacks. On any other failure `*len` is left untouched.
+/// Thread-safe on a shared engine.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn vp4d_coverage_query(
     engine: *const vp4d_coverage,
@@ -216,6 +229,7 @@ pub unsafe extern "C" fn vp4d_coverage_query(
         let e = unsafe { ref_arg(engine, "engine") }?;
         not_null(len, "len")?;
         let camera = camera_of(e, drone)?;
+        step_of(e, t, "t")?;
         // SAFETY: `pose` is NULL or a vp4d_pose the host does not change
         // during the call (header rule "in").
         let p = unsafe { ref_arg(pose, "pose") }?;
@@ -235,8 +249,10 @@ pub unsafe extern "C" fn vp4d_coverage_query(
 /// doubles; NULL when `cap` is 0) the full-resolution pixel count of every
 /// face for every query: `pixels[i * faces + g]` for global face `g` (faces
 /// of actor 0 first; see `vp4d_world_info_t.faces`); `*len` = `n * faces`,
-/// reported once the drone index and pointers are checked (BUFFER_TOO_SMALL
-/// before any rendering when `cap` is less). Thread-safe on a shared engine.
+/// reported once the drone index, the steps and the pointers are checked
+/// (OUT_OF_RANGE names a drone or `steps[i]` the world lacks;
+/// BUFFER_TOO_SMALL before any rendering when `cap` is less). Thread-safe
+/// on a shared engine.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn vp4d_coverage_query_batch(
     engine: *const vp4d_coverage,
@@ -259,7 +275,12 @@ pub unsafe extern "C" fn vp4d_coverage_query_batch(
         let (ps, ts) = unsafe { (slice_arg(poses, n, "poses")?, slice_arg(steps, n, "steps")?) };
         let faces = e.faces_of.len();
         let need = n.checked_mul(faces).ok_or_else(|| invalid("n * faces overflows".into()))?;
-        let queries = ps.iter().zip(ts).map(|(p, &t)| query_of(e, drone, t, p)).collect::<Result<Vec<_>, _>>()?;
+        let queries = ps
+            .iter()
+            .zip(ts)
+            .enumerate()
+            .map(|(i, (p, &t))| query_of(e, drone, t, &format!("steps[{i}]"), p))
+            .collect::<Result<Vec<_>, _>>()?;
         len.write(need);
         // SAFETY: `pixels` is NULL or has `cap` writable doubles, apart from
         // every other argument (header rule "out").

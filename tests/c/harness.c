@@ -433,7 +433,7 @@ static void test_coverage(const char *path) {
     EXPECT(vp4d_coverage_query(e, 0, 0, &pose, faces, 1, &len), VP4D_STATUS_BUFFER_TOO_SMALL);
     CHECK(len > 1 && faces[0].actor == 77);
     EXPECT(vp4d_coverage_query(e, 9, 0, &pose, faces, 64, &len), VP4D_STATUS_OUT_OF_RANGE);
-    EXPECT(vp4d_coverage_query(e, 0, 99, &pose, faces, 64, &len), VP4D_STATUS_INVALID_ARGUMENT);
+    EXPECT(vp4d_coverage_query(e, 0, 99, &pose, faces, 64, &len), VP4D_STATUS_OUT_OF_RANGE);
     EXPECT(vp4d_coverage_query(e, 0, 0, &nan_pose, faces, 64, &len), VP4D_STATUS_INVALID_ARGUMENT);
     CHECK(contains(vp4d_last_error_message(), "pose[0]"));
     EXPECT(vp4d_coverage_query(e, 0, 0, NULL, faces, 64, &len), VP4D_STATUS_NULL_ARGUMENT);

@@ -116,6 +116,12 @@ fn write_file(path: &Path, text: &str) -> vp4d::Result<()> {
     std::fs::write(path, text).map_err(|e| vp4d::Error::io(path, e))
 }
 
+/// Where the lines for people go: standard output, unless the JSON goes
+/// there (`--json -`), which must stay parseable, so then standard error.
+fn human_lines(json: Option<&Path>) -> fn(String) {
+    if json == Some(Path::new("-")) { |line| eprintln!("{line}") } else { |line| println!("{line}") }
+}
+
 fn write_json(out: &Path, text: &str) -> vp4d::Result<()> {
     if out == Path::new("-") {
         println!("{text}");
@@ -203,7 +209,8 @@ pub fn plan(a: &PlanArgs) -> vp4d::Result<()> {
     }
     let p = run_plan(&s.world, &settings).map_err(|e| e.in_file(&a.file))?;
     let e = &p.evaluation;
-    println!(
+    let say = human_lines(a.json.as_deref());
+    say(format!(
         "{}: {} on {} drones, mean view reward {:.1} ({:.1} per drone), {} drones in collisions, {:.2} s, {} views rendered",
         s.world.name(),
         p.planner.name(),
@@ -213,7 +220,7 @@ pub fn plan(a: &PlanArgs) -> vp4d::Result<()> {
         e.collisions,
         p.wall_seconds,
         p.views_rendered
-    );
+    ));
     if let Some(out) = &a.json {
         write_json(out, &vp4d::plan::json::plan_json(&s.world, &p))?;
     }
@@ -221,13 +228,13 @@ pub fn plan(a: &PlanArgs) -> vp4d::Result<()> {
         let mut series = vec![(p.planner.name().to_string(), e.view_reward_per_step.clone())];
         for kind in compare.into_iter().filter(|&k| k != p.planner) {
             let other = run_plan(&s.world, &PlanSettings { planner: kind, ..settings.clone() })?;
-            println!("  compared: {} mean view reward {:.1}", kind.name(), other.evaluation.mean_view_reward);
+            say(format!("  compared: {} mean view reward {:.1}", kind.name(), other.evaluation.mean_view_reward));
             series.push((kind.name().to_string(), other.evaluation.view_reward_per_step));
         }
         write_file(&dir.join("plan.json"), &(vp4d::plan::json::plan_json(&s.world, &p) + "\n"))?;
         write_file(&dir.join("trajectories.csv"), &trajectories_csv(&s.world, &p.trajectories))?;
         crate::pictures::write_all(dir, &s.world, &p.trajectories, &series)?;
-        println!("wrote {}: plan.json, trajectories.csv, topdown.png, views.png, reward.png", dir.display());
+        say(format!("wrote {}: plan.json, trajectories.csv, topdown.png, views.png, reward.png", dir.display()));
     }
     Ok(())
 }
@@ -294,14 +301,14 @@ pub fn evaluate(a: &EvaluateArgs) -> vp4d::Result<()> {
     let trs = read_trajectories(&s, &a.trajectories)?;
     let engine = CoverageEngine::new(w, Default::default())?;
     let e: Evaluation = vp4d::plan::evaluate(w, &engine, &trs).map_err(|e| e.in_file(&a.trajectories))?;
-    println!(
+    human_lines(a.json.as_deref())(format!(
         "{}: {} trajectories, mean view reward {:.1} ({:.1} per drone), {} drones in collisions",
         w.name(),
         trs.len(),
         e.mean_view_reward,
         e.mean_view_reward_per_drone,
         e.collisions
-    );
+    ));
     if let Some(out) = &a.json {
         let json = EvaluationJson {
             schema: "vp4d-evaluation/1",
