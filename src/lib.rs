@@ -17,13 +17,39 @@
 
 #![warn(missing_docs)]
 
+// The C header is src/ffi alone. tests/header.rs generates it from there,
+// but maturin's cffi build (bindings/python) runs cbindgen over the whole
+// crate, and cffi rejects the float constants of the other modules: each
+// of them carries cbindgen's skip marker, inside an HTML comment so that
+// rustdoc shows nothing of it.
+/// <!--
+/// cbindgen:ignore
+/// -->
 pub mod coverage;
+/// <!--
+/// cbindgen:ignore
+/// -->
 pub mod error;
 pub mod ffi;
+/// <!--
+/// cbindgen:ignore
+/// -->
 pub mod objective;
+/// <!--
+/// cbindgen:ignore
+/// -->
 pub mod plan;
+/// <!--
+/// cbindgen:ignore
+/// -->
 pub mod scenario;
+/// <!--
+/// cbindgen:ignore
+/// -->
 pub mod setup;
+/// <!--
+/// cbindgen:ignore
+/// -->
 pub mod world;
 
 pub use error::{Error, ErrorKind, Result};

@@ -16,29 +16,15 @@
 //! says so and passes, unless `VP4D_REQUIRE_BLENDER=1` (CI), which makes it
 //! fail instead.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use common::python::{blender_python, blender_required as required};
+
 use vp4d::Scenario;
 use vp4d::coverage::{BACKGROUND, CoverageEngine, CoverageOptions, OCCLUDER};
-
-fn blender_python() -> Option<PathBuf> {
-    let candidates = std::env::var_os("VP4D_BLENDER_PYTHON")
-        .map(PathBuf::from)
-        .into_iter()
-        .chain(std::env::var_os("HOME").map(|h| Path::new(&h).join(".cache/vp4d/py311/bin/python")));
-    for p in candidates {
-        let ok = Command::new(&p).args(["-c", "import bpy"]).output().is_ok_and(|o| o.status.success());
-        if ok {
-            return Some(p);
-        }
-    }
-    None
-}
-
-fn required() -> bool {
-    std::env::var("VP4D_REQUIRE_BLENDER").is_ok_and(|v| v == "1")
-}
 
 struct Exported {
     _dir: tempfile::TempDir,

@@ -1,6 +1,8 @@
 //! Shared by the integration tests: where the GreedyPerspectives corpus is.
 #![allow(dead_code)]
 
+pub mod python;
+
 use std::path::PathBuf;
 
 use vp4d::coverage::Query;

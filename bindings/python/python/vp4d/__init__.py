@@ -1,0 +1,77 @@
+"""vp4d: occlusion-aware view planning for camera drones, from Python.
+
+A thin, typed layer over vp4d's stable C ABI (``include/vp4d.h``), loaded
+through cffi: worlds (files, text, or numpy arrays), per-face pixel density
+queries, planners and evaluation. Units are metres, radians and seconds,
+z up, yaw 0 along +x counter-clockwise.
+
+>>> import vp4d
+>>> with vp4d.World.load("street.glb") as world:
+...     plan = vp4d.plan(world, planner="sequential")
+...     plan.trajectories[0][:, :4]   # x, y, z, yaw per step
+
+Every failed C call raises a :class:`vp4d.Error` subclass carrying the C
+status and vp4d's message. Worlds, engines and plans are immutable and may
+be shared between threads; the GIL is released during every C call.
+"""
+
+from ._native import ffi as _ffi
+from ._native import lib as _lib
+
+if _lib.vp4d_abi_version() != _lib.VP4D_ABI_VERSION:  # pragma: no cover - a mismatched build
+    raise ImportError(
+        f"vp4d: the bundled library has ABI {_lib.vp4d_abi_version()}, the bindings expect {_lib.VP4D_ABI_VERSION}"
+    )
+
+from ._coverage import BACKENDS, FACE_COVERAGE_DTYPE, Coverage
+from ._errors import (
+    BufferTooSmallError,
+    CancelledError,
+    ClosedError,
+    Error,
+    InfeasibleError,
+    InvalidArgumentError,
+    IoError,
+    NullArgumentError,
+    OutOfRangeError,
+    PanicError,
+    ParseError,
+    UnsupportedError,
+)
+from ._plan import PLANNERS, TRAJECTORY_COLUMNS, Evaluation, Plan, PlanSummary, evaluate, plan
+from ._world import World, WorldBuilder, WorldInfo
+
+#: The native library's version ("0.2.0").
+__version__: str = _ffi.string(_lib.vp4d_version_string()).decode("ascii")
+
+#: The C ABI version the bindings were built for.
+ABI_VERSION: int = _lib.VP4D_ABI_VERSION
+
+__all__ = [
+    "ABI_VERSION",
+    "BACKENDS",
+    "FACE_COVERAGE_DTYPE",
+    "PLANNERS",
+    "TRAJECTORY_COLUMNS",
+    "BufferTooSmallError",
+    "CancelledError",
+    "ClosedError",
+    "Coverage",
+    "Error",
+    "Evaluation",
+    "InfeasibleError",
+    "InvalidArgumentError",
+    "IoError",
+    "NullArgumentError",
+    "OutOfRangeError",
+    "PanicError",
+    "ParseError",
+    "Plan",
+    "PlanSummary",
+    "UnsupportedError",
+    "World",
+    "WorldBuilder",
+    "WorldInfo",
+    "evaluate",
+    "plan",
+]

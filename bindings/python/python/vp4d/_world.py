@@ -1,0 +1,307 @@
+"""Worlds: loaded from files or text, or built from numpy arrays."""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+from typing import Any, Optional, Tuple, Union
+
+from . import _arrays as A
+from ._errors import InvalidArgumentError, check
+from ._handle import Handle
+from ._native import ffi, lib
+
+PathLike = Union[str, "os.PathLike[str]"]
+
+
+@dataclasses.dataclass(frozen=True)
+class WorldInfo:
+    """Counts and sizes of a world (``vp4d_world_info_t``)."""
+
+    actors: int
+    """Number of actors."""
+    faces: int
+    """Coverage faces over all actors (the columns of ``Coverage.query_batch``)."""
+    drones: int
+    """Number of drones."""
+    steps: int
+    """Horizon in steps."""
+    map_nx: int
+    """Height-map cells along x."""
+    map_ny: int
+    """Height-map cells along y."""
+    set_triangles: int
+    """Set triangles over all set meshes (0 on height-map worlds)."""
+    cell_size: float
+    """Cell side, metres."""
+    step_seconds: float
+    """Step duration, seconds."""
+
+
+class World(Handle):
+    """An immutable world: set, actors and their trajectories, drones, time.
+
+    Make one with :meth:`load`, :meth:`from_yaml_text` (and the JSON/TOML
+    variants) or a :class:`WorldBuilder`. Safe to share between threads.
+    Engines and plans made from it stay valid after it is closed.
+    """
+
+    def __init__(self, _ptr: Any) -> None:
+        """Internal: use the class methods or :class:`WorldBuilder`."""
+        self._own(_ptr, lib.vp4d_world_free)
+        self._info: Optional[WorldInfo] = None
+
+    @classmethod
+    def load(cls, path: PathLike) -> "World":
+        """Loads a scenario file: native YAML/JSON/TOML, a GreedyPerspectives
+        YAML, or a glTF scene (``.gltf``/``.glb``); the kind is detected.
+
+        Raises :class:`IoError` for a missing file, :class:`ParseError` for
+        bad content (the message names the file, field and value).
+        """
+        c_path = A.c_string(os.fspath(path), "path")
+        out = ffi.new("vp4d_world **")
+        check(lib.vp4d_world_load(c_path, out))
+        return cls(out[0])
+
+    @classmethod
+    def from_text(cls, text: str, format: str = "yaml") -> "World":
+        """Loads a native scenario from text; ``format`` is ``"yaml"``,
+        ``"json"`` or ``"toml"``. Relative file references (height maps)
+        resolve against the current directory."""
+        formats = {"yaml": lib.VP4D_FORMAT_YAML, "json": lib.VP4D_FORMAT_JSON, "toml": lib.VP4D_FORMAT_TOML}
+        if format not in formats:
+            raise InvalidArgumentError(f"format = {format!r}: expected one of {sorted(formats)}")
+        if not isinstance(text, str):
+            raise InvalidArgumentError(f"text = {type(text).__name__}: expected a str")
+        data = text.encode("utf-8")
+        buf = ffi.new("char[]", data)
+        out = ffi.new("vp4d_world **")
+        check(lib.vp4d_world_load_from_memory(buf, len(data), formats[format], out))
+        return cls(out[0])
+
+    @classmethod
+    def from_yaml_text(cls, text: str) -> "World":
+        """:meth:`from_text` with YAML."""
+        return cls.from_text(text, "yaml")
+
+    @classmethod
+    def from_json_text(cls, text: str) -> "World":
+        """:meth:`from_text` with JSON."""
+        return cls.from_text(text, "json")
+
+    @classmethod
+    def from_toml_text(cls, text: str) -> "World":
+        """:meth:`from_text` with TOML."""
+        return cls.from_text(text, "toml")
+
+    @property
+    def info(self) -> WorldInfo:
+        """The world's counts (:class:`WorldInfo`)."""
+        ptr = self._handle()
+        if self._info is None:
+            info = ffi.new("vp4d_world_info_t *")
+            info.struct_size = ffi.sizeof("vp4d_world_info_t")
+            check(lib.vp4d_world_info(ptr, info))
+            self._info = WorldInfo(
+                actors=info.actors,
+                faces=info.faces,
+                drones=info.drones,
+                steps=info.steps,
+                map_nx=info.map_nx,
+                map_ny=info.map_ny,
+                set_triangles=info.set_triangles,
+                cell_size=info.cell_size,
+                step_seconds=info.step_seconds,
+            )
+        return self._info
+
+    def __repr__(self) -> str:
+        if self.closed:
+            return "<vp4d.World closed>"
+        i = self.info
+        return f"<vp4d.World {i.actors} actors, {i.drones} drones, {i.steps} steps>"
+
+
+_SHAPES = {"box": lib.VP4D_SHAPE_BOX, "cylinder": lib.VP4D_SHAPE_CYLINDER}
+
+
+class WorldBuilder(Handle):
+    """Builds a :class:`World` from arrays, as the C builder does.
+
+    ``heights`` has shape ``(nx, ny)``: ``heights[i, j]`` is the ground
+    height (metres) of cell x = i, y = j; the corner of cell (0, 0) is at
+    ``origin``. ``horizon`` steps of ``step`` seconds. Everything given is
+    copied. One thread at a time (the C builder needs exclusive access).
+    """
+
+    def __init__(
+        self,
+        heights: A.ArrayLike,
+        cell_size: float,
+        origin: Tuple[float, float] = (0.0, 0.0),
+        horizon: int = 1,
+        step: float = 1.0,
+    ) -> None:
+        self._ptr = ffi.NULL
+        h = A.float_array(heights, "heights", (None, None))
+        if h.size == 0:
+            raise InvalidArgumentError(f"heights: expected at least one cell, got shape {h.shape}")
+        ox, oy = A.float_array(origin, "origin", (2,))
+        out = ffi.new("vp4d_world_builder **")
+        check(
+            lib.vp4d_world_builder_new(
+                A.doubles(h),
+                h.shape[0],
+                h.shape[1],
+                A.number(cell_size, "cell_size"),
+                float(ox),
+                float(oy),
+                A.index(horizon, "horizon"),
+                A.number(step, "step"),
+                out,
+            )
+        )
+        self._own(out[0], lib.vp4d_world_builder_free)
+
+    def add_actor(
+        self,
+        trajectory: A.ArrayLike,
+        shape: str = "box",
+        length: float = 1.0,
+        width: float = 1.0,
+        radius: float = 0.5,
+        height: float = 2.0,
+        faces_per_triangle: bool = False,
+        sides: int = 8,
+        safety_radius: float = 0.0,
+    ) -> "WorldBuilder":
+        """Adds a box or cylinder actor with one ground pose per step:
+        ``trajectory`` has shape ``(steps, 3)``, rows (x, y, yaw).
+
+        A box has ``length`` along its heading, ``width`` and ``height``;
+        ``faces_per_triangle`` gives 12 coverage faces instead of 6. A
+        cylinder has ``sides`` sides of circumradius ``radius``.
+        """
+        ptr = self._handle()
+        if shape not in _SHAPES:
+            raise InvalidArgumentError(f"shape = {shape!r}: expected 'box' or 'cylinder'")
+        tr = A.float_array(trajectory, "trajectory", (None, 3))
+        d = ffi.new("vp4d_actor_desc *")
+        d.struct_size = ffi.sizeof("vp4d_actor_desc")
+        d.shape = _SHAPES[shape]
+        d.faces_or_sides = (1 if faces_per_triangle else 0) if shape == "box" else A.index(sides, "sides")
+        d.length = A.number(length, "length")
+        d.width = A.number(width, "width")
+        d.radius = A.number(radius, "radius")
+        d.height = A.number(height, "height")
+        d.safety_radius = A.number(safety_radius, "safety_radius")
+        poses = ffi.from_buffer("vp4d_pose2[]", tr) if len(tr) else ffi.NULL
+        check(lib.vp4d_world_builder_add_actor(ptr, d, poses, len(tr)))
+        return self
+
+    def add_drone(
+        self,
+        start: A.ArrayLike,
+        focal_px: float,
+        width: int,
+        height: int,
+        tilt: float = 1.2,
+        principal_point: Optional[Tuple[float, float]] = None,
+        max_speed: float = 2.0,
+        max_yaw_rate: float = 0.8,
+        safety_radius: float = 0.5,
+    ) -> "WorldBuilder":
+        """Adds a drone starting at ``start`` = (x, y, z, yaw); its camera has
+        a focal length of ``focal_px`` pixels, a ``width`` x ``height`` image,
+        the principal point at the image centre unless given (pixels from
+        the top-left corner), and a mount ``tilt`` (radians from straight
+        down; the default 1.2 is the GreedyPerspectives mount). Limits: m/s,
+        rad/s; ``safety_radius`` in metres."""
+        ptr = self._handle()
+        s = A.float_array(start, "start", (4,))
+        d = ffi.new("vp4d_drone_desc *")
+        d.struct_size = ffi.sizeof("vp4d_drone_desc")
+        d.width = A.index(width, "width")
+        d.height = A.index(height, "height")
+        d.start.x, d.start.y, d.start.z, d.start.yaw = (float(v) for v in s)
+        d.focal_px = A.number(focal_px, "focal_px")
+        if principal_point is not None:
+            cx, cy = A.float_array(principal_point, "principal_point", (2,))
+            d.has_principal_point, d.cx, d.cy = 1, float(cx), float(cy)
+        d.tilt = A.number(tilt, "tilt")
+        d.max_speed = A.number(max_speed, "max_speed")
+        d.max_yaw_rate = A.number(max_yaw_rate, "max_yaw_rate")
+        d.safety_radius = A.number(safety_radius, "safety_radius")
+        check(lib.vp4d_world_builder_add_drone(ptr, d))
+        return self
+
+    def add_mesh(self, vertices: A.ArrayLike, triangles: A.ArrayLike, name: Optional[str] = None) -> "WorldBuilder":
+        """Adds a static set mesh (an occluder and an obstacle, two-sided):
+        ``vertices`` (V, 3) in the world frame, ``triangles`` (F, 3) vertex
+        indices."""
+        ptr = self._handle()
+        v = A.float_array(vertices, "vertices", (None, 3))
+        t = A.index_array(triangles, "triangles", (None, 3))
+        c_name = A.c_string(name, "name")
+        check(lib.vp4d_world_builder_add_mesh(ptr, c_name, A.doubles(v), len(v), A.uint32s(t), len(t)))
+        return self
+
+    def add_mesh_actor(
+        self,
+        vertices: A.ArrayLike,
+        triangles: A.ArrayLike,
+        poses: Optional[A.ArrayLike] = None,
+        placements: Optional[A.ArrayLike] = None,
+        face_ids: Optional[A.ArrayLike] = None,
+        safety_radius: float = 0.0,
+        name: Optional[str] = None,
+    ) -> "WorldBuilder":
+        """Adds a mesh actor: ``vertices`` (V, 3) in its local frame (x
+        forward, y left, z up, base on z = 0), ``triangles`` (F, 3), and per
+        step either ``poses`` (steps, 3) ground poses (x, y, yaw) or
+        ``placements`` (steps, 7) rigid placements (x, y, z, qx, qy, qz, qw;
+        a unit quaternion, scalar last). ``face_ids`` (F,) groups triangles
+        into coverage faces 0 .. F'-1 (default: one face per triangle)."""
+        ptr = self._handle()
+        if (poses is None) == (placements is None):
+            raise InvalidArgumentError("give exactly one of poses and placements")
+        v = A.float_array(vertices, "vertices", (None, 3))
+        t = A.index_array(triangles, "triangles", (None, 3))
+        d = ffi.new("vp4d_mesh_actor_desc *")
+        check(lib.vp4d_mesh_actor_desc_init(d))
+        d.vertices, d.vertex_count = A.doubles(v), len(v)
+        d.indices, d.triangle_count = A.uint32s(t), len(t)
+        keep = [v, t]
+        if face_ids is not None:
+            f = A.index_array(face_ids, "face_ids", (len(t),))
+            keep.append(f)
+            d.face_ids = A.uint32s(f)
+        if poses is not None:
+            p = A.float_array(poses, "poses", (None, 3))
+            keep.append(p)
+            d.poses = ffi.from_buffer("vp4d_pose2[]", p) if len(p) else ffi.NULL
+            d.steps = len(p)
+        else:
+            assert placements is not None
+            p = A.float_array(placements, "placements", (None, 7))
+            keep.append(p)
+            d.placements = A.doubles(p)
+            d.steps = len(p)
+        d.safety_radius = A.number(safety_radius, "safety_radius")
+        c_name = A.c_string(name, "name")
+        d.name = c_name
+        check(lib.vp4d_world_builder_add_mesh_actor(ptr, d))
+        del keep
+        return self
+
+    def build(self) -> World:
+        """Validates everything and returns the :class:`World`. The builder
+        is used up (closed) either way; errors name the bad field."""
+        ptr = self._handle()
+        out = ffi.new("vp4d_world **")
+        try:
+            check(lib.vp4d_world_builder_build(ptr, out))
+        finally:
+            self.close()
+        return World(out[0])
