@@ -1,0 +1,409 @@
+"""Headless test of the vp4d Blender add-on in a real Blender (PyPI's `bpy`
+5.0.1), run by tests/blender_addon.rs:
+
+    python tests/blender/addon_test.py WHEEL WORK_DIR
+
+Steps, each timed:
+1. build the extension zip around WHEEL (bindings/blender/build_extension.py,
+   dependency wheels fetched with pip, or `--deps` from VP4D_BLENDER_DEPS);
+2. install it the way a user does (Blender's "Install from Disk",
+   `extensions.package_install_files`, into a throwaway user resources
+   folder) and enable it: Blender itself installs the bundled wheels, and
+   `vp4d` must then be imported from the extension's site-packages;
+3. build a scene with bpy: a ground plane and box buildings (one made of
+   two by an Array modifier, one a collection instance), an animated actor
+   "Walker" in "Actors", two
+   cameras in "Drones" (one with AUTO, one with VERTICAL sensor fit);
+4. run the operator "Plan drone cameras" (background mode: synchronous);
+5. check the output: the "vp4d plan" collection, names, custom properties,
+   the report, the plan JSON; each camera's F-curves (through Blender 5's
+   channelbags) and its world matrix at every step frame equal the plan's
+   trajectory within 1e-6 after the axis conversion (done here
+   independently of the add-on); the intrinsics vp4d planned with equal
+   Blender's own camera frame (`Camera.view_frame`); the set's triangle
+   count is the evaluated (modifier-applied) one;
+6. render every planned camera through vp4d's own `Coverage.query` at the
+   pose read back from its keys: it sees the actor at every step;
+7. a second run replaces the collection; a scene without drones, and one
+   with a drone starting at a wall (vp4d's own message, naming the camera), are refused with a
+   clear error; a cancelled progress callback (what Esc does) stops the
+   plan.
+
+Exit status 0 when everything holds; an AssertionError says what did not.
+"""
+
+from __future__ import annotations
+
+import importlib
+import json
+import math
+import os
+import re
+import subprocess
+import sys
+import time
+import types
+from pathlib import Path
+
+WHEEL = Path(sys.argv[1]).resolve()
+WORK = Path(sys.argv[2]).resolve()
+REPO = Path(__file__).resolve().parents[2]
+RESOURCES = WORK / "blender-user"
+# Blender reads its user folders when `bpy` is imported: set them first, so
+# that the extension is installed into a throwaway folder.
+os.environ["BLENDER_USER_RESOURCES"] = str(RESOURCES)
+
+TOL = 1e-6
+FPS, FRAME_START, FRAME_END, FRAME_STEP = 24, 1, 97, 12
+T0 = time.perf_counter()
+_last = [T0]
+
+
+def step(name: str) -> None:
+    """Prints the time the previous step took, as the Rust test shows it."""
+    now = time.perf_counter()
+    print(f"[addon test] {name}: {now - _last[0]:.2f} s (total {now - T0:.2f} s)", flush=True)
+    _last[0] = now
+
+
+# ----------------------------------------------------------------- 1. build
+
+sys.path.insert(0, str(REPO / "bindings/blender"))
+import build_extension  # noqa: E402
+
+deps = os.environ.get("VP4D_BLENDER_DEPS", "fetch")
+archive = build_extension.build(WHEEL, WORK / "ext", deps)
+assert archive.is_file(), archive
+step(f"built {archive.name}")
+
+# --------------------------------------------------------------- 2. install
+
+import bpy  # noqa: E402
+
+# Blender's own extension tool finds the zip and its manifest valid.
+blender_ext = Path(bpy.utils.system_resource("SCRIPTS")) / "addons_core/bl_pkg/cli/blender_ext.py"
+validated = subprocess.run([sys.executable, str(blender_ext), "validate", str(archive)], capture_output=True, text=True)
+assert validated.returncode == 0, validated.stdout + validated.stderr
+
+bpy.ops.wm.read_factory_settings(use_empty=True)
+result = bpy.ops.extensions.package_install_files(filepath=str(archive), repo="user_default", enable_on_install=True)
+assert result == {"FINISHED"}, result
+ADDON = "bl_ext.user_default.vp4d"
+assert ADDON in bpy.context.preferences.addons, list(bpy.context.preferences.addons.keys())
+addon = importlib.import_module(ADDON)
+conventions = importlib.import_module(ADDON + ".conventions")
+scene_mod = importlib.import_module(ADDON + ".scene")
+import vp4d  # noqa: E402
+
+site = RESOURCES / "extensions" / ".local"
+assert Path(vp4d.__file__).resolve().is_relative_to(site.resolve()), f"vp4d from {vp4d.__file__}, not the extension's {site}"
+# cffi and pycparser came with it (a real Blender's Python has no cffi; this
+# test's Python may, which is why their files are checked, not the import).
+packages = next(site.glob("lib/python3.*/site-packages"))
+assert list(packages.glob("_cffi_backend*")) and (packages / "cffi").is_dir() and (packages / "pycparser").is_dir(), sorted(
+    p.name for p in packages.iterdir()
+)
+bpy.ops.vp4d.plan_drone_cameras.get_rna_type()  # registered (KeyError otherwise)
+op_props = bpy.ops.vp4d.plan_drone_cameras.get_rna_type().properties
+for name in ("planner", "frame_step", "altitude", "max_speed", "max_yaw_rate", "safety_radius", "cell_size", "margin"):
+    assert name in op_props, name
+# Every planner the operator offers is one the package knows.
+offered = [item.identifier for item in op_props["planner"].enum_items]
+assert offered and set(offered) <= set(vp4d.PLANNERS), (offered, vp4d.PLANNERS)
+# The sidebar panel: tab "vp4d", drawing the scene's settings and the button
+# (drawn here into a stand-in layout: background mode has no regions).
+panel = bpy.types.VIEW3D_PT_vp4d
+assert (panel.bl_space_type, panel.bl_region_type, panel.bl_category) == ("VIEW_3D", "UI", "vp4d")
+
+
+class _Layout:
+    use_property_split = False
+
+    def __init__(self):
+        self.props, self.operators, self.labels = [], [], []
+
+    def prop(self, data, name):
+        assert hasattr(data, name), name
+        self.props.append(name)
+
+    def operator(self, idname, **_):
+        self.operators.append(idname)
+        return types.SimpleNamespace()
+
+    def label(self, text=""):
+        self.labels.append(text)
+
+
+layout = _Layout()
+panel.draw(types.SimpleNamespace(layout=layout), bpy.context)
+assert layout.operators == ["vp4d.plan_drone_cameras"] and "planner" in layout.props, (layout.operators, layout.props)
+step(f"installed and enabled {ADDON} (vp4d {vp4d.__version__} from the bundled wheel; operator and panel registered)")
+
+# ----------------------------------------------------------------- 3. scene
+
+
+def box(name: str, lo, hi, location=(0.0, 0.0, 0.0), collection=None):
+    """A box mesh object, faces wound outward, origin at `location`."""
+    (x0, y0, z0), (x1, y1, z1) = lo, hi
+    verts = [(x, y, z) for z in (z0, z1) for y in (y0, y1) for x in (x0, x1)]
+    faces = [(0, 2, 3, 1), (4, 5, 7, 6), (0, 1, 5, 4), (2, 6, 7, 3), (0, 4, 6, 2), (1, 3, 7, 5)]
+    mesh = bpy.data.meshes.new(name)
+    mesh.from_pydata(verts, [], faces)
+    mesh.update()
+    obj = bpy.data.objects.new(name, mesh)
+    obj.location = location
+    (collection or bpy.context.scene.collection).objects.link(obj)
+    return obj
+
+
+def camera(name: str, location, yaw: float, tilt: float, collection, **data):
+    cam = bpy.data.cameras.new(name)
+    for k, v in data.items():
+        setattr(cam, k, v)
+    obj = bpy.data.objects.new(name, cam)
+    obj.location = location
+    # Blender looks along local -Z: tilt about x from straight down, then turn.
+    obj.rotation_euler = (tilt, 0.0, yaw - math.pi / 2)
+    collection.objects.link(obj)
+    return obj
+
+
+scene = bpy.context.scene
+scene.render.fps, scene.render.fps_base = FPS, 1.0
+scene.frame_start, scene.frame_end = FRAME_START, FRAME_END
+scene.render.resolution_x, scene.render.resolution_y, scene.render.resolution_percentage = 1600, 1200, 50
+
+ground = bpy.data.objects.new("Ground", bpy.data.meshes.new("Ground"))
+ground.data.from_pydata([(-25, -20, 0), (25, -20, 0), (25, 20, 0), (-25, 20, 0)], [], [(0, 1, 2, 3)])
+scene.collection.objects.link(ground)
+# Buildings north and south of the walker's street, and one in the far corner
+# made of two boxes by an Array modifier (the set is read with modifiers applied).
+box("Building.N", (-3, -2, 0), (3, 2, 9), location=(0, 11, 0))
+box("Building.S", (-4, -2, 0), (4, 2, 7), location=(2, -11, 0))
+arrayed = box("Building.Array", (-1.5, -1.5, 0), (1.5, 1.5, 6), location=(-18, 13, 0))
+mod = arrayed.modifiers.new("Array", "ARRAY")
+mod.count, mod.relative_offset_displace = 2, (1.5, 0.0, 0.0)
+
+# A kiosk as a collection instance (an empty instancing a collection that is
+# not in the scene): instanced meshes are set geometry too.
+props = bpy.data.collections.new("Props")
+box("Kiosk", (-1, -1, 0), (1, 1, 3), collection=props)
+kiosk = bpy.data.objects.new("Kiosk.instance", None)
+kiosk.instance_type, kiosk.instance_collection = "COLLECTION", props
+kiosk.location = (10.0, -16.0, 0.0)
+scene.collection.objects.link(kiosk)
+
+actors = bpy.data.collections.new("Actors")
+scene.collection.children.link(actors)
+walker = box("Walker", (-0.3, -0.25, 0), (0.3, 0.25, 1.5), collection=actors)
+walker.scale = (1.0, 1.0, 1.2)  # 1.8 m tall: the scale is baked into the actor's mesh
+walker.location, walker.rotation_euler = (-6.0, -1.0, 0.0), (0.0, 0.0, 0.0)
+walker.keyframe_insert("location", frame=FRAME_START)
+walker.keyframe_insert("rotation_euler", frame=FRAME_START)
+walker.location, walker.rotation_euler = (6.0, 1.0, 0.0), (0.0, 0.0, 0.4)
+walker.keyframe_insert("location", frame=FRAME_END)
+walker.keyframe_insert("rotation_euler", frame=FRAME_END)
+
+drones = bpy.data.collections.new("Drones")
+scene.collection.children.link(drones)
+cam_a = camera("Cam.A", (-14.0, -4.0, 4.0), yaw=math.radians(15), tilt=math.radians(75), collection=drones, lens=24.0, sensor_width=36.0)
+cam_b = camera(
+    "Cam.B", (14.0, 4.0, 5.0), yaw=math.radians(195), tilt=math.radians(70), collection=drones,
+    lens=20.0, sensor_fit="VERTICAL", sensor_height=24.0, shift_x=0.04, shift_y=-0.03,
+)
+scene.frame_set(FRAME_START)
+step("built the scene (ground, 4 buildings, actor Walker, cameras Cam.A and Cam.B)")
+
+# ------------------------------------------------------------ 4. operator
+
+t_plan = time.perf_counter()
+result = bpy.ops.vp4d.plan_drone_cameras(planner="sequential", frame_step=FRAME_STEP)
+assert result == {"FINISHED"}, result
+step("ran the operator Plan drone cameras (sequential)")
+
+# ---------------------------------------------------------------- 5. checks
+
+frames = list(range(FRAME_START, FRAME_END + 1, FRAME_STEP))
+T = len(frames)
+coll = bpy.data.collections.get("vp4d plan")
+assert coll is not None and coll.name in scene.collection.children, "collection 'vp4d plan'"
+planned = {o.name: o for o in coll.objects if o.type == "CAMERA"}
+assert sorted(planned) == ["vp4d Cam.A", "vp4d Cam.B"], sorted(planned)
+text = bpy.data.texts.get("vp4d plan.json")
+assert text is not None, "text datablock 'vp4d plan.json'"
+plan_json = json.loads(text.as_string())
+trajs = plan_json["trajectories"]
+assert len(trajs) == 2 and all(len(t["poses"]) == T for t in trajs), [len(t["poses"]) for t in trajs]
+rewards = plan_json["view_reward_per_step"]
+report = scene.get("vp4d_report", "")
+m = re.fullmatch(r"vp4d: planned 2 drones over (\d+) steps, mean view reward ([0-9.]+)", report)
+assert m and int(m.group(1)) == T, report
+assert abs(float(m.group(2)) - plan_json["mean_view_reward"]) < 0.051, (report, plan_json["mean_view_reward"])
+assert abs(scene["vp4d_mean_view_reward"] - plan_json["mean_view_reward"]) < 1e-9
+assert list(scene["vp4d_frames"]) == frames
+print(report)
+
+
+def fcurves(obj) -> dict:
+    """{(data_path, index): FCurve} of the object's action, through Blender
+    5's layered actions (the channelbag of the object's slot)."""
+    from bpy_extras import anim_utils
+
+    ad = obj.animation_data
+    bag = anim_utils.action_get_channelbag_for_slot(ad.action, ad.action_slot)
+    return {(fc.data_path, fc.array_index): fc for fc in bag.fcurves}
+
+
+def pose_of_matrix(mw):
+    """vp4d (x, y, z, yaw, pitch) of a Blender camera matrix: it looks along
+    its local -Z, so the view direction is minus the third column."""
+    d = [-mw[0][2], -mw[1][2], -mw[2][2]]
+    n = math.sqrt(sum(c * c for c in d))
+    return (mw[0][3], mw[1][3], mw[2][3], math.atan2(d[1], d[0]), math.asin(-d[2] / n))
+
+
+def angle_diff(a: float, b: float) -> float:
+    return abs((a - b + math.pi) % (2 * math.pi) - math.pi)
+
+
+sources = {"vp4d Cam.A": cam_a, "vp4d Cam.B": cam_b}
+worst = 0.0
+keyed_poses = {}
+for d, name in enumerate(["vp4d Cam.A", "vp4d Cam.B"]):
+    obj = planned[name]
+    assert obj["vp4d_drone"] == d and obj["vp4d_source"] == name[5:], (obj["vp4d_drone"], obj["vp4d_source"])
+    src = sources[name].data
+    assert (obj.data.lens, obj.data.sensor_fit) == (src.lens, src.sensor_fit) and obj.data != src
+    fc = fcurves(obj)
+    for path in ("location", "rotation_euler"):
+        for i in range(3):
+            curve = fc[(path, i)]
+            assert [k.co[0] for k in curve.keyframe_points] == frames, (name, path, i)
+            assert all(k.interpolation == "LINEAR" for k in curve.keyframe_points), (name, path, i)
+    reward_curve = fc[('["vp4d_view_reward"]', 0)]
+    keyed_rewards = [k.co[1] for k in reward_curve.keyframe_points]
+    # Keys are single precision: equal to the plan's reward to float32's 1e-7.
+    assert len(keyed_rewards) == T and all(abs(k - r) <= 1e-6 * max(1.0, abs(r)) for k, r in zip(keyed_rewards, rewards)), name
+    # The lattice is laid so that the first drone starts exactly at its camera
+    # (the test's cameras all sit at whole metres, so both do).
+    start = sources[name].matrix_world.translation
+    p0 = trajs[d]["poses"][0]
+    assert max(abs(p0["x"] - start.x), abs(p0["y"] - start.y), abs(p0["z"] - start.z)) < 1e-6, (name, p0, start)
+    keyed_poses[d] = []
+    for t, frame in enumerate(frames):
+        p = trajs[d]["poses"][t]
+        assert p["t"] == t
+        # The F-curves at the key frames: location is the plan's, rotation
+        # (pi/2 - pitch, 0, yaw - pi/2).
+        loc = [fc[("location", i)].evaluate(frame) for i in range(3)]
+        rot = [fc[("rotation_euler", i)].evaluate(frame) for i in range(3)]
+        errs = [abs(loc[0] - p["x"]), abs(loc[1] - p["y"]), abs(loc[2] - p["z"])]
+        errs += [abs(rot[0] - (math.pi / 2 - p["pitch"])), abs(rot[1]), angle_diff(rot[2], p["yaw"] - math.pi / 2)]
+        # The evaluated world matrix at that frame says the same.
+        scene.frame_set(frame)
+        x, y, z, yaw, pitch = pose_of_matrix(obj.matrix_world)
+        errs += [abs(x - p["x"]), abs(y - p["y"]), abs(z - p["z"]), angle_diff(yaw, p["yaw"]), abs(pitch - p["pitch"])]
+        worst = max(worst, *errs)
+        assert max(errs) <= TOL, (name, frame, errs, p)
+        keyed_poses[d].append((x, y, z, yaw, pitch))
+step(f"keys and world matrices of {2 * T} poses equal the plan (largest difference {worst:.2e})")
+
+# The intrinsics vp4d planned with are Blender's own camera frame: at the
+# frame's depth, its width spans the image's width in pixels.
+width, height = 800, 600
+for d, src in enumerate([cam_a, cam_b]):
+    tr, br, bl, tl = src.data.view_frame(scene=scene)
+    focal = width * -tr.z / (tr.x - tl.x)
+    assert abs(focal - height * -tr.z / (tl.y - bl.y)) < 1e-3 * focal, "square pixels"
+    cam_json = trajs[d]["camera"]
+    assert (cam_json["width"], cam_json["height"]) == (width, height), cam_json
+    assert abs(cam_json["focal"] - focal) <= 1e-5 * focal, (src.name, cam_json["focal"], focal)
+    # The principal point (pixels from the top-left) where the optical axis
+    # meets the frame: the lens shift moves it.
+    cx, cy = width * -tl.x / (tr.x - tl.x), height * tl.y / (tl.y - bl.y)
+    pp = cam_json.get("principal_point", [width / 2, height / 2])
+    assert abs(pp[0] - cx) < 1e-3 and abs(pp[1] - cy) < 1e-3, (src.name, pp, (cx, cy))
+    # The mount tilt is the camera's start pitch.
+    start_pitch = pose_of_matrix(src.matrix_world)[4]
+    assert all(abs(p[4] - start_pitch) < TOL for p in keyed_poses[d]), (src.name, start_pitch)
+
+# The world the add-on builds from this scene: the set's triangles are the
+# evaluated ones (ground 2, two boxes 12 each, the arrayed box 24, the
+# instanced kiosk 12).
+settings = scene_mod.Settings(frame_step=FRAME_STEP)
+data = scene_mod.read_scene(bpy.context, settings)
+world = scene_mod.build_world(data, settings)
+info = world.info
+assert (info.actors, info.drones, info.steps, info.set_triangles) == (1, 2, T, 2 + 12 + 12 + 24 + 12), info
+assert abs(info.step_seconds - FRAME_STEP / FPS) < 1e-12, info.step_seconds
+# An independent plan of the same world is the same plan.
+with vp4d.plan(world, planner="sequential") as again:
+    for d in range(2):
+        for t in range(T):
+            p = trajs[d]["poses"][t]
+            assert max(abs(a - b) for a, b in zip(again.trajectories[d][t][:5], [p[k] for k in ("x", "y", "z", "yaw", "pitch")])) < 1e-9
+step("intrinsics, set triangles and a re-plan agree")
+
+# ------------------------------------------- 6. the planned cameras see him
+
+with vp4d.Coverage(world) as cov:
+    seen = {}
+    for d in range(2):
+        seen[d] = []
+        for t, (x, y, z, yaw, _pitch) in enumerate(keyed_poses[d]):
+            rows = cov.query(d, t, (x, y, z, yaw))
+            seen[d].append(float(rows["pixels"][rows["actor"] == 0].sum()))
+for d in range(2):
+    print(f"drone {d}: pixels on the actor per step {[round(p) for p in seen[d]]}")
+    assert all(p > 0 for p in seen[d]), (d, seen[d])
+step(f"each planned camera sees the actor at all {T} steps (vp4d query at the keyed poses)")
+
+# ------------------------------------------------- 7. re-run, errors, Esc
+
+result = bpy.ops.vp4d.plan_drone_cameras(planner="view_search", frame_step=FRAME_STEP)
+assert result == {"FINISHED"}, result
+assert sorted(o.name for o in bpy.data.collections["vp4d plan"].objects if o.type == "CAMERA") == ["vp4d Cam.A", "vp4d Cam.B"]
+assert not [o.name for o in bpy.data.objects if o.name.startswith("vp4d") and o.name.endswith(".001")]
+assert len([c for c in bpy.data.collections if c.name.startswith("vp4d plan")]) == 1
+
+for cam in (cam_a, cam_b):
+    cam["vp4d_role"] = "ignore"
+try:
+    bpy.ops.vp4d.plan_drone_cameras()
+    raise AssertionError("a scene without drones was planned")
+except RuntimeError as e:
+    assert "no drones" in str(e) and "Drones" in str(e), str(e)
+for cam in (cam_a, cam_b):
+    del cam["vp4d_role"]
+
+# What vp4d refuses is reported with vp4d's own message: a drone starting
+# 0.2 m from a wall, inside its safety radius.
+cam_b.location = (0.0, 8.8, 4.0)
+try:
+    bpy.ops.vp4d.plan_drone_cameras(frame_step=FRAME_STEP)
+    raise AssertionError("a drone inside a building was planned")
+except RuntimeError as e:
+    assert "vp4d: " in str(e) and 'drones[1] (camera "Cam.B")' in str(e) and "safety radius" in str(e), str(e)
+cam_b.location = (14.0, 4.0, 5.0)
+
+# Esc sets the job's cancel flag, which the progress callback returns as
+# False: vp4d stops and raises CancelledError.
+job = addon.PlanJob(scene_mod.build_world(data, settings), "sequential")
+job.cancel.set()
+job.run()
+assert isinstance(job.error, vp4d.CancelledError), repr(job.error)
+world.close()
+step("re-run replaces the collection; no drones and a drone at a wall are refused; a cancelled plan stops")
+
+out = WORK / "addon_test.blend"
+bpy.ops.wm.save_as_mainfile(filepath=str(out))
+
+# Disabling the extension unregisters everything it registered.
+bpy.ops.preferences.addon_disable(module=ADDON)
+try:
+    bpy.ops.vp4d.plan_drone_cameras.get_rna_type()
+    raise AssertionError("the operator outlived its add-on")
+except KeyError:
+    pass
+assert not hasattr(bpy.types.Scene, "vp4d") and not hasattr(bpy.types, "VIEW3D_PT_vp4d")
+print(f"[addon test] all checks passed in {time.perf_counter() - T0:.2f} s")
