@@ -79,6 +79,7 @@ step(f"built {archive.name}")
 # --------------------------------------------------------------- 2. install
 
 import bpy  # noqa: E402
+from bpy_shapes import box_mesh  # noqa: E402  (beside this script)
 
 # Blender's own extension tool finds the zip and its manifest valid.
 blender_ext = Path(bpy.utils.system_resource("SCRIPTS")) / "addons_core/bl_pkg/cli/blender_ext.py"
@@ -144,13 +145,7 @@ step(f"installed and enabled {ADDON} (vp4d {vp4d.__version__} from the bundled w
 
 def box(name: str, lo, hi, location=(0.0, 0.0, 0.0), collection=None):
     """A box mesh object, faces wound outward, origin at `location`."""
-    (x0, y0, z0), (x1, y1, z1) = lo, hi
-    verts = [(x, y, z) for z in (z0, z1) for y in (y0, y1) for x in (x0, x1)]
-    faces = [(0, 2, 3, 1), (4, 5, 7, 6), (0, 1, 5, 4), (2, 6, 7, 3), (0, 4, 6, 2), (1, 3, 7, 5)]
-    mesh = bpy.data.meshes.new(name)
-    mesh.from_pydata(verts, [], faces)
-    mesh.update()
-    obj = bpy.data.objects.new(name, mesh)
+    obj = bpy.data.objects.new(name, box_mesh(name, lo, hi))
     obj.location = location
     (collection or bpy.context.scene.collection).objects.link(obj)
     return obj

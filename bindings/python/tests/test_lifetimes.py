@@ -51,6 +51,7 @@ def test_results_are_numpy_and_read_only(corpus):
         rows = vp4d.Coverage(w).query(0, 0, tr[0, :4])
         assert rows.dtype == vp4d.FACE_COVERAGE_DTYPE and rows.dtype.names == ("actor", "face", "pixels", "ppa")
         assert isinstance(p.summary, vp4d.PlanSummary) and p.summary.drones == 4
+        assert p.summary.coordinated_budget_exhausted is False and w.info.cell_size == 1.0
         assert "4 drones" in repr(p) and "4 drones" in repr(w)
 
 

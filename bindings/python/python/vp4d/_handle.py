@@ -2,13 +2,25 @@
 
 from __future__ import annotations
 
+import dataclasses
 import weakref
-from typing import Any, Callable, TypeVar
+from typing import Any, Callable, Type, TypeVar
 
 from ._errors import closed
 from ._native import ffi
 
 T = TypeVar("T", bound="Handle")
+D = TypeVar("D")
+
+
+def from_struct(cls: Type[D], struct: Any) -> D:
+    """The dataclass `cls` from the same-named fields of a C struct
+    (fields annotated `bool` from the struct's 0/1)."""
+    values = {f.name: getattr(struct, f.name) for f in dataclasses.fields(cls)}  # type: ignore[arg-type]
+    for f in dataclasses.fields(cls):  # type: ignore[arg-type]
+        if f.type in (bool, "bool"):
+            values[f.name] = bool(values[f.name])
+    return cls(**values)
 
 
 class Handle:

@@ -11,7 +11,7 @@ import numpy as np
 from . import _arrays as A
 from ._coverage import backend_code
 from ._errors import CancelledError, InvalidArgumentError, check, check_len, raise_status
-from ._handle import Handle
+from ._handle import Handle, from_struct
 from ._native import ffi, lib
 from ._world import World
 
@@ -66,18 +66,7 @@ def _summary_struct() -> Any:
 
 
 def _summary(s: Any) -> PlanSummary:
-    return PlanSummary(
-        drones=s.drones,
-        steps=s.steps,
-        collisions=s.collisions,
-        mean_view_reward=s.mean_view_reward,
-        mean_view_reward_per_drone=s.mean_view_reward_per_drone,
-        wall_seconds=s.wall_seconds,
-        conflict_events=s.conflict_events,
-        coordinated_nodes_expanded=s.coordinated_nodes_expanded,
-        coordinated_budget_exhausted=bool(s.coordinated_budget_exhausted),
-        coordinated_from_incumbent=bool(s.coordinated_from_incumbent),
-    )
+    return from_struct(PlanSummary, s)
 
 
 def _read_only(arr: np.ndarray) -> np.ndarray:

@@ -8,7 +8,7 @@ from typing import Any, Optional, Tuple, Union
 
 from . import _arrays as A
 from ._errors import InvalidArgumentError, check
-from ._handle import Handle
+from ._handle import Handle, from_struct
 from ._native import ffi, lib
 
 PathLike = Union[str, "os.PathLike[str]"]
@@ -103,17 +103,7 @@ class World(Handle):
             info = ffi.new("vp4d_world_info_t *")
             info.struct_size = ffi.sizeof("vp4d_world_info_t")
             check(lib.vp4d_world_info(ptr, info))
-            self._info = WorldInfo(
-                actors=info.actors,
-                faces=info.faces,
-                drones=info.drones,
-                steps=info.steps,
-                map_nx=info.map_nx,
-                map_ny=info.map_ny,
-                set_triangles=info.set_triangles,
-                cell_size=info.cell_size,
-                step_seconds=info.step_seconds,
-            )
+            self._info = from_struct(WorldInfo, info)
         return self._info
 
     def __repr__(self) -> str:
