@@ -47,12 +47,19 @@ fn the_wheel_installs_in_a_fresh_venv_and_its_tests_pass() {
 
     let dir = tempfile::tempdir().unwrap();
     let started = Instant::now();
-    let py = venv(&python, &dir.path().join("venv"), &[wheel.to_str().unwrap(), "pytest"]);
+    let py = venv(&python, &dir.path().join("venv"), &[wheel.to_str().unwrap(), "pytest", "vermin"]);
     let installed = started.elapsed();
     // The tests import the installed package, never the source tree.
     let where_from =
         run_ok(Command::new(&py).args(["-c", "import vp4d; print(vp4d.__file__)"]).current_dir(dir.path()));
     assert!(where_from.contains("site-packages"), "{where_from}");
+
+    // The package says Python 3.9+ and CI has 3.11 only: vermin reads the
+    // sources for anything newer than 3.9 (the suite also passed on 3.9.18
+    // by hand; see the README).
+    let package = root().join("bindings/python/python");
+    let vermin = py.parent().expect("the venv's bin folder").join("vermin");
+    run_ok(Command::new(vermin).args(["--target=3.9-", "--violations", "--no-tips"]).arg(&package));
 
     let started = Instant::now();
     let out = Command::new(&py)
@@ -69,7 +76,7 @@ fn the_wheel_installs_in_a_fresh_venv_and_its_tests_pass() {
     assert!(!summary.contains("skipped") && !summary.contains("failed"), "nothing may skip: {summary}\n{text}");
     let passed: usize =
         summary.trim_start_matches('=').split_whitespace().next().and_then(|n| n.parse().ok()).unwrap_or(0);
-    assert!(passed >= 37, "the whole suite ran: {summary}");
+    assert!(passed >= 39, "the whole suite ran: {summary}");
     eprintln!("venv + install {installed:.1?}; pytest: {summary} ({:.1?})", started.elapsed());
 }
 

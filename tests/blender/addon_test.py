@@ -332,7 +332,7 @@ info = world.info
 assert (info.actors, info.drones, info.steps, info.set_triangles) == (1, 2, T, 2 + 12 + 12 + 24 + 12), info
 assert abs(info.step_seconds - FRAME_STEP / FPS) < 1e-12, info.step_seconds
 # An independent plan of the same world is the same plan.
-with vp4d.plan(world, planner="sequential") as again:
+with vp4d.plan(world, planner="sequential", render_scale=settings.render_scale) as again:
     for d in range(2):
         for t in range(T):
             p = trajs[d]["poses"][t]
@@ -341,7 +341,7 @@ step("intrinsics, set triangles and a re-plan agree")
 
 # ------------------------------------------- 6. the planned cameras see him
 
-with vp4d.Coverage(world) as cov:
+with vp4d.Coverage(world, render_scale=settings.render_scale) as cov:
     seen = {}
     for d in range(2):
         seen[d] = []
@@ -382,11 +382,24 @@ except RuntimeError as e:
 cam_b.location = (14.0, 4.0, 5.0)
 
 # Esc sets the job's cancel flag, which the progress callback returns as
-# False: vp4d stops and raises CancelledError.
-job = addon.PlanJob(scene_mod.build_world(data, settings), "sequential")
-job.cancel.set()
+# False: vp4d stops and raises CancelledError. Pressed while the first of
+# the two drones plans, it stops the plan at the next drone.
+job = addon.PlanJob(scene_mod.build_world(data, settings), "sequential", settings.render_scale)
+seen_fractions = []
+own_progress = job.progress
+
+
+def esc_during_the_first_drone(fraction):
+    seen_fractions.append(fraction)
+    if fraction == 0.0:
+        job.cancel.set()  # what modal() does on Esc
+    return own_progress(fraction)
+
+
+job.progress = esc_during_the_first_drone
 job.run()
 assert isinstance(job.error, vp4d.CancelledError), repr(job.error)
+assert seen_fractions == [0.0], seen_fractions
 world.close()
 step("re-run replaces the collection; no drones and a drone at a wall are refused; a cancelled plan stops")
 

@@ -59,11 +59,18 @@ def _settings_props(cls):
     ann["margin"] = FloatProperty(
         name="Margin", default=5.0, min=0.0, unit="LENGTH", description="Free space around the scene's ground bounds"
     )
+    ann["render_scale"] = FloatProperty(
+        name="Render scale",
+        default=0.1,
+        min=0.01,
+        max=1.0,
+        description="Fraction of each camera's resolution vp4d renders its candidate views at (0.1: 400 x 300 of 4000 x 3000)",
+    )
     ann["draw_paths"] = BoolProperty(name="Draw paths", default=True, description="Add each drone's path as a curve")
     return cls
 
 
-SETTING_NAMES = ("planner", "frame_step", "altitude", "max_speed", "max_yaw_rate", "safety_radius", "cell_size", "margin", "draw_paths")
+SETTING_NAMES = ("planner", "frame_step", "altitude", "max_speed", "max_yaw_rate", "safety_radius", "cell_size", "margin", "render_scale", "draw_paths")
 
 
 @_settings_props
@@ -72,13 +79,16 @@ class VP4D_PG_settings(bpy.types.PropertyGroup):
 
 
 class PlanJob:
-    """One planning run in a background thread. The progress callback is
-    called from vp4d's planning threads: it only stores the fraction and
-    reads the cancel flag, and touches no bpy data."""
+    """One planning run in a background thread. vp4d calls the progress
+    callback on the thread that plans (that background thread): it only
+    stores the fraction and reads the cancel flag, and touches no bpy data.
+    vp4d reports progress after each drone, so Esc takes effect at the next
+    drone (the last drone's plan always finishes)."""
 
-    def __init__(self, world, planner: str):
+    def __init__(self, world, planner: str, render_scale: float):
         self.world = world
         self.planner = planner
+        self.render_scale = render_scale
         self.fraction = 0.0
         self.cancel = threading.Event()
         self.done = threading.Event()
@@ -94,7 +104,9 @@ class PlanJob:
         import vp4d
 
         try:
-            with vp4d.plan(self.world, planner=self.planner, progress=self.progress) as plan:
+            with vp4d.plan(
+                self.world, planner=self.planner, render_scale=self.render_scale, progress=self.progress
+            ) as plan:
                 self.result = keys.PlanResult.from_plan(plan, self.planner)
         except BaseException as e:  # reported on the main thread
             self.error = e
@@ -150,6 +162,7 @@ class VP4D_OT_plan_drone_cameras(bpy.types.Operator):
             safety_radius=typed(self.safety_radius),
             cell_size=typed(self.cell_size),
             margin=typed(self.margin),
+            render_scale=typed(self.render_scale),
         )
 
     def _prepare(self, context) -> Optional[PlanJob]:
@@ -169,7 +182,7 @@ class VP4D_OT_plan_drone_cameras(bpy.types.Operator):
             return None
         for w in self._data.warnings:
             self.report({"WARNING"}, f"vp4d: {w}")
-        return PlanJob(world, settings.planner)
+        return PlanJob(world, settings.planner, settings.render_scale)
 
     def _finish(self, context, job: PlanJob) -> set:
         import vp4d

@@ -63,6 +63,7 @@ class Settings:
     safety_radius: float = 0.5  # metres
     cell_size: float = 1.0  # metres
     margin: float = 5.0  # metres around the scene's ground bounds
+    render_scale: float = 0.1  # of each camera's resolution, for the candidate views
 
 
 @dataclass
@@ -226,7 +227,7 @@ def _instanced_set(depsgraph, warnings: list[str]) -> list[MeshData]:
     Instances count as set unless their object says otherwise with
     `vp4d_role`; actors and drones must be real objects."""
     meshes = []
-    cache: dict[str, MeshData] = {}  # one evaluation per instanced mesh object
+    cache: dict[tuple[str, str], MeshData] = {}  # one evaluation per instanced mesh
     for inst in depsgraph.object_instances:
         if not inst.is_instance or inst.object.type != "MESH":
             continue
@@ -238,9 +239,12 @@ def _instanced_set(depsgraph, warnings: list[str]) -> list[MeshData]:
                 if msg not in warnings:
                     warnings.append(msg)
             continue
-        local = cache.get(original.name)
+        # One instancer can instance several meshes (geometry nodes): key
+        # on the instanced mesh data too.
+        key = (original.name, getattr(inst.object.data, "name", ""))
+        local = cache.get(key)
         if local is None:
-            local = cache[original.name] = _triangles(inst.object, original.name)
+            local = cache[key] = _triangles(inst.object, original.name)
         m = _drop_degenerate(MeshData(original.name, _transform(local.vertices, inst.matrix_world.copy()), local.triangles))
         if len(m.triangles):
             meshes.append(m)

@@ -79,13 +79,21 @@ def test_a_built_world_plans_as_the_same_world_from_text():
 
 
 def test_the_height_map_is_indexed_x_then_y():
-    # A wall along x = 10..12 only: a camera west of it looking east sees
-    # nothing behind it; looking north it sees the actor beside it.
-    with built() as w, vp4d.Coverage(w) as cov:
-        t = 0
-        ax, ay = actor_path(STEPS, 5.0)[t, :2]
-        seen = cov.query(0, t, (ax - 6.0, ay, 3.0, 0.0))
-        assert len(seen) and set(seen["actor"].tolist()) >= {0}
+    # heights[i, j] is cell x = i, y = j: a block at x 10..12, y 7..10 hides
+    # an actor east of it from a low camera looking east along y = 9; the
+    # same block transposed (x 7..10, y 10..12) and a flat map do not.
+    def seen(h):
+        b = vp4d.WorldBuilder(h, cell_size=1.0, horizon=1, step=1.0)
+        b.add_actor([[15.5, 9.0, 0.0]], length=0.5, width=0.6, height=1.8)
+        b.add_drone(**drones()[0])
+        with b.build() as w, vp4d.Coverage(w) as cov:
+            return cov.query(0, 0, (5.5, 9.0, 2.0, 0.0))["pixels"].sum()
+
+    transposed = np.zeros((NX, NY))
+    transposed[7:11, 10:13] = 8.0
+    assert seen(heights()) == 0
+    assert seen(transposed) > 0
+    assert seen(np.zeros((NX, NY))) == seen(transposed)
 
 
 def box_mesh(x0, x1, y0, y1, z0, z1):

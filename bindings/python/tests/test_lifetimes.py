@@ -19,7 +19,7 @@ def test_a_coverage_keeps_its_world_alive(corpus):
     cov.close()
     del cov
     gc.collect()
-    assert ref() is None, "closing the engine lets the world go"
+    assert ref() is None, "once the engine is gone, so is the world"
 
 
 def test_engines_and_plans_outlive_a_closed_world(corpus):
@@ -33,11 +33,50 @@ def test_engines_and_plans_outlive_a_closed_world(corpus):
 
 
 def test_garbage_collection_frees_without_close(corpus):
-    # Many worlds made and dropped: each is freed by its finalizer.
-    for _ in range(50):
+    # Objects dropped without close() are freed by their finalizers.
+    finalizers = []
+    for _ in range(20):
         w = vp4d.World.load(corpus / "split/seq.yaml")
-        vp4d.Coverage(w)
+        c = vp4d.Coverage(w)
+        finalizers += [w._finalizer, c._finalizer]
+        del w, c
     gc.collect()
+    assert finalizers and not any(f.alive for f in finalizers)
+
+
+def test_closing_an_engine_while_threads_query_it_waits_for_them(corpus):
+    # A with block ending while pool threads still query: the calls in
+    # flight finish with right answers, later ones raise ClosedError, and
+    # the engine is freed once the last call returns.
+    import threading
+
+    with vp4d.World.load(corpus / "split/seq.yaml") as w:
+        pose = (15.5, 1.5, 5.0, 1.5707963267948966)
+        cov = vp4d.Coverage(w)
+        want = cov.query(0, 0, pose).tolist()
+        answers, errors = [], []
+        started = threading.Barrier(5)
+
+        def query_until_closed():
+            started.wait()
+            while True:
+                try:
+                    answers.append(cov.query(0, 0, pose).tolist())
+                except vp4d.ClosedError as e:
+                    errors.append(e)
+                    return
+
+        threads = [threading.Thread(target=query_until_closed) for _ in range(4)]
+        for t in threads:
+            t.start()
+        started.wait()
+        while len(answers) < 20:
+            pass
+        cov.close()
+        for t in threads:
+            t.join()
+        assert len(errors) == 4 and answers and all(a == want for a in answers)
+        assert not cov._finalizer.alive, "freed once the last query returned"
 
 
 def test_results_are_numpy_and_read_only(corpus):

@@ -38,7 +38,7 @@ def test_returning_false_cancels(world):
         calls.append(fraction)
         return False
 
-    with pytest.raises(vp4d.CancelledError) as e:
+    with pytest.raises(vp4d.CancelledError, match="cancel") as e:
         vp4d.plan(world, progress=progress)
     assert e.value.status == 9
     assert len(calls) == 1, "vp4d stops at the first refusal"
@@ -69,19 +69,41 @@ def test_keyboard_interrupt_in_the_callback_is_not_lost(world):
 
 
 def test_planning_releases_the_gil(world):
-    # While one thread plans (in C), another keeps running Python.
-    ticks = []
+    # While one thread plans (in C), another keeps running Python: the
+    # counter's longest pause during the plan is a small part of it (with
+    # the GIL held it would be the whole plan).
+    import time
+
+    stamps = []
     done = threading.Event()
 
     def count():
         while not done.is_set():
-            ticks.append(1)
+            stamps.append(time.perf_counter())
+            time.sleep(0.001)
 
     t = threading.Thread(target=count)
     t.start()
     try:
+        time.sleep(0.05)
+        start = time.perf_counter()
         vp4d.plan(world, planner="sequential", iterations=2)
+        end = time.perf_counter()
     finally:
         done.set()
         t.join()
-    assert len(ticks) > 1000
+    during = [s for s in stamps if start <= s <= end]
+    gaps = [b - a for a, b in zip([start] + during, during + [end])]
+    assert end - start > 0.2, "a plan long enough to tell"
+    assert max(gaps) < 0.25 * (end - start), (max(gaps), end - start)
+
+
+def test_closing_the_world_from_the_callback_waits_for_the_plan(world):
+    def progress(fraction):
+        world.close()
+
+    plan = vp4d.plan(world, progress=progress)
+    assert len(plan.trajectories) == 4
+    assert world.closed
+    with pytest.raises(vp4d.ClosedError):
+        world.info

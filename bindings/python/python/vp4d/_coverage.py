@@ -50,29 +50,29 @@ class Coverage(Handle):
         self._ptr = ffi.NULL
         if not isinstance(world, World):
             raise InvalidArgumentError(f"world: expected a vp4d.World, got {type(world).__name__}")
-        w = world._handle()
-        d = ffi.new("vp4d_coverage_desc *")
-        check(lib.vp4d_coverage_desc_init(d))
-        d.backend = backend_code(backend)
-        d.threads = A.index(threads, "threads")
-        d.render_scale = 0.0 if render_scale is None else A.number(render_scale, "render_scale")
-        out = ffi.new("vp4d_coverage **")
-        check(lib.vp4d_coverage_new(w, d, out))
-        self._own(out[0], lib.vp4d_coverage_free)
-        # The engine holds its own copy of the world; the reference keeps the
-        # Python World (and what the caller reads from it) alive beside it.
-        self.world = world
-        self._faces = world.info.faces
+        with world._use() as w:
+            d = ffi.new("vp4d_coverage_desc *")
+            check(lib.vp4d_coverage_desc_init(d))
+            d.backend = backend_code(backend)
+            d.threads = A.index(threads, "threads")
+            d.render_scale = 0.0 if render_scale is None else A.number(render_scale, "render_scale")
+            out = ffi.new("vp4d_coverage **")
+            check(lib.vp4d_coverage_new(w, d, out))
+            self._own(out[0], lib.vp4d_coverage_free)
+            # The engine holds its own copy of the world; the reference keeps the
+            # Python World (and what the caller reads from it) alive beside it.
+            self.world = world
+            self._faces = world.info.faces
 
     @property
     def backend_name(self) -> str:
         """What answers the queries: ``cpu`` or ``gpu: <adapter> (...)``."""
-        ptr = self._handle()
-        n = ffi.new("size_t *")
-        check_len(lib.vp4d_coverage_backend_name(ptr, ffi.NULL, 0, n))
-        buf = ffi.new("char[]", n[0])
-        check(lib.vp4d_coverage_backend_name(ptr, buf, n[0], n))
-        return cast(bytes, ffi.string(buf)).decode("utf-8")
+        with self._use() as ptr:
+            n = ffi.new("size_t *")
+            check_len(lib.vp4d_coverage_backend_name(ptr, ffi.NULL, 0, n))
+            buf = ffi.new("char[]", n[0])
+            check(lib.vp4d_coverage_backend_name(ptr, buf, n[0], n))
+            return cast(bytes, ffi.string(buf)).decode("utf-8")
 
     def query(self, drone: int, t: int, pose: A.ArrayLike) -> np.ndarray:
         """The faces drone ``drone``'s camera sees at ``pose`` = (x, y, z,
@@ -80,33 +80,33 @@ class Coverage(Handle):
         ``face``, ``pixels`` (at full camera resolution) and ``ppa`` (pixels
         per square metre), one row per face with pixels > 0, in (actor,
         face) order."""
-        ptr = self._handle()
-        p = A.pose(pose)
-        out = ffi.new("vp4d_face_coverage[]", max(self._faces, 1))
-        n = ffi.new("size_t *")
-        check(lib.vp4d_coverage_query(ptr, A.index(drone, "drone"), A.index(t, "t"), p, out, self._faces, n))
-        return np.frombuffer(ffi.buffer(out, n[0] * FACE_COVERAGE_DTYPE.itemsize), dtype=FACE_COVERAGE_DTYPE).copy()
+        with self._use() as ptr:
+            p = A.pose(pose)
+            out = ffi.new("vp4d_face_coverage[]", max(self._faces, 1))
+            n = ffi.new("size_t *")
+            check(lib.vp4d_coverage_query(ptr, A.index(drone, "drone"), A.index(t, "t"), p, out, self._faces, n))
+            return np.frombuffer(ffi.buffer(out, n[0] * FACE_COVERAGE_DTYPE.itemsize), dtype=FACE_COVERAGE_DTYPE).copy()
 
     def query_batch(self, drone: int, poses: A.ArrayLike, steps: Union[int, A.ArrayLike]) -> np.ndarray:
         """Many poses of one drone at once, in parallel on the engine's
         threads: ``poses`` (N, 4), ``steps`` one step for all or (N,).
         Returns (N, faces) float64: the pixels of every global face (faces
         of actor 0 first) for every query."""
-        ptr = self._handle()
-        ps = A.float_array(poses, "poses", (None, 4))
-        if np.ndim(steps) == 0:
-            ts = np.full(len(ps), A.index(steps, "steps"), dtype=np.uint32)
-        else:
-            ts = A.index_array(cast(A.ArrayLike, steps), "steps", (len(ps),))
-        out = np.empty((len(ps), self._faces), dtype=np.float64)
-        n = ffi.new("size_t *")
-        c_poses: Any = ffi.from_buffer("vp4d_pose[]", ps) if len(ps) else ffi.NULL
-        check(
-            lib.vp4d_coverage_query_batch(
-                ptr, A.index(drone, "drone"), c_poses, A.uint32s(ts), len(ps), A.doubles(out), out.size, n
+        with self._use() as ptr:
+            ps = A.float_array(poses, "poses", (None, 4))
+            if np.ndim(steps) == 0:
+                ts = np.full(len(ps), A.index(steps, "steps"), dtype=np.uint32)
+            else:
+                ts = A.index_array(cast(A.ArrayLike, steps), "steps", (len(ps),))
+            out = np.empty((len(ps), self._faces), dtype=np.float64)
+            n = ffi.new("size_t *")
+            c_poses: Any = ffi.from_buffer("vp4d_pose[]", ps) if len(ps) else ffi.NULL
+            check(
+                lib.vp4d_coverage_query_batch(
+                    ptr, A.index(drone, "drone"), c_poses, A.uint32s(ts), len(ps), A.doubles(out), out.size, n
+                )
             )
-        )
-        return out
+            return out
 
     def __repr__(self) -> str:
         return "<vp4d.Coverage closed>" if self.closed else f"<vp4d.Coverage {self.backend_name}>"

@@ -10,7 +10,7 @@ import numpy as np
 
 from . import _arrays as A
 from ._coverage import backend_code
-from ._errors import CancelledError, InvalidArgumentError, check, check_len, raise_status
+from ._errors import CancelledError, InvalidArgumentError, check, check_len, last_error_message, raise_status
 from ._handle import Handle, from_struct
 from ._native import ffi, lib
 from ._world import World
@@ -84,10 +84,10 @@ class Plan(Handle):
         self._cache: Dict[str, Any] = {}
 
     def _cached(self, key: str, make: Callable[[Any], Any]) -> Any:
-        ptr = self._handle()
-        if key not in self._cache:
-            self._cache[key] = make(ptr)
-        return self._cache[key]
+        with self._use() as ptr:
+            if key not in self._cache:
+                self._cache[key] = make(ptr)
+            return self._cache[key]
 
     @property
     def summary(self) -> PlanSummary:
@@ -182,66 +182,76 @@ def plan(
     bound the coordinated planners.
 
     ``progress(fraction)`` is called on this thread while planning, with
-    ``fraction`` in [0, 1]; returning ``False`` cancels
-    (:class:`CancelledError`), and an exception raised in it cancels the
-    plan and is re-raised here once the C call has returned. The GIL is
-    released while vp4d works, so other Python threads run meanwhile.
+    ``fraction`` in [0, 1]: at the start, after each drone (each round of
+    each drone; the coordinated planners also per constraint-tree node, the
+    formation baseline per step) and at 1.0 when done. Returning ``False``
+    cancels (:class:`CancelledError`) at that point; the answer to the
+    final 1.0 call is ignored (the plan is complete). An exception raised
+    in it cancels the plan likewise and is re-raised here once the C call
+    has returned. The GIL is released while vp4d works, so other Python
+    threads run meanwhile.
+
+    The world is held for the whole call: closing it meanwhile (from the
+    callback, or another thread) frees it only once the call has returned.
     """
     if not isinstance(world, World):
         raise InvalidArgumentError(f"world: expected a vp4d.World, got {type(world).__name__}")
-    w = world._handle()
-    if planner not in PLANNERS:
-        raise InvalidArgumentError(f"planner = {planner!r}: expected one of {', '.join(PLANNERS)}")
-    d = ffi.new("vp4d_plan_desc *")
-    check(lib.vp4d_plan_desc_init(d))
-    d.planner = PLANNERS[planner]
-    d.iterations = 0 if iterations is None else A.index(iterations, "iterations")
-    if iterations is not None and d.iterations == 0:
-        raise InvalidArgumentError("iterations = 0: expected at least 1 (None: the file's)")
-    d.threads = A.index(threads, "threads")
-    d.backend = backend_code(backend)
-    if render_scale is not None:
-        d.render_scale = A.number(render_scale, "render_scale")
-    if stationary_bonus is not None:
-        d.override_bonus, d.stationary_bonus = 1, A.number(stationary_bonus, "stationary_bonus")
-    if time_budget is not None:
-        d.time_budget_seconds = A.number(time_budget, "time_budget")
-    if focal_weight is not None:
-        d.focal_weight = A.number(focal_weight, "focal_weight")
-    if coordinated_nodes is not None:
-        d.coordinated_nodes = A.index(coordinated_nodes, "coordinated_nodes")
-        if d.coordinated_nodes == 0:
-            raise InvalidArgumentError("coordinated_nodes = 0: expected at least 1 (None: the default)")
+    with world._use() as w:
+        if planner not in PLANNERS:
+            raise InvalidArgumentError(f"planner = {planner!r}: expected one of {', '.join(PLANNERS)}")
+        d = ffi.new("vp4d_plan_desc *")
+        check(lib.vp4d_plan_desc_init(d))
+        d.planner = PLANNERS[planner]
+        d.iterations = 0 if iterations is None else A.index(iterations, "iterations")
+        if iterations is not None and d.iterations == 0:
+            raise InvalidArgumentError("iterations = 0: expected at least 1 (None: the file's)")
+        d.threads = A.index(threads, "threads")
+        d.backend = backend_code(backend)
+        if render_scale is not None:
+            d.render_scale = A.number(render_scale, "render_scale")
+        if stationary_bonus is not None:
+            d.override_bonus, d.stationary_bonus = 1, A.number(stationary_bonus, "stationary_bonus")
+        if time_budget is not None:
+            d.time_budget_seconds = A.number(time_budget, "time_budget")
+        if focal_weight is not None:
+            d.focal_weight = A.number(focal_weight, "focal_weight")
+        if coordinated_nodes is not None:
+            d.coordinated_nodes = A.index(coordinated_nodes, "coordinated_nodes")
+            if d.coordinated_nodes == 0:
+                raise InvalidArgumentError("coordinated_nodes = 0: expected at least 1 (None: the default)")
 
-    raised: List[BaseException] = []
-    callback: Any = ffi.NULL
-    if progress is not None:
-        if not callable(progress):
-            raise InvalidArgumentError(f"progress = {progress!r}: expected a callable")
+        raised: List[BaseException] = []
+        callback: Any = ffi.NULL
+        if progress is not None:
+            if not callable(progress):
+                raise InvalidArgumentError(f"progress = {progress!r}: expected a callable")
 
-        def on_progress(_user: Any, fraction: float) -> int:
-            # Nothing may unwind through the C frames below: keep the
-            # exception, ask vp4d to stop, and raise it after the call.
-            try:
-                return 0 if progress(fraction) is False else 1
-            except BaseException as e:  # noqa: B036 - KeyboardInterrupt too
-                raised.append(e)
-                return 0
+            def on_progress(_user: Any, fraction: float) -> int:
+                # Nothing may unwind through the C frames below: keep the
+                # exception, ask vp4d to stop, and raise it after the call.
+                try:
+                    return 0 if progress(fraction) is False else 1
+                except BaseException as e:  # noqa: B036 - KeyboardInterrupt too
+                    raised.append(e)
+                    return 0
 
-        callback = ffi.callback("vp4d_progress_fn", on_progress)
-        d.progress = callback
-    out = ffi.new("vp4d_plan **")
-    status = lib.vp4d_plan_run(w, d, out)
-    del callback
-    if raised:
-        if status == lib.VP4D_STATUS_OK:
-            lib.vp4d_plan_free(out[0])
-        raise raised[0]
-    if status == lib.VP4D_STATUS_CANCELLED:
-        raise CancelledError("the progress callback returned False: planning cancelled", status)
-    if status != lib.VP4D_STATUS_OK:
-        raise_status(status)
-    return Plan(out[0])
+            callback = ffi.callback("vp4d_progress_fn", on_progress)
+            d.progress = callback
+        out = ffi.new("vp4d_plan **")
+        status = lib.vp4d_plan_run(w, d, out)
+        # Owned at once: nothing (a KeyboardInterrupt) may come between.
+        result = Plan(out[0]) if status == lib.VP4D_STATUS_OK else None
+        message = last_error_message()
+        del callback
+        if raised:
+            if result is not None:
+                result.close()
+            raise raised[0]
+        if status == lib.VP4D_STATUS_CANCELLED:
+            raise CancelledError(message or "the progress callback returned False: planning cancelled", status)
+        if result is None:
+            raise_status(status)
+        return result
 
 
 @dataclasses.dataclass(frozen=True)
@@ -270,30 +280,30 @@ def evaluate(
     """
     if not isinstance(world, World):
         raise InvalidArgumentError(f"world: expected a vp4d.World, got {type(world).__name__}")
-    w = world._handle()
-    trs = list(trajectories)
-    ids = list(range(len(trs))) if drones is None else [A.index(i, f"drones[{k}]") for k, i in enumerate(drones)]
-    if len(ids) != len(trs):
-        raise InvalidArgumentError(f"drones: {len(ids)} indices for {len(trs)} trajectories")
-    descs = ffi.new("vp4d_trajectory_desc[]", max(len(trs), 1))
-    keep = []
-    for k, (tr, drone) in enumerate(zip(trs, ids)):
-        arr = A.float_array(tr, f"trajectories[{k}]", (None, None))
-        if arr.shape[1] < 4:
-            raise InvalidArgumentError(f"trajectories[{k}]: expected columns x, y, z, yaw[, pitch], got shape {arr.shape}")
-        poses = np.ascontiguousarray(arr[:, :4])
-        keep.append(poses)
-        check(lib.vp4d_trajectory_desc_init(ffi.addressof(descs, k)))
-        descs[k].drone = drone
-        descs[k].poses = ffi.from_buffer("vp4d_pose[]", poses) if len(poses) else ffi.NULL
-        descs[k].poses_len = len(poses)
-        if arr.shape[1] >= 5:
-            pitch = np.ascontiguousarray(arr[:, 4])
-            keep.append(pitch)
-            descs[k].pitch = A.doubles(pitch)
-    steps = world.info.steps
-    rewards = np.empty(steps, dtype=np.float64)
-    s = _summary_struct()
-    check(lib.vp4d_evaluate_trajectories(w, descs, len(trs), A.doubles(rewards), len(rewards), s))
-    del keep
-    return Evaluation(view_rewards=_read_only(rewards), summary=_summary(s))
+    with world._use() as w:
+        trs = list(trajectories)
+        ids = list(range(len(trs))) if drones is None else [A.index(i, f"drones[{k}]") for k, i in enumerate(drones)]
+        if len(ids) != len(trs):
+            raise InvalidArgumentError(f"drones: {len(ids)} indices for {len(trs)} trajectories")
+        descs = ffi.new("vp4d_trajectory_desc[]", max(len(trs), 1))
+        keep = []
+        for k, (tr, drone) in enumerate(zip(trs, ids)):
+            arr = A.float_array(tr, f"trajectories[{k}]", (None, None))
+            if arr.shape[1] < 4:
+                raise InvalidArgumentError(f"trajectories[{k}]: expected columns x, y, z, yaw[, pitch], got shape {arr.shape}")
+            poses = np.ascontiguousarray(arr[:, :4])
+            keep.append(poses)
+            check(lib.vp4d_trajectory_desc_init(ffi.addressof(descs, k)))
+            descs[k].drone = drone
+            descs[k].poses = ffi.from_buffer("vp4d_pose[]", poses) if len(poses) else ffi.NULL
+            descs[k].poses_len = len(poses)
+            if arr.shape[1] >= 5:
+                pitch = np.ascontiguousarray(arr[:, 4])
+                keep.append(pitch)
+                descs[k].pitch = A.doubles(pitch)
+        steps = world.info.steps
+        rewards = np.empty(steps, dtype=np.float64)
+        s = _summary_struct()
+        check(lib.vp4d_evaluate_trajectories(w, descs, len(trs), A.doubles(rewards), len(rewards), s))
+        del keep
+        return Evaluation(view_rewards=_read_only(rewards), summary=_summary(s))

@@ -98,13 +98,13 @@ class World(Handle):
     @property
     def info(self) -> WorldInfo:
         """The world's counts (:class:`WorldInfo`)."""
-        ptr = self._handle()
-        if self._info is None:
-            info = ffi.new("vp4d_world_info_t *")
-            info.struct_size = ffi.sizeof("vp4d_world_info_t")
-            check(lib.vp4d_world_info(ptr, info))
-            self._info = from_struct(WorldInfo, info)
-        return self._info
+        with self._use() as ptr:
+            if self._info is None:
+                info = ffi.new("vp4d_world_info_t *")
+                info.struct_size = ffi.sizeof("vp4d_world_info_t")
+                check(lib.vp4d_world_info(ptr, info))
+                self._info = from_struct(WorldInfo, info)
+            return self._info
 
     def __repr__(self) -> str:
         if self.closed:
@@ -173,22 +173,22 @@ class WorldBuilder(Handle):
         ``faces_per_triangle`` gives 12 coverage faces instead of 6. A
         cylinder has ``sides`` sides of circumradius ``radius``.
         """
-        ptr = self._handle()
-        if shape not in _SHAPES:
-            raise InvalidArgumentError(f"shape = {shape!r}: expected 'box' or 'cylinder'")
-        tr = A.float_array(trajectory, "trajectory", (None, 3))
-        d = ffi.new("vp4d_actor_desc *")
-        d.struct_size = ffi.sizeof("vp4d_actor_desc")
-        d.shape = _SHAPES[shape]
-        d.faces_or_sides = (1 if faces_per_triangle else 0) if shape == "box" else A.index(sides, "sides")
-        d.length = A.number(length, "length")
-        d.width = A.number(width, "width")
-        d.radius = A.number(radius, "radius")
-        d.height = A.number(height, "height")
-        d.safety_radius = A.number(safety_radius, "safety_radius")
-        poses = ffi.from_buffer("vp4d_pose2[]", tr) if len(tr) else ffi.NULL
-        check(lib.vp4d_world_builder_add_actor(ptr, d, poses, len(tr)))
-        return self
+        with self._use() as ptr:
+            if shape not in _SHAPES:
+                raise InvalidArgumentError(f"shape = {shape!r}: expected 'box' or 'cylinder'")
+            tr = A.float_array(trajectory, "trajectory", (None, 3))
+            d = ffi.new("vp4d_actor_desc *")
+            d.struct_size = ffi.sizeof("vp4d_actor_desc")
+            d.shape = _SHAPES[shape]
+            d.faces_or_sides = (1 if faces_per_triangle else 0) if shape == "box" else A.index(sides, "sides")
+            d.length = A.number(length, "length")
+            d.width = A.number(width, "width")
+            d.radius = A.number(radius, "radius")
+            d.height = A.number(height, "height")
+            d.safety_radius = A.number(safety_radius, "safety_radius")
+            poses = ffi.from_buffer("vp4d_pose2[]", tr) if len(tr) else ffi.NULL
+            check(lib.vp4d_world_builder_add_actor(ptr, d, poses, len(tr)))
+            return self
 
     def add_drone(
         self,
@@ -208,34 +208,34 @@ class WorldBuilder(Handle):
         the top-left corner), and a mount ``tilt`` (radians from straight
         down; the default 1.2 is the GreedyPerspectives mount). Limits: m/s,
         rad/s; ``safety_radius`` in metres."""
-        ptr = self._handle()
-        s = A.float_array(start, "start", (4,))
-        d = ffi.new("vp4d_drone_desc *")
-        d.struct_size = ffi.sizeof("vp4d_drone_desc")
-        d.width = A.index(width, "width")
-        d.height = A.index(height, "height")
-        d.start.x, d.start.y, d.start.z, d.start.yaw = (float(v) for v in s)
-        d.focal_px = A.number(focal_px, "focal_px")
-        if principal_point is not None:
-            cx, cy = A.float_array(principal_point, "principal_point", (2,))
-            d.has_principal_point, d.cx, d.cy = 1, float(cx), float(cy)
-        d.tilt = A.number(tilt, "tilt")
-        d.max_speed = A.number(max_speed, "max_speed")
-        d.max_yaw_rate = A.number(max_yaw_rate, "max_yaw_rate")
-        d.safety_radius = A.number(safety_radius, "safety_radius")
-        check(lib.vp4d_world_builder_add_drone(ptr, d))
-        return self
+        with self._use() as ptr:
+            s = A.float_array(start, "start", (4,))
+            d = ffi.new("vp4d_drone_desc *")
+            d.struct_size = ffi.sizeof("vp4d_drone_desc")
+            d.width = A.index(width, "width")
+            d.height = A.index(height, "height")
+            d.start.x, d.start.y, d.start.z, d.start.yaw = (float(v) for v in s)
+            d.focal_px = A.number(focal_px, "focal_px")
+            if principal_point is not None:
+                cx, cy = A.float_array(principal_point, "principal_point", (2,))
+                d.has_principal_point, d.cx, d.cy = 1, float(cx), float(cy)
+            d.tilt = A.number(tilt, "tilt")
+            d.max_speed = A.number(max_speed, "max_speed")
+            d.max_yaw_rate = A.number(max_yaw_rate, "max_yaw_rate")
+            d.safety_radius = A.number(safety_radius, "safety_radius")
+            check(lib.vp4d_world_builder_add_drone(ptr, d))
+            return self
 
     def add_mesh(self, vertices: A.ArrayLike, triangles: A.ArrayLike, name: Optional[str] = None) -> "WorldBuilder":
         """Adds a static set mesh (an occluder and an obstacle, two-sided):
         ``vertices`` (V, 3) in the world frame, ``triangles`` (F, 3) vertex
         indices."""
-        ptr = self._handle()
-        v = A.float_array(vertices, "vertices", (None, 3))
-        t = A.index_array(triangles, "triangles", (None, 3))
-        c_name = A.c_string(name, "name")
-        check(lib.vp4d_world_builder_add_mesh(ptr, c_name, A.doubles(v), len(v), A.uint32s(t), len(t)))
-        return self
+        with self._use() as ptr:
+            v = A.float_array(vertices, "vertices", (None, 3))
+            t = A.index_array(triangles, "triangles", (None, 3))
+            c_name = A.c_string(name, "name")
+            check(lib.vp4d_world_builder_add_mesh(ptr, c_name, A.doubles(v), len(v), A.uint32s(t), len(t)))
+            return self
 
     def add_mesh_actor(
         self,
@@ -253,45 +253,45 @@ class WorldBuilder(Handle):
         ``placements`` (steps, 7) rigid placements (x, y, z, qx, qy, qz, qw;
         a unit quaternion, scalar last). ``face_ids`` (F,) groups triangles
         into coverage faces 0 .. F'-1 (default: one face per triangle)."""
-        ptr = self._handle()
-        if (poses is None) == (placements is None):
-            raise InvalidArgumentError("give exactly one of poses and placements")
-        v = A.float_array(vertices, "vertices", (None, 3))
-        t = A.index_array(triangles, "triangles", (None, 3))
-        d = ffi.new("vp4d_mesh_actor_desc *")
-        check(lib.vp4d_mesh_actor_desc_init(d))
-        d.vertices, d.vertex_count = A.doubles(v), len(v)
-        d.indices, d.triangle_count = A.uint32s(t), len(t)
-        keep = [v, t]
-        if face_ids is not None:
-            f = A.index_array(face_ids, "face_ids", (len(t),))
-            keep.append(f)
-            d.face_ids = A.uint32s(f)
-        if poses is not None:
-            p = A.float_array(poses, "poses", (None, 3))
-            keep.append(p)
-            d.poses = ffi.from_buffer("vp4d_pose2[]", p) if len(p) else ffi.NULL
-            d.steps = len(p)
-        else:
-            assert placements is not None
-            p = A.float_array(placements, "placements", (None, 7))
-            keep.append(p)
-            d.placements = A.doubles(p)
-            d.steps = len(p)
-        d.safety_radius = A.number(safety_radius, "safety_radius")
-        c_name = A.c_string(name, "name")
-        d.name = c_name
-        check(lib.vp4d_world_builder_add_mesh_actor(ptr, d))
-        del keep
-        return self
+        with self._use() as ptr:
+            if (poses is None) == (placements is None):
+                raise InvalidArgumentError("give exactly one of poses and placements")
+            v = A.float_array(vertices, "vertices", (None, 3))
+            t = A.index_array(triangles, "triangles", (None, 3))
+            d = ffi.new("vp4d_mesh_actor_desc *")
+            check(lib.vp4d_mesh_actor_desc_init(d))
+            d.vertices, d.vertex_count = A.doubles(v), len(v)
+            d.indices, d.triangle_count = A.uint32s(t), len(t)
+            keep = [v, t]
+            if face_ids is not None:
+                f = A.index_array(face_ids, "face_ids", (len(t),))
+                keep.append(f)
+                d.face_ids = A.uint32s(f)
+            if poses is not None:
+                p = A.float_array(poses, "poses", (None, 3))
+                keep.append(p)
+                d.poses = ffi.from_buffer("vp4d_pose2[]", p) if len(p) else ffi.NULL
+                d.steps = len(p)
+            else:
+                assert placements is not None
+                p = A.float_array(placements, "placements", (None, 7))
+                keep.append(p)
+                d.placements = A.doubles(p)
+                d.steps = len(p)
+            d.safety_radius = A.number(safety_radius, "safety_radius")
+            c_name = A.c_string(name, "name")
+            d.name = c_name
+            check(lib.vp4d_world_builder_add_mesh_actor(ptr, d))
+            del keep
+            return self
 
     def build(self) -> World:
         """Validates everything and returns the :class:`World`. The builder
         is used up (closed) either way; errors name the bad field."""
-        ptr = self._handle()
-        out = ffi.new("vp4d_world **")
-        try:
-            check(lib.vp4d_world_builder_build(ptr, out))
-        finally:
-            self.close()
-        return World(out[0])
+        with self._use() as ptr:
+            out = ffi.new("vp4d_world **")
+            try:
+                check(lib.vp4d_world_builder_build(ptr, out))
+            finally:
+                self.close()
+            return World(out[0])
