@@ -16,6 +16,39 @@ use crate::world::World;
 
 type Key = ([u64; 7], State);
 
+/// What a [`ViewCache`] holds, without its world and engine: the rendered
+/// views and the per-camera memo. A planner that works in slices (the
+/// online replanner plans one drone per call) keeps them between the
+/// caches it makes on the same world, and carries still-valid views over
+/// to the next world ([`CacheParts::carry`]).
+#[derive(Debug, Default)]
+pub(crate) struct CacheParts {
+    views: HashMap<Key, Arc<CoverageImage>>,
+    memo: Memo,
+}
+
+impl CacheParts {
+    /// The views of steps `shift ..` moved to steps `0 ..` (the next world
+    /// starts `shift` steps later) where `keep(step)` says the views of that
+    /// (old) step are still valid; the memo is dropped (it is derived from
+    /// the whole world). Returns the parts and how many views were kept.
+    pub(crate) fn carry(self, shift: u32, keep: impl Fn(u32) -> bool) -> (CacheParts, usize) {
+        let views: HashMap<Key, Arc<CoverageImage>> = self
+            .views
+            .into_iter()
+            .filter(|((_, s), _)| s.t >= shift && keep(s.t))
+            .map(|((cam, s), img)| ((cam, State { t: s.t - shift, ..s }), img))
+            .collect();
+        let kept = views.len();
+        (CacheParts { views, memo: Memo::default() }, kept)
+    }
+
+    /// The same views (shared images), without the memo.
+    pub(crate) fn clone_views(&self) -> CacheParts {
+        CacheParts { views: self.views.clone(), memo: Memo::default() }
+    }
+}
+
 /// Rendered views of one world's lattice states. `Sync`: planners may fill
 /// it from several threads; results do not depend on the order.
 #[derive(Debug)]
@@ -53,6 +86,17 @@ impl<'a> ViewCache<'a> {
             shared: false,
             memo: Memo::default(),
         }
+    }
+
+    /// A cache on `world` that starts from `parts` (views and memo made on
+    /// this same world, or carried over to it by [`CacheParts::carry`]).
+    pub(crate) fn from_parts(world: &'a World, engine: &'a CoverageEngine, parts: CacheParts) -> ViewCache<'a> {
+        ViewCache { views: Mutex::new(parts.views), memo: parts.memo, ..ViewCache::new(world, engine) }
+    }
+
+    /// What the cache holds, to start a later cache from.
+    pub(crate) fn into_parts(self) -> CacheParts {
+        CacheParts { views: self.views.into_inner().expect("no panics while locked"), memo: self.memo }
     }
 
     /// A cache that, like the GreedyPerspectives code, keys views by lattice

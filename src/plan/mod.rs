@@ -18,6 +18,7 @@ pub mod formation;
 pub mod json;
 pub mod lattice;
 pub mod myopic;
+pub mod online;
 pub mod search;
 pub mod sequential;
 pub mod single;
@@ -27,6 +28,7 @@ pub use coordinated::{CoordinatedParams, CoordinatedStats, first_breach};
 pub use evaluate::{Evaluation, Trajectory, evaluate};
 pub use formation::Formation;
 pub use lattice::{Action, Lattice, State, distinct_views};
+pub use online::{ActorInput, Observation, OnlineSettings, PlanSource, Replanner, TickPlan, TickStats};
 pub use search::SearchParams;
 pub use single::LowLevel;
 

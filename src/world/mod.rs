@@ -243,6 +243,107 @@ impl World {
     }
 }
 
+/// What a receding-horizon window of a world changes: where it starts in
+/// the world's time, how long it is, where the actors will be and where
+/// the drones are ([`World::window`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct WindowSpec<'a> {
+    /// The world step the window's step 0 stands for (its scripted actor
+    /// placements give the tilt and height of mesh actors there; steps past
+    /// the world's horizon use its last).
+    pub first_step: usize,
+    /// Steps in the window.
+    pub horizon: usize,
+    /// Per actor, one ground pose per window step.
+    pub actors: &'a [Vec<Pose2>],
+    /// Per drone, its pose now (the window's start).
+    pub drones: &'a [DronePose],
+}
+
+impl World {
+    /// The world as seen from a moment of a live shoot: the same set,
+    /// lattice, cameras and limits over `spec.horizon` steps, actors at the
+    /// given ground poses (mesh actors with rigid placements keep, relative
+    /// to their ground pose, the scripted placement of the same world
+    /// step), drones starting where they are. Checks that every pose is
+    /// finite, actors are on the map and drones on the map and out of
+    /// obstacles; unlike [`WorldBuilder::build`] it accepts drones that are
+    /// already too close to an actor or to each other (that is the present
+    /// the plan must get out of), and it shares the set geometry.
+    pub fn window(&self, spec: &WindowSpec) -> Result<World> {
+        if spec.horizon < 2 || spec.horizon > MAX_HORIZON {
+            return Err(Error::invalid("horizon", spec.horizon, format!("must be within 2..={MAX_HORIZON} steps")));
+        }
+        if spec.actors.len() != self.actors.len() {
+            return Err(Error::invalid(
+                "actors",
+                format!("{} actors", spec.actors.len()),
+                format!("expected one pose list per world actor ({})", self.actors.len()),
+            ));
+        }
+        if spec.drones.len() != self.drones.len() {
+            return Err(Error::invalid(
+                "drones",
+                format!("{} poses", spec.drones.len()),
+                format!("expected one per world drone ({})", self.drones.len()),
+            ));
+        }
+        let mut w = self.clone();
+        w.time = TimeGrid { horizon: spec.horizon, step: self.time.step };
+        for (a, (actor, poses)) in w.actors.iter_mut().zip(spec.actors).enumerate() {
+            let at = |e: Error| e.at(&format!("actors[{a}]"));
+            if poses.len() != spec.horizon {
+                return Err(at(Error::invalid(
+                    "poses",
+                    format!("{} poses", poses.len()),
+                    format!("expected one per window step ({})", spec.horizon),
+                )));
+            }
+            for (k, p) in poses.iter().enumerate() {
+                for (c, v) in [p.x, p.y, p.yaw].into_iter().enumerate() {
+                    check::finite(&format!("poses[{k}][{c}]"), v).map_err(at)?;
+                }
+                if self.map.cell_at(p.x, p.y).is_none() {
+                    let (lo, hi) = self.map.extent();
+                    return Err(at(Error::invalid(
+                        format!("poses[{k}]"),
+                        format!("({}, {})", p.x, p.y),
+                        format!("outside the map (x in [{}, {}), y in [{}, {}))", lo.x, hi.x, lo.y, hi.y),
+                    )));
+                }
+            }
+            if let Some(script) = &actor.placements {
+                let last = script.len() - 1;
+                actor.placements = Some(
+                    poses
+                        .iter()
+                        .enumerate()
+                        .map(|(k, p)| {
+                            let m = script[(spec.first_step + k).min(last)];
+                            let g = placement_pose(&m);
+                            ground_affine(*p) * ground_affine(g).inverse() * m
+                        })
+                        .collect(),
+                );
+            }
+            actor.trajectory = poses.clone();
+        }
+        for (d, (drone, pose)) in w.drones.iter_mut().zip(spec.drones).enumerate() {
+            drone.start = *pose;
+            let mut alone = drone.clone();
+            // The present may already be too close to an actor or a drone.
+            alone.safety_radius = 0.0;
+            validate_drone(&w.map, &SetGeometry::default(), &[], &alone).map_err(|e| e.at(&format!("drones[{d}]")))?;
+        }
+        Ok(w)
+    }
+}
+
+/// The rigid motion of a ground pose: turn by yaw about z, then move to (x, y).
+fn ground_affine(p: Pose2) -> glam::DAffine3 {
+    glam::DAffine3::from_rotation_translation(glam::DQuat::from_rotation_z(p.yaw), DVec3::new(p.x, p.y, 0.0))
+}
+
 /// Everything needed to build an [`Actor`]; the builder derives the faces.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ActorSpec {

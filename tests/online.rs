@@ -1,0 +1,321 @@
+//! Receding-horizon replanning (`vp4d::plan::online`): every tick answers
+//! with a feasible plan (within its budget, or by its fallbacks), a tick on
+//! unchanged observations is never worse than the shifted previous plan,
+//! sliced work gives the one-call plan, views carry over exactly where the
+//! actors' predictions did not change, the predictor extrapolates constant
+//! speed and turn rate, and bad observations are refused with the field
+//! named, leaving the replanner usable.
+
+mod common;
+
+use std::path::Path;
+use std::time::Duration;
+
+use vp4d::Scenario;
+use vp4d::coverage::CoverageEngine;
+use vp4d::plan::constraints::FreeSpace;
+use vp4d::plan::online::predict;
+use vp4d::plan::{
+    ActorInput, Lattice, Observation, OnlineSettings, PlanSource, PlannerKind, Replanner, TickPlan, Trajectory,
+    evaluate,
+};
+use vp4d::world::{DronePose, Pose2, WindowSpec, World};
+
+fn world(name: &str) -> World {
+    let path = match name {
+        "split" | "merge" => Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("examples/scenarios/{name}.yaml")),
+        other => common::corpus_dir().join(other),
+    };
+    Scenario::load(&path).unwrap().world
+}
+
+/// The script's poses over the window starting at world step `k`, held at
+/// the script's end.
+fn script(w: &World, k: usize, h: usize) -> Vec<Vec<Pose2>> {
+    let last = w.time().horizon - 1;
+    w.actors().iter().map(|a| (0..h).map(|i| a.pose((k + i).min(last))).collect()).collect()
+}
+
+fn obs(w: &World, k: usize, drones: &[DronePose], actors: ActorInput) -> Observation {
+    Observation { time: k as f64 * w.time().step, drones: drones.to_vec(), actors }
+}
+
+/// Checks `p` against the window it was planned on: every step of every
+/// drone a lattice move allowed by the free space, and no inter-drone
+/// conflict over the window.
+fn assert_feasible(w: &World, k: usize, drones: &[DronePose], actors: &[Vec<Pose2>], p: &TickPlan) {
+    let h = p.states[0].len();
+    let window = w.window(&WindowSpec { first_step: k, horizon: h, actors, drones }).unwrap();
+    for (d, states) in p.states.iter().enumerate() {
+        let lattice = Lattice::new(&window, d);
+        let free = FreeSpace::new(&window, d);
+        assert_eq!(states[0], lattice.start(), "drone {d} starts where it is");
+        for (t, pair) in states.windows(2).enumerate() {
+            let moved = lattice.actions().iter().any(|&a| lattice.apply(pair[0], a) == Some(pair[1]));
+            assert!(moved, "drone {d} step {t}: {:?} -> {:?} is no lattice move", pair[0], pair[1]);
+            assert!(free.allows(pair[1]), "drone {d} step {}: {:?} is not free", t + 1, pair[1]);
+            assert!(!free.checks_moves() || free.allows_move(pair[0], pair[1]));
+        }
+        assert_eq!(p.poses[d].len(), h);
+        assert_eq!(p.next[d], p.poses[d][1]);
+    }
+    let engine = CoverageEngine::new(&window, Default::default()).unwrap();
+    let trs: Vec<Trajectory> = p
+        .poses
+        .iter()
+        .enumerate()
+        .map(|(d, poses)| Trajectory {
+            drone: d,
+            camera: window.drones()[d].camera,
+            safety_radius: window.drones()[d].safety_radius,
+            poses: poses.clone(),
+            pitch: None,
+        })
+        .collect();
+    let e = evaluate(&window, &engine, &trs).unwrap();
+    assert_eq!(e.collisions, 0, "tick at step {k}: drones in conflict");
+}
+
+fn settings(w: &World, planner: PlannerKind, budget: Option<Duration>) -> OnlineSettings {
+    OnlineSettings { planner, budget, ..OnlineSettings::new(w) }
+}
+
+#[test]
+fn every_tick_returns_a_feasible_plan_with_or_without_budget() {
+    for (name, planner) in [
+        ("split", PlannerKind::ViewSearch),
+        ("merge", PlannerKind::ViewSearch),
+        ("split/seq.yaml", PlannerKind::Sequential),
+        ("corridor/seq.yaml", PlannerKind::CoordinatedSearch),
+    ] {
+        let w = world(name);
+        let h = 8;
+        // A budget of zero forces the fallbacks from the second tick on.
+        for budget in [None, Some(Duration::ZERO)] {
+            let mut r = Replanner::new(&w, OnlineSettings { horizon: h, ..settings(&w, planner, budget) }).unwrap();
+            let mut drones: Vec<DronePose> = w.drones().iter().map(|d| d.start).collect();
+            let mut sources = Vec::new();
+            for k in 0..w.time().horizon - 1 {
+                let actors = script(&w, k, h);
+                let p = r.tick(obs(&w, k, &drones, ActorInput::Predicted(actors.clone())), None).unwrap().clone();
+                assert_feasible(&w, k, &drones, &actors, &p);
+                if budget.is_none() {
+                    // Planned, or the shifted plan where it scored more.
+                    assert!(!p.stats.budget_exhausted && !p.stats.sources.contains(&PlanSource::Myopic));
+                }
+                sources.extend(p.stats.sources.iter().copied());
+                drones = p.next.clone();
+            }
+            if budget.is_some() && planner != PlannerKind::CoordinatedSearch {
+                assert!(sources.iter().all(|&s| s != PlanSource::Planned), "{name}: nothing planned without budget");
+                assert!(sources.contains(&PlanSource::Shifted), "{name}: the warm start is used");
+            }
+        }
+    }
+}
+
+#[test]
+fn unchanged_observations_give_the_shifted_plan_or_better() {
+    // A twin replanner fed the same ticks has the same previous plan
+    // (planning is deterministic); given no time for the last tick it
+    // answers with that plan shifted, which the planned tick must match or
+    // beat on the same window.
+    let w = world("split");
+    let h = 10;
+    let new = || Replanner::new(&w, settings(&w, PlannerKind::ViewSearch, None)).unwrap();
+    let mut planned = new();
+    let mut history: Vec<Observation> = Vec::new();
+    let mut drones: Vec<DronePose> = w.drones().iter().map(|d| d.start).collect();
+    let mut better = 0;
+    for k in 0..w.time().horizon - 1 {
+        let o = obs(&w, k, &drones, ActorInput::Predicted(script(&w, k, h)));
+        let a = planned.tick(o.clone(), None).unwrap().clone();
+        if k > 0 {
+            let mut twin = new();
+            for before in &history {
+                twin.tick(before.clone(), None).unwrap();
+            }
+            let b = twin.tick(o.clone(), Some(Duration::ZERO)).unwrap().clone();
+            assert!(b.stats.sources.iter().all(|&s| s == PlanSource::Shifted), "step {k}: {:?}", b.stats.sources);
+            let (ra, rb): (f64, f64) = (a.view_rewards.iter().sum(), b.view_rewards.iter().sum());
+            assert!(ra >= rb, "step {k}: replanned {ra} < shifted {rb}");
+            better += (ra > rb) as usize;
+        }
+        history.push(o);
+        drones = a.next.clone();
+    }
+    assert!(better > 0, "replanning finds something better at least once");
+}
+
+#[test]
+fn sliced_steps_give_the_same_plan_as_one_tick() {
+    let w = world("merge");
+    let mut whole = Replanner::new(&w, settings(&w, PlannerKind::ViewSearch, None)).unwrap();
+    let mut sliced = Replanner::new(&w, settings(&w, PlannerKind::ViewSearch, None)).unwrap();
+    let mut drones: Vec<DronePose> = w.drones().iter().map(|d| d.start).collect();
+    for k in 0..6 {
+        let o = obs(&w, k, &drones, ActorInput::Observed(script(&w, k, 1).into_iter().map(|p| p[0]).collect()));
+        let a = whole.tick(o.clone(), None).unwrap().clone();
+        sliced.observe(o).unwrap();
+        let mut calls = 0;
+        loop {
+            calls += 1;
+            assert!(sliced.in_progress());
+            if sliced.step(1).unwrap() {
+                break;
+            }
+            assert!(calls < 100);
+        }
+        assert_eq!(calls, w.drones().len(), "one drone per unit of work");
+        let b = sliced.plan().unwrap();
+        assert_eq!((&a.states, &a.poses, &a.view_rewards), (&b.states, &b.poses, &b.view_rewards), "step {k}");
+        drones = a.next.clone();
+    }
+}
+
+#[test]
+fn views_carry_over_exactly_where_predictions_did_not_change() {
+    let w = world("split");
+    let h = 10;
+    let mut r = Replanner::new(&w, settings(&w, PlannerKind::ViewSearch, None)).unwrap();
+    let drones: Vec<DronePose> = w.drones().iter().map(|d| d.start).collect();
+    let first = r.tick(obs(&w, 0, &drones, ActorInput::Predicted(script(&w, 0, h))), None).unwrap().clone();
+    assert_eq!(first.stats.views_reused, 0);
+    let next = first.next.clone();
+    let second = r.tick(obs(&w, 1, &next, ActorInput::Predicted(script(&w, 1, h))), None).unwrap().clone();
+    assert!(second.stats.views_reused > 0, "the script did not change: views carry over");
+    // Moving every actor 1 m invalidates every carried view.
+    let moved: Vec<Vec<Pose2>> = script(&w, 2, h)
+        .into_iter()
+        .map(|a| a.into_iter().map(|p| Pose2::new(p.x + 1.0, p.y, p.yaw)).collect())
+        .collect();
+    let third = r.tick(obs(&w, 2, &second.next, ActorInput::Predicted(moved)), None).unwrap().clone();
+    assert_eq!(third.stats.views_reused, 0);
+    assert!(third.stats.views_rendered > 0);
+    // A tolerance of 1.5 m takes them as unchanged.
+    let mut lax =
+        Replanner::new(&w, OnlineSettings { reuse_tolerance: 1.5, ..settings(&w, PlannerKind::ViewSearch, None) })
+            .unwrap();
+    lax.tick(obs(&w, 0, &drones, ActorInput::Predicted(script(&w, 0, h))), None).unwrap();
+    let shifted: Vec<Vec<Pose2>> = script(&w, 1, h)
+        .into_iter()
+        .map(|a| a.into_iter().map(|p| Pose2::new(p.x + 1.0, p.y, p.yaw)).collect())
+        .collect();
+    assert!(lax.tick(obs(&w, 1, &next, ActorInput::Predicted(shifted)), None).unwrap().stats.views_reused > 0);
+}
+
+#[test]
+fn the_predictor_extrapolates_constant_speed_and_turn_rate() {
+    let w = world("split");
+    let h = 6;
+    let step = w.time().step;
+    // Two actors: one on a straight line, one on a circle of radius 3 m
+    // about (15, 15), heading along the tangent (counter-clockwise).
+    let omega = 0.2; // rad/s
+    let circle = |t: f64| {
+        let a = omega * t;
+        Pose2::new(15.0 + 3.0 * a.cos(), 15.0 + 3.0 * a.sin(), a + std::f64::consts::FRAC_PI_2)
+    };
+    let line = |t: f64| Pose2::new(5.0 + 0.8 * t, 10.0 - 0.3 * t, (-0.3f64).atan2(0.8));
+    let observed = vec![(2.0, vec![line(2.0), circle(2.0)]), (3.0, vec![line(3.0), circle(3.0)])];
+    let p = predict(&w, &observed, h);
+    for (k, (a, b)) in p[0].iter().zip(&p[1]).enumerate() {
+        let t = 3.0 + k as f64 * step;
+        for (got, want) in [(*a, line(t)), (*b, circle(t))] {
+            assert!((got.x - want.x).abs() < 1e-9 && (got.y - want.y).abs() < 1e-9, "{k}: {got:?} vs {want:?}");
+            assert!((got.yaw - want.yaw).abs() < 1e-9);
+        }
+    }
+    // One observation: the pose is held.
+    let held = predict(&w, &observed[..1], h);
+    assert!(held[1].iter().all(|q| *q == circle(2.0)));
+    // Leaving the map, a prediction stops at its edge.
+    let out = vec![
+        (0.0, vec![Pose2::new(27.0, 15.0, 0.0), circle(0.0)]),
+        (1.0, vec![Pose2::new(29.0, 15.0, 0.0), circle(1.0)]),
+    ];
+    let p = predict(&w, &out, h);
+    assert!(p[0].iter().all(|q| w.map().cell_at(q.x, q.y).is_some()));
+}
+
+#[test]
+fn bad_observations_are_refused_and_the_replanner_goes_on() {
+    let w = world("split");
+    let h = 10;
+    let mut r = Replanner::new(&w, settings(&w, PlannerKind::ViewSearch, None)).unwrap();
+    let drones: Vec<DronePose> = w.drones().iter().map(|d| d.start).collect();
+    let good = r.tick(obs(&w, 0, &drones, ActorInput::Predicted(script(&w, 0, h))), None).unwrap().clone();
+    let now: Vec<Pose2> = script(&w, 1, 1).into_iter().map(|a| a[0]).collect();
+    let cases: Vec<(Observation, &str)> = vec![
+        (
+            Observation { time: f64::NAN, drones: good.next.clone(), actors: ActorInput::Observed(now.clone()) },
+            "time = NaN",
+        ),
+        (
+            Observation { time: 0.0, drones: good.next.clone(), actors: ActorInput::Observed(now.clone()) },
+            "after the last",
+        ),
+        (
+            Observation { time: 1.0, drones: good.next[..2].to_vec(), actors: ActorInput::Observed(now.clone()) },
+            "drones = 2 poses",
+        ),
+        (
+            Observation {
+                time: 1.0,
+                drones: {
+                    let mut d = good.next.clone();
+                    d[1].x = f64::NAN;
+                    d
+                },
+                actors: ActorInput::Observed(now.clone()),
+            },
+            "drones[1].start[0] = NaN",
+        ),
+        (
+            Observation { time: 1.0, drones: good.next.clone(), actors: ActorInput::Observed(now[..1].to_vec()) },
+            "actors = 1 poses",
+        ),
+        (
+            Observation {
+                time: 1.0,
+                drones: good.next.clone(),
+                actors: ActorInput::Observed(vec![Pose2::new(f64::INFINITY, 1.0, 0.0), now[1]]),
+            },
+            "actors[0][0] = inf",
+        ),
+        (
+            Observation { time: 1.0, drones: good.next.clone(), actors: ActorInput::Predicted(script(&w, 1, h - 1)) },
+            "actors[0].poses = 9 poses",
+        ),
+        (
+            Observation {
+                time: 1.0,
+                drones: good.next.clone(),
+                actors: ActorInput::Predicted({
+                    let mut s = script(&w, 1, h);
+                    s[1][4] = Pose2::new(-50.0, 3.0, 0.0);
+                    s
+                }),
+            },
+            "actors[1].poses[4] = (-50, 3): outside the map",
+        ),
+    ];
+    for (o, want) in cases {
+        let e = r.tick(o, None).unwrap_err();
+        assert!(e.to_string().contains(want), "{e} should say {want:?}");
+        assert_eq!(r.plan().unwrap(), &good, "a refused tick leaves the last plan");
+        assert!(!r.in_progress());
+    }
+    // Still usable.
+    let p = r.tick(obs(&w, 1, &good.next, ActorInput::Observed(now)), None).unwrap();
+    assert_eq!(p.time, w.time().step);
+    assert!(matches!(r.step(1).unwrap_err().to_string(), s if s.contains("observe first")));
+    // Settings are checked.
+    for (s, want) in [
+        (OnlineSettings { horizon: 1, ..OnlineSettings::new(&w) }, "horizon = 1"),
+        (OnlineSettings { planner: PlannerKind::Formation, ..OnlineSettings::new(&w) }, "planner = formation"),
+        (OnlineSettings { reuse_tolerance: -1.0, ..OnlineSettings::new(&w) }, "reuse_tolerance = -1"),
+    ] {
+        assert!(Replanner::new(&w, s).unwrap_err().to_string().contains(want), "{want}");
+    }
+}
