@@ -209,6 +209,12 @@ typedef struct vp4d_coverage vp4d_coverage;
 typedef struct vp4d_plan vp4d_plan;
 
 /**
+ * A receding-horizon replanner on one world. Opaque; needs exclusive
+ * access (one call at a time; it may move between threads).
+ */
+typedef struct vp4d_replanner vp4d_replanner;
+
+/**
  * An immutable world (and the planner settings of its file). Opaque.
  *
  * Safe to use from many threads at once through `const vp4d_world*`.
@@ -491,6 +497,135 @@ typedef struct {
 } vp4d_trajectory_desc;
 
 /**
+ * Options of `vp4d_replanner_new`; fill with `vp4d_replanner_desc_init`.
+ */
+typedef struct {
+  /**
+   * `sizeof(vp4d_replanner_desc)`.
+   */
+  uint32_t struct_size;
+  /**
+   * Steps per plan, at least 2 (default 10).
+   */
+  uint32_t horizon;
+  /**
+   * `VP4D_PLANNER_VIEW_SEARCH` (default), `VP4D_PLANNER_SEQUENTIAL`
+   * (value iteration per drone), `VP4D_PLANNER_COORDINATED` or
+   * `VP4D_PLANNER_COORDINATED_SEARCH`.
+   */
+  uint32_t planner;
+  /**
+   * `VP4D_BACKEND_*` for rendering views (0 = auto).
+   */
+  uint32_t backend;
+  /**
+   * Worker threads for rendering; 0 = only the calling thread.
+   */
+  uint32_t threads;
+  /**
+   * Reserved, 0.
+   */
+  uint32_t reserved;
+  /**
+   * Most milliseconds one tick may take (counted from its first
+   * `vp4d_replanner_step`, or from `vp4d_replanner_tick`); 0 = no limit
+   * (default 100).
+   */
+  double budget_ms;
+  /**
+   * Render scale in (0, 1]; 0 = the default (0.1, or the world's when
+   * smaller).
+   */
+  double render_scale;
+  /**
+   * Largest change of an actor pose (metres; radians of heading) under
+   * which a view rendered last tick is still used; 0 = exact (default).
+   */
+  double reuse_tolerance;
+} vp4d_replanner_desc;
+
+/**
+ * An actor pose on the ground.
+ */
+typedef struct {
+  /**
+   * x, metres.
+   */
+  double x;
+  /**
+   * y, metres.
+   */
+  double y;
+  /**
+   * Heading, radians.
+   */
+  double yaw;
+} vp4d_pose2;
+
+/**
+ * What the last finished tick did (`vp4d_replanner_info`).
+ */
+typedef struct {
+  /**
+   * `sizeof(vp4d_replanner_info_t)`, set by the caller.
+   */
+  uint32_t struct_size;
+  /**
+   * 1 when a tick has finished (the fields below describe it), else 0.
+   */
+  uint32_t has_plan;
+  /**
+   * 1 while a tick is observed and not finished.
+   */
+  uint32_t in_progress;
+  /**
+   * Drones (plans to copy out).
+   */
+  uint32_t drones;
+  /**
+   * Steps per plan.
+   */
+  uint32_t horizon;
+  /**
+   * 1 when the budget ran out before every drone was planned (they fly
+   * their fallbacks: the previous plan shifted, else a myopic plan).
+   */
+  uint32_t budget_exhausted;
+  /**
+   * Drones whose plan is the previous tick's, shifted to now.
+   */
+  uint32_t shifted_drones;
+  /**
+   * Drones whose plan is the myopic fallback.
+   */
+  uint32_t myopic_drones;
+  /**
+   * The tick's time, seconds (the plans' step 0).
+   */
+  double time;
+  /**
+   * Seconds per step.
+   */
+  double step_seconds;
+  /**
+   * Wall time of the tick's work, milliseconds (summed over its calls).
+   */
+  double millis;
+  /**
+   * Views rendered by the tick.
+   */
+  uint64_t views_rendered;
+  /**
+   * Views carried over from the previous tick.
+   */
+  uint64_t views_reused;
+  /**
+   * Sum over the plan's steps of the view reward on the predicted actors.
+   */
+  double view_reward;
+} vp4d_replanner_info_t;
+
+/**
  * Counts and sizes of a world.
  */
 typedef struct {
@@ -578,24 +713,6 @@ typedef struct {
    */
   double safety_radius;
 } vp4d_actor_desc;
-
-/**
- * An actor pose on the ground.
- */
-typedef struct {
-  /**
-   * x, metres.
-   */
-  double x;
-  /**
-   * y, metres.
-   */
-  double y;
-  /**
-   * Heading, radians.
-   */
-  double yaw;
-} vp4d_pose2;
 
 /**
  * A drone for `vp4d_world_builder_add_drone`.
@@ -919,6 +1036,78 @@ vp4d_status vp4d_trajectory_desc_init(vp4d_trajectory_desc *desc);
  * camera). Thread-safe on a shared world.
  */
 vp4d_status vp4d_evaluate_trajectories(const vp4d_world *world, const vp4d_trajectory_desc *trajectories, size_t count, double *rewards, size_t rewards_cap, vp4d_plan_summary_t *summary);
+
+/**
+ * Fills `*desc` (caller-owned; its old contents are ignored) with the
+ * defaults: 10 steps, the view search, 100 ms, render scale 0.1, the
+ * calling thread only, exact reuse. Thread-safe.
+ */
+vp4d_status vp4d_replanner_desc_init(vp4d_replanner_desc *desc);
+
+/**
+ * A replanner for `world`'s set, drones and actors into `*out` (owned by
+ * the caller, free with `vp4d_replanner_free`). `desc` may be NULL for
+ * the defaults; it is read during the call only. The replanner keeps its
+ * own copy of the world: the world may be freed first. Thread-safe on a
+ * shared world; the replanner then needs exclusive access.
+ */
+vp4d_status vp4d_replanner_new(const vp4d_world *world, const vp4d_replanner_desc *desc, vp4d_replanner **out);
+
+/**
+ * Starts a tick at `time` (seconds on the world's clock, after the last
+ * observation's): `drone_count` drone poses at `drones` (every drone, in
+ * order, where it actually is) and `actor_count` actor ground poses at
+ * `actors`, which are either every actor's pose now (`actor_count` = the
+ * world's actors; vp4d predicts, at constant speed and turn rate from the
+ * last two observations) or every actor's predicted poses at `time` and
+ * the `horizon - 1` steps after it, actor-major (`actors[a * horizon +
+ * k]`; `actor_count` = actors x horizon). Everything is copied. A tick
+ * in progress is abandoned. On failure (NaN, wrong counts, time not after
+ * the last observation, a drone off the map or in an obstacle, an actor
+ * off the map) the message names the field, and the replanner is as it
+ * was (its last plan stays). Needs exclusive access.
+ */
+vp4d_status vp4d_replanner_observe(vp4d_replanner *replanner, double time, const vp4d_pose *drones, size_t drone_count, const vp4d_pose2 *actors, size_t actor_count);
+
+/**
+ * Does up to `max_work` units of the observed tick's work (a unit is one
+ * drone's plan; the coordinated planners do all in one) and sets `*done`
+ * (1 when the plan is ready, else 0). Returns `VP4D_STATUS_IN_PROGRESS`
+ * (not an error) while work remains, OK when the plan is ready. The
+ * tick's budget counts from its first call. INVALID_ARGUMENT without an
+ * observed tick. Needs exclusive access.
+ */
+vp4d_status vp4d_replanner_step(vp4d_replanner *replanner, uint32_t max_work, uint32_t *done);
+
+/**
+ * Finishes the observed tick in one call, within `budget_ms`
+ * milliseconds counted from this call (0: the replanner's budget).
+ * INVALID_ARGUMENT without an observed tick. Needs exclusive access.
+ */
+vp4d_status vp4d_replanner_tick(vp4d_replanner *replanner, double budget_ms);
+
+/**
+ * Copies drone `drone`'s plan of the last finished tick, one pose per
+ * step (`horizon` poses at `time + k * step`; pose 1 is the next pose to
+ * fly), into `out` (caller-owned, capacity `cap`; NULL when `cap` is 0);
+ * `*len` = the horizon; BUFFER_TOO_SMALL when `cap` is less,
+ * OUT_OF_RANGE for a drone the world lacks, INVALID_ARGUMENT before any
+ * tick has finished. Needs exclusive access (like every replanner call).
+ */
+vp4d_status vp4d_replanner_plan(vp4d_replanner *replanner, uint32_t drone, vp4d_pose *out, size_t cap, size_t *len);
+
+/**
+ * Fills `*info` (caller-owned; the caller sets `info->struct_size`, the
+ * rest is written on success) with what the last finished tick did.
+ * Needs exclusive access (like every replanner call).
+ */
+vp4d_status vp4d_replanner_info(vp4d_replanner *replanner, vp4d_replanner_info_t *info);
+
+/**
+ * Frees a replanner. NULL is a no-op. No other call may use the
+ * replanner during or after this call.
+ */
+void vp4d_replanner_free(vp4d_replanner *replanner);
 
 /**
  * The ABI version of the loaded library; compare with `VP4D_ABI_VERSION`.

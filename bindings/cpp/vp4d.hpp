@@ -1,6 +1,6 @@
 // vp4d.hpp: a header-only C++17 RAII wrapper over the vp4d C ABI (vp4d.h).
 //
-// Ownership: every handle class (World, WorldBuilder, Coverage, Plan) owns exactly one
+// Ownership: every handle class (World, WorldBuilder, Coverage, Plan, Replanner) owns exactly one
 // vp4d object from the call that created it until its destructor, which
 // calls the matching vp4d_*_free. The classes are move-only; a moved-from
 // object holds NULL (and freeing NULL is a no-op in vp4d). get() lends the
@@ -301,6 +301,73 @@ public:
 
 private:
     vp4d_plan* ptr_;
+};
+
+/// Receding-horizon replanning (vp4d_replanner_*). Owns a vp4d_replanner*;
+/// needs exclusive access (one call at a time, any thread), so its member
+/// functions are not const. Per tick: observe(), then step() until it
+/// returns true (bounded work per call, e.g. one per frame) or tick() for
+/// all of it; then plan(drone) and info().
+class Replanner {
+public:
+    /// A replanner on `world` (which may die first); `desc` NULL means the
+    /// defaults (vp4d_replanner_desc_init).
+    explicit Replanner(const World& world, const vp4d_replanner_desc* desc = nullptr) {
+        check(vp4d_replanner_new(world.get(), desc, &ptr_));
+    }
+    Replanner(Replanner&& other) noexcept : ptr_(std::exchange(other.ptr_, nullptr)) {}
+    Replanner& operator=(Replanner&& other) noexcept {
+        if (this != &other) {
+            vp4d_replanner_free(ptr_);
+            ptr_ = std::exchange(other.ptr_, nullptr);
+        }
+        return *this;
+    }
+    Replanner(const Replanner&) = delete;
+    Replanner& operator=(const Replanner&) = delete;
+    ~Replanner() { vp4d_replanner_free(ptr_); }
+
+    /// Starts a tick: every drone's actual pose, and every actor's pose now
+    /// (vp4d predicts) or its predictions over the horizon, actor-major.
+    void observe(double time, const std::vector<vp4d_pose>& drones, const std::vector<vp4d_pose2>& actors) {
+        check(vp4d_replanner_observe(ptr_, time, drones.data(), drones.size(), actors.data(), actors.size()));
+    }
+
+    /// Up to `max_work` units of work; true when the plan is ready.
+    bool step(uint32_t max_work = 1) {
+        uint32_t done = 0;
+        vp4d_status s = vp4d_replanner_step(ptr_, max_work, &done);
+        if (s == VP4D_STATUS_IN_PROGRESS) {
+            return false;
+        }
+        check(s);
+        return done != 0;
+    }
+
+    /// The rest of the tick in one call, within `budget_ms` (0: the
+    /// replanner's budget).
+    void tick(double budget_ms = 0.0) { check(vp4d_replanner_tick(ptr_, budget_ms)); }
+
+    /// Drone `drone`'s plan of the last finished tick (pose 1: fly next).
+    std::vector<vp4d_pose> plan(uint32_t drone) {
+        return detail::fetch<vp4d_pose>([&](vp4d_pose* out, std::size_t cap, std::size_t* len) {
+            return vp4d_replanner_plan(ptr_, drone, out, cap, len);
+        });
+    }
+
+    /// What the last finished tick did.
+    vp4d_replanner_info_t info() {
+        vp4d_replanner_info_t i{};
+        i.struct_size = sizeof(vp4d_replanner_info_t);
+        check(vp4d_replanner_info(ptr_, &i));
+        return i;
+    }
+
+    /// The raw handle, still owned by this object.
+    vp4d_replanner* get() noexcept { return ptr_; }
+
+private:
+    vp4d_replanner* ptr_ = nullptr;
 };
 
 }  // namespace vp4d

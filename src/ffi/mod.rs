@@ -16,11 +16,13 @@
 
 mod coverage;
 mod plan;
+mod replanner;
 mod status;
 mod world;
 
 pub use coverage::*;
 pub use plan::*;
+pub use replanner::*;
 pub use status::*;
 pub use world::*;
 
@@ -43,11 +45,14 @@ const _: () = {
     assert!(offset_of!(vp4d_trajectory_desc, poses) == 56 && offset_of!(vp4d_trajectory_desc, pitch) == 72);
     assert!(size_of::<vp4d_mesh_actor_desc>() == 88 && offset_of!(vp4d_mesh_actor_desc, vertices) == 8);
     assert!(offset_of!(vp4d_mesh_actor_desc, steps) == 64 && offset_of!(vp4d_mesh_actor_desc, name) == 80);
+    assert!(size_of::<vp4d_replanner_desc>() == 48 && offset_of!(vp4d_replanner_desc, budget_ms) == 24);
+    assert!(size_of::<vp4d_replanner_info_t>() == 80 && offset_of!(vp4d_replanner_info_t, time) == 32);
+    assert!(offset_of!(vp4d_replanner_info_t, views_rendered) == 56 && offset_of!(vp4d_replanner_info_t, view_reward) == 72);
 };
 
 // The header's thread rules: worlds, engines and plans are shared between
 // threads through `const` pointers (Sync); a builder may be handed from one
-// thread to another between calls (Send).
+// thread to another between calls (Send), and so may a replanner.
 const _: () = {
     const fn shared<T: Send + Sync>() {}
     const fn movable<T: Send>() {}
@@ -55,4 +60,5 @@ const _: () = {
     shared::<vp4d_coverage>();
     shared::<vp4d_plan>();
     movable::<vp4d_world_builder>();
+    movable::<vp4d_replanner>();
 };

@@ -250,6 +250,11 @@ impl Replanner {
         })
     }
 
+    /// The world it plans on (as given; ticks plan windows of it).
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
     /// The settings.
     pub fn settings(&self) -> &OnlineSettings {
         &self.settings

@@ -686,6 +686,191 @@ static void test_scene_file(const char *path) {
     remove(truncated);
 }
 
+/* The replanner: a 24 x 16 flat map with an 8 m block, one actor walking
+ * east along y = 3.5 with a deviation it observes (binary-exact offsets),
+ * two drones. 50 ticks in one call each, the same 50 sliced one drone per
+ * call in a second replanner: equal plans; every plan starts at the
+ * drone's cell, moves at most one cell per step at constant altitude and
+ * stays on the map. Then bad observations, a budget too small to plan,
+ * and the copy-out's checks. */
+#define RP_NX 24
+#define RP_NY 16
+#define RP_STEPS 50
+#define RP_H 5
+static void test_replanner(void) {
+    static const double dev[8] = {0.0, 0.25, 0.5, 0.25, 0.0, -0.25, -0.5, -0.25};
+    double heights[RP_NX * RP_NY];
+    vp4d_pose2 script[RP_STEPS];
+    vp4d_world_builder *b = NULL;
+    vp4d_world *w = NULL;
+    vp4d_actor_desc actor;
+    vp4d_drone_desc drone;
+    vp4d_replanner_desc desc;
+    vp4d_replanner *one = NULL, *sliced = NULL;
+    vp4d_replanner_info_t info;
+    vp4d_pose drones[2], poses[RP_H], other[RP_H], nan_drones[2];
+    vp4d_pose2 seen, bad_actor;
+    size_t len = 0;
+    uint32_t done = 7;
+    int i, j, k, d, calls;
+    for (i = 0; i < RP_NX * RP_NY; i++) heights[i] = 0.0;
+    for (i = 10; i < 14; i++)
+        for (j = 6; j < 10; j++) heights[i * RP_NY + j] = 8.0;
+    for (k = 0; k < RP_STEPS; k++) {
+        script[k].x = 2.0 + 0.375 * k;
+        script[k].y = 3.5;
+        script[k].yaw = 0.0;
+    }
+    EXPECT(vp4d_world_builder_new(heights, RP_NX, RP_NY, 1.0, 0.0, 0.0, RP_STEPS, 0.5, &b), VP4D_STATUS_OK);
+    memset(&actor, 0, sizeof actor);
+    actor.struct_size = sizeof actor;
+    actor.shape = VP4D_SHAPE_BOX;
+    actor.length = 0.5;
+    actor.width = 0.6;
+    actor.height = 1.8;
+    actor.safety_radius = 0.5;
+    EXPECT(vp4d_world_builder_add_actor(b, &actor, script, RP_STEPS), VP4D_STATUS_OK);
+    memset(&drone, 0, sizeof drone);
+    drone.struct_size = sizeof drone;
+    drone.width = 400;
+    drone.height = 300;
+    drone.focal_px = 250.0;
+    drone.tilt = 1.2;
+    drone.start.z = 5.0;
+    drone.max_speed = 2.0;
+    drone.max_yaw_rate = 0.8;
+    drone.safety_radius = 0.5;
+    drone.start.x = 2.5;
+    drone.start.y = 12.5;
+    drone.start.yaw = -1.0;
+    EXPECT(vp4d_world_builder_add_drone(b, &drone), VP4D_STATUS_OK);
+    drone.start.x = 6.5;
+    EXPECT(vp4d_world_builder_add_drone(b, &drone), VP4D_STATUS_OK);
+    EXPECT(vp4d_world_builder_build(b, &w), VP4D_STATUS_OK);
+    vp4d_world_builder_free(b);
+
+    EXPECT(vp4d_replanner_desc_init(NULL), VP4D_STATUS_NULL_ARGUMENT);
+    EXPECT(vp4d_replanner_desc_init(&desc), VP4D_STATUS_OK);
+    CHECK(desc.struct_size == sizeof desc && desc.horizon == 10 && desc.planner == VP4D_PLANNER_VIEW_SEARCH);
+    CHECK(desc.budget_ms == 100.0);
+    desc.planner = 99;
+    EXPECT(vp4d_replanner_new(w, &desc, &one), VP4D_STATUS_INVALID_ARGUMENT);
+    CHECK(contains(vp4d_last_error_message(), "desc.planner = 99"));
+    desc.planner = VP4D_PLANNER_VIEW_SEARCH;
+    desc.horizon = 1;
+    EXPECT(vp4d_replanner_new(w, &desc, &one), VP4D_STATUS_INVALID_ARGUMENT);
+    CHECK(contains(vp4d_last_error_message(), "horizon"));
+    desc.horizon = RP_H;
+    desc.budget_ms = -1.0;
+    EXPECT(vp4d_replanner_new(w, &desc, &one), VP4D_STATUS_INVALID_ARGUMENT);
+    CHECK(contains(vp4d_last_error_message(), "desc.budget_ms = -1"));
+    desc.budget_ms = 0.0; /* no limit: the two replanners must agree exactly */
+    desc.struct_size = 4;
+    EXPECT(vp4d_replanner_new(w, &desc, &one), VP4D_STATUS_INVALID_ARGUMENT);
+    desc.struct_size = sizeof desc;
+    EXPECT(vp4d_replanner_new(NULL, &desc, &one), VP4D_STATUS_NULL_ARGUMENT);
+    EXPECT(vp4d_replanner_new(w, &desc, NULL), VP4D_STATUS_NULL_ARGUMENT);
+    EXPECT(vp4d_replanner_new(w, &desc, &one), VP4D_STATUS_OK);
+    EXPECT(vp4d_replanner_new(w, &desc, &sliced), VP4D_STATUS_OK);
+    vp4d_world_free(w); /* the replanners keep their own copy */
+
+    info.struct_size = sizeof info;
+    EXPECT(vp4d_replanner_info(one, &info), VP4D_STATUS_OK);
+    CHECK(info.has_plan == 0 && info.in_progress == 0 && info.drones == 2 && info.horizon == RP_H);
+    EXPECT(vp4d_replanner_plan(one, 0, poses, RP_H, &len), VP4D_STATUS_INVALID_ARGUMENT);
+    EXPECT(vp4d_replanner_step(one, 1, &done), VP4D_STATUS_INVALID_ARGUMENT);
+    CHECK(contains(vp4d_last_error_message(), "observe first"));
+    EXPECT(vp4d_replanner_tick(one, 0.0), VP4D_STATUS_INVALID_ARGUMENT);
+
+    for (d = 0; d < 2; d++) {
+        drones[d].x = d == 0 ? 2.5 : 6.5;
+        drones[d].y = 12.5;
+        drones[d].z = 5.0;
+        drones[d].yaw = -1.0;
+    }
+    for (k = 0; k < RP_STEPS; k++) {
+        double time = 0.5 * k;
+        seen.x = script[k].x + dev[k % 8];
+        seen.y = 3.5 + dev[(k + 3) % 8];
+        seen.yaw = 0.0;
+        EXPECT(vp4d_replanner_observe(one, time, drones, 2, &seen, 1), VP4D_STATUS_OK);
+        EXPECT(vp4d_replanner_tick(one, 0.0), VP4D_STATUS_OK);
+        EXPECT(vp4d_replanner_observe(sliced, time, drones, 2, &seen, 1), VP4D_STATUS_OK);
+        calls = 0;
+        for (;;) {
+            vp4d_status st = vp4d_replanner_step(sliced, 1, &done);
+            calls++;
+            if (st != VP4D_STATUS_IN_PROGRESS) {
+                EXPECT(st, VP4D_STATUS_OK);
+                break;
+            }
+            CHECK(done == 0 && vp4d_last_error_message()[0] == '\0');
+            if (calls > 10) break;
+        }
+        CHECK(calls == 2 && done == 1); /* one drone per call */
+        EXPECT(vp4d_replanner_info(one, &info), VP4D_STATUS_OK);
+        CHECK(info.has_plan == 1 && info.in_progress == 0 && info.time == time && info.step_seconds == 0.5);
+        CHECK(info.budget_exhausted == 0 && info.myopic_drones == 0);
+        for (d = 0; d < 2; d++) {
+            EXPECT(vp4d_replanner_plan(one, (uint32_t)d, poses, RP_H, &len), VP4D_STATUS_OK);
+            CHECK(len == RP_H);
+            EXPECT(vp4d_replanner_plan(sliced, (uint32_t)d, other, RP_H, &len), VP4D_STATUS_OK);
+            CHECK(memcmp(poses, other, sizeof poses) == 0);
+            /* Step 0 is the cell the drone is in; then one-cell moves. */
+            CHECK(fabs(poses[0].x - drones[d].x) <= 0.5 && fabs(poses[0].y - drones[d].y) <= 0.5);
+            for (i = 0; i < RP_H; i++) {
+                CHECK(poses[i].z == 5.0 && poses[i].x > 0.0 && poses[i].x < RP_NX && poses[i].y > 0.0 &&
+                      poses[i].y < RP_NY);
+                if (i > 0) CHECK(hypot(poses[i].x - poses[i - 1].x, poses[i].y - poses[i - 1].y) < 1.5);
+            }
+            drones[d] = poses[1]; /* fly the next pose */
+        }
+    }
+
+    /* Bad observations name the field and leave the replanner usable. */
+    EXPECT(vp4d_replanner_observe(one, 1.0, drones, 2, &seen, 1), VP4D_STATUS_INVALID_ARGUMENT);
+    CHECK(contains(vp4d_last_error_message(), "after the last observation"));
+    memcpy(nan_drones, drones, sizeof drones);
+    nan_drones[1].x = NAN;
+    EXPECT(vp4d_replanner_observe(one, 100.0, nan_drones, 2, &seen, 1), VP4D_STATUS_INVALID_ARGUMENT);
+    CHECK(contains(vp4d_last_error_message(), "drones[1].start[0] = NaN"));
+    EXPECT(vp4d_replanner_observe(one, 100.0, drones, 1, &seen, 1), VP4D_STATUS_INVALID_ARGUMENT);
+    CHECK(contains(vp4d_last_error_message(), "drones = 1 poses"));
+    EXPECT(vp4d_replanner_observe(one, 100.0, drones, 2, &seen, 2), VP4D_STATUS_INVALID_ARGUMENT);
+    CHECK(contains(vp4d_last_error_message(), "actor_count = 2"));
+    bad_actor = seen;
+    bad_actor.x = 1e9;
+    EXPECT(vp4d_replanner_observe(one, 100.0, drones, 2, &bad_actor, 1), VP4D_STATUS_INVALID_ARGUMENT);
+    CHECK(contains(vp4d_last_error_message(), "outside the map"));
+    EXPECT(vp4d_replanner_observe(one, 100.0, NULL, 2, &seen, 1), VP4D_STATUS_NULL_ARGUMENT);
+    EXPECT(vp4d_replanner_observe(NULL, 100.0, drones, 2, &seen, 1), VP4D_STATUS_NULL_ARGUMENT);
+    EXPECT(vp4d_replanner_info(one, &info), VP4D_STATUS_OK);
+    CHECK(info.has_plan == 1 && info.in_progress == 0 && info.time == 0.5 * (RP_STEPS - 1));
+    EXPECT(vp4d_replanner_tick(one, -1.0), VP4D_STATUS_INVALID_ARGUMENT);
+    /* A budget far too small: the drones fly their fallbacks, still a plan. */
+    seen.x += 0.375;
+    EXPECT(vp4d_replanner_observe(one, 0.5 * RP_STEPS, drones, 2, &seen, 1), VP4D_STATUS_OK);
+    EXPECT(vp4d_replanner_info(one, &info), VP4D_STATUS_OK);
+    CHECK(info.in_progress == 1);
+    EXPECT(vp4d_replanner_tick(one, 1e-6), VP4D_STATUS_OK);
+    EXPECT(vp4d_replanner_info(one, &info), VP4D_STATUS_OK);
+    CHECK(info.budget_exhausted == 1 && info.shifted_drones + info.myopic_drones == 2);
+    EXPECT(vp4d_replanner_plan(one, 0, poses, RP_H, &len), VP4D_STATUS_OK);
+    CHECK(fabs(poses[0].x - drones[0].x) <= 0.5 && fabs(poses[0].y - drones[0].y) <= 0.5);
+    /* Copy-out checks. */
+    EXPECT(vp4d_replanner_plan(one, 9, poses, RP_H, &len), VP4D_STATUS_OUT_OF_RANGE);
+    EXPECT(vp4d_replanner_plan(one, 0, poses, 2, &len), VP4D_STATUS_BUFFER_TOO_SMALL);
+    CHECK(len == RP_H);
+    EXPECT(vp4d_replanner_plan(one, 0, NULL, 0, &len), VP4D_STATUS_BUFFER_TOO_SMALL);
+    EXPECT(vp4d_replanner_plan(one, 0, poses, RP_H, NULL), VP4D_STATUS_NULL_ARGUMENT);
+    info.struct_size = 0;
+    EXPECT(vp4d_replanner_info(one, &info), VP4D_STATUS_INVALID_ARGUMENT);
+    EXPECT(vp4d_replanner_step(one, 1, NULL), VP4D_STATUS_NULL_ARGUMENT);
+    vp4d_replanner_free(one);
+    vp4d_replanner_free(sliced);
+    vp4d_replanner_free(NULL);
+}
+
 int main(int argc, char **argv) {
     FILE *out;
     if (argc != 3) {
@@ -704,6 +889,7 @@ int main(int argc, char **argv) {
     if (getenv("VP4D_HARNESS_SCENE") != NULL) test_scene_file(getenv("VP4D_HARNESS_SCENE"));
     test_coverage(argv[1]);
     test_plan(argv[1], out);
+    test_replanner();
     fclose(out);
     if (failures > 0) {
         fprintf(stderr, "%d checks failed\n", failures);

@@ -4,6 +4,7 @@
 #include "vp4d.h"
 #include "vp4d.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <exception>
 #include <string>
@@ -16,6 +17,8 @@ static_assert(std::is_nothrow_move_constructible_v<vp4d::World>, "World moves");
 static_assert(!std::is_copy_constructible_v<vp4d::Coverage>, "Coverage is move-only");
 static_assert(std::is_nothrow_move_constructible_v<vp4d::Coverage>, "Coverage moves");
 static_assert(!std::is_copy_assignable_v<vp4d::Plan>, "Plan is move-only");
+static_assert(!std::is_copy_constructible_v<vp4d::Replanner>, "Replanner is move-only");
+static_assert(std::is_nothrow_move_assignable_v<vp4d::Replanner>, "Replanner moves");
 static_assert(std::is_nothrow_move_assignable_v<vp4d::Plan>, "Plan moves");
 static_assert(!std::is_copy_constructible_v<vp4d::WorldBuilder>, "WorldBuilder is move-only");
 static_assert(std::is_nothrow_move_constructible_v<vp4d::WorldBuilder>, "WorldBuilder moves");
@@ -84,6 +87,54 @@ int main(int argc, char** argv) {
             expect(false, "trajectory(99) should throw", __LINE__);
         } catch (const vp4d::Error& e) {
             EXPECT(e.status() == VP4D_STATUS_OUT_OF_RANGE);
+        }
+
+        // The replanner: 50 ticks with the actors deviating (binary-exact
+        // offsets), alternately in one call and sliced one drone per call;
+        // every plan starts at the drone and is flown one step.
+        {
+            const double dev[8] = {0.0, 0.25, 0.5, 0.25, 0.0, -0.25, -0.5, -0.25};
+            vp4d_replanner_desc desc;
+            check_ok(vp4d_replanner_desc_init(&desc));
+            desc.horizon = 6;
+            desc.budget_ms = 0.0;
+            vp4d::Replanner r(moved, &desc);
+            std::vector<vp4d_pose> drones;
+            for (uint32_t d = 0; d < 4; ++d) {
+                drones.push_back(plan.trajectory(d)[0]);
+            }
+            for (int k = 0; k < 50; ++k) {
+                const std::vector<vp4d_pose2> actors = {
+                    {5.5 + 0.375 * k + dev[k % 8], 14.4, 0.0}, {5.5 + 0.375 * k, 15.6 + dev[(k + 3) % 8], 0.0}};
+                r.observe(0.3 * k, drones, actors);
+                if (k % 2 == 0) {
+                    r.tick();
+                } else {
+                    int calls = 1;
+                    while (!r.step(1)) {
+                        ++calls;
+                    }
+                    EXPECT(calls == 4);
+                }
+                const vp4d_replanner_info_t info = r.info();
+                EXPECT(info.has_plan == 1 && info.drones == 4 && info.horizon == 6 && info.time == 0.3 * k);
+                for (uint32_t d = 0; d < 4; ++d) {
+                    const std::vector<vp4d_pose> p = r.plan(d);
+                    EXPECT(p.size() == 6);
+                    EXPECT(std::abs(p[0].x - drones[d].x) <= 0.5 && std::abs(p[0].y - drones[d].y) <= 0.5);
+                    drones[d] = p[1];
+                }
+            }
+            try {
+                r.observe(1.0, drones, {{5.0, 14.4, 0.0}, {5.0, 15.6, 0.0}});
+                expect(false, "time going backwards should throw", __LINE__);
+            } catch (const vp4d::Error& e) {
+                EXPECT(e.status() == VP4D_STATUS_INVALID_ARGUMENT);
+                EXPECT(e.message().find("after the last observation") != std::string::npos);
+            }
+            r.observe(20.0, drones, {{5.0, 14.4, 0.0}, {5.0, 15.6, 0.0}});
+            r.tick();
+            EXPECT(r.info().time == 20.0);
         }
 
         // A built world with a set mesh (a 2 x 2 m roof at 4 m) and a mesh

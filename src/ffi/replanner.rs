@@ -1,0 +1,375 @@
+//! The receding-horizon replanner behind a handle (`vp4d_replanner_*`), in
+//! the manner of Detour's sliced queries: observe, then bounded work per
+//! call until the plan is ready, or all of it in one call.
+
+use std::time::Duration;
+
+use super::coverage::apply_backend;
+use super::status::*;
+use super::world::world_ref;
+use super::{vp4d_pose, vp4d_pose2, vp4d_world};
+use crate::coverage::CoverageOptions;
+use crate::plan::{ActorInput, Observation, OnlineSettings, PlanSource, PlannerKind, Replanner};
+use crate::world::{DronePose, Pose2};
+
+/// A receding-horizon replanner on one world. Opaque; needs exclusive
+/// access (one call at a time; it may move between threads).
+pub struct vp4d_replanner {
+    inner: Replanner,
+}
+
+/// Options of `vp4d_replanner_new`; fill with `vp4d_replanner_desc_init`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct vp4d_replanner_desc {
+    /// `sizeof(vp4d_replanner_desc)`.
+    pub struct_size: u32,
+    /// Steps per plan, at least 2 (default 10).
+    pub horizon: u32,
+    /// `VP4D_PLANNER_VIEW_SEARCH` (default), `VP4D_PLANNER_SEQUENTIAL`
+    /// (value iteration per drone), `VP4D_PLANNER_COORDINATED` or
+    /// `VP4D_PLANNER_COORDINATED_SEARCH`.
+    pub planner: u32,
+    /// `VP4D_BACKEND_*` for rendering views (0 = auto).
+    pub backend: u32,
+    /// Worker threads for rendering; 0 = only the calling thread.
+    pub threads: u32,
+    /// Reserved, 0.
+    pub reserved: u32,
+    /// Most milliseconds one tick may take (counted from its first
+    /// `vp4d_replanner_step`, or from `vp4d_replanner_tick`); 0 = no limit
+    /// (default 100).
+    pub budget_ms: f64,
+    /// Render scale in (0, 1]; 0 = the default (0.1, or the world's when
+    /// smaller).
+    pub render_scale: f64,
+    /// Largest change of an actor pose (metres; radians of heading) under
+    /// which a view rendered last tick is still used; 0 = exact (default).
+    pub reuse_tolerance: f64,
+}
+
+// SAFETY: #[repr(C)], and its first field is `struct_size: u32` (asserted below).
+unsafe impl StructSize for vp4d_replanner_desc {
+    const NAME: &'static str = "vp4d_replanner_desc";
+}
+
+/// What the last finished tick did (`vp4d_replanner_info`).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct vp4d_replanner_info_t {
+    /// `sizeof(vp4d_replanner_info_t)`, set by the caller.
+    pub struct_size: u32,
+    /// 1 when a tick has finished (the fields below describe it), else 0.
+    pub has_plan: u32,
+    /// 1 while a tick is observed and not finished.
+    pub in_progress: u32,
+    /// Drones (plans to copy out).
+    pub drones: u32,
+    /// Steps per plan.
+    pub horizon: u32,
+    /// 1 when the budget ran out before every drone was planned (they fly
+    /// their fallbacks: the previous plan shifted, else a myopic plan).
+    pub budget_exhausted: u32,
+    /// Drones whose plan is the previous tick's, shifted to now.
+    pub shifted_drones: u32,
+    /// Drones whose plan is the myopic fallback.
+    pub myopic_drones: u32,
+    /// The tick's time, seconds (the plans' step 0).
+    pub time: f64,
+    /// Seconds per step.
+    pub step_seconds: f64,
+    /// Wall time of the tick's work, milliseconds (summed over its calls).
+    pub millis: f64,
+    /// Views rendered by the tick.
+    pub views_rendered: u64,
+    /// Views carried over from the previous tick.
+    pub views_reused: u64,
+    /// Sum over the plan's steps of the view reward on the predicted actors.
+    pub view_reward: f64,
+}
+
+// SAFETY: #[repr(C)], and its first field is `struct_size: u32` (asserted below).
+unsafe impl StructSize for vp4d_replanner_info_t {
+    const NAME: &'static str = "vp4d_replanner_info_t";
+}
+const _: () = {
+    assert!(std::mem::offset_of!(vp4d_replanner_desc, struct_size) == 0);
+    assert!(std::mem::offset_of!(vp4d_replanner_info_t, struct_size) == 0);
+    let _: fn(&vp4d_replanner_desc) -> u32 = |d| d.struct_size;
+    let _: fn(&vp4d_replanner_info_t) -> u32 = |d| d.struct_size;
+};
+
+fn default_desc() -> vp4d_replanner_desc {
+    vp4d_replanner_desc {
+        struct_size: std::mem::size_of::<vp4d_replanner_desc>() as u32,
+        horizon: 10,
+        planner: super::VP4D_PLANNER_VIEW_SEARCH,
+        backend: super::VP4D_BACKEND_AUTO,
+        threads: 0,
+        reserved: 0,
+        budget_ms: 100.0,
+        render_scale: 0.0,
+        reuse_tolerance: 0.0,
+    }
+}
+
+/// Fills `*desc` (caller-owned; its old contents are ignored) with the
+/// defaults: 10 steps, the view search, 100 ms, render scale 0.1, the
+/// calling thread only, exact reuse. Thread-safe.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn vp4d_replanner_desc_init(desc: *mut vp4d_replanner_desc) -> vp4d_status {
+    guard(|| {
+        // SAFETY: `desc` is NULL or valid for writing a vp4d_replanner_desc
+        // (header rule "out").
+        let d = unsafe { out_arg(desc, "desc") }?;
+        d.write(default_desc());
+        Ok(())
+    })
+}
+
+/// A replanner for `world`'s set, drones and actors into `*out` (owned by
+/// the caller, free with `vp4d_replanner_free`). `desc` may be NULL for
+/// the defaults; it is read during the call only. The replanner keeps its
+/// own copy of the world: the world may be freed first. Thread-safe on a
+/// shared world; the replanner then needs exclusive access.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn vp4d_replanner_new(
+    world: *const vp4d_world,
+    desc: *const vp4d_replanner_desc,
+    out: *mut *mut vp4d_replanner,
+) -> vp4d_status {
+    guard(|| {
+        // SAFETY: `world` is NULL or a live world handle (header rule "handle").
+        let w = unsafe { world_ref(world) }?;
+        // SAFETY: `out` is NULL or writable for a pointer (header rule "out").
+        let out = unsafe { out_arg(out, "out") }?;
+        // SAFETY: `desc` is NULL or a vp4d_replanner_desc with struct_size
+        // set, whole when that is its size, unchanged during the call
+        // (header rules "in" and "struct_size").
+        let d = unsafe { opt_sized_ref_arg(desc, "desc") }?.copied().unwrap_or_else(default_desc);
+        let planner = match d.planner {
+            super::VP4D_PLANNER_VIEW_SEARCH => PlannerKind::ViewSearch,
+            super::VP4D_PLANNER_SEQUENTIAL => PlannerKind::Sequential,
+            super::VP4D_PLANNER_COORDINATED => PlannerKind::Coordinated,
+            super::VP4D_PLANNER_COORDINATED_SEARCH => PlannerKind::CoordinatedSearch,
+            other => {
+                return Err(invalid(format!(
+                    "desc.planner = {other}: expected VP4D_PLANNER_VIEW_SEARCH, _SEQUENTIAL, _COORDINATED or \
+                     _COORDINATED_SEARCH"
+                )));
+            }
+        };
+        if !(d.budget_ms.is_finite() && d.budget_ms >= 0.0) {
+            return Err(invalid(format!("desc.budget_ms = {}: must be a finite number >= 0", d.budget_ms)));
+        }
+        let mut settings = OnlineSettings::new(w);
+        settings.horizon = d.horizon as usize;
+        settings.planner = planner;
+        settings.budget = (d.budget_ms > 0.0).then(|| Duration::from_secs_f64(d.budget_ms / 1e3));
+        settings.reuse_tolerance = d.reuse_tolerance;
+        let mut coverage = CoverageOptions { threads: Some(d.threads as usize), ..settings.coverage };
+        if d.render_scale != 0.0 {
+            coverage.render_scale = Some(d.render_scale);
+        }
+        apply_backend(d.backend, &mut coverage)?;
+        settings.coverage = coverage;
+        let r = Replanner::new(w, settings).map_err(|e| Failure::from(e.at("desc")))?;
+        new_handle(out, vp4d_replanner { inner: r });
+        Ok(())
+    })
+}
+
+/// The replanner behind a handle argument named `replanner`.
+///
+/// # Safety
+///
+/// `r` is NULL or a live replanner handle this call has to itself (header
+/// rule "handle").
+unsafe fn replanner_mut<'a>(r: *mut vp4d_replanner) -> Result<&'a mut Replanner, Failure> {
+    // SAFETY: a non-NULL `r` is a live handle from vp4d_replanner_new to
+    // which this call has exclusive access (this function's contract).
+    unsafe { mut_arg(r, "replanner") }.map(|r| &mut r.inner)
+}
+
+/// Starts a tick at `time` (seconds on the world's clock, after the last
+/// observation's): `drone_count` drone poses at `drones` (every drone, in
+/// order, where it actually is) and `actor_count` actor ground poses at
+/// `actors`, which are either every actor's pose now (`actor_count` = the
+/// world's actors; vp4d predicts, at constant speed and turn rate from the
+/// last two observations) or every actor's predicted poses at `time` and
+/// the `horizon - 1` steps after it, actor-major (`actors[a * horizon +
+/// k]`; `actor_count` = actors x horizon). Everything is copied. A tick
+/// in progress is abandoned. On failure (NaN, wrong counts, time not after
+/// the last observation, a drone off the map or in an obstacle, an actor
+/// off the map) the message names the field, and the replanner is as it
+/// was (its last plan stays). Needs exclusive access.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn vp4d_replanner_observe(
+    replanner: *mut vp4d_replanner,
+    time: f64,
+    drones: *const vp4d_pose,
+    drone_count: usize,
+    actors: *const vp4d_pose2,
+    actor_count: usize,
+) -> vp4d_status {
+    guard(|| {
+        // SAFETY: `replanner` is NULL or a live replanner handle this call
+        // has to itself (header rule "handle").
+        let r = unsafe { replanner_mut(replanner) }?;
+        // SAFETY: `drones` and `actors` are NULL or point to that many
+        // elements the host does not change during the call (header rule "in").
+        let (ds, xs) = unsafe { (slice_arg(drones, drone_count, "drones")?, slice_arg(actors, actor_count, "actors")?) };
+        let n_actors = r.world().actors().len();
+        let h = r.settings().horizon;
+        let poses: Vec<Pose2> = xs.iter().map(|p| Pose2::new(p.x, p.y, p.yaw)).collect();
+        let input = if actor_count == n_actors {
+            ActorInput::Observed(poses)
+        } else if actor_count == n_actors * h {
+            ActorInput::Predicted(poses.chunks(h).map(<[Pose2]>::to_vec).collect())
+        } else {
+            return Err(invalid(format!(
+                "actor_count = {actor_count}: expected the actors' poses now ({n_actors}) or their predictions \
+                 over the horizon ({n_actors} x {h} = {})",
+                n_actors * h
+            )));
+        };
+        let obs = Observation {
+            time,
+            drones: ds.iter().map(|p| DronePose::new(p.x, p.y, p.z, p.yaw)).collect(),
+            actors: input,
+        };
+        r.observe(obs)?;
+        Ok(())
+    })
+}
+
+/// Does up to `max_work` units of the observed tick's work (a unit is one
+/// drone's plan; the coordinated planners do all in one) and sets `*done`
+/// (1 when the plan is ready, else 0). Returns `VP4D_STATUS_IN_PROGRESS`
+/// (not an error) while work remains, OK when the plan is ready. The
+/// tick's budget counts from its first call. INVALID_ARGUMENT without an
+/// observed tick. Needs exclusive access.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn vp4d_replanner_step(
+    replanner: *mut vp4d_replanner,
+    max_work: u32,
+    done: *mut u32,
+) -> vp4d_status {
+    guard(|| {
+        // SAFETY: `replanner` is NULL or a live replanner handle this call
+        // has to itself (header rule "handle").
+        let r = unsafe { replanner_mut(replanner) }?;
+        // SAFETY: `done` is NULL or a writable uint32_t apart from the
+        // replanner (header rule "out").
+        let done = unsafe { out_arg(done, "done") }?;
+        let finished = r.step(max_work as usize)?;
+        done.write(finished as u32);
+        if finished { Ok(()) } else { Err(Failure(VP4D_STATUS_IN_PROGRESS, String::new())) }
+    })
+}
+
+/// Finishes the observed tick in one call, within `budget_ms`
+/// milliseconds counted from this call (0: the replanner's budget).
+/// INVALID_ARGUMENT without an observed tick. Needs exclusive access.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn vp4d_replanner_tick(replanner: *mut vp4d_replanner, budget_ms: f64) -> vp4d_status {
+    guard(|| {
+        // SAFETY: `replanner` is NULL or a live replanner handle this call
+        // has to itself (header rule "handle").
+        let r = unsafe { replanner_mut(replanner) }?;
+        if !(budget_ms.is_finite() && budget_ms >= 0.0) {
+            return Err(invalid(format!("budget_ms = {budget_ms}: must be a finite number >= 0")));
+        }
+        let budget = if budget_ms > 0.0 { Some(Duration::from_secs_f64(budget_ms / 1e3)) } else { r.settings().budget };
+        let deadline = budget.map(|b| std::time::Instant::now() + b);
+        while !r.step_until(usize::MAX, deadline)? {}
+        Ok(())
+    })
+}
+
+/// Copies drone `drone`'s plan of the last finished tick, one pose per
+/// step (`horizon` poses at `time + k * step`; pose 1 is the next pose to
+/// fly), into `out` (caller-owned, capacity `cap`; NULL when `cap` is 0);
+/// `*len` = the horizon; BUFFER_TOO_SMALL when `cap` is less,
+/// OUT_OF_RANGE for a drone the world lacks, INVALID_ARGUMENT before any
+/// tick has finished. Needs exclusive access (like every replanner call).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn vp4d_replanner_plan(
+    replanner: *mut vp4d_replanner,
+    drone: u32,
+    out: *mut vp4d_pose,
+    cap: usize,
+    len: *mut usize,
+) -> vp4d_status {
+    guard(|| {
+        // SAFETY: `replanner` is NULL or a live replanner handle this call
+        // has to itself (header rule "handle").
+        let r = unsafe { replanner_mut(replanner) }?;
+        let plan = r.plan().ok_or_else(|| invalid("replanner: no tick has finished yet".into()))?;
+        let poses = plan.poses.get(drone as usize).ok_or_else(|| {
+            out_of_range(format!("drone = {drone}: the world has {} drones", plan.poses.len()))
+        })?;
+        let c: Vec<vp4d_pose> = poses.iter().map(|p| vp4d_pose { x: p.x, y: p.y, z: p.z, yaw: p.yaw }).collect();
+        // SAFETY: `out` is NULL or has `cap` writable poses and `len` is a
+        // writable size_t, neither overlapping the other (header rule "out").
+        unsafe { copy_out(&c, out, cap, len, "poses") }
+    })
+}
+
+/// Fills `*info` (caller-owned; the caller sets `info->struct_size`, the
+/// rest is written on success) with what the last finished tick did.
+/// Needs exclusive access (like every replanner call).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn vp4d_replanner_info(
+    replanner: *mut vp4d_replanner,
+    info: *mut vp4d_replanner_info_t,
+) -> vp4d_status {
+    guard(|| {
+        // SAFETY: `replanner` is NULL or a live replanner handle this call
+        // has to itself (header rule "handle").
+        let r = unsafe { replanner_mut(replanner) }?;
+        // SAFETY: `info` is NULL or a caller-owned vp4d_replanner_info_t of
+        // its struct_size (header rules "out" and "struct_size").
+        let out = unsafe { sized_out_arg(info, "info") }?;
+        let mut v = vp4d_replanner_info_t {
+            struct_size: std::mem::size_of::<vp4d_replanner_info_t>() as u32,
+            has_plan: 0,
+            in_progress: r.in_progress() as u32,
+            drones: r.world().drones().len() as u32,
+            horizon: r.settings().horizon as u32,
+            budget_exhausted: 0,
+            shifted_drones: 0,
+            myopic_drones: 0,
+            time: 0.0,
+            step_seconds: r.world().time().step,
+            millis: 0.0,
+            views_rendered: 0,
+            views_reused: 0,
+            view_reward: 0.0,
+        };
+        if let Some(p) = r.plan() {
+            let count = |s: PlanSource| p.stats.sources.iter().filter(|&&x| x == s).count() as u32;
+            v.has_plan = 1;
+            v.budget_exhausted = p.stats.budget_exhausted as u32;
+            v.shifted_drones = count(PlanSource::Shifted);
+            v.myopic_drones = count(PlanSource::Myopic);
+            v.time = p.time;
+            v.millis = p.stats.millis;
+            v.views_rendered = p.stats.views_rendered;
+            v.views_reused = p.stats.views_reused;
+            v.view_reward = p.view_rewards.iter().sum();
+        }
+        out.write(v);
+        Ok(())
+    })
+}
+
+/// Frees a replanner. NULL is a no-op. No other call may use the
+/// replanner during or after this call.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn vp4d_replanner_free(replanner: *mut vp4d_replanner) {
+    // SAFETY: `replanner` is NULL or a handle from vp4d_replanner_new that
+    // the host frees once and no other call uses during or after this one
+    // (header rule "handle").
+    unsafe { free_handle(replanner) }
+}
