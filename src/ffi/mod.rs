@@ -47,7 +47,9 @@ const _: () = {
     assert!(offset_of!(vp4d_mesh_actor_desc, steps) == 64 && offset_of!(vp4d_mesh_actor_desc, name) == 80);
     assert!(size_of::<vp4d_replanner_desc>() == 48 && offset_of!(vp4d_replanner_desc, budget_ms) == 24);
     assert!(size_of::<vp4d_replanner_info_t>() == 80 && offset_of!(vp4d_replanner_info_t, time) == 32);
-    assert!(offset_of!(vp4d_replanner_info_t, views_rendered) == 56 && offset_of!(vp4d_replanner_info_t, view_reward) == 72);
+    assert!(
+        offset_of!(vp4d_replanner_info_t, views_rendered) == 56 && offset_of!(vp4d_replanner_info_t, view_reward) == 72
+    );
 };
 
 // The header's thread rules: worlds, engines and plans are shared between
