@@ -50,6 +50,12 @@ STATIC_ASSERT(sizeof(vp4d_mesh_actor_desc) == 88, mesh_actor_desc_size);
 STATIC_ASSERT(offsetof(vp4d_mesh_actor_desc, vertices) == 8, mesh_actor_desc_vertices);
 STATIC_ASSERT(offsetof(vp4d_mesh_actor_desc, steps) == 64, mesh_actor_desc_steps);
 STATIC_ASSERT(offsetof(vp4d_mesh_actor_desc, name) == 80, mesh_actor_desc_name);
+STATIC_ASSERT(sizeof(vp4d_replanner_desc) == 48, replanner_desc_size);
+STATIC_ASSERT(offsetof(vp4d_replanner_desc, budget_ms) == 24, replanner_desc_budget);
+STATIC_ASSERT(sizeof(vp4d_replanner_info_t) == 80, replanner_info_size);
+STATIC_ASSERT(offsetof(vp4d_replanner_info_t, time) == 32, replanner_info_time);
+STATIC_ASSERT(offsetof(vp4d_replanner_info_t, views_rendered) == 56, replanner_info_views);
+STATIC_ASSERT(offsetof(vp4d_replanner_info_t, view_reward) == 72, replanner_info_reward);
 
 static int failures = 0;
 
