@@ -218,7 +218,8 @@ pub unsafe extern "C" fn vp4d_replanner_observe(
         let r = unsafe { replanner_mut(replanner) }?;
         // SAFETY: `drones` and `actors` are NULL or point to that many
         // elements the host does not change during the call (header rule "in").
-        let (ds, xs) = unsafe { (slice_arg(drones, drone_count, "drones")?, slice_arg(actors, actor_count, "actors")?) };
+        let (ds, xs) =
+            unsafe { (slice_arg(drones, drone_count, "drones")?, slice_arg(actors, actor_count, "actors")?) };
         let n_actors = r.world().actors().len();
         let h = r.settings().horizon;
         let poses: Vec<Pose2> = xs.iter().map(|p| Pose2::new(p.x, p.y, p.yaw)).collect();
@@ -306,9 +307,10 @@ pub unsafe extern "C" fn vp4d_replanner_plan(
         // has to itself (header rule "handle").
         let r = unsafe { replanner_mut(replanner) }?;
         let plan = r.plan().ok_or_else(|| invalid("replanner: no tick has finished yet".into()))?;
-        let poses = plan.poses.get(drone as usize).ok_or_else(|| {
-            out_of_range(format!("drone = {drone}: the world has {} drones", plan.poses.len()))
-        })?;
+        let poses = plan
+            .poses
+            .get(drone as usize)
+            .ok_or_else(|| out_of_range(format!("drone = {drone}: the world has {} drones", plan.poses.len())))?;
         let c: Vec<vp4d_pose> = poses.iter().map(|p| vp4d_pose { x: p.x, y: p.y, z: p.z, yaw: p.yaw }).collect();
         // SAFETY: `out` is NULL or has `cap` writable poses and `len` is a
         // writable size_t, neither overlapping the other (header rule "out").
