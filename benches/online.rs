@@ -45,7 +45,7 @@ fn bench(c: &mut Criterion) {
                 let p = r.tick(obs, None).unwrap();
                 drones = p.next.clone();
                 k += 1;
-                if k % steps == 0 {
+                if k.is_multiple_of(steps) {
                     // Back to the start: a new replanner (time restarts).
                     r = Replanner::new(&w, OnlineSettings { budget: None, ..OnlineSettings::new(&w) }).unwrap();
                     drones = w.drones().iter().map(|d| d.start).collect();

@@ -515,7 +515,9 @@ typedef struct {
    */
   uint32_t planner;
   /**
-   * `VP4D_BACKEND_*` for rendering views (0 = auto).
+   * `VP4D_BACKEND_*` for rendering views (default `VP4D_BACKEND_CPU`:
+   * each tick makes an engine on its window, which a GPU's setup would
+   * cost more than the tick).
    */
   uint32_t backend;
   /**
@@ -596,7 +598,8 @@ typedef struct {
    */
   uint32_t shifted_drones;
   /**
-   * Drones whose plan is the myopic fallback.
+   * Drones whose plan is the myopic fallback, or staying put (boxed in
+   * over the window by the drones before them or the actors).
    */
   uint32_t myopic_drones;
   /**
@@ -1039,8 +1042,8 @@ vp4d_status vp4d_evaluate_trajectories(const vp4d_world *world, const vp4d_traje
 
 /**
  * Fills `*desc` (caller-owned; its old contents are ignored) with the
- * defaults: 10 steps, the view search, 100 ms, render scale 0.1, the
- * calling thread only, exact reuse. Thread-safe.
+ * defaults: 10 steps, the view search, 100 ms, the CPU at render scale
+ * 0.1, the calling thread only, exact reuse. Thread-safe.
  */
 vp4d_status vp4d_replanner_desc_init(vp4d_replanner_desc *desc);
 

@@ -319,3 +319,33 @@ fn bad_observations_are_refused_and_the_replanner_goes_on() {
         assert!(Replanner::new(&w, s).unwrap_err().to_string().contains(want), "{want}");
     }
 }
+
+#[test]
+fn a_drone_boxed_in_by_the_drones_before_it_goes_first_instead_of_failing() {
+    // Found by the simulator: on the bottleneck at 1 m deviation, seed 13,
+    // drone 1 had no feasible trajectory behind drone 0's plan at ticks 6
+    // and 7 and the tick failed. Now it is planned first and nobody falls
+    // back, holds or collides.
+    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/scenarios/bottleneck.yaml");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_vp4d"))
+        .args([
+            "simulate",
+            file.to_str().unwrap(),
+            "--deviation",
+            "1",
+            "--seed",
+            "13",
+            "--budget-ms",
+            "inf",
+            "--json",
+            "-",
+        ])
+        .env("VP4D_GPU", "off")
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["failed_ticks"].as_array().map(Vec::len), Some(0), "{}", v["failed_ticks"]);
+    assert_eq!(v["fallback_plans"], 0);
+    assert_eq!(v["collisions"], 0);
+}

@@ -30,7 +30,9 @@ pub struct vp4d_replanner_desc {
     /// (value iteration per drone), `VP4D_PLANNER_COORDINATED` or
     /// `VP4D_PLANNER_COORDINATED_SEARCH`.
     pub planner: u32,
-    /// `VP4D_BACKEND_*` for rendering views (0 = auto).
+    /// `VP4D_BACKEND_*` for rendering views (default `VP4D_BACKEND_CPU`:
+    /// each tick makes an engine on its window, which a GPU's setup would
+    /// cost more than the tick).
     pub backend: u32,
     /// Worker threads for rendering; 0 = only the calling thread.
     pub threads: u32,
@@ -72,7 +74,8 @@ pub struct vp4d_replanner_info_t {
     pub budget_exhausted: u32,
     /// Drones whose plan is the previous tick's, shifted to now.
     pub shifted_drones: u32,
-    /// Drones whose plan is the myopic fallback.
+    /// Drones whose plan is the myopic fallback, or staying put (boxed in
+    /// over the window by the drones before them or the actors).
     pub myopic_drones: u32,
     /// The tick's time, seconds (the plans' step 0).
     pub time: f64,
@@ -104,7 +107,7 @@ fn default_desc() -> vp4d_replanner_desc {
         struct_size: std::mem::size_of::<vp4d_replanner_desc>() as u32,
         horizon: 10,
         planner: super::VP4D_PLANNER_VIEW_SEARCH,
-        backend: super::VP4D_BACKEND_AUTO,
+        backend: super::VP4D_BACKEND_CPU,
         threads: 0,
         reserved: 0,
         budget_ms: 100.0,
@@ -114,8 +117,8 @@ fn default_desc() -> vp4d_replanner_desc {
 }
 
 /// Fills `*desc` (caller-owned; its old contents are ignored) with the
-/// defaults: 10 steps, the view search, 100 ms, render scale 0.1, the
-/// calling thread only, exact reuse. Thread-safe.
+/// defaults: 10 steps, the view search, 100 ms, the CPU at render scale
+/// 0.1, the calling thread only, exact reuse. Thread-safe.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn vp4d_replanner_desc_init(desc: *mut vp4d_replanner_desc) -> vp4d_status {
     guard(|| {
@@ -354,7 +357,7 @@ pub unsafe extern "C" fn vp4d_replanner_info(
             v.has_plan = 1;
             v.budget_exhausted = p.stats.budget_exhausted as u32;
             v.shifted_drones = count(PlanSource::Shifted);
-            v.myopic_drones = count(PlanSource::Myopic);
+            v.myopic_drones = count(PlanSource::Myopic) + count(PlanSource::Hold);
             v.time = p.time;
             v.millis = p.stats.millis;
             v.views_rendered = p.stats.views_rendered;

@@ -21,6 +21,7 @@ pub mod myopic;
 pub mod online;
 pub mod search;
 pub mod sequential;
+pub mod simulate;
 pub mod single;
 
 pub use cache::ViewCache;

@@ -23,7 +23,10 @@
 //! **Anytime.** When the budget is spent, the drones not planned yet fly
 //! the previous tick's plan shifted to now (the warm start) if it is still
 //! feasible, else the myopic planner's (one step at a time, a few views per
-//! step). A tick therefore always answers with a feasible plan.
+//! step). A drone that the drones planned before it box in goes first and
+//! the tick's drones start over (once per drone); one boxed in even so
+//! takes the same fallbacks, and last of all stays where it is
+//! ([`PlanSource::Hold`]). A tick therefore always answers.
 //!
 //! **Reuse.** Rendered views depend on the actor poses at their step; a
 //! view of the previous window is carried over (moved to its step in the
@@ -41,7 +44,7 @@ use super::sequential::occupancy_of;
 use super::single::{Context, LowLevel, allowed_step, ordered_actions};
 use super::{CoordinatedParams, PlannerKind, coordinated};
 use crate::coverage::{CoverageEngine, CoverageOptions};
-use crate::error::{Error, Result};
+use crate::error::{Error, ErrorKind, Result};
 use crate::objective::{Bonuses, CoverageLedger};
 use crate::world::{DronePose, Pose2, WindowSpec, World};
 
@@ -67,16 +70,23 @@ pub struct OnlineSettings {
 }
 
 impl OnlineSettings {
-    /// The defaults on `world`: 10 steps, the view search, 100 ms, render
-    /// scale 0.1 (or the world's, when smaller: 400 x 300 of a 4000 x 3000
-    /// camera is what a tick can afford), the world's bonuses, exact reuse.
+    /// The defaults on `world`: 10 steps, the view search, 100 ms, the CPU
+    /// at render scale 0.1 (or the world's, when smaller: 400 x 300 of a
+    /// 4000 x 3000 camera is what a tick can afford), the world's bonuses,
+    /// exact reuse.
     pub fn new(world: &World) -> OnlineSettings {
         OnlineSettings {
             horizon: 10,
             planner: PlannerKind::ViewSearch,
             budget: Some(Duration::from_millis(100)),
             search: SearchParams::default(),
-            coverage: CoverageOptions { render_scale: Some(world.render_scale().min(0.1)), ..Default::default() },
+            // The CPU: each tick makes an engine on its window, and a GPU
+            // engine's setup and upload would cost more than the tick.
+            coverage: CoverageOptions {
+                render_scale: Some(world.render_scale().min(0.1)),
+                backend: crate::coverage::Backend::Cpu,
+                ..Default::default()
+            },
             bonuses: Bonuses::for_world(world),
             reuse_tolerance: 0.0,
         }
@@ -136,9 +146,15 @@ pub enum PlanSource {
     Planned,
     /// The previous tick's plan, shifted to now (the budget was spent).
     Shifted,
-    /// The myopic planner's (the budget was spent and the shifted plan was
-    /// not feasible, or there was none).
+    /// The myopic planner's (the budget was spent, or the planner found
+    /// the drone boxed in, and the shifted plan was not feasible, or there
+    /// was none).
     Myopic,
+    /// Staying where it is, the last resort when no planner finds a
+    /// feasible move (the drones before it, or actors, box it in over the
+    /// window): the only answer left, which may come too close to what
+    /// boxed it in. Rare; counted in [`TickStats::sources`].
+    Hold,
 }
 
 /// What one tick did.
@@ -190,6 +206,10 @@ struct Work {
     sources: Vec<PlanSource>,
     ledger: CoverageLedger,
     next_drone: usize,
+    /// The order drones are planned in (`next_drone` indexes it).
+    order: Vec<usize>,
+    /// Drones moved to the front once already (each at most once).
+    promoted: Vec<bool>,
     deadline: Option<Instant>,
     rendered: u64,
     reused: u64,
@@ -329,6 +349,8 @@ impl Replanner {
             sources: vec![PlanSource::Planned; n_drones],
             ledger: CoverageLedger::new(h, faces),
             next_drone: 0,
+            order: (0..n_drones).collect(),
+            promoted: vec![false; n_drones],
             deadline: None,
             rendered: 0,
             reused: reused as u64,
@@ -363,9 +385,21 @@ impl Replanner {
                         work.next_drone = n;
                     }
                     _ => {
-                        let d = work.next_drone;
-                        plan_drone(work, &self.settings, self.previous.as_ref(), d)?;
-                        work.next_drone += 1;
+                        let d = work.order[work.next_drone];
+                        let first = work.next_drone == 0;
+                        if plan_drone(work, &self.settings, self.previous.as_ref(), d, first)? {
+                            work.next_drone += 1;
+                        } else {
+                            // Boxed in by the drones before it: it goes
+                            // first and the tick's drones start over.
+                            work.promoted[d] = true;
+                            work.order.retain(|&e| e != d);
+                            work.order.insert(0, d);
+                            work.next_drone = 0;
+                            work.plans = vec![None; n];
+                            work.sources = vec![PlanSource::Planned; n];
+                            work.ledger = CoverageLedger::new(work.window.time().horizon, work.window.face_count());
+                        }
                     }
                 }
                 done_units += 1;
@@ -507,12 +541,21 @@ fn low_level(settings: &OnlineSettings) -> LowLevel {
 }
 
 /// Plans drone `d` of the tick (sequential planners): planned, or past the
-/// deadline its fallback.
-fn plan_drone(work: &mut Work, settings: &OnlineSettings, prev: Option<&Previous>, d: usize) -> Result<()> {
+/// deadline its fallback. Returns false, planning nothing, when the
+/// planner finds `d` boxed in by the drones planned before it (`first`:
+/// none were) and it has not gone first yet: the caller plans it first.
+fn plan_drone(
+    work: &mut Work,
+    settings: &OnlineSettings,
+    prev: Option<&Previous>,
+    d: usize,
+    first: bool,
+) -> Result<bool> {
     let occupancy = occupancy_of(&work.window, &work.plans, d);
     let parts = std::mem::take(&mut work.parts);
     let cache = ViewCache::from_parts(&work.window, &work.engine, parts);
-    let outcome = (|| -> Result<(Vec<State>, PlanSource)> {
+    let late = work.deadline.is_some_and(|t| Instant::now() >= t);
+    let outcome = (|| -> Result<Option<(Vec<State>, PlanSource)>> {
         let ctx = Context {
             world: &work.window,
             cache: &cache,
@@ -520,17 +563,39 @@ fn plan_drone(work: &mut Work, settings: &OnlineSettings, prev: Option<&Previous
             occupancy: Some(&occupancy),
             bonuses: settings.bonuses,
         };
-        let late = work.deadline.is_some_and(|t| Instant::now() >= t);
         if !late {
-            return Ok((low_level(settings).plan(&ctx, d)?.states, PlanSource::Planned));
+            match low_level(settings).plan(&ctx, d) {
+                Ok(p) => return Ok(Some((p.states, PlanSource::Planned))),
+                // Boxed in by the drones planned before it (or the
+                // predicted actors): the fallbacks below, not an error.
+                Err(e) if e.kind() == ErrorKind::Infeasible => {
+                    if !first && !work.promoted[d] {
+                        return Ok(None);
+                    }
+                }
+                Err(e) => return Err(e),
+            }
         }
         if let Some(states) = prev.and_then(|p| shifted(&ctx, p, work.time, d)) {
-            return Ok((states, PlanSource::Shifted));
+            return Ok(Some((states, PlanSource::Shifted)));
         }
-        Ok((LowLevel::Myopic.plan(&ctx, d)?.states, PlanSource::Myopic))
+        match LowLevel::Myopic.plan(&ctx, d) {
+            Ok(p) => Ok(Some((p.states, PlanSource::Myopic))),
+            Err(e) if e.kind() == ErrorKind::Infeasible => {
+                let start = Lattice::new(&work.window, d).start();
+                let h = work.window.time().horizon as u32;
+                Ok(Some(((0..h).map(|t| State { t, ..start }).collect(), PlanSource::Hold)))
+            }
+            Err(e) => Err(e),
+        }
     })();
     let (states, source) = match outcome {
-        Ok(x) => x,
+        Ok(Some(x)) => x,
+        Ok(None) => {
+            work.rendered += cache.stats().1;
+            work.parts = cache.into_parts();
+            return Ok(false);
+        }
         Err(e) => {
             work.parts = cache.into_parts();
             return Err(e);
@@ -541,11 +606,11 @@ fn plan_drone(work: &mut Work, settings: &OnlineSettings, prev: Option<&Previous
     }
     let (_, renders) = cache.stats();
     work.rendered += renders;
-    work.exhausted |= source != PlanSource::Planned;
+    work.exhausted |= late;
     work.sources[d] = source;
     work.plans[d] = Some(states);
     work.parts = cache.into_parts();
-    Ok(())
+    Ok(true)
 }
 
 /// The coordinated planners, as one unit of work (their own time budget is

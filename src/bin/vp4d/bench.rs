@@ -164,3 +164,136 @@ fn peak_mb() -> f64 {
         })
         .map_or(0.0, |kb| kb / 1024.0)
 }
+
+/// `vp4d bench online`'s options (see its help).
+pub struct OnlineArgs {
+    /// Steps per tick's plan.
+    pub horizon: usize,
+    /// Ticks timed per file.
+    pub ticks: usize,
+    /// Milliseconds per tick, or `inf`.
+    pub budget_ms: String,
+    /// The actors' deviation, metres.
+    pub deviation: f64,
+    /// The first flight's seed.
+    pub seed: u64,
+    /// The planner's name.
+    pub planner: String,
+    /// The predictor's name.
+    pub predictor: String,
+    /// Render scale in (0, 1].
+    pub render_scale: f64,
+}
+
+/// Receding-horizon tick times: the simulator's receding flight (actors
+/// deviating by `deviation` metres, so that the predictions change every
+/// tick) on each file, a table of tick p50, p99 and max and the views
+/// rendered and reused per tick.
+pub fn online(files: &[std::path::PathBuf], a: OnlineArgs) -> vp4d::Result<()> {
+    use vp4d::plan::PlannerKind;
+    use vp4d::plan::simulate::{Mode, Predictor, SimulationSettings, fly_receding, percentile, true_actor_poses};
+    let OnlineArgs { horizon, ticks, budget_ms, deviation, seed, planner, predictor, render_scale } = a;
+    let kind = PlannerKind::from_name(&planner)
+        .ok_or_else(|| vp4d::Error::invalid("--planner", &planner, PlannerKind::EXPECTED))?;
+    let predictor = Predictor::from_name(&predictor)
+        .ok_or_else(|| vp4d::Error::invalid("--predictor", &predictor, "expected observed, script or oracle"))?;
+    if !(render_scale.is_finite() && render_scale > 0.0 && render_scale <= 1.0) {
+        return Err(vp4d::Error::invalid("--render-scale", render_scale, "must be within (0, 1]"));
+    }
+    if !(deviation.is_finite() && deviation >= 0.0) {
+        return Err(vp4d::Error::invalid("--deviation", deviation, "must be a number of metres >= 0"));
+    }
+    if ticks == 0 {
+        return Err(vp4d::Error::invalid("--ticks", 0, "must be >= 1"));
+    }
+    let budget = match budget_ms.trim() {
+        "inf" | "none" => None,
+        text => match text.parse::<f64>() {
+            Ok(ms) if ms.is_finite() && ms >= 0.0 => Some(std::time::Duration::from_secs_f64(ms / 1e3)),
+            _ => {
+                return Err(vp4d::Error::invalid(
+                    "--budget-ms",
+                    text,
+                    "expected a number of milliseconds >= 0, or inf for no limit",
+                ));
+            }
+        },
+    };
+    let files: Vec<std::path::PathBuf> = if files.is_empty() {
+        let corpus = std::env::var_os("VP4D_CORPUS")
+            .map(std::path::PathBuf::from)
+            .unwrap_or_else(|| "../shared/corpus/greedy-perspectives".into());
+        vec!["examples/scenarios/split.yaml".into(), corpus.join("split/seq.yaml")]
+    } else {
+        files.to_vec()
+    };
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    println!(
+        "receding ticks: {} per drone, horizon {horizon}, render scale {render_scale}, budget {}, \
+         actors deviating {deviation} m (seeds from {seed}), {} predictor, {cores} cores; backend setup untimed",
+        kind.name(),
+        budget.map_or("none".to_string(), |b| format!("{} ms", b.as_secs_f64() * 1e3)),
+        predictor.name(),
+    );
+    println!(
+        "{:<16} {:>6} {:>6} {:>8} {:>8} {:>8} {:>9} {:>9} {:>6} {:>13} {:>12}",
+        "scenario",
+        "drones",
+        "ticks",
+        "p50 ms",
+        "p99 ms",
+        "max ms",
+        "first ms",
+        "over bud.",
+        "failed",
+        "rendered/tick",
+        "reused/tick"
+    );
+    for file in &files {
+        let s = Scenario::load(file)?;
+        let w = &s.world;
+        let mut st = SimulationSettings::new(w, Mode::Receding);
+        st.plan = vp4d::setup::plan_settings_with(&s, kind);
+        st.plan.coverage.render_scale = Some(render_scale);
+        st.horizon = horizon;
+        st.budget = budget;
+        st.deviation = deviation;
+        st.seed = seed;
+        st.predictor = predictor;
+        // The process's one-time setup (opening the coverage backend, which
+        // probes for a GPU) is not a tick's: done before the clock runs.
+        vp4d::coverage::CoverageEngine::new(w, st.plan.coverage)?;
+        // Flights of every world step but the last, seeds seed, seed + 1,
+        // ..., until `ticks` ticks are timed.
+        let want = ticks;
+        let (mut records, mut first) = (Vec::new(), Vec::new());
+        let mut k = 0;
+        while records.len() < want {
+            let actors = true_actor_poses(w, deviation, seed.wrapping_add(k))?;
+            st.seed = seed.wrapping_add(k);
+            let flight = fly_receding(w, &st, &actors, want - records.len(), &mut |_| true)
+                .map_err(|e| e.in_file(file))?
+                .expect("never cancelled");
+            first.push(flight.ticks[0].millis);
+            records.extend(flight.ticks);
+            k += 1;
+        }
+        let ms: Vec<f64> = records.iter().map(|t| t.millis).collect();
+        let count = records.len().max(1) as f64;
+        println!(
+            "{:<16} {:>6} {:>6} {:>8.1} {:>8.1} {:>8.1} {:>9} {:>9} {:>6} {:>13.1} {:>12.1}",
+            w.name(),
+            w.drones().len(),
+            records.len(),
+            percentile(&ms, 0.5),
+            percentile(&ms, 0.99),
+            ms.iter().copied().fold(0.0, f64::max),
+            first.iter().map(|m| format!("{m:.0}")).collect::<Vec<_>>().join("/"),
+            records.iter().filter(|t| t.budget_exhausted).count(),
+            records.iter().filter(|t| t.failure.is_some()).count(),
+            records.iter().map(|t| t.views_rendered).sum::<u64>() as f64 / count,
+            records.iter().map(|t| t.views_reused).sum::<u64>() as f64 / count,
+        );
+    }
+    Ok(())
+}

@@ -12,6 +12,7 @@ mod bench;
 mod pictures;
 mod plan;
 mod query;
+mod simulate;
 mod summary;
 
 #[derive(Parser)]
@@ -48,6 +49,9 @@ enum Command {
     Render(plan::RenderArgs),
     /// Score given trajectories with the objective.
     Evaluate(plan::EvaluateArgs),
+    /// Fly a scenario whose actors deviate from their script, planned once
+    /// (offline) or replanned every step (receding), scored on the true actors.
+    Simulate(simulate::SimulateArgs),
     /// Reproduce a table of the thesis on the GreedyPerspectives corpus.
     Reproduce {
         /// Which table: table-3.2 (the corpus) or table-3.3 (bundled scenarios).
@@ -85,6 +89,38 @@ enum Command {
 
 #[derive(Subcommand)]
 enum BenchWhat {
+    /// Receding-horizon tick time (p50, p99, max) and views rendered and
+    /// reused per tick, with the actors deviating from their script so that
+    /// the predictions change every tick.
+    Online {
+        /// Scenario files (default: the bundled split and the corpus's split/seq.yaml).
+        files: Vec<PathBuf>,
+        /// Steps per tick's plan.
+        #[arg(long, default_value_t = 10)]
+        horizon: usize,
+        /// Ticks timed per file: flights over every world step but the
+        /// last, with seeds seed, seed + 1, ..., until this many ticks.
+        #[arg(long, default_value_t = 50)]
+        ticks: usize,
+        /// Most milliseconds per tick, or `inf` (the default) to time whole plans.
+        #[arg(long, default_value = "inf")]
+        budget_ms: String,
+        /// The actors' deviation from their script, metres (`vp4d simulate --deviation`).
+        #[arg(long, default_value_t = 1.0)]
+        deviation: f64,
+        /// Seed of the deviation.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// sequential | view-search | coordinated | coordinated-search.
+        #[arg(long, default_value = "view-search")]
+        planner: String,
+        /// observed (the replanner's built-in predictor), script or oracle (`vp4d simulate --predictor`).
+        #[arg(long, default_value = "observed")]
+        predictor: String,
+        /// Render scale in (0, 1].
+        #[arg(long, default_value_t = 0.1)]
+        render_scale: f64,
+    },
     /// Sequential planning time at the file's start poses.
     Plan {
         /// Scenario files.
@@ -169,6 +205,7 @@ fn run(command: Command) -> vp4d::Result<()> {
         Command::Plan(args) => plan::plan(&args),
         Command::Render(args) => plan::render(&args),
         Command::Evaluate(args) => plan::evaluate(&args),
+        Command::Simulate(args) => simulate::run(&args),
         Command::Reproduce { table, corpus, configs, scenario, render_scale } => match table.as_str() {
             "table-3.2" => match corpus {
                 Some(c) => plan::table_3_2(&c, configs),
@@ -179,6 +216,13 @@ fn run(command: Command) -> vp4d::Result<()> {
             "table-3.3" => plan::table_3_3(&scenario, render_scale),
             other => Err(vp4d::Error::invalid("table", other, "expected table-3.2 or table-3.3")),
         },
+        Command::Bench {
+            what:
+                BenchWhat::Online { files, horizon, ticks, budget_ms, deviation, seed, planner, predictor, render_scale },
+        } => bench::online(
+            &files,
+            bench::OnlineArgs { horizon, ticks, budget_ms, deviation, seed, planner, predictor, render_scale },
+        ),
         Command::Bench { what: BenchWhat::Plan { files, planner, runs, threads } } => {
             bench::plan(&files, &planner, runs, threads)
         }

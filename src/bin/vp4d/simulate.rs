@@ -1,0 +1,201 @@
+//! `vp4d simulate`: fly a scenario with actors that deviate from their
+//! script, planned once (offline) or replanned every step (receding), and
+//! score both on the true actors (`vp4d::plan::simulate`).
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use vp4d::Scenario;
+use vp4d::plan::PlannerKind;
+use vp4d::plan::simulate::{Mode, Predictor, Simulation, SimulationSettings, percentile, simulate};
+use vp4d::world::World;
+
+#[derive(clap::Args)]
+pub struct SimulateArgs {
+    /// Scenario file (its actor trajectories are the script).
+    file: PathBuf,
+    /// How far the true actors stray from the script, metres: the RMS of a
+    /// smooth random offset per axis, and the scale of a time warp along
+    /// the path (see `vp4d::plan::simulate`).
+    #[arg(long, value_name = "SIGMA", default_value_t = 0.0)]
+    deviation: f64,
+    /// Seed of the deviation (runs with the same seed see the same actors).
+    #[arg(long, value_name = "S", default_value_t = 0)]
+    seed: u64,
+    /// receding (replan every step from the observed actors) or offline
+    /// (plan once on the script, fly it unchanged).
+    #[arg(long, default_value = "receding")]
+    mode: String,
+    /// Receding: steps per tick's plan.
+    #[arg(long, value_name = "H", default_value_t = 10)]
+    horizon: usize,
+    /// Receding: most milliseconds per tick, or `inf` for no limit (then
+    /// the run is the same on any machine).
+    #[arg(long, value_name = "B", default_value = "100")]
+    budget_ms: String,
+    /// Receding: how the replanner predicts the actors: observed (its
+    /// built-in constant speed and turn-rate predictor on the observed
+    /// poses), script (the script ahead, moved by the actor's present
+    /// deviation from it, fading with a 2 s time constant) or oracle (the true future: a bound, not a
+    /// predictor a host has).
+    #[arg(long, default_value = "observed")]
+    predictor: String,
+    /// sequential | view-search | coordinated | coordinated-search (receding
+    /// takes these; offline also sequential-unconstrained and myopic).
+    #[arg(long, value_name = "P", default_value = "view-search")]
+    planner: String,
+    /// Render scale in (0, 1] for planning and scoring (0.1: 400 x 300 of a
+    /// 4000 x 3000 camera).
+    #[arg(long, value_name = "R", default_value_t = 0.1)]
+    render_scale: f64,
+    /// Write the result as JSON here (`-` for standard output, and the
+    /// human lines go to standard error).
+    #[arg(long, value_name = "OUT")]
+    json: PathBuf,
+    /// Also run the other mode with the same seed and write offline.json,
+    /// receding.json and reward.png (both modes' view reward per step,
+    /// scored on the true actors) into this folder.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+}
+
+/// Where the lines for people go: standard output, unless the JSON goes
+/// there.
+fn human_lines(json: &Path) -> fn(String) {
+    if json == Path::new("-") { |line| eprintln!("{line}") } else { |line| println!("{line}") }
+}
+
+fn write_text(path: &Path, text: &str) -> vp4d::Result<()> {
+    if path == Path::new("-") {
+        println!("{text}");
+        Ok(())
+    } else {
+        std::fs::write(path, text.to_string() + "\n").map_err(|e| vp4d::Error::io(path, e))
+    }
+}
+
+/// The settings the arguments ask for, on `s`.
+fn settings(s: &Scenario, a: &SimulateArgs) -> vp4d::Result<SimulationSettings> {
+    let mode = Mode::from_name(&a.mode)
+        .ok_or_else(|| vp4d::Error::invalid("--mode", &a.mode, "expected receding or offline"))?;
+    let planner = PlannerKind::from_name(&a.planner)
+        .ok_or_else(|| vp4d::Error::invalid("--planner", &a.planner, PlannerKind::EXPECTED))?;
+    let predictor = Predictor::from_name(&a.predictor)
+        .ok_or_else(|| vp4d::Error::invalid("--predictor", &a.predictor, "expected observed, script or oracle"))?;
+    if !(a.deviation.is_finite() && a.deviation >= 0.0) {
+        return Err(vp4d::Error::invalid("--deviation", a.deviation, "must be a number of metres >= 0"));
+    }
+    if !(a.render_scale.is_finite() && a.render_scale > 0.0 && a.render_scale <= 1.0) {
+        return Err(vp4d::Error::invalid("--render-scale", a.render_scale, "must be within (0, 1]"));
+    }
+    if a.horizon < 2 {
+        return Err(vp4d::Error::invalid("--horizon", a.horizon, "must be at least 2 steps"));
+    }
+    let budget = match a.budget_ms.trim() {
+        "inf" | "none" => None,
+        text => match text.parse::<f64>() {
+            Ok(ms) if ms.is_finite() && ms >= 0.0 => Some(Duration::from_secs_f64(ms / 1e3)),
+            _ => {
+                return Err(vp4d::Error::invalid(
+                    "--budget-ms",
+                    text,
+                    "expected a number of milliseconds >= 0, or inf for no limit",
+                ));
+            }
+        },
+    };
+    let mut st = SimulationSettings::new(&s.world, mode);
+    st.plan = vp4d::setup::plan_settings_with(s, planner);
+    st.plan.coverage.render_scale = Some(a.render_scale);
+    st.deviation = a.deviation;
+    st.seed = a.seed;
+    st.horizon = a.horizon;
+    st.budget = budget;
+    st.predictor = predictor;
+    Ok(st)
+}
+
+/// Runs one simulation with a progress bar on a terminal.
+fn run_one(world: &World, st: &SimulationSettings) -> vp4d::Result<Simulation> {
+    let bar = std::io::stderr().is_terminal().then(|| {
+        let b = indicatif::ProgressBar::new(1000);
+        let template = format!("{{spinner}} simulating {} [{{bar:40}}] {{percent}}% {{elapsed}}", st.mode.name());
+        b.set_style(indicatif::ProgressStyle::with_template(&template).expect("valid template"));
+        b
+    });
+    let sim = simulate(world, st, &mut |f| {
+        if let Some(b) = &bar {
+            b.set_position((f * 1000.0) as u64);
+        }
+        true
+    })?
+    .expect("never cancelled");
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    Ok(sim)
+}
+
+fn summary(world: &World, sim: &Simulation) -> String {
+    let e = &sim.realized;
+    let ms = sim.tick_ms();
+    let ticks = if ms.is_empty() {
+        String::new()
+    } else {
+        format!(
+            ", ticks p50 {:.1} ms p99 {:.1} ms ({} over budget, {} without a feasible plan)",
+            percentile(&ms, 0.5),
+            percentile(&ms, 0.99),
+            sim.ticks.iter().filter(|t| t.budget_exhausted).count(),
+            sim.ticks.iter().filter(|t| t.failure.is_some()).count()
+        )
+    };
+    format!(
+        "{}: {} at deviation {} m (seed {}), realized mean view reward {:.1}, {} drones in collisions, \
+         {} actor safety violations{}",
+        world.name(),
+        sim.settings.mode.name(),
+        sim.settings.deviation,
+        sim.settings.seed,
+        e.mean_view_reward,
+        e.collisions,
+        sim.actor_safety_violations,
+        ticks
+    )
+}
+
+pub fn run(a: &SimulateArgs) -> vp4d::Result<()> {
+    let s = Scenario::load(&a.file)?;
+    let st = settings(&s, a)?;
+    if let Some(dir) = &a.out {
+        std::fs::create_dir_all(dir).map_err(|e| vp4d::Error::io(dir, e))?;
+    }
+    let say = human_lines(&a.json);
+    let sim = run_one(&s.world, &st).map_err(|e| e.in_file(&a.file))?;
+    say(summary(&s.world, &sim));
+    write_text(&a.json, &sim.to_json(&s.world))?;
+    if let Some(dir) = &a.out {
+        let other_mode = match st.mode {
+            Mode::Offline => Mode::Receding,
+            Mode::Receding => Mode::Offline,
+        };
+        let other = run_one(&s.world, &SimulationSettings { mode: other_mode, ..st.clone() })
+            .map_err(|e| e.in_file(&a.file))?;
+        say(summary(&s.world, &other));
+        let mut series = Vec::new();
+        for r in [&sim, &other] {
+            let name = r.settings.mode.name();
+            write_text(&dir.join(format!("{name}.json")), &r.to_json(&s.world))?;
+            let label = match r.settings.mode {
+                Mode::Offline => "offline".to_string(),
+                Mode::Receding => format!("receding ({} predictor)", r.settings.predictor.name()),
+            };
+            series.push((label, r.realized.view_reward_per_step.clone()));
+        }
+        series.sort_by(|x, y| x.0.cmp(&y.0));
+        crate::pictures::reward(&series).save(&dir.join("reward.png"))?;
+        say(format!("wrote {}: offline.json, receding.json, reward.png", dir.display()));
+    }
+    Ok(())
+}
