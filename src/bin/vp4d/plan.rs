@@ -118,11 +118,11 @@ fn write_file(path: &Path, text: &str) -> vp4d::Result<()> {
 
 /// Where the lines for people go: standard output, unless the JSON goes
 /// there (`--json -`), which must stay parseable, so then standard error.
-fn human_lines(json: Option<&Path>) -> fn(String) {
+pub(crate) fn human_lines(json: Option<&Path>) -> fn(String) {
     if json == Some(Path::new("-")) { |line| eprintln!("{line}") } else { |line| println!("{line}") }
 }
 
-fn write_json(out: &Path, text: &str) -> vp4d::Result<()> {
+pub(crate) fn write_json(out: &Path, text: &str) -> vp4d::Result<()> {
     if out == Path::new("-") {
         println!("{text}");
         Ok(())

@@ -60,19 +60,10 @@ pub struct SimulateArgs {
     out: Option<PathBuf>,
 }
 
-/// Where the lines for people go: standard output, unless the JSON goes
-/// there.
+/// Where the lines for people go (standard error when the JSON goes to
+/// standard output).
 fn human_lines(json: &Path) -> fn(String) {
-    if json == Path::new("-") { |line| eprintln!("{line}") } else { |line| println!("{line}") }
-}
-
-fn write_text(path: &Path, text: &str) -> vp4d::Result<()> {
-    if path == Path::new("-") {
-        println!("{text}");
-        Ok(())
-    } else {
-        std::fs::write(path, text.to_string() + "\n").map_err(|e| vp4d::Error::io(path, e))
-    }
+    crate::plan::human_lines(Some(json))
 }
 
 /// The settings the arguments ask for, on `s`.
@@ -174,7 +165,7 @@ pub fn run(a: &SimulateArgs) -> vp4d::Result<()> {
     let say = human_lines(&a.json);
     let sim = run_one(&s.world, &st).map_err(|e| e.in_file(&a.file))?;
     say(summary(&s.world, &sim));
-    write_text(&a.json, &sim.to_json(&s.world))?;
+    crate::plan::write_json(&a.json, &sim.to_json(&s.world))?;
     if let Some(dir) = &a.out {
         let other_mode = match st.mode {
             Mode::Offline => Mode::Receding,
@@ -186,7 +177,7 @@ pub fn run(a: &SimulateArgs) -> vp4d::Result<()> {
         let mut series = Vec::new();
         for r in [&sim, &other] {
             let name = r.settings.mode.name();
-            write_text(&dir.join(format!("{name}.json")), &r.to_json(&s.world))?;
+            crate::plan::write_json(&dir.join(format!("{name}.json")), &r.to_json(&s.world))?;
             let label = match r.settings.mode {
                 Mode::Offline => "offline".to_string(),
                 Mode::Receding => format!("receding ({} predictor)", r.settings.predictor.name()),
