@@ -248,84 +248,40 @@ fn a_plan_on_the_gpu_equals_the_plan_on_the_cpu() {
 
 #[test]
 fn the_gl_backend_passes_the_same_tests() {
-    if std::env::var("VP4D_REQUIRE_GL").as_deref() != Ok("1") || std::env::var("WGPU_BACKEND").is_ok() {
-        return;
-    }
-    // The device is chosen once per process: a child process runs on GL,
-    // these tests exactly, each of which must run and pass.
-    let tests = [
-        "gpu_counts_match_the_cpu_on_every_corpus_scenario",
-        "gpu_counts_match_the_cpu_on_every_corpus_scenario_compute_path",
-        "gpu_counts_match_the_cpu_on_cylinders_meshes_and_other_scales",
-        "gpu_counts_do_not_depend_on_the_batch",
-        "views_of_different_sizes_share_a_batch",
-        "a_plan_on_the_gpu_equals_the_plan_on_the_cpu",
-    ];
-    let out = std::process::Command::new(std::env::current_exe().unwrap())
-        .args(["--test-threads", "2", "--exact"])
-        .args(tests)
-        .env("WGPU_BACKEND", "gl")
-        .env("VP4D_EXPECT_API", "Gl")
-        .env("VP4D_REQUIRE_GPU", "1")
-        .output()
-        .unwrap();
-    let text = String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "the GPU tests on GL failed:\n{text}");
-    if let Err(why) = child_run_passed(&text, &tests) {
-        panic!("the GPU tests on GL: {why}:\n{text}");
-    }
-}
-
-/// Whether a libtest run's output shows exactly `tests`, each `... ok`,
-/// and a summary of that many passed with none failed or ignored.
-fn child_run_passed(output: &str, tests: &[&str]) -> Result<(), String> {
-    let mut ran = std::collections::BTreeMap::new();
-    for line in output.lines() {
-        if let Some((name, outcome)) = line.strip_prefix("test ").and_then(|rest| rest.split_once(" ... ")) {
-            ran.insert(name.to_string(), outcome.trim().to_string());
-        }
-    }
-    for t in tests {
-        match ran.get(*t).map(String::as_str) {
-            Some("ok") => {}
-            Some(other) => return Err(format!("{t}: {other}")),
-            None => return Err(format!("{t} did not run")),
-        }
-    }
-    if let Some(extra) = ran.keys().find(|k| !tests.contains(&k.as_str())) {
-        return Err(format!("{extra} ran, which was not asked for"));
-    }
-    let summary = output
-        .lines()
-        .find_map(|l| l.strip_prefix("test result: "))
-        .ok_or_else(|| "no `test result:` line".to_string())?;
-    let count = |what: &str| -> Option<usize> {
-        summary.split([';', '.']).find_map(|part| part.trim().strip_suffix(what)?.trim().parse().ok())
-    };
-    let expected = (Some(tests.len()), Some(0), Some(0));
-    let got = (count(" passed"), count(" failed"), count(" ignored"));
-    if !summary.starts_with("ok.") || got != expected {
-        return Err(format!("`test result: {summary}`: expected ok. {} passed; 0 failed; 0 ignored", tests.len()));
-    }
-    Ok(())
+    // These tests exactly, each of which must run and pass.
+    common::gl::run_on_gl(
+        "the GPU tests",
+        &[
+            "gpu_counts_match_the_cpu_on_every_corpus_scenario",
+            "gpu_counts_match_the_cpu_on_every_corpus_scenario_compute_path",
+            "gpu_counts_match_the_cpu_on_cylinders_meshes_and_other_scales",
+            "gpu_counts_do_not_depend_on_the_batch",
+            "views_of_different_sizes_share_a_batch",
+            "a_plan_on_the_gpu_equals_the_plan_on_the_cpu",
+        ],
+    );
 }
 
 #[test]
 fn the_child_run_check_fails_for_the_reasons_it_names() {
     let tests = ["a", "b"];
     let ok = "running 2 tests\ntest a ... ok\ntest b ... ok\n\ntest result: ok. 2 passed; 0 failed; 0 ignored; 0 measured; 9 filtered out; finished in 0.1s\n";
-    assert_eq!(child_run_passed(ok, &tests), Ok(()));
+    assert_eq!(common::gl::child_run_passed(ok, &tests), Ok(()));
     let one = "running 1 test\ntest a ... ok\n\ntest result: ok. 1 passed; 0 failed; 0 ignored; 0 measured; 10 filtered out\n";
-    assert_eq!(child_run_passed(one, &tests), Err("b did not run".into()));
+    assert_eq!(common::gl::child_run_passed(one, &tests), Err("b did not run".into()));
     let ignored = ok
         .replace("test b ... ok", "test b ... ignored")
         .replace("2 passed; 0 failed; 0 ignored", "1 passed; 0 failed; 1 ignored");
-    assert_eq!(child_run_passed(&ignored, &tests), Err("b: ignored".into()));
+    assert_eq!(common::gl::child_run_passed(&ignored, &tests), Err("b: ignored".into()));
     let failed = ok.replace("test b ... ok", "test b ... FAILED");
-    assert_eq!(child_run_passed(&failed, &tests), Err("b: FAILED".into()));
+    assert_eq!(common::gl::child_run_passed(&failed, &tests), Err("b: FAILED".into()));
     let extra = ok.replace("test b ... ok", "test b ... ok\ntest c ... ok");
-    assert_eq!(child_run_passed(&extra, &tests), Err("c ran, which was not asked for".into()));
+    assert_eq!(common::gl::child_run_passed(&extra, &tests), Err("c ran, which was not asked for".into()));
     let miscount = ok.replace("2 passed", "6 passed");
-    assert!(child_run_passed(&miscount, &tests).unwrap_err().contains("expected ok. 2 passed"));
-    assert!(child_run_passed("test a ... ok\ntest b ... ok\n", &tests).unwrap_err().contains("no `test result:`"));
+    assert!(common::gl::child_run_passed(&miscount, &tests).unwrap_err().contains("expected ok. 2 passed"));
+    assert!(
+        common::gl::child_run_passed("test a ... ok\ntest b ... ok\n", &tests)
+            .unwrap_err()
+            .contains("no `test result:`")
+    );
 }

@@ -561,30 +561,14 @@ fn spec_of(a: &vp4d::world::Actor) -> ActorSpec {
 
 #[test]
 fn the_gl_backend_passes_the_mesh_tests() {
-    if std::env::var("VP4D_REQUIRE_GL").as_deref() != Ok("1") || std::env::var("WGPU_BACKEND").is_ok() {
-        return;
-    }
-    // The device is chosen once per process: a child process runs on GL.
-    let tests = [
-        "gpu_counts_match_a_ray_cast_under_a_bridge_and_an_arch",
-        "gpu_counts_match_a_ray_cast_through_a_triangle_soup",
-        "box_meshes_hide_what_the_same_height_map_boxes_hide",
-        "a_mesh_wall_in_front_of_the_camera_hides_everything_past_the_near_plane",
-        "gpu_counts_match_the_cpu_renderers_on_mesh_worlds",
-    ];
-    let out = std::process::Command::new(std::env::current_exe().unwrap())
-        .args(["--test-threads", "2", "--exact"])
-        .args(tests)
-        .env("WGPU_BACKEND", "gl")
-        .env("VP4D_EXPECT_API", "Gl")
-        .env("VP4D_REQUIRE_GPU", "1")
-        .output()
-        .unwrap();
-    let text = String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "the mesh tests on GL failed:\n{text}");
-    for t in tests {
-        assert!(text.contains(&format!("test {t} ... ok")), "{t} did not pass on GL:\n{text}");
-    }
-    let summary = format!("test result: ok. {} passed; 0 failed; 0 ignored", tests.len());
-    assert!(text.contains(&summary), "expected `{summary}`:\n{text}");
+    common::gl::run_on_gl(
+        "the mesh tests",
+        &[
+            "gpu_counts_match_a_ray_cast_under_a_bridge_and_an_arch",
+            "gpu_counts_match_a_ray_cast_through_a_triangle_soup",
+            "box_meshes_hide_what_the_same_height_map_boxes_hide",
+            "a_mesh_wall_in_front_of_the_camera_hides_everything_past_the_near_plane",
+            "gpu_counts_match_the_cpu_renderers_on_mesh_worlds",
+        ],
+    );
 }

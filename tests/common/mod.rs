@@ -1,6 +1,7 @@
 //! Shared by the integration tests: where the GreedyPerspectives corpus is.
 #![allow(dead_code)]
 
+pub mod gl;
 pub mod python;
 
 use std::path::PathBuf;
