@@ -284,9 +284,7 @@ pub unsafe extern "C" fn vp4d_replanner_tick(replanner: *mut vp4d_replanner, bud
         if !(budget_ms.is_finite() && budget_ms >= 0.0) {
             return Err(invalid(format!("budget_ms = {budget_ms}: must be a finite number >= 0")));
         }
-        let budget = if budget_ms > 0.0 { Some(Duration::from_secs_f64(budget_ms / 1e3)) } else { r.settings().budget };
-        let deadline = budget.map(|b| std::time::Instant::now() + b);
-        while !r.step_until(usize::MAX, deadline)? {}
+        r.finish((budget_ms > 0.0).then(|| Duration::from_secs_f64(budget_ms / 1e3)))?;
         Ok(())
     })
 }

@@ -415,7 +415,7 @@ impl Replanner {
         if let Some(prev) = &self.previous {
             keep_the_better(&mut work, &self.settings, prev);
         }
-        let plan = finish(work.window.clone(), &work);
+        let plan = finish(&work);
         self.previous = Some(Previous {
             time: work.time,
             first_step: work.first_step,
@@ -436,9 +436,19 @@ impl Replanner {
     /// One tick in one call: [`Replanner::observe`], then all the work
     /// within `budget` (or the settings' budget), counted from the call.
     pub fn tick(&mut self, obs: Observation, budget: Option<Duration>) -> Result<&TickPlan> {
-        let start = Instant::now();
-        let deadline = budget.or(self.settings.budget).map(|b| start + b);
+        let deadline = budget.or(self.settings.budget).map(|b| Instant::now() + b);
         self.observe(obs)?;
+        self.finish_by(deadline)
+    }
+
+    /// The rest of the observed tick's work in one call, within `budget`
+    /// (or the settings' budget) counted from now.
+    pub fn finish(&mut self, budget: Option<Duration>) -> Result<&TickPlan> {
+        let deadline = budget.or(self.settings.budget).map(|b| Instant::now() + b);
+        self.finish_by(deadline)
+    }
+
+    fn finish_by(&mut self, deadline: Option<Instant>) -> Result<&TickPlan> {
         while !self.step_until(usize::MAX, deadline)? {}
         Ok(self.plan().expect("a finished tick has a plan"))
     }
@@ -728,12 +738,13 @@ fn keep_the_better(work: &mut Work, settings: &OnlineSettings, prev: &Previous) 
 }
 
 /// The finished tick's answer.
-fn finish(window: World, work: &Work) -> TickPlan {
+fn finish(work: &Work) -> TickPlan {
+    let window = &work.window;
     let mut poses = Vec::new();
     let mut states = Vec::new();
     for (d, p) in work.plans.iter().enumerate() {
         let p = p.clone().expect("every drone planned");
-        let lattice = Lattice::new(&window, d);
+        let lattice = Lattice::new(window, d);
         poses.push(p.iter().map(|&s| lattice.pose(s)).collect::<Vec<_>>());
         states.push(p);
     }

@@ -170,15 +170,22 @@ fn settings_for(s: &Scenario, a: &PlanArgs) -> vp4d::Result<PlanSettings> {
 
 /// Runs a plan with a progress bar on a terminal.
 fn run_plan(world: &World, settings: &PlanSettings) -> vp4d::Result<Plan> {
+    with_progress("planning", |progress| vp4d::plan::run(world, settings, progress))
+}
+
+/// Runs `work` (which reports its progress in [0, 1] and is never
+/// cancelled) with a progress bar labelled `what` on a terminal.
+pub(crate) fn with_progress<T>(
+    what: &str,
+    work: impl FnOnce(&mut dyn FnMut(f64) -> bool) -> vp4d::Result<Option<T>>,
+) -> vp4d::Result<T> {
     let bar = std::io::stderr().is_terminal().then(|| {
         let b = indicatif::ProgressBar::new(1000);
-        b.set_style(
-            indicatif::ProgressStyle::with_template("{spinner} planning [{bar:40}] {percent}% {elapsed}")
-                .expect("valid template"),
-        );
+        let template = format!("{{spinner}} {what} [{{bar:40}}] {{percent}}% {{elapsed}}");
+        b.set_style(indicatif::ProgressStyle::with_template(&template).expect("valid template"));
         b
     });
-    let plan = vp4d::plan::run(world, settings, &mut |f| {
+    let out = work(&mut |f| {
         if let Some(b) = &bar {
             b.set_position((f * 1000.0) as u64);
         }
@@ -188,7 +195,7 @@ fn run_plan(world: &World, settings: &PlanSettings) -> vp4d::Result<Plan> {
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    Ok(plan)
+    Ok(out)
 }
 
 pub fn plan(a: &PlanArgs) -> vp4d::Result<()> {

@@ -2,7 +2,6 @@
 //! script, planned once (offline) or replanned every step (receding), and
 //! score both on the true actors (`vp4d::plan::simulate`).
 
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
@@ -109,23 +108,7 @@ fn settings(s: &Scenario, a: &SimulateArgs) -> vp4d::Result<SimulationSettings> 
 
 /// Runs one simulation with a progress bar on a terminal.
 fn run_one(world: &World, st: &SimulationSettings) -> vp4d::Result<Simulation> {
-    let bar = std::io::stderr().is_terminal().then(|| {
-        let b = indicatif::ProgressBar::new(1000);
-        let template = format!("{{spinner}} simulating {} [{{bar:40}}] {{percent}}% {{elapsed}}", st.mode.name());
-        b.set_style(indicatif::ProgressStyle::with_template(&template).expect("valid template"));
-        b
-    });
-    let sim = simulate(world, st, &mut |f| {
-        if let Some(b) = &bar {
-            b.set_position((f * 1000.0) as u64);
-        }
-        true
-    })?
-    .expect("never cancelled");
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
-    Ok(sim)
+    crate::plan::with_progress(&format!("simulating {}", st.mode.name()), |progress| simulate(world, st, progress))
 }
 
 fn summary(world: &World, sim: &Simulation) -> String {
