@@ -3,6 +3,8 @@
 
 mod common;
 
+use common::pinhole::Pinhole;
+
 use std::f64::consts::{FRAC_PI_2, PI};
 
 use glam::{DVec2, DVec3};
@@ -62,49 +64,12 @@ fn engine(w: &World, scale: f64, renderer: Renderer) -> CoverageEngine {
     CoverageEngine::new(w, CoverageOptions { render_scale: Some(scale), renderer, ..Default::default() }).unwrap()
 }
 
-/// The pinhole projection written out independently of vp4d's camera code.
-struct Pinhole {
-    eye: DVec3,
-    right: DVec3,
-    down: DVec3,
-    forward: DVec3,
-    f: f64,
-    c: DVec2,
-    w: f64,
-    h: f64,
-}
-
 impl Pinhole {
-    fn new(cam: &Camera, pose: &DronePose, scale: f64) -> Pinhole {
-        let (sy, cy) = pose.yaw.sin_cos();
-        let (st, ct) = cam.tilt.sin_cos();
-        let forward = DVec3::new(cy * st, sy * st, -ct);
-        let right = DVec3::new(sy, -cy, 0.0);
-        let down = forward.cross(right);
-        Pinhole {
-            eye: DVec3::new(pose.x, pose.y, pose.z),
-            right,
-            down,
-            forward,
-            f: cam.focal_px * scale,
-            c: cam.principal_point * scale,
-            w: (cam.width as f64 * scale).round(),
-            h: (cam.height as f64 * scale).round(),
-        }
-    }
-
-    fn project(&self, p: DVec3) -> DVec2 {
-        let d = p - self.eye;
-        let z = d.dot(self.forward);
-        assert!(z > 0.1, "oracle poses keep the geometry in front of the camera");
-        DVec2::new(self.f * d.dot(self.right) / z + self.c.x, self.f * d.dot(self.down) / z + self.c.y)
-    }
-
-    /// Area and perimeter (render pixels) of a world polygon's projection
-    /// clipped to the image.
     fn area(&self, poly: &[DVec3]) -> (f64, f64) {
         let mut pts: Vec<DVec2> = poly.iter().map(|&p| self.project(p)).collect();
-        for (axis, bound, keep_above) in [(0, 0.0, true), (0, self.w, false), (1, 0.0, true), (1, self.h, false)] {
+        for (axis, bound, keep_above) in
+            [(0, 0.0, true), (0, self.w as f64, false), (1, 0.0, true), (1, self.h as f64, false)]
+        {
             let inside = |p: &DVec2| if keep_above { p[axis] >= bound } else { p[axis] <= bound };
             let mut out = Vec::new();
             for k in 0..pts.len() {

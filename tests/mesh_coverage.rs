@@ -4,6 +4,8 @@
 
 mod common;
 
+use common::pinhole::Pinhole;
+
 use common::lcg;
 use glam::{DVec2, DVec3};
 use vp4d::coverage::{BACKGROUND, CoverageEngine, CoverageImage, CoverageOptions, OCCLUDER, Query, Renderer};
@@ -342,45 +344,6 @@ fn a_camera_inside_a_closed_mesh_sees_its_inner_faces() {
 
 // ---------------------------------------------------------------- ray-cast oracle
 
-/// The pinhole camera written out independently of vp4d's camera code.
-struct Rays {
-    eye: DVec3,
-    right: DVec3,
-    down: DVec3,
-    forward: DVec3,
-    f: f64,
-    c: DVec2,
-    w: usize,
-    h: usize,
-}
-
-impl Rays {
-    fn new(cam: &Camera, pose: &DronePose, scale: f64) -> Rays {
-        let (sy, cy) = pose.yaw.sin_cos();
-        let (st, ct) = cam.tilt.sin_cos();
-        let forward = DVec3::new(cy * st, sy * st, -ct);
-        let right = DVec3::new(sy, -cy, 0.0);
-        Rays {
-            eye: DVec3::new(pose.x, pose.y, pose.z),
-            right,
-            down: forward.cross(right),
-            forward,
-            f: cam.focal_px * scale,
-            c: cam.principal_point * scale,
-            w: (cam.width as f64 * scale).round() as usize,
-            h: (cam.height as f64 * scale).round() as usize,
-        }
-    }
-
-    /// The ray through pixel (i, j)'s centre, scaled so that its component
-    /// along the optical axis is 1 (a hit's parameter is its depth).
-    fn dir(&self, i: usize, j: usize) -> DVec3 {
-        let u = (i as f64 + 0.5 - self.c.x) / self.f;
-        let v = (j as f64 + 0.5 - self.c.y) / self.f;
-        self.forward + self.right * u + self.down * v
-    }
-}
-
 /// Möller–Trumbore: the ray parameter of the hit and the smallest of its
 /// three barycentric coordinates (negative: outside; within `EDGE` of zero:
 /// too close to an edge to call).
@@ -409,7 +372,7 @@ const NEAR: f64 = vp4d::coverage::DEFAULT_NEAR;
 /// `BACKGROUND`) and whether the pixel is too close to call (its centre
 /// within `EDGE` of a triangle's edge in front of the winner, or two owners
 /// tied within f32 depth precision).
-fn ray_cast(w: &World, occluders: &[[DVec3; 3]], rays: &Rays, t: usize) -> (Vec<u32>, Vec<bool>) {
+fn ray_cast(w: &World, occluders: &[[DVec3; 3]], rays: &Pinhole, t: usize) -> (Vec<u32>, Vec<bool>) {
     // Actor triangles facing the eye (outward winding: the renderers cull
     // back faces of actors), with their global face index.
     let mut actor_tris = Vec::new();
@@ -488,7 +451,7 @@ fn oracle_occluders(w: &World) -> Vec<[DVec3; 3]> {
 /// Compares both renderers with the ray cast on one view; returns the
 /// pixels the actors show.
 fn agree_with_ray_cast(name: &str, w: &World, cam: &Camera, pose: &DronePose, scale: f64) -> u32 {
-    let rays = Rays::new(cam, pose, scale);
+    let rays = Pinhole::new(cam, pose, scale);
     let (owners, unsure) = ray_cast(w, &oracle_occluders(w), &rays, 0);
     let faces = w.face_count();
     let mut oracle = vec![0u32; faces];

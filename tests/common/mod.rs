@@ -2,6 +2,7 @@
 #![allow(dead_code)]
 
 pub mod gl;
+pub mod pinhole;
 pub mod python;
 
 use std::path::PathBuf;
