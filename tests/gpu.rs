@@ -15,31 +15,7 @@ use vp4d::plan::PlannerKind;
 use vp4d::world::{DronePose, World};
 
 fn gpu_engine(w: &World, scale: f64) -> Option<CoverageEngine> {
-    gpu_engine_on(w, scale, GpuPath::Compute)
-}
-
-fn gpu_engine_on(w: &World, scale: f64, gpu_path: GpuPath) -> Option<CoverageEngine> {
-    let opts = CoverageOptions { render_scale: Some(scale), backend: Backend::Gpu, gpu_path, ..Default::default() };
-    match CoverageEngine::new(w, opts) {
-        Ok(e) => {
-            let info = e.backend();
-            assert_eq!(info.backend, Backend::Gpu);
-            if let Ok(want) = std::env::var("VP4D_EXPECT_ADAPTER") {
-                let name = info.adapter.clone().unwrap_or_default();
-                assert!(name.to_lowercase().contains(&want.to_lowercase()), "adapter {info} is not {want:?}");
-            }
-            if let Ok(want) = std::env::var("VP4D_EXPECT_API") {
-                assert_eq!(info.api.as_deref(), Some(want.as_str()), "adapter {info}");
-            }
-            Some(e)
-        }
-        Err(e) => {
-            assert_ne!(std::env::var("VP4D_REQUIRE_GPU").as_deref(), Ok("1"), "VP4D_REQUIRE_GPU=1 but: {e}");
-            assert_eq!(e.kind(), vp4d::ErrorKind::Unsupported, "{e}");
-            eprintln!("no GPU adapter here, GPU test not run: {e}");
-            None
-        }
-    }
+    common::gl::gpu_engine_on(w, scale, GpuPath::Compute)
 }
 
 fn cpu_engine(w: &World, scale: f64) -> CoverageEngine {
@@ -96,7 +72,7 @@ fn gpu_counts_match_the_cpu_on_every_corpus_scenario_compute_path() {
 fn corpus_parity(path: GpuPath) {
     for exp in common::EXPERIMENTS {
         let w = corpus_world(exp);
-        let Some(gpu) = gpu_engine_on(&w, 0.1, path) else { return };
+        let Some(gpu) = common::gl::gpu_engine_on(&w, 0.1, path) else { return };
         let queries = common::random_queries(&w, 250, 0x6e1 ^ exp.len() as u64);
         let cpu = cpu_engine(&w, 0.1).query_many(&queries).unwrap();
         let got = gpu.query_many(&queries).unwrap();
@@ -130,7 +106,7 @@ fn gpu_counts_match_the_cpu_on_cylinders_meshes_and_other_scales() {
         ("split.yaml", 0.02, GpuPath::Raster),
     ] {
         let w = bundled(name).world;
-        let Some(gpu) = gpu_engine_on(&w, scale, path) else { return };
+        let Some(gpu) = common::gl::gpu_engine_on(&w, scale, path) else { return };
         let queries = common::random_queries(&w, 60, 0xb0 ^ name.len() as u64);
         let cpu = cpu_engine(&w, scale).query_many(&queries).unwrap();
         let (total, diff, _) = compare(name, &queries, &cpu, &gpu.query_many(&queries).unwrap());
@@ -147,7 +123,7 @@ fn gpu_counts_do_not_depend_on_the_batch() {
 
 fn batch_independence(path: GpuPath) {
     let w = corpus_world("forest");
-    let Some(gpu) = gpu_engine_on(&w, 0.1, path) else { return };
+    let Some(gpu) = common::gl::gpu_engine_on(&w, 0.1, path) else { return };
     let queries = common::random_queries(&w, 90, 7);
     let all = gpu.query_many(&queries).unwrap();
     let mut pieces = Vec::new();
@@ -159,7 +135,7 @@ fn batch_independence(path: GpuPath) {
         assert_eq!(&gpu.query(&q.camera, &q.pose, q.t).unwrap(), img);
     }
     // A second engine on the same device, and threads sharing one engine.
-    let other = gpu_engine_on(&w, 0.1, path).unwrap();
+    let other = common::gl::gpu_engine_on(&w, 0.1, path).unwrap();
     assert_eq!(other.query_many(&queries).unwrap(), all);
     std::thread::scope(|s| {
         let handles: Vec<_> = (0..3).map(|_| s.spawn(|| gpu.query_many(&queries[..20]).unwrap())).collect();
@@ -178,7 +154,7 @@ fn views_of_different_sizes_share_a_batch() {
 
 fn mixed_sizes(path: GpuPath) {
     let w = corpus_world("split");
-    let Some(gpu) = gpu_engine_on(&w, 0.1, path) else { return };
+    let Some(gpu) = common::gl::gpu_engine_on(&w, 0.1, path) else { return };
     let mut queries = common::random_queries(&w, 40, 11);
     for (k, q) in queries.iter_mut().enumerate() {
         if k % 2 == 1 {

@@ -22,30 +22,6 @@ use vp4d::world::{
 
 const PATHS: [GpuPath; 2] = [GpuPath::Compute, GpuPath::Raster];
 
-fn gpu_engine_on(w: &World, scale: f64, gpu_path: GpuPath) -> Option<CoverageEngine> {
-    let opts = CoverageOptions { render_scale: Some(scale), backend: Backend::Gpu, gpu_path, ..Default::default() };
-    match CoverageEngine::new(w, opts) {
-        Ok(e) => {
-            let info = e.backend();
-            assert_eq!(info.backend, Backend::Gpu);
-            if let Ok(want) = std::env::var("VP4D_EXPECT_ADAPTER") {
-                let name = info.adapter.clone().unwrap_or_default();
-                assert!(name.to_lowercase().contains(&want.to_lowercase()), "adapter {info} is not {want:?}");
-            }
-            if let Ok(want) = std::env::var("VP4D_EXPECT_API") {
-                assert_eq!(info.api.as_deref(), Some(want.as_str()), "adapter {info}");
-            }
-            Some(e)
-        }
-        Err(e) => {
-            assert_ne!(std::env::var("VP4D_REQUIRE_GPU").as_deref(), Ok("1"), "VP4D_REQUIRE_GPU=1 but: {e}");
-            assert_eq!(e.kind(), vp4d::ErrorKind::Unsupported, "{e}");
-            eprintln!("no GPU adapter here, GPU test not run: {e}");
-            None
-        }
-    }
-}
-
 fn cpu_engine(w: &World, scale: f64, renderer: Renderer) -> CoverageEngine {
     let opts = CoverageOptions { render_scale: Some(scale), backend: Backend::Cpu, renderer, ..Default::default() };
     CoverageEngine::new(w, opts).unwrap()
@@ -81,7 +57,7 @@ fn check_paths(what: &str, w: &World, scale: f64, queries: &[Query], want: &[Vec
     let seen: u64 = want.iter().flatten().map(|&c| c as u64).sum();
     assert!(seen > 20_000, "{what}: the views see actors ({seen} px)");
     for path in PATHS {
-        let Some(gpu) = gpu_engine_on(w, scale, path) else { return };
+        let Some(gpu) = common::gl::gpu_engine_on(w, scale, path) else { return };
         let got = gpu.query_many(queries).unwrap();
         let (total, diff) = compare(&format!("{what} ({path:?})"), queries, want, &got);
         eprintln!(
@@ -505,14 +481,14 @@ fn mesh_counts_do_not_depend_on_the_batch() {
     let w = soup_world();
     let queries = aimed_queries(&w, 40, 17, &[]);
     for path in PATHS {
-        let Some(gpu) = gpu_engine_on(&w, 0.1, path) else { return };
+        let Some(gpu) = common::gl::gpu_engine_on(&w, 0.1, path) else { return };
         let all = gpu.query_many(&queries).unwrap();
         let mut pieces = Vec::new();
         for chunk in queries.chunks(7) {
             pieces.extend(gpu.query_many(chunk).unwrap());
         }
         assert_eq!(all, pieces, "{path:?}");
-        let other = gpu_engine_on(&w, 0.1, path).unwrap();
+        let other = common::gl::gpu_engine_on(&w, 0.1, path).unwrap();
         assert_eq!(other.query_many(&queries).unwrap(), all, "{path:?}: a second engine");
     }
 }
@@ -535,9 +511,9 @@ fn a_mesh_wall_in_front_of_the_camera_hides_everything_past_the_near_plane() {
         );
         let w = world(flat(), actors.clone(), vec![wall]);
         for path in PATHS {
-            let Some(gpu) = gpu_engine_on(&w, 0.1, path) else { return };
+            let Some(gpu) = common::gl::gpu_engine_on(&w, 0.1, path) else { return };
             let img = gpu.query(&q.camera, &q.pose, q.t).unwrap();
-            let bare = gpu_engine_on(&open, 0.1, path).unwrap().query(&q.camera, &q.pose, q.t).unwrap();
+            let bare = common::gl::gpu_engine_on(&open, 0.1, path).unwrap().query(&q.camera, &q.pose, q.t).unwrap();
             assert!(bare.total_pixels() > 1000.0, "{path:?}: the actors are in view");
             if hides {
                 assert_eq!(img.total_pixels(), 0.0, "{path:?}: the wall {depth} m ahead hides nothing");

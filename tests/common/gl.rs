@@ -1,5 +1,7 @@
-//! The GPU tests' run on GL: wgpu picks its device once per process, so a
-//! child process runs the named tests with `WGPU_BACKEND=gl`.
+//! What the GPU tests share: their engine, which must be on the adapter
+//! and API the run expects, and their run on GL (wgpu picks its device
+//! once per process, so a child process runs the named tests with
+//! `WGPU_BACKEND=gl`).
 
 /// Runs `tests` of the current test binary in a child process on GL
 /// (`VP4D_EXPECT_API=Gl`, the GPU required) and fails, naming `what`, unless
@@ -56,4 +58,41 @@ pub fn child_run_passed(output: &str, tests: &[&str]) -> Result<(), String> {
         return Err(format!("`test result: {summary}`: expected ok. {} passed; 0 failed; 0 ignored", tests.len()));
     }
     Ok(())
+}
+
+/// A GPU engine on `w` (`None`, saying so, where there is no adapter,
+/// unless `VP4D_REQUIRE_GPU=1`), checked against `VP4D_EXPECT_ADAPTER` and
+/// `VP4D_EXPECT_API`.
+#[cfg(feature = "gpu")]
+pub fn gpu_engine_on(
+    w: &vp4d::world::World,
+    scale: f64,
+    gpu_path: vp4d::coverage::GpuPath,
+) -> Option<vp4d::coverage::CoverageEngine> {
+    let opts = vp4d::coverage::CoverageOptions {
+        render_scale: Some(scale),
+        backend: vp4d::coverage::Backend::Gpu,
+        gpu_path,
+        ..Default::default()
+    };
+    match vp4d::coverage::CoverageEngine::new(w, opts) {
+        Ok(e) => {
+            let info = e.backend();
+            assert_eq!(info.backend, vp4d::coverage::Backend::Gpu);
+            if let Ok(want) = std::env::var("VP4D_EXPECT_ADAPTER") {
+                let name = info.adapter.clone().unwrap_or_default();
+                assert!(name.to_lowercase().contains(&want.to_lowercase()), "adapter {info} is not {want:?}");
+            }
+            if let Ok(want) = std::env::var("VP4D_EXPECT_API") {
+                assert_eq!(info.api.as_deref(), Some(want.as_str()), "adapter {info}");
+            }
+            Some(e)
+        }
+        Err(e) => {
+            assert_ne!(std::env::var("VP4D_REQUIRE_GPU").as_deref(), Ok("1"), "VP4D_REQUIRE_GPU=1 but: {e}");
+            assert_eq!(e.kind(), vp4d::ErrorKind::Unsupported, "{e}");
+            eprintln!("no GPU adapter here, GPU test not run: {e}");
+            None
+        }
+    }
 }
