@@ -23,6 +23,9 @@ pub enum ErrorKind {
     Unsupported,
     /// No valid plan exists (a drone boxed in by obstacles, actors or drones).
     Infeasible,
+    /// Valid, but the work would need more memory than the budget allows
+    /// ([`crate::budget`]); refused before anything was allocated.
+    TooLarge,
 }
 
 /// The error returned by every fallible vp4d call.
@@ -60,6 +63,14 @@ impl Error {
     /// No valid plan exists; `field` names what is stuck.
     pub fn infeasible(field: impl Into<String>, message: impl Into<String>) -> Self {
         Self::new(ErrorKind::Infeasible, field, message)
+    }
+
+    /// Work over the memory budget: `field = value` drives the estimate,
+    /// which the message states beside the budget.
+    pub fn too_large(field: impl Into<String>, value: impl fmt::Display, message: impl Into<String>) -> Self {
+        let mut e = Self::new(ErrorKind::TooLarge, field, message);
+        e.value = Some(value.to_string());
+        e
     }
 
     /// A request this build or format cannot serve.

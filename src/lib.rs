@@ -14,6 +14,7 @@
 //! - [`setup`]: a scenario file's planner block as plan settings (above
 //!   both `scenario` and `plan`; shared by the CLI and the C ABI).
 //! - [`error`]: the one error type; every message names file, field and value.
+//! - [`budget`]: the memory budget that work is checked against before it allocates.
 
 #![warn(missing_docs)]
 
@@ -22,6 +23,10 @@
 // crate, and cffi rejects the float constants of the other modules: each
 // of them carries cbindgen's skip marker, inside an HTML comment so that
 // rustdoc shows nothing of it.
+/// <!--
+/// cbindgen:ignore
+/// -->
+pub mod budget;
 /// <!--
 /// cbindgen:ignore
 /// -->

@@ -1,7 +1,8 @@
 //! The layering of ARCHITECTURE.md, checked on the source tree: world <
 //! coverage < objective < plan < setup < ffi and the CLI, with `scenario`
 //! (file formats) beside them on `world` alone, and `cluster` (chapter 2:
-//! image clustering of COLMAP models) on nothing but the errors. A module may use its own
+//! image clustering of COLMAP models) on nothing but the errors (and the
+//! memory budget, which every layer may use). A module may use its own
 //! layer and the layers it stands on, never one above it or beside it.
 //!
 //! Every `use crate::X`, `crate::X::` path and `super::super::` escape to
@@ -15,6 +16,8 @@ use std::path::{Path, PathBuf};
 /// The layers and what each may use (besides itself).
 const LAYERS: &[(&str, &[&str])] = &[
     ("error", &[]),
+    // The memory budget stands beside the errors, below everything else.
+    ("budget", &["error"]),
     ("world", &["error"]),
     ("cluster", &["error"]),
     ("scenario", &["error", "world"]),
@@ -40,6 +43,7 @@ fn allowed(from: &str, to: &str) -> bool {
         || LAYERS.iter().find(|(l, _)| *l == from).is_some_and(|(_, deps)| deps.contains(&to))
         // The crate root (lib.rs: VERSION) stands below everything.
         || to == "root"
+        || (to == "budget" && from != "error")
 }
 
 /// Blanks comments, string and char literals (keeping line breaks), so that

@@ -31,7 +31,9 @@ pub const VP4D_STATUS_PARSE: vp4d_status = 3;
 pub const VP4D_STATUS_IO: vp4d_status = 4;
 /// An output buffer is too small; the required length was written.
 pub const VP4D_STATUS_BUFFER_TOO_SMALL: vp4d_status = 5;
-/// An index (drone, step) is out of range.
+/// An index (drone, step) is out of range, or the work would need more
+/// memory than the budget (`vp4d_set_memory_budget`) allows; nothing was
+/// allocated.
 pub const VP4D_STATUS_OUT_OF_RANGE: vp4d_status = 6;
 /// No valid plan exists.
 pub const VP4D_STATUS_INFEASIBLE: vp4d_status = 7;
@@ -75,6 +77,7 @@ impl From<Error> for Failure {
             ErrorKind::Invalid => VP4D_STATUS_INVALID_ARGUMENT,
             ErrorKind::Unsupported => VP4D_STATUS_UNSUPPORTED,
             ErrorKind::Infeasible => VP4D_STATUS_INFEASIBLE,
+            ErrorKind::TooLarge => VP4D_STATUS_OUT_OF_RANGE,
         };
         Failure(status, e.to_string())
     }
