@@ -1303,7 +1303,9 @@ typedef struct {
 #define VP4D_STATUS_BUFFER_TOO_SMALL 5
 
 /**
- * An index (drone, step) is out of range.
+ * An index (drone, step) is out of range, or the work would need more
+ * memory than the budget (`vp4d_set_memory_budget`) allows; nothing was
+ * allocated.
  */
 #define VP4D_STATUS_OUT_OF_RANGE 6
 
@@ -1705,6 +1707,27 @@ void vp4d_smooth_free(vp4d_smooth *smooth);
  * Thread-safe; never fails.
  */
 uint32_t vp4d_abi_version(void);
+
+/**
+ * Sets the process-wide memory budget in bytes: a call whose work would
+ * need more (a world, an engine, a planning run, a batch of queries, a
+ * smoothing or a clustering run, estimated from its sizes before anything
+ * is allocated) fails with `VP4D_STATUS_OUT_OF_RANGE`, and its message
+ * names the field that drives the estimate, the estimate and the budget.
+ * 0 restores the default: the environment variable `VP4D_MEMORY_BUDGET`
+ * (bytes, or a number with a K, M, G or T suffix) if set, else 4 GiB.
+ *
+ * INVALID_ARGUMENT for a budget under 1 MiB (other than 0). Thread-safe;
+ * calls already running keep the budget they were checked against.
+ */
+vp4d_status vp4d_set_memory_budget(uint64_t bytes);
+
+/**
+ * The memory budget in force, in bytes (see `vp4d_set_memory_budget`).
+ *
+ * Thread-safe; never fails.
+ */
+uint64_t vp4d_memory_budget(void);
 
 /**
  * The library version as a static NUL-terminated string ("0.2.0").

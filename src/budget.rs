@@ -137,6 +137,20 @@ impl Estimate {
         self.items.push(Item { field: field.into(), value: value.to_string(), what: what.into(), bytes });
     }
 
+    /// Adds every item of `other`.
+    pub fn extend(&mut self, other: &Estimate) {
+        self.items.extend(other.items.iter().cloned());
+    }
+
+    /// Adds every item of `other` `factor` times over (work done that many
+    /// times at once).
+    pub fn extend_scaled(&mut self, other: &Estimate, factor: f64) {
+        for i in &other.items {
+            let what = if factor == 1.0 { i.what.clone() } else { format!("{} x {factor}", i.what) };
+            self.items.push(Item { what, bytes: i.bytes * factor, ..i.clone() });
+        }
+    }
+
     /// The estimate's total in bytes.
     pub fn total(&self) -> f64 {
         self.items.iter().map(|i| i.bytes).sum()
@@ -160,12 +174,8 @@ impl Estimate {
         let mut items: Vec<&Item> = self.items.iter().collect();
         items.sort_by(|a, b| b.bytes.total_cmp(&a.bytes));
         let top = items[0];
-        let detail: Vec<String> = items
-            .iter()
-            .filter(|i| i.bytes > 0.0)
-            .take(4)
-            .map(|i| format!("{} {}", Bytes(i.bytes), i.what))
-            .collect();
+        let detail: Vec<String> =
+            items.iter().filter(|i| i.bytes > 0.0).take(4).map(|i| format!("{} {}", Bytes(i.bytes), i.what)).collect();
         Err(Error::too_large(
             &top.field,
             &top.value,
@@ -182,7 +192,13 @@ impl Estimate {
 
 /// Checks one allocation of `count` elements of `elem_bytes` each against
 /// the budget, as an estimate of one item.
-pub fn check_alloc(task: &str, field: &str, count: impl Into<f64> + Copy + fmt::Display, elem_bytes: usize, what: &str) -> Result<()> {
+pub fn check_alloc(
+    task: &str,
+    field: &str,
+    count: impl Into<f64> + Copy + fmt::Display,
+    elem_bytes: usize,
+    what: &str,
+) -> Result<()> {
     let mut e = Estimate::new();
     e.add(field, count, what, count.into() * elem_bytes as f64);
     e.check(task)
@@ -210,7 +226,7 @@ mod tests {
         e.add("horizon", 100_000, "of value tables", 2e12);
         e.add("drones", 32, "of trajectories", 1e6);
         let err = e.check_against("planning", 4 << 30).unwrap_err();
-        assert_eq!(err.kind(), ErrorKind::TooLarge);
+        assert_eq!(err.kind(), crate::error::ErrorKind::TooLarge);
         assert_eq!(err.field(), "horizon");
         assert_eq!(err.value(), Some("100000"));
         let text = err.to_string();

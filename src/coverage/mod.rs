@@ -27,10 +27,12 @@ pub use backend::{Backend, BackendInfo};
 pub use camera::{DEFAULT_FAR, DEFAULT_NEAR, View};
 pub use render::{BACKGROUND, OCCLUDER};
 
+use std::mem::size_of;
 use std::sync::Arc;
 
 use backend::{CoverageBackend, CpuBackend, ViewAt};
 
+use crate::budget::Estimate;
 use crate::error::{Error, Result};
 use crate::world::{Camera, DronePose, World, check};
 
@@ -209,6 +211,16 @@ impl CoverageImage {
     }
 }
 
+/// Bytes a renderer holds per render pixel: the reference renderer's depth
+/// keys (8) and the owners it returns (4); the fast renderer holds less.
+const RENDER_BYTES_PER_PIXEL: f64 = 12.0;
+
+/// The render pixels of one frame of `camera` at render scale `scale`.
+fn frame_pixels(camera: &Camera, scale: f64) -> f64 {
+    let side = |n: u32| ((n as f64 * scale).round()).max(1.0);
+    side(camera.width) * side(camera.height)
+}
+
 /// One query of a batch.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Query {
@@ -269,6 +281,7 @@ impl CoverageEngine {
         if !(scale.is_finite() && scale > 0.0 && scale <= 1.0) {
             return Err(Error::invalid("render_scale", scale, "must be within (0, 1]"));
         }
+        Self::memory_estimate(world, &options).check("the coverage engine")?;
         check::positive("near", options.near)?;
         if !(options.far.is_finite() && options.far > options.near) {
             return Err(Error::invalid(
@@ -287,6 +300,82 @@ impl CoverageEngine {
             horizon: world.time().horizon,
             backend,
         })
+    }
+
+    /// The memory an engine for `world` holds (the actors' triangles at
+    /// every step, the cell grid, the set triangles and their tree), and the
+    /// frames its workers render at once with the world's cameras, for the
+    /// memory budget ([`crate::budget`]). [`CoverageEngine::new`] checks it.
+    pub fn memory_estimate(world: &World, options: &CoverageOptions) -> Estimate {
+        Self::memory_estimate_over(world, options, world.time().horizon)
+    }
+
+    /// [`CoverageEngine::memory_estimate`] for an engine over `horizon` steps
+    /// of `world` (a replanner's windows).
+    pub fn memory_estimate_over(world: &World, options: &CoverageOptions, horizon: usize) -> Estimate {
+        let scale = options.render_scale.unwrap_or(world.render_scale());
+        let mut e = Estimate::new();
+        let tris: usize =
+            world.actors().iter().map(|a| a.faces().iter().map(|f| f.triangles().len()).sum::<usize>()).sum();
+        e.add(
+            "horizon",
+            horizon,
+            format!("for the actors' triangles at every step ({horizon} steps x {tris} triangles)"),
+            horizon as f64 * (tris as f64 * size_of::<scene::ActorTri>() as f64 + world.actors().len() as f64 * 64.0),
+        );
+        let m = world.map();
+        let cells = m.nx() as f64 * m.ny() as f64;
+        e.add(
+            "height_map",
+            format!("{} x {}", m.nx(), m.ny()),
+            "for the cell grid",
+            cells * size_of::<Option<scene::Cell>>() as f64
+                + m.occluder_count() as f64 * size_of::<scene::Cell>() as f64,
+        );
+        let set = world.set().triangle_count() as f64;
+        // A copy of each triangle, and the culling tree's leaves and inner
+        // nodes (two boxes per triangle).
+        e.add("set", format!("{set} triangles"), "for the set triangles and their tree", set * (72.0 + 2.0 * 64.0));
+        e.add("faces", world.face_count(), "for the face layout", world.face_count() as f64 * 16.0);
+        let frame = world.drones().iter().map(|d| frame_pixels(&d.camera, scale)).fold(0.0f64, f64::max);
+        let workers = Self::workers(options) as f64;
+        e.add(
+            "render_scale",
+            scale,
+            format!("for the frames rendered at once ({workers} workers x {frame} pixels)"),
+            workers * frame * RENDER_BYTES_PER_PIXEL,
+        );
+        e
+    }
+
+    /// How many frames a batch renders at once on the CPU.
+    fn workers(options: &CoverageOptions) -> usize {
+        match options.threads {
+            Some(n) => n.max(1),
+            None => rayon::current_num_threads(),
+        }
+    }
+
+    /// Refuses a batch whose frames and results would exceed the memory
+    /// budget, before anything is rendered.
+    fn check_batch(&self, queries: &[Query]) -> Result<()> {
+        let frame = queries.iter().map(|q| frame_pixels(&q.camera, self.scale)).fold(0.0f64, f64::max);
+        let at_once = Self::workers(&self.options).min(queries.len().max(1)) as f64;
+        let mut e = Estimate::new();
+        e.add(
+            "queries",
+            queries.len(),
+            format!("for the results ({} views x {} faces)", queries.len(), self.scene.face_count),
+            // The counts of the whole batch, then each image's own copy.
+            2.0 * queries.len() as f64 * self.scene.face_count as f64 * 4.0,
+        );
+        e.add(
+            "camera",
+            format!("{frame} render pixels"),
+            format!("for the frames rendered at once ({at_once} x {frame} pixels)"),
+            at_once * frame * RENDER_BYTES_PER_PIXEL,
+        );
+        e.check("the coverage query")
     }
 
     fn cpu(scene: &Arc<scene::Scene>, options: &CoverageOptions) -> Result<Box<dyn CoverageBackend>> {
@@ -389,6 +478,7 @@ impl CoverageEngine {
     }
 
     fn render(&self, queries: &[Query]) -> Result<Vec<CoverageImage>> {
+        self.check_batch(queries)?;
         let views: Vec<ViewAt> =
             queries.iter().map(|q| ViewAt { view: self.view(&q.camera, &q.pose), t: q.t }).collect();
         let faces = self.scene.face_count;
@@ -409,6 +499,10 @@ impl CoverageEngine {
     /// renderer, whatever the backend.
     pub fn id_image(&self, camera: &Camera, pose: &DronePose, t: usize) -> Result<IdImage> {
         self.check(camera, pose, t)?;
+        let frame = frame_pixels(camera, self.scale);
+        let mut e = Estimate::new();
+        e.add("camera", format!("{frame} render pixels"), "for the frame", frame * RENDER_BYTES_PER_PIXEL);
+        e.check("the id image")?;
         let view = self.view(camera, pose);
         Ok(IdImage { width: view.width, height: view.height, owners: render::reference(&self.scene, &view, t) })
     }

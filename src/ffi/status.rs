@@ -482,6 +482,29 @@ pub extern "C" fn vp4d_abi_version() -> u32 {
     VP4D_ABI_VERSION
 }
 
+/// Sets the process-wide memory budget in bytes: a call whose work would
+/// need more (a world, an engine, a planning run, a batch of queries, a
+/// smoothing or a clustering run, estimated from its sizes before anything
+/// is allocated) fails with `VP4D_STATUS_OUT_OF_RANGE`, and its message
+/// names the field that drives the estimate, the estimate and the budget.
+/// 0 restores the default: the environment variable `VP4D_MEMORY_BUDGET`
+/// (bytes, or a number with a K, M, G or T suffix) if set, else 4 GiB.
+///
+/// INVALID_ARGUMENT for a budget under 1 MiB (other than 0). Thread-safe;
+/// calls already running keep the budget they were checked against.
+#[unsafe(no_mangle)]
+pub extern "C" fn vp4d_set_memory_budget(bytes: u64) -> vp4d_status {
+    guard(|| crate::budget::set_memory_budget(bytes).map_err(Failure::from))
+}
+
+/// The memory budget in force, in bytes (see `vp4d_set_memory_budget`).
+///
+/// Thread-safe; never fails.
+#[unsafe(no_mangle)]
+pub extern "C" fn vp4d_memory_budget() -> u64 {
+    crate::budget::memory_budget()
+}
+
 /// The library version as a static NUL-terminated string ("0.2.0").
 ///
 /// The pointer is valid for the life of the process; do not free it. Thread-safe.

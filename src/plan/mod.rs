@@ -18,6 +18,7 @@ pub mod export;
 pub mod formation;
 pub mod json;
 pub mod lattice;
+pub mod memory;
 pub mod myopic;
 pub mod online;
 pub mod search;
@@ -206,6 +207,7 @@ pub fn run(world: &World, settings: &PlanSettings, progress: &mut dyn FnMut(f64)
     {
         return Err(crate::error::Error::invalid("time_budget", b, "must be a finite number of seconds >= 0"));
     }
+    memory::check(world, settings)?;
     let engine = CoverageEngine::new(world, settings.coverage)?;
     let mut tree = None;
     let (trajectories, states, rendered) = match settings.planner {

@@ -260,6 +260,14 @@ impl Replanner {
         if world.drones().is_empty() {
             return Err(Error::invalid("drones", "[]", "the world has no drones to plan"));
         }
+        // Each tick plans a window of `settings.horizon` steps of this
+        // world: refuse now what every tick would refuse.
+        let mut plan = super::PlanSettings::new(world, settings.planner);
+        plan.coverage = settings.coverage;
+        plan.search = settings.search;
+        let mut e = super::memory::estimate(world, &plan, settings.horizon);
+        e.extend(&CoverageEngine::memory_estimate_over(world, &settings.coverage, settings.horizon));
+        e.check("the replanner")?;
         Ok(Replanner {
             world: world.clone(),
             settings,

@@ -492,6 +492,20 @@ impl WorldBuilder {
         if actors.is_empty() {
             return Err(Error::invalid("actors", "[]", "a world needs at least one actor"));
         }
+        // What building adds to the inputs: the set's distance structure
+        // (parry's mesh and tree, about 250 B a triangle) and every actor's
+        // pose (and placement) at every step.
+        let mut need = crate::budget::Estimate::new();
+        let tris: usize = meshes.iter().map(|m| m.triangles.len()).sum();
+        need.add("set", format!("{tris} triangles"), "for the set's distance structure", tris as f64 * 250.0);
+        let per_step: f64 = actors.iter().map(|a| if a.placements.is_some() { 24.0 + 96.0 } else { 24.0 }).sum();
+        need.add(
+            "time.horizon",
+            time.horizon,
+            format!("for the actors' poses at every step ({} actors)", actors.len()),
+            time.horizon as f64 * per_step,
+        );
+        need.check("the world")?;
         let set = SetGeometry::new(meshes)?;
         let actors = actors
             .into_iter()

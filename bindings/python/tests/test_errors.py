@@ -157,3 +157,31 @@ def test_a_drone_inside_a_wall_is_refused_naming_its_start():
     b.add_drone(start=(4.5, 4.5, 5.0, 0.0), focal_px=300.0, width=400, height=300)
     with pytest.raises(vp4d.InvalidArgumentError, match=r"drones\[0\]\.start = .*inside an obstacle"):
         vp4d.plan(b.build())
+
+
+def test_work_over_the_memory_budget_is_a_memory_error_naming_the_field(world):
+    assert vp4d.memory_budget() == 4 << 30
+    try:
+        # 1 MiB: the split world's engine (its frames at full resolution)
+        # does not fit, and nothing is allocated for it.
+        vp4d.set_memory_budget(1 << 20)
+        assert vp4d.memory_budget() == 1 << 20
+        with pytest.raises(vp4d.MemoryBudgetError) as e:
+            vp4d.Coverage(world)
+        assert isinstance(e.value, MemoryError) and isinstance(e.value, vp4d.OutOfRangeError)
+        assert e.value.status_name == "VP4D_STATUS_OUT_OF_RANGE"
+        assert "over the memory budget of 1.0 MiB" in e.value.message
+        with pytest.raises(vp4d.MemoryBudgetError, match="planning would need"):
+            vp4d.plan(world)
+    finally:
+        vp4d.set_memory_budget(0)
+    assert vp4d.memory_budget() == 4 << 30
+    with pytest.raises(vp4d.InvalidArgumentError, match="memory_budget = 12"):
+        vp4d.set_memory_budget(12)
+    with pytest.raises(vp4d.InvalidArgumentError):
+        vp4d.set_memory_budget(-1)
+    # Indices stay plain OutOfRangeErrors.
+    with vp4d.Coverage(world) as cov:
+        with pytest.raises(vp4d.OutOfRangeError) as e:
+            cov.query(99, 0, [15.5, 1.5, 5.0, 0.0])
+        assert not isinstance(e.value, vp4d.MemoryBudgetError)

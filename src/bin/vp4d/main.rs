@@ -21,6 +21,11 @@ mod summary;
 #[derive(Parser)]
 #[command(name = "vp4d", version, about = "Occlusion-aware multi-drone view planning for 4D capture")]
 struct Cli {
+    /// The memory budget: work that would need more is refused before it
+    /// allocates (bytes, or with a K, M, G or T suffix; default 4G, or
+    /// VP4D_MEMORY_BUDGET).
+    #[arg(long, global = true, value_name = "BYTES")]
+    memory_budget: Option<String>,
     #[command(subcommand)]
     command: Command,
 }
@@ -187,6 +192,14 @@ enum BenchWhat {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    if let Some(text) = &cli.memory_budget
+        && let Err(e) = vp4d::budget::parse_bytes(text)
+            .map_err(|e| e.with_field("--memory-budget".into()))
+            .and_then(|b| vp4d::budget::set_memory_budget(b).map_err(|e| e.with_field("--memory-budget".into())))
+    {
+        eprintln!("error: {e}");
+        return ExitCode::from(2);
+    }
     if let Command::Export(args) = &cli.command {
         return match export::run(args) {
             Ok(false) => ExitCode::SUCCESS,

@@ -32,11 +32,14 @@ from ._errors import (
     InfeasibleError,
     InvalidArgumentError,
     IoError,
+    MemoryBudgetError,
     NullArgumentError,
     OutOfRangeError,
     PanicError,
     ParseError,
     UnsupportedError,
+    memory_budget,
+    set_memory_budget,
 )
 from ._plan import PLANNERS, TRAJECTORY_COLUMNS, Evaluation, Plan, PlanSummary, evaluate, plan
 from ._world import World, WorldBuilder, WorldInfo
@@ -62,6 +65,7 @@ __all__ = [
     "InfeasibleError",
     "InvalidArgumentError",
     "IoError",
+    "MemoryBudgetError",
     "NullArgumentError",
     "OutOfRangeError",
     "PanicError",
@@ -73,5 +77,7 @@ __all__ = [
     "WorldBuilder",
     "WorldInfo",
     "evaluate",
+    "memory_budget",
     "plan",
+    "set_memory_budget",
 ]

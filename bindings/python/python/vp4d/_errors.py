@@ -76,6 +76,14 @@ class OutOfRangeError(Error, IndexError):
     status = lib.VP4D_STATUS_OUT_OF_RANGE
 
 
+class MemoryBudgetError(OutOfRangeError, MemoryError):
+    """The work would need more memory than the budget allows
+    (``VP4D_STATUS_OUT_OF_RANGE``, the message says "over the memory
+    budget"); nothing was allocated. See :func:`vp4d.set_memory_budget`."""
+
+    status = lib.VP4D_STATUS_OUT_OF_RANGE
+
+
 class InfeasibleError(Error):
     """No valid plan exists (``VP4D_STATUS_INFEASIBLE``)."""
 
@@ -140,6 +148,10 @@ def raise_status(status: int, context: str = "") -> NoReturn:
     if context:
         message = f"{context}: {message}"
     cls = _BY_STATUS.get(status, Error)
+    # The C ABI shares OUT_OF_RANGE between indices and the memory budget;
+    # Python callers expect MemoryError for the second.
+    if cls is OutOfRangeError and "over the memory budget" in message:
+        cls = MemoryBudgetError
     raise cls(message, status)
 
 
@@ -153,6 +165,20 @@ def check_len(status: int) -> None:
     """For a size query (capacity 0): BUFFER_TOO_SMALL is the expected answer."""
     if status not in (lib.VP4D_STATUS_OK, lib.VP4D_STATUS_BUFFER_TOO_SMALL):
         raise_status(status)
+
+
+def set_memory_budget(nbytes: int) -> None:
+    """Sets the process-wide memory budget in bytes (0: the default, 4 GiB,
+    or ``VP4D_MEMORY_BUDGET``). Work that would need more is refused with
+    :class:`MemoryBudgetError` before anything is allocated."""
+    if not isinstance(nbytes, int) or isinstance(nbytes, bool) or not 0 <= nbytes < 1 << 64:
+        raise InvalidArgumentError(f"memory_budget = {nbytes!r}: expected bytes, an int in [0, 2**64)")
+    check(lib.vp4d_set_memory_budget(nbytes))
+
+
+def memory_budget() -> int:
+    """The memory budget in force, in bytes."""
+    return int(lib.vp4d_memory_budget())
 
 
 def closed(what: Any) -> ClosedError:
