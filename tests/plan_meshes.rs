@@ -405,3 +405,50 @@ fn height_map_worlds_plan_as_before() {
         assert_eq!(p.evaluation.mean_view_reward, mean, "{kind:?}");
     }
 }
+
+/// A drone that starts inside a closed building (issue 13's known gap: the
+/// free space knows the set by distance only, so a building's inside looks
+/// free) is refused; the same box wound inwards is a room to fly in.
+#[test]
+fn a_drone_starting_inside_a_closed_building_is_refused_but_a_room_is_not() {
+    let (v, t) = slab(DVec3::new(2.0, 2.0, 0.0), DVec3::new(8.0, 8.0, 6.0));
+    let volume: f64 =
+        t.iter().map(|&[a, b, c]| v[a as usize].dot(v[b as usize].cross(v[c as usize]))).sum::<f64>() / 6.0;
+    assert!((volume.abs() - 216.0).abs() < 1e-9, "{volume}");
+    let flip = |t: &[[u32; 3]]| t.iter().map(|&[a, b, c]| [a, c, b]).collect::<Vec<_>>();
+    let (outwards, inwards) = if volume > 0.0 { (t.clone(), flip(&t)) } else { (flip(&t), t.clone()) };
+    let world = |tris: Vec<[u32; 3]>, start: DronePose| {
+        let map = HeightMap::flat(10, 10, 1.0).unwrap();
+        World::builder(map, TimeGrid { horizon: 3, step: 1.0 })
+            .actor(ActorSpec {
+                name: None,
+                shape: ActorShape::Box { length: 0.5, width: 0.6, height: 1.8, faces: BoxFaces::Sides },
+                trajectory: vec![Pose2::new(1.0, 1.0, 0.0)],
+                extend: TrajectoryExtend::HoldLast,
+                safety_radius: 0.0,
+                placements: None,
+            })
+            .drone(Drone {
+                name: String::new(),
+                start,
+                camera: Camera::new(500.0, 640, 480, 1.2),
+                limits: MotionLimits::new(1.0, 1.0),
+                safety_radius: 0.2,
+            })
+            .mesh(SetMesh::new("house", v.clone(), tris))
+            .build()
+    };
+    let inside = DronePose::new(5.5, 5.5, 3.0, 0.0);
+    let e = world(outwards.clone(), inside).unwrap_err();
+    assert_eq!(e.field(), "drones[0].start", "{e}");
+    assert!(e.message().contains("inside the set mesh 'house' (meshes[0])"), "{e}");
+    // Outside the same building, and inside the room, the start is fine.
+    world(outwards, DronePose::new(9.5, 9.5, 3.0, 0.0)).unwrap();
+    let room = world(inwards, inside).unwrap();
+    // In the room the drone plans, and stays within its walls.
+    let states = plan_states(&room, PlannerKind::Sequential);
+    for s in states {
+        let p = position(&room, s);
+        assert!(p.x > 2.0 && p.x < 8.0 && p.y > 2.0 && p.y < 8.0, "{p}");
+    }
+}

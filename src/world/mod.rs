@@ -18,6 +18,7 @@ mod drone;
 pub mod geo;
 mod heightmap;
 mod mesh;
+mod solid;
 
 pub use actor::{
     Actor, ActorShape, BoxFaces, Face, MAX_CYLINDER_SIDES, MAX_MESH_TRIANGLES, Pose2, REFERENCE_BOX_TRIANGLES,
@@ -236,9 +237,11 @@ impl World {
             ));
         }
         let mut w = self.clone();
+        let solids = solid::solids(self.set.meshes());
         for (d, (drone, start)) in w.drones.iter_mut().zip(starts).enumerate() {
             drone.start = *start;
-            validate_drone(&self.map, &self.set, &self.actors, drone).map_err(|e| e.at(&format!("drones[{d}]")))?;
+            validate_drone(&self.map, &self.set, &solids, &self.actors, drone)
+                .map_err(|e| e.at(&format!("drones[{d}]")))?;
         }
         check_drone_separation(&w.drones)?;
         Ok(w)
@@ -335,7 +338,8 @@ impl World {
             let mut alone = drone.clone();
             // The present may already be too close to an actor or a drone.
             alone.safety_radius = 0.0;
-            validate_drone(&w.map, &SetGeometry::default(), &[], &alone).map_err(|e| e.at(&format!("drones[{d}]")))?;
+            validate_drone(&w.map, &SetGeometry::default(), &[], &[], &alone)
+                .map_err(|e| e.at(&format!("drones[{d}]")))?;
         }
         Ok(w)
     }
@@ -512,6 +516,7 @@ impl WorldBuilder {
             .enumerate()
             .map(|(a, spec)| build_actor(a, spec, &map, time.horizon).map_err(|e| e.at(&format!("actors[{a}]"))))
             .collect::<Result<Vec<_>>>()?;
+        let solids = if drones.is_empty() { Vec::new() } else { solid::solids(set.meshes()) };
         let drones = drones
             .into_iter()
             .enumerate()
@@ -519,7 +524,7 @@ impl WorldBuilder {
                 if drone.name.is_empty() {
                     drone.name = format!("drone{d}");
                 }
-                validate_drone(&map, &set, &actors, &drone).map_err(|e| e.at(&format!("drones[{d}]")))?;
+                validate_drone(&map, &set, &solids, &actors, &drone).map_err(|e| e.at(&format!("drones[{d}]")))?;
                 Ok(drone)
             })
             .collect::<Result<Vec<_>>>()?;
@@ -634,7 +639,13 @@ fn check_drone_separation(drones: &[Drone]) -> Result<()> {
     Ok(())
 }
 
-fn validate_drone(map: &HeightMap, set: &SetGeometry, actors: &[Actor], drone: &Drone) -> Result<()> {
+fn validate_drone(
+    map: &HeightMap,
+    set: &SetGeometry,
+    solids: &[solid::Solid],
+    actors: &[Actor],
+    drone: &Drone,
+) -> Result<()> {
     let s = drone.start;
     for (c, v) in [s.x, s.y, s.z, s.yaw].into_iter().enumerate() {
         check::finite(&format!("start[{c}]"), v)?;
@@ -667,6 +678,19 @@ fn validate_drone(map: &HeightMap, set: &SetGeometry, actors: &[Actor], drone: &
                 format!(
                     "{clearance:.3} m from a set mesh triangle, inside the drone's safety radius {} m",
                     drone.safety_radius
+                ),
+            ));
+        }
+        let p = DVec3::new(s.x, s.y, s.z);
+        if let Some(solid) = solids.iter().find(|solid| solid.contains(p)) {
+            let name = &set.meshes()[solid.mesh].name;
+            return Err(Error::invalid(
+                "start",
+                format!("({}, {}, {})", s.x, s.y, s.z),
+                format!(
+                    "inside the set mesh '{name}' (meshes[{}]), a closed solid wound outwards: \
+                     start the drone outside it (if it is a room to fly in, wind its triangles inwards)",
+                    solid.mesh
                 ),
             ));
         }
