@@ -208,11 +208,12 @@ fn each_large_field_alone_is_refused_and_named() {
     let opts = CoverageOptions { threads: Some(2), ..CoverageOptions::default() };
     let fields: [(&str, World, &str); 4] = [
         // 5 cm cells and 50 m/s over 1 s steps: hops of up to 1,000 cells,
-        // 3.1 million offsets, times every heading: 126 GiB of actions.
+        // clipped to the 400 x 400 map, 638,401 offsets: a move table of
+        // 160,000 cells x 638,400 offsets (95 GiB).
         (
-            "a huge lattice",
-            Spec { limits: Some(MotionLimits::new(50.0, 10.0)), ..Spec::new(200, 0.05, 3600, 2) }.build(),
-            "drones[0].limits",
+            "long hops over a fine map",
+            Spec { limits: Some(MotionLimits::new(50.0, 10.0)), ..Spec::new(400, 0.05, 8, 2) }.build(),
+            "height_map",
         ),
         // A 65536 x 65536 camera at render scale 1, two workers: 96 GiB of frames.
         ("a huge render", world(8, 1.0, 4, 2, 1, (65536, 65536)), "render_scale"),
@@ -239,6 +240,51 @@ fn each_large_field_alone_is_refused_and_named() {
     // At a render scale of 1/64 the same camera is 1,024 x 1,024: fine.
     let small = CoverageOptions { render_scale: Some(1.0 / 64.0), ..opts };
     assert!(CoverageEngine::new(&w, small).is_ok());
+}
+
+/// Found by fuzzing the C ABI: a step of 452 s over a 5 x 4 map of 1.6 cm
+/// cells made the lattice list every hop of up to 28,965 cells (billions of
+/// moves) and ran out of memory. No move can leave the map, so none longer
+/// than the map is listed: the world plans, with 9 x 7 offsets.
+#[test]
+fn a_step_longer_than_the_map_lists_no_move_off_it() {
+    let _g = lock();
+    let mut w = Spec { limits: Some(MotionLimits::new(1.0, 1.0)), ..Spec::new(5, 0.015625, 8, 4) };
+    w.camera = (48, 36);
+    let map = HeightMap::flat(5, 4, 0.015625).unwrap();
+    let world = World::builder(map, TimeGrid { horizon: 4, step: 452.578 })
+        .lattice(LatticeSpec {
+            headings: 8,
+            heading_zero_yaw: 0.0,
+            start_heading: StartHeading::Nearest,
+            motion: MotionModel::Limits,
+        })
+        .actor(ActorSpec {
+            name: None,
+            shape: w.actor,
+            trajectory: vec![Pose2::new(0.02, 0.02, 0.0)],
+            extend: TrajectoryExtend::HoldLast,
+            safety_radius: 0.0,
+            placements: None,
+        })
+        .drone(Drone {
+            name: String::new(),
+            start: DronePose::new(0.07, 0.05, 2.0, 0.0),
+            camera: Camera::new(40.0, 48, 36, 1.2),
+            limits: w.limits.unwrap(),
+            safety_radius: 0.0,
+        })
+        .build()
+        .unwrap();
+    let lattice = vp4d::plan::Lattice::new(&world, 0);
+    // 9 x 7 offsets (the map's cells either way), 8 heading changes each.
+    assert_eq!(lattice.actions().len(), 63 * 8);
+    assert!(lattice.actions().iter().all(|a| a.di.abs() <= 4 && a.dj.abs() <= 3));
+    let base = reset_peak();
+    let settings = PlanSettings::new(&world, PlannerKind::Sequential);
+    let plan = vp4d::plan::run(&world, &settings, &mut |_| true).unwrap().unwrap();
+    assert_eq!(plan.trajectories[0].poses.len(), 4);
+    assert!(peak_since(base) < 64 << 20, "{}", peak_since(base));
 }
 
 #[test]

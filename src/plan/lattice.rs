@@ -93,9 +93,13 @@ impl<'w> Lattice<'w> {
                 // then list each heading change once.
                 let h = l.headings as i32;
                 let (k0, k1) = if 2 * turn >= h { (-(h - 1) / 2, h / 2) } else { (-turn, turn) };
-                let r = reach.floor() as i32;
-                for di in -r..=r {
-                    for dj in -r..=r {
+                // No move leaves the map, so none longer than it is listed:
+                // a long step over a fine map would otherwise list billions.
+                let r = reach.floor().min(i32::MAX as f64) as i32;
+                let m = world.map();
+                let (ri, rj) = (r.min(m.nx() as i32 - 1), r.min(m.ny() as i32 - 1));
+                for di in -ri..=ri {
+                    for dj in -rj..=rj {
                         if ((di * di + dj * dj) as f64).sqrt() <= reach {
                             for dk in k0..=k1 {
                                 actions.push(Action { di, dj, dk });

@@ -12,7 +12,6 @@
 //! [`super::run`] and [`super::Replanner::new`] can refuse such a request
 //! with an error that names the field and the estimate.
 
-use std::f64::consts::PI;
 use std::mem::size_of;
 
 use super::lattice::{State, camera_key};
@@ -60,19 +59,23 @@ fn motion(world: &World, d: usize) -> Motion {
             let reach = drone.limits.max_speed * step / world.map().cell_size();
             let turn = (drone.limits.max_yaw_rate * step / (std::f64::consts::TAU / headings)).floor();
             let turns = if 2.0 * turn >= headings { headings } else { 2.0 * turn + 1.0 };
-            Motion { reach: reach.floor(), offsets: disc_points(reach), turns, turn }
+            // The lattice lists no move longer than the map.
+            let m = world.map();
+            let (ri, rj) = ((m.nx() - 1) as f64, (m.ny() - 1) as f64);
+            Motion { reach: reach.floor().min(ri.max(rj)), offsets: disc_points(reach, ri, rj), turns, turn }
         }
     }
 }
 
-/// The lattice points in a disc of radius `r` (cells): exact for the radii
-/// a lattice can have, the area beyond.
-fn disc_points(r: f64) -> f64 {
-    if !r.is_finite() || r > 1e5 {
-        return PI * r * r;
+/// The lattice points (di, dj) in a disc of radius `r` (cells) with
+/// |di| <= `ri` and |dj| <= `rj`: exact (`ri` is at most a map side), and
+/// the clipped square when the disc covers it.
+fn disc_points(r: f64, ri: f64, rj: f64) -> f64 {
+    if !r.is_finite() || r * r >= ri * ri + rj * rj {
+        return (2.0 * ri + 1.0) * (2.0 * rj + 1.0);
     }
-    let n = r.floor() as i64;
-    (-n..=n).map(|di| 2.0 * ((r * r - (di * di) as f64).max(0.0)).sqrt().floor() + 1.0).sum()
+    let n = r.floor().min(ri) as i64;
+    (-n..=n).map(|di| (2.0 * ((r * r - (di * di) as f64).max(0.0)).sqrt().floor() + 1.0).min(2.0 * rj + 1.0)).sum()
 }
 
 /// A count for messages: exact up to a million, then 1.2e15 style.
@@ -292,11 +295,14 @@ mod tests {
 
     #[test]
     fn disc_points_count_the_lattice_points() {
-        assert_eq!(disc_points(0.0), 1.0);
-        assert_eq!(disc_points(1.0), 5.0);
-        assert_eq!(disc_points(2f64.sqrt() + 1e-9), 9.0);
-        assert_eq!(disc_points(2.0), 13.0);
-        // Past the exact range, the area.
-        assert!((disc_points(1e6) / (PI * 1e12) - 1.0).abs() < 1e-12);
+        let big = 1e9;
+        assert_eq!(disc_points(0.0, big, big), 1.0);
+        assert_eq!(disc_points(1.0, big, big), 5.0);
+        assert_eq!(disc_points(2f64.sqrt() + 1e-9, big, big), 9.0);
+        assert_eq!(disc_points(2.0, big, big), 13.0);
+        // Clipped to a map of 5 x 4 cells: at most 9 x 7 offsets.
+        assert_eq!(disc_points(2.0, 4.0, 1.0), 5.0 + 3.0 + 3.0);
+        assert_eq!(disc_points(28_965.0, 4.0, 3.0), 63.0);
+        assert_eq!(disc_points(f64::INFINITY, 4.0, 3.0), 63.0);
     }
 }
