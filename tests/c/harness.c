@@ -435,6 +435,19 @@ static void test_coverage(const char *path) {
     EXPECT(vp4d_coverage_new(w, &desc, &e), VP4D_STATUS_INVALID_ARGUMENT);
     CHECK(contains(vp4d_last_error_message(), "render_scale"));
     desc.render_scale = 0.0;
+    /* The memory budget: under 1 MiB is refused; under 1 MiB the engine's
+       frames (400 x 300 render pixels, 12 bytes each, per worker) do not
+       fit, and the engine is refused before it allocates them. */
+    EXPECT(vp4d_set_memory_budget(12), VP4D_STATUS_INVALID_ARGUMENT);
+    CHECK(contains(vp4d_last_error_message(), "memory_budget = 12"));
+    EXPECT(vp4d_set_memory_budget((uint64_t)1 << 20), VP4D_STATUS_OK);
+    CHECK(vp4d_memory_budget() == ((uint64_t)1 << 20));
+    EXPECT(vp4d_coverage_new(w, &desc, &e), VP4D_STATUS_OUT_OF_RANGE);
+    CHECK(contains(vp4d_last_error_message(), "render_scale = 0.1") &&
+          contains(vp4d_last_error_message(), "over the memory budget of 1.0 MiB"));
+    CHECK(e == NULL);
+    EXPECT(vp4d_set_memory_budget(0), VP4D_STATUS_OK);
+    CHECK(vp4d_memory_budget() == ((uint64_t)4 << 30));
     EXPECT(vp4d_coverage_new(NULL, &desc, &e), VP4D_STATUS_NULL_ARGUMENT);
     EXPECT(vp4d_coverage_new(w, &desc, &e), VP4D_STATUS_OK);
     {
