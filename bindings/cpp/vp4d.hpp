@@ -57,6 +57,14 @@ inline void check(vp4d_status status) {
     }
 }
 
+/// Sets the process-wide memory budget in bytes (0: the default, 4 GiB or
+/// VP4D_MEMORY_BUDGET); work that would need more throws vp4d::Error with
+/// VP4D_STATUS_OUT_OF_RANGE before anything is allocated.
+inline void set_memory_budget(std::uint64_t bytes) { check(vp4d_set_memory_budget(bytes)); }
+
+/// The memory budget in force, in bytes.
+inline std::uint64_t memory_budget() noexcept { return vp4d_memory_budget(); }
+
 namespace detail {
 
 /// The two-call buffer protocol: `call(ptr, cap, &len)` once with cap 0 to

@@ -85,6 +85,25 @@ int main(int argc, char** argv) {
         const std::string json = plan.json();
         EXPECT(json.find("vp4d-plan/1") != std::string::npos);
 
+        // Under a 1 MiB memory budget a plan of the same world is refused
+        // before it allocates, with the budget in the message.
+        EXPECT(vp4d::memory_budget() == (std::uint64_t{4} << 30));
+        vp4d::set_memory_budget(std::uint64_t{1} << 20);
+        try {
+            (void)vp4d::Plan::run(moved);
+            expect(false, "a plan under 1 MiB should throw", __LINE__);
+        } catch (const vp4d::Error& e) {
+            EXPECT(e.status() == VP4D_STATUS_OUT_OF_RANGE);
+            EXPECT(e.message().find("over the memory budget of 1.0 MiB") != std::string::npos);
+        }
+        vp4d::set_memory_budget(0);
+        try {
+            vp4d::set_memory_budget(12);
+            expect(false, "a budget of 12 bytes should throw", __LINE__);
+        } catch (const vp4d::Error& e) {
+            EXPECT(e.status() == VP4D_STATUS_INVALID_ARGUMENT);
+        }
+
         // An out-of-range drone throws with its status.
         try {
             (void)plan.trajectory(99);
