@@ -11,7 +11,8 @@
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
 
-use vp4d::ErrorKind::{self, Invalid, Io, Parse, Unsupported};
+use vp4d::ErrorKind::{self, Invalid, Io, Parse, TooLarge, Unsupported};
+use vp4d::cluster::colmap;
 use vp4d::scenario::{Format, gp};
 use vp4d::{Error, Scenario};
 
@@ -272,6 +273,8 @@ enum Input {
     GpStarts(usize),
     /// `gp::start_configurations(dir/starts.csv, drones)`.
     StartConfigs(usize),
+    /// `colmap::load_binary(dir)` of the case's side files.
+    ColmapBinary,
 }
 
 /// One bad input and what vp4d must say about it.
@@ -279,6 +282,10 @@ struct Case {
     name: &'static str,
     /// Side files written into the case's directory before it runs.
     files: Vec<(&'static str, Vec<u8>)>,
+    /// Side files of a given length: the bytes, then a hole up to the
+    /// length (a sparse file: a file larger than the memory budget that
+    /// takes no disk).
+    sized: Vec<(&'static str, Vec<u8>, u64)>,
     input: Input,
     kind: ErrorKind,
     /// The exact `err.field()`.
@@ -298,14 +305,20 @@ fn case(name: &'static str, input: Input, kind: ErrorKind, field: &'static str, 
     let file = match &input {
         Input::File(n, _) | Input::Path(n) => Some(*n),
         Input::GpStarts(_) | Input::StartConfigs(_) => Some("starts.csv"),
-        Input::Text(..) => None,
+        Input::Text(..) | Input::ColmapBinary => None,
     };
-    Case { name, files: Vec::new(), input, kind, field, says, file }
+    Case { name, files: Vec::new(), sized: Vec::new(), input, kind, field, says, file }
 }
 
 impl Case {
     fn with(mut self, name: &'static str, bytes: impl Into<Vec<u8>>) -> Self {
         self.files.push((name, bytes.into()));
+        self
+    }
+
+    /// A side file `name` of `len` bytes starting with `head` (sparse).
+    fn with_sized(mut self, name: &'static str, head: impl Into<Vec<u8>>, len: u64) -> Self {
+        self.sized.push((name, head.into(), len));
         self
     }
 
@@ -342,6 +355,103 @@ fn form(from: &str, to: &str) -> Input {
 fn starts_edited(from: &str, to: &str) -> String {
     replace_nth(&corpus_text("split/starts.csv"), from, to, 0)
 }
+
+/// Standard base64, for the data URIs of the glTF cases.
+fn base64(bytes: &[u8]) -> String {
+    const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut s = String::new();
+    for c in bytes.chunks(3) {
+        let n =
+            (u32::from(c[0]) << 16) | (u32::from(*c.get(1).unwrap_or(&0)) << 8) | u32::from(*c.get(2).unwrap_or(&0));
+        for k in 0..4 {
+            s.push(if k <= c.len() { A[((n >> (18 - 6 * k)) & 63) as usize] as char } else { '=' });
+        }
+    }
+    s
+}
+
+fn f32_bytes(v: &[f32]) -> Vec<u8> {
+    v.iter().flat_map(|x| x.to_le_bytes()).collect()
+}
+
+/// A glTF 2.0 document (`.gltf` JSON) whose one buffer is `bin`, embedded
+/// as a data URI and `claimed` bytes long by its `byteLength` (`None`: its
+/// real length); `body` holds the other top-level members.
+fn gltf_doc(body: &str, bin: &[u8], claimed: Option<u64>) -> Vec<u8> {
+    let len = claimed.unwrap_or(bin.len() as u64);
+    let uri = format!("data:application/octet-stream;base64,{}", base64(bin));
+    format!(r#"{{"asset": {{"version": "2.0"}}, "buffers": [{{"byteLength": {len}, "uri": "{uri}"}}], {body}}}"#)
+        .into_bytes()
+}
+
+/// One triangle's positions (36 bytes): buffer view 0 and accessor 0
+/// (`count` VEC3 elements claimed), mesh 0, and a node "Plate" using it.
+fn triangle_members(count: u64) -> String {
+    format!(
+        r#""bufferViews": [{{"buffer": 0, "byteLength": 36}}],
+        "accessors": [{{"bufferView": 0, "componentType": 5126, "count": {count}, "type": "VEC3", "min": [0, 0, 0], "max": [1, 0, 1]}}],
+        "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0}}}}]}}],
+        "nodes": [{{"name": "Plate", "mesh": 0}}]"#
+    )
+}
+
+const TRIANGLE: [f32; 9] = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0];
+
+/// A glTF scene of one triangle node "Runner" translated by one animation
+/// channel with keys at 0 and `last` seconds; `scene_extras` is the scene's
+/// `extras` (JSON) and `more_nodes` empty nodes follow the runner.
+fn animated_gltf(last: f32, scene_extras: &str, more_nodes: usize) -> Vec<u8> {
+    let mut bin = f32_bytes(&TRIANGLE);
+    bin.extend(f32_bytes(&[0.0, last]));
+    bin.extend(f32_bytes(&[0.0; 6]));
+    let nodes: String = std::iter::once(r#"{"name": "Runner", "mesh": 0}"#.to_string())
+        .chain((0..more_nodes).map(|_| "{}".to_string()))
+        .collect::<Vec<_>>()
+        .join(", ");
+    let body = format!(
+        r#""bufferViews": [{{"buffer": 0, "byteLength": 36}}, {{"buffer": 0, "byteOffset": 36, "byteLength": 8}},
+                          {{"buffer": 0, "byteOffset": 44, "byteLength": 24}}],
+        "accessors": [{{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 0, 1]}},
+                      {{"bufferView": 1, "componentType": 5126, "count": 2, "type": "SCALAR", "min": [0], "max": [{last:e}]}},
+                      {{"bufferView": 2, "componentType": 5126, "count": 2, "type": "VEC3"}}],
+        "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0}}}}]}}],
+        "nodes": [{nodes}],
+        "animations": [{{"channels": [{{"sampler": 0, "target": {{"node": 0, "path": "translation"}}}}],
+                         "samplers": [{{"input": 1, "output": 2}}]}}],
+        "scenes": [{{"nodes": [0], "extras": {scene_extras}}}], "scene": 0"#
+    );
+    gltf_doc(&body, &bin, None)
+}
+
+/// `cameras.bin` with one PINHOLE camera (id 1, 640 x 480).
+fn one_camera_bin() -> Vec<u8> {
+    let mut b = 1u64.to_le_bytes().to_vec();
+    b.extend(1u32.to_le_bytes());
+    b.extend(1i32.to_le_bytes());
+    b.extend(640u64.to_le_bytes());
+    b.extend(480u64.to_le_bytes());
+    for p in [500.0f64, 500.0, 320.0, 240.0] {
+        b.extend(p.to_le_bytes());
+    }
+    b
+}
+
+/// `images.bin` with one image (id 1, "a.jpg", camera 1, identity pose, no 2D points).
+fn one_image_bin() -> Vec<u8> {
+    let mut b = 1u64.to_le_bytes().to_vec();
+    b.extend(1u32.to_le_bytes());
+    for v in [1.0f64, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0] {
+        b.extend(v.to_le_bytes());
+    }
+    b.extend(1u32.to_le_bytes());
+    b.extend(b"a.jpg\0");
+    b.extend(0u64.to_le_bytes());
+    b
+}
+
+/// Five GiB: past the default memory budget of 4 GiB, for the sparse side
+/// files of the budget cases (they take no disk).
+const OVER_BUDGET: u64 = 5 << 30;
 
 fn cases() -> Vec<Case> {
     let map_npy = || corpus_file("split/map.npy");
@@ -1814,6 +1924,189 @@ fn cases() -> Vec<Case> {
             &["drones = 0", "a start configuration needs at least one drone"],
         )
         .with("starts.csv", corpus_file("split/starts.csv")),
+        // --- Found by fuzzing (fuzz/, issue 18) -----------------------------------------
+        // The inputs the fuzz targets found, minimised to the defect they hit.
+        // glTF: keys far apart over the step gave a horizon that overflowed
+        // the integer it was cast to (a panic in debug builds).
+        case(
+            "glTF: animation keys too far apart for the step",
+            Input::File("scene.gltf", animated_gltf(2f32.powi(100), "{}", 0)),
+            Invalid,
+            "time.horizon",
+            &["time.horizon = 2.535301200456459e30", "more than 100000 steps"],
+        ),
+        // glTF: a GLB header declaring less than its own 12 bytes made the
+        // gltf crate subtract past zero (a panic in debug builds).
+        case(
+            "glTF: GLB header declaring a length under 12 bytes",
+            Input::File("scene.glb", [b"glTF".as_slice(), &2u32.to_le_bytes(), &11u32.to_le_bytes(), b"JSON"].concat()),
+            Parse,
+            "",
+            &["not a valid glTF 2.0 file", "declares a length of 11 bytes"],
+        ),
+        // glTF: the gltf crate's validator read a primitive's POSITION
+        // accessor before checking its index (a panic).
+        case(
+            "glTF: POSITION naming an accessor the file does not have",
+            Input::File(
+                "scene.gltf",
+                gltf_doc(
+                    r#""meshes": [{"primitives": [{"attributes": {"POSITION": 5}}]}], "nodes": [{"mesh": 0}]"#,
+                    &[0; 4],
+                    None,
+                ),
+            ),
+            Invalid,
+            "meshes[0].primitives[0].attributes.POSITION",
+            &["POSITION = 5", "no such accessor (the file has 0)"],
+        ),
+        // glTF: an animation target's path is not validated by the gltf
+        // crate, which unwraps it (a panic).
+        case(
+            "glTF: animation channel with an unknown target path",
+            Input::File(
+                "scene.gltf",
+                String::from_utf8(animated_gltf(1.0, "{}", 0))
+                    .expect("JSON")
+                    .replace(r#""path": "translation""#, r#""path": "position""#)
+                    .into_bytes(),
+            ),
+            Invalid,
+            "animations[0].channels[0].target.path",
+            &["expected \"translation\", \"rotation\", \"scale\" or \"weights\""],
+        ),
+        // .npy: npyz's header parser takes exponential time on deeply nested
+        // brackets (a 120-byte header ran for minutes).
+        case(
+            ".npy header nesting brackets deeply",
+            Input::File("s.yaml", npy_yaml().into_bytes()),
+            Parse,
+            "",
+            &["not a valid .npy file", "nests brackets 21 deep"],
+        )
+        .with("map.npy", npy_raw("<f8", "[[[[[[[[[[[[[[[[[[[(6, 6)]]]]]]]]]]]]]]]]]]]", &[0; 288]))
+        .in_file("map.npy"),
+        // --- Over the memory budget, and files that never end ----------------------------
+        // Claimed sizes are checked against the memory budget (default 4 GiB,
+        // vp4d::budget) before anything is allocated for them; so is the size
+        // of every file read whole. Files too large for the budget are sparse.
+        case(
+            ".npy header claiming 16384 x 16384 float32 values",
+            Input::File("s.yaml", npy_yaml().into_bytes()),
+            TooLarge,
+            "shape",
+            &["shape = [16384, 16384]", "5.0 GiB", "over the memory budget of 4.0 GiB"],
+        )
+        .with("map.npy", npy_raw("<f4", "(16384, 16384)", &[0; 16]))
+        .in_file("map.npy"),
+        case(
+            ".npy file larger than the memory budget",
+            Input::File("s.yaml", npy_yaml().into_bytes()),
+            TooLarge,
+            "file size",
+            &["file size = 5368709120 bytes", "over the memory budget"],
+        )
+        .with_sized("map.npy", npy("(6, 6)", &base_heights()), OVER_BUDGET)
+        .in_file("map.npy"),
+        case(
+            "scenario file larger than the memory budget",
+            Input::Path("big.yaml"),
+            TooLarge,
+            "file size",
+            &["file size = 5368709120 bytes", "reading the file would need"],
+        )
+        .with_sized("big.yaml", base_yaml(), OVER_BUDGET),
+        case(
+            "height map naming a device that never ends",
+            Input::File("s.yaml", yaml_map("  npy: /dev/zero").into_bytes()),
+            Io,
+            "height_map.npy",
+            &["not a regular file"],
+        )
+        .in_file("/dev/zero"),
+        case(
+            "glTF buffer claiming 2^40 bytes",
+            Input::File("scene.gltf", gltf_doc(&triangle_members(3), &f32_bytes(&TRIANGLE), Some(1 << 40))),
+            TooLarge,
+            "buffers[0].byteLength",
+            &["buffers[0].byteLength = 1099511627776", "over the memory budget"],
+        ),
+        case(
+            "glTF accessor claiming 2^40 positions",
+            Input::File("scene.gltf", gltf_doc(&triangle_members(1 << 40), &f32_bytes(&TRIANGLE), None)),
+            TooLarge,
+            r#"nodes[0] "Plate".mesh.primitives[0].attributes.POSITION"#,
+            &["= count 1099511627776", "decoding the mesh would need", "over the memory budget"],
+        ),
+        case(
+            "glTF scene sampled over a long horizon with many nodes",
+            Input::File("scene.gltf", animated_gltf(0.99, r#"{"vp4d": {"step": 1e-5}}"#, 399)),
+            TooLarge,
+            "time.horizon",
+            &["time.horizon = 99001", "sampling the scene would need", "over the memory budget"],
+        ),
+        case(
+            "glTF file larger than the memory budget",
+            Input::Path("big.glb"),
+            TooLarge,
+            "file size",
+            &["file size = 5368709120 bytes"],
+        )
+        .with_sized("big.glb", b"glTF".to_vec(), OVER_BUDGET),
+        case(
+            "glTF external buffer larger than the memory budget",
+            Input::File(
+                "scene.gltf",
+                format!(
+                    r#"{{"asset": {{"version": "2.0"}}, "buffers": [{{"byteLength": 36, "uri": "big.bin"}}], {}}}"#,
+                    triangle_members(3)
+                )
+                .into_bytes(),
+            ),
+            TooLarge,
+            "file size",
+            &["file size = 5368709120 bytes"],
+        )
+        .with_sized("big.bin", f32_bytes(&TRIANGLE), OVER_BUDGET)
+        .in_file("big.bin"),
+        case(
+            "glTF external buffer naming a device",
+            Input::File(
+                "scene.gltf",
+                format!(
+                    r#"{{"asset": {{"version": "2.0"}}, "buffers": [{{"byteLength": 36, "uri": "/dev/zero"}}], {}}}"#,
+                    triangle_members(3)
+                )
+                .into_bytes(),
+            ),
+            Invalid,
+            "buffers[0].uri",
+            &["buffers[0].uri = /dev/zero", "not a regular file"],
+        ),
+        // A count the rest of the file cannot hold is refused as corrupt
+        // before the budget is even asked (nothing is allocated for it).
+        case(
+            "COLMAP points3D.bin header claiming 2^40 points",
+            Input::ColmapBinary,
+            Invalid,
+            "header, NUM_POINTS3D",
+            &["NUM_POINTS3D = 1099511627776", "cannot fit in the file"],
+        )
+        .with("cameras.bin", one_camera_bin())
+        .with("images.bin", one_image_bin())
+        .with("points3D.bin", [(1u64 << 40).to_le_bytes().as_slice(), &[0; 64]].concat())
+        .in_file("points3D.bin"),
+        case(
+            "COLMAP points3D.bin larger than the memory budget",
+            Input::ColmapBinary,
+            TooLarge,
+            "file size",
+            &["file size = 5368709120 bytes", "over the memory budget"],
+        )
+        .with("cameras.bin", one_camera_bin())
+        .with("images.bin", one_image_bin())
+        .with_sized("points3D.bin", 1u64.to_le_bytes(), OVER_BUDGET)
+        .in_file("points3D.bin"),
     ]
 }
 
@@ -1836,6 +2129,7 @@ fn run_input(input: &Input, dir: &Path) -> vp4d::Result<()> {
             s.with_gp_starts(&dir.join("starts.csv"), *k).map(drop)
         }
         Input::StartConfigs(n) => gp::start_configurations(&dir.join("starts.csv"), *n).map(drop),
+        Input::ColmapBinary => colmap::load_binary(dir).map(drop),
     }
 }
 
@@ -1904,6 +2198,11 @@ fn run_cases(cases: Vec<Case>) -> (usize, Vec<String>) {
         let dir = tempfile::tempdir().expect("temp dir");
         for (name, bytes) in &case.files {
             std::fs::write(dir.path().join(name), bytes).expect("write side file");
+        }
+        for (name, head, len) in &case.sized {
+            let f = std::fs::File::create(dir.path().join(name)).expect("create sized side file");
+            std::io::Write::write_all(&mut &f, head).expect("write sized side file");
+            f.set_len(*len).expect("extend sized side file");
         }
         let outcome = catch_unwind(AssertUnwindSafe(|| run_input(&case.input, dir.path())));
         let problems = match outcome {

@@ -104,6 +104,7 @@ use std::str::FromStr;
 use glam::{DMat3, DQuat, DVec3};
 
 use super::model::{CameraModel, Image, Model, ModelSource, Point3D};
+use crate::budget::Estimate;
 use crate::error::{Error, Result};
 
 /// How far from 1 a quaternion's norm may be before it is refused rather
@@ -421,20 +422,34 @@ fn assemble(mut parts: Parts<'_>, source: ModelSource) -> Result<Model> {
 
 /// Reads a file the model cannot do without, saying so when it is missing.
 fn read_required(path: &Path, why: &str) -> Result<Vec<u8>> {
-    fs::read(path).map_err(|e| {
-        let missing = e.kind() == io::ErrorKind::NotFound;
-        let err = Error::io(path, e);
-        if missing { err.with_message(format!("missing: {why}")) } else { err }
-    })
+    read_input(path)?.map_err(|e| Error::io(path, e).with_message(format!("missing: {why}")))
 }
 
 /// Reads a file the model may lack.
 fn read_optional(path: &Path) -> Result<Option<Vec<u8>>> {
-    match fs::read(path) {
-        Ok(d) => Ok(Some(d)),
-        Err(e) if e.kind() == io::ErrorKind::NotFound => Ok(None),
-        Err(e) => Err(Error::io(path, e)),
+    Ok(read_input(path)?.ok())
+}
+
+/// Reads a whole input file, refusing first a path that is not a regular
+/// file (a FIFO or a device such as `/dev/zero` would block or never end)
+/// and a file whose size alone is over the memory budget (it is read into
+/// memory whole). A missing file is `Ok(Err(why))`, for the caller to say
+/// what it means.
+fn read_input(path: &Path) -> Result<std::result::Result<Vec<u8>, io::Error>> {
+    let meta = match fs::metadata(path) {
+        Ok(m) => m,
+        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(Err(e)),
+        Err(e) => return Err(Error::io(path, e)),
+    };
+    if !meta.is_file() {
+        let why =
+            if meta.is_dir() { "is a directory, not a file" } else { "not a regular file (a device, FIFO or socket)" };
+        return Err(Error::io(path, io::Error::new(io::ErrorKind::InvalidInput, why)));
     }
+    let mut estimate = Estimate::new();
+    estimate.add("file size", format!("{} bytes", meta.len()), "of file contents", meta.len() as f64);
+    estimate.check("reading the file").map_err(|e| e.in_file(path))?;
+    fs::read(path).map(Ok).map_err(|e| Error::io(path, e))
 }
 
 /// Loads a COLMAP model directory (binary when `cameras.bin` and
@@ -862,9 +877,20 @@ pub fn load_binary(dir: &Path) -> Result<Model> {
     load_files(dir, ModelSource::ColmapBinary, (cameras_bin, images_bin, points_bin))
 }
 
+/// Checks `n` records kept as `T` against the memory
+/// budget, once the file has been found to hold them: a file within the
+/// budget may still hold more records than memory allows, records being
+/// larger in memory than on disk.
+fn within_budget<T>(n: usize, field: &str) -> Result<()> {
+    let mut estimate = Estimate::new();
+    estimate.add(field, n, "of records", n as f64 * std::mem::size_of::<T>() as f64);
+    estimate.check("reading the model")
+}
+
 fn cameras_bin(path: &Path, data: &[u8]) -> Result<Vec<Located<CameraModel>>> {
     let mut r = Reader::new(path, data);
     let n = r.count(At::Header, "NUM_CAMERAS", CAMERA_MIN_BYTES)?;
+    within_budget::<Located<CameraModel>>(n, "NUM_CAMERAS").map_err(|e| locate(e, At::Header, path))?;
     let mut out = Vec::with_capacity(n);
     for i in 0..n {
         let id = r.u32(At::Record(i), "CAMERA_ID")?;
@@ -888,6 +914,7 @@ fn cameras_bin(path: &Path, data: &[u8]) -> Result<Vec<Located<CameraModel>>> {
 fn images_bin(path: &Path, data: &[u8]) -> Result<Vec<Located<Image>>> {
     let mut r = Reader::new(path, data);
     let n = r.count(At::Header, "NUM_IMAGES", IMAGE_MIN_BYTES)?;
+    within_budget::<Located<Image>>(n, "NUM_IMAGES").map_err(|e| locate(e, At::Header, path))?;
     let mut out = Vec::with_capacity(n);
     for i in 0..n {
         let id = r.u32(At::Record(i), "IMAGE_ID")?;
@@ -915,6 +942,7 @@ fn images_bin(path: &Path, data: &[u8]) -> Result<Vec<Located<Image>>> {
 fn points_bin(path: &Path, data: &[u8]) -> Result<Vec<Located<Point3D>>> {
     let mut r = Reader::new(path, data);
     let n = r.count(At::Header, "NUM_POINTS3D", POINT_MIN_BYTES)?;
+    within_budget::<Located<Point3D>>(n, "NUM_POINTS3D").map_err(|e| locate(e, At::Header, path))?;
     let mut out = Vec::with_capacity(n);
     for i in 0..n {
         let id = r.u64(At::Record(i), "POINT3D_ID")?;
@@ -928,6 +956,7 @@ fn points_bin(path: &Path, data: &[u8]) -> Result<Vec<Located<Point3D>>> {
         }
         let error = r.f64(at, "ERROR")?;
         let len = r.count(at, "TRACK_LENGTH", TRACK_ELEMENT_BYTES)?;
+        within_budget::<u32>(len, "TRACK_LENGTH").map_err(|e| locate(e, at, path))?;
         let mut track = Vec::with_capacity(len);
         for k in 0..len {
             track.push(r.u32(at, format_args!("TRACK[{k}].IMAGE_ID"))?);
@@ -1030,7 +1059,7 @@ fn csv_size(record: &csv::StringRecord, index: usize, name: &str) -> Result<u64>
 /// Loads a CSV of camera poses (see the module docs for its columns and
 /// conventions).
 pub fn load_csv(path: &Path) -> Result<Model> {
-    let data = fs::read(path).map_err(|e| Error::io(path, e))?;
+    let data = read_input(path)?.map_err(|e| Error::io(path, e))?;
     let csv_err = |e: csv::Error| Error::parse("", e.to_string()).in_file(path);
     let mut reader = csv::ReaderBuilder::new().has_headers(true).trim(csv::Trim::All).from_reader(data.as_slice());
     let header = reader.headers().map_err(csv_err)?.clone();

@@ -5,7 +5,9 @@
 //! The `gltf` crate parses the JSON (and validates its references) and loads
 //! the buffers; accessors are read here, with every offset, stride and count
 //! checked against the buffer before anything is allocated for it, so that a
-//! file claiming 10^8 triangles is refused by its numbers.
+//! file claiming 10^8 triangles is refused by its numbers; the sizes a file
+//! claims (buffers, accessors, the horizon it is sampled over times its
+//! nodes) are checked against the memory budget (`crate::budget`) first.
 //!
 //! Axis mapping: vp4d (x, y, z) = glTF (x, -z, y). glTF is +Y up in metres;
 //! the mapping is the one Blender's importer uses, so an exported scene lands
@@ -19,6 +21,7 @@ use gltf::accessor::{DataType, Dimensions};
 use gltf::animation::{Interpolation, Property};
 use gltf::mesh::Mode;
 
+use crate::budget::Estimate;
 use crate::error::{Error, Result};
 use crate::world::{
     ActorShape, ActorSpec, BoxFaces, Camera, Drone, DronePose, MAX_MESH_TRIANGLES, MAX_SET_TRIANGLES, MotionLimits,
@@ -228,6 +231,26 @@ fn node_field(nodes: &[NodeDef], n: usize) -> String {
     format!("nodes[{n}] {:?}", nodes[n].name)
 }
 
+/// Every primitive's POSITION accessor index is one the file has (what the
+/// gltf crate's validator takes for granted).
+fn check_positions(json: &gltf::json::Root) -> Result<()> {
+    for (m, mesh) in json.meshes.iter().enumerate() {
+        for (p, prim) in mesh.primitives.iter().enumerate() {
+            let position = gltf::json::validation::Checked::Valid(gltf::Semantic::Positions);
+            if let Some(a) = prim.attributes.get(&position)
+                && a.value() >= json.accessors.len()
+            {
+                return Err(Error::invalid(
+                    format!("meshes[{m}].primitives[{p}].attributes.POSITION"),
+                    a.value(),
+                    format!("not a valid glTF 2.0 file: no such accessor (the file has {})", json.accessors.len()),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
 /// `extras.vp4d` of a glTF object, parsed.
 fn vp4d_extras(extras: &gltf::json::Extras, field: &str) -> Result<Option<serde_json::Map<String, serde_json::Value>>> {
     let Some(raw) = extras else { return Ok(None) };
@@ -312,11 +335,12 @@ impl Scene {
     /// relative to it, data URIs, the GLB binary chunk). Meshes are decoded
     /// later, node by node.
     pub fn load(path: &Path) -> Result<Scene> {
-        let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-        // The gltf crate (1.4) indexes some of a file's references without
-        // checking them first (its validator reads `accessors[POSITION]`, an
-        // animation target's `node()` unwraps): a malformed file must be an
-        // error, not a host program's crash, so any panic it raises ends here.
+        let bytes = super::read_input(path)?;
+        // The gltf crate (1.4) does not check all that it indexes or
+        // unwraps. The cases known (a GLB length under its header, a
+        // POSITION accessor index, an animation target's node and path) are
+        // checked before it gets there; any other panic it raises ends here:
+        // a malformed file must be an error, not a host program's crash.
         let loaded = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| Self::from_slice(&bytes, path)));
         match loaded {
             Ok(r) => r.map_err(|e| e.in_file(path)),
@@ -336,14 +360,39 @@ impl Scene {
     }
 
     fn from_slice(bytes: &[u8], path: &Path) -> Result<Scene> {
-        let g =
-            gltf::Gltf::from_slice(bytes).map_err(|e| Error::parse("", format!("not a valid glTF 2.0 file: {e}")))?;
+        // The gltf crate (1.4) subtracts the GLB header's size from the
+        // length the header declares without checking it first.
+        if bytes.starts_with(b"glTF")
+            && let Some(len) = bytes.get(8..12).map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+            && len < 12
+        {
+            return Err(Error::parse(
+                "",
+                format!(
+                    "not a valid glTF 2.0 file: its GLB header declares a length of {len} bytes, less than the 12 of the header itself"
+                ),
+            ));
+        }
+        let bad = |e: gltf::Error| Error::parse("", format!("not a valid glTF 2.0 file: {e}"));
+        let g = gltf::Gltf::from_slice_without_validation(bytes).map_err(bad)?;
+        // The crate's validator reads each primitive's POSITION accessor
+        // before it has checked the index: check it first.
+        let json = g.document.into_json();
+        check_positions(&json)?;
+        let doc = gltf::Document::from_json(json).map_err(bad)?;
         let base = path.parent().unwrap_or(Path::new("."));
-        let doc = g.document;
         if let Some(ext) = doc.extensions_required().next() {
             return Err(Error::unsupported("extensionsRequired", format!("extension {ext:?} is not supported")));
         }
-        // Name a missing external buffer file by its buffer and uri.
+        // The buffers' claimed sizes against the budget before any is loaded.
+        let mut estimate = Estimate::new();
+        for b in doc.buffers() {
+            estimate.add(format!("buffers[{}].byteLength", b.index()), b.length(), "of buffers", b.length() as f64);
+        }
+        estimate.check("loading the scene's buffers")?;
+        // Name a missing external buffer file by its buffer and uri; one
+        // that is not a regular file (a device would never end) or is over
+        // the budget is refused before the gltf crate reads it.
         for b in doc.buffers() {
             if let gltf::buffer::Source::Uri(uri) = b.source()
                 && !uri.starts_with("data:")
@@ -356,6 +405,13 @@ impl Scene {
                         format!("cannot read {}: {e}", file.display()),
                     ));
                 }
+                super::check_input(&file).map_err(|e| {
+                    if e.kind() == crate::ErrorKind::TooLarge {
+                        e
+                    } else {
+                        Error::invalid(format!("buffers[{}].uri", b.index()), uri, e.message().to_string())
+                    }
+                })?;
             }
         }
         let buffers = gltf::import_buffers(&doc, Some(base), g.blob).map_err(|e| match e {
@@ -503,6 +559,13 @@ impl Scene {
             return Err(Error::unsupported(field, format!("accessors[{}] is sparse: not supported", acc.index())));
         }
         let count = acc.count();
+        let (ncomp, rows) = dims(acc.dimensions());
+        // Decoded, every component takes an f64: a claim over the budget is
+        // refused from the count alone, before the caps and buffer checks.
+        let mut estimate = Estimate::new();
+        let what = format!("of accessors[{}] decoded", acc.index());
+        estimate.add(field, format!("count {count}"), what, count as f64 * ncomp as f64 * 8.0);
+        estimate.check(&format!("reading accessors[{}]", acc.index()))?;
         if count > max {
             return Err(Error::invalid(
                 field,
@@ -510,7 +573,6 @@ impl Scene {
                 format!("accessors[{}] claims more elements than vp4d accepts here ({max})", acc.index()),
             ));
         }
-        let (ncomp, rows) = dims(acc.dimensions());
         let size = acc.data_type().size();
         let column = if matches!(acc.dimensions(), Dimensions::Mat2 | Dimensions::Mat3) {
             (rows * size).div_ceil(4) * 4
@@ -602,6 +664,16 @@ impl Scene {
                         format!("{field}.target.node"),
                         raw,
                         format!("no such node (the file has {})", self.doc.nodes().len()),
+                    ));
+                }
+                // Nor is the target's path checked by the crate's validator,
+                // and `property` unwraps it.
+                let path = &self.doc.as_json().animations[anim.index()].channels[ch.index()].target.path;
+                if !matches!(path, gltf::json::validation::Checked::Valid(_)) {
+                    return Err(Error::invalid(
+                        format!("{field}.target.path"),
+                        "not a glTF property",
+                        "expected \"translation\", \"rotation\", \"scale\" or \"weights\"",
                     ));
                 }
                 let node = ch.target().node().index();
@@ -778,6 +850,30 @@ impl Scene {
         let m = self.nodes[n].mesh.expect("mesh node");
         let mesh = self.doc.meshes().nth(m).expect("validated index");
         let skinned = self.nodes[n].skin.is_some();
+        let field = format!("{}.mesh", node_field(&self.nodes, n));
+        // What decoding would hold, from the accessors' counts alone, before
+        // anything is read: positions as f64 and as vectors (48 bytes a
+        // vertex, morph targets alike; many targets may share one buffer
+        // range, so only their sum bounds the memory), indices and triangles.
+        let mut estimate = Estimate::new();
+        for p in mesh.primitives() {
+            let at = format!("{field}.primitives[{}]", p.index());
+            let mut add = |f: String, a: &gltf::Accessor, what: &str, per: f64| {
+                estimate.add(f, format!("count {}", a.count()), what, a.count() as f64 * per);
+            };
+            if let Some(a) = p.get(&gltf::Semantic::Positions) {
+                add(format!("{at}.attributes.POSITION"), &a, "of vertex positions", 48.0);
+            }
+            if let Some(a) = p.indices() {
+                add(format!("{at}.indices"), &a, "of indices and triangles", 8.0);
+            }
+            for (k, t) in p.morph_targets().enumerate() {
+                if let Some(a) = t.positions() {
+                    add(format!("{at}.targets[{k}].POSITION"), &a, "of morph targets", 48.0);
+                }
+            }
+        }
+        estimate.check("decoding the mesh")?;
         // The triangle total, from the accessors' counts alone, before anything is read.
         let mut claimed = 0usize;
         for p in mesh.primitives() {
@@ -787,7 +883,6 @@ impl Scene {
             };
             claimed = claimed.saturating_add(c / 3);
         }
-        let field = format!("{}.mesh", node_field(&self.nodes, n));
         if claimed > MAX_SET_TRIANGLES {
             return Err(Error::invalid(
                 field,
@@ -1032,7 +1127,25 @@ impl Scene {
         let start = check::finite("time.start", opts.start.unwrap_or(lo))?;
         let horizon = match opts.horizon {
             Some(h) => h,
-            None => ((hi - start) / step + 1e-9).floor().max(0.0) as usize + 1,
+            None => {
+                // In floating point first: keys far apart over a tiny step
+                // give a count that no integer holds.
+                let steps = ((hi - start) / step + 1e-9).floor().max(0.0) + 1.0;
+                if !steps.is_finite() || steps > crate::world::MAX_HORIZON as f64 {
+                    let shown = if steps < 1e15 { format!("{steps}") } else { format!("{steps:e}") };
+                    return Err(Error::invalid(
+                        "time.horizon",
+                        shown,
+                        format!(
+                            "the animation runs {} s past time.start ({start} s): at a time.step of {step} s that is \
+                             more than {} steps; give a longer step or a horizon",
+                            hi - start,
+                            crate::world::MAX_HORIZON
+                        ),
+                    ));
+                }
+                steps as usize
+            }
         };
         if horizon == 0 || horizon > crate::world::MAX_HORIZON {
             return Err(Error::invalid(
@@ -1041,6 +1154,15 @@ impl Scene {
                 format!("must be within 1..={}", crate::world::MAX_HORIZON),
             ));
         }
+        // Every node's world matrix is kept for every step (the actors read
+        // them), and each mesh node may become an actor with a placement and
+        // a pose per step: a long horizon over many nodes is refused first.
+        let mut estimate = Estimate::new();
+        let (nodes, mesh_nodes) =
+            (self.nodes.len() as f64, self.nodes.iter().filter(|n| n.mesh.is_some()).count() as f64);
+        estimate.add("time.horizon", horizon, "of node transforms per step", horizon as f64 * nodes * 128.0);
+        estimate.add("time.horizon", horizon, "of actor placements per step", horizon as f64 * mesh_nodes * 128.0);
+        estimate.check("sampling the scene")?;
         let times: Vec<f64> = (0..horizon).map(|k| start + k as f64 * step).collect();
         let worlds: Vec<Vec<DMat4>> = times.iter().map(|&t| self.world_at(t)).collect();
 
@@ -1158,10 +1280,13 @@ impl Scene {
             };
             let deforms = self.nodes[*n].skin.is_some() || prims.iter().any(|p| !p.targets.is_empty());
             let faces = role.faces.unwrap_or(if deforms { FacesMode::Box } else { FacesMode::Mesh });
-            let (spec, positions) = self.actor(*n, &prims, role, faces, deforms, &worlds, &times).map_err(|e| {
+            let (spec, seen) = self.actor(*n, &prims, role, faces, deforms, &worlds, &times).map_err(|e| {
                 if e.field().starts_with("nodes[") || e.field().starts_with("skins[") { e } else { e.at(&field) }
             })?;
-            positions.iter().for_each(|&v| grow(v));
+            if let Some((lo, hi)) = seen {
+                grow(lo);
+                grow(hi);
+            }
             actors.push(spec);
             resolved_actors.push(ActorRole { faces: Some(faces), ..role.clone() });
         }
@@ -1194,7 +1319,8 @@ impl Scene {
         v
     }
 
-    /// One actor: its spec and every world position it takes (for the grid bounds).
+    /// One actor: its spec and the bounds of every world position it takes
+    /// (for the grid; `None` without vertices).
     #[allow(clippy::too_many_arguments)]
     fn actor(
         &self,
@@ -1205,7 +1331,7 @@ impl Scene {
         deforms: bool,
         worlds: &[Vec<DMat4>],
         times: &[f64],
-    ) -> Result<(ActorSpec, Vec<DVec3>)> {
+    ) -> Result<(ActorSpec, Option<(DVec3, DVec3)>)> {
         let node = node_field(&self.nodes, n);
         let name = role.name.clone().unwrap_or_else(|| self.nodes[n].name.clone());
         let mut local: Vec<DVec3> = prims.iter().flat_map(|p| p.positions.iter().copied()).collect();
@@ -1222,7 +1348,11 @@ impl Scene {
                 format!("an actor mesh has at most {MAX_MESH_TRIANGLES} triangles"),
             ));
         }
-        let mut seen = Vec::new();
+        // The bounds of every position the actor takes (for the grid), kept
+        // as they grow: the positions themselves (vertices times steps)
+        // could be far more than the scene's size.
+        let mut seen: Option<(DVec3, DVec3)> = None;
+        let mut see = |lo: DVec3, hi: DVec3| seen = Some(seen.map_or((lo, hi), |(a, b)| (a.min(lo), b.max(hi))));
         if deforms || self.has_animated_scale(n) {
             if matches!(faces, FacesMode::Mesh | FacesMode::MeshGrouped) {
                 return Err(Error::invalid(
@@ -1238,7 +1368,7 @@ impl Scene {
             for (k, w) in worlds.iter().enumerate() {
                 let v = self.deformed_world(n, prims, w, times[k])?;
                 let (lo, hi) = bounds(&v);
-                seen.extend(v);
+                see(lo, hi);
                 per_step.push((lo, hi));
             }
             let size = per_step.iter().fold(DVec3::ZERO, |m, (lo, hi)| m.max(*hi - *lo));
@@ -1288,9 +1418,12 @@ impl Scene {
             .map(|p| DAffine3::from_mat3_translation(p.matrix3, p.translation + p.matrix3 * origin))
             .collect();
         for p in &placements {
-            seen.extend(local.iter().map(|&v| p.transform_point3(v)));
+            let (lo, hi) = local.iter().fold((p.translation, p.translation), |(lo, hi), &v| {
+                let w = p.transform_point3(v);
+                (lo.min(w), hi.max(w))
+            });
             // The origin (the planning position) may lie outside the vertices' hull.
-            seen.push(p.translation);
+            see(lo, hi);
         }
         let shape = match faces {
             FacesMode::Mesh | FacesMode::MeshGrouped => {

@@ -2,6 +2,7 @@
 
 use std::path::Path;
 
+use crate::budget::Estimate;
 use crate::error::{Error, Result};
 
 /// A dense 2-D array of numbers, row-major: `values[r * cols + c]`.
@@ -41,7 +42,7 @@ impl Grid {
 
 /// Reads a 2-D `.npy` file of any real dtype, in C or Fortran order.
 pub(crate) fn read_npy(path: &Path) -> Result<Grid> {
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let bytes = super::read_input(path)?;
     npy_from_bytes(&bytes).map_err(|e| e.in_file(path))
 }
 
@@ -49,25 +50,91 @@ pub(crate) fn read_npy(path: &Path) -> Result<Grid> {
 /// that a corrupt header cannot make the reader allocate without bound.
 pub(crate) const MAX_GRID_VALUES: u64 = 1 << 28;
 
-/// The `shape` of a `.npy` header, read before npyz sees it: npyz multiplies
-/// the dimensions unchecked, and a hostile header must not overflow that.
-fn npy_shape(bytes: &[u8]) -> Option<Vec<u64>> {
+/// What a `.npy` header claims, read before npyz sees it: npyz multiplies
+/// the dimensions unchecked and sizes its buffers from them, and a hostile
+/// header must neither overflow that nor drive an allocation.
+struct NpyClaims {
+    shape: Vec<u64>,
+    /// Bytes per value (the digits ending `descr`, as in `<f8`), when known.
+    value_bytes: Option<u64>,
+    fortran: bool,
+    /// Where the data starts.
+    data_start: usize,
+}
+
+fn npy_claims(bytes: &[u8]) -> Option<NpyClaims> {
     let (len, start) = match bytes.get(6)? {
         1 => (u16::from_le_bytes([*bytes.get(8)?, *bytes.get(9)?]) as usize, 10usize),
         _ => (u32::from_le_bytes(bytes.get(8..12)?.try_into().ok()?) as usize, 12),
     };
-    let header = std::str::from_utf8(bytes.get(start..start.checked_add(len)?)?).ok()?;
+    let data_start = start.checked_add(len)?;
+    let header = std::str::from_utf8(bytes.get(start..data_start)?).ok()?;
     let tuple = header.split("'shape'").nth(1)?.split_once('(')?.1.split_once(')')?.0;
-    tuple.split(',').map(str::trim).filter(|t| !t.is_empty()).map(|t| t.parse().ok()).collect()
+    let shape =
+        tuple.split(',').map(str::trim).filter(|t| !t.is_empty()).map(|t| t.parse().ok()).collect::<Option<_>>()?;
+    let descr = header.split("'descr'").nth(1).and_then(|r| r.split('\'').nth(1));
+    let value_bytes = descr.and_then(|d| d.trim_start_matches(|c: char| !c.is_ascii_digit()).parse().ok());
+    let fortran =
+        header.split("'fortran_order'").nth(1).is_some_and(|r| r.trim_start_matches([':', ' ']).starts_with("True"));
+    Some(NpyClaims { shape, value_bytes, fortran, data_start })
+}
+
+/// Deepest nesting of brackets in a `.npy` header that is read: numpy
+/// writes a dict holding a shape tuple (2 levels), structured dtypes reach
+/// 4. npyz's header parser takes exponential time on deep nesting, so a
+/// deeper header is refused before it sees it.
+const MAX_HEADER_NESTING: usize = 6;
+
+/// The deepest bracket nesting of a header's text, outside quoted strings.
+fn header_nesting(header: &[u8]) -> usize {
+    let (mut depth, mut deepest, mut quote) = (0usize, 0usize, None);
+    for &b in header {
+        match (quote, b) {
+            (Some(q), _) if b == q => quote = None,
+            (Some(_), _) => {}
+            (None, b'\'' | b'"') => quote = Some(b),
+            (None, b'(' | b'[' | b'{') => {
+                depth += 1;
+                deepest = deepest.max(depth);
+            }
+            (None, b')' | b']' | b'}') => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+    }
+    deepest
 }
 
 /// Parses `.npy` bytes; see [`read_npy`].
 pub(crate) fn npy_from_bytes(bytes: &[u8]) -> Result<Grid> {
     let bad = |m: String| Error::parse("", format!("not a valid .npy file: {m}"));
-    if let Some(shape) = npy_shape(bytes) {
+    if bytes.starts_with(b"\x93NUMPY") {
+        let header = bytes.get(10..).unwrap_or_default();
+        let header = &header[..header.iter().position(|&b| b == b'\n').unwrap_or(header.len())];
+        let nesting = header_nesting(header);
+        if nesting > MAX_HEADER_NESTING {
+            return Err(bad(format!("its header nests brackets {nesting} deep (a numpy header has at most 4)")));
+        }
+    }
+    if let Some(claims) = npy_claims(bytes) {
+        let shape = &claims.shape;
         let count = shape.iter().try_fold(1u64, |acc, &d| acc.checked_mul(d));
-        if count.is_none_or(|n| n > MAX_GRID_VALUES) {
+        let Some(n) = count.filter(|&n| n <= MAX_GRID_VALUES) else {
             return Err(Error::invalid("shape", format!("{shape:?}"), format!("more than {MAX_GRID_VALUES} values")));
+        };
+        // What reading holds at once: the values as read (unless float64),
+        // as f64, reordered (Fortran order), and the height map made of them.
+        let value_bytes = claims.value_bytes.unwrap_or(8);
+        let per_value = 16 + if value_bytes == 8 { 0 } else { value_bytes } + if claims.fortran { 8 } else { 0 };
+        let mut estimate = Estimate::new();
+        estimate.add("shape", format!("{shape:?}"), "of heights", n as f64 * per_value as f64);
+        estimate.check("reading the .npy file")?;
+        // The data must be there: a short file is refused before npyz sizes
+        // anything from the shape.
+        let have = bytes.len().saturating_sub(claims.data_start) as u64;
+        if let Some(need) = n.checked_mul(value_bytes)
+            && have < need
+        {
+            return Err(bad(format!("shape {shape:?} needs {need} bytes of data, the file has {have}")));
         }
     }
     let npy = npyz::NpyFile::new(bytes).map_err(|e| bad(e.to_string()))?;
@@ -126,7 +193,10 @@ pub(crate) fn npy_from_bytes(bytes: &[u8]) -> Result<Grid> {
 /// skipped. A first row that is entirely non-numeric is a header and skipped
 /// when `header_allowed`. All rows must have the same length.
 pub(crate) fn read_csv(path: &Path, header_allowed: bool) -> Result<Grid> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let bytes = super::read_input(path)?;
+    let text = String::from_utf8(bytes).map_err(|e| {
+        Error::parse("", format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to())).in_file(path)
+    })?;
     csv_from_str(&text, header_allowed).map_err(|e| e.in_file(path))
 }
 
@@ -166,6 +236,14 @@ pub(crate) fn csv_from_str(text: &str, header_allowed: bool) -> Result<Grid> {
                 Error::parse(format!("row {line}, column {}", c + 1), format!("`{cell}` is not a number"))
             })?;
             values.push(v);
+            // The values and the height map made of them, checked as they
+            // grow: a file of short numbers holds more values than its size
+            // suggests.
+            if values.len().is_multiple_of(1 << 16) {
+                let mut estimate = Estimate::new();
+                estimate.add("", format!("{} values so far", values.len()), "of heights", values.len() as f64 * 16.0);
+                estimate.check("reading the CSV file").map_err(|e| e.with_field(format!("row {line}")))?;
+            }
         }
         lines.push(line);
         rows += 1;

@@ -46,9 +46,10 @@ impl HeightMap {
                 format!("expected nx * ny = {nx} * {ny} = {}", nx * ny),
             ));
         }
-        for (k, &h) in heights.iter().enumerate() {
-            let field = format!("heights[{}][{}]", k / ny, k % ny);
-            check::non_negative(&field, h)?;
+        // The field is named only for a bad cell: formatting one per cell
+        // would cost more than the map's whole check.
+        if let Some(k) = heights.iter().position(|h| !(h.is_finite() && *h >= 0.0)) {
+            check::non_negative(&format!("heights[{}][{}]", k / ny, k % ny), heights[k])?;
         }
         Ok(HeightMap { nx, ny, cell_size, origin, heights })
     }

@@ -11,8 +11,11 @@ pub fn run_on_gl(what: &str, tests: &[&str]) {
     if std::env::var("VP4D_REQUIRE_GL").as_deref() != Ok("1") || std::env::var("WGPU_BACKEND").is_ok() {
         return;
     }
+    // One thread: wgpu's GL backend serialises every call on one context
+    // lock that gives up after a second, which two test threads on a loaded
+    // machine can exceed ("Could not lock adapter context").
     let out = std::process::Command::new(std::env::current_exe().unwrap())
-        .args(["--test-threads", "2", "--exact"])
+        .args(["--test-threads", "1", "--exact"])
         .args(tests)
         .env("WGPU_BACKEND", "gl")
         .env("VP4D_EXPECT_API", "Gl")
