@@ -1,0 +1,83 @@
+#!/usr/bin/env bash
+# Runs each fuzz target for SECONDS, one after the other (one process, one
+# core), seeding first where a corpus is missing, and prints one line per
+# target: executions, seconds, executions per second and what it found
+# (crashes, timeouts over 1 s, out-of-memory). Exits non-zero when any target
+# found anything; the inputs are in fuzz/artifacts/<target>/.
+#
+# Usage: fuzz/run.sh SECONDS [TARGET...]
+# Environment: VP4D_FUZZ_SANITIZER (default none; `address` for ASan),
+# VP4D_FUZZ_ARGS (more libFuzzer flags), VP4D_CORPUS (for seed.sh).
+set -uo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")"
+secs=${1:?usage: fuzz/run.sh SECONDS [TARGET...]}
+shift
+if [ $# -gt 0 ]; then
+  targets=("$@")
+else
+  targets=()
+  for f in fuzz_targets/*.rs; do targets+=("$(basename "$f" .rs)"); done
+fi
+sanitizer=${VP4D_FUZZ_SANITIZER:-none}
+triple=$(rustc +nightly -vV | sed -n 's/^host: //p')
+
+cargo +nightly fuzz build -s "$sanitizer" >/dev/null || { echo "run.sh: the fuzz build failed" >&2; exit 2; }
+for t in "${targets[@]}"; do
+  if [ -z "$(ls -A "corpus/$t" 2>/dev/null)" ]; then
+    ./seed.sh >/dev/null
+    break
+  fi
+done
+
+dict_of() {
+  case $1 in
+    scenario_yaml | gp_yaml) echo dict/yaml.dict ;;
+    scenario_json) echo dict/json.dict ;;
+    scenario_toml) echo dict/toml.dict ;;
+    heightmap_npy) echo dict/npy.dict ;;
+    heightmap_csv | gp_starts | colmap_csv) echo dict/csv.dict ;;
+    colmap_text) echo dict/colmap.dict ;;
+    gltf) echo dict/gltf.dict ;;
+    plan_json) echo dict/plan.dict ;;
+  esac
+}
+
+# Rendering batches on rayon's pool would take the second core.
+export RAYON_NUM_THREADS=1
+found_any=0
+total_execs=0
+printf '%-14s %12s %8s %10s %8s %9s %5s\n' target executions seconds exec/s crashes timeouts ooms
+for t in "${targets[@]}"; do
+  mkdir -p "corpus/$t" "artifacts/$t" logs
+  log=logs/$t.log
+  before=$(ls "artifacts/$t" | sort)
+  dict=$(dict_of "$t")
+  tmp=$(mktemp -d /dev/shm/vp4d-fuzz-run.XXXXXX 2>/dev/null || mktemp -d)
+  start=$(date +%s.%N)
+  # shellcheck disable=SC2086
+  VP4D_FUZZ_TMP=$tmp "target/$triple/release/$t" "corpus/$t" -artifact_prefix="artifacts/$t/" \
+    -max_total_time="$secs" -timeout=1 -rss_limit_mb=2048 -print_final_stats=1 \
+    ${dict:+-dict=$dict} ${VP4D_FUZZ_ARGS:-} >"$log" 2>&1
+  end=$(date +%s.%N)
+  rm -rf "$tmp"
+  new=$(comm -13 <(echo "$before") <(ls "artifacts/$t" | sort))
+  crashes=$(grep -c '^crash-' <<<"$new")
+  timeouts=$(grep -c '^timeout-' <<<"$new")
+  ooms=$(grep -c '^oom-' <<<"$new")
+  # A death libFuzzer wrote no input for still counts as a crash.
+  if [ $((crashes + timeouts + ooms)) -eq 0 ] && grep -q '^==[0-9]*== ERROR: libFuzzer\|^==[0-9]*==ERROR' "$log"; then
+    crashes=1
+  fi
+  execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
+  execs=${execs:-0}
+  seconds=$(awk -v a="$start" -v b="$end" 'BEGIN { printf "%.1f", b - a }')
+  rate=$(awk -v n="$execs" -v s="$seconds" 'BEGIN { printf "%.0f", (s > 0 ? n / s : 0) }')
+  printf '%-14s %12d %8s %10s %8d %9d %5d\n' "$t" "$execs" "$seconds" "$rate" "$crashes" "$timeouts" "$ooms"
+  total_execs=$((total_execs + execs))
+  if [ $((crashes + timeouts + ooms)) -gt 0 ]; then
+    found_any=1
+    grep -m1 -A3 "panicked at\|ERROR: libFuzzer\|==ERROR" "$log" | sed 's/^/    /'
+  fi
+done
+printf '%-14s %12d\n' total "$total_execs"
+exit "$found_any"
