@@ -8,6 +8,8 @@
 //! The GreedyPerspectives corpus is read from `VP4D_CORPUS` or, by default,
 //! `../shared/corpus/greedy-perspectives` next to the crate.
 
+mod common;
+
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
 
@@ -2324,4 +2326,56 @@ fn the_greedy_perspectives_controls_load() {
     assert_eq!(first.world.drones()[0].start.x, 15.0);
     std::fs::write(d.join("form.yaml"), corpus_file("split/form.yaml")).unwrap();
     Scenario::load(d.join("form.yaml")).unwrap();
+}
+
+// ---------------------------------------------------------------------------
+// The catalogue in tests/README.md
+// ---------------------------------------------------------------------------
+
+/// The C status an error kind maps to (src/ffi/status.rs).
+fn c_status(kind: ErrorKind) -> &'static str {
+    match kind {
+        ErrorKind::Io => "VP4D_STATUS_IO",
+        ErrorKind::Parse => "VP4D_STATUS_PARSE",
+        ErrorKind::Invalid => "VP4D_STATUS_INVALID_ARGUMENT",
+        ErrorKind::Unsupported => "VP4D_STATUS_UNSUPPORTED",
+        ErrorKind::Infeasible => "VP4D_STATUS_INFEASIBLE",
+        ErrorKind::TooLarge => "VP4D_STATUS_OUT_OF_RANGE",
+    }
+}
+
+/// How a case's input reaches vp4d, in a few words.
+fn how(input: &Input) -> String {
+    match input {
+        Input::Text(f, _) => format!("{f:?} text"),
+        Input::File(name, _) => format!("file {name}"),
+        Input::Path(name) => format!("path {name}"),
+        Input::GpStarts(k) => format!("starts.csv, configuration {k}"),
+        Input::StartConfigs(n) => format!("starts.csv for {n} drones"),
+        Input::ColmapBinary => "COLMAP binary model".to_string(),
+    }
+}
+
+#[test]
+fn the_catalogue_in_tests_readme_is_current() {
+    use common::catalogue::{Entry, c_cases, check_readme, render};
+    let mut entries: Vec<Entry> = cases()
+        .iter()
+        .map(|c| Entry {
+            source: "bad_inputs.rs".into(),
+            input: format!("{} ({})", c.name, how(&c.input)),
+            status: format!("{} ({:?})", c_status(c.kind), c.kind),
+            says: std::iter::once(format!("field {}", c.field)).chain(c.says.iter().map(|s| s.to_string())).collect(),
+        })
+        .collect();
+    let rust = entries.len();
+    let harness = c_cases("harness.c");
+    let cluster = c_cases("cluster.c");
+    // Every failing C call the programs make is listed (the extraction
+    // found them: a broken parse would list none).
+    assert!(harness.len() >= 100 && cluster.len() >= 20, "{} harness, {} cluster cases", harness.len(), cluster.len());
+    entries.extend(harness);
+    entries.extend(cluster);
+    println!("{rust} Rust cases, {} C cases", entries.len() - rust);
+    check_readme(&render(&entries));
 }

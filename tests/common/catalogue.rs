@@ -43,7 +43,7 @@ pub fn c_cases(file: &str) -> Vec<Entry> {
             if let Some(comma) = body.rfind(',') {
                 let (call, status) = (body[..comma].trim(), body[comma + 1..].trim());
                 open = status != "VP4D_STATUS_OK";
-                if open && !file.is_empty() {
+                if open {
                     out.push(Entry {
                         source: format!("{file}:{}", start + 1),
                         input: call.split_whitespace().collect::<Vec<_>>().join(" "),
@@ -95,7 +95,8 @@ fn cell(s: &str) -> String {
 
 /// The table of `entries`.
 pub fn render(entries: &[Entry]) -> String {
-    let mut t = String::from("| # | where | input | expected status | message contains |\n| --- | --- | --- | --- | --- |\n");
+    let mut t =
+        String::from("| # | where | input | expected status | message contains |\n| --- | --- | --- | --- | --- |\n");
     for (n, e) in entries.iter().enumerate() {
         let says = if e.says.is_empty() {
             "(the status alone)".to_string()
