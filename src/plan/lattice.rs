@@ -61,6 +61,32 @@ pub fn state_position(world: &World, drone: usize, s: State) -> glam::DVec3 {
 /// of exactly one cell per step allows one cell.
 const REACH_SLACK: f64 = 1e-9;
 
+/// What one step of a drone may do under [`MotionModel::Limits`]: the
+/// lattice and the memory estimate (`super::memory`) both size the action
+/// set from it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct StepReach {
+    /// The longest move in cells (a move's length may not exceed it).
+    pub reach: f64,
+    /// The most heading steps either way.
+    pub turn: i32,
+    /// The longest move along x and along y, in cells: no move leaves the
+    /// map, so none longer than it is listed (a long step over a fine map
+    /// would otherwise list billions).
+    pub ri: i32,
+    pub rj: i32,
+}
+
+/// [`StepReach`] of drone `d` of `world`.
+pub(crate) fn step_reach(world: &World, d: usize) -> StepReach {
+    let (l, drone, step) = (world.lattice(), &world.drones()[d], world.time().step);
+    let reach = drone.limits.max_speed * step / world.map().cell_size() + REACH_SLACK;
+    let turn = (drone.limits.max_yaw_rate * step / (TAU / l.headings as f64) + REACH_SLACK).floor() as i32;
+    let r = reach.floor().min(i32::MAX as f64) as i32;
+    let m = world.map();
+    StepReach { reach, turn, ri: r.min(m.nx() as i32 - 1), rj: r.min(m.ny() as i32 - 1) }
+}
+
 /// The lattice of one drone: its action set and altitude on a world.
 #[derive(Debug, Clone)]
 pub struct Lattice<'w> {
@@ -73,7 +99,6 @@ impl<'w> Lattice<'w> {
     /// The lattice of drone `drone` of `world`.
     pub fn new(world: &'w World, drone: usize) -> Lattice<'w> {
         let l = world.lattice();
-        let d = &world.drones()[drone];
         let mut actions = Vec::new();
         match l.motion {
             MotionModel::OneCell => {
@@ -86,18 +111,11 @@ impl<'w> Lattice<'w> {
                 }
             }
             MotionModel::Limits => {
-                let step = world.time().step;
-                let reach = d.limits.max_speed * step / world.map().cell_size() + REACH_SLACK;
-                let turn = (d.limits.max_yaw_rate * step / (TAU / l.headings as f64) + REACH_SLACK).floor() as i32;
+                let StepReach { reach, turn, ri, rj } = step_reach(world, drone);
                 // Turning half the headings either way reaches every heading:
                 // then list each heading change once.
                 let h = l.headings as i32;
                 let (k0, k1) = if 2 * turn >= h { (-(h - 1) / 2, h / 2) } else { (-turn, turn) };
-                // No move leaves the map, so none longer than it is listed:
-                // a long step over a fine map would otherwise list billions.
-                let r = reach.floor().min(i32::MAX as f64) as i32;
-                let m = world.map();
-                let (ri, rj) = (r.min(m.nx() as i32 - 1), r.min(m.ny() as i32 - 1));
                 for di in -ri..=ri {
                     for dj in -rj..=rj {
                         if ((di * di + dj * dj) as f64).sqrt() <= reach {

@@ -14,7 +14,7 @@
 
 use std::mem::size_of;
 
-use super::lattice::{State, camera_key};
+use super::lattice::{State, StepReach, camera_key, step_reach};
 use super::{PlanSettings, PlannerKind, single::LowLevel};
 use crate::budget::Estimate;
 use crate::coverage::CoverageEngine;
@@ -50,18 +50,14 @@ struct Motion {
 
 fn motion(world: &World, d: usize) -> Motion {
     let l = world.lattice();
-    let drone = &world.drones()[d];
     let headings = l.headings as f64;
     match l.motion {
         MotionModel::OneCell => Motion { reach: 1.0, offsets: 9.0, turns: 3.0_f64.min(headings), turn: 1.0 },
         MotionModel::Limits => {
-            let step = world.time().step;
-            let reach = drone.limits.max_speed * step / world.map().cell_size();
-            let turn = (drone.limits.max_yaw_rate * step / (std::f64::consts::TAU / headings)).floor();
+            let StepReach { reach, turn, ri, rj } = step_reach(world, d);
+            let turn = turn as f64;
             let turns = if 2.0 * turn >= headings { headings } else { 2.0 * turn + 1.0 };
-            // The lattice lists no move longer than the map.
-            let m = world.map();
-            let (ri, rj) = ((m.nx() - 1) as f64, (m.ny() - 1) as f64);
+            let (ri, rj) = (ri as f64, rj as f64);
             Motion { reach: reach.floor().min(ri.max(rj)), offsets: disc_points(reach, ri, rj), turns, turn }
         }
     }
