@@ -21,6 +21,7 @@
 //! real use, close to it where it matters: far past the budget.
 
 use std::fmt;
+use std::path::Path;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use crate::error::{Error, Result};
@@ -87,6 +88,37 @@ pub fn parse_bytes(text: &str) -> Result<u64> {
         return Err(Error::invalid("memory_budget", text, "out of range"));
     }
     Ok(bytes as u64)
+}
+
+/// Reads a whole input file (a scenario, a grid, a scene or its external
+/// buffer, a COLMAP file), refusing first what cannot be one (see
+/// [`check_file`]).
+pub fn read_file(path: &Path) -> Result<Vec<u8>> {
+    check_file(path)?;
+    std::fs::read(path).map_err(|e| Error::io(path, e))
+}
+
+/// [`read_file`]'s checks, for a file that another reader (the gltf
+/// crate's buffer import) will read: a path that is not a regular file (a
+/// folder; a FIFO or a device such as `/dev/zero`, whose reading would block
+/// or never end) and a file whose size alone is over the memory budget (it
+/// is read into memory whole) are refused.
+pub fn check_file(path: &Path) -> Result<()> {
+    let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
+    if meta.is_dir() {
+        return Err(Error::io(
+            path,
+            std::io::Error::new(std::io::ErrorKind::IsADirectory, "is a directory, not a file"),
+        ));
+    }
+    if !meta.is_file() {
+        return Err(Error::io(
+            path,
+            std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a regular file (a device, FIFO or socket)"),
+        ));
+    }
+    check_one("reading the file", "file size", format!("{} bytes", meta.len()), "of file contents", meta.len() as f64)
+        .map_err(|e| e.in_file(path))
 }
 
 /// A byte count for messages: `230.4 GB`, `1.5 MiB` style, binary units.
@@ -190,17 +222,12 @@ impl Estimate {
     }
 }
 
-/// Checks one allocation of `count` elements of `elem_bytes` each against
-/// the budget, as an estimate of one item.
-pub fn check_alloc(
-    task: &str,
-    field: &str,
-    count: impl Into<f64> + Copy + fmt::Display,
-    elem_bytes: usize,
-    what: &str,
-) -> Result<()> {
+/// Checks one item of `bytes` (driven by `field = value`, holding `what`)
+/// against the budget, as [`Estimate::check`] does for an estimate of it
+/// alone.
+pub fn check_one(task: &str, field: &str, value: impl fmt::Display, what: &str, bytes: f64) -> Result<()> {
     let mut e = Estimate::new();
-    e.add(field, count, what, count.into() * elem_bytes as f64);
+    e.add(field, value, what, bytes);
     e.check(task)
 }
 

@@ -104,7 +104,6 @@ use std::str::FromStr;
 use glam::{DMat3, DQuat, DVec3};
 
 use super::model::{CameraModel, Image, Model, ModelSource, Point3D};
-use crate::budget::Estimate;
 use crate::error::{Error, Result};
 
 /// How far from 1 a quaternion's norm may be before it is refused rather
@@ -430,26 +429,16 @@ fn read_optional(path: &Path) -> Result<Option<Vec<u8>>> {
     Ok(read_input(path)?.ok())
 }
 
-/// Reads a whole input file, refusing first a path that is not a regular
-/// file (a FIFO or a device such as `/dev/zero` would block or never end)
-/// and a file whose size alone is over the memory budget (it is read into
-/// memory whole). A missing file is `Ok(Err(why))`, for the caller to say
-/// what it means.
+/// Reads a whole input file ([`crate::budget::read_file`]: a regular file
+/// within the memory budget); a missing file is `Ok(Err(why))`, for the
+/// caller to say what it means.
 fn read_input(path: &Path) -> Result<std::result::Result<Vec<u8>, io::Error>> {
-    let meta = match fs::metadata(path) {
-        Ok(m) => m,
-        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(Err(e)),
-        Err(e) => return Err(Error::io(path, e)),
-    };
-    if !meta.is_file() {
-        let why =
-            if meta.is_dir() { "is a directory, not a file" } else { "not a regular file (a device, FIFO or socket)" };
-        return Err(Error::io(path, io::Error::new(io::ErrorKind::InvalidInput, why)));
+    if let Err(e) = fs::metadata(path)
+        && e.kind() == io::ErrorKind::NotFound
+    {
+        return Ok(Err(e));
     }
-    let mut estimate = Estimate::new();
-    estimate.add("file size", format!("{} bytes", meta.len()), "of file contents", meta.len() as f64);
-    estimate.check("reading the file").map_err(|e| e.in_file(path))?;
-    fs::read(path).map(Ok).map_err(|e| Error::io(path, e))
+    crate::budget::read_file(path).map(Ok)
 }
 
 /// Loads a COLMAP model directory (binary when `cameras.bin` and
@@ -882,9 +871,7 @@ pub fn load_binary(dir: &Path) -> Result<Model> {
 /// budget may still hold more records than memory allows, records being
 /// larger in memory than on disk.
 fn within_budget<T>(n: usize, field: &str) -> Result<()> {
-    let mut estimate = Estimate::new();
-    estimate.add(field, n, "of records", n as f64 * std::mem::size_of::<T>() as f64);
-    estimate.check("reading the model")
+    crate::budget::check_one("reading the model", field, n, "of records", n as f64 * std::mem::size_of::<T>() as f64)
 }
 
 fn cameras_bin(path: &Path, data: &[u8]) -> Result<Vec<Located<CameraModel>>> {

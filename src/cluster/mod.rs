@@ -130,10 +130,8 @@ pub fn cluster(model: &Model, settings: &ClusterSettings) -> Result<Grouping> {
     }
     // The pairwise tables (shared-point counts, dissimilarities) grow with
     // the square of the images.
-    let mut need = crate::budget::Estimate::new();
-    let pairs = n as f64 * n as f64;
-    need.add("images", n, format!("for the pairwise tables ({n} x {n})"), pairs * 12.0);
-    need.check("clustering")?;
+    let what = format!("for the pairwise tables ({n} x {n})");
+    crate::budget::check_one("clustering", "images", n, &what, n as f64 * n as f64 * 12.0)?;
     match settings.target {
         Target::Size(s) if s == 0 || s > n => {
             return Err(Error::invalid("size", s, format!("must be within 1..={n} (the model's images)")));

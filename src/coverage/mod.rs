@@ -500,9 +500,8 @@ impl CoverageEngine {
     pub fn id_image(&self, camera: &Camera, pose: &DronePose, t: usize) -> Result<IdImage> {
         self.check(camera, pose, t)?;
         let frame = frame_pixels(camera, self.scale);
-        let mut e = Estimate::new();
-        e.add("camera", format!("{frame} render pixels"), "for the frame", frame * RENDER_BYTES_PER_PIXEL);
-        e.check("the id image")?;
+        let pixels = format!("{frame} render pixels");
+        crate::budget::check_one("the id image", "camera", pixels, "for the frame", frame * RENDER_BYTES_PER_PIXEL)?;
         let view = self.view(camera, pose);
         Ok(IdImage { width: view.width, height: view.height, owners: render::reference(&self.scene, &view, t) })
     }

@@ -319,7 +319,7 @@ pub unsafe extern "C" fn vp4d_world_builder_new(
             return Err(invalid(format!("nx * ny = {n}: too many cells")));
         }
         // The copy of the heights is the builder's.
-        crate::budget::check_alloc("the world builder", "nx * ny", n as f64, 8, "for the heights")?;
+        crate::budget::check_one("the world builder", "nx * ny", n, "for the heights", n as f64 * 8.0)?;
         // SAFETY: `heights` points to nx * ny = n doubles the host does not
         // change during the call (header rule "in"; the length is nx * ny).
         let h = unsafe { slice_arg(heights, n, "heights") }?.to_vec();

@@ -330,9 +330,8 @@ impl SmoothTrajectory {
                 format!("{:.1} s at this rate is more than {MAX_SAMPLES} samples", self.duration()),
             ));
         }
-        let mut e = crate::budget::Estimate::new();
-        e.add("rate", rate, format!("for {n} samples"), n * std::mem::size_of::<Sample>() as f64);
-        e.check("sampling the smoothed trajectory")?;
+        let bytes = n * std::mem::size_of::<Sample>() as f64;
+        crate::budget::check_one("sampling the smoothed trajectory", "rate", rate, &format!("for {n} samples"), bytes)?;
         Ok(sample_times(self.duration(), rate).len())
     }
 

@@ -335,7 +335,7 @@ impl Scene {
     /// relative to it, data URIs, the GLB binary chunk). Meshes are decoded
     /// later, node by node.
     pub fn load(path: &Path) -> Result<Scene> {
-        let bytes = super::read_input(path)?;
+        let bytes = crate::budget::read_file(path)?;
         // The gltf crate (1.4) does not check all that it indexes or
         // unwraps. The cases known (a GLB length under its header, a
         // POSITION accessor index, an animation target's node and path) are
@@ -405,7 +405,7 @@ impl Scene {
                         format!("cannot read {}: {e}", file.display()),
                     ));
                 }
-                super::check_input(&file).map_err(|e| {
+                crate::budget::check_file(&file).map_err(|e| {
                     if e.kind() == crate::ErrorKind::TooLarge {
                         e
                     } else {
@@ -562,10 +562,9 @@ impl Scene {
         let (ncomp, rows) = dims(acc.dimensions());
         // Decoded, every component takes an f64: a claim over the budget is
         // refused from the count alone, before the caps and buffer checks.
-        let mut estimate = Estimate::new();
-        let what = format!("of accessors[{}] decoded", acc.index());
-        estimate.add(field, format!("count {count}"), what, count as f64 * ncomp as f64 * 8.0);
-        estimate.check(&format!("reading accessors[{}]", acc.index()))?;
+        let (task, what) =
+            (format!("reading accessors[{}]", acc.index()), format!("of accessors[{}] decoded", acc.index()));
+        crate::budget::check_one(&task, field, format!("count {count}"), &what, count as f64 * ncomp as f64 * 8.0)?;
         if count > max {
             return Err(Error::invalid(
                 field,

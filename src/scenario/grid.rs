@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use crate::budget::Estimate;
+use crate::budget::check_one;
 use crate::error::{Error, Result};
 
 /// A dense 2-D array of numbers, row-major: `values[r * cols + c]`.
@@ -42,7 +42,7 @@ impl Grid {
 
 /// Reads a 2-D `.npy` file of any real dtype, in C or Fortran order.
 pub(crate) fn read_npy(path: &Path) -> Result<Grid> {
-    let bytes = super::read_input(path)?;
+    let bytes = crate::budget::read_file(path)?;
     npy_from_bytes(&bytes).map_err(|e| e.in_file(path))
 }
 
@@ -125,9 +125,7 @@ pub(crate) fn npy_from_bytes(bytes: &[u8]) -> Result<Grid> {
         // as f64, reordered (Fortran order), and the height map made of them.
         let value_bytes = claims.value_bytes.unwrap_or(8);
         let per_value = 16 + if value_bytes == 8 { 0 } else { value_bytes } + if claims.fortran { 8 } else { 0 };
-        let mut estimate = Estimate::new();
-        estimate.add("shape", format!("{shape:?}"), "of heights", n as f64 * per_value as f64);
-        estimate.check("reading the .npy file")?;
+        check_one("reading the .npy file", "shape", format!("{shape:?}"), "of heights", n as f64 * per_value as f64)?;
         // The data must be there: a short file is refused before npyz sizes
         // anything from the shape.
         let have = bytes.len().saturating_sub(claims.data_start) as u64;
@@ -193,7 +191,7 @@ pub(crate) fn npy_from_bytes(bytes: &[u8]) -> Result<Grid> {
 /// skipped. A first row that is entirely non-numeric is a header and skipped
 /// when `header_allowed`. All rows must have the same length.
 pub(crate) fn read_csv(path: &Path, header_allowed: bool) -> Result<Grid> {
-    let bytes = super::read_input(path)?;
+    let bytes = crate::budget::read_file(path)?;
     let text = String::from_utf8(bytes).map_err(|e| {
         Error::parse("", format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to())).in_file(path)
     })?;
@@ -240,9 +238,9 @@ pub(crate) fn csv_from_str(text: &str, header_allowed: bool) -> Result<Grid> {
             // grow: a file of short numbers holds more values than its size
             // suggests.
             if values.len().is_multiple_of(1 << 16) {
-                let mut estimate = Estimate::new();
-                estimate.add("", format!("{} values so far", values.len()), "of heights", values.len() as f64 * 16.0);
-                estimate.check("reading the CSV file").map_err(|e| e.with_field(format!("row {line}")))?;
+                let so_far = format!("{} values so far", values.len());
+                check_one("reading the CSV file", "", so_far, "of heights", values.len() as f64 * 16.0)
+                    .map_err(|e| e.with_field(format!("row {line}")))?;
             }
         }
         lines.push(line);

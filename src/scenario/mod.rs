@@ -146,7 +146,7 @@ impl Scenario {
         if gltf::is_scene_path(path) {
             return Self::from_scene(path);
         }
-        let bytes = read_input(path)?;
+        let bytes = crate::budget::read_file(path)?;
         let text = String::from_utf8(bytes).map_err(|e| {
             Error::parse("", format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to())).in_file(path)
         })?;
@@ -247,37 +247,6 @@ fn name_of(path: &Path) -> String {
         Some(dir) => format!("{}/{stem}", dir.to_string_lossy()),
         None => stem,
     }
-}
-
-/// Reads a whole input file (a scenario, a grid, a scene, a scene's
-/// external buffer), refusing first what cannot be one: a path that is not
-/// a regular file (a folder; a FIFO or a device such as `/dev/zero`, whose
-/// reading would block or never end) and a file whose size alone is over
-/// the memory budget (it is read into memory whole).
-pub(crate) fn read_input(path: &Path) -> Result<Vec<u8>> {
-    check_input(path)?;
-    std::fs::read(path).map_err(|e| Error::io(path, e))
-}
-
-/// [`read_input`]'s checks, for a file that another reader (the gltf
-/// crate's buffer import) will read.
-pub(crate) fn check_input(path: &Path) -> Result<()> {
-    let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
-    if meta.is_dir() {
-        return Err(Error::io(
-            path,
-            std::io::Error::new(std::io::ErrorKind::IsADirectory, "is a directory, not a file"),
-        ));
-    }
-    if !meta.is_file() {
-        return Err(Error::io(
-            path,
-            std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a regular file (a device, FIFO or socket)"),
-        ));
-    }
-    let mut e = crate::budget::Estimate::new();
-    e.add("file size", format!("{} bytes", meta.len()), "of file contents", meta.len() as f64);
-    e.check("reading the file").map_err(|e| e.in_file(path))
 }
 
 /// Convenience for [`Scenario::load`].
