@@ -249,8 +249,6 @@ fn each_large_field_alone_is_refused_and_named() {
 #[test]
 fn a_step_longer_than_the_map_lists_no_move_off_it() {
     let _g = lock();
-    let mut w = Spec { limits: Some(MotionLimits::new(1.0, 1.0)), ..Spec::new(5, 0.015625, 8, 4) };
-    w.camera = (48, 36);
     let map = HeightMap::flat(5, 4, 0.015625).unwrap();
     let world = World::builder(map, TimeGrid { horizon: 4, step: 452.578 })
         .lattice(LatticeSpec {
@@ -261,7 +259,7 @@ fn a_step_longer_than_the_map_lists_no_move_off_it() {
         })
         .actor(ActorSpec {
             name: None,
-            shape: w.actor,
+            shape: ActorShape::Box { length: 0.5, width: 0.6, height: 1.8, faces: BoxFaces::Sides },
             trajectory: vec![Pose2::new(0.02, 0.02, 0.0)],
             extend: TrajectoryExtend::HoldLast,
             safety_radius: 0.0,
@@ -271,7 +269,7 @@ fn a_step_longer_than_the_map_lists_no_move_off_it() {
             name: String::new(),
             start: DronePose::new(0.07, 0.05, 2.0, 0.0),
             camera: Camera::new(40.0, 48, 36, 1.2),
-            limits: w.limits.unwrap(),
+            limits: MotionLimits::new(1.0, 1.0),
             safety_radius: 0.0,
         })
         .build()
