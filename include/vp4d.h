@@ -1109,48 +1109,6 @@ typedef struct {
 } vp4d_world_info_t;
 
 /**
- * An actor for `vp4d_world_builder_add_actor`.
- */
-typedef struct {
-  /**
-   * `sizeof(vp4d_actor_desc)`.
-   */
-  uint32_t struct_size;
-  /**
-   * `VP4D_SHAPE_BOX` or `VP4D_SHAPE_CYLINDER`.
-   */
-  uint32_t shape;
-  /**
-   * Box: 1 = one face per triangle (12), 0 = one per side (6). Cylinder: number of sides.
-   */
-  uint32_t faces_or_sides;
-  /**
-   * Reserved, 0.
-   */
-  uint32_t reserved;
-  /**
-   * Box length along the actor's heading, metres (box only).
-   */
-  double length;
-  /**
-   * Box width, metres (box only).
-   */
-  double width;
-  /**
-   * Cylinder circumradius, metres (cylinder only).
-   */
-  double radius;
-  /**
-   * Height, metres.
-   */
-  double height;
-  /**
-   * Radius drones keep clear of, metres.
-   */
-  double safety_radius;
-} vp4d_actor_desc;
-
-/**
  * A drone for `vp4d_world_builder_add_drone`.
  */
 typedef struct {
@@ -1203,6 +1161,48 @@ typedef struct {
    */
   double safety_radius;
 } vp4d_drone_desc;
+
+/**
+ * An actor for `vp4d_world_builder_add_actor`.
+ */
+typedef struct {
+  /**
+   * `sizeof(vp4d_actor_desc)`.
+   */
+  uint32_t struct_size;
+  /**
+   * `VP4D_SHAPE_BOX` or `VP4D_SHAPE_CYLINDER`.
+   */
+  uint32_t shape;
+  /**
+   * Box: 1 = one face per triangle (12), 0 = one per side (6). Cylinder: number of sides.
+   */
+  uint32_t faces_or_sides;
+  /**
+   * Reserved, 0.
+   */
+  uint32_t reserved;
+  /**
+   * Box length along the actor's heading, metres (box only).
+   */
+  double length;
+  /**
+   * Box width, metres (box only).
+   */
+  double width;
+  /**
+   * Cylinder circumradius, metres (cylinder only).
+   */
+  double radius;
+  /**
+   * Height, metres.
+   */
+  double height;
+  /**
+   * Radius drones keep clear of, metres.
+   */
+  double safety_radius;
+} vp4d_actor_desc;
 
 /**
  * A mesh actor for `vp4d_world_builder_add_mesh_actor`; fill with
@@ -1513,6 +1513,17 @@ void vp4d_plan_free(vp4d_plan *plan);
 vp4d_status vp4d_plan_trajectory(const vp4d_plan *plan, uint32_t drone, vp4d_pose *out, size_t cap, size_t *len);
 
 /**
+ * The camera's pitch at every step of trajectory `drone` (radians below
+ * the horizon, in [-pi/2, pi/2]; the mount's tilt is pi/2 - pitch), the
+ * companion of `vp4d_plan_trajectory`'s poses, into `out` (caller-owned,
+ * capacity `cap` doubles; NULL when `cap` is 0); `*len` = number of steps;
+ * BUFFER_TOO_SMALL if `cap` is less. These are the `pitch` values that
+ * `vp4d_plan_to_json` writes, so a host need not parse the JSON for them.
+ * Thread-safe on a shared plan.
+ */
+vp4d_status vp4d_plan_trajectory_pitch(const vp4d_plan *plan, uint32_t drone, double *out, size_t cap, size_t *len);
+
+/**
  * The view reward at every step into `out` (caller-owned, capacity `cap`
  * doubles; NULL when `cap` is 0); `*len` = number of steps;
  * BUFFER_TOO_SMALL if `cap` is less. Thread-safe on a shared plan.
@@ -1793,6 +1804,17 @@ void vp4d_world_free(vp4d_world *world);
  * shared world.
  */
 vp4d_status vp4d_world_info(const vp4d_world *world, vp4d_world_info_t *info);
+
+/**
+ * Fills `*desc` (caller-owned; the caller sets `desc->struct_size`, the
+ * rest is written on success) with drone `drone` of the world as
+ * `vp4d_world_builder_add_drone` takes it: its start, its camera (image
+ * size, focal length, principal point with `has_principal_point` = 1, and
+ * mount tilt, so that a host can match its own camera's field of view and
+ * gimbal), its limits and its safety radius. OUT_OF_RANGE for a drone the
+ * world lacks. Thread-safe on a shared world.
+ */
+vp4d_status vp4d_world_drone(const vp4d_world *world, uint32_t drone, vp4d_drone_desc *desc);
 
 /**
  * Starts a world: a height map of `nx * ny` cells (x-major:

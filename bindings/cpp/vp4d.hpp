@@ -137,6 +137,14 @@ public:
         return info;
     }
 
+    /// Drone `drone` as the world holds it: start, camera, limits, radius.
+    vp4d_drone_desc drone(uint32_t drone) const {
+        vp4d_drone_desc d{};
+        d.struct_size = sizeof(vp4d_drone_desc);
+        check(vp4d_world_drone(ptr_, drone, &d));
+        return d;
+    }
+
     /// The raw handle, still owned by this object.
     const vp4d_world* get() const noexcept { return ptr_; }
 
@@ -287,6 +295,14 @@ public:
     std::vector<vp4d_pose> trajectory(uint32_t drone) const {
         return detail::fetch<vp4d_pose>([&](vp4d_pose* out, std::size_t cap, std::size_t* len) {
             return vp4d_plan_trajectory(ptr_, drone, out, cap, len);
+        });
+    }
+
+    /// The camera's pitch (radians below the horizon) at every step of
+    /// drone `drone`'s trajectory.
+    std::vector<double> trajectory_pitch(uint32_t drone) const {
+        return detail::fetch<double>([&](double* out, std::size_t cap, std::size_t* len) {
+            return vp4d_plan_trajectory_pitch(ptr_, drone, out, cap, len);
         });
     }
 

@@ -579,6 +579,13 @@ fn build(inp: &Input, shape: &mut Shape) -> Option<*mut vp4d_world> {
         let i = info.value;
         assert_eq!((i.map_nx as usize, i.map_ny as usize), (nx, ny));
         assert_eq!(i.drones as usize, shape.starts.len());
+        let mut drone = padded(vp4d_drone_desc::default());
+        drone.value.struct_size = size_of_sel::<vp4d_drone_desc>(b.info_size);
+        // SAFETY: `world` is live; `drone` is a padded struct of at least its
+        // struct_size writable bytes.
+        if ok(unsafe { vp4d_world_drone(world, u32::from(b.info_size / 16) % 5, &mut drone.value) }, "vp4d_world_drone") {
+            assert!(drone.value.width > 0 && drone.value.focal_px > 0.0, "{:?}", drone.value);
+        }
     }
     Some(world)
 }
@@ -762,6 +769,14 @@ fn plan(p: &PlanIn, world: *const vp4d_world, shape: &Shape) {
         unsafe { vp4d_plan_trajectory(plan, u32::from(p.drone % 4), poses.as_mut_ptr(), cap, &mut len) },
         "vp4d_plan_trajectory",
     );
+    let mut pitch = vec![0.0f64; cap];
+    // SAFETY: `plan` is live; `pitch` has `cap` writable doubles.
+    if ok(
+        unsafe { vp4d_plan_trajectory_pitch(plan, u32::from(p.drone % 4), pitch.as_mut_ptr(), cap, &mut len) },
+        "vp4d_plan_trajectory_pitch",
+    ) {
+        assert!(pitch[..len].iter().all(|q| q.abs() <= std::f64::consts::FRAC_PI_2), "{pitch:?}");
+    }
     let cap = (count(p.caps[1], steps as u64) as usize).min(steps + 2);
     let mut rewards = vec![0.0f64; cap];
     // SAFETY: `plan` is live; `rewards` has `cap` writable doubles.

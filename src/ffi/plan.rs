@@ -328,6 +328,13 @@ pub unsafe extern "C" fn vp4d_plan_free(plan: *mut vp4d_plan) {
     unsafe { free_handle(plan) }
 }
 
+/// The plan's trajectory `drone`, or OUT_OF_RANGE naming it.
+fn trajectory_of(p: &vp4d_plan, drone: u32) -> Result<&crate::plan::Trajectory, Failure> {
+    p.plan.trajectories.get(drone as usize).ok_or_else(|| {
+        out_of_range(format!("drone = {drone}: the plan has {} trajectories", p.plan.trajectories.len()))
+    })
+}
+
 /// Trajectory `drone` as one pose per step (native conventions) into `out`
 /// (caller-owned, capacity `cap`; NULL when `cap` is 0); `*len` = number of
 /// steps; BUFFER_TOO_SMALL if `cap` is less. Thread-safe on a shared plan.
@@ -342,13 +349,38 @@ pub unsafe extern "C" fn vp4d_plan_trajectory(
     guard(|| {
         // SAFETY: `plan` is NULL or a live plan handle (header rule "handle").
         let p = unsafe { plan_ref(plan) }?;
-        let tr = p.plan.trajectories.get(drone as usize).ok_or_else(|| {
-            out_of_range(format!("drone = {drone}: the plan has {} trajectories", p.plan.trajectories.len()))
-        })?;
+        let tr = trajectory_of(p, drone)?;
         let poses: Vec<vp4d_pose> = tr.poses.iter().map(|q| vp4d_pose { x: q.x, y: q.y, z: q.z, yaw: q.yaw }).collect();
         // SAFETY: `out` is NULL or has `cap` writable poses and `len` is NULL
         // or a writable size_t, neither overlapping the other (header rule "out").
         unsafe { copy_out(&poses, out, cap, len, "poses") }
+    })
+}
+
+/// The camera's pitch at every step of trajectory `drone` (radians below
+/// the horizon, in [-pi/2, pi/2]; the mount's tilt is pi/2 - pitch), the
+/// companion of `vp4d_plan_trajectory`'s poses, into `out` (caller-owned,
+/// capacity `cap` doubles; NULL when `cap` is 0); `*len` = number of steps;
+/// BUFFER_TOO_SMALL if `cap` is less. These are the `pitch` values that
+/// `vp4d_plan_to_json` writes, so a host need not parse the JSON for them.
+/// Thread-safe on a shared plan.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn vp4d_plan_trajectory_pitch(
+    plan: *const vp4d_plan,
+    drone: u32,
+    out: *mut f64,
+    cap: usize,
+    len: *mut usize,
+) -> vp4d_status {
+    guard(|| {
+        // SAFETY: `plan` is NULL or a live plan handle (header rule "handle").
+        let p = unsafe { plan_ref(plan) }?;
+        let tr = trajectory_of(p, drone)?;
+        let pitch: Vec<f64> = (0..tr.poses.len()).map(|t| tr.pitch_at(t)).collect();
+        // SAFETY: `out` is NULL or has `cap` writable doubles and `len` is
+        // NULL or a writable size_t, neither overlapping the other (header
+        // rule "out").
+        unsafe { copy_out(&pitch, out, cap, len, "values") }
     })
 }
 

@@ -132,7 +132,7 @@ pub struct vp4d_actor_desc {
 
 /// A drone for `vp4d_world_builder_add_drone`.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct vp4d_drone_desc {
     /// `sizeof(vp4d_drone_desc)`.
     pub struct_size: u32,
@@ -284,6 +284,49 @@ pub unsafe extern "C" fn vp4d_world_info(world: *const vp4d_world, info: *mut vp
             set_triangles: w.set().triangle_count() as u32,
             cell_size: w.map().cell_size(),
             step_seconds: w.time().step,
+        });
+        Ok(())
+    })
+}
+
+/// Fills `*desc` (caller-owned; the caller sets `desc->struct_size`, the
+/// rest is written on success) with drone `drone` of the world as
+/// `vp4d_world_builder_add_drone` takes it: its start, its camera (image
+/// size, focal length, principal point with `has_principal_point` = 1, and
+/// mount tilt, so that a host can match its own camera's field of view and
+/// gimbal), its limits and its safety radius. OUT_OF_RANGE for a drone the
+/// world lacks. Thread-safe on a shared world.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn vp4d_world_drone(
+    world: *const vp4d_world,
+    drone: u32,
+    desc: *mut vp4d_drone_desc,
+) -> vp4d_status {
+    guard(|| {
+        // SAFETY: `world` is NULL or a live world handle (header rule "handle").
+        let w = unsafe { world_ref(world) }?;
+        let d = w
+            .drones()
+            .get(drone as usize)
+            .ok_or_else(|| out_of_range(format!("drone = {drone}: the world has {} drones", w.drones().len())))?;
+        // SAFETY: `desc` is NULL or a caller-owned vp4d_drone_desc of at
+        // least its struct_size bytes, apart from the world (header rules
+        // "out" and "struct_size").
+        let out = unsafe { sized_out_arg(desc, "desc") }?;
+        let c = &d.camera;
+        out.write(vp4d_drone_desc {
+            struct_size: std::mem::size_of::<vp4d_drone_desc>() as u32,
+            width: c.width,
+            height: c.height,
+            has_principal_point: 1,
+            start: vp4d_pose { x: d.start.x, y: d.start.y, z: d.start.z, yaw: d.start.yaw },
+            focal_px: c.focal_px,
+            cx: c.principal_point.x,
+            cy: c.principal_point.y,
+            tilt: c.tilt,
+            max_speed: d.limits.max_speed,
+            max_yaw_rate: d.limits.max_yaw_rate,
+            safety_radius: d.safety_radius,
         });
         Ok(())
     })

@@ -37,6 +37,15 @@ impl Trajectory {
         }
     }
 
+    /// The camera's pitch at step `t` (radians below the horizon): the
+    /// pose's own pitch when there is one, else pi/2 less the mount's tilt.
+    pub fn pitch_at(&self, t: usize) -> f64 {
+        match self.pitch.as_ref().and_then(|p| p.get(t)) {
+            Some(&pitch) => pitch,
+            None => std::f64::consts::FRAC_PI_2 - self.camera.tilt,
+        }
+    }
+
     /// Checks the trajectory against a horizon: one pose (and pitch) per
     /// step, finite values, pitches within [-pi/2, pi/2], a valid camera.
     pub fn validate(&self, k: usize, horizon: usize) -> Result<()> {

@@ -258,7 +258,7 @@ pub fn trajectories_json(world: &World, trs: &[Trajectory]) -> Vec<TrajectoryJso
                     y: p.y,
                     z: p.z,
                     yaw: p.yaw,
-                    pitch: Some(std::f64::consts::FRAC_PI_2 - tr.camera_at(t).tilt),
+                    pitch: Some(tr.pitch_at(t)),
                 })
                 .collect(),
         })

@@ -977,7 +977,7 @@ pub fn smooth(world: &World, trajectories: &[Trajectory], settings: &SmoothSetti
                 None => p.yaw,
             };
             values[YAW].push(yaw);
-            values[PITCH].push(FRAC_PI_2 - tr.camera_at(t).tilt);
+            values[PITCH].push(tr.pitch_at(t));
         }
         let mut pinned: [Vec<bool>; AXES] = std::array::from_fn(|_| vec![false; n]);
         for s in 0..n.saturating_sub(1) {

@@ -189,6 +189,24 @@ static void test_builder(void) {
     info.struct_size = sizeof info;
     EXPECT(vp4d_world_info(w, &info), VP4D_STATUS_OK);
     CHECK(info.actors == 1 && info.faces == 10 && info.drones == 1 && info.steps == 3);
+    /* The drone comes back as it went in, with its principal point made explicit. */
+    {
+        vp4d_drone_desc got;
+        memset(&got, 0xab, sizeof got);
+        got.struct_size = sizeof got;
+        EXPECT(vp4d_world_drone(w, 0, &got), VP4D_STATUS_OK);
+        CHECK(got.struct_size == sizeof got && got.width == 640 && got.height == 480 && got.has_principal_point == 1);
+        CHECK(got.focal_px == 500.0 && got.cx == 320.0 && got.cy == 240.0 && got.tilt == 1.2);
+        CHECK(got.start.x == 4.5 && got.start.y == 4.5 && got.start.z == 5.0 && got.start.yaw == -2.3);
+        CHECK(got.max_speed == 1.0 && got.max_yaw_rate == 1.0 && got.safety_radius == 0.0);
+        EXPECT(vp4d_world_drone(w, 1, &got), VP4D_STATUS_OUT_OF_RANGE);
+        CHECK(contains(vp4d_last_error_message(), "drone = 1: the world has 1 drones"));
+        EXPECT(vp4d_world_drone(w, 0, NULL), VP4D_STATUS_NULL_ARGUMENT);
+        EXPECT(vp4d_world_drone(NULL, 0, &got), VP4D_STATUS_NULL_ARGUMENT);
+        got.struct_size = 8;
+        EXPECT(vp4d_world_drone(w, 0, &got), VP4D_STATUS_INVALID_ARGUMENT);
+        CHECK(contains(vp4d_last_error_message(), "struct_size"));
+    }
     vp4d_world_free(w);
     vp4d_world_builder_free(NULL);
 }
@@ -526,7 +544,7 @@ static void test_plan(const char *path, FILE *out) {
     vp4d_plan_summary_t summary;
     vp4d_pose poses[64];
     vp4d_pose all[4 * 15];
-    double rewards[64];
+    double rewards[64], mount_pitch[64];
     size_t len = 0, json_len = 0, k;
     char tiny[8];
     char *json;
@@ -577,6 +595,22 @@ static void test_plan(const char *path, FILE *out) {
         }
     }
     EXPECT(vp4d_plan_trajectory(p, 4, poses, 64, &len), VP4D_STATUS_OUT_OF_RANGE);
+    /* Planned trajectories film at each drone's mount: pitch = pi/2 - tilt. */
+    for (d = 0; d < summary.drones; d++) {
+        vp4d_drone_desc drone;
+        drone.struct_size = sizeof drone;
+        EXPECT(vp4d_world_drone(w, d, &drone), VP4D_STATUS_OK);
+        EXPECT(vp4d_plan_trajectory_pitch(p, d, mount_pitch, 2, &len), VP4D_STATUS_BUFFER_TOO_SMALL);
+        CHECK(len == 15);
+        EXPECT(vp4d_plan_trajectory_pitch(p, d, mount_pitch, 64, &len), VP4D_STATUS_OK);
+        for (k = 0; k < len; k++) CHECK(mount_pitch[k] == 1.5707963267948966 - drone.tilt);
+    }
+    EXPECT(vp4d_plan_trajectory_pitch(p, 4, mount_pitch, 64, &len), VP4D_STATUS_OUT_OF_RANGE);
+    CHECK(contains(vp4d_last_error_message(), "drone = 4"));
+    len = 0;
+    EXPECT(vp4d_plan_trajectory_pitch(p, 0, NULL, 0, &len), VP4D_STATUS_BUFFER_TOO_SMALL); /* a length query */
+    CHECK(len == 15);
+    EXPECT(vp4d_plan_trajectory_pitch(NULL, 0, mount_pitch, 64, &len), VP4D_STATUS_NULL_ARGUMENT);
     EXPECT(vp4d_plan_to_json(p, tiny, sizeof tiny, &json_len), VP4D_STATUS_BUFFER_TOO_SMALL);
     json = (char *)malloc(json_len);
     CHECK(json != NULL);

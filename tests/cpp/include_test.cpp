@@ -80,6 +80,12 @@ int main(int argc, char** argv) {
         EXPECT(summary.steps == 15);
         for (uint32_t d = 0; d < 4; ++d) {
             EXPECT(plan.trajectory(d).size() == 15);
+            // A planned trajectory films at the drone's mount throughout.
+            const vp4d_drone_desc drone = moved.drone(d);
+            EXPECT(drone.struct_size == sizeof(vp4d_drone_desc) && drone.width > 0 && drone.focal_px > 0.0);
+            for (double pitch : plan.trajectory_pitch(d)) {
+                EXPECT(pitch == 1.5707963267948966 - drone.tilt);
+            }
         }
         EXPECT(plan.view_rewards().size() == 15);
         const std::string json = plan.json();
