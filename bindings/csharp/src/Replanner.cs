@@ -1,0 +1,210 @@
+using System;
+using System.Runtime.InteropServices;
+
+namespace Vp4d
+{
+    /// <summary>Options of a <see cref="Replanner"/> (<c>vp4d_replanner_desc</c>); 0 keeps a default.</summary>
+    public sealed class ReplannerOptions
+    {
+        /// <summary>Steps per plan, at least 2; 0: 10.</summary>
+        public int Horizon;
+        /// <summary>ViewSearch (the default), Sequential, Coordinated or CoordinatedSearch.</summary>
+        public PlannerKind Planner = PlannerKind.ViewSearch;
+        /// <summary>The default, CPU, costs less per tick than a GPU's setup.</summary>
+        public Backend Backend = Backend.Cpu;
+        /// <summary>Worker threads for rendering; 0: only the calling thread.</summary>
+        public int Threads;
+        /// <summary>Most milliseconds one tick may take; 0: the default (100). Use <see cref="NoBudget"/> for none.</summary>
+        public double BudgetMs;
+        /// <summary>true: ticks have no time limit.</summary>
+        public bool NoBudget;
+        /// <summary>Render scale in (0, 1]; 0: the default.</summary>
+        public double RenderScale;
+        /// <summary>Largest actor pose change (metres; radians) under which last tick's views are reused; 0: exact.</summary>
+        public double ReuseTolerance;
+    }
+
+    /// <summary>The last tick's figures (<c>vp4d_replanner_info_t</c>).</summary>
+    public sealed class ReplannerInfo
+    {
+        /// <summary>A tick has finished (the figures below describe it).</summary>
+        public bool HasPlan { get; internal set; }
+        /// <summary>A tick is observed and not finished.</summary>
+        public bool InProgress { get; internal set; }
+        /// <summary>Drones (plans to read).</summary>
+        public int Drones { get; internal set; }
+        /// <summary>Steps per plan.</summary>
+        public int Horizon { get; internal set; }
+        /// <summary>The budget ran out before every drone was planned (they fly their fallbacks).</summary>
+        public bool BudgetExhausted { get; internal set; }
+        /// <summary>Drones flying the previous tick's plan, shifted to now.</summary>
+        public int ShiftedDrones { get; internal set; }
+        /// <summary>Drones flying the myopic fallback, or staying put.</summary>
+        public int MyopicDrones { get; internal set; }
+        /// <summary>The tick's time, seconds (the plans' step 0).</summary>
+        public double Time { get; internal set; }
+        /// <summary>Seconds per step.</summary>
+        public double StepSeconds { get; internal set; }
+        /// <summary>Wall time of the tick's work, milliseconds.</summary>
+        public double Millis { get; internal set; }
+        /// <summary>Views the tick rendered.</summary>
+        public long ViewsRendered { get; internal set; }
+        /// <summary>Views carried over from the previous tick.</summary>
+        public long ViewsReused { get; internal set; }
+        /// <summary>Sum over the plan's steps of the view reward on the predicted actors.</summary>
+        public double ViewReward { get; internal set; }
+    }
+
+    /// <summary>
+    /// Receding-horizon replanning for live use: each frame (or tick),
+    /// <see cref="Observe"/> where the drones and actors are, then either
+    /// <see cref="Tick"/> within a time budget or <see cref="Step"/> a little
+    /// work per frame until it returns true, and read <see cref="PlanFor"/>.
+    /// Calls are serialised by the binding (the native replanner needs one
+    /// call at a time); it keeps its own copy of the world.
+    /// </summary>
+    public sealed class Replanner : NativeObject
+    {
+        private readonly object _gate = new object();
+
+        private readonly double[] _pitch;
+
+        /// <summary>A replanner for the world's set, drones and actors.</summary>
+        public Replanner(World world, ReplannerOptions options) : this(world, options, MountPitches(world)) { }
+
+        private Replanner(World world, ReplannerOptions options, double[] pitch) : base(Make(world, options))
+        {
+            _pitch = pitch;
+        }
+
+        private static double[] MountPitches(World world)
+        {
+            if (world == null)
+                throw new ArgumentNullException("world");
+            var n = world.Info.Drones;
+            var p = new double[n];
+            for (int d = 0; d < n; d++)
+                p[d] = world.Drone(d).Pitch;
+            return p;
+        }
+
+        private static ReplannerHandle Make(World world, ReplannerOptions options)
+        {
+            if (options == null)
+                options = new ReplannerOptions();
+            var d = new Native.vp4d_replanner_desc();
+            Vp4dException.Check(Native.vp4d_replanner_desc_init(ref d));
+            if (options.Horizon != 0) d.horizon = Sizes.Index(options.Horizon, "options.Horizon");
+            d.planner = (uint)options.Planner;
+            d.backend = (uint)options.Backend;
+            d.threads = Sizes.Index(options.Threads, "options.Threads");
+            if (options.NoBudget) d.budget_ms = 0;
+            else if (options.BudgetMs != 0) d.budget_ms = options.BudgetMs;
+            if (options.RenderScale != 0) d.render_scale = options.RenderScale;
+            d.reuse_tolerance = options.ReuseTolerance;
+            ReplannerHandle h;
+            Vp4dException.Check(Native.vp4d_replanner_new(world.H, ref d, out h));
+            return h;
+        }
+
+        private ReplannerHandle H
+        {
+            get { CheckAlive(); return (ReplannerHandle)Handle; }
+        }
+
+        /// <summary>
+        /// Starts a tick at <paramref name="time"/> (seconds, after the last
+        /// observation): every drone's pose now, in order, and either every
+        /// actor's pose now (vp4d predicts the rest) or every actor's predicted
+        /// poses over the horizon, actor-major. A tick in progress is
+        /// abandoned; on failure the replanner is as it was.
+        /// </summary>
+        public void Observe(double time, Pose[] drones, Pose2[] actors)
+        {
+            if (drones == null)
+                throw new ArgumentNullException("drones");
+            if (actors == null)
+                throw new ArgumentNullException("actors");
+            var d = new Native.vp4d_pose[drones.Length];
+            for (int i = 0; i < d.Length; i++)
+                d[i] = drones[i].ToNative();
+            var a = new Native.vp4d_pose2[actors.Length];
+            for (int i = 0; i < a.Length; i++)
+                a[i] = actors[i].ToNative();
+            lock (_gate)
+                Vp4dException.Check(Native.vp4d_replanner_observe(H, time, d, Sizes.Of(d.Length), a, Sizes.Of(a.Length)));
+        }
+
+        /// <summary>
+        /// Does up to <paramref name="maxWork"/> units of the observed tick (a
+        /// unit is one drone's plan) and returns true when the plan is ready.
+        /// </summary>
+        public bool Step(int maxWork)
+        {
+            uint done;
+            int status;
+            lock (_gate)
+                status = Native.vp4d_replanner_step(H, Sizes.Index(maxWork, "maxWork"), out done);
+            if (status == (int)Status.InProgress)
+                return false;
+            Vp4dException.Check(status);
+            return done != 0;
+        }
+
+        /// <summary>Finishes the observed tick within <paramref name="budgetMs"/> (0: the replanner's budget).</summary>
+        public void Tick(double budgetMs)
+        {
+            lock (_gate)
+                Vp4dException.Check(Native.vp4d_replanner_tick(H, budgetMs));
+        }
+
+        /// <summary>
+        /// Drone <paramref name="drone"/>'s plan of the last finished tick: one
+        /// pose per step from the tick's time (pose 1 is the next to fly).
+        /// Pitch is the drone's mount (the replanner moves no gimbal).
+        /// </summary>
+        public Pose[] PlanFor(int drone)
+        {
+            lock (_gate)
+            {
+                var h = H;
+                var d = Sizes.Index(drone, "drone");
+                var raw = Sizes.Fetch((Native.vp4d_pose[] b, UIntPtr c, out UIntPtr l) => Native.vp4d_replanner_plan(h, d, b, c, out l));
+                var result = new Pose[raw.Length];
+                for (int i = 0; i < raw.Length; i++)
+                    result[i] = Pose.FromNative(raw[i], _pitch[drone]);
+                return result;
+            }
+        }
+
+        /// <summary>The last tick's figures.</summary>
+        public ReplannerInfo Info
+        {
+            get
+            {
+                var i = new Native.vp4d_replanner_info_t
+                {
+                    struct_size = (uint)Marshal.SizeOf(typeof(Native.vp4d_replanner_info_t)),
+                };
+                lock (_gate)
+                    Vp4dException.Check(Native.vp4d_replanner_info(H, ref i));
+                return new ReplannerInfo
+                {
+                    HasPlan = i.has_plan != 0,
+                    InProgress = i.in_progress != 0,
+                    Drones = (int)i.drones,
+                    Horizon = (int)i.horizon,
+                    BudgetExhausted = i.budget_exhausted != 0,
+                    ShiftedDrones = (int)i.shifted_drones,
+                    MyopicDrones = (int)i.myopic_drones,
+                    Time = i.time,
+                    StepSeconds = i.step_seconds,
+                    Millis = i.millis,
+                    ViewsRendered = (long)i.views_rendered,
+                    ViewsReused = (long)i.views_reused,
+                    ViewReward = i.view_reward,
+                };
+            }
+        }
+    }
+}

@@ -1,0 +1,239 @@
+using System;
+using System.Runtime.InteropServices;
+
+namespace Vp4d
+{
+    /// <summary>Options of <see cref="Plan.Smooth"/> (<c>vp4d_smooth_desc</c>); 0 keeps a default.</summary>
+    public sealed class SmoothOptions
+    {
+        /// <summary>false: a smoothing that breaks clearance throws INFEASIBLE; true: it is returned with its violations.</summary>
+        public bool AllowViolations;
+        /// <summary>Shorten segments with slack after stretching, to catch up with the plan's clock.</summary>
+        public bool CatchUp = true;
+        /// <summary>Speed limit for every drone, m/s; 0: each drone's own.</summary>
+        public double MaxSpeed;
+        /// <summary>Acceleration limit for every drone, m/s^2; 0: each drone's own.</summary>
+        public double MaxAcceleration;
+        /// <summary>Yaw-rate limit for every drone, rad/s; 0: each drone's own.</summary>
+        public double MaxYawRate;
+        /// <summary>Spacing of the clearance checks, seconds; 0: 0.05.</summary>
+        public double CheckInterval;
+        /// <summary>Rate of <see cref="Smoothing.Samples"/>, Hz; 0: 20.</summary>
+        public double SampleRate;
+    }
+
+    /// <summary>One sample of a smoothed trajectory (<c>vp4d_sample</c>): time, pose, rates.</summary>
+    public struct Sample
+    {
+        /// <summary>Seconds since the start.</summary>
+        public double T;
+        /// <summary>Position x, metres.</summary>
+        public double X;
+        /// <summary>Position y, metres.</summary>
+        public double Y;
+        /// <summary>Altitude, metres.</summary>
+        public double Z;
+        /// <summary>Heading, radians, unwrapped.</summary>
+        public double Yaw;
+        /// <summary>Camera pitch below the horizon, radians.</summary>
+        public double Pitch;
+        /// <summary>Velocity x, m/s.</summary>
+        public double Vx;
+        /// <summary>Velocity y, m/s.</summary>
+        public double Vy;
+        /// <summary>Velocity z, m/s.</summary>
+        public double Vz;
+        /// <summary>Acceleration x, m/s^2.</summary>
+        public double Ax;
+        /// <summary>Acceleration y, m/s^2.</summary>
+        public double Ay;
+        /// <summary>Acceleration z, m/s^2.</summary>
+        public double Az;
+        /// <summary>rad/s.</summary>
+        public double YawRate;
+
+        /// <summary>The sample's pose (with its pitch).</summary>
+        public Pose Pose
+        {
+            get { return new Pose(X, Y, Z, Yaw, Pitch); }
+        }
+    }
+
+    /// <summary>What a clearance violation hit (<c>VP4D_VIOLATION_*</c>).</summary>
+    public enum ViolationKind
+    {
+        /// <summary>The height map.</summary>
+        Map = 0,
+        /// <summary>A set mesh.</summary>
+        Set = 1,
+        /// <summary>An actor (Other is its index).</summary>
+        Actor = 2,
+        /// <summary>Another drone (Other is its index).</summary>
+        Drone = 3,
+    }
+
+    /// <summary>A failed clearance check (<c>vp4d_violation_t</c>).</summary>
+    public struct Violation
+    {
+        /// <summary>The drone that failed.</summary>
+        public int Drone;
+        /// <summary>What it came too close to.</summary>
+        public ViolationKind Kind;
+        /// <summary>The actor or other drone; 0 for the map and the set.</summary>
+        public int Other;
+        /// <summary>Seconds since the start.</summary>
+        public double Time;
+        /// <summary>Distance, metres (negative: inside a height-map box).</summary>
+        public double Distance;
+        /// <summary>The distance needed, metres.</summary>
+        public double Required;
+        /// <summary>Where the drone was: x, metres.</summary>
+        public double X;
+        /// <summary>y, metres.</summary>
+        public double Y;
+        /// <summary>z, metres.</summary>
+        public double Z;
+    }
+
+    /// <summary>A smoothing's figures (<c>vp4d_smooth_info_t</c>).</summary>
+    public sealed class SmoothingInfo
+    {
+        /// <summary>Trajectories (one per plan drone).</summary>
+        public int Drones { get; internal set; }
+        /// <summary>Segments (plan steps - 1).</summary>
+        public int Segments { get; internal set; }
+        /// <summary>Segments whose duration differs from the plan's step.</summary>
+        public int RetimedSegments { get; internal set; }
+        /// <summary>Segments flown straight because the smooth curve broke clearance.</summary>
+        public int FallbackSegments { get; internal set; }
+        /// <summary>Every clearance check passed.</summary>
+        public bool Clear { get; internal set; }
+        /// <summary>Failed clearance checks (0 unless AllowViolations).</summary>
+        public long Violations { get; internal set; }
+        /// <summary>End of the smoothed trajectories, seconds.</summary>
+        public double Duration { get; internal set; }
+        /// <summary>End of the plan, seconds ((steps - 1) x step).</summary>
+        public double PlanDuration { get; internal set; }
+        /// <summary>Largest lag of a step pose behind its step time, seconds.</summary>
+        public double MaxLag { get; internal set; }
+        /// <summary>Smoothing time, milliseconds.</summary>
+        public double Millis { get; internal set; }
+        /// <summary>The rate of <see cref="Smoothing.Samples"/>, Hz.</summary>
+        public double SampleRate { get; internal set; }
+    }
+
+    /// <summary>
+    /// Smooth, time-parameterised trajectories through a plan's poses
+    /// (minimum-jerk, within the limits, checked for clearance): what a
+    /// timeline or a flight controller plays. Immutable; thread-safe.
+    /// </summary>
+    public sealed class Smoothing : NativeObject
+    {
+        private Smoothing(SmoothHandle h) : base(h) { }
+
+        internal static Smoothing Make(World world, Plan plan, SmoothOptions options)
+        {
+            if (world == null)
+                throw new ArgumentNullException("world");
+            if (options == null)
+                options = new SmoothOptions();
+            var d = new Native.vp4d_smooth_desc();
+            Vp4dException.Check(Native.vp4d_smooth_desc_init(ref d));
+            d.allow_violations = options.AllowViolations ? 1u : 0u;
+            d.catch_up = options.CatchUp ? 1u : 0u;
+            if (options.MaxSpeed != 0) d.max_speed = options.MaxSpeed;
+            if (options.MaxAcceleration != 0) d.max_acceleration = options.MaxAcceleration;
+            if (options.MaxYawRate != 0) d.max_yaw_rate = options.MaxYawRate;
+            if (options.CheckInterval != 0) d.check_interval = options.CheckInterval;
+            if (options.SampleRate != 0) d.sample_rate = options.SampleRate;
+            SmoothHandle h;
+            Vp4dException.Check(Native.vp4d_plan_smooth(world.H, plan.H, ref d, out h));
+            return new Smoothing(h);
+        }
+
+        private SmoothHandle H
+        {
+            get { CheckAlive(); return (SmoothHandle)Handle; }
+        }
+
+        /// <summary>The smoothing's figures.</summary>
+        public SmoothingInfo Info
+        {
+            get
+            {
+                var i = new Native.vp4d_smooth_info_t
+                {
+                    struct_size = (uint)Marshal.SizeOf(typeof(Native.vp4d_smooth_info_t)),
+                };
+                Vp4dException.Check(Native.vp4d_smooth_info(H, ref i));
+                return new SmoothingInfo
+                {
+                    Drones = (int)i.drones,
+                    Segments = (int)i.segments,
+                    RetimedSegments = (int)i.retimed_segments,
+                    FallbackSegments = (int)i.fallback_segments,
+                    Clear = i.clear != 0,
+                    Violations = (long)i.violations,
+                    Duration = i.duration,
+                    PlanDuration = i.plan_duration,
+                    MaxLag = i.max_lag,
+                    Millis = i.millis,
+                    SampleRate = i.sample_rate,
+                };
+            }
+        }
+
+        /// <summary>Drone <paramref name="drone"/>'s samples at the sample rate, from 0 to the duration.</summary>
+        public Sample[] Samples(int drone)
+        {
+            var h = H;
+            var d = Sizes.Index(drone, "drone");
+            var raw = Sizes.Fetch((Native.vp4d_sample[] b, UIntPtr c, out UIntPtr l) => Native.vp4d_smooth_samples(h, d, b, c, out l));
+            var result = new Sample[raw.Length];
+            for (int i = 0; i < raw.Length; i++)
+            {
+                var q = raw[i];
+                result[i] = new Sample
+                {
+                    T = q.t, X = q.x, Y = q.y, Z = q.z, Yaw = q.yaw, Pitch = q.pitch,
+                    Vx = q.vx, Vy = q.vy, Vz = q.vz, Ax = q.ax, Ay = q.ay, Az = q.az, YawRate = q.yaw_rate,
+                };
+            }
+            return result;
+        }
+
+        /// <summary>When the fleet passes each plan step, seconds.</summary>
+        public double[] KnotTimes
+        {
+            get
+            {
+                var h = H;
+                return Sizes.Fetch((double[] b, UIntPtr c, out UIntPtr l) => Native.vp4d_smooth_knot_times(h, b, c, out l));
+            }
+        }
+
+        /// <summary>Failed clearance check <paramref name="index"/> (time order; the first 10,000 are kept).</summary>
+        public Violation GetViolation(long index)
+        {
+            if (index < 0)
+                throw new Vp4dException(Status.OutOfRange, "index = " + index + ": must not be negative");
+            var v = new Native.vp4d_violation_t
+            {
+                struct_size = (uint)Marshal.SizeOf(typeof(Native.vp4d_violation_t)),
+            };
+            Vp4dException.Check(Native.vp4d_smooth_violation(H, (ulong)index, ref v));
+            return new Violation
+            {
+                Drone = (int)v.drone,
+                Kind = (ViolationKind)v.kind,
+                Other = (int)v.other,
+                Time = v.time,
+                Distance = v.distance,
+                Required = v.required,
+                X = v.x,
+                Y = v.y,
+                Z = v.z,
+            };
+        }
+    }
+}
