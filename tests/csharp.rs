@@ -346,6 +346,7 @@ fn check_layout(built: &Built, calls: &mut BTreeMap<String, BTreeMap<String, usi
         run.stdout
     );
     assert!(run.stdout.contains(&format!("abi 1 {}", env!("CARGO_PKG_VERSION"))), "{}", run.stdout);
+    assert!(run.stdout.contains("unity frame checked"), "{}", run.stdout);
     // The table for the README and the issue note.
     let mut table = String::from(
         "| C struct | C sizeof | C# Marshal.SizeOf | fields (offsets equal) |\n| --- | --- | --- | --- |\n",
@@ -705,7 +706,8 @@ fn the_csharp_binding_matches_the_header_and_the_rust_api() {
     let split = split.to_str().unwrap();
     let tmp = built.dir.path().to_str().unwrap();
     let t0 = Instant::now();
-    let run = mono(&built.tests, &["errors", split, tmp], "errors passed");
+    let tiny = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/scenarios/tiny.json");
+    let run = mono(&built.tests, &["errors", split, tmp, tiny.to_str().unwrap()], "errors passed");
     times.push(format!("errors: {:.1} s", t0.elapsed().as_secs_f64()));
     merge(&mut calls, &run.calls);
     // Each expected failure is printed with its status and vp4d's message.
@@ -721,6 +723,9 @@ fn the_csharp_binding_matches_the_header_and_the_rust_api() {
     ] {
         assert!(run.stdout.lines().any(|l| l.starts_with(want)), "no '{want}' in:\n{}", run.stdout);
     }
+    let s = vp4d::Scenario::load(&tiny).unwrap();
+    let reward = rust_plan(&s, vp4d::setup::planner_kind(&s).unwrap()).evaluation.mean_view_reward;
+    assert_lines("the world from text", &lines(&run.stdout, &["fromtext"]), &[format!("fromtext {}", b(reward))]);
 
     let run = mono(&built.tests, &["builder"], "builder passed");
     merge(&mut calls, &run.calls);

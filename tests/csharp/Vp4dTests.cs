@@ -22,7 +22,7 @@ static class Vp4dTests
             {
                 case "layout": Layout(); break;
                 case "corpus": Corpus(args[1], args.Skip(2).ToArray()); break;
-                case "errors": Errors(args[1], args[2]); break;
+                case "errors": Errors(args[1], args[2]); FromText(args[3]); break;
                 case "builder": Builder(); break;
                 case "replanner": Replan(args[1], args[2]); break;
                 case "cluster": Cluster(args[1]); break;
@@ -82,6 +82,34 @@ static class Vp4dTests
                               string.Join(", ", inv.GetParameters().Select(p => p.ParameterType.Name)) + ")");
         }
         Console.WriteLine("abi " + Library.AbiVersion + " " + Library.Version);
+        UnityFrame();
+    }
+
+    // Pose.ToUnity against Unity's own rule, written out: Quaternion.Euler(x,
+    // y, 0) turns forward (0, 0, 1) first about x (positive looks down), then
+    // about y (positive turns right), in a left-handed frame with y up. The
+    // camera's optical axis in vp4d is (cos p cos yaw, cos p sin yaw, -sin p).
+    static void UnityFrame()
+    {
+        const double deg = Math.PI / 180.0;
+        foreach (var yaw in new[] { 0.0, 0.3, Math.PI / 2, 2.5, -1.2, 7.069 })
+        {
+            foreach (var pitch in new[] { 0.0, 0.4, Math.PI / 2, -0.2 })
+            {
+                var u = new Pose(1.5, -2.0, 7.25, yaw, pitch).ToUnity();
+                Check(u.X == 1.5 && u.Y == 7.25 && u.Z == -2.0 && u.EulerZ == 0, "Unity position (x, z, y)");
+                double th = u.EulerX * deg, ph = u.EulerY * deg;
+                var unityForward = new[] { Math.Cos(th) * Math.Sin(ph), -Math.Sin(th), Math.Cos(th) * Math.Cos(ph) };
+                var axis = new[] { Math.Cos(pitch) * Math.Cos(yaw), Math.Cos(pitch) * Math.Sin(yaw), -Math.Sin(pitch) };
+                var axisInUnity = new[] { axis[0], axis[2], axis[1] };
+                for (int k = 0; k < 3; k++)
+                    Check(Math.Abs(unityForward[k] - axisInUnity[k]) < 1e-12, "Unity forward = optical axis at yaw " + yaw + ", pitch " + pitch);
+            }
+        }
+        Check(new Pose(0, 0, 0, 1.0).ToUnity().EulerX == 0, "a NaN pitch is level");
+        var fov = new DroneDesc { Height = 1000, FocalPx = 500 }.VerticalFieldOfViewDeg;
+        Check(Math.Abs(fov - 90.0) < 1e-12, "a 1000 px image at 500 px focal length is 90 degrees high, not " + fov);
+        Console.WriteLine("unity frame checked");
     }
 
     static PlannerKind Kind(string name)
@@ -303,6 +331,24 @@ static class Vp4dTests
             Check(Library.LastErrorMessage == "", "the last call succeeded");
         }
         Expect<ObjectDisposedException>("World.Info after Dispose", () => { var w = World.Load(scenario); w.Dispose(); var i = w.Info; });
+    }
+
+    // The same world from its file and from its text, in each format.
+    static void FromText(string json)
+    {
+        using (var file = World.Load(json))
+        using (var text = World.FromText(File.ReadAllText(json), ScenarioFormat.Json))
+        using (var a = Planner.Plan(file, new PlanOptions { Backend = Backend.Cpu }))
+        using (var b = Planner.Plan(text, new PlanOptions { Backend = Backend.Cpu }))
+        {
+            var fi = file.Info;
+            var ti = text.Info;
+            Check(fi.Drones == ti.Drones && fi.Actors == ti.Actors && fi.Faces == ti.Faces && fi.Horizon == ti.Horizon &&
+                  fi.MapNx == ti.MapNx && fi.CellSize == ti.CellSize, "FromText = Load");
+            Check(a.MeanViewReward == b.MeanViewReward, "the same plan from the file and the text");
+            Console.WriteLine("fromtext " + B(b.MeanViewReward));
+        }
+        Expect(Status.Parse, "", () => World.FromText("", ScenarioFormat.Yaml));
     }
 
     // A world from engine data: a flat map, a box and a cylinder, a mesh
