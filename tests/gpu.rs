@@ -196,15 +196,33 @@ fn auto_does_not_pick_a_software_adapter() {
     }
 }
 
+/// The bundled split world cut to its first `steps` steps and `drones`
+/// drones: the same set, actors and cameras, with fewer views to render.
+/// (Its whole sequential plan renders for 135 s on lavapipe, and the test
+/// runs on Vulkan and on GL: a third of the GPU tests' time in CI.)
+fn split_cut(steps: usize, drones: usize) -> vp4d::Scenario {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/scenarios");
+    let text = std::fs::read_to_string(format!("{dir}/split.yaml")).unwrap();
+    let mut v: serde_json::Value = serde_saphyr::from_str(&text).unwrap();
+    v["time"]["horizon"] = steps.into();
+    for actor in v["actors"].as_array_mut().unwrap() {
+        actor["trajectory"].as_array_mut().unwrap().truncate(steps);
+    }
+    v["drones"].as_array_mut().unwrap().truncate(drones);
+    let s = vp4d::Scenario::from_text(&v.to_string(), vp4d::scenario::Format::Json, std::path::Path::new(dir)).unwrap();
+    assert_eq!((s.world.time().horizon, s.world.drones().len()), (steps, drones));
+    s
+}
+
 #[test]
 fn a_plan_on_the_gpu_equals_the_plan_on_the_cpu() {
     for (name, scale, planner, path) in [
         ("tiny.json", 0.05, PlannerKind::Sequential, GpuPath::Compute),
         ("tiny.json", 0.05, PlannerKind::Sequential, GpuPath::Raster),
-        ("split.yaml", 0.05, PlannerKind::Sequential, GpuPath::Compute),
+        ("split, 6 steps, 2 drones", 0.05, PlannerKind::Sequential, GpuPath::Compute),
         ("split.yaml", 0.05, PlannerKind::Formation, GpuPath::Raster),
     ] {
-        let s = bundled(name);
+        let s = if name.starts_with("split,") { split_cut(6, 2) } else { bundled(name) };
         if gpu_engine(&s.world, scale).is_none() {
             return;
         }
