@@ -29,7 +29,7 @@ use std::time::Instant;
 
 use vp4d::coverage::{Backend, CoverageEngine, CoverageOptions, Query};
 use vp4d::plan::PlannerKind;
-use vp4d::world::DronePose;
+use vp4d::world::{DronePose, World};
 
 /// The bits of a double, as the C# program prints them.
 fn b(v: f64) -> String {
@@ -159,8 +159,8 @@ fn assert_lines(what: &str, cs: &[String], rust: &[String]) {
 
 // ---------------------------------------------------------------- layout
 
-/// A struct field of the header: C type, name, array length (0: not an array).
-type Field = (String, String, usize);
+/// A struct field of the header: name, array length (0: not an array).
+type Field = (String, usize);
 
 /// A typedef struct of the header: its name and fields.
 type Struct = (String, Vec<Field>);
@@ -179,11 +179,10 @@ fn header_structs(header: &str) -> Vec<Struct> {
             .map(str::trim)
             .filter(|f| !f.is_empty())
             .map(|f| {
-                let (ty, decl) = f.rsplit_once([' ', '*']).unwrap();
-                let ty = format!("{}{}", ty.trim(), if f.contains('*') { "*" } else { "" });
+                let (_, decl) = f.rsplit_once([' ', '*']).unwrap();
                 match decl.split_once('[') {
-                    Some((n, len)) => (ty, n.to_string(), len.trim_end_matches(']').parse().unwrap()),
-                    None => (ty, decl.to_string(), 0),
+                    Some((n, len)) => (n.to_string(), len.trim_end_matches(']').parse().unwrap()),
+                    None => (decl.to_string(), 0),
                 }
             })
             .collect();
@@ -276,7 +275,7 @@ fn c_layout_program(structs: &[Struct]) -> String {
     let mut c = String::from("#include <stdio.h>\n#include <stddef.h>\n#include \"vp4d.h\"\nint main(void) {\n");
     for (name, fields) in structs {
         writeln!(c, "  printf(\"size {name} %zu\\n\", sizeof({name}));").unwrap();
-        for (_, f, n) in fields {
+        for (f, n) in fields {
             if *n == 0 {
                 writeln!(c, "  printf(\"offset {name} {f} %zu\\n\", offsetof({name}, {f}));").unwrap();
             } else {
@@ -356,7 +355,7 @@ fn check_layout(built: &Built, calls: &mut BTreeMap<String, BTreeMap<String, usi
         line.rsplit(' ').next().unwrap().to_string()
     };
     for (name, fields) in &structs {
-        let fields = fields.iter().map(|f| f.2.max(1)).sum::<usize>();
+        let fields = fields.iter().map(|f| f.1.max(1)).sum::<usize>();
         writeln!(table, "| `{name}` | {} | {} | {fields} |", size_in(&c_out, name), size_in(&run.stdout, name))
             .unwrap();
     }
@@ -393,6 +392,25 @@ fn rust_plan(s: &vp4d::Scenario, kind: PlannerKind) -> vp4d::plan::Plan {
     settings.coverage.threads = Some(0);
     settings.coverage.backend = Backend::Cpu;
     vp4d::plan::run(&s.world, &settings, &mut |_| true).unwrap().unwrap()
+}
+
+/// The corpus mode's smoothing lines of `p` (within 5 m/s, 4 m/s^2, 3 rad/s).
+fn rust_smooth_lines(w: &World, p: &vp4d::plan::Plan, out: &mut String) {
+    use vp4d::plan::smooth::{DEFAULT_SAMPLE_RATE, LimitOverrides, SmoothSettings, smooth};
+    let settings = SmoothSettings {
+        limits: LimitOverrides { max_speed: Some(5.0), max_acceleration: Some(4.0), max_yaw_rate: Some(3.0) },
+        ..Default::default()
+    };
+    let sm = smooth(w, &p.trajectories, &settings).unwrap();
+    writeln!(out, "smooth {} {} {}", sm.trajectories.len(), b(sm.duration()), u8::from(sm.is_clear())).unwrap();
+    for (k, t) in sm.knot_times.iter().enumerate() {
+        writeln!(out, "knot {k} {}", b(*t)).unwrap();
+    }
+    for (d, tr) in sm.trajectories.iter().enumerate() {
+        let s = tr.samples(DEFAULT_SAMPLE_RATE).unwrap();
+        let mid = &s[s.len() / 2];
+        writeln!(out, "samples {d} {} {} {} {}", s.len(), b(mid.x), b(mid.pitch), b(s[s.len() - 1].t)).unwrap();
+    }
 }
 
 /// What the corpus mode prints, computed with the Rust API.
@@ -439,7 +457,10 @@ fn rust_corpus(scenario: &Path, planners: &[(&str, PlannerKind)]) -> String {
             // world's cameras or each pose's pitch.
             writeln!(out, "evaluate {name} {} {}", b(mean), b(mean)).unwrap();
         }
-        first.get_or_insert_with(|| p.trajectories.iter().map(|t| t.poses.clone()).collect());
+        if first.is_none() {
+            first = Some(p.trajectories.iter().map(|t| t.poses.clone()).collect());
+            rust_smooth_lines(w, &p, &mut out);
+        }
     }
     let first = first.unwrap();
     for (d, drone) in w.drones().iter().enumerate() {
@@ -458,23 +479,6 @@ fn rust_corpus(scenario: &Path, planners: &[(&str, PlannerKind)]) -> String {
         for g in (0..faces).filter(|&g| img.pixels(g) != 0.0) {
             writeln!(out, "batch {i} {g} {}", b(img.pixels(g))).unwrap();
         }
-    }
-    // The smoothing of the first planner's plan within 5 m/s, 4 m/s^2, 3 rad/s.
-    use vp4d::plan::smooth::{DEFAULT_SAMPLE_RATE, LimitOverrides, SmoothSettings, smooth};
-    let p = rust_plan(&s, planners[0].1);
-    let settings = SmoothSettings {
-        limits: LimitOverrides { max_speed: Some(5.0), max_acceleration: Some(4.0), max_yaw_rate: Some(3.0) },
-        ..Default::default()
-    };
-    let sm = smooth(w, &p.trajectories, &settings).unwrap();
-    writeln!(out, "smooth {} {} {}", sm.trajectories.len(), b(sm.duration()), u8::from(sm.is_clear())).unwrap();
-    for (k, t) in sm.knot_times.iter().enumerate() {
-        writeln!(out, "knot {k} {}", b(*t)).unwrap();
-    }
-    for (d, tr) in sm.trajectories.iter().enumerate() {
-        let s = tr.samples(DEFAULT_SAMPLE_RATE).unwrap();
-        let mid = &s[s.len() / 2];
-        writeln!(out, "samples {d} {} {} {} {}", s.len(), b(mid.x), b(mid.pitch), b(s[s.len() - 1].t)).unwrap();
     }
     out
 }
@@ -618,10 +622,7 @@ fn rust_replan(scenario: &Path, actors_file: &Path) -> String {
     settings.budget = None;
     settings.coverage.threads = Some(0);
     let mut r = Replanner::new(w, settings).unwrap();
-    // As vp4d_plan_desc_init plans: the file's planner settings, auto backend.
-    let mut ps = vp4d::setup::plan_settings_with(&s, PlannerKind::Sequential);
-    ps.coverage.threads = Some(0);
-    let p = vp4d::plan::run(w, &ps, &mut |_| true).unwrap().unwrap();
+    let p = rust_plan(&s, PlannerKind::Sequential);
     let drones: Vec<DronePose> = p.trajectories.iter().map(|t| t.poses[0]).collect();
     let actors = w.actors().iter().map(|a| a.trajectory()[0]).collect();
     r.observe(Observation { time: 0.0, drones, actors: ActorInput::Observed(actors) }).unwrap();

@@ -177,7 +177,10 @@ static class Vp4dTests
                         Console.WriteLine("evaluate " + name + " " + B(ev.MeanViewReward) + " " + B(ev2.MeanViewReward));
                     }
                     if (first == null)
+                    {
                         first = all;
+                        PrintSmoothing(world, plan);
+                    }
                 }
             }
             using (var engine = new Coverage(world, new CoverageOptions { Backend = Backend.Cpu }))
@@ -203,20 +206,24 @@ static class Vp4dTests
                 var one = engine.Query(0, 2, first[0][2]);
                 Check(one.Length == pixels.Skip(2 * engine.Faces).Take(engine.Faces).Count(p => p > 0), "query = batch row");
             }
-            using (var plan = Planner.Plan(world, new PlanOptions { Planner = Kind(planners[0]), Backend = Backend.Cpu }))
-            using (var sm = plan.Smooth(world, new SmoothOptions { MaxSpeed = 5, MaxAcceleration = 4, MaxYawRate = 3 }))
+        }
+    }
+
+    // The first plan smoothed within 5 m/s, 4 m/s^2 and 3 rad/s.
+    static void PrintSmoothing(World world, Plan plan)
+    {
+        using (var sm = plan.Smooth(world, new SmoothOptions { MaxSpeed = 5, MaxAcceleration = 4, MaxYawRate = 3 }))
+        {
+            var si = sm.Info;
+            Console.WriteLine("smooth " + si.Drones + " " + B(si.Duration) + " " + (si.Clear ? 1 : 0));
+            var knots = sm.KnotTimes;
+            for (int k = 0; k < knots.Length; k++)
+                Console.WriteLine("knot " + k + " " + B(knots[k]));
+            for (int d = 0; d < si.Drones; d++)
             {
-                var si = sm.Info;
-                Console.WriteLine("smooth " + si.Drones + " " + B(si.Duration) + " " + (si.Clear ? 1 : 0));
-                var knots = sm.KnotTimes;
-                for (int k = 0; k < knots.Length; k++)
-                    Console.WriteLine("knot " + k + " " + B(knots[k]));
-                for (int d = 0; d < si.Drones; d++)
-                {
-                    var s = sm.Samples(d);
-                    Console.WriteLine("samples " + d + " " + s.Length + " " + B(s[s.Length / 2].X) + " " + B(s[s.Length / 2].Pitch) +
-                                      " " + B(s[s.Length - 1].T));
-                }
+                var s = sm.Samples(d);
+                Console.WriteLine("samples " + d + " " + s.Length + " " + B(s[s.Length / 2].X) + " " + B(s[s.Length / 2].Pitch) +
+                                  " " + B(s[s.Length - 1].T));
             }
         }
     }
@@ -439,7 +446,7 @@ static class Vp4dTests
     {
         using (var world = World.Load(scenario))
         using (var rp = new Replanner(world, new ReplannerOptions { Horizon = 4, Planner = PlannerKind.Sequential, NoBudget = true }))
-        using (var plan = Planner.Plan(world, new PlanOptions { Planner = PlannerKind.Sequential }))
+        using (var plan = Planner.Plan(world, new PlanOptions { Planner = PlannerKind.Sequential, Backend = Backend.Cpu }))
         {
             var info = world.Info;
             Expect(Status.InvalidArgument, "", () => rp.Tick(0));

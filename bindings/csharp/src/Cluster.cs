@@ -1,5 +1,4 @@
 using System;
-using System.Runtime.InteropServices;
 
 namespace Vp4d
 {
@@ -105,7 +104,7 @@ namespace Vp4d
             {
                 var i = new Native.vp4d_image_model_info_t
                 {
-                    struct_size = (uint)Marshal.SizeOf(typeof(Native.vp4d_image_model_info_t)),
+                    struct_size = Sizes.Of<Native.vp4d_image_model_info_t>(),
                 };
                 Vp4dException.Check(Native.vp4d_image_model_info(H, ref i));
                 return new ImageModelInfo
@@ -163,7 +162,7 @@ namespace Vp4d
             {
                 var i = new Native.vp4d_grouping_info_t
                 {
-                    struct_size = (uint)Marshal.SizeOf(typeof(Native.vp4d_grouping_info_t)),
+                    struct_size = Sizes.Of<Native.vp4d_grouping_info_t>(),
                 };
                 Vp4dException.Check(Native.vp4d_grouping_info(H, ref i));
                 return new GroupingInfo

@@ -1,5 +1,4 @@
 using System;
-using System.Runtime.InteropServices;
 
 namespace Vp4d
 {
@@ -151,13 +150,10 @@ namespace Vp4d
             if (steps.Length != poses.Length)
                 throw new Vp4dException(Status.InvalidArgument,
                     "steps: " + steps.Length + " steps for " + poses.Length + " poses");
-            var p = new Native.vp4d_pose[poses.Length];
+            var p = Pose.ToNative(poses);
             var s = new uint[steps.Length];
-            for (int i = 0; i < p.Length; i++)
-            {
-                p[i] = poses[i].ToNative();
+            for (int i = 0; i < s.Length; i++)
                 s[i] = Sizes.Index(steps[i], "steps[" + i + "]");
-            }
             long total = (long)poses.Length * _faces;
             if (total > int.MaxValue)
                 throw new Vp4dException(Status.OutOfRange,

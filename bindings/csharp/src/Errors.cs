@@ -150,6 +150,12 @@ namespace Vp4d
             return buffer;
         }
 
+        /// <summary>The <c>struct_size</c> of an interop struct: its size as marshalled.</summary>
+        internal static uint Of<T>() where T : struct
+        {
+            return (uint)Marshal.SizeOf(typeof(T));
+        }
+
         internal static UIntPtr Of(int n)
         {
             return new UIntPtr((uint)n);

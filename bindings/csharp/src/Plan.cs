@@ -1,4 +1,5 @@
 using System;
+using System.Linq;
 using System.Runtime.ExceptionServices;
 using System.Runtime.InteropServices;
 
@@ -91,7 +92,7 @@ namespace Vp4d
         {
             return new Native.vp4d_plan_summary_t
             {
-                struct_size = (uint)Marshal.SizeOf(typeof(Native.vp4d_plan_summary_t)),
+                struct_size = Sizes.Of<Native.vp4d_plan_summary_t>(),
             };
         }
 
@@ -272,17 +273,10 @@ namespace Vp4d
                         throw new ArgumentNullException("trajectories[" + k + "]");
                     Vp4dException.Check(Native.vp4d_trajectory_desc_init(ref descs[k]));
                     descs[k].drone = Sizes.Index(spec.Drone, "trajectories[" + k + "].Drone");
-                    var poses = new Native.vp4d_pose[spec.Poses.Length];
-                    var pitch = new double[spec.Poses.Length];
-                    for (int t = 0; t < poses.Length; t++)
-                    {
-                        poses[t] = spec.Poses[t].ToNative();
-                        pitch[t] = spec.Poses[t].Pitch;
-                    }
-                    descs[k].poses = pins.Add(poses);
-                    descs[k].poses_len = Sizes.Of(poses.Length);
+                    descs[k].poses = pins.Add(Pose.ToNative(spec.Poses));
+                    descs[k].poses_len = Sizes.Of(spec.Poses.Length);
                     if (spec.UsePitch)
-                        descs[k].pitch = pins.Add(pitch);
+                        descs[k].pitch = pins.Add(spec.Poses.Select(q => q.Pitch).ToArray());
                     if (spec.Camera != null)
                     {
                         descs[k].has_camera = 1;

@@ -1,5 +1,4 @@
 using System;
-using System.Runtime.InteropServices;
 
 namespace Vp4d
 {
@@ -125,12 +124,8 @@ namespace Vp4d
                 throw new ArgumentNullException("drones");
             if (actors == null)
                 throw new ArgumentNullException("actors");
-            var d = new Native.vp4d_pose[drones.Length];
-            for (int i = 0; i < d.Length; i++)
-                d[i] = drones[i].ToNative();
-            var a = new Native.vp4d_pose2[actors.Length];
-            for (int i = 0; i < a.Length; i++)
-                a[i] = actors[i].ToNative();
+            var d = Pose.ToNative(drones);
+            var a = Pose2.ToNative(actors);
             lock (_gate)
                 Vp4dException.Check(Native.vp4d_replanner_observe(H, time, d, Sizes.Of(d.Length), a, Sizes.Of(a.Length)));
         }
@@ -184,7 +179,7 @@ namespace Vp4d
             {
                 var i = new Native.vp4d_replanner_info_t
                 {
-                    struct_size = (uint)Marshal.SizeOf(typeof(Native.vp4d_replanner_info_t)),
+                    struct_size = Sizes.Of<Native.vp4d_replanner_info_t>(),
                 };
                 lock (_gate)
                     Vp4dException.Check(Native.vp4d_replanner_info(H, ref i));

@@ -1,5 +1,4 @@
 using System;
-using System.Runtime.InteropServices;
 
 namespace Vp4d
 {
@@ -163,7 +162,7 @@ namespace Vp4d
             {
                 var i = new Native.vp4d_smooth_info_t
                 {
-                    struct_size = (uint)Marshal.SizeOf(typeof(Native.vp4d_smooth_info_t)),
+                    struct_size = Sizes.Of<Native.vp4d_smooth_info_t>(),
                 };
                 Vp4dException.Check(Native.vp4d_smooth_info(H, ref i));
                 return new SmoothingInfo
@@ -219,7 +218,7 @@ namespace Vp4d
                 throw new Vp4dException(Status.OutOfRange, "index = " + index + ": must not be negative");
             var v = new Native.vp4d_violation_t
             {
-                struct_size = (uint)Marshal.SizeOf(typeof(Native.vp4d_violation_t)),
+                struct_size = Sizes.Of<Native.vp4d_violation_t>(),
             };
             Vp4dException.Check(Native.vp4d_smooth_violation(H, (ulong)index, ref v));
             return new Violation

@@ -55,6 +55,14 @@ namespace Vp4d
             return new Native.vp4d_pose { x = X, y = Y, z = Z, yaw = Yaw };
         }
 
+        internal static Native.vp4d_pose[] ToNative(Pose[] poses)
+        {
+            var n = new Native.vp4d_pose[poses.Length];
+            for (int i = 0; i < n.Length; i++)
+                n[i] = poses[i].ToNative();
+            return n;
+        }
+
         internal static Pose FromNative(Native.vp4d_pose p, double pitch)
         {
             return new Pose(p.x, p.y, p.z, p.yaw, pitch);
@@ -139,6 +147,14 @@ namespace Vp4d
         {
             return new Native.vp4d_pose2 { x = X, y = Y, yaw = Yaw };
         }
+
+        internal static Native.vp4d_pose2[] ToNative(Pose2[] poses)
+        {
+            var n = new Native.vp4d_pose2[poses.Length];
+            for (int i = 0; i < n.Length; i++)
+                n[i] = poses[i].ToNative();
+            return n;
+        }
     }
 
     /// <summary>A world's counts (<c>vp4d_world_info_t</c>).</summary>
@@ -220,7 +236,7 @@ namespace Vp4d
         {
             var d = new Native.vp4d_drone_desc
             {
-                struct_size = (uint)System.Runtime.InteropServices.Marshal.SizeOf(typeof(Native.vp4d_drone_desc)),
+                struct_size = Sizes.Of<Native.vp4d_drone_desc>(),
             };
             Vp4dException.Check(Native.vp4d_world_drone(H, Sizes.Index(drone, "drone"), ref d));
             return new DroneDesc
@@ -244,7 +260,7 @@ namespace Vp4d
             get
             {
                 var i = new Native.vp4d_world_info_t();
-                i.struct_size = (uint)System.Runtime.InteropServices.Marshal.SizeOf(typeof(Native.vp4d_world_info_t));
+                i.struct_size = Sizes.Of<Native.vp4d_world_info_t>();
                 Vp4dException.Check(Native.vp4d_world_info(H, ref i));
                 return new WorldInfo
                 {

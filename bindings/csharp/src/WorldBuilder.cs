@@ -1,5 +1,4 @@
 using System;
-using System.Runtime.InteropServices;
 
 namespace Vp4d
 {
@@ -144,7 +143,7 @@ namespace Vp4d
                 throw new ArgumentNullException("trajectory");
             var d = new Native.vp4d_actor_desc
             {
-                struct_size = (uint)Marshal.SizeOf(typeof(Native.vp4d_actor_desc)),
+                struct_size = Sizes.Of<Native.vp4d_actor_desc>(),
                 shape = (uint)desc.Shape,
                 faces_or_sides = desc.Shape == ActorShape.Box ? (desc.FacePerTriangle ? 1u : 0u)
                     : Sizes.Index(desc.Sides, "desc.Sides"),
@@ -154,9 +153,7 @@ namespace Vp4d
                 height = desc.Height,
                 safety_radius = desc.SafetyRadius,
             };
-            var poses = new Native.vp4d_pose2[trajectory.Length];
-            for (int i = 0; i < poses.Length; i++)
-                poses[i] = trajectory[i].ToNative();
+            var poses = Pose2.ToNative(trajectory);
             lock (_gate)
                 Vp4dException.Check(Native.vp4d_world_builder_add_actor(H, ref d, poses, Sizes.Of(poses.Length)));
         }
@@ -170,7 +167,7 @@ namespace Vp4d
                 throw new Vp4dException(Status.InvalidArgument, "desc.Cx, desc.Cy: give both or neither");
             var d = new Native.vp4d_drone_desc
             {
-                struct_size = (uint)Marshal.SizeOf(typeof(Native.vp4d_drone_desc)),
+                struct_size = Sizes.Of<Native.vp4d_drone_desc>(),
                 width = Sizes.Index(desc.Width, "desc.Width"),
                 height = Sizes.Index(desc.Height, "desc.Height"),
                 has_principal_point = desc.Cx.HasValue ? 1u : 0u,
@@ -227,13 +224,7 @@ namespace Vp4d
             Vp4dException.Check(Native.vp4d_mesh_actor_desc_init(ref d));
             var indices = Unsigned(desc.Indices, "desc.Indices");
             var faceIds = desc.FaceIds == null ? null : Unsigned(desc.FaceIds, "desc.FaceIds");
-            Native.vp4d_pose2[] poses = null;
-            if (desc.Poses != null)
-            {
-                poses = new Native.vp4d_pose2[desc.Poses.Length];
-                for (int i = 0; i < poses.Length; i++)
-                    poses[i] = desc.Poses[i].ToNative();
-            }
+            var poses = desc.Poses == null ? null : Pose2.ToNative(desc.Poses);
             var name = desc.Name == null ? null : Utf8.ToNulTerminated(desc.Name, "desc.Name");
             using (var pins = new Pins())
             {
