@@ -97,6 +97,10 @@ struct Spec {
 }
 
 fn build(s: Spec) -> World {
+    try_build(s).unwrap()
+}
+
+fn try_build(s: Spec) -> vp4d::Result<World> {
     let map = HeightMap::new(s.nx, s.ny, 1.0, DVec2::ZERO, s.heights).unwrap();
     let b = World::builder(map, TimeGrid { horizon: s.horizon, step: 1.0 })
         .lattice(LatticeSpec {
@@ -121,7 +125,7 @@ fn build(s: Spec) -> World {
             limits: MotionLimits::new(2.3, 1.6),
             safety_radius: s.radius,
         });
-    s.meshes.into_iter().fold(b, |b, m| b.mesh(m)).build().unwrap()
+    s.meshes.into_iter().fold(b, |b, m| b.mesh(m)).build()
 }
 
 fn triangles(w: &World) -> Vec<[DVec3; 3]> {
@@ -417,38 +421,39 @@ fn a_drone_starting_inside_a_closed_building_is_refused_but_a_room_is_not() {
     assert!((volume.abs() - 216.0).abs() < 1e-9, "{volume}");
     let flip = |t: &[[u32; 3]]| t.iter().map(|&[a, b, c]| [a, c, b]).collect::<Vec<_>>();
     let (outwards, inwards) = if volume > 0.0 { (t.clone(), flip(&t)) } else { (flip(&t), t.clone()) };
-    let world = |tris: Vec<[u32; 3]>, start: DronePose| {
-        let map = HeightMap::flat(10, 10, 1.0).unwrap();
-        World::builder(map, TimeGrid { horizon: 3, step: 1.0 })
-            .actor(ActorSpec {
-                name: None,
-                shape: ActorShape::Box { length: 0.5, width: 0.6, height: 1.8, faces: BoxFaces::Sides },
-                trajectory: vec![Pose2::new(1.0, 1.0, 0.0)],
-                extend: TrajectoryExtend::HoldLast,
-                safety_radius: 0.0,
-                placements: None,
-            })
-            .drone(Drone {
-                name: String::new(),
-                start,
-                camera: Camera::new(500.0, 640, 480, 1.2),
-                limits: MotionLimits::new(1.0, 1.0),
-                safety_radius: 0.2,
-            })
-            .mesh(SetMesh::new("house", v.clone(), tris))
-            .build()
+    // The actor stands 4 m east of the room, where a drone films it best
+    // from about x = 8.5, just past the room's east wall (x = 8): a wall that
+    // did not hold would let the drone out within its six steps.
+    let world = |meshes: Vec<SetMesh>, start: DronePose| {
+        try_build(Spec {
+            nx: 14,
+            ny: 10,
+            heights: vec![0.0; 140],
+            meshes,
+            horizon: 6,
+            motion: MotionModel::Limits,
+            start,
+            radius: 0.2,
+            actor: DVec2::new(12.0, 5.5),
+        })
     };
-    let inside = DronePose::new(5.5, 5.5, 3.0, 0.0);
-    let e = world(outwards.clone(), inside).unwrap_err();
+    let house = |tris: Vec<[u32; 3]>| vec![SetMesh::new("house", v.clone(), tris)];
+    let inside = DronePose::new(6.5, 5.5, 3.0, 0.0);
+    let e = world(house(outwards.clone()), inside).unwrap_err();
     assert_eq!(e.field(), "drones[0].start", "{e}");
     assert!(e.message().contains("inside the set mesh 'house' (meshes[0])"), "{e}");
     // Outside the same building, and inside the room, the start is fine.
-    world(outwards, DronePose::new(9.5, 9.5, 3.0, 0.0)).unwrap();
-    let room = world(inwards, inside).unwrap();
-    // In the room the drone plans, and stays within its walls.
+    world(house(outwards), DronePose::new(9.5, 9.5, 3.0, 0.0)).unwrap();
+    let room = world(house(inwards), inside).unwrap();
+    // In the room the drone plans, and stays within its walls, clear of them.
     let states = plan_states(&room, PlannerKind::Sequential);
-    for s in states {
-        let p = position(&room, s);
+    for s in &states {
+        let p = position(&room, *s);
         assert!(p.x > 2.0 && p.x < 8.0 && p.y > 2.0 && p.y < 8.0, "{p}");
     }
+    assert_clear(&room, &states, 0.2);
+    // Without the room the same drone leaves that square for the actor.
+    let open = world(Vec::new(), inside).unwrap();
+    let out = plan_states(&open, PlannerKind::Sequential).iter().map(|s| position(&open, *s)).any(|p| p.x > 8.0);
+    assert!(out, "without walls the drone should fly past x = 8 towards the actor");
 }
