@@ -3,7 +3,9 @@
 # core), seeding first where a corpus is missing, and prints one line per
 # target: executions, seconds, executions per second and what it found
 # (crashes, timeouts over 1 s, out-of-memory). Exits non-zero when any target
-# found anything; the inputs are in fuzz/artifacts/<target>/.
+# found anything or did not run (an exit libFuzzer gives only to a failure,
+# or no executions); the inputs are in fuzz/artifacts/<target>/. An unknown
+# target name or a failed seeding stops the run with exit code 2.
 #
 # Usage: fuzz/run.sh SECONDS [TARGET...]
 # Environment: VP4D_FUZZ_SANITIZER (default none; `address` for ASan),
@@ -14,6 +16,9 @@ secs=${1:?usage: fuzz/run.sh SECONDS [TARGET...]}
 shift
 if [ $# -gt 0 ]; then
   targets=("$@")
+  for t in "${targets[@]}"; do
+    [ -f "fuzz_targets/$t.rs" ] || { echo "run.sh: no fuzz target $t" >&2; exit 2; }
+  done
 else
   targets=()
   for f in fuzz_targets/*.rs; do targets+=("$(basename "$f" .rs)"); done
@@ -24,7 +29,7 @@ triple=$(rustc +nightly -vV | sed -n 's/^host: //p')
 cargo +nightly fuzz build -s "$sanitizer" >/dev/null || { echo "run.sh: the fuzz build failed" >&2; exit 2; }
 for t in "${targets[@]}"; do
   if [ -z "$(ls -A "corpus/$t" 2>/dev/null)" ]; then
-    ./seed.sh >/dev/null
+    ./seed.sh >/dev/null || { echo "run.sh: seeding failed" >&2; exit 2; }
     break
   fi
 done
@@ -58,18 +63,21 @@ for t in "${targets[@]}"; do
   VP4D_FUZZ_TMP=$tmp "target/$triple/release/$t" "corpus/$t" -artifact_prefix="artifacts/$t/" \
     -max_total_time="$secs" -timeout=1 -rss_limit_mb=2048 -print_final_stats=1 \
     ${dict:+-dict=$dict} ${VP4D_FUZZ_ARGS:-} >"$log" 2>&1
+  rc=$?
   end=$(date +%s.%N)
   rm -rf "$tmp"
   new=$(comm -13 <(echo "$before") <(ls "artifacts/$t" | sort))
-  crashes=$(grep -c '^crash-' <<<"$new")
+  crashes=$(grep -c '^crash-\|^leak-' <<<"$new")
   timeouts=$(grep -c '^timeout-' <<<"$new")
   ooms=$(grep -c '^oom-' <<<"$new")
-  # A death libFuzzer wrote no input for still counts as a crash.
-  if [ $((crashes + timeouts + ooms)) -eq 0 ] && grep -q '^==[0-9]*== ERROR: libFuzzer\|^==[0-9]*==ERROR' "$log"; then
-    crashes=1
-  fi
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
   execs=${execs:-0}
+  # libFuzzer exits 0 only when its time ran out normally: any other exit
+  # (a death it wrote no input for, a flag it refused, a binary that did not
+  # start) or a run of no executions counts as a crash.
+  if [ $((crashes + timeouts + ooms)) -eq 0 ] && { [ "$rc" -ne 0 ] || [ "$execs" -eq 0 ]; }; then
+    crashes=1
+  fi
   seconds=$(awk -v a="$start" -v b="$end" 'BEGIN { printf "%.1f", b - a }')
   rate=$(awk -v n="$execs" -v s="$seconds" 'BEGIN { printf "%.0f", (s > 0 ? n / s : 0) }')
   printf '%-14s %12d %8s %10s %8d %9d %5d\n' "$t" "$execs" "$seconds" "$rate" "$crashes" "$timeouts" "$ooms"
@@ -77,6 +85,7 @@ for t in "${targets[@]}"; do
   if [ $((crashes + timeouts + ooms)) -gt 0 ]; then
     found_any=1
     grep -m1 -A3 "panicked at\|ERROR: libFuzzer\|==ERROR" "$log" | sed 's/^/    /'
+    [ "$rc" -ne 0 ] && echo "    (exit status $rc; see fuzz/$log)"
   fi
 done
 printf '%-14s %12d\n' total "$total_execs"

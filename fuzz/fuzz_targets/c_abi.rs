@@ -52,20 +52,30 @@ fn ptr_or_null<T>(b: &Padded<T>, null: bool) -> *const T {
     if null { std::ptr::null() } else { &b.value }
 }
 
-/// Checks a status: never PANIC, and a failure leaves a message.
+/// Checks a status: a known one, and a failure leaves a message. (Under
+/// libFuzzer a panic inside vp4d aborts in libfuzzer-sys's panic hook before
+/// the C boundary can turn it into PANIC: that abort is the finding, and the
+/// PANIC check below holds for a build without the hook.)
 fn ok(status: vp4d_status, call: &str) -> bool {
     let message = last_error();
-    if trace() {
-        static T0: std::sync::OnceLock<std::time::Instant> = std::sync::OnceLock::new();
-        let t = T0.get_or_init(std::time::Instant::now).elapsed().as_secs_f64();
-        eprintln!("{t:9.3} s {call}: {status} {message}");
-    }
+    note(&format!("{call}: {status} {message}"));
     assert_ne!(status, VP4D_STATUS_PANIC, "{call} panicked: {message}");
     if status != VP4D_STATUS_OK {
         assert!(!message.is_empty(), "{call} failed with status {status} and no message");
-        assert!(!vp4d_status_str(status).is_null(), "{call}: no name for status {status}");
+        // SAFETY: vp4d_status_str returns a static NUL-terminated string.
+        let name = unsafe { CStr::from_ptr(vp4d_status_str(status)) };
+        assert_ne!(name.to_bytes(), b"VP4D_STATUS_UNKNOWN", "{call}: status {status} is not one of the header's");
     }
     status == VP4D_STATUS_OK
+}
+
+/// With `VP4D_FUZZ_TRACE`, prints `what` with the time since the first note.
+fn note(what: &str) {
+    if trace() {
+        static T0: std::sync::OnceLock<std::time::Instant> = std::sync::OnceLock::new();
+        let t = T0.get_or_init(std::time::Instant::now).elapsed().as_secs_f64();
+        eprintln!("{t:9.3} s {what}");
+    }
 }
 
 /// `VP4D_FUZZ_TRACE=1` prints every call's status (for reproducing a
@@ -583,7 +593,8 @@ fn build(inp: &Input, shape: &mut Shape) -> Option<*mut vp4d_world> {
         drone.value.struct_size = size_of_sel::<vp4d_drone_desc>(b.info_size);
         // SAFETY: `world` is live; `drone` is a padded struct of at least its
         // struct_size writable bytes.
-        if ok(unsafe { vp4d_world_drone(world, u32::from(b.info_size / 16) % 5, &mut drone.value) }, "vp4d_world_drone") {
+        if ok(unsafe { vp4d_world_drone(world, u32::from(b.info_size / 16) % 5, &mut drone.value) }, "vp4d_world_drone")
+        {
             assert!(drone.value.width > 0 && drone.value.focal_px > 0.0, "{:?}", drone.value);
         }
     }
@@ -771,10 +782,8 @@ fn plan(p: &PlanIn, world: *const vp4d_world, shape: &Shape) {
     );
     let mut pitch = vec![0.0f64; cap];
     // SAFETY: `plan` is live; `pitch` has `cap` writable doubles.
-    if ok(
-        unsafe { vp4d_plan_trajectory_pitch(plan, u32::from(p.drone % 4), pitch.as_mut_ptr(), cap, &mut len) },
-        "vp4d_plan_trajectory_pitch",
-    ) {
+    let status = unsafe { vp4d_plan_trajectory_pitch(plan, u32::from(p.drone % 4), pitch.as_mut_ptr(), cap, &mut len) };
+    if ok(status, "vp4d_plan_trajectory_pitch") {
         assert!(pitch[..len].iter().all(|q| q.abs() <= std::f64::consts::FRAC_PI_2), "{pitch:?}");
     }
     let cap = (count(p.caps[1], steps as u64) as usize).min(steps + 2);
@@ -784,7 +793,8 @@ fn plan(p: &PlanIn, world: *const vp4d_world, shape: &Shape) {
 
     let mut need = 0usize;
     // SAFETY: `plan` is live; a NULL buffer of capacity 0 asks for the length.
-    unsafe { vp4d_plan_to_json(plan, null_mut(), 0, &mut need) };
+    let asked = unsafe { vp4d_plan_to_json(plan, null_mut(), 0, &mut need) };
+    assert!(asked == VP4D_STATUS_BUFFER_TOO_SMALL, "vp4d_plan_to_json's length query: {asked}");
     let cap = (count(p.caps[2], need as u64) as usize).min(need);
     let mut json = vec![0u8; cap];
     // SAFETY: `plan` is live; `json` has `cap` writable bytes.
@@ -792,7 +802,7 @@ fn plan(p: &PlanIn, world: *const vp4d_world, shape: &Shape) {
         let text = CStr::from_bytes_until_nul(&json).expect("NUL-terminated").to_str().expect("UTF-8");
         vp4d::plan::json::parse_trajectories(text)
             .unwrap_or_else(|e| panic!("a plan's own JSON does not read back: {e}"));
-        ok(VP4D_STATUS_OK, "parse_trajectories of the plan's JSON");
+        note("parse_trajectories of the plan's JSON: ok");
     }
 
     if let Some(sm) = &p.smooth {
@@ -800,7 +810,7 @@ fn plan(p: &PlanIn, world: *const vp4d_world, shape: &Shape) {
     }
     // SAFETY: `plan` is live and freed once.
     unsafe { vp4d_plan_free(plan) };
-    ok(VP4D_STATUS_OK, "vp4d_plan_free");
+    note("vp4d_plan_free");
 }
 
 fn smooth(sm: &SmoothIn, world: *const vp4d_world, plan: *const vp4d_plan) {
@@ -839,7 +849,8 @@ fn smooth(sm: &SmoothIn, world: *const vp4d_world, plan: *const vp4d_plan) {
     ok(unsafe { vp4d_smooth_info(out, &mut info.value) }, "vp4d_smooth_info");
     let mut len = 0usize;
     // SAFETY: `out` is live; a NULL buffer of capacity 0 asks for the count.
-    unsafe { vp4d_smooth_samples(out, u32::from(sm.drone % 4), null_mut(), 0, &mut len) };
+    let asked = unsafe { vp4d_smooth_samples(out, u32::from(sm.drone % 4), null_mut(), 0, &mut len) };
+    ok(if asked == VP4D_STATUS_BUFFER_TOO_SMALL { VP4D_STATUS_OK } else { asked }, "vp4d_smooth_samples (length)");
     let cap = (count(sm.caps[0], len as u64) as usize).min(len).min(4096);
     let mut samples = vec![vp4d_sample::default(); cap];
     // SAFETY: `out` is live; `samples` has `cap` writable samples.
