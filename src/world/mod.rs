@@ -237,11 +237,9 @@ impl World {
             ));
         }
         let mut w = self.clone();
-        let solids = solid::solids(self.set.meshes());
         for (d, (drone, start)) in w.drones.iter_mut().zip(starts).enumerate() {
             drone.start = *start;
-            validate_drone(&self.map, &self.set, &solids, &self.actors, drone)
-                .map_err(|e| e.at(&format!("drones[{d}]")))?;
+            validate_drone(&self.map, &self.set, &self.actors, drone).map_err(|e| e.at(&format!("drones[{d}]")))?;
         }
         check_drone_separation(&w.drones)?;
         Ok(w)
@@ -338,8 +336,7 @@ impl World {
             let mut alone = drone.clone();
             // The present may already be too close to an actor or a drone.
             alone.safety_radius = 0.0;
-            validate_drone(&w.map, &SetGeometry::default(), &[], &[], &alone)
-                .map_err(|e| e.at(&format!("drones[{d}]")))?;
+            validate_drone(&w.map, &SetGeometry::default(), &[], &alone).map_err(|e| e.at(&format!("drones[{d}]")))?;
         }
         Ok(w)
     }
@@ -516,7 +513,6 @@ impl WorldBuilder {
             .enumerate()
             .map(|(a, spec)| build_actor(a, spec, &map, time.horizon).map_err(|e| e.at(&format!("actors[{a}]"))))
             .collect::<Result<Vec<_>>>()?;
-        let solids = if drones.is_empty() { Vec::new() } else { solid::solids(set.meshes()) };
         let drones = drones
             .into_iter()
             .enumerate()
@@ -524,7 +520,7 @@ impl WorldBuilder {
                 if drone.name.is_empty() {
                     drone.name = format!("drone{d}");
                 }
-                validate_drone(&map, &set, &solids, &actors, &drone).map_err(|e| e.at(&format!("drones[{d}]")))?;
+                validate_drone(&map, &set, &actors, &drone).map_err(|e| e.at(&format!("drones[{d}]")))?;
                 Ok(drone)
             })
             .collect::<Result<Vec<_>>>()?;
@@ -639,13 +635,7 @@ fn check_drone_separation(drones: &[Drone]) -> Result<()> {
     Ok(())
 }
 
-fn validate_drone(
-    map: &HeightMap,
-    set: &SetGeometry,
-    solids: &[solid::Solid],
-    actors: &[Actor],
-    drone: &Drone,
-) -> Result<()> {
+fn validate_drone(map: &HeightMap, set: &SetGeometry, actors: &[Actor], drone: &Drone) -> Result<()> {
     let s = drone.start;
     for (c, v) in [s.x, s.y, s.z, s.yaw].into_iter().enumerate() {
         check::finite(&format!("start[{c}]"), v)?;
@@ -682,15 +672,15 @@ fn validate_drone(
             ));
         }
         let p = DVec3::new(s.x, s.y, s.z);
-        if let Some(solid) = solids.iter().find(|solid| solid.contains(p)) {
-            let name = &set.meshes()[solid.mesh].name;
+        if let Some(mesh) = solid::enclosing(set.meshes(), p) {
+            let name = &set.meshes()[mesh].name;
             return Err(Error::invalid(
                 "start",
                 format!("({}, {}, {})", s.x, s.y, s.z),
                 format!(
                     "inside the set mesh '{name}' (meshes[{}]), a closed solid wound outwards: \
                      start the drone outside it (if it is a room to fly in, wind its triangles inwards)",
-                    solid.mesh
+                    mesh
                 ),
             ));
         }

@@ -25,29 +25,18 @@ use super::mesh::SetMesh;
 const RAYS: [DVec3; 3] =
     [DVec3::new(0.5773, 0.5714, 0.5832), DVec3::new(-0.6211, 0.3198, 0.7155), DVec3::new(0.2718, -0.8317, 0.4843)];
 
-/// A solid set mesh: its triangles and bounds, ready for containment tests.
-#[derive(Debug, Clone)]
-pub(crate) struct Solid {
-    /// Index of the mesh in the set.
-    pub mesh: usize,
-    tris: Vec<[DVec3; 3]>,
-    lo: DVec3,
-    hi: DVec3,
-}
-
-/// The solids among `meshes`.
-pub(crate) fn solids(meshes: &[SetMesh]) -> Vec<Solid> {
-    meshes
-        .iter()
-        .enumerate()
-        .filter(|(_, m)| is_closed(m) && signed_volume(m) > 0.0)
-        .map(|(k, m)| {
-            let tris: Vec<[DVec3; 3]> = m.world_triangles().collect();
-            let lo = tris.iter().flatten().fold(DVec3::splat(f64::INFINITY), |a, &b| a.min(b));
-            let hi = tris.iter().flatten().fold(DVec3::splat(f64::NEG_INFINITY), |a, &b| a.max(b));
-            Solid { mesh: k, tris, lo, hi }
-        })
-        .collect()
+/// The first of `meshes` that is a solid and has `p` inside. Nothing is
+/// copied: a mesh's bounds are its vertices', and only a mesh whose bounds
+/// hold `p` (rarely more than one, often none) is checked for being closed
+/// and wound outwards, then voted on by the rays.
+pub(crate) fn enclosing(meshes: &[SetMesh], p: DVec3) -> Option<usize> {
+    meshes.iter().position(|m| {
+        let (lo, hi) =
+            m.vertices.iter().fold((DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)), |(lo, hi), &v| {
+                (lo.min(v), hi.max(v))
+            });
+        !(p.cmplt(lo).any() || p.cmpgt(hi).any()) && is_closed(m) && signed_volume(m) > 0.0 && contains(m, p)
+    })
 }
 
 /// Whether every edge of `m`, welded by exact vertex position, is shared
@@ -86,19 +75,14 @@ fn signed_volume(m: &SetMesh) -> f64 {
     m.world_triangles().map(|[a, b, c]| a.dot(b.cross(c))).sum::<f64>() / 6.0
 }
 
-impl Solid {
-    /// Whether `p` is inside: at least two of three rays cross the surface
-    /// an odd number of times.
-    pub fn contains(&self, p: DVec3) -> bool {
-        if p.cmplt(self.lo).any() || p.cmpgt(self.hi).any() {
-            return false;
-        }
-        RAYS.iter().filter(|&&d| self.crossings(p, d.normalize()) % 2 == 1).count() >= 2
-    }
+/// Whether `p` is inside closed mesh `m`: at least two of three rays cross
+/// its surface an odd number of times.
+fn contains(m: &SetMesh, p: DVec3) -> bool {
+    RAYS.iter().filter(|&&d| crossings(m, p, d.normalize()) % 2 == 1).count() >= 2
+}
 
-    fn crossings(&self, o: DVec3, d: DVec3) -> usize {
-        self.tris.iter().filter(|t| hits(o, d, t)).count()
-    }
+fn crossings(m: &SetMesh, o: DVec3, d: DVec3) -> usize {
+    m.world_triangles().filter(|t| hits(o, d, t)).count()
 }
 
 /// Möller–Trumbore: whether the ray from `o` along `d` crosses triangle `t`
@@ -161,12 +145,11 @@ mod tests {
         let m = cube(DVec3::ZERO, DVec3::new(4.0, 3.0, 5.0), false);
         assert!(is_closed(&m));
         assert!((signed_volume(&m) - 60.0).abs() < 1e-9);
-        let s = solids(std::slice::from_ref(&m));
-        assert_eq!(s.len(), 1);
-        assert!(s[0].contains(DVec3::new(2.0, 1.5, 2.5)));
-        assert!(s[0].contains(DVec3::new(0.01, 2.99, 4.99)));
+        let s = std::slice::from_ref(&m);
+        assert_eq!(enclosing(s, DVec3::new(2.0, 1.5, 2.5)), Some(0));
+        assert_eq!(enclosing(s, DVec3::new(0.01, 2.99, 4.99)), Some(0));
         for p in [DVec3::new(-0.01, 1.5, 2.5), DVec3::new(2.0, 1.5, 5.01), DVec3::new(9.0, 9.0, 9.0)] {
-            assert!(!s[0].contains(p), "{p}");
+            assert_eq!(enclosing(s, p), None, "{p}");
         }
     }
 
@@ -179,6 +162,7 @@ mod tests {
         let mut open = cube(DVec3::ZERO, DVec3::splat(2.0), false);
         open.triangles.drain(2..4);
         assert!(!is_closed(&open));
-        assert!(solids(&[room, open]).is_empty());
+        // Points inside each of them are in no solid.
+        assert_eq!(enclosing(&[room, open], DVec3::splat(1.0)), None);
     }
 }
