@@ -942,8 +942,10 @@ fn points_bin(path: &Path, data: &[u8]) -> Result<Vec<Located<Point3D>>> {
             r.u8(at, c)?;
         }
         let error = r.f64(at, "ERROR")?;
+        // No budget check per track: `count` holds its 8-byte elements to the
+        // bytes left, so the track's 4-byte ids are at most half of a file
+        // that was within the budget when it was read.
         let len = r.count(at, "TRACK_LENGTH", TRACK_ELEMENT_BYTES)?;
-        within_budget::<u32>(len, "TRACK_LENGTH").map_err(|e| locate(e, at, path))?;
         let mut track = Vec::with_capacity(len);
         for k in 0..len {
             track.push(r.u32(at, format_args!("TRACK[{k}].IMAGE_ID"))?);
