@@ -98,6 +98,13 @@ pub fn read_file(path: &Path) -> Result<Vec<u8>> {
     std::fs::read(path).map_err(|e| Error::io(path, e))
 }
 
+/// [`read_file`] of a text file: UTF-8, or a parse error naming the first
+/// byte that is not.
+pub fn read_text(path: &Path) -> Result<String> {
+    String::from_utf8(read_file(path)?)
+        .map_err(|e| Error::parse("", format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to())).in_file(path))
+}
+
 /// [`read_file`]'s checks, for a file that another reader (the gltf
 /// crate's buffer import) will read: a path that is not a regular file (a
 /// folder; a FIFO or a device such as `/dev/zero`, whose reading would block

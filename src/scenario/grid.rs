@@ -191,10 +191,7 @@ pub(crate) fn npy_from_bytes(bytes: &[u8]) -> Result<Grid> {
 /// skipped. A first row that is entirely non-numeric is a header and skipped
 /// when `header_allowed`. All rows must have the same length.
 pub(crate) fn read_csv(path: &Path, header_allowed: bool) -> Result<Grid> {
-    let bytes = crate::budget::read_file(path)?;
-    let text = String::from_utf8(bytes).map_err(|e| {
-        Error::parse("", format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to())).in_file(path)
-    })?;
+    let text = crate::budget::read_text(path)?;
     csv_from_str(&text, header_allowed).map_err(|e| e.in_file(path))
 }
 

@@ -146,10 +146,7 @@ impl Scenario {
         if gltf::is_scene_path(path) {
             return Self::from_scene(path);
         }
-        let bytes = crate::budget::read_file(path)?;
-        let text = String::from_utf8(bytes).map_err(|e| {
-            Error::parse("", format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to())).in_file(path)
-        })?;
+        let text = crate::budget::read_text(path)?;
         let format = Format::from_path(path).unwrap_or(Format::Yaml);
         let base = path.parent().unwrap_or(Path::new("."));
         Self::from_text_named(&text, format, base, name_of(path)).map_err(|e| e.in_file(path))
