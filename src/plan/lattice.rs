@@ -77,6 +77,16 @@ pub(crate) struct StepReach {
     pub rj: i32,
 }
 
+impl StepReach {
+    /// The heading changes of one step, `k0..=k1`: turning half the
+    /// headings either way reaches every heading, and then each change is
+    /// listed once.
+    pub fn heading_changes(&self, headings: u32) -> (i32, i32) {
+        let h = headings as i32;
+        if 2 * self.turn >= h { (-(h - 1) / 2, h / 2) } else { (-self.turn, self.turn) }
+    }
+}
+
 /// [`StepReach`] of drone `d` of `world`.
 pub(crate) fn step_reach(world: &World, d: usize) -> StepReach {
     let (l, drone, step) = (world.lattice(), &world.drones()[d], world.time().step);
@@ -111,11 +121,9 @@ impl<'w> Lattice<'w> {
                 }
             }
             MotionModel::Limits => {
-                let StepReach { reach, turn, ri, rj } = step_reach(world, drone);
-                // Turning half the headings either way reaches every heading:
-                // then list each heading change once.
-                let h = l.headings as i32;
-                let (k0, k1) = if 2 * turn >= h { (-(h - 1) / 2, h / 2) } else { (-turn, turn) };
+                let sr = step_reach(world, drone);
+                let (k0, k1) = sr.heading_changes(l.headings);
+                let StepReach { reach, ri, rj, .. } = sr;
                 for di in -ri..=ri {
                     for dj in -rj..=rj {
                         if ((di * di + dj * dj) as f64).sqrt() <= reach {

@@ -54,11 +54,13 @@ fn motion(world: &World, d: usize) -> Motion {
     match l.motion {
         MotionModel::OneCell => Motion { reach: 1.0, offsets: 9.0, turns: 3.0_f64.min(headings), turn: 1.0 },
         MotionModel::Limits => {
-            let StepReach { reach, turn, ri, rj } = step_reach(world, d);
-            let turn = turn as f64;
-            let turns = if 2.0 * turn >= headings { headings } else { 2.0 * turn + 1.0 };
+            let sr = step_reach(world, d);
+            let (k0, k1) = sr.heading_changes(l.headings);
+            let StepReach { reach, turn, ri, rj } = sr;
             let (ri, rj) = (ri as f64, rj as f64);
-            Motion { reach: reach.floor().min(ri.max(rj)), offsets: disc_points(reach, ri, rj), turns, turn }
+            // ri and rj are at most the reach, floored.
+            let turns = f64::from(k1 - k0 + 1);
+            Motion { reach: ri.max(rj), offsets: disc_points(reach, ri, rj), turns, turn: turn as f64 }
         }
     }
 }
