@@ -350,7 +350,7 @@ pub unsafe extern "C" fn vp4d_plan_trajectory(
         // SAFETY: `plan` is NULL or a live plan handle (header rule "handle").
         let p = unsafe { plan_ref(plan) }?;
         let tr = trajectory_of(p, drone)?;
-        let poses: Vec<vp4d_pose> = tr.poses.iter().map(|q| vp4d_pose { x: q.x, y: q.y, z: q.z, yaw: q.yaw }).collect();
+        let poses: Vec<vp4d_pose> = tr.poses.iter().map(|&q| q.into()).collect();
         // SAFETY: `out` is NULL or has `cap` writable poses and `len` is NULL
         // or a writable size_t, neither overlapping the other (header rule "out").
         unsafe { copy_out(&poses, out, cap, len, "poses") }

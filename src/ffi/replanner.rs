@@ -312,7 +312,7 @@ pub unsafe extern "C" fn vp4d_replanner_plan(
             .poses
             .get(drone as usize)
             .ok_or_else(|| out_of_range(format!("drone = {drone}: the world has {} drones", plan.poses.len())))?;
-        let c: Vec<vp4d_pose> = poses.iter().map(|p| vp4d_pose { x: p.x, y: p.y, z: p.z, yaw: p.yaw }).collect();
+        let c: Vec<vp4d_pose> = poses.iter().map(|&p| p.into()).collect();
         // SAFETY: `out` is NULL or has `cap` writable poses and `len` is a
         // writable size_t, neither overlapping the other (header rule "out").
         unsafe { copy_out(&c, out, cap, len, "poses") }

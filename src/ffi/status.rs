@@ -69,17 +69,21 @@ fn set_last_error(message: &str) {
 /// A failure on its way out: a status and its message.
 pub(crate) struct Failure(pub vp4d_status, pub String);
 
+/// The C status a Rust error leaves the C ABI with.
+pub fn status_of(kind: ErrorKind) -> vp4d_status {
+    match kind {
+        ErrorKind::Io => VP4D_STATUS_IO,
+        ErrorKind::Parse => VP4D_STATUS_PARSE,
+        ErrorKind::Invalid => VP4D_STATUS_INVALID_ARGUMENT,
+        ErrorKind::Unsupported => VP4D_STATUS_UNSUPPORTED,
+        ErrorKind::Infeasible => VP4D_STATUS_INFEASIBLE,
+        ErrorKind::TooLarge => VP4D_STATUS_OUT_OF_RANGE,
+    }
+}
+
 impl From<Error> for Failure {
     fn from(e: Error) -> Failure {
-        let status = match e.kind() {
-            ErrorKind::Io => VP4D_STATUS_IO,
-            ErrorKind::Parse => VP4D_STATUS_PARSE,
-            ErrorKind::Invalid => VP4D_STATUS_INVALID_ARGUMENT,
-            ErrorKind::Unsupported => VP4D_STATUS_UNSUPPORTED,
-            ErrorKind::Infeasible => VP4D_STATUS_INFEASIBLE,
-            ErrorKind::TooLarge => VP4D_STATUS_OUT_OF_RANGE,
-        };
-        Failure(status, e.to_string())
+        Failure(status_of(e.kind()), e.to_string())
     }
 }
 

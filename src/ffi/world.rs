@@ -94,6 +94,12 @@ pub struct vp4d_pose {
     pub yaw: f64,
 }
 
+impl From<DronePose> for vp4d_pose {
+    fn from(q: DronePose) -> vp4d_pose {
+        vp4d_pose { x: q.x, y: q.y, z: q.z, yaw: q.yaw }
+    }
+}
+
 /// An actor pose on the ground.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -319,7 +325,7 @@ pub unsafe extern "C" fn vp4d_world_drone(
             width: c.width,
             height: c.height,
             has_principal_point: 1,
-            start: vp4d_pose { x: d.start.x, y: d.start.y, z: d.start.z, yaw: d.start.yaw },
+            start: d.start.into(),
             focal_px: c.focal_px,
             cx: c.principal_point.x,
             cy: c.principal_point.y,
