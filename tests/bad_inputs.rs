@@ -9,7 +9,10 @@
 //! `../shared/corpus/greedy-perspectives` next to the crate.
 
 mod common;
+#[path = "common/gltf_writer.rs"]
+mod gltf_writer;
 
+use gltf_writer::base64;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
 
@@ -356,20 +359,6 @@ fn form(from: &str, to: &str) -> Input {
 /// `split/starts.csv` with one edit.
 fn starts_edited(from: &str, to: &str) -> String {
     replace_nth(&corpus_text("split/starts.csv"), from, to, 0)
-}
-
-/// Standard base64, for the data URIs of the glTF cases.
-fn base64(bytes: &[u8]) -> String {
-    const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    let mut s = String::new();
-    for c in bytes.chunks(3) {
-        let n =
-            (u32::from(c[0]) << 16) | (u32::from(*c.get(1).unwrap_or(&0)) << 8) | u32::from(*c.get(2).unwrap_or(&0));
-        for k in 0..4 {
-            s.push(if k <= c.len() { A[((n >> (18 - 6 * k)) & 63) as usize] as char } else { '=' });
-        }
-    }
-    s
 }
 
 fn f32_bytes(v: &[f32]) -> Vec<u8> {
@@ -2332,16 +2321,11 @@ fn the_greedy_perspectives_controls_load() {
 // The catalogue in tests/README.md
 // ---------------------------------------------------------------------------
 
-/// The C status an error kind maps to (src/ffi/status.rs).
+/// The C name of the status an error kind leaves the C ABI with.
 fn c_status(kind: ErrorKind) -> &'static str {
-    match kind {
-        ErrorKind::Io => "VP4D_STATUS_IO",
-        ErrorKind::Parse => "VP4D_STATUS_PARSE",
-        ErrorKind::Invalid => "VP4D_STATUS_INVALID_ARGUMENT",
-        ErrorKind::Unsupported => "VP4D_STATUS_UNSUPPORTED",
-        ErrorKind::Infeasible => "VP4D_STATUS_INFEASIBLE",
-        ErrorKind::TooLarge => "VP4D_STATUS_OUT_OF_RANGE",
-    }
+    let status = vp4d::ffi::status_of(kind);
+    // SAFETY: vp4d_status_str returns a static NUL-terminated string.
+    unsafe { std::ffi::CStr::from_ptr(vp4d::ffi::vp4d_status_str(status)) }.to_str().unwrap()
 }
 
 /// How a case's input reaches vp4d, in a few words.

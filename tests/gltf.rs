@@ -12,7 +12,9 @@ use std::path::Path;
 use std::process::Command;
 
 use glam::{DAffine3, DQuat, DVec2, DVec3};
-use gltf_writer::{Gltf, LINES, TRIANGLES};
+// TETRA (in glTF axes): its vp4d bounds' bottom centre is its local origin,
+// (+-0.5, 0, +-0.5) and the apex (0, 2, 0).
+use gltf_writer::{Gltf, LINES, TETRA, TETRA_TRIS, TRIANGLES, base64};
 use serde_json::json;
 use vp4d::Scenario;
 use vp4d::scenario::Format;
@@ -24,11 +26,6 @@ use vp4d::world::{
 fn close(a: DVec3, b: DVec3, tol: f64) -> bool {
     (a - b).abs().max_element() <= tol
 }
-
-/// A small tetrahedron in glTF axes whose vp4d bounds' bottom centre is its
-/// local origin: (+-0.5, 0, +-0.5) and the apex (0, 2, 0).
-const TETRA: [[f32; 3]; 4] = [[-0.5, 0.0, -0.5], [0.5, 0.0, -0.5], [0.0, 0.0, 0.5], [0.0, 2.0, 0.0]];
-const TETRA_TRIS: [[u32; 3]; 4] = [[0, 2, 1], [0, 1, 3], [1, 2, 3], [2, 0, 3]];
 
 /// A flat 2 x 2 m quad in the glTF x-z plane (the ground), centred at the origin.
 fn ground_quad(g: &mut Gltf) -> usize {
@@ -501,23 +498,6 @@ fn strips_fans_and_embedded_buffers_are_read() {
     let e = Scenario::load(g.write_glb(dir.path(), "ortho")).unwrap_err();
     assert_eq!(e.field(), "drones[0].camera", "{e}");
     assert!(e.message().contains("\"Ortho\"") && e.message().contains("orthographic"), "{e}");
-}
-
-/// Standard base64 with padding (RFC 4648), for data URIs.
-fn base64(b: &[u8]) -> String {
-    const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    let mut out = String::new();
-    for c in b.chunks(3) {
-        let n = (c[0] as u32) << 16 | (*c.get(1).unwrap_or(&0) as u32) << 8 | *c.get(2).unwrap_or(&0) as u32;
-        for k in 0..4 {
-            if k <= c.len() {
-                out.push(A[(n >> (18 - 6 * k) & 63) as usize] as char);
-            } else {
-                out.push('=');
-            }
-        }
-    }
-    out
 }
 
 // --- bad files --------------------------------------------------------------

@@ -7,6 +7,26 @@ use std::path::{Path, PathBuf};
 
 use serde_json::{Value, json};
 
+/// A tetrahedron's vertices in glTF's frame (y up), 2 m high, and its
+/// triangles wound outwards: the tests' smallest closed mesh.
+pub const TETRA: [[f32; 3]; 4] = [[-0.5, 0.0, -0.5], [0.5, 0.0, -0.5], [0.0, 0.0, 0.5], [0.0, 2.0, 0.0]];
+/// [`TETRA`]'s triangles.
+pub const TETRA_TRIS: [[u32; 3]; 4] = [[0, 2, 1], [0, 1, 3], [1, 2, 3], [2, 0, 3]];
+
+/// Standard base64 with padding (RFC 4648), for data URIs.
+pub fn base64(bytes: &[u8]) -> String {
+    const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut s = String::new();
+    for c in bytes.chunks(3) {
+        let n =
+            (u32::from(c[0]) << 16) | (u32::from(*c.get(1).unwrap_or(&0)) << 8) | u32::from(*c.get(2).unwrap_or(&0));
+        for k in 0..4 {
+            s.push(if k <= c.len() { A[((n >> (18 - 6 * k)) & 63) as usize] as char } else { '=' });
+        }
+    }
+    s
+}
+
 /// glTF primitive modes.
 pub const TRIANGLES: u32 = 4;
 /// `LINES`.

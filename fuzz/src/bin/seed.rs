@@ -25,7 +25,7 @@ mod gltf_writer;
 #[path = "../../../tests/common/synth.rs"]
 mod synth;
 
-use gltf_writer::{Gltf, TRIANGLES};
+use gltf_writer::{Gltf, TETRA, TETRA_TRIS, TRIANGLES, base64};
 // `cargo fuzz build` instruments every binary of this crate for coverage;
 // libFuzzer provides the counters' symbols (its `main` stays unused).
 use libfuzzer_sys as _;
@@ -140,9 +140,6 @@ fn npys(out: &Path) {
     }
 }
 
-const TETRA: [[f32; 3]; 4] = [[-0.5, 0.0, -0.5], [0.5, 0.0, -0.5], [0.0, 0.0, 0.5], [0.0, 2.0, 0.0]];
-const TETRA_TRIS: [[u32; 3]; 4] = [[0, 2, 1], [0, 1, 3], [1, 2, 3], [2, 0, 3]];
-
 fn ground(g: &mut Gltf) {
     let q = g.mesh(
         &[[-4.0, 0.0, -4.0], [4.0, 0.0, -4.0], [4.0, 0.0, 4.0], [-4.0, 0.0, 4.0]],
@@ -225,23 +222,6 @@ fn scenes() -> Vec<(&'static str, Gltf)> {
     camera(&mut g);
     out.push(("morph", g));
     out
-}
-
-fn base64(bytes: &[u8]) -> String {
-    const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    let mut s = String::new();
-    for c in bytes.chunks(3) {
-        let n =
-            (u32::from(c[0]) << 16) | (u32::from(*c.get(1).unwrap_or(&0)) << 8) | u32::from(*c.get(2).unwrap_or(&0));
-        for k in 0..4 {
-            if k <= c.len() {
-                s.push(A[((n >> (18 - 6 * k)) & 63) as usize] as char);
-            } else {
-                s.push('=');
-            }
-        }
-    }
-    s
 }
 
 fn gltfs(out: &Path, repo: &Path) {
