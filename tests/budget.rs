@@ -206,7 +206,8 @@ fn the_issue_world_is_refused_in_microseconds_naming_the_horizon() {
 fn each_large_field_alone_is_refused_and_named() {
     let _g = lock();
     let opts = CoverageOptions { threads: Some(2), ..CoverageOptions::default() };
-    let fields: [(&str, World, &str); 4] = [
+    // Each with the field named and the estimate's largest item.
+    let fields: [(&str, World, &str, &str); 4] = [
         // 5 cm cells and 50 m/s over 1 s steps: hops of up to 1,000 cells,
         // clipped to the 400 x 400 map, 638,401 offsets: a move table of
         // 160,000 cells x 638,400 offsets (95 GiB).
@@ -214,21 +215,38 @@ fn each_large_field_alone_is_refused_and_named() {
             "long hops over a fine map",
             Spec { limits: Some(MotionLimits::new(50.0, 10.0)), ..Spec::new(400, 0.05, 8, 2) }.build(),
             "height_map",
+            "95.1 GiB for the move table (400 x 400 cells x 638400 offsets)",
         ),
         // A 65536 x 65536 camera at render scale 1, two workers: 96 GiB of frames.
-        ("a huge render", world(8, 1.0, 4, 2, 1, (65536, 65536)), "render_scale"),
+        (
+            "a huge render",
+            world(8, 1.0, 4, 2, 1, (65536, 65536)),
+            "render_scale",
+            "96.0 GiB for the frames rendered at once (2 workers x 4294967296 pixels)",
+        ),
         // 100,000 steps on a 2,000 x 2,000 map with 64 headings.
-        ("a long horizon", world(2000, 0.5, 64, 100_000, 1, (64, 48)), "horizon"),
+        (
+            "a long horizon",
+            world(2000, 0.5, 64, 100_000, 1, (64, 48)),
+            "horizon",
+            "93.1 TiB for the per-step state index (100000 steps x 2000 x 2000 cells",
+        ),
         // A 4,000 x 4,000 map of 5 cm cells with 3,600 headings, 10 steps.
-        ("a fine map with many headings", world(4000, 0.05, 3600, 10, 1, (64, 48)), "height_map"),
+        (
+            "a fine map with many headings",
+            world(4000, 0.05, 3600, 10, 1, (64, 48)),
+            "height_map",
+            "2.1 TiB for the per-step state index (10 steps x 4000 x 4000 cells x 3600 headings x 4 B)",
+        ),
     ];
-    for (label, w, field) in fields {
+    for (label, w, field, largest) in fields {
         let mut settings = PlanSettings::new(&w, PlannerKind::Sequential);
         settings.coverage = opts;
         let base = reset_peak();
         let e = vp4d::plan::run(&w, &settings, &mut |_| true).unwrap_err();
         assert_eq!(e.kind(), ErrorKind::TooLarge, "{label}: {e}");
         assert_eq!(e.field(), field, "{label}: {e}");
+        assert!(e.to_string().contains(largest), "{label}: {e}");
         assert!(peak_since(base) < 1 << 20, "{label}: allocated before refusing");
         eprintln!("{label}: {e}");
     }
