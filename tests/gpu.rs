@@ -216,13 +216,12 @@ fn split_cut(steps: usize, drones: usize) -> vp4d::Scenario {
 
 #[test]
 fn a_plan_on_the_gpu_equals_the_plan_on_the_cpu() {
-    for (name, scale, planner, path) in [
-        ("tiny.json", 0.05, PlannerKind::Sequential, GpuPath::Compute),
-        ("tiny.json", 0.05, PlannerKind::Sequential, GpuPath::Raster),
-        ("split, 6 steps, 2 drones", 0.05, PlannerKind::Sequential, GpuPath::Compute),
-        ("split.yaml", 0.05, PlannerKind::Formation, GpuPath::Raster),
+    for (name, s, scale, planner, path) in [
+        ("tiny.json", bundled("tiny.json"), 0.05, PlannerKind::Sequential, GpuPath::Compute),
+        ("tiny.json", bundled("tiny.json"), 0.05, PlannerKind::Sequential, GpuPath::Raster),
+        ("split, 6 steps, 2 drones", split_cut(6, 2), 0.05, PlannerKind::Sequential, GpuPath::Compute),
+        ("split.yaml", bundled("split.yaml"), 0.05, PlannerKind::Formation, GpuPath::Raster),
     ] {
-        let s = if name.starts_with("split,") { split_cut(6, 2) } else { bundled(name) };
         if gpu_engine(&s.world, scale).is_none() {
             return;
         }
