@@ -27,14 +27,23 @@
  *     elements; outputs overlap neither each other nor any input, and
  *     nothing else reads or writes them during the call.
  *   "string": a char* argument is NUL-terminated UTF-8.
- *   "struct_size": a struct that starts with struct_size has it set to
- *     sizeof(the struct) (the _desc_init functions do; for a struct that a
- *     call fills, set struct_size alone), so that fields can be added later.
- *     A struct that grew names its older sizes (VP4D_PLAN_DESC_SIZE_V1,
- *     VP4D_PLAN_SUMMARY_SIZE_V1): a caller built against that header passes
- *     the older size and vp4d reads or writes only that many bytes (newer
- *     inputs take their defaults). A value below the oldest size is refused
- *     before anything else of the struct is read.
+ *   "struct_size": a struct that starts with struct_size has it set by
+ *     the caller to sizeof(the struct) as the caller's header declares it,
+ *     before any call reads or fills it (a _desc_init call too: it fills
+ *     the struct like any output), so that fields can be added later:
+ *     - an input (a _desc) is read up to the caller's size: an older,
+ *       smaller struct gets the defaults of the fields it lacks; a larger
+ *       one, from a newer header, is accepted only when its bytes past this
+ *       library's size are all 0 (else INVALID_ARGUMENT naming the byte);
+ *     - an output (a struct a call fills) is written up to the smaller of
+ *       the caller's size and this library's, and nothing past it, and its
+ *       struct_size is set to the number of bytes written, so a struct
+ *       reused for the next call never claims more than the caller has;
+ *     - a struct that grew names its first size (VP4D_PLAN_DESC_SIZE_V1,
+ *       VP4D_PLAN_SUMMARY_SIZE_V1); a size below a struct's first, or above
+ *       VP4D_MAX_STRUCT_SIZE, is refused before the rest is read;
+ *     - an array of structs (vp4d_evaluate_trajectories) has the stride of
+ *       its first element's struct_size, which every element repeats.
  *   "callback": a callback pointer is NULL or a function of its type; vp4d
  *     calls it only during the call that received it, on the calling
  *     thread, with the user pointer given beside it, and it must return
@@ -50,6 +59,30 @@
  *   calling thread.
  * - No panic crosses this boundary: an internal bug returns VP4D_STATUS_PANIC.
  * - Units: metres, radians, seconds; z up; yaw 0 along +x, counter-clockwise.
+ *
+ * Naming rules (ABI 2):
+ * - Functions are vp4d_<object>_<verb> (vp4d_plan_run, vp4d_world_free); a
+ *   function that copies something out of an object is
+ *   vp4d_<object>_get_<what> (vp4d_plan_get_summary,
+ *   vp4d_smooth_get_samples). Library-wide calls are vp4d_<verb>
+ *   (vp4d_evaluate, vp4d_set_memory_budget, vp4d_get_memory_budget).
+ * - Types: opaque objects vp4d_<object>; plain structs are nouns without a
+ *   suffix: inputs vp4d_<thing>_desc (each with vp4d_<thing>_desc_init),
+ *   outputs vp4d_<thing>_info or their own noun (vp4d_plan_summary,
+ *   vp4d_violation, vp4d_sample); no _t. Constants VP4D_<GROUP>_<NAME>.
+ * - One name per meaning in every struct: a camera is a vp4d_camera
+ *   (width, height, focal_px, cx, cy); a ground pose vp4d_pose2; poses and
+ *   their count are poses and steps (poses_len where the count is not the
+ *   world's horizon); sizes of the map map_nx, map_ny; durations in
+ *   seconds with _seconds (step_seconds, wall_seconds), except the
+ *   replanner's per-tick budget, budget_ms, in the milliseconds engines
+ *   budget frames in; radii safety_radius; display names name.
+ * - Defaults: a _desc_init writes the default of every field, and NULL for
+ *   a whole _desc means those defaults. A default that is not a fixed value
+ *   (the world's render scale, each drone's own limits, the drone's camera)
+ *   is spelled 0, and only where 0 is itself a value a caller may want (a
+ *   bonus or a radius of 0) does a has_<field> flag (0 by default) say that
+ *   the field is set. No field uses a negative value to mean "default".
  */
 
 #ifndef VP4D_H
@@ -61,7 +94,7 @@
 #include <stdint.h>
 
 /**
- * Where a model came from (`vp4d_image_model_info_t.source`): a COLMAP
+ * Where a model came from (`vp4d_image_model_info.source`): a COLMAP
  * text model (`cameras.txt`, `images.txt`, optional `points3D.txt`).
  */
 #define VP4D_MODEL_SOURCE_COLMAP_TEXT 0
@@ -180,12 +213,12 @@
 #define VP4D_PLAN_DESC_SIZE_V1 56
 
 /**
- * `struct_size` of a `vp4d_plan_summary_t` from a 0.1 header.
+ * `struct_size` of a `vp4d_plan_summary` from a 0.1 header.
  */
 #define VP4D_PLAN_SUMMARY_SIZE_V1 40
 
 /**
- * What a failed clearance check came too close to (`vp4d_violation_t.kind`).
+ * What a failed clearance check came too close to (`vp4d_violation.kind`).
  */
 #define VP4D_VIOLATION_MAP 0
 
@@ -222,7 +255,14 @@
 /**
  * Version of the binary interface: bumped on any incompatible change.
  */
-#define VP4D_ABI_VERSION 1
+#define VP4D_ABI_VERSION 2
+
+/**
+ * Most bytes a caller's `struct_size` may claim: no vp4d struct comes near
+ * it, so a larger value is garbage, refused before anything past the
+ * struct's own size is read.
+ */
+#define VP4D_MAX_STRUCT_SIZE 4096
 
 /**
  * Most set triangles a world may have over all its meshes
@@ -259,6 +299,17 @@
  * A regular polygonal cylinder.
  */
 #define VP4D_SHAPE_CYLINDER 1
+
+/**
+ * A box actor's coverage faces (`vp4d_actor_desc.box_faces`): one per
+ * side, 6 (the default).
+ */
+#define VP4D_BOX_FACES_SIDES 0
+
+/**
+ * One per triangle of the sides' split, 12.
+ */
+#define VP4D_BOX_FACES_TRIANGLES 1
 
 /**
  * A pixel-density engine on one world. Opaque; immutable, so one engine
@@ -314,11 +365,11 @@ typedef struct vp4d_world_builder vp4d_world_builder;
 typedef int32_t vp4d_status;
 
 /**
- * Counts of a model, from `vp4d_image_model_info`.
+ * Counts of a model, from `vp4d_image_model_get_info`.
  */
 typedef struct {
   /**
-   * `sizeof(vp4d_image_model_info_t)`, set by the caller.
+   * `sizeof(vp4d_image_model_info)`, set by the caller.
    */
   uint32_t struct_size;
   /**
@@ -337,7 +388,7 @@ typedef struct {
    * SfM tie points (0 without `points3D` and for CSV input).
    */
   uint64_t points;
-} vp4d_image_model_info_t;
+} vp4d_image_model_info;
 
 /**
  * Options of `vp4d_cluster_run`; fill with `vp4d_cluster_desc_init`, then
@@ -388,13 +439,13 @@ typedef struct {
 } vp4d_cluster_desc;
 
 /**
- * A grouping's counts and quality measures, from `vp4d_grouping_info`.
+ * A grouping's counts and quality measures, from `vp4d_grouping_get_info`.
  * The means are over the groups of two or more images, of every pair of
  * images in a group.
  */
 typedef struct {
   /**
-   * `sizeof(vp4d_grouping_info_t)`, set by the caller.
+   * `sizeof(vp4d_grouping_info)`, set by the caller.
    */
   uint32_t struct_size;
   /**
@@ -402,11 +453,11 @@ typedef struct {
    */
   uint32_t method;
   /**
-   * Number of groups (indices 0..groups of `vp4d_grouping_group`).
+   * Number of groups (indices 0..groups of `vp4d_grouping_get_group`).
    */
   uint32_t groups;
   /**
-   * 1: `vp4d_grouping_medoids` gives one medoid per group
+   * 1: `vp4d_grouping_get_medoids` gives one medoid per group
    * (ray-ground, shared-points); 0: none (sequence, grid).
    */
   uint32_t has_medoids;
@@ -453,7 +504,7 @@ typedef struct {
    * the unit normal towards the cameras).
    */
   double ground[4];
-} vp4d_grouping_info_t;
+} vp4d_grouping_info;
 
 /**
  * Options of `vp4d_coverage_new`; fill with `vp4d_coverage_desc_init`.
@@ -557,13 +608,13 @@ typedef struct {
   /**
    * 1: use `stationary_bonus` as the only bonus; 0: the world's defaults.
    */
-  uint32_t override_bonus;
+  uint32_t has_stationary_bonus;
   /**
    * `VP4D_BACKEND_*` for rendering views (0 = auto).
    */
   uint32_t backend;
   /**
-   * Bonus per drone and step without motion (see `override_bonus`).
+   * Bonus per drone and step without motion (with `has_stationary_bonus`).
    */
   double stationary_bonus;
   /**
@@ -606,7 +657,9 @@ typedef struct {
  */
 typedef struct {
   /**
-   * `sizeof(vp4d_plan_summary_t)`, set by the caller.
+   * Set to `sizeof(vp4d_plan_summary)` by the caller; vp4d writes the
+   * number of bytes it filled (the caller's size or, when that is larger,
+   * its own).
    */
   uint32_t struct_size;
   /**
@@ -651,7 +704,35 @@ typedef struct {
    * tree started from and could not beat (0 otherwise).
    */
   uint32_t coordinated_from_incumbent;
-} vp4d_plan_summary_t;
+} vp4d_plan_summary;
+
+/**
+ * A pinhole camera's intrinsics (in `vp4d_drone_desc` and
+ * `vp4d_trajectory_desc`): pixels, principal point from the top-left
+ * corner of the image.
+ */
+typedef struct {
+  /**
+   * Image width, pixels.
+   */
+  uint32_t width;
+  /**
+   * Image height, pixels.
+   */
+  uint32_t height;
+  /**
+   * Focal length, pixels.
+   */
+  double focal_px;
+  /**
+   * Principal point x, pixels; `cx` = `cy` = 0 (default): the image centre.
+   */
+  double cx;
+  /**
+   * Principal point y, pixels.
+   */
+  double cy;
+} vp4d_camera;
 
 /**
  * One trajectory for `vp4d_evaluate_trajectories`; fill with
@@ -668,39 +749,21 @@ typedef struct {
    */
   uint32_t drone;
   /**
-   * 1: film with `focal`, `width`, `height` (and the principal point)
-   * below; 0: the world drone's camera, or on a world without drones
-   * (formation files) the formation block's.
+   * 1: `safety_radius` below; 0 (default): the world drone's (0 without one).
    */
-  uint32_t has_camera;
-  /**
-   * Image width, pixels (with `has_camera`).
-   */
-  uint32_t width;
-  /**
-   * Image height, pixels (with `has_camera`).
-   */
-  uint32_t height;
+  uint32_t has_safety_radius;
   /**
    * Reserved, 0.
    */
   uint32_t reserved;
   /**
-   * Focal length, pixels (with `has_camera`).
+   * The camera it filmed with; `camera.width` 0 (default): the world
+   * drone's camera, or on a world without drones (formation files) the
+   * formation block's.
    */
-  double focal;
+  vp4d_camera camera;
   /**
-   * Principal point from the top-left corner, pixels; negative (the
-   * default): the image centre (with `has_camera`).
-   */
-  double principal_x;
-  /**
-   * See `principal_x`.
-   */
-  double principal_y;
-  /**
-   * Safety radius for conflicts, metres; negative (the default): the
-   * world drone's (0 without one).
+   * Safety radius for conflicts, metres (with `has_safety_radius`).
    */
   double safety_radius;
   /**
@@ -789,11 +852,11 @@ typedef struct {
 } vp4d_pose2;
 
 /**
- * What the last finished tick did (`vp4d_replanner_info`).
+ * What the last finished tick did (`vp4d_replanner_get_info`).
  */
 typedef struct {
   /**
-   * `sizeof(vp4d_replanner_info_t)`, set by the caller.
+   * `sizeof(vp4d_replanner_info)`, set by the caller.
    */
   uint32_t struct_size;
   /**
@@ -835,9 +898,10 @@ typedef struct {
    */
   double step_seconds;
   /**
-   * Wall time of the tick's work, milliseconds (summed over its calls).
+   * Wall time of the tick's work, seconds (summed over its calls; ABI 1
+   * had milliseconds in `millis`).
    */
-  double millis;
+  double wall_seconds;
   /**
    * Views rendered by the tick.
    */
@@ -850,7 +914,7 @@ typedef struct {
    * Sum over the plan's steps of the view reward on the predicted actors.
    */
   double view_reward;
-} vp4d_replanner_info_t;
+} vp4d_replanner_info;
 
 /**
  * Options of `vp4d_plan_smooth`; fill with `vp4d_smooth_desc_init`.
@@ -863,8 +927,8 @@ typedef struct {
   /**
    * 0 (default): a smoothing that fails its clearance check after the
    * fallbacks returns VP4D_STATUS_INFEASIBLE and no handle; 1: it
-   * returns OK, `vp4d_smooth_info_t.clear` is 0 and `violations` counts
-   * the failed checks (`vp4d_smooth_violation` lists the first 10,000).
+   * returns OK, `vp4d_smooth_info.clear` is 0 and `violations` counts
+   * the failed checks (`vp4d_smooth_get_violation` lists the first 10,000).
    */
   uint32_t allow_violations;
   /**
@@ -894,7 +958,7 @@ typedef struct {
    */
   double check_interval;
   /**
-   * Rate of `vp4d_smooth_samples`, Hz, within (0, 1000] (default 20); a
+   * Rate of `vp4d_smooth_get_samples`, Hz, within (0, 1000] (default 20); a
    * rate that would give a drone more than 50,000,000 samples is refused
    * by `vp4d_plan_smooth`.
    */
@@ -902,11 +966,11 @@ typedef struct {
 } vp4d_smooth_desc;
 
 /**
- * What a smoothing did, from `vp4d_smooth_info`.
+ * What a smoothing did, from `vp4d_smooth_get_info`.
  */
 typedef struct {
   /**
-   * `sizeof(vp4d_smooth_info_t)`, set by the caller.
+   * `sizeof(vp4d_smooth_info)`, set by the caller.
    */
   uint32_t struct_size;
   /**
@@ -947,14 +1011,14 @@ typedef struct {
    */
   double max_lag;
   /**
-   * Smoothing time, milliseconds.
+   * Smoothing time, seconds (ABI 1 had milliseconds in `millis`).
    */
-  double millis;
+  double wall_seconds;
   /**
-   * The sample rate of `vp4d_smooth_samples`, Hz.
+   * The sample rate of `vp4d_smooth_get_samples`, Hz.
    */
   double sample_rate;
-} vp4d_smooth_info_t;
+} vp4d_smooth_info;
 
 /**
  * One sample of a smoothed trajectory (native frame: metres, radians,
@@ -1016,11 +1080,11 @@ typedef struct {
 } vp4d_sample;
 
 /**
- * One failed clearance check, from `vp4d_smooth_violation`.
+ * One failed clearance check, from `vp4d_smooth_get_violation`.
  */
 typedef struct {
   /**
-   * `sizeof(vp4d_violation_t)`, set by the caller.
+   * `sizeof(vp4d_violation)`, set by the caller.
    */
   uint32_t struct_size;
   /**
@@ -1059,14 +1123,162 @@ typedef struct {
    * Metres.
    */
   double z;
-} vp4d_violation_t;
+} vp4d_violation;
+
+/**
+ * An actor for `vp4d_world_builder_add_actor`; fill with
+ * `vp4d_actor_desc_init`, then set the shape and the poses.
+ */
+typedef struct {
+  /**
+   * `sizeof(vp4d_actor_desc)`.
+   */
+  uint32_t struct_size;
+  /**
+   * `VP4D_SHAPE_BOX` (default) or `VP4D_SHAPE_CYLINDER`.
+   */
+  uint32_t shape;
+  /**
+   * Cylinder: number of sides, at least 3 (default 8).
+   */
+  uint32_t sides;
+  /**
+   * Box: `VP4D_BOX_FACES_SIDES` (default) or `VP4D_BOX_FACES_TRIANGLES`.
+   */
+  uint32_t box_faces;
+  /**
+   * Box length along the actor's heading, metres (box only; default 0.5).
+   */
+  double length;
+  /**
+   * Box width, metres (box only; default 0.6).
+   */
+  double width;
+  /**
+   * Cylinder circumradius, metres (cylinder only; default 0.35).
+   */
+  double radius;
+  /**
+   * Height, metres (default 1.8).
+   */
+  double height;
+  /**
+   * Radius drones keep clear of, metres (default 0).
+   */
+  double safety_radius;
+  /**
+   * `steps` ground poses (x, y, yaw), one per step of the world's horizon.
+   */
+  const vp4d_pose2 *poses;
+  /**
+   * Number of poses.
+   */
+  size_t steps;
+  /**
+   * NUL-terminated UTF-8 display name; NULL (default): `actor<index>`.
+   */
+  const char *name;
+} vp4d_actor_desc;
+
+/**
+ * A drone for `vp4d_world_builder_add_drone` (and from
+ * `vp4d_world_get_drone`); fill with `vp4d_drone_desc_init`, then set the
+ * start and the camera.
+ */
+typedef struct {
+  /**
+   * `sizeof(vp4d_drone_desc)`; from `vp4d_world_get_drone`, the bytes
+   * vp4d filled.
+   */
+  uint32_t struct_size;
+  /**
+   * Reserved, 0.
+   */
+  uint32_t reserved;
+  /**
+   * Pose at t = 0 (default the origin, yaw 0).
+   */
+  vp4d_pose start;
+  /**
+   * The camera (no default: width, height and focal length must be set).
+   */
+  vp4d_camera camera;
+  /**
+   * Mount tilt from straight down, radians in [0, pi]; pi/2 = the
+   * horizon (default 0).
+   */
+  double tilt;
+  /**
+   * Speed limit, m/s, >= 0 (default 2).
+   */
+  double max_speed;
+  /**
+   * Yaw-rate limit, rad/s, >= 0 (default 0.8).
+   */
+  double max_yaw_rate;
+  /**
+   * Acceleration limit, m/s^2, > 0 (default 3).
+   */
+  double max_acceleration;
+  /**
+   * Radius kept clear of the set, actors and other drones, metres
+   * (default 0.5).
+   */
+  double safety_radius;
+} vp4d_drone_desc;
+
+/**
+ * Where a world starts (`vp4d_world_builder_new`); fill with
+ * `vp4d_world_builder_desc_init`, then set the map and the horizon.
+ */
+typedef struct {
+  /**
+   * `sizeof(vp4d_world_builder_desc)`.
+   */
+  uint32_t struct_size;
+  /**
+   * Height-map cells along x, at least 1 (no default).
+   */
+  uint32_t map_nx;
+  /**
+   * Height-map cells along y, at least 1 (no default).
+   */
+  uint32_t map_ny;
+  /**
+   * Steps of the horizon, at least 1 (no default).
+   */
+  uint32_t steps;
+  /**
+   * `map_nx * map_ny` heights, x-major (`heights[i * map_ny + j]` is
+   * cell (x = i, y = j)), metres, copied during the call; NULL (default):
+   * a flat map, every height 0.
+   */
+  const double *heights;
+  /**
+   * Cell side, metres, > 0 (default 1).
+   */
+  double cell_size;
+  /**
+   * x of the corner of cell (0, 0), metres (default 0).
+   */
+  double origin_x;
+  /**
+   * y of the corner of cell (0, 0), metres (default 0).
+   */
+  double origin_y;
+  /**
+   * Step duration, seconds, > 0 (default 1).
+   */
+  double step_seconds;
+} vp4d_world_builder_desc;
 
 /**
  * Counts and sizes of a world.
  */
 typedef struct {
   /**
-   * Set to `sizeof(vp4d_world_info_t)` by the caller.
+   * Set to `sizeof(vp4d_world_info)` by the caller; vp4d writes the
+   * number of bytes it filled.
    */
   uint32_t struct_size;
   /**
@@ -1106,103 +1318,7 @@ typedef struct {
    * Step duration, seconds.
    */
   double step_seconds;
-} vp4d_world_info_t;
-
-/**
- * A drone for `vp4d_world_builder_add_drone`.
- */
-typedef struct {
-  /**
-   * `sizeof(vp4d_drone_desc)`.
-   */
-  uint32_t struct_size;
-  /**
-   * Image width, pixels.
-   */
-  uint32_t width;
-  /**
-   * Image height, pixels.
-   */
-  uint32_t height;
-  /**
-   * 1: use `cx, cy`; 0: the image centre.
-   */
-  uint32_t has_principal_point;
-  /**
-   * Pose at t = 0.
-   */
-  vp4d_pose start;
-  /**
-   * Focal length, pixels.
-   */
-  double focal_px;
-  /**
-   * Principal point, pixels (see `has_principal_point`).
-   */
-  double cx;
-  /**
-   * Principal point, pixels.
-   */
-  double cy;
-  /**
-   * Mount tilt from straight down, radians.
-   */
-  double tilt;
-  /**
-   * m/s.
-   */
-  double max_speed;
-  /**
-   * rad/s.
-   */
-  double max_yaw_rate;
-  /**
-   * Metres.
-   */
-  double safety_radius;
-} vp4d_drone_desc;
-
-/**
- * An actor for `vp4d_world_builder_add_actor`.
- */
-typedef struct {
-  /**
-   * `sizeof(vp4d_actor_desc)`.
-   */
-  uint32_t struct_size;
-  /**
-   * `VP4D_SHAPE_BOX` or `VP4D_SHAPE_CYLINDER`.
-   */
-  uint32_t shape;
-  /**
-   * Box: 1 = one face per triangle (12), 0 = one per side (6). Cylinder: number of sides.
-   */
-  uint32_t faces_or_sides;
-  /**
-   * Reserved, 0.
-   */
-  uint32_t reserved;
-  /**
-   * Box length along the actor's heading, metres (box only).
-   */
-  double length;
-  /**
-   * Box width, metres (box only).
-   */
-  double width;
-  /**
-   * Cylinder circumradius, metres (cylinder only).
-   */
-  double radius;
-  /**
-   * Height, metres.
-   */
-  double height;
-  /**
-   * Radius drones keep clear of, metres.
-   */
-  double safety_radius;
-} vp4d_actor_desc;
+} vp4d_world_info;
 
 /**
  * A mesh actor for `vp4d_world_builder_add_mesh_actor`; fill with
@@ -1303,9 +1419,7 @@ typedef struct {
 #define VP4D_STATUS_BUFFER_TOO_SMALL 5
 
 /**
- * An index (drone, step) is out of range, or the work would need more
- * memory than the budget (`vp4d_set_memory_budget`) allows; nothing was
- * allocated.
+ * An index (a drone, an actor, a step, a group) is out of range.
  */
 #define VP4D_STATUS_OUT_OF_RANGE 6
 
@@ -1334,6 +1448,14 @@ typedef struct {
  */
 #define VP4D_STATUS_PANIC 11
 
+/**
+ * The work would need more memory than the budget
+ * (`vp4d_set_memory_budget`) allows; the message names the field that
+ * drives the estimate, the estimate and the budget. Nothing was allocated.
+ * (ABI 1 returned OUT_OF_RANGE for this.)
+ */
+#define VP4D_STATUS_TOO_LARGE 12
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -1358,7 +1480,7 @@ vp4d_status vp4d_image_model_load(const char *path, vp4d_image_model **out);
  * rest is written on success) with the model's counts and source.
  * Thread-safe on a shared model.
  */
-vp4d_status vp4d_image_model_info(const vp4d_image_model *model, vp4d_image_model_info_t *info);
+vp4d_status vp4d_image_model_get_info(const vp4d_image_model *model, vp4d_image_model_info *info);
 
 /**
  * Frees a model. NULL is a no-op. No other call may use it during or
@@ -1368,8 +1490,8 @@ vp4d_status vp4d_image_model_info(const vp4d_image_model *model, vp4d_image_mode
 void vp4d_image_model_free(vp4d_image_model *model);
 
 /**
- * Fills `*desc` (caller-owned; its old contents are ignored) with the
- * defaults: shared-points, seed 0, the ground plane fitted to the tie
+ * Fills `*desc` (caller-owned; the caller sets `desc->struct_size`, the
+ * rest is written, up to that many bytes) with the defaults: shared-points, seed 0, the ground plane fitted to the tie
  * points, and neither `size` nor `clusters` set (`vp4d_cluster_run`
  * needs exactly one of them). Thread-safe.
  */
@@ -1398,28 +1520,28 @@ vp4d_status vp4d_cluster_run(const vp4d_image_model *model, const vp4d_cluster_d
  * rest is written on success) with the grouping's counts and quality
  * measures. Thread-safe on a shared grouping.
  */
-vp4d_status vp4d_grouping_info(const vp4d_grouping *grouping, vp4d_grouping_info_t *info);
+vp4d_status vp4d_grouping_get_info(const vp4d_grouping *grouping, vp4d_grouping_info *info);
 
 /**
  * The image ids (COLMAP image ids; for CSV input the 0-based row
- * numbers) of group `index` (0 <= index < `vp4d_grouping_info_t.groups`),
+ * numbers) of group `index` (0 <= index < `vp4d_grouping_info.groups`),
  * in capture order, into `ids` (caller-owned, capacity `cap`;
  * NULL when `cap` is 0); `*len` = the group's size; BUFFER_TOO_SMALL if
  * `cap` is less (call with `cap` 0 to ask for the length). OUT_OF_RANGE,
  * with `*len` untouched, for a group the grouping does not have.
  * Thread-safe on a shared grouping.
  */
-vp4d_status vp4d_grouping_group(const vp4d_grouping *grouping, uint32_t index, uint32_t *ids, size_t cap, size_t *len);
+vp4d_status vp4d_grouping_get_group(const vp4d_grouping *grouping, uint32_t index, uint32_t *ids, size_t cap, size_t *len);
 
 /**
  * The image ids of the groups' medoids, one per group in group order
  * (medoid `i` is in group `i`), into `ids` (caller-owned, capacity `cap`;
  * NULL when `cap` is 0); `*len` = their number; BUFFER_TOO_SMALL if `cap`
  * is less. A method without medoids (sequence, grid;
- * `vp4d_grouping_info_t.has_medoids` 0) is not an error: OK with `*len` 0.
+ * `vp4d_grouping_info.has_medoids` 0) is not an error: OK with `*len` 0.
  * Thread-safe on a shared grouping.
  */
-vp4d_status vp4d_grouping_medoids(const vp4d_grouping *grouping, uint32_t *ids, size_t cap, size_t *len);
+vp4d_status vp4d_grouping_get_medoids(const vp4d_grouping *grouping, uint32_t *ids, size_t cap, size_t *len);
 
 /**
  * Frees a grouping. NULL is a no-op. No other call may use it during or
@@ -1428,8 +1550,8 @@ vp4d_status vp4d_grouping_medoids(const vp4d_grouping *grouping, uint32_t *ids, 
 void vp4d_grouping_free(vp4d_grouping *grouping);
 
 /**
- * Fills `*desc` (caller-owned; its old contents are ignored) with
- * defaults: auto backend, caller's thread, world scale. Thread-safe.
+ * Fills `*desc` (caller-owned; the caller sets `desc->struct_size`, the
+ * rest is written, up to that many bytes) with the defaults: auto backend, caller's thread, world scale. Thread-safe.
  */
 vp4d_status vp4d_coverage_desc_init(vp4d_coverage_desc *desc);
 
@@ -1448,7 +1570,7 @@ vp4d_status vp4d_coverage_new(const vp4d_world *world, const vp4d_coverage_desc 
  * NUL; BUFFER_TOO_SMALL when `cap` is less. `buf` is caller-owned (NULL
  * when `cap` is 0). Thread-safe.
  */
-vp4d_status vp4d_coverage_backend_name(const vp4d_coverage *engine, char *buf, size_t cap, size_t *len);
+vp4d_status vp4d_coverage_get_backend_name(const vp4d_coverage *engine, char *buf, size_t cap, size_t *len);
 
 /**
  * Frees an engine. NULL is a no-op. No other call may use the engine
@@ -1473,7 +1595,7 @@ vp4d_status vp4d_coverage_query(const vp4d_coverage *engine, uint32_t drone, uin
  * engine's threads. Writes into `pixels` (caller-owned, capacity `cap`
  * doubles; NULL when `cap` is 0) the full-resolution pixel count of every
  * face for every query: `pixels[i * faces + g]` for global face `g` (faces
- * of actor 0 first; see `vp4d_world_info_t.faces`); `*len` = `n * faces`,
+ * of actor 0 first; see `vp4d_world_info.faces`); `*len` = `n * faces`,
  * reported once the drone index, the steps and the pointers are checked
  * (OUT_OF_RANGE names a drone or `steps[i]` the world lacks;
  * BUFFER_TOO_SMALL before any rendering when `cap` is less). Thread-safe
@@ -1482,8 +1604,8 @@ vp4d_status vp4d_coverage_query(const vp4d_coverage *engine, uint32_t drone, uin
 vp4d_status vp4d_coverage_query_batch(const vp4d_coverage *engine, uint32_t drone, const vp4d_pose *poses, const uint32_t *steps, size_t n, double *pixels, size_t cap, size_t *len);
 
 /**
- * Fills `*desc` (caller-owned; its old contents are ignored) with
- * defaults: the file's planner and rounds, the world's bonuses and render
+ * Fills `*desc` (caller-owned; the caller sets `desc->struct_size`, the
+ * rest is written, up to that many bytes) with the defaults: the file's planner and rounds, the world's bonuses and render
  * scale, the caller's thread only, no callback. Thread-safe.
  */
 vp4d_status vp4d_plan_desc_init(vp4d_plan_desc *desc);
@@ -1510,31 +1632,31 @@ void vp4d_plan_free(vp4d_plan *plan);
  * (caller-owned, capacity `cap`; NULL when `cap` is 0); `*len` = number of
  * steps; BUFFER_TOO_SMALL if `cap` is less. Thread-safe on a shared plan.
  */
-vp4d_status vp4d_plan_trajectory(const vp4d_plan *plan, uint32_t drone, vp4d_pose *out, size_t cap, size_t *len);
+vp4d_status vp4d_plan_get_trajectory(const vp4d_plan *plan, uint32_t drone, vp4d_pose *out, size_t cap, size_t *len);
 
 /**
  * The camera's pitch at every step of trajectory `drone` (radians below
  * the horizon, in [-pi/2, pi/2]; the mount's tilt is pi/2 - pitch), the
- * companion of `vp4d_plan_trajectory`'s poses, into `out` (caller-owned,
+ * companion of `vp4d_plan_get_trajectory`'s poses, into `out` (caller-owned,
  * capacity `cap` doubles; NULL when `cap` is 0); `*len` = number of steps;
  * BUFFER_TOO_SMALL if `cap` is less. These are the `pitch` values that
  * `vp4d_plan_to_json` writes, so a host need not parse the JSON for them.
  * Thread-safe on a shared plan.
  */
-vp4d_status vp4d_plan_trajectory_pitch(const vp4d_plan *plan, uint32_t drone, double *out, size_t cap, size_t *len);
+vp4d_status vp4d_plan_get_trajectory_pitch(const vp4d_plan *plan, uint32_t drone, double *out, size_t cap, size_t *len);
 
 /**
  * The view reward at every step into `out` (caller-owned, capacity `cap`
  * doubles; NULL when `cap` is 0); `*len` = number of steps;
  * BUFFER_TOO_SMALL if `cap` is less. Thread-safe on a shared plan.
  */
-vp4d_status vp4d_plan_view_rewards(const vp4d_plan *plan, double *out, size_t cap, size_t *len);
+vp4d_status vp4d_plan_get_view_rewards(const vp4d_plan *plan, double *out, size_t cap, size_t *len);
 
 /**
  * Fills `*summary` (caller-owned; the caller sets `summary->struct_size`,
  * the rest is written on success). Thread-safe on a shared plan.
  */
-vp4d_status vp4d_plan_summary(const vp4d_plan *plan, vp4d_plan_summary_t *summary);
+vp4d_status vp4d_plan_get_summary(const vp4d_plan *plan, vp4d_plan_summary *summary);
 
 /**
  * The plan as JSON (schema `vp4d-plan/1`, as `vp4d plan --json` writes),
@@ -1553,11 +1675,11 @@ vp4d_status vp4d_plan_to_json(const vp4d_plan *plan, char *buf, size_t cap, size
  * reward (`steps` doubles into the caller's `rewards_cap`;
  * BUFFER_TOO_SMALL when that is less). Thread-safe on a shared world.
  */
-vp4d_status vp4d_evaluate(const vp4d_world *world, const vp4d_pose *poses, size_t count, double *rewards, size_t rewards_cap, vp4d_plan_summary_t *summary);
+vp4d_status vp4d_evaluate(const vp4d_world *world, const vp4d_pose *poses, size_t count, double *rewards, size_t rewards_cap, vp4d_plan_summary *summary);
 
 /**
- * Fills `*desc` (caller-owned; its old contents are ignored) with the
- * defaults: drone 0, the drone's camera and radius, no poses, no pitch.
+ * Fills `*desc` (caller-owned; the caller sets `desc->struct_size`, the
+ * rest is written, up to that many bytes) with the defaults: drone 0, the drone's camera and radius, no poses, no pitch.
  * Thread-safe.
  */
 vp4d_status vp4d_trajectory_desc_init(vp4d_trajectory_desc *desc);
@@ -1565,7 +1687,8 @@ vp4d_status vp4d_trajectory_desc_init(vp4d_trajectory_desc *desc);
 /**
  * Scores trajectories each flown with its own camera and gimbal pitch
  * (`count` descriptors at `trajectories`, read during the call only; any
- * number of them, in any order of drones). Fills `*summary` (caller-owned,
+ * number of them, in any order of drones; their stride is the first one's
+ * `struct_size`, which every one must repeat). Fills `*summary` (caller-owned,
  * `struct_size` set by the caller; its `wall_seconds` is 0) and, when
  * `rewards` is not NULL, the per-step view reward (`steps` doubles into
  * the caller's `rewards_cap`; BUFFER_TOO_SMALL when that is less).
@@ -1573,11 +1696,11 @@ vp4d_status vp4d_trajectory_desc_init(vp4d_trajectory_desc *desc);
  * wrong length, a pitch outside [-pi/2, pi/2], a drone index without a
  * camera). Thread-safe on a shared world.
  */
-vp4d_status vp4d_evaluate_trajectories(const vp4d_world *world, const vp4d_trajectory_desc *trajectories, size_t count, double *rewards, size_t rewards_cap, vp4d_plan_summary_t *summary);
+vp4d_status vp4d_evaluate_trajectories(const vp4d_world *world, const vp4d_trajectory_desc *trajectories, size_t count, double *rewards, size_t rewards_cap, vp4d_plan_summary *summary);
 
 /**
- * Fills `*desc` (caller-owned; its old contents are ignored) with the
- * defaults: 10 steps, the view search, 100 ms, the CPU at render scale
+ * Fills `*desc` (caller-owned; the caller sets `desc->struct_size`, the
+ * rest is written, up to that many bytes) with the defaults: 10 steps, the view search, 100 ms, the CPU at render scale
  * 0.1, the calling thread only, exact reuse. Thread-safe.
  */
 vp4d_status vp4d_replanner_desc_init(vp4d_replanner_desc *desc);
@@ -1632,14 +1755,14 @@ vp4d_status vp4d_replanner_tick(vp4d_replanner *replanner, double budget_ms);
  * OUT_OF_RANGE for a drone the world lacks, INVALID_ARGUMENT before any
  * tick has finished. Needs exclusive access (like every replanner call).
  */
-vp4d_status vp4d_replanner_plan(vp4d_replanner *replanner, uint32_t drone, vp4d_pose *out, size_t cap, size_t *len);
+vp4d_status vp4d_replanner_get_plan(vp4d_replanner *replanner, uint32_t drone, vp4d_pose *out, size_t cap, size_t *len);
 
 /**
  * Fills `*info` (caller-owned; the caller sets `info->struct_size`, the
  * rest is written on success) with what the last finished tick did.
  * Needs exclusive access (like every replanner call).
  */
-vp4d_status vp4d_replanner_info(vp4d_replanner *replanner, vp4d_replanner_info_t *info);
+vp4d_status vp4d_replanner_get_info(vp4d_replanner *replanner, vp4d_replanner_info *info);
 
 /**
  * Frees a replanner. NULL is a no-op. No other call may use the
@@ -1648,8 +1771,8 @@ vp4d_status vp4d_replanner_info(vp4d_replanner *replanner, vp4d_replanner_info_t
 void vp4d_replanner_free(vp4d_replanner *replanner);
 
 /**
- * Fills `*desc` (caller-owned; its old contents are ignored) with the
- * defaults: each drone's own limits, clearance checks every 0.05 s,
+ * Fills `*desc` (caller-owned; the caller sets `desc->struct_size`, the
+ * rest is written, up to that many bytes) with the defaults: each drone's own limits, clearance checks every 0.05 s,
  * samples at 20 Hz, catch-up on, violations refused. Thread-safe.
  */
 vp4d_status vp4d_smooth_desc_init(vp4d_smooth_desc *desc);
@@ -1678,7 +1801,7 @@ vp4d_status vp4d_plan_smooth(const vp4d_world *world, const vp4d_plan *plan, con
  * rest is written on success) with what the smoothing did. Thread-safe on
  * a shared smoothing.
  */
-vp4d_status vp4d_smooth_info(const vp4d_smooth *smooth, vp4d_smooth_info_t *info);
+vp4d_status vp4d_smooth_get_info(const vp4d_smooth *smooth, vp4d_smooth_info *info);
 
 /**
  * Trajectory `drone`'s samples at `desc->sample_rate` from 0 to the end
@@ -1688,7 +1811,7 @@ vp4d_status vp4d_smooth_info(const vp4d_smooth *smooth, vp4d_smooth_info_t *info
  * for the length). OUT_OF_RANGE for a drone the plan does not have.
  * Thread-safe on a shared smoothing.
  */
-vp4d_status vp4d_smooth_samples(const vp4d_smooth *smooth, uint32_t drone, vp4d_sample *out, size_t cap, size_t *len);
+vp4d_status vp4d_smooth_get_samples(const vp4d_smooth *smooth, uint32_t drone, vp4d_sample *out, size_t cap, size_t *len);
 
 /**
  * The knot times (when each drone passes each step pose; shared by the
@@ -1696,15 +1819,15 @@ vp4d_status vp4d_smooth_samples(const vp4d_smooth *smooth, uint32_t drone, vp4d_
  * doubles; NULL when `cap` is 0); `*len` = number of steps;
  * BUFFER_TOO_SMALL if `cap` is less. Thread-safe on a shared smoothing.
  */
-vp4d_status vp4d_smooth_knot_times(const vp4d_smooth *smooth, double *out, size_t cap, size_t *len);
+vp4d_status vp4d_smooth_get_knot_times(const vp4d_smooth *smooth, double *out, size_t cap, size_t *len);
 
 /**
  * Fills `*violation` (caller-owned; the caller sets its `struct_size`)
  * with failed clearance check `index` (in time order; 0 <= index <
- * min(`vp4d_smooth_info_t.violations`, 10000): only the first 10,000 are
+ * min(`vp4d_smooth_info.violations`, 10000): only the first 10,000 are
  * kept); OUT_OF_RANGE past the end. Thread-safe on a shared smoothing.
  */
-vp4d_status vp4d_smooth_violation(const vp4d_smooth *smooth, uint64_t index, vp4d_violation_t *violation);
+vp4d_status vp4d_smooth_get_violation(const vp4d_smooth *smooth, uint64_t index, vp4d_violation *violation);
 
 /**
  * Frees a smoothing. NULL is a no-op. No other call may use it during or
@@ -1723,7 +1846,7 @@ uint32_t vp4d_abi_version(void);
  * Sets the process-wide memory budget in bytes: a call whose work would
  * need more (a world, an engine, a planning run, a batch of queries, a
  * smoothing or a clustering run, estimated from its sizes before anything
- * is allocated) fails with `VP4D_STATUS_OUT_OF_RANGE`, and its message
+ * is allocated) fails with `VP4D_STATUS_TOO_LARGE`, and its message
  * names the field that drives the estimate, the estimate and the budget.
  * 0 restores the default: the environment variable `VP4D_MEMORY_BUDGET`
  * (bytes, or a number with a K, M, G or T suffix) if set, else 4 GiB.
@@ -1738,7 +1861,7 @@ vp4d_status vp4d_set_memory_budget(uint64_t bytes);
  *
  * Thread-safe; never fails.
  */
-uint64_t vp4d_memory_budget(void);
+uint64_t vp4d_get_memory_budget(void);
 
 /**
  * The library version as a static NUL-terminated string ("0.2.0").
@@ -1773,6 +1896,28 @@ const char *vp4d_last_error_message(void);
 vp4d_status vp4d_last_error_copy(char *buf, size_t cap, size_t *len);
 
 /**
+ * Fills `*desc` (caller-owned; the caller sets `desc->struct_size`, the
+ * rest is written, up to that many bytes) with the defaults: a 0.5 x 0.6 x 1.8 m box with one face per side, no safety
+ * radius, no poses, no name (the cylinder fields: 8 sides of radius
+ * 0.35 m). Thread-safe.
+ */
+vp4d_status vp4d_actor_desc_init(vp4d_actor_desc *desc);
+
+/**
+ * Fills `*desc` (caller-owned; the caller sets `desc->struct_size`, the
+ * rest is written, up to that many bytes) with the defaults: at the origin, no camera (set one), tilt 0, 2 m/s, 0.8 rad/s,
+ * 3 m/s^2, safety radius 0.5 m (the glTF importer's defaults). Thread-safe.
+ */
+vp4d_status vp4d_drone_desc_init(vp4d_drone_desc *desc);
+
+/**
+ * Fills `*desc` (caller-owned; the caller sets `desc->struct_size`, the
+ * rest is written, up to that many bytes) with the defaults: no map size and no horizon (set them), a flat map of 1 m
+ * cells from the origin, steps of 1 s. Thread-safe.
+ */
+vp4d_status vp4d_world_builder_desc_init(vp4d_world_builder_desc *desc);
+
+/**
  * Loads a scenario file (native YAML/JSON/TOML or GreedyPerspectives,
  * detected) into `*out`.
  *
@@ -1803,38 +1948,35 @@ void vp4d_world_free(vp4d_world *world);
  * rest is written on success) with the world's counts. Thread-safe on a
  * shared world.
  */
-vp4d_status vp4d_world_info(const vp4d_world *world, vp4d_world_info_t *info);
+vp4d_status vp4d_world_get_info(const vp4d_world *world, vp4d_world_info *info);
 
 /**
  * Fills `*desc` (caller-owned; the caller sets `desc->struct_size`, the
  * rest is written on success) with drone `drone` of the world as
  * `vp4d_world_builder_add_drone` takes it: its start, its camera (image
- * size, focal length, principal point with `has_principal_point` = 1, and
- * mount tilt, so that a host can match its own camera's field of view and
- * gimbal), its limits and its safety radius. OUT_OF_RANGE for a drone the
+ * size, focal length, principal point, and mount tilt, so that a host can
+ * match its own camera's field of view and gimbal), its limits and its
+ * safety radius. OUT_OF_RANGE for a drone the
  * world lacks. Thread-safe on a shared world.
  */
-vp4d_status vp4d_world_drone(const vp4d_world *world, uint32_t drone, vp4d_drone_desc *desc);
+vp4d_status vp4d_world_get_drone(const vp4d_world *world, uint32_t drone, vp4d_drone_desc *desc);
 
 /**
- * Starts a world: a height map of `nx * ny` cells (x-major:
- * `heights[i * ny + j]` is cell (x = i, y = j), metres), `cell_size`
- * metres, corner of cell (0, 0) at (`origin_x`, `origin_y`); `horizon`
- * steps of `step` seconds. `heights` must not be NULL; the heights are
- * copied (the array may be freed once the call returns). On success `*out` owns the builder: finish it
- * with `vp4d_world_builder_build` and free it with
+ * Starts a world from `*desc` (see `vp4d_world_builder_desc`; read during
+ * the call only, the heights copied). On success `*out` owns the builder:
+ * finish it with `vp4d_world_builder_build` and free it with
  * `vp4d_world_builder_free`. Thread-safe; the new builder then needs
  * exclusive access (one call at a time, from any thread).
  */
-vp4d_status vp4d_world_builder_new(const double *heights, size_t nx, size_t ny, double cell_size, double origin_x, double origin_y, uint32_t horizon, double step, vp4d_world_builder **out);
+vp4d_status vp4d_world_builder_new(const vp4d_world_builder_desc *desc, vp4d_world_builder **out);
 
 /**
- * Adds an actor with `len` trajectory poses (one per step; `trajectory`
- * may be NULL when `len` is 0). Values are checked when the world is
- * built. `desc` and the poses are copied, read during the call only. The
- * builder needs exclusive access.
+ * Adds a box or cylinder actor (`desc`, see `vp4d_actor_desc`, with its
+ * poses). Values are checked when the world is built. `desc`, its poses
+ * and its name are copied, read during the call only. The builder needs
+ * exclusive access.
  */
-vp4d_status vp4d_world_builder_add_actor(vp4d_world_builder *builder, const vp4d_actor_desc *desc, const vp4d_pose2 *trajectory, size_t len);
+vp4d_status vp4d_world_builder_add_actor(vp4d_world_builder *builder, const vp4d_actor_desc *desc);
 
 /**
  * Adds a drone. Values are checked when the world is built. `desc` is
@@ -1858,8 +2000,8 @@ vp4d_status vp4d_world_builder_add_drone(vp4d_world_builder *builder, const vp4d
 vp4d_status vp4d_world_builder_add_mesh(vp4d_world_builder *builder, const char *name, const double *vertices, size_t vertex_count, const uint32_t *indices, size_t triangle_count);
 
 /**
- * Fills `*desc` (caller-owned; its old contents are ignored) with the
- * defaults: no geometry, no poses, safety radius 0, no name. Thread-safe.
+ * Fills `*desc` (caller-owned; the caller sets `desc->struct_size`, the
+ * rest is written, up to that many bytes) with the defaults: no geometry, no poses, safety radius 0, no name. Thread-safe.
  */
 vp4d_status vp4d_mesh_actor_desc_init(vp4d_mesh_actor_desc *desc);
 

@@ -8,7 +8,7 @@
 //! planning run's lattice and tables, a coverage engine's render targets, a
 //! batch of views, a clustering run) first estimates what it will need and
 //! compares it with this budget; over it, the call fails with an error of
-//! kind [`ErrorKind::TooLarge`](crate::error::ErrorKind::TooLarge) (`VP4D_STATUS_OUT_OF_RANGE` in C) that names
+//! kind [`ErrorKind::TooLarge`](crate::error::ErrorKind::TooLarge) (`VP4D_STATUS_TOO_LARGE` in C) that names
 //! the field that drives the estimate, its value, the estimate and the
 //! budget.
 //!

@@ -1,6 +1,6 @@
 //! The memory budget (issue 18): work whose memory would exceed it is
 //! refused before anything is allocated, with an error (`TooLarge`, C
-//! `VP4D_STATUS_OUT_OF_RANGE`) that names the field and the estimate.
+//! `VP4D_STATUS_TOO_LARGE`) that names the field and the estimate.
 //!
 //! The oracle for "before allocating" is the allocator itself: this test
 //! binary counts every byte it allocates, so a refusal can be shown to have
@@ -433,10 +433,10 @@ fn last_error() -> String {
 }
 
 #[test]
-fn the_c_abi_reports_out_of_range_with_the_estimate() {
+fn the_c_abi_reports_too_large_with_the_estimate() {
     use vp4d::ffi::*;
     let _g = lock();
-    assert_eq!(vp4d_memory_budget(), DEFAULT_MEMORY_BUDGET);
+    assert_eq!(vp4d_get_memory_budget(), DEFAULT_MEMORY_BUDGET);
     assert_eq!(vp4d_set_memory_budget(12), VP4D_STATUS_INVALID_ARGUMENT);
     assert!(last_error().contains("memory_budget = 12"), "{}", last_error());
     // A world loaded through C whose plan would need petabytes.
@@ -446,16 +446,12 @@ fn the_c_abi_reports_out_of_range_with_the_estimate() {
     let mut world = std::ptr::null_mut();
     // SAFETY: a NUL-terminated path and a valid out pointer.
     assert_eq!(unsafe { vp4d_world_load(path.as_ptr(), &mut world) }, VP4D_STATUS_OK, "{}", last_error());
-    let mut desc = std::mem::MaybeUninit::<vp4d_plan_desc>::uninit();
-    // SAFETY: `desc` is writable; init fills it.
-    unsafe { vp4d_plan_desc_init(desc.as_mut_ptr()) };
-    // SAFETY: initialised just above.
-    let desc = unsafe { desc.assume_init() };
+    let desc = common::abi::desc_init(vp4d_plan_desc_init);
     let mut plan = std::ptr::null_mut();
     let base = reset_peak();
     // SAFETY: a live world, an initialised desc, a valid out.
     let status = unsafe { vp4d_plan_run(world, &desc, &mut plan) };
-    assert_eq!(status, VP4D_STATUS_OUT_OF_RANGE, "{}", last_error());
+    assert_eq!(status, VP4D_STATUS_TOO_LARGE, "{}", last_error());
     assert!(plan.is_null());
     assert!(peak_since(base) < 1 << 20);
     let msg = last_error();
@@ -466,7 +462,7 @@ fn the_c_abi_reports_out_of_range_with_the_estimate() {
     assert_eq!(vp4d_set_memory_budget(1 << 40), VP4D_STATUS_OK);
     // SAFETY: as above.
     let status = unsafe { vp4d_plan_run(world, &desc, &mut plan) };
-    assert_eq!(status, VP4D_STATUS_OUT_OF_RANGE);
+    assert_eq!(status, VP4D_STATUS_TOO_LARGE);
     assert!(last_error().contains("over the memory budget of 1.0 TiB"), "{}", last_error());
     assert_eq!(vp4d_set_memory_budget(0), VP4D_STATUS_OK);
     // SAFETY: the world is live and freed once.

@@ -229,18 +229,18 @@ fn argument_checks_name_the_argument_and_leave_outputs_alone() {
     assert!(!world.is_null(), "out untouched");
 
     // struct_size too small: the argument, its value and the type are named.
-    let mut info = vp4d_world_info_t { struct_size: 8, actors: 77, ..Default::default() };
+    let mut info = vp4d_world_info { struct_size: 8, actors: 77, ..Default::default() };
     // SAFETY: `world` is a live handle, `info` a writable struct.
-    let status = unsafe { vp4d_world_info(world, &mut info) };
+    let status = unsafe { vp4d_world_get_info(world, &mut info) };
     assert_eq!(status, VP4D_STATUS_INVALID_ARGUMENT);
-    assert_eq!(last_error(), "info.struct_size = 8: expected 48 (set it to sizeof(vp4d_world_info_t))");
+    assert_eq!(last_error(), "info.struct_size = 8: expected at least 48 (set it to sizeof(vp4d_world_info))");
     assert_eq!(info.actors, 77, "nothing written on failure");
     // A misaligned pointer is refused, not dereferenced.
     let mut raw = [0u64; 8];
-    let misaligned = (raw.as_mut_ptr() as *mut u8).wrapping_add(4) as *mut vp4d_world_info_t;
+    let misaligned = (raw.as_mut_ptr() as *mut u8).wrapping_add(4) as *mut vp4d_world_info;
     // SAFETY: `world` is live; `misaligned` points into `raw` with room for
     // the struct, and vp4d must reject it before any access.
-    let status = unsafe { vp4d_world_info(world, misaligned) };
+    let status = unsafe { vp4d_world_get_info(world, misaligned) };
     assert_eq!(status, VP4D_STATUS_INVALID_ARGUMENT);
     assert!(
         last_error().starts_with("info = 0x") && last_error().ends_with(": not aligned to 8 bytes"),
@@ -249,7 +249,7 @@ fn argument_checks_name_the_argument_and_leave_outputs_alone() {
     );
     assert_eq!(raw, [0u64; 8]);
     // SAFETY: the NULL world is refused; `info` is a writable struct.
-    let status = unsafe { vp4d_world_info(null(), &mut info) };
+    let status = unsafe { vp4d_world_get_info(null(), &mut info) };
     assert_eq!(status, VP4D_STATUS_NULL_ARGUMENT);
     assert_eq!(last_error(), "world is NULL");
 
@@ -260,7 +260,7 @@ fn argument_checks_name_the_argument_and_leave_outputs_alone() {
     // SAFETY: a live world, an initialised desc, a writable out.
     let status = unsafe { vp4d_coverage_new(world, &desc, &mut engine) };
     assert_eq!(status, VP4D_STATUS_INVALID_ARGUMENT);
-    assert_eq!(last_error(), "desc.struct_size = 4: expected 24 (set it to sizeof(vp4d_coverage_desc))");
+    assert_eq!(last_error(), "desc.struct_size = 4: expected at least 24 (set it to sizeof(vp4d_coverage_desc))");
     assert!(engine.is_null());
     desc.struct_size = std::mem::size_of::<vp4d_coverage_desc>() as u32;
     // SAFETY: as above.
@@ -297,35 +297,28 @@ fn argument_checks_name_the_argument_and_leave_outputs_alone() {
     assert_eq!((len, pixels), (48, [0.0; 3]));
     let mut name = [0 as std::ffi::c_char; 2];
     // SAFETY: a live engine, a 2-byte buffer, a writable len.
-    let status = unsafe { vp4d_coverage_backend_name(engine, name.as_mut_ptr(), 2, &mut len) };
+    let status = unsafe { vp4d_coverage_get_backend_name(engine, name.as_mut_ptr(), 2, &mut len) };
     assert_eq!(status, VP4D_STATUS_BUFFER_TOO_SMALL);
     assert_eq!(last_error(), "buf holds 2 bytes, 4 are needed");
     assert_eq!((len, name), (4, [0; 2]));
 
-    // A builder's trajectory may be NULL when it has no poses.
-    let heights = [0.0f64; 4];
+    // A builder's heights may be NULL (a flat map), and an actor's poses
+    // when it has none.
+    let mut desc = common::abi::desc_init(vp4d_world_builder_desc_init);
+    (desc.map_nx, desc.map_ny, desc.steps) = (2, 2, 1);
     let mut builder: *mut vp4d_world_builder = null_mut();
-    // SAFETY: 2 x 2 heights, a writable out.
-    let status = unsafe { vp4d_world_builder_new(heights.as_ptr(), 2, 2, 1.0, 0.0, 0.0, 1, 1.0, &mut builder) };
+    // SAFETY: an initialised desc, a writable out.
+    let status = unsafe { vp4d_world_builder_new(&desc, &mut builder) };
     assert_eq!(status, VP4D_STATUS_OK);
-    let actor = vp4d_actor_desc {
-        struct_size: std::mem::size_of::<vp4d_actor_desc>() as u32,
-        shape: VP4D_SHAPE_BOX,
-        faces_or_sides: 0,
-        reserved: 0,
-        length: 1.0,
-        width: 1.0,
-        radius: 0.0,
-        height: 2.0,
-        safety_radius: 0.0,
-    };
-    // SAFETY: a live builder used by this thread alone, an initialised desc,
-    // a NULL trajectory with len 0, then with len 1 (must be refused).
+    let mut actor = common::abi::desc_init(vp4d_actor_desc_init);
+    // SAFETY: a live builder used by this thread alone, an initialised desc
+    // with NULL poses and 0 steps, then with 1 step (must be refused).
     unsafe {
-        assert_eq!(vp4d_world_builder_add_actor(builder, &actor, null(), 0), VP4D_STATUS_OK);
-        assert_eq!(vp4d_world_builder_add_actor(builder, &actor, null(), 1), VP4D_STATUS_NULL_ARGUMENT);
+        assert_eq!(vp4d_world_builder_add_actor(builder, &actor), VP4D_STATUS_OK);
+        actor.steps = 1;
+        assert_eq!(vp4d_world_builder_add_actor(builder, &actor), VP4D_STATUS_NULL_ARGUMENT);
     }
-    assert_eq!(last_error(), "trajectory is NULL");
+    assert_eq!(last_error(), "desc.poses is NULL");
 
     // SAFETY: each handle is live, freed once, and not used afterwards.
     unsafe {

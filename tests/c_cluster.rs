@@ -232,12 +232,12 @@ fn cluster_argument_checks_name_the_field_and_leave_outputs_alone() {
     let mut model: *mut vp4d_image_model = null_mut();
     // SAFETY: a NUL-terminated path and a writable pointer, alive for the call.
     assert_eq!(unsafe { vp4d_image_model_load(path.as_ptr(), &mut model) }, VP4D_STATUS_OK);
-    let mut info = vp4d_image_model_info_t {
-        struct_size: std::mem::size_of::<vp4d_image_model_info_t>() as u32,
+    let mut info = vp4d_image_model_info {
+        struct_size: std::mem::size_of::<vp4d_image_model_info>() as u32,
         ..Default::default()
     };
     // SAFETY: a live model, a writable info with its struct_size set.
-    assert_eq!(unsafe { vp4d_image_model_info(model, &mut info) }, VP4D_STATUS_OK);
+    assert_eq!(unsafe { vp4d_image_model_get_info(model, &mut info) }, VP4D_STATUS_OK);
     assert_eq!((info.source, info.images, info.cameras, info.points), (VP4D_MODEL_SOURCE_COLMAP_TEXT, 12, 1, 0));
 
     let run = |d: &vp4d_cluster_desc| {
@@ -253,7 +253,7 @@ fn cluster_argument_checks_name_the_field_and_leave_outputs_alone() {
         (status, last_error())
     };
     let mut d = vp4d_cluster_desc {
-        struct_size: 0,
+        struct_size: 64,
         method: 99,
         size: 5,
         clusters: 5,
@@ -328,14 +328,14 @@ fn cluster_argument_checks_name_the_field_and_leave_outputs_alone() {
     );
     d.method = VP4D_CLUSTER_SEQUENCE;
     d.struct_size = 60;
-    assert_eq!(run(&d), invalid("desc.struct_size = 60: expected 64 (set it to sizeof(vp4d_cluster_desc))"));
+    assert_eq!(run(&d), invalid("desc.struct_size = 60: expected at least 64 (set it to sizeof(vp4d_cluster_desc))"));
 
     // A misaligned info is refused, not written.
     let mut raw = [0u64; 5];
-    let misaligned = (raw.as_mut_ptr() as *mut u8).wrapping_add(4) as *mut vp4d_image_model_info_t;
+    let misaligned = (raw.as_mut_ptr() as *mut u8).wrapping_add(4) as *mut vp4d_image_model_info;
     // SAFETY: a live model; `misaligned` points into `raw` with room for the
     // struct, and vp4d must reject it before any access.
-    assert_eq!(unsafe { vp4d_image_model_info(model, misaligned) }, VP4D_STATUS_INVALID_ARGUMENT);
+    assert_eq!(unsafe { vp4d_image_model_get_info(model, misaligned) }, VP4D_STATUS_INVALID_ARGUMENT);
     assert!(
         last_error().starts_with("info = 0x") && last_error().ends_with(": not aligned to 8 bytes"),
         "{}",
@@ -350,13 +350,13 @@ fn cluster_argument_checks_name_the_field_and_leave_outputs_alone() {
     assert_eq!(unsafe { vp4d_cluster_run(model, &d, &mut g) }, VP4D_STATUS_OK);
     let (mut ids, mut len) = ([0u32; 8], 99usize);
     // SAFETY: a live grouping, 8 writable ids, a writable len.
-    assert_eq!(unsafe { vp4d_grouping_group(g, 2, ids.as_mut_ptr(), 8, &mut len) }, VP4D_STATUS_OUT_OF_RANGE);
+    assert_eq!(unsafe { vp4d_grouping_get_group(g, 2, ids.as_mut_ptr(), 8, &mut len) }, VP4D_STATUS_OUT_OF_RANGE);
     assert_eq!((last_error().as_str(), len), ("index = 2: the grouping has 2 groups", 99));
     // SAFETY: as above, with a capacity of 5 of the 8.
-    assert_eq!(unsafe { vp4d_grouping_group(g, 1, ids.as_mut_ptr(), 5, &mut len) }, VP4D_STATUS_BUFFER_TOO_SMALL);
+    assert_eq!(unsafe { vp4d_grouping_get_group(g, 1, ids.as_mut_ptr(), 5, &mut len) }, VP4D_STATUS_BUFFER_TOO_SMALL);
     assert_eq!((last_error().as_str(), len, ids), ("out holds 5 image ids, 6 are needed", 6, [0; 8]));
     // SAFETY: as above.
-    assert_eq!(unsafe { vp4d_grouping_group(g, 1, ids.as_mut_ptr(), 8, &mut len) }, VP4D_STATUS_OK);
+    assert_eq!(unsafe { vp4d_grouping_get_group(g, 1, ids.as_mut_ptr(), 8, &mut len) }, VP4D_STATUS_OK);
     let want: Vec<u32> = bare.images[6..].iter().map(|i| i.id).collect();
     assert_eq!((&ids[..6], len), (&want[..], 6));
     // SAFETY: each handle is live, freed once, and not used afterwards.

@@ -344,7 +344,8 @@ fn check_layout(built: &Built, calls: &mut BTreeMap<String, BTreeMap<String, usi
         "the progress callback's delegate: {}",
         run.stdout
     );
-    assert!(run.stdout.contains(&format!("abi 1 {}", env!("CARGO_PKG_VERSION"))), "{}", run.stdout);
+    let abi = format!("abi {} {}", vp4d::ffi::VP4D_ABI_VERSION, env!("CARGO_PKG_VERSION"));
+    assert!(run.stdout.contains(&abi), "no '{abi}' in:\n{}", run.stdout);
     assert!(run.stdout.contains("unity frame checked"), "{}", run.stdout);
     // The table for the README and the issue note.
     let mut table = String::from(
@@ -429,6 +430,7 @@ fn rust_corpus(scenario: &Path, planners: &[(&str, PlannerKind)]) -> String {
             c.tilt,
             drone.limits.max_speed,
             drone.limits.max_yaw_rate,
+            drone.limits.max_acceleration,
             drone.safety_radius,
             drone.start.x,
             drone.start.y,
@@ -520,37 +522,30 @@ fn rust_builder_world() -> (u32, f64) {
     // length passed beside it, and each handle is used only between its
     // constructor and its _free (the header's pointer rules).
     unsafe {
+        let mut desc = common::abi::desc_init(vp4d_world_builder_desc_init);
+        (desc.map_nx, desc.map_ny, desc.steps, desc.heights) = (nx as u32, ny as u32, horizon, heights.as_ptr());
         let mut bld = std::ptr::null_mut();
-        assert_eq!(vp4d_world_builder_new(heights.as_ptr(), nx, ny, 1.0, 0.0, 0.0, horizon, 1.0, &mut bld), 0);
-        let actor = |shape, sides, length, width, radius, height| vp4d_actor_desc {
-            struct_size: std::mem::size_of::<vp4d_actor_desc>() as u32,
-            shape,
-            faces_or_sides: sides,
-            reserved: 0,
-            length,
-            width,
-            radius,
-            height,
-            safety_radius: 0.0,
+        assert_eq!(vp4d_world_builder_new(&desc, &mut bld), 0);
+        // Length 1 m, the C# ActorDesc default (the rest as the C# test sets it).
+        let actor = |shape, sides, width, radius, height, poses: &[vp4d_pose2], name: *const std::ffi::c_char| {
+            let mut a = common::abi::desc_init(vp4d_actor_desc_init);
+            (a.shape, a.sides, a.length, a.width, a.radius, a.height) = (shape, sides, 1.0, width, radius, height);
+            (a.poses, a.steps, a.name) = (poses.as_ptr(), poses.len(), name);
+            a
         };
         let walk: Vec<vp4d_pose2> = (0..6).map(|t| vp4d_pose2 { x: 4.0 + 0.5 * t as f64, y: 6.0, yaw: 0.0 }).collect();
-        assert_eq!(
-            vp4d_world_builder_add_actor(bld, &actor(VP4D_SHAPE_BOX, 0, 1.0, 0.6, 0.5, 1.8), walk.as_ptr(), 6),
-            0
-        );
+        let box_actor = actor(VP4D_SHAPE_BOX, 8, 0.6, 0.5, 1.8, &walk, c"walker".as_ptr());
+        assert_eq!(vp4d_world_builder_add_actor(bld, &box_actor), 0);
         let walk2: Vec<vp4d_pose2> =
             (0..6).map(|t| vp4d_pose2 { x: 14.0, y: 3.0 + 0.5 * t as f64, yaw: std::f64::consts::FRAC_PI_2 }).collect();
-        assert_eq!(
-            vp4d_world_builder_add_actor(bld, &actor(VP4D_SHAPE_CYLINDER, 6, 1.0, 1.0, 0.4, 1.7), walk2.as_ptr(), 6),
-            0
-        );
+        let cylinder = actor(VP4D_SHAPE_CYLINDER, 6, 1.0, 0.4, 1.7, &walk2, std::ptr::null());
+        assert_eq!(vp4d_world_builder_add_actor(bld, &cylinder), 0);
         let vertices = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
         let indices = [0u32, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3];
         let face_ids = [0u32, 0, 1, 1];
         let poses: Vec<vp4d_pose2> = (0..6).map(|t| vp4d_pose2 { x: 10.0, y: 9.0, yaw: 0.1 * t as f64 }).collect();
         let name = c"tetra";
-        let mut m = std::mem::zeroed::<vp4d_mesh_actor_desc>();
-        assert_eq!(vp4d_mesh_actor_desc_init(&mut m), 0);
+        let mut m = common::abi::desc_init(vp4d_mesh_actor_desc_init);
         m.vertices = vertices.as_ptr();
         m.vertex_count = 4;
         m.indices = indices.as_ptr();
@@ -563,37 +558,31 @@ fn rust_builder_world() -> (u32, f64) {
         let wall = [16.0, 8.0, 0.0, 18.0, 8.0, 0.0, 18.0, 8.0, 4.0, 16.0, 8.0, 4.0];
         let tris = [0u32, 1, 2, 0, 2, 3];
         assert_eq!(vp4d_world_builder_add_mesh(bld, c"wall".as_ptr(), wall.as_ptr(), 4, tris.as_ptr(), 2), 0);
-        let drone = |x: f64, y: f64, pp: bool| vp4d_drone_desc {
-            struct_size: std::mem::size_of::<vp4d_drone_desc>() as u32,
-            width: 160,
-            height: 120,
-            has_principal_point: u32::from(pp),
-            start: vp4d_pose { x, y, z: 4.0, yaw: 0.0 },
-            focal_px: 120.0,
-            cx: if pp { 80.0 } else { 0.0 },
-            cy: if pp { 60.0 } else { 0.0 },
-            tilt: 1.2,
-            max_speed: 2.0,
-            max_yaw_rate: 0.8,
-            safety_radius: 0.5,
+        // The C# DroneDesc's defaults: tilt 1.2, the rest vp4d_drone_desc_init's.
+        let drone = |x: f64, y: f64, pp: bool| {
+            let mut d = common::abi::desc_init(vp4d_drone_desc_init);
+            d.start = vp4d_pose { x, y, z: 4.0, yaw: 0.0 };
+            let (cx, cy) = if pp { (80.0, 60.0) } else { (0.0, 0.0) };
+            d.camera = vp4d_camera { width: 160, height: 120, focal_px: 120.0, cx, cy };
+            d.tilt = 1.2;
+            d
         };
         assert_eq!(vp4d_world_builder_add_drone(bld, &drone(2.0, 2.0, false)), 0);
         assert_eq!(vp4d_world_builder_add_drone(bld, &drone(2.0, 10.0, true)), 0);
         let mut world = std::ptr::null_mut();
         assert_eq!(vp4d_world_builder_build(bld, &mut world), 0);
         vp4d_world_builder_free(bld);
-        let mut info = std::mem::zeroed::<vp4d_world_info_t>();
-        info.struct_size = std::mem::size_of::<vp4d_world_info_t>() as u32;
-        assert_eq!(vp4d_world_info(world, &mut info), 0);
-        let mut desc = std::mem::zeroed::<vp4d_plan_desc>();
-        assert_eq!(vp4d_plan_desc_init(&mut desc), 0);
+        let mut info = std::mem::zeroed::<vp4d_world_info>();
+        info.struct_size = std::mem::size_of::<vp4d_world_info>() as u32;
+        assert_eq!(vp4d_world_get_info(world, &mut info), 0);
+        let mut desc = common::abi::desc_init(vp4d_plan_desc_init);
         desc.planner = VP4D_PLANNER_SEQUENTIAL;
         desc.backend = VP4D_BACKEND_CPU;
         let mut plan = std::ptr::null_mut();
         assert_eq!(vp4d_plan_run(world, &desc, &mut plan), 0);
-        let mut s = std::mem::zeroed::<vp4d_plan_summary_t>();
-        s.struct_size = std::mem::size_of::<vp4d_plan_summary_t>() as u32;
-        assert_eq!(vp4d_plan_summary(plan, &mut s), 0);
+        let mut s = std::mem::zeroed::<vp4d_plan_summary>();
+        s.struct_size = std::mem::size_of::<vp4d_plan_summary>() as u32;
+        assert_eq!(vp4d_plan_get_summary(plan, &mut s), 0);
         vp4d_plan_free(plan);
         vp4d_world_free(world);
         (info.faces, s.mean_view_reward)
@@ -718,7 +707,7 @@ fn the_csharp_binding_matches_the_header_and_the_rust_api() {
         "error OutOfRange drone = 4: the world has 4 drones",
         "error InvalidArgument pose[0] = NaN",
         "error Cancelled ",
-        "error OutOfRange render_scale = 1: the coverage engine would need",
+        "error TooLarge render_scale = 1: the coverage engine would need",
         "managed ObjectDisposedException Plan.Trajectory after Dispose",
         "managed InvalidTimeZoneException from the progress callback",
     ] {
@@ -767,7 +756,7 @@ fn the_csharp_binding_matches_the_header_and_the_rust_api() {
     let header = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("include/vp4d.h")).unwrap();
     let functions = header_functions(&header);
     let missed: Vec<&str> = functions.iter().map(|f| f.0.as_str()).filter(|f| !calls.contains_key(*f)).collect();
-    const STATUS: [&str; 12] = [
+    const STATUS: [&str; 13] = [
         "OK",
         "NULL_ARGUMENT",
         "INVALID_ARGUMENT",
@@ -780,6 +769,7 @@ fn the_csharp_binding_matches_the_header_and_the_rust_api() {
         "CANCELLED",
         "IN_PROGRESS",
         "PANIC",
+        "TOO_LARGE",
     ];
     let mut report = String::from("| entry point | calls | returned |\n| --- | --- | --- |\n");
     for (name, ret, _) in &functions {

@@ -2,6 +2,8 @@
 //! `vp4d_world_builder_add_mesh` and `vp4d_world_builder_add_mesh_actor`
 //! plans and counts pixels exactly as the same world built in Rust.
 
+mod common;
+
 use std::ptr::{null, null_mut};
 
 use glam::{DAffine3, DQuat, DVec2, DVec3};
@@ -110,10 +112,11 @@ fn c_world() -> *mut vp4d_world {
     // SAFETY: every array outlives the calls that read it and holds the
     // length passed with it; `b` is used by this thread alone and freed once.
     unsafe {
-        assert_eq!(vp4d_world_builder_new(heights.as_ptr(), 12, 3, 1.0, 0.0, 0.0, STEPS as u32, 1.0, &mut b), 0);
+        let mut bd = common::abi::desc_init(vp4d_world_builder_desc_init);
+        (bd.map_nx, bd.map_ny, bd.steps, bd.heights) = (12, 3, STEPS as u32, heights.as_ptr());
+        assert_eq!(vp4d_world_builder_new(&bd, &mut b), 0);
         assert_eq!(vp4d_world_builder_add_mesh(b, name.as_ptr(), dv.as_ptr(), 8, dix.as_ptr(), 12), 0);
-        let mut a = std::mem::zeroed::<vp4d_mesh_actor_desc>();
-        assert_eq!(vp4d_mesh_actor_desc_init(&mut a), 0);
+        let mut a = common::abi::desc_init(vp4d_mesh_actor_desc_init);
         a.vertices = pv.as_ptr();
         a.vertex_count = 5;
         a.indices = pix.as_ptr();
@@ -123,20 +126,10 @@ fn c_world() -> *mut vp4d_world {
         a.steps = STEPS;
         a.name = actor_name.as_ptr();
         assert_eq!(vp4d_world_builder_add_mesh_actor(b, &a), 0);
-        let dd = vp4d_drone_desc {
-            struct_size: std::mem::size_of::<vp4d_drone_desc>() as u32,
-            width: 640,
-            height: 480,
-            has_principal_point: 0,
-            start: vp4d_pose { x: d.start.x, y: d.start.y, z: d.start.z, yaw: d.start.yaw },
-            focal_px: 500.0,
-            cx: 0.0,
-            cy: 0.0,
-            tilt: 1.2,
-            max_speed: 1.5,
-            max_yaw_rate: 1.6,
-            safety_radius: 0.4,
-        };
+        let mut dd = common::abi::desc_init(vp4d_drone_desc_init);
+        dd.start = vp4d_pose { x: d.start.x, y: d.start.y, z: d.start.z, yaw: d.start.yaw };
+        dd.camera = vp4d_camera { width: 640, height: 480, focal_px: 500.0, cx: 0.0, cy: 0.0 };
+        (dd.tilt, dd.max_speed, dd.max_yaw_rate, dd.safety_radius) = (1.2, 1.5, 1.6, 0.4);
         assert_eq!(vp4d_world_builder_add_drone(b, &dd), 0);
         assert_eq!(vp4d_world_builder_build(b, &mut w), 0);
         vp4d_world_builder_free(b);
@@ -148,10 +141,9 @@ fn c_world() -> *mut vp4d_world {
 fn a_mesh_world_built_through_c_plans_and_counts_as_in_rust() {
     let rw = rust_world();
     let cw = c_world();
-    let mut info =
-        vp4d_world_info_t { struct_size: std::mem::size_of::<vp4d_world_info_t>() as u32, ..Default::default() };
+    let mut info = vp4d_world_info { struct_size: std::mem::size_of::<vp4d_world_info>() as u32, ..Default::default() };
     // SAFETY: a live world and a writable info.
-    assert_eq!(unsafe { vp4d_world_info(cw, &mut info) }, 0);
+    assert_eq!(unsafe { vp4d_world_get_info(cw, &mut info) }, 0);
     assert_eq!((info.set_triangles, info.actors, info.faces, info.steps), (12, 1, 5, STEPS as u32));
 
     // The plan: trajectories and rewards equal, and the drone passes under the deck.
@@ -160,21 +152,19 @@ fn a_mesh_world_built_through_c_plans_and_counts_as_in_rust() {
             .unwrap();
     settings.planner = PlannerKind::Sequential;
     let rp = vp4d::plan::run(&rw, &settings, &mut |_| true).unwrap().unwrap();
-    let mut desc = std::mem::MaybeUninit::<vp4d_plan_desc>::uninit();
+    let mut desc = common::abi::desc_init(vp4d_plan_desc_init);
+    desc.planner = VP4D_PLANNER_SEQUENTIAL;
     let mut plan: *mut vp4d_plan = null_mut();
     let mut poses = vec![vp4d_pose::default(); STEPS];
     let mut rewards = vec![0.0; STEPS];
     let mut len = 0usize;
-    // SAFETY: `desc` is written by _init before use; the world is live; the
-    // buffers hold STEPS records as said; the plan is freed once.
+    // SAFETY: the world is live; the buffers hold STEPS records as said;
+    // the plan is freed once.
     unsafe {
-        assert_eq!(vp4d_plan_desc_init(desc.as_mut_ptr()), 0);
-        let mut desc = desc.assume_init();
-        desc.planner = VP4D_PLANNER_SEQUENTIAL;
         assert_eq!(vp4d_plan_run(cw, &desc, &mut plan), 0);
-        assert_eq!(vp4d_plan_trajectory(plan, 0, poses.as_mut_ptr(), STEPS, &mut len), 0);
+        assert_eq!(vp4d_plan_get_trajectory(plan, 0, poses.as_mut_ptr(), STEPS, &mut len), 0);
         assert_eq!(len, STEPS);
-        assert_eq!(vp4d_plan_view_rewards(plan, rewards.as_mut_ptr(), STEPS, &mut len), 0);
+        assert_eq!(vp4d_plan_get_view_rewards(plan, rewards.as_mut_ptr(), STEPS, &mut len), 0);
         vp4d_plan_free(plan);
     }
     let rust_poses: Vec<vp4d_pose> =

@@ -511,11 +511,7 @@ fn the_c_abi_refuses_what_it_cannot_plan_and_plans_myopic() {
     };
     // SAFETY: the message is a NUL-terminated string valid until this thread's next vp4d call.
     let last_error = || unsafe { CStr::from_ptr(vp4d_last_error_message()) }.to_string_lossy().into_owned();
-    let mut desc = std::mem::MaybeUninit::<vp4d_plan_desc>::uninit();
-    // SAFETY: a valid pointer to writable storage for one descriptor.
-    assert_eq!(unsafe { vp4d_plan_desc_init(desc.as_mut_ptr()) }, VP4D_STATUS_OK);
-    // SAFETY: vp4d_plan_desc_init filled every field.
-    let mut desc = unsafe { desc.assume_init() };
+    let mut desc = common::abi::desc_init(vp4d_plan_desc_init);
     let plan = |w, desc: &vp4d_plan_desc| {
         let mut p = std::ptr::null_mut();
         // SAFETY: a live world handle, a filled descriptor and a valid out pointer.
@@ -559,9 +555,9 @@ fn the_c_abi_refuses_what_it_cannot_plan_and_plans_myopic() {
     let (status, p) = plan(optimal, &desc);
     assert_eq!(status, VP4D_STATUS_OK, "{}", last_error());
     let mut summary =
-        vp4d_plan_summary_t { struct_size: std::mem::size_of::<vp4d_plan_summary_t>() as u32, ..Default::default() };
+        vp4d_plan_summary { struct_size: std::mem::size_of::<vp4d_plan_summary>() as u32, ..Default::default() };
     // SAFETY: a live plan handle and a summary record with its struct_size set.
-    assert_eq!(unsafe { vp4d_plan_summary(p, &mut summary) }, VP4D_STATUS_OK);
+    assert_eq!(unsafe { vp4d_plan_get_summary(p, &mut summary) }, VP4D_STATUS_OK);
     assert_eq!(summary.drones, 4);
     assert_eq!(summary.collisions, 0);
     let rust = run(&corpus("split", "seq"), PlannerKind::Myopic, None);

@@ -67,11 +67,14 @@ const CONTROLS: [(&str, &str, &[&str]); 5] = [
          #include \"vp4d.h\"\n\
          void *volatile sink;\n\
          int main(void) {\n\
-             static const double heights[4] = {0.0, 0.0, 0.0, 0.0};\n\
+             vp4d_world_builder_desc d;\n\
              vp4d_world_builder *b = NULL;\n\
              int i;\n\
+             d.struct_size = sizeof d;\n\
+             vp4d_world_builder_desc_init(&d);\n\
+             d.map_nx = 2; d.map_ny = 2; d.steps = 2;\n\
              for (i = 0; i < 4; i++) {\n\
-                 if (vp4d_world_builder_new(heights, 2, 2, 1.0, 0.0, 0.0, 2, 1.0, &b) != VP4D_STATUS_OK) return 2;\n\
+                 if (vp4d_world_builder_new(&d, &b) != VP4D_STATUS_OK) return 2;\n\
                  sink = b;\n\
                  b = NULL;\n\
              }\n\

@@ -59,11 +59,35 @@ inline void check(vp4d_status status) {
 
 /// Sets the process-wide memory budget in bytes (0: the default, 4 GiB or
 /// VP4D_MEMORY_BUDGET); work that would need more throws vp4d::Error with
-/// VP4D_STATUS_OUT_OF_RANGE before anything is allocated.
+/// VP4D_STATUS_TOO_LARGE before anything is allocated.
 inline void set_memory_budget(std::uint64_t bytes) { check(vp4d_set_memory_budget(bytes)); }
 
 /// The memory budget in force, in bytes.
-inline std::uint64_t memory_budget() noexcept { return vp4d_memory_budget(); }
+inline std::uint64_t memory_budget() noexcept { return vp4d_get_memory_budget(); }
+
+/// A vp4d_world_builder_desc with its defaults (vp4d_world_builder_desc_init).
+inline vp4d_world_builder_desc world_builder_desc() {
+    vp4d_world_builder_desc d;
+    d.struct_size = sizeof d;  // the init fills up to the caller's size
+    check(vp4d_world_builder_desc_init(&d));
+    return d;
+}
+
+/// A vp4d_actor_desc with its defaults (vp4d_actor_desc_init).
+inline vp4d_actor_desc actor_desc() {
+    vp4d_actor_desc d;
+    d.struct_size = sizeof d;  // the init fills up to the caller's size
+    check(vp4d_actor_desc_init(&d));
+    return d;
+}
+
+/// A vp4d_drone_desc with its defaults (vp4d_drone_desc_init): set its start and camera.
+inline vp4d_drone_desc drone_desc() {
+    vp4d_drone_desc d;
+    d.struct_size = sizeof d;  // the init fills up to the caller's size
+    check(vp4d_drone_desc_init(&d));
+    return d;
+}
 
 namespace detail {
 
@@ -130,10 +154,10 @@ public:
     ~World() { vp4d_world_free(ptr_); }
 
     /// Counts and sizes of the world.
-    vp4d_world_info_t info() const {
-        vp4d_world_info_t info{};
-        info.struct_size = sizeof(vp4d_world_info_t);
-        check(vp4d_world_info(ptr_, &info));
+    vp4d_world_info info() const {
+        vp4d_world_info info{};
+        info.struct_size = sizeof(vp4d_world_info);
+        check(vp4d_world_get_info(ptr_, &info));
         return info;
     }
 
@@ -141,7 +165,7 @@ public:
     vp4d_drone_desc drone(uint32_t drone) const {
         vp4d_drone_desc d{};
         d.struct_size = sizeof(vp4d_drone_desc);
-        check(vp4d_world_drone(ptr_, drone, &d));
+        check(vp4d_world_get_drone(ptr_, drone, &d));
         return d;
     }
 
@@ -159,14 +183,25 @@ class WorldBuilder {
 public:
     /// A height map of `nx * ny` cells (x-major: heights[i * ny + j] is cell
     /// (x = i, y = j)), `horizon` steps of `step` seconds.
-    WorldBuilder(const std::vector<double>& heights, std::size_t nx, std::size_t ny, double cell_size,
+    WorldBuilder(const std::vector<double>& heights, uint32_t nx, uint32_t ny, double cell_size,
                  double origin_x, double origin_y, uint32_t horizon, double step) {
-        if (heights.size() != nx * ny) {
+        if (heights.size() != std::size_t{nx} * ny) {
             throw Error(VP4D_STATUS_INVALID_ARGUMENT, "heights holds " + std::to_string(heights.size()) +
-                                                          " values, nx * ny = " + std::to_string(nx * ny));
+                                                          " values, nx * ny = " + std::to_string(std::size_t{nx} * ny));
         }
-        check(vp4d_world_builder_new(heights.data(), nx, ny, cell_size, origin_x, origin_y, horizon, step, &ptr_));
+        vp4d_world_builder_desc desc = world_builder_desc();
+        desc.heights = heights.data();
+        desc.map_nx = nx;
+        desc.map_ny = ny;
+        desc.cell_size = cell_size;
+        desc.origin_x = origin_x;
+        desc.origin_y = origin_y;
+        desc.steps = horizon;
+        desc.step_seconds = step;
+        check(vp4d_world_builder_new(&desc, &ptr_));
     }
+    /// A builder from a descriptor (from `vp4d::world_builder_desc()`, then set).
+    explicit WorldBuilder(const vp4d_world_builder_desc& desc) { check(vp4d_world_builder_new(&desc, &ptr_)); }
     WorldBuilder(WorldBuilder&& other) noexcept : ptr_(std::exchange(other.ptr_, nullptr)) {}
     WorldBuilder& operator=(WorldBuilder&& other) noexcept {
         if (this != &other) {
@@ -179,9 +214,13 @@ public:
     WorldBuilder& operator=(const WorldBuilder&) = delete;
     ~WorldBuilder() { vp4d_world_builder_free(ptr_); }
 
-    /// A box or cylinder actor, one ground pose per step.
+    /// A box or cylinder actor (from `vp4d::actor_desc()`, then set), one
+    /// ground pose per step; `trajectory` replaces the desc's poses.
     void add_actor(const vp4d_actor_desc& desc, const std::vector<vp4d_pose2>& trajectory) {
-        check(vp4d_world_builder_add_actor(ptr_, &desc, trajectory.data(), trajectory.size()));
+        vp4d_actor_desc d = desc;
+        d.poses = trajectory.data();
+        d.steps = trajectory.size();
+        check(vp4d_world_builder_add_actor(ptr_, &d));
     }
 
     /// A drone.
@@ -249,7 +288,7 @@ public:
     /// What answers the queries: "cpu" or "gpu: <adapter> (<type>, <api>)".
     std::string backend_name() const {
         return detail::fetch_string([&](char* out, std::size_t cap, std::size_t* len) {
-            return vp4d_coverage_backend_name(ptr_, out, cap, len);
+            return vp4d_coverage_get_backend_name(ptr_, out, cap, len);
         });
     }
 
@@ -284,17 +323,17 @@ public:
     Plan& operator=(const Plan&) = delete;
     ~Plan() { vp4d_plan_free(ptr_); }
 
-    vp4d_plan_summary_t summary() const {
-        vp4d_plan_summary_t s{};
-        s.struct_size = sizeof(vp4d_plan_summary_t);
-        check(vp4d_plan_summary(ptr_, &s));
+    vp4d_plan_summary summary() const {
+        vp4d_plan_summary s{};
+        s.struct_size = sizeof(vp4d_plan_summary);
+        check(vp4d_plan_get_summary(ptr_, &s));
         return s;
     }
 
     /// Drone `drone`'s trajectory, one pose per step.
     std::vector<vp4d_pose> trajectory(uint32_t drone) const {
         return detail::fetch<vp4d_pose>([&](vp4d_pose* out, std::size_t cap, std::size_t* len) {
-            return vp4d_plan_trajectory(ptr_, drone, out, cap, len);
+            return vp4d_plan_get_trajectory(ptr_, drone, out, cap, len);
         });
     }
 
@@ -302,14 +341,14 @@ public:
     /// drone `drone`'s trajectory.
     std::vector<double> trajectory_pitch(uint32_t drone) const {
         return detail::fetch<double>([&](double* out, std::size_t cap, std::size_t* len) {
-            return vp4d_plan_trajectory_pitch(ptr_, drone, out, cap, len);
+            return vp4d_plan_get_trajectory_pitch(ptr_, drone, out, cap, len);
         });
     }
 
     /// The view reward at every step.
     std::vector<double> view_rewards() const {
         return detail::fetch<double>([&](double* out, std::size_t cap, std::size_t* len) {
-            return vp4d_plan_view_rewards(ptr_, out, cap, len);
+            return vp4d_plan_get_view_rewards(ptr_, out, cap, len);
         });
     }
 
@@ -353,35 +392,35 @@ public:
     ~Smooth() { vp4d_smooth_free(ptr_); }
 
     /// What the smoothing did.
-    vp4d_smooth_info_t info() const {
-        vp4d_smooth_info_t i{};
-        i.struct_size = sizeof(vp4d_smooth_info_t);
-        check(vp4d_smooth_info(ptr_, &i));
+    vp4d_smooth_info info() const {
+        vp4d_smooth_info i{};
+        i.struct_size = sizeof(vp4d_smooth_info);
+        check(vp4d_smooth_get_info(ptr_, &i));
         return i;
     }
 
     /// Drone `drone`'s samples at the sample rate, from 0 to the end.
     std::vector<vp4d_sample> samples(uint32_t drone) const {
         return detail::fetch<vp4d_sample>([&](vp4d_sample* out, std::size_t cap, std::size_t* len) {
-            return vp4d_smooth_samples(ptr_, drone, out, cap, len);
+            return vp4d_smooth_get_samples(ptr_, drone, out, cap, len);
         });
     }
 
     /// When the fleet passes each step pose, seconds (one per plan step).
     std::vector<double> knot_times() const {
         return detail::fetch<double>([&](double* out, std::size_t cap, std::size_t* len) {
-            return vp4d_smooth_knot_times(ptr_, out, cap, len);
+            return vp4d_smooth_get_knot_times(ptr_, out, cap, len);
         });
     }
 
     /// Every failed clearance sample (empty unless the smoothing was made
     /// with `allow_violations`), in time order per drone.
-    std::vector<vp4d_violation_t> violations() const {
+    std::vector<vp4d_violation> violations() const {
         const uint64_t n = info().violations;
-        std::vector<vp4d_violation_t> out(static_cast<std::size_t>(n));
+        std::vector<vp4d_violation> out(static_cast<std::size_t>(n));
         for (std::size_t i = 0; i < out.size(); ++i) {
-            out[i].struct_size = sizeof(vp4d_violation_t);
-            check(vp4d_smooth_violation(ptr_, i, &out[i]));
+            out[i].struct_size = sizeof(vp4d_violation);
+            check(vp4d_smooth_get_violation(ptr_, i, &out[i]));
         }
         return out;
     }
@@ -441,15 +480,15 @@ public:
     /// Drone `drone`'s plan of the last finished tick (pose 1: fly next).
     std::vector<vp4d_pose> plan(uint32_t drone) {
         return detail::fetch<vp4d_pose>([&](vp4d_pose* out, std::size_t cap, std::size_t* len) {
-            return vp4d_replanner_plan(ptr_, drone, out, cap, len);
+            return vp4d_replanner_get_plan(ptr_, drone, out, cap, len);
         });
     }
 
     /// What the last finished tick did.
-    vp4d_replanner_info_t info() {
-        vp4d_replanner_info_t i{};
-        i.struct_size = sizeof(vp4d_replanner_info_t);
-        check(vp4d_replanner_info(ptr_, &i));
+    vp4d_replanner_info info() {
+        vp4d_replanner_info i{};
+        i.struct_size = sizeof(vp4d_replanner_info);
+        check(vp4d_replanner_get_info(ptr_, &i));
         return i;
     }
 

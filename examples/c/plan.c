@@ -23,7 +23,7 @@ int main(int argc, char **argv) {
     vp4d_world *world = NULL;
     vp4d_plan *plan = NULL;
     vp4d_pose *poses = NULL;
-    vp4d_plan_summary_t summary;
+    vp4d_plan_summary summary;
     vp4d_status status;
     uint32_t d;
     int rc = 1;
@@ -43,9 +43,9 @@ int main(int argc, char **argv) {
         goto done;
     }
     summary.struct_size = sizeof summary;
-    status = vp4d_plan_summary(plan, &summary);
+    status = vp4d_plan_get_summary(plan, &summary);
     if (status != VP4D_STATUS_OK) {
-        rc = fail("vp4d_plan_summary", status);
+        rc = fail("vp4d_plan_get_summary", status);
         goto done;
     }
     poses = malloc((summary.steps > 0 ? summary.steps : 1) * sizeof *poses);
@@ -55,9 +55,9 @@ int main(int argc, char **argv) {
     }
     for (d = 0; d < summary.drones; d++) {
         size_t len = 0, t;
-        status = vp4d_plan_trajectory(plan, d, poses, summary.steps, &len);
+        status = vp4d_plan_get_trajectory(plan, d, poses, summary.steps, &len);
         if (status != VP4D_STATUS_OK) {
-            rc = fail("vp4d_plan_trajectory", status);
+            rc = fail("vp4d_plan_get_trajectory", status);
             goto done;
         }
         printf("drone %u\n", (unsigned)d);

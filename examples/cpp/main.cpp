@@ -12,7 +12,7 @@ int main(int argc, char **argv) {
     try {
         const vp4d::World world = vp4d::World::load(argv[1]);
         const vp4d::Plan plan = vp4d::Plan::run(world);
-        const vp4d_plan_summary_t s = plan.summary();
+        const vp4d_plan_summary s = plan.summary();
         for (uint32_t d = 0; d < s.drones; ++d) {
             const auto path = plan.trajectory(d);
             std::printf("drone %u: (%.2f, %.2f) -> (%.2f, %.2f)\n", d, path.front().x, path.front().y, path.back().x,

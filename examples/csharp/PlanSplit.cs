@@ -50,6 +50,14 @@ internal static class PlanSplit
             var info = world.Info;
             Console.WriteLine("world: " + info.Drones + " drones, " + info.Actors + " actors, " + info.Faces +
                 " faces, horizon " + info.Horizon + " steps of " + F(info.StepSeconds) + " s");
+            for (int d = 0; d < info.Drones; d++)
+            {
+                // What a game engine's camera and flight model should match.
+                var drone = world.Drone(d);
+                Console.WriteLine("drone " + d + ": " + drone.Width + "x" + drone.Height + " px, " +
+                    F(drone.VerticalFieldOfViewDeg) + " deg vertical, pitch " + F(drone.Pitch) + ", limits " +
+                    F(drone.MaxSpeed) + " m/s, " + F(drone.MaxAcceleration) + " m/s^2, " + F(drone.MaxYawRate) + " rad/s");
+            }
 
             // The callback fires many times per plan; report only each quarter.
             int reported = -1;

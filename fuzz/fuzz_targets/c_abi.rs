@@ -1,7 +1,7 @@
 //! The C ABI driven from Rust, structure-aware: a world built call by call
 //! (`vp4d_world_builder_*`: height map, box and cylinder actors, mesh
 //! actors, set meshes, drones) with arbitrary values, counts, struct sizes
-//! and NULLs, then `vp4d_world_info`, a coverage engine and its queries,
+//! and NULLs, then `vp4d_world_get_info`, a coverage engine and its queries,
 //! a small plan with its accessors, JSON and smoothing, and the two
 //! evaluation calls. No call may return `VP4D_STATUS_PANIC` (a caught panic
 //! is a bug), a failing call must say why, and everything made is freed.
@@ -43,8 +43,84 @@ fn size_of_sel<T>(sel: u8) -> u32 {
         0 => 0,
         1 => exact - 4,
         2 => exact + 64,
+        3 => exact + 8,
         _ => exact,
     }
+}
+
+/// Sets the `struct_size` that every struct of the ABI starts with.
+fn set_size<T>(b: &mut Padded<T>, size: u32) {
+    // SAFETY: every T here is a #[repr(C)] struct of the ABI whose first
+    // field is `struct_size: u32`; `b.value` is a live, aligned T.
+    unsafe { (&raw mut b.value).cast::<u32>().write(size) };
+}
+
+fn get_size<T>(b: &Padded<T>) -> u32 {
+    // SAFETY: as in set_size; reading the first field.
+    unsafe { (&raw const b.value).cast::<u32>().read() }
+}
+
+/// An input struct with the `struct_size` that `sel` picks; with 8 bytes
+/// past the struct (`sel % 16 == 3`), the first of them is not 0: a newer
+/// header's field this library does not know, which it must refuse.
+fn sized_in<T>(value: T, sel: u8) -> Box<Padded<T>> {
+    let mut b = padded(value);
+    set_size(&mut b, size_of_sel::<T>(sel));
+    if sel % 16 == 3 {
+        b.pad[0] = 0x5a;
+    }
+    b
+}
+
+/// Whether `sized_in` made the struct one the call must refuse.
+fn refused_size<T>(b: &Padded<T>, null: bool) -> bool {
+    !null && ((get_size(b) as usize) < std::mem::size_of::<T>() || b.pad[0] != 0)
+}
+
+/// An output struct of `T` whose caller asks for `size` bytes: every byte
+/// but `struct_size` holds a marker, so that `check_filled` can see what
+/// was written.
+fn out_struct<T: Default>(size: u32) -> Box<Padded<T>> {
+    let mut b = padded(T::default());
+    // SAFETY: `b.value` is size_of::<T>() writable bytes; any byte is a
+    // valid value of these plain structs' integer and float fields.
+    unsafe { std::ptr::write_bytes((&raw mut b.value).cast::<u8>(), 0xcd, std::mem::size_of::<T>()) };
+    set_size(&mut b, size);
+    b
+}
+
+/// After a call that fills `b` (asked for `asked` bytes): nothing past the
+/// smaller of `asked` and the library's size was written, on success
+/// `struct_size` says how many bytes were, and on failure nothing was.
+fn check_filled<T>(b: &Padded<T>, asked: u32, status: vp4d_status, call: &str) {
+    let own = std::mem::size_of::<T>();
+    assert!(b.pad.iter().all(|&x| x == 0), "{call} wrote past the caller's {own}-byte struct");
+    let filled = if status == VP4D_STATUS_OK { (asked as usize).min(own) } else { 4 };
+    // SAFETY: `b.value` is size_of::<T>() readable bytes.
+    let bytes = unsafe { std::slice::from_raw_parts((&raw const b.value).cast::<u8>(), own) };
+    assert!(bytes[filled.max(4)..].iter().all(|&x| x == 0xcd), "{call} wrote past struct_size = {asked}");
+    let want = if status == VP4D_STATUS_OK { filled as u32 } else { asked };
+    assert_eq!(get_size(b), want, "{call}: struct_size after the call");
+}
+
+/// Fills an output struct three times, reusing it as callers do (each
+/// call sees the `struct_size` the last one wrote back): never a byte past
+/// the caller's size. The status of the first call.
+fn fill3<T: Default>(
+    asked: u32,
+    call: &str,
+    mut f: impl FnMut(*mut T) -> vp4d_status,
+) -> (vp4d_status, Box<Padded<T>>) {
+    let mut b = out_struct::<T>(asked);
+    let first = f(&mut b.value);
+    check_filled(&b, asked, first, call);
+    for _ in 0..2 {
+        let again = get_size(&b);
+        let s = f(&mut b.value);
+        assert_eq!(s, first, "{call} reused gave another status");
+        check_filled(&b, again, s, call);
+    }
+    (first, b)
 }
 
 /// The pointer to a padded struct, or NULL.
@@ -125,6 +201,8 @@ struct MapIn {
     horizon: Option<Count>,
     step: Option<Num>,
     out_null: bool,
+    desc_null: bool,
+    size: u8,
 }
 
 #[derive(Arbitrary, Debug)]
@@ -132,7 +210,9 @@ struct ActorIn {
     desc_null: bool,
     size: u8,
     shape: u8,
-    faces_or_sides: Option<Count>,
+    sides: Option<Count>,
+    box_faces: u8,
+    name: Option<String>,
     length: Option<Num>,
     width: Option<Num>,
     radius: Option<Num>,
@@ -185,6 +265,7 @@ struct DroneIn {
     tilt: Option<Num>,
     speed: Option<Num>,
     yaw_rate: Option<Num>,
+    acceleration: Option<Num>,
     safety: Option<Num>,
 }
 
@@ -286,6 +367,7 @@ struct TrajectoryIn {
     size: u8,
     drone: u8,
     camera: Option<CameraIn>,
+    has_safety: bool,
     safety: Option<Num>,
     poses: Vec<[Num; 4]>,
     len: Option<Count>,
@@ -384,24 +466,32 @@ fn build(inp: &Input, shape: &mut Shape) -> Option<*mut vp4d_world> {
     shape.origin = m.origin.map_or((0.0, 0.0), |(a, b)| (a.0, b.0));
     shape.horizon = horizon as usize;
     let mut builder: *mut vp4d_world_builder = null_mut();
-    let hp = if m.heights_null { null() } else { heights.as_ptr() };
+    // NULL heights are a flat map, which the library allocates: only for an
+    // honest cell count, so that it stays small.
+    let hp = if m.heights_null && n == nx * ny { null() } else { heights.as_ptr() };
     let outp = if m.out_null { null_mut() } else { &mut builder as *mut _ };
-    // SAFETY: `hp` is NULL or `heights`, which holds nx * ny doubles unless
-    // that count is one the call refuses before reading; `outp` is NULL or
-    // a local pointer.
-    let s = unsafe {
-        vp4d_world_builder_new(
-            hp,
-            nx,
-            ny,
-            shape.cell,
-            shape.origin.0,
-            shape.origin.1,
-            u32::try_from(horizon).unwrap_or(u32::MAX),
-            num(m.step, 1.0),
-            outp,
-        )
-    };
+    let desc = sized_in(
+        vp4d_world_builder_desc {
+            struct_size: 0,
+            map_nx: u32::try_from(nx).unwrap_or(u32::MAX),
+            map_ny: u32::try_from(ny).unwrap_or(u32::MAX),
+            steps: u32::try_from(horizon).unwrap_or(u32::MAX),
+            heights: hp,
+            cell_size: shape.cell,
+            origin_x: shape.origin.0,
+            origin_y: shape.origin.1,
+            step_seconds: num(m.step, 1.0),
+        },
+        m.size,
+    );
+    // SAFETY: `desc` is NULL or a padded struct of at least struct_size
+    // readable bytes; its `heights` is NULL or holds map_nx * map_ny doubles
+    // unless that count is one the call refuses before reading; `outp` is
+    // NULL or a local pointer.
+    let s = unsafe { vp4d_world_builder_new(ptr_or_null(&desc, m.desc_null), outp) };
+    if refused_size(&desc, m.desc_null) {
+        assert_ne!(s, VP4D_STATUS_OK, "vp4d_world_builder_new took a bad struct_size");
+    }
     if !ok(s, "vp4d_world_builder_new") {
         return None;
     }
@@ -434,17 +524,6 @@ fn build(inp: &Input, shape: &mut Shape) -> Option<*mut vp4d_world> {
 
     let place = shape.cell_centre(nx / 2, ny / 2);
     for a in inp.actors.iter().take(3) {
-        let desc = padded(vp4d_actor_desc {
-            struct_size: size_of_sel::<vp4d_actor_desc>(a.size),
-            shape: u32::from(a.shape % 3),
-            faces_or_sides: count(a.faces_or_sides, if a.shape % 3 == 1 { 6 } else { 0 }) as u32,
-            reserved: 0,
-            length: num(a.length, 1.0),
-            width: num(a.width, 1.0),
-            radius: num(a.radius, 0.5),
-            height: num(a.height, 2.0),
-            safety_radius: num(a.safety, 0.0),
-        });
         let len = (count(a.len, horizon) as usize).min(64);
         let traj: Vec<vp4d_pose2> = (0..len)
             .map(|k| match a.poses.get(k) {
@@ -452,10 +531,31 @@ fn build(inp: &Input, shape: &mut Shape) -> Option<*mut vp4d_world> {
                 None => vp4d_pose2 { x: place.0, y: place.1, yaw: 0.1 * k as f64 },
             })
             .collect();
-        let tp = if a.traj_null { null() } else { traj.as_ptr() };
+        let name = cstring(&a.name);
+        let desc = sized_in(
+            vp4d_actor_desc {
+                struct_size: 0,
+                shape: u32::from(a.shape % 3),
+                sides: count(a.sides, 6) as u32,
+                box_faces: u32::from(a.box_faces % 3),
+                length: num(a.length, 1.0),
+                width: num(a.width, 1.0),
+                radius: num(a.radius, 0.5),
+                height: num(a.height, 2.0),
+                safety_radius: num(a.safety, 0.0),
+                poses: if a.traj_null { null() } else { traj.as_ptr() },
+                steps: len,
+                name: name.as_ref().map_or(null(), |c| c.as_ptr()),
+            },
+            a.size,
+        );
         // SAFETY: `builder` is live; `desc` is NULL or a padded struct with
-        // at least struct_size readable bytes; `tp` is NULL or `len` poses.
-        let s = unsafe { vp4d_world_builder_add_actor(builder, ptr_or_null(&desc, a.desc_null), tp, len) };
+        // at least struct_size readable bytes, whose poses are NULL or
+        // `len` poses and whose name is NULL or a NUL-terminated string.
+        let s = unsafe { vp4d_world_builder_add_actor(builder, ptr_or_null(&desc, a.desc_null)) };
+        if refused_size(&desc, a.desc_null) {
+            assert_ne!(s, VP4D_STATUS_OK, "vp4d_world_builder_add_actor took a bad struct_size");
+        }
         ok(s, "vp4d_world_builder_add_actor");
     }
 
@@ -502,23 +602,29 @@ fn build(inp: &Input, shape: &mut Shape) -> Option<*mut vp4d_world> {
         // the count (placements: 7 * steps overflows).
         let steps = if steps == usize::MAX && lp.is_null() { honest } else { steps };
         let name = cstring(&a.name);
-        let desc = padded(vp4d_mesh_actor_desc {
-            struct_size: size_of_sel::<vp4d_mesh_actor_desc>(a.size),
-            reserved: 0,
-            vertices: v.as_ptr(),
-            vertex_count: vc,
-            indices: ix.as_ptr(),
-            triangle_count: tc,
-            face_ids: face_ids.as_ref().map_or(null(), |f| f.as_ptr()),
-            poses: pp,
-            placements: lp,
-            steps,
-            safety_radius: num(a.safety, 0.0),
-            name: name.as_ref().map_or(null(), |c| c.as_ptr()),
-        });
+        let desc = sized_in(
+            vp4d_mesh_actor_desc {
+                struct_size: 0,
+                reserved: 0,
+                vertices: v.as_ptr(),
+                vertex_count: vc,
+                indices: ix.as_ptr(),
+                triangle_count: tc,
+                face_ids: face_ids.as_ref().map_or(null(), |f| f.as_ptr()),
+                poses: pp,
+                placements: lp,
+                steps,
+                safety_radius: num(a.safety, 0.0),
+                name: name.as_ref().map_or(null(), |c| c.as_ptr()),
+            },
+            a.size,
+        );
         // SAFETY: `builder` is live; `desc` is NULL or a padded struct whose
         // arrays hold what it states (counts the call refuses first apart).
         let s = unsafe { vp4d_world_builder_add_mesh_actor(builder, ptr_or_null(&desc, a.desc_null)) };
+        if refused_size(&desc, a.desc_null) {
+            assert_ne!(s, VP4D_STATUS_OK, "vp4d_world_builder_add_mesh_actor took a bad struct_size");
+        }
         ok(s, "vp4d_world_builder_add_mesh_actor");
     }
 
@@ -531,22 +637,31 @@ fn build(inp: &Input, shape: &mut Shape) -> Option<*mut vp4d_world> {
             vp4d_pose { x: x.0, y: y.0, z: z.0, yaw: yaw.0 }
         });
         let (w, h) = (count(d.width, 48) as u32, count(d.height, 36) as u32);
-        let desc = padded(vp4d_drone_desc {
-            struct_size: size_of_sel::<vp4d_drone_desc>(d.size),
-            width: w,
-            height: h,
-            has_principal_point: u32::from(d.principal.is_some()),
-            start,
-            focal_px: num(d.focal, 40.0),
-            cx: d.principal.map_or(0.0, |p| p.0.0),
-            cy: d.principal.map_or(0.0, |p| p.1.0),
-            tilt: num(d.tilt, 1.0),
-            max_speed: num(d.speed, 1.0),
-            max_yaw_rate: num(d.yaw_rate, 1.0),
-            safety_radius: num(d.safety, 0.0),
-        });
+        let desc = sized_in(
+            vp4d_drone_desc {
+                struct_size: 0,
+                reserved: 0,
+                start,
+                camera: vp4d_camera {
+                    width: w,
+                    height: h,
+                    focal_px: num(d.focal, 40.0),
+                    cx: d.principal.map_or(0.0, |p| p.0.0),
+                    cy: d.principal.map_or(0.0, |p| p.1.0),
+                },
+                tilt: num(d.tilt, 1.0),
+                max_speed: num(d.speed, 1.0),
+                max_yaw_rate: num(d.yaw_rate, 1.0),
+                max_acceleration: num(d.acceleration, 3.0),
+                safety_radius: num(d.safety, 0.0),
+            },
+            d.size,
+        );
         // SAFETY: `builder` is live; `desc` is NULL or a padded struct.
         let s = unsafe { vp4d_world_builder_add_drone(builder, ptr_or_null(&desc, d.desc_null)) };
+        if refused_size(&desc, d.desc_null) {
+            assert_ne!(s, VP4D_STATUS_OK, "vp4d_world_builder_add_drone took a bad struct_size");
+        }
         if ok(s, "vp4d_world_builder_add_drone") {
             shape.pixels.push(u64::from(w) * u64::from(h));
             let reach = desc.value.max_speed * num(m.step, 1.0) / shape.cell;
@@ -580,22 +695,27 @@ fn build(inp: &Input, shape: &mut Shape) -> Option<*mut vp4d_world> {
     }
     assert!(!world.is_null());
 
-    let mut info = padded(vp4d_world_info_t::default());
-    info.value.struct_size = size_of_sel::<vp4d_world_info_t>(b.info_size);
-    let ip = if b.info_null { null_mut() } else { &mut info.value as *mut _ };
-    // SAFETY: `world` is live; `ip` is NULL or a padded struct of at least
-    // struct_size writable bytes.
-    if ok(unsafe { vp4d_world_info(world, ip) }, "vp4d_world_info") {
+    let (s, info) =
+        fill3::<vp4d_world_info>(size_of_sel::<vp4d_world_info>(b.info_size), "vp4d_world_get_info", |ip| {
+            let ip = if b.info_null { null_mut() } else { ip };
+            // SAFETY: `world` is live; `ip` is NULL or a padded struct of at
+            // least struct_size writable bytes.
+            unsafe { vp4d_world_get_info(world, ip) }
+        });
+    if ok(s, "vp4d_world_get_info") {
         let i = info.value;
         assert_eq!((i.map_nx as usize, i.map_ny as usize), (nx, ny));
         assert_eq!(i.drones as usize, shape.starts.len());
-        let mut drone = padded(vp4d_drone_desc::default());
-        drone.value.struct_size = size_of_sel::<vp4d_drone_desc>(b.info_size);
-        // SAFETY: `world` is live; `drone` is a padded struct of at least its
-        // struct_size writable bytes.
-        if ok(unsafe { vp4d_world_drone(world, u32::from(b.info_size / 16) % 5, &mut drone.value) }, "vp4d_world_drone")
-        {
-            assert!(drone.value.width > 0 && drone.value.focal_px > 0.0, "{:?}", drone.value);
+        let index = u32::from(b.info_size / 16) % 5;
+        let (s, drone) =
+            fill3::<vp4d_drone_desc>(size_of_sel::<vp4d_drone_desc>(b.info_size), "vp4d_world_get_drone", |dp| {
+                // SAFETY: `world` is live; `dp` is a padded struct of at least
+                // its struct_size writable bytes.
+                unsafe { vp4d_world_get_drone(world, index, dp) }
+            });
+        if ok(s, "vp4d_world_get_drone") {
+            let c = drone.value.camera;
+            assert!(c.width > 0 && c.focal_px > 0.0 && drone.value.max_acceleration > 0.0, "{:?}", drone.value);
         }
     }
     Some(world)
@@ -605,8 +725,12 @@ fn coverage(c: &CoverageIn, world: *const vp4d_world, shape: &Shape, faces: usiz
     let mut desc =
         padded(vp4d_coverage_desc { struct_size: 0, backend: 0, threads: 0, reserved: 0, render_scale: 0.0 });
     // SAFETY: `desc` is a writable padded struct.
+    desc.value.struct_size = std::mem::size_of::<vp4d_coverage_desc>() as u32;
     assert!(ok(unsafe { vp4d_coverage_desc_init(&mut desc.value) }, "vp4d_coverage_desc_init"));
     desc.value.struct_size = size_of_sel::<vp4d_coverage_desc>(c.size);
+    if c.size % 16 == 3 {
+        desc.pad[0] = 1;
+    }
     desc.value.backend = u32::from(c.backend % 6);
     desc.value.threads = u32::from(c.threads);
     desc.value.render_scale = num(c.render_scale, 0.0);
@@ -623,7 +747,10 @@ fn coverage(c: &CoverageIn, world: *const vp4d_world, shape: &Shape, faces: usiz
     let mut name = vec![0 as c_char; cap];
     let mut len = 0usize;
     // SAFETY: `engine` is live; `name` has `cap` writable bytes.
-    ok(unsafe { vp4d_coverage_backend_name(engine, name.as_mut_ptr(), cap, &mut len) }, "vp4d_coverage_backend_name");
+    ok(
+        unsafe { vp4d_coverage_get_backend_name(engine, name.as_mut_ptr(), cap, &mut len) },
+        "vp4d_coverage_get_backend_name",
+    );
 
     let default_pose = shape.starts.first().copied().unwrap_or_default();
     for q in c.queries.iter().take(4) {
@@ -705,7 +832,7 @@ fn plan(p: &PlanIn, world: *const vp4d_world, shape: &Shape) {
         planner: 0,
         iterations: 0,
         threads: 0,
-        override_bonus: 0,
+        has_stationary_bonus: 0,
         backend: 0,
         stationary_bonus: 0.0,
         render_scale: 0.0,
@@ -717,18 +844,25 @@ fn plan(p: &PlanIn, world: *const vp4d_world, shape: &Shape) {
         reserved: 0,
     });
     // SAFETY: `desc` is a writable padded struct.
+    desc.value.struct_size = std::mem::size_of::<vp4d_plan_desc>() as u32;
     assert!(ok(unsafe { vp4d_plan_desc_init(&mut desc.value) }, "vp4d_plan_desc_init"));
     let d = &mut desc.value;
     d.struct_size = match p.size % 16 {
         0 => VP4D_PLAN_DESC_SIZE_V1,
         1 => 0,
         2 => std::mem::size_of::<vp4d_plan_desc>() as u32 + 64,
+        3 => std::mem::size_of::<vp4d_plan_desc>() as u32 + 8,
         _ => std::mem::size_of::<vp4d_plan_desc>() as u32,
     };
+    // A newer header's field this library does not know: refused.
+    if p.size % 16 == 3 {
+        desc.pad[0] = 1;
+    }
+    let d = &mut desc.value;
     d.planner = u32::from(p.planner % 9);
     d.iterations = (count(p.iterations, 0) % 3) as u32;
     d.threads = u32::from(p.threads);
-    d.override_bonus = u32::from(p.bonus.is_some());
+    d.has_stationary_bonus = u32::from(p.bonus.is_some());
     d.stationary_bonus = num(p.bonus, 0.0);
     d.backend = u32::from(p.backend % 6);
     d.render_scale = num(p.render_scale, 0.0);
@@ -760,16 +894,22 @@ fn plan(p: &PlanIn, world: *const vp4d_world, shape: &Shape) {
     }
     assert!(!plan.is_null());
 
-    let mut summary = padded(vp4d_plan_summary_t::default());
-    summary.value.struct_size = match p.summary_size % 16 {
+    let asked = match p.summary_size % 16 {
         0 => VP4D_PLAN_SUMMARY_SIZE_V1,
-        1 => 0,
-        2 => std::mem::size_of::<vp4d_plan_summary_t>() as u32 + 64,
-        _ => std::mem::size_of::<vp4d_plan_summary_t>() as u32,
+        sel => size_of_sel::<vp4d_plan_summary>(sel),
     };
-    // SAFETY: `plan` is live; `summary` is a padded struct of at least its
-    // struct_size writable bytes.
-    ok(unsafe { vp4d_plan_summary(plan, &mut summary.value) }, "vp4d_plan_summary");
+    let (s, _) = fill3::<vp4d_plan_summary>(asked, "vp4d_plan_get_summary", |sp| {
+        // SAFETY: `plan` is live; `sp` is a padded struct of at least its
+        // struct_size writable bytes.
+        unsafe { vp4d_plan_get_summary(plan, sp) }
+    });
+    ok(s, "vp4d_plan_get_summary");
+    // A 0.1 caller's summary: 40 bytes written, and no more when reused.
+    let (s, _) = fill3::<vp4d_plan_summary>(VP4D_PLAN_SUMMARY_SIZE_V1, "vp4d_plan_get_summary (v1)", |sp| {
+        // SAFETY: as above.
+        unsafe { vp4d_plan_get_summary(plan, sp) }
+    });
+    assert!(ok(s, "vp4d_plan_get_summary (v1)"));
 
     let steps = shape.horizon;
     let cap = (count(p.caps[0], steps as u64) as usize).min(steps + 2);
@@ -777,19 +917,20 @@ fn plan(p: &PlanIn, world: *const vp4d_world, shape: &Shape) {
     let mut len = 0usize;
     // SAFETY: `plan` is live; `poses` has `cap` writable poses.
     ok(
-        unsafe { vp4d_plan_trajectory(plan, u32::from(p.drone % 4), poses.as_mut_ptr(), cap, &mut len) },
-        "vp4d_plan_trajectory",
+        unsafe { vp4d_plan_get_trajectory(plan, u32::from(p.drone % 4), poses.as_mut_ptr(), cap, &mut len) },
+        "vp4d_plan_get_trajectory",
     );
     let mut pitch = vec![0.0f64; cap];
     // SAFETY: `plan` is live; `pitch` has `cap` writable doubles.
-    let status = unsafe { vp4d_plan_trajectory_pitch(plan, u32::from(p.drone % 4), pitch.as_mut_ptr(), cap, &mut len) };
-    if ok(status, "vp4d_plan_trajectory_pitch") {
+    let status =
+        unsafe { vp4d_plan_get_trajectory_pitch(plan, u32::from(p.drone % 4), pitch.as_mut_ptr(), cap, &mut len) };
+    if ok(status, "vp4d_plan_get_trajectory_pitch") {
         assert!(pitch[..len].iter().all(|q| q.abs() <= std::f64::consts::FRAC_PI_2), "{pitch:?}");
     }
     let cap = (count(p.caps[1], steps as u64) as usize).min(steps + 2);
     let mut rewards = vec![0.0f64; cap];
     // SAFETY: `plan` is live; `rewards` has `cap` writable doubles.
-    ok(unsafe { vp4d_plan_view_rewards(plan, rewards.as_mut_ptr(), cap, &mut len) }, "vp4d_plan_view_rewards");
+    ok(unsafe { vp4d_plan_get_view_rewards(plan, rewards.as_mut_ptr(), cap, &mut len) }, "vp4d_plan_get_view_rewards");
 
     let mut need = 0usize;
     // SAFETY: `plan` is live; a NULL buffer of capacity 0 asks for the length.
@@ -826,9 +967,14 @@ fn smooth(sm: &SmoothIn, world: *const vp4d_world, plan: *const vp4d_plan) {
         sample_rate: 0.0,
     });
     // SAFETY: `desc` is a writable padded struct.
+    desc.value.struct_size = std::mem::size_of::<vp4d_smooth_desc>() as u32;
     assert!(ok(unsafe { vp4d_smooth_desc_init(&mut desc.value) }, "vp4d_smooth_desc_init"));
     let d = &mut desc.value;
     d.struct_size = size_of_sel::<vp4d_smooth_desc>(sm.size);
+    if sm.size % 16 == 3 {
+        desc.pad[0] = 1;
+    }
+    let d = &mut desc.value;
     d.allow_violations = u32::from(sm.allow_violations);
     d.catch_up = u32::from(sm.catch_up);
     d.max_speed = num(sm.max_speed, d.max_speed);
@@ -841,31 +987,34 @@ fn smooth(sm: &SmoothIn, world: *const vp4d_world, plan: *const vp4d_plan) {
     if !ok(unsafe { vp4d_plan_smooth(world, plan, ptr_or_null(&desc, sm.desc_null), &mut out) }, "vp4d_plan_smooth") {
         return;
     }
-    let mut info = padded(vp4d_smooth_info_t {
-        struct_size: std::mem::size_of::<vp4d_smooth_info_t>() as u32,
-        ..Default::default()
-    });
-    // SAFETY: `out` is live; `info` is a padded struct with struct_size set.
-    ok(unsafe { vp4d_smooth_info(out, &mut info.value) }, "vp4d_smooth_info");
+    let (s, _) =
+        fill3::<vp4d_smooth_info>(size_of_sel::<vp4d_smooth_info>(sm.size / 16), "vp4d_smooth_get_info", |ip| {
+            // SAFETY: `out` is live; `ip` is a padded struct with struct_size set.
+            unsafe { vp4d_smooth_get_info(out, ip) }
+        });
+    ok(s, "vp4d_smooth_get_info");
     let mut len = 0usize;
     // SAFETY: `out` is live; a NULL buffer of capacity 0 asks for the count.
-    let asked = unsafe { vp4d_smooth_samples(out, u32::from(sm.drone % 4), null_mut(), 0, &mut len) };
-    ok(if asked == VP4D_STATUS_BUFFER_TOO_SMALL { VP4D_STATUS_OK } else { asked }, "vp4d_smooth_samples (length)");
+    let asked = unsafe { vp4d_smooth_get_samples(out, u32::from(sm.drone % 4), null_mut(), 0, &mut len) };
+    ok(if asked == VP4D_STATUS_BUFFER_TOO_SMALL { VP4D_STATUS_OK } else { asked }, "vp4d_smooth_get_samples (length)");
     let cap = (count(sm.caps[0], len as u64) as usize).min(len).min(4096);
     let mut samples = vec![vp4d_sample::default(); cap];
     // SAFETY: `out` is live; `samples` has `cap` writable samples.
     ok(
-        unsafe { vp4d_smooth_samples(out, u32::from(sm.drone % 4), samples.as_mut_ptr(), cap, &mut len) },
-        "vp4d_smooth_samples",
+        unsafe { vp4d_smooth_get_samples(out, u32::from(sm.drone % 4), samples.as_mut_ptr(), cap, &mut len) },
+        "vp4d_smooth_get_samples",
     );
     let cap = (count(sm.caps[1], 16) as usize).min(64);
     let mut knots = vec![0.0f64; cap];
     // SAFETY: `out` is live; `knots` has `cap` writable doubles.
-    ok(unsafe { vp4d_smooth_knot_times(out, knots.as_mut_ptr(), cap, &mut len) }, "vp4d_smooth_knot_times");
-    let mut v =
-        padded(vp4d_violation_t { struct_size: std::mem::size_of::<vp4d_violation_t>() as u32, ..Default::default() });
-    // SAFETY: `out` is live; `v` is a padded struct with struct_size set.
-    ok(unsafe { vp4d_smooth_violation(out, count(sm.violation, 0), &mut v.value) }, "vp4d_smooth_violation");
+    ok(unsafe { vp4d_smooth_get_knot_times(out, knots.as_mut_ptr(), cap, &mut len) }, "vp4d_smooth_get_knot_times");
+    let index = count(sm.violation, 0);
+    let (s, _) =
+        fill3::<vp4d_violation>(size_of_sel::<vp4d_violation>(sm.drone / 16), "vp4d_smooth_get_violation", |vp| {
+            // SAFETY: `out` is live; `vp` is a padded struct with struct_size set.
+            unsafe { vp4d_smooth_get_violation(out, index, vp) }
+        });
+    ok(s, "vp4d_smooth_get_violation");
     // SAFETY: `out` is live and freed once.
     unsafe { vp4d_smooth_free(out) };
 }
@@ -886,16 +1035,17 @@ fn evaluate(e: &EvaluateIn, world: *const vp4d_world, shape: &Shape) {
     };
     let mut rewards = vec![0.0f64; rcap.unwrap_or(0)];
     let rp = if rcap.is_some() { rewards.as_mut_ptr() } else { null_mut() };
-    let mut summary = padded(vp4d_plan_summary_t::default());
-    summary.value.struct_size = match e.summary_size % 8 {
+    let asked = match e.summary_size % 16 {
         0 => VP4D_PLAN_SUMMARY_SIZE_V1,
-        1 => 0,
-        _ => std::mem::size_of::<vp4d_plan_summary_t>() as u32,
+        sel => size_of_sel::<vp4d_plan_summary>(sel),
     };
-    // SAFETY: `world` is live; `poses` holds `count_poses`; `rp` is NULL or
-    // `rewards.len()` writable doubles; `summary` is a padded struct.
-    let s = unsafe { vp4d_evaluate(world, poses.as_ptr(), count_poses, rp, rewards.len(), &mut summary.value) };
+    let (s, mut summary) = fill3::<vp4d_plan_summary>(asked, "vp4d_evaluate", |sp| {
+        // SAFETY: `world` is live; `poses` holds `count_poses`; `rp` is NULL
+        // or `rewards.len()` writable doubles; `sp` is a padded struct.
+        unsafe { vp4d_evaluate(world, poses.as_ptr(), count_poses, rp, rewards.len(), sp) }
+    });
     ok(s, "vp4d_evaluate");
+    summary.value.struct_size = std::mem::size_of::<vp4d_plan_summary>() as u32;
 
     let mut descs = Vec::new();
     let mut keep: Vec<(Vec<vp4d_pose>, Option<Vec<f64>>)> = Vec::new();
@@ -917,14 +1067,16 @@ fn evaluate(e: &EvaluateIn, world: *const vp4d_world, shape: &Shape) {
             struct_size: size_of_sel::<vp4d_trajectory_desc>(t.size)
                 .min(std::mem::size_of::<vp4d_trajectory_desc>() as u32),
             drone: u32::from(t.drone % 4),
-            has_camera: u32::from(camera.is_some()),
-            width: w.min(64),
-            height: h.min(64),
+            has_safety_radius: u32::from(t.has_safety),
             reserved: 0,
-            focal,
-            principal_x: pp.map_or(-1.0, |p| p.0.0),
-            principal_y: pp.map_or(-1.0, |p| p.1.0),
-            safety_radius: num(t.safety, -1.0),
+            camera: vp4d_camera {
+                width: w.min(64),
+                height: h.min(64),
+                focal_px: focal,
+                cx: pp.map_or(0.0, |p| p.0.0),
+                cy: pp.map_or(0.0, |p| p.1.0),
+            },
+            safety_radius: num(t.safety, 0.0),
             poses: poses.as_ptr(),
             poses_len: poses.len(),
             pitch: pitch.as_ref().map_or(null(), |p| p.as_ptr()),
@@ -952,10 +1104,9 @@ fuzz_target!(|inp: Input| {
         starts: Vec::new(),
     };
     let Some(world) = build(&inp, &mut shape) else { return };
-    let mut info =
-        vp4d_world_info_t { struct_size: std::mem::size_of::<vp4d_world_info_t>() as u32, ..Default::default() };
+    let mut info = vp4d_world_info { struct_size: std::mem::size_of::<vp4d_world_info>() as u32, ..Default::default() };
     // SAFETY: `world` is live; `info` is a local with struct_size set.
-    assert!(ok(unsafe { vp4d_world_info(world, &mut info) }, "vp4d_world_info"));
+    assert!(ok(unsafe { vp4d_world_get_info(world, &mut info) }, "vp4d_world_get_info"));
     let faces = info.faces as usize;
     if let Some(c) = &inp.coverage {
         coverage(c, world, &shape, faces);

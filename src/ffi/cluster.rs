@@ -25,7 +25,7 @@ pub struct vp4d_grouping {
     medoid_ids: Vec<u32>,
 }
 
-/// Where a model came from (`vp4d_image_model_info_t.source`): a COLMAP
+/// Where a model came from (`vp4d_image_model_info.source`): a COLMAP
 /// text model (`cameras.txt`, `images.txt`, optional `points3D.txt`).
 pub const VP4D_MODEL_SOURCE_COLMAP_TEXT: u32 = 0;
 /// A COLMAP binary model (`cameras.bin`, `images.bin`, optional `points3D.bin`).
@@ -47,11 +47,11 @@ pub const VP4D_CLUSTER_RAY_GROUND: u32 = 2;
 /// tie points, so not for CSV input).
 pub const VP4D_CLUSTER_SHARED_POINTS: u32 = 3;
 
-/// Counts of a model, from `vp4d_image_model_info`.
+/// Counts of a model, from `vp4d_image_model_get_info`.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct vp4d_image_model_info_t {
-    /// `sizeof(vp4d_image_model_info_t)`, set by the caller.
+pub struct vp4d_image_model_info {
+    /// `sizeof(vp4d_image_model_info)`, set by the caller.
     pub struct_size: u32,
     /// `VP4D_MODEL_SOURCE_*`.
     pub source: u32,
@@ -95,19 +95,19 @@ pub struct vp4d_cluster_desc {
     pub ground: [f64; 4],
 }
 
-/// A grouping's counts and quality measures, from `vp4d_grouping_info`.
+/// A grouping's counts and quality measures, from `vp4d_grouping_get_info`.
 /// The means are over the groups of two or more images, of every pair of
 /// images in a group.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct vp4d_grouping_info_t {
-    /// `sizeof(vp4d_grouping_info_t)`, set by the caller.
+pub struct vp4d_grouping_info {
+    /// `sizeof(vp4d_grouping_info)`, set by the caller.
     pub struct_size: u32,
     /// The `VP4D_CLUSTER_*` method that made it.
     pub method: u32,
-    /// Number of groups (indices 0..groups of `vp4d_grouping_group`).
+    /// Number of groups (indices 0..groups of `vp4d_grouping_get_group`).
     pub groups: u32,
-    /// 1: `vp4d_grouping_medoids` gives one medoid per group
+    /// 1: `vp4d_grouping_get_medoids` gives one medoid per group
     /// (ray-ground, shared-points); 0: none (sequence, grid).
     pub has_medoids: u32,
     /// 1: `mean_shared_points` is set (the model has tie points); 0: it is 0.
@@ -136,33 +136,33 @@ pub struct vp4d_grouping_info_t {
 }
 
 // SAFETY: #[repr(C)], and its first field is `struct_size: u32` (asserted below).
-unsafe impl StructSize for vp4d_image_model_info_t {
-    const NAME: &'static str = "vp4d_image_model_info_t";
+unsafe impl StructSize for vp4d_image_model_info {
+    const NAME: &'static str = "vp4d_image_model_info";
 }
 // SAFETY: #[repr(C)], and its first field is `struct_size: u32` (asserted below).
 unsafe impl StructSize for vp4d_cluster_desc {
     const NAME: &'static str = "vp4d_cluster_desc";
 }
 // SAFETY: #[repr(C)], and its first field is `struct_size: u32` (asserted below).
-unsafe impl StructSize for vp4d_grouping_info_t {
-    const NAME: &'static str = "vp4d_grouping_info_t";
+unsafe impl StructSize for vp4d_grouping_info {
+    const NAME: &'static str = "vp4d_grouping_info";
 }
 // What the impls above rest on, and the layouts tests/c/cluster.c asserts
 // on the C side.
 const _: () = {
     use std::mem::{offset_of, size_of};
-    let _: fn(&vp4d_image_model_info_t) -> u32 = |s| s.struct_size;
+    let _: fn(&vp4d_image_model_info) -> u32 = |s| s.struct_size;
     let _: fn(&vp4d_cluster_desc) -> u32 = |s| s.struct_size;
-    let _: fn(&vp4d_grouping_info_t) -> u32 = |s| s.struct_size;
-    assert!(offset_of!(vp4d_image_model_info_t, struct_size) == 0);
+    let _: fn(&vp4d_grouping_info) -> u32 = |s| s.struct_size;
+    assert!(offset_of!(vp4d_image_model_info, struct_size) == 0);
     assert!(offset_of!(vp4d_cluster_desc, struct_size) == 0);
-    assert!(offset_of!(vp4d_grouping_info_t, struct_size) == 0);
-    assert!(size_of::<vp4d_image_model_info_t>() == 24 && offset_of!(vp4d_image_model_info_t, points) == 16);
+    assert!(offset_of!(vp4d_grouping_info, struct_size) == 0);
+    assert!(size_of::<vp4d_image_model_info>() == 24 && offset_of!(vp4d_image_model_info, points) == 16);
     assert!(size_of::<vp4d_cluster_desc>() == 64 && offset_of!(vp4d_cluster_desc, seed) == 16);
     assert!(offset_of!(vp4d_cluster_desc, has_ground) == 24 && offset_of!(vp4d_cluster_desc, ground) == 32);
-    assert!(size_of::<vp4d_grouping_info_t>() == 96 && offset_of!(vp4d_grouping_info_t, images_in_no_group) == 28);
-    assert!(offset_of!(vp4d_grouping_info_t, mean_shared_points) == 40);
-    assert!(offset_of!(vp4d_grouping_info_t, ground) == 64);
+    assert!(size_of::<vp4d_grouping_info>() == 96 && offset_of!(vp4d_grouping_info, images_in_no_group) == 28);
+    assert!(offset_of!(vp4d_grouping_info, mean_shared_points) == 40);
+    assert!(offset_of!(vp4d_grouping_info, ground) == 64);
 };
 
 // The header's thread rules: models and groupings are shared between
@@ -248,29 +248,36 @@ pub unsafe extern "C" fn vp4d_image_model_load(path: *const c_char, out: *mut *m
 /// rest is written on success) with the model's counts and source.
 /// Thread-safe on a shared model.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn vp4d_image_model_info(
+pub unsafe extern "C" fn vp4d_image_model_get_info(
     model: *const vp4d_image_model,
-    info: *mut vp4d_image_model_info_t,
+    info: *mut vp4d_image_model_info,
 ) -> vp4d_status {
     guard(|| {
         // SAFETY: `model` is NULL or a live image-model handle (header rule "handle").
         let m = unsafe { model_ref(model) }?;
-        // SAFETY: `info` is NULL or a caller-owned vp4d_image_model_info_t of
+        // SAFETY: `info` is NULL or a caller-owned vp4d_image_model_info of
         // its struct_size (header rules "out" and "struct_size").
-        let out = unsafe { sized_out_arg(info, "info") }?;
-        out.write(vp4d_image_model_info_t {
-            struct_size: std::mem::size_of::<vp4d_image_model_info_t>() as u32,
-            source: match m.source {
-                ModelSource::ColmapText => VP4D_MODEL_SOURCE_COLMAP_TEXT,
-                ModelSource::ColmapBinary => VP4D_MODEL_SOURCE_COLMAP_BINARY,
-                ModelSource::Csv => VP4D_MODEL_SOURCE_CSV,
-            },
-            // Image and camera ids are u32 and unique, so the counts fit.
-            images: m.images.len() as u32,
-            cameras: m.cameras.len() as u32,
-            points: m.points.len() as u64,
-        });
-        Ok(())
+        unsafe { check_out(info, "info") }?;
+        // SAFETY: `info` passed check_out above (header rules "out" and
+        // "struct_size").
+        unsafe {
+            write_out(
+                info,
+                "info",
+                vp4d_image_model_info {
+                    struct_size: std::mem::size_of::<vp4d_image_model_info>() as u32,
+                    source: match m.source {
+                        ModelSource::ColmapText => VP4D_MODEL_SOURCE_COLMAP_TEXT,
+                        ModelSource::ColmapBinary => VP4D_MODEL_SOURCE_COLMAP_BINARY,
+                        ModelSource::Csv => VP4D_MODEL_SOURCE_CSV,
+                    },
+                    // Image and camera ids are u32 and unique, so the counts fit.
+                    images: m.images.len() as u32,
+                    cameras: m.cameras.len() as u32,
+                    points: m.points.len() as u64,
+                },
+            )
+        }
     })
 }
 
@@ -285,18 +292,16 @@ pub unsafe extern "C" fn vp4d_image_model_free(model: *mut vp4d_image_model) {
     unsafe { free_handle(model) }
 }
 
-/// Fills `*desc` (caller-owned; its old contents are ignored) with the
-/// defaults: shared-points, seed 0, the ground plane fitted to the tie
+/// Fills `*desc` (caller-owned; the caller sets `desc->struct_size`, the
+/// rest is written, up to that many bytes) with the defaults: shared-points, seed 0, the ground plane fitted to the tie
 /// points, and neither `size` nor `clusters` set (`vp4d_cluster_run`
 /// needs exactly one of them). Thread-safe.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn vp4d_cluster_desc_init(desc: *mut vp4d_cluster_desc) -> vp4d_status {
     guard(|| {
-        // SAFETY: `desc` is NULL or valid for writing a vp4d_cluster_desc
-        // (header rule "out").
-        let d = unsafe { out_arg(desc, "desc") }?;
-        d.write(default_desc());
-        Ok(())
+        // SAFETY: `desc` is NULL or a caller-owned vp4d_cluster_desc of its struct_size
+        // bytes (header rules "out" and "struct_size").
+        unsafe { write_out(desc, "desc", default_desc()) }
     })
 }
 
@@ -384,11 +389,11 @@ pub unsafe extern "C" fn vp4d_cluster_run(
         // SAFETY: `desc` is NULL or a vp4d_cluster_desc with struct_size
         // set, whole when that is its size, unchanged during the call
         // (header rules "in" and "struct_size").
-        let d = unsafe { sized_ref_arg(desc, "desc") }?;
+        let d = unsafe { read_desc(desc, "desc", default_desc()) }?;
         // SAFETY: `out` is NULL or writable for a pointer, apart from `desc`
         // (header rule "out").
         let out = unsafe { out_arg(out, "out") }?;
-        let settings = settings(d)?;
+        let settings = settings(&d)?;
         let grouping = cluster::cluster(m, &settings).map_err(c_names)?;
         let id = |i: &usize| m.images[*i].id;
         let group_ids = grouping.groups.iter().map(|g| g.iter().map(id).collect()).collect();
@@ -402,49 +407,56 @@ pub unsafe extern "C" fn vp4d_cluster_run(
 /// rest is written on success) with the grouping's counts and quality
 /// measures. Thread-safe on a shared grouping.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn vp4d_grouping_info(
+pub unsafe extern "C" fn vp4d_grouping_get_info(
     grouping: *const vp4d_grouping,
-    info: *mut vp4d_grouping_info_t,
+    info: *mut vp4d_grouping_info,
 ) -> vp4d_status {
     guard(|| {
         // SAFETY: `grouping` is NULL or a live grouping handle (header rule "handle").
         let g = unsafe { grouping_ref(grouping) }?;
-        // SAFETY: `info` is NULL or a caller-owned vp4d_grouping_info_t of
+        // SAFETY: `info` is NULL or a caller-owned vp4d_grouping_info of
         // its struct_size (header rules "out" and "struct_size").
-        let out = unsafe { sized_out_arg(info, "info") }?;
+        unsafe { check_out(info, "info") }?;
         let gr = &g.grouping;
         let q = &gr.quality;
         let ground = gr.ground.map(|p| [p.normal.x, p.normal.y, p.normal.z, -p.normal.dot(p.point)]);
-        out.write(vp4d_grouping_info_t {
-            struct_size: std::mem::size_of::<vp4d_grouping_info_t>() as u32,
-            method: method_code(gr.method),
-            groups: gr.groups.len() as u32,
-            has_medoids: gr.medoids.is_some() as u32,
-            has_shared_points: q.mean_shared_points.is_some() as u32,
-            has_footprint_overlap: q.mean_footprint_overlap.is_some() as u32,
-            has_ground: ground.is_some() as u32,
-            // At most 10,000 images (cluster::MAX_IMAGES).
-            images_in_no_group: q.images_in_no_group as u32,
-            images_in_several_groups: q.images_in_several_groups as u32,
-            reserved: 0,
-            mean_shared_points: q.mean_shared_points.unwrap_or(0.0),
-            mean_view_angle_deg: q.mean_view_angle_deg,
-            mean_footprint_overlap: q.mean_footprint_overlap.unwrap_or(0.0),
-            ground: ground.unwrap_or([0.0; 4]),
-        });
-        Ok(())
+        // SAFETY: `info` passed check_out above (header rules "out" and
+        // "struct_size").
+        unsafe {
+            write_out(
+                info,
+                "info",
+                vp4d_grouping_info {
+                    struct_size: std::mem::size_of::<vp4d_grouping_info>() as u32,
+                    method: method_code(gr.method),
+                    groups: gr.groups.len() as u32,
+                    has_medoids: gr.medoids.is_some() as u32,
+                    has_shared_points: q.mean_shared_points.is_some() as u32,
+                    has_footprint_overlap: q.mean_footprint_overlap.is_some() as u32,
+                    has_ground: ground.is_some() as u32,
+                    // At most 10,000 images (cluster::MAX_IMAGES).
+                    images_in_no_group: q.images_in_no_group as u32,
+                    images_in_several_groups: q.images_in_several_groups as u32,
+                    reserved: 0,
+                    mean_shared_points: q.mean_shared_points.unwrap_or(0.0),
+                    mean_view_angle_deg: q.mean_view_angle_deg,
+                    mean_footprint_overlap: q.mean_footprint_overlap.unwrap_or(0.0),
+                    ground: ground.unwrap_or([0.0; 4]),
+                },
+            )
+        }
     })
 }
 
 /// The image ids (COLMAP image ids; for CSV input the 0-based row
-/// numbers) of group `index` (0 <= index < `vp4d_grouping_info_t.groups`),
+/// numbers) of group `index` (0 <= index < `vp4d_grouping_info.groups`),
 /// in capture order, into `ids` (caller-owned, capacity `cap`;
 /// NULL when `cap` is 0); `*len` = the group's size; BUFFER_TOO_SMALL if
 /// `cap` is less (call with `cap` 0 to ask for the length). OUT_OF_RANGE,
 /// with `*len` untouched, for a group the grouping does not have.
 /// Thread-safe on a shared grouping.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn vp4d_grouping_group(
+pub unsafe extern "C" fn vp4d_grouping_get_group(
     grouping: *const vp4d_grouping,
     index: u32,
     ids: *mut u32,
@@ -469,10 +481,10 @@ pub unsafe extern "C" fn vp4d_grouping_group(
 /// (medoid `i` is in group `i`), into `ids` (caller-owned, capacity `cap`;
 /// NULL when `cap` is 0); `*len` = their number; BUFFER_TOO_SMALL if `cap`
 /// is less. A method without medoids (sequence, grid;
-/// `vp4d_grouping_info_t.has_medoids` 0) is not an error: OK with `*len` 0.
+/// `vp4d_grouping_info.has_medoids` 0) is not an error: OK with `*len` 0.
 /// Thread-safe on a shared grouping.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn vp4d_grouping_medoids(
+pub unsafe extern "C" fn vp4d_grouping_get_medoids(
     grouping: *const vp4d_grouping,
     ids: *mut u32,
     cap: usize,

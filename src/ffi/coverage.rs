@@ -72,22 +72,24 @@ const _: () = {
     let _: fn(&vp4d_coverage_desc) -> u32 = |d| d.struct_size;
 };
 
-/// Fills `*desc` (caller-owned; its old contents are ignored) with
-/// defaults: auto backend, caller's thread, world scale. Thread-safe.
+fn default_desc() -> vp4d_coverage_desc {
+    vp4d_coverage_desc {
+        struct_size: std::mem::size_of::<vp4d_coverage_desc>() as u32,
+        backend: VP4D_BACKEND_AUTO,
+        threads: 0,
+        reserved: 0,
+        render_scale: 0.0,
+    }
+}
+
+/// Fills `*desc` (caller-owned; the caller sets `desc->struct_size`, the
+/// rest is written, up to that many bytes) with the defaults: auto backend, caller's thread, world scale. Thread-safe.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn vp4d_coverage_desc_init(desc: *mut vp4d_coverage_desc) -> vp4d_status {
     guard(|| {
-        // SAFETY: `desc` is NULL or valid for writing a vp4d_coverage_desc
-        // (header rule "out").
-        let d = unsafe { out_arg(desc, "desc") }?;
-        d.write(vp4d_coverage_desc {
-            struct_size: std::mem::size_of::<vp4d_coverage_desc>() as u32,
-            backend: VP4D_BACKEND_AUTO,
-            threads: 0,
-            reserved: 0,
-            render_scale: 0.0,
-        });
-        Ok(())
+        // SAFETY: `desc` is NULL or a caller-owned vp4d_coverage_desc of its struct_size
+        // bytes (header rules "out" and "struct_size").
+        unsafe { write_out(desc, "desc", default_desc()) }
     })
 }
 
@@ -110,13 +112,7 @@ pub unsafe extern "C" fn vp4d_coverage_new(
         // SAFETY: `desc` is NULL or a vp4d_coverage_desc with struct_size
         // set, whole when that is large enough, unchanged during the call
         // (header rules "in" and "struct_size").
-        let d = unsafe { opt_sized_ref_arg(desc, "desc") }?.copied().unwrap_or(vp4d_coverage_desc {
-            struct_size: 0,
-            backend: 0,
-            threads: 0,
-            reserved: 0,
-            render_scale: 0.0,
-        });
+        let d = unsafe { opt_read_desc(desc, "desc", default_desc()) }?;
         let render_scale = if d.render_scale == 0.0 { None } else { Some(d.render_scale) };
         let mut options = CoverageOptions { render_scale, threads: Some(d.threads as usize), ..Default::default() };
         apply_backend(d.backend, &mut options)?;
@@ -149,7 +145,7 @@ pub(crate) fn apply_backend(code: u32, o: &mut CoverageOptions) -> Result<(), Fa
 /// NUL; BUFFER_TOO_SMALL when `cap` is less. `buf` is caller-owned (NULL
 /// when `cap` is 0). Thread-safe.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn vp4d_coverage_backend_name(
+pub unsafe extern "C" fn vp4d_coverage_get_backend_name(
     engine: *const vp4d_coverage,
     buf: *mut std::ffi::c_char,
     cap: usize,
@@ -248,7 +244,7 @@ pub unsafe extern "C" fn vp4d_coverage_query(
 /// engine's threads. Writes into `pixels` (caller-owned, capacity `cap`
 /// doubles; NULL when `cap` is 0) the full-resolution pixel count of every
 /// face for every query: `pixels[i * faces + g]` for global face `g` (faces
-/// of actor 0 first; see `vp4d_world_info_t.faces`); `*len` = `n * faces`,
+/// of actor 0 first; see `vp4d_world_info.faces`); `*len` = `n * faces`,
 /// reported once the drone index, the steps and the pointers are checked
 /// (OUT_OF_RANGE names a drone or `steps[i]` the world lacks;
 /// BUFFER_TOO_SMALL before any rendering when `cap` is less). Thread-safe

@@ -31,29 +31,37 @@ pub use status::*;
 pub use world::*;
 
 // Struct layouts are part of the ABI: tests/c/harness.c asserts the same
-// sizes and offsets on the C side.
+// sizes and offsets on the C side, and README.md's table lists the sizes.
 const _: () = {
     use std::mem::{offset_of, size_of};
     assert!(size_of::<vp4d_pose>() == 32);
     assert!(size_of::<vp4d_pose2>() == 24);
+    assert!(size_of::<vp4d_camera>() == 32 && offset_of!(vp4d_camera, focal_px) == 8);
     assert!(size_of::<vp4d_face_coverage>() == 24 && offset_of!(vp4d_face_coverage, pixels) == 8);
-    assert!(size_of::<vp4d_world_info_t>() == 48 && offset_of!(vp4d_world_info_t, cell_size) == 32);
+    assert!(size_of::<vp4d_world_info>() == 48 && offset_of!(vp4d_world_info, cell_size) == 32);
+    assert!(size_of::<vp4d_world_builder_desc>() == 56 && offset_of!(vp4d_world_builder_desc, heights) == 16);
     assert!(size_of::<vp4d_coverage_desc>() == 24 && offset_of!(vp4d_coverage_desc, render_scale) == 16);
-    assert!(size_of::<vp4d_plan_summary_t>() == 56 && offset_of!(vp4d_plan_summary_t, mean_view_reward) == 16);
-    assert!(offset_of!(vp4d_plan_summary_t, conflict_events) == 40);
-    assert!(size_of::<vp4d_actor_desc>() == 56 && offset_of!(vp4d_actor_desc, length) == 16);
-    assert!(size_of::<vp4d_drone_desc>() == 104 && offset_of!(vp4d_drone_desc, start) == 16);
+    assert!(size_of::<vp4d_plan_summary>() == 56 && offset_of!(vp4d_plan_summary, mean_view_reward) == 16);
+    assert!(offset_of!(vp4d_plan_summary, conflict_events) == 40);
+    assert!(size_of::<vp4d_actor_desc>() == 80 && offset_of!(vp4d_actor_desc, length) == 16);
+    assert!(offset_of!(vp4d_actor_desc, poses) == 56 && offset_of!(vp4d_actor_desc, name) == 72);
+    assert!(size_of::<vp4d_drone_desc>() == 112 && offset_of!(vp4d_drone_desc, start) == 8);
+    assert!(offset_of!(vp4d_drone_desc, camera) == 40 && offset_of!(vp4d_drone_desc, max_acceleration) == 96);
     assert!(offset_of!(vp4d_plan_desc, stationary_bonus) == 24 && offset_of!(vp4d_plan_desc, progress) == 40);
     assert!(size_of::<vp4d_plan_desc>() == 80 && offset_of!(vp4d_plan_desc, time_budget_seconds) == 56);
-    assert!(size_of::<vp4d_trajectory_desc>() == 80 && offset_of!(vp4d_trajectory_desc, focal) == 24);
+    assert!(size_of::<vp4d_trajectory_desc>() == 80 && offset_of!(vp4d_trajectory_desc, camera) == 16);
     assert!(offset_of!(vp4d_trajectory_desc, poses) == 56 && offset_of!(vp4d_trajectory_desc, pitch) == 72);
     assert!(size_of::<vp4d_mesh_actor_desc>() == 88 && offset_of!(vp4d_mesh_actor_desc, vertices) == 8);
     assert!(offset_of!(vp4d_mesh_actor_desc, steps) == 64 && offset_of!(vp4d_mesh_actor_desc, name) == 80);
     assert!(size_of::<vp4d_replanner_desc>() == 48 && offset_of!(vp4d_replanner_desc, budget_ms) == 24);
-    assert!(size_of::<vp4d_replanner_info_t>() == 80 && offset_of!(vp4d_replanner_info_t, time) == 32);
+    assert!(size_of::<vp4d_replanner_info>() == 80 && offset_of!(vp4d_replanner_info, time) == 32);
     assert!(
-        offset_of!(vp4d_replanner_info_t, views_rendered) == 56 && offset_of!(vp4d_replanner_info_t, view_reward) == 72
+        offset_of!(vp4d_replanner_info, views_rendered) == 56 && offset_of!(vp4d_replanner_info, view_reward) == 72
     );
+    assert!(size_of::<vp4d_smooth_desc>() == 56 && size_of::<vp4d_smooth_info>() == 72);
+    assert!(size_of::<vp4d_violation>() == 64);
+    assert!(size_of::<vp4d_image_model_info>() == 24 && size_of::<vp4d_grouping_info>() == 96);
+    assert!(size_of::<vp4d_cluster_desc>() == 64);
 };
 
 // The header's thread rules: worlds, engines and plans are shared between

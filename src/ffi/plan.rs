@@ -3,7 +3,7 @@
 use std::ffi::{c_char, c_void};
 
 use super::status::*;
-use super::world::{vp4d_pose, vp4d_world, world_ref};
+use super::world::{vp4d_camera, vp4d_pose, vp4d_world, world_ref};
 use crate::coverage::CoverageEngine;
 use crate::plan::evaluate::{Flown, Intrinsics};
 use crate::plan::{Plan, PlannerKind, Trajectory};
@@ -52,10 +52,10 @@ pub struct vp4d_plan_desc {
     /// Worker threads for rendering; 0 = only the caller's thread.
     pub threads: u32,
     /// 1: use `stationary_bonus` as the only bonus; 0: the world's defaults.
-    pub override_bonus: u32,
+    pub has_stationary_bonus: u32,
     /// `VP4D_BACKEND_*` for rendering views (0 = auto).
     pub backend: u32,
-    /// Bonus per drone and step without motion (see `override_bonus`).
+    /// Bonus per drone and step without motion (with `has_stationary_bonus`).
     pub stationary_bonus: f64,
     /// Render scale in (0, 1]; 0 = the world's default.
     pub render_scale: f64,
@@ -87,8 +87,10 @@ pub const VP4D_PLAN_DESC_SIZE_V1: u32 = 56;
 /// Summary of a plan.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct vp4d_plan_summary_t {
-    /// `sizeof(vp4d_plan_summary_t)`, set by the caller.
+pub struct vp4d_plan_summary {
+    /// Set to `sizeof(vp4d_plan_summary)` by the caller; vp4d writes the
+    /// number of bytes it filled (the caller's size or, when that is larger,
+    /// its own).
     pub struct_size: u32,
     /// Trajectories (world drones, or formation drones).
     pub drones: u32,
@@ -116,13 +118,13 @@ pub struct vp4d_plan_summary_t {
     pub coordinated_from_incumbent: u32,
 }
 
-/// `struct_size` of a `vp4d_plan_summary_t` from a 0.1 header.
+/// `struct_size` of a `vp4d_plan_summary` from a 0.1 header.
 pub const VP4D_PLAN_SUMMARY_SIZE_V1: u32 = 40;
 
 // The 0.1 layouts end where these constants say.
 const _: () = {
     assert!(std::mem::offset_of!(vp4d_plan_desc, time_budget_seconds) == VP4D_PLAN_DESC_SIZE_V1 as usize);
-    assert!(std::mem::offset_of!(vp4d_plan_summary_t, conflict_events) == VP4D_PLAN_SUMMARY_SIZE_V1 as usize);
+    assert!(std::mem::offset_of!(vp4d_plan_summary, conflict_events) == VP4D_PLAN_SUMMARY_SIZE_V1 as usize);
 };
 
 fn default_desc() -> vp4d_plan_desc {
@@ -131,7 +133,7 @@ fn default_desc() -> vp4d_plan_desc {
         planner: VP4D_PLANNER_FROM_FILE,
         iterations: 0,
         threads: 0,
-        override_bonus: 0,
+        has_stationary_bonus: 0,
         backend: super::coverage::VP4D_BACKEND_AUTO,
         stationary_bonus: 0.0,
         render_scale: 0.0,
@@ -150,9 +152,9 @@ fn summary_of(
     drones: usize,
     wall_seconds: f64,
     tree: Option<&crate::plan::CoordinatedStats>,
-) -> vp4d_plan_summary_t {
-    vp4d_plan_summary_t {
-        struct_size: std::mem::size_of::<vp4d_plan_summary_t>() as u32,
+) -> vp4d_plan_summary {
+    vp4d_plan_summary {
+        struct_size: std::mem::size_of::<vp4d_plan_summary>() as u32,
         drones: drones as u32,
         steps: e.view_reward_per_step.len() as u32,
         collisions: e.collisions as u32,
@@ -166,48 +168,33 @@ fn summary_of(
     }
 }
 
-/// Writes a summary into a caller's struct of the current or the 0.1 size.
-///
-/// # Safety
-///
-/// `summary` is NULL or a caller-owned vp4d_plan_summary_t of at least its
-/// struct_size bytes, apart from the other arguments (header rules "out"
-/// and "struct_size").
-unsafe fn put_summary(summary: *mut vp4d_plan_summary_t, value: &vp4d_plan_summary_t) -> FfiResult {
-    // SAFETY: the caller's promise for `summary` is versioned_out_arg's contract.
-    let n = unsafe { versioned_out_arg(summary, "summary", VP4D_PLAN_SUMMARY_SIZE_V1 as usize) }?;
-    // SAFETY: versioned_out_arg checked `summary` and that it holds n bytes.
-    unsafe { write_versioned(summary, value, n) };
-    Ok(())
-}
-
 // SAFETY: #[repr(C)], and its first field is `struct_size: u32` (asserted below).
 unsafe impl StructSize for vp4d_plan_desc {
     const NAME: &'static str = "vp4d_plan_desc";
+    const FIRST_SIZE: usize = VP4D_PLAN_DESC_SIZE_V1 as usize;
 }
 // SAFETY: #[repr(C)], and its first field is `struct_size: u32` (asserted below).
-unsafe impl StructSize for vp4d_plan_summary_t {
-    const NAME: &'static str = "vp4d_plan_summary_t";
+unsafe impl StructSize for vp4d_plan_summary {
+    const NAME: &'static str = "vp4d_plan_summary";
+    const FIRST_SIZE: usize = VP4D_PLAN_SUMMARY_SIZE_V1 as usize;
 }
 // What the two impls above rest on: `struct_size` is a u32 at offset 0.
 const _: () = {
     assert!(std::mem::offset_of!(vp4d_plan_desc, struct_size) == 0);
-    assert!(std::mem::offset_of!(vp4d_plan_summary_t, struct_size) == 0);
+    assert!(std::mem::offset_of!(vp4d_plan_summary, struct_size) == 0);
     let _: fn(&vp4d_plan_desc) -> u32 = |d| d.struct_size;
-    let _: fn(&vp4d_plan_summary_t) -> u32 = |s| s.struct_size;
+    let _: fn(&vp4d_plan_summary) -> u32 = |s| s.struct_size;
 };
 
-/// Fills `*desc` (caller-owned; its old contents are ignored) with
-/// defaults: the file's planner and rounds, the world's bonuses and render
+/// Fills `*desc` (caller-owned; the caller sets `desc->struct_size`, the
+/// rest is written, up to that many bytes) with the defaults: the file's planner and rounds, the world's bonuses and render
 /// scale, the caller's thread only, no callback. Thread-safe.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn vp4d_plan_desc_init(desc: *mut vp4d_plan_desc) -> vp4d_status {
     guard(|| {
-        // SAFETY: `desc` is NULL or valid for writing a vp4d_plan_desc
-        // (header rule "out").
-        let d = unsafe { out_arg(desc, "desc") }?;
-        d.write(default_desc());
-        Ok(())
+        // SAFETY: `desc` is NULL or a caller-owned vp4d_plan_desc of its struct_size
+        // bytes (header rules "out" and "struct_size").
+        unsafe { write_out(desc, "desc", default_desc()) }
     })
 }
 
@@ -241,15 +228,10 @@ pub unsafe extern "C" fn vp4d_plan_run(
         // SAFETY: `out` is NULL or valid for writing one pointer, apart from
         // the other arguments (header rule "out").
         let out = unsafe { out_arg(out, "out") }?;
-        let d = if desc.is_null() {
-            default_desc()
-        } else {
-            // SAFETY: `desc` is a vp4d_plan_desc of its struct_size bytes
-            // (the current or the 0.1 size), unchanged during the call
-            // (header rules "in" and "struct_size"; its callback: rule
-            // "callback").
-            unsafe { versioned_ref_arg(desc, "desc", VP4D_PLAN_DESC_SIZE_V1 as usize, default_desc()) }?
-        };
+        // SAFETY: `desc` is NULL or a vp4d_plan_desc of its struct_size
+        // bytes, unchanged during the call (header rules "in" and
+        // "struct_size"; its callback: rule "callback").
+        let d = unsafe { opt_read_desc(desc, "desc", default_desc()) }?;
         let planner = match d.planner {
             VP4D_PLANNER_SEQUENTIAL => PlannerKind::Sequential,
             VP4D_PLANNER_SEQUENTIAL_UNCONSTRAINED => PlannerKind::SequentialUnconstrained,
@@ -265,7 +247,7 @@ pub unsafe extern "C" fn vp4d_plan_run(
         if d.iterations > 0 {
             settings.iterations = d.iterations;
         }
-        if d.override_bonus != 0 {
+        if d.has_stationary_bonus != 0 {
             if !(d.stationary_bonus.is_finite() && d.stationary_bonus >= 0.0) {
                 return Err(invalid(format!(
                     "desc.stationary_bonus = {}: must be finite and >= 0",
@@ -339,7 +321,7 @@ fn trajectory_of(p: &vp4d_plan, drone: u32) -> Result<&crate::plan::Trajectory, 
 /// (caller-owned, capacity `cap`; NULL when `cap` is 0); `*len` = number of
 /// steps; BUFFER_TOO_SMALL if `cap` is less. Thread-safe on a shared plan.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn vp4d_plan_trajectory(
+pub unsafe extern "C" fn vp4d_plan_get_trajectory(
     plan: *const vp4d_plan,
     drone: u32,
     out: *mut vp4d_pose,
@@ -359,13 +341,13 @@ pub unsafe extern "C" fn vp4d_plan_trajectory(
 
 /// The camera's pitch at every step of trajectory `drone` (radians below
 /// the horizon, in [-pi/2, pi/2]; the mount's tilt is pi/2 - pitch), the
-/// companion of `vp4d_plan_trajectory`'s poses, into `out` (caller-owned,
+/// companion of `vp4d_plan_get_trajectory`'s poses, into `out` (caller-owned,
 /// capacity `cap` doubles; NULL when `cap` is 0); `*len` = number of steps;
 /// BUFFER_TOO_SMALL if `cap` is less. These are the `pitch` values that
 /// `vp4d_plan_to_json` writes, so a host need not parse the JSON for them.
 /// Thread-safe on a shared plan.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn vp4d_plan_trajectory_pitch(
+pub unsafe extern "C" fn vp4d_plan_get_trajectory_pitch(
     plan: *const vp4d_plan,
     drone: u32,
     out: *mut f64,
@@ -388,7 +370,7 @@ pub unsafe extern "C" fn vp4d_plan_trajectory_pitch(
 /// doubles; NULL when `cap` is 0); `*len` = number of steps;
 /// BUFFER_TOO_SMALL if `cap` is less. Thread-safe on a shared plan.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn vp4d_plan_view_rewards(
+pub unsafe extern "C" fn vp4d_plan_get_view_rewards(
     plan: *const vp4d_plan,
     out: *mut f64,
     cap: usize,
@@ -407,15 +389,15 @@ pub unsafe extern "C" fn vp4d_plan_view_rewards(
 /// Fills `*summary` (caller-owned; the caller sets `summary->struct_size`,
 /// the rest is written on success). Thread-safe on a shared plan.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn vp4d_plan_summary(plan: *const vp4d_plan, summary: *mut vp4d_plan_summary_t) -> vp4d_status {
+pub unsafe extern "C" fn vp4d_plan_get_summary(plan: *const vp4d_plan, summary: *mut vp4d_plan_summary) -> vp4d_status {
     guard(|| {
         // SAFETY: `plan` is NULL or a live plan handle (header rule "handle").
         let p = unsafe { plan_ref(plan) }?;
         let value =
             summary_of(&p.plan.evaluation, p.plan.trajectories.len(), p.plan.wall_seconds, p.plan.coordinated.as_ref());
-        // SAFETY: `summary` is NULL or a caller-owned vp4d_plan_summary_t of
+        // SAFETY: `summary` is NULL or a caller-owned vp4d_plan_summary of
         // at least its struct_size bytes (header rules "out" and "struct_size").
-        unsafe { put_summary(summary, &value) }
+        unsafe { write_out(summary, "summary", value) }
     })
 }
 
@@ -463,13 +445,13 @@ unsafe fn rewards_out<'a>(
 ///
 /// # Safety
 ///
-/// `summary` passed `versioned_out_arg` in this call (header rules "out"
-/// and "struct_size").
+/// `summary` passed `check_out` in this call (header rules "out" and
+/// "struct_size").
 unsafe fn score(
     w: &crate::world::World,
     trs: &[Trajectory],
     rewards: Option<&mut [std::mem::MaybeUninit<f64>]>,
-    summary: *mut vp4d_plan_summary_t,
+    summary: *mut vp4d_plan_summary,
 ) -> FfiResult {
     let engine = CoverageEngine::new(w, Default::default())?;
     let e = crate::plan::evaluate(w, &engine, trs)?;
@@ -478,8 +460,8 @@ unsafe fn score(
             d.write(r);
         }
     }
-    // SAFETY: the caller's promise for `summary` is put_summary's contract.
-    unsafe { put_summary(summary, &summary_of(&e, trs.len(), 0.0, None)) }
+    // SAFETY: the caller's promise for `summary` is write_out's contract.
+    unsafe { write_out(summary, "summary", summary_of(&e, trs.len(), 0.0, None)) }
 }
 
 /// Scores given trajectories: `poses` holds `drones * steps` poses,
@@ -496,15 +478,15 @@ pub unsafe extern "C" fn vp4d_evaluate(
     count: usize,
     rewards: *mut f64,
     rewards_cap: usize,
-    summary: *mut vp4d_plan_summary_t,
+    summary: *mut vp4d_plan_summary,
 ) -> vp4d_status {
     guard(|| {
         // SAFETY: `world` is NULL or a live world handle (header rule "handle").
         let w = unsafe { world_ref(world) }?;
         // Checked before the work; written after it.
-        // SAFETY: `summary` is NULL or a caller-owned vp4d_plan_summary_t of
+        // SAFETY: `summary` is NULL or a caller-owned vp4d_plan_summary of
         // at least its struct_size bytes (header rules "out" and "struct_size").
-        unsafe { versioned_out_arg(summary, "summary", VP4D_PLAN_SUMMARY_SIZE_V1 as usize) }?;
+        unsafe { check_out(summary, "summary") }?;
         let (drones, steps) = (w.drones().len(), w.time().horizon);
         if count != drones * steps {
             return Err(invalid(format!("count = {count}: expected drones * steps = {drones} * {steps}")));
@@ -539,25 +521,15 @@ pub struct vp4d_trajectory_desc {
     /// World drone it was flown by (its camera and safety radius are the
     /// defaults); on a world without drones only an index.
     pub drone: u32,
-    /// 1: film with `focal`, `width`, `height` (and the principal point)
-    /// below; 0: the world drone's camera, or on a world without drones
-    /// (formation files) the formation block's.
-    pub has_camera: u32,
-    /// Image width, pixels (with `has_camera`).
-    pub width: u32,
-    /// Image height, pixels (with `has_camera`).
-    pub height: u32,
+    /// 1: `safety_radius` below; 0 (default): the world drone's (0 without one).
+    pub has_safety_radius: u32,
     /// Reserved, 0.
     pub reserved: u32,
-    /// Focal length, pixels (with `has_camera`).
-    pub focal: f64,
-    /// Principal point from the top-left corner, pixels; negative (the
-    /// default): the image centre (with `has_camera`).
-    pub principal_x: f64,
-    /// See `principal_x`.
-    pub principal_y: f64,
-    /// Safety radius for conflicts, metres; negative (the default): the
-    /// world drone's (0 without one).
+    /// The camera it filmed with; `camera.width` 0 (default): the world
+    /// drone's camera, or on a world without drones (formation files) the
+    /// formation block's.
+    pub camera: vp4d_camera,
+    /// Safety radius for conflicts, metres (with `has_safety_radius`).
     pub safety_radius: f64,
     /// One pose per step (`poses_len` = the world's horizon); read during
     /// the call only.
@@ -570,43 +542,43 @@ pub struct vp4d_trajectory_desc {
     pub pitch: *const f64,
 }
 
-// SAFETY: #[repr(C)], and its first field is `struct_size: u32` (asserted below).
+// SAFETY: #[repr(C)], its first field is `struct_size: u32` (asserted
+// below), and its fields are integers, floats and nullable pointers.
 unsafe impl StructSize for vp4d_trajectory_desc {
     const NAME: &'static str = "vp4d_trajectory_desc";
 }
 const _: () = assert!(std::mem::offset_of!(vp4d_trajectory_desc, struct_size) == 0);
 
-/// Fills `*desc` (caller-owned; its old contents are ignored) with the
-/// defaults: drone 0, the drone's camera and radius, no poses, no pitch.
+fn default_trajectory() -> vp4d_trajectory_desc {
+    vp4d_trajectory_desc {
+        struct_size: std::mem::size_of::<vp4d_trajectory_desc>() as u32,
+        drone: 0,
+        has_safety_radius: 0,
+        reserved: 0,
+        camera: vp4d_camera::default(),
+        safety_radius: 0.0,
+        poses: std::ptr::null(),
+        poses_len: 0,
+        pitch: std::ptr::null(),
+    }
+}
+
+/// Fills `*desc` (caller-owned; the caller sets `desc->struct_size`, the
+/// rest is written, up to that many bytes) with the defaults: drone 0, the drone's camera and radius, no poses, no pitch.
 /// Thread-safe.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn vp4d_trajectory_desc_init(desc: *mut vp4d_trajectory_desc) -> vp4d_status {
     guard(|| {
-        // SAFETY: `desc` is NULL or valid for writing a vp4d_trajectory_desc
-        // (header rule "out").
-        let d = unsafe { out_arg(desc, "desc") }?;
-        d.write(vp4d_trajectory_desc {
-            struct_size: std::mem::size_of::<vp4d_trajectory_desc>() as u32,
-            drone: 0,
-            has_camera: 0,
-            width: 0,
-            height: 0,
-            reserved: 0,
-            focal: 0.0,
-            principal_x: -1.0,
-            principal_y: -1.0,
-            safety_radius: -1.0,
-            poses: std::ptr::null(),
-            poses_len: 0,
-            pitch: std::ptr::null(),
-        });
-        Ok(())
+        // SAFETY: `desc` is NULL or a caller-owned vp4d_trajectory_desc of its struct_size
+        // bytes (header rules "out" and "struct_size").
+        unsafe { write_out(desc, "desc", default_trajectory()) }
     })
 }
 
 /// Scores trajectories each flown with its own camera and gimbal pitch
 /// (`count` descriptors at `trajectories`, read during the call only; any
-/// number of them, in any order of drones). Fills `*summary` (caller-owned,
+/// number of them, in any order of drones; their stride is the first one's
+/// `struct_size`, which every one must repeat). Fills `*summary` (caller-owned,
 /// `struct_size` set by the caller; its `wall_seconds` is 0) and, when
 /// `rewards` is not NULL, the per-step view reward (`steps` doubles into
 /// the caller's `rewards_cap`; BUFFER_TOO_SMALL when that is less).
@@ -620,18 +592,19 @@ pub unsafe extern "C" fn vp4d_evaluate_trajectories(
     count: usize,
     rewards: *mut f64,
     rewards_cap: usize,
-    summary: *mut vp4d_plan_summary_t,
+    summary: *mut vp4d_plan_summary,
 ) -> vp4d_status {
     guard(|| {
         // SAFETY: `world` is NULL or a live world handle (header rule "handle").
         let handle = unsafe { ref_arg(world, "world") }?;
         let w = &handle.scenario.world;
-        // SAFETY: `summary` is NULL or a caller-owned vp4d_plan_summary_t of
+        // SAFETY: `summary` is NULL or a caller-owned vp4d_plan_summary of
         // at least its struct_size bytes (header rules "out" and "struct_size").
-        unsafe { versioned_out_arg(summary, "summary", VP4D_PLAN_SUMMARY_SIZE_V1 as usize) }?;
-        // SAFETY: `trajectories` is NULL or points to `count` descriptors the
-        // host does not change during the call (header rule "in").
-        let descs = unsafe { slice_arg(trajectories, count, "trajectories") }?;
+        unsafe { check_out(summary, "summary") }?;
+        // SAFETY: `trajectories` is NULL or points to `count` descriptors of
+        // the caller's struct_size the host does not change during the call
+        // (header rules "in" and "struct_size").
+        let descs = unsafe { read_desc_array(trajectories, count, "trajectories", default_trajectory()) }?;
         let steps = w.time().horizon;
         // SAFETY: `rewards` is NULL or has `rewards_cap` writable doubles,
         // apart from the other arguments (header rule "out").
@@ -640,12 +613,6 @@ pub unsafe extern "C" fn vp4d_evaluate_trajectories(
         let mut trs = Vec::with_capacity(descs.len());
         for (k, d) in descs.iter().enumerate() {
             let field = |f: &str| format!("trajectories[{k}].{f}");
-            check_struct_size(
-                d.struct_size,
-                std::mem::size_of::<vp4d_trajectory_desc>(),
-                &format!("trajectories[{k}]"),
-                "vp4d_trajectory_desc",
-            )?;
             // SAFETY: `poses` is NULL or points to `poses_len` poses, and
             // `pitch` NULL or to `poses_len` doubles, unchanged during the
             // call (header rule "in").
@@ -657,7 +624,8 @@ pub unsafe extern "C" fn vp4d_evaluate_trajectories(
                 Some(unsafe { slice_arg(d.pitch, d.poses_len, &field("pitch")) }?.to_vec())
             };
             // An index past the world's drones has no camera to fall back on.
-            if d.drone as usize >= w.drones().len() && !w.drones().is_empty() && d.has_camera == 0 {
+            let has_camera = d.camera.width != 0;
+            if d.drone as usize >= w.drones().len() && !w.drones().is_empty() && !has_camera {
                 return Err(out_of_range(format!(
                     "{} = {}: the world has {} drones (give the trajectory a camera)",
                     field("drone"),
@@ -667,15 +635,13 @@ pub unsafe extern "C" fn vp4d_evaluate_trajectories(
             }
             let flown = Flown {
                 drone: d.drone as usize,
-                intrinsics: (d.has_camera != 0).then(|| Intrinsics {
-                    focal_px: d.focal,
-                    width: d.width,
-                    height: d.height,
-                    principal_point: (d.principal_x >= 0.0 || d.principal_y >= 0.0)
-                        .then(|| glam::DVec2::new(d.principal_x, d.principal_y)),
+                intrinsics: has_camera.then(|| Intrinsics {
+                    focal_px: d.camera.focal_px,
+                    width: d.camera.width,
+                    height: d.camera.height,
+                    principal_point: d.camera.principal_point(),
                 }),
-                // Negative: the default; NaN goes on to validation.
-                safety_radius: (d.safety_radius.is_nan() || d.safety_radius >= 0.0).then_some(d.safety_radius),
+                safety_radius: (d.has_safety_radius != 0).then_some(d.safety_radius),
                 poses: poses.iter().map(|p| DronePose::new(p.x, p.y, p.z, p.yaw)).collect(),
                 pitch,
             };

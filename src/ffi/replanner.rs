@@ -55,11 +55,11 @@ unsafe impl StructSize for vp4d_replanner_desc {
     const NAME: &'static str = "vp4d_replanner_desc";
 }
 
-/// What the last finished tick did (`vp4d_replanner_info`).
+/// What the last finished tick did (`vp4d_replanner_get_info`).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct vp4d_replanner_info_t {
-    /// `sizeof(vp4d_replanner_info_t)`, set by the caller.
+pub struct vp4d_replanner_info {
+    /// `sizeof(vp4d_replanner_info)`, set by the caller.
     pub struct_size: u32,
     /// 1 when a tick has finished (the fields below describe it), else 0.
     pub has_plan: u32,
@@ -81,8 +81,9 @@ pub struct vp4d_replanner_info_t {
     pub time: f64,
     /// Seconds per step.
     pub step_seconds: f64,
-    /// Wall time of the tick's work, milliseconds (summed over its calls).
-    pub millis: f64,
+    /// Wall time of the tick's work, seconds (summed over its calls; ABI 1
+    /// had milliseconds in `millis`).
+    pub wall_seconds: f64,
     /// Views rendered by the tick.
     pub views_rendered: u64,
     /// Views carried over from the previous tick.
@@ -92,14 +93,14 @@ pub struct vp4d_replanner_info_t {
 }
 
 // SAFETY: #[repr(C)], and its first field is `struct_size: u32` (asserted below).
-unsafe impl StructSize for vp4d_replanner_info_t {
-    const NAME: &'static str = "vp4d_replanner_info_t";
+unsafe impl StructSize for vp4d_replanner_info {
+    const NAME: &'static str = "vp4d_replanner_info";
 }
 const _: () = {
     assert!(std::mem::offset_of!(vp4d_replanner_desc, struct_size) == 0);
-    assert!(std::mem::offset_of!(vp4d_replanner_info_t, struct_size) == 0);
+    assert!(std::mem::offset_of!(vp4d_replanner_info, struct_size) == 0);
     let _: fn(&vp4d_replanner_desc) -> u32 = |d| d.struct_size;
-    let _: fn(&vp4d_replanner_info_t) -> u32 = |d| d.struct_size;
+    let _: fn(&vp4d_replanner_info) -> u32 = |d| d.struct_size;
 };
 
 fn default_desc() -> vp4d_replanner_desc {
@@ -116,17 +117,15 @@ fn default_desc() -> vp4d_replanner_desc {
     }
 }
 
-/// Fills `*desc` (caller-owned; its old contents are ignored) with the
-/// defaults: 10 steps, the view search, 100 ms, the CPU at render scale
+/// Fills `*desc` (caller-owned; the caller sets `desc->struct_size`, the
+/// rest is written, up to that many bytes) with the defaults: 10 steps, the view search, 100 ms, the CPU at render scale
 /// 0.1, the calling thread only, exact reuse. Thread-safe.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn vp4d_replanner_desc_init(desc: *mut vp4d_replanner_desc) -> vp4d_status {
     guard(|| {
-        // SAFETY: `desc` is NULL or valid for writing a vp4d_replanner_desc
-        // (header rule "out").
-        let d = unsafe { out_arg(desc, "desc") }?;
-        d.write(default_desc());
-        Ok(())
+        // SAFETY: `desc` is NULL or a caller-owned vp4d_replanner_desc of its struct_size
+        // bytes (header rules "out" and "struct_size").
+        unsafe { write_out(desc, "desc", default_desc()) }
     })
 }
 
@@ -149,7 +148,7 @@ pub unsafe extern "C" fn vp4d_replanner_new(
         // SAFETY: `desc` is NULL or a vp4d_replanner_desc with struct_size
         // set, whole when that is its size, unchanged during the call
         // (header rules "in" and "struct_size").
-        let d = unsafe { opt_sized_ref_arg(desc, "desc") }?.copied().unwrap_or_else(default_desc);
+        let d = unsafe { opt_read_desc(desc, "desc", default_desc()) }?;
         let planner = match d.planner {
             super::VP4D_PLANNER_VIEW_SEARCH => PlannerKind::ViewSearch,
             super::VP4D_PLANNER_SEQUENTIAL => PlannerKind::Sequential,
@@ -296,7 +295,7 @@ pub unsafe extern "C" fn vp4d_replanner_tick(replanner: *mut vp4d_replanner, bud
 /// OUT_OF_RANGE for a drone the world lacks, INVALID_ARGUMENT before any
 /// tick has finished. Needs exclusive access (like every replanner call).
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn vp4d_replanner_plan(
+pub unsafe extern "C" fn vp4d_replanner_get_plan(
     replanner: *mut vp4d_replanner,
     drone: u32,
     out: *mut vp4d_pose,
@@ -323,19 +322,19 @@ pub unsafe extern "C" fn vp4d_replanner_plan(
 /// rest is written on success) with what the last finished tick did.
 /// Needs exclusive access (like every replanner call).
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn vp4d_replanner_info(
+pub unsafe extern "C" fn vp4d_replanner_get_info(
     replanner: *mut vp4d_replanner,
-    info: *mut vp4d_replanner_info_t,
+    info: *mut vp4d_replanner_info,
 ) -> vp4d_status {
     guard(|| {
         // SAFETY: `replanner` is NULL or a live replanner handle this call
         // has to itself (header rule "handle").
         let r = unsafe { replanner_mut(replanner) }?;
-        // SAFETY: `info` is NULL or a caller-owned vp4d_replanner_info_t of
+        // SAFETY: `info` is NULL or a caller-owned vp4d_replanner_info of
         // its struct_size (header rules "out" and "struct_size").
-        let out = unsafe { sized_out_arg(info, "info") }?;
-        let mut v = vp4d_replanner_info_t {
-            struct_size: std::mem::size_of::<vp4d_replanner_info_t>() as u32,
+        unsafe { check_out(info, "info") }?;
+        let mut v = vp4d_replanner_info {
+            struct_size: std::mem::size_of::<vp4d_replanner_info>() as u32,
             has_plan: 0,
             in_progress: r.in_progress() as u32,
             drones: r.world().drones().len() as u32,
@@ -345,7 +344,7 @@ pub unsafe extern "C" fn vp4d_replanner_info(
             myopic_drones: 0,
             time: 0.0,
             step_seconds: r.world().time().step,
-            millis: 0.0,
+            wall_seconds: 0.0,
             views_rendered: 0,
             views_reused: 0,
             view_reward: 0.0,
@@ -357,13 +356,14 @@ pub unsafe extern "C" fn vp4d_replanner_info(
             v.shifted_drones = count(PlanSource::Shifted);
             v.myopic_drones = count(PlanSource::Myopic) + count(PlanSource::Hold);
             v.time = p.time;
-            v.millis = p.stats.millis;
+            v.wall_seconds = p.stats.millis / 1e3;
             v.views_rendered = p.stats.views_rendered;
             v.views_reused = p.stats.views_reused;
             v.view_reward = p.view_rewards.iter().sum();
         }
-        out.write(v);
-        Ok(())
+        // SAFETY: `info` passed check_out above (header rules "out" and
+        // "struct_size").
+        unsafe { write_out(info, "info", v) }
     })
 }
 

@@ -20,8 +20,8 @@ pub struct vp4d_smooth_desc {
     pub struct_size: u32,
     /// 0 (default): a smoothing that fails its clearance check after the
     /// fallbacks returns VP4D_STATUS_INFEASIBLE and no handle; 1: it
-    /// returns OK, `vp4d_smooth_info_t.clear` is 0 and `violations` counts
-    /// the failed checks (`vp4d_smooth_violation` lists the first 10,000).
+    /// returns OK, `vp4d_smooth_info.clear` is 0 and `violations` counts
+    /// the failed checks (`vp4d_smooth_get_violation` lists the first 10,000).
     pub allow_violations: u32,
     /// 1 (default): shorten segments with slack after stretching, to catch
     /// up with the plan's clock; 0: stretch only.
@@ -37,17 +37,17 @@ pub struct vp4d_smooth_desc {
     /// Spacing of the clearance checks, seconds, within [1e-4, 1]
     /// (default 0.05).
     pub check_interval: f64,
-    /// Rate of `vp4d_smooth_samples`, Hz, within (0, 1000] (default 20); a
+    /// Rate of `vp4d_smooth_get_samples`, Hz, within (0, 1000] (default 20); a
     /// rate that would give a drone more than 50,000,000 samples is refused
     /// by `vp4d_plan_smooth`.
     pub sample_rate: f64,
 }
 
-/// What a smoothing did, from `vp4d_smooth_info`.
+/// What a smoothing did, from `vp4d_smooth_get_info`.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default)]
-pub struct vp4d_smooth_info_t {
-    /// `sizeof(vp4d_smooth_info_t)`, set by the caller.
+pub struct vp4d_smooth_info {
+    /// `sizeof(vp4d_smooth_info)`, set by the caller.
     pub struct_size: u32,
     /// Trajectories (one per plan drone).
     pub drones: u32,
@@ -68,9 +68,9 @@ pub struct vp4d_smooth_info_t {
     pub plan_duration: f64,
     /// Largest lag of a step pose behind its step time, seconds.
     pub max_lag: f64,
-    /// Smoothing time, milliseconds.
-    pub millis: f64,
-    /// The sample rate of `vp4d_smooth_samples`, Hz.
+    /// Smoothing time, seconds (ABI 1 had milliseconds in `millis`).
+    pub wall_seconds: f64,
+    /// The sample rate of `vp4d_smooth_get_samples`, Hz.
     pub sample_rate: f64,
 }
 
@@ -127,7 +127,7 @@ impl From<smooth::Sample> for vp4d_sample {
     }
 }
 
-/// What a failed clearance check came too close to (`vp4d_violation_t.kind`).
+/// What a failed clearance check came too close to (`vp4d_violation.kind`).
 pub const VP4D_VIOLATION_MAP: u32 = 0;
 /// A height-map box or a set mesh.
 pub const VP4D_VIOLATION_SET: u32 = 1;
@@ -136,11 +136,11 @@ pub const VP4D_VIOLATION_ACTOR: u32 = 2;
 /// Another drone (`other` is its trajectory).
 pub const VP4D_VIOLATION_DRONE: u32 = 3;
 
-/// One failed clearance check, from `vp4d_smooth_violation`.
+/// One failed clearance check, from `vp4d_smooth_get_violation`.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default)]
-pub struct vp4d_violation_t {
-    /// `sizeof(vp4d_violation_t)`, set by the caller.
+pub struct vp4d_violation {
+    /// `sizeof(vp4d_violation)`, set by the caller.
     pub struct_size: u32,
     /// The trajectory (drone) that failed.
     pub drone: u32,
@@ -167,21 +167,21 @@ unsafe impl StructSize for vp4d_smooth_desc {
     const NAME: &'static str = "vp4d_smooth_desc";
 }
 // SAFETY: #[repr(C)], and its first field is `struct_size: u32` (asserted below).
-unsafe impl StructSize for vp4d_smooth_info_t {
-    const NAME: &'static str = "vp4d_smooth_info_t";
+unsafe impl StructSize for vp4d_smooth_info {
+    const NAME: &'static str = "vp4d_smooth_info";
 }
 // SAFETY: #[repr(C)], and its first field is `struct_size: u32` (asserted below).
-unsafe impl StructSize for vp4d_violation_t {
-    const NAME: &'static str = "vp4d_violation_t";
+unsafe impl StructSize for vp4d_violation {
+    const NAME: &'static str = "vp4d_violation";
 }
 const _: () = {
     assert!(std::mem::offset_of!(vp4d_smooth_desc, struct_size) == 0);
-    assert!(std::mem::offset_of!(vp4d_smooth_info_t, struct_size) == 0);
-    assert!(std::mem::offset_of!(vp4d_violation_t, struct_size) == 0);
+    assert!(std::mem::offset_of!(vp4d_smooth_info, struct_size) == 0);
+    assert!(std::mem::offset_of!(vp4d_violation, struct_size) == 0);
     assert!(std::mem::size_of::<vp4d_smooth_desc>() == 56);
-    assert!(std::mem::size_of::<vp4d_smooth_info_t>() == 72);
+    assert!(std::mem::size_of::<vp4d_smooth_info>() == 72);
     assert!(std::mem::size_of::<vp4d_sample>() == 104);
-    assert!(std::mem::size_of::<vp4d_violation_t>() == 64);
+    assert!(std::mem::size_of::<vp4d_violation>() == 64);
 };
 
 fn default_desc() -> vp4d_smooth_desc {
@@ -198,17 +198,15 @@ fn default_desc() -> vp4d_smooth_desc {
     }
 }
 
-/// Fills `*desc` (caller-owned; its old contents are ignored) with the
-/// defaults: each drone's own limits, clearance checks every 0.05 s,
+/// Fills `*desc` (caller-owned; the caller sets `desc->struct_size`, the
+/// rest is written, up to that many bytes) with the defaults: each drone's own limits, clearance checks every 0.05 s,
 /// samples at 20 Hz, catch-up on, violations refused. Thread-safe.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn vp4d_smooth_desc_init(desc: *mut vp4d_smooth_desc) -> vp4d_status {
     guard(|| {
-        // SAFETY: `desc` is NULL or valid for writing a vp4d_smooth_desc
-        // (header rule "out").
-        let d = unsafe { out_arg(desc, "desc") }?;
-        d.write(default_desc());
-        Ok(())
+        // SAFETY: `desc` is NULL or a caller-owned vp4d_smooth_desc of its struct_size
+        // bytes (header rules "out" and "struct_size").
+        unsafe { write_out(desc, "desc", default_desc()) }
     })
 }
 
@@ -255,7 +253,7 @@ pub unsafe extern "C" fn vp4d_plan_smooth(
         // SAFETY: `desc` is NULL or a vp4d_smooth_desc with struct_size
         // set, whole when that is its size, unchanged during the call
         // (header rules "in" and "struct_size").
-        let d = unsafe { opt_sized_ref_arg(desc, "desc") }?.copied().unwrap_or_else(default_desc);
+        let d = unsafe { opt_read_desc(desc, "desc", default_desc()) }?;
         if d.allow_violations > 1 {
             return Err(invalid(format!("desc.allow_violations = {}: expected 0 or 1", d.allow_violations)));
         }
@@ -313,29 +311,36 @@ unsafe fn smooth_ref<'a>(s: *const vp4d_smooth) -> Result<&'a vp4d_smooth, Failu
 /// rest is written on success) with what the smoothing did. Thread-safe on
 /// a shared smoothing.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn vp4d_smooth_info(smooth: *const vp4d_smooth, info: *mut vp4d_smooth_info_t) -> vp4d_status {
+pub unsafe extern "C" fn vp4d_smooth_get_info(smooth: *const vp4d_smooth, info: *mut vp4d_smooth_info) -> vp4d_status {
     guard(|| {
         // SAFETY: `smooth` is NULL or a live smoothing handle (header rule "handle").
         let s = unsafe { smooth_ref(smooth) }?;
-        // SAFETY: `info` is NULL or a caller-owned vp4d_smooth_info_t of its
+        // SAFETY: `info` is NULL or a caller-owned vp4d_smooth_info of its
         // struct_size (header rules "out" and "struct_size").
-        let out = unsafe { sized_out_arg(info, "info") }?;
+        unsafe { check_out(info, "info") }?;
         let sm = &s.smoothed;
-        out.write(vp4d_smooth_info_t {
-            struct_size: std::mem::size_of::<vp4d_smooth_info_t>() as u32,
-            drones: sm.trajectories.len() as u32,
-            segments: sm.knot_times.len().saturating_sub(1) as u32,
-            retimed_segments: sm.retimed_segments() as u32,
-            fallback_segments: sm.trajectories.iter().map(|t| t.fallback_segments.len() as u32).sum(),
-            clear: sm.is_clear() as u32,
-            violations: sm.violation_count as u64,
-            duration: sm.duration(),
-            plan_duration: sm.plan_duration(),
-            max_lag: sm.max_lag(),
-            millis: sm.wall_seconds * 1e3,
-            sample_rate: s.sample_rate,
-        });
-        Ok(())
+        // SAFETY: `info` passed check_out above (header rules "out" and
+        // "struct_size").
+        unsafe {
+            write_out(
+                info,
+                "info",
+                vp4d_smooth_info {
+                    struct_size: std::mem::size_of::<vp4d_smooth_info>() as u32,
+                    drones: sm.trajectories.len() as u32,
+                    segments: sm.knot_times.len().saturating_sub(1) as u32,
+                    retimed_segments: sm.retimed_segments() as u32,
+                    fallback_segments: sm.trajectories.iter().map(|t| t.fallback_segments.len() as u32).sum(),
+                    clear: sm.is_clear() as u32,
+                    violations: sm.violation_count as u64,
+                    duration: sm.duration(),
+                    plan_duration: sm.plan_duration(),
+                    max_lag: sm.max_lag(),
+                    wall_seconds: sm.wall_seconds,
+                    sample_rate: s.sample_rate,
+                },
+            )
+        }
     })
 }
 
@@ -346,7 +351,7 @@ pub unsafe extern "C" fn vp4d_smooth_info(smooth: *const vp4d_smooth, info: *mut
 /// for the length). OUT_OF_RANGE for a drone the plan does not have.
 /// Thread-safe on a shared smoothing.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn vp4d_smooth_samples(
+pub unsafe extern "C" fn vp4d_smooth_get_samples(
     smooth: *const vp4d_smooth,
     drone: u32,
     out: *mut vp4d_sample,
@@ -381,7 +386,7 @@ pub unsafe extern "C" fn vp4d_smooth_samples(
 /// doubles; NULL when `cap` is 0); `*len` = number of steps;
 /// BUFFER_TOO_SMALL if `cap` is less. Thread-safe on a shared smoothing.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn vp4d_smooth_knot_times(
+pub unsafe extern "C" fn vp4d_smooth_get_knot_times(
     smooth: *const vp4d_smooth,
     out: *mut f64,
     cap: usize,
@@ -399,20 +404,20 @@ pub unsafe extern "C" fn vp4d_smooth_knot_times(
 
 /// Fills `*violation` (caller-owned; the caller sets its `struct_size`)
 /// with failed clearance check `index` (in time order; 0 <= index <
-/// min(`vp4d_smooth_info_t.violations`, 10000): only the first 10,000 are
+/// min(`vp4d_smooth_info.violations`, 10000): only the first 10,000 are
 /// kept); OUT_OF_RANGE past the end. Thread-safe on a shared smoothing.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn vp4d_smooth_violation(
+pub unsafe extern "C" fn vp4d_smooth_get_violation(
     smooth: *const vp4d_smooth,
     index: u64,
-    violation: *mut vp4d_violation_t,
+    violation: *mut vp4d_violation,
 ) -> vp4d_status {
     guard(|| {
         // SAFETY: `smooth` is NULL or a live smoothing handle (header rule "handle").
         let s = unsafe { smooth_ref(smooth) }?;
-        // SAFETY: `violation` is NULL or a caller-owned vp4d_violation_t of
+        // SAFETY: `violation` is NULL or a caller-owned vp4d_violation of
         // its struct_size (header rules "out" and "struct_size").
-        let out = unsafe { sized_out_arg(violation, "violation") }?;
+        unsafe { check_out(violation, "violation") }?;
         let list = &s.smoothed.violations;
         let v = usize::try_from(index)
             .ok()
@@ -424,19 +429,26 @@ pub unsafe extern "C" fn vp4d_smooth_violation(
             ViolationKind::Actor(a) => (VP4D_VIOLATION_ACTOR, a as u32),
             ViolationKind::Drone(d) => (VP4D_VIOLATION_DRONE, d as u32),
         };
-        out.write(vp4d_violation_t {
-            struct_size: std::mem::size_of::<vp4d_violation_t>() as u32,
-            drone: v.trajectory as u32,
-            kind,
-            other,
-            time: v.time,
-            distance: v.distance,
-            required: v.required,
-            x: v.position.x,
-            y: v.position.y,
-            z: v.position.z,
-        });
-        Ok(())
+        // SAFETY: `violation` passed check_out above (header rules "out" and
+        // "struct_size").
+        unsafe {
+            write_out(
+                violation,
+                "violation",
+                vp4d_violation {
+                    struct_size: std::mem::size_of::<vp4d_violation>() as u32,
+                    drone: v.trajectory as u32,
+                    kind,
+                    other,
+                    time: v.time,
+                    distance: v.distance,
+                    required: v.required,
+                    x: v.position.x,
+                    y: v.position.y,
+                    z: v.position.z,
+                },
+            )
+        }
     })
 }
 

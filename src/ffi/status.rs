@@ -2,8 +2,8 @@
 //! the checks every argument passes through.
 //!
 //! The argument helpers (`not_null`, `ref_arg`, `mut_arg`, `out_arg`,
-//! `slice_arg`, `out_buf_arg`, `cstr_arg`, `sized_ref_arg`,
-//! `opt_sized_ref_arg`, `sized_out_arg`, `check_struct_size`) are the only places in the C layer
+//! `slice_arg`, `out_buf_arg`, `cstr_arg`, `read_desc`, `opt_read_desc`,
+//! `read_desc_array`, `check_out`, `write_out`) are the only places in the C layer
 //! that turn a raw pointer into a reference. Each checks NULL (and
 //! alignment and length limits) and names the argument in its message;
 //! what it cannot check, the pointer rules in the header's preamble (quoted
@@ -31,9 +31,7 @@ pub const VP4D_STATUS_PARSE: vp4d_status = 3;
 pub const VP4D_STATUS_IO: vp4d_status = 4;
 /// An output buffer is too small; the required length was written.
 pub const VP4D_STATUS_BUFFER_TOO_SMALL: vp4d_status = 5;
-/// An index (drone, step) is out of range, or the work would need more
-/// memory than the budget (`vp4d_set_memory_budget`) allows; nothing was
-/// allocated.
+/// An index (a drone, an actor, a step, a group) is out of range.
 pub const VP4D_STATUS_OUT_OF_RANGE: vp4d_status = 6;
 /// No valid plan exists.
 pub const VP4D_STATUS_INFEASIBLE: vp4d_status = 7;
@@ -45,6 +43,11 @@ pub const VP4D_STATUS_CANCELLED: vp4d_status = 9;
 pub const VP4D_STATUS_IN_PROGRESS: vp4d_status = 10;
 /// A bug inside vp4d was caught at the boundary; the message has details.
 pub const VP4D_STATUS_PANIC: vp4d_status = 11;
+/// The work would need more memory than the budget
+/// (`vp4d_set_memory_budget`) allows; the message names the field that
+/// drives the estimate, the estimate and the budget. Nothing was allocated.
+/// (ABI 1 returned OUT_OF_RANGE for this.)
+pub const VP4D_STATUS_TOO_LARGE: vp4d_status = 12;
 
 /// Major version of this header (checked against Cargo.toml by the tests).
 pub const VP4D_VERSION_MAJOR: u32 = 0;
@@ -53,7 +56,7 @@ pub const VP4D_VERSION_MINOR: u32 = 2;
 /// Patch version.
 pub const VP4D_VERSION_PATCH: u32 = 0;
 /// Version of the binary interface: bumped on any incompatible change.
-pub const VP4D_ABI_VERSION: u32 = 1;
+pub const VP4D_ABI_VERSION: u32 = 2;
 
 thread_local! {
     static LAST_ERROR: RefCell<CString> = RefCell::new(CString::default());
@@ -77,7 +80,7 @@ pub fn status_of(kind: ErrorKind) -> vp4d_status {
         ErrorKind::Invalid => VP4D_STATUS_INVALID_ARGUMENT,
         ErrorKind::Unsupported => VP4D_STATUS_UNSUPPORTED,
         ErrorKind::Infeasible => VP4D_STATUS_INFEASIBLE,
-        ErrorKind::TooLarge => VP4D_STATUS_OUT_OF_RANGE,
+        ErrorKind::TooLarge => VP4D_STATUS_TOO_LARGE,
     }
 }
 
@@ -264,150 +267,206 @@ pub(crate) unsafe fn cstr_arg<'a>(p: *const c_char, name: &str) -> Result<&'a CS
 ///
 /// # Safety
 ///
-/// The implementor is `#[repr(C)]` and its first field, at offset 0, is
-/// `struct_size: u32` (each impl is next to a const assertion of that).
-pub(crate) unsafe trait StructSize: Sized {
+/// The implementor is `#[repr(C)]`, its first field, at offset 0, is
+/// `struct_size: u32` (each impl is next to a const assertion of that), and
+/// every field is valid for any bytes a host writes into it (integers,
+/// floats, nullable function and data pointers), so that a prefix of the
+/// struct copied over a default value is a valid value.
+pub(crate) unsafe trait StructSize: Sized + Copy {
     /// The C type name, for the message ("set it to sizeof(NAME)").
     const NAME: &'static str;
+    /// The smallest `struct_size` accepted: the size of the struct's first
+    /// version (`VP4D_*_SIZE_V1` for the structs that grew).
+    const FIRST_SIZE: usize = size_of::<Self>();
 }
 
-/// Fails unless `given` (a `struct_size` field) is at least `min`; the
-/// message names the argument, the value and the C type.
-pub(crate) fn check_struct_size(given: u32, min: usize, arg: &str, type_name: &str) -> FfiResult {
-    if (given as usize) < min {
-        return Err(invalid(format!("{arg}.struct_size = {given}: expected {min} (set it to sizeof({type_name}))")));
+/// Most bytes a caller's `struct_size` may claim: no vp4d struct comes near
+/// it, so a larger value is garbage, refused before anything past the
+/// struct's own size is read.
+pub const VP4D_MAX_STRUCT_SIZE: u32 = 4096;
+
+/// Fails unless `given` (a `struct_size` field) is within
+/// [`first`, `VP4D_MAX_STRUCT_SIZE`]; the message names the argument, the
+/// value and the C type.
+fn check_struct_size(given: u32, first: usize, arg: &str, type_name: &str) -> FfiResult {
+    if (given as usize) < first {
+        return Err(invalid(format!(
+            "{arg}.struct_size = {given}: expected at least {first} (set it to sizeof({type_name}))"
+        )));
+    }
+    if given > VP4D_MAX_STRUCT_SIZE {
+        return Err(invalid(format!(
+            "{arg}.struct_size = {given}: larger than any struct could be (at most {VP4D_MAX_STRUCT_SIZE}; set it to \
+             sizeof({type_name}))"
+        )));
     }
     Ok(())
 }
 
-/// Reads the `struct_size` of `*p` alone (the rest may be uninitialised,
-/// or, from an older caller, shorter than `T`) and checks it.
+/// Reads and checks the `struct_size` of `*p` alone (the rest may be
+/// uninitialised, or, from an older caller, shorter than `T`).
 ///
 /// # Safety
 ///
 /// `p` is non-NULL, aligned, and its first 4 bytes are readable and hold
 /// the caller-set `struct_size`.
-unsafe fn check_sized<T: StructSize>(p: *const T, arg: &str) -> FfiResult {
+unsafe fn struct_size_of<T: StructSize>(p: *const T, arg: &str) -> Result<usize, Failure> {
     // SAFETY: T: StructSize puts `struct_size: u32` at offset 0, and p is
     // aligned for T, so for u32; the caller promises those 4 bytes readable.
     let given = unsafe { p.cast::<u32>().read() };
-    check_struct_size(given, size_of::<T>(), arg, T::NAME)
+    check_struct_size(given, T::FIRST_SIZE, arg, T::NAME)?;
+    Ok(given as usize)
 }
 
-/// A struct passed in (`vp4d_*_desc`) after checking its `struct_size`
-/// first: a `struct_size` below `sizeof(T)` fails before the rest is read.
+/// Copies an input struct of `given` bytes at `p`: the first
+/// `min(given, sizeof(T))` over `defaults` (an older caller's struct lacks
+/// the newer fields, which keep their defaults); bytes past `sizeof(T)`
+/// (a newer caller's fields this library does not know) must be zero.
 ///
 /// # Safety
 ///
-/// `p` is NULL or points to a `T` whose `struct_size` is set; when that
-/// size is at least `sizeof(T)`, the whole `T` is initialised and nothing
-/// writes it during `'a` (header rules "in" and "struct_size").
-pub(crate) unsafe fn sized_ref_arg<'a, T: StructSize>(p: *const T, arg: &str) -> Result<&'a T, Failure> {
-    checked(p, arg)?;
-    // SAFETY: p is non-NULL and aligned; its struct_size is set and readable
-    // (caller contract).
-    unsafe { check_sized(p, arg) }?;
-    // SAFETY: struct_size >= sizeof(T) was just checked, so by the caller's
-    // promise the whole T is initialised and unchanging during 'a.
-    Ok(unsafe { &*p })
-}
-
-/// An optional struct passed in: `None` for NULL (the defaults), else as
-/// `sized_ref_arg`.
-///
-/// # Safety
-///
-/// As `sized_ref_arg`.
-pub(crate) unsafe fn opt_sized_ref_arg<'a, T: StructSize>(p: *const T, arg: &str) -> Result<Option<&'a T>, Failure> {
-    if p.is_null() {
-        return Ok(None);
+/// `p` is non-NULL, aligned for `T` and valid for reading `given` bytes,
+/// unchanged during the call.
+unsafe fn copy_in<T: StructSize>(p: *const T, given: usize, arg: &str, defaults: T) -> Result<T, Failure> {
+    let own = size_of::<T>();
+    if given > own {
+        // SAFETY: the caller promises `given` readable bytes at p, of which
+        // these are the last given - own.
+        let extra = unsafe { std::slice::from_raw_parts(p.cast::<u8>().add(own), given - own) };
+        if let Some(k) = extra.iter().position(|&b| b != 0) {
+            return Err(invalid(format!(
+                "{arg}.struct_size = {given}: this library's {} has {own} bytes, and byte {} past them is {:#04x}, \
+                 not 0 (a field of a newer header that this library does not know)",
+                T::NAME,
+                own + k,
+                extra[k]
+            )));
+        }
     }
-    // SAFETY: the caller's promise for `p` is sized_ref_arg's contract.
-    unsafe { sized_ref_arg(p, arg) }.map(Some)
-}
-
-/// A struct filled by the call (`vp4d_world_info_t`, `vp4d_plan_summary_t`)
-/// whose caller set only `struct_size`: checks it and returns the slot to
-/// write the whole struct into.
-///
-/// # Safety
-///
-/// `p` is NULL or valid for reading its `struct_size` and, when that is at
-/// least `sizeof(T)`, for writing a whole `T`, with nothing else using it
-/// during `'a` (header rules "out" and "struct_size").
-pub(crate) unsafe fn sized_out_arg<'a, T: StructSize>(p: *mut T, arg: &str) -> Result<&'a mut MaybeUninit<T>, Failure> {
-    checked(p, arg)?;
-    // SAFETY: p is non-NULL and aligned; its struct_size is set (caller contract).
-    unsafe { check_sized(p, arg) }?;
-    // SAFETY: struct_size >= sizeof(T), so the caller promises sizeof(T)
-    // writable bytes nothing else uses during 'a; MaybeUninit<T> has T's
-    // layout and needs no initialised contents.
-    Ok(unsafe { &mut *p.cast::<MaybeUninit<T>>() })
-}
-
-/// A struct passed in that has grown since its first version: a caller
-/// built against an older header sets a smaller `struct_size` (at least
-/// `first_size`, the first version's size); the fields it knows are read
-/// and the newer ones keep their values in `defaults`.
-///
-/// # Safety
-///
-/// `p` is NULL or aligned and valid for reading its `struct_size` bytes
-/// (at most `sizeof(T)` are read), unchanged during the call (header rules
-/// "in" and "struct_size").
-pub(crate) unsafe fn versioned_ref_arg<T: StructSize + Copy>(
-    p: *const T,
-    arg: &str,
-    first_size: usize,
-    defaults: T,
-) -> Result<T, Failure> {
-    checked(p, arg)?;
-    // SAFETY: p is non-NULL and aligned; T: StructSize puts struct_size, a
-    // u32, at offset 0, readable by the caller's promise.
-    let given = unsafe { p.cast::<u32>().read() } as usize;
-    check_struct_size(given as u32, first_size, arg, T::NAME)?;
-    let n = given.min(size_of::<T>());
+    let n = given.min(own);
     let mut out = defaults;
-    // SAFETY: the caller promises `given` readable bytes at p, of which n
-    // are copied; `out` is a T of size_of::<T>() >= n bytes; they do not
-    // overlap (out is a local). Every field of these plain #[repr(C)]
-    // structs is valid for any bytes the host wrote into it (integers,
-    // floats, nullable function and data pointers).
+    // SAFETY: `given >= n` bytes are readable at p (caller contract); `out`
+    // is a local T of own >= n bytes, so they do not overlap; any bytes are
+    // a valid value of every field (T: StructSize).
     unsafe { std::ptr::copy_nonoverlapping(p.cast::<u8>(), (&raw mut out).cast::<u8>(), n) };
     Ok(out)
 }
 
-/// A struct filled by the call that has grown since its first version:
-/// checks `struct_size` (at least `first_size`) and returns how many bytes
-/// of the struct to write (the caller's size, at most `sizeof(T)`).
+/// An input struct (`vp4d_*_desc`) as the caller's `struct_size` gives it:
+/// a size below the first version's fails before the rest is read; an
+/// older, smaller struct is read up to its size (newer fields take their
+/// values in `defaults`); a larger one is accepted only when the bytes past
+/// this library's size are zero.
 ///
 /// # Safety
 ///
-/// `p` is NULL or aligned, valid for reading its `struct_size` and for
-/// writing that many bytes (header rules "out" and "struct_size").
-pub(crate) unsafe fn versioned_out_arg<T: StructSize>(
-    p: *mut T,
-    arg: &str,
-    first_size: usize,
-) -> Result<usize, Failure> {
+/// `p` is NULL, or aligned and valid for reading its `struct_size` bytes,
+/// unchanged during the call (header rules "in" and "struct_size").
+pub(crate) unsafe fn read_desc<T: StructSize>(p: *const T, arg: &str, defaults: T) -> Result<T, Failure> {
     checked(p, arg)?;
-    // SAFETY: p is non-NULL and aligned; struct_size (a u32 at offset 0,
-    // T: StructSize) is readable by the caller's promise.
-    let given = unsafe { p.cast::<u32>().read() } as usize;
-    check_struct_size(given as u32, first_size, arg, T::NAME)?;
+    // SAFETY: p is non-NULL and aligned; its struct_size is readable (caller contract).
+    let given = unsafe { struct_size_of(p, arg) }?;
+    // SAFETY: the caller promises `given` readable bytes at p.
+    unsafe { copy_in(p, given, arg, defaults) }
+}
+
+/// An optional input struct: `defaults` for NULL, else as `read_desc`.
+///
+/// # Safety
+///
+/// As `read_desc`.
+pub(crate) unsafe fn opt_read_desc<T: StructSize>(p: *const T, arg: &str, defaults: T) -> Result<T, Failure> {
+    if p.is_null() {
+        return Ok(defaults);
+    }
+    // SAFETY: the caller's promise for `p` is read_desc's contract.
+    unsafe { read_desc(p, arg, defaults) }
+}
+
+/// An array of `count` input structs: their stride is the first one's
+/// `struct_size` (the caller's `sizeof`), which every element must repeat;
+/// each is read as `read_desc` reads one.
+///
+/// # Safety
+///
+/// When `count > 0`, `p` is NULL or aligned and valid for reading `count`
+/// structs of the caller's size, unchanged during the call (header rules
+/// "in" and "struct_size").
+pub(crate) unsafe fn read_desc_array<T: StructSize>(
+    p: *const T,
+    count: usize,
+    arg: &str,
+    defaults: T,
+) -> Result<Vec<T>, Failure> {
+    if count == 0 {
+        return Ok(Vec::new());
+    }
+    checked(p, arg)?;
+    let first = format!("{arg}[0]");
+    // SAFETY: p is non-NULL and aligned; element 0's struct_size is readable.
+    let stride = unsafe { struct_size_of(p, &first) }?;
+    if stride % std::mem::align_of::<T>() != 0 {
+        return Err(invalid(format!(
+            "{first}.struct_size = {stride}: not a multiple of {}'s alignment {} (an array of them cannot have \
+             this stride)",
+            T::NAME,
+            std::mem::align_of::<T>()
+        )));
+    }
+    check_extent::<u8>(count.saturating_mul(stride), arg)?;
+    crate::budget::check_one("the descriptors", arg, count, "copied in", (count * size_of::<T>()) as f64)?;
+    let mut out = Vec::with_capacity(count);
+    for k in 0..count {
+        let name = format!("{arg}[{k}]");
+        // SAFETY: k * stride is within the count * stride bytes the caller
+        // promises (checked to fit isize above), and stride keeps alignment.
+        let q = unsafe { p.cast::<u8>().add(k * stride) }.cast::<T>();
+        // SAFETY: q is aligned and its struct_size readable (inside the array).
+        let given = unsafe { struct_size_of(q, &name) }?;
+        if given != stride {
+            return Err(invalid(format!(
+                "{name}.struct_size = {given}: every element must have the same size as {first} ({stride})"
+            )));
+        }
+        // SAFETY: q has `given = stride` readable bytes inside the array.
+        out.push(unsafe { copy_in(q, given, &name, defaults) }?);
+    }
+    Ok(out)
+}
+
+/// Checks an output struct's `struct_size` (before the work, so that a bad
+/// one fails first) and returns how many bytes to write: the caller's size
+/// when smaller than this library's, else this library's.
+///
+/// # Safety
+///
+/// `p` is NULL, or aligned, with its `struct_size` readable and that many
+/// bytes writable, nothing else using them during the call (header rules
+/// "out" and "struct_size").
+pub(crate) unsafe fn check_out<T: StructSize>(p: *mut T, arg: &str) -> Result<usize, Failure> {
+    checked(p, arg)?;
+    // SAFETY: p is non-NULL and aligned; its struct_size is readable (caller contract).
+    let given = unsafe { struct_size_of(p.cast_const(), arg) }?;
     Ok(given.min(size_of::<T>()))
 }
 
-/// Writes the first `n` bytes of `value` to `p` (from `versioned_out_arg`).
+/// Fills an output struct the caller sized: writes `min(struct_size,
+/// sizeof(T))` bytes of `value`, whose `struct_size` says that many, and
+/// nothing past them, so that a struct reused for the next call never
+/// claims more bytes than the caller has.
 ///
 /// # Safety
 ///
-/// `p` is valid for writing `n <= sizeof(T)` bytes, as `versioned_out_arg`
-/// checked.
-pub(crate) unsafe fn write_versioned<T>(p: *mut T, value: &T, n: usize) {
+/// As `check_out`.
+pub(crate) unsafe fn write_out<T: StructSize>(p: *mut T, arg: &str, mut value: T) -> FfiResult {
+    // SAFETY: the caller's promise for `p` is check_out's contract.
+    let n = unsafe { check_out(p, arg) }?;
+    // SAFETY: T: StructSize puts `struct_size: u32` at offset 0 of `value`, a local.
+    unsafe { (&raw mut value).cast::<u32>().write(n as u32) };
     // SAFETY: `value` is a whole T (>= n bytes); the caller promises n
     // writable bytes at p, which is caller memory and so not `value`.
-    unsafe { std::ptr::copy_nonoverlapping((value as *const T).cast::<u8>(), p.cast::<u8>(), n) };
+    unsafe { std::ptr::copy_nonoverlapping((&raw const value).cast::<u8>(), p.cast::<u8>(), n) };
+    Ok(())
 }
 
 /// Hands `value` to the host as a new handle in `*out` (owned by the host
@@ -489,7 +548,7 @@ pub extern "C" fn vp4d_abi_version() -> u32 {
 /// Sets the process-wide memory budget in bytes: a call whose work would
 /// need more (a world, an engine, a planning run, a batch of queries, a
 /// smoothing or a clustering run, estimated from its sizes before anything
-/// is allocated) fails with `VP4D_STATUS_OUT_OF_RANGE`, and its message
+/// is allocated) fails with `VP4D_STATUS_TOO_LARGE`, and its message
 /// names the field that drives the estimate, the estimate and the budget.
 /// 0 restores the default: the environment variable `VP4D_MEMORY_BUDGET`
 /// (bytes, or a number with a K, M, G or T suffix) if set, else 4 GiB.
@@ -505,7 +564,7 @@ pub extern "C" fn vp4d_set_memory_budget(bytes: u64) -> vp4d_status {
 ///
 /// Thread-safe; never fails.
 #[unsafe(no_mangle)]
-pub extern "C" fn vp4d_memory_budget() -> u64 {
+pub extern "C" fn vp4d_get_memory_budget() -> u64 {
     crate::budget::memory_budget()
 }
 
@@ -535,6 +594,7 @@ pub extern "C" fn vp4d_status_str(status: vp4d_status) -> *const c_char {
         VP4D_STATUS_CANCELLED => "VP4D_STATUS_CANCELLED\0",
         VP4D_STATUS_IN_PROGRESS => "VP4D_STATUS_IN_PROGRESS\0",
         VP4D_STATUS_PANIC => "VP4D_STATUS_PANIC\0",
+        VP4D_STATUS_TOO_LARGE => "VP4D_STATUS_TOO_LARGE\0",
         _ => "VP4D_STATUS_UNKNOWN\0",
     };
     s.as_ptr() as *const c_char

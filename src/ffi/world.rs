@@ -53,11 +53,18 @@ pub const VP4D_SHAPE_BOX: u32 = 0;
 /// A regular polygonal cylinder.
 pub const VP4D_SHAPE_CYLINDER: u32 = 1;
 
+/// A box actor's coverage faces (`vp4d_actor_desc.box_faces`): one per
+/// side, 6 (the default).
+pub const VP4D_BOX_FACES_SIDES: u32 = 0;
+/// One per triangle of the sides' split, 12.
+pub const VP4D_BOX_FACES_TRIANGLES: u32 = 1;
+
 /// Counts and sizes of a world.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct vp4d_world_info_t {
-    /// Set to `sizeof(vp4d_world_info_t)` by the caller.
+pub struct vp4d_world_info {
+    /// Set to `sizeof(vp4d_world_info)` by the caller; vp4d writes the
+    /// number of bytes it filled.
     pub struct_size: u32,
     /// Number of actors.
     pub actors: u32,
@@ -112,81 +119,231 @@ pub struct vp4d_pose2 {
     pub yaw: f64,
 }
 
-/// An actor for `vp4d_world_builder_add_actor`.
+/// A pinhole camera's intrinsics (in `vp4d_drone_desc` and
+/// `vp4d_trajectory_desc`): pixels, principal point from the top-left
+/// corner of the image.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct vp4d_camera {
+    /// Image width, pixels.
+    pub width: u32,
+    /// Image height, pixels.
+    pub height: u32,
+    /// Focal length, pixels.
+    pub focal_px: f64,
+    /// Principal point x, pixels; `cx` = `cy` = 0 (default): the image centre.
+    pub cx: f64,
+    /// Principal point y, pixels.
+    pub cy: f64,
+}
+
+impl vp4d_camera {
+    /// The principal point this camera states (`None`: the image centre).
+    pub(crate) fn principal_point(&self) -> Option<DVec2> {
+        (self.cx != 0.0 || self.cy != 0.0).then(|| DVec2::new(self.cx, self.cy))
+    }
+}
+
+/// An actor for `vp4d_world_builder_add_actor`; fill with
+/// `vp4d_actor_desc_init`, then set the shape and the poses.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct vp4d_actor_desc {
     /// `sizeof(vp4d_actor_desc)`.
     pub struct_size: u32,
-    /// `VP4D_SHAPE_BOX` or `VP4D_SHAPE_CYLINDER`.
+    /// `VP4D_SHAPE_BOX` (default) or `VP4D_SHAPE_CYLINDER`.
     pub shape: u32,
-    /// Box: 1 = one face per triangle (12), 0 = one per side (6). Cylinder: number of sides.
-    pub faces_or_sides: u32,
-    /// Reserved, 0.
-    pub reserved: u32,
-    /// Box length along the actor's heading, metres (box only).
+    /// Cylinder: number of sides, at least 3 (default 8).
+    pub sides: u32,
+    /// Box: `VP4D_BOX_FACES_SIDES` (default) or `VP4D_BOX_FACES_TRIANGLES`.
+    pub box_faces: u32,
+    /// Box length along the actor's heading, metres (box only; default 0.5).
     pub length: f64,
-    /// Box width, metres (box only).
+    /// Box width, metres (box only; default 0.6).
     pub width: f64,
-    /// Cylinder circumradius, metres (cylinder only).
+    /// Cylinder circumradius, metres (cylinder only; default 0.35).
     pub radius: f64,
-    /// Height, metres.
+    /// Height, metres (default 1.8).
     pub height: f64,
-    /// Radius drones keep clear of, metres.
+    /// Radius drones keep clear of, metres (default 0).
     pub safety_radius: f64,
+    /// `steps` ground poses (x, y, yaw), one per step of the world's horizon.
+    pub poses: *const vp4d_pose2,
+    /// Number of poses.
+    pub steps: usize,
+    /// NUL-terminated UTF-8 display name; NULL (default): `actor<index>`.
+    pub name: *const c_char,
 }
 
-/// A drone for `vp4d_world_builder_add_drone`.
+/// A drone for `vp4d_world_builder_add_drone` (and from
+/// `vp4d_world_get_drone`); fill with `vp4d_drone_desc_init`, then set the
+/// start and the camera.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct vp4d_drone_desc {
-    /// `sizeof(vp4d_drone_desc)`.
+    /// `sizeof(vp4d_drone_desc)`; from `vp4d_world_get_drone`, the bytes
+    /// vp4d filled.
     pub struct_size: u32,
-    /// Image width, pixels.
-    pub width: u32,
-    /// Image height, pixels.
-    pub height: u32,
-    /// 1: use `cx, cy`; 0: the image centre.
-    pub has_principal_point: u32,
-    /// Pose at t = 0.
+    /// Reserved, 0.
+    pub reserved: u32,
+    /// Pose at t = 0 (default the origin, yaw 0).
     pub start: vp4d_pose,
-    /// Focal length, pixels.
-    pub focal_px: f64,
-    /// Principal point, pixels (see `has_principal_point`).
-    pub cx: f64,
-    /// Principal point, pixels.
-    pub cy: f64,
-    /// Mount tilt from straight down, radians.
+    /// The camera (no default: width, height and focal length must be set).
+    pub camera: vp4d_camera,
+    /// Mount tilt from straight down, radians in [0, pi]; pi/2 = the
+    /// horizon (default 0).
     pub tilt: f64,
-    /// m/s.
+    /// Speed limit, m/s, >= 0 (default 2).
     pub max_speed: f64,
-    /// rad/s.
+    /// Yaw-rate limit, rad/s, >= 0 (default 0.8).
     pub max_yaw_rate: f64,
-    /// Metres.
+    /// Acceleration limit, m/s^2, > 0 (default 3).
+    pub max_acceleration: f64,
+    /// Radius kept clear of the set, actors and other drones, metres
+    /// (default 0.5).
     pub safety_radius: f64,
 }
 
-// SAFETY: #[repr(C)], and its first field is `struct_size: u32` (asserted below).
-unsafe impl StructSize for vp4d_world_info_t {
-    const NAME: &'static str = "vp4d_world_info_t";
+/// Where a world starts (`vp4d_world_builder_new`); fill with
+/// `vp4d_world_builder_desc_init`, then set the map and the horizon.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct vp4d_world_builder_desc {
+    /// `sizeof(vp4d_world_builder_desc)`.
+    pub struct_size: u32,
+    /// Height-map cells along x, at least 1 (no default).
+    pub map_nx: u32,
+    /// Height-map cells along y, at least 1 (no default).
+    pub map_ny: u32,
+    /// Steps of the horizon, at least 1 (no default).
+    pub steps: u32,
+    /// `map_nx * map_ny` heights, x-major (`heights[i * map_ny + j]` is
+    /// cell (x = i, y = j)), metres, copied during the call; NULL (default):
+    /// a flat map, every height 0.
+    pub heights: *const f64,
+    /// Cell side, metres, > 0 (default 1).
+    pub cell_size: f64,
+    /// x of the corner of cell (0, 0), metres (default 0).
+    pub origin_x: f64,
+    /// y of the corner of cell (0, 0), metres (default 0).
+    pub origin_y: f64,
+    /// Step duration, seconds, > 0 (default 1).
+    pub step_seconds: f64,
 }
-// SAFETY: #[repr(C)], and its first field is `struct_size: u32` (asserted below).
+
+// SAFETY: #[repr(C)], the first field is `struct_size: u32` (asserted
+// below), and the fields are integers, floats and nullable pointers; the
+// same holds for the three impls after this one.
+unsafe impl StructSize for vp4d_world_info {
+    const NAME: &'static str = "vp4d_world_info";
+}
+// SAFETY: as above.
 unsafe impl StructSize for vp4d_actor_desc {
     const NAME: &'static str = "vp4d_actor_desc";
 }
-// SAFETY: #[repr(C)], and its first field is `struct_size: u32` (asserted below).
+// SAFETY: as above.
 unsafe impl StructSize for vp4d_drone_desc {
     const NAME: &'static str = "vp4d_drone_desc";
 }
-// What the three impls above rest on: `struct_size` is a u32 at offset 0.
+// SAFETY: as above.
+unsafe impl StructSize for vp4d_world_builder_desc {
+    const NAME: &'static str = "vp4d_world_builder_desc";
+}
+// What the impls above rest on: `struct_size` is a u32 at offset 0.
 const _: () = {
-    assert!(std::mem::offset_of!(vp4d_world_info_t, struct_size) == 0);
+    assert!(std::mem::offset_of!(vp4d_world_info, struct_size) == 0);
     assert!(std::mem::offset_of!(vp4d_actor_desc, struct_size) == 0);
     assert!(std::mem::offset_of!(vp4d_drone_desc, struct_size) == 0);
-    let _: fn(&vp4d_world_info_t) -> u32 = |s| s.struct_size;
+    assert!(std::mem::offset_of!(vp4d_world_builder_desc, struct_size) == 0);
+    let _: fn(&vp4d_world_info) -> u32 = |s| s.struct_size;
     let _: fn(&vp4d_actor_desc) -> u32 = |d| d.struct_size;
     let _: fn(&vp4d_drone_desc) -> u32 = |d| d.struct_size;
+    let _: fn(&vp4d_world_builder_desc) -> u32 = |d| d.struct_size;
 };
+
+fn default_actor() -> vp4d_actor_desc {
+    vp4d_actor_desc {
+        struct_size: std::mem::size_of::<vp4d_actor_desc>() as u32,
+        shape: VP4D_SHAPE_BOX,
+        sides: 8,
+        box_faces: VP4D_BOX_FACES_SIDES,
+        length: 0.5,
+        width: 0.6,
+        radius: 0.35,
+        height: 1.8,
+        safety_radius: 0.0,
+        poses: std::ptr::null(),
+        steps: 0,
+        name: std::ptr::null(),
+    }
+}
+
+fn default_drone() -> vp4d_drone_desc {
+    // A drone that a scene's camera node becomes: one set of defaults.
+    let limits = crate::scenario::gltf::DEFAULT_LIMITS;
+    vp4d_drone_desc {
+        struct_size: std::mem::size_of::<vp4d_drone_desc>() as u32,
+        reserved: 0,
+        start: vp4d_pose::default(),
+        camera: vp4d_camera::default(),
+        tilt: 0.0,
+        max_speed: limits.max_speed,
+        max_yaw_rate: limits.max_yaw_rate,
+        max_acceleration: limits.max_acceleration,
+        safety_radius: crate::scenario::gltf::DEFAULT_DRONE_SAFETY_RADIUS,
+    }
+}
+
+fn default_builder() -> vp4d_world_builder_desc {
+    vp4d_world_builder_desc {
+        struct_size: std::mem::size_of::<vp4d_world_builder_desc>() as u32,
+        map_nx: 0,
+        map_ny: 0,
+        steps: 0,
+        heights: std::ptr::null(),
+        cell_size: 1.0,
+        origin_x: 0.0,
+        origin_y: 0.0,
+        step_seconds: 1.0,
+    }
+}
+
+/// Fills `*desc` (caller-owned; the caller sets `desc->struct_size`, the
+/// rest is written, up to that many bytes) with the defaults: a 0.5 x 0.6 x 1.8 m box with one face per side, no safety
+/// radius, no poses, no name (the cylinder fields: 8 sides of radius
+/// 0.35 m). Thread-safe.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn vp4d_actor_desc_init(desc: *mut vp4d_actor_desc) -> vp4d_status {
+    guard(|| {
+        // SAFETY: `desc` is NULL or a caller-owned vp4d_actor_desc of its struct_size
+        // bytes (header rules "out" and "struct_size").
+        unsafe { write_out(desc, "desc", default_actor()) }
+    })
+}
+
+/// Fills `*desc` (caller-owned; the caller sets `desc->struct_size`, the
+/// rest is written, up to that many bytes) with the defaults: at the origin, no camera (set one), tilt 0, 2 m/s, 0.8 rad/s,
+/// 3 m/s^2, safety radius 0.5 m (the glTF importer's defaults). Thread-safe.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn vp4d_drone_desc_init(desc: *mut vp4d_drone_desc) -> vp4d_status {
+    guard(|| {
+        // SAFETY: `desc` is NULL or a caller-owned vp4d_drone_desc of its struct_size
+        // bytes (header rules "out" and "struct_size").
+        unsafe { write_out(desc, "desc", default_drone()) }
+    })
+}
+
+/// Fills `*desc` (caller-owned; the caller sets `desc->struct_size`, the
+/// rest is written, up to that many bytes) with the defaults: no map size and no horizon (set them), a flat map of 1 m
+/// cells from the origin, steps of 1 s. Thread-safe.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn vp4d_world_builder_desc_init(desc: *mut vp4d_world_builder_desc) -> vp4d_status {
+    guard(|| {
+        // SAFETY: `desc` is NULL or a caller-owned vp4d_world_builder_desc
+        // of its struct_size bytes (header rules "out" and "struct_size").
+        unsafe { write_out(desc, "desc", default_builder()) }
+    })
+}
 
 /// The world behind a handle argument named `world`.
 ///
@@ -271,16 +428,12 @@ pub unsafe extern "C" fn vp4d_world_free(world: *mut vp4d_world) {
 /// rest is written on success) with the world's counts. Thread-safe on a
 /// shared world.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn vp4d_world_info(world: *const vp4d_world, info: *mut vp4d_world_info_t) -> vp4d_status {
+pub unsafe extern "C" fn vp4d_world_get_info(world: *const vp4d_world, info: *mut vp4d_world_info) -> vp4d_status {
     guard(|| {
         // SAFETY: `world` is NULL or a live world handle (header rule "handle").
         let w = unsafe { world_ref(world) }?;
-        // SAFETY: `info` is NULL or a caller-owned vp4d_world_info_t of at
-        // least its struct_size bytes, apart from the world (header rules
-        // "out" and "struct_size").
-        let out = unsafe { sized_out_arg(info, "info") }?;
-        out.write(vp4d_world_info_t {
-            struct_size: std::mem::size_of::<vp4d_world_info_t>() as u32,
+        let value = vp4d_world_info {
+            struct_size: std::mem::size_of::<vp4d_world_info>() as u32,
             actors: w.actors().len() as u32,
             faces: w.face_count() as u32,
             drones: w.drones().len() as u32,
@@ -290,20 +443,23 @@ pub unsafe extern "C" fn vp4d_world_info(world: *const vp4d_world, info: *mut vp
             set_triangles: w.set().triangle_count() as u32,
             cell_size: w.map().cell_size(),
             step_seconds: w.time().step,
-        });
-        Ok(())
+        };
+        // SAFETY: `info` is NULL or a caller-owned vp4d_world_info of at
+        // least its struct_size bytes, apart from the world (header rules
+        // "out" and "struct_size").
+        unsafe { write_out(info, "info", value) }
     })
 }
 
 /// Fills `*desc` (caller-owned; the caller sets `desc->struct_size`, the
 /// rest is written on success) with drone `drone` of the world as
 /// `vp4d_world_builder_add_drone` takes it: its start, its camera (image
-/// size, focal length, principal point with `has_principal_point` = 1, and
-/// mount tilt, so that a host can match its own camera's field of view and
-/// gimbal), its limits and its safety radius. OUT_OF_RANGE for a drone the
+/// size, focal length, principal point, and mount tilt, so that a host can
+/// match its own camera's field of view and gimbal), its limits and its
+/// safety radius. OUT_OF_RANGE for a drone the
 /// world lacks. Thread-safe on a shared world.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn vp4d_world_drone(
+pub unsafe extern "C" fn vp4d_world_get_drone(
     world: *const vp4d_world,
     drone: u32,
     desc: *mut vp4d_drone_desc,
@@ -315,66 +471,78 @@ pub unsafe extern "C" fn vp4d_world_drone(
             .drones()
             .get(drone as usize)
             .ok_or_else(|| out_of_range(format!("drone = {drone}: the world has {} drones", w.drones().len())))?;
-        // SAFETY: `desc` is NULL or a caller-owned vp4d_drone_desc of at
-        // least its struct_size bytes, apart from the world (header rules
-        // "out" and "struct_size").
-        let out = unsafe { sized_out_arg(desc, "desc") }?;
         let c = &d.camera;
-        out.write(vp4d_drone_desc {
+        let value = vp4d_drone_desc {
             struct_size: std::mem::size_of::<vp4d_drone_desc>() as u32,
-            width: c.width,
-            height: c.height,
-            has_principal_point: 1,
+            reserved: 0,
             start: d.start.into(),
-            focal_px: c.focal_px,
-            cx: c.principal_point.x,
-            cy: c.principal_point.y,
+            camera: vp4d_camera {
+                width: c.width,
+                height: c.height,
+                focal_px: c.focal_px,
+                cx: c.principal_point.x,
+                cy: c.principal_point.y,
+            },
             tilt: c.tilt,
             max_speed: d.limits.max_speed,
             max_yaw_rate: d.limits.max_yaw_rate,
+            max_acceleration: d.limits.max_acceleration,
             safety_radius: d.safety_radius,
-        });
-        Ok(())
+        };
+        // SAFETY: `desc` is NULL or a caller-owned vp4d_drone_desc of at
+        // least its struct_size bytes, apart from the world (header rules
+        // "out" and "struct_size").
+        unsafe { write_out(desc, "desc", value) }
     })
 }
 
-/// Starts a world: a height map of `nx * ny` cells (x-major:
-/// `heights[i * ny + j]` is cell (x = i, y = j), metres), `cell_size`
-/// metres, corner of cell (0, 0) at (`origin_x`, `origin_y`); `horizon`
-/// steps of `step` seconds. `heights` must not be NULL; the heights are
-/// copied (the array may be freed once the call returns). On success `*out` owns the builder: finish it
-/// with `vp4d_world_builder_build` and free it with
+/// Starts a world from `*desc` (see `vp4d_world_builder_desc`; read during
+/// the call only, the heights copied). On success `*out` owns the builder:
+/// finish it with `vp4d_world_builder_build` and free it with
 /// `vp4d_world_builder_free`. Thread-safe; the new builder then needs
 /// exclusive access (one call at a time, from any thread).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn vp4d_world_builder_new(
-    heights: *const f64,
-    nx: usize,
-    ny: usize,
-    cell_size: f64,
-    origin_x: f64,
-    origin_y: f64,
-    horizon: u32,
-    step: f64,
+    desc: *const vp4d_world_builder_desc,
     out: *mut *mut vp4d_world_builder,
 ) -> vp4d_status {
     guard(|| {
-        not_null(heights, "heights")?;
+        // SAFETY: `desc` is NULL or a vp4d_world_builder_desc of its
+        // struct_size bytes, unchanged during the call (header rules "in"
+        // and "struct_size").
+        let d = unsafe { read_desc(desc, "desc", default_builder()) }?;
         // SAFETY: `out` is NULL or valid for writing one pointer, apart from
-        // `heights` (header rule "out").
+        // `desc` (header rule "out").
         let out = unsafe { out_arg(out, "out") }?;
-        let n = nx.checked_mul(ny).ok_or_else(|| invalid(format!("nx * ny overflows ({nx} x {ny})")))?;
+        let (nx, ny) = (d.map_nx as usize, d.map_ny as usize);
+        for (name, v) in [("desc.map_nx", d.map_nx), ("desc.map_ny", d.map_ny), ("desc.steps", d.steps)] {
+            if v == 0 {
+                return Err(invalid(format!("{name} = 0: must be at least 1 (it has no default)")));
+            }
+        }
+        let n = nx.checked_mul(ny).ok_or_else(|| invalid(format!("map_nx * map_ny overflows ({nx} x {ny})")))?;
         if n > 1 << 28 {
-            return Err(invalid(format!("nx * ny = {n}: too many cells")));
+            return Err(invalid(format!("desc.map_nx * desc.map_ny = {n}: too many cells (at most 2^28)")));
         }
         // The copy of the heights is the builder's.
-        crate::budget::check_one("the world builder", "nx * ny", n, "for the heights", n as f64 * 8.0)?;
-        // SAFETY: `heights` points to nx * ny = n doubles the host does not
-        // change during the call (header rule "in"; the length is nx * ny).
-        let h = unsafe { slice_arg(heights, n, "heights") }?.to_vec();
-        let map =
-            HeightMap::new(nx, ny, cell_size, DVec2::new(origin_x, origin_y), h).map_err(|e| e.at("height_map"))?;
-        let b = World::builder(map, TimeGrid { horizon: horizon as usize, step }).name("built");
+        crate::budget::check_one(
+            "the world builder",
+            "desc.map_nx * desc.map_ny",
+            n,
+            "for the heights",
+            n as f64 * 8.0,
+        )?;
+        let h = if d.heights.is_null() {
+            vec![0.0; n]
+        } else {
+            // SAFETY: `heights` points to map_nx * map_ny = n doubles the host
+            // does not change during the call (header rule "in").
+            unsafe { slice_arg(d.heights, n, "desc.heights") }?.to_vec()
+        };
+        let map = HeightMap::new(nx, ny, d.cell_size, DVec2::new(d.origin_x, d.origin_y), h)
+            .map_err(|e| e.at("height_map"))?;
+        let time = TimeGrid { horizon: d.steps as usize, step: d.step_seconds };
+        let b = World::builder(map, time).name("built");
         new_handle(out, vp4d_world_builder { inner: Some(b), meshes: 0, set_triangles: 0 });
         Ok(())
     })
@@ -393,42 +561,51 @@ unsafe fn builder_mut<'a>(b: *mut vp4d_world_builder) -> Result<&'a mut WorldBui
     b.inner.as_mut().ok_or_else(|| invalid("builder was already built".into()))
 }
 
-/// Adds an actor with `len` trajectory poses (one per step; `trajectory`
-/// may be NULL when `len` is 0). Values are checked when the world is
-/// built. `desc` and the poses are copied, read during the call only. The
-/// builder needs exclusive access.
+/// Adds a box or cylinder actor (`desc`, see `vp4d_actor_desc`, with its
+/// poses). Values are checked when the world is built. `desc`, its poses
+/// and its name are copied, read during the call only. The builder needs
+/// exclusive access.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn vp4d_world_builder_add_actor(
     builder: *mut vp4d_world_builder,
     desc: *const vp4d_actor_desc,
-    trajectory: *const vp4d_pose2,
-    len: usize,
 ) -> vp4d_status {
     guard(|| {
         // SAFETY: `builder` is NULL or a live builder handle this call has to
         // itself (header rule "handle").
         let b = unsafe { builder_mut(builder) }?;
-        // SAFETY: `desc` is NULL or a vp4d_actor_desc with struct_size set,
-        // whole when that is sizeof(vp4d_actor_desc), unchanged during the
-        // call (header rules "in" and "struct_size").
-        let d = unsafe { sized_ref_arg(desc, "desc") }?;
-        // SAFETY: `trajectory` is NULL or points to `len` poses the host does
+        // SAFETY: `desc` is NULL or a vp4d_actor_desc of its struct_size
+        // bytes, unchanged during the call (header rules "in" and
+        // "struct_size").
+        let d = unsafe { read_desc(desc, "desc", default_actor()) }?;
+        // SAFETY: `poses` is NULL or points to `steps` poses the host does
         // not change during the call (header rule "in").
-        let poses = unsafe { slice_arg(trajectory, len, "trajectory") }?;
+        let poses = unsafe { slice_arg(d.poses, d.steps, "desc.poses") }?;
         let shape = match d.shape {
             VP4D_SHAPE_BOX => ActorShape::Box {
                 length: d.length,
                 width: d.width,
                 height: d.height,
-                faces: if d.faces_or_sides == 1 { BoxFaces::Triangles } else { BoxFaces::Sides },
+                faces: match d.box_faces {
+                    VP4D_BOX_FACES_SIDES => BoxFaces::Sides,
+                    VP4D_BOX_FACES_TRIANGLES => BoxFaces::Triangles,
+                    other => {
+                        return Err(invalid(format!(
+                            "desc.box_faces = {other}: expected VP4D_BOX_FACES_SIDES or VP4D_BOX_FACES_TRIANGLES"
+                        )));
+                    }
+                },
             },
-            VP4D_SHAPE_CYLINDER => ActorShape::Cylinder { sides: d.faces_or_sides, radius: d.radius, height: d.height },
+            VP4D_SHAPE_CYLINDER => ActorShape::Cylinder { sides: d.sides, radius: d.radius, height: d.height },
             other => {
                 return Err(invalid(format!("desc.shape = {other}: expected VP4D_SHAPE_BOX or VP4D_SHAPE_CYLINDER")));
             }
         };
+        // SAFETY: `name` is NULL or a NUL-terminated string the host does
+        // not change during the call (header rule "string").
+        let name = unsafe { opt_name(d.name, "desc.name") }?;
         let spec = ActorSpec {
-            name: None,
+            name,
             shape,
             trajectory: poses.iter().map(|p| Pose2::new(p.x, p.y, p.yaw)).collect(),
             extend: TrajectoryExtend::Exact,
@@ -438,6 +615,21 @@ pub unsafe extern "C" fn vp4d_world_builder_add_actor(
         b.add_actor(spec);
         Ok(())
     })
+}
+
+/// An optional display name: `None` for NULL.
+///
+/// # Safety
+///
+/// `p` is NULL or a NUL-terminated string nothing writes during the call
+/// (header rule "string").
+unsafe fn opt_name(p: *const c_char, arg: &str) -> Result<Option<String>, Failure> {
+    if p.is_null() {
+        return Ok(None);
+    }
+    // SAFETY: a non-NULL `p` is a NUL-terminated string (this function's contract).
+    let c = unsafe { cstr_arg(p, arg) }?;
+    Ok(Some(c.to_str().map_err(|_| invalid(format!("{arg} is not UTF-8")))?.to_string()))
 }
 
 /// Adds a drone. Values are checked when the world is built. `desc` is
@@ -451,19 +643,20 @@ pub unsafe extern "C" fn vp4d_world_builder_add_drone(
         // SAFETY: `builder` is NULL or a live builder handle this call has to
         // itself (header rule "handle").
         let b = unsafe { builder_mut(builder) }?;
-        // SAFETY: `desc` is NULL or a vp4d_drone_desc with struct_size set,
-        // whole when that is sizeof(vp4d_drone_desc), unchanged during the
-        // call (header rules "in" and "struct_size").
-        let d = unsafe { sized_ref_arg(desc, "desc") }?;
-        let mut camera = Camera::new(d.focal_px, d.width, d.height, d.tilt);
-        if d.has_principal_point != 0 {
-            camera.principal_point = DVec2::new(d.cx, d.cy);
+        // SAFETY: `desc` is NULL or a vp4d_drone_desc of its struct_size
+        // bytes, unchanged during the call (header rules "in" and
+        // "struct_size").
+        let d = unsafe { read_desc(desc, "desc", default_drone()) }?;
+        let c = d.camera;
+        let mut camera = Camera::new(c.focal_px, c.width, c.height, d.tilt);
+        if let Some(p) = c.principal_point() {
+            camera.principal_point = p;
         }
         let drone = Drone {
             name: String::new(),
             start: DronePose::new(d.start.x, d.start.y, d.start.z, d.start.yaw),
             camera,
-            limits: MotionLimits::new(d.max_speed, d.max_yaw_rate),
+            limits: MotionLimits::new(d.max_speed, d.max_yaw_rate).with_acceleration(d.max_acceleration),
             safety_radius: d.safety_radius,
         };
         b.add_drone(drone);
@@ -515,7 +708,8 @@ pub struct vp4d_mesh_actor_desc {
     pub name: *const c_char,
 }
 
-// SAFETY: #[repr(C)], and its first field is `struct_size: u32` (asserted below).
+// SAFETY: #[repr(C)], its first field is `struct_size: u32` (asserted
+// below), and its fields are integers, floats and nullable pointers.
 unsafe impl StructSize for vp4d_mesh_actor_desc {
     const NAME: &'static str = "vp4d_mesh_actor_desc";
 }
@@ -600,14 +794,9 @@ pub unsafe extern "C" fn vp4d_world_builder_add_mesh(
         if handle.inner.is_none() {
             return Err(invalid("builder was already built".into()));
         }
-        let name = if name.is_null() {
-            format!("mesh{}", handle.meshes)
-        } else {
-            // SAFETY: `name` is a NUL-terminated string the host does not
-            // change during the call (header rule "string").
-            let c = unsafe { cstr_arg(name, "name") }?;
-            c.to_str().map_err(|_| invalid("name is not UTF-8".into()))?.to_string()
-        };
+        // SAFETY: `name` is NULL or a NUL-terminated string the host does
+        // not change during the call (header rule "string").
+        let name = unsafe { opt_name(name, "name") }?.unwrap_or_else(|| format!("mesh{}", handle.meshes));
         let room = MAX_SET_TRIANGLES - handle.set_triangles;
         if triangle_count > room {
             return Err(invalid(format!(
@@ -629,29 +818,31 @@ pub unsafe extern "C" fn vp4d_world_builder_add_mesh(
     })
 }
 
-/// Fills `*desc` (caller-owned; its old contents are ignored) with the
-/// defaults: no geometry, no poses, safety radius 0, no name. Thread-safe.
+fn default_mesh_actor() -> vp4d_mesh_actor_desc {
+    vp4d_mesh_actor_desc {
+        struct_size: std::mem::size_of::<vp4d_mesh_actor_desc>() as u32,
+        reserved: 0,
+        vertices: std::ptr::null(),
+        vertex_count: 0,
+        indices: std::ptr::null(),
+        triangle_count: 0,
+        face_ids: std::ptr::null(),
+        poses: std::ptr::null(),
+        placements: std::ptr::null(),
+        steps: 0,
+        safety_radius: 0.0,
+        name: std::ptr::null(),
+    }
+}
+
+/// Fills `*desc` (caller-owned; the caller sets `desc->struct_size`, the
+/// rest is written, up to that many bytes) with the defaults: no geometry, no poses, safety radius 0, no name. Thread-safe.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn vp4d_mesh_actor_desc_init(desc: *mut vp4d_mesh_actor_desc) -> vp4d_status {
     guard(|| {
-        // SAFETY: `desc` is NULL or valid for writing a vp4d_mesh_actor_desc
-        // (header rule "out").
-        let d = unsafe { out_arg(desc, "desc") }?;
-        d.write(vp4d_mesh_actor_desc {
-            struct_size: std::mem::size_of::<vp4d_mesh_actor_desc>() as u32,
-            reserved: 0,
-            vertices: std::ptr::null(),
-            vertex_count: 0,
-            indices: std::ptr::null(),
-            triangle_count: 0,
-            face_ids: std::ptr::null(),
-            poses: std::ptr::null(),
-            placements: std::ptr::null(),
-            steps: 0,
-            safety_radius: 0.0,
-            name: std::ptr::null(),
-        });
-        Ok(())
+        // SAFETY: `desc` is NULL or a caller-owned vp4d_mesh_actor_desc of its struct_size
+        // bytes (header rules "out" and "struct_size").
+        unsafe { write_out(desc, "desc", default_mesh_actor()) }
     })
 }
 
@@ -725,10 +916,10 @@ pub unsafe extern "C" fn vp4d_world_builder_add_mesh_actor(
         // SAFETY: `builder` is NULL or a live builder handle this call has to
         // itself (header rule "handle").
         let b = unsafe { builder_mut(builder) }?;
-        // SAFETY: `desc` is NULL or a vp4d_mesh_actor_desc with struct_size
-        // set, whole when that is sizeof(vp4d_mesh_actor_desc), unchanged
-        // during the call (header rules "in" and "struct_size").
-        let d = unsafe { sized_ref_arg(desc, "desc") }?;
+        // SAFETY: `desc` is NULL or a vp4d_mesh_actor_desc of its
+        // struct_size bytes, unchanged during the call (header rules "in"
+        // and "struct_size").
+        let d = unsafe { read_desc(desc, "desc", default_mesh_actor()) }?;
         // SAFETY: the desc's arrays are NULL or hold the lengths it states,
         // unchanged during the call (header rule "in").
         let (vertices, triangles) = unsafe {
@@ -774,14 +965,9 @@ pub unsafe extern "C" fn vp4d_world_builder_add_mesh_actor(
                 return Err(invalid("desc.poses and desc.placements are both set: give one of them".into()));
             }
         };
-        let name = if d.name.is_null() {
-            None
-        } else {
-            // SAFETY: a non-NULL `name` is a NUL-terminated string the host
-            // does not change during the call (header rule "string").
-            let c = unsafe { cstr_arg(d.name, "desc.name") }?;
-            Some(c.to_str().map_err(|_| invalid("desc.name is not UTF-8".into()))?.to_string())
-        };
+        // SAFETY: `name` is NULL or a NUL-terminated string the host does
+        // not change during the call (header rule "string").
+        let name = unsafe { opt_name(d.name, "desc.name") }?;
         b.add_actor(ActorSpec {
             name,
             shape: ActorShape::Mesh { vertices, triangles, faces },

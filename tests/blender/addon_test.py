@@ -20,8 +20,10 @@ Steps, each timed:
    channelbags) and its world matrix at every step frame equal the plan's
    trajectory within 1e-6 after the axis conversion (done here
    independently of the add-on); the intrinsics vp4d planned with equal
-   Blender's own camera frame (`Camera.view_frame`); the set's triangle
-   count is the evaluated (modifier-applied) one;
+   Blender's own camera frame (`Camera.view_frame`), and so do the drones
+   the world gives back (`World.drone`), with the settings' limits (the
+   acceleration limit too); the set's triangle count is the evaluated
+   (modifier-applied) one;
 6. render every planned camera through vp4d's own `Coverage.query` at the
    pose read back from its keys: it sees the actor at every step;
 7. a second run replaces the collection; a scene without drones, and one
@@ -106,7 +108,7 @@ assert list(packages.glob("_cffi_backend*")) and (packages / "cffi").is_dir() an
 )
 bpy.ops.vp4d.plan_drone_cameras.get_rna_type()  # registered (KeyError otherwise)
 op_props = bpy.ops.vp4d.plan_drone_cameras.get_rna_type().properties
-for name in ("planner", "frame_step", "altitude", "max_speed", "max_yaw_rate", "safety_radius", "cell_size", "margin"):
+for name in ("planner", "frame_step", "altitude", "max_speed", "max_yaw_rate", "max_acceleration", "safety_radius", "cell_size", "margin"):
     assert name in op_props, name
 # Every planner the operator offers is one the package knows.
 offered = [item.identifier for item in op_props["planner"].enum_items]
@@ -306,6 +308,7 @@ step(f"keys and world matrices of {2 * T} poses equal the plan (largest differen
 # The intrinsics vp4d planned with are Blender's own camera frame: at the
 # frame's depth, its width spans the image's width in pixels.
 width, height = 800, 600
+blender_cameras = []
 for d, src in enumerate([cam_a, cam_b]):
     tr, br, bl, tl = src.data.view_frame(scene=scene)
     focal = width * -tr.z / (tr.x - tl.x)
@@ -318,6 +321,7 @@ for d, src in enumerate([cam_a, cam_b]):
     cx, cy = width * -tl.x / (tr.x - tl.x), height * tl.y / (tl.y - bl.y)
     pp = cam_json.get("principal_point", [width / 2, height / 2])
     assert abs(pp[0] - cx) < 1e-3 and abs(pp[1] - cy) < 1e-3, (src.name, pp, (cx, cy))
+    blender_cameras.append((focal, cx, cy))
     # The mount tilt is the camera's start pitch.
     start_pitch = pose_of_matrix(src.matrix_world)[4]
     assert all(abs(p[4] - start_pitch) < TOL for p in keyed_poses[d]), (src.name, start_pitch)
@@ -331,6 +335,17 @@ world = scene_mod.build_world(data, settings)
 info = world.info
 assert (info.actors, info.drones, info.steps, info.set_triangles) == (1, 2, T, 2 + 12 + 12 + 24 + 12), info
 assert abs(info.step_seconds - FRAME_STEP / FPS) < 1e-12, info.step_seconds
+# Its drones, as vp4d gives them back: Blender's camera frames and the
+# settings' limits (the acceleration limit's default 3 m/s^2 included).
+for d, (focal, cx, cy) in enumerate(blender_cameras):
+    desc = world.drone(d)
+    assert (desc.width, desc.height) == (width, height) and abs(desc.focal_px - focal) <= 1e-5 * focal, desc
+    assert abs(desc.principal_point[0] - cx) < 1e-3 and abs(desc.principal_point[1] - cy) < 1e-3, desc
+    limits = (desc.max_speed, desc.max_yaw_rate, desc.max_acceleration, desc.safety_radius)
+    assert limits == (settings.max_speed, settings.max_yaw_rate, 3.0, settings.safety_radius), desc
+slow = scene_mod.Settings(frame_step=FRAME_STEP, max_acceleration=1.5)
+with scene_mod.build_world(data, slow) as slow_world:
+    assert [slow_world.drone(d).max_acceleration for d in range(2)] == [1.5, 1.5]
 # An independent plan of the same world is the same plan.
 with vp4d.plan(world, planner="sequential", render_scale=settings.render_scale) as again:
     for d in range(2):

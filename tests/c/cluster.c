@@ -20,21 +20,25 @@
 
 #include "vp4d.h"
 
+/* The _desc_init functions fill a struct like any output: up to the
+ * struct_size the caller sets first. */
+#define INIT(fn, d) ((d)->struct_size = (uint32_t)sizeof *(d), fn(d))
+
 /* C99 has no _Static_assert: a negative array size fails the build. */
 #define STATIC_ASSERT(cond, name) typedef char static_assert_##name[(cond) ? 1 : -1]
-STATIC_ASSERT(sizeof(vp4d_image_model_info_t) == 24, model_info_size);
-STATIC_ASSERT(offsetof(vp4d_image_model_info_t, images) == 8, model_info_images);
-STATIC_ASSERT(offsetof(vp4d_image_model_info_t, points) == 16, model_info_points);
+STATIC_ASSERT(sizeof(vp4d_image_model_info) == 24, model_info_size);
+STATIC_ASSERT(offsetof(vp4d_image_model_info, images) == 8, model_info_images);
+STATIC_ASSERT(offsetof(vp4d_image_model_info, points) == 16, model_info_points);
 STATIC_ASSERT(sizeof(vp4d_cluster_desc) == 64, cluster_desc_size);
 STATIC_ASSERT(offsetof(vp4d_cluster_desc, clusters) == 12, cluster_desc_clusters);
 STATIC_ASSERT(offsetof(vp4d_cluster_desc, seed) == 16, cluster_desc_seed);
 STATIC_ASSERT(offsetof(vp4d_cluster_desc, has_ground) == 24, cluster_desc_has_ground);
 STATIC_ASSERT(offsetof(vp4d_cluster_desc, ground) == 32, cluster_desc_ground);
-STATIC_ASSERT(sizeof(vp4d_grouping_info_t) == 96, grouping_info_size);
-STATIC_ASSERT(offsetof(vp4d_grouping_info_t, images_in_no_group) == 28, grouping_info_no_group);
-STATIC_ASSERT(offsetof(vp4d_grouping_info_t, mean_shared_points) == 40, grouping_info_shared);
-STATIC_ASSERT(offsetof(vp4d_grouping_info_t, mean_footprint_overlap) == 56, grouping_info_overlap);
-STATIC_ASSERT(offsetof(vp4d_grouping_info_t, ground) == 64, grouping_info_ground);
+STATIC_ASSERT(sizeof(vp4d_grouping_info) == 96, grouping_info_size);
+STATIC_ASSERT(offsetof(vp4d_grouping_info, images_in_no_group) == 28, grouping_info_no_group);
+STATIC_ASSERT(offsetof(vp4d_grouping_info, mean_shared_points) == 40, grouping_info_shared);
+STATIC_ASSERT(offsetof(vp4d_grouping_info, mean_footprint_overlap) == 56, grouping_info_overlap);
+STATIC_ASSERT(offsetof(vp4d_grouping_info, ground) == 64, grouping_info_ground);
 /* The method names below are indexed by these constants. */
 STATIC_ASSERT(VP4D_CLUSTER_SEQUENCE == 0 && VP4D_CLUSTER_GRID == 1, method_numbers_a);
 STATIC_ASSERT(VP4D_CLUSTER_RAY_GROUND == 2 && VP4D_CLUSTER_SHARED_POINTS == 3, method_numbers_b);
@@ -66,7 +70,7 @@ static uint64_t bits(double v) {
 static vp4d_cluster_desc desc_for(uint32_t method, uint32_t size, uint32_t clusters) {
     vp4d_cluster_desc d;
     memset(&d, 0xAB, sizeof d); /* desc_init must overwrite all of it */
-    EXPECT(vp4d_cluster_desc_init(&d), VP4D_STATUS_OK);
+    EXPECT(INIT(vp4d_cluster_desc_init, &d), VP4D_STATUS_OK);
     CHECK(d.struct_size == sizeof d && d.method == VP4D_CLUSTER_SHARED_POINTS && d.has_ground == 0);
     CHECK(d.size == 0 && d.clusters == 0 && d.seed == 0 && d.reserved == 0 && d.ground[3] == 0.0);
     d.method = method;
@@ -81,11 +85,11 @@ static vp4d_cluster_desc desc_for(uint32_t method, uint32_t size, uint32_t clust
 static uint32_t *group_ids(const vp4d_grouping *g, uint32_t index, size_t *n) {
     size_t len = 0;
     uint32_t *ids;
-    vp4d_status s = vp4d_grouping_group(g, index, NULL, 0, &len);
+    vp4d_status s = vp4d_grouping_get_group(g, index, NULL, 0, &len);
     CHECK(s == VP4D_STATUS_OK || s == VP4D_STATUS_BUFFER_TOO_SMALL);
     ids = malloc((len ? len : 1) * sizeof *ids);
     if (!ids) return NULL;
-    EXPECT(vp4d_grouping_group(g, index, ids, len, n), VP4D_STATUS_OK);
+    EXPECT(vp4d_grouping_get_group(g, index, ids, len, n), VP4D_STATUS_OK);
     CHECK(*n == len);
     return ids;
 }
@@ -100,7 +104,7 @@ static void print_ids(const uint32_t *ids, size_t n) {
 static void print_grouping(const vp4d_image_model *model, uint32_t method, uint32_t size, uint32_t clusters) {
     vp4d_cluster_desc d = desc_for(method, size, clusters);
     vp4d_grouping *g = NULL;
-    vp4d_grouping_info_t info;
+    vp4d_grouping_info info;
     char target[32];
     uint32_t i, medoids[64];
     size_t n = 0;
@@ -112,7 +116,7 @@ static void print_grouping(const vp4d_image_model *model, uint32_t method, uint3
     }
     memset(&info, 0, sizeof info);
     info.struct_size = sizeof info;
-    EXPECT(vp4d_grouping_info(g, &info), VP4D_STATUS_OK);
+    EXPECT(vp4d_grouping_get_info(g, &info), VP4D_STATUS_OK);
     CHECK(info.method == method && info.reserved == 0);
     for (i = 0; i < info.groups; i++) {
         uint32_t *ids = group_ids(g, i, &n);
@@ -122,7 +126,7 @@ static void print_grouping(const vp4d_image_model *model, uint32_t method, uint3
         print_ids(ids, n);
         free(ids);
     }
-    EXPECT(vp4d_grouping_medoids(g, medoids, 64, &n), VP4D_STATUS_OK);
+    EXPECT(vp4d_grouping_get_medoids(g, medoids, 64, &n), VP4D_STATUS_OK);
     CHECK(n == (info.has_medoids ? info.groups : 0));
     printf("medoids %s %s", METHOD_NAMES[method], target);
     print_ids(medoids, n);
@@ -139,7 +143,7 @@ static void print_grouping(const vp4d_image_model *model, uint32_t method, uint3
 
 static void test_loading(const char *path) {
     vp4d_image_model *m = (vp4d_image_model *)0x1; /* must stay untouched on failure */
-    vp4d_image_model_info_t info;
+    vp4d_image_model_info info;
     EXPECT(vp4d_image_model_load(NULL, &m), VP4D_STATUS_NULL_ARGUMENT);
     CHECK(strcmp(vp4d_last_error_message(), "path is NULL") == 0);
     EXPECT(vp4d_image_model_load(path, NULL), VP4D_STATUS_NULL_ARGUMENT);
@@ -151,7 +155,7 @@ static void test_loading(const char *path) {
     CHECK(m == (vp4d_image_model *)0x1);
     info.struct_size = 4;
     info.images = 77;
-    EXPECT(vp4d_image_model_info(NULL, &info), VP4D_STATUS_NULL_ARGUMENT);
+    EXPECT(vp4d_image_model_get_info(NULL, &info), VP4D_STATUS_NULL_ARGUMENT);
     CHECK(strcmp(vp4d_last_error_message(), "model is NULL") == 0);
     vp4d_image_model_free(NULL);
     vp4d_grouping_free(NULL);
@@ -164,18 +168,18 @@ static void test_loading(const char *path) {
 static void test_argument_errors(const vp4d_image_model *model, uint32_t images) {
     vp4d_grouping *const sentinel = (vp4d_grouping *)0x1;
     vp4d_grouping *g = sentinel;
-    vp4d_image_model_info_t minfo;
-    vp4d_grouping_info_t info;
+    vp4d_image_model_info minfo;
+    vp4d_grouping_info info;
     vp4d_cluster_desc d = desc_for(VP4D_CLUSTER_SHARED_POINTS, 4, 0);
     uint32_t ids[8] = {99, 99, 99, 99, 99, 99, 99, 99};
     size_t len = 12345;
 
     minfo.struct_size = 4;
     minfo.images = 77;
-    EXPECT(vp4d_image_model_info(model, &minfo), VP4D_STATUS_INVALID_ARGUMENT);
-    CHECK(contains(vp4d_last_error_message(), "info.struct_size = 4: expected 24"));
+    EXPECT(vp4d_image_model_get_info(model, &minfo), VP4D_STATUS_INVALID_ARGUMENT);
+    CHECK(contains(vp4d_last_error_message(), "info.struct_size = 4: expected at least 24"));
     CHECK(minfo.images == 77);
-    EXPECT(vp4d_image_model_info(model, NULL), VP4D_STATUS_NULL_ARGUMENT);
+    EXPECT(vp4d_image_model_get_info(model, NULL), VP4D_STATUS_NULL_ARGUMENT);
 
     EXPECT(vp4d_cluster_run(NULL, &d, &g), VP4D_STATUS_NULL_ARGUMENT);
     CHECK(strcmp(vp4d_last_error_message(), "model is NULL") == 0);
@@ -186,7 +190,7 @@ static void test_argument_errors(const vp4d_image_model *model, uint32_t images)
 
     d.struct_size = 8;
     EXPECT(vp4d_cluster_run(model, &d, &g), VP4D_STATUS_INVALID_ARGUMENT);
-    CHECK(contains(vp4d_last_error_message(), "desc.struct_size = 8: expected 64"));
+    CHECK(contains(vp4d_last_error_message(), "desc.struct_size = 8: expected at least 64"));
     d = desc_for(4, 4, 0);
     EXPECT(vp4d_cluster_run(model, &d, &g), VP4D_STATUS_INVALID_ARGUMENT);
     CHECK(contains(vp4d_last_error_message(), "desc.method = 4: expected VP4D_CLUSTER_SEQUENCE"));
@@ -231,49 +235,49 @@ static void test_argument_errors(const vp4d_image_model *model, uint32_t images)
     if (g == sentinel || g == NULL) return;
     memset(&info, 0, sizeof info);
     info.struct_size = sizeof info;
-    EXPECT(vp4d_grouping_info(g, &info), VP4D_STATUS_OK);
+    EXPECT(vp4d_grouping_get_info(g, &info), VP4D_STATUS_OK);
     CHECK(info.has_ground == 1 && info.ground[2] == 1.0 && info.ground[0] == 0.0 && info.ground[3] == 0.0);
     CHECK(info.has_medoids == 0 && info.groups > 0);
 
     /* Grouping queries. */
     info.struct_size = 16;
     info.groups = 4242;
-    EXPECT(vp4d_grouping_info(g, &info), VP4D_STATUS_INVALID_ARGUMENT);
-    CHECK(contains(vp4d_last_error_message(), "info.struct_size = 16: expected 96"));
+    EXPECT(vp4d_grouping_get_info(g, &info), VP4D_STATUS_INVALID_ARGUMENT);
+    CHECK(contains(vp4d_last_error_message(), "info.struct_size = 16: expected at least 96"));
     CHECK(info.groups == 4242);
-    EXPECT(vp4d_grouping_info(NULL, &info), VP4D_STATUS_NULL_ARGUMENT);
+    EXPECT(vp4d_grouping_get_info(NULL, &info), VP4D_STATUS_NULL_ARGUMENT);
     CHECK(strcmp(vp4d_last_error_message(), "grouping is NULL") == 0);
-    EXPECT(vp4d_grouping_info(g, NULL), VP4D_STATUS_NULL_ARGUMENT);
+    EXPECT(vp4d_grouping_get_info(g, NULL), VP4D_STATUS_NULL_ARGUMENT);
     CHECK(strcmp(vp4d_last_error_message(), "info is NULL") == 0);
     info.struct_size = sizeof info;
-    EXPECT(vp4d_grouping_info(g, &info), VP4D_STATUS_OK);
+    EXPECT(vp4d_grouping_get_info(g, &info), VP4D_STATUS_OK);
 
     /* Short buffers: BUFFER_TOO_SMALL with the length set, nothing written. */
-    EXPECT(vp4d_grouping_group(g, 0, NULL, 0, &len), VP4D_STATUS_BUFFER_TOO_SMALL);
+    EXPECT(vp4d_grouping_get_group(g, 0, NULL, 0, &len), VP4D_STATUS_BUFFER_TOO_SMALL);
     CHECK(len == 4);
     len = 12345;
-    EXPECT(vp4d_grouping_group(g, 0, ids, 3, &len), VP4D_STATUS_BUFFER_TOO_SMALL);
+    EXPECT(vp4d_grouping_get_group(g, 0, ids, 3, &len), VP4D_STATUS_BUFFER_TOO_SMALL);
     CHECK(len == 4 && ids[0] == 99 && ids[2] == 99);
     CHECK(strcmp(vp4d_last_error_message(), "out holds 3 image ids, 4 are needed") == 0);
-    EXPECT(vp4d_grouping_group(g, 0, ids, 8, NULL), VP4D_STATUS_NULL_ARGUMENT);
+    EXPECT(vp4d_grouping_get_group(g, 0, ids, 8, NULL), VP4D_STATUS_NULL_ARGUMENT);
     CHECK(strcmp(vp4d_last_error_message(), "len is NULL") == 0);
-    EXPECT(vp4d_grouping_group(NULL, 0, ids, 8, &len), VP4D_STATUS_NULL_ARGUMENT);
+    EXPECT(vp4d_grouping_get_group(NULL, 0, ids, 8, &len), VP4D_STATUS_NULL_ARGUMENT);
     CHECK(ids[0] == 99);
     /* Out-of-range groups: OUT_OF_RANGE, *len untouched. */
     len = 12345;
-    EXPECT(vp4d_grouping_group(g, info.groups, ids, 8, &len), VP4D_STATUS_OUT_OF_RANGE);
+    EXPECT(vp4d_grouping_get_group(g, info.groups, ids, 8, &len), VP4D_STATUS_OUT_OF_RANGE);
     CHECK(len == 12345 && ids[0] == 99);
     CHECK(contains(vp4d_last_error_message(), "index = "));
-    EXPECT(vp4d_grouping_group(g, 0xFFFFFFFFu, ids, 8, &len), VP4D_STATUS_OUT_OF_RANGE);
+    EXPECT(vp4d_grouping_get_group(g, 0xFFFFFFFFu, ids, 8, &len), VP4D_STATUS_OUT_OF_RANGE);
     CHECK(len == 12345);
-    EXPECT(vp4d_grouping_group(g, 0, ids, 8, &len), VP4D_STATUS_OK);
+    EXPECT(vp4d_grouping_get_group(g, 0, ids, 8, &len), VP4D_STATUS_OK);
     CHECK(len == 4 && ids[4] == 99);
     /* No medoids: OK with an empty list (a NULL buffer is fine). */
     len = 12345;
-    EXPECT(vp4d_grouping_medoids(g, NULL, 0, &len), VP4D_STATUS_OK);
+    EXPECT(vp4d_grouping_get_medoids(g, NULL, 0, &len), VP4D_STATUS_OK);
     CHECK(len == 0);
-    EXPECT(vp4d_grouping_medoids(g, NULL, 0, NULL), VP4D_STATUS_NULL_ARGUMENT);
-    EXPECT(vp4d_grouping_medoids(NULL, NULL, 0, &len), VP4D_STATUS_NULL_ARGUMENT);
+    EXPECT(vp4d_grouping_get_medoids(g, NULL, 0, NULL), VP4D_STATUS_NULL_ARGUMENT);
+    EXPECT(vp4d_grouping_get_medoids(NULL, NULL, 0, &len), VP4D_STATUS_NULL_ARGUMENT);
     vp4d_grouping_free(g);
 
     /* Medoids, short. */
@@ -283,9 +287,9 @@ static void test_argument_errors(const vp4d_image_model *model, uint32_t images)
     g = NULL;
     EXPECT(vp4d_cluster_run(model, &d, &g), VP4D_STATUS_OK);
     len = 0;
-    EXPECT(vp4d_grouping_medoids(g, ids, 2, &len), VP4D_STATUS_BUFFER_TOO_SMALL);
+    EXPECT(vp4d_grouping_get_medoids(g, ids, 2, &len), VP4D_STATUS_BUFFER_TOO_SMALL);
     CHECK(len == 3 && ids[0] == 99 && ids[1] == 99);
-    EXPECT(vp4d_grouping_medoids(g, ids, 3, &len), VP4D_STATUS_OK);
+    EXPECT(vp4d_grouping_get_medoids(g, ids, 3, &len), VP4D_STATUS_OK);
     CHECK(len == 3 && ids[3] == 99);
     vp4d_grouping_free(g);
 }
@@ -303,20 +307,20 @@ static void *cluster_thread(void *arg) {
     thread_job *job = arg;
     vp4d_cluster_desc d;
     vp4d_grouping *g = NULL;
-    vp4d_grouping_info_t info;
+    vp4d_grouping_info info;
     uint32_t i;
     size_t len = 0;
     job->n = 0;
-    job->status = vp4d_cluster_desc_init(&d);
+    job->status = INIT(vp4d_cluster_desc_init, &d);
     d.size = 4;
     d.seed = 7;
     if (job->status == VP4D_STATUS_OK) job->status = vp4d_cluster_run(job->model, &d, &g);
     if (job->status != VP4D_STATUS_OK) return NULL;
     memset(&info, 0, sizeof info);
     info.struct_size = sizeof info;
-    job->status = vp4d_grouping_info(g, &info);
+    job->status = vp4d_grouping_get_info(g, &info);
     for (i = 0; i < info.groups && job->status == VP4D_STATUS_OK; i++) {
-        job->status = vp4d_grouping_group(g, i, job->ids + job->n, 64 - job->n, &len);
+        job->status = vp4d_grouping_get_group(g, i, job->ids + job->n, 64 - job->n, &len);
         job->n += len;
     }
     vp4d_grouping_free(g);
@@ -342,7 +346,7 @@ static void test_threads(const vp4d_image_model *model) {
 int main(int argc, char **argv) {
     static const char *const SOURCES[3] = {"colmap-text", "colmap-binary", "csv"};
     vp4d_image_model *model = NULL;
-    vp4d_image_model_info_t info;
+    vp4d_image_model_info info;
     vp4d_grouping *kept = NULL;
     vp4d_cluster_desc d;
     uint32_t method, *ids;
@@ -359,7 +363,7 @@ int main(int argc, char **argv) {
     }
     memset(&info, 0, sizeof info);
     info.struct_size = sizeof info;
-    EXPECT(vp4d_image_model_info(model, &info), VP4D_STATUS_OK);
+    EXPECT(vp4d_image_model_get_info(model, &info), VP4D_STATUS_OK);
     CHECK(info.source <= VP4D_MODEL_SOURCE_CSV && info.images > 0);
     printf("model %s %" PRIu32 " %" PRIu32 " %" PRIu64 "\n", SOURCES[info.source % 3], info.images, info.cameras,
            info.points);

@@ -17,6 +17,10 @@
 
 #include "vp4d.h"
 
+/* The _desc_init functions fill a struct like any output: up to the
+ * struct_size the caller sets first. */
+#define INIT(fn, d) ((d)->struct_size = (uint32_t)sizeof *(d), fn(d))
+
 /* A test hook the library exports but the header leaves out on purpose
  * (cbindgen.toml, [export] exclude): it panics inside the boundary and must
  * return VP4D_STATUS_PANIC. Declared here, the one place that calls it, so
@@ -29,47 +33,57 @@ STATIC_ASSERT(sizeof(vp4d_pose) == 32, pose_size);
 STATIC_ASSERT(sizeof(vp4d_pose2) == 24, pose2_size);
 STATIC_ASSERT(sizeof(vp4d_face_coverage) == 24, face_coverage_size);
 STATIC_ASSERT(offsetof(vp4d_face_coverage, pixels) == 8, face_coverage_pixels);
-STATIC_ASSERT(sizeof(vp4d_world_info_t) == 48, world_info_size);
-STATIC_ASSERT(offsetof(vp4d_world_info_t, cell_size) == 32, world_info_cell_size);
+STATIC_ASSERT(sizeof(vp4d_world_info) == 48, world_info_size);
+STATIC_ASSERT(offsetof(vp4d_world_info, cell_size) == 32, world_info_cell_size);
 STATIC_ASSERT(sizeof(vp4d_coverage_desc) == 24, coverage_desc_size);
 STATIC_ASSERT(offsetof(vp4d_coverage_desc, render_scale) == 16, coverage_desc_scale);
-STATIC_ASSERT(sizeof(vp4d_plan_summary_t) == 56, plan_summary_size);
-STATIC_ASSERT(offsetof(vp4d_plan_summary_t, conflict_events) == VP4D_PLAN_SUMMARY_SIZE_V1, plan_summary_v1);
-STATIC_ASSERT(offsetof(vp4d_plan_summary_t, mean_view_reward) == 16, plan_summary_mean);
-STATIC_ASSERT(sizeof(vp4d_actor_desc) == 56, actor_desc_size);
+STATIC_ASSERT(sizeof(vp4d_plan_summary) == 56, plan_summary_size);
+STATIC_ASSERT(offsetof(vp4d_plan_summary, conflict_events) == VP4D_PLAN_SUMMARY_SIZE_V1, plan_summary_v1);
+STATIC_ASSERT(offsetof(vp4d_plan_summary, mean_view_reward) == 16, plan_summary_mean);
+STATIC_ASSERT(sizeof(vp4d_actor_desc) == 80, actor_desc_size);
 STATIC_ASSERT(offsetof(vp4d_actor_desc, length) == 16, actor_desc_length);
-STATIC_ASSERT(sizeof(vp4d_drone_desc) == 104, drone_desc_size);
-STATIC_ASSERT(offsetof(vp4d_drone_desc, start) == 16, drone_desc_start);
+STATIC_ASSERT(offsetof(vp4d_actor_desc, poses) == 56, actor_desc_poses);
+STATIC_ASSERT(offsetof(vp4d_actor_desc, name) == 72, actor_desc_name);
+STATIC_ASSERT(sizeof(vp4d_camera) == 32, camera_size);
+STATIC_ASSERT(offsetof(vp4d_camera, focal_px) == 8, camera_focal);
+STATIC_ASSERT(sizeof(vp4d_drone_desc) == 112, drone_desc_size);
+STATIC_ASSERT(offsetof(vp4d_drone_desc, start) == 8, drone_desc_start);
+STATIC_ASSERT(offsetof(vp4d_drone_desc, camera) == 40, drone_desc_camera);
+STATIC_ASSERT(offsetof(vp4d_drone_desc, max_acceleration) == 96, drone_desc_acceleration);
+STATIC_ASSERT(sizeof(vp4d_world_builder_desc) == 56, world_builder_desc_size);
+STATIC_ASSERT(offsetof(vp4d_world_builder_desc, heights) == 16, world_builder_desc_heights);
+STATIC_ASSERT(offsetof(vp4d_world_builder_desc, step_seconds) == 48, world_builder_desc_step);
 STATIC_ASSERT(offsetof(vp4d_plan_desc, stationary_bonus) == 24, plan_desc_bonus);
 STATIC_ASSERT(offsetof(vp4d_plan_desc, progress) == 40, plan_desc_progress);
 STATIC_ASSERT(sizeof(vp4d_plan_desc) == 80, plan_desc_size);
 STATIC_ASSERT(offsetof(vp4d_plan_desc, time_budget_seconds) == VP4D_PLAN_DESC_SIZE_V1, plan_desc_v1);
 STATIC_ASSERT(sizeof(vp4d_trajectory_desc) == 80, trajectory_desc_size);
+STATIC_ASSERT(offsetof(vp4d_trajectory_desc, camera) == 16, trajectory_desc_camera);
 STATIC_ASSERT(offsetof(vp4d_trajectory_desc, poses) == 56, trajectory_desc_poses);
-STATIC_ASSERT(offsetof(vp4d_world_info_t, set_triangles) == 28, world_info_set_triangles);
+STATIC_ASSERT(offsetof(vp4d_world_info, set_triangles) == 28, world_info_set_triangles);
 STATIC_ASSERT(sizeof(vp4d_mesh_actor_desc) == 88, mesh_actor_desc_size);
 STATIC_ASSERT(offsetof(vp4d_mesh_actor_desc, vertices) == 8, mesh_actor_desc_vertices);
 STATIC_ASSERT(offsetof(vp4d_mesh_actor_desc, steps) == 64, mesh_actor_desc_steps);
 STATIC_ASSERT(offsetof(vp4d_mesh_actor_desc, name) == 80, mesh_actor_desc_name);
 STATIC_ASSERT(sizeof(vp4d_replanner_desc) == 48, replanner_desc_size);
 STATIC_ASSERT(offsetof(vp4d_replanner_desc, budget_ms) == 24, replanner_desc_budget);
-STATIC_ASSERT(sizeof(vp4d_replanner_info_t) == 80, replanner_info_size);
-STATIC_ASSERT(offsetof(vp4d_replanner_info_t, time) == 32, replanner_info_time);
-STATIC_ASSERT(offsetof(vp4d_replanner_info_t, views_rendered) == 56, replanner_info_views);
-STATIC_ASSERT(offsetof(vp4d_replanner_info_t, view_reward) == 72, replanner_info_reward);
+STATIC_ASSERT(sizeof(vp4d_replanner_info) == 80, replanner_info_size);
+STATIC_ASSERT(offsetof(vp4d_replanner_info, time) == 32, replanner_info_time);
+STATIC_ASSERT(offsetof(vp4d_replanner_info, views_rendered) == 56, replanner_info_views);
+STATIC_ASSERT(offsetof(vp4d_replanner_info, view_reward) == 72, replanner_info_reward);
 STATIC_ASSERT(sizeof(vp4d_smooth_desc) == 56, smooth_desc_size);
 STATIC_ASSERT(offsetof(vp4d_smooth_desc, max_speed) == 16, smooth_desc_max_speed);
 STATIC_ASSERT(offsetof(vp4d_smooth_desc, sample_rate) == 48, smooth_desc_sample_rate);
-STATIC_ASSERT(sizeof(vp4d_smooth_info_t) == 72, smooth_info_size);
-STATIC_ASSERT(offsetof(vp4d_smooth_info_t, violations) == 24, smooth_info_violations);
-STATIC_ASSERT(offsetof(vp4d_smooth_info_t, duration) == 32, smooth_info_duration);
-STATIC_ASSERT(offsetof(vp4d_smooth_info_t, sample_rate) == 64, smooth_info_sample_rate);
+STATIC_ASSERT(sizeof(vp4d_smooth_info) == 72, smooth_info_size);
+STATIC_ASSERT(offsetof(vp4d_smooth_info, violations) == 24, smooth_info_violations);
+STATIC_ASSERT(offsetof(vp4d_smooth_info, duration) == 32, smooth_info_duration);
+STATIC_ASSERT(offsetof(vp4d_smooth_info, sample_rate) == 64, smooth_info_sample_rate);
 STATIC_ASSERT(sizeof(vp4d_sample) == 104, sample_size);
 STATIC_ASSERT(offsetof(vp4d_sample, vx) == 48, sample_vx);
 STATIC_ASSERT(offsetof(vp4d_sample, yaw_rate) == 96, sample_yaw_rate);
-STATIC_ASSERT(sizeof(vp4d_violation_t) == 64, violation_size);
-STATIC_ASSERT(offsetof(vp4d_violation_t, time) == 16, violation_time);
-STATIC_ASSERT(offsetof(vp4d_violation_t, z) == 56, violation_z);
+STATIC_ASSERT(sizeof(vp4d_violation) == 64, violation_size);
+STATIC_ASSERT(offsetof(vp4d_violation, time) == 16, violation_time);
+STATIC_ASSERT(offsetof(vp4d_violation, z) == 56, violation_z);
 
 static int failures = 0;
 
@@ -85,6 +99,22 @@ static int failures = 0;
 #define EXPECT(call, status) CHECK((call) == (status))
 
 static int contains(const char *haystack, const char *needle) { return strstr(haystack, needle) != NULL; }
+
+/* A builder on an `nx * ny` map of 1 m cells from the origin (ABI 2 takes a
+ * vp4d_world_builder_desc; the tests build many worlds this way). */
+static vp4d_status new_builder(const double *heights, uint32_t nx, uint32_t ny, double cell_size, uint32_t steps,
+                               double step_seconds, vp4d_world_builder **out) {
+    vp4d_world_builder_desc d;
+    vp4d_status s = INIT(vp4d_world_builder_desc_init, &d);
+    if (s != VP4D_STATUS_OK) return s;
+    d.heights = heights;
+    d.map_nx = nx;
+    d.map_ny = ny;
+    d.cell_size = cell_size;
+    d.steps = steps;
+    d.step_seconds = step_seconds;
+    return vp4d_world_builder_new(&d, out);
+}
 
 static void test_versions_and_errors(void) {
     char small[4];
@@ -106,7 +136,7 @@ static void test_versions_and_errors(void) {
 
 static void test_world_loading(const char *path) {
     vp4d_world *w = (vp4d_world *)0x1; /* must stay untouched on failure */
-    vp4d_world_info_t info;
+    vp4d_world_info info;
     EXPECT(vp4d_world_load(NULL, &w), VP4D_STATUS_NULL_ARGUMENT);
     CHECK(w == (vp4d_world *)0x1);
     EXPECT(vp4d_world_load(path, NULL), VP4D_STATUS_NULL_ARGUMENT);
@@ -123,15 +153,15 @@ static void test_world_loading(const char *path) {
     EXPECT(vp4d_world_load(path, &w), VP4D_STATUS_OK);
     CHECK(strcmp(vp4d_last_error_message(), "") == 0);
     memset(&info, 0, sizeof info);
-    EXPECT(vp4d_world_info(w, &info), VP4D_STATUS_INVALID_ARGUMENT); /* struct_size not set */
+    EXPECT(vp4d_world_get_info(w, &info), VP4D_STATUS_INVALID_ARGUMENT); /* struct_size not set */
     CHECK(contains(vp4d_last_error_message(), "info.struct_size = 0") &&
-          contains(vp4d_last_error_message(), "sizeof(vp4d_world_info_t)"));
+          contains(vp4d_last_error_message(), "sizeof(vp4d_world_info)"));
     info.struct_size = sizeof info;
-    EXPECT(vp4d_world_info(w, &info), VP4D_STATUS_OK);
+    EXPECT(vp4d_world_get_info(w, &info), VP4D_STATUS_OK);
     CHECK(info.actors == 2 && info.faces == 24 && info.drones == 4 && info.steps == 15);
     CHECK(info.map_nx == 30 && info.map_ny == 30 && info.cell_size == 1.0);
-    EXPECT(vp4d_world_info(NULL, &info), VP4D_STATUS_NULL_ARGUMENT);
-    EXPECT(vp4d_world_info(w, NULL), VP4D_STATUS_NULL_ARGUMENT);
+    EXPECT(vp4d_world_get_info(NULL, &info), VP4D_STATUS_NULL_ARGUMENT);
+    EXPECT(vp4d_world_get_info(w, NULL), VP4D_STATUS_NULL_ARGUMENT);
     vp4d_world_free(w);
     vp4d_world_free(NULL);
 }
@@ -143,27 +173,33 @@ static void test_builder(void) {
     vp4d_actor_desc actor;
     vp4d_drone_desc drone;
     vp4d_pose2 traj[3] = {{1.5, 1.5, 0.0}, {1.6, 1.5, 0.0}, {1.7, 1.5, 0.0}};
-    vp4d_world_info_t info;
+    vp4d_world_info info;
     int i;
     for (i = 0; i < 36; i++) heights[i] = 0.0;
     heights[3 * 6 + 2] = 6.0; /* cell (x = 3, y = 2): x-major */
-    EXPECT(vp4d_world_builder_new(NULL, 6, 6, 1.0, 0.0, 0.0, 3, 1.0, &b), VP4D_STATUS_NULL_ARGUMENT);
-    EXPECT(vp4d_world_builder_new(heights, 6, 6, -1.0, 0.0, 0.0, 3, 1.0, &b), VP4D_STATUS_INVALID_ARGUMENT);
+    EXPECT(vp4d_world_builder_new(NULL, &b), VP4D_STATUS_NULL_ARGUMENT);
+    EXPECT(new_builder(heights, 0, 6, 1.0, 3, 1.0, &b), VP4D_STATUS_INVALID_ARGUMENT);
+    CHECK(contains(vp4d_last_error_message(), "desc.map_nx = 0"));
+    EXPECT(new_builder(heights, 6, 6, -1.0, 3, 1.0, &b), VP4D_STATUS_INVALID_ARGUMENT);
     CHECK(contains(vp4d_last_error_message(), "height_map.cell_size"));
-    EXPECT(vp4d_world_builder_new(heights, 6, 6, 1.0, 0.0, 0.0, 3, 1.0, &b), VP4D_STATUS_OK);
+    EXPECT(new_builder(heights, 6, 6, 1.0, 3, 1.0, &b), VP4D_STATUS_OK);
     memset(&actor, 0, sizeof actor);
     actor.struct_size = sizeof actor;
     actor.shape = VP4D_SHAPE_CYLINDER;
-    actor.faces_or_sides = 8;
+    actor.sides = 8;
     actor.radius = 0.35;
     actor.height = 1.8;
-    EXPECT(vp4d_world_builder_add_actor(b, &actor, NULL, 3), VP4D_STATUS_NULL_ARGUMENT);
-    EXPECT(vp4d_world_builder_add_actor(b, &actor, traj, 3), VP4D_STATUS_OK);
-    memset(&drone, 0, sizeof drone);
-    drone.struct_size = sizeof drone;
-    drone.width = 640;
-    drone.height = 480;
-    drone.focal_px = 500.0;
+    actor.poses = NULL;
+    actor.steps = 3;
+    EXPECT(vp4d_world_builder_add_actor(b, &actor), VP4D_STATUS_NULL_ARGUMENT);
+    actor.poses = traj;
+    actor.steps = 3;
+    EXPECT(vp4d_world_builder_add_actor(b, &actor), VP4D_STATUS_OK);
+    EXPECT(INIT(vp4d_drone_desc_init, &drone), VP4D_STATUS_OK);
+    drone.safety_radius = 0.0;
+    drone.camera.width = 640;
+    drone.camera.height = 480;
+    drone.camera.focal_px = 500.0;
     drone.tilt = 1.2;
     drone.start.x = 3.5; /* inside the 6 m cell (3, 2): rejected at build */
     drone.start.y = 2.5;
@@ -178,8 +214,10 @@ static void test_builder(void) {
     EXPECT(vp4d_world_builder_build(b, &w), VP4D_STATUS_INVALID_ARGUMENT); /* used up */
     vp4d_world_builder_free(b);
     /* Again, with the drone in a free cell. */
-    EXPECT(vp4d_world_builder_new(heights, 6, 6, 1.0, 0.0, 0.0, 3, 1.0, &b), VP4D_STATUS_OK);
-    EXPECT(vp4d_world_builder_add_actor(b, &actor, traj, 3), VP4D_STATUS_OK);
+    EXPECT(new_builder(heights, 6, 6, 1.0, 3, 1.0, &b), VP4D_STATUS_OK);
+    actor.poses = traj;
+    actor.steps = 3;
+    EXPECT(vp4d_world_builder_add_actor(b, &actor), VP4D_STATUS_OK);
     drone.start.x = 4.5;
     drone.start.y = 4.5;
     drone.start.yaw = -2.3;
@@ -187,24 +225,25 @@ static void test_builder(void) {
     EXPECT(vp4d_world_builder_build(b, &w), VP4D_STATUS_OK);
     vp4d_world_builder_free(b);
     info.struct_size = sizeof info;
-    EXPECT(vp4d_world_info(w, &info), VP4D_STATUS_OK);
+    EXPECT(vp4d_world_get_info(w, &info), VP4D_STATUS_OK);
     CHECK(info.actors == 1 && info.faces == 10 && info.drones == 1 && info.steps == 3);
     /* The drone comes back as it went in, with its principal point made explicit. */
     {
         vp4d_drone_desc got;
         memset(&got, 0xab, sizeof got);
         got.struct_size = sizeof got;
-        EXPECT(vp4d_world_drone(w, 0, &got), VP4D_STATUS_OK);
-        CHECK(got.struct_size == sizeof got && got.width == 640 && got.height == 480 && got.has_principal_point == 1);
-        CHECK(got.focal_px == 500.0 && got.cx == 320.0 && got.cy == 240.0 && got.tilt == 1.2);
+        EXPECT(vp4d_world_get_drone(w, 0, &got), VP4D_STATUS_OK);
+        CHECK(got.struct_size == sizeof got && got.camera.width == 640 && got.camera.height == 480);
+        CHECK(got.camera.focal_px == 500.0 && got.camera.cx == 320.0 && got.camera.cy == 240.0 && got.tilt == 1.2);
+        CHECK(got.max_acceleration == 3.0);
         CHECK(got.start.x == 4.5 && got.start.y == 4.5 && got.start.z == 5.0 && got.start.yaw == -2.3);
         CHECK(got.max_speed == 1.0 && got.max_yaw_rate == 1.0 && got.safety_radius == 0.0);
-        EXPECT(vp4d_world_drone(w, 1, &got), VP4D_STATUS_OUT_OF_RANGE);
+        EXPECT(vp4d_world_get_drone(w, 1, &got), VP4D_STATUS_OUT_OF_RANGE);
         CHECK(contains(vp4d_last_error_message(), "drone = 1: the world has 1 drones"));
-        EXPECT(vp4d_world_drone(w, 0, NULL), VP4D_STATUS_NULL_ARGUMENT);
-        EXPECT(vp4d_world_drone(NULL, 0, &got), VP4D_STATUS_NULL_ARGUMENT);
+        EXPECT(vp4d_world_get_drone(w, 0, NULL), VP4D_STATUS_NULL_ARGUMENT);
+        EXPECT(vp4d_world_get_drone(NULL, 0, &got), VP4D_STATUS_NULL_ARGUMENT);
         got.struct_size = 8;
-        EXPECT(vp4d_world_drone(w, 0, &got), VP4D_STATUS_INVALID_ARGUMENT);
+        EXPECT(vp4d_world_get_drone(w, 0, &got), VP4D_STATUS_INVALID_ARGUMENT);
         CHECK(contains(vp4d_last_error_message(), "struct_size"));
     }
     vp4d_world_free(w);
@@ -229,7 +268,7 @@ static void test_meshes(void) {
     vp4d_plan *p = NULL;
     vp4d_mesh_actor_desc actor;
     vp4d_drone_desc drone;
-    vp4d_world_info_t info;
+    vp4d_world_info info;
     vp4d_pose poses[12];
     size_t len = 0;
     int i, k;
@@ -245,7 +284,7 @@ static void test_meshes(void) {
         t[0] = q[0], t[1] = q[1], t[2] = q[2], t[3] = q[0], t[4] = q[2], t[5] = q[3];
         for (i = 0; i < 6; i++) ix[6 * k + i] = t[i];
     }
-    EXPECT(vp4d_world_builder_new(heights, 12, 3, 1.0, 0.0, 0.0, 12, 1.0, &b), VP4D_STATUS_OK);
+    EXPECT(new_builder(heights, 12, 3, 1.0, 12, 1.0, &b), VP4D_STATUS_OK);
 
     /* Occluder meshes: every bad input refused with its field and value. */
     EXPECT(vp4d_world_builder_add_mesh(NULL, "deck", deck, 8, ix, 12), VP4D_STATUS_NULL_ARGUMENT);
@@ -298,7 +337,7 @@ static void test_meshes(void) {
         ground[k].x = 10.5, ground[k].y = 1.5, ground[k].yaw = yaw;
     }
     EXPECT(vp4d_mesh_actor_desc_init(NULL), VP4D_STATUS_NULL_ARGUMENT);
-    EXPECT(vp4d_mesh_actor_desc_init(&actor), VP4D_STATUS_OK);
+    EXPECT(INIT(vp4d_mesh_actor_desc_init, &actor), VP4D_STATUS_OK);
     CHECK(actor.struct_size == sizeof actor && actor.placements == NULL && actor.face_ids == NULL);
     EXPECT(vp4d_world_builder_add_mesh_actor(b, NULL), VP4D_STATUS_NULL_ARGUMENT);
     EXPECT(vp4d_world_builder_add_mesh_actor(b, &actor), VP4D_STATUS_INVALID_ARGUMENT); /* no triangles */
@@ -350,11 +389,11 @@ static void test_meshes(void) {
     actor.name = "pyramid";
     EXPECT(vp4d_world_builder_add_mesh_actor(b, &actor), VP4D_STATUS_OK);
 
-    memset(&drone, 0, sizeof drone);
-    drone.struct_size = sizeof drone;
-    drone.width = 640;
-    drone.height = 480;
-    drone.focal_px = 500.0;
+    EXPECT(INIT(vp4d_drone_desc_init, &drone), VP4D_STATUS_OK);
+    drone.safety_radius = 0.0;
+    drone.camera.width = 640;
+    drone.camera.height = 480;
+    drone.camera.focal_px = 500.0;
     drone.tilt = 1.2;
     drone.start.x = 0.5;
     drone.start.y = 1.5;
@@ -368,10 +407,10 @@ static void test_meshes(void) {
     CHECK(contains(vp4d_last_error_message(), "already built"));
     vp4d_world_builder_free(b);
     info.struct_size = sizeof info;
-    EXPECT(vp4d_world_info(w, &info), VP4D_STATUS_OK);
+    EXPECT(vp4d_world_get_info(w, &info), VP4D_STATUS_OK);
     CHECK(info.set_triangles == 12 && info.actors == 1 && info.faces == 5 && info.steps == 12);
     EXPECT(vp4d_plan_run(w, NULL, &p), VP4D_STATUS_OK);
-    EXPECT(vp4d_plan_trajectory(p, 0, poses, 12, &len), VP4D_STATUS_OK);
+    EXPECT(vp4d_plan_get_trajectory(p, 0, poses, 12, &len), VP4D_STATUS_OK);
     CHECK(len == 12);
     vp4d_plan_free(p);
     vp4d_world_free(w);
@@ -418,7 +457,7 @@ static void test_coverage(const char *path) {
     pthread_t threads[8];
     int i;
     EXPECT(vp4d_world_load(path, &w), VP4D_STATUS_OK);
-    EXPECT(vp4d_coverage_desc_init(&desc), VP4D_STATUS_OK);
+    EXPECT(INIT(vp4d_coverage_desc_init, &desc), VP4D_STATUS_OK);
     CHECK(desc.struct_size == sizeof desc && desc.threads == 0 && desc.render_scale == 0.0);
     {
         const char *mode = getenv("VP4D_HARNESS_GPU");
@@ -430,9 +469,9 @@ static void test_coverage(const char *path) {
         } else if (mode && strcmp(mode, "ok") == 0) {
             uint32_t t;
             EXPECT(vp4d_coverage_new(w, &desc, &e), VP4D_STATUS_OK);
-            EXPECT(vp4d_coverage_backend_name(e, name, 2, &len), VP4D_STATUS_BUFFER_TOO_SMALL);
+            EXPECT(vp4d_coverage_get_backend_name(e, name, 2, &len), VP4D_STATUS_BUFFER_TOO_SMALL);
             CHECK(len > 5);
-            EXPECT(vp4d_coverage_backend_name(e, name, sizeof name, &len), VP4D_STATUS_OK);
+            EXPECT(vp4d_coverage_get_backend_name(e, name, sizeof name, &len), VP4D_STATUS_OK);
             CHECK(strncmp(name, "gpu: ", 5) == 0 && strlen(name) + 1 == len);
             for (t = 0; t < 3; t++) {
                 EXPECT(vp4d_coverage_query(e, 0, t, &pose, faces, 64, &len), VP4D_STATUS_OK);
@@ -443,7 +482,7 @@ static void test_coverage(const char *path) {
             vp4d_coverage_free(e);
             e = NULL;
         }
-        EXPECT(vp4d_coverage_backend_name(NULL, name, sizeof name, &len), VP4D_STATUS_NULL_ARGUMENT);
+        EXPECT(vp4d_coverage_get_backend_name(NULL, name, sizeof name, &len), VP4D_STATUS_NULL_ARGUMENT);
     }
     desc.backend = 99;
     EXPECT(vp4d_coverage_new(w, &desc, &e), VP4D_STATUS_INVALID_ARGUMENT);
@@ -459,18 +498,18 @@ static void test_coverage(const char *path) {
     EXPECT(vp4d_set_memory_budget(12), VP4D_STATUS_INVALID_ARGUMENT);
     CHECK(contains(vp4d_last_error_message(), "memory_budget = 12"));
     EXPECT(vp4d_set_memory_budget((uint64_t)1 << 20), VP4D_STATUS_OK);
-    CHECK(vp4d_memory_budget() == ((uint64_t)1 << 20));
-    EXPECT(vp4d_coverage_new(w, &desc, &e), VP4D_STATUS_OUT_OF_RANGE);
+    CHECK(vp4d_get_memory_budget() == ((uint64_t)1 << 20));
+    EXPECT(vp4d_coverage_new(w, &desc, &e), VP4D_STATUS_TOO_LARGE);
     CHECK(contains(vp4d_last_error_message(), "render_scale = 0.1") &&
           contains(vp4d_last_error_message(), "over the memory budget of 1.0 MiB"));
     CHECK(e == NULL);
     EXPECT(vp4d_set_memory_budget(0), VP4D_STATUS_OK);
-    CHECK(vp4d_memory_budget() == ((uint64_t)4 << 30));
+    CHECK(vp4d_get_memory_budget() == ((uint64_t)4 << 30));
     EXPECT(vp4d_coverage_new(NULL, &desc, &e), VP4D_STATUS_NULL_ARGUMENT);
     EXPECT(vp4d_coverage_new(w, &desc, &e), VP4D_STATUS_OK);
     {
         char name[8];
-        EXPECT(vp4d_coverage_backend_name(e, name, sizeof name, &len), VP4D_STATUS_OK);
+        EXPECT(vp4d_coverage_get_backend_name(e, name, sizeof name, &len), VP4D_STATUS_OK);
         CHECK(strcmp(name, "cpu") == 0 && len == 4);
     }
     EXPECT(vp4d_coverage_query(e, 0, 0, &pose, faces, 64, &len), VP4D_STATUS_OK);
@@ -541,7 +580,7 @@ static void test_plan(const char *path, FILE *out) {
     vp4d_world *w = NULL;
     vp4d_plan *p = NULL;
     vp4d_plan_desc desc;
-    vp4d_plan_summary_t summary;
+    vp4d_plan_summary summary;
     vp4d_pose poses[64];
     vp4d_pose all[4 * 15];
     double rewards[64], mount_pitch[64];
@@ -551,7 +590,7 @@ static void test_plan(const char *path, FILE *out) {
     int cancelled = 0;
     uint32_t d;
     EXPECT(vp4d_world_load(path, &w), VP4D_STATUS_OK);
-    EXPECT(vp4d_plan_desc_init(&desc), VP4D_STATUS_OK);
+    EXPECT(INIT(vp4d_plan_desc_init, &desc), VP4D_STATUS_OK);
     desc.progress = cancel_progress;
     desc.user = &cancelled;
     EXPECT(vp4d_plan_run(w, &desc, &p), VP4D_STATUS_CANCELLED);
@@ -564,12 +603,12 @@ static void test_plan(const char *path, FILE *out) {
     desc.planner = VP4D_PLANNER_COORDINATED_SEARCH;
     EXPECT(vp4d_plan_run(w, &desc, &p), VP4D_STATUS_OK);
     summary.struct_size = 0;
-    EXPECT(vp4d_plan_summary(p, &summary), VP4D_STATUS_INVALID_ARGUMENT);
+    EXPECT(vp4d_plan_get_summary(p, &summary), VP4D_STATUS_INVALID_ARGUMENT);
     CHECK(contains(vp4d_last_error_message(), "summary.struct_size = 0"));
-    EXPECT(vp4d_plan_summary(p, NULL), VP4D_STATUS_NULL_ARGUMENT);
+    EXPECT(vp4d_plan_get_summary(p, NULL), VP4D_STATUS_NULL_ARGUMENT);
     CHECK(strcmp(vp4d_last_error_message(), "summary is NULL") == 0);
     summary.struct_size = sizeof summary;
-    EXPECT(vp4d_plan_summary(p, &summary), VP4D_STATUS_OK);
+    EXPECT(vp4d_plan_get_summary(p, &summary), VP4D_STATUS_OK);
     CHECK(summary.drones == 4 && summary.collisions == 0 && summary.mean_view_reward > 0.0);
     vp4d_plan_free(p);
     p = NULL;
@@ -579,38 +618,38 @@ static void test_plan(const char *path, FILE *out) {
     EXPECT(vp4d_plan_run(w, &desc, &p), VP4D_STATUS_OK);
     CHECK(progress_calls > 0);
     summary.struct_size = sizeof summary;
-    EXPECT(vp4d_plan_summary(p, &summary), VP4D_STATUS_OK);
+    EXPECT(vp4d_plan_get_summary(p, &summary), VP4D_STATUS_OK);
     CHECK(summary.drones == 4 && summary.steps == 15 && summary.collisions == 0);
     CHECK(summary.mean_view_reward > 0.0 && fabs(summary.mean_view_reward_per_drone * 4 - summary.mean_view_reward) < 1e-9);
-    EXPECT(vp4d_plan_view_rewards(p, rewards, 2, &len), VP4D_STATUS_BUFFER_TOO_SMALL);
+    EXPECT(vp4d_plan_get_view_rewards(p, rewards, 2, &len), VP4D_STATUS_BUFFER_TOO_SMALL);
     CHECK(len == 15);
-    EXPECT(vp4d_plan_view_rewards(p, rewards, 64, &len), VP4D_STATUS_OK);
+    EXPECT(vp4d_plan_get_view_rewards(p, rewards, 64, &len), VP4D_STATUS_OK);
     for (k = 0; k < len; k++) fprintf(out, "reward %zu %.17g\n", k, rewards[k]);
     for (d = 0; d < summary.drones; d++) {
-        EXPECT(vp4d_plan_trajectory(p, d, poses, 64, &len), VP4D_STATUS_OK);
+        EXPECT(vp4d_plan_get_trajectory(p, d, poses, 64, &len), VP4D_STATUS_OK);
         CHECK(len == 15);
         for (k = 0; k < len; k++) {
             fprintf(out, "pose %u %zu %.17g %.17g %.17g %.17g\n", d, k, poses[k].x, poses[k].y, poses[k].z, poses[k].yaw);
             all[d * 15 + k] = poses[k];
         }
     }
-    EXPECT(vp4d_plan_trajectory(p, 4, poses, 64, &len), VP4D_STATUS_OUT_OF_RANGE);
+    EXPECT(vp4d_plan_get_trajectory(p, 4, poses, 64, &len), VP4D_STATUS_OUT_OF_RANGE);
     /* Planned trajectories film at each drone's mount: pitch = pi/2 - tilt. */
     for (d = 0; d < summary.drones; d++) {
         vp4d_drone_desc drone;
         drone.struct_size = sizeof drone;
-        EXPECT(vp4d_world_drone(w, d, &drone), VP4D_STATUS_OK);
-        EXPECT(vp4d_plan_trajectory_pitch(p, d, mount_pitch, 2, &len), VP4D_STATUS_BUFFER_TOO_SMALL);
+        EXPECT(vp4d_world_get_drone(w, d, &drone), VP4D_STATUS_OK);
+        EXPECT(vp4d_plan_get_trajectory_pitch(p, d, mount_pitch, 2, &len), VP4D_STATUS_BUFFER_TOO_SMALL);
         CHECK(len == 15);
-        EXPECT(vp4d_plan_trajectory_pitch(p, d, mount_pitch, 64, &len), VP4D_STATUS_OK);
+        EXPECT(vp4d_plan_get_trajectory_pitch(p, d, mount_pitch, 64, &len), VP4D_STATUS_OK);
         for (k = 0; k < len; k++) CHECK(mount_pitch[k] == 1.5707963267948966 - drone.tilt);
     }
-    EXPECT(vp4d_plan_trajectory_pitch(p, 4, mount_pitch, 64, &len), VP4D_STATUS_OUT_OF_RANGE);
+    EXPECT(vp4d_plan_get_trajectory_pitch(p, 4, mount_pitch, 64, &len), VP4D_STATUS_OUT_OF_RANGE);
     CHECK(contains(vp4d_last_error_message(), "drone = 4"));
     len = 0;
-    EXPECT(vp4d_plan_trajectory_pitch(p, 0, NULL, 0, &len), VP4D_STATUS_BUFFER_TOO_SMALL); /* a length query */
+    EXPECT(vp4d_plan_get_trajectory_pitch(p, 0, NULL, 0, &len), VP4D_STATUS_BUFFER_TOO_SMALL); /* a length query */
     CHECK(len == 15);
-    EXPECT(vp4d_plan_trajectory_pitch(NULL, 0, mount_pitch, 64, &len), VP4D_STATUS_NULL_ARGUMENT);
+    EXPECT(vp4d_plan_get_trajectory_pitch(NULL, 0, mount_pitch, 64, &len), VP4D_STATUS_NULL_ARGUMENT);
     EXPECT(vp4d_plan_to_json(p, tiny, sizeof tiny, &json_len), VP4D_STATUS_BUFFER_TOO_SMALL);
     json = (char *)malloc(json_len);
     CHECK(json != NULL);
@@ -619,7 +658,7 @@ static void test_plan(const char *path, FILE *out) {
     free(json);
     /* Evaluating the plan's own trajectories reproduces its score. */
     {
-        vp4d_plan_summary_t again;
+        vp4d_plan_summary again;
         double again_rewards[15];
         again.struct_size = sizeof again;
         EXPECT(vp4d_evaluate(w, all, 4 * 15 - 1, NULL, 0, &again), VP4D_STATUS_INVALID_ARGUMENT);
@@ -631,13 +670,13 @@ static void test_plan(const char *path, FILE *out) {
     /* Each trajectory with its own camera and pitch. */
     {
         vp4d_trajectory_desc tr[4];
-        vp4d_world_info_t info;
-        vp4d_plan_summary_t mine;
+        vp4d_world_info info;
+        vp4d_plan_summary mine;
         double mine_rewards[15], pitch[4][15];
         info.struct_size = sizeof info;
-        EXPECT(vp4d_world_info(w, &info), VP4D_STATUS_OK);
+        EXPECT(vp4d_world_get_info(w, &info), VP4D_STATUS_OK);
         for (d = 0; d < 4; d++) {
-            EXPECT(vp4d_trajectory_desc_init(&tr[d]), VP4D_STATUS_OK);
+            EXPECT(INIT(vp4d_trajectory_desc_init, &tr[d]), VP4D_STATUS_OK);
             tr[d].drone = d;
             tr[d].poses = &all[d * 15];
             tr[d].poses_len = 15;
@@ -658,14 +697,13 @@ static void test_plan(const char *path, FILE *out) {
         CHECK(contains(vp4d_last_error_message(), "trajectories[2].poses[7].pitch"));
         pitch[2][7] = 0.1;
         /* A camera of its own: a quarter of the focal length sees more. */
-        tr[0].has_camera = 1;
-        tr[0].focal = 625.0;
-        tr[0].width = 4000;
-        tr[0].height = 3000;
+        tr[0].camera.focal_px = 625.0;
+        tr[0].camera.width = 4000;
+        tr[0].camera.height = 3000;
         EXPECT(vp4d_evaluate_trajectories(w, tr, 4, NULL, 0, &mine), VP4D_STATUS_OK);
-        tr[0].focal = NAN;
+        tr[0].camera.focal_px = NAN;
         EXPECT(vp4d_evaluate_trajectories(w, tr, 4, NULL, 0, &mine), VP4D_STATUS_INVALID_ARGUMENT);
-        tr[0].has_camera = 0;
+        tr[0].camera.width = 0;
         tr[1].poses_len = 14;
         EXPECT(vp4d_evaluate_trajectories(w, tr, 4, NULL, 0, &mine), VP4D_STATUS_INVALID_ARGUMENT);
         tr[1].poses_len = 15;
@@ -684,9 +722,9 @@ static void test_plan(const char *path, FILE *out) {
     /* The coordinated planner's budgets, and a 0.1 caller's descriptor. */
     {
         vp4d_plan *q = NULL;
-        vp4d_plan_summary_t qs;
+        vp4d_plan_summary qs;
         vp4d_plan_desc old;
-        EXPECT(vp4d_plan_desc_init(&desc), VP4D_STATUS_OK);
+        EXPECT(INIT(vp4d_plan_desc_init, &desc), VP4D_STATUS_OK);
         desc.planner = VP4D_PLANNER_COORDINATED_SEARCH;
         desc.time_budget_seconds = NAN;
         EXPECT(vp4d_plan_run(w, &desc, &q), VP4D_STATUS_INVALID_ARGUMENT);
@@ -699,7 +737,7 @@ static void test_plan(const char *path, FILE *out) {
         desc.coordinated_nodes = 1;
         EXPECT(vp4d_plan_run(w, &desc, &q), VP4D_STATUS_OK);
         qs.struct_size = sizeof qs;
-        EXPECT(vp4d_plan_summary(q, &qs), VP4D_STATUS_OK);
+        EXPECT(vp4d_plan_get_summary(q, &qs), VP4D_STATUS_OK);
         CHECK(qs.coordinated_nodes_expanded <= 1 && qs.conflict_events == 0);
         vp4d_plan_free(q);
         q = NULL;
@@ -724,7 +762,7 @@ static void test_plan(const char *path, FILE *out) {
  * truncated copy of it is a parse error naming the file. */
 static void test_scene_file(const char *path) {
     vp4d_world *w = NULL;
-    vp4d_world_info_t info;
+    vp4d_world_info info;
     char truncated[4096];
     FILE *in, *out;
     unsigned char head[200];
@@ -732,7 +770,7 @@ static void test_scene_file(const char *path) {
     EXPECT(vp4d_world_load(path, &w), VP4D_STATUS_OK);
     memset(&info, 0, sizeof info);
     info.struct_size = sizeof info;
-    EXPECT(vp4d_world_info(w, &info), VP4D_STATUS_OK);
+    EXPECT(vp4d_world_get_info(w, &info), VP4D_STATUS_OK);
     CHECK(info.actors == 2 && info.drones == 2 && info.steps == 21 && info.set_triangles == 328);
     vp4d_world_free(w);
     w = (vp4d_world *)0x1;
@@ -774,7 +812,7 @@ static void test_replanner(void) {
     vp4d_drone_desc drone;
     vp4d_replanner_desc desc;
     vp4d_replanner *one = NULL, *sliced = NULL;
-    vp4d_replanner_info_t info;
+    vp4d_replanner_info info;
     vp4d_pose drones[2], poses[RP_H], other[RP_H], nan_drones[2];
     vp4d_pose2 seen, bad_actor;
     size_t len = 0;
@@ -788,7 +826,7 @@ static void test_replanner(void) {
         script[k].y = 3.5;
         script[k].yaw = 0.0;
     }
-    EXPECT(vp4d_world_builder_new(heights, RP_NX, RP_NY, 1.0, 0.0, 0.0, RP_STEPS, 0.5, &b), VP4D_STATUS_OK);
+    EXPECT(new_builder(heights, RP_NX, RP_NY, 1.0, RP_STEPS, 0.5, &b), VP4D_STATUS_OK);
     memset(&actor, 0, sizeof actor);
     actor.struct_size = sizeof actor;
     actor.shape = VP4D_SHAPE_BOX;
@@ -796,12 +834,14 @@ static void test_replanner(void) {
     actor.width = 0.6;
     actor.height = 1.8;
     actor.safety_radius = 0.5;
-    EXPECT(vp4d_world_builder_add_actor(b, &actor, script, RP_STEPS), VP4D_STATUS_OK);
-    memset(&drone, 0, sizeof drone);
-    drone.struct_size = sizeof drone;
-    drone.width = 400;
-    drone.height = 300;
-    drone.focal_px = 250.0;
+    actor.poses = script;
+    actor.steps = RP_STEPS;
+    EXPECT(vp4d_world_builder_add_actor(b, &actor), VP4D_STATUS_OK);
+    EXPECT(INIT(vp4d_drone_desc_init, &drone), VP4D_STATUS_OK);
+    drone.safety_radius = 0.0;
+    drone.camera.width = 400;
+    drone.camera.height = 300;
+    drone.camera.focal_px = 250.0;
     drone.tilt = 1.2;
     drone.start.z = 5.0;
     drone.max_speed = 2.0;
@@ -817,7 +857,7 @@ static void test_replanner(void) {
     vp4d_world_builder_free(b);
 
     EXPECT(vp4d_replanner_desc_init(NULL), VP4D_STATUS_NULL_ARGUMENT);
-    EXPECT(vp4d_replanner_desc_init(&desc), VP4D_STATUS_OK);
+    EXPECT(INIT(vp4d_replanner_desc_init, &desc), VP4D_STATUS_OK);
     CHECK(desc.struct_size == sizeof desc && desc.horizon == 10 && desc.planner == VP4D_PLANNER_VIEW_SEARCH);
     CHECK(desc.budget_ms == 100.0);
     desc.planner = 99;
@@ -842,9 +882,9 @@ static void test_replanner(void) {
     vp4d_world_free(w); /* the replanners keep their own copy */
 
     info.struct_size = sizeof info;
-    EXPECT(vp4d_replanner_info(one, &info), VP4D_STATUS_OK);
+    EXPECT(vp4d_replanner_get_info(one, &info), VP4D_STATUS_OK);
     CHECK(info.has_plan == 0 && info.in_progress == 0 && info.drones == 2 && info.horizon == RP_H);
-    EXPECT(vp4d_replanner_plan(one, 0, poses, RP_H, &len), VP4D_STATUS_INVALID_ARGUMENT);
+    EXPECT(vp4d_replanner_get_plan(one, 0, poses, RP_H, &len), VP4D_STATUS_INVALID_ARGUMENT);
     EXPECT(vp4d_replanner_step(one, 1, &done), VP4D_STATUS_INVALID_ARGUMENT);
     CHECK(contains(vp4d_last_error_message(), "observe first"));
     EXPECT(vp4d_replanner_tick(one, 0.0), VP4D_STATUS_INVALID_ARGUMENT);
@@ -877,13 +917,13 @@ static void test_replanner(void) {
         /* One drone per call; when the second drone is boxed in by the
          * first, it is promoted and the tick starts over (two calls more). */
         CHECK(calls >= 2 && calls % 2 == 0 && done == 1);
-        EXPECT(vp4d_replanner_info(one, &info), VP4D_STATUS_OK);
+        EXPECT(vp4d_replanner_get_info(one, &info), VP4D_STATUS_OK);
         CHECK(info.has_plan == 1 && info.in_progress == 0 && info.time == time && info.step_seconds == 0.5);
         CHECK(info.budget_exhausted == 0 && info.myopic_drones == 0);
         for (d = 0; d < 2; d++) {
-            EXPECT(vp4d_replanner_plan(one, (uint32_t)d, poses, RP_H, &len), VP4D_STATUS_OK);
+            EXPECT(vp4d_replanner_get_plan(one, (uint32_t)d, poses, RP_H, &len), VP4D_STATUS_OK);
             CHECK(len == RP_H);
-            EXPECT(vp4d_replanner_plan(sliced, (uint32_t)d, other, RP_H, &len), VP4D_STATUS_OK);
+            EXPECT(vp4d_replanner_get_plan(sliced, (uint32_t)d, other, RP_H, &len), VP4D_STATUS_OK);
             CHECK(memcmp(poses, other, sizeof poses) == 0);
             /* Step 0 is the cell the drone is in; then one-cell moves. */
             CHECK(fabs(poses[0].x - drones[d].x) <= 0.5 && fabs(poses[0].y - drones[d].y) <= 0.5);
@@ -913,27 +953,27 @@ static void test_replanner(void) {
     CHECK(contains(vp4d_last_error_message(), "outside the map"));
     EXPECT(vp4d_replanner_observe(one, 100.0, NULL, 2, &seen, 1), VP4D_STATUS_NULL_ARGUMENT);
     EXPECT(vp4d_replanner_observe(NULL, 100.0, drones, 2, &seen, 1), VP4D_STATUS_NULL_ARGUMENT);
-    EXPECT(vp4d_replanner_info(one, &info), VP4D_STATUS_OK);
+    EXPECT(vp4d_replanner_get_info(one, &info), VP4D_STATUS_OK);
     CHECK(info.has_plan == 1 && info.in_progress == 0 && info.time == 0.5 * (RP_STEPS - 1));
     EXPECT(vp4d_replanner_tick(one, -1.0), VP4D_STATUS_INVALID_ARGUMENT);
     /* A budget far too small: the drones fly their fallbacks, still a plan. */
     seen.x += 0.375;
     EXPECT(vp4d_replanner_observe(one, 0.5 * RP_STEPS, drones, 2, &seen, 1), VP4D_STATUS_OK);
-    EXPECT(vp4d_replanner_info(one, &info), VP4D_STATUS_OK);
+    EXPECT(vp4d_replanner_get_info(one, &info), VP4D_STATUS_OK);
     CHECK(info.in_progress == 1);
     EXPECT(vp4d_replanner_tick(one, 1e-6), VP4D_STATUS_OK);
-    EXPECT(vp4d_replanner_info(one, &info), VP4D_STATUS_OK);
+    EXPECT(vp4d_replanner_get_info(one, &info), VP4D_STATUS_OK);
     CHECK(info.budget_exhausted == 1 && info.shifted_drones + info.myopic_drones == 2);
-    EXPECT(vp4d_replanner_plan(one, 0, poses, RP_H, &len), VP4D_STATUS_OK);
+    EXPECT(vp4d_replanner_get_plan(one, 0, poses, RP_H, &len), VP4D_STATUS_OK);
     CHECK(fabs(poses[0].x - drones[0].x) <= 0.5 && fabs(poses[0].y - drones[0].y) <= 0.5);
     /* Copy-out checks. */
-    EXPECT(vp4d_replanner_plan(one, 9, poses, RP_H, &len), VP4D_STATUS_OUT_OF_RANGE);
-    EXPECT(vp4d_replanner_plan(one, 0, poses, 2, &len), VP4D_STATUS_BUFFER_TOO_SMALL);
+    EXPECT(vp4d_replanner_get_plan(one, 9, poses, RP_H, &len), VP4D_STATUS_OUT_OF_RANGE);
+    EXPECT(vp4d_replanner_get_plan(one, 0, poses, 2, &len), VP4D_STATUS_BUFFER_TOO_SMALL);
     CHECK(len == RP_H);
-    EXPECT(vp4d_replanner_plan(one, 0, NULL, 0, &len), VP4D_STATUS_BUFFER_TOO_SMALL);
-    EXPECT(vp4d_replanner_plan(one, 0, poses, RP_H, NULL), VP4D_STATUS_NULL_ARGUMENT);
+    EXPECT(vp4d_replanner_get_plan(one, 0, NULL, 0, &len), VP4D_STATUS_BUFFER_TOO_SMALL);
+    EXPECT(vp4d_replanner_get_plan(one, 0, poses, RP_H, NULL), VP4D_STATUS_NULL_ARGUMENT);
     info.struct_size = 0;
-    EXPECT(vp4d_replanner_info(one, &info), VP4D_STATUS_INVALID_ARGUMENT);
+    EXPECT(vp4d_replanner_get_info(one, &info), VP4D_STATUS_INVALID_ARGUMENT);
     EXPECT(vp4d_replanner_step(one, 1, NULL), VP4D_STATUS_NULL_ARGUMENT);
     vp4d_replanner_free(one);
     vp4d_replanner_free(sliced);
@@ -1009,10 +1049,10 @@ static vp4d_sample *fetch_samples(const vp4d_smooth *s, uint32_t drone, size_t *
     vp4d_sample *buf;
     size_t len = 0;
     *n = 0;
-    if (vp4d_smooth_samples(s, drone, NULL, 0, &len) != VP4D_STATUS_BUFFER_TOO_SMALL || len == 0) return NULL;
+    if (vp4d_smooth_get_samples(s, drone, NULL, 0, &len) != VP4D_STATUS_BUFFER_TOO_SMALL || len == 0) return NULL;
     buf = (vp4d_sample *)malloc(len * sizeof *buf);
     if (buf == NULL) return NULL;
-    if (vp4d_smooth_samples(s, drone, buf, len, n) != VP4D_STATUS_OK || *n != len) {
+    if (vp4d_smooth_get_samples(s, drone, buf, len, n) != VP4D_STATUS_OK || *n != len) {
         free(buf);
         *n = 0;
         return NULL;
@@ -1062,11 +1102,11 @@ static void test_smooth(const char *path, FILE *out) {
     vp4d_world *w = NULL;
     vp4d_plan *p = NULL;
     vp4d_plan_desc pdesc;
-    vp4d_world_info_t winfo;
+    vp4d_world_info winfo;
     vp4d_smooth_desc desc, bad;
     vp4d_smooth *s = NULL, *defaults = NULL, *again = NULL, *sentinel = (vp4d_smooth *)0x1;
-    vp4d_smooth_info_t info, dinfo;
-    vp4d_violation_t violation;
+    vp4d_smooth_info info, dinfo;
+    vp4d_violation violation;
     vp4d_pose poses[SM_DRONES][SM_STEPS];
     vp4d_sample *samples[SM_DRONES];
     size_t counts[SM_DRONES];
@@ -1076,22 +1116,22 @@ static void test_smooth(const char *path, FILE *out) {
     uint32_t d;
     EXPECT(vp4d_world_load(path, &w), VP4D_STATUS_OK);
     winfo.struct_size = sizeof winfo;
-    EXPECT(vp4d_world_info(w, &winfo), VP4D_STATUS_OK);
+    EXPECT(vp4d_world_get_info(w, &winfo), VP4D_STATUS_OK);
     CHECK(winfo.drones == SM_DRONES && winfo.steps == SM_STEPS);
     step = winfo.step_seconds;
-    EXPECT(vp4d_plan_desc_init(&pdesc), VP4D_STATUS_OK);
+    EXPECT(INIT(vp4d_plan_desc_init, &pdesc), VP4D_STATUS_OK);
     pdesc.planner = VP4D_PLANNER_SEQUENTIAL;
     pdesc.threads = 2;
     EXPECT(vp4d_plan_run(w, &pdesc, &p), VP4D_STATUS_OK);
     for (d = 0; d < SM_DRONES; d++) {
-        EXPECT(vp4d_plan_trajectory(p, d, poses[d], SM_STEPS, &len), VP4D_STATUS_OK);
+        EXPECT(vp4d_plan_get_trajectory(p, d, poses[d], SM_STEPS, &len), VP4D_STATUS_OK);
         CHECK(len == SM_STEPS);
     }
 
     /* The defaults. */
     EXPECT(vp4d_smooth_desc_init(NULL), VP4D_STATUS_NULL_ARGUMENT);
     memset(&desc, 0xab, sizeof desc); /* old contents are ignored */
-    EXPECT(vp4d_smooth_desc_init(&desc), VP4D_STATUS_OK);
+    EXPECT(INIT(vp4d_smooth_desc_init, &desc), VP4D_STATUS_OK);
     CHECK(desc.struct_size == sizeof desc && desc.allow_violations == 0 && desc.catch_up == 1 && desc.reserved == 0);
     CHECK(desc.max_speed == 0.0 && desc.max_acceleration == 0.0 && desc.max_yaw_rate == 0.0);
     CHECK(desc.check_interval == 0.05 && desc.sample_rate == 20.0);
@@ -1142,18 +1182,18 @@ static void test_smooth(const char *path, FILE *out) {
     vp4d_smooth_free(again);
     again = NULL;
     memset(&dinfo, 0, sizeof dinfo);
-    EXPECT(vp4d_smooth_info(defaults, &dinfo), VP4D_STATUS_INVALID_ARGUMENT); /* struct_size not set */
+    EXPECT(vp4d_smooth_get_info(defaults, &dinfo), VP4D_STATUS_INVALID_ARGUMENT); /* struct_size not set */
     CHECK(contains(vp4d_last_error_message(), "info.struct_size = 0") &&
-          contains(vp4d_last_error_message(), "sizeof(vp4d_smooth_info_t)"));
-    EXPECT(vp4d_smooth_info(defaults, NULL), VP4D_STATUS_NULL_ARGUMENT);
+          contains(vp4d_last_error_message(), "sizeof(vp4d_smooth_info)"));
+    EXPECT(vp4d_smooth_get_info(defaults, NULL), VP4D_STATUS_NULL_ARGUMENT);
     dinfo.struct_size = sizeof dinfo;
-    EXPECT(vp4d_smooth_info(NULL, &dinfo), VP4D_STATUS_NULL_ARGUMENT);
+    EXPECT(vp4d_smooth_get_info(NULL, &dinfo), VP4D_STATUS_NULL_ARGUMENT);
     CHECK(strcmp(vp4d_last_error_message(), "smooth is NULL") == 0);
-    EXPECT(vp4d_smooth_info(defaults, &dinfo), VP4D_STATUS_OK);
+    EXPECT(vp4d_smooth_get_info(defaults, &dinfo), VP4D_STATUS_OK);
     CHECK(dinfo.struct_size == sizeof dinfo && dinfo.drones == SM_DRONES && dinfo.segments == SM_STEPS - 1);
     CHECK(fabs(dinfo.plan_duration - (SM_STEPS - 1) * step) <= 1e-12);
     CHECK(dinfo.duration >= dinfo.plan_duration - 1e-9 && dinfo.clear == 1 && dinfo.violations == 0);
-    CHECK(dinfo.sample_rate == 20.0 && dinfo.max_lag >= 0.0 && dinfo.millis >= 0.0);
+    CHECK(dinfo.sample_rate == 20.0 && dinfo.max_lag >= 0.0 && dinfo.wall_seconds >= 0.0);
     CHECK(dinfo.retimed_segments <= dinfo.segments && dinfo.fallback_segments <= dinfo.segments * dinfo.drones);
     for (d = 0; d < SM_DRONES; d++) {
         size_t n = 0;
@@ -1171,7 +1211,7 @@ static void test_smooth(const char *path, FILE *out) {
     desc.max_yaw_rate = SM_MAX_YAW_RATE;
     EXPECT(vp4d_plan_smooth(w, p, &desc, &s), VP4D_STATUS_OK);
     info.struct_size = sizeof info;
-    EXPECT(vp4d_smooth_info(s, &info), VP4D_STATUS_OK);
+    EXPECT(vp4d_smooth_get_info(s, &info), VP4D_STATUS_OK);
     CHECK(info.drones == SM_DRONES && info.segments == SM_STEPS - 1 && info.clear == 1 && info.violations == 0);
     CHECK(info.plan_duration == dinfo.plan_duration && info.duration >= info.plan_duration - 1e-9);
     CHECK(info.duration <= dinfo.duration + 1e-9); /* looser limits: no slower */
@@ -1180,14 +1220,14 @@ static void test_smooth(const char *path, FILE *out) {
     /* Knot times: the length protocol, then one per step from 0, rising,
      * never ahead of the plan's clock, the last the end. */
     knots[0] = -1.0;
-    EXPECT(vp4d_smooth_knot_times(s, NULL, 0, &len), VP4D_STATUS_BUFFER_TOO_SMALL);
+    EXPECT(vp4d_smooth_get_knot_times(s, NULL, 0, &len), VP4D_STATUS_BUFFER_TOO_SMALL);
     CHECK(len == SM_STEPS);
     len = 0;
-    EXPECT(vp4d_smooth_knot_times(s, knots, 3, &len), VP4D_STATUS_BUFFER_TOO_SMALL);
+    EXPECT(vp4d_smooth_get_knot_times(s, knots, 3, &len), VP4D_STATUS_BUFFER_TOO_SMALL);
     CHECK(len == SM_STEPS && knots[0] == -1.0);
-    EXPECT(vp4d_smooth_knot_times(s, knots, SM_STEPS, NULL), VP4D_STATUS_NULL_ARGUMENT);
-    EXPECT(vp4d_smooth_knot_times(NULL, knots, SM_STEPS, &len), VP4D_STATUS_NULL_ARGUMENT);
-    EXPECT(vp4d_smooth_knot_times(s, knots, SM_STEPS + 1, &len), VP4D_STATUS_OK);
+    EXPECT(vp4d_smooth_get_knot_times(s, knots, SM_STEPS, NULL), VP4D_STATUS_NULL_ARGUMENT);
+    EXPECT(vp4d_smooth_get_knot_times(NULL, knots, SM_STEPS, &len), VP4D_STATUS_NULL_ARGUMENT);
+    EXPECT(vp4d_smooth_get_knot_times(s, knots, SM_STEPS + 1, &len), VP4D_STATUS_OK);
     CHECK(len == SM_STEPS && knots[0] == 0.0 && knots[SM_STEPS - 1] == info.duration);
     for (k = 0; k < SM_STEPS; k++) {
         if (k > 0) CHECK(knots[k] > knots[k - 1]);
@@ -1198,19 +1238,19 @@ static void test_smooth(const char *path, FILE *out) {
     CHECK(fabs(lag - info.max_lag) <= 1e-9);
 
     /* Samples: the length protocol and its checks. */
-    EXPECT(vp4d_smooth_samples(s, 0, NULL, 0, &len), VP4D_STATUS_BUFFER_TOO_SMALL);
+    EXPECT(vp4d_smooth_get_samples(s, 0, NULL, 0, &len), VP4D_STATUS_BUFFER_TOO_SMALL);
     CHECK(len > 2 && contains(vp4d_last_error_message(), "samples"));
     memset(few, 0x5a, sizeof few);
     memcpy(few_before, few, sizeof few);
     len = 0;
-    EXPECT(vp4d_smooth_samples(s, 0, few, 2, &len), VP4D_STATUS_BUFFER_TOO_SMALL);
+    EXPECT(vp4d_smooth_get_samples(s, 0, few, 2, &len), VP4D_STATUS_BUFFER_TOO_SMALL);
     CHECK(len > 2 && memcmp(few, few_before, sizeof few) == 0);
     len = 0; /* a NULL buffer holds nothing, whatever its cap */
-    EXPECT(vp4d_smooth_samples(s, 0, NULL, 1000000, &len), VP4D_STATUS_BUFFER_TOO_SMALL);
+    EXPECT(vp4d_smooth_get_samples(s, 0, NULL, 1000000, &len), VP4D_STATUS_BUFFER_TOO_SMALL);
     CHECK(len > 2);
-    EXPECT(vp4d_smooth_samples(s, 0, few, 2, NULL), VP4D_STATUS_NULL_ARGUMENT);
-    EXPECT(vp4d_smooth_samples(NULL, 0, few, 2, &len), VP4D_STATUS_NULL_ARGUMENT);
-    EXPECT(vp4d_smooth_samples(s, SM_DRONES, few, 2, &len), VP4D_STATUS_OUT_OF_RANGE);
+    EXPECT(vp4d_smooth_get_samples(s, 0, few, 2, NULL), VP4D_STATUS_NULL_ARGUMENT);
+    EXPECT(vp4d_smooth_get_samples(NULL, 0, few, 2, &len), VP4D_STATUS_NULL_ARGUMENT);
+    EXPECT(vp4d_smooth_get_samples(s, SM_DRONES, few, 2, &len), VP4D_STATUS_OUT_OF_RANGE);
     CHECK(contains(vp4d_last_error_message(), "drone = 4"));
     for (d = 0; d < SM_DRONES; d++) {
         samples[d] = fetch_samples(s, d, &counts[d]);
@@ -1246,16 +1286,16 @@ static void test_smooth(const char *path, FILE *out) {
 
     /* A clear plan has no violations to list, flagged or not. */
     violation.struct_size = sizeof violation;
-    EXPECT(vp4d_smooth_violation(s, 0, &violation), VP4D_STATUS_OUT_OF_RANGE);
+    EXPECT(vp4d_smooth_get_violation(s, 0, &violation), VP4D_STATUS_OUT_OF_RANGE);
     CHECK(contains(vp4d_last_error_message(), "index = 0"));
     desc.allow_violations = 1;
     EXPECT(vp4d_plan_smooth(w, p, &desc, &again), VP4D_STATUS_OK);
     info.struct_size = sizeof info;
-    EXPECT(vp4d_smooth_info(again, &info), VP4D_STATUS_OK);
+    EXPECT(vp4d_smooth_get_info(again, &info), VP4D_STATUS_OK);
     CHECK(info.clear == 1 && info.violations == 0);
-    EXPECT(vp4d_smooth_violation(again, 0, &violation), VP4D_STATUS_OUT_OF_RANGE);
-    EXPECT(vp4d_smooth_violation(again, 0, NULL), VP4D_STATUS_NULL_ARGUMENT);
-    EXPECT(vp4d_smooth_violation(NULL, 0, &violation), VP4D_STATUS_NULL_ARGUMENT);
+    EXPECT(vp4d_smooth_get_violation(again, 0, &violation), VP4D_STATUS_OUT_OF_RANGE);
+    EXPECT(vp4d_smooth_get_violation(again, 0, NULL), VP4D_STATUS_NULL_ARGUMENT);
+    EXPECT(vp4d_smooth_get_violation(NULL, 0, &violation), VP4D_STATUS_NULL_ARGUMENT);
     CHECK(same_samples(s, again, SM_DRONES));
     vp4d_smooth_free(again);
     again = NULL;
@@ -1264,7 +1304,7 @@ static void test_smooth(const char *path, FILE *out) {
     desc.allow_violations = 0;
     desc.catch_up = 0;
     EXPECT(vp4d_plan_smooth(w, p, &desc, &again), VP4D_STATUS_OK);
-    EXPECT(vp4d_smooth_knot_times(again, knots, SM_STEPS, &len), VP4D_STATUS_OK);
+    EXPECT(vp4d_smooth_get_knot_times(again, knots, SM_STEPS, &len), VP4D_STATUS_OK);
     for (k = 1; k < SM_STEPS; k++) CHECK(knots[k] - knots[k - 1] >= step * (1.0 - 1e-9));
     vp4d_smooth_free(again);
     /* Another sample rate: the end stays, the count follows. */
@@ -1272,7 +1312,7 @@ static void test_smooth(const char *path, FILE *out) {
     desc.sample_rate = 7.0;
     EXPECT(vp4d_plan_smooth(w, p, &desc, &again), VP4D_STATUS_OK);
     dinfo.struct_size = sizeof dinfo;
-    EXPECT(vp4d_smooth_info(again, &dinfo), VP4D_STATUS_OK);
+    EXPECT(vp4d_smooth_get_info(again, &dinfo), VP4D_STATUS_OK);
     CHECK(dinfo.sample_rate == 7.0);
     {
         size_t n = 0;
@@ -1308,8 +1348,8 @@ static void test_smooth_unsafe(void) {
     vp4d_drone_desc drone;
     vp4d_smooth_desc desc;
     vp4d_smooth *s = (vp4d_smooth *)0x1;
-    vp4d_smooth_info_t info;
-    vp4d_violation_t v, prev;
+    vp4d_smooth_info info;
+    vp4d_violation v, prev;
     uint64_t i;
     int k;
     for (k = 0; k < 64; k++) heights[k] = 0.0;
@@ -1318,19 +1358,21 @@ static void test_smooth_unsafe(void) {
         script[k].y = 2.5 + 0.5 * k;
         script[k].yaw = 1.5707963267948966;
     }
-    EXPECT(vp4d_world_builder_new(heights, 8, 8, 1.0, 0.0, 0.0, 6, 1.0, &b), VP4D_STATUS_OK);
+    EXPECT(new_builder(heights, 8, 8, 1.0, 6, 1.0, &b), VP4D_STATUS_OK);
     memset(&actor, 0, sizeof actor);
     actor.struct_size = sizeof actor;
     actor.shape = VP4D_SHAPE_BOX;
     actor.length = 0.5;
     actor.width = 0.6;
     actor.height = 1.8;
-    EXPECT(vp4d_world_builder_add_actor(b, &actor, script, 6), VP4D_STATUS_OK);
-    memset(&drone, 0, sizeof drone);
-    drone.struct_size = sizeof drone;
-    drone.width = 400;
-    drone.height = 300;
-    drone.focal_px = 250.0;
+    actor.poses = script;
+    actor.steps = 6;
+    EXPECT(vp4d_world_builder_add_actor(b, &actor), VP4D_STATUS_OK);
+    EXPECT(INIT(vp4d_drone_desc_init, &drone), VP4D_STATUS_OK);
+    drone.safety_radius = 0.0;
+    drone.camera.width = 400;
+    drone.camera.height = 300;
+    drone.camera.focal_px = 250.0;
     drone.tilt = 1.2;
     drone.start.x = 1.5;
     drone.start.y = 1.5;
@@ -1343,7 +1385,7 @@ static void test_smooth_unsafe(void) {
     vp4d_world_builder_free(b);
     EXPECT(vp4d_plan_run(w, NULL, &p), VP4D_STATUS_OK);
 
-    EXPECT(vp4d_smooth_desc_init(&desc), VP4D_STATUS_OK);
+    EXPECT(INIT(vp4d_smooth_desc_init, &desc), VP4D_STATUS_OK);
     EXPECT(vp4d_plan_smooth(w, p, &desc, &s), VP4D_STATUS_INFEASIBLE);
     CHECK(contains(vp4d_last_error_message(), "clearance") &&
           contains(vp4d_last_error_message(), "trajectory 0 at t = 0.00 s") &&
@@ -1353,27 +1395,27 @@ static void test_smooth_unsafe(void) {
     s = NULL;
     EXPECT(vp4d_plan_smooth(w, p, &desc, &s), VP4D_STATUS_OK);
     info.struct_size = sizeof info;
-    EXPECT(vp4d_smooth_info(s, &info), VP4D_STATUS_OK);
+    EXPECT(vp4d_smooth_get_info(s, &info), VP4D_STATUS_OK);
     CHECK(info.drones == 2 && info.segments == 5 && info.clear == 0 && info.violations >= 1);
     memset(&v, 0, sizeof v);
-    EXPECT(vp4d_smooth_violation(s, 0, &v), VP4D_STATUS_INVALID_ARGUMENT); /* struct_size not set */
-    CHECK(contains(vp4d_last_error_message(), "sizeof(vp4d_violation_t)"));
+    EXPECT(vp4d_smooth_get_violation(s, 0, &v), VP4D_STATUS_INVALID_ARGUMENT); /* struct_size not set */
+    CHECK(contains(vp4d_last_error_message(), "sizeof(vp4d_violation)"));
     v.struct_size = sizeof v;
-    EXPECT(vp4d_smooth_violation(s, 0, &v), VP4D_STATUS_OK);
+    EXPECT(vp4d_smooth_get_violation(s, 0, &v), VP4D_STATUS_OK);
     CHECK(v.struct_size == sizeof v && v.drone == 0 && v.kind == VP4D_VIOLATION_DRONE && v.other == 1);
     CHECK(v.time == 0.0 && v.distance == 0.0 && v.required > 0.0);
     CHECK(v.x == 1.5 && v.y == 1.5 && v.z == 4.0);
     prev = v;
     for (i = 1; i < info.violations; i++) {
         v.struct_size = sizeof v;
-        EXPECT(vp4d_smooth_violation(s, i, &v), VP4D_STATUS_OK);
+        EXPECT(vp4d_smooth_get_violation(s, i, &v), VP4D_STATUS_OK);
         CHECK(v.kind <= VP4D_VIOLATION_DRONE && v.drone < 2 && v.distance < v.required);
         CHECK(v.time >= 0.0 && v.time <= info.duration + 1e-9);
         CHECK(v.drone > prev.drone || (v.drone == prev.drone && v.time >= prev.time)); /* time order per drone */
         prev = v;
     }
-    EXPECT(vp4d_smooth_violation(s, info.violations, &v), VP4D_STATUS_OUT_OF_RANGE);
-    EXPECT(vp4d_smooth_violation(s, (uint64_t)-1, &v), VP4D_STATUS_OUT_OF_RANGE);
+    EXPECT(vp4d_smooth_get_violation(s, info.violations, &v), VP4D_STATUS_OUT_OF_RANGE);
+    EXPECT(vp4d_smooth_get_violation(s, (uint64_t)-1, &v), VP4D_STATUS_OUT_OF_RANGE);
     vp4d_smooth_free(s);
     vp4d_plan_free(p);
     vp4d_world_free(w);

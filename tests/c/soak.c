@@ -41,6 +41,10 @@
 
 #include "vp4d.h"
 
+/* The _desc_init functions fill a struct like any output: up to the
+ * struct_size the caller sets first. */
+#define INIT(fn, d) ((d)->struct_size = (uint32_t)sizeof *(d), fn(d))
+
 #define THREADS 8
 #define MAX_INPUTS 8
 
@@ -93,6 +97,7 @@ static vp4d_status build_world(vp4d_world **out) {
     vp4d_pose2 east[HORIZON], north[HORIZON];
     vp4d_actor_desc actor;
     vp4d_drone_desc drone;
+    vp4d_world_builder_desc world;
     vp4d_world_builder *b = NULL;
     vp4d_status s;
     int i;
@@ -107,26 +112,33 @@ static vp4d_status build_world(vp4d_world **out) {
         north[i].y = 2.0 + 0.9 * i;
         north[i].yaw = 1.5707963267948966;
     }
-    s = vp4d_world_builder_new(heights, NX, NY, 1.0, 0.0, 0.0, HORIZON, 1.0, &b);
+    s = INIT(vp4d_world_builder_desc_init, &world);
     if (s != VP4D_STATUS_OK) return s;
-    memset(&actor, 0, sizeof actor);
-    actor.struct_size = sizeof actor;
+    world.heights = heights;
+    world.map_nx = NX;
+    world.map_ny = NY;
+    world.steps = HORIZON;
+    s = vp4d_world_builder_new(&world, &b);
+    if (s != VP4D_STATUS_OK) return s;
+    s = INIT(vp4d_actor_desc_init, &actor);
     actor.shape = VP4D_SHAPE_BOX;
-    actor.faces_or_sides = 0;
+    actor.box_faces = VP4D_BOX_FACES_SIDES;
     actor.length = 0.6;
     actor.width = 0.5;
     actor.height = 1.8;
     actor.safety_radius = 0.5;
-    s = vp4d_world_builder_add_actor(b, &actor, east, HORIZON);
+    actor.poses = east;
+    actor.steps = HORIZON;
+    if (s == VP4D_STATUS_OK) s = vp4d_world_builder_add_actor(b, &actor);
     actor.shape = VP4D_SHAPE_CYLINDER;
-    actor.faces_or_sides = 8;
+    actor.sides = 8;
     actor.radius = 0.35;
-    if (s == VP4D_STATUS_OK) s = vp4d_world_builder_add_actor(b, &actor, north, HORIZON);
-    memset(&drone, 0, sizeof drone);
-    drone.struct_size = sizeof drone;
-    drone.width = 640;
-    drone.height = 480;
-    drone.focal_px = 500.0;
+    actor.poses = north;
+    if (s == VP4D_STATUS_OK) s = vp4d_world_builder_add_actor(b, &actor);
+    if (s == VP4D_STATUS_OK) s = INIT(vp4d_drone_desc_init, &drone);
+    drone.camera.width = 640;
+    drone.camera.height = 480;
+    drone.camera.focal_px = 500.0;
     drone.tilt = 1.2;
     drone.max_speed = 1.5;
     drone.max_yaw_rate = 0.8;
@@ -162,10 +174,10 @@ static int run_input(const input *in, result *r) {
     vp4d_world *w = NULL;
     vp4d_coverage *e = NULL;
     vp4d_plan *p = NULL;
-    vp4d_world_info_t info;
+    vp4d_world_info info;
     vp4d_coverage_desc cdesc;
     vp4d_plan_desc pdesc;
-    vp4d_plan_summary_t summary;
+    vp4d_plan_summary summary;
     vp4d_pose *poses = NULL;
     uint32_t *steps = NULL;
     double *rewards = NULL, *pixels = NULL;
@@ -184,21 +196,21 @@ static int run_input(const input *in, result *r) {
     info.struct_size = 4;
     /* A failure on purpose: each thread's last-error text is allocated
      * here and must be freed when the thread exits. */
-    if (vp4d_world_info(w, &info) != VP4D_STATUS_INVALID_ARGUMENT ||
+    if (vp4d_world_get_info(w, &info) != VP4D_STATUS_INVALID_ARGUMENT ||
         strstr(vp4d_last_error_message(), "info.struct_size = 4") == NULL) {
         fprintf(stderr, "%s: a short info.struct_size was not refused\n", in->name);
         goto done;
     }
     info.struct_size = sizeof info;
-    TRY(vp4d_world_info(w, &info));
+    TRY(vp4d_world_get_info(w, &info));
     r->steps = info.steps;
     r->drones = info.drones;
 
-    TRY(vp4d_plan_desc_init(&pdesc));
+    TRY(INIT(vp4d_plan_desc_init, &pdesc));
     pdesc.planner = VP4D_PLANNER_SEQUENTIAL;
     pdesc.backend = VP4D_BACKEND_CPU;
     TRY(vp4d_plan_run(w, &pdesc, &p));
-    TRY(vp4d_coverage_desc_init(&cdesc));
+    TRY(INIT(vp4d_coverage_desc_init, &cdesc));
     cdesc.backend = VP4D_BACKEND_CPU;
     TRY(vp4d_coverage_new(w, &cdesc, &e));
     vp4d_world_free(w);
@@ -206,7 +218,7 @@ static int run_input(const input *in, result *r) {
 
     memset(&summary, 0, sizeof summary);
     summary.struct_size = sizeof summary;
-    TRY(vp4d_plan_summary(p, &summary));
+    TRY(vp4d_plan_get_summary(p, &summary));
     r->reward_bits = bits(summary.mean_view_reward);
     rewards = malloc(info.steps * sizeof *rewards);
     poses = malloc(info.steps * sizeof *poses);
@@ -217,12 +229,12 @@ static int run_input(const input *in, result *r) {
         fprintf(stderr, "%s: out of memory\n", in->name);
         goto done;
     }
-    TRY(vp4d_plan_view_rewards(p, rewards, info.steps, &len));
+    TRY(vp4d_plan_get_view_rewards(p, rewards, info.steps, &len));
     r->rewards_hash = fnv1a(FNV_OFFSET, rewards, len * sizeof *rewards);
     r->poses_hash = r->pixels_hash = FNV_OFFSET;
     for (t = 0; t < info.steps; t++) steps[t] = (uint32_t)t;
     for (d = 0; d < info.drones; d++) {
-        TRY(vp4d_plan_trajectory(p, d, poses, info.steps, &len));
+        TRY(vp4d_plan_get_trajectory(p, d, poses, info.steps, &len));
         r->poses_hash = fnv1a(r->poses_hash, poses, len * sizeof *poses);
         for (t = 0; t < info.steps; t++) {
             TRY(vp4d_coverage_query(e, d, (uint32_t)t, &poses[t], faces, info.faces, &len));

@@ -1,6 +1,7 @@
 //! Shared by the integration tests: where the GreedyPerspectives corpus is.
 #![allow(dead_code)]
 
+pub mod abi;
 pub mod catalogue;
 pub mod cc;
 pub mod gl;

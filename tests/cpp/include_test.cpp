@@ -51,7 +51,7 @@ int main(int argc, char** argv) {
     }
     try {
         vp4d::World world = vp4d::World::load(argv[1]);
-        const vp4d_world_info_t info = world.info();
+        const vp4d_world_info info = world.info();
         EXPECT(info.actors == 2);
         EXPECT(info.faces == 24);
         EXPECT(info.drones == 4);
@@ -75,14 +75,14 @@ int main(int argc, char** argv) {
         }
 
         const vp4d::Plan plan = vp4d::Plan::run(moved);
-        const vp4d_plan_summary_t summary = plan.summary();
+        const vp4d_plan_summary summary = plan.summary();
         EXPECT(summary.drones == 4);
         EXPECT(summary.steps == 15);
         for (uint32_t d = 0; d < 4; ++d) {
             EXPECT(plan.trajectory(d).size() == 15);
             // A planned trajectory films at the drone's mount throughout.
             const vp4d_drone_desc drone = moved.drone(d);
-            EXPECT(drone.struct_size == sizeof(vp4d_drone_desc) && drone.width > 0 && drone.focal_px > 0.0);
+            EXPECT(drone.struct_size == sizeof(vp4d_drone_desc) && drone.camera.width > 0 && drone.camera.focal_px > 0.0);
             for (double pitch : plan.trajectory_pitch(d)) {
                 EXPECT(pitch == 1.5707963267948966 - drone.tilt);
             }
@@ -99,7 +99,7 @@ int main(int argc, char** argv) {
             (void)vp4d::Plan::run(moved);
             expect(false, "a plan under 1 MiB should throw", __LINE__);
         } catch (const vp4d::Error& e) {
-            EXPECT(e.status() == VP4D_STATUS_OUT_OF_RANGE);
+            EXPECT(e.status() == VP4D_STATUS_TOO_LARGE);
             EXPECT(e.message().find("over the memory budget of 1.0 MiB") != std::string::npos);
         }
         vp4d::set_memory_budget(0);
@@ -123,13 +123,14 @@ int main(int argc, char** argv) {
         // the first pose to the last, and a move leaves one owner.
         {
             vp4d_smooth_desc desc;
+            desc.struct_size = sizeof desc;
             check_ok(vp4d_smooth_desc_init(&desc));
             desc.max_speed = 5.0;
             desc.max_acceleration = 4.0;
             desc.max_yaw_rate = 3.0;
             desc.allow_violations = 1;
             vp4d::Smooth smooth(moved, plan, &desc);
-            const vp4d_smooth_info_t si = smooth.info();
+            const vp4d_smooth_info si = smooth.info();
             EXPECT(si.drones == 4 && si.segments == 14 && si.sample_rate == 20.0);
             EXPECT(si.duration >= si.plan_duration - 1e-9);
             EXPECT(smooth.violations().size() == si.violations && (si.violations == 0) == (si.clear == 1));
@@ -166,6 +167,7 @@ int main(int argc, char** argv) {
         {
             const double dev[8] = {0.0, 0.25, 0.5, 0.25, 0.0, -0.25, -0.5, -0.25};
             vp4d_replanner_desc desc;
+            desc.struct_size = sizeof desc;
             check_ok(vp4d_replanner_desc_init(&desc));
             desc.horizon = 6;
             desc.budget_ms = 0.0;
@@ -187,7 +189,7 @@ int main(int argc, char** argv) {
                     }
                     EXPECT(calls == 4);
                 }
-                const vp4d_replanner_info_t info = r.info();
+                const vp4d_replanner_info info = r.info();
                 EXPECT(info.has_plan == 1 && info.drones == 4 && info.horizon == 6 && info.time == 0.3 * k);
                 for (uint32_t d = 0; d < 4; ++d) {
                     const std::vector<vp4d_pose> p = r.plan(d);
@@ -224,6 +226,7 @@ int main(int argc, char** argv) {
             const uint32_t tri_ix[3] = {0, 1, 2};
             const double placements[14] = {0.5, 0.5, 0, 0, 0, 0, 1, 0.5, 0.7, 0, 0, 0, 0, 1};
             vp4d_mesh_actor_desc actor;
+            actor.struct_size = sizeof actor;
             check_ok(vp4d_mesh_actor_desc_init(&actor));
             actor.vertices = tri;
             actor.vertex_count = 3;
@@ -232,10 +235,23 @@ int main(int argc, char** argv) {
             actor.placements = placements;
             actor.steps = 2;
             b.add_mesh_actor(actor);
+            // A box actor and a drone from their _desc_init defaults.
+            vp4d_actor_desc box = vp4d::actor_desc();
+            EXPECT(box.shape == VP4D_SHAPE_BOX && box.height == 1.8 && box.poses == nullptr);
+            b.add_actor(box, {{3.5, 0.5, 0.0}, {3.5, 0.7, 0.0}});
+            vp4d_drone_desc drone = vp4d::drone_desc();
+            EXPECT(drone.max_acceleration == 3.0 && drone.safety_radius == 0.5);
+            drone.camera.width = 64;
+            drone.camera.height = 48;
+            drone.camera.focal_px = 50.0;
+            drone.start = {0.5, 3.5, 2.0, 0.0};
+            drone.max_acceleration = 2.5;
+            b.add_drone(drone);
             const vp4d::World built = b.build();
-            const vp4d_world_info_t bi = built.info();
+            const vp4d_world_info bi = built.info();
             EXPECT(bi.set_triangles == 2);
-            EXPECT(bi.actors == 1 && bi.faces == 1 && bi.drones == 0);
+            EXPECT(bi.actors == 2 && bi.faces == 7 && bi.drones == 1);
+            EXPECT(built.drone(0).max_acceleration == 2.5 && built.drone(0).camera.cx == 32.0);
         }
 
         try {

@@ -130,7 +130,7 @@ static class Vp4dTests
                 var dd = world.Drone(d);
                 Console.WriteLine("drone " + d + " " + dd.Width + " " + dd.Height + " " + B(dd.FocalPx) + " " + B(dd.Cx.Value) + " " +
                                   B(dd.Cy.Value) + " " + B(dd.Tilt) + " " + B(dd.MaxSpeed) + " " + B(dd.MaxYawRate) + " " +
-                                  B(dd.SafetyRadius) + " " + B(dd.Start.X) + " " + B(dd.Start.Y) + " " + B(dd.Start.Z) + " " + B(dd.Start.Yaw));
+                                  B(dd.MaxAcceleration) + " " + B(dd.SafetyRadius) + " " + B(dd.Start.X) + " " + B(dd.Start.Y) + " " + B(dd.Start.Z) + " " + B(dd.Start.Yaw));
             }
             Pose[][] first = null;
             foreach (var name in planners)
@@ -174,6 +174,24 @@ static class Vp4dTests
                               ev.MeanViewReward + " vs " + plan.MeanViewReward + ")");
                         var specs = all.Select((tr, d) => new TrajectorySpec { Drone = d, Poses = tr, UsePitch = true }).ToArray();
                         var ev2 = Planner.Evaluate(world, specs);
+                        // Each drone's own camera given explicitly (vp4d_camera in the
+                        // trajectory desc) films the same.
+                        var own = all.Select((tr, d) =>
+                        {
+                            var dd = world.Drone(d);
+                            return new TrajectorySpec
+                            {
+                                Drone = d, Poses = tr, UsePitch = true,
+                                Camera = new CameraDesc
+                                {
+                                    Width = dd.Width, Height = dd.Height, Focal = dd.FocalPx, PrincipalX = dd.Cx.Value,
+                                    PrincipalY = dd.Cy.Value, SafetyRadius = dd.SafetyRadius,
+                                },
+                            };
+                        }).ToArray();
+                        var ev3 = Planner.Evaluate(world, own);
+                        Check(ev3.MeanViewReward == ev2.MeanViewReward, name + ": the drones' cameras given explicitly (" +
+                              ev3.MeanViewReward + " vs " + ev2.MeanViewReward + ")");
                         Console.WriteLine("evaluate " + name + " " + B(ev.MeanViewReward) + " " + B(ev2.MeanViewReward));
                     }
                     if (first == null)
@@ -316,6 +334,9 @@ static class Vp4dTests
                 var spec = new TrajectorySpec { Drone = 0, Poses = plan.Trajectory(0), UsePitch = true };
                 spec.Poses[1].Pitch = 3.0;
                 Expect(Status.InvalidArgument, "pitch", () => Planner.Evaluate(world, new[] { spec }));
+                spec.Poses[1].Pitch = 0.5;
+                spec.Camera = new CameraDesc { Height = 120, Focal = 100 };
+                Expect(Status.InvalidArgument, "Camera.Width", () => Planner.Evaluate(world, new[] { spec }));
                 plan.Dispose();
                 Check(plan.IsDisposed, "IsDisposed after Dispose");
                 Expect<ObjectDisposedException>("Plan.Trajectory after Dispose", () => plan.Trajectory(0));
@@ -327,7 +348,7 @@ static class Vp4dTests
             Library.MemoryBudget = 1 << 20;
             try
             {
-                Expect(Status.OutOfRange, "over the memory budget", () => new Coverage(world, 1.0));
+                Expect(Status.TooLarge, "over the memory budget", () => new Coverage(world, 1.0));
             }
             finally
             {
@@ -368,10 +389,11 @@ static class Vp4dTests
             for (int j = 0; j < 4; j++)
                 heights[i * ny + j] = 3.0;
         Expect(Status.InvalidArgument, "heights", () => new WorldBuilder(heights, nx, ny + 1, 1.0, 0, 0, horizon, 1.0));
+        Expect(Status.InvalidArgument, "desc.map_nx", () => new WorldBuilder(null, 0, ny, 1.0, 0, 0, horizon, 1.0));
         using (var b = new WorldBuilder(heights, nx, ny, 1.0, 0, 0, horizon, 1.0))
         {
             var walk = Enumerable.Range(0, horizon).Select(t => new Pose2(4 + 0.5 * t, 6, 0)).ToArray();
-            b.AddActor(new ActorDesc { Shape = ActorShape.Box, Length = 1, Width = 0.6, Height = 1.8 }, walk);
+            b.AddActor(new ActorDesc { Shape = ActorShape.Box, Length = 1, Width = 0.6, Height = 1.8, Name = "walker" }, walk);
             var walk2 = Enumerable.Range(0, horizon).Select(t => new Pose2(14, 3 + 0.5 * t, Math.PI / 2)).ToArray();
             b.AddActor(new ActorDesc { Shape = ActorShape.Cylinder, Sides = 6, Radius = 0.4, Height = 1.7 }, walk2);
             var tet = new MeshActorDesc
@@ -434,7 +456,8 @@ static class Vp4dTests
                 }
             }
         }
-        using (var b = new WorldBuilder(new double[4], 2, 2, 1.0, 0, 0, 2, 1.0))
+        // No heights: a flat map.
+        using (var b = new WorldBuilder(null, 2, 2, 1.0, 0, 0, 2, 1.0))
         {
             b.AddActor(new ActorDesc(), new[] { new Pose2(1, 1, 0), new Pose2(1, 1, 0) });
             b.AddDrone(new DroneDesc { Start = new Pose(0.5, 0.5, 3, 0) });

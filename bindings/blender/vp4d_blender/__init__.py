@@ -50,6 +50,9 @@ def _settings_props(cls):
     )
     ann["max_speed"] = FloatProperty(name="Max speed", default=2.0, min=0.0, description="Drone speed limit (m/s)")
     ann["max_yaw_rate"] = FloatProperty(name="Max yaw rate", default=0.8, min=0.0, description="Drone turn rate limit (rad/s)")
+    ann["max_acceleration"] = FloatProperty(
+        name="Max acceleration", default=3.0, min=0.001, description="Drone acceleration limit (m/s^2)"
+    )
     ann["safety_radius"] = FloatProperty(
         name="Safety radius", default=0.5, min=0.0, unit="LENGTH", description="Drones keep this far from the set and from each other"
     )
@@ -70,7 +73,19 @@ def _settings_props(cls):
     return cls
 
 
-SETTING_NAMES = ("planner", "frame_step", "altitude", "max_speed", "max_yaw_rate", "safety_radius", "cell_size", "margin", "render_scale", "draw_paths")
+SETTING_NAMES = (
+    "planner",
+    "frame_step",
+    "altitude",
+    "max_speed",
+    "max_yaw_rate",
+    "max_acceleration",
+    "safety_radius",
+    "cell_size",
+    "margin",
+    "render_scale",
+    "draw_paths",
+)
 
 
 @_settings_props
@@ -159,6 +174,7 @@ class VP4D_OT_plan_drone_cameras(bpy.types.Operator):
             altitude=typed(self.altitude),
             max_speed=typed(self.max_speed),
             max_yaw_rate=typed(self.max_yaw_rate),
+            max_acceleration=typed(self.max_acceleration),
             safety_radius=typed(self.safety_radius),
             cell_size=typed(self.cell_size),
             margin=typed(self.margin),

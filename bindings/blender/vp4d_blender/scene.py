@@ -60,6 +60,7 @@ class Settings:
     altitude: float = 0.0  # metres; 0 keeps each camera's own start height
     max_speed: float = 2.0  # m/s
     max_yaw_rate: float = 0.8  # rad/s
+    max_acceleration: float = 3.0  # m/s^2
     safety_radius: float = 0.5  # metres
     cell_size: float = 1.0  # metres
     margin: float = 5.0  # metres around the scene's ground bounds
@@ -400,6 +401,7 @@ def build_world(data: SceneInput, settings: Settings):
             principal_point=i.principal_point,
             max_speed=settings.max_speed,
             max_yaw_rate=settings.max_yaw_rate,
+            max_acceleration=settings.max_acceleration,
             safety_radius=settings.safety_radius,
         )
     return b.build()

@@ -26,7 +26,7 @@ namespace Vp4d
         SharedPoints = 3,
     }
 
-    /// <summary>An image model's counts (<c>vp4d_image_model_info_t</c>).</summary>
+    /// <summary>An image model's counts (<c>vp4d_image_model_info</c>).</summary>
     public sealed class ImageModelInfo
     {
         /// <summary>The format it was read from.</summary>
@@ -54,7 +54,7 @@ namespace Vp4d
         public double[] Ground;
     }
 
-    /// <summary>A grouping's figures (<c>vp4d_grouping_info_t</c>).</summary>
+    /// <summary>A grouping's figures (<c>vp4d_grouping_info</c>).</summary>
     public sealed class GroupingInfo
     {
         /// <summary>The method that made it.</summary>
@@ -102,11 +102,11 @@ namespace Vp4d
         {
             get
             {
-                var i = new Native.vp4d_image_model_info_t
+                var i = new Native.vp4d_image_model_info
                 {
-                    struct_size = Sizes.Of<Native.vp4d_image_model_info_t>(),
+                    struct_size = Sizes.Of<Native.vp4d_image_model_info>(),
                 };
-                Vp4dException.Check(Native.vp4d_image_model_info(H, ref i));
+                Vp4dException.Check(Native.vp4d_image_model_get_info(H, ref i));
                 return new ImageModelInfo
                 {
                     Source = (ModelSource)i.source,
@@ -123,6 +123,7 @@ namespace Vp4d
             if (options == null)
                 options = new ClusterOptions();
             var d = new Native.vp4d_cluster_desc();
+            d.struct_size = Sizes.Of<Native.vp4d_cluster_desc>(); // the init fills up to the caller's size
             Vp4dException.Check(Native.vp4d_cluster_desc_init(ref d));
             d.method = (uint)options.Method;
             d.size = Sizes.Index(options.Size, "options.Size");
@@ -160,11 +161,11 @@ namespace Vp4d
         {
             get
             {
-                var i = new Native.vp4d_grouping_info_t
+                var i = new Native.vp4d_grouping_info
                 {
-                    struct_size = Sizes.Of<Native.vp4d_grouping_info_t>(),
+                    struct_size = Sizes.Of<Native.vp4d_grouping_info>(),
                 };
-                Vp4dException.Check(Native.vp4d_grouping_info(H, ref i));
+                Vp4dException.Check(Native.vp4d_grouping_get_info(H, ref i));
                 return new GroupingInfo
                 {
                     Method = (ClusterMethod)i.method,
@@ -185,7 +186,7 @@ namespace Vp4d
         {
             var h = H;
             var k = Sizes.Index(index, "index");
-            return Signed(Sizes.Fetch((uint[] b, UIntPtr c, out UIntPtr l) => Native.vp4d_grouping_group(h, k, b, c, out l)));
+            return Signed(Sizes.Fetch((uint[] b, UIntPtr c, out UIntPtr l) => Native.vp4d_grouping_get_group(h, k, b, c, out l)));
         }
 
         /// <summary>One medoid image id per group (ray-ground, shared-points), else empty.</summary>
@@ -194,7 +195,7 @@ namespace Vp4d
             get
             {
                 var h = H;
-                return Signed(Sizes.Fetch((uint[] b, UIntPtr c, out UIntPtr l) => Native.vp4d_grouping_medoids(h, b, c, out l)));
+                return Signed(Sizes.Fetch((uint[] b, UIntPtr c, out UIntPtr l) => Native.vp4d_grouping_get_medoids(h, b, c, out l)));
             }
         }
 

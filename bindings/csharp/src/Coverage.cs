@@ -75,6 +75,7 @@ namespace Vp4d
             if (options == null)
                 throw new ArgumentNullException("options");
             var d = new Native.vp4d_coverage_desc();
+            d.struct_size = Sizes.Of<Native.vp4d_coverage_desc>(); // the init fills up to the caller's size
             Vp4dException.Check(Native.vp4d_coverage_desc_init(ref d));
             d.backend = (uint)options.Backend;
             d.threads = Sizes.Index(options.Threads, "options.Threads");
@@ -102,7 +103,7 @@ namespace Vp4d
             {
                 var h = H;
                 return Utf8.FromNulTerminated(
-                    Sizes.Fetch((byte[] b, UIntPtr c, out UIntPtr l) => Native.vp4d_coverage_backend_name(h, b, c, out l)));
+                    Sizes.Fetch((byte[] b, UIntPtr c, out UIntPtr l) => Native.vp4d_coverage_get_backend_name(h, b, c, out l)));
             }
         }
 
@@ -156,7 +157,7 @@ namespace Vp4d
                 s[i] = Sizes.Index(steps[i], "steps[" + i + "]");
             long total = (long)poses.Length * _faces;
             if (total > int.MaxValue)
-                throw new Vp4dException(Status.OutOfRange,
+                throw new Vp4dException(Status.TooLarge,
                     "poses: " + poses.Length + " views x " + _faces + " faces is more than a .NET array holds");
             var pixels = new double[total];
             UIntPtr len;

@@ -19,7 +19,7 @@ namespace Vp4d
         Io = 4,
         /// <summary>An output buffer was too small (the binding sizes its buffers, so this does not reach callers).</summary>
         BufferTooSmall = 5,
-        /// <summary>An index beyond its range, or a request over the memory budget.</summary>
+        /// <summary>An index (a drone, an actor, a step, a group) beyond its range.</summary>
         OutOfRange = 6,
         /// <summary>No valid plan or smoothing exists.</summary>
         Infeasible = 7,
@@ -31,13 +31,20 @@ namespace Vp4d
         InProgress = 10,
         /// <summary>An internal bug in vp4d, caught at the C boundary.</summary>
         Panic = 11,
+        /// <summary>
+        /// The work would need more memory than <see cref="Library.MemoryBudget"/>
+        /// allows (nothing was allocated; the message names the field, the
+        /// estimate and the budget), or more elements than a .NET array holds.
+        /// ABI 1 reported memory-budget refusals as <see cref="OutOfRange"/>.
+        /// </summary>
+        TooLarge = 12,
     }
 
     /// <summary>
     /// A failed vp4d call: <see cref="Status"/> says what kind of failure,
     /// <see cref="Exception.Message"/> is vp4d's own message (it names the
     /// field and the value, e.g. "drone = 7: the world has 2 drones").
-    /// Memory-budget refusals are <see cref="Vp4d.Status.OutOfRange"/>.
+    /// Memory-budget refusals are <see cref="Vp4d.Status.TooLarge"/>.
     /// </summary>
     public class Vp4dException : Exception
     {
@@ -165,7 +172,7 @@ namespace Vp4d
         {
             ulong v = n.ToUInt64();
             if (v > int.MaxValue)
-                throw new Vp4dException(Status.OutOfRange, what + " = " + v + ": more than a .NET array holds");
+                throw new Vp4dException(Status.TooLarge, what + " = " + v + ": more than a .NET array holds");
             return (int)v;
         }
 

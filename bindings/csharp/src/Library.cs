@@ -8,7 +8,7 @@ namespace Vp4d
     public static class Library
     {
         /// <summary>The C ABI version this binding was written against (<c>VP4D_ABI_VERSION</c>).</summary>
-        public const uint BindingAbiVersion = 1;
+        public const uint BindingAbiVersion = 2;
 
         /// <summary><c>vp4d_abi_version()</c> of the loaded library.</summary>
         public static uint AbiVersion
@@ -25,12 +25,12 @@ namespace Vp4d
         /// <summary>
         /// The process-wide memory budget in bytes (4 GiB by default): a plan,
         /// engine or world whose estimate is over it is refused before it
-        /// allocates, with <see cref="Status.OutOfRange"/>. Setting 0 restores
+        /// allocates, with <see cref="Status.TooLarge"/>. Setting 0 restores
         /// the default; a budget under 1 MiB is refused.
         /// </summary>
         public static ulong MemoryBudget
         {
-            get { return Native.vp4d_memory_budget(); }
+            get { return Native.vp4d_get_memory_budget(); }
             set { Vp4dException.Check(Native.vp4d_set_memory_budget(value)); }
         }
 

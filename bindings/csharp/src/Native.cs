@@ -1,6 +1,7 @@
 // The C ABI of include/vp4d.h, declared for P/Invoke. Every struct mirrors
 // its C typedef field for field (same order, same widths: size_t is UIntPtr,
-// pointers are IntPtr), so each is blittable and marshals without copying;
+// pointers are IntPtr, a nested struct such as vp4d_camera is its own
+// struct), so each is blittable and marshals without copying;
 // tests/csharp.rs compares Marshal.SizeOf and every field offset with a C
 // program compiled against the header, and every declaration here with the
 // header's prototype. Nothing outside this assembly sees these names: the
@@ -26,7 +27,7 @@ namespace Vp4d
         internal delegate int vp4d_progress_fn(IntPtr user, double fraction);
 
         [StructLayout(LayoutKind.Sequential)]
-        internal struct vp4d_image_model_info_t
+        internal struct vp4d_image_model_info
         {
             public uint struct_size, source, images, cameras;
             public ulong points;
@@ -42,7 +43,7 @@ namespace Vp4d
         }
 
         [StructLayout(LayoutKind.Sequential)]
-        internal struct vp4d_grouping_info_t
+        internal struct vp4d_grouping_info
         {
             public uint struct_size, method, groups, has_medoids, has_shared_points, has_footprint_overlap, has_ground,
                 images_in_no_group, images_in_several_groups, reserved;
@@ -73,7 +74,7 @@ namespace Vp4d
         [StructLayout(LayoutKind.Sequential)]
         internal struct vp4d_plan_desc
         {
-            public uint struct_size, planner, iterations, threads, override_bonus, backend;
+            public uint struct_size, planner, iterations, threads, has_stationary_bonus, backend;
             public double stationary_bonus, render_scale;
             public IntPtr progress; // vp4d_progress_fn
             public IntPtr user;
@@ -82,7 +83,7 @@ namespace Vp4d
         }
 
         [StructLayout(LayoutKind.Sequential)]
-        internal struct vp4d_plan_summary_t
+        internal struct vp4d_plan_summary
         {
             public uint struct_size, drones, steps, collisions;
             public double mean_view_reward, mean_view_reward_per_drone, wall_seconds;
@@ -91,10 +92,18 @@ namespace Vp4d
         }
 
         [StructLayout(LayoutKind.Sequential)]
+        internal struct vp4d_camera
+        {
+            public uint width, height;
+            public double focal_px, cx, cy;
+        }
+
+        [StructLayout(LayoutKind.Sequential)]
         internal struct vp4d_trajectory_desc
         {
-            public uint struct_size, drone, has_camera, width, height, reserved;
-            public double focal, principal_x, principal_y, safety_radius;
+            public uint struct_size, drone, has_safety_radius, reserved;
+            public vp4d_camera camera;
+            public double safety_radius;
             public IntPtr poses; // const vp4d_pose*
             public UIntPtr poses_len;
             public IntPtr pitch; // const double*
@@ -114,11 +123,11 @@ namespace Vp4d
         }
 
         [StructLayout(LayoutKind.Sequential)]
-        internal struct vp4d_replanner_info_t
+        internal struct vp4d_replanner_info
         {
             public uint struct_size, has_plan, in_progress, drones, horizon, budget_exhausted, shifted_drones,
                 myopic_drones;
-            public double time, step_seconds, millis;
+            public double time, step_seconds, wall_seconds;
             public ulong views_rendered, views_reused;
             public double view_reward;
         }
@@ -131,11 +140,11 @@ namespace Vp4d
         }
 
         [StructLayout(LayoutKind.Sequential)]
-        internal struct vp4d_smooth_info_t
+        internal struct vp4d_smooth_info
         {
             public uint struct_size, drones, segments, retimed_segments, fallback_segments, clear;
             public ulong violations;
-            public double duration, plan_duration, max_lag, millis, sample_rate;
+            public double duration, plan_duration, max_lag, wall_seconds, sample_rate;
         }
 
         [StructLayout(LayoutKind.Sequential)]
@@ -145,14 +154,14 @@ namespace Vp4d
         }
 
         [StructLayout(LayoutKind.Sequential)]
-        internal struct vp4d_violation_t
+        internal struct vp4d_violation
         {
             public uint struct_size, drone, kind, other;
             public double time, distance, required, x, y, z;
         }
 
         [StructLayout(LayoutKind.Sequential)]
-        internal struct vp4d_world_info_t
+        internal struct vp4d_world_info
         {
             public uint struct_size, actors, faces, drones, steps, map_nx, map_ny, set_triangles;
             public double cell_size, step_seconds;
@@ -161,16 +170,28 @@ namespace Vp4d
         [StructLayout(LayoutKind.Sequential)]
         internal struct vp4d_actor_desc
         {
-            public uint struct_size, shape, faces_or_sides, reserved;
+            public uint struct_size, shape, sides, box_faces;
             public double length, width, radius, height, safety_radius;
+            public IntPtr poses; // const vp4d_pose2*
+            public UIntPtr steps;
+            public IntPtr name; // const char*
         }
 
         [StructLayout(LayoutKind.Sequential)]
         internal struct vp4d_drone_desc
         {
-            public uint struct_size, width, height, has_principal_point;
+            public uint struct_size, reserved;
             public vp4d_pose start;
-            public double focal_px, cx, cy, tilt, max_speed, max_yaw_rate, safety_radius;
+            public vp4d_camera camera;
+            public double tilt, max_speed, max_yaw_rate, max_acceleration, safety_radius;
+        }
+
+        [StructLayout(LayoutKind.Sequential)]
+        internal struct vp4d_world_builder_desc
+        {
+            public uint struct_size, map_nx, map_ny, steps;
+            public IntPtr heights; // const double*
+            public double cell_size, origin_x, origin_y, step_seconds;
         }
 
         [StructLayout(LayoutKind.Sequential)]
@@ -193,7 +214,7 @@ namespace Vp4d
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
         internal static extern int vp4d_image_model_load(byte[] path, out ImageModelHandle @out);
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
-        internal static extern int vp4d_image_model_info(ImageModelHandle model, ref vp4d_image_model_info_t info);
+        internal static extern int vp4d_image_model_get_info(ImageModelHandle model, ref vp4d_image_model_info info);
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
         internal static extern void vp4d_image_model_free(IntPtr model);
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
@@ -201,11 +222,11 @@ namespace Vp4d
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
         internal static extern int vp4d_cluster_run(ImageModelHandle model, ref vp4d_cluster_desc desc, out GroupingHandle @out);
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
-        internal static extern int vp4d_grouping_info(GroupingHandle grouping, ref vp4d_grouping_info_t info);
+        internal static extern int vp4d_grouping_get_info(GroupingHandle grouping, ref vp4d_grouping_info info);
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
-        internal static extern int vp4d_grouping_group(GroupingHandle grouping, uint index, [Out] uint[] ids, UIntPtr cap, out UIntPtr len);
+        internal static extern int vp4d_grouping_get_group(GroupingHandle grouping, uint index, [Out] uint[] ids, UIntPtr cap, out UIntPtr len);
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
-        internal static extern int vp4d_grouping_medoids(GroupingHandle grouping, [Out] uint[] ids, UIntPtr cap, out UIntPtr len);
+        internal static extern int vp4d_grouping_get_medoids(GroupingHandle grouping, [Out] uint[] ids, UIntPtr cap, out UIntPtr len);
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
         internal static extern void vp4d_grouping_free(IntPtr grouping);
 
@@ -215,7 +236,7 @@ namespace Vp4d
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
         internal static extern int vp4d_coverage_new(WorldHandle world, ref vp4d_coverage_desc desc, out CoverageHandle @out);
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
-        internal static extern int vp4d_coverage_backend_name(CoverageHandle engine, [Out] byte[] buf, UIntPtr cap, out UIntPtr len);
+        internal static extern int vp4d_coverage_get_backend_name(CoverageHandle engine, [Out] byte[] buf, UIntPtr cap, out UIntPtr len);
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
         internal static extern void vp4d_coverage_free(IntPtr engine);
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
@@ -231,21 +252,21 @@ namespace Vp4d
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
         internal static extern void vp4d_plan_free(IntPtr plan);
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
-        internal static extern int vp4d_plan_trajectory(PlanHandle plan, uint drone, [Out] vp4d_pose[] @out, UIntPtr cap, out UIntPtr len);
+        internal static extern int vp4d_plan_get_trajectory(PlanHandle plan, uint drone, [Out] vp4d_pose[] @out, UIntPtr cap, out UIntPtr len);
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
-        internal static extern int vp4d_plan_trajectory_pitch(PlanHandle plan, uint drone, [Out] double[] @out, UIntPtr cap, out UIntPtr len);
+        internal static extern int vp4d_plan_get_trajectory_pitch(PlanHandle plan, uint drone, [Out] double[] @out, UIntPtr cap, out UIntPtr len);
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
-        internal static extern int vp4d_plan_view_rewards(PlanHandle plan, [Out] double[] @out, UIntPtr cap, out UIntPtr len);
+        internal static extern int vp4d_plan_get_view_rewards(PlanHandle plan, [Out] double[] @out, UIntPtr cap, out UIntPtr len);
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
-        internal static extern int vp4d_plan_summary(PlanHandle plan, ref vp4d_plan_summary_t summary);
+        internal static extern int vp4d_plan_get_summary(PlanHandle plan, ref vp4d_plan_summary summary);
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
         internal static extern int vp4d_plan_to_json(PlanHandle plan, [Out] byte[] buf, UIntPtr cap, out UIntPtr len);
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
-        internal static extern int vp4d_evaluate(WorldHandle world, [In] vp4d_pose[] poses, UIntPtr count, [Out] double[] rewards, UIntPtr rewards_cap, ref vp4d_plan_summary_t summary);
+        internal static extern int vp4d_evaluate(WorldHandle world, [In] vp4d_pose[] poses, UIntPtr count, [Out] double[] rewards, UIntPtr rewards_cap, ref vp4d_plan_summary summary);
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
         internal static extern int vp4d_trajectory_desc_init(ref vp4d_trajectory_desc desc);
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
-        internal static extern int vp4d_evaluate_trajectories(WorldHandle world, [In] vp4d_trajectory_desc[] trajectories, UIntPtr count, [Out] double[] rewards, UIntPtr rewards_cap, ref vp4d_plan_summary_t summary);
+        internal static extern int vp4d_evaluate_trajectories(WorldHandle world, [In] vp4d_trajectory_desc[] trajectories, UIntPtr count, [Out] double[] rewards, UIntPtr rewards_cap, ref vp4d_plan_summary summary);
 
         // Receding-horizon replanning.
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
@@ -259,9 +280,9 @@ namespace Vp4d
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
         internal static extern int vp4d_replanner_tick(ReplannerHandle replanner, double budget_ms);
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
-        internal static extern int vp4d_replanner_plan(ReplannerHandle replanner, uint drone, [Out] vp4d_pose[] @out, UIntPtr cap, out UIntPtr len);
+        internal static extern int vp4d_replanner_get_plan(ReplannerHandle replanner, uint drone, [Out] vp4d_pose[] @out, UIntPtr cap, out UIntPtr len);
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
-        internal static extern int vp4d_replanner_info(ReplannerHandle replanner, ref vp4d_replanner_info_t info);
+        internal static extern int vp4d_replanner_get_info(ReplannerHandle replanner, ref vp4d_replanner_info info);
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
         internal static extern void vp4d_replanner_free(IntPtr replanner);
 
@@ -271,13 +292,13 @@ namespace Vp4d
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
         internal static extern int vp4d_plan_smooth(WorldHandle world, PlanHandle plan, ref vp4d_smooth_desc desc, out SmoothHandle @out);
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
-        internal static extern int vp4d_smooth_info(SmoothHandle smooth, ref vp4d_smooth_info_t info);
+        internal static extern int vp4d_smooth_get_info(SmoothHandle smooth, ref vp4d_smooth_info info);
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
-        internal static extern int vp4d_smooth_samples(SmoothHandle smooth, uint drone, [Out] vp4d_sample[] @out, UIntPtr cap, out UIntPtr len);
+        internal static extern int vp4d_smooth_get_samples(SmoothHandle smooth, uint drone, [Out] vp4d_sample[] @out, UIntPtr cap, out UIntPtr len);
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
-        internal static extern int vp4d_smooth_knot_times(SmoothHandle smooth, [Out] double[] @out, UIntPtr cap, out UIntPtr len);
+        internal static extern int vp4d_smooth_get_knot_times(SmoothHandle smooth, [Out] double[] @out, UIntPtr cap, out UIntPtr len);
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
-        internal static extern int vp4d_smooth_violation(SmoothHandle smooth, ulong index, ref vp4d_violation_t violation);
+        internal static extern int vp4d_smooth_get_violation(SmoothHandle smooth, ulong index, ref vp4d_violation violation);
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
         internal static extern void vp4d_smooth_free(IntPtr smooth);
 
@@ -287,7 +308,7 @@ namespace Vp4d
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
         internal static extern int vp4d_set_memory_budget(ulong bytes);
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
-        internal static extern ulong vp4d_memory_budget();
+        internal static extern ulong vp4d_get_memory_budget();
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
         internal static extern IntPtr vp4d_version_string();
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
@@ -305,13 +326,19 @@ namespace Vp4d
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
         internal static extern void vp4d_world_free(IntPtr world);
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
-        internal static extern int vp4d_world_info(WorldHandle world, ref vp4d_world_info_t info);
+        internal static extern int vp4d_world_get_info(WorldHandle world, ref vp4d_world_info info);
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
-        internal static extern int vp4d_world_drone(WorldHandle world, uint drone, ref vp4d_drone_desc desc);
+        internal static extern int vp4d_world_get_drone(WorldHandle world, uint drone, ref vp4d_drone_desc desc);
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
-        internal static extern int vp4d_world_builder_new([In] double[] heights, UIntPtr nx, UIntPtr ny, double cell_size, double origin_x, double origin_y, uint horizon, double step, out WorldBuilderHandle @out);
+        internal static extern int vp4d_world_builder_desc_init(ref vp4d_world_builder_desc desc);
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
-        internal static extern int vp4d_world_builder_add_actor(WorldBuilderHandle builder, ref vp4d_actor_desc desc, [In] vp4d_pose2[] trajectory, UIntPtr len);
+        internal static extern int vp4d_world_builder_new(ref vp4d_world_builder_desc desc, out WorldBuilderHandle @out);
+        [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
+        internal static extern int vp4d_actor_desc_init(ref vp4d_actor_desc desc);
+        [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
+        internal static extern int vp4d_world_builder_add_actor(WorldBuilderHandle builder, ref vp4d_actor_desc desc);
+        [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
+        internal static extern int vp4d_drone_desc_init(ref vp4d_drone_desc desc);
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
         internal static extern int vp4d_world_builder_add_drone(WorldBuilderHandle builder, ref vp4d_drone_desc desc);
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]

@@ -64,7 +64,7 @@ namespace Vp4d
         public ProgressCallback Progress;
     }
 
-    /// <summary>A plan's figures (<c>vp4d_plan_summary_t</c>).</summary>
+    /// <summary>A plan's figures (<c>vp4d_plan_summary</c>).</summary>
     public sealed class PlanSummary
     {
         /// <summary>Trajectories (the world's drones, or the formation's).</summary>
@@ -88,15 +88,15 @@ namespace Vp4d
         /// <summary>Coordinated planners: the plan is the sequential plan the tree could not beat.</summary>
         public bool CoordinatedFromIncumbent { get; internal set; }
 
-        internal static Native.vp4d_plan_summary_t Empty()
+        internal static Native.vp4d_plan_summary Empty()
         {
-            return new Native.vp4d_plan_summary_t
+            return new Native.vp4d_plan_summary
             {
-                struct_size = Sizes.Of<Native.vp4d_plan_summary_t>(),
+                struct_size = Sizes.Of<Native.vp4d_plan_summary>(),
             };
         }
 
-        internal static PlanSummary From(Native.vp4d_plan_summary_t s)
+        internal static PlanSummary From(Native.vp4d_plan_summary s)
         {
             return new PlanSummary
             {
@@ -146,20 +146,23 @@ namespace Vp4d
         public CameraDesc Camera;
     }
 
-    /// <summary>A pinhole camera for <see cref="TrajectorySpec"/>.</summary>
+    /// <summary>
+    /// A pinhole camera for <see cref="TrajectorySpec"/> (<c>vp4d_camera</c>,
+    /// with the trajectory's safety radius).
+    /// </summary>
     public sealed class CameraDesc
     {
-        /// <summary>Image width, pixels.</summary>
+        /// <summary>Image width, pixels (at least 1).</summary>
         public int Width;
         /// <summary>Image height, pixels.</summary>
         public int Height;
         /// <summary>Focal length, pixels.</summary>
         public double Focal;
-        /// <summary>Principal point x, pixels.</summary>
+        /// <summary>Principal point x, pixels from the left edge; PrincipalX = PrincipalY = 0 (the default): the image centre.</summary>
         public double PrincipalX;
-        /// <summary>Principal point y, pixels.</summary>
+        /// <summary>Principal point y, pixels from the top edge.</summary>
         public double PrincipalY;
-        /// <summary>Metres.</summary>
+        /// <summary>Safety radius for conflicts, metres (used in place of the drone's).</summary>
         public double SafetyRadius;
     }
 
@@ -171,7 +174,7 @@ namespace Vp4d
         /// thread (in Unity, run it on a worker thread or use a
         /// <see cref="Replanner"/>). INFEASIBLE when a drone has no valid
         /// trajectory, CANCELLED when <see cref="PlanOptions.Progress"/>
-        /// returned false, OUT_OF_RANGE when the plan is over the memory budget.
+        /// returned false, TOO_LARGE (<see cref="Status.TooLarge"/>) when the plan is over the memory budget.
         /// </summary>
         public static Plan Plan(World world, PlanOptions options)
         {
@@ -180,13 +183,14 @@ namespace Vp4d
             if (options == null)
                 options = new PlanOptions();
             var d = new Native.vp4d_plan_desc();
+            d.struct_size = Sizes.Of<Native.vp4d_plan_desc>(); // the init fills up to the caller's size
             Vp4dException.Check(Native.vp4d_plan_desc_init(ref d));
             d.planner = (uint)options.Planner;
             d.iterations = Sizes.Index(options.Iterations, "options.Iterations");
             d.threads = Sizes.Index(options.Threads, "options.Threads");
             d.backend = (uint)options.Backend;
             d.render_scale = options.RenderScale;
-            d.override_bonus = options.StationaryBonus.HasValue ? 1u : 0u;
+            d.has_stationary_bonus = options.StationaryBonus.HasValue ? 1u : 0u;
             d.stationary_bonus = options.StationaryBonus.GetValueOrDefault();
             d.time_budget_seconds = options.TimeBudgetSeconds;
             d.focal_weight = options.FocalWeight;
@@ -271,6 +275,7 @@ namespace Vp4d
                     var spec = trajectories[k];
                     if (spec == null || spec.Poses == null)
                         throw new ArgumentNullException("trajectories[" + k + "]");
+                    descs[k].struct_size = Sizes.Of<Native.vp4d_trajectory_desc>();
                     Vp4dException.Check(Native.vp4d_trajectory_desc_init(ref descs[k]));
                     descs[k].drone = Sizes.Index(spec.Drone, "trajectories[" + k + "].Drone");
                     descs[k].poses = pins.Add(Pose.ToNative(spec.Poses));
@@ -279,12 +284,19 @@ namespace Vp4d
                         descs[k].pitch = pins.Add(spec.Poses.Select(q => q.Pitch).ToArray());
                     if (spec.Camera != null)
                     {
-                        descs[k].has_camera = 1;
-                        descs[k].width = Sizes.Index(spec.Camera.Width, "trajectories[" + k + "].Camera.Width");
-                        descs[k].height = Sizes.Index(spec.Camera.Height, "trajectories[" + k + "].Camera.Height");
-                        descs[k].focal = spec.Camera.Focal;
-                        descs[k].principal_x = spec.Camera.PrincipalX;
-                        descs[k].principal_y = spec.Camera.PrincipalY;
+                        // camera.width 0 would mean "the drone's camera".
+                        if (spec.Camera.Width == 0)
+                            throw new Vp4dException(Status.InvalidArgument,
+                                "trajectories[" + k + "].Camera.Width = 0: must be at least 1");
+                        descs[k].camera = new Native.vp4d_camera
+                        {
+                            width = Sizes.Index(spec.Camera.Width, "trajectories[" + k + "].Camera.Width"),
+                            height = Sizes.Index(spec.Camera.Height, "trajectories[" + k + "].Camera.Height"),
+                            focal_px = spec.Camera.Focal,
+                            cx = spec.Camera.PrincipalX,
+                            cy = spec.Camera.PrincipalY,
+                        };
+                        descs[k].has_safety_radius = 1;
                         descs[k].safety_radius = spec.Camera.SafetyRadius;
                     }
                 }
@@ -377,7 +389,7 @@ namespace Vp4d
                 if (_summary == null)
                 {
                     var s = PlanSummary.Empty();
-                    Vp4dException.Check(Native.vp4d_plan_summary(H, ref s));
+                    Vp4dException.Check(Native.vp4d_plan_get_summary(H, ref s));
                     _summary = PlanSummary.From(s);
                 }
                 return _summary;
@@ -408,7 +420,7 @@ namespace Vp4d
             get
             {
                 var h = H;
-                return Sizes.Fetch((double[] b, UIntPtr c, out UIntPtr l) => Native.vp4d_plan_view_rewards(h, b, c, out l));
+                return Sizes.Fetch((double[] b, UIntPtr c, out UIntPtr l) => Native.vp4d_plan_get_view_rewards(h, b, c, out l));
             }
         }
 
@@ -420,10 +432,10 @@ namespace Vp4d
         {
             var h = H;
             var d = Sizes.Index(drone, "drone");
-            var poses = Sizes.Fetch((Native.vp4d_pose[] b, UIntPtr c, out UIntPtr l) => Native.vp4d_plan_trajectory(h, d, b, c, out l));
+            var poses = Sizes.Fetch((Native.vp4d_pose[] b, UIntPtr c, out UIntPtr l) => Native.vp4d_plan_get_trajectory(h, d, b, c, out l));
             var pitch = new double[poses.Length];
             UIntPtr len;
-            Vp4dException.Check(Native.vp4d_plan_trajectory_pitch(h, d, pitch, Sizes.Of(pitch.Length), out len));
+            Vp4dException.Check(Native.vp4d_plan_get_trajectory_pitch(h, d, pitch, Sizes.Of(pitch.Length), out len));
             var result = new Pose[poses.Length];
             for (int t = 0; t < poses.Length; t++)
                 result[t] = Pose.FromNative(poses[t], pitch[t]);

@@ -23,7 +23,7 @@ namespace Vp4d
         public double ReuseTolerance;
     }
 
-    /// <summary>The last tick's figures (<c>vp4d_replanner_info_t</c>).</summary>
+    /// <summary>The last tick's figures (<c>vp4d_replanner_info</c>).</summary>
     public sealed class ReplannerInfo
     {
         /// <summary>A tick has finished (the figures below describe it).</summary>
@@ -92,6 +92,7 @@ namespace Vp4d
             if (options == null)
                 options = new ReplannerOptions();
             var d = new Native.vp4d_replanner_desc();
+            d.struct_size = Sizes.Of<Native.vp4d_replanner_desc>(); // the init fills up to the caller's size
             Vp4dException.Check(Native.vp4d_replanner_desc_init(ref d));
             if (options.Horizon != 0) d.horizon = Sizes.Index(options.Horizon, "options.Horizon");
             d.planner = (uint)options.Planner;
@@ -164,7 +165,7 @@ namespace Vp4d
             {
                 var h = H;
                 var d = Sizes.Index(drone, "drone");
-                var raw = Sizes.Fetch((Native.vp4d_pose[] b, UIntPtr c, out UIntPtr l) => Native.vp4d_replanner_plan(h, d, b, c, out l));
+                var raw = Sizes.Fetch((Native.vp4d_pose[] b, UIntPtr c, out UIntPtr l) => Native.vp4d_replanner_get_plan(h, d, b, c, out l));
                 var result = new Pose[raw.Length];
                 for (int i = 0; i < raw.Length; i++)
                     result[i] = Pose.FromNative(raw[i], _pitch[drone]);
@@ -177,12 +178,12 @@ namespace Vp4d
         {
             get
             {
-                var i = new Native.vp4d_replanner_info_t
+                var i = new Native.vp4d_replanner_info
                 {
-                    struct_size = Sizes.Of<Native.vp4d_replanner_info_t>(),
+                    struct_size = Sizes.Of<Native.vp4d_replanner_info>(),
                 };
                 lock (_gate)
-                    Vp4dException.Check(Native.vp4d_replanner_info(H, ref i));
+                    Vp4dException.Check(Native.vp4d_replanner_get_info(H, ref i));
                 return new ReplannerInfo
                 {
                     HasPlan = i.has_plan != 0,
@@ -194,7 +195,7 @@ namespace Vp4d
                     MyopicDrones = (int)i.myopic_drones,
                     Time = i.time,
                     StepSeconds = i.step_seconds,
-                    Millis = i.millis,
+                    Millis = i.wall_seconds * 1e3,
                     ViewsRendered = (long)i.views_rendered,
                     ViewsReused = (long)i.views_reused,
                     ViewReward = i.view_reward,

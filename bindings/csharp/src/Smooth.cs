@@ -71,7 +71,7 @@ namespace Vp4d
         Drone = 3,
     }
 
-    /// <summary>A failed clearance check (<c>vp4d_violation_t</c>).</summary>
+    /// <summary>A failed clearance check (<c>vp4d_violation</c>).</summary>
     public struct Violation
     {
         /// <summary>The drone that failed.</summary>
@@ -94,7 +94,7 @@ namespace Vp4d
         public double Z;
     }
 
-    /// <summary>A smoothing's figures (<c>vp4d_smooth_info_t</c>).</summary>
+    /// <summary>A smoothing's figures (<c>vp4d_smooth_info</c>).</summary>
     public sealed class SmoothingInfo
     {
         /// <summary>Trajectories (one per plan drone).</summary>
@@ -137,6 +137,7 @@ namespace Vp4d
             if (options == null)
                 options = new SmoothOptions();
             var d = new Native.vp4d_smooth_desc();
+            d.struct_size = Sizes.Of<Native.vp4d_smooth_desc>(); // the init fills up to the caller's size
             Vp4dException.Check(Native.vp4d_smooth_desc_init(ref d));
             d.allow_violations = options.AllowViolations ? 1u : 0u;
             d.catch_up = options.CatchUp ? 1u : 0u;
@@ -160,11 +161,11 @@ namespace Vp4d
         {
             get
             {
-                var i = new Native.vp4d_smooth_info_t
+                var i = new Native.vp4d_smooth_info
                 {
-                    struct_size = Sizes.Of<Native.vp4d_smooth_info_t>(),
+                    struct_size = Sizes.Of<Native.vp4d_smooth_info>(),
                 };
-                Vp4dException.Check(Native.vp4d_smooth_info(H, ref i));
+                Vp4dException.Check(Native.vp4d_smooth_get_info(H, ref i));
                 return new SmoothingInfo
                 {
                     Drones = (int)i.drones,
@@ -176,7 +177,7 @@ namespace Vp4d
                     Duration = i.duration,
                     PlanDuration = i.plan_duration,
                     MaxLag = i.max_lag,
-                    Millis = i.millis,
+                    Millis = i.wall_seconds * 1e3,
                     SampleRate = i.sample_rate,
                 };
             }
@@ -187,7 +188,7 @@ namespace Vp4d
         {
             var h = H;
             var d = Sizes.Index(drone, "drone");
-            var raw = Sizes.Fetch((Native.vp4d_sample[] b, UIntPtr c, out UIntPtr l) => Native.vp4d_smooth_samples(h, d, b, c, out l));
+            var raw = Sizes.Fetch((Native.vp4d_sample[] b, UIntPtr c, out UIntPtr l) => Native.vp4d_smooth_get_samples(h, d, b, c, out l));
             var result = new Sample[raw.Length];
             for (int i = 0; i < raw.Length; i++)
             {
@@ -207,7 +208,7 @@ namespace Vp4d
             get
             {
                 var h = H;
-                return Sizes.Fetch((double[] b, UIntPtr c, out UIntPtr l) => Native.vp4d_smooth_knot_times(h, b, c, out l));
+                return Sizes.Fetch((double[] b, UIntPtr c, out UIntPtr l) => Native.vp4d_smooth_get_knot_times(h, b, c, out l));
             }
         }
 
@@ -216,11 +217,11 @@ namespace Vp4d
         {
             if (index < 0)
                 throw new Vp4dException(Status.OutOfRange, "index = " + index + ": must not be negative");
-            var v = new Native.vp4d_violation_t
+            var v = new Native.vp4d_violation
             {
-                struct_size = Sizes.Of<Native.vp4d_violation_t>(),
+                struct_size = Sizes.Of<Native.vp4d_violation>(),
             };
-            Vp4dException.Check(Native.vp4d_smooth_violation(H, (ulong)index, ref v));
+            Vp4dException.Check(Native.vp4d_smooth_get_violation(H, (ulong)index, ref v));
             return new Violation
             {
                 Drone = (int)v.drone,

@@ -157,7 +157,7 @@ namespace Vp4d
         }
     }
 
-    /// <summary>A world's counts (<c>vp4d_world_info_t</c>).</summary>
+    /// <summary>A world's counts (<c>vp4d_world_info</c>).</summary>
     public sealed class WorldInfo
     {
         /// <summary>Drones to plan for.</summary>
@@ -228,8 +228,8 @@ namespace Vp4d
 
         /// <summary>
         /// Drone <paramref name="drone"/> as the world holds it: start, camera
-        /// (image size, focal length, principal point, mount tilt), limits and
-        /// safety radius. <see cref="DroneDesc.VerticalFieldOfViewDeg"/> is what
+        /// (image size, focal length, principal point, mount tilt), limits
+        /// (speed, yaw rate, acceleration) and safety radius. <see cref="DroneDesc.VerticalFieldOfViewDeg"/> is what
         /// a Unity camera's fieldOfView should be.
         /// </summary>
         public DroneDesc Drone(int drone)
@@ -238,18 +238,19 @@ namespace Vp4d
             {
                 struct_size = Sizes.Of<Native.vp4d_drone_desc>(),
             };
-            Vp4dException.Check(Native.vp4d_world_drone(H, Sizes.Index(drone, "drone"), ref d));
+            Vp4dException.Check(Native.vp4d_world_get_drone(H, Sizes.Index(drone, "drone"), ref d));
             return new DroneDesc
             {
                 Start = new Pose(d.start.x, d.start.y, d.start.z, d.start.yaw, Math.PI / 2 - d.tilt),
-                Width = (int)d.width,
-                Height = (int)d.height,
-                FocalPx = d.focal_px,
-                Cx = d.cx,
-                Cy = d.cy,
+                Width = (int)d.camera.width,
+                Height = (int)d.camera.height,
+                FocalPx = d.camera.focal_px,
+                Cx = d.camera.cx,
+                Cy = d.camera.cy,
                 Tilt = d.tilt,
                 MaxSpeed = d.max_speed,
                 MaxYawRate = d.max_yaw_rate,
+                MaxAcceleration = d.max_acceleration,
                 SafetyRadius = d.safety_radius,
             };
         }
@@ -259,9 +260,9 @@ namespace Vp4d
         {
             get
             {
-                var i = new Native.vp4d_world_info_t();
-                i.struct_size = Sizes.Of<Native.vp4d_world_info_t>();
-                Vp4dException.Check(Native.vp4d_world_info(H, ref i));
+                var i = new Native.vp4d_world_info();
+                i.struct_size = Sizes.Of<Native.vp4d_world_info>();
+                Vp4dException.Check(Native.vp4d_world_get_info(H, ref i));
                 return new WorldInfo
                 {
                     Drones = (int)i.drones,

@@ -11,7 +11,11 @@ namespace Vp4d
         Cylinder = 1,
     }
 
-    /// <summary>A box or cylinder actor (<c>vp4d_actor_desc</c>); values are checked when the world is built.</summary>
+    /// <summary>
+    /// A box or cylinder actor (<c>vp4d_actor_desc</c>); values are checked
+    /// when the world is built. Its poses are <see cref="WorldBuilder.AddActor"/>'s
+    /// trajectory.
+    /// </summary>
     public sealed class ActorDesc
     {
         /// <summary>Box (default) or cylinder.</summary>
@@ -30,6 +34,8 @@ namespace Vp4d
         public double Height = 2.0;
         /// <summary>Radius drones keep clear of, metres.</summary>
         public double SafetyRadius;
+        /// <summary>Display name; null: <c>actor&lt;index&gt;</c>.</summary>
+        public string Name;
     }
 
     /// <summary>
@@ -46,14 +52,20 @@ namespace Vp4d
         public int Height;
         /// <summary>Focal length, pixels (required).</summary>
         public double FocalPx;
-        /// <summary>Principal point x, pixels; null: the image centre (give both or neither).</summary>
+        /// <summary>
+        /// Principal point x, pixels from the left edge; null: the image centre
+        /// (give both or neither; 0 and 0 is the image centre too, as in
+        /// <c>vp4d_camera</c>). <see cref="World.Drone"/> fills in the centre.
+        /// </summary>
         public double? Cx;
-        /// <summary>Principal point y, pixels; null: the image centre.</summary>
+        /// <summary>Principal point y, pixels from the top edge; null: the image centre.</summary>
         public double? Cy;
         /// <summary>Mount tilt from straight down, radians (pi/2 - pitch).</summary>
         public double Tilt = 1.2;
-        /// <summary>m/s.</summary>
+        /// <summary>Speed limit, m/s.</summary>
         public double MaxSpeed = 2.0;
+        /// <summary>Acceleration limit, m/s^2 (above 0), for smoothing.</summary>
+        public double MaxAcceleration = 3.0;
         /// <summary>The camera's pitch below the horizon, radians (pi/2 - <see cref="Tilt"/>).</summary>
         public double Pitch
         {
@@ -65,7 +77,7 @@ namespace Vp4d
         {
             get { return 2.0 * Math.Atan(0.5 * Height / FocalPx) * 180.0 / Math.PI; }
         }
-        /// <summary>rad/s.</summary>
+        /// <summary>Yaw-rate limit, rad/s.</summary>
         public double MaxYawRate = 0.8;
         /// <summary>Metres.</summary>
         public double SafetyRadius = 0.5;
@@ -105,8 +117,9 @@ namespace Vp4d
         private readonly object _gate = new object();
 
         /// <summary>
-        /// Starts a world: <paramref name="heights"/> holds nx * ny cells,
-        /// x-major (<c>heights[i * ny + j]</c> is cell x = i, y = j, metres),
+        /// Starts a world (<c>vp4d_world_builder_desc</c>): <paramref name="heights"/>
+        /// holds nx * ny cells, x-major (<c>heights[i * ny + j]</c> is cell
+        /// x = i, y = j, metres), or is null for a flat map (every height 0);
         /// <paramref name="cellSize"/> metres, the corner of cell (0, 0) at
         /// (originX, originY); <paramref name="horizon"/> steps of
         /// <paramref name="step"/> seconds.
@@ -118,14 +131,25 @@ namespace Vp4d
             double originY, int horizon, double step)
         {
             Library.CheckAbi();
-            if (heights == null)
-                throw new ArgumentNullException("heights");
-            if (nx < 0 || ny < 0 || (long)nx * ny != heights.LongLength)
+            if (heights != null && (nx < 0 || ny < 0 || (long)nx * ny != heights.LongLength))
                 throw new Vp4dException(Status.InvalidArgument,
                     "heights: " + heights.LongLength + " values for nx = " + nx + " by ny = " + ny);
+            var d = new Native.vp4d_world_builder_desc();
+            d.struct_size = Sizes.Of<Native.vp4d_world_builder_desc>(); // the init fills up to the caller's size
+            Vp4dException.Check(Native.vp4d_world_builder_desc_init(ref d));
+            d.map_nx = Sizes.Index(nx, "nx");
+            d.map_ny = Sizes.Index(ny, "ny");
+            d.steps = Sizes.Index(horizon, "horizon");
+            d.cell_size = cellSize;
+            d.origin_x = originX;
+            d.origin_y = originY;
+            d.step_seconds = step;
             WorldBuilderHandle h;
-            Vp4dException.Check(Native.vp4d_world_builder_new(heights, Sizes.Of(nx), Sizes.Of(ny), cellSize, originX,
-                originY, Sizes.Index(horizon, "horizon"), step, out h));
+            using (var pins = new Pins())
+            {
+                d.heights = pins.Add(heights);
+                Vp4dException.Check(Native.vp4d_world_builder_new(ref d, out h));
+            }
             return h;
         }
 
@@ -141,21 +165,29 @@ namespace Vp4d
                 throw new ArgumentNullException("desc");
             if (trajectory == null)
                 throw new ArgumentNullException("trajectory");
-            var d = new Native.vp4d_actor_desc
-            {
-                struct_size = Sizes.Of<Native.vp4d_actor_desc>(),
-                shape = (uint)desc.Shape,
-                faces_or_sides = desc.Shape == ActorShape.Box ? (desc.FacePerTriangle ? 1u : 0u)
-                    : Sizes.Index(desc.Sides, "desc.Sides"),
-                length = desc.Length,
-                width = desc.Width,
-                radius = desc.Radius,
-                height = desc.Height,
-                safety_radius = desc.SafetyRadius,
-            };
+            var d = new Native.vp4d_actor_desc();
+            d.struct_size = Sizes.Of<Native.vp4d_actor_desc>(); // the init fills up to the caller's size
+            Vp4dException.Check(Native.vp4d_actor_desc_init(ref d));
+            d.shape = (uint)desc.Shape;
+            if (desc.Shape == ActorShape.Box)
+                d.box_faces = desc.FacePerTriangle ? 1u : 0u; // VP4D_BOX_FACES_TRIANGLES : VP4D_BOX_FACES_SIDES
+            else
+                d.sides = Sizes.Index(desc.Sides, "desc.Sides");
+            d.length = desc.Length;
+            d.width = desc.Width;
+            d.radius = desc.Radius;
+            d.height = desc.Height;
+            d.safety_radius = desc.SafetyRadius;
             var poses = Pose2.ToNative(trajectory);
-            lock (_gate)
-                Vp4dException.Check(Native.vp4d_world_builder_add_actor(H, ref d, poses, Sizes.Of(poses.Length)));
+            var name = desc.Name == null ? null : Utf8.ToNulTerminated(desc.Name, "desc.Name");
+            using (var pins = new Pins())
+            {
+                d.poses = pins.Add(poses);
+                d.steps = Sizes.Of(poses.Length);
+                d.name = pins.Add(name);
+                lock (_gate)
+                    Vp4dException.Check(Native.vp4d_world_builder_add_actor(H, ref d));
+            }
         }
 
         /// <summary>Adds a drone.</summary>
@@ -165,21 +197,24 @@ namespace Vp4d
                 throw new ArgumentNullException("desc");
             if (desc.Cx.HasValue != desc.Cy.HasValue)
                 throw new Vp4dException(Status.InvalidArgument, "desc.Cx, desc.Cy: give both or neither");
-            var d = new Native.vp4d_drone_desc
+            var d = new Native.vp4d_drone_desc();
+            d.struct_size = Sizes.Of<Native.vp4d_drone_desc>(); // the init fills up to the caller's size
+            Vp4dException.Check(Native.vp4d_drone_desc_init(ref d));
+            d.start = desc.Start.ToNative();
+            d.camera = new Native.vp4d_camera
             {
-                struct_size = Sizes.Of<Native.vp4d_drone_desc>(),
                 width = Sizes.Index(desc.Width, "desc.Width"),
                 height = Sizes.Index(desc.Height, "desc.Height"),
-                has_principal_point = desc.Cx.HasValue ? 1u : 0u,
-                start = desc.Start.ToNative(),
                 focal_px = desc.FocalPx,
+                // (0, 0): the image centre.
                 cx = desc.Cx.GetValueOrDefault(),
                 cy = desc.Cy.GetValueOrDefault(),
-                tilt = desc.Tilt,
-                max_speed = desc.MaxSpeed,
-                max_yaw_rate = desc.MaxYawRate,
-                safety_radius = desc.SafetyRadius,
             };
+            d.tilt = desc.Tilt;
+            d.max_speed = desc.MaxSpeed;
+            d.max_yaw_rate = desc.MaxYawRate;
+            d.max_acceleration = desc.MaxAcceleration;
+            d.safety_radius = desc.SafetyRadius;
             lock (_gate)
                 Vp4dException.Check(Native.vp4d_world_builder_add_drone(H, ref d));
         }
@@ -221,6 +256,7 @@ namespace Vp4d
             if (desc.Placements != null && desc.Placements.Length % 7 != 0)
                 throw new Vp4dException(Status.InvalidArgument, "desc.Placements: " + desc.Placements.Length + " values, not 7 per step");
             var d = new Native.vp4d_mesh_actor_desc();
+            d.struct_size = Sizes.Of<Native.vp4d_mesh_actor_desc>(); // the init fills up to the caller's size
             Vp4dException.Check(Native.vp4d_mesh_actor_desc_init(ref d));
             var indices = Unsigned(desc.Indices, "desc.Indices");
             var faceIds = desc.FaceIds == null ? null : Unsigned(desc.FaceIds, "desc.FaceIds");

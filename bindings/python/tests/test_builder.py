@@ -1,6 +1,7 @@
 """Worlds built from numpy arrays: equal to the same world from text, and
 the mesh calls of the glTF work reach the core."""
 
+import dataclasses
 import json
 import math
 
@@ -26,7 +27,7 @@ def drones():
         dict(start=(2.5, 2.5, 5.0, 0.8), focal_px=500.0, width=640, height=480, tilt=1.3,
              max_speed=1.5, max_yaw_rate=0.8, safety_radius=0.4),
         dict(start=(2.5, 15.5, 5.0, -0.8), focal_px=500.0, width=640, height=480, tilt=1.3,
-             max_speed=1.5, max_yaw_rate=0.8, safety_radius=0.4),
+             max_speed=1.5, max_yaw_rate=0.8, safety_radius=0.4, max_acceleration=2.5),
     ]
 
 
@@ -47,7 +48,8 @@ def as_json():
         return {
             "start": list(d["start"]),
             "camera": {"focal_px": d["focal_px"], "width": d["width"], "height": d["height"], "tilt": d["tilt"]},
-            "limits": {"max_speed": d["max_speed"], "max_yaw_rate": d["max_yaw_rate"]},
+            "limits": {"max_speed": d["max_speed"], "max_yaw_rate": d["max_yaw_rate"],
+                       **({"max_acceleration": d["max_acceleration"]} if "max_acceleration" in d else {})},
             "safety_radius": d["safety_radius"],
         }
 
@@ -76,6 +78,28 @@ def test_a_built_world_plans_as_the_same_world_from_text():
         assert pa.view_rewards.tolist() == pb.view_rewards.tolist()
         assert [t.tolist() for t in pa.trajectories] == [t.tolist() for t in pb.trajectories]
         assert pa.summary.mean_view_reward > 0
+
+
+def test_a_world_gives_back_its_drones_as_add_drone_takes_them():
+    with built() as a, vp4d.World.from_json_text(as_json()) as b:
+        for i, given in enumerate(drones()):
+            mine = a.drone(i)
+            assert isinstance(mine, vp4d.DroneDesc) and mine == b.drone(i)
+            assert mine.start == given["start"] and mine.tilt == given["tilt"]
+            assert (mine.focal_px, mine.width, mine.height) == (given["focal_px"], given["width"], given["height"])
+            assert mine.principal_point == (320.0, 240.0), "the image centre when none is given"
+            assert (mine.max_speed, mine.max_yaw_rate, mine.safety_radius) == (1.5, 0.8, 0.4)
+            # add_drone's default acceleration limit is 3 m/s^2, the file's too.
+            assert mine.max_acceleration == given.get("max_acceleration", 3.0)
+        with pytest.raises(vp4d.OutOfRangeError, match="drone = 2"):
+            a.drone(2)
+        # The description is add_drone's keywords: a copy of the world's drone.
+        c = vp4d.WorldBuilder(heights(), cell_size=1.0, horizon=STEPS, step=1.0)
+        c.add_actor(actor_path(STEPS, 5.0), length=0.5, width=0.6, height=1.8, name="walker")
+        off_centre = dataclasses.replace(a.drone(1), principal_point=(300.0, 250.0), max_acceleration=1.25)
+        c.add_drone(**dataclasses.asdict(off_centre))
+        with c.build() as w:
+            assert w.drone(0) == off_centre
 
 
 def test_the_height_map_is_indexed_x_then_y():
@@ -162,3 +186,28 @@ def test_placements_must_be_unit_quaternions():
         b.add_mesh_actor(av, at, placements=[[5, 5, 0, 0, 0, 0, 2.0], [5, 5, 0, 0, 0, 0, 1.0]])
     with pytest.raises(vp4d.InvalidArgumentError, match=r"expected shape \(N, 7\)"):
         b.add_mesh_actor(av, at, placements=np.zeros((2, 4)))
+
+
+def test_box_faces_and_cylinder_sides_reach_the_actor():
+    def faces(**kw):
+        b = vp4d.WorldBuilder(np.zeros((NX, NY)), cell_size=1.0, horizon=2, step=1.0)
+        b.add_actor([[5.5, 5.5, 0.0]] * 2, name="walker", **kw)
+        b.add_drone(**drones()[0])
+        with b.build() as w:
+            return w.info.faces
+
+    # A box: one face per side, or per triangle of the sides' split; a
+    # cylinder: its sides and two caps.
+    assert (faces(), faces(faces_per_triangle=True)) == (6, 12)
+    assert (faces(shape="cylinder", sides=5), faces(shape="cylinder")) == (7, 10)
+
+
+def test_limits_are_checked_naming_the_field():
+    b = vp4d.WorldBuilder(np.zeros((NX, NY)), cell_size=1.0, horizon=2, step=1.0)
+    b.add_actor([[5.5, 5.5, 0.0]] * 2, name="walker")
+    b.add_drone(start=(2.5, 2.5, 5.0, 0.0), focal_px=500.0, width=640, height=480, max_acceleration=-1.0)
+    with pytest.raises(vp4d.InvalidArgumentError, match=r"drones\[0\]\..*max_acceleration = -1"):
+        b.build()
+    c = vp4d.WorldBuilder(np.zeros((NX, NY)), cell_size=1.0, horizon=2, step=1.0)
+    with pytest.raises(vp4d.InvalidArgumentError, match="NUL"):
+        c.add_actor([[5.5, 5.5, 0.0]] * 2, name="a\0b")

@@ -168,8 +168,10 @@ def test_work_over_the_memory_budget_is_a_memory_error_naming_the_field(world):
         assert vp4d.memory_budget() == 1 << 20
         with pytest.raises(vp4d.MemoryBudgetError) as e:
             vp4d.Coverage(world)
-        assert isinstance(e.value, MemoryError) and isinstance(e.value, vp4d.OutOfRangeError)
-        assert e.value.status_name == "VP4D_STATUS_OUT_OF_RANGE"
+        # Its own status since ABI 2 (TOO_LARGE), no longer an index error.
+        assert isinstance(e.value, MemoryError) and isinstance(e.value, vp4d.Error)
+        assert not isinstance(e.value, (vp4d.OutOfRangeError, IndexError))
+        assert e.value.status == 12 and e.value.status_name == "VP4D_STATUS_TOO_LARGE"
         assert "over the memory budget of 1.0 MiB" in e.value.message
         with pytest.raises(vp4d.MemoryBudgetError, match="planning would need"):
             vp4d.plan(world)
@@ -180,8 +182,8 @@ def test_work_over_the_memory_budget_is_a_memory_error_naming_the_field(world):
         vp4d.set_memory_budget(12)
     with pytest.raises(vp4d.InvalidArgumentError):
         vp4d.set_memory_budget(-1)
-    # Indices stay plain OutOfRangeErrors.
+    # Indices (OUT_OF_RANGE) are plain OutOfRangeErrors.
     with vp4d.Coverage(world) as cov:
         with pytest.raises(vp4d.OutOfRangeError) as e:
             cov.query(99, 0, [15.5, 1.5, 5.0, 0.0])
-        assert not isinstance(e.value, vp4d.MemoryBudgetError)
+        assert e.value.status == 6 and not isinstance(e.value, (vp4d.MemoryBudgetError, MemoryError))

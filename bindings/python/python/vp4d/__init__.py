@@ -18,9 +18,13 @@ be shared between threads; the GIL is released during every C call.
 from ._native import ffi as _ffi
 from ._native import lib as _lib
 
-if _lib.vp4d_abi_version() != _lib.VP4D_ABI_VERSION:  # pragma: no cover - a mismatched build
+#: The C ABI these bindings are written for (the structs' layouts they fill).
+_ABI = 2
+
+if _lib.vp4d_abi_version() != _ABI or _lib.VP4D_ABI_VERSION != _ABI:  # pragma: no cover - a mismatched build
     raise ImportError(
-        f"vp4d: the bundled library has ABI {_lib.vp4d_abi_version()}, the bindings expect {_lib.VP4D_ABI_VERSION}"
+        f"vp4d: the bundled library has ABI {_lib.vp4d_abi_version()} and its header ABI {_lib.VP4D_ABI_VERSION}, "
+        f"the bindings expect {_ABI}"
     )
 
 from ._coverage import BACKENDS, FACE_COVERAGE_DTYPE, Coverage
@@ -42,7 +46,7 @@ from ._errors import (
     set_memory_budget,
 )
 from ._plan import PLANNERS, TRAJECTORY_COLUMNS, Evaluation, Plan, PlanSummary, evaluate, plan
-from ._world import World, WorldBuilder, WorldInfo
+from ._world import DroneDesc, World, WorldBuilder, WorldInfo
 
 #: The native library's version ("0.2.0").
 __version__: str = _ffi.string(_lib.vp4d_version_string()).decode("ascii")
@@ -60,6 +64,7 @@ __all__ = [
     "CancelledError",
     "ClosedError",
     "Coverage",
+    "DroneDesc",
     "Error",
     "Evaluation",
     "InfeasibleError",

@@ -96,6 +96,14 @@ def c_string(text: Optional[str], name: str) -> Any:
     return ffi.new("char[]", text.encode("utf-8"))
 
 
+def sized(ctype: str) -> Any:
+    """A new zeroed ``ctype`` struct with its ``struct_size`` set, as every
+    call that reads or fills one (a ``_desc_init`` too) expects."""
+    s = ffi.new(f"{ctype} *")
+    s.struct_size = ffi.sizeof(ctype)
+    return s
+
+
 def doubles(arr: np.ndarray) -> Any:
     """A ``double*`` into ``arr`` (float64, C-contiguous; keep ``arr`` alive)."""
     return ffi.from_buffer("double[]", arr) if arr.size else ffi.NULL

@@ -51,7 +51,7 @@ class Coverage(Handle):
         if not isinstance(world, World):
             raise InvalidArgumentError(f"world: expected a vp4d.World, got {type(world).__name__}")
         with world._use() as w:
-            d = ffi.new("vp4d_coverage_desc *")
+            d = A.sized("vp4d_coverage_desc")
             check(lib.vp4d_coverage_desc_init(d))
             d.backend = backend_code(backend)
             d.threads = A.index(threads, "threads")
@@ -69,9 +69,9 @@ class Coverage(Handle):
         """What answers the queries: ``cpu`` or ``gpu: <adapter> (...)``."""
         with self._use() as ptr:
             n = ffi.new("size_t *")
-            check_len(lib.vp4d_coverage_backend_name(ptr, ffi.NULL, 0, n))
+            check_len(lib.vp4d_coverage_get_backend_name(ptr, ffi.NULL, 0, n))
             buf = ffi.new("char[]", n[0])
-            check(lib.vp4d_coverage_backend_name(ptr, buf, n[0], n))
+            check(lib.vp4d_coverage_get_backend_name(ptr, buf, n[0], n))
             return cast(bytes, ffi.string(buf)).decode("utf-8")
 
     def query(self, drone: int, t: int, pose: A.ArrayLike) -> np.ndarray:

@@ -71,17 +71,19 @@ class BufferTooSmallError(Error):
 
 
 class OutOfRangeError(Error, IndexError):
-    """An index (drone, step) is out of range (``VP4D_STATUS_OUT_OF_RANGE``)."""
+    """An index (drone, actor, step, group) is out of range
+    (``VP4D_STATUS_OUT_OF_RANGE``)."""
 
     status = lib.VP4D_STATUS_OUT_OF_RANGE
 
 
-class MemoryBudgetError(OutOfRangeError, MemoryError):
+class MemoryBudgetError(Error, MemoryError):
     """The work would need more memory than the budget allows
-    (``VP4D_STATUS_OUT_OF_RANGE``, the message says "over the memory
-    budget"); nothing was allocated. See :func:`vp4d.set_memory_budget`."""
+    (``VP4D_STATUS_TOO_LARGE``; the message names the field that drives the
+    estimate, the estimate and the budget); nothing was allocated. See
+    :func:`vp4d.set_memory_budget`."""
 
-    status = lib.VP4D_STATUS_OUT_OF_RANGE
+    status = lib.VP4D_STATUS_TOO_LARGE
 
 
 class InfeasibleError(Error):
@@ -129,6 +131,7 @@ _BY_STATUS: Dict[int, Type[Error]] = {
         UnsupportedError,
         CancelledError,
         PanicError,
+        MemoryBudgetError,
     )
 }
 
@@ -147,12 +150,7 @@ def raise_status(status: int, context: str = "") -> NoReturn:
     message = last_error_message() or _text(lib.vp4d_status_str(status))
     if context:
         message = f"{context}: {message}"
-    cls = _BY_STATUS.get(status, Error)
-    # The C ABI shares OUT_OF_RANGE between indices and the memory budget;
-    # Python callers expect MemoryError for the second.
-    if cls is OutOfRangeError and "over the memory budget" in message:
-        cls = MemoryBudgetError
-    raise cls(message, status)
+    raise _BY_STATUS.get(status, Error)(message, status)
 
 
 def check(status: int, context: str = "") -> None:
@@ -178,7 +176,7 @@ def set_memory_budget(nbytes: int) -> None:
 
 def memory_budget() -> int:
     """The memory budget in force, in bytes."""
-    return int(lib.vp4d_memory_budget())
+    return int(lib.vp4d_get_memory_budget())
 
 
 def closed(what: Any) -> ClosedError:

@@ -35,7 +35,7 @@ ProgressFn = Callable[[float], Optional[bool]]
 
 @dataclasses.dataclass(frozen=True)
 class PlanSummary:
-    """Summary of a plan or an evaluation (``vp4d_plan_summary_t``)."""
+    """Summary of a plan or an evaluation (``vp4d_plan_summary``)."""
 
     drones: int
     """Trajectories (world drones, or formation drones)."""
@@ -60,9 +60,7 @@ class PlanSummary:
 
 
 def _summary_struct() -> Any:
-    s = ffi.new("vp4d_plan_summary_t *")
-    s.struct_size = ffi.sizeof("vp4d_plan_summary_t")
-    return s
+    return A.sized("vp4d_plan_summary")
 
 
 def _summary(s: Any) -> PlanSummary:
@@ -95,7 +93,7 @@ class Plan(Handle):
 
         def make(ptr: Any) -> PlanSummary:
             s = _summary_struct()
-            check(lib.vp4d_plan_summary(ptr, s))
+            check(lib.vp4d_plan_get_summary(ptr, s))
             return _summary(s)
 
         return cast(PlanSummary, self._cached("summary", make))
@@ -106,9 +104,9 @@ class Plan(Handle):
 
         def make(ptr: Any) -> np.ndarray:
             n = ffi.new("size_t *")
-            check_len(lib.vp4d_plan_view_rewards(ptr, ffi.NULL, 0, n))
+            check_len(lib.vp4d_plan_get_view_rewards(ptr, ffi.NULL, 0, n))
             out = np.empty(n[0], dtype=np.float64)
-            check(lib.vp4d_plan_view_rewards(ptr, A.doubles(out), len(out), n))
+            check(lib.vp4d_plan_get_view_rewards(ptr, A.doubles(out), len(out), n))
             return _read_only(out)
 
         return cast(np.ndarray, self._cached("rewards", make))
@@ -137,9 +135,9 @@ class Plan(Handle):
             out = []
             n = ffi.new("size_t *")
             for d, jp in enumerate(poses_json):
-                check_len(lib.vp4d_plan_trajectory(ptr, d, ffi.NULL, 0, n))
+                check_len(lib.vp4d_plan_get_trajectory(ptr, d, ffi.NULL, 0, n))
                 buf = ffi.new("vp4d_pose[]", max(n[0], 1))
-                check(lib.vp4d_plan_trajectory(ptr, d, buf, n[0], n))
+                check(lib.vp4d_plan_get_trajectory(ptr, d, buf, n[0], n))
                 if len(jp) != n[0]:
                     raise RuntimeError(f"plan JSON has {len(jp)} poses for drone {d}, the C plan {n[0]}")
                 arr = np.empty((n[0], 6), dtype=np.float64)
@@ -199,7 +197,7 @@ def plan(
     with world._use() as w:
         if planner not in PLANNERS:
             raise InvalidArgumentError(f"planner = {planner!r}: expected one of {', '.join(PLANNERS)}")
-        d = ffi.new("vp4d_plan_desc *")
+        d = A.sized("vp4d_plan_desc")
         check(lib.vp4d_plan_desc_init(d))
         d.planner = PLANNERS[planner]
         d.iterations = 0 if iterations is None else A.index(iterations, "iterations")
@@ -210,7 +208,7 @@ def plan(
         if render_scale is not None:
             d.render_scale = A.number(render_scale, "render_scale")
         if stationary_bonus is not None:
-            d.override_bonus, d.stationary_bonus = 1, A.number(stationary_bonus, "stationary_bonus")
+            d.has_stationary_bonus, d.stationary_bonus = 1, A.number(stationary_bonus, "stationary_bonus")
         if time_budget is not None:
             d.time_budget_seconds = A.number(time_budget, "time_budget")
         if focal_weight is not None:
@@ -293,6 +291,7 @@ def evaluate(
                 raise InvalidArgumentError(f"trajectories[{k}]: expected columns x, y, z, yaw[, pitch], got shape {arr.shape}")
             poses = np.ascontiguousarray(arr[:, :4])
             keep.append(poses)
+            descs[k].struct_size = ffi.sizeof("vp4d_trajectory_desc")  # init fills up to it
             check(lib.vp4d_trajectory_desc_init(ffi.addressof(descs, k)))
             descs[k].drone = drone
             descs[k].poses = ffi.from_buffer("vp4d_pose[]", poses) if len(poses) else ffi.NULL

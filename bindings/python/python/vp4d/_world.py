@@ -16,7 +16,7 @@ PathLike = Union[str, "os.PathLike[str]"]
 
 @dataclasses.dataclass(frozen=True)
 class WorldInfo:
-    """Counts and sizes of a world (``vp4d_world_info_t``)."""
+    """Counts and sizes of a world (``vp4d_world_info``)."""
 
     actors: int
     """Number of actors."""
@@ -36,6 +36,34 @@ class WorldInfo:
     """Cell side, metres."""
     step_seconds: float
     """Step duration, seconds."""
+
+
+@dataclasses.dataclass(frozen=True)
+class DroneDesc:
+    """A drone of a world (``vp4d_drone_desc``, from :meth:`World.drone`), in
+    the terms of :meth:`WorldBuilder.add_drone`, which takes its fields as
+    keywords: ``builder.add_drone(**dataclasses.asdict(world.drone(0)))``."""
+
+    start: Tuple[float, float, float, float]
+    """Pose at t = 0: x, y, z (metres), yaw (radians)."""
+    focal_px: float
+    """Focal length, pixels."""
+    width: int
+    """Image width, pixels."""
+    height: int
+    """Image height, pixels."""
+    tilt: float
+    """Mount tilt from straight down, radians (pi/2: the horizon)."""
+    principal_point: Tuple[float, float]
+    """Principal point, pixels from the image's top-left corner."""
+    max_speed: float
+    """Speed limit, m/s."""
+    max_yaw_rate: float
+    """Yaw-rate limit, rad/s."""
+    safety_radius: float
+    """Radius kept clear of the set, actors and other drones, metres."""
+    max_acceleration: float
+    """Acceleration limit, m/s^2."""
 
 
 class World(Handle):
@@ -100,11 +128,32 @@ class World(Handle):
         """The world's counts (:class:`WorldInfo`)."""
         with self._use() as ptr:
             if self._info is None:
-                info = ffi.new("vp4d_world_info_t *")
-                info.struct_size = ffi.sizeof("vp4d_world_info_t")
-                check(lib.vp4d_world_info(ptr, info))
+                info = A.sized("vp4d_world_info")
+                check(lib.vp4d_world_get_info(ptr, info))
                 self._info = from_struct(WorldInfo, info)
             return self._info
+
+    def drone(self, index: int) -> DroneDesc:
+        """Drone ``index`` as the world holds it (:class:`DroneDesc`): its
+        start, camera (image size, focal length, principal point, mount
+        tilt), limits and safety radius. :class:`OutOfRangeError` for a
+        drone the world lacks."""
+        with self._use() as ptr:
+            d = A.sized("vp4d_drone_desc")
+            check(lib.vp4d_world_get_drone(ptr, A.index(index, "drone"), d))
+            c = d.camera
+            return DroneDesc(
+                start=(d.start.x, d.start.y, d.start.z, d.start.yaw),
+                focal_px=c.focal_px,
+                width=c.width,
+                height=c.height,
+                tilt=d.tilt,
+                principal_point=(c.cx, c.cy),
+                max_speed=d.max_speed,
+                max_yaw_rate=d.max_yaw_rate,
+                safety_radius=d.safety_radius,
+                max_acceleration=d.max_acceleration,
+            )
 
     def __repr__(self) -> str:
         if self.closed:
@@ -138,20 +187,16 @@ class WorldBuilder(Handle):
         if h.size == 0:
             raise InvalidArgumentError(f"heights: expected at least one cell, got shape {h.shape}")
         ox, oy = A.float_array(origin, "origin", (2,))
+        d = A.sized("vp4d_world_builder_desc")
+        check(lib.vp4d_world_builder_desc_init(d))
+        d.map_nx, d.map_ny = h.shape
+        d.steps = A.index(horizon, "horizon")
+        d.heights = A.doubles(h)
+        d.cell_size = A.number(cell_size, "cell_size")
+        d.origin_x, d.origin_y = float(ox), float(oy)
+        d.step_seconds = A.number(step, "step")
         out = ffi.new("vp4d_world_builder **")
-        check(
-            lib.vp4d_world_builder_new(
-                A.doubles(h),
-                h.shape[0],
-                h.shape[1],
-                A.number(cell_size, "cell_size"),
-                float(ox),
-                float(oy),
-                A.index(horizon, "horizon"),
-                A.number(step, "step"),
-                out,
-            )
-        )
+        check(lib.vp4d_world_builder_new(d, out))  # the heights are copied
         self._own(out[0], lib.vp4d_world_builder_free)
 
     def add_actor(
@@ -165,29 +210,37 @@ class WorldBuilder(Handle):
         faces_per_triangle: bool = False,
         sides: int = 8,
         safety_radius: float = 0.0,
+        name: Optional[str] = None,
     ) -> "WorldBuilder":
         """Adds a box or cylinder actor with one ground pose per step:
         ``trajectory`` has shape ``(steps, 3)``, rows (x, y, yaw).
 
         A box has ``length`` along its heading, ``width`` and ``height``;
         ``faces_per_triangle`` gives 12 coverage faces instead of 6. A
-        cylinder has ``sides`` sides of circumradius ``radius``.
+        cylinder has ``sides`` sides of circumradius ``radius``. ``name`` is
+        its display name (None: ``actor<index>``).
         """
         with self._use() as ptr:
             if shape not in _SHAPES:
                 raise InvalidArgumentError(f"shape = {shape!r}: expected 'box' or 'cylinder'")
             tr = A.float_array(trajectory, "trajectory", (None, 3))
-            d = ffi.new("vp4d_actor_desc *")
-            d.struct_size = ffi.sizeof("vp4d_actor_desc")
+            d = A.sized("vp4d_actor_desc")
+            check(lib.vp4d_actor_desc_init(d))
             d.shape = _SHAPES[shape]
-            d.faces_or_sides = (1 if faces_per_triangle else 0) if shape == "box" else A.index(sides, "sides")
+            if shape == "box":
+                d.box_faces = lib.VP4D_BOX_FACES_TRIANGLES if faces_per_triangle else lib.VP4D_BOX_FACES_SIDES
+            else:
+                d.sides = A.index(sides, "sides")
             d.length = A.number(length, "length")
             d.width = A.number(width, "width")
             d.radius = A.number(radius, "radius")
             d.height = A.number(height, "height")
             d.safety_radius = A.number(safety_radius, "safety_radius")
-            poses = ffi.from_buffer("vp4d_pose2[]", tr) if len(tr) else ffi.NULL
-            check(lib.vp4d_world_builder_add_actor(ptr, d, poses, len(tr)))
+            d.poses = ffi.from_buffer("vp4d_pose2[]", tr) if len(tr) else ffi.NULL
+            d.steps = len(tr)
+            c_name = A.c_string(name, "name")
+            d.name = c_name
+            check(lib.vp4d_world_builder_add_actor(ptr, d))  # tr and c_name live until here; vp4d copies them
             return self
 
     def add_drone(
@@ -201,27 +254,31 @@ class WorldBuilder(Handle):
         max_speed: float = 2.0,
         max_yaw_rate: float = 0.8,
         safety_radius: float = 0.5,
+        max_acceleration: float = 3.0,
     ) -> "WorldBuilder":
         """Adds a drone starting at ``start`` = (x, y, z, yaw); its camera has
         a focal length of ``focal_px`` pixels, a ``width`` x ``height`` image,
         the principal point at the image centre unless given (pixels from
-        the top-left corner), and a mount ``tilt`` (radians from straight
-        down; the default 1.2 is the GreedyPerspectives mount). Limits: m/s,
-        rad/s; ``safety_radius`` in metres."""
+        the top-left corner; (0, 0) also means the centre, as in the C
+        ABI), and a mount ``tilt`` (radians from straight down; the default
+        1.2 is the GreedyPerspectives mount). Limits: ``max_speed`` m/s,
+        ``max_yaw_rate`` rad/s, ``max_acceleration`` m/s^2;
+        ``safety_radius`` in metres."""
         with self._use() as ptr:
             s = A.float_array(start, "start", (4,))
-            d = ffi.new("vp4d_drone_desc *")
-            d.struct_size = ffi.sizeof("vp4d_drone_desc")
-            d.width = A.index(width, "width")
-            d.height = A.index(height, "height")
+            d = A.sized("vp4d_drone_desc")
+            check(lib.vp4d_drone_desc_init(d))
             d.start.x, d.start.y, d.start.z, d.start.yaw = (float(v) for v in s)
-            d.focal_px = A.number(focal_px, "focal_px")
+            d.camera.width = A.index(width, "width")
+            d.camera.height = A.index(height, "height")
+            d.camera.focal_px = A.number(focal_px, "focal_px")
             if principal_point is not None:
                 cx, cy = A.float_array(principal_point, "principal_point", (2,))
-                d.has_principal_point, d.cx, d.cy = 1, float(cx), float(cy)
+                d.camera.cx, d.camera.cy = float(cx), float(cy)
             d.tilt = A.number(tilt, "tilt")
             d.max_speed = A.number(max_speed, "max_speed")
             d.max_yaw_rate = A.number(max_yaw_rate, "max_yaw_rate")
+            d.max_acceleration = A.number(max_acceleration, "max_acceleration")
             d.safety_radius = A.number(safety_radius, "safety_radius")
             check(lib.vp4d_world_builder_add_drone(ptr, d))
             return self
@@ -258,7 +315,7 @@ class WorldBuilder(Handle):
                 raise InvalidArgumentError("give exactly one of poses and placements")
             v = A.float_array(vertices, "vertices", (None, 3))
             t = A.index_array(triangles, "triangles", (None, 3))
-            d = ffi.new("vp4d_mesh_actor_desc *")
+            d = A.sized("vp4d_mesh_actor_desc")
             check(lib.vp4d_mesh_actor_desc_init(d))
             d.vertices, d.vertex_count = A.doubles(v), len(v)
             d.indices, d.triangle_count = A.uint32s(t), len(t)
