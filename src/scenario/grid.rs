@@ -50,6 +50,43 @@ pub(crate) fn read_npy(path: &Path) -> Result<Grid> {
 /// that a corrupt header cannot make the reader allocate without bound.
 pub(crate) const MAX_GRID_VALUES: u64 = 1 << 28;
 
+/// Where a `.npy` file's header lies, from its preamble: the magic, two
+/// version bytes, then the header length (2 bytes, little-endian, in
+/// version 1; 4 in versions 2 and 3). npyz allocates the header length
+/// before it reads a byte of the header, so a length that the file cannot
+/// hold is refused here, naming it (a 13-byte file claiming a 3.5 GiB header
+/// made it allocate 3.5 GiB). `None` when there is no preamble to read (no
+/// magic, a file too short for one, an unknown version): npyz refuses those
+/// without allocating.
+fn npy_header_span(bytes: &[u8]) -> Result<Option<std::ops::Range<usize>>> {
+    if !bytes.starts_with(b"\x93NUMPY") {
+        return Ok(None);
+    }
+    let (len, start) = match bytes.get(6) {
+        Some(1) => match bytes.get(8..10) {
+            Some(b) => (u64::from(u16::from_le_bytes([b[0], b[1]])), 10usize),
+            None => return Ok(None),
+        },
+        Some(2 | 3) => match bytes.get(8..12) {
+            Some(b) => (u64::from(u32::from_le_bytes([b[0], b[1], b[2], b[3]])), 12),
+            None => return Ok(None),
+        },
+        _ => return Ok(None),
+    };
+    let follow = (bytes.len() - start) as u64;
+    if len > follow {
+        return Err(Error::parse(
+            "header length",
+            format!(
+                "exceeds the file's {} bytes ({follow} after the {start}-byte preamble): not a valid .npy file",
+                bytes.len()
+            ),
+        )
+        .with_value(len));
+    }
+    Ok(Some(start..start + len as usize))
+}
+
 /// What a `.npy` header claims, read before npyz sees it: npyz multiplies
 /// the dimensions unchecked and sizes its buffers from them, and a hostile
 /// header must neither overflow that nor drive an allocation.
@@ -58,25 +95,59 @@ struct NpyClaims {
     /// Bytes per value (the digits ending `descr`, as in `<f8`), when known.
     value_bytes: Option<u64>,
     fortran: bool,
-    /// Where the data starts.
-    data_start: usize,
 }
 
-fn npy_claims(bytes: &[u8]) -> Option<NpyClaims> {
-    let (len, start) = match bytes.get(6)? {
-        1 => (u16::from_le_bytes([*bytes.get(8)?, *bytes.get(9)?]) as usize, 10usize),
-        _ => (u32::from_le_bytes(bytes.get(8..12)?.try_into().ok()?) as usize, 12),
+/// The value of `key` in a header's dict text: what follows `'key'` or
+/// `"key"` (Python accepts either quote) and the colon.
+fn header_value<'h>(header: &'h str, key: &str) -> Option<&'h str> {
+    let at = [format!("'{key}'"), format!("\"{key}\"")]
+        .iter()
+        .filter_map(|k| header.find(k.as_str()).map(|i| i + k.len()))
+        .min()?;
+    header[at..].trim_start().strip_prefix(':').map(str::trim_start)
+}
+
+fn npy_claims(header: &[u8]) -> Option<NpyClaims> {
+    let header = std::str::from_utf8(header).ok()?;
+    // A tuple as numpy writes it, or a list (npyz accepts both).
+    let shape_text = header_value(header, "shape")?;
+    let close = match shape_text.chars().next()? {
+        '(' => ')',
+        '[' => ']',
+        _ => return None,
     };
-    let data_start = start.checked_add(len)?;
-    let header = std::str::from_utf8(bytes.get(start..data_start)?).ok()?;
-    let tuple = header.split("'shape'").nth(1)?.split_once('(')?.1.split_once(')')?.0;
+    let tuple = shape_text[1..].split_once(close)?.0;
     let shape =
         tuple.split(',').map(str::trim).filter(|t| !t.is_empty()).map(|t| t.parse().ok()).collect::<Option<_>>()?;
-    let descr = header.split("'descr'").nth(1).and_then(|r| r.split('\'').nth(1));
+    let descr = header_value(header, "descr").and_then(|r| r.split(['\'', '"']).nth(1));
     let value_bytes = descr.and_then(|d| d.trim_start_matches(|c: char| !c.is_ascii_digit()).parse().ok());
-    let fortran =
-        header.split("'fortran_order'").nth(1).is_some_and(|r| r.trim_start_matches([':', ' ']).starts_with("True"));
-    Some(NpyClaims { shape, value_bytes, fortran, data_start })
+    let fortran = header_value(header, "fortran_order").is_some_and(|r| r.starts_with("True"));
+    Some(NpyClaims { shape, value_bytes, fortran })
+}
+
+/// Refuses a shape of more values than [`MAX_GRID_VALUES`], over the memory
+/// budget, or of more data than the `have` bytes after the header hold.
+fn check_npy_shape(shape: &[u64], value_bytes: u64, fortran: bool, have: u64) -> Result<()> {
+    let count = shape.iter().try_fold(1u64, |acc, &d| acc.checked_mul(d));
+    let Some(n) = count.filter(|&n| n <= MAX_GRID_VALUES) else {
+        return Err(Error::invalid("shape", format!("{shape:?}"), format!("more than {MAX_GRID_VALUES} values")));
+    };
+    // What reading holds at once: the values as read (unless float64),
+    // as f64, reordered (Fortran order), and the height map made of them.
+    let per_value = 16 + if value_bytes == 8 { 0 } else { value_bytes } + if fortran { 8 } else { 0 };
+    check_one("reading the .npy file", "shape", format!("{shape:?}"), "of heights", n as f64 * per_value as f64)?;
+    // The data must be there: a short file is refused before npyz sizes
+    // anything from the shape.
+    match n.checked_mul(value_bytes) {
+        Some(need) if have >= need => Ok(()),
+        need => Err(Error::parse(
+            "",
+            format!(
+                "not a valid .npy file: shape {shape:?} needs {} bytes of data, the file has {have}",
+                need.map_or_else(|| "more than 2^64".to_string(), |n| n.to_string())
+            ),
+        )),
+    }
 }
 
 /// Deepest nesting of brackets in a `.npy` header that is read: numpy
@@ -107,36 +178,29 @@ fn header_nesting(header: &[u8]) -> usize {
 /// Parses `.npy` bytes; see [`read_npy`].
 pub(crate) fn npy_from_bytes(bytes: &[u8]) -> Result<Grid> {
     let bad = |m: String| Error::parse("", format!("not a valid .npy file: {m}"));
-    if bytes.starts_with(b"\x93NUMPY") {
-        let header = bytes.get(10..).unwrap_or_default();
-        let header = &header[..header.iter().position(|&b| b == b'\n').unwrap_or(header.len())];
+    let span = npy_header_span(bytes)?;
+    let mut checked = false;
+    if let Some(span) = &span {
+        let header = &bytes[span.clone()];
         let nesting = header_nesting(header);
         if nesting > MAX_HEADER_NESTING {
             return Err(bad(format!("its header nests brackets {nesting} deep (a numpy header has at most 4)")));
         }
-    }
-    if let Some(claims) = npy_claims(bytes) {
-        let shape = &claims.shape;
-        let count = shape.iter().try_fold(1u64, |acc, &d| acc.checked_mul(d));
-        let Some(n) = count.filter(|&n| n <= MAX_GRID_VALUES) else {
-            return Err(Error::invalid("shape", format!("{shape:?}"), format!("more than {MAX_GRID_VALUES} values")));
-        };
-        // What reading holds at once: the values as read (unless float64),
-        // as f64, reordered (Fortran order), and the height map made of them.
-        let value_bytes = claims.value_bytes.unwrap_or(8);
-        let per_value = 16 + if value_bytes == 8 { 0 } else { value_bytes } + if claims.fortran { 8 } else { 0 };
-        check_one("reading the .npy file", "shape", format!("{shape:?}"), "of heights", n as f64 * per_value as f64)?;
-        // The data must be there: a short file is refused before npyz sizes
-        // anything from the shape.
-        let have = bytes.len().saturating_sub(claims.data_start) as u64;
-        if let Some(need) = n.checked_mul(value_bytes)
-            && have < need
-        {
-            return Err(bad(format!("shape {shape:?} needs {need} bytes of data, the file has {have}")));
+        if let Some(claims) = npy_claims(header) {
+            let have = (bytes.len() - span.end) as u64;
+            check_npy_shape(&claims.shape, claims.value_bytes.unwrap_or(8), claims.fortran, have)?;
+            checked = true;
         }
     }
     let npy = npyz::NpyFile::new(bytes).map_err(|e| bad(e.to_string()))?;
     let shape = npy.shape().to_vec();
+    if !checked {
+        // A header this reader's scan could not follow, but npyz could: its
+        // shape is checked the same way before any data is read.
+        let value_bytes = npy.dtype().num_bytes().map_or(u64::MAX, |b| b as u64);
+        let have = span.map_or(0, |s| (bytes.len() - s.end) as u64);
+        check_npy_shape(&shape, value_bytes, npy.order() == npyz::Order::Fortran, have)?;
+    }
     if shape.len() != 2 {
         return Err(Error::invalid("shape", format!("{shape:?}"), "a height map must be a 2-D array"));
     }
