@@ -373,6 +373,9 @@ impl Scene {
                 ),
             ));
         }
+        if bytes.starts_with(b"glTF") {
+            check_glb_lengths(bytes)?;
+        }
         let bad = |e: gltf::Error| Error::parse("", format!("not a valid glTF 2.0 file: {e}"));
         let g = gltf::Gltf::from_slice_without_validation(bytes).map_err(bad)?;
         // The crate's validator reads each primitive's POSITION accessor
@@ -392,26 +395,48 @@ impl Scene {
         estimate.check("loading the scene's buffers")?;
         // Name a missing external buffer file by its buffer and uri; one
         // that is not a regular file (a device would never end) or is over
-        // the budget is refused before the gltf crate reads it.
+        // the budget is refused before the gltf crate reads it. Then each
+        // buffer's byteLength is held to what its source has (the GLB's BIN
+        // chunk, a data URI's text, the file), before any is decoded or read.
         for b in doc.buffers() {
-            if let gltf::buffer::Source::Uri(uri) = b.source()
-                && !uri.starts_with("data:")
-            {
-                let file = base.join(urlencoding_decode(uri));
-                if let Err(e) = std::fs::metadata(&file) {
-                    return Err(Error::invalid(
-                        format!("buffers[{}].uri", b.index()),
-                        uri,
-                        format!("cannot read {}: {e}", file.display()),
-                    ));
+            let field = format!("buffers[{}]", b.index());
+            let (have, source) = match b.source() {
+                gltf::buffer::Source::Bin => {
+                    (g.blob.as_ref().map_or(0, |x| x.len() as u64), "the GLB's BIN chunk".to_string())
                 }
-                crate::budget::check_file(&file).map_err(|e| {
-                    if e.kind() == crate::ErrorKind::TooLarge {
-                        e
-                    } else {
-                        Error::invalid(format!("buffers[{}].uri", b.index()), uri, e.message().to_string())
+                gltf::buffer::Source::Uri(uri) => match buffer_source(base, uri) {
+                    BufferSource::Data(text) => (data_uri_capacity(text), "its data URI".to_string()),
+                    BufferSource::Other => continue,
+                    BufferSource::NotUtf8 => {
+                        return Err(Error::invalid(
+                            format!("{field}.uri"),
+                            uri,
+                            "its percent-escapes do not decode to UTF-8 text",
+                        ));
                     }
-                })?;
+                    BufferSource::File(file) => {
+                        let meta = std::fs::metadata(&file).map_err(|e| {
+                            Error::invalid(format!("{field}.uri"), uri, format!("cannot read {}: {e}", file.display()))
+                        })?;
+                        crate::budget::check_file(&file).map_err(|e| {
+                            if e.kind() == crate::ErrorKind::TooLarge {
+                                e
+                            } else {
+                                Error::invalid(format!("{field}.uri"), uri, e.message().to_string())
+                            }
+                        })?;
+                        (meta.len(), format!("file {}", file.display()))
+                    }
+                },
+            };
+            // The gltf crate pads what it loads to a multiple of 4 bytes.
+            let have = have.div_ceil(4) * 4;
+            if b.length() as u64 > have {
+                return Err(Error::parse(
+                    format!("{field}.byteLength"),
+                    format!("exceeds the {have} bytes of {source}: the buffer is shorter than its byteLength"),
+                )
+                .with_value(b.length()));
             }
         }
         let buffers = gltf::import_buffers(&doc, Some(base), g.blob).map_err(|e| match e {
@@ -1567,8 +1592,82 @@ fn sample(c: &Channel, t: f64) -> Vec<f64> {
     out
 }
 
-/// Percent-decoding of a relative URI (glTF URIs are RFC 3986: `my%20file.bin`).
-fn urlencoding_decode(uri: &str) -> String {
+/// The lengths a GLB's header and chunk headers declare, against the
+/// file's size, naming the one that does not fit: the gltf crate refuses
+/// them too, but without saying which or by how much.
+fn check_glb_lengths(bytes: &[u8]) -> Result<()> {
+    let u32_at = |at: usize| bytes.get(at..at + 4).map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]));
+    let file = bytes.len() as u64;
+    let bad = |field: &str, value: u32, why: String| {
+        Error::parse(field, format!("{why}: not a valid glTF 2.0 file")).with_value(value)
+    };
+    if let Some(len) = u32_at(8)
+        && u64::from(len) > file
+    {
+        return Err(bad("GLB header length", len, format!("exceeds the file's {file} bytes")));
+    }
+    // The JSON chunk, then (when anything follows it) the BIN chunk.
+    let mut at = 12u64;
+    for name in ["JSON chunk length", "BIN chunk length"] {
+        if at >= file {
+            break;
+        }
+        let Some(len) = u32_at(at as usize) else { break };
+        let follow = file.saturating_sub(at + 8);
+        if u64::from(len) > follow {
+            return Err(bad(
+                name,
+                len,
+                format!(
+                    "exceeds the {follow} bytes that follow the chunk's header at byte {at} (the file has {file} bytes)"
+                ),
+            ));
+        }
+        at += 8 + u64::from(len);
+    }
+    Ok(())
+}
+
+/// Where a buffer's bytes come from, as the gltf crate (1.4) reads its URI.
+enum BufferSource<'a> {
+    /// A data URI: the base64 text it decodes.
+    Data(&'a str),
+    /// A file: `file:` URIs as written, relative URIs percent-decoded and
+    /// joined to the scene's folder.
+    File(PathBuf),
+    /// A relative URI whose percent-escapes are not UTF-8 (the gltf crate
+    /// unwraps that decoding: a panic).
+    NotUtf8,
+    /// A scheme the gltf crate refuses without reading anything.
+    Other,
+}
+
+fn buffer_source<'a>(base: &Path, uri: &'a str) -> BufferSource<'a> {
+    if !uri.contains(':') {
+        return match urlencoding_decode(uri) {
+            Some(rel) => BufferSource::File(base.join(rel)),
+            None => BufferSource::NotUtf8,
+        };
+    }
+    if let Some(rest) = uri.strip_prefix("data:") {
+        // As the crate splits it: the text after the first `;base64,`, or
+        // all of it when there is none.
+        return BufferSource::Data(rest.split(";base64,").nth(1).unwrap_or(rest));
+    }
+    match uri.strip_prefix("file://").or_else(|| uri.strip_prefix("file:")) {
+        Some(path) => BufferSource::File(PathBuf::from(path)),
+        None => BufferSource::Other,
+    }
+}
+
+/// The most bytes base64 text of this length decodes to.
+fn data_uri_capacity(text: &str) -> u64 {
+    (text.len() as u64 * 3).div_ceil(4)
+}
+
+/// Percent-decoding of a relative URI (glTF URIs are RFC 3986: `my%20file.bin`);
+/// `None` when the bytes decoded are not UTF-8.
+fn urlencoding_decode(uri: &str) -> Option<String> {
     let b = uri.as_bytes();
     let mut out = Vec::with_capacity(b.len());
     let mut i = 0;
@@ -1584,7 +1683,7 @@ fn urlencoding_decode(uri: &str) -> String {
         out.push(b[i]);
         i += 1;
     }
-    String::from_utf8_lossy(&out).into_owned()
+    String::from_utf8(out).ok()
 }
 
 /// Whether a path names a glTF scene (by its extension).
