@@ -444,6 +444,85 @@ fn one_image_bin() -> Vec<u8> {
 /// files of the budget cases (they take no disk).
 const OVER_BUDGET: u64 = 5 << 30;
 
+/// The 13-byte `.npy` of issue 27, found by a held-out ASan fuzz run of
+/// `heightmap_npy`: version 2, header length 0xdfdfdf00 (3755990784), then
+/// one byte. npyz allocated the header length before reading the header
+/// (an abort, exit 134, under `ulimit -v 1000000`).
+const NPY_HUGE_HEADER: [u8; 13] = *b"\x93NUMPY\x02\x00\x00\xdf\xdf\xdf{";
+
+/// 0xdfdfdf00: the length the cases below claim (3.5 GiB, under the default
+/// budget of 4 GiB, so that only the check against the file refuses it).
+const HUGE_U32: u32 = 0xdfdf_df00;
+
+/// `bytes` with the little-endian u32 at `at` replaced by `v`.
+fn patch_u32(mut bytes: Vec<u8>, at: usize, v: u32) -> Vec<u8> {
+    bytes[at..at + 4].copy_from_slice(&v.to_le_bytes());
+    bytes
+}
+
+/// `bytes` with the little-endian u64 at `at` replaced by `v`.
+fn patch_u64(mut bytes: Vec<u8>, at: usize, v: u64) -> Vec<u8> {
+    bytes[at..at + 8].copy_from_slice(&v.to_le_bytes());
+    bytes
+}
+
+/// A GLB of one triangle node "Plate" (its JSON chunk, padded with spaces,
+/// starts at byte 20; the BIN chunk's header follows it, at
+/// [`glb_bin_header`]), its buffer `byte_length` bytes long by its claim.
+fn triangle_glb(byte_length: u64) -> Vec<u8> {
+    let mut json = format!(
+        r#"{{"asset": {{"version": "2.0"}}, "buffers": [{{"byteLength": {byte_length}}}], {}}}"#,
+        triangle_members(3)
+    )
+    .into_bytes();
+    while json.len() % 4 != 0 {
+        json.push(b' ');
+    }
+    let bin = f32_bytes(&TRIANGLE);
+    let total = 12 + 8 + json.len() + 8 + bin.len();
+    let mut out = b"glTF".to_vec();
+    out.extend(2u32.to_le_bytes());
+    out.extend((total as u32).to_le_bytes());
+    out.extend((json.len() as u32).to_le_bytes());
+    out.extend(b"JSON");
+    out.extend(&json);
+    out.extend((bin.len() as u32).to_le_bytes());
+    out.extend(b"BIN\0");
+    out.extend(&bin);
+    out
+}
+
+/// Where [`triangle_glb`]'s BIN chunk header starts.
+fn glb_bin_header(glb: &[u8]) -> usize {
+    20 + u32::from_le_bytes([glb[12], glb[13], glb[14], glb[15]]) as usize
+}
+
+/// A `.gltf` of one triangle whose buffer is the external file `uri`,
+/// `byte_length` bytes long by its claim.
+fn external_buffer_gltf(uri: &str, byte_length: u64) -> Vec<u8> {
+    format!(
+        r#"{{"asset": {{"version": "2.0"}}, "buffers": [{{"byteLength": {byte_length}, "uri": "{uri}"}}], {}}}"#,
+        triangle_members(3)
+    )
+    .into_bytes()
+}
+
+/// `points3D.bin` with one point (id 1, seen by image 1) whose track
+/// length is `track_length` (the track itself holds one element).
+fn one_point_bin(track_length: u64) -> Vec<u8> {
+    let mut b = 1u64.to_le_bytes().to_vec();
+    b.extend(1u64.to_le_bytes());
+    for v in [0.0f64, 0.0, -5.0] {
+        b.extend(v.to_le_bytes());
+    }
+    b.extend([128u8, 128, 128]);
+    b.extend(0.5f64.to_le_bytes());
+    b.extend(track_length.to_le_bytes());
+    b.extend(1u32.to_le_bytes());
+    b.extend(0u32.to_le_bytes());
+    b
+}
+
 fn cases() -> Vec<Case> {
     let map_npy = || corpus_file("split/map.npy");
     let npy_yaml = || yaml_map("  npy: map.npy");
@@ -1977,6 +2056,155 @@ fn cases() -> Vec<Case> {
         )
         .with("map.npy", npy_raw("<f8", "[[[[[[[[[[[[[[[[[[[(6, 6)]]]]]]]]]]]]]]]]]]]", &[0; 288]))
         .in_file("map.npy"),
+        // --- Lengths checked against the file (issue 27) -----------------------------------
+        // A length or count that a parser (npyz, the gltf crate, the COLMAP
+        // reader) would allocate from is held to what the file has before it
+        // gets there: kind Parse (the file is malformed), naming the length
+        // and its value. Each claims 3.5 GiB or more: under the default
+        // budget (4 GiB) where it can, so that the budget does not refuse it
+        // first.
+        case(
+            ".npy v2 header length 0xdfdfdf00 in a 13-byte file (issue 27)",
+            Input::File("s.yaml", npy_yaml().into_bytes()),
+            Parse,
+            "header length",
+            &["header length = 3755990784", "exceeds the file's 13 bytes", "not a valid .npy file"],
+        )
+        .with("map.npy", NPY_HUGE_HEADER)
+        .in_file("map.npy"),
+        case(
+            ".npy v1 header length 65535 in a 12-byte file",
+            Input::File("s.yaml", npy_yaml().into_bytes()),
+            Parse,
+            "header length",
+            &["header length = 65535", "exceeds the file's 12 bytes (2 after the 10-byte preamble)"],
+        )
+        .with("map.npy", *b"\x93NUMPY\x01\x00\xff\xff{'")
+        .in_file("map.npy"),
+        case(
+            ".npy v3 header length one past the file",
+            Input::File("s.yaml", npy_yaml().into_bytes()),
+            Parse,
+            "header length",
+            &["header length = 129", "exceeds the file's 140 bytes (128 after the 12-byte preamble)"],
+        )
+        .with("map.npy", {
+            let mut b = patch_u32(b"\x93NUMPY\x03\x00\0\0\0\0".to_vec(), 8, 129);
+            b.extend([b' '; 128]);
+            b
+        })
+        .in_file("map.npy"),
+        case(
+            "GLB header length past the end of the file",
+            Input::File("scene.glb", patch_u32(triangle_glb(36), 8, HUGE_U32)),
+            Parse,
+            "GLB header length",
+            &["GLB header length = 3755990784", "exceeds the file's", "not a valid glTF 2.0 file"],
+        ),
+        case(
+            "GLB JSON chunk length past the end of the file",
+            Input::File("scene.glb", {
+                let glb = triangle_glb(36);
+                let len = glb.len() as u32;
+                patch_u32(patch_u32(glb, 12, HUGE_U32), 8, len)
+            }),
+            Parse,
+            "JSON chunk length",
+            &["JSON chunk length = 3755990784", "follow the chunk's header at byte 12", "not a valid glTF 2.0 file"],
+        ),
+        case(
+            "GLB BIN chunk length past the end of the file",
+            Input::File("scene.glb", {
+                let glb = triangle_glb(36);
+                let at = glb_bin_header(&glb);
+                patch_u32(glb, at, HUGE_U32)
+            }),
+            Parse,
+            "BIN chunk length",
+            &["BIN chunk length = 3755990784", "exceeds the 36 bytes that follow the chunk's header"],
+        ),
+        case(
+            "GLB buffer byteLength over its BIN chunk",
+            Input::File("scene.glb", triangle_glb(u64::from(HUGE_U32))),
+            Parse,
+            "buffers[0].byteLength",
+            &["buffers[0].byteLength = 3755990784", "exceeds the 36 bytes of the GLB's BIN chunk"],
+        ),
+        case(
+            "glTF data-URI buffer byteLength over what its base64 holds",
+            Input::File("scene.gltf", gltf_doc(&triangle_members(3), &f32_bytes(&TRIANGLE), Some(HUGE_U32.into()))),
+            Parse,
+            "buffers[0].byteLength",
+            &["buffers[0].byteLength = 3755990784", "exceeds the 36 bytes of its data URI"],
+        ),
+        case(
+            "glTF external buffer file shorter than its byteLength",
+            Input::File("scene.gltf", external_buffer_gltf("tri.bin", HUGE_U32.into())),
+            Parse,
+            "buffers[0].byteLength",
+            &["buffers[0].byteLength = 3755990784", "exceeds the 36 bytes of file", "tri.bin"],
+        )
+        .with("tri.bin", f32_bytes(&TRIANGLE)),
+        case(
+            "glTF file: URI naming a device",
+            Input::File("scene.gltf", external_buffer_gltf("file:///dev/zero", 36)),
+            Invalid,
+            "buffers[0].uri",
+            &["buffers[0].uri = file:///dev/zero", "not a regular file"],
+        ),
+        // The gltf crate unwraps the percent-decoding of a relative URI.
+        case(
+            "glTF buffer URI whose percent-escapes are not UTF-8",
+            Input::File("scene.gltf", external_buffer_gltf("tri%FF.bin", 36)),
+            Invalid,
+            "buffers[0].uri",
+            &["buffers[0].uri = tri%FF.bin", "do not decode to UTF-8"],
+        ),
+        case(
+            "COLMAP cameras.bin claiming 0xdfdfdf00dfdfdf00 cameras",
+            Input::ColmapBinary,
+            Invalid,
+            "header, NUM_CAMERAS",
+            &["NUM_CAMERAS = 16131857585113390848", "cannot fit in the file"],
+        )
+        .with("cameras.bin", patch_u64(one_camera_bin(), 0, 0xdfdf_df00_dfdf_df00))
+        .with("images.bin", one_image_bin())
+        .in_file("cameras.bin"),
+        case(
+            "COLMAP images.bin claiming 2^32 images",
+            Input::ColmapBinary,
+            Invalid,
+            "header, NUM_IMAGES",
+            &["NUM_IMAGES = 4294967296", "cannot fit in the file"],
+        )
+        .with("cameras.bin", one_camera_bin())
+        .with("images.bin", patch_u64(one_image_bin(), 0, 1 << 32))
+        .in_file("images.bin"),
+        case(
+            "COLMAP images.bin image claiming 0xdfdfdf00 2D points",
+            Input::ColmapBinary,
+            Invalid,
+            "image 1 (record 0), NUM_POINTS2D",
+            &["NUM_POINTS2D = 3755990784", "cannot fit in the file"],
+        )
+        .with("cameras.bin", one_camera_bin())
+        .with("images.bin", {
+            let b = one_image_bin();
+            let at = b.len() - 8;
+            patch_u64(b, at, HUGE_U32.into())
+        })
+        .in_file("images.bin"),
+        case(
+            "COLMAP points3D.bin point claiming a track of 0xdfdfdf00",
+            Input::ColmapBinary,
+            Invalid,
+            "point 1 (record 0), TRACK_LENGTH",
+            &["TRACK_LENGTH = 3755990784", "cannot fit in the file"],
+        )
+        .with("cameras.bin", one_camera_bin())
+        .with("images.bin", one_image_bin())
+        .with("points3D.bin", one_point_bin(HUGE_U32.into()))
+        .in_file("points3D.bin"),
         // --- Over the memory budget, and files that never end ----------------------------
         // Claimed sizes are checked against the memory budget (default 4 GiB,
         // vp4d::budget) before anything is allocated for them; so is the size
@@ -2315,6 +2543,86 @@ fn the_greedy_perspectives_controls_load() {
     assert_eq!(first.world.drones()[0].start.x, 15.0);
     std::fs::write(d.join("form.yaml"), corpus_file("split/form.yaml")).unwrap();
     Scenario::load(d.join("form.yaml")).unwrap();
+}
+
+// ---------------------------------------------------------------------------
+// Under a memory limit (issue 27)
+// ---------------------------------------------------------------------------
+
+/// Runs `vp4d args` under `ulimit -v 1000000` (about 1 GB of address space,
+/// as a container or a DCC tool with a memory limit gives it): an allocation
+/// the limit refuses aborts the process (exit 134, "memory allocation of N
+/// bytes failed").
+fn vp4d_under_ulimit(args: &[&std::ffi::OsStr]) -> std::process::Output {
+    std::process::Command::new("sh")
+        .arg("-c")
+        .arg(r#"ulimit -v 1000000 && exec "$@""#)
+        .arg("sh")
+        .arg(env!("CARGO_BIN_EXE_vp4d"))
+        .args(args)
+        .env("VP4D_GPU", "off")
+        .output()
+        .expect("run sh")
+}
+
+/// `out` is a clean failure (exit 2, one `error:` line) whose message holds
+/// every one of `says`.
+fn assert_clean_error(what: &str, out: &std::process::Output, says: &[&str]) {
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{what}: exit {:?} (134 is an abort), stderr:\n{err}", out.status);
+    assert!(err.starts_with("error: ") && err.trim_end().lines().count() == 1, "{what}: stderr:\n{err}");
+    for s in says {
+        assert!(err.contains(s), "{what}: stderr lacks {s:?}:\n{err}");
+    }
+}
+
+#[test]
+fn lengths_past_the_file_are_clean_errors_under_a_memory_limit() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let scenario = d.join("s.yaml");
+    std::fs::write(&scenario, yaml_map("  npy: map.npy")).unwrap();
+    // The control: under the same limit, the scenario with a good map loads.
+    std::fs::write(d.join("map.npy"), npy("(6, 6)", &base_heights())).unwrap();
+    let out = vp4d_under_ulimit(&["validate".as_ref(), scenario.as_os_str()]);
+    assert!(out.status.success(), "the control fails under the limit: {}", String::from_utf8_lossy(&out.stderr));
+    // The 13-byte .npy claiming a 3.5 GiB header: before the check, npyz
+    // allocated it and the process aborted (exit 134).
+    std::fs::write(d.join("map.npy"), NPY_HUGE_HEADER).unwrap();
+    let out = vp4d_under_ulimit(&["validate".as_ref(), scenario.as_os_str()]);
+    assert_clean_error(
+        "the 13-byte .npy",
+        &out,
+        &["map.npy: header length = 3755990784: exceeds the file's 13 bytes", "not a valid .npy file"],
+    );
+    // A GLB whose buffer claims 3.5 GiB more than its BIN chunk holds.
+    let glb = d.join("scene.glb");
+    std::fs::write(&glb, triangle_glb(u64::from(HUGE_U32))).unwrap();
+    let out = vp4d_under_ulimit(&["validate".as_ref(), glb.as_os_str()]);
+    assert_clean_error("the GLB", &out, &["scene.glb", "buffers[0].byteLength = 3755990784"]);
+    // A COLMAP binary model whose image claims 3.5 G 2D points.
+    let model = d.join("model");
+    std::fs::create_dir(&model).unwrap();
+    std::fs::write(model.join("cameras.bin"), one_camera_bin()).unwrap();
+    let images = one_image_bin();
+    let at = images.len() - 8;
+    std::fs::write(model.join("images.bin"), patch_u64(images, at, HUGE_U32.into())).unwrap();
+    let args = [
+        "cluster".as_ref(),
+        model.as_os_str(),
+        "--method".as_ref(),
+        "sequence".as_ref(),
+        "--size".as_ref(),
+        "2".as_ref(),
+        "--json".as_ref(),
+        "-".as_ref(),
+    ];
+    let out = vp4d_under_ulimit(&args);
+    assert_clean_error(
+        "the COLMAP model",
+        &out,
+        &["images.bin", "NUM_POINTS2D = 3755990784", "cannot fit in the file"],
+    );
 }
 
 // ---------------------------------------------------------------------------
