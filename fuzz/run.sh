@@ -8,8 +8,12 @@
 # target name or a failed seeding stops the run with exit code 2.
 #
 # Usage: fuzz/run.sh SECONDS [TARGET...]
+# Each target runs with -malloc_limit_mb at the fuzz memory budget (BUDGET in
+# src/lib.rs) and -rss_limit_mb at the budget plus RSS_HEADROOM_MB.
+#
 # Environment: VP4D_FUZZ_SANITIZER (default none; `address` for ASan),
-# VP4D_FUZZ_ARGS (more libFuzzer flags), VP4D_CORPUS (for seed.sh).
+# VP4D_FUZZ_ARGS (more libFuzzer flags), VP4D_CORPUS (for seed.sh),
+# RSS_HEADROOM_MB (default 512).
 set -uo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")"
 secs=${1:?usage: fuzz/run.sh SECONDS [TARGET...]}
@@ -24,6 +28,15 @@ else
   for f in fuzz_targets/*.rs; do targets+=("$(basename "$f" .rs)"); done
 fi
 sanitizer=${VP4D_FUZZ_SANITIZER:-none}
+# The memory budget every target sets (BUDGET in src/lib.rs, MiB). No single
+# allocation may exceed it (-malloc_limit_mb: what an estimate should have
+# refused is then a finding, as it would be in a host with that much memory;
+# libFuzzer checks single allocations only in sanitizer builds, ASan's), and
+# the process's RSS may exceed it by RSS_HEADROOM_MB only: the binary, the
+# corpus in memory and, under ASan, its shadow and freed-memory quarantine.
+budget_mb=$(sed -n 's/^pub const BUDGET: u64 = \([0-9]*\) << 20;.*/\1/p' src/lib.rs)
+[ -n "$budget_mb" ] || { echo "run.sh: no BUDGET (MiB << 20) in fuzz/src/lib.rs" >&2; exit 2; }
+rss_headroom_mb=${RSS_HEADROOM_MB:-512}
 triple=$(rustc +nightly -vV | sed -n 's/^host: //p')
 
 cargo +nightly fuzz build -s "$sanitizer" >/dev/null || { echo "run.sh: the fuzz build failed" >&2; exit 2; }
@@ -51,6 +64,7 @@ dict_of() {
 export RAYON_NUM_THREADS=1
 found_any=0
 total_execs=0
+echo "sanitizer $sanitizer, -malloc_limit_mb=$budget_mb, -rss_limit_mb=$((budget_mb + rss_headroom_mb))"
 printf '%-14s %12s %8s %10s %8s %9s %5s\n' target executions seconds exec/s crashes timeouts ooms
 for t in "${targets[@]}"; do
   mkdir -p "corpus/$t" "artifacts/$t" logs
@@ -61,7 +75,8 @@ for t in "${targets[@]}"; do
   start=$(date +%s.%N)
   # shellcheck disable=SC2086
   VP4D_FUZZ_TMP=$tmp "target/$triple/release/$t" "corpus/$t" -artifact_prefix="artifacts/$t/" \
-    -max_total_time="$secs" -timeout=1 -rss_limit_mb=2048 -print_final_stats=1 \
+    -max_total_time="$secs" -timeout=1 -malloc_limit_mb="$budget_mb" \
+    -rss_limit_mb=$((budget_mb + rss_headroom_mb)) -print_final_stats=1 \
     ${dict:+-dict=$dict} ${VP4D_FUZZ_ARGS:-} >"$log" 2>&1
   rc=$?
   end=$(date +%s.%N)

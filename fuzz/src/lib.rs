@@ -13,9 +13,12 @@ use arbitrary::{Arbitrary, Result as ArbResult, Unstructured};
 
 /// The memory budget every target sets (`vp4d::budget`): an input that asks
 /// for more than this must be refused by vp4d's estimates (an error of kind
-/// `TooLarge`) before anything is allocated for it. What slips past the
-/// estimates is caught by libFuzzer's `-rss_limit_mb` (2048 in `run.sh`),
-/// comfortably above this budget.
+/// `TooLarge`), or by its checks of claimed lengths against the file (kind
+/// `Parse`), before anything is allocated for it. What slips past them is
+/// caught by libFuzzer: `run.sh` reads this constant and passes
+/// `-malloc_limit_mb` at it (any one allocation over the budget is a finding;
+/// checked in sanitizer builds) and `-rss_limit_mb` at it plus a headroom for
+/// ASan's shadow and quarantine. Keep it written as `N << 20`.
 pub const BUDGET: u64 = 256 << 20;
 
 /// Sets the memory budget, once per process. Every target calls it first.
