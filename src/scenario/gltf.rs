@@ -870,7 +870,10 @@ impl Scene {
         }
     }
 
-    fn decode_mesh(&self, n: usize) -> Result<Vec<Prim>> {
+    /// Decodes node `n`'s mesh. `held` is what the meshes decoded before it
+    /// hold: this mesh's estimate joins it, and the sum is checked too, so
+    /// that many nodes sharing one large mesh cannot add up past the budget.
+    fn decode_mesh(&self, n: usize, held: &mut Estimate) -> Result<Vec<Prim>> {
         let m = self.nodes[n].mesh.expect("mesh node");
         let mesh = self.doc.meshes().nth(m).expect("validated index");
         let skinned = self.nodes[n].skin.is_some();
@@ -892,12 +895,17 @@ impl Scene {
                 add(format!("{at}.indices"), &a, "of indices and triangles", 8.0);
             }
             for (k, t) in p.morph_targets().enumerate() {
-                if let Some(a) = t.positions() {
-                    add(format!("{at}.targets[{k}].POSITION"), &a, "of morph targets", 48.0);
+                match (t.positions(), p.get(&gltf::Semantic::Positions)) {
+                    (Some(a), _) => add(format!("{at}.targets[{k}].POSITION"), &a, "of morph targets", 48.0),
+                    // A target without positions is held as zeros, one per vertex.
+                    (None, Some(a)) => add(format!("{at}.targets[{k}]"), &a, "of morph targets", 24.0),
+                    (None, None) => {}
                 }
             }
         }
         estimate.check("decoding the mesh")?;
+        held.extend(&estimate);
+        held.check("decoding the scene's meshes")?;
         // The triangle total, from the accessors' counts alone, before anything is read.
         let mut claimed = 0usize;
         for p in mesh.primitives() {
@@ -1266,11 +1274,12 @@ impl Scene {
         // The set: every other mesh node not ignored, posed at the start time.
         let mut meshes = Vec::new();
         let mut set_total = 0usize;
+        let mut held = Estimate::new();
         for &n in &mesh_nodes {
             if actor_roles.iter().any(|(a, _)| *a == n) || self.role_of(n) == Some(Role::Ignore) {
                 continue;
             }
-            let prims = self.decode_mesh(n)?;
+            let prims = self.decode_mesh(n, &mut held)?;
             let verts = self.deformed_world(n, &prims, &worlds[0], times[0])?;
             let mut tris = Vec::new();
             let mut base = 0u32;
@@ -1300,7 +1309,7 @@ impl Scene {
             let field = format!("actors[{a}]");
             let prims = match decoded.remove(n) {
                 Some(p) => p,
-                None => self.decode_mesh(*n)?,
+                None => self.decode_mesh(*n, &mut held)?,
             };
             let deforms = self.nodes[*n].skin.is_some() || prims.iter().any(|p| !p.targets.is_empty());
             let faces = role.faces.unwrap_or(if deforms { FacesMode::Box } else { FacesMode::Mesh });
