@@ -794,6 +794,14 @@ impl ScenarioFile {
                         ),
                     ));
                 }
+                // The flat grid (up to 2^28 cells) against the budget before it is made.
+                crate::budget::check_one(
+                    "making the scene's planning grid",
+                    "set.cell_size",
+                    format!("{cell} ({nx} x {ny} cells)"),
+                    "of heights",
+                    (nx * ny) as f64 * 8.0,
+                )?;
                 HeightMap::new(nx, ny, cell, lo, vec![0.0; nx * ny]).map_err(|e| e.at("set"))?
             }
         };
