@@ -11,6 +11,10 @@
 //! The budget is process-wide: every test here holds [`LOCK`].
 
 mod common;
+#[path = "common/gltf_writer.rs"]
+mod gltf_writer;
+
+use gltf_writer::{Gltf, TETRA, TETRA_TRIS, TRIANGLES};
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::ffi::CStr;
@@ -544,4 +548,90 @@ fn the_cli_refuses_the_issue_scenario_under_a_small_address_space() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{stderr}");
     assert!(stderr.contains("--memory-budget = lots"), "{stderr}");
+}
+
+/// Issue 27: a length that a parser allocates from is held to the file
+/// before the parser sees it, so refusing it allocates next to nothing
+/// (npyz allocated a 13-byte `.npy`'s claimed 3.5 GiB header at once).
+#[test]
+fn lengths_past_the_file_are_refused_before_anything_is_allocated() {
+    let _g = lock();
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("map.npy"), b"\x93NUMPY\x02\x00\x00\xdf\xdf\xdf{").unwrap();
+    let yaml = "format: vp4d-scenario\nversion: 1\ntime: {horizon: 2, step: 1.0}\n\
+                height_map: {cell_size: 1.0, npy: map.npy}\nactors: []\ndrones: []\n";
+    std::fs::write(d.join("s.yaml"), yaml).unwrap();
+    let base = reset_peak();
+    let e = Scenario::load(d.join("s.yaml")).unwrap_err();
+    let peak = peak_since(base);
+    assert_eq!((e.kind(), e.field(), e.value()), (ErrorKind::Parse, "header length", Some("3755990784")), "{e}");
+    assert!(peak < 64 << 10, "{peak} bytes allocated before refusing: {e}");
+}
+
+/// A glTF scene whose `nodes` all use one mesh of 30,000 vertices (1.6 MiB
+/// decoded, by the estimate), `nodes` of them.
+fn walls_gltf(dir: &Path, nodes: usize) -> std::path::PathBuf {
+    let mut g = Gltf::new();
+    let mut positions = Vec::new();
+    for t in 0..10_000 {
+        let (x, z) = ((t % 100) as f32 * 0.01, (t / 100) as f32 * 0.01);
+        positions.extend([[x, 0.0, z], [x + 0.005, 0.0, z], [x, 0.0, z + 0.005]]);
+    }
+    let triangles: Vec<[u32; 3]> = (0..10_000u32).map(|t| [3 * t, 3 * t + 1, 3 * t + 2]).collect();
+    let m = g.mesh(&positions, &triangles, TRIANGLES);
+    for k in 0..nodes {
+        g.node(serde_json::json!({"name": format!("Wall{k}"), "mesh": m}));
+    }
+    // An actor and a camera, so that the scene makes a world.
+    let t = g.mesh(&TETRA, &TETRA_TRIS, TRIANGLES);
+    g.node(serde_json::json!({"name": "Statue", "mesh": t, "translation": [3.0, 0.0, 3.0],
+                              "extras": {"vp4d": {"role": "actor"}}}));
+    let cam = g.camera(0.8, Some(1.5));
+    g.node(serde_json::json!({"name": "Cam", "camera": cam, "translation": [3.0, 10.0, 8.0]}));
+    g.write_gltf(dir, &format!("walls{nodes}"))
+}
+
+/// Issue 27: each mesh was held to the budget alone, so many nodes using
+/// one mesh (a few bytes of JSON each) added up past it; the meshes a scene
+/// decodes are now checked as a sum as they are decoded.
+#[test]
+fn nodes_sharing_one_mesh_are_held_to_the_budget_together() {
+    let _g = lock();
+    let dir = tempfile::tempdir().unwrap();
+    budget::set_memory_budget(8 << 20).unwrap();
+    let one = Scenario::load(walls_gltf(dir.path(), 1));
+    let base = reset_peak();
+    let many = Scenario::load(walls_gltf(dir.path(), 8));
+    let peak = peak_since(base);
+    budget::set_memory_budget(0).unwrap();
+    let one = one.unwrap_or_else(|e| panic!("one node of the mesh fits 8 MiB: {e}"));
+    assert_eq!(one.world.set().triangle_count(), 10_000);
+    let e = many.unwrap_err();
+    assert_eq!(e.kind(), ErrorKind::TooLarge, "{e}");
+    assert!(e.to_string().contains("decoding the scene's meshes would need"), "{e}");
+    assert!(e.to_string().contains("over the memory budget of 8.0 MiB"), "{e}");
+    assert!(peak < 8 << 20, "{peak} bytes allocated before refusing: {e}");
+    eprintln!("peak {peak} B: {e}");
+}
+
+/// Issue 27: the flat planning grid made for a scene without a height map
+/// (up to 16384 x 16384 cells: 2 GiB) is checked against the budget first.
+#[test]
+fn a_scene_grid_over_the_budget_is_refused_before_it_is_made() {
+    let _g = lock();
+    let dir = tempfile::tempdir().unwrap();
+    let mut g = Gltf::new();
+    let m = g.mesh(&[[0.0, 0.0, 0.0], [16_000.0, 0.0, 0.0], [0.0, 0.0, -16_000.0]], &[[0, 1, 2]], TRIANGLES);
+    g.node(serde_json::json!({"name": "Field", "mesh": m}));
+    let path = g.write_gltf(dir.path(), "field");
+    budget::set_memory_budget(256 << 20).unwrap();
+    let base = reset_peak();
+    let e = Scenario::load(&path).map(drop);
+    let peak = peak_since(base);
+    budget::set_memory_budget(0).unwrap();
+    let e = e.unwrap_err();
+    assert_eq!((e.kind(), e.field()), (ErrorKind::TooLarge, "set.cell_size"), "{e}");
+    assert!(e.to_string().contains("16010 x 16010 cells"), "{e}");
+    assert!(peak < 1 << 20, "{peak} bytes allocated before refusing: {e}");
 }
