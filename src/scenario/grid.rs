@@ -179,7 +179,6 @@ fn header_nesting(header: &[u8]) -> usize {
 pub(crate) fn npy_from_bytes(bytes: &[u8]) -> Result<Grid> {
     let bad = |m: String| Error::parse("", format!("not a valid .npy file: {m}"));
     let span = npy_header_span(bytes)?;
-    let mut checked = false;
     if let Some(span) = &span {
         let header = &bytes[span.clone()];
         let nesting = header_nesting(header);
@@ -189,18 +188,16 @@ pub(crate) fn npy_from_bytes(bytes: &[u8]) -> Result<Grid> {
         if let Some(claims) = npy_claims(header) {
             let have = (bytes.len() - span.end) as u64;
             check_npy_shape(&claims.shape, claims.value_bytes.unwrap_or(8), claims.fortran, have)?;
-            checked = true;
         }
     }
     let npy = npyz::NpyFile::new(bytes).map_err(|e| bad(e.to_string()))?;
     let shape = npy.shape().to_vec();
-    if !checked {
-        // A header this reader's scan could not follow, but npyz could: its
-        // shape is checked the same way before any data is read.
-        let value_bytes = npy.dtype().num_bytes().map_or(u64::MAX, |b| b as u64);
-        let have = span.map_or(0, |s| (bytes.len() - s.end) as u64);
-        check_npy_shape(&shape, value_bytes, npy.order() == npyz::Order::Fortran, have)?;
-    }
+    // npyz's own reading of the shape and dtype, checked the same way before
+    // any data is read: the scan above may not follow every header npyz
+    // reads, or may find a `'shape'` that npyz does not take for the key.
+    let value_bytes = npy.dtype().num_bytes().map_or(u64::MAX, |b| b as u64);
+    let have = span.map_or(0, |s| (bytes.len() - s.end) as u64);
+    check_npy_shape(&shape, value_bytes, npy.order() == npyz::Order::Fortran, have)?;
     if shape.len() != 2 {
         return Err(Error::invalid("shape", format!("{shape:?}"), "a height map must be a 2-D array"));
     }
