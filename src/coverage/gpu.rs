@@ -28,8 +28,21 @@
 //! than the adapter's buffers hold is refused with `Unsupported` (field
 //! `set`). A world without set meshes binds an empty hierarchy, which the
 //! compute shader skips at once.
+//!
+//! **Threads.** Engines on one device may be used from any number of host
+//! threads. wgpu's GL backend has one context that each call locks, giving
+//! up with a panic after a few seconds ("Could not lock adapter context"),
+//! which a long batch on a software GL easily exceeds; a panic there, and a
+//! second one in a resource's drop during the unwind, would end the host's
+//! process. So on GL every use of the device (uploads, submissions, polls
+//! and map reads, and the drop of every resource) runs under one lock of
+//! the [`Context`], [`Context::exclusive`]; a wgpu panic inside is caught
+//! there and returned as an `Unsupported` error, and no resource's drop lets
+//! a panic out ([`Owned`]). Other APIs are thread-safe and are not
+//! serialised; their calls are guarded the same way.
 
-use std::sync::{Arc, Mutex, OnceLock};
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::{Arc, Mutex, MutexGuard, OnceLock, PoisonError};
 
 use wgpu::util::DeviceExt;
 
@@ -67,6 +80,11 @@ pub(crate) struct Context {
     histogram_layout: wgpu::BindGroupLayout,
     footprint: wgpu::ComputePipeline,
     footprint_layout: wgpu::BindGroupLayout,
+    /// Held around every use of the device where its API needs one user at
+    /// a time (GL): `Some` on GL, `None` elsewhere.
+    serial: Option<Mutex<()>>,
+    /// Why the device can no longer be used (it was lost), once it is so.
+    lost: Arc<OnceLock<String>>,
 }
 
 impl std::fmt::Debug for Context {
@@ -143,13 +161,33 @@ impl Context {
             trace: Default::default(),
         }))
         .map_err(|e| format!("cannot open {}: {e}", info.name))?;
-        // Errors are caught by error scopes around each batch; anything else
-        // is reported, never a panic (the default handler panics).
+        // Errors are caught by error scopes around every use of the device;
+        // anything else is reported, never a panic (the default handler
+        // panics, which would end a host's process).
         device.on_uncaptured_error(Arc::new(|e| eprintln!("vp4d: GPU error: {e}")));
-        Ok(Self::build(device, queue, info))
+        let lost = Arc::new(OnceLock::new());
+        let on_lost = Arc::clone(&lost);
+        device.set_device_lost_callback(move |reason, message| {
+            let _ = on_lost.set(format!("the device was lost ({reason:?}): {message}"));
+        });
+        let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let memory = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let built = catch_unwind(AssertUnwindSafe(|| Self::build(device, queue, info.clone(), lost)))
+            .map_err(|p| format!("cannot prepare {}: wgpu panicked: {}", info.name, panic_text(&*p)))?;
+        for scope in [memory, validation] {
+            if let Some(e) = pollster::block_on(scope.pop()) {
+                return Err(format!("cannot prepare the shaders on {}: {e}", info.name));
+            }
+        }
+        Ok(built)
     }
 
-    fn build(device: wgpu::Device, queue: wgpu::Queue, info: wgpu::AdapterInfo) -> Context {
+    fn build(
+        device: wgpu::Device,
+        queue: wgpu::Queue,
+        info: wgpu::AdapterInfo,
+        lost: Arc<OnceLock<String>>,
+    ) -> Context {
         let raster = shader(&device, "raster.wgsl", include_str!("../../shaders/raster.wgsl"));
         let hist = shader(&device, "histogram.wgsl", include_str!("../../shaders/histogram.wgsl"));
         let fp = shader(&device, "footprint.wgsl", include_str!("../../shaders/footprint.wgsl"));
@@ -255,10 +293,13 @@ impl Context {
             ],
         });
         let footprint = compute_pipeline(&device, "footprint", &footprint_layout, &fp);
+        let serial = (info.backend == wgpu::Backend::Gl).then(|| Mutex::new(()));
         Context {
             device,
             queue,
             info,
+            serial,
+            lost,
             occluders,
             set_occluders,
             actors,
@@ -268,6 +309,112 @@ impl Context {
             footprint,
             footprint_layout,
         }
+    }
+}
+
+impl Context {
+    /// Runs `f`, which uses the device: on GL with the device to itself
+    /// (waiting for other threads' calls, without a limit). A panic inside
+    /// `f` (wgpu's GL backend panics where it cannot lock its context, for
+    /// one) is caught and returned as `Unsupported`, as is any use of a lost
+    /// device. The resources `f` makes and drops are dropped under the same
+    /// lock, before it is released.
+    fn exclusive<T>(&self, f: impl FnOnce() -> Result<T>) -> Result<T> {
+        let _serial = self.serialise();
+        if let Some(why) = self.lost.get() {
+            return Err(gpu_error(format!("{} cannot be used: {why}", self.info.name)));
+        }
+        match catch_unwind(AssertUnwindSafe(f)) {
+            Ok(r) => r,
+            Err(p) => Err(gpu_error(format!("wgpu panicked on {}: {}", self.info.name, panic_text(&*p)))),
+        }
+    }
+
+    /// Drops `resources` as [`Context::exclusive`] runs a call: under the GL
+    /// lock, a panic inside caught and reported (a drop must never let one
+    /// out: during an unwind that ends the process).
+    fn release<T>(&self, resources: T) {
+        let _serial = self.serialise();
+        if let Err(p) = catch_unwind(AssertUnwindSafe(move || drop(resources))) {
+            eprintln!("vp4d: freeing GPU resources on {} panicked: {}", self.info.name, panic_text(&*p));
+        }
+    }
+
+    /// The GL lock, where there is one. A poisoned lock is taken all the
+    /// same: no panic unwinds while it is held (each holder catches them),
+    /// and the device's state does not depend on it.
+    fn serialise(&self) -> Option<MutexGuard<'_, ()>> {
+        self.serial.as_ref().map(|m| m.lock().unwrap_or_else(PoisonError::into_inner))
+    }
+}
+
+/// The text of a panic's payload.
+fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "(no message)".into())
+}
+
+/// A GPU failure: `Unsupported`, field `backend`.
+fn gpu_error(message: String) -> Error {
+    Error::unsupported("backend", format!("gpu: {message}"))
+}
+
+/// The first error that scopes `(validation, memory)` caught, as an error.
+fn check_scopes((validation, memory): (wgpu::ErrorScopeGuard, wgpu::ErrorScopeGuard)) -> Result<()> {
+    // Scopes pop innermost first.
+    if let Some(e) = pollster::block_on(memory.pop()) {
+        return Err(gpu_error(e.to_string()));
+    }
+    if let Some(e) = pollster::block_on(validation.pop()) {
+        return Err(gpu_error(e.to_string()));
+    }
+    Ok(())
+}
+
+/// Error scopes for validation errors and running out of memory, in the
+/// order [`check_scopes`] takes them.
+fn scopes(d: &wgpu::Device) -> (wgpu::ErrorScopeGuard, wgpu::ErrorScopeGuard) {
+    let validation = d.push_error_scope(wgpu::ErrorFilter::Validation);
+    let memory = d.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+    (validation, memory)
+}
+
+/// A wgpu resource whose drop never lets a panic out: wgpu's GL backend
+/// may panic while freeing one, and a panic in a drop during an unwind
+/// aborts the process. Dropped only inside [`Context::exclusive`] or
+/// [`Context::release`] (so under the GL lock).
+struct Owned<T>(Option<T>);
+
+impl<T> Owned<T> {
+    fn new(value: T) -> Owned<T> {
+        Owned(Some(value))
+    }
+}
+
+impl<T> std::ops::Deref for Owned<T> {
+    type Target = T;
+    fn deref(&self) -> &T {
+        // Only the drop takes the value.
+        self.0.as_ref().expect("an Owned resource is present until dropped")
+    }
+}
+
+impl<T> Drop for Owned<T> {
+    fn drop(&mut self) {
+        if let Some(value) = self.0.take()
+            && let Err(p) = catch_unwind(AssertUnwindSafe(move || drop(value)))
+        {
+            eprintln!("vp4d: freeing a GPU resource panicked: {}", panic_text(&*p));
+        }
+    }
+}
+
+impl<T: std::fmt::Debug> std::fmt::Debug for Owned<T> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.0.fmt(f)
     }
 }
 
@@ -321,9 +468,9 @@ fn buffer_entry(
 #[derive(Debug)]
 struct Targets {
     shape: Shape,
-    layer_views: Vec<wgpu::TextureView>,
-    array_view: wgpu::TextureView,
-    depth: wgpu::TextureView,
+    layer_views: Vec<Owned<wgpu::TextureView>>,
+    array_view: Owned<wgpu::TextureView>,
+    depth: Owned<wgpu::TextureView>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -354,7 +501,14 @@ impl Shape {
 pub(crate) struct GpuBackend {
     ctx: Arc<Context>,
     scene: Arc<Scene>,
-    data: SceneData,
+    /// Always `Some` but in the drop, which frees it under the GL lock.
+    data: Option<SceneData>,
+}
+
+impl Drop for GpuBackend {
+    fn drop(&mut self) {
+        self.ctx.release(self.data.take());
+    }
 }
 
 #[derive(Debug)]
@@ -366,7 +520,7 @@ enum SceneData {
 /// The raster path's vertices and its reusable atlas.
 #[derive(Debug)]
 struct RasterScene {
-    vertices: Option<wgpu::Buffer>,
+    vertices: Option<Owned<wgpu::Buffer>>,
     /// Vertex range of the height map's box faces.
     occluders: std::ops::Range<u32>,
     /// Vertex range of the set-mesh triangles (one winding each: drawn
@@ -383,11 +537,11 @@ struct RasterScene {
 /// bytes each; none on a world without set meshes).
 #[derive(Debug)]
 struct ComputeScene {
-    triangles: wgpu::Buffer,
-    ranges: wgpu::Buffer,
-    heights: wgpu::Buffer,
-    set_nodes: wgpu::Buffer,
-    set_tris: wgpu::Buffer,
+    triangles: Owned<wgpu::Buffer>,
+    ranges: Owned<wgpu::Buffer>,
+    heights: Owned<wgpu::Buffer>,
+    set_nodes: Owned<wgpu::Buffer>,
+    set_tris: Owned<wgpu::Buffer>,
     node_count: u32,
 }
 
@@ -454,11 +608,17 @@ impl GpuBackend {
                 ),
             ));
         }
-        let data = match path {
-            GpuPath::Raster => SceneData::Raster(RasterScene::new(scene, &ctx)),
-            GpuPath::Compute => SceneData::Compute(ComputeScene::new(scene, &ctx)),
-        };
-        Ok(GpuBackend { ctx, scene: scene.clone(), data })
+        // The upload, its errors caught; what it made is freed under the
+        // GL lock however it ends.
+        let data = ctx.exclusive(|| {
+            let errors = scopes(&ctx.device);
+            let data = match path {
+                GpuPath::Raster => SceneData::Raster(RasterScene::new(scene, &ctx)),
+                GpuPath::Compute => SceneData::Compute(ComputeScene::new(scene, &ctx)),
+            };
+            check_scopes(errors).map(|()| data)
+        })?;
+        Ok(GpuBackend { ctx, scene: scene.clone(), data: Some(data) })
     }
 }
 
@@ -515,11 +675,11 @@ impl RasterScene {
             steps.push(n);
         }
         let vertices = (!bytes.is_empty()).then(|| {
-            ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            Owned::new(ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("scene"),
                 contents: &bytes,
                 usage: wgpu::BufferUsages::VERTEX,
-            })
+            }))
         });
         RasterScene { vertices, occluders, set, steps, targets: Mutex::new(None) }
     }
@@ -555,11 +715,11 @@ impl ComputeScene {
             // Never empty, and at least one element of the largest struct
             // (a bound buffer must hold one).
             bytes.resize(bytes.len().max(64), 0);
-            ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            Owned::new(ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some(label),
                 contents: &bytes,
                 usage: wgpu::BufferUsages::STORAGE,
-            })
+            }))
         };
         let bvh = Bvh::new(&scene.set_tris);
         let mut set_tris = Vec::with_capacity(bvh.order.len() * 64);
@@ -713,7 +873,7 @@ impl GpuBackend {
     fn targets(&self, shape: Shape) -> Targets {
         let (w, h) = shape.size();
         let d = &self.ctx.device;
-        let ids = d.create_texture(&wgpu::TextureDescriptor {
+        let ids = Owned::new(d.create_texture(&wgpu::TextureDescriptor {
             label: Some("face ids"),
             size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: shape.layers },
             mip_level_count: 1,
@@ -722,8 +882,8 @@ impl GpuBackend {
             format: ID_FORMAT,
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
             view_formats: &[],
-        });
-        let depth = d.create_texture(&wgpu::TextureDescriptor {
+        }));
+        let depth = Owned::new(d.create_texture(&wgpu::TextureDescriptor {
             label: Some("depth"),
             size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
             mip_level_count: 1,
@@ -732,22 +892,22 @@ impl GpuBackend {
             format: DEPTH_FORMAT,
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
             view_formats: &[],
-        });
+        }));
         let layer_views = (0..shape.layers)
             .map(|l| {
-                ids.create_view(&wgpu::TextureViewDescriptor {
+                Owned::new(ids.create_view(&wgpu::TextureViewDescriptor {
                     dimension: Some(wgpu::TextureViewDimension::D2),
                     base_array_layer: l,
                     array_layer_count: Some(1),
                     ..Default::default()
-                })
+                }))
             })
             .collect();
-        let array_view = ids.create_view(&wgpu::TextureViewDescriptor {
+        let array_view = Owned::new(ids.create_view(&wgpu::TextureViewDescriptor {
             dimension: Some(wgpu::TextureViewDimension::D2Array),
             ..Default::default()
-        });
-        Targets { shape, layer_views, array_view, depth: depth.create_view(&Default::default()) }
+        }));
+        Targets { shape, layer_views, array_view, depth: Owned::new(depth.create_view(&Default::default())) }
     }
 
     fn raster_batch(&self, rs: &RasterScene, views: &[ViewAt], counts: &mut [u32]) -> Result<()> {
@@ -761,8 +921,7 @@ impl GpuBackend {
         let targets = guard.as_ref().expect("just made");
         let ctx = &self.ctx;
         let d = &ctx.device;
-        let validation = d.push_error_scope(wgpu::ErrorFilter::Validation);
-        let memory = d.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let errors = scopes(d);
 
         let mut rows = Vec::with_capacity(views.len() * 64);
         for v in views {
@@ -772,21 +931,21 @@ impl GpuBackend {
                 }
             }
         }
-        let matrices = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        let matrices = Owned::new(d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("view matrices"),
             contents: &rows,
             usage: wgpu::BufferUsages::STORAGE,
-        });
+        }));
         let per_round = shape.per_layer() * shape.layers as usize;
         let mut cams = Vec::with_capacity(views.len() * 112);
         for (k, v) in views.iter().enumerate() {
             camera_block(&v.view, v.t, shape.origin(k % shape.per_layer()), &mut cams);
         }
-        let cameras = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        let cameras = Owned::new(d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("view cameras"),
             contents: &cams,
             usage: wgpu::BufferUsages::STORAGE,
-        });
+        }));
         let (totals, count_bytes) = self.counts_buffer(views.len());
         let rounds = views.len().div_ceil(per_round);
         let mut params = vec![0u8; rounds * PARAMS_STRIDE as usize];
@@ -806,20 +965,20 @@ impl GpuBackend {
                 params[o..o + 4].copy_from_slice(&x.to_le_bytes());
             }
         }
-        let params = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        let params = Owned::new(d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("histogram params"),
             contents: &params,
             usage: wgpu::BufferUsages::UNIFORM,
-        });
-        let raster_group = d.create_bind_group(&wgpu::BindGroupDescriptor {
+        }));
+        let raster_group = Owned::new(d.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("views"),
             layout: &ctx.raster_layout,
             entries: &[
                 wgpu::BindGroupEntry { binding: 0, resource: matrices.as_entire_binding() },
                 wgpu::BindGroupEntry { binding: 1, resource: cameras.as_entire_binding() },
             ],
-        });
-        let histogram_group = d.create_bind_group(&wgpu::BindGroupDescriptor {
+        }));
+        let histogram_group = Owned::new(d.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("histogram"),
             layout: &ctx.histogram_layout,
             entries: &[
@@ -834,7 +993,7 @@ impl GpuBackend {
                     }),
                 },
             ],
-        });
+        }));
 
         let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("coverage batch") });
         let (aw, ah) = shape.size();
@@ -867,7 +1026,7 @@ impl GpuBackend {
                     multiview_mask: None,
                 });
                 let Some(vertices) = &rs.vertices else { continue };
-                pass.set_bind_group(0, &raster_group, &[]);
+                pass.set_bind_group(0, &*raster_group, &[]);
                 pass.set_vertex_buffer(0, vertices.slice(..));
                 // All occluders first (boxes, set triangles), then all
                 // actors: tiles are disjoint, and within a tile the order is
@@ -900,10 +1059,10 @@ impl GpuBackend {
             let mut pass = enc
                 .begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("histogram"), timestamp_writes: None });
             pass.set_pipeline(&ctx.histogram);
-            pass.set_bind_group(0, &histogram_group, &[(r as u64 * PARAMS_STRIDE) as u32]);
+            pass.set_bind_group(0, &*histogram_group, &[(r as u64 * PARAMS_STRIDE) as u32]);
             pass.dispatch_workgroups(aw.div_ceil(16), ah.div_ceil(16), layers as u32);
         }
-        self.read_back(enc, &totals, count_bytes, counts, (validation, memory))
+        self.read_back(enc, &totals, count_bytes, counts, errors)
     }
 }
 
@@ -997,10 +1156,13 @@ impl GpuBackend {
             counts.fill(0);
             return Ok(());
         }
-        let validation = d.push_error_scope(wgpu::ErrorFilter::Validation);
-        let memory = d.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let errors = scopes(d);
         let buffer = |label, bytes: &[u8], usage| {
-            d.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(label), contents: bytes, usage })
+            Owned::new(d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(label),
+                contents: bytes,
+                usage,
+            }))
         };
         let cameras = buffer("cameras", &cams, wgpu::BufferUsages::STORAGE);
         let tile_buf = buffer("tiles", &tiles, wgpu::BufferUsages::STORAGE);
@@ -1018,7 +1180,7 @@ impl GpuBackend {
         }
         let params = buffer("footprint params", &params, wgpu::BufferUsages::UNIFORM);
         let (totals, count_bytes) = self.counts_buffer(views.len());
-        let group = d.create_bind_group(&wgpu::BindGroupDescriptor {
+        let group = Owned::new(d.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("footprint"),
             layout: &ctx.footprint_layout,
             entries: &[
@@ -1032,27 +1194,27 @@ impl GpuBackend {
                 wgpu::BindGroupEntry { binding: 7, resource: c.set_nodes.as_entire_binding() },
                 wgpu::BindGroupEntry { binding: 8, resource: c.set_tris.as_entire_binding() },
             ],
-        });
+        }));
         let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("footprint batch") });
         {
             let mut pass = enc
                 .begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("footprint"), timestamp_writes: None });
             pass.set_pipeline(&ctx.footprint);
-            pass.set_bind_group(0, &group, &[]);
+            pass.set_bind_group(0, &*group, &[]);
             pass.dispatch_workgroups(n_tiles.min(ROW), n_tiles.div_ceil(ROW), 1);
         }
-        self.read_back(enc, &totals, count_bytes, counts, (validation, memory))
+        self.read_back(enc, &totals, count_bytes, counts, errors)
     }
 
     /// The zeroed per-view, per-face counts of a batch of `n` views, and its size.
-    fn counts_buffer(&self, n: usize) -> (wgpu::Buffer, u64) {
+    fn counts_buffer(&self, n: usize) -> (Owned<wgpu::Buffer>, u64) {
         let bytes = (n * self.scene.face_count * 4) as u64;
-        let buffer = self.ctx.device.create_buffer(&wgpu::BufferDescriptor {
+        let buffer = Owned::new(self.ctx.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("counts"),
             size: bytes,
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
             mapped_at_creation: false,
-        });
+        }));
         (buffer, bytes)
     }
 
@@ -1064,31 +1226,25 @@ impl GpuBackend {
         totals: &wgpu::Buffer,
         bytes: u64,
         counts: &mut [u32],
-        (validation, memory): (wgpu::ErrorScopeGuard, wgpu::ErrorScopeGuard),
+        errors: (wgpu::ErrorScopeGuard, wgpu::ErrorScopeGuard),
     ) -> Result<()> {
         let d = &self.ctx.device;
-        let readback = d.create_buffer(&wgpu::BufferDescriptor {
+        let readback = Owned::new(d.create_buffer(&wgpu::BufferDescriptor {
             label: Some("readback"),
             size: bytes,
             usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
-        });
+        }));
         enc.copy_buffer_to_buffer(totals, 0, &readback, 0, bytes);
         self.ctx.queue.submit([enc.finish()]);
         let (tx, rx) = std::sync::mpsc::channel();
         readback.slice(..).map_async(wgpu::MapMode::Read, move |r| {
             let _ = tx.send(r);
         });
-        let gpu_error = |e: String| Error::unsupported("backend", format!("gpu: {e}"));
         d.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| gpu_error(e.to_string()))?;
-        if let Some(e) = pollster::block_on(memory.pop()) {
-            return Err(gpu_error(e.to_string()));
-        }
-        if let Some(e) = pollster::block_on(validation.pop()) {
-            return Err(gpu_error(e.to_string()));
-        }
+        check_scopes(errors)?;
         rx.recv().map_err(|e| gpu_error(e.to_string()))?.map_err(|e| gpu_error(e.to_string()))?;
-        let data = readback.slice(..).get_mapped_range().map_err(|e| gpu_error(e.to_string()))?;
+        let data = Owned::new(readback.slice(..).get_mapped_range().map_err(|e| gpu_error(e.to_string()))?);
         for (c, b) in counts.iter_mut().zip(data.chunks_exact(4)) {
             *c = u32::from_le_bytes([b[0], b[1], b[2], b[3]]);
         }
@@ -1137,11 +1293,14 @@ impl CoverageBackend for GpuBackend {
         let limits = self.ctx.device.limits();
         let by_storage = (limits.max_storage_buffer_binding_size / (64 * faces as u64)).max(1) as usize;
         let per_batch = MAX_BATCH.min(by_storage);
+        let data = self.data.as_ref().expect("an engine's data is present until it is dropped");
         for (v, c) in views.chunks(per_batch).zip(counts.chunks_mut(per_batch * faces)) {
-            match &self.data {
-                SceneData::Raster(r) => self.raster_batch(r, v, c)?,
-                SceneData::Compute(s) => self.footprint_batch(s, v, c)?,
-            }
+            // One batch at a time with the device (on GL), each batch's
+            // resources freed before the next one's turn.
+            self.ctx.exclusive(|| match data {
+                SceneData::Raster(r) => self.raster_batch(r, v, c),
+                SceneData::Compute(s) => self.footprint_batch(s, v, c),
+            })?;
         }
         Ok(())
     }
