@@ -239,6 +239,127 @@ fn a_plan_on_the_gpu_equals_the_plan_on_the_cpu() {
     }
 }
 
+/// The bundled split world with 800 x 600 cameras (focal 500 px: the same
+/// field of view as its 4000 x 3000 ones), as YAML: render scale 1 at a
+/// size whose 48-view batches take seconds, not minutes, on a software GL
+/// (llvmpipe renders a 4000 x 3000 batch of 48 for about 4 minutes on a
+/// loaded 2-core machine), still long enough for threads to queue on the
+/// device.
+fn split_with_small_cameras() -> String {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/scenarios/split.yaml")).unwrap();
+    let (big, small) =
+        ("camera: {focal_px: 2500.0, width: 4000, height: 3000,", "camera: {focal_px: 500.0, width: 800, height: 600,");
+    assert_eq!(text.matches(big).count(), 4, "split.yaml's four cameras");
+    text.replace(big, small)
+}
+
+/// GPU engines made, queried and dropped on 4 threads at once, at render
+/// scales 1 and 0.3 and on both paths: on GL (wgpu's one context, which
+/// vp4d serialises) every call must succeed, and every result must equal
+/// the CPU's within the GPU's tolerance and the same query alone on one
+/// thread exactly.
+#[test]
+fn gpu_engines_on_four_threads_at_once_equal_the_cpu() {
+    let dir = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/scenarios"));
+    let w = vp4d::Scenario::from_text(&split_with_small_cameras(), vp4d::scenario::Format::Yaml, dir).unwrap().world;
+    let Some(probe) = gpu_engine(&w, 0.3) else { return };
+    eprintln!("4 threads on {}", probe.backend());
+    drop(probe);
+    const SCALES: [f64; 2] = [1.0, 0.3];
+    let queries = common::random_queries(&w, 16, 0x4711);
+    let cpu: Vec<Vec<CoverageImage>> =
+        SCALES.iter().map(|&s| cpu_engine(&w, s).query_many(&queries).unwrap()).collect();
+    let started = std::time::Instant::now();
+    let results: Vec<Vec<(usize, GpuPath, Vec<CoverageImage>, Vec<CoverageImage>)>> = std::thread::scope(|s| {
+        let handles: Vec<_> = (0..4)
+            .map(|k| {
+                let (w, queries) = (&w, &queries);
+                s.spawn(move || {
+                    let mut out = Vec::new();
+                    for round in 0..2 {
+                        for i in 0..SCALES.len() {
+                            // Threads start at different scales and paths:
+                            // engines of each kind are made, used and
+                            // dropped while the others query.
+                            let si = (i + k) % SCALES.len();
+                            let path = PATHS[(k + round) % PATHS.len()];
+                            let gpu = common::gl::gpu_engine_on(w, SCALES[si], path).expect("a GPU engine");
+                            let singles: Vec<_> = queries[..4]
+                                .iter()
+                                .map(|q| gpu.query(&q.camera, &q.pose, q.t).expect("a single view"))
+                                .collect();
+                            let batch = gpu.query_many(queries).expect("a batch");
+                            out.push((si, path, singles, batch));
+                        }
+                    }
+                    out
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().expect("no thread panicked")).collect()
+    });
+    eprintln!("4 threads x 2 rounds x 2 scales: {:.1} s", started.elapsed().as_secs_f64());
+    let mut alone = std::collections::HashMap::new();
+    for (si, path, singles, batch) in results.into_iter().flatten() {
+        let what = format!("scale {} ({path:?}) on 4 threads", SCALES[si]);
+        let (total, diff, _) = compare(&what, &queries, &cpu[si], &batch);
+        let share = if path == GpuPath::Compute { 1e-4 } else { 1e-3 };
+        assert!(diff as f64 <= share * total as f64 + 4.0, "{what}: {diff} of {total} px differ");
+        assert_eq!(singles, batch[..4], "{what}: single views differ from the batch");
+        // The same engine kind on one thread, once, gives the same counts.
+        let reference = alone
+            .entry((si, path == GpuPath::Raster))
+            .or_insert_with(|| common::gl::gpu_engine_on(&w, SCALES[si], path).unwrap().query_many(&queries).unwrap());
+        assert_eq!(&batch, reference, "{what}: differs from the same batch on one thread");
+    }
+}
+
+/// tests/c/gpu_threads.c: a C host that makes GPU engines
+/// (`VP4D_BACKEND_GPU`) on 4 threads and queries single views and 48-view
+/// batches at render scales 1 and 0.3 (of the split world with 800 x 600
+/// cameras), on wgpu's GL backend (what a DCC tool on a machine without
+/// Vulkan gets). It must exit 0, with no call failed (no
+/// `VP4D_STATUS_PANIC`, nothing on stderr from a panic) and every result
+/// equal to a CPU engine's within the GPU's tolerance. Skips without a GL
+/// adapter unless `VP4D_REQUIRE_GL=1` or `VP4D_REQUIRE_GPU=1`. (Before
+/// vp4d serialised GL, 4 of its 48 calls failed with `VP4D_STATUS_PANIC`,
+/// "Could not lock adapter context"; with 4000 x 3000 cameras the process
+/// aborted.)
+#[test]
+fn a_c_host_with_gpu_engines_on_four_threads_on_gl_does_not_abort() {
+    let libs = common::lib_dir();
+    let dir = tempfile::tempdir().unwrap();
+    let exe = dir.path().join("gpu_threads");
+    let rpath = format!("-Wl,-rpath,{}", libs.display());
+    common::cc::compile("gpu_threads.c", &exe, &["-L", libs.to_str().unwrap(), "-lvp4d", &rpath]);
+    let scenario = dir.path().join("split-small-cameras.yaml");
+    std::fs::write(&scenario, split_with_small_cameras()).unwrap();
+    let mut cmd = std::process::Command::new(&exe);
+    cmd.arg(&scenario).env("LD_LIBRARY_PATH", &libs).env("WGPU_BACKEND", "gl").env_remove("VP4D_GPU");
+    // VP4D_GPU_ADAPTER picks the GL adapter the run expects, if it names one.
+    match std::env::var("VP4D_EXPECT_ADAPTER") {
+        Ok(want) => cmd.env("VP4D_GPU_ADAPTER", want),
+        Err(_) => cmd.env_remove("VP4D_GPU_ADAPTER"),
+    };
+    let started = std::time::Instant::now();
+    let out = cmd.output().unwrap();
+    let (stdout, stderr) = (String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    let required = ["VP4D_REQUIRE_GL", "VP4D_REQUIRE_GPU"].iter().any(|v| std::env::var(v).as_deref() == Ok("1"));
+    if out.status.code() == Some(3) && !required {
+        eprintln!("no GL adapter here, the 4-thread C host not run (VP4D_REQUIRE_GL=1 requires it): {stderr}");
+        return;
+    }
+    eprintln!("{stdout}({:.1} s)", started.elapsed().as_secs_f64());
+    assert!(out.status.success(), "the C host failed ({}):\n{stdout}\n{stderr}", out.status);
+    assert!(stdout.contains("all GPU thread checks passed"), "{stdout}\n{stderr}");
+    let backend = stdout.lines().find_map(|l| l.strip_prefix("backend ")).unwrap();
+    assert!(backend.ends_with(", Gl)"), "the C host ran on {backend}, not on GL");
+    assert!(stdout.contains(" failed=0 panics=0 "), "{stdout}");
+    for bad in ["panicked", "GPU error", "backtrace"] {
+        assert!(!stderr.contains(bad), "the C host's stderr has {bad:?}:\n{stderr}");
+    }
+}
+
 #[test]
 fn the_gl_backend_passes_the_same_tests() {
     // These tests exactly, each of which must run and pass.
@@ -251,6 +372,7 @@ fn the_gl_backend_passes_the_same_tests() {
             "gpu_counts_do_not_depend_on_the_batch",
             "views_of_different_sizes_share_a_batch",
             "a_plan_on_the_gpu_equals_the_plan_on_the_cpu",
+            "gpu_engines_on_four_threads_at_once_equal_the_cpu",
         ],
     );
 }

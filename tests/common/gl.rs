@@ -11,11 +11,11 @@ pub fn run_on_gl(what: &str, tests: &[&str]) {
     if std::env::var("VP4D_REQUIRE_GL").as_deref() != Ok("1") || std::env::var("WGPU_BACKEND").is_ok() {
         return;
     }
-    // One thread: wgpu's GL backend serialises every call on one context
-    // lock that gives up after a second, which two test threads on a loaded
-    // machine can exceed ("Could not lock adapter context").
+    // libtest's threads, several at once: vp4d serialises its use of the
+    // GL device (wgpu's GL backend panics where two threads wait on its
+    // context for long), and this is where that is tested.
     let out = std::process::Command::new(std::env::current_exe().unwrap())
-        .args(["--test-threads", "1", "--exact"])
+        .args(["--exact"])
         .args(tests)
         .env("WGPU_BACKEND", "gl")
         .env("VP4D_EXPECT_API", "Gl")
