@@ -270,7 +270,9 @@ fn gpu_engines_on_four_threads_at_once_equal_the_cpu() {
     let cpu: Vec<Vec<CoverageImage>> =
         SCALES.iter().map(|&s| cpu_engine(&w, s).query_many(&queries).unwrap()).collect();
     let started = std::time::Instant::now();
-    let results: Vec<Vec<(usize, GpuPath, Vec<CoverageImage>, Vec<CoverageImage>)>> = std::thread::scope(|s| {
+    // Per engine: its scale's index, its path, its single views, its batch.
+    type Run = (usize, GpuPath, Vec<CoverageImage>, Vec<CoverageImage>);
+    let results: Vec<Vec<Run>> = std::thread::scope(|s| {
         let handles: Vec<_> = (0..4)
             .map(|k| {
                 let (w, queries) = (&w, &queries);
