@@ -2214,6 +2214,9 @@ fn run_cases(cases: Vec<Case>) -> (usize, Vec<String>) {
 
 #[test]
 fn bad_inputs_are_rejected_with_clear_messages() {
+    if !common::have_corpus() {
+        return;
+    }
     let (n, failures) = run_cases(cases());
     println!("{n} cases");
     assert!(n >= 40, "only {n} cases");
@@ -2289,6 +2292,9 @@ fn npy_and_csv_height_maps_load() {
 
 #[test]
 fn the_greedy_perspectives_controls_load() {
+    if !common::have_corpus() {
+        return;
+    }
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     std::fs::write(d.join("seq.yaml"), corpus_file("split/seq.yaml")).unwrap();
@@ -2342,6 +2348,9 @@ fn how(input: &Input) -> String {
 
 #[test]
 fn the_catalogue_in_tests_readme_is_current() {
+    if !common::have_corpus() {
+        return;
+    }
     use common::catalogue::{Entry, c_cases, check_readme, render};
     let mut entries: Vec<Entry> = cases()
         .iter()

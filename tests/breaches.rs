@@ -84,6 +84,9 @@ fn motion_breaches(p: &Plan) -> Vec<(usize, usize, usize, f64)> {
 
 #[test]
 fn coordinated_is_breach_free_and_never_below_sequential_on_every_scenario() {
+    if !common::have_corpus() {
+        return;
+    }
     for (name, s) in scenarios() {
         let w = &s.world;
         let seq = run(w, &settings(&s, PlannerKind::Sequential));
@@ -210,6 +213,9 @@ fn evaluation_counts_a_pass_closer_than_the_radii_between_legal_end_points() {
 
 #[test]
 fn budgets_return_the_incumbent_and_say_so() {
+    if !common::have_corpus() {
+        return;
+    }
     let s = Scenario::load(common::corpus_dir().join("corridor/seq.yaml")).unwrap();
     let w = &s.world;
     let seq = run(w, &settings(&s, PlannerKind::Sequential));

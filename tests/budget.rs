@@ -377,6 +377,9 @@ fn estimates_match_the_peak_a_planning_run_really_allocates() {
 
 #[test]
 fn every_bundled_and_corpus_scenario_fits_the_default_budget_with_room() {
+    if !common::have_corpus() {
+        return;
+    }
     let _g = lock();
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut files: Vec<_> = std::fs::read_dir(root.join("examples/scenarios"))

@@ -146,6 +146,9 @@ fn normalise(text: &str) -> String {
 
 #[test]
 fn the_c_harness_passes_linked_both_ways_and_matches_rust() {
+    if !common::have_corpus() {
+        return;
+    }
     let libs = common::lib_dir();
     let dir = tempfile::tempdir().unwrap();
     let scenario = common::corpus_dir().join("split/seq.yaml");
@@ -212,6 +215,9 @@ fn last_error() -> String {
 /// (a misaligned pointer) live here rather than in the harness.
 #[test]
 fn argument_checks_name_the_argument_and_leave_outputs_alone() {
+    if !common::have_corpus() {
+        return;
+    }
     use std::ptr::{null, null_mut};
     use vp4d::ffi::*;
     let path = std::ffi::CString::new(common::corpus_dir().join("split/seq.yaml").to_str().unwrap()).unwrap();

@@ -27,6 +27,9 @@ fn text(out: &Output) -> (String, String) {
 
 #[test]
 fn the_c_example_plans_and_reports_errors() {
+    if !common::have_corpus() {
+        return;
+    }
     let dir = tempfile::tempdir().unwrap();
     let exe = dir.path().join("plan");
     build(&exe);

@@ -18,6 +18,9 @@ fn text(b: &[u8]) -> String {
 
 #[test]
 fn validate_prints_a_summary() {
+    if !common::have_corpus() {
+        return;
+    }
     let file = corpus_dir().join("corridor/seq.yaml");
     let out = vp4d(&["validate", file.to_str().unwrap()]);
     assert!(out.status.success(), "{}", text(&out.stderr));
@@ -38,6 +41,9 @@ fn validate_prints_a_summary() {
 
 #[test]
 fn validate_with_a_start_configuration() {
+    if !common::have_corpus() {
+        return;
+    }
     let dir = corpus_dir().join("split");
     let (seq, csv) = (dir.join("seq.yaml"), dir.join("starts.csv"));
     let out = vp4d(&["validate", seq.to_str().unwrap(), "--starts", csv.to_str().unwrap(), "--start-set", "1"]);
@@ -72,6 +78,9 @@ fn errors_are_one_line_with_exit_code_2() {
 
 #[test]
 fn convert_writes_a_native_file_that_validates() {
+    if !common::have_corpus() {
+        return;
+    }
     let dir = tempfile::tempdir().unwrap();
     let src = corpus_dir().join("forest/seq.yaml");
     for ext in ["yaml", "json", "toml"] {
@@ -93,6 +102,9 @@ fn convert_writes_a_native_file_that_validates() {
 
 #[test]
 fn query_prints_json_and_writes_the_id_image() {
+    if !common::have_corpus() {
+        return;
+    }
     let dir = tempfile::tempdir().unwrap();
     let file = corpus_dir().join("split/seq.yaml");
     let png_path = dir.path().join("view.png");
@@ -141,6 +153,9 @@ fn query_prints_json_and_writes_the_id_image() {
 
 #[test]
 fn query_takes_a_native_pose_and_rejects_bad_ones() {
+    if !common::have_corpus() {
+        return;
+    }
     let file = corpus_dir().join("split/seq.yaml");
     let f = file.to_str().unwrap();
     // Native yaw 0 looks along +x: from (10, 4) the actors at x 15-17 are ahead.
@@ -168,6 +183,9 @@ fn query_takes_a_native_pose_and_rejects_bad_ones() {
 
 #[test]
 fn bench_coverage_prints_a_table() {
+    if !common::have_corpus() {
+        return;
+    }
     let file = corpus_dir().join("split/seq.yaml");
     let out = vp4d(&["bench", "coverage", file.to_str().unwrap(), "--seconds", "0.2", "--threads", "1"]);
     assert!(out.status.success(), "{}", text(&out.stderr));
@@ -178,6 +196,9 @@ fn bench_coverage_prints_a_table() {
 
 #[test]
 fn plan_writes_json_and_evaluate_scores_it_the_same() {
+    if !common::have_corpus() {
+        return;
+    }
     let dir = tempfile::tempdir().unwrap();
     let file = corpus_dir().join("corridor/seq.yaml");
     let csv = corpus_dir().join("corridor/starts.csv");
@@ -248,6 +269,9 @@ fn plan_writes_json_and_evaluate_scores_it_the_same() {
 
 #[test]
 fn plan_rejects_bad_arguments_in_one_line() {
+    if !common::have_corpus() {
+        return;
+    }
     let file = corpus_dir().join("split/seq.yaml");
     let f = file.to_str().unwrap();
     for (args, needle) in [
@@ -288,6 +312,9 @@ fn reproduce_table_3_3_prints_every_method_and_breaches() {
 
 #[test]
 fn plan_runs_a_myopic_file_and_refuses_optimal_and_empty_files() {
+    if !common::have_corpus() {
+        return;
+    }
     let dir = tempfile::tempdir().unwrap();
     let method = |m: &'static str| move |t: &str| t.replacen("method: sequential", &format!("method: {m}"), 1);
     let myopic = common::corpus_variant(dir.path(), "split", "seq", "myopic.yaml", method("myopic"));
@@ -342,6 +369,9 @@ fn plan_runs_a_myopic_file_and_refuses_optimal_and_empty_files() {
 
 #[test]
 fn json_to_standard_output_is_only_json() {
+    if !common::have_corpus() {
+        return;
+    }
     // `--json -` is for pipes (the Python tests read it): the line for
     // people goes to standard error then, and standard output parses.
     let f = corpus_dir().join("split/seq.yaml");

@@ -36,6 +36,9 @@ fn load(exp: &str, file: &str) -> Scenario {
 
 #[test]
 fn all_corpus_files_import_with_the_expected_counts() {
+    if !common::have_corpus() {
+        return;
+    }
     let mut checked = 0;
     for e in &EXPECT {
         for file in FILES {
@@ -82,6 +85,9 @@ fn all_corpus_files_import_with_the_expected_counts() {
 
 #[test]
 fn reference_conventions_are_reproduced() {
+    if !common::have_corpus() {
+        return;
+    }
     let s = load("split", "seq");
     let w = &s.world;
     // Actors: 1 x 1 x 2.5 m boxes whatever the YAML geometry says (1 x 1 x 1).
@@ -117,6 +123,9 @@ fn reference_conventions_are_reproduced() {
 
 #[test]
 fn height_map_orientation_is_npy_i_j_for_cell_x_y() {
+    if !common::have_corpus() {
+        return;
+    }
     // Corridor: walls span y in [10, 20) at every x except the gap x in [14, 16).
     let w = load("corridor", "seq").world;
     let m = w.map();
@@ -144,6 +153,9 @@ fn strictly_inside_obstacle(w: &vp4d::World, x: f64, y: f64, z: f64) -> bool {
 
 #[test]
 fn corridor_actors_walk_through_the_gap() {
+    if !common::have_corpus() {
+        return;
+    }
     let w = load("corridor", "seq").world;
     for (a, actor) in w.actors().iter().enumerate() {
         let mut crossed = false;
@@ -172,6 +184,9 @@ fn corridor_actors_walk_through_the_gap() {
 
 #[test]
 fn every_start_configuration_loads() {
+    if !common::have_corpus() {
+        return;
+    }
     for exp in EXPERIMENTS {
         let s = load(exp, "seq");
         let csv = corpus_dir().join(exp).join("starts.csv");

@@ -226,6 +226,9 @@ fn corpus_world(exp: &str) -> World {
 
 #[test]
 fn fast_path_equals_the_reference_on_every_corpus_scenario() {
+    if !common::have_corpus() {
+        return;
+    }
     for exp in common::EXPERIMENTS {
         let w = corpus_world(exp);
         let queries = common::random_queries(&w, 1000, 0x5eed ^ exp.len() as u64);
@@ -242,6 +245,9 @@ fn fast_path_equals_the_reference_on_every_corpus_scenario() {
 
 #[test]
 fn batches_do_not_depend_on_the_thread_count() {
+    if !common::have_corpus() {
+        return;
+    }
     let w = corpus_world("forest");
     let queries = common::random_queries(&w, 300, 99);
     let run = |threads| {
@@ -261,6 +267,9 @@ fn batches_do_not_depend_on_the_thread_count() {
 
 #[test]
 fn gp_worlds_render_at_a_tenth_and_look_along_plus_y() {
+    if !common::have_corpus() {
+        return;
+    }
     let w = corpus_world("split");
     let e = CoverageEngine::new(&w, CoverageOptions::default()).unwrap();
     assert_eq!(e.render_scale(), 0.1);
@@ -279,6 +288,9 @@ fn gp_worlds_render_at_a_tenth_and_look_along_plus_y() {
 
 #[test]
 fn render_scale_accuracy_report() {
+    if !common::have_corpus() {
+        return;
+    }
     // Total |PPA(0.1) - PPA(1.0)| over a sample of corpus states, relative to
     // the total PPA: the price of the reference's 1/10 render.
     let mut report = String::new();
@@ -308,6 +320,9 @@ fn render_scale_accuracy_report() {
 
 #[test]
 fn bad_queries_are_errors() {
+    if !common::have_corpus() {
+        return;
+    }
     let w = corpus_world("split");
     let e = CoverageEngine::new(&w, CoverageOptions::default()).unwrap();
     let cam = w.drones()[0].camera;

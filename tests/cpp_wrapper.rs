@@ -9,6 +9,9 @@ use std::process::Command;
 
 #[test]
 fn the_cpp_wrapper_compiles_and_passes() {
+    if !common::have_corpus() {
+        return;
+    }
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let libs = common::lib_dir();
     let dir = tempfile::tempdir().unwrap();

@@ -691,6 +691,9 @@ fn rust_cluster(path: &Path) -> String {
 
 #[test]
 fn the_csharp_binding_matches_the_header_and_the_rust_api() {
+    if !common::have_corpus() {
+        return;
+    }
     if !(have("mcs") && have("mono")) {
         assert!(!required(), "VP4D_REQUIRE_CSHARP=1 but mcs or mono is missing (apt install mono-mcs mono-runtime)");
         eprintln!("skipped: no Mono (apt install mono-mcs mono-runtime)");

@@ -35,6 +35,9 @@ fn rewards(v: &Value) -> Vec<f64> {
 
 #[test]
 fn formation_trajectories_replay_on_their_drone_less_world() {
+    if !common::have_corpus() {
+        return;
+    }
     let dir = tempfile::tempdir().unwrap();
     // Merge's formation file has no agents: the formation makes the drones.
     let form = common::corpus_dir().join("merge/form.yaml");
@@ -63,6 +66,9 @@ fn formation_trajectories_replay_on_their_drone_less_world() {
 
 #[test]
 fn pitch_and_camera_of_a_trajectory_set_the_views() {
+    if !common::have_corpus() {
+        return;
+    }
     let dir = tempfile::tempdir().unwrap();
     let seq = common::corpus_dir().join("split/seq.yaml");
     let seq_s = seq.to_str().unwrap();

@@ -17,6 +17,9 @@ fn angle_diff(a: f64, b: f64) -> f64 {
 
 #[test]
 fn the_reference_formation_turns_with_the_actor() {
+    if !common::have_corpus() {
+        return;
+    }
     // Split: two drones per actor a quarter turn apart, radius 5, actors'
     // theta 0 .. 0.3; K = 8 orientations for the first actor only.
     let s = form("split");
@@ -59,6 +62,9 @@ fn the_reference_formation_turns_with_the_actor() {
 
 #[test]
 fn cancelling_stops_the_formation_where_asked() {
+    if !common::have_corpus() {
+        return;
+    }
     let s = form("merge");
     let horizon = s.world.time().horizon;
     for reference in [false, true] {

@@ -375,6 +375,9 @@ fn scenario_bad_geo_is_named() {
 
 #[test]
 fn imported_files_have_no_geo() {
+    if !common::have_corpus() {
+        return;
+    }
     let gp = Scenario::load(common::corpus_dir().join("split/seq.yaml")).unwrap();
     assert_eq!(gp.geo, None);
     let scene = Scenario::load(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/scenes/street.glb")).unwrap();

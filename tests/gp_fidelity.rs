@@ -109,6 +109,9 @@ fn load(exp: &str, file: &str) -> (Scenario, Vec<Vec<[f64; 3]>>) {
 
 #[test]
 fn imported_boxes_are_the_readme_triangles_turned_by_theta() {
+    if !common::have_corpus() {
+        return;
+    }
     let mut checked = 0;
     for exp in EXPERIMENTS {
         for file in ["seq", "form"] {
@@ -307,6 +310,9 @@ fn level_oblique_view() -> RefView {
 
 #[test]
 fn per_triangle_pixels_match_an_independent_ray_caster() {
+    if !common::have_corpus() {
+        return;
+    }
     let (s, rows) = load("split", "seq");
     let w = &s.world;
     let engine = CoverageEngine::new(w, CoverageOptions::default()).unwrap();
@@ -337,6 +343,9 @@ fn per_triangle_pixels_match_an_independent_ray_caster() {
 
 #[test]
 fn oblique_side_splits_as_derived_by_hand() {
+    if !common::have_corpus() {
+        return;
+    }
     // A level camera at mid-height sees side y = -l/2 of actor 0 as a
     // trapezoid whose parallel sides are the side's vertical edges, of image
     // lengths f H / d (d = depth of the edge). A diagonal cuts a trapezoid into
@@ -372,6 +381,9 @@ fn oblique_side_splits_as_derived_by_hand() {
 
 #[test]
 fn pinned_per_triangle_pixels_on_split() {
+    if !common::have_corpus() {
+        return;
+    }
     // Counts the ray caster above gives for three of the views (full-resolution
     // pixels of actor 0, face ids 0..11), pinned: the split between the two
     // triangles of each side follows the README's diagonals.
@@ -417,6 +429,9 @@ fn forest_boundary_views() -> Vec<RefView> {
 
 #[test]
 fn a_camera_on_a_box_boundary_sees_what_an_unculled_box_shows() {
+    if !common::have_corpus() {
+        return;
+    }
     let (s, rows) = load("forest", "seq");
     let w = &s.world;
     let fast = CoverageEngine::new(w, CoverageOptions::default()).unwrap();
@@ -437,6 +452,9 @@ fn a_camera_on_a_box_boundary_sees_what_an_unculled_box_shows() {
 #[cfg(feature = "gpu")]
 #[test]
 fn the_gpu_paths_agree_on_a_box_boundary() {
+    if !common::have_corpus() {
+        return;
+    }
     use vp4d::coverage::{Backend, GpuPath};
     let (s, _) = load("forest", "seq");
     let w = &s.world;
@@ -487,6 +505,9 @@ fn engine_scale(w: &World) -> f64 {
 
 #[test]
 fn the_reference_formation_lands_on_the_readme_figures() {
+    if !common::have_corpus() {
+        return;
+    }
     let mut report = Vec::new();
     for (exp, want) in README_FORMATION {
         let reference = formation_reward(exp, true);

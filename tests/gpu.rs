@@ -61,11 +61,17 @@ fn compare(what: &str, queries: &[Query], cpu: &[CoverageImage], gpu: &[Coverage
 
 #[test]
 fn gpu_counts_match_the_cpu_on_every_corpus_scenario() {
+    if !common::have_corpus() {
+        return;
+    }
     corpus_parity(GpuPath::Raster);
 }
 
 #[test]
 fn gpu_counts_match_the_cpu_on_every_corpus_scenario_compute_path() {
+    if !common::have_corpus() {
+        return;
+    }
     corpus_parity(GpuPath::Compute);
 }
 
@@ -116,6 +122,9 @@ fn gpu_counts_match_the_cpu_on_cylinders_meshes_and_other_scales() {
 
 #[test]
 fn gpu_counts_do_not_depend_on_the_batch() {
+    if !common::have_corpus() {
+        return;
+    }
     for path in PATHS {
         batch_independence(path);
     }
@@ -147,6 +156,9 @@ fn batch_independence(path: GpuPath) {
 
 #[test]
 fn views_of_different_sizes_share_a_batch() {
+    if !common::have_corpus() {
+        return;
+    }
     for path in PATHS {
         mixed_sizes(path);
     }
@@ -170,6 +182,9 @@ fn mixed_sizes(path: GpuPath) {
 
 #[test]
 fn a_gpu_camera_inside_a_wall_sees_nothing_and_errors_are_clear() {
+    if !common::have_corpus() {
+        return;
+    }
     let w = corpus_world("corridor");
     let Some(gpu) = gpu_engine(&w, 0.1) else { return };
     let cam = w.drones()[0].camera;
@@ -186,6 +201,9 @@ fn a_gpu_camera_inside_a_wall_sees_nothing_and_errors_are_clear() {
 
 #[test]
 fn auto_does_not_pick_a_software_adapter() {
+    if !common::have_corpus() {
+        return;
+    }
     let w = corpus_world("split");
     let Some(gpu) = gpu_engine(&w, 0.1) else { return };
     let auto = CoverageEngine::new(&w, CoverageOptions::default()).unwrap();
@@ -364,6 +382,9 @@ fn a_c_host_with_gpu_engines_on_four_threads_on_gl_does_not_abort() {
 
 #[test]
 fn the_gl_backend_passes_the_same_tests() {
+    if !common::have_corpus() {
+        return;
+    }
     // These tests exactly, each of which must run and pass.
     common::gl::run_on_gl(
         "the GPU tests",

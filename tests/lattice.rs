@@ -19,6 +19,9 @@ fn distinct_states(exp: &str) -> usize {
 
 #[test]
 fn reachable_states_match_the_reference_counts() {
+    if !common::have_corpus() {
+        return;
+    }
     // Exact counts from the corpus README (union over the drones of seq.yaml).
     assert_eq!(distinct_states("split"), 28_042);
     assert_eq!(distinct_states("corridor"), 29_758);
@@ -31,6 +34,9 @@ fn reachable_states_match_the_reference_counts() {
 
 #[test]
 fn gp_lattice_is_the_one_cell_model() {
+    if !common::have_corpus() {
+        return;
+    }
     let w = vp4d::Scenario::load(common::corpus_dir().join("split/seq.yaml")).unwrap().world;
     let l = Lattice::new(&w, 0);
     assert_eq!(l.actions().len(), 27);
@@ -62,6 +68,9 @@ fn the_limits_model_on_split_is_the_8_neighbourhood() {
 
 #[test]
 fn the_view_cache_keys_by_camera_and_state() {
+    if !common::have_corpus() {
+        return;
+    }
     use vp4d::coverage::{CoverageEngine, CoverageOptions};
     use vp4d::plan::ViewCache;
     let w = vp4d::Scenario::load(common::corpus_dir().join("split/seq.yaml")).unwrap().world;

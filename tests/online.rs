@@ -82,6 +82,9 @@ fn settings(w: &World, planner: PlannerKind, budget: Option<Duration>) -> Online
 
 #[test]
 fn every_tick_returns_a_feasible_plan_with_or_without_budget() {
+    if !common::have_corpus() {
+        return;
+    }
     for (name, planner) in [
         ("split", PlannerKind::ViewSearch),
         ("merge", PlannerKind::ViewSearch),
@@ -116,6 +119,9 @@ fn every_tick_returns_a_feasible_plan_with_or_without_budget() {
 
 #[test]
 fn unchanged_observations_give_the_shifted_plan_or_better() {
+    if !common::have_corpus() {
+        return;
+    }
     // A twin replanner fed the same ticks has the same previous plan
     // (planning is deterministic); given no time for the last tick it
     // answers with that plan shifted, which the planned tick must match or
@@ -149,6 +155,9 @@ fn unchanged_observations_give_the_shifted_plan_or_better() {
 
 #[test]
 fn sliced_steps_give_the_same_plan_as_one_tick() {
+    if !common::have_corpus() {
+        return;
+    }
     let w = world("merge");
     let mut whole = Replanner::new(&w, settings(&w, PlannerKind::ViewSearch, None)).unwrap();
     let mut sliced = Replanner::new(&w, settings(&w, PlannerKind::ViewSearch, None)).unwrap();
@@ -175,6 +184,9 @@ fn sliced_steps_give_the_same_plan_as_one_tick() {
 
 #[test]
 fn views_carry_over_exactly_where_predictions_did_not_change() {
+    if !common::have_corpus() {
+        return;
+    }
     let w = world("split");
     let h = 10;
     let mut r = Replanner::new(&w, settings(&w, PlannerKind::ViewSearch, None)).unwrap();
@@ -206,6 +218,9 @@ fn views_carry_over_exactly_where_predictions_did_not_change() {
 
 #[test]
 fn the_predictor_extrapolates_constant_speed_and_turn_rate() {
+    if !common::have_corpus() {
+        return;
+    }
     let w = world("split");
     let h = 6;
     let step = w.time().step;
@@ -240,6 +255,9 @@ fn the_predictor_extrapolates_constant_speed_and_turn_rate() {
 
 #[test]
 fn bad_observations_are_refused_and_the_replanner_goes_on() {
+    if !common::have_corpus() {
+        return;
+    }
     let w = world("split");
     let h = 10;
     let mut r = Replanner::new(&w, settings(&w, PlannerKind::ViewSearch, None)).unwrap();

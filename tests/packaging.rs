@@ -22,6 +22,9 @@ fn have(tool: &str) -> bool {
 
 #[test]
 fn install_then_build_with_pkg_config_and_cmake() {
+    if !common::have_corpus() {
+        return;
+    }
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let dir = tempfile::tempdir().unwrap();
     let prefix = dir.path().join("prefix");

@@ -295,6 +295,9 @@ fn myopic_planning_steers_clear_of_dead_ends() {
 
 #[test]
 fn myopic_planning_scores_at_most_sequential_on_the_corpus() {
+    if !common::have_corpus() {
+        return;
+    }
     // Value iteration is optimal per drone; greedy in time is not.
     let s = corpus("split", "seq");
     let seq = run(&s, PlannerKind::Sequential, None);
@@ -327,6 +330,9 @@ fn myopic_planning_scores_at_most_sequential_on_the_corpus() {
 
 #[test]
 fn scenario_files_ask_for_myopic_and_optimal_is_an_error() {
+    if !common::have_corpus() {
+        return;
+    }
     let dir = tempfile::tempdir().unwrap();
     let method = |m: &'static str| move |t: &str| t.replacen("method: sequential", &format!("method: {m}"), 1);
     let myopic = common::corpus_variant(dir.path(), "split", "seq", "myopic.yaml", method("myopic"));
@@ -366,6 +372,9 @@ fn run(s: &vp4d::Scenario, kind: PlannerKind, threads: Option<usize>) -> vp4d::p
 
 #[test]
 fn constrained_plans_never_share_cells_and_plans_are_deterministic() {
+    if !common::have_corpus() {
+        return;
+    }
     for exp in ["split", "corridor"] {
         let s = corpus(exp, "seq");
         let a = run(&s, PlannerKind::Sequential, Some(1));
@@ -398,6 +407,9 @@ fn constrained_plans_never_share_cells_and_plans_are_deterministic() {
 
 #[test]
 fn unconstrained_planning_counts_its_collisions() {
+    if !common::have_corpus() {
+        return;
+    }
     // Corridor at its YAML starts: both drones want the gap.
     let s = corpus("corridor", "nocol");
     let free = run(&s, PlannerKind::SequentialUnconstrained, None);
@@ -417,6 +429,9 @@ fn unconstrained_planning_counts_its_collisions() {
 
 #[test]
 fn formation_places_drones_around_each_actor() {
+    if !common::have_corpus() {
+        return;
+    }
     let s = corpus("forest", "form");
     let p = run(&s, PlannerKind::Formation, None);
     // One drone per actor in Forest: three, one more than the sequential planner gets.
@@ -447,6 +462,9 @@ fn formation_places_drones_around_each_actor() {
 
 #[test]
 fn cancelling_stops_the_plan_at_the_callback() {
+    if !common::have_corpus() {
+        return;
+    }
     let s = corpus("split", "seq");
     // (planner, the call that returns false): the first, or one after a drone is planned.
     for (kind, stop_at) in [
@@ -476,6 +494,9 @@ fn cancelling_stops_the_plan_at_the_callback() {
 /// but formation (which makes its own drones).
 #[test]
 fn a_world_without_drones_is_an_error_for_planners_of_its_drones() {
+    if !common::have_corpus() {
+        return;
+    }
     let dir = tempfile::tempdir().unwrap();
     let empty = common::corpus_variant(dir.path(), "split", "seq", "empty.yaml", common::without_agents);
     let s = vp4d::Scenario::load(&empty).unwrap();
@@ -499,6 +520,9 @@ fn a_world_without_drones_is_an_error_for_planners_of_its_drones() {
 /// file that asks for `optimal`, and VP4D_PLANNER_MYOPIC plans.
 #[test]
 fn the_c_abi_refuses_what_it_cannot_plan_and_plans_myopic() {
+    if !common::have_corpus() {
+        return;
+    }
     use std::ffi::{CStr, CString};
     use vp4d::ffi::*;
     let dir = tempfile::tempdir().unwrap();
@@ -616,6 +640,9 @@ fn safety_radii_keep_drones_off_walls_and_actors() {
 
 #[test]
 fn the_reference_cache_renders_what_the_reference_renders() {
+    if !common::have_corpus() {
+        return;
+    }
     // The corpus README's render counts of the reference program (its cache
     // keyed by state only): Corridor 29,758 and Forest 49,099 exactly, Split
     // 28,038-28,042. Keyed by camera as well, vp4d renders more: drones with

@@ -383,6 +383,9 @@ fn blocked_cells_and_moves_match_a_brute_force_oracle() {
 
 #[test]
 fn height_map_worlds_plan_as_before() {
+    if !common::have_corpus() {
+        return;
+    }
     // Figures of corpus split/seq, made by the planners before set meshes
     // (main at e1adfec, `vp4d plan ... --json`).
     let s = vp4d::Scenario::load(common::corpus_dir().join("split/seq.yaml")).unwrap();

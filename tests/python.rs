@@ -34,6 +34,9 @@ fn wheel_contents(python: &Path, wheel: &Path) -> String {
 
 #[test]
 fn the_wheel_installs_in_a_fresh_venv_and_its_tests_pass() {
+    if !common::have_corpus() {
+        return;
+    }
     let Some(wheel) = wheel() else { return };
     let python = build_python().expect("the wheel was built with it");
     let listing = wheel_contents(&python, &wheel);

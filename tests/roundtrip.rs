@@ -9,6 +9,9 @@ use vp4d::scenario::Format;
 
 #[test]
 fn gp_to_native_round_trip_is_exact_in_every_format() {
+    if !common::have_corpus() {
+        return;
+    }
     let dir = tempfile::tempdir().unwrap();
     for exp in EXPERIMENTS {
         for file in FILES {
@@ -32,6 +35,9 @@ fn gp_to_native_round_trip_is_exact_in_every_format() {
 
 #[test]
 fn start_configurations_survive_conversion() {
+    if !common::have_corpus() {
+        return;
+    }
     let dir = tempfile::tempdir().unwrap();
     let base = Scenario::load(corpus_dir().join("merge/seq.yaml")).unwrap();
     let s = base.with_gp_starts(&corpus_dir().join("merge/starts.csv"), 7).unwrap();

@@ -140,6 +140,9 @@ const HARNESS_SUCCESS: &str = "all C ABI checks passed";
 
 #[test]
 fn the_c_harness_runs_clean_under_asan_lsan_and_ubsan() {
+    if !common::have_corpus() {
+        return;
+    }
     let dir = tempfile::tempdir().unwrap();
     if !common::cc::sanitizers_available("the C harness", dir.path()) {
         return;

@@ -28,6 +28,9 @@ fn plan(s: &vp4d::Scenario, kind: PlannerKind, search: SearchParams, scale: Opti
 
 #[test]
 fn the_default_view_search_keeps_most_of_value_iterations_reward_with_few_views() {
+    if !common::have_corpus() {
+        return;
+    }
     for name in
         ["split/seq.yaml", "corridor/seq.yaml", "forest/seq.yaml", "bottleneck.yaml", "forest.yaml", "tiny.json"]
     {
@@ -54,6 +57,9 @@ fn the_default_view_search_keeps_most_of_value_iterations_reward_with_few_views(
 
 #[test]
 fn the_plan_does_not_depend_on_the_thread_count() {
+    if !common::have_corpus() {
+        return;
+    }
     // Speculative rendering uses the pool's threads; what the search decides
     // must not change with them.
     let s = load("merge/seq.yaml");
@@ -68,6 +74,9 @@ fn the_plan_does_not_depend_on_the_thread_count() {
 
 #[test]
 fn the_thesis_search_is_greedy_whatever_the_discount() {
+    if !common::have_corpus() {
+        return;
+    }
     // Rewards are non-negative, so the best child of the state just popped
     // tops the heap: the discount never changes what is popped.
     let s = load("split/seq.yaml");
@@ -91,6 +100,9 @@ fn the_thesis_search_is_greedy_whatever_the_discount() {
 #[test]
 #[ignore]
 fn table() {
+    if !common::have_corpus() {
+        return;
+    }
     let all = "split/seq.yaml,large/seq.yaml,merge/seq.yaml,corridor/seq.yaml,forest/seq.yaml,bottleneck.yaml,\
                corridor-8.yaml,corridor.yaml,forest.yaml,large.yaml,merge.yaml,split.yaml,tiny.json,tiny.toml";
     let names = std::env::var("VP4D_SCENARIOS").unwrap_or(all.into());

@@ -130,6 +130,9 @@ fn assert_passes_through(label: &str, sm: &Smoothed, trs: &[Trajectory]) {
 
 #[test]
 fn limits_hold_and_steps_are_passed_on_every_bundled_and_corpus_plan() {
+    if !common::have_corpus() {
+        return;
+    }
     let mut summary = Vec::new();
     let started = std::time::Instant::now();
     let plans = plans();
@@ -282,6 +285,9 @@ fn actors_are_checked_between_the_steps_and_drones_against_each_other() {
 
 #[test]
 fn limits_that_never_bind_keep_the_plan_timing_and_its_score() {
+    if !common::have_corpus() {
+        return;
+    }
     // With limits far beyond what the plan needs, nothing is re-timed: the
     // knots are the step times, so the poses at the step times are the
     // plan's and score exactly like it.

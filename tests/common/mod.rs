@@ -15,18 +15,47 @@ use vp4d::plan::Lattice;
 use vp4d::world::{DronePose, World};
 
 /// The corpus folder: `$VP4D_CORPUS`, else `../shared/corpus/greedy-perspectives`
-/// beside the repository (where CI has it). A missing corpus fails the test:
-/// it must not pass by skipping.
+/// beside the repository (where CI has it). A test calls [`have_corpus`]
+/// first; past that, a missing corpus fails it.
 pub fn corpus_dir() -> PathBuf {
-    let dir = std::env::var_os("VP4D_CORPUS")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/corpus/greedy-perspectives")));
+    let dir = corpus_path();
     assert!(
         dir.join("split/seq.yaml").is_file(),
         "GreedyPerspectives corpus not found at {} (set VP4D_CORPUS)",
         dir.display()
     );
     dir
+}
+
+fn corpus_path() -> PathBuf {
+    std::env::var_os("VP4D_CORPUS")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/corpus/greedy-perspectives")))
+}
+
+/// Whether the GreedyPerspectives corpus is here, for a test that reads it
+/// (`if !common::have_corpus() { return; }`). Without it the test says on
+/// stderr that it is skipped and how to run it, and returns: a fresh clone
+/// has no `../shared`. `VP4D_REQUIRE_CORPUS=1` (CI sets it) fails the test
+/// instead, so that CI cannot pass by skipping.
+pub fn have_corpus() -> bool {
+    let dir = corpus_path();
+    if dir.join("split/seq.yaml").is_file() {
+        return true;
+    }
+    let test = std::thread::current().name().unwrap_or("this test").to_string();
+    assert_ne!(
+        std::env::var("VP4D_REQUIRE_CORPUS").as_deref(),
+        Ok("1"),
+        "{test}: VP4D_REQUIRE_CORPUS=1 but the GreedyPerspectives corpus is not at {}",
+        dir.display()
+    );
+    eprintln!(
+        "skipped {test}: no GreedyPerspectives corpus at {} (set VP4D_CORPUS to its folder, or put it at \
+         ../shared/corpus/greedy-perspectives beside the repository, to run it)",
+        dir.display()
+    );
+    false
 }
 
 /// The five experiments.
