@@ -1,8 +1,10 @@
 //! The GPU backend against the CPU renderer (feature `gpu`).
 //!
 //! Without an adapter these tests fail when `VP4D_REQUIRE_GPU=1` (CI sets
-//! it and installs lavapipe) and otherwise say so on stderr and return: a
-//! developer machine may have no Vulkan at all. `VP4D_EXPECT_ADAPTER` names
+//! it and installs lavapipe) and otherwise say so on stderr (past libtest's
+//! capture) and return: a developer machine may have no GPU library at all.
+//! Without Vulkan, wgpu opens Mesa's GL, and every test here runs on it,
+//! several at once. `VP4D_EXPECT_ADAPTER` names
 //! (a substring of) the adapter the run must use, `VP4D_EXPECT_API` its API
 //! (`Vulkan`, `Gl`, ...); `VP4D_REQUIRE_GL=1` runs the parity tests a second
 //! time on wgpu's GL backend, in a child process.
@@ -366,7 +368,10 @@ fn a_c_host_with_gpu_engines_on_four_threads_on_gl_does_not_abort() {
     let (stdout, stderr) = (String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
     let required = ["VP4D_REQUIRE_GL", "VP4D_REQUIRE_GPU"].iter().any(|v| std::env::var(v).as_deref() == Ok("1"));
     if out.status.code() == Some(3) && !required {
-        eprintln!("no GL adapter here, the 4-thread C host not run (VP4D_REQUIRE_GL=1 requires it): {stderr}");
+        common::skip_note(&format!(
+            "skipped the 4-thread C host: no GL adapter here (VP4D_REQUIRE_GL=1 requires one): {}",
+            stderr.trim()
+        ));
         return;
     }
     eprintln!("{stdout}({:.1} s)", started.elapsed().as_secs_f64());
@@ -382,9 +387,7 @@ fn a_c_host_with_gpu_engines_on_four_threads_on_gl_does_not_abort() {
 
 #[test]
 fn the_gl_backend_passes_the_same_tests() {
-    if !common::have_corpus() {
-        return;
-    }
+    // No corpus check here: the corpus tests among these skip themselves.
     // These tests exactly, each of which must run and pass.
     common::gl::run_on_gl(
         "the GPU tests",

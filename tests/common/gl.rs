@@ -94,7 +94,8 @@ pub fn gpu_engine_on(
         Err(e) => {
             assert_ne!(std::env::var("VP4D_REQUIRE_GPU").as_deref(), Ok("1"), "VP4D_REQUIRE_GPU=1 but: {e}");
             assert_eq!(e.kind(), vp4d::ErrorKind::Unsupported, "{e}");
-            eprintln!("no GPU adapter here, GPU test not run: {e}");
+            let test = std::thread::current().name().unwrap_or("a GPU test").to_string();
+            super::skip_note(&format!("skipped {test}: no GPU adapter here (VP4D_REQUIRE_GPU=1 requires one): {e}"));
             None
         }
     }

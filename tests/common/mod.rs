@@ -50,12 +50,20 @@ pub fn have_corpus() -> bool {
         "{test}: VP4D_REQUIRE_CORPUS=1 but the GreedyPerspectives corpus is not at {}",
         dir.display()
     );
-    eprintln!(
+    skip_note(&format!(
         "skipped {test}: no GreedyPerspectives corpus at {} (set VP4D_CORPUS to its folder, or put it at \
          ../shared/corpus/greedy-perspectives beside the repository, to run it)",
         dir.display()
-    );
+    ));
     false
+}
+
+/// Writes `line` to the process's stderr, past libtest's capture (which
+/// hides a passing test's `eprintln!`): a skipped test must say so in the
+/// output of a plain `cargo test`.
+pub fn skip_note(line: &str) {
+    use std::io::Write;
+    let _ = writeln!(std::io::stderr(), "{line}");
 }
 
 /// The five experiments.
