@@ -82,7 +82,9 @@ static double pixel_weight(double scale) {
 
 static vp4d_status new_engine(uint32_t backend, double scale, vp4d_coverage **out) {
     vp4d_coverage_desc desc;
-    vp4d_status s = vp4d_coverage_desc_init(&desc);
+    vp4d_status s;
+    desc.struct_size = sizeof desc; /* the init fills up to the caller's size */
+    s = vp4d_coverage_desc_init(&desc);
     if (s != VP4D_STATUS_OK) return s;
     desc.backend = backend;
     desc.render_scale = scale;
@@ -220,19 +222,19 @@ int main(int argc, char **argv) {
         fprintf(stderr, "loading %s: %s\n", argv[1], vp4d_last_error_message());
         return 1;
     }
-    vp4d_world_info_t info;
+    vp4d_world_info info;
     memset(&info, 0, sizeof info);
     info.struct_size = sizeof info;
     vp4d_drone_desc drone;
     memset(&drone, 0, sizeof drone);
     drone.struct_size = sizeof drone;
-    if (vp4d_world_info(world, &info) != VP4D_STATUS_OK || vp4d_world_drone(world, 0, &drone) != VP4D_STATUS_OK) {
+    if (vp4d_world_get_info(world, &info) != VP4D_STATUS_OK || vp4d_world_get_drone(world, 0, &drone) != VP4D_STATUS_OK) {
         fprintf(stderr, "world info: %s\n", vp4d_last_error_message());
         return 1;
     }
     faces = info.faces;
-    cam_w = drone.width;
-    cam_h = drone.height;
+    cam_w = drone.camera.width;
+    cam_h = drone.camera.height;
     /* Poses: the first drone's start, turned through 48 headings and moved
      * a little, at steps spread over the horizon. */
     for (int i = 0; i < BATCH; i++) {
@@ -254,7 +256,7 @@ int main(int argc, char **argv) {
     }
     char name[256];
     size_t name_len = 0;
-    if (vp4d_coverage_backend_name(gpu, name, sizeof name, &name_len) != VP4D_STATUS_OK) return 1;
+    if (vp4d_coverage_get_backend_name(gpu, name, sizeof name, &name_len) != VP4D_STATUS_OK) return 1;
     printf("backend %s\n", name);
     fflush(stdout);
     vp4d_coverage_free(gpu);
