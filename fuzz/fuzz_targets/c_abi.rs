@@ -468,7 +468,7 @@ fn build(inp: &Input, shape: &mut Shape) -> Option<*mut vp4d_world> {
     let mut builder: *mut vp4d_world_builder = null_mut();
     // NULL heights are a flat map, which the library allocates: only for an
     // honest cell count, so that it stays small.
-    let hp = if m.heights_null && n == nx * ny { null() } else { heights.as_ptr() };
+    let hp = if m.heights_null && nx.checked_mul(ny) == Some(n) { null() } else { heights.as_ptr() };
     let outp = if m.out_null { null_mut() } else { &mut builder as *mut _ };
     let desc = sized_in(
         vp4d_world_builder_desc {
