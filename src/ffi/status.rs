@@ -414,7 +414,13 @@ pub(crate) unsafe fn read_desc_array<T: StructSize>(
         )));
     }
     check_extent::<u8>(count.saturating_mul(stride), arg)?;
-    crate::budget::check_one("the descriptors", arg, count, "copied in", (count * size_of::<T>()) as f64)?;
+    crate::budget::check_one(
+        "copying the descriptors",
+        "count",
+        count,
+        "of descriptors",
+        (count * size_of::<T>()) as f64,
+    )?;
     let mut out = Vec::with_capacity(count);
     for k in 0..count {
         let name = format!("{arg}[{k}]");
