@@ -170,15 +170,10 @@ impl Context {
         device.set_device_lost_callback(move |reason, message| {
             let _ = on_lost.set(format!("the device was lost ({reason:?}): {message}"));
         });
-        let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let memory = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let errors = scopes(&device);
         let built = catch_unwind(AssertUnwindSafe(|| Self::build(device, queue, info.clone(), lost)))
             .map_err(|p| format!("cannot prepare {}: wgpu panicked: {}", info.name, panic_text(&*p)))?;
-        for scope in [memory, validation] {
-            if let Some(e) = pollster::block_on(scope.pop()) {
-                return Err(format!("cannot prepare the shaders on {}: {e}", info.name));
-            }
-        }
+        check_scopes(errors).map_err(|e| format!("cannot prepare the shaders on {}: {e}", info.name))?;
         Ok(built)
     }
 
