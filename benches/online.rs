@@ -8,7 +8,7 @@
 use std::path::PathBuf;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use vp4d::plan::{ActorInput, Observation, OnlineSettings, Replanner};
+use vp4d::live::{ActorInput, Observation, OnlineSettings, Replanner};
 use vp4d::world::{DronePose, Pose2};
 
 fn bench(c: &mut Criterion) {

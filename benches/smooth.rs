@@ -8,7 +8,7 @@
 use std::path::PathBuf;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use vp4d::plan::smooth::{self, OnViolation, SmoothSettings};
+use vp4d::flight::smooth::{self, OnViolation, SmoothSettings};
 use vp4d::world::{DronePose, Pose2, WindowSpec, World};
 
 fn planned(world: &World) -> Vec<vp4d::plan::Trajectory> {

@@ -1784,7 +1784,7 @@ vp4d_status vp4d_smooth_desc_init(vp4d_smooth_desc *desc);
  * with `vp4d_smooth_free`): per drone a minimum-jerk trajectory through
  * the step poses within the drones' limits, re-timed fleet-wide where a
  * limit would be broken, checked for clearance every
- * `desc->check_interval` seconds (see the Rust docs of `plan::smooth`).
+ * `desc->check_interval` seconds (see the Rust docs of `flight::smooth`).
  * `desc` may be NULL for the defaults; it is read during the call only.
  * Returns INFEASIBLE, with the first violation in the error message, when
  * the clearance check fails after the fallbacks and

@@ -11,8 +11,8 @@ use glam::{DVec2, DVec3};
 use vp4d::Scenario;
 use vp4d::plan::{Plan, PlanSettings, PlannerKind, Trajectory};
 use vp4d::world::{
-    ActorShape, ActorSpec, BoxFaces, Camera, Drone, DronePose, HeightMap, Lattice, MotionLimits, MotionModel, Pose2,
-    StartHeading, TimeGrid, TrajectoryExtend, World,
+    ActorShape, ActorSpec, BoxFaces, Camera, Drone, DronePose, HeightMap, LatticeSpec, MotionLimits, MotionModel,
+    Pose2, StartHeading, TimeGrid, TrajectoryExtend, World,
 };
 
 fn scenarios() -> Vec<(String, Scenario)> {
@@ -45,7 +45,7 @@ fn run(w: &World, st: &PlanSettings) -> Plan {
 
 /// Closest distance of two drones over each step's straight moves, by
 /// sampling 200 instants per step: an oracle independent of the closed
-/// form in `plan::conflict`.
+/// form in `plan::space::conflict`.
 fn sampled_min_distance(a: &Trajectory, b: &Trajectory, t: usize) -> f64 {
     let p = |q: &DronePose| DVec3::new(q.x, q.y, q.z);
     let (a0, a1, b0, b1) = (p(&a.poses[t]), p(&a.poses[t + 1]), p(&b.poses[t]), p(&b.poses[t + 1]));
@@ -90,12 +90,12 @@ fn coordinated_is_breach_free_and_never_below_sequential_on_every_scenario() {
     for (name, s) in scenarios() {
         let w = &s.world;
         let seq = run(w, &settings(&s, PlannerKind::Sequential));
-        let seq_breaches = vp4d::plan::coordinated::breaches(w, seq.states.as_ref().unwrap());
+        let seq_breaches = vp4d::plan::breaches(w, seq.states.as_ref().unwrap());
         assert!(seq_breaches.is_empty(), "{name}: sequential breaches {seq_breaches:?}");
         for kind in [PlannerKind::Coordinated, PlannerKind::CoordinatedSearch] {
             let p = run(w, &settings(&s, kind));
             let states = p.states.as_ref().unwrap();
-            let left = vp4d::plan::coordinated::breaches(w, states);
+            let left = vp4d::plan::breaches(w, states);
             assert!(left.is_empty(), "{name} {kind:?}: {left:?}");
             assert!(motion_breaches(&p).is_empty(), "{name} {kind:?}: {:?}", motion_breaches(&p));
             let stats = p.coordinated.expect("coordinated stats");
@@ -130,7 +130,7 @@ fn crossing_world() -> World {
     let map = HeightMap::new(8, 8, 1.0, DVec2::ZERO, vec![0.0; 64]).unwrap();
     let horizon = 6;
     let mut b = World::builder(map, TimeGrid { horizon, step: 1.0 })
-        .lattice(Lattice {
+        .lattice(LatticeSpec {
             headings: 8,
             heading_zero_yaw: 0.0,
             start_heading: StartHeading::Nearest,
@@ -230,7 +230,7 @@ fn budgets_return_the_incumbent_and_say_so() {
         assert!(stats.budget_exhausted && stats.from_incumbent, "{time:?} {nodes}: {stats:?}");
         assert_eq!(p.trajectories, seq.trajectories);
         assert_eq!(stats.expanded, 0);
-        let json = vp4d::plan::json::plan_json(w, &p);
+        let json = vp4d::export::plan_json::plan_json(w, &p);
         assert!(json.contains("\"coordinated_budget_exhausted\": true"), "{json}");
     }
     // Unbounded, best-first (w = 1) and focal (default) both beat it here
@@ -254,5 +254,5 @@ fn budgets_return_the_incumbent_and_say_so() {
 }
 
 fn st_weight() -> f64 {
-    vp4d::plan::coordinated::DEFAULT_FOCAL_WEIGHT
+    vp4d::plan::DEFAULT_FOCAL_WEIGHT
 }

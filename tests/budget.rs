@@ -27,8 +27,8 @@ use vp4d::budget::{self, DEFAULT_MEMORY_BUDGET};
 use vp4d::coverage::{CoverageEngine, CoverageOptions, Query};
 use vp4d::plan::{PlanSettings, PlannerKind};
 use vp4d::world::{
-    ActorShape, ActorSpec, BoxFaces, Camera, Drone, DronePose, HeightMap, Lattice as LatticeSpec, MotionLimits,
-    MotionModel, Pose2, StartHeading, TimeGrid, TrajectoryExtend, World,
+    ActorShape, ActorSpec, BoxFaces, Camera, Drone, DronePose, HeightMap, LatticeSpec, MotionLimits, MotionModel,
+    Pose2, StartHeading, TimeGrid, TrajectoryExtend, World,
 };
 use vp4d::{ErrorKind, Scenario};
 
@@ -200,8 +200,8 @@ fn the_issue_world_is_refused_in_microseconds_naming_the_horizon() {
     }
     // The replanner's windows of 20 steps are refused too: the map and the
     // headings alone need 20 x 1.6e7 x 3600 x 4 B.
-    let settings = vp4d::plan::OnlineSettings { horizon: 20, ..vp4d::plan::OnlineSettings::new(&w) };
-    let e = vp4d::plan::Replanner::new(&w, settings).unwrap_err();
+    let settings = vp4d::live::OnlineSettings { horizon: 20, ..vp4d::live::OnlineSettings::new(&w) };
+    let e = vp4d::live::Replanner::new(&w, settings).unwrap_err();
     assert_eq!(e.kind(), ErrorKind::TooLarge, "{e}");
     assert!(e.to_string().contains("the replanner would need"), "{e}");
 }

@@ -47,7 +47,7 @@ fn rust_plan_lines(p: &vp4d::plan::Plan) -> String {
 /// smoothed within the limits the harness passes in its vp4d_smooth_desc
 /// (5 m/s, 4 m/s^2, 3 rad/s), the other settings the defaults.
 fn rust_smooth_lines(world: &vp4d::world::World, p: &vp4d::plan::Plan) -> String {
-    use vp4d::plan::smooth::{DEFAULT_SAMPLE_RATE, LimitOverrides, SmoothSettings, smooth};
+    use vp4d::flight::smooth::{DEFAULT_SAMPLE_RATE, LimitOverrides, SmoothSettings, smooth};
     let settings = SmoothSettings {
         limits: LimitOverrides { max_speed: Some(5.0), max_acceleration: Some(4.0), max_yaw_rate: Some(3.0) },
         ..Default::default()

@@ -4,15 +4,12 @@
 use glam::DVec2;
 use vp4d::coverage::{CoverageEngine, CoverageOptions};
 use vp4d::objective::{Bonuses, CoverageLedger};
-use vp4d::plan::conflict::BreachKind;
-use vp4d::plan::constraints::FreeSpace;
-use vp4d::plan::coordinated::{self, CoordinatedParams};
-use vp4d::plan::search::{self, SearchParams};
-use vp4d::plan::single::{self, Context, LowLevel};
-use vp4d::plan::{Lattice, PlannerKind, State, ViewCache, first_breach, sequential};
+use vp4d::plan::drone::{self, Context, LowLevel, SearchParams};
+use vp4d::plan::fleet;
+use vp4d::plan::{BreachKind, CoordinatedParams, FreeSpace, Lattice, PlannerKind, State, ViewCache, first_breach};
 use vp4d::world::{
-    ActorShape, ActorSpec, BoxFaces, Camera, Drone, DronePose, HeightMap, Lattice as LatticeSpec, MotionLimits,
-    MotionModel, Pose2, StartHeading, TimeGrid, TrajectoryExtend, World,
+    ActorShape, ActorSpec, BoxFaces, Camera, Drone, DronePose, HeightMap, LatticeSpec, MotionLimits, MotionModel,
+    Pose2, StartHeading, TimeGrid, TrajectoryExtend, World,
 };
 
 /// A 5 x 4 world: a 6 m wall along y = 0 for x 1..4, one actor walking
@@ -92,7 +89,7 @@ fn view_search_equals_value_iteration_with_a_full_allowance() {
         let ledger = CoverageLedger::new(horizon, w.face_count());
         for bonuses in [Bonuses::NONE, Bonuses::for_world(&w)] {
             let ctx = Context { world: &w, cache: &cache, ledger: &ledger, occupancy: None, bonuses };
-            let vi = single::plan(&ctx, 0).unwrap();
+            let vi = drone::value_iteration(&ctx, 0).unwrap();
             assert!(vi.gain > 0.0, "the drone sees the actor");
             // An allowance no smaller than any step's reward: the largest
             // view reward of any state, plus the largest bonus.
@@ -104,7 +101,7 @@ fn view_search_equals_value_iteration_with_a_full_allowance() {
                 .fold(0.0, f64::max);
             let max_bonus = lattice.actions().iter().map(|&a| bonuses.of(a)).fold(0.0, f64::max);
             let exact = SearchParams { discount: 1.0, allowance: max_view + max_bonus, budget: None, lookahead: 0.0 };
-            let vs = search::plan(&ctx, 0, &exact).unwrap();
+            let vs = drone::view_search(&ctx, 0, &exact).unwrap();
             assert!(
                 (vs.value - vi.value).abs() <= 1e-9 * vi.value.max(1.0),
                 "h {horizon}: {} vs {}",
@@ -113,11 +110,12 @@ fn view_search_equals_value_iteration_with_a_full_allowance() {
             );
             assert_eq!(vs.states.len(), horizon);
             // The thesis's discounted search: a full plan, never better.
-            let fast = search::plan(&ctx, 0, &SearchParams::default()).unwrap();
+            let fast = drone::view_search(&ctx, 0, &SearchParams::default()).unwrap();
             assert_eq!(fast.states.len(), horizon);
             assert!(fast.value <= vi.value + 1e-9);
             // Bounded effort: still a whole trajectory from the start.
-            let bounded = search::plan(&ctx, 0, &SearchParams { budget: Some(1), ..SearchParams::default() }).unwrap();
+            let bounded =
+                drone::view_search(&ctx, 0, &SearchParams { budget: Some(1), ..SearchParams::default() }).unwrap();
             assert_eq!(bounded.states.len(), horizon);
             assert_eq!(bounded.states[0], lattice.start());
             assert!(bounded.value <= vi.value + 1e-9);
@@ -127,7 +125,7 @@ fn view_search_equals_value_iteration_with_a_full_allowance() {
         }
         let bad = SearchParams { discount: 0.0, ..SearchParams::default() };
         let ctx = Context { world: &w, cache: &cache, ledger: &ledger, occupancy: None, bonuses: Bonuses::NONE };
-        assert_eq!(search::plan(&ctx, 0, &bad).unwrap_err().field(), "search.discount");
+        assert_eq!(drone::view_search(&ctx, 0, &bad).unwrap_err().field(), "search.discount");
     }
 }
 
@@ -155,10 +153,10 @@ fn coordinated_plans_are_breach_free_and_no_worse_than_sequential_on_tiny_worlds
         let cache = ViewCache::new(&w, &engine);
         let never = &mut |_| true;
         let seq =
-            sequential::plan(&w, &cache, true, 1, Bonuses::NONE, &LowLevel::ValueIteration, never).unwrap().unwrap();
+            fleet::sequential(&w, &cache, true, 1, Bonuses::NONE, &LowLevel::ValueIteration, never).unwrap().unwrap();
         for low_level in [LowLevel::ValueIteration, LowLevel::ViewSearch(SearchParams::default())] {
             let params = CoordinatedParams { low_level, ..CoordinatedParams::default() };
-            let (coord, stats) = coordinated::plan(&w, &cache, Bonuses::NONE, &params, never).unwrap().unwrap();
+            let (coord, stats) = fleet::coordinated(&w, &cache, Bonuses::NONE, &params, never).unwrap().unwrap();
             assert_eq!(first_breach(&w, &coord), None, "h {horizon} {low_level:?}");
             branched |= stats.created > 1;
             if low_level == LowLevel::ValueIteration {

@@ -397,7 +397,7 @@ fn rust_plan(s: &vp4d::Scenario, kind: PlannerKind) -> vp4d::plan::Plan {
 
 /// The corpus mode's smoothing lines of `p` (within 5 m/s, 4 m/s^2, 3 rad/s).
 fn rust_smooth_lines(w: &World, p: &vp4d::plan::Plan, out: &mut String) {
-    use vp4d::plan::smooth::{DEFAULT_SAMPLE_RATE, LimitOverrides, SmoothSettings, smooth};
+    use vp4d::flight::smooth::{DEFAULT_SAMPLE_RATE, LimitOverrides, SmoothSettings, smooth};
     let settings = SmoothSettings {
         limits: LimitOverrides { max_speed: Some(5.0), max_acceleration: Some(4.0), max_yaw_rate: Some(3.0) },
         ..Default::default()
@@ -594,7 +594,7 @@ fn rust_builder_world() -> (u32, f64) {
 /// The replanner mode's tick, with the Rust API: drones where the
 /// sequential plan starts them, actors observed at t = 0.
 fn rust_replan(scenario: &Path, actors_file: &Path) -> String {
-    use vp4d::plan::online::{ActorInput, Observation, OnlineSettings, Replanner};
+    use vp4d::live::replanner::{ActorInput, Observation, OnlineSettings, Replanner};
     let s = vp4d::Scenario::load(scenario).unwrap();
     let w = &s.world;
     let mut text = String::new();

@@ -78,8 +78,8 @@ fn pitch_and_camera_of_a_trajectory_set_the_views() {
     let s = Scenario::load(&seq).unwrap();
     let w = &s.world;
     let engine = CoverageEngine::new(w, Default::default()).unwrap();
-    let lists = vp4d::plan::json::parse_trajectories(&std::fs::read_to_string(&plan).unwrap()).unwrap();
-    let base = vp4d::plan::json::trajectories_from_json(w, &lists, None).unwrap();
+    let lists = vp4d::export::plan_json::parse_trajectories(&std::fs::read_to_string(&plan).unwrap()).unwrap();
+    let base = vp4d::export::plan_json::trajectories_from_json(w, &lists, None).unwrap();
 
     // A gimbal pitched 0.3 rad below the horizon on drone 1 from step 2 on
     // (and the mount's pitch before), a 1000 px focal length on drone 2.

@@ -1,4 +1,4 @@
-//! The sample writers of `vp4d::plan::export` on synthetic trajectories (a
+//! The sample writers of `vp4d::export::samples` on synthetic trajectories (a
 //! drone circling with an unwrapped yaw, one on a line whose speed and
 //! gimbal pitch change in steps), read back with independent parsers (the
 //! csv crate, serde_json, roxmltree) and converted back to the local frame
@@ -8,8 +8,8 @@ use std::f64::consts::PI;
 
 use glam::DVec3;
 use serde_json::Value;
-use vp4d::plan::export::{self, CSV_HEADER, ExportDrone, GEO_COLUMNS, JSON_SCHEMA, QgcFirmware, QgcOptions};
-use vp4d::plan::smooth::Sample;
+use vp4d::export::samples::{self, CSV_HEADER, ExportDrone, GEO_COLUMNS, JSON_SCHEMA, QgcFirmware, QgcOptions};
+use vp4d::flight::smooth::Sample;
 use vp4d::world::{GeoOrigin, Geodetic};
 
 const KML_NS: &str = "http://www.opengis.net/kml/2.2";
@@ -98,7 +98,7 @@ fn num(v: &Value) -> f64 {
 #[test]
 fn csv_header_is_the_contract_and_every_value_reads_back_exactly() {
     let (c, l) = (circle(), line());
-    let text = export::csv(&drones(&c, &l), None);
+    let text = samples::csv(&drones(&c, &l), None);
     assert_eq!(text.lines().next(), Some("drone,t,x,y,z,yaw,pitch,vx,vy,vz"));
     assert_eq!(CSV_HEADER, "drone,t,x,y,z,yaw,pitch,vx,vy,vz");
     let mut reader = csv::Reader::from_reader(text.as_bytes());
@@ -123,7 +123,7 @@ fn csv_header_is_the_contract_and_every_value_reads_back_exactly() {
 fn csv_with_geo_appends_latitude_longitude_altitude_heading() {
     let (c, l) = (circle(), line());
     for geo in origins() {
-        let text = export::csv(&drones(&c, &l), Some(&geo));
+        let text = samples::csv(&drones(&c, &l), Some(&geo));
         assert_eq!(text.lines().next().unwrap(), format!("{CSV_HEADER},latitude,longitude,altitude,heading"));
         let mut reader = csv::Reader::from_reader(text.as_bytes());
         let rows: Vec<csv::StringRecord> = reader.records().map(Result::unwrap).collect();
@@ -142,7 +142,7 @@ fn csv_with_geo_appends_latitude_longitude_altitude_heading() {
 #[test]
 fn json_has_the_schema_columns_geo_and_samples() {
     let (c, l) = (circle(), line());
-    let plain = export::json(&drones(&c, &l), None);
+    let plain = samples::json(&drones(&c, &l), None);
     assert_eq!(plain["schema"], JSON_SCHEMA);
     assert_eq!(plain["schema"], "vp4d-samples/1");
     let columns: Vec<&str> = plain["columns"].as_array().unwrap().iter().map(|c| c.as_str().unwrap()).collect();
@@ -163,7 +163,7 @@ fn json_has_the_schema_columns_geo_and_samples() {
     assert_eq!(list[1]["drone"], 1);
 
     let geo = origins()[1];
-    let mut with_geo = export::json(&drones(&c, &l), Some(&geo));
+    let mut with_geo = samples::json(&drones(&c, &l), Some(&geo));
     let columns: Vec<&str> = with_geo["columns"].as_array().unwrap().iter().map(|c| c.as_str().unwrap()).collect();
     assert_eq!(columns[9..], GEO_COLUMNS);
     assert_eq!(num(&with_geo["geo"]["latitude"]), geo.latitude);
@@ -204,7 +204,7 @@ fn qgc_plan_has_the_format_and_waypoints_land_on_the_samples() {
             QgcOptions::default(),
             QgcOptions { acceptance_radius: 1.5, speed_step: 0.5, firmware: QgcFirmware::ArduPilot },
         ]) {
-            let text = export::qgc_plan(d, &geo, &options);
+            let text = samples::qgc_plan(d, &geo, &options);
             let plan: Value = serde_json::from_str(&text).unwrap();
             assert_eq!(plan["fileType"], "Plan");
             assert_eq!(plan["version"], 1);
@@ -292,7 +292,7 @@ fn qgc_altitudes_above_home_are_z_up_to_the_earths_curvature() {
     let l = line();
     let geo = origins()[0];
     let d = ExportDrone { drone: 1, name: "liner", samples: &l };
-    let plan: Value = serde_json::from_str(&export::qgc_plan(&d, &geo, &QgcOptions::default())).unwrap();
+    let plan: Value = serde_json::from_str(&samples::qgc_plan(&d, &geo, &QgcOptions::default())).unwrap();
     let waypoints: Vec<f64> =
         plan_items(&plan).iter().filter(|i| i["command"] == 16).map(|i| num(&i["params"][6])).collect();
     let first = DVec3::new(l[0].x, l[0].y, 0.0);
@@ -308,7 +308,7 @@ fn qgc_altitudes_above_home_are_z_up_to_the_earths_curvature() {
 #[test]
 fn qgc_plan_of_no_samples_has_no_items() {
     let geo = origins()[0];
-    let plan: Value = serde_json::from_str(&export::qgc_plan(
+    let plan: Value = serde_json::from_str(&samples::qgc_plan(
         &ExportDrone { drone: 0, name: "idle", samples: &[] },
         &geo,
         &QgcOptions::default(),
@@ -327,7 +327,7 @@ fn kml_child<'a, 'i>(node: roxmltree::Node<'a, 'i>, name: &str) -> roxmltree::No
 fn kml_parses_and_its_coordinates_land_on_the_samples() {
     let (c, l) = (circle(), line());
     for geo in origins() {
-        let text = export::kml(&drones(&c, &l), &geo, "shoot 1");
+        let text = samples::kml(&drones(&c, &l), &geo, "shoot 1");
         let doc = roxmltree::Document::parse(&text).unwrap();
         let root = doc.root_element();
         assert!(root.has_tag_name((KML_NS, "kml")), "the KML 2.2 namespace");
@@ -366,7 +366,7 @@ fn names_are_escaped() {
     let (c, l) = (circle(), line());
     let name = "cam <1> & \"B\" 'roll'";
     let d = [ExportDrone { drone: 0, name, samples: &c }, ExportDrone { drone: 1, name: "a\u{1}b", samples: &l[..1] }];
-    let text = export::kml(&d, &origins()[0], "<&>");
+    let text = samples::kml(&d, &origins()[0], "<&>");
     assert!(!text.contains("<1>") && !text.contains("<&>"), "raw markup in the output");
     let doc = roxmltree::Document::parse(&text).unwrap();
     let names: Vec<&str> =
@@ -375,11 +375,11 @@ fn names_are_escaped() {
     // One sample still makes a line (its point twice); no samples, a bare Placemark.
     let coords = doc.descendants().filter(|n| n.has_tag_name((KML_NS, "coordinates"))).nth(1).unwrap();
     assert_eq!(coords.text().unwrap().split_whitespace().count(), 2);
-    let empty = export::kml(&[ExportDrone { drone: 0, name: "idle", samples: &[] }], &origins()[0], "x");
+    let empty = samples::kml(&[ExportDrone { drone: 0, name: "idle", samples: &[] }], &origins()[0], "x");
     let doc = roxmltree::Document::parse(&empty).unwrap();
     assert_eq!(doc.descendants().filter(|n| n.has_tag_name((KML_NS, "Placemark"))).count(), 1);
     // JSON and the plan carry names as JSON strings.
-    let j = export::json(&d, None);
+    let j = samples::json(&d, None);
     assert_eq!(j["drones"][0]["name"], name);
 }
 
@@ -396,7 +396,7 @@ fn qgc_plan_holds_hovers_and_keeps_the_leg_timing() {
         at(11.0, 10.0, 10.0, PI / 2.0),
     ];
     let geo = GeoOrigin { latitude: 47.0, longitude: 8.0, altitude: 400.0, heading: 0.0 };
-    let plan: Value = serde_json::from_str(&export::qgc_plan(
+    let plan: Value = serde_json::from_str(&samples::qgc_plan(
         &ExportDrone { drone: 0, name: "d", samples: &samples },
         &geo,
         &QgcOptions::default(),

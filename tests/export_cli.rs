@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use glam::DVec3;
-use vp4d::plan::smooth::{self, SmoothSettings};
+use vp4d::flight::smooth::{self, SmoothSettings};
 use vp4d::world::{GeoOrigin, Geodetic};
 
 fn vp4d(args: &[&str]) -> Output {
@@ -27,8 +27,8 @@ fn planned(dir: &Path) -> (PathBuf, vp4d::Scenario, smooth::Smoothed, Vec<vp4d::
     let o = vp4d(&["plan", tiny().to_str().unwrap(), "--render-scale", "0.05", "--json", plan.to_str().unwrap()]);
     assert!(o.status.success(), "{}", text(&o.stderr));
     let s = vp4d::Scenario::load(tiny()).unwrap();
-    let list = vp4d::plan::json::parse_trajectories(&std::fs::read_to_string(&plan).unwrap()).unwrap();
-    let trs = vp4d::plan::json::trajectories_from_json(&s.world, &list, None).unwrap();
+    let list = vp4d::export::plan_json::parse_trajectories(&std::fs::read_to_string(&plan).unwrap()).unwrap();
+    let trs = vp4d::export::plan_json::trajectories_from_json(&s.world, &list, None).unwrap();
     let sm = smooth::smooth(&s.world, &trs, &SmoothSettings::default()).unwrap();
     (plan, s, sm, trs)
 }

@@ -1,33 +1,57 @@
 //! The layering of ARCHITECTURE.md, checked on the source tree: world <
-//! coverage < objective < plan < setup < ffi and the CLI, with `scenario`
-//! (file formats) beside them on `world` alone, and `cluster` (chapter 2:
-//! image clustering of COLMAP models) on nothing but the errors (and the
-//! memory budget, which every layer may use). A module may use its own
-//! layer and the layers it stands on, never one above it or beside it.
+//! coverage < objective < plan < flight < export < live < ffi and the CLI,
+//! with `scenario` (file formats) beside them on `world` alone, `setup` (a
+//! file's planner block as plan settings) on `scenario` and `plan`, and
+//! `cluster` (chapter 2: image clustering of COLMAP models) on nothing but
+//! the errors (and the memory budget, which every layer may use). Inside
+//! `plan` three sub-layers read upward: the search space (`plan::space`) <
+//! the single-drone planners (`plan::drone`) < the fleet planners and the
+//! scoring (`plan::fleet`) < the run and its settings (the files at
+//! `plan/`'s top). A module may use its own layer and the layers it stands
+//! on, never one above it or beside it.
 //!
-//! Every `use crate::X`, `crate::X::` path and `super::super::` escape to
-//! the crate root in `src/` (and every `vp4d::X` in the CLI) is resolved to
-//! the top-level module it names; a failure names the file, the line and
-//! the two layers.
+//! Every `use crate::X`, `crate::X::` path, `super::` path and (in the CLI)
+//! `vp4d::X` in `src/` is resolved to the module it names; its layer is the
+//! longest entry of [`LAYERS`] that the module path starts with. A failure
+//! names the file, the line and the two layers.
+//!
+//! A second test finds import circles between files: file A uses a module
+//! of file B and B one of A, directly or through others. A folder's
+//! `mod.rs` re-exporting its children (`pub use`) is its façade, not a
+//! dependency: those lines do not count.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
+/// The plan layer and its sub-layers, as the layers above it see them.
+const PLAN: [&str; 4] = ["plan::space", "plan::drone", "plan::fleet", "plan"];
+
 /// The layers and what each may use (besides itself).
-const LAYERS: &[(&str, &[&str])] = &[
-    ("error", &[]),
-    // The memory budget stands beside the errors, below everything else.
-    ("budget", &["error"]),
-    ("world", &["error"]),
-    ("cluster", &["error"]),
-    ("scenario", &["error", "world"]),
-    ("coverage", &["error", "world"]),
-    ("objective", &["error", "world", "coverage"]),
-    ("plan", &["error", "world", "coverage", "objective"]),
-    ("setup", &["error", "world", "scenario", "coverage", "objective", "plan"]),
-    ("ffi", &["error", "world", "scenario", "coverage", "objective", "plan", "setup", "cluster"]),
-    ("cli", &["error", "world", "scenario", "coverage", "objective", "plan", "setup", "cluster"]),
-];
+fn layers() -> Vec<(&'static str, Vec<&'static str>)> {
+    let below =
+        |v: &[&'static str], extra: &[&'static str]| -> Vec<&'static str> { v.iter().chain(extra).copied().collect() };
+    let base = ["error", "world", "coverage", "objective"];
+    vec![
+        ("error", vec![]),
+        // The memory budget stands beside the errors, below everything else.
+        ("budget", vec!["error"]),
+        ("world", vec!["error"]),
+        ("cluster", vec!["error"]),
+        ("scenario", vec!["error", "world"]),
+        ("coverage", vec!["error", "world"]),
+        ("objective", vec!["error", "world", "coverage"]),
+        ("plan::space", below(&base, &[])),
+        ("plan::drone", below(&base, &["plan::space"])),
+        ("plan::fleet", below(&base, &["plan::space", "plan::drone"])),
+        ("plan", below(&base, &["plan::space", "plan::drone", "plan::fleet"])),
+        ("flight", below(&base, &PLAN)),
+        ("setup", below(&base, &[&PLAN[..], &["scenario"]].concat())),
+        ("export", below(&base, &[&PLAN[..], &["flight"]].concat())),
+        ("live", below(&base, &[&PLAN[..], &["flight", "export"]].concat())),
+        ("ffi", below(&base, &[&PLAN[..], &["scenario", "flight", "export", "live", "setup", "cluster"]].concat())),
+        ("cli", below(&base, &[&PLAN[..], &["scenario", "flight", "export", "live", "setup", "cluster"]].concat())),
+    ]
+}
 
 /// One import of a layer a module may not use.
 #[derive(Debug, PartialEq)]
@@ -40,10 +64,21 @@ struct Breach {
 
 fn allowed(from: &str, to: &str) -> bool {
     from == to
-        || LAYERS.iter().find(|(l, _)| *l == from).is_some_and(|(_, deps)| deps.contains(&to))
+        || layers().iter().find(|(l, _)| *l == from).is_some_and(|(_, deps)| deps.contains(&to))
         // The crate root (lib.rs: VERSION) stands below everything.
         || to == "root"
         || (to == "budget" && from != "error")
+}
+
+/// The layer of a module path: the longest layer name it starts with.
+fn layer_of_path(path: &[String]) -> Option<String> {
+    let joined = path.join("::");
+    layers()
+        .iter()
+        .map(|(l, _)| *l)
+        .filter(|l| joined == *l || joined.starts_with(&format!("{l}::")))
+        .max_by_key(|l| l.len())
+        .map(str::to_string)
 }
 
 /// Blanks comments, string and char literals (keeping line breaks), so that
@@ -199,43 +234,100 @@ fn root_reexports(lib: &str) -> BTreeMap<String, String> {
     map
 }
 
-/// Where a file's module sits: its layer and its module path below the root.
+/// Where a file's module sits: its layer and its module path below the
+/// root (the CLI's below `bin`, its own crate).
 fn module_of(rel: &Path) -> Option<(String, Vec<String>)> {
     let parts: Vec<String> = rel.iter().map(|p| p.to_string_lossy().into_owned()).collect();
-    if parts.first().map(String::as_str) == Some("bin") {
-        return Some(("cli".into(), Vec::new()));
-    }
     let mut path: Vec<String> = parts.iter().map(|p| p.trim_end_matches(".rs").to_string()).collect();
-    if path.last().is_some_and(|p| p == "mod" || p == "lib") {
+    if path.last().is_some_and(|p| p == "mod" || p == "lib" || p == "main") {
         path.pop();
     }
-    let layer = path.first()?.clone();
+    if parts.first().map(String::as_str) == Some("bin") {
+        return Some(("cli".into(), path));
+    }
+    let layer = layer_of_path(&path)?;
     Some((layer, path))
 }
 
-/// The breaches of one file. `module` is the file's module path (empty for
-/// the root), `layer` its layer; `crate_name` is how the file names the
-/// library (`crate`, or `vp4d` in the CLI).
-fn check(src: &str, layer: &str, module: &[String], crate_name: &str, roots: &BTreeMap<String, String>) -> Vec<Breach> {
+/// One path a file names: the line, the module path it resolves to (from
+/// the library's root, or the CLI's own root for the CLI's `crate::`),
+/// whether it is in the CLI's own crate, and whether it is a `pub use`
+/// line (a re-export).
+#[derive(Debug, Clone)]
+struct Reference {
+    line: usize,
+    path: Vec<String>,
+    cli_own: bool,
+    reexport: bool,
+    shown: String,
+}
+
+/// The paths of one file. `module` is the file's module path (empty for the
+/// root); `crate_name` is how it names the library (`crate`, or `vp4d` in
+/// the CLI, where `crate` is the CLI's own root, `module[..2]`).
+fn references(src: &str, module: &[String], crate_name: &str, roots: &BTreeMap<String, String>) -> Vec<Reference> {
     let t = tokens(&strip(src));
+    let cli = crate_name == "vp4d";
     let mut out = Vec::new();
     // Inline `mod x { ... }` blocks deepen `super`: (name, brace depth inside).
     let mut inline: Vec<(String, usize)> = Vec::new();
     let mut depth = 0usize;
-    let layer_of = |name: &str| -> Option<String> {
-        if LAYERS.iter().any(|(l, _)| *l == name) {
-            Some(name.to_string())
-        } else {
-            roots.get(name).cloned().or_else(|| name.chars().next().filter(|c| c.is_uppercase()).map(|_| "root".into()))
+    let mut in_pub_use = false;
+    // Child modules declared here (`mod x;`): a bare `x::..` names them.
+    let children: BTreeSet<&str> = (0..t.len().saturating_sub(2))
+        .filter(|&i| t[i].1 == "mod" && t[i + 2].1 == ";")
+        .map(|i| t[i + 1].1.as_str())
+        .collect();
+    // The module segments of the path at `k` (lower-case identifiers joined
+    // by `::`), and each item of a `{..}` group, appended to `base`.
+    fn walk(t: &[(usize, String)], mut k: usize, base: Vec<String>, found: &mut Vec<(usize, Vec<String>)>) {
+        let mut path = base;
+        loop {
+            match t.get(k).map(|x| x.1.as_str()) {
+                Some("{") => {
+                    let mut d = 0;
+                    let mut item_start = true;
+                    let mut j = k + 1;
+                    while j < t.len() {
+                        match t[j].1.as_str() {
+                            "{" => d += 1,
+                            "}" if d == 0 => break,
+                            "}" => d -= 1,
+                            "," if d == 0 => item_start = true,
+                            _ if item_start && d == 0 => {
+                                item_start = false;
+                                walk(t, j, path.clone(), found);
+                            }
+                            _ => {}
+                        }
+                        j += 1;
+                    }
+                    return;
+                }
+                Some(name)
+                    if name.chars().next().is_some_and(|c| c.is_lowercase() || c == '_')
+                        && name != "self"
+                        && t.get(k + 1).is_some_and(|x| x.1 == "::") =>
+                {
+                    path.push(name.to_string());
+                    k += 2;
+                }
+                Some(name) if name.chars().next().is_some_and(char::is_alphabetic) && name != "self" => {
+                    // The last segment: a module (`use a::b;`) or an item.
+                    path.push(name.to_string());
+                    found.push((t[k].0, path));
+                    return;
+                }
+                _ => {
+                    found.push((t.get(k).map_or(0, |x| x.0), path));
+                    return;
+                }
+            }
         }
-    };
-    let report = |line: usize, name: &str, path: String, out: &mut Vec<Breach>| match layer_of(name) {
-        Some(to) if !allowed(layer, &to) => out.push(Breach { line, from: layer.to_string(), to, path }),
-        _ => {}
-    };
+    }
     let mut i = 0;
     while i < t.len() {
-        let (line, tok) = (&t[i].0, t[i].1.as_str());
+        let (line, tok) = (t[i].0, t[i].1.as_str());
         match tok {
             "{" => depth += 1,
             "}" => {
@@ -244,57 +336,74 @@ fn check(src: &str, layer: &str, module: &[String], crate_name: &str, roots: &BT
                 }
                 depth = depth.saturating_sub(1);
             }
+            ";" => in_pub_use = false,
+            "use" if i > 0 && t[i - 1].1 == "pub" => in_pub_use = true,
             "mod" if t.get(i + 2).is_some_and(|x| x.1 == "{") => {
                 inline.push((t[i + 1].1.clone(), depth + 1));
             }
             _ => {}
         }
-        let root_path = if (tok == crate_name || (crate_name == "crate" && tok == "$crate"))
-            && t.get(i + 1).is_some_and(|x| x.1 == "::")
-            && (i == 0 || t[i - 1].1 != "::")
-        {
-            Some(i + 2)
-        } else if tok == "super" && (i == 0 || t[i - 1].1 != "::") {
-            // super::super::...: resolve against the module path.
-            let mut k = i;
-            let mut ups = 0;
-            while t.get(k).is_some_and(|x| x.1 == "super") && t.get(k + 1).is_some_and(|x| x.1 == "::") {
-                ups += 1;
-                k += 2;
-            }
-            let here = module.len() + inline.len();
-            if ups > 0 && ups == here { Some(k) } else { None }
-        } else {
-            None
-        };
-        if let Some(k) = root_path {
-            let line = *line;
-            match t.get(k).map(|x| x.1.as_str()) {
-                Some("{") => {
-                    // use crate::{a::b, c, d::{e, f}}: the first name of each top-level item.
-                    let mut d = 0;
-                    let mut expect = true;
-                    let mut k = k + 1;
-                    while k < t.len() {
-                        match t[k].1.as_str() {
-                            "{" => d += 1,
-                            "}" if d == 0 => break,
-                            "}" => d -= 1,
-                            "," if d == 0 => expect = true,
-                            name if expect && d == 0 => {
-                                expect = false;
-                                report(t[k].0, name, format!("{crate_name}::{{{name}..}}"), &mut out);
-                            }
-                            _ => {}
-                        }
-                        k += 1;
+        let first = i == 0 || t[i - 1].1 != "::";
+        let mut start: Option<(usize, Vec<String>, bool)> = None;
+        if first && t.get(i + 1).is_some_and(|x| x.1 == "::") {
+            if tok == crate_name || (!cli && tok == "$crate") {
+                start = Some((i + 2, Vec::new(), false));
+            } else if cli && tok == "crate" {
+                start = Some((i + 2, module[..2.min(module.len())].to_vec(), true));
+            } else if children.contains(tok) && inline.is_empty() {
+                let mut here: Vec<String> = module.to_vec();
+                here.push(tok.to_string());
+                start = Some((i + 2, here, cli && module.len() >= 2));
+            } else if tok == "super" || tok == "self" {
+                let mut k = i;
+                let mut here: Vec<String> = module.to_vec();
+                here.extend(inline.iter().map(|(n, _)| n.clone()));
+                if tok == "self" {
+                    k += 2;
+                } else {
+                    while t.get(k).is_some_and(|x| x.1 == "super") && t.get(k + 1).is_some_and(|x| x.1 == "::") {
+                        here.pop();
+                        k += 2;
                     }
                 }
-                Some(name) => report(line, name, format!("{}::{name}", t[i].1), &mut out),
-                None => {}
+                let own = cli && here.len() >= 2;
+                start = Some((k, here, own));
+            }
+        }
+        if let Some((k, base, cli_own)) = start {
+            let mut found = Vec::new();
+            walk(&t, k, base, &mut found);
+            for (l, mut path) in found {
+                // A root re-export (`crate::Scenario`) stands for its module.
+                if !cli_own && path.len() == 1 {
+                    if let Some(m) = roots.get(&path[0]) {
+                        path = vec![m.clone(), path[0].clone()];
+                    }
+                }
+                let shown = format!("{}::{}", tok, path.join("::"));
+                out.push(Reference { line: if l == 0 { line } else { l }, path, cli_own, reexport: in_pub_use, shown });
             }
         }
         i += 1;
+    }
+    out
+}
+
+/// The breaches of one file, by [`references`].
+fn check(src: &str, layer: &str, module: &[String], crate_name: &str, roots: &BTreeMap<String, String>) -> Vec<Breach> {
+    let mut out = Vec::new();
+    for r in references(src, module, crate_name, roots) {
+        if r.cli_own {
+            continue;
+        }
+        let to = match layer_of_path(&r.path) {
+            Some(l) => l,
+            None if r.path.first().is_some_and(|p| p.chars().next().is_some_and(char::is_uppercase)) => "root".into(),
+            None => continue,
+        };
+        if !allowed(layer, &to) {
+            out.push(Breach { line: r.line, from: layer.to_string(), to, path: r.shown });
+        }
     }
     out
 }
@@ -310,23 +419,28 @@ fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
     }
 }
 
-#[test]
-fn no_module_imports_a_layer_above_it() {
+fn source_files() -> (PathBuf, Vec<PathBuf>, BTreeMap<String, String>) {
     let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
     let roots = root_reexports(&std::fs::read_to_string(src.join("lib.rs")).unwrap());
-    assert_eq!(roots.get("Scenario").map(String::as_str), Some("scenario"), "lib.rs re-exports: {roots:?}");
     let mut files = Vec::new();
     rust_files(&src, &mut files);
     files.sort();
+    (src, files, roots)
+}
+
+#[test]
+fn no_module_imports_a_layer_above_it() {
+    let (src, files, roots) = source_files();
+    assert_eq!(roots.get("Scenario").map(String::as_str), Some("scenario"), "lib.rs re-exports: {roots:?}");
     let mut failures = Vec::new();
     let mut seen = Vec::new();
     for f in &files {
         let rel = f.strip_prefix(&src).unwrap();
-        let Some((layer, module)) = module_of(rel) else { continue };
         if rel == Path::new("lib.rs") {
             continue; // the root declares and re-exports every layer
         }
-        assert!(LAYERS.iter().any(|(l, _)| *l == layer), "src/{}: not in any layer; add it to LAYERS", rel.display());
+        let (layer, module) =
+            module_of(rel).unwrap_or_else(|| panic!("src/{}: not in any layer; add it to layers()", rel.display()));
         seen.push(layer.clone());
         let crate_name = if layer == "cli" { "vp4d" } else { "crate" };
         let text = std::fs::read_to_string(f).unwrap();
@@ -341,10 +455,113 @@ fn no_module_imports_a_layer_above_it() {
             ));
         }
     }
-    for (l, _) in LAYERS {
+    for (l, _) in layers() {
         assert!(seen.iter().any(|s| s == l), "no source file of layer {l}: is the list stale?");
     }
     assert!(failures.is_empty(), "layering breaches:\n{}", failures.join("\n"));
+}
+
+/// The file a module path lives in: the longest prefix that is a file.
+fn file_of(path: &[String], files: &BTreeSet<Vec<String>>) -> Option<Vec<String>> {
+    (1..=path.len()).rev().map(|n| path[..n].to_vec()).find(|p| files.contains(p))
+}
+
+/// Every circle in the graph, each as its files in order, from its
+/// smallest file name.
+fn circles(edges: &BTreeMap<String, BTreeSet<String>>) -> Vec<Vec<String>> {
+    // From each file, the shortest way back to it (breadth first): every
+    // circle is found from each of its files, and kept once.
+    let nodes: Vec<&String> = edges.keys().collect();
+    let mut found = BTreeSet::new();
+    for start in &nodes {
+        // Shortest path from start's successors back to start (BFS).
+        let mut prev: BTreeMap<String, String> = BTreeMap::new();
+        let mut queue = std::collections::VecDeque::new();
+        for n in &edges[*start] {
+            if !prev.contains_key(n) {
+                prev.insert(n.clone(), (*start).clone());
+                queue.push_back(n.clone());
+            }
+        }
+        while let Some(n) = queue.pop_front() {
+            if &n == *start {
+                let mut c = vec![n.clone()];
+                let mut at = prev[&n].clone();
+                while &at != *start {
+                    c.push(at.clone());
+                    at = prev[&at].clone();
+                }
+                c.reverse();
+                let min = c.iter().enumerate().min_by_key(|(_, x)| (*x).clone()).map(|(i, _)| i).unwrap();
+                c.rotate_left(min);
+                found.insert(c);
+                break;
+            }
+            for m in edges.get(&n).into_iter().flatten() {
+                if !prev.contains_key(m) {
+                    prev.insert(m.clone(), n.clone());
+                    queue.push_back(m.clone());
+                }
+            }
+        }
+    }
+    found.into_iter().collect()
+}
+
+/// The file graph of `src/`: an edge from each file to every other file
+/// whose module it names, re-exports left out.
+fn file_graph() -> BTreeMap<String, BTreeSet<String>> {
+    let (src, files, roots) = source_files();
+    let mut modules: BTreeMap<Vec<String>, String> = BTreeMap::new();
+    for f in &files {
+        let rel = f.strip_prefix(&src).unwrap();
+        let (_, module) = module_of(rel).unwrap_or(("root".into(), Vec::new()));
+        modules.insert(module, rel.to_string_lossy().into_owned());
+    }
+    let known: BTreeSet<Vec<String>> = modules.keys().cloned().collect();
+    let mut edges: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+    for f in &files {
+        let rel = f.strip_prefix(&src).unwrap();
+        let name = rel.to_string_lossy().into_owned();
+        let (layer, module) = module_of(rel).unwrap_or(("root".into(), Vec::new()));
+        let crate_name = if layer == "cli" { "vp4d" } else { "crate" };
+        let text = std::fs::read_to_string(f).unwrap();
+        let entry = edges.entry(name.clone()).or_default();
+        for r in references(&text, &module, crate_name, &roots) {
+            if r.reexport {
+                continue;
+            }
+            if let Some(target) = file_of(&r.path, &known).and_then(|p| modules.get(&p))
+                && *target != name
+            {
+                entry.insert(target.clone());
+            }
+        }
+    }
+    edges
+}
+
+#[test]
+fn no_two_files_import_each_other() {
+    let found = circles(&file_graph());
+    let shown: Vec<String> = found.iter().map(|c| format!("src/{} -> (back)", c.join(" -> src/"))).collect();
+    assert!(found.is_empty(), "import circles between files:\n{}", shown.join("\n"));
+}
+
+#[test]
+fn the_circle_finder_finds_a_circle_through_three_files() {
+    let mut g: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+    let mut edge = |a: &str, b: &str| {
+        g.entry(a.into()).or_default().insert(b.into());
+        g.entry(b.into()).or_default();
+    };
+    edge("a.rs", "b.rs");
+    edge("b.rs", "c.rs");
+    edge("c.rs", "a.rs");
+    edge("c.rs", "d.rs");
+    assert_eq!(circles(&g), [vec!["a.rs".to_string(), "b.rs".into(), "c.rs".into()]]);
+    g.get_mut("c.rs").unwrap().remove("a.rs");
+    assert!(circles(&g).is_empty());
 }
 
 fn breaches(src: &str, layer: &str, module: &[&str]) -> Vec<(usize, String, String)> {
@@ -396,6 +613,42 @@ fn the_checker_finds_every_kind_of_import_above() {
     assert_eq!(
         breaches("use crate::coverage::View;", "scenario", &["scenario", "gp"]),
         [up(1, "scenario", "coverage")]
+    );
+    // Inside plan the sub-layers read upward: the search space may not use
+    // a planner, a single-drone planner not the fleet, the fleet not the
+    // run on top; the run may use them all.
+    assert_eq!(
+        breaches("use crate::plan::drone::LowLevel;", "plan::space", &["plan", "space", "cache"]),
+        [up(1, "plan::space", "plan::drone")]
+    );
+    assert_eq!(
+        breaches("use super::super::fleet::evaluate::Trajectory;", "plan::drone", &["plan", "drone", "value"]),
+        [up(1, "plan::drone", "plan::fleet")]
+    );
+    assert_eq!(
+        breaches("use crate::plan::PlanSettings;", "plan::fleet", &["plan", "fleet", "sequential"]),
+        [up(1, "plan::fleet", "plan")]
+    );
+    assert!(
+        breaches(
+            "use crate::plan::space::lattice::State;\nuse super::context::Context;",
+            "plan::drone",
+            &["plan", "drone", "value"]
+        )
+        .is_empty()
+    );
+    assert!(breaches("use crate::plan::fleet::sequential;", "plan", &["plan", "run"]).is_empty());
+    // Live use stands on flight and the formats, never the other way.
+    assert_eq!(breaches("use crate::live::Replanner;", "flight", &["flight", "smooth"]), [up(1, "flight", "live")]);
+    assert_eq!(
+        breaches("use crate::export::plan_json::TrajectoryJson;", "flight", &["flight", "smooth"]),
+        [up(1, "flight", "export")]
+    );
+    assert!(breaches("use crate::export::plan_json::TrajectoryJson;", "live", &["live", "simulate"]).is_empty());
+    // A bare path into a child module declared in the file resolves below it.
+    assert_eq!(
+        breaches("mod inner;\nfn f() { inner::g(); crate::ffi::x(); }", "plan", &["plan"]),
+        [up(2, "plan", "ffi")]
     );
     // The CLI names the library vp4d and may not reach into the C ABI.
     assert_eq!(breaches("use vp4d::ffi::vp4d_world;\nuse vp4d::plan::Plan;", "cli", &[]), [up(1, "cli", "ffi")]);

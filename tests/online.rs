@@ -1,4 +1,4 @@
-//! Receding-horizon replanning (`vp4d::plan::online`): every tick answers
+//! Receding-horizon replanning (`vp4d::live::replanner`): every tick answers
 //! with a feasible plan (within its budget, or by its fallbacks), a tick on
 //! unchanged observations is never worse than the shifted previous plan,
 //! sliced work gives the one-call plan, views carry over exactly where the
@@ -13,12 +13,10 @@ use std::time::Duration;
 
 use vp4d::Scenario;
 use vp4d::coverage::CoverageEngine;
-use vp4d::plan::constraints::FreeSpace;
-use vp4d::plan::online::predict;
-use vp4d::plan::{
-    ActorInput, Lattice, Observation, OnlineSettings, PlanSource, PlannerKind, Replanner, TickPlan, Trajectory,
-    evaluate,
-};
+use vp4d::live::replanner::predict;
+use vp4d::live::{ActorInput, Observation, OnlineSettings, PlanSource, Replanner, TickPlan};
+use vp4d::plan::FreeSpace;
+use vp4d::plan::{Lattice, PlannerKind, Trajectory, evaluate};
 use vp4d::world::{DronePose, Pose2, WindowSpec, World};
 
 fn world(name: &str) -> World {

@@ -11,11 +11,11 @@ use glam::DVec2;
 use proptest::prelude::*;
 use vp4d::coverage::{CoverageEngine, CoverageImage, CoverageOptions, FaceLayout};
 use vp4d::objective::{Bonuses, CoverageLedger};
-use vp4d::plan::single::{self, Context};
+use vp4d::plan::drone::{self, Context};
 use vp4d::plan::{Action, Lattice, PlanSettings, PlannerKind, State, ViewCache};
 use vp4d::world::{
-    ActorShape, ActorSpec, BoxFaces, HeightMap, Lattice as LatticeSpec, MotionLimits, MotionModel, Pose2, StartHeading,
-    TimeGrid, TrajectoryExtend, World,
+    ActorShape, ActorSpec, BoxFaces, HeightMap, LatticeSpec, MotionLimits, MotionModel, Pose2, StartHeading, TimeGrid,
+    TrajectoryExtend, World,
 };
 use vp4d::world::{Camera, Drone, DronePose};
 
@@ -137,7 +137,7 @@ fn value_iteration_finds_the_brute_force_optimum() {
             Bonuses { stay: 50.0, keep_heading: 20.0, stationary: 5.0, rule: vp4d::objective::BonusRule::Intended },
         ] {
             let ctx = Context { world: &w, cache: &cache, ledger: &ledger, occupancy: None, bonuses };
-            let vi = single::plan(&ctx, 0).unwrap();
+            let vi = drone::value_iteration(&ctx, 0).unwrap();
             // Enumerate every action sequence.
             let lattice = Lattice::new(&w, 0);
             let actions: Vec<Action> = lattice.actions().to_vec();
@@ -234,7 +234,7 @@ fn myopic_planning_is_the_brute_force_one_step_look_ahead() {
         let ledger = CoverageLedger::new(horizon, w.face_count());
         let ctx =
             Context { world: &w, cache: &cache, ledger: &ledger, occupancy: None, bonuses: Bonuses::for_world(&w) };
-        let (vi, my) = (single::plan(&ctx, 0).unwrap(), vp4d::plan::myopic::plan(&ctx, 0).unwrap());
+        let (vi, my) = (drone::value_iteration(&ctx, 0).unwrap(), drone::myopic(&ctx, 0).unwrap());
         assert!(vi.value >= my.value - 1e-9, "VI {} < myopic {}", vi.value, my.value);
         assert_eq!(my.states, brute_force_myopic(&tiny_with(horizon, &starts[..1]), &cache, ctx.bonuses).0[0]);
     }
@@ -274,7 +274,7 @@ fn myopic_planning_steers_clear_of_dead_ends() {
         })
         .build()
         .unwrap();
-    let free = vp4d::plan::constraints::FreeSpace::new(&w, 0);
+    let free = vp4d::plan::FreeSpace::new(&w, 0);
     let lattice = Lattice::new(&w, 0);
     let stayed = lattice.apply(lattice.start(), Action::STAY).unwrap();
     assert!(free.allows(stayed));
@@ -594,7 +594,7 @@ fn the_c_abi_refuses_what_it_cannot_plan_and_plans_myopic() {
 
 #[test]
 fn safety_radii_keep_drones_off_walls_and_actors() {
-    use vp4d::plan::constraints::FreeSpace;
+    use vp4d::plan::FreeSpace;
     let mut w = tiny(3);
     // The wall cells (2, 1) and (2, 2) are 6 m tall; cells next to them are
     // 0.5 m from their faces.
@@ -630,7 +630,7 @@ fn safety_radii_keep_drones_off_walls_and_actors() {
     let cache = ViewCache::new(&w, &engine);
     let ledger = CoverageLedger::new(3, w.face_count());
     let ctx = Context { world: &w, cache: &cache, ledger: &ledger, occupancy: None, bonuses: Bonuses::NONE };
-    let p = single::plan(&ctx, 0).unwrap();
+    let p = drone::value_iteration(&ctx, 0).unwrap();
     assert!(p.states[1..].iter().all(|&s| free.allows(s)));
 }
 

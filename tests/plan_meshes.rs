@@ -7,11 +7,11 @@
 mod common;
 
 use glam::{DVec2, DVec3};
-use vp4d::plan::constraints::{FreeSpace, MESH_MIN_CLEARANCE};
+use vp4d::plan::{FreeSpace, MESH_MIN_CLEARANCE};
 use vp4d::plan::{Lattice, PlanSettings, PlannerKind, State};
 use vp4d::world::{
-    ActorShape, ActorSpec, BoxFaces, Camera, Drone, DronePose, HeightMap, Lattice as LatticeSpec, MotionLimits,
-    MotionModel, Pose2, SetMesh, StartHeading, TimeGrid, TrajectoryExtend, World,
+    ActorShape, ActorSpec, BoxFaces, Camera, Drone, DronePose, HeightMap, LatticeSpec, MotionLimits, MotionModel,
+    Pose2, SetMesh, StartHeading, TimeGrid, TrajectoryExtend, World,
 };
 
 // ---------------------------------------------------------------- oracle

@@ -8,8 +8,8 @@ use std::process::Command;
 
 use glam::DVec3;
 use vp4d::Scenario;
+use vp4d::plan::FreeSpace;
 use vp4d::plan::State;
-use vp4d::plan::constraints::FreeSpace;
 
 fn scenes() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/scenes")

@@ -4,7 +4,7 @@
 mod common;
 
 use vp4d::coverage::Backend;
-use vp4d::plan::search::SearchParams;
+use vp4d::plan::SearchParams;
 use vp4d::plan::{Plan, PlannerKind};
 
 fn load(name: &str) -> vp4d::Scenario {

@@ -1,4 +1,4 @@
-//! The live-shoot simulator (`vp4d::plan::simulate`, `vp4d simulate`): the
+//! The live-shoot simulator (`vp4d::live::simulate`, `vp4d simulate`): the
 //! JSON contract, seeded runs that reproduce bit for bit and seeds that
 //! differ, the script itself at deviation 0 (offline then scores exactly
 //! as its plan), receding within 3 % of offline at deviation 0 with the
@@ -10,10 +10,10 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use vp4d::Scenario;
-use vp4d::plan::Trajectory;
-use vp4d::plan::simulate::{
+use vp4d::live::simulate::{
     Mode, Predictor, Simulation, SimulationSettings, actor_safety_violations, simulate, true_actor_poses, true_world,
 };
+use vp4d::plan::Trajectory;
 use vp4d::world::{DronePose, World};
 
 fn scenario(name: &str) -> PathBuf {
@@ -113,9 +113,9 @@ fn json_has_every_contract_field_with_the_right_lengths() {
             assert_eq!(tr["drone"], d);
             assert_eq!(tr["poses"].as_array().unwrap().len(), steps);
         }
-        let list = vp4d::plan::json::parse_trajectories(&String::from_utf8_lossy(&out.stdout)).unwrap();
+        let list = vp4d::export::plan_json::parse_trajectories(&String::from_utf8_lossy(&out.stdout)).unwrap();
         let w = world("split");
-        assert_eq!(vp4d::plan::json::trajectories_from_json(&w, &list, None).unwrap().len(), drones);
+        assert_eq!(vp4d::export::plan_json::trajectories_from_json(&w, &list, None).unwrap().len(), drones);
     }
 }
 

@@ -1,4 +1,4 @@
-//! Smoothing (`plan::smooth`): limits on the sampled output, pass-through,
+//! Smoothing (`flight::smooth`): limits on the sampled output, pass-through,
 //! clearance checks and their fallback, on every bundled and corpus plan.
 
 mod common;
@@ -9,7 +9,7 @@ use std::sync::OnceLock;
 
 use glam::DVec2;
 use vp4d::coverage::CoverageEngine;
-use vp4d::plan::smooth::{self, LimitOverrides, OnViolation, Sample, SmoothSettings, Smoothed, ViolationKind};
+use vp4d::flight::smooth::{self, LimitOverrides, OnViolation, Sample, SmoothSettings, Smoothed, ViolationKind};
 use vp4d::plan::{Plan, Trajectory};
 use vp4d::world::{
     ActorShape, ActorSpec, BoxFaces, Camera, Drone, DronePose, HeightMap, MotionLimits, Pose2, TimeGrid,

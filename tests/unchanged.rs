@@ -87,13 +87,16 @@ impl Column {
                 let blanked: Vec<String> = fields
                     .iter()
                     .enumerate()
-                    .map(|(i, f)| if i == at { f.chars().map(digit).collect() } else { f.to_string() })
+                    // The whole field: a longer time is wider.
+                    .map(|(i, f)| if i == at { " # ".to_string() } else { f.to_string() })
                     .collect();
                 blanked.join("|")
             }
-            Column::Span(a, b) => {
-                line.chars().enumerate().map(|(i, c)| if i >= a && i < b { digit(c) } else { c }).collect()
-            }
+            Column::Span(a, b) => line
+                .chars()
+                .enumerate()
+                .map(|(i, c)| if i >= a && i < b && (c == ' ' || c == '#' || digit(c) == '#') { '#' } else { c })
+                .collect(),
         }
     }
 }

@@ -941,7 +941,7 @@ fn plan(p: &PlanIn, world: *const vp4d_world, shape: &Shape) {
     // SAFETY: `plan` is live; `json` has `cap` writable bytes.
     if ok(unsafe { vp4d_plan_to_json(plan, json.as_mut_ptr().cast(), cap, &mut len) }, "vp4d_plan_to_json") {
         let text = CStr::from_bytes_until_nul(&json).expect("NUL-terminated").to_str().expect("UTF-8");
-        vp4d::plan::json::parse_trajectories(text)
+        vp4d::export::plan_json::parse_trajectories(text)
             .unwrap_or_else(|e| panic!("a plan's own JSON does not read back: {e}"));
         note("parse_trajectories of the plan's JSON: ok");
     }

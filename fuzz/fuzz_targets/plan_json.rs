@@ -1,5 +1,5 @@
 //! Plan and trajectory JSON as `vp4d evaluate` and `vp4d_evaluate_trajectories`
-//! read it: `plan::json::parse_trajectories`, then `trajectories_from_json`
+//! read it: `export::plan_json::parse_trajectories`, then `trajectories_from_json`
 //! on the bundled `tiny` world, then `plan::evaluate` (views rendered at a
 //! small scale so that one input stays in milliseconds).
 #![no_main]
@@ -25,11 +25,11 @@ fn setup() -> &'static (World, CoverageEngine) {
 fuzz_target!(|data: &[u8]| {
     vp4d_fuzz::init();
     let Ok(text) = std::str::from_utf8(data) else { return };
-    let Ok(list) = vp4d::plan::json::parse_trajectories(text) else { return };
+    let Ok(list) = vp4d::export::plan_json::parse_trajectories(text) else { return };
     let (world, engine) = setup();
     let camera = world.drones().first().map(|d| d.camera);
     for default in [None, camera] {
-        if let Ok(trs) = vp4d::plan::json::trajectories_from_json(world, &list, default) {
+        if let Ok(trs) = vp4d::export::plan_json::trajectories_from_json(world, &list, default) {
             let _ = vp4d::plan::evaluate(world, engine, &trs);
         }
     }

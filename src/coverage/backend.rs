@@ -8,37 +8,10 @@ use std::sync::Arc;
 use rayon::prelude::*;
 
 use super::camera::View;
+use super::options::{Backend, Renderer, Threads};
 use super::render;
 use super::scene::Scene;
-use super::{Renderer, Threads};
-use crate::error::{Error, Result};
-
-/// Which hardware answers queries.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Backend {
-    /// A hardware GPU when this build has the `gpu` feature and one is found,
-    /// otherwise the CPU. Software adapters (lavapipe, WARP) are never picked
-    /// automatically: they are slower than the CPU renderer.
-    #[default]
-    Auto,
-    /// The CPU renderers.
-    Cpu,
-    /// The GPU (any adapter, software ones included); `Unsupported` when the
-    /// build lacks the `gpu` feature or no adapter is found.
-    Gpu,
-}
-
-impl Backend {
-    /// Parses `auto`, `cpu` or `gpu`.
-    pub fn parse(field: &str, s: &str) -> Result<Backend> {
-        match s {
-            "auto" => Ok(Backend::Auto),
-            "cpu" => Ok(Backend::Cpu),
-            "gpu" => Ok(Backend::Gpu),
-            other => Err(Error::invalid(field, other, "expected auto, cpu or gpu")),
-        }
-    }
-}
+use crate::error::Result;
 
 /// What a [`super::CoverageEngine`] renders with.
 #[derive(Debug, Clone, PartialEq, Eq)]

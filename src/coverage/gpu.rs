@@ -46,9 +46,9 @@ use std::sync::{Arc, Mutex, MutexGuard, OnceLock, PoisonError};
 
 use wgpu::util::DeviceExt;
 
-use super::GpuPath;
-use super::backend::{Backend, BackendInfo, CoverageBackend, ViewAt};
+use super::backend::{BackendInfo, CoverageBackend, ViewAt};
 use super::camera::View;
+use super::options::{Backend, GpuPath};
 use super::scene::Scene;
 use crate::error::{Error, Result};
 

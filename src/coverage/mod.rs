@@ -19,83 +19,25 @@ mod bvh;
 mod camera;
 #[cfg(feature = "gpu")]
 mod gpu;
+mod options;
 mod raster;
 mod render;
 mod scene;
 
-pub use backend::{Backend, BackendInfo};
+pub use backend::BackendInfo;
 pub use camera::{DEFAULT_FAR, DEFAULT_NEAR, View};
+pub use options::{Backend, CoverageOptions, GpuPath, Renderer};
 pub use render::{BACKGROUND, OCCLUDER};
 
 use std::mem::size_of;
 use std::sync::Arc;
 
 use backend::{CoverageBackend, CpuBackend, ViewAt};
+use options::Threads;
 
 use crate::budget::Estimate;
 use crate::error::{Error, Result};
 use crate::world::{Camera, DronePose, World, check};
-
-/// Which renderer answers queries.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Renderer {
-    /// Footprint-restricted rendering (default).
-    #[default]
-    Fast,
-    /// Full-frame z-buffer over everything (the oracle; slower).
-    Reference,
-}
-
-/// How the GPU backend renders.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum GpuPath {
-    /// Compute only (default): one invocation per pixel of the actors'
-    /// footprints, testing actor triangles, marching the height map and
-    /// walking a hierarchy of the set-mesh triangles (two-sided). Same
-    /// counts as the CPU renderer but for rare f32 rounding at edges; no
-    /// raster hardware needed (data-centre GPUs have little).
-    #[default]
-    Compute,
-    /// The raster pipeline: every box, set and actor triangle drawn into face-id
-    /// tiles, then histogrammed. Counts within a few pixels per face of the
-    /// CPU's (the hardware's sub-pixel snapping).
-    Raster,
-}
-
-/// Options of a [`CoverageEngine`].
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct CoverageOptions {
-    /// Render scale in (0, 1]; `None` takes the world's default (0.1 on
-    /// GreedyPerspectives worlds, as the reference renders 400 x 300).
-    pub render_scale: Option<f64>,
-    /// Near plane, metres.
-    pub near: f64,
-    /// Far plane, metres.
-    pub far: f64,
-    /// CPU renderer (the GPU has one).
-    pub renderer: Renderer,
-    /// CPU or GPU.
-    pub backend: Backend,
-    /// The GPU backend's path.
-    pub gpu_path: GpuPath,
-    /// Worker threads for batches: `None` uses rayon's global pool, `Some(0)`
-    /// or `Some(1)` only the caller's thread, `Some(n)` a pool of `n` threads.
-    pub threads: Option<usize>,
-}
-
-impl Default for CoverageOptions {
-    fn default() -> Self {
-        CoverageOptions {
-            render_scale: None,
-            near: DEFAULT_NEAR,
-            far: DEFAULT_FAR,
-            renderer: Renderer::Fast,
-            backend: Backend::Auto,
-            gpu_path: GpuPath::Compute,
-            threads: None,
-        }
-    }
-}
 
 /// Face indexing shared by all images of an engine.
 #[derive(Debug, Clone, PartialEq)]
@@ -241,17 +183,6 @@ pub struct IdImage {
     pub height: u32,
     /// Row-major owner per pixel: a global face index, [`OCCLUDER`] or [`BACKGROUND`].
     pub owners: Vec<u32>,
-}
-
-/// Where the CPU renderer runs a batch.
-#[derive(Debug)]
-enum Threads {
-    /// rayon's global pool.
-    Global,
-    /// Only the caller's thread.
-    Caller,
-    /// A pool of the engine's own.
-    Pool(rayon::ThreadPool),
 }
 
 /// Answers pixel-density queries on one world. Immutable and `Sync`: share it

@@ -14,6 +14,7 @@ use super::bvh::Plane;
 use super::camera::View;
 use super::raster::{Setup, setup_camera_polygon};
 use super::scene::{ActorBounds, Cell, Scene, cell_quads, faces_eye};
+use crate::world::CellGrid;
 
 /// Owner code of a pixel nothing covers.
 pub const BACKGROUND: u32 = u32::MAX;
@@ -437,9 +438,8 @@ fn collect_cells(scene: &Scene, view: &View, b: &ActorBounds, s: &mut Scratch) {
     let reach = b.radius + half_diag + CULL_SLACK;
     let lo = eye2.min(b.center) - DVec2::splat(b.radius + CULL_SLACK);
     let hi = eye2.max(b.center) + DVec2::splat(b.radius + CULL_SLACK);
-    let to_cell = |v: f64, o: f64, n: usize| (((v - o) / g).floor().max(0.0) as usize).min(n.saturating_sub(1));
-    let (i0, i1) = (to_cell(lo.x, scene.origin.x, scene.nx), to_cell(hi.x, scene.origin.x, scene.nx));
-    let (j0, j1) = (to_cell(lo.y, scene.origin.y, scene.ny), to_cell(hi.y, scene.origin.y, scene.ny));
+    let cells = CellGrid { origin: scene.origin, cell_size: g, nx: scene.nx, ny: scene.ny };
+    let ((i0, j0), (i1, j1)) = (cells.cell_clamped(lo.x, lo.y), cells.cell_clamped(hi.x, hi.y));
     let l_min = ((b.center - eye2).length() - b.radius).max(0.0);
     for i in i0..=i1 {
         for j in j0..=j1 {

@@ -5,8 +5,8 @@ use std::ffi::{c_char, c_void};
 use super::status::*;
 use super::world::{vp4d_camera, vp4d_pose, vp4d_world, world_ref};
 use crate::coverage::CoverageEngine;
-use crate::plan::evaluate::{Flown, Intrinsics};
-use crate::plan::{Plan, PlannerKind, Trajectory};
+use crate::plan::{Flown, Intrinsics};
+use crate::plan::{Plan, PlannerKind, Trajectory, check_focal_weight, check_time_budget};
 use crate::world::DronePose;
 
 /// A finished plan. Opaque; immutable, safe to read from many threads.
@@ -262,20 +262,12 @@ pub unsafe extern "C" fn vp4d_plan_run(
         }
         settings.coverage.threads = Some(d.threads as usize);
         super::coverage::apply_backend(d.backend, &mut settings.coverage)?;
-        if !(d.time_budget_seconds.is_finite() && d.time_budget_seconds >= 0.0) {
-            return Err(invalid(format!(
-                "desc.time_budget_seconds = {}: must be a finite number of seconds >= 0 (0: no limit)",
-                d.time_budget_seconds
-            )));
-        }
+        check_time_budget("desc.time_budget_seconds", d.time_budget_seconds)?;
         if d.time_budget_seconds > 0.0 {
             settings.time_budget = Some(d.time_budget_seconds);
         }
         if d.focal_weight != 0.0 {
-            if !(d.focal_weight.is_finite() && d.focal_weight >= 1.0) {
-                return Err(invalid(format!("desc.focal_weight = {}: must be >= 1 (0: the default)", d.focal_weight)));
-            }
-            settings.focal_weight = d.focal_weight;
+            settings.focal_weight = check_focal_weight("desc.focal_weight", d.focal_weight)?;
         }
         if d.coordinated_nodes > 0 {
             settings.coordinated_nodes = d.coordinated_nodes as usize;
@@ -294,7 +286,7 @@ pub unsafe extern "C" fn vp4d_plan_run(
         };
         let plan = crate::plan::run(&w.scenario.world, &settings, &mut progress)?
             .ok_or_else(|| Failure(VP4D_STATUS_CANCELLED, "planning was cancelled by the progress callback".into()))?;
-        let json = crate::plan::json::plan_json(&w.scenario.world, &plan);
+        let json = crate::export::plan_json::plan_json(&w.scenario.world, &plan);
         new_handle(out, vp4d_plan { plan, json });
         Ok(())
     })

@@ -9,7 +9,8 @@ use super::status::*;
 use super::world::world_ref;
 use super::{vp4d_pose, vp4d_pose2, vp4d_world};
 use crate::coverage::CoverageOptions;
-use crate::plan::{ActorInput, Observation, OnlineSettings, PlanSource, PlannerKind, Replanner};
+use crate::live::{ActorInput, Observation, OnlineSettings, PlanSource, Replanner};
+use crate::plan::PlannerKind;
 use crate::world::{DronePose, Pose2};
 
 /// A receding-horizon replanner on one world. Opaque; needs exclusive

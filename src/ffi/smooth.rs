@@ -1,10 +1,10 @@
-//! Smoothing a plan into flyable trajectories (`plan::smooth`), and copying
+//! Smoothing a plan into flyable trajectories (`flight::smooth`), and copying
 //! out its samples.
 
 use super::plan::{plan_ref, vp4d_plan};
 use super::status::*;
 use super::world::{vp4d_world, world_ref};
-use crate::plan::smooth::{self, LimitOverrides, OnViolation, SmoothSettings, Smoothed, ViolationKind};
+use crate::flight::smooth::{self, LimitOverrides, OnViolation, SmoothSettings, Smoothed, ViolationKind};
 
 /// A smoothed plan. Opaque; immutable, safe to read from many threads.
 pub struct vp4d_smooth {
@@ -227,7 +227,7 @@ fn limit(name: &str, v: f64) -> Result<Option<f64>, Failure> {
 /// with `vp4d_smooth_free`): per drone a minimum-jerk trajectory through
 /// the step poses within the drones' limits, re-timed fleet-wide where a
 /// limit would be broken, checked for clearance every
-/// `desc->check_interval` seconds (see the Rust docs of `plan::smooth`).
+/// `desc->check_interval` seconds (see the Rust docs of `flight::smooth`).
 /// `desc` may be NULL for the defaults; it is read during the call only.
 /// Returns INFEASIBLE, with the first violation in the error message, when
 /// the clearance check fails after the fallbacks and

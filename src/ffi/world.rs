@@ -10,7 +10,7 @@ use super::status::*;
 use crate::scenario::{Format, Scenario};
 use crate::world::{
     ActorShape, ActorSpec, BoxFaces, Camera, Drone, DronePose, HeightMap, MAX_MESH_TRIANGLES, MAX_SET_TRIANGLES,
-    MotionLimits, Pose2, SetMesh, TimeGrid, TrajectoryExtend, World, WorldBuilder, placement_pose,
+    MotionLimits, Pose2, SetMesh, TimeGrid, TrajectoryExtend, World, WorldBuilder, check, placement_pose,
 };
 
 /// An immutable world (and the planner settings of its file). Opaque.
@@ -881,20 +881,21 @@ fn placement(k: usize, r: &[f64]) -> Result<DAffine3, Failure> {
             NAMES[c]
         )));
     }
-    let q = DQuat::from_xyzw(r[3], r[4], r[5], r[6]);
-    let norm = q.length();
-    if (norm - 1.0).abs() > 1e-3 {
-        return Err(invalid(format!(
-            "desc.placements[{}..{}] = ({}, {}, {}, {}): the rotation of step {k} must be a unit quaternion (norm {norm})",
-            7 * k + 3,
-            7 * k + 7,
-            r[3],
-            r[4],
-            r[5],
-            r[6]
-        )));
-    }
-    Ok(DAffine3::from_rotation_translation(q / norm, DVec3::new(r[0], r[1], r[2])))
+    let q = match check::unit_quaternion(DQuat::from_xyzw(r[3], r[4], r[5], r[6])) {
+        Ok(q) => q,
+        Err(norm) => {
+            return Err(invalid(format!(
+                "desc.placements[{}..{}] = ({}, {}, {}, {}): the rotation of step {k} must be a unit quaternion (norm {norm})",
+                7 * k + 3,
+                7 * k + 7,
+                r[3],
+                r[4],
+                r[5],
+                r[6]
+            )));
+        }
+    };
+    Ok(DAffine3::from_rotation_translation(q, DVec3::new(r[0], r[1], r[2])))
 }
 
 /// Adds a mesh actor (`desc`, see `vp4d_mesh_actor_desc`): its triangles

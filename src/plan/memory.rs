@@ -9,16 +9,17 @@
 //! innocent-looking fields (a fine map, many headings, a long horizon)
 //! multiply into terabytes, and the allocator's failure would abort the host
 //! process. [`estimate`] counts those buffers (not the small ones), so that
-//! [`super::run`] and [`super::Replanner::new`] can refuse such a request
+//! [`crate::plan::run`] and [`crate::live::Replanner::new`] can refuse such a request
 //! with an error that names the field and the estimate.
 
 use std::mem::size_of;
 
-use super::lattice::{State, StepReach, camera_key, step_reach};
-use super::{PlanSettings, PlannerKind, single::LowLevel};
 use crate::budget::Estimate;
 use crate::coverage::CoverageEngine;
 use crate::error::Result;
+use crate::plan::drone::LowLevel;
+use crate::plan::settings::{PlanSettings, PlannerKind};
+use crate::plan::space::lattice::{State, StepReach, camera_key, step_reach};
 use crate::world::{MotionModel, World};
 
 /// Bytes per reachable state in value iteration: the state (12, twice for
@@ -139,7 +140,7 @@ impl Sizes {
 }
 
 /// The estimate of planning `world` with `settings` over `horizon` steps
-/// (the world's own for [`super::run`], the window's for the replanner).
+/// (the world's own for [`crate::plan::run`], the window's for the replanner).
 pub fn estimate(world: &World, settings: &PlanSettings, horizon: usize) -> Estimate {
     let mut e = Estimate::new();
     let m = world.map();
@@ -176,12 +177,8 @@ pub fn estimate(world: &World, settings: &PlanSettings, horizon: usize) -> Estim
 
     // The largest single-drone working set: the planners plan one drone at
     // a time (the coordinated one two children side by side).
-    let low_level = match settings.planner {
-        PlannerKind::ViewSearch | PlannerKind::CoordinatedSearch => LowLevel::ViewSearch(settings.search),
-        PlannerKind::Myopic => LowLevel::Myopic,
-        _ => LowLevel::ValueIteration,
-    };
-    let coordinated = matches!(settings.planner, PlannerKind::Coordinated | PlannerKind::CoordinatedSearch);
+    let low_level = settings.planner.low_level(settings.search);
+    let coordinated = settings.planner.is_coordinated();
     let side_by_side = if coordinated && settings.coverage.threads.is_none() { 2.0 } else { 1.0 };
     let mut worst: Option<(usize, Estimate, f64)> = None;
     // Per camera key: the largest motion and the start cells' bounds.
@@ -195,7 +192,7 @@ pub fn estimate(world: &World, settings: &PlanSettings, horizon: usize) -> Estim
             format!("drones[{d}].limits"),
             format!("{} cells and {} headings a step", mo.reach, mo.turn),
             format!("for the lattice's actions ({} moves)", count(actions)),
-            actions * size_of::<super::Action>() as f64,
+            actions * size_of::<crate::plan::Action>() as f64,
         );
         w.add("height_map", &map, "for the obstacle and distance tables", cells * 9.0);
         w.add(f2, &v2, format!("for the actor clearance tables ({horizon} steps x {map} cells)"), h * cells);

@@ -26,12 +26,14 @@ use std::path::{Path, PathBuf};
 use glam::DVec2;
 use serde::Deserialize;
 
-use super::native::{CameraFile, Layout, grid_to_map};
+use super::grid;
+use super::loaded::Scenario;
+use super::native::grid_to_map;
+use super::schema::{CameraFile, FormationSpec, Layout, PlannerMethod, PlannerSpec};
 use super::text::{self, Format};
-use super::{FormationSpec, PlannerMethod, PlannerSpec, Scenario, grid};
 use crate::error::{Error, Result};
 use crate::world::{
-    ActorShape, ActorSpec, BoxFaces, Camera, Drone, DronePose, Lattice, MotionLimits, MotionModel, Pose2, Profile,
+    ActorShape, ActorSpec, BoxFaces, Camera, Drone, DronePose, LatticeSpec, MotionLimits, MotionModel, Pose2, Profile,
     StartHeading, TimeGrid, TrajectoryExtend, World,
 };
 
@@ -243,7 +245,7 @@ pub fn from_text(text: &str, format: Format, base_dir: &Path, name: String) -> R
         ),
     };
 
-    let lattice = Lattice {
+    let lattice = LatticeSpec {
         headings,
         heading_zero_yaw: YAW_OFFSET,
         start_heading: StartHeading::Truncate,

@@ -1,8 +1,8 @@
-//! Scenario files: a [`World`] plus the planner settings that travel with it.
+//! Scenario files: a [`World`](crate::world::World) plus the planner settings that travel with it.
 //!
 //! Two families are read, detected from the content:
 //! - **native** files (`format: vp4d-scenario`, schema [`native`], in YAML,
-//!   JSON or TOML), documented in `docs/scenario-format.md`;
+//!   JSON or TOML), documented in `examples/scenarios/FORMAT.md`;
 //! - **GreedyPerspectives** files (`planner:` at the top, the reference
 //!   implementation's `seq.yaml`/`nocol.yaml`/`rr.yaml`/`form.yaml`), imported
 //!   by [`gp`] with every convention of the reference reproduced.
@@ -12,123 +12,29 @@
 //!
 //! Any of them can be written back as a native file ([`Scenario::to_native`]);
 //! a scenario from a scene file names the file and its roles.
+//!
+//! This file is the façade and the dispatch: the types live in `loaded.rs`
+//! (the scenario) and `schema.rs` (the native file and its planner block),
+//! so that the format modules, which build and read those types, never
+//! import the file that imports them.
 
 pub mod gltf;
 pub mod gp;
 pub(crate) mod grid;
+mod loaded;
 pub mod native;
+mod schema;
 mod text;
 
+pub use loaded::{Scenario, SourceKind};
+pub use schema::{FormationSpec, PlannerMethod, PlannerSpec};
 pub use text::Format;
 
 use std::path::Path;
 
-use serde::{Deserialize, Serialize};
+use serde::Deserialize;
 
 use crate::error::{Error, Result};
-use crate::world::{GeoOrigin, World, check};
-
-/// A loaded scenario.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Scenario {
-    /// The validated world.
-    pub world: World,
-    /// Planner settings from the file, when it has any.
-    pub planner: Option<PlannerSpec>,
-    /// The glTF scene the world came from and its roles, when it came from one.
-    pub source: Option<native::SceneSource>,
-    /// Where the world's frame lies on the Earth (a native file's `geo`),
-    /// validated; `None` for files without it, GreedyPerspectives files and
-    /// glTF scenes alone.
-    pub geo: Option<GeoOrigin>,
-}
-
-/// Which family a scenario file belongs to.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum SourceKind {
-    /// `format: vp4d-scenario`.
-    Native,
-    /// A GreedyPerspectives experiment file.
-    GreedyPerspectives,
-}
-
-/// Planner settings carried by a scenario file (`planner:` block).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PlannerSpec {
-    /// Which planner the file asks for.
-    pub method: PlannerMethod,
-    /// Planning rounds; more than 1 is round-robin re-planning.
-    #[serde(default = "default_iterations")]
-    pub iterations: u32,
-    /// Whether drones avoid each other.
-    #[serde(default = "default_true")]
-    pub inter_robot_constraints: bool,
-    /// Orientations tried by the formation planner.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub orientation_resolution: Option<u32>,
-    /// Formation baseline settings.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub formation: Option<FormationSpec>,
-}
-
-fn default_iterations() -> u32 {
-    1
-}
-
-fn default_true() -> bool {
-    true
-}
-
-/// Planner kinds named in scenario files.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum PlannerMethod {
-    /// Sequential greedy planning (thesis Algorithm 2).
-    Sequential,
-    /// Actor-formation baseline (thesis 3.9.1).
-    Formation,
-    /// The joint optimum. Read and written, but not planned: planning it
-    /// is an `Unsupported` error (`vp4d::setup::planner_kind`).
-    Optimal,
-    /// The myopic baseline: each drone takes the best next step only
-    /// (planner `myopic`).
-    Myopic,
-}
-
-/// The formation baseline's settings (thesis 3.9.1).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct FormationSpec {
-    /// Flight altitude, metres.
-    pub altitude: f64,
-    /// Drones assigned to each actor.
-    pub drones_per_actor: u32,
-    /// Formation radius around the actor, metres.
-    pub radius: f64,
-    /// Camera of the formation drones.
-    pub camera: native::CameraFile,
-}
-
-impl PlannerSpec {
-    fn validate(&self) -> Result<()> {
-        if self.iterations == 0 {
-            return Err(Error::invalid("iterations", 0, "must be >= 1"));
-        }
-        if self.orientation_resolution == Some(0) {
-            return Err(Error::invalid("orientation_resolution", 0, "must be >= 1"));
-        }
-        if let Some(f) = &self.formation {
-            check::positive("formation.altitude", f.altitude)?;
-            check::positive("formation.radius", f.radius)?;
-            if f.drones_per_actor == 0 {
-                return Err(Error::invalid("formation.drones_per_actor", 0, "must be >= 1"));
-            }
-            f.camera.to_camera().validate().map_err(|e| e.at("formation.camera"))?;
-        }
-        Ok(())
-    }
-}
 
 #[derive(Deserialize)]
 struct Probe {

@@ -1,526 +1,35 @@
-//! The native scenario schema, version 1 (`format: vp4d-scenario`).
+//! The native scenario format (`format: vp4d-scenario`): the conversion
+//! between its file types and a [`Scenario`] (the validating world build,
+//! height maps, placements, shapes, scene roles, and the way back).
 //!
-//! The same structure is read from YAML, JSON and TOML; `docs/scenario-format.md`
-//! documents every field. Unknown keys are errors, so typos never pass silently.
+//! The file types themselves live in `schema.rs` and are re-exported here,
+//! where they have always been named (`vp4d::scenario::native::ScenarioFile`);
+//! `examples/scenarios/FORMAT.md` documents every field.
 
 use std::path::{Path, PathBuf};
 
 use glam::{DAffine3, DMat3, DQuat, DVec2, DVec3};
-use serde::{Deserialize, Serialize};
 
 use super::gltf;
 pub use super::gltf::FacesMode;
 use super::grid::{self, Grid};
-use super::{PlannerSpec, Scenario};
+use super::loaded::Scenario;
+pub use super::loaded::SceneSource;
+pub use super::schema::{
+    ActorFile, BoxFacesFile, CameraFile, CameraRef, DroneFile, ExtendFile, FORMAT_TAG, GeoFile, HeightMapFile,
+    LatticeFile, Layout, LimitsFile, MeshFile, MotionFile, ProfileFile, SCHEMA_VERSION, ScenarioFile, SetFile,
+    ShapeFile, StartHeadingFile, TimeFile,
+};
 use crate::error::{Error, ErrorKind, Result};
 use crate::world::{
-    ActorShape, ActorSpec, BoxFaces, Camera, Drone, DronePose, GeoOrigin, HeightMap, Lattice, MotionLimits,
-    MotionModel, Pose2, Profile, SetMesh, StartHeading, TimeGrid, TrajectoryExtend, World, check, placement_pose,
+    ActorShape, ActorSpec, BoxFaces, Drone, DronePose, GeoOrigin, HeightMap, MotionLimits, Pose2, Profile, SetMesh,
+    TimeGrid, TrajectoryExtend, World, check, placement_pose,
 };
-
-/// The value of the `format` key that marks a native scenario file.
-pub const FORMAT_TAG: &str = "vp4d-scenario";
-/// The schema version this build writes and reads.
-pub const SCHEMA_VERSION: u32 = 1;
-
-/// Top level of a native scenario file.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ScenarioFile {
-    /// Always `vp4d-scenario`.
-    pub format: String,
-    /// Schema version, currently 1.
-    pub version: u32,
-    /// Display name.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub name: Option<String>,
-    /// Conventions profile.
-    #[serde(default)]
-    pub profile: ProfileFile,
-    /// Horizon and step (required without a scene file).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub time: Option<TimeFile>,
-    /// The static set as a height map (required without a scene file).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub height_map: Option<HeightMapFile>,
-    /// Set meshes: a glTF scene file and/or inline meshes.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub set: Option<SetFile>,
-    /// Lattice conventions.
-    #[serde(default)]
-    pub lattice: LatticeFile,
-    /// Default render scale in (0, 1]; 1 when absent (0.1 with a scene file).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub render_scale: Option<f64>,
-    /// The actors (required without a scene file).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub actors: Option<Vec<ActorFile>>,
-    /// The drones (required without a scene file).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub drones: Option<Vec<DroneFile>>,
-    /// Planner settings carried with the scenario.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub planner: Option<PlannerSpec>,
-    /// Where the local frame lies on the Earth (for geo-referenced exports).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub geo: Option<GeoFile>,
-}
-
-/// `geo`: the WGS84 position of the local origin and the compass bearing
-/// of +y ([`GeoOrigin`] states the conventions).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct GeoFile {
-    /// Degrees north, within [-90, 90].
-    pub latitude: f64,
-    /// Degrees east, within [-180, 180].
-    pub longitude: f64,
-    /// Height of the ground plane z = 0 above the WGS84 ellipsoid, metres
-    /// (default 0).
-    #[serde(default)]
-    pub altitude: f64,
-    /// Compass bearing of +y, degrees clockwise from true north (default 0:
-    /// x = east, y = north).
-    #[serde(default)]
-    pub heading: f64,
-}
-
-impl From<GeoFile> for GeoOrigin {
-    fn from(g: GeoFile) -> Self {
-        GeoOrigin { latitude: g.latitude, longitude: g.longitude, altitude: g.altitude, heading: g.heading }
-    }
-}
-
-impl From<GeoOrigin> for GeoFile {
-    fn from(g: GeoOrigin) -> Self {
-        GeoFile { latitude: g.latitude, longitude: g.longitude, altitude: g.altitude, heading: g.heading }
-    }
-}
-
-/// `set`: a glTF scene and/or inline static meshes.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SetFile {
-    /// A `.gltf` or `.glb` file, relative to the scenario file.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub file: Option<String>,
-    /// Cell side of the generated planning grid (no `height_map`), metres.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub cell_size: Option<f64>,
-    /// Margin of the generated planning grid around the scene, metres.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub margin: Option<f64>,
-    /// Static meshes given inline, world frame.
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub meshes: Vec<MeshFile>,
-}
-
-/// `set.meshes[i]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct MeshFile {
-    /// Display name (default `mesh<i>`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub name: Option<String>,
-    /// `[x, y, z]` per vertex, world frame.
-    #[serde(serialize_with = "flow_rows")]
-    pub vertices: Vec<[f64; 3]>,
-    /// Vertex indices per triangle (two-sided).
-    #[serde(serialize_with = "flow_rows")]
-    pub triangles: Vec<[u32; 3]>,
-}
-
-/// `profile`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ProfileFile {
-    /// vp4d conventions.
-    #[default]
-    Native,
-    /// Reproduce the GreedyPerspectives reference code.
-    GreedyPerspectives,
-}
-
-/// `time`.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct TimeFile {
-    /// Number of steps (with a scene file: default from its animations).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub horizon: Option<usize>,
-    /// Seconds per step (with a scene file: default 0.5 or its extras).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub step: Option<f64>,
-    /// Scene time of step 0, seconds (scene files only; default the first keyframe).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub start: Option<f64>,
-}
-
-/// Axis order of a height grid in a file.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Layout {
-    /// `grid[i][j]` is cell (x = i, y = j) (the GreedyPerspectives `.npy` layout).
-    #[default]
-    Xy,
-    /// `grid[r][c]` is cell (x = c, y = r): rows run along y, as in an image.
-    Yx,
-}
-
-/// `height_map`: exactly one of `heights`, `npy`, `csv`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct HeightMapFile {
-    /// Cell side in metres.
-    pub cell_size: f64,
-    /// World position of the corner of cell (0, 0).
-    #[serde(default, serialize_with = "flow")]
-    pub origin: [f64; 2],
-    /// Axis order of the grid.
-    #[serde(default)]
-    pub layout: Layout,
-    /// Factor from the stored values to metres (e.g. `cell_size` for grids
-    /// stored in cells, like the GreedyPerspectives maps).
-    #[serde(default = "one", skip_serializing_if = "is_one")]
-    pub height_scale: f64,
-    /// Inline grid.
-    #[serde(default, skip_serializing_if = "Option::is_none", serialize_with = "flow_rows_opt")]
-    pub heights: Option<Vec<Vec<f64>>>,
-    /// Path of a 2-D `.npy` file, relative to the scenario file.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub npy: Option<String>,
-    /// Path of a CSV file of numbers, relative to the scenario file.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub csv: Option<String>,
-}
-
-// Short rows are written in YAML flow style (`[1.0, 2.0]`) to keep files
-// readable; the wrapper is transparent to JSON and TOML.
-fn flow<T: Serialize, S: serde::Serializer>(v: &T, s: S) -> std::result::Result<S::Ok, S::Error> {
-    serde_saphyr::FlowSeq(v).serialize(s)
-}
-
-fn flow_opt<T: Serialize, S: serde::Serializer>(v: &Option<T>, s: S) -> std::result::Result<S::Ok, S::Error> {
-    match v {
-        Some(v) => serde_saphyr::FlowSeq(v).serialize(s),
-        None => s.serialize_none(),
-    }
-}
-
-fn flow_rows<T: Serialize, S: serde::Serializer>(rows: &[T], s: S) -> std::result::Result<S::Ok, S::Error> {
-    s.collect_seq(rows.iter().map(serde_saphyr::FlowSeq))
-}
-
-fn flow_rows_opt<T: Serialize, S: serde::Serializer>(
-    rows: &Option<Vec<T>>,
-    s: S,
-) -> std::result::Result<S::Ok, S::Error> {
-    match rows {
-        Some(rows) => flow_rows(rows, s),
-        None => s.serialize_none(),
-    }
-}
-
-fn one() -> f64 {
-    1.0
-}
-
-fn is_one(v: &f64) -> bool {
-    *v == 1.0
-}
-
-/// `lattice`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct LatticeFile {
-    /// Number of headings.
-    pub headings: u32,
-    /// Yaw of heading 0, radians.
-    pub heading_zero_yaw: f64,
-    /// `nearest` or `truncate`.
-    pub start_heading: StartHeadingFile,
-    /// `limits` or `one_cell`.
-    pub motion: MotionFile,
-}
-
-impl Default for LatticeFile {
-    fn default() -> Self {
-        Self::from(Lattice::default())
-    }
-}
-
-/// `lattice.start_heading`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum StartHeadingFile {
-    /// Nearest heading.
-    #[default]
-    Nearest,
-    /// Truncate towards zero.
-    Truncate,
-}
-
-/// `lattice.motion`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum MotionFile {
-    /// From the drones' limits.
-    #[default]
-    Limits,
-    /// One cell and one heading step per time step.
-    OneCell,
-}
-
-/// `actors[i]`.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ActorFile {
-    /// Display name.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub name: Option<String>,
-    /// The scene node this actor is (with `set.file`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub node: Option<String>,
-    /// How a scene node's mesh becomes faces (with `node`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub faces: Option<FacesMode>,
-    /// Geometry (without `node`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub shape: Option<ShapeFile>,
-    /// `[x, y, yaw]` per step (without `node`; derived from `placements` when absent).
-    #[serde(default, skip_serializing_if = "Option::is_none", serialize_with = "flow_rows_opt")]
-    pub trajectory: Option<Vec<[f64; 3]>>,
-    /// Rigid placements per step: `[x, y, z, qx, qy, qz, qw]` or the 3 x 4
-    /// matrix row by row `[r00, r01, r02, x, r10, r11, r12, y, r20, r21, r22, z]`.
-    #[serde(default, skip_serializing_if = "Option::is_none", serialize_with = "flow_rows_opt")]
-    pub placements: Option<Vec<Vec<f64>>>,
-    /// What to do when the trajectory is shorter than the horizon.
-    #[serde(default, skip_serializing_if = "is_default")]
-    pub extend: ExtendFile,
-    /// Radius drones keep clear of, metres.
-    #[serde(default, skip_serializing_if = "is_default")]
-    pub safety_radius: f64,
-}
-
-fn is_default<T: Default + PartialEq>(v: &T) -> bool {
-    *v == T::default()
-}
-
-/// `actors[i].extend`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ExtendFile {
-    /// The trajectory must have one pose per step.
-    #[default]
-    Exact,
-    /// Hold the last pose.
-    HoldLast,
-}
-
-/// `actors[i].shape`, tagged by `type`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
-pub enum ShapeFile {
-    /// Rectangular box.
-    Box {
-        /// Along local x (forward), metres.
-        length: f64,
-        /// Along local y (left), metres.
-        width: f64,
-        /// Metres.
-        height: f64,
-        /// `sides` (6 faces), `triangles` (12) or `greedy_perspectives` (the
-        /// reference's 12 triangles).
-        #[serde(default)]
-        faces: BoxFacesFile,
-    },
-    /// Regular polygonal cylinder.
-    Cylinder {
-        /// Number of sides.
-        sides: u32,
-        /// Circumradius, metres.
-        radius: f64,
-        /// Metres.
-        height: f64,
-    },
-    /// Triangle mesh, local frame.
-    Mesh {
-        /// `[x, y, z]` per vertex.
-        #[serde(serialize_with = "flow_rows")]
-        vertices: Vec<[f64; 3]>,
-        /// Vertex indices per triangle.
-        #[serde(serialize_with = "flow_rows")]
-        triangles: Vec<[u32; 3]>,
-        /// Triangle indices per face; one face per triangle when absent.
-        #[serde(default, skip_serializing_if = "Option::is_none", serialize_with = "flow_rows_opt")]
-        faces: Option<Vec<Vec<u32>>>,
-    },
-}
-
-/// `shape.faces` of a box.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum BoxFacesFile {
-    /// One face per side.
-    #[default]
-    Sides,
-    /// One face per triangle.
-    Triangles,
-    /// The GreedyPerspectives reference's 12 triangles, one face each.
-    GreedyPerspectives,
-}
-
-/// `drones[i]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct DroneFile {
-    /// Display name.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub name: Option<String>,
-    /// `[x, y, z, yaw]` at t = 0 (from the camera node with a scene file).
-    #[serde(default, skip_serializing_if = "Option::is_none", serialize_with = "flow_opt")]
-    pub start: Option<[f64; 4]>,
-    /// The camera: its intrinsics, or the name of a scene camera node.
-    pub camera: CameraRef,
-    /// Image `[width, height]` of a scene camera, pixels.
-    #[serde(default, skip_serializing_if = "Option::is_none", serialize_with = "flow_opt")]
-    pub image: Option<[u32; 2]>,
-    /// Motion limits (defaults with a scene camera).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub limits: Option<LimitsFile>,
-    /// Metres (default 0; 0.5 with a scene camera).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub safety_radius: Option<f64>,
-}
-
-/// `drones[i].camera`: a block of intrinsics, or a scene camera node's name.
-#[derive(Debug, Clone, PartialEq)]
-pub enum CameraRef {
-    /// The camera node of that name in the scene file.
-    Node(String),
-    /// Intrinsics and mount tilt.
-    Intrinsics(CameraFile),
-}
-
-impl Serialize for CameraRef {
-    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
-        match self {
-            CameraRef::Node(n) => s.serialize_str(n),
-            CameraRef::Intrinsics(c) => c.serialize(s),
-        }
-    }
-}
-
-impl<'de> Deserialize<'de> for CameraRef {
-    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
-        struct V;
-        impl<'de> serde::de::Visitor<'de> for V {
-            type Value = CameraRef;
-            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-                f.write_str("a camera block (focal_px, width, height, tilt) or the name of a scene camera node")
-            }
-            fn visit_str<E: serde::de::Error>(self, v: &str) -> std::result::Result<CameraRef, E> {
-                Ok(CameraRef::Node(v.to_string()))
-            }
-            fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> std::result::Result<CameraRef, A::Error> {
-                CameraFile::deserialize(serde::de::value::MapAccessDeserializer::new(map)).map(CameraRef::Intrinsics)
-            }
-        }
-        d.deserialize_any(V)
-    }
-}
-
-/// `drones[i].camera`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CameraFile {
-    /// Focal length, pixels.
-    pub focal_px: f64,
-    /// Image width, pixels.
-    pub width: u32,
-    /// Image height, pixels.
-    pub height: u32,
-    /// `[cx, cy]` pixels; the image centre when absent.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub principal_point: Option<[f64; 2]>,
-    /// Mount tilt from straight down, radians.
-    pub tilt: f64,
-}
-
-/// `drones[i].limits`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct LimitsFile {
-    /// m/s.
-    pub max_speed: f64,
-    /// rad/s.
-    pub max_yaw_rate: f64,
-    /// m/s^2; absent: [`crate::world::DEFAULT_MAX_ACCELERATION`].
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub max_acceleration: Option<f64>,
-}
 
 impl LimitsFile {
     fn to_limits(self) -> MotionLimits {
         let l = MotionLimits::new(self.max_speed, self.max_yaw_rate);
         self.max_acceleration.map_or(l, |a| l.with_acceleration(a))
-    }
-}
-
-impl From<Lattice> for LatticeFile {
-    fn from(l: Lattice) -> Self {
-        LatticeFile {
-            headings: l.headings,
-            heading_zero_yaw: l.heading_zero_yaw,
-            start_heading: match l.start_heading {
-                StartHeading::Nearest => StartHeadingFile::Nearest,
-                StartHeading::Truncate => StartHeadingFile::Truncate,
-            },
-            motion: match l.motion {
-                MotionModel::Limits => MotionFile::Limits,
-                MotionModel::OneCell => MotionFile::OneCell,
-            },
-        }
-    }
-}
-
-impl From<LatticeFile> for Lattice {
-    fn from(l: LatticeFile) -> Self {
-        Lattice {
-            headings: l.headings,
-            heading_zero_yaw: l.heading_zero_yaw,
-            start_heading: match l.start_heading {
-                StartHeadingFile::Nearest => StartHeading::Nearest,
-                StartHeadingFile::Truncate => StartHeading::Truncate,
-            },
-            motion: match l.motion {
-                MotionFile::Limits => MotionModel::Limits,
-                MotionFile::OneCell => MotionModel::OneCell,
-            },
-        }
-    }
-}
-
-impl CameraFile {
-    /// The camera this block describes (not yet validated).
-    pub fn to_camera(&self) -> Camera {
-        let mut c = Camera::new(self.focal_px, self.width, self.height, self.tilt);
-        if let Some([x, y]) = self.principal_point {
-            c.principal_point = DVec2::new(x, y);
-        }
-        c
-    }
-
-    /// The block for a camera; the principal point is written only when off-centre.
-    pub fn from_camera(c: &Camera) -> Self {
-        let centred = Camera::new(c.focal_px, c.width, c.height, c.tilt).principal_point == c.principal_point;
-        CameraFile {
-            focal_px: c.focal_px,
-            width: c.width,
-            height: c.height,
-            principal_point: (!centred).then_some([c.principal_point.x, c.principal_point.y]),
-            tilt: c.tilt,
-        }
     }
 }
 
@@ -534,10 +43,16 @@ fn placement_of(field: &str, v: &[f64]) -> Result<DAffine3> {
     }
     match v.len() {
         7 => {
-            let q = DQuat::from_xyzw(v[3], v[4], v[5], v[6]);
-            if (q.length() - 1.0).abs() > 1e-6 {
-                return Err(Error::invalid(field, format!("{v:?}"), "the quaternion must have unit length"));
-            }
+            let q = check::unit_quaternion(DQuat::from_xyzw(v[3], v[4], v[5], v[6])).map_err(|norm| {
+                Error::invalid(
+                    field,
+                    format!("{v:?}"),
+                    format!(
+                        "the quaternion must have unit length (norm {norm}, more than {} from 1)",
+                        check::QUATERNION_TOLERANCE
+                    ),
+                )
+            })?;
             Ok(DAffine3::from_rotation_translation(q, DVec3::new(v[0], v[1], v[2])))
         }
         12 => Ok(DAffine3::from_mat3_translation(
@@ -975,28 +490,6 @@ impl ScenarioFile {
             geo: s.geo.map(GeoFile::from),
         }
     }
-}
-
-/// Where a scenario's scene file came from and the roles it resolved, so
-/// that [`Scenario::to_native`] can name the file instead of copying geometry.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SceneSource {
-    /// The scene file, as resolved on load (the scenario's folder joined with `set.file`).
-    pub file: PathBuf,
-    /// `set.cell_size` as the file gave it.
-    pub cell_size: Option<f64>,
-    /// `set.margin` as the file gave it.
-    pub margin: Option<f64>,
-    /// Scene time of step 0, seconds.
-    pub start: f64,
-    /// Actor roles, every field resolved.
-    pub actors: Vec<gltf::ActorRole>,
-    /// Drone roles, every field resolved.
-    pub drones: Vec<gltf::DroneRole>,
-    /// Whether a `height_map` was given (written inline) or generated.
-    pub height_map: bool,
-    /// How many of the world's set meshes come from the scene (the rest were inline).
-    pub scene_meshes: usize,
 }
 
 /// `target` as a path relative to `dir` (both made absolute), with `/`

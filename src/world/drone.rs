@@ -86,7 +86,7 @@ pub const DEFAULT_MAX_ACCELERATION: f64 = 3.0;
 
 /// Motion limits. The lattice derives its action set from the speed and
 /// yaw rate (thesis eq. 3.1); the smoothing of plans into flyable
-/// trajectories (`plan::smooth`) keeps them within all three.
+/// trajectories (`flight::smooth`) keeps them within all three.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MotionLimits {
     /// Maximum speed in m/s (the smoothed path's 3D speed; plans keep their

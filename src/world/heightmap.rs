@@ -19,6 +19,56 @@ pub struct HeightMap {
     heights: Vec<f64>,
 }
 
+/// The cells of a map without their heights: where cell `(i, j)` is, and
+/// which cell holds a point, the one lookup rule every part of vp4d uses
+/// (the map, the conflict rule, the renderers). Small and `Copy`, so that
+/// constraint sets can carry it instead of the map.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CellGrid {
+    /// World position of the corner of cell (0, 0).
+    pub origin: DVec2,
+    /// Side of a cell, metres.
+    pub cell_size: f64,
+    /// Cells along x.
+    pub nx: usize,
+    /// Cells along y.
+    pub ny: usize,
+}
+
+impl CellGrid {
+    /// The cell coordinates of `(x, y)`, unbounded and not yet integers:
+    /// `floor((x - ox) / g)`, `floor((y - oy) / g)`. A point on a shared
+    /// edge belongs to the cell with the larger index.
+    pub fn cell_coords(&self, x: f64, y: f64) -> (f64, f64) {
+        (((x - self.origin.x) / self.cell_size).floor(), ((y - self.origin.y) / self.cell_size).floor())
+    }
+
+    /// The cell containing `(x, y)`, or `None` outside the grid (or NaN).
+    pub fn cell_at(&self, x: f64, y: f64) -> Option<(usize, usize)> {
+        let (fx, fy) = self.cell_coords(x, y);
+        (fx.is_finite()
+            && fy.is_finite()
+            && fx >= 0.0
+            && fy >= 0.0
+            && (fx as usize) < self.nx
+            && (fy as usize) < self.ny)
+            .then_some((fx as usize, fy as usize))
+    }
+
+    /// The cell nearest to containing `(x, y)`: [`CellGrid::cell_at`] clamped
+    /// into the grid (for ranges of cells around a point).
+    pub fn cell_clamped(&self, x: f64, y: f64) -> (usize, usize) {
+        let (fx, fy) = self.cell_coords(x, y);
+        let clamp = |f: f64, n: usize| (f.max(0.0) as usize).min(n.saturating_sub(1));
+        (clamp(fx, self.nx), clamp(fy, self.ny))
+    }
+
+    /// World position of the centre of cell `(i, j)`.
+    pub fn cell_center(&self, i: usize, j: usize) -> DVec2 {
+        self.origin + (DVec2::new(i as f64, j as f64) + 0.5) * self.cell_size
+    }
+}
+
 /// Smallest accepted cell side in metres (a micrometre): below it a value is
 /// a unit error, not a set.
 pub const MIN_CELL_SIZE: f64 = 1e-6;
@@ -101,27 +151,20 @@ impl HeightMap {
         self.heights.iter().copied().fold(0.0, f64::max)
     }
 
-    /// The cell containing world point `(x, y)`, or `None` outside the map.
-    /// Points on a shared edge belong to the cell with the larger index.
+    /// The map's cells without their heights.
+    pub fn grid(&self) -> CellGrid {
+        CellGrid { origin: self.origin, cell_size: self.cell_size, nx: self.nx, ny: self.ny }
+    }
+
+    /// The cell containing world point `(x, y)`, or `None` outside the map
+    /// ([`CellGrid::cell_at`]).
     pub fn cell_at(&self, x: f64, y: f64) -> Option<(usize, usize)> {
-        let fx = ((x - self.origin.x) / self.cell_size).floor();
-        let fy = ((y - self.origin.y) / self.cell_size).floor();
-        if fx.is_finite()
-            && fy.is_finite()
-            && fx >= 0.0
-            && fy >= 0.0
-            && (fx as usize) < self.nx
-            && (fy as usize) < self.ny
-        {
-            Some((fx as usize, fy as usize))
-        } else {
-            None
-        }
+        self.grid().cell_at(x, y)
     }
 
     /// World position of the centre of cell `(i, j)`.
     pub fn cell_center(&self, i: usize, j: usize) -> DVec2 {
-        self.origin + (DVec2::new(i as f64, j as f64) + 0.5) * self.cell_size
+        self.grid().cell_center(i, j)
     }
 
     /// Whether cell `(i, j)` blocks a drone flying at altitude `z`: its top
@@ -139,8 +182,7 @@ impl HeightMap {
     pub fn box_distance(&self, p: DVec3, reach: f64) -> f64 {
         let g = self.cell_size;
         let cells = (reach.max(0.0) / g).ceil() as i64 + 1;
-        let fi = ((p.x - self.origin.x) / g).floor();
-        let fj = ((p.y - self.origin.y) / g).floor();
+        let (fi, fj) = self.grid().cell_coords(p.x, p.y);
         if !(fi.is_finite() && fj.is_finite()) {
             return f64::NAN;
         }

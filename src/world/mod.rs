@@ -13,6 +13,7 @@
 //! [`WorldBuilder`], which validates every field.
 
 mod actor;
+mod angle;
 pub(crate) mod check;
 mod drone;
 pub mod geo;
@@ -24,9 +25,10 @@ pub use actor::{
     Actor, ActorShape, BoxFaces, Face, MAX_CYLINDER_SIDES, MAX_MESH_TRIANGLES, Pose2, REFERENCE_BOX_TRIANGLES,
     reference_box_corners,
 };
+pub use angle::{unwrap_towards, wrap_angle};
 pub use drone::{Camera, DEFAULT_MAX_ACCELERATION, Drone, DronePose, MAX_IMAGE_SIDE, MotionLimits};
 pub use geo::{GeoOrigin, Geodetic};
-pub use heightmap::{HeightMap, MAX_MAP_SIDE, MIN_CELL_SIZE};
+pub use heightmap::{CellGrid, HeightMap, MAX_MAP_SIDE, MIN_CELL_SIZE};
 pub use mesh::{MAX_SET_TRIANGLES, SetGeometry, SetMesh};
 
 use std::f64::consts::TAU;
@@ -83,7 +85,7 @@ pub enum MotionModel {
 /// the height-map cells; a state sits at the cell centre at the drone's
 /// altitude with yaw `heading_zero_yaw + 2 pi k / headings`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Lattice {
+pub struct LatticeSpec {
     /// Number of discrete headings (>= 1).
     pub headings: u32,
     /// Yaw of heading 0 in radians (pi/2 on GreedyPerspectives worlds, whose
@@ -95,9 +97,9 @@ pub struct Lattice {
     pub motion: MotionModel,
 }
 
-impl Default for Lattice {
+impl Default for LatticeSpec {
     fn default() -> Self {
-        Lattice {
+        LatticeSpec {
             headings: 8,
             heading_zero_yaw: 0.0,
             start_heading: StartHeading::Nearest,
@@ -109,7 +111,7 @@ impl Default for Lattice {
 /// Largest accepted number of lattice headings.
 pub const MAX_HEADINGS: u32 = 3600;
 
-impl Lattice {
+impl LatticeSpec {
     /// Yaw of heading `k`, radians.
     pub fn yaw_of(&self, k: u32) -> f64 {
         self.heading_zero_yaw + TAU * k as f64 / self.headings as f64
@@ -145,7 +147,7 @@ pub struct World {
     profile: Profile,
     map: HeightMap,
     time: TimeGrid,
-    lattice: Lattice,
+    lattice: LatticeSpec,
     render_scale: f64,
     actors: Vec<Actor>,
     drones: Vec<Drone>,
@@ -184,7 +186,7 @@ impl World {
     }
 
     /// The planning lattice.
-    pub fn lattice(&self) -> Lattice {
+    pub fn lattice(&self) -> LatticeSpec {
         self.lattice
     }
 
@@ -394,7 +396,7 @@ pub struct WorldBuilder {
     profile: Profile,
     map: HeightMap,
     time: TimeGrid,
-    lattice: Lattice,
+    lattice: LatticeSpec,
     render_scale: f64,
     actors: Vec<ActorSpec>,
     drones: Vec<Drone>,
@@ -409,7 +411,7 @@ impl WorldBuilder {
             profile: Profile::Native,
             map,
             time,
-            lattice: Lattice::default(),
+            lattice: LatticeSpec::default(),
             render_scale: 1.0,
             actors: Vec::new(),
             drones: Vec::new(),
@@ -430,7 +432,7 @@ impl WorldBuilder {
     }
 
     /// Sets the lattice.
-    pub fn lattice(mut self, lattice: Lattice) -> Self {
+    pub fn lattice(mut self, lattice: LatticeSpec) -> Self {
         self.lattice = lattice;
         self
     }
@@ -774,7 +776,7 @@ mod tests {
 
     #[test]
     fn heading_rules() {
-        let mut l = Lattice {
+        let mut l = LatticeSpec {
             headings: 8,
             heading_zero_yaw: 0.0,
             start_heading: StartHeading::Truncate,

@@ -290,7 +290,7 @@ fn plans(out: &Path, repo: &Path) {
         let mut settings = vp4d::plan::PlanSettings::new(&s.world, kind);
         settings.coverage.render_scale = Some(0.02);
         let plan = vp4d::plan::run(&s.world, &settings, &mut |_| true).expect("tiny plans").expect("not cancelled");
-        let json = vp4d::plan::json::plan_json(&s.world, &plan);
+        let json = vp4d::export::plan_json::plan_json(&s.world, &plan);
         put(out, "plan_json", &format!("tiny-{name}.json"), json.as_bytes());
         // Just the trajectories array, as `evaluate` also reads it.
         let v: serde_json::Value = serde_json::from_str(&json).expect("plan JSON");

@@ -23,7 +23,7 @@ pub fn coverage(
     };
     let backend = vp4d::coverage::Backend::parse("--backend", backend)?;
     let s = Scenario::load(file)?;
-    let views = vp4d::plan::lattice::distinct_views(&s.world);
+    let views = vp4d::plan::distinct_views(&s.world);
     let cores = threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     println!("scenario {}: {} distinct reachable views", s.world.name(), views.len());
     println!("{:<10} {:>8} {:>12} {:>14} {:>12}", "threads", "scale", "queries/s", "queries/s/core", "us/query");
@@ -67,7 +67,7 @@ pub fn gpu(file: &Path, scale: Option<f64>, batches: &str, seconds: f64, with_cp
         .collect::<Option<Vec<_>>>()
         .ok_or_else(|| vp4d::Error::invalid("--batches", batches, "expected positive integers, e.g. 1,64,1024"))?;
     let s = Scenario::load(file)?;
-    let views = vp4d::plan::lattice::distinct_views(&s.world);
+    let views = vp4d::plan::distinct_views(&s.world);
     if views.is_empty() {
         return Err(vp4d::Error::invalid("file", file.display(), "the scenario has no reachable views"));
     }
@@ -190,8 +190,8 @@ pub struct OnlineArgs {
 /// tick) on each file, a table of tick p50, p99 and max and the views
 /// rendered and reused per tick.
 pub fn online(files: &[std::path::PathBuf], a: OnlineArgs) -> vp4d::Result<()> {
+    use vp4d::live::simulate::{Mode, Predictor, SimulationSettings, fly_receding, percentile, true_actor_poses};
     use vp4d::plan::PlannerKind;
-    use vp4d::plan::simulate::{Mode, Predictor, SimulationSettings, fly_receding, percentile, true_actor_poses};
     let OnlineArgs { horizon, ticks, budget_ms, deviation, seed, planner, predictor, render_scale } = a;
     let kind = PlannerKind::from_name(&planner)
         .ok_or_else(|| vp4d::Error::invalid("--planner", &planner, PlannerKind::EXPECTED))?;

@@ -7,8 +7,8 @@ use std::time::Instant;
 use glam::DVec2;
 use vp4d::cluster::{self, ClusterSettings, Grouping, Method, Model, ModelSource, Plane, Target};
 
+use crate::io::{human_lines, write_json};
 use crate::pictures::{Canvas, Rgb};
-use crate::plan::{human_lines, write_json};
 
 #[derive(clap::Args)]
 pub struct ClusterArgs {
@@ -84,7 +84,7 @@ fn json(model: &Model, g: &Grouping, target: Target, seconds: f64) -> serde_json
 
 /// A distinct colour per group (golden-angle hues).
 fn group_colour(k: usize) -> Rgb {
-    crate::query::hsl((k as f64 * 0.381_966) % 1.0, 0.75, 0.5)
+    vp4d::export::palette::hsl((k as f64 * 0.381_966) % 1.0, 0.75, 0.5)
 }
 
 /// The cameras from above (on the ground plane, or x-y without one), each

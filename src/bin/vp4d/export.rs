@@ -1,28 +1,25 @@
-//! `vp4d export`: a plan smoothed into flyable trajectories (`plan::smooth`),
-//! written for drone and DCC tools (`plan::export`).
+//! `vp4d export`: a plan smoothed into flyable trajectories (`flight::smooth`),
+//! written for drone and DCC tools (`export::samples`).
 
 use std::path::{Path, PathBuf};
 
 use vp4d::Scenario;
 use vp4d::coverage::CoverageEngine;
-use vp4d::plan::export::{self, ExportDrone, QgcOptions};
-use vp4d::plan::smooth::{self, LimitOverrides, OnViolation, SmoothSettings, Smoothed};
+use vp4d::export::ExportFormat;
+use vp4d::export::samples::{self, ExportDrone, QgcOptions};
+use vp4d::flight::smooth::{self, LimitOverrides, OnViolation, SmoothSettings, Smoothed};
 use vp4d::plan::{Trajectory, evaluate};
 use vp4d::world::World;
 use vp4d::world::geo::GeoOrigin;
 
-use crate::plan::{human_lines, read_trajectories, write_json};
+use crate::io::{human_lines, read_trajectories, write_json};
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum Format {
-    /// `drone,t,x,y,z,yaw,pitch,vx,vy,vz` rows (geo columns appended with a geo origin).
-    Csv,
-    /// Samples per drone, with the smoothing report.
-    Json,
-    /// QGroundControl `.plan` missions (one file per drone; needs a geo origin).
-    QgcPlan,
-    /// A Google Earth path per drone (needs a geo origin).
-    Kml,
+/// `--format NAME`: one of [`ExportFormat`]'s names.
+fn parse_format(name: &str) -> Result<ExportFormat, String> {
+    ExportFormat::from_name(name).ok_or_else(|| {
+        let names: Vec<&str> = ExportFormat::ALL.iter().map(|f| f.name()).collect();
+        format!("expected {}", names.join(", "))
+    })
 }
 
 #[derive(clap::Args)]
@@ -32,9 +29,9 @@ pub struct ExportArgs {
     /// The plan (as `vp4d plan --json` writes it, or just its `trajectories`).
     #[arg(long, value_name = "PLAN.json")]
     plan: PathBuf,
-    /// Output format.
-    #[arg(long, value_enum)]
-    format: Format,
+    /// Output format: csv, json, qgc-plan or kml.
+    #[arg(long, value_parser = parse_format)]
+    format: ExportFormat,
     /// Sample rate, Hz (default 20; qgc-plan: one waypoint per plan step unless given).
     #[arg(long, value_name = "HZ")]
     rate: Option<f64>,
@@ -119,7 +116,7 @@ fn names(world: &World, trs: &[Trajectory]) -> Vec<String> {
 fn export_drones<'a>(
     sm: &Smoothed,
     names: &'a [String],
-    samples: &'a [Vec<vp4d::plan::smooth::Sample>],
+    samples: &'a [Vec<vp4d::flight::smooth::Sample>],
 ) -> Vec<ExportDrone<'a>> {
     sm.trajectories
         .iter()
@@ -140,7 +137,7 @@ pub(crate) fn smooth_csv(
     let names = names(world, trs);
     let samples = sm.trajectories.iter().map(|t| t.samples(rate)).collect::<vp4d::Result<Vec<_>>>()?;
     let drones = export_drones(sm, &names, &samples);
-    Ok(export::csv(&drones, geo))
+    Ok(samples::csv(&drones, geo))
 }
 
 fn write_out(out: &Path, text: &str) -> vp4d::Result<()> {
@@ -177,9 +174,9 @@ pub fn run(a: &ExportArgs) -> vp4d::Result<bool> {
             return Err(vp4d::Error::invalid("--rate", r, "must be within (0, 1000] Hz"));
         }
     }
-    let needs_geo = matches!(a.format, Format::QgcPlan | Format::Kml);
+    let needs_geo = a.format.needs_geo();
     let to_stdout = a.out == Path::new("-");
-    if a.format == Format::QgcPlan && to_stdout && trs.len() > 1 {
+    if a.format == ExportFormat::QgcPlan && to_stdout && trs.len() > 1 {
         return Err(vp4d::Error::invalid(
             "--out",
             "-",
@@ -189,7 +186,7 @@ pub fn run(a: &ExportArgs) -> vp4d::Result<bool> {
     if needs_geo && geo.is_none() {
         return Err(vp4d::Error::invalid(
             "--format",
-            if a.format == Format::Kml { "kml" } else { "qgc-plan" },
+            a.format.name(),
             "needs a geo origin: add `geo: {latitude, longitude, altitude, heading}` to the scenario, or pass --geo LAT,LON,ALT[,HEADING]",
         ));
     }
@@ -236,33 +233,33 @@ pub fn run(a: &ExportArgs) -> vp4d::Result<bool> {
         .iter()
         .map(|t| match (a.format, a.rate) {
             // A mission's waypoints: the step poses on the smooth path.
-            (Format::QgcPlan, None) => Ok(t.knot_samples()),
+            (ExportFormat::QgcPlan, None) => Ok(t.knot_samples()),
             _ => t.samples(rate),
         })
         .collect::<vp4d::Result<Vec<_>>>()?;
     let drones = export_drones(&sm, &names, &samples);
     let written = match a.format {
-        Format::Csv => {
-            write_out(&a.out, &export::csv(&drones, geo.as_ref()))?;
+        ExportFormat::Csv => {
+            write_out(&a.out, &samples::csv(&drones, geo.as_ref()))?;
             vec![a.out.clone()]
         }
-        Format::Json => {
-            let mut v = export::json(&drones, geo.as_ref());
+        ExportFormat::Json => {
+            let mut v = samples::json(&drones, geo.as_ref());
             v["smoothing"] = report.clone();
             write_out(&a.out, &(serde_json::to_string_pretty(&v).expect("plain data") + "\n"))?;
             vec![a.out.clone()]
         }
-        Format::Kml => {
+        ExportFormat::Kml => {
             let Some(g) = geo.as_ref() else { unreachable!("checked above") };
-            write_out(&a.out, &export::kml(&drones, g, w.name()))?;
+            write_out(&a.out, &samples::kml(&drones, g, w.name()))?;
             vec![a.out.clone()]
         }
-        Format::QgcPlan => {
+        ExportFormat::QgcPlan => {
             let Some(g) = geo.as_ref() else { unreachable!("checked above") };
             let mut paths = Vec::new();
             for d in &drones {
                 let path = if drones.len() == 1 || to_stdout { a.out.clone() } else { per_drone(&a.out, d.drone) };
-                write_out(&path, &export::qgc_plan(d, g, &QgcOptions::default()))?;
+                write_out(&path, &samples::qgc_plan(d, g, &QgcOptions::default()))?;
                 paths.push(path);
             }
             paths

@@ -3,15 +3,16 @@
 //! Exit codes: 0 success, 2 bad input (with one `error:` line on stderr),
 //! 3 for `export --allow-unsafe` when what it wrote fails its clearance check.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use vp4d::Scenario;
+use io::{StartsArgs, load};
 
 mod bench;
 mod cluster;
 mod export;
+mod io;
 mod pictures;
 mod plan;
 mod query;
@@ -28,16 +29,6 @@ struct Cli {
     memory_budget: Option<String>,
     #[command(subcommand)]
     command: Command,
-}
-
-#[derive(clap::Args)]
-pub(crate) struct StartsArgs {
-    /// A GreedyPerspectives `starts.csv` whose start configuration replaces the file's drone starts.
-    #[arg(long, value_name = "CSV")]
-    starts: Option<PathBuf>,
-    /// Which configuration of `--starts` to use (0-based).
-    #[arg(long, value_name = "K", default_value_t = 0, requires = "starts")]
-    start_set: usize,
 }
 
 #[derive(Subcommand)]
@@ -200,20 +191,8 @@ fn main() -> ExitCode {
         eprintln!("error: {e}");
         return ExitCode::from(2);
     }
-    if let Command::Export(args) = &cli.command {
-        return match export::run(args) {
-            Ok(false) => ExitCode::SUCCESS,
-            // Written as asked (--allow-unsafe), but not safe to fly: a
-            // script must not mistake it for success.
-            Ok(true) => ExitCode::from(3),
-            Err(e) => {
-                eprintln!("error: {e}");
-                ExitCode::from(2)
-            }
-        };
-    }
     match run(cli.command) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e}");
             ExitCode::from(2)
@@ -221,16 +200,10 @@ fn main() -> ExitCode {
     }
 }
 
-pub(crate) fn load(file: &Path, starts: &StartsArgs) -> vp4d::Result<Scenario> {
-    let s = Scenario::load(file)?;
-    match &starts.starts {
-        Some(csv) => s.with_gp_starts(csv, starts.start_set),
-        None => Ok(s),
-    }
-}
-
-fn run(command: Command) -> vp4d::Result<()> {
-    match command {
+/// Runs a command: its exit code (0, or 3 for an export written although
+/// unsafe to fly), or the error that main prints with exit code 2.
+fn run(command: Command) -> vp4d::Result<ExitCode> {
+    let done = match command {
         Command::Validate { file, starts } => {
             let s = load(&file, &starts)?;
             print!("{}", summary::summary(&s));
@@ -241,7 +214,11 @@ fn run(command: Command) -> vp4d::Result<()> {
         Command::Render(args) => plan::render(&args),
         Command::Evaluate(args) => plan::evaluate(&args),
         Command::Simulate(args) => simulate::run(&args),
-        Command::Export(args) => export::run(&args).map(|_| ()),
+        Command::Export(args) => {
+            // Written as asked (--allow-unsafe), but not safe to fly: a
+            // script must not mistake it for success.
+            return export::run(&args).map(|unsafe_| if unsafe_ { ExitCode::from(3) } else { ExitCode::SUCCESS });
+        }
         Command::Cluster(args) => cluster::run(&args),
         Command::Reproduce { table, corpus, configs, scenario, render_scale } => match table.as_str() {
             "table-3.2" => match corpus {
@@ -281,5 +258,6 @@ fn run(command: Command) -> vp4d::Result<()> {
             );
             Ok(())
         }
-    }
+    };
+    done.map(|()| ExitCode::SUCCESS)
 }

@@ -6,11 +6,11 @@
 use std::path::Path;
 
 use vp4d::coverage::{BACKGROUND, CoverageEngine, CoverageOptions, OCCLUDER, View};
-use vp4d::plan::Trajectory;
-use vp4d::plan::constraints::FreeSpace;
+use vp4d::export::palette::{actor_colour, drone_colour};
+use vp4d::plan::{FreeSpace, Trajectory};
 use vp4d::world::World;
 
-pub(crate) type Rgb = [u8; 3];
+pub(crate) use vp4d::export::palette::Rgb;
 
 const WHITE: Rgb = [255, 255, 255];
 const INK: Rgb = [30, 30, 30];
@@ -20,20 +20,6 @@ const BLOCKED: Rgb = [150, 70, 60];
 /// Set-mesh triangles wholly above the drones' altitude (a bridge deck,
 /// a canopy they fly under), drawn see-through.
 const OVERHEAD: Rgb = [120, 150, 200];
-
-/// Distinct colours for actors (warm) and drones (cool).
-const ACTOR_COLOURS: [Rgb; 6] =
-    [[230, 120, 20], [200, 40, 60], [170, 110, 0], [220, 60, 160], [140, 70, 30], [250, 170, 40]];
-const DRONE_COLOURS: [Rgb; 6] =
-    [[30, 90, 220], [0, 150, 140], [110, 60, 200], [20, 140, 40], [0, 110, 170], [90, 120, 40]];
-
-fn actor_colour(a: usize) -> Rgb {
-    ACTOR_COLOURS[a % ACTOR_COLOURS.len()]
-}
-
-fn drone_colour(d: usize) -> Rgb {
-    DRONE_COLOURS[d % DRONE_COLOURS.len()]
-}
 
 /// An RGB image to draw on.
 pub struct Canvas {
@@ -226,8 +212,7 @@ pub fn topdown(world: &World, trajectories: &[Trajectory]) -> Canvas {
     if !world.set().is_empty() {
         let lowest =
             (0..world.drones().len()).min_by(|&a, &b| world.drones()[a].start.z.total_cmp(&world.drones()[b].start.z));
-        let reach =
-            lowest.map(|d| FreeSpace::new(world, d).reachable_cells(&vp4d::plan::lattice::Lattice::new(world, d)));
+        let reach = lowest.map(|d| FreeSpace::new(world, d).reachable_cells(&vp4d::plan::Lattice::new(world, d)));
         let cell_colour = |i: usize, j: usize| {
             let r = reach.as_ref()?;
             (!r[i * m.ny() + j]).then_some(BLOCKED)
@@ -456,7 +441,7 @@ pub fn reward(series: &[(String, Vec<f64>)]) -> Canvas {
     c.text((left + pw / 2.0) as i64 - 40, h as i64 - 18, "time step", 1, INK);
     c.text(left as i64, 12, "view reward per step", 2, INK);
     for (k, (name, values)) in series.iter().enumerate() {
-        let colour = DRONE_COLOURS[k % DRONE_COLOURS.len()];
+        let colour = drone_colour(k);
         // Later series thinner, so that equal ones stay visible on top of each other.
         let width = (5.0 - 1.5 * k as f64).max(1.5);
         for (t, pair) in values.windows(2).enumerate() {

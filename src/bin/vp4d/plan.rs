@@ -1,7 +1,8 @@
 //! `vp4d plan`, `vp4d evaluate`, `vp4d reproduce table-3.2`.
 
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
+
+use crate::io::{human_lines, output_dir, read_trajectories, with_progress, write_file, write_json};
 
 use serde::Serialize;
 use vp4d::Scenario;
@@ -81,20 +82,10 @@ pub struct RenderArgs {
     out: PathBuf,
 }
 
-/// Makes `dir` (and its parents) or says why not.
-fn output_dir(dir: &Path) -> vp4d::Result<()> {
-    std::fs::create_dir_all(dir).map_err(|e| vp4d::Error::io(dir, e))?;
-    // Fail now, not after planning, when the folder is not writable.
-    let probe = dir.join(".vp4d-write-test");
-    std::fs::write(&probe, b"").map_err(|e| vp4d::Error::io(dir, e))?;
-    let _ = std::fs::remove_file(probe);
-    Ok(())
-}
-
 /// One row per drone and step: drone, t, time, x, y, z, yaw, pitch.
 fn trajectories_csv(world: &World, trs: &[Trajectory]) -> String {
     let mut out = String::from("drone,t,time,x,y,z,yaw,pitch\n");
-    for tr in vp4d::plan::json::trajectories_json(world, trs) {
+    for tr in vp4d::export::plan_json::trajectories_json(world, trs) {
         for p in tr.poses {
             out += &format!(
                 "{},{},{},{},{},{},{},{}\n",
@@ -110,25 +101,6 @@ fn trajectories_csv(world: &World, trs: &[Trajectory]) -> String {
         }
     }
     out
-}
-
-fn write_file(path: &Path, text: &str) -> vp4d::Result<()> {
-    std::fs::write(path, text).map_err(|e| vp4d::Error::io(path, e))
-}
-
-/// Where the lines for people go: standard output, unless the JSON goes
-/// there (`--json -`), which must stay parseable, so then standard error.
-pub(crate) fn human_lines(json: Option<&Path>) -> fn(String) {
-    if json == Some(Path::new("-")) { |line| eprintln!("{line}") } else { |line| println!("{line}") }
-}
-
-pub(crate) fn write_json(out: &Path, text: &str) -> vp4d::Result<()> {
-    if out == Path::new("-") {
-        println!("{text}");
-        Ok(())
-    } else {
-        std::fs::write(out, text.to_string() + "\n").map_err(|e| vp4d::Error::io(out, e))
-    }
 }
 
 fn settings_for(s: &Scenario, a: &PlanArgs) -> vp4d::Result<PlanSettings> {
@@ -173,31 +145,6 @@ fn run_plan(world: &World, settings: &PlanSettings) -> vp4d::Result<Plan> {
     with_progress("planning", |progress| vp4d::plan::run(world, settings, progress))
 }
 
-/// Runs `work` (which reports its progress in [0, 1] and is never
-/// cancelled) with a progress bar labelled `what` on a terminal.
-pub(crate) fn with_progress<T>(
-    what: &str,
-    work: impl FnOnce(&mut dyn FnMut(f64) -> bool) -> vp4d::Result<Option<T>>,
-) -> vp4d::Result<T> {
-    let bar = std::io::stderr().is_terminal().then(|| {
-        let b = indicatif::ProgressBar::new(1000);
-        let template = format!("{{spinner}} {what} [{{bar:40}}] {{percent}}% {{elapsed}}");
-        b.set_style(indicatif::ProgressStyle::with_template(&template).expect("valid template"));
-        b
-    });
-    let out = work(&mut |f| {
-        if let Some(b) = &bar {
-            b.set_position((f * 1000.0) as u64);
-        }
-        true
-    })?
-    .expect("never cancelled");
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
-    Ok(out)
-}
-
 pub fn plan(a: &PlanArgs) -> vp4d::Result<()> {
     let mut s = Scenario::load(&a.file)?;
     if let Some(csv) = &a.starts {
@@ -229,7 +176,7 @@ pub fn plan(a: &PlanArgs) -> vp4d::Result<()> {
         p.views_rendered
     ));
     if let Some(out) = &a.json {
-        write_json(out, &vp4d::plan::json::plan_json(&s.world, &p))?;
+        write_json(out, &vp4d::export::plan_json::plan_json(&s.world, &p))?;
     }
     if let Some(dir) = &a.out {
         let mut series = vec![(p.planner.name().to_string(), e.view_reward_per_step.clone())];
@@ -238,19 +185,19 @@ pub fn plan(a: &PlanArgs) -> vp4d::Result<()> {
             say(format!("  compared: {} mean view reward {:.1}", kind.name(), other.evaluation.mean_view_reward));
             series.push((kind.name().to_string(), other.evaluation.view_reward_per_step));
         }
-        write_file(&dir.join("plan.json"), &(vp4d::plan::json::plan_json(&s.world, &p) + "\n"))?;
+        write_file(&dir.join("plan.json"), &(vp4d::export::plan_json::plan_json(&s.world, &p) + "\n"))?;
         write_file(&dir.join("trajectories.csv"), &trajectories_csv(&s.world, &p.trajectories))?;
         // The flyable version beside the lattice one; a smoothing that fails
         // its clearance check is not written (`vp4d export --allow-unsafe`
         // writes it with its violations).
-        let smooth_csv = match vp4d::plan::smooth::smooth(&s.world, &p.trajectories, &Default::default()) {
+        let smooth_csv = match vp4d::flight::smooth::smooth(&s.world, &p.trajectories, &Default::default()) {
             Ok(sm) => {
                 say(format!("  {}", crate::export::summary(&sm)));
                 let csv = crate::export::smooth_csv(
                     &s.world,
                     &p.trajectories,
                     &sm,
-                    vp4d::plan::smooth::DEFAULT_SAMPLE_RATE,
+                    vp4d::flight::smooth::DEFAULT_SAMPLE_RATE,
                     s.geo.as_ref(),
                 )?;
                 write_file(&dir.join("smooth.csv"), &csv)?;
@@ -320,17 +267,6 @@ struct EvaluationJson<'a> {
     mean_view_reward_per_drone: f64,
     collisions: usize,
     conflict_events: usize,
-}
-
-/// The trajectories of a plan file (as `plan --json` writes it, or just its
-/// `trajectories` array): each with its own camera and pitch when it has
-/// them, else the world drone's camera, else (a world without drones) the
-/// formation block's.
-pub(crate) fn read_trajectories(s: &Scenario, path: &Path) -> vp4d::Result<Vec<Trajectory>> {
-    let text = std::fs::read_to_string(path).map_err(|e| vp4d::Error::io(path, e))?;
-    let list = vp4d::plan::json::parse_trajectories(&text).map_err(|e| e.in_file(path))?;
-    let formation = plan_settings_with(s, PlannerKind::Formation).formation.camera;
-    vp4d::plan::json::trajectories_from_json(&s.world, &list, Some(formation)).map_err(|e| e.in_file(path))
 }
 
 pub fn evaluate(a: &EvaluateArgs) -> vp4d::Result<()> {

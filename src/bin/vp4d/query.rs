@@ -5,10 +5,11 @@ use std::path::PathBuf;
 
 use serde::Serialize;
 use vp4d::coverage::{BACKGROUND, CoverageEngine, CoverageOptions, IdImage, OCCLUDER};
+use vp4d::export::palette::hsl;
 use vp4d::plan::Lattice;
 use vp4d::world::DronePose;
 
-use crate::StartsArgs;
+use crate::io::StartsArgs;
 
 #[derive(clap::Args)]
 pub struct QueryArgs {
@@ -103,21 +104,6 @@ fn colour(owner: u32, faces_of: &[usize]) -> [u8; 3] {
     }
 }
 
-pub(crate) fn hsl(h: f64, s: f64, l: f64) -> [u8; 3] {
-    let c = (1.0 - (2.0 * l - 1.0).abs()) * s;
-    let x = c * (1.0 - ((h * 6.0) % 2.0 - 1.0).abs());
-    let (r, g, b) = match (h * 6.0) as u32 {
-        0 => (c, x, 0.0),
-        1 => (x, c, 0.0),
-        2 => (0.0, c, x),
-        3 => (0.0, x, c),
-        4 => (x, 0.0, c),
-        _ => (c, 0.0, x),
-    };
-    let m = l - c / 2.0;
-    [r, g, b].map(|v| ((v + m) * 255.0).round().clamp(0.0, 255.0) as u8)
-}
-
 /// Writes an id image as an RGB PNG.
 pub fn write_png(path: &std::path::Path, img: &IdImage, faces_of: &[usize]) -> vp4d::Result<()> {
     let io = |e: std::io::Error| vp4d::Error::io(path, e);
@@ -132,7 +118,7 @@ pub fn write_png(path: &std::path::Path, img: &IdImage, faces_of: &[usize]) -> v
 }
 
 pub fn run(a: &QueryArgs) -> vp4d::Result<()> {
-    let s = crate::load(&a.file, &a.starts)?;
+    let s = crate::io::load(&a.file, &a.starts)?;
     let w = &s.world;
     if a.drone >= w.drones().len() {
         return Err(vp4d::Error::invalid("--drone", a.drone, format!("the world has {} drones", w.drones().len())));

@@ -1,13 +1,13 @@
 //! `vp4d simulate`: fly a scenario with actors that deviate from their
 //! script, planned once (offline) or replanned every step (receding), and
-//! score both on the true actors (`vp4d::plan::simulate`).
+//! score both on the true actors (`vp4d::live::simulate`).
 
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use vp4d::Scenario;
+use vp4d::live::simulate::{Mode, Predictor, Simulation, SimulationSettings, percentile, simulate};
 use vp4d::plan::PlannerKind;
-use vp4d::plan::simulate::{Mode, Predictor, Simulation, SimulationSettings, percentile, simulate};
 use vp4d::world::World;
 
 #[derive(clap::Args)]
@@ -16,7 +16,7 @@ pub struct SimulateArgs {
     file: PathBuf,
     /// How far the true actors stray from the script, metres: the RMS of a
     /// smooth random offset per axis, and the scale of a time warp along
-    /// the path (see `vp4d::plan::simulate`).
+    /// the path (see `vp4d::live::simulate`).
     #[arg(long, value_name = "SIGMA", default_value_t = 0.0)]
     deviation: f64,
     /// Seed of the deviation (runs with the same seed see the same actors).
@@ -62,7 +62,7 @@ pub struct SimulateArgs {
 /// Where the lines for people go (standard error when the JSON goes to
 /// standard output).
 fn human_lines(json: &Path) -> fn(String) {
-    crate::plan::human_lines(Some(json))
+    crate::io::human_lines(Some(json))
 }
 
 /// The settings the arguments ask for, on `s`.
@@ -108,7 +108,7 @@ fn settings(s: &Scenario, a: &SimulateArgs) -> vp4d::Result<SimulationSettings> 
 
 /// Runs one simulation with a progress bar on a terminal.
 fn run_one(world: &World, st: &SimulationSettings) -> vp4d::Result<Simulation> {
-    crate::plan::with_progress(&format!("simulating {}", st.mode.name()), |progress| simulate(world, st, progress))
+    crate::io::with_progress(&format!("simulating {}", st.mode.name()), |progress| simulate(world, st, progress))
 }
 
 fn summary(world: &World, sim: &Simulation) -> String {
@@ -148,7 +148,7 @@ pub fn run(a: &SimulateArgs) -> vp4d::Result<()> {
     let say = human_lines(&a.json);
     let sim = run_one(&s.world, &st).map_err(|e| e.in_file(&a.file))?;
     say(summary(&s.world, &sim));
-    crate::plan::write_json(&a.json, &sim.to_json(&s.world))?;
+    crate::io::write_json(&a.json, &sim.to_json(&s.world))?;
     if let Some(dir) = &a.out {
         let other_mode = match st.mode {
             Mode::Offline => Mode::Receding,
@@ -160,7 +160,7 @@ pub fn run(a: &SimulateArgs) -> vp4d::Result<()> {
         let mut series = Vec::new();
         for r in [&sim, &other] {
             let name = r.settings.mode.name();
-            crate::plan::write_json(&dir.join(format!("{name}.json")), &r.to_json(&s.world))?;
+            crate::io::write_json(&dir.join(format!("{name}.json")), &r.to_json(&s.world))?;
             let label = match r.settings.mode {
                 Mode::Offline => "offline".to_string(),
                 Mode::Receding => format!("receding ({} predictor)", r.settings.predictor.name()),

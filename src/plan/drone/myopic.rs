@@ -4,8 +4,8 @@
 //! plus the action's bonus, against the drones fixed before it. Drones are
 //! planned in order, each against the ones before it, with the inter-robot
 //! constraints and free space of sequential planning: [`plan`] is a
-//! single-drone planner ([`super::LowLevel::Myopic`]) that
-//! [`super::sequential::plan`] calls, so it shares sequential planning's
+//! single-drone planner ([`crate::plan::LowLevel::Myopic`]) that
+//! [`crate::plan::fleet::sequential::plan`] calls, so it shares sequential planning's
 //! ledger, occupancy and round robin.
 //!
 //! A greedy step must not lead into a dead end (a state from which no
@@ -16,13 +16,13 @@
 //! about feasibility only, never reward. Only the candidates of the steps
 //! taken are rendered.
 
-use super::constraints::FreeSpace;
-use super::lattice::{Lattice, State};
-use super::single::{Context, SinglePlan, allowed_step, forward_layers, ordered_actions, state_slot};
 use crate::error::{Error, Result};
+use crate::plan::drone::context::{Context, SinglePlan, allowed_step, forward_layers, ordered_actions, state_slot};
+use crate::plan::space::constraints::FreeSpace;
+use crate::plan::space::lattice::{Lattice, State};
 
 /// Plans drone `d` one step at a time; ties go to the first action in the
-/// order of [`ordered_actions`] (standing still first).
+/// order of the shared tie rule (standing still first, then the lattice's order).
 pub fn plan(ctx: &Context, d: usize) -> Result<SinglePlan> {
     let world = ctx.world;
     let lattice = Lattice::new(world, d);

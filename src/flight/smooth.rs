@@ -50,7 +50,7 @@
 //!   ([`OnViolation::Refuse`], the default) or listed in
 //!   [`Smoothed::violations`] ([`OnViolation::Flag`]); never silently.
 
-use std::f64::consts::{FRAC_PI_2, PI, TAU};
+use std::f64::consts::{FRAC_PI_2, TAU};
 use std::fmt;
 use std::sync::OnceLock;
 use std::time::Instant;
@@ -58,10 +58,10 @@ use std::time::Instant;
 use glam::DVec3;
 use nalgebra::{Matrix2, Matrix6, Vector2, Vector6};
 
-use super::constraints::MESH_MIN_CLEARANCE;
-use super::evaluate::Trajectory;
 use crate::error::{Error, Result};
-use crate::world::{Camera, DronePose, MotionLimits, World};
+use crate::plan::fleet::evaluate::Trajectory;
+use crate::plan::space::constraints::MESH_MIN_CLEARANCE;
+use crate::world::{Camera, DronePose, MotionLimits, World, unwrap_towards};
 
 /// The default spacing of the clearance checks, seconds.
 pub const DEFAULT_CHECK_INTERVAL: f64 = 0.05;
@@ -332,7 +332,7 @@ impl SmoothTrajectory {
         }
         let bytes = n * std::mem::size_of::<Sample>() as f64;
         crate::budget::check_one("sampling the smoothed trajectory", "rate", rate, &format!("for {n} samples"), bytes)?;
-        Ok(sample_times(self.duration(), rate).len())
+        Ok(sample_time_iter(self.duration(), rate).count())
     }
 
     /// Samples at `rate` Hz from 0 to the end, the end included (so the
@@ -442,7 +442,7 @@ impl Smoothed {
 
     /// The poses at the plan's step times (not the knots: where the drones
     /// are when the plan meant them to film), with the camera pitch of each,
-    /// to score with [`super::evaluate::evaluate`].
+    /// to score with [`crate::plan::fleet::evaluate::evaluate`].
     pub fn step_trajectories(&self) -> Vec<Trajectory> {
         let horizon = self.knot_times.len();
         self.trajectories
@@ -938,7 +938,7 @@ fn check(world: &World, trs: &[SmoothTrajectory], interval: f64) -> (Vec<Violati
                 }
             }
             for (e, other) in trs.iter().enumerate().skip(d + 1) {
-                let need = (r + other.safety_radius).max(super::conflict::MEETING_DISTANCE);
+                let need = (r + other.safety_radius).max(crate::plan::space::conflict::MEETING_DISTANCE);
                 let c = p.distance(at[e]);
                 if c < need {
                     push(ViolationKind::Drone(e), c, need);
@@ -973,7 +973,7 @@ pub fn smooth(world: &World, trajectories: &[Trajectory], settings: &SmoothSetti
             values[2].push(p.z);
             let yaw = match values[YAW].last() {
                 // Unwrapped: the turn to each heading is the short way round.
-                Some(&prev) => prev + (p.yaw - prev + PI).rem_euclid(TAU) - PI,
+                Some(&prev) => unwrap_towards(prev, p.yaw),
                 None => p.yaw,
             };
             values[YAW].push(yaw);

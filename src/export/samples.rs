@@ -2,7 +2,7 @@
 //! QGroundControl `.plan` missions and KML.
 //!
 //! Every writer is a pure function from samples to text (or a JSON value):
-//! the samples arrive at the rate wanted ([`crate::plan::smooth`] makes
+//! the samples arrive at the rate wanted ([`crate::flight::smooth()`] makes
 //! them) and are written as they are, in the world's frame, and, where a
 //! [`GeoOrigin`] is given, as WGS84 positions converted exactly
 //! ([`crate::world::geo`]). Nothing here reads or writes files.
@@ -20,7 +20,8 @@ use std::fmt::Write as _;
 use glam::DVec3;
 use serde_json::{Map, Value, json};
 
-use super::smooth::Sample;
+use crate::export::palette::drone_colour;
+use crate::flight::smooth::Sample;
 use crate::world::{GeoOrigin, Geodetic};
 
 /// One drone's samples for a writer.
@@ -438,22 +439,11 @@ pub fn kml(drones: &[ExportDrone], geo: &GeoOrigin, document_name: &str) -> Stri
     out
 }
 
-/// Opaque KML colour (`aabbggrr`) of drone `i`: hues a golden angle apart,
-/// so that any number of drones get distinct, well spread colours,
-/// starting with red.
+/// Opaque KML colour (`aabbggrr`) of drone `i`: its colour in the
+/// pictures ([`crate::export::palette`]).
 fn kml_colour(i: usize) -> String {
-    let hue = (i as f64 * 137.507_764_050_037_85).rem_euclid(360.0) / 60.0;
-    let x = 1.0 - (hue % 2.0 - 1.0).abs();
-    let (r, g, b) = match hue as u32 {
-        0 => (1.0, x, 0.0),
-        1 => (x, 1.0, 0.0),
-        2 => (0.0, 1.0, x),
-        3 => (0.0, x, 1.0),
-        4 => (x, 0.0, 1.0),
-        _ => (1.0, 0.0, x),
-    };
-    let byte = |c: f64| (c * 255.0).round() as u8;
-    format!("ff{:02x}{:02x}{:02x}", byte(b), byte(g), byte(r))
+    let [r, g, b] = drone_colour(i);
+    format!("ff{b:02x}{g:02x}{r:02x}")
 }
 
 /// `s` as XML character data or attribute text.
@@ -481,12 +471,12 @@ mod tests {
     use super::*;
 
     #[test]
-    fn colours_are_distinct_and_opaque() {
-        let c: Vec<String> = (0..12).map(kml_colour).collect();
-        assert_eq!(c[0], "ff0000ff", "drone 0 is red");
-        for (i, a) in c.iter().enumerate() {
-            assert!(a.starts_with("ff") && a.len() == 8, "{a}");
-            assert!(c[..i].iter().all(|b| b != a), "{a} repeats");
+    fn kml_colours_are_the_pictures_colours_opaque_in_kml_order() {
+        // Drone 0 is [30, 90, 220]: KML writes alpha, blue, green, red.
+        assert_eq!(kml_colour(0), "ffdc5a1e");
+        for i in 0..12 {
+            let [r, g, b] = drone_colour(i);
+            assert_eq!(kml_colour(i), format!("ff{b:02x}{g:02x}{r:02x}"));
         }
     }
 

@@ -18,10 +18,10 @@
 
 use std::f64::consts::{FRAC_PI_2, TAU};
 
-use super::evaluate::Trajectory;
 use crate::coverage::{CoverageEngine, CoverageImage, Query};
 use crate::error::{Error, Result};
 use crate::objective::CoverageLedger;
+use crate::plan::fleet::evaluate::Trajectory;
 use crate::world::{Camera, DronePose, Pose2, World};
 
 /// The formation's parameters.

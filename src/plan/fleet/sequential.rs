@@ -2,12 +2,13 @@
 //! drones in order, each maximising its marginal reward given the ones
 //! before; optional round-robin re-planning of each drone given all others.
 
-use super::cache::ViewCache;
-use super::constraints::Occupancy;
-use super::lattice::{Lattice, State};
-use super::single::{Context, LowLevel};
 use crate::error::Result;
 use crate::objective::{Bonuses, CoverageLedger};
+use crate::plan::drone::LowLevel;
+use crate::plan::drone::context::Context;
+use crate::plan::space::cache::ViewCache;
+use crate::plan::space::constraints::Occupancy;
+use crate::plan::space::lattice::{Lattice, State};
 use crate::world::{Profile, World};
 
 /// Plans every drone of `world`; `progress(fraction)` returning false cancels.

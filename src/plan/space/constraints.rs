@@ -1,7 +1,7 @@
 //! Where a drone may be (thesis 3.4.2): the world's obstacles at its
 //! altitude (height-map boxes and set meshes), its safety radius against
-//! them (parry distance queries), the actors' safety radii, and the drones
-//! already planned.
+//! them (the boxes by `HeightMap::box_distance`, the meshes by parry), the
+//! actors' safety radii, and the drones already planned.
 //!
 //! Set meshes block in full 3D: a cell is blocked when a set triangle comes
 //! within the safety radius of the drone at the cell centre and its
@@ -13,14 +13,11 @@
 //! too ([`FreeSpace::allows_move`]).
 
 use glam::{DVec2, DVec3};
-use parry3d::math::{Pose, Vector};
-use parry3d::query::PointQuery;
-use parry3d::shape::Cuboid;
-
 use rayon::prelude::*;
 
-use super::conflict::{self, Grid, Place};
-use super::lattice::{Lattice, State, state_position};
+use crate::plan::space::conflict::{self, Place};
+use crate::plan::space::lattice::{Lattice, State, state_position};
+use crate::world::CellGrid;
 use crate::world::World;
 
 /// The least clearance a drone keeps from set triangles, metres, when its
@@ -50,13 +47,13 @@ struct Planned {
 }
 
 /// What a drone being planned must keep clear of: the drones planned before
-/// it (by the one conflict rule of [`super::conflict`]), cells blocked for
+/// it (by the one conflict rule of [`crate::plan::space::conflict`]), cells blocked for
 /// the whole horizon, and the coordinated planner's per-step cell and move
 /// constraints.
 #[derive(Debug, Clone, Default)]
 pub struct Occupancy {
     /// The map's grid (set once a planned drone is added).
-    grid: Option<Grid>,
+    grid: Option<CellGrid>,
     /// The planning drone's own safety radius.
     radius: f64,
     /// Drones planned before.
@@ -92,12 +89,12 @@ impl Occupancy {
     /// Nothing planned yet for drone `d` of `world` (its radius set for the
     /// drones added later).
     pub fn for_drone(world: &World, d: usize) -> Occupancy {
-        Occupancy { grid: Some(Grid::of(world.map())), radius: world.drones()[d].safety_radius, ..Occupancy::default() }
+        Occupancy { grid: Some(world.map().grid()), radius: world.drones()[d].safety_radius, ..Occupancy::default() }
     }
 
     /// Adds planned drone `e`'s lattice path.
     pub fn add(&mut self, world: &World, e: usize, states: &[State]) {
-        self.grid.get_or_insert_with(|| Grid::of(world.map()));
+        self.grid.get_or_insert_with(|| world.map().grid());
         let places: Vec<Place> = states
             .iter()
             .map(|&s| Place { p: state_position(world, e, s), cell: Some((s.i as usize, s.j as usize)) })
@@ -189,11 +186,10 @@ impl FreeSpace {
     pub fn new(world: &World, d: usize) -> FreeSpace {
         let m = world.map();
         let drone = &world.drones()[d];
-        let (nx, ny, g) = (m.nx(), m.ny(), m.cell_size());
+        let (nx, ny) = (m.nx(), m.ny());
         let z = drone.start.z;
         let r = drone.safety_radius;
         let mut static_blocked = vec![false; nx * ny];
-        let reach = (r / g).ceil() as i64 + 1;
         for i in 0..nx {
             for j in 0..ny {
                 if m.is_obstacle(i, j, z) {
@@ -204,27 +200,11 @@ impl FreeSpace {
                     continue;
                 }
                 // Clearance in 3D: the drone's ball against every nearby
-                // occluding cell's box.
+                // occluding cell's box, by the map's one distance rule (the
+                // move check and the smoothing use it too).
                 let c = m.cell_center(i, j);
-                let p = Vector::new(c.x as f32, c.y as f32, z as f32);
-                'near: for di in -reach..=reach {
-                    for dj in -reach..=reach {
-                        let (ci, cj) = (i as i64 + di, j as i64 + dj);
-                        if ci < 0 || cj < 0 || ci >= nx as i64 || cj >= ny as i64 {
-                            continue;
-                        }
-                        let h = m.height(ci as usize, cj as usize);
-                        if h <= 0.0 {
-                            continue;
-                        }
-                        let cc = m.cell_center(ci as usize, cj as usize);
-                        let cuboid = Cuboid::new(Vector::new(g as f32 / 2.0, g as f32 / 2.0, h as f32 / 2.0));
-                        let pose = Pose::translation(cc.x as f32, cc.y as f32, h as f32 / 2.0);
-                        if (cuboid.distance_to_point(&pose, p, true) as f64) < r {
-                            static_blocked[i * ny + j] = true;
-                            break 'near;
-                        }
-                    }
+                if m.box_distance(DVec3::new(c.x, c.y, z), r) < r {
+                    static_blocked[i * ny + j] = true;
                 }
             }
         }

@@ -1,11 +1,11 @@
 //! Scoring trajectories with the objective: per-step view reward, its means,
 //! and inter-robot conflicts (thesis 3.9.3's collision rate r_c) by the one
-//! conflict rule of [`super::conflict`].
+//! conflict rule of [`crate::plan::space::conflict`].
 
-use super::conflict::{Fleet, Grid, position};
 use crate::coverage::{CoverageEngine, Query};
 use crate::error::{Error, Result};
 use crate::objective::CoverageLedger;
+use crate::plan::space::conflict::{Fleet, position};
 use glam::DVec2;
 
 use crate::world::{Camera, DronePose, World};
@@ -200,7 +200,7 @@ pub fn evaluate(world: &World, engine: &CoverageEngine, trajectories: &[Trajecto
     let mean = per_step.iter().sum::<f64>() / horizon as f64;
     let positions: Vec<Vec<_>> = trajectories.iter().map(|tr| tr.poses.iter().map(position).collect()).collect();
     let radii: Vec<f64> = trajectories.iter().map(|tr| tr.safety_radius).collect();
-    let fleet = Fleet { grid: Grid::of(world.map()), positions: &positions, radii: &radii };
+    let fleet = Fleet { grid: world.map().grid(), positions: &positions, radii: &radii };
     let mut collided = vec![false; trajectories.len()];
     // One event per drone pair and step: a breach at the step or on the move
     // that starts there.

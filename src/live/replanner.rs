@@ -36,17 +36,19 @@
 
 use std::time::{Duration, Instant};
 
-use super::cache::{CacheParts, ViewCache};
-use super::constraints::FreeSpace;
-use super::lattice::{Lattice, State};
-use super::search::SearchParams;
-use super::sequential::occupancy_of;
-use super::single::{Context, LowLevel, allowed_step, ordered_actions};
-use super::{CoordinatedParams, PlannerKind, coordinated};
 use crate::coverage::{CoverageEngine, CoverageOptions};
 use crate::error::{Error, ErrorKind, Result};
 use crate::objective::{Bonuses, CoverageLedger};
-use crate::world::{DronePose, Pose2, WindowSpec, World};
+use crate::plan::PlannerKind;
+use crate::plan::drone::LowLevel;
+use crate::plan::drone::context::{Context, allowed_step, ordered_actions};
+use crate::plan::drone::search::SearchParams;
+use crate::plan::fleet::coordinated::{self, CoordinatedParams};
+use crate::plan::fleet::sequential::occupancy_of;
+use crate::plan::space::cache::{CacheParts, ViewCache};
+use crate::plan::space::constraints::FreeSpace;
+use crate::plan::space::lattice::{Lattice, State};
+use crate::world::{DronePose, Pose2, WindowSpec, World, wrap_angle};
 
 /// How a [`Replanner`] plans.
 #[derive(Debug, Clone, PartialEq)]
@@ -112,8 +114,7 @@ impl OnlineSettings {
         if !(self.reuse_tolerance.is_finite() && self.reuse_tolerance >= 0.0) {
             return Err(Error::invalid("reuse_tolerance", self.reuse_tolerance, "must be a finite number >= 0"));
         }
-        // The search's own parameters are checked where it runs.
-        Ok(())
+        self.search.validate()
     }
 }
 
@@ -262,10 +263,10 @@ impl Replanner {
         }
         // Each tick plans a window of `settings.horizon` steps of this
         // world: refuse now what every tick would refuse.
-        let mut plan = super::PlanSettings::new(world, settings.planner);
+        let mut plan = crate::plan::PlanSettings::new(world, settings.planner);
         plan.coverage = settings.coverage;
         plan.search = settings.search;
-        let mut e = super::memory::estimate(world, &plan, settings.horizon);
+        let mut e = crate::plan::memory::estimate(world, &plan, settings.horizon);
         e.extend(&CoverageEngine::memory_estimate_over(world, &settings.coverage, settings.horizon));
         e.check("the replanner")?;
         Ok(Replanner {
@@ -489,7 +490,7 @@ pub fn predict(world: &World, observed: &[(f64, Vec<Pose2>)], h: usize) -> Vec<V
             };
             let p0 = before[a];
             let dt = t1 - t0;
-            let omega = wrap(p1.yaw - p0.yaw) / dt;
+            let omega = wrap_angle(p1.yaw - p0.yaw) / dt;
             // On an arc of constant speed and turn rate the chord from p0
             // to p1 points half the turn past the course at p0 and is
             // shorter than the arc: undo both, so that a circle continues
@@ -525,11 +526,6 @@ pub fn predict(world: &World, observed: &[(f64, Vec<Pose2>)], h: usize) -> Vec<V
         .collect()
 }
 
-fn wrap(a: f64) -> f64 {
-    let t = std::f64::consts::TAU;
-    (a + std::f64::consts::PI).rem_euclid(t) - std::f64::consts::PI
-}
-
 /// The previous tick's views that are still valid in the new window.
 fn carry_views(prev: &Previous, first_step: Option<i64>, actors: &[Vec<Pose2>], tolerance: f64) -> (CacheParts, usize) {
     let (Some(old), Some(new)) = (prev.first_step, first_step) else {
@@ -540,7 +536,7 @@ fn carry_views(prev: &Previous, first_step: Option<i64>, actors: &[Vec<Pose2>], 
         return (CacheParts::default(), 0);
     }
     let same = |a: &Pose2, b: &Pose2| {
-        (a.x - b.x).abs() <= tolerance && (a.y - b.y).abs() <= tolerance && wrap(a.yaw - b.yaw).abs() <= tolerance
+        (a.x - b.x).abs() <= tolerance && (a.y - b.y).abs() <= tolerance && wrap_angle(a.yaw - b.yaw).abs() <= tolerance
     };
     let keep = |t_old: u32| {
         let t_new = t_old as usize - shift as usize;
@@ -548,14 +544,6 @@ fn carry_views(prev: &Previous, first_step: Option<i64>, actors: &[Vec<Pose2>], 
     };
     // A copy of the views (shared images): the previous tick's stay whole.
     prev.parts.clone_views().carry(shift as u32, keep)
-}
-
-/// The low level of the sequential online planners.
-fn low_level(settings: &OnlineSettings) -> LowLevel {
-    match settings.planner {
-        PlannerKind::Sequential => LowLevel::ValueIteration,
-        _ => LowLevel::ViewSearch(settings.search),
-    }
 }
 
 /// Plans drone `d` of the tick (sequential planners): planned, or past the
@@ -582,7 +570,7 @@ fn plan_drone(
             bonuses: settings.bonuses,
         };
         if !late {
-            match low_level(settings).plan(&ctx, d) {
+            match settings.planner.low_level(settings.search).plan(&ctx, d) {
                 Ok(p) => return Ok(Some((p.states, PlanSource::Planned))),
                 // Boxed in by the drones planned before it (or the
                 // predicted actors): the fallbacks below, not an error.
@@ -636,11 +624,7 @@ fn plan_drone(
 fn plan_coordinated(work: &mut Work, settings: &OnlineSettings) -> Result<()> {
     let parts = std::mem::take(&mut work.parts);
     let cache = ViewCache::from_parts(&work.window, &work.engine, parts);
-    let low = if settings.planner == PlannerKind::Coordinated {
-        LowLevel::ValueIteration
-    } else {
-        LowLevel::ViewSearch(settings.search)
-    };
+    let low = settings.planner.low_level(settings.search);
     let left = work.deadline.map(|t| t.saturating_duration_since(Instant::now()));
     let params = CoordinatedParams { low_level: low, time_budget: left, ..CoordinatedParams::default() };
     let result = coordinated::plan(&work.window, &cache, settings.bonuses, &params, &mut |_| true);

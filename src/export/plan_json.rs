@@ -5,9 +5,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::evaluate::{Flown, Intrinsics};
-use super::{Plan, Trajectory};
 use crate::error::{Error, Result};
+use crate::plan::fleet::evaluate::{Flown, Intrinsics};
+use crate::plan::{Plan, Trajectory};
 use crate::world::{Camera, DronePose, World};
 
 /// The schema tag written in every plan file.

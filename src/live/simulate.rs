@@ -1,6 +1,6 @@
 //! The live-shoot simulator: how plans fare when the actors do not follow
 //! their script, flown once from the script (`offline`) or replanned every
-//! step from observations ([`Mode::Receding`], the [`super::online`]
+//! step from observations ([`Mode::Receding`], the [`crate::live::replanner`]
 //! replanner), both scored on where the actors really were.
 //!
 //! **Deviation model** (seeded, deterministic). The scenario's actor
@@ -39,7 +39,7 @@
 //!   gives the script exactly.
 //!
 //! **Modes.** [`Mode::Offline`] plans once on the script with the chosen
-//! planner ([`super::run`]) and flies that plan unchanged.
+//! planner ([`crate::plan::run`]) and flies that plan unchanged.
 //! [`Mode::Receding`] ticks a [`Replanner`] at every world step `k` but the
 //! last: it observes the true actor poses at `k` and the drones' flown
 //! poses, plans within the budget and flies the plan's next pose (step
@@ -61,18 +61,18 @@
 //! is closer to a true actor than the two safety radii, by the free space's
 //! rule (horizontal distance, strictly less; at the steps).
 
-use std::f64::consts::{PI, TAU};
+use std::f64::consts::TAU;
 use std::time::{Duration, Instant};
 
 use serde::Serialize;
 
-use super::evaluate::{Evaluation, Trajectory, evaluate};
-use super::json::{TrajectoryJson, trajectories_json};
-use super::online::{ActorInput, Observation, OnlineSettings, PlanSource, Replanner};
-use super::{PlanSettings, PlannerKind};
 use crate::coverage::{CoverageEngine, CoverageOptions};
 use crate::error::{Error, ErrorKind, Result};
-use crate::world::{DronePose, Pose2, WindowSpec, World};
+use crate::export::plan_json::{TrajectoryJson, trajectories_json};
+use crate::live::replanner::{ActorInput, Observation, OnlineSettings, PlanSource, Replanner};
+use crate::plan::fleet::evaluate::{Evaluation, Trajectory, evaluate};
+use crate::plan::{PlanSettings, PlannerKind};
+use crate::world::{DronePose, Pose2, WindowSpec, World, wrap_angle};
 
 /// The schema tag of a simulation's JSON.
 pub const SIMULATION_SCHEMA: &str = "vp4d-simulation/1";
@@ -214,7 +214,7 @@ impl SimulationSettings {
         if self.mode == Mode::Receding && self.horizon < 2 {
             return Err(Error::invalid("horizon", self.horizon, "must be at least 2 steps"));
         }
-        Ok(())
+        self.plan.validate()
     }
 }
 
@@ -407,10 +407,6 @@ impl SplitMix64 {
     }
 }
 
-fn wrap(a: f64) -> f64 {
-    (a + PI).rem_euclid(TAU) - PI
-}
-
 /// The script of `poses` (one per step of `step` seconds) at `tau` seconds:
 /// linear between steps, yaw the shortest way, held at the ends.
 fn script_at(poses: &[Pose2], step: f64, tau: f64) -> Pose2 {
@@ -422,7 +418,7 @@ fn script_at(poses: &[Pose2], step: f64, tau: f64) -> Pose2 {
         return poses[i];
     }
     let (a, b) = (poses[i], poses[i + 1]);
-    Pose2::new(a.x + f * (b.x - a.x), a.y + f * (b.y - a.y), a.yaw + f * wrap(b.yaw - a.yaw))
+    Pose2::new(a.x + f * (b.x - a.x), a.y + f * (b.y - a.y), a.yaw + f * wrap_angle(b.yaw - a.yaw))
 }
 
 /// One actor's deviation from its script (the module docs' model).
@@ -537,7 +533,7 @@ fn script_ahead(world: &World, true_actors: &[Vec<Pose2>], k: usize, horizon: us
             let script = a.trajectory();
             let last = script.len() - 1;
             let now = script[k.min(last)];
-            let (dx, dy, dyaw) = (truth[k].x - now.x, truth[k].y - now.y, wrap(truth[k].yaw - now.yaw));
+            let (dx, dy, dyaw) = (truth[k].x - now.x, truth[k].y - now.y, wrap_angle(truth[k].yaw - now.yaw));
             (0..horizon)
                 .map(|i| {
                     let p = script[(k + i).min(last)];
@@ -602,7 +598,7 @@ pub fn simulate(
     let engine = CoverageEngine::new(&truth, scoring(settings))?;
     let (trajectories, ticks, planned) = match settings.mode {
         Mode::Offline => {
-            let Some(plan) = super::run(world, &settings.plan, progress)? else {
+            let Some(plan) = crate::plan::run(world, &settings.plan, progress)? else {
                 return Ok(None);
             };
             (plan.trajectories, Vec::new(), Some(plan.evaluation))
@@ -695,7 +691,7 @@ pub fn fly_receding(
             Err(e) if e.kind() == ErrorKind::Infeasible => {
                 if k == 0 {
                     for (d, f) in flown.iter_mut().enumerate() {
-                        let lattice = super::Lattice::new(world, d);
+                        let lattice = crate::plan::Lattice::new(world, d);
                         let start = lattice.pose(lattice.start());
                         f.push(start);
                         drones[d] = start;
@@ -814,7 +810,7 @@ mod tests {
         let m = script_at(&p, 1.0, 0.5);
         assert!((m.x - 1.0).abs() < 1e-12 && (m.y - 2.0).abs() < 1e-12);
         // 3 -> -3 the short way passes through pi.
-        assert!((wrap(m.yaw - PI)).abs() < 1e-12, "{}", m.yaw);
+        assert!((wrap_angle(m.yaw - std::f64::consts::PI)).abs() < 1e-12, "{}", m.yaw);
         assert_eq!(script_at(&p, 1.0, -1.0), p[0]);
         assert_eq!(script_at(&p, 1.0, 7.0), p[1]);
     }

@@ -1,5 +1,5 @@
 //! The one inter-drone conflict rule. The planners' constraints
-//! ([`Occupancy`](super::constraints::Occupancy)), the coordinated planner's
+//! ([`Occupancy`](crate::plan::space::constraints::Occupancy)), the coordinated planner's
 //! constraint tree and the evaluation of any trajectories all call these
 //! functions, so that a plan one of them calls breach-free is breach-free for
 //! all of them.
@@ -19,59 +19,24 @@
 //! A radius of 0 makes a drone a point: two points breach only by meeting
 //! (closer than [`MEETING_DISTANCE`]) or by the cell rules.
 
-use glam::{DVec2, DVec3};
+use glam::DVec3;
 
-use crate::world::{DronePose, HeightMap};
+use crate::world::{CellGrid, DronePose};
 
 /// Two drones closer than this meet, whatever their radii (a floor for
 /// drones of radius 0, whose straight moves can cross at one point).
 pub const MEETING_DISTANCE: f64 = 1e-6;
 
-/// The map's cell grid, all the conflict rule needs of the world (small and
-/// `Copy`, so constraint sets carry it instead of the height map).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Grid {
-    origin: DVec2,
-    cell: f64,
-    nx: usize,
-    ny: usize,
-}
-
-impl Grid {
-    /// The grid of a height map.
-    pub fn of(map: &HeightMap) -> Grid {
-        Grid { origin: map.origin(), cell: map.cell_size(), nx: map.nx(), ny: map.ny() }
-    }
-
-    /// The cell holding `p`, if it is on the map.
-    pub fn cell_at(&self, p: DVec3) -> Option<(usize, usize)> {
-        let fx = ((p.x - self.origin.x) / self.cell).floor();
-        let fy = ((p.y - self.origin.y) / self.cell).floor();
-        (fx.is_finite()
-            && fy.is_finite()
-            && fx >= 0.0
-            && fy >= 0.0
-            && (fx as usize) < self.nx
-            && (fy as usize) < self.ny)
-            .then_some((fx as usize, fy as usize))
-    }
-
-    /// The cell size, metres.
-    pub fn cell_size(&self) -> f64 {
-        self.cell
-    }
-
-    /// Whether two drones at altitudes `dz` apart share a cell's space.
-    fn stacked(&self, dz: f64, clearance: f64) -> bool {
-        dz.abs() < self.cell.max(clearance)
-    }
+/// Whether two drones at altitudes `dz` apart share a cell's space.
+fn stacked(grid: &CellGrid, dz: f64, clearance: f64) -> bool {
+    dz.abs() < grid.cell_size.max(clearance)
 }
 
 /// A distance no breach between two drones at one instant reaches: the
 /// clearance, or the farthest two points of one cell at stacked altitudes
 /// can be apart (used to skip far drones before the exact tests).
-pub fn reach(grid: &Grid, clearance: f64) -> f64 {
-    let g = grid.cell;
+pub fn reach(grid: &CellGrid, clearance: f64) -> f64 {
+    let g = grid.cell_size;
     clearance.max(MEETING_DISTANCE).max((2.0 * g * g + g.max(clearance).powi(2)).sqrt()) * (1.0 + 1e-9)
 }
 
@@ -92,40 +57,40 @@ pub struct Place {
 
 impl Place {
     /// The place of a position on `grid`.
-    pub fn on(grid: &Grid, p: DVec3) -> Place {
-        Place { p, cell: grid.cell_at(p) }
+    pub fn on(grid: &CellGrid, p: DVec3) -> Place {
+        Place { p, cell: grid.cell_at(p.x, p.y) }
     }
 }
 
 /// [`at_step`] on places.
-pub fn places_at_step(grid: &Grid, a: Place, b: Place, clearance: f64) -> bool {
+pub fn places_at_step(grid: &CellGrid, a: Place, b: Place, clearance: f64) -> bool {
     a.p.distance(b.p) < clearance.max(MEETING_DISTANCE)
-        || (a.cell.is_some() && a.cell == b.cell && grid.stacked(a.p.z - b.p.z, clearance))
+        || (a.cell.is_some() && a.cell == b.cell && stacked(grid, a.p.z - b.p.z, clearance))
 }
 
 /// [`during_move`] on places.
-pub fn places_during_move(grid: &Grid, a0: Place, a1: Place, b0: Place, b1: Place, clearance: f64) -> bool {
+pub fn places_during_move(grid: &CellGrid, a0: Place, a1: Place, b0: Place, b1: Place, clearance: f64) -> bool {
     closest_approach(a0.p, a1.p, b0.p, b1.p).0 < clearance.max(MEETING_DISTANCE)
         || (a0.cell.is_some()
             && b0.cell.is_some()
             && a0.cell != b0.cell
             && a1.cell == b0.cell
             && b1.cell == a0.cell
-            && grid.stacked(a0.p.z - b0.p.z, clearance))
+            && stacked(grid, a0.p.z - b0.p.z, clearance))
 }
 
 /// Whether a drone moving `a0 -> a1` meets one moving `b0 -> b1` in the same
 /// step: a breach at the end, or on the way when the start was clear (a
 /// breach at the start is the previous step's, or the given starts'). What
 /// a planner checks before taking a move.
-pub fn places_into_step(grid: &Grid, a0: Place, a1: Place, b0: Place, b1: Place, clearance: f64) -> bool {
+pub fn places_into_step(grid: &CellGrid, a0: Place, a1: Place, b0: Place, b1: Place, clearance: f64) -> bool {
     places_at_step(grid, a1, b1, clearance)
         || (!places_at_step(grid, a0, b0, clearance) && places_during_move(grid, a0, a1, b0, b1, clearance))
 }
 
 /// Whether two drones at `a` and `b` (at one instant) breach; `clearance`
 /// is the sum of their safety radii.
-pub fn at_step(grid: &Grid, a: DVec3, b: DVec3, clearance: f64) -> bool {
+pub fn at_step(grid: &CellGrid, a: DVec3, b: DVec3, clearance: f64) -> bool {
     places_at_step(grid, Place::on(grid, a), Place::on(grid, b), clearance)
 }
 
@@ -143,7 +108,7 @@ pub fn closest_approach(a0: DVec3, a1: DVec3, b0: DVec3, b1: DVec3) -> (f64, f64
 /// Whether the moves `a0 -> a1` and `b0 -> b1` of one step breach on the
 /// way: closest approach under the clearance, or a swap of cells. The end
 /// points themselves are [`at_step`]'s to judge.
-pub fn during_move(grid: &Grid, a0: DVec3, a1: DVec3, b0: DVec3, b1: DVec3, clearance: f64) -> bool {
+pub fn during_move(grid: &CellGrid, a0: DVec3, a1: DVec3, b0: DVec3, b1: DVec3, clearance: f64) -> bool {
     let on = |p| Place::on(grid, p);
     places_during_move(grid, on(a0), on(a1), on(b0), on(b1), clearance)
 }
@@ -151,9 +116,9 @@ pub fn during_move(grid: &Grid, a0: DVec3, a1: DVec3, b0: DVec3, b1: DVec3, clea
 /// Where a breach happens.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum BreachKind {
-    /// At step `t` itself ([`at_step`]).
+    /// At step `t` itself (the rule `at_step`).
     AtStep,
-    /// While moving from step `t` to `t + 1` ([`during_move`]).
+    /// While moving from step `t` to `t + 1` (the rule `during_move`).
     Move,
 }
 
@@ -173,7 +138,7 @@ pub struct Breach {
 /// The drones of a joint plan: one position per step each, and radii.
 pub struct Fleet<'a> {
     /// The map's grid.
-    pub grid: Grid,
+    pub grid: CellGrid,
     /// `positions[d][t]`.
     pub positions: &'a [Vec<DVec3>],
     /// Safety radius per drone, metres.
@@ -225,9 +190,10 @@ impl Fleet<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use glam::DVec2;
 
-    fn grid() -> Grid {
-        Grid { origin: DVec2::ZERO, cell: 1.0, nx: 20, ny: 20 }
+    fn grid() -> CellGrid {
+        CellGrid { origin: DVec2::ZERO, cell_size: 1.0, nx: 20, ny: 20 }
     }
 
     fn p(x: f64, y: f64) -> DVec3 {

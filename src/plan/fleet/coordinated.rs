@@ -7,7 +7,7 @@
 //! is never worse than sequential and never fails where it succeeds. The
 //! root of the constraint tree is the greedy plan without inter-robot
 //! constraints; a node is expanded by finding its first breach (by the one
-//! rule of [`super::conflict`], moves between steps included) and branching
+//! rule of [`crate::plan::space::conflict`], moves between steps included) and branching
 //! in two: each child forbids one of the two drones its cell at that step
 //! (or its move, for a breach on the way) and re-plans it against the
 //! others' pixels. Adding constraints only lowers the objective, so a node
@@ -24,13 +24,14 @@
 
 use std::time::{Duration, Instant};
 
-use super::cache::ViewCache;
-use super::conflict::{Breach, BreachKind, Fleet, Grid};
-use super::constraints::Occupancy;
-use super::lattice::{State, state_position};
-use super::single::{Context, LowLevel};
 use crate::error::{Error, ErrorKind, Result};
 use crate::objective::{Bonuses, CoverageLedger};
+use crate::plan::drone::LowLevel;
+use crate::plan::drone::context::Context;
+use crate::plan::space::cache::ViewCache;
+use crate::plan::space::conflict::{Breach, BreachKind, Fleet};
+use crate::plan::space::constraints::Occupancy;
+use crate::plan::space::lattice::{State, state_position};
 use crate::world::World;
 
 /// Limits of the high-level search.
@@ -69,11 +70,15 @@ impl Default for CoordinatedParams {
 
 impl CoordinatedParams {
     fn validate(&self) -> Result<()> {
-        if !(self.focal_weight.is_finite() && self.focal_weight >= 1.0) {
-            return Err(Error::invalid("focal_weight", self.focal_weight, "must be finite and >= 1"));
-        }
+        check_focal_weight("focal_weight", self.focal_weight)?;
         Ok(())
     }
+}
+
+/// The focal factor's rule, for every place one is given (`field` as the
+/// caller names it: `focal_weight`, `desc.focal_weight`, `--focal-weight`).
+pub fn check_focal_weight(field: &str, w: f64) -> Result<f64> {
+    if w.is_finite() && w >= 1.0 { Ok(w) } else { Err(Error::invalid(field, w, "must be finite and >= 1")) }
 }
 
 /// The lattice positions of a joint plan and the drones' radii.
@@ -86,13 +91,13 @@ fn positions(world: &World, paths: &[Vec<State>]) -> (Vec<Vec<glam::DVec3>>, Vec
 /// between the given starts), in time order.
 pub fn breaches(world: &World, paths: &[Vec<State>]) -> Vec<Breach> {
     let (pos, radii) = positions(world, paths);
-    Fleet { grid: Grid::of(world.map()), positions: &pos, radii: &radii }.all(true).collect()
+    Fleet { grid: world.map().grid(), positions: &pos, radii: &radii }.all(true).collect()
 }
 
 /// The first breach of a joint plan in time order (see [`breaches`]).
 pub fn first_breach(world: &World, paths: &[Vec<State>]) -> Option<Breach> {
     let (pos, radii) = positions(world, paths);
-    Fleet { grid: Grid::of(world.map()), positions: &pos, radii: &radii }.all(true).next()
+    Fleet { grid: world.map().grid(), positions: &pos, radii: &radii }.all(true).next()
 }
 
 /// A constraint-tree node.
@@ -217,7 +222,7 @@ pub fn plan(
     // same rule the tree resolves.
     let mut cancelled = false;
     let clock = Instant::now();
-    let seeded = super::sequential::plan(world, cache, true, 1, bonuses, &params.low_level, &mut |f| {
+    let seeded = crate::plan::fleet::sequential::plan(world, cache, true, 1, bonuses, &params.low_level, &mut |f| {
         let go = progress(0.3 * f);
         cancelled |= !go;
         go

@@ -83,12 +83,12 @@ use std::sync::OnceLock;
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 
-use super::constraints::FreeSpace;
-use super::lattice::{Action, Lattice, State};
-use super::single::{Context, SinglePlan, allowed_step, ordered_actions};
 use crate::coverage::{DEFAULT_FAR, DEFAULT_NEAR, View};
 use crate::error::{Error, Result};
 use crate::objective::CoverageLedger;
+use crate::plan::drone::context::{Context, SinglePlan, allowed_step, ordered_actions};
+use crate::plan::space::constraints::FreeSpace;
+use crate::plan::space::lattice::{Action, Lattice, State};
 use crate::world::{Actor, DronePose, HeightMap, SetGeometry, World};
 
 /// Parameters of [`plan`].
@@ -113,6 +113,23 @@ impl SearchParams {
     /// The search as the thesis publishes it (Algorithm 1): discount 0.9, no
     /// lookahead, no budget.
     pub const THESIS: SearchParams = SearchParams { discount: 0.9, allowance: 0.0, budget: None, lookahead: 0.0 };
+}
+
+impl SearchParams {
+    /// The one check of the search's parameters (every planner that runs
+    /// the view search, offline and live, calls it before it plans).
+    pub fn validate(&self) -> Result<()> {
+        if !(self.discount > 0.0 && self.discount <= 1.0) {
+            return Err(Error::invalid("search.discount", self.discount, "must be within (0, 1]"));
+        }
+        if !(self.allowance.is_finite() && self.allowance >= 0.0) {
+            return Err(Error::invalid("search.allowance", self.allowance, "must be finite and >= 0"));
+        }
+        if !(self.lookahead.is_finite() && self.lookahead >= 0.0) {
+            return Err(Error::invalid("search.lookahead", self.lookahead, "must be finite and >= 0"));
+        }
+        Ok(())
+    }
 }
 
 impl Default for SearchParams {
@@ -152,15 +169,7 @@ impl<T> Ord for Ranked<T> {
 
 /// Plans drone `d` by best-first view search.
 pub fn plan(ctx: &Context, d: usize, params: &SearchParams) -> Result<SinglePlan> {
-    if !(params.discount > 0.0 && params.discount <= 1.0) {
-        return Err(Error::invalid("search.discount", params.discount, "must be within (0, 1]"));
-    }
-    if !(params.allowance.is_finite() && params.allowance >= 0.0) {
-        return Err(Error::invalid("search.allowance", params.allowance, "must be finite and >= 0"));
-    }
-    if !(params.lookahead.is_finite() && params.lookahead >= 0.0) {
-        return Err(Error::invalid("search.lookahead", params.lookahead, "must be finite and >= 0"));
-    }
+    params.validate()?;
     let lattice = Lattice::new(ctx.world, d);
     let free = FreeSpace::new(ctx.world, d);
     let actions: Vec<Action> = ordered_actions(&lattice);
@@ -615,7 +624,7 @@ impl ActorAt {
 /// Estimated views of one camera (intrinsics, tilt, altitude) on one
 /// world: per step and cell, per heading, the PPA the estimate gives each
 /// face the view would see. They do not depend on the ledger, so the view
-/// cache keeps them ([`ViewCache::memo`](super::cache::ViewCache::memo)) for
+/// cache keeps them ([`ViewCache::memo`](crate::plan::space::cache::ViewCache::memo)) for
 /// every drone with that camera and every re-plan; each cell is estimated
 /// the first time a search reaches it.
 pub(crate) struct Estimates {
@@ -933,10 +942,10 @@ mod tests {
     use super::*;
     use crate::coverage::{CoverageEngine, CoverageOptions};
     use crate::objective::{Bonuses, CoverageLedger};
-    use crate::plan::ViewCache;
+    use crate::plan::space::cache::ViewCache;
     use crate::world::{
-        ActorShape, ActorSpec, BoxFaces, Camera, Drone, DronePose, Lattice as LatticeSpec, MotionLimits, MotionModel,
-        Pose2, StartHeading, TimeGrid, TrajectoryExtend,
+        ActorShape, ActorSpec, BoxFaces, Camera, Drone, DronePose, LatticeSpec, MotionLimits, MotionModel, Pose2,
+        StartHeading, TimeGrid, TrajectoryExtend,
     };
 
     /// A 20 x 10 m flat world, one box actor at (12, 5), one drone at

@@ -9,9 +9,9 @@ use std::collections::HashMap;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 
-use super::lattice::{Lattice, State, camera_key};
 use crate::coverage::{CoverageEngine, CoverageImage, Query};
 use crate::error::Result;
+use crate::plan::space::lattice::{Lattice, State, camera_key};
 use crate::world::World;
 
 type Key = ([u64; 7], State);

@@ -62,7 +62,7 @@ pub fn state_position(world: &World, drone: usize, s: State) -> glam::DVec3 {
 const REACH_SLACK: f64 = 1e-9;
 
 /// What one step of a drone may do under [`MotionModel::Limits`]: the
-/// lattice and the memory estimate (`super::memory`) both size the action
+/// lattice and the memory estimate (`crate::plan::memory`) both size the action
 /// set from it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct StepReach {

@@ -1,0 +1,113 @@
+//! What the single-drone planners share: the context a drone is planned
+//! against (the world, the views, the drones fixed before it), the plan
+//! they return, the tie order of the actions, the one step rule (lattice,
+//! free space, other drones) and the forward pass over the reachable
+//! layers.
+
+use crate::error::{Error, Result};
+use crate::objective::{Bonuses, CoverageLedger};
+use crate::plan::space::cache::ViewCache;
+use crate::plan::space::constraints::{FreeSpace, Occupancy};
+use crate::plan::space::lattice::{Action, Lattice, State};
+use crate::world::World;
+
+/// What the single-drone planner optimises against.
+pub struct Context<'a> {
+    /// The world.
+    pub world: &'a World,
+    /// Rendered views.
+    pub cache: &'a ViewCache<'a>,
+    /// Summed PPA of the drones fixed so far.
+    pub ledger: &'a CoverageLedger,
+    /// Their cells, when inter-robot constraints are on.
+    pub occupancy: Option<&'a Occupancy>,
+    /// Bonuses added to decisions (never to the reported reward).
+    pub bonuses: Bonuses,
+}
+
+/// A single drone's optimal plan.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SinglePlan {
+    /// One state per step, from the start.
+    pub states: Vec<State>,
+    /// Its marginal view reward (without bonuses), summed over steps.
+    pub gain: f64,
+    /// The optimised value (marginal view reward plus bonuses).
+    pub value: f64,
+}
+
+/// The actions in the order ties are broken: standing still first, then
+/// the lattice's sorted order.
+pub(crate) fn ordered_actions(lattice: &Lattice) -> Vec<Action> {
+    let mut a: Vec<Action> = lattice.actions().to_vec();
+    a.sort_by_key(|x| (!x.is_stationary(), *x));
+    a
+}
+
+/// The state action `a` leads to from `s`, if the lattice, the free space
+/// and the other drones (or the drone's constraints) allow it.
+pub(crate) fn allowed_step(ctx: &Context, lattice: &Lattice, free: &FreeSpace, s: State, a: Action) -> Option<State> {
+    let n = lattice.apply(s, a)?;
+    if !free.allows(n) || (free.checks_moves() && !free.allows_move(s, n)) {
+        return None;
+    }
+    if let Some(o) = ctx.occupancy
+        && o.conflicts(s, n, &|x| lattice.position(x))
+    {
+        return None;
+    }
+    Some(n)
+}
+
+/// The dense slot of a state's (cell, heading) in per-layer arrays.
+pub(crate) fn state_slot(world: &World, s: &State) -> usize {
+    let headings = world.lattice().headings as usize;
+    (s.i as usize * world.map().ny() + s.j as usize) * headings + s.k as usize
+}
+
+/// The states drone `d` can reach, layer by layer from its start (what the
+/// single-drone planners share), and per layer a dense index from
+/// [`state_slot`] to the state's place in its layer (`u32::MAX`: unreachable).
+/// A step with no reachable state is `Infeasible`.
+#[allow(clippy::type_complexity)]
+pub(crate) fn forward_layers(
+    ctx: &Context,
+    d: usize,
+    lattice: &Lattice,
+    free: &FreeSpace,
+    actions: &[Action],
+) -> Result<(Vec<Vec<State>>, Vec<Vec<u32>>)> {
+    let world = ctx.world;
+    let horizon = world.time().horizon;
+    let cells = world.map().nx() * world.map().ny() * world.lattice().headings as usize;
+    let start = lattice.start();
+    let mut layers: Vec<Vec<State>> = vec![vec![start]];
+    let mut index: Vec<Vec<u32>> = Vec::with_capacity(horizon);
+    let mut first = vec![u32::MAX; cells];
+    first[state_slot(world, &start)] = 0;
+    index.push(first);
+    for t in 1..horizon {
+        let mut idx = vec![u32::MAX; cells];
+        let mut layer = Vec::new();
+        for &s in &layers[t - 1] {
+            for &a in actions {
+                if let Some(n) = allowed_step(ctx, lattice, free, s, a) {
+                    let k = state_slot(world, &n);
+                    if idx[k] == u32::MAX {
+                        idx[k] = layer.len() as u32;
+                        layer.push(n);
+                    }
+                }
+            }
+        }
+        if layer.is_empty() {
+            return Err(Error::infeasible(
+                format!("drones[{d}]"),
+                format!("no feasible state at step {t}: the drone is boxed in by obstacles, actors or other drones"),
+            ));
+        }
+        layers.push(layer);
+        index.push(idx);
+    }
+    Ok((layers, index))
+}

@@ -1,0 +1,76 @@
+//! Single-drone planning by value iteration on the time-expanded DAG
+//! (thesis 3.5.2): every state's value is computed once, in one backward
+//! pass over the layers, so the result is the exact optimum of the drone's
+//! marginal reward given the drones fixed before it.
+
+use super::context::{Context, SinglePlan, allowed_step, forward_layers, ordered_actions, state_slot};
+use crate::error::{Error, Result};
+use crate::plan::space::constraints::FreeSpace;
+use crate::plan::space::lattice::{Action, Lattice, State};
+
+/// Plans drone `d` by one backward pass of value iteration.
+pub fn plan(ctx: &Context, d: usize) -> Result<SinglePlan> {
+    let world = ctx.world;
+    let lattice = Lattice::new(world, d);
+    let free = FreeSpace::new(world, d);
+    let actions = ordered_actions(&lattice);
+    let horizon = world.time().horizon;
+    let slot = |s: &State| state_slot(world, s);
+    let step = |s: State, a: Action| allowed_step(ctx, &lattice, &free, s, a);
+
+    // Forward: the reachable layers, with a dense index per layer.
+    let (layers, index) = forward_layers(ctx, d, &lattice, &free, &actions)?;
+    let start = layers[0][0];
+
+    // Views and marginal gains of every reachable state, rendered in batches.
+    let mut gains: Vec<Vec<f64>> = Vec::with_capacity(horizon);
+    for (t, layer) in layers.iter().enumerate() {
+        ctx.cache.prefetch(d, layer)?;
+        let mut g = Vec::with_capacity(layer.len());
+        for &s in layer {
+            g.push(ctx.ledger.gain(t, &*ctx.cache.get(d, s)?));
+        }
+        gains.push(g);
+    }
+
+    // Backward: one pass, best action per state (first best in tie order).
+    let mut value = vec![vec![0.0f64; 0]; horizon];
+    value[horizon - 1] = vec![0.0; layers[horizon - 1].len()];
+    let mut choice: Vec<Vec<u32>> = vec![Vec::new(); horizon];
+    for t in (0..horizon - 1).rev() {
+        let (next_value, next_gain, next_index) = (&value[t + 1], &gains[t + 1], &index[t + 1]);
+        let mut v = Vec::with_capacity(layers[t].len());
+        let mut c = Vec::with_capacity(layers[t].len());
+        for &s in &layers[t] {
+            let mut best = (f64::NEG_INFINITY, u32::MAX);
+            for (ai, &a) in actions.iter().enumerate() {
+                let Some(n) = step(s, a) else { continue };
+                let k = next_index[slot(&n)] as usize;
+                let val = next_gain[k] + ctx.bonuses.of(a) + next_value[k];
+                if val > best.0 {
+                    best = (val, ai as u32);
+                }
+            }
+            v.push(best.0);
+            c.push(best.1);
+        }
+        value[t] = v;
+        choice[t] = c;
+    }
+    if !value[0][0].is_finite() {
+        return Err(Error::infeasible(format!("drones[{d}]"), "no feasible trajectory over the whole horizon"));
+    }
+
+    // Follow the policy from the start.
+    let mut states = vec![start];
+    let mut gain = gains[0][0];
+    let mut s = start;
+    for t in 0..horizon - 1 {
+        let n_idx = index[t][slot(&s)] as usize;
+        let a = actions[choice[t][n_idx] as usize];
+        s = step(s, a).expect("the chosen action is feasible");
+        gain += gains[t + 1][index[t + 1][slot(&s)] as usize];
+        states.push(s);
+    }
+    Ok(SinglePlan { states, gain, value: gains[0][0] + value[0][0] })
+}
