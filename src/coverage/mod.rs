@@ -4,11 +4,11 @@
 //! and the pixel density
 //! PPA = pixels / face area (px/m²).
 //!
-//! Two renderers share one rasteriser ([`raster`]): the **reference**
+//! Two renderers share one rasteriser (`raster.rs`): the **reference**
 //! draws every occluding cell, set triangle and actor triangle into a
 //! full-frame z-buffer (simple, kept as the test oracle), the **fast** path
 //! (the default) works only inside the actors' projected footprints and draws
-//! only the cells and set triangles (found through a tree, [`bvh`]) that can
+//! only the cells and set triangles (found through a tree, `bvh.rs`) that can
 //! stand between the camera and an actor. Both give identical counts.
 //!
 //! Counts are reported at full resolution: rendering at `render_scale` s,
