@@ -7,19 +7,13 @@
 //! Scores the drones hovering at their start poses, then the plan vp4d
 //! makes; the plan's score is the one `plan::run` reported.
 
-use std::path::PathBuf;
+mod common;
+
 use std::process::ExitCode;
 
 use vp4d::Scenario;
 use vp4d::coverage::{Backend, CoverageEngine};
 use vp4d::plan::{Evaluation, Trajectory, evaluate};
-
-fn scenario_path() -> PathBuf {
-    std::env::args_os()
-        .nth(1)
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples/scenarios/split.yaml"))
-}
 
 fn show(what: &str, e: &Evaluation) {
     // In full: tests/cargo_examples.rs compares the numbers.
@@ -27,7 +21,7 @@ fn show(what: &str, e: &Evaluation) {
 }
 
 fn run() -> vp4d::Result<()> {
-    let scenario = Scenario::load(scenario_path())?;
+    let scenario = Scenario::load(common::scenario_path())?;
     let world = &scenario.world;
     let mut settings = vp4d::setup::plan_settings(&scenario)?;
     settings.coverage.render_scale = Some(0.1);
@@ -60,11 +54,5 @@ fn run() -> vp4d::Result<()> {
 }
 
 fn main() -> ExitCode {
-    match run() {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::FAILURE
-        }
-    }
+    common::main(run)
 }

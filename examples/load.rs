@@ -8,22 +8,14 @@
 //! validates the whole world: a bad file is an error naming the file, the
 //! field and the value, printed here with exit status 1.
 
-use std::path::PathBuf;
+mod common;
+
 use std::process::ExitCode;
 
 use vp4d::Scenario;
 
-/// The scenario named on the command line, or the bundled split scenario
-/// (found from the crate root, so the example runs from any directory).
-fn scenario_path() -> PathBuf {
-    std::env::args_os()
-        .nth(1)
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples/scenarios/split.yaml"))
-}
-
 fn run() -> vp4d::Result<()> {
-    let path = scenario_path();
+    let path = common::scenario_path();
     // `Scenario` is the world plus what the file says besides it (a planner
     // block, a geo origin, the glTF scene it came from).
     let scenario = Scenario::load(&path)?;
@@ -49,11 +41,5 @@ fn run() -> vp4d::Result<()> {
 }
 
 fn main() -> ExitCode {
-    match run() {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::FAILURE
-        }
-    }
+    common::main(run)
 }

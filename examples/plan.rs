@@ -6,19 +6,13 @@
 //! asks for (sequential greedy planning with inter-robot constraints when
 //! it has none), rendered at scale 0.1 on the CPU.
 
-use std::path::PathBuf;
+mod common;
+
 use std::process::ExitCode;
 
 use vp4d::Scenario;
 use vp4d::coverage::Backend;
 use vp4d::plan::PlanSettings;
-
-fn scenario_path() -> PathBuf {
-    std::env::args_os()
-        .nth(1)
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples/scenarios/split.yaml"))
-}
 
 /// The file's settings, rendered at scale 0.1 on the CPU.
 fn settings(scenario: &Scenario) -> vp4d::Result<PlanSettings> {
@@ -31,7 +25,7 @@ fn settings(scenario: &Scenario) -> vp4d::Result<PlanSettings> {
 }
 
 fn run() -> vp4d::Result<()> {
-    let scenario = Scenario::load(scenario_path())?;
+    let scenario = Scenario::load(common::scenario_path())?;
     let world = &scenario.world;
     let settings = settings(&scenario)?;
     // The callback gets the fraction done; returning false cancels the run,
@@ -61,11 +55,5 @@ fn run() -> vp4d::Result<()> {
 }
 
 fn main() -> ExitCode {
-    match run() {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::FAILURE
-        }
-    }
+    common::main(run)
 }

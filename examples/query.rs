@@ -7,7 +7,8 @@
 //! Looks through drone 0's camera from its start pose at step 0, then asks
 //! for every drone at once (a batch, rendered in parallel).
 
-use std::path::PathBuf;
+mod common;
+
 use std::process::ExitCode;
 
 use vp4d::Scenario;
@@ -17,15 +18,8 @@ use vp4d::coverage::{Backend, CoverageEngine, CoverageOptions, Query};
 /// at full resolution (each render pixel stands for 100 camera pixels).
 const RENDER_SCALE: f64 = 0.1;
 
-fn scenario_path() -> PathBuf {
-    std::env::args_os()
-        .nth(1)
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples/scenarios/split.yaml"))
-}
-
 fn run() -> vp4d::Result<()> {
-    let world = Scenario::load(scenario_path())?.world;
+    let world = Scenario::load(common::scenario_path())?.world;
     // One engine per world: it holds the prepared geometry and is `Sync`,
     // so share it between threads. `Backend::Auto` would take a GPU when the
     // build has the `gpu` feature; the CPU gives the same counts everywhere.
@@ -52,11 +46,5 @@ fn run() -> vp4d::Result<()> {
 }
 
 fn main() -> ExitCode {
-    match run() {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::FAILURE
-        }
-    }
+    common::main(run)
 }

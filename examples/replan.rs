@@ -6,7 +6,8 @@
 //! Here the "observed" actors are the scenario's own script; a host reports
 //! what its tracking sees, and the drones' measured poses.
 
-use std::path::PathBuf;
+mod common;
+
 use std::process::ExitCode;
 
 use vp4d::Scenario;
@@ -17,15 +18,8 @@ const TICKS: usize = 4;
 /// Steps each tick plans ahead.
 const HORIZON: usize = 5;
 
-fn scenario_path() -> PathBuf {
-    std::env::args_os()
-        .nth(1)
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples/scenarios/split.yaml"))
-}
-
 fn run() -> vp4d::Result<()> {
-    let world = Scenario::load(scenario_path())?.world;
+    let world = Scenario::load(common::scenario_path())?.world;
     // The defaults: the view search per drone, the CPU at render scale 0.1,
     // and a 100 ms budget per tick, after which drones not planned yet fly
     // the last tick's plan. Without a budget every tick plans every drone,
@@ -59,11 +53,5 @@ fn run() -> vp4d::Result<()> {
 }
 
 fn main() -> ExitCode {
-    match run() {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::FAILURE
-        }
-    }
+    common::main(run)
 }

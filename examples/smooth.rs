@@ -6,22 +6,16 @@
 //!
 //!     cargo run --release --example smooth -- [SCENARIO]
 
-use std::path::PathBuf;
+mod common;
+
 use std::process::ExitCode;
 
 use vp4d::Scenario;
 use vp4d::coverage::{Backend, CoverageEngine};
 use vp4d::flight::smooth::{DEFAULT_SAMPLE_RATE, SmoothSettings, smooth};
 
-fn scenario_path() -> PathBuf {
-    std::env::args_os()
-        .nth(1)
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples/scenarios/split.yaml"))
-}
-
 fn run() -> vp4d::Result<()> {
-    let scenario = Scenario::load(scenario_path())?;
+    let scenario = Scenario::load(common::scenario_path())?;
     let world = &scenario.world;
     let mut settings = vp4d::setup::plan_settings(&scenario)?;
     settings.coverage.render_scale = Some(0.1);
@@ -67,11 +61,5 @@ fn run() -> vp4d::Result<()> {
 }
 
 fn main() -> ExitCode {
-    match run() {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::FAILURE
-        }
-    }
+    common::main(run)
 }

@@ -472,12 +472,14 @@ mod tests {
 
     #[test]
     fn kml_colours_are_the_pictures_colours_opaque_in_kml_order() {
-        // Drone 0 is [30, 90, 220]: KML writes alpha, blue, green, red.
+        // Drone 0 is [30, 90, 220] and drone 1 [0, 150, 140] in the
+        // pictures: KML writes alpha, blue, green, red.
         assert_eq!(kml_colour(0), "ffdc5a1e");
-        for i in 0..12 {
-            let [r, g, b] = drone_colour(i);
-            assert_eq!(kml_colour(i), format!("ff{b:02x}{g:02x}{r:02x}"));
-        }
+        assert_eq!(kml_colour(1), "ff8c9600");
+        // Six distinct drones, then the pictures' cycle again.
+        let six: Vec<String> = (0..6).map(kml_colour).collect();
+        assert!(six.iter().enumerate().all(|(i, c)| !six[..i].contains(c)), "{six:?}");
+        assert_eq!(kml_colour(7), kml_colour(1));
     }
 
     #[test]

@@ -32,6 +32,28 @@ pub const VP4D_PLANNER_VIEW_SEARCH: u32 = 6;
 /// The myopic baseline: each drone takes the best next step only, drones in order.
 pub const VP4D_PLANNER_MYOPIC: u32 = 7;
 
+/// The planner of a `VP4D_PLANNER_*` code other than
+/// `VP4D_PLANNER_FROM_FILE` (which needs the scenario): the one mapping of
+/// the codes, for plans and replanners alike (which planners a replanner
+/// takes is `OnlineSettings::validate`'s to say).
+pub(super) fn planner_of(code: u32) -> Result<PlannerKind, Failure> {
+    Ok(match code {
+        VP4D_PLANNER_SEQUENTIAL => PlannerKind::Sequential,
+        VP4D_PLANNER_SEQUENTIAL_UNCONSTRAINED => PlannerKind::SequentialUnconstrained,
+        VP4D_PLANNER_FORMATION => PlannerKind::Formation,
+        VP4D_PLANNER_COORDINATED => PlannerKind::Coordinated,
+        VP4D_PLANNER_COORDINATED_SEARCH => PlannerKind::CoordinatedSearch,
+        VP4D_PLANNER_VIEW_SEARCH => PlannerKind::ViewSearch,
+        VP4D_PLANNER_MYOPIC => PlannerKind::Myopic,
+        VP4D_PLANNER_FROM_FILE => {
+            return Err(invalid(format!(
+                "desc.planner = {code} (VP4D_PLANNER_FROM_FILE): not taken here; name the planner"
+            )));
+        }
+        other => return Err(invalid(format!("desc.planner = {other}: expected a VP4D_PLANNER_* value"))),
+    })
+}
+
 /// Progress callback: `fraction` in [0, 1]; return 0 to cancel, non-zero to
 /// go on. Called only during `vp4d_plan_run`, on the thread that called it,
 /// with `vp4d_plan_desc.user`; it must return normally (no longjmp, no C++
@@ -233,15 +255,8 @@ pub unsafe extern "C" fn vp4d_plan_run(
         // "struct_size"; its callback: rule "callback").
         let d = unsafe { opt_read_desc(desc, "desc", default_desc()) }?;
         let planner = match d.planner {
-            VP4D_PLANNER_SEQUENTIAL => PlannerKind::Sequential,
-            VP4D_PLANNER_SEQUENTIAL_UNCONSTRAINED => PlannerKind::SequentialUnconstrained,
-            VP4D_PLANNER_FORMATION => PlannerKind::Formation,
             VP4D_PLANNER_FROM_FILE => crate::setup::planner_kind(&w.scenario)?,
-            VP4D_PLANNER_COORDINATED => PlannerKind::Coordinated,
-            VP4D_PLANNER_COORDINATED_SEARCH => PlannerKind::CoordinatedSearch,
-            VP4D_PLANNER_VIEW_SEARCH => PlannerKind::ViewSearch,
-            VP4D_PLANNER_MYOPIC => PlannerKind::Myopic,
-            other => return Err(invalid(format!("desc.planner = {other}: expected a VP4D_PLANNER_* value"))),
+            code => planner_of(code)?,
         };
         let mut settings = crate::setup::plan_settings_with(&w.scenario, planner);
         if d.iterations > 0 {

@@ -10,7 +10,6 @@ use super::world::world_ref;
 use super::{vp4d_pose, vp4d_pose2, vp4d_world};
 use crate::coverage::CoverageOptions;
 use crate::live::{ActorInput, Observation, OnlineSettings, PlanSource, Replanner};
-use crate::plan::PlannerKind;
 use crate::world::{DronePose, Pose2};
 
 /// A receding-horizon replanner on one world. Opaque; needs exclusive
@@ -150,18 +149,9 @@ pub unsafe extern "C" fn vp4d_replanner_new(
         // set, whole when that is its size, unchanged during the call
         // (header rules "in" and "struct_size").
         let d = unsafe { opt_read_desc(desc, "desc", default_desc()) }?;
-        let planner = match d.planner {
-            super::VP4D_PLANNER_VIEW_SEARCH => PlannerKind::ViewSearch,
-            super::VP4D_PLANNER_SEQUENTIAL => PlannerKind::Sequential,
-            super::VP4D_PLANNER_COORDINATED => PlannerKind::Coordinated,
-            super::VP4D_PLANNER_COORDINATED_SEARCH => PlannerKind::CoordinatedSearch,
-            other => {
-                return Err(invalid(format!(
-                    "desc.planner = {other}: expected VP4D_PLANNER_VIEW_SEARCH, _SEQUENTIAL, _COORDINATED or \
-                     _COORDINATED_SEARCH"
-                )));
-            }
-        };
+        // Planners the replanner does not take (formation, myopic, ...) are
+        // refused by Replanner::new, as `desc.planner`.
+        let planner = super::plan::planner_of(d.planner)?;
         if !(d.budget_ms.is_finite() && d.budget_ms >= 0.0) {
             return Err(invalid(format!("desc.budget_ms = {}: must be a finite number >= 0", d.budget_ms)));
         }

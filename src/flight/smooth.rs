@@ -442,7 +442,7 @@ impl Smoothed {
 
     /// The poses at the plan's step times (not the knots: where the drones
     /// are when the plan meant them to film), with the camera pitch of each,
-    /// to score with [`crate::plan::fleet::evaluate::evaluate`].
+    /// to score with [`crate::plan::evaluate`].
     pub fn step_trajectories(&self) -> Vec<Trajectory> {
         let horizon = self.knot_times.len();
         self.trajectories

@@ -388,27 +388,24 @@ impl Replanner {
         let mut done_units = 0;
         let result = (|| -> Result<()> {
             while work.next_drone < n && done_units < max_work.max(1) {
-                match self.settings.planner {
-                    PlannerKind::Coordinated | PlannerKind::CoordinatedSearch => {
-                        plan_coordinated(work, &self.settings)?;
-                        work.next_drone = n;
-                    }
-                    _ => {
-                        let d = work.order[work.next_drone];
-                        let first = work.next_drone == 0;
-                        if plan_drone(work, &self.settings, self.previous.as_ref(), d, first)? {
-                            work.next_drone += 1;
-                        } else {
-                            // Boxed in by the drones before it: it goes
-                            // first and the tick's drones start over.
-                            work.promoted[d] = true;
-                            work.order.retain(|&e| e != d);
-                            work.order.insert(0, d);
-                            work.next_drone = 0;
-                            work.plans = vec![None; n];
-                            work.sources = vec![PlanSource::Planned; n];
-                            work.ledger = CoverageLedger::new(work.window.time().horizon, work.window.face_count());
-                        }
+                if self.settings.planner.is_coordinated() {
+                    plan_coordinated(work, &self.settings)?;
+                    work.next_drone = n;
+                } else {
+                    let d = work.order[work.next_drone];
+                    let first = work.next_drone == 0;
+                    if plan_drone(work, &self.settings, self.previous.as_ref(), d, first)? {
+                        work.next_drone += 1;
+                    } else {
+                        // Boxed in by the drones before it: it goes
+                        // first and the tick's drones start over.
+                        work.promoted[d] = true;
+                        work.order.retain(|&e| e != d);
+                        work.order.insert(0, d);
+                        work.next_drone = 0;
+                        work.plans = vec![None; n];
+                        work.sources = vec![PlanSource::Planned; n];
+                        work.ledger = CoverageLedger::new(work.window.time().horizon, work.window.face_count());
                     }
                 }
                 done_units += 1;
