@@ -12,7 +12,7 @@ mod common;
 use std::process::ExitCode;
 
 use vp4d::Scenario;
-use vp4d::coverage::{Backend, CoverageEngine};
+use vp4d::coverage::CoverageEngine;
 use vp4d::plan::{Evaluation, Trajectory, evaluate};
 
 fn show(what: &str, e: &Evaluation) {
@@ -23,9 +23,7 @@ fn show(what: &str, e: &Evaluation) {
 fn run() -> vp4d::Result<()> {
     let scenario = Scenario::load(common::scenario_path())?;
     let world = &scenario.world;
-    let mut settings = vp4d::setup::plan_settings(&scenario)?;
-    settings.coverage.render_scale = Some(0.1);
-    settings.coverage.backend = Backend::Cpu;
+    let settings = common::settings(&scenario)?;
     // Scores depend on the rendering: score with the options planned with.
     let engine = CoverageEngine::new(world, settings.coverage)?;
 

@@ -11,23 +11,11 @@ mod common;
 use std::process::ExitCode;
 
 use vp4d::Scenario;
-use vp4d::coverage::Backend;
-use vp4d::plan::PlanSettings;
-
-/// The file's settings, rendered at scale 0.1 on the CPU.
-fn settings(scenario: &Scenario) -> vp4d::Result<PlanSettings> {
-    // `PlanSettings::new(&world, PlannerKind::Sequential)` would give the
-    // world's defaults without looking at the file.
-    let mut settings = vp4d::setup::plan_settings(scenario)?;
-    settings.coverage.render_scale = Some(0.1);
-    settings.coverage.backend = Backend::Cpu;
-    Ok(settings)
-}
 
 fn run() -> vp4d::Result<()> {
     let scenario = Scenario::load(common::scenario_path())?;
     let world = &scenario.world;
-    let settings = settings(&scenario)?;
+    let settings = common::settings(&scenario)?;
     // The callback gets the fraction done; returning false cancels the run,
     // which then returns Ok(None).
     let mut progress = |_fraction: f64| true;

@@ -11,15 +11,13 @@ mod common;
 use std::process::ExitCode;
 
 use vp4d::Scenario;
-use vp4d::coverage::{Backend, CoverageEngine};
+use vp4d::coverage::CoverageEngine;
 use vp4d::flight::smooth::{DEFAULT_SAMPLE_RATE, SmoothSettings, smooth};
 
 fn run() -> vp4d::Result<()> {
     let scenario = Scenario::load(common::scenario_path())?;
     let world = &scenario.world;
-    let mut settings = vp4d::setup::plan_settings(&scenario)?;
-    settings.coverage.render_scale = Some(0.1);
-    settings.coverage.backend = Backend::Cpu;
+    let settings = common::settings(&scenario)?;
     let plan = vp4d::plan::run(world, &settings, &mut |_| true)?.expect("never cancelled");
 
     // The defaults: each drone's own limits, and an error when a trajectory
