@@ -38,7 +38,8 @@ fn run() -> vp4d::Result<()> {
             camera: drone.camera,
             safety_radius: drone.safety_radius,
             poses: vec![drone.start; horizon],
-            pitch: None, // the camera mount's own tilt throughout
+            pitch: None,      // the camera mount's own tilt throughout
+            velocities: None, // a hover: no primitives to fly
         })
         .collect();
     show("hover", &evaluate(world, &engine, &hover)?);

@@ -82,6 +82,7 @@
 //!     safety_radius: d.safety_radius,
 //!     poses: vec![d.start; horizon],
 //!     pitch: None,
+//!     velocities: None,
 //! };
 //! let score = evaluate(&world, &engine, &[hover])?;
 //! assert!(score.mean_view_reward > 0.0);

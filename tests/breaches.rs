@@ -188,6 +188,7 @@ fn evaluation_counts_a_pass_closer_than_the_radii_between_legal_end_points() {
         safety_radius: 0.5,
         poses,
         pitch: None,
+        velocities: None,
     };
     let a = tr(vec![DronePose::new(2.5, 13.5, 4.0, 0.0), DronePose::new(2.5, 11.5, 4.0, 0.0)]);
     let b = tr(vec![DronePose::new(2.5, 10.5, 4.0, 0.0), DronePose::new(3.5, 11.5, 4.0, 0.0)]);

@@ -211,6 +211,7 @@ fn evaluate_scores_hovering_and_the_plan() {
             safety_radius: drone.safety_radius,
             poses: vec![drone.start; w.time().horizon],
             pitch: None,
+            velocities: None,
         })
         .collect();
     let engine = CoverageEngine::new(w, settings(&s).coverage).unwrap();

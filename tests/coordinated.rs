@@ -132,7 +132,7 @@ fn view_search_equals_value_iteration_with_a_full_allowance() {
 #[test]
 fn breaches_are_found_in_step_order() {
     let w = world(3, 2);
-    let s = |i, j, t| State { i, j, k: 0, t };
+    let s = |i, j, t| State { i, j, k: 0, t, ..Default::default() };
     let a = vec![s(0, 0, 0), s(1, 0, 1), s(2, 0, 2)];
     let b = vec![s(1, 0, 0), s(1, 0, 1), s(1, 0, 2)];
     let hit = first_breach(&w, &[a.clone(), b]).unwrap();

@@ -68,6 +68,7 @@ fn assert_feasible(w: &World, k: usize, drones: &[DronePose], actors: &[Vec<Pose
             safety_radius: window.drones()[d].safety_radius,
             poses: poses.clone(),
             pitch: None,
+            velocities: None,
         })
         .collect();
     let e = evaluate(&window, &engine, &trs).unwrap();

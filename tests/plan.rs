@@ -599,7 +599,7 @@ fn safety_radii_keep_drones_off_walls_and_actors() {
     // The wall cells (2, 1) and (2, 2) are 6 m tall; cells next to them are
     // 0.5 m from their faces.
     let free = FreeSpace::new(&w, 0);
-    let at = |i, j, t| State { i, j, k: 0, t };
+    let at = |i, j, t| State { i, j, k: 0, t, ..Default::default() };
     assert!(!free.allows(at(2, 1, 0)), "inside the wall");
     assert!(free.allows(at(1, 1, 0)), "no radius: the neighbour is free");
     // The same world with a 0.6 m drone safety radius and a 0.8 m actor one.

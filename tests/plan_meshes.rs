@@ -198,7 +198,7 @@ fn a_drone_flies_under_a_bridge_deck_that_a_height_map_blocks() {
     let (free_hm, free_mesh) = (FreeSpace::new(&hm, 0), FreeSpace::new(&mesh, 0));
     for i in 4..8u16 {
         for j in 0..3u16 {
-            let s = State { i, j, k: 0, t: 0 };
+            let s = State { i, j, k: 0, t: 0, ..Default::default() };
             assert!(!free_hm.allows(s), "the height-map deck blocks {s:?}");
             assert!(free_mesh.allows(s), "1 m under the mesh deck is free: {s:?}");
         }
@@ -208,8 +208,8 @@ fn a_drone_flies_under_a_bridge_deck_that_a_height_map_blocks() {
     let mut high = bridge(false);
     high = high.with_drone_starts(&[DronePose::new(0.5, 1.5, 3.8, 0.0)]).unwrap();
     let free_high = FreeSpace::new(&high, 0);
-    assert!((4..8).all(|i| !free_high.allows(State { i, j: 1, k: 0, t: 0 })));
-    assert!(free_high.allows(State { i: 2, j: 1, k: 0, t: 0 }));
+    assert!((4..8).all(|i| !free_high.allows(State { i, j: 1, k: 0, t: 0, ..Default::default() })));
+    assert!(free_high.allows(State { i: 2, j: 1, k: 0, t: 0, ..Default::default() }));
 
     for kind in PLANNERS {
         let blocked = plan_states(&hm, kind);
@@ -255,7 +255,10 @@ fn no_move_crosses_a_thin_wall_between_free_cells() {
         let free = FreeSpace::new(&w, 0);
         for j in 0..3 {
             // Both sides are free: only the move check stops the drone.
-            assert!(free.allows(State { i: 2, j, k: 0, t: 0 }) && free.allows(State { i: 3, j, k: 0, t: 0 }));
+            assert!(
+                free.allows(State { i: 2, j, k: 0, t: 0, ..Default::default() })
+                    && free.allows(State { i: 3, j, k: 0, t: 0, ..Default::default() })
+            );
             for dj in (-1..=1).filter(|dj| (0..3).contains(&(j as i32 + dj))) {
                 assert!(!free.allows_offset(2, j as usize, 1, dj), "radius {radius}: (2, {j}) by (1, {dj})");
                 assert!(!free.allows_offset(3, j as usize, -1, dj), "radius {radius}: (3, {j}) by (-1, {dj})");
@@ -317,7 +320,7 @@ fn blocked_cells_and_moves_match_a_brute_force_oracle() {
         actor: DVec2::new(0.5, 0.5),
     });
     let free = FreeSpace::new(&w, 0);
-    let cell = |i: usize, j: usize| State { i: i as u16, j: j as u16, k: 0, t: 0 };
+    let cell = |i: usize, j: usize| State { i: i as u16, j: j as u16, k: 0, t: 0, ..Default::default() };
     let at = |i: usize, j: usize| DVec3::new(i as f64 + 0.5, j as f64 + 0.5, z);
     let (mut blocked, mut open, mut near) = (0, 0, 0);
     for i in 0..nx {

@@ -75,7 +75,7 @@ fn drones_fly_under_the_footbridge_but_not_through_its_pillars_or_into_the_build
     let free = FreeSpace::new(w, 0);
     assert!(free.checks_moves(), "a mesh world checks moves against thin walls");
     let cell = |x: f64, y: f64| m.cell_at(x, y).unwrap();
-    let state = |(i, j): (usize, usize)| State { i: i as u16, j: j as u16, k: 0, t: 0 };
+    let state = |(i, j): (usize, usize)| State { i: i as u16, j: j as u16, k: 0, t: 0, ..Default::default() };
     // The cells drone 0 can reach from its start with one-cell moves (its
     // lattice's: 2 m/s over 0.5 s steps is one 1 m cell), through the free
     // space's own cell and move checks.

@@ -235,7 +235,8 @@ fn actor_safety_counts_drone_steps_inside_the_summed_radii() {
     poses[5] = at(5, clearance * 0.99);
     poses[7] = at(7, clearance * 1.001);
     poses[9] = DronePose { z: d.start.z + 5.0, ..at(9, 0.1) };
-    let tr = Trajectory { drone: 0, camera: d.camera, safety_radius: d.safety_radius, poses, pitch: None };
+    let tr =
+        Trajectory { drone: 0, camera: d.camera, safety_radius: d.safety_radius, poses, pitch: None, velocities: None };
     assert_eq!(actor_safety_violations(&truth, std::slice::from_ref(&tr)), 3);
     // Two drones: pairs counted per drone.
     assert_eq!(actor_safety_violations(&truth, &[tr.clone(), Trajectory { drone: 1, ..tr }]), 6);

@@ -200,6 +200,7 @@ fn trajectory(world: &World, drone: usize, xy: &[(f64, f64)]) -> Trajectory {
         safety_radius: d.safety_radius,
         poses: xy.iter().map(|&(x, y)| DronePose::new(x, y, 5.0, 0.0)).collect(),
         pitch: None,
+        velocities: None,
     }
 }
 

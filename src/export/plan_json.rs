@@ -33,6 +33,14 @@ pub struct PoseJson {
     /// pi/2 - pitch). Absent: the drone's mount.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub pitch: Option<f64>,
+    /// Horizontal velocity along x, m/s, of a plan on the dynamic lattice
+    /// (with `vy`): the drone flies the lattice's primitives between poses.
+    /// Absent: a lattice of hops.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vx: Option<f64>,
+    /// Horizontal velocity along y, m/s (with `vx`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vy: Option<f64>,
 }
 
 /// A trajectory's own camera, in pixels.
@@ -133,6 +141,14 @@ pub fn trajectories_from_json(
                 "give every pose a pitch or none",
             ));
         }
+        let moving = poses.iter().filter(|p| p.vx.is_some() && p.vy.is_some()).count();
+        if poses.iter().any(|p| p.vx.is_some() != p.vy.is_some()) || (moving != 0 && moving != poses.len()) {
+            return Err(Error::invalid(
+                format!("trajectories[{k}].poses"),
+                format!("vx and vy on {moving} of {} poses", poses.len()),
+                "give every pose a velocity (vx and vy) or none",
+            ));
+        }
         let flown = Flown {
             drone: tr.drone,
             intrinsics: tr.camera.map(|c| Intrinsics {
@@ -144,6 +160,9 @@ pub fn trajectories_from_json(
             safety_radius: tr.safety_radius,
             poses: poses.iter().map(|p| DronePose::new(p.x, p.y, p.z, p.yaw)).collect(),
             pitch: (given > 0).then(|| poses.iter().map(|p| p.pitch.unwrap_or_default()).collect()),
+            velocities: (moving > 0).then(|| {
+                poses.iter().map(|p| glam::DVec2::new(p.vx.unwrap_or_default(), p.vy.unwrap_or_default())).collect()
+            }),
         };
         out.push(Trajectory::flown(world, k, flown, default_camera)?);
     }
@@ -259,6 +278,8 @@ pub fn trajectories_json(world: &World, trs: &[Trajectory]) -> Vec<TrajectoryJso
                     z: p.z,
                     yaw: p.yaw,
                     pitch: Some(tr.pitch_at(t)),
+                    vx: tr.velocities.as_ref().map(|v| v[t].x),
+                    vy: tr.velocities.as_ref().map(|v| v[t].y),
                 })
                 .collect(),
         })

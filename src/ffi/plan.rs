@@ -511,6 +511,7 @@ pub unsafe extern "C" fn vp4d_evaluate(
                 safety_radius: w.drones()[d].safety_radius,
                 poses: all[d * steps..(d + 1) * steps].iter().map(|p| DronePose::new(p.x, p.y, p.z, p.yaw)).collect(),
                 pitch: None,
+                velocities: None,
             })
             .collect();
         // SAFETY: `summary` was checked above (header rules "out" and "struct_size").
@@ -651,6 +652,7 @@ pub unsafe extern "C" fn vp4d_evaluate_trajectories(
                 safety_radius: (d.has_safety_radius != 0).then_some(d.safety_radius),
                 poses: poses.iter().map(|p| DronePose::new(p.x, p.y, p.z, p.yaw)).collect(),
                 pitch,
+                velocities: None,
             };
             trs.push(Trajectory::flown(w, k, flown, Some(formation))?);
         }

@@ -61,10 +61,11 @@ use nalgebra::{Matrix2, Matrix6, Vector2, Vector6};
 use crate::error::{Error, Result};
 use crate::plan::fleet::evaluate::Trajectory;
 use crate::plan::space::constraints::MESH_MIN_CLEARANCE;
+use crate::plan::space::primitive::Segment;
 use crate::world::{Camera, DronePose, MotionLimits, World, unwrap_towards};
 
 /// The default spacing of the clearance checks, seconds.
-pub const DEFAULT_CHECK_INTERVAL: f64 = 0.05;
+pub const DEFAULT_CHECK_INTERVAL: f64 = crate::plan::space::primitive::CHECK_SPACING;
 /// The default sample rate of exports, Hz.
 pub const DEFAULT_SAMPLE_RATE: f64 = 20.0;
 /// The share of each limit the smoothed trajectory may use, as measured at
@@ -263,6 +264,9 @@ pub struct SmoothTrajectory {
     pinned: [Vec<bool>; AXES],
     /// Per axis and segment, the quintic's coefficients in s = (t - t_k) / T_k.
     coefficients: [Vec<[f64; 6]>; AXES],
+    /// A plan on the dynamic lattice: its own primitives, flown as planned
+    /// (then `coefficients` is empty and the knots are the step times).
+    primitives: Vec<Segment>,
 }
 
 const AXES: usize = 5;
@@ -284,6 +288,9 @@ impl SmoothTrajectory {
     /// and after the end).
     pub fn sample(&self, t: f64) -> Sample {
         let n = self.knots.len();
+        if !self.primitives.is_empty() {
+            return self.sample_primitive(t);
+        }
         let mut out = [[0.0; 3]; AXES];
         if n < 2 || t <= 0.0 || t >= self.duration() {
             let k = if n < 2 || t <= 0.0 { 0 } else { n - 1 };
@@ -313,6 +320,47 @@ impl SmoothTrajectory {
             az: out[2][2],
             yaw_rate: out[YAW][1],
         }
+    }
+
+    /// [`SmoothTrajectory::sample`] of a plan flown by its primitives.
+    fn sample_primitive(&self, t: f64) -> Sample {
+        let n = self.knots.len();
+        let t_in = t.clamp(0.0, self.duration());
+        let s = self.knots.partition_point(|&k| k <= t_in).clamp(1, n - 1) - 1;
+        let g = &self.primitives[s];
+        // Before the start and after the end the drone holds (at rest: a
+        // plan's first and last states may move, the flight ends there).
+        let tau = t_in - self.knots[s];
+        let held = t <= 0.0 || t >= self.duration();
+        let p = g.position(tau);
+        let (v, a, w) = if held {
+            (glam::DVec2::ZERO, glam::DVec2::ZERO, 0.0)
+        } else {
+            (g.velocity(tau), g.acceleration(tau), g.yaw_rate(tau))
+        };
+        let u = (tau / g.duration).clamp(0.0, 1.0);
+        let pitch = self.values[PITCH][s] + u * (self.values[PITCH][s + 1] - self.values[PITCH][s]);
+        Sample {
+            t,
+            x: p.x,
+            y: p.y,
+            z: p.z,
+            yaw: g.yaw(tau),
+            pitch: pitch.clamp(-FRAC_PI_2, FRAC_PI_2),
+            vx: v.x,
+            vy: v.y,
+            vz: 0.0,
+            ax: a.x,
+            ay: a.y,
+            az: 0.0,
+            yaw_rate: w,
+        }
+    }
+
+    /// Whether this trajectory flies its plan's own primitives (a plan on
+    /// the dynamic lattice): no shaping, no re-timing.
+    pub fn flies_primitives(&self) -> bool {
+        !self.primitives.is_empty()
     }
 
     /// How many samples [`SmoothTrajectory::samples`] returns at `rate` Hz
@@ -455,6 +503,7 @@ impl Smoothed {
                     safety_radius: tr.safety_radius,
                     poses: samples.iter().map(|s| DronePose::new(s.x, s.y, s.z, s.yaw.rem_euclid(TAU))).collect(),
                     pitch: Some(samples.iter().map(|s| s.pitch).collect()),
+                    velocities: None,
                 }
             })
             .collect()
@@ -668,6 +717,7 @@ fn effective_limits(world: &World, k: usize, tr: &Trajectory, o: &LimitOverrides
             o.max_acceleration,
             Some(own.map_or(crate::world::DEFAULT_MAX_ACCELERATION, |l| l.max_acceleration)),
         )?,
+        max_yaw_acceleration: own.map_or(crate::world::DEFAULT_MAX_YAW_ACCELERATION, |l| l.max_yaw_acceleration),
     })
 }
 
@@ -949,6 +999,75 @@ fn check(world: &World, trs: &[SmoothTrajectory], interval: f64) -> (Vec<Violati
     (out, total)
 }
 
+/// The flight of a plan on the dynamic lattice: where every trajectory
+/// states its velocities and every primitive between its poses is within
+/// the limits it is flown to, the drones fly those primitives at the
+/// plan's own step times (no shaping, no re-timing, no lag), checked for
+/// clearance like any smoothing. `None` where that does not hold (then the
+/// poses are smoothed and re-timed as a lattice of hops).
+fn fly_primitives(
+    world: &World,
+    trajectories: &[Trajectory],
+    shaped: &[SmoothTrajectory],
+    settings: &SmoothSettings,
+) -> Result<Option<Smoothed>> {
+    let step = world.time().step;
+    let mut trs = Vec::with_capacity(trajectories.len());
+    for (tr, base) in trajectories.iter().zip(shaped) {
+        let Some(v) = &tr.velocities else { return Ok(None) };
+        if v.len() != tr.poses.len() || v.iter().any(|x| !x.is_finite()) {
+            return Ok(None);
+        }
+        let p = &tr.poses;
+        let primitives: Vec<Segment> = (0..p.len().saturating_sub(1))
+            .map(|k| {
+                let (a, b) = (&p[k], &p[k + 1]);
+                let yaw0 = base.values[YAW][k];
+                Segment::new(
+                    glam::DVec2::new(a.x, a.y),
+                    v[k],
+                    glam::DVec2::new(b.x, b.y),
+                    v[k + 1],
+                    yaw0,
+                    base.values[YAW][k + 1],
+                    a.z,
+                    step,
+                )
+            })
+            .collect();
+        let flat = p.windows(2).all(|w| (w[0].z - w[1].z).abs() < HOLD_EPSILON);
+        if primitives.is_empty() || !flat || primitives.iter().any(|g| !g.within(&base.limits)) {
+            return Ok(None);
+        }
+        let knots = (0..p.len()).map(|k| k as f64 * step).collect();
+        trs.push(SmoothTrajectory { knots, primitives, ..base.clone() });
+    }
+    let (violations, violation_count) = check(world, &trs, settings.check_interval);
+    if !violations.is_empty() && settings.on_violation == OnViolation::Refuse {
+        let more = violation_count - 1;
+        return Err(Error::infeasible(
+            "clearance",
+            format!(
+                "the plan's primitives fail the clearance check: {}{}; flag the violations instead to get the \
+                 trajectories (CLI: --allow-unsafe)",
+                violations[0],
+                if more > 0 { format!(" (and {more} more violations)") } else { String::new() },
+            ),
+        ));
+    }
+    let knot_times = trs[0].knots.clone();
+    Ok(Some(Smoothed {
+        trajectories: trs,
+        step,
+        knot_times,
+        violations,
+        violation_count,
+        rounds: 0,
+        scaled: false,
+        wall_seconds: 0.0,
+    }))
+}
+
 /// Smooths the plan's `trajectories` on `world` (see the module docs).
 /// Errors: invalid trajectories or settings, limits that are missing or not
 /// positive, a request past [`MAX_CHECK_SAMPLES`], and (with
@@ -1003,7 +1122,11 @@ pub fn smooth(world: &World, trajectories: &[Trajectory], settings: &SmoothSetti
             values,
             pinned,
             coefficients: std::array::from_fn(|_| Vec::new()),
+            primitives: Vec::new(),
         });
+    }
+    if let Some(exact) = fly_primitives(world, trajectories, &trs, settings)? {
+        return Ok(Smoothed { wall_seconds: started.elapsed().as_secs_f64(), ..exact });
     }
     let segments = time.horizon.saturating_sub(1);
     let mut durations = vec![time.step; segments];

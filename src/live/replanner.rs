@@ -41,7 +41,7 @@ use crate::error::{Error, ErrorKind, Result};
 use crate::objective::{Bonuses, CoverageLedger};
 use crate::plan::PlannerKind;
 use crate::plan::drone::LowLevel;
-use crate::plan::drone::context::{Context, allowed_step, ordered_actions};
+use crate::plan::drone::context::{Context, allowed_step};
 use crate::plan::drone::search::SearchParams;
 use crate::plan::fleet::coordinated::{self, CoordinatedParams};
 use crate::plan::fleet::sequential::occupancy_of;
@@ -664,7 +664,6 @@ fn shifted(ctx: &Context, prev: &Previous, time: f64, d: usize) -> Option<Vec<St
     let h = ctx.world.time().horizon;
     let lattice = Lattice::new(ctx.world, d);
     let free = FreeSpace::new(ctx.world, d);
-    let actions = ordered_actions(&lattice);
     let mut states: Vec<State> = old[shift..].iter().map(|s| State { t: s.t - shift as u32, ..*s }).take(h).collect();
     if states[0] != lattice.start() {
         return None;
@@ -674,7 +673,7 @@ fn shifted(ctx: &Context, prev: &Previous, time: f64, d: usize) -> Option<Vec<St
         states.push(State { t: last.t + 1, ..last });
     }
     for w in states.windows(2) {
-        let ok = actions.iter().any(|&a| allowed_step(ctx, &lattice, &free, w[0], a) == Some(w[1]));
+        let ok = lattice.actions_at(w[0]).iter().any(|&a| allowed_step(ctx, &lattice, &free, w[0], a) == Some(w[1]));
         if !ok {
             return None;
         }

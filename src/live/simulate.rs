@@ -747,6 +747,7 @@ pub fn fly_receding(
             safety_radius: world.drones()[d].safety_radius,
             poses,
             pitch: None,
+            velocities: None,
         })
         .collect();
     Ok(Some(Flight { trajectories, ticks: records }))

@@ -19,7 +19,7 @@ use crate::coverage::CoverageEngine;
 use crate::error::Result;
 use crate::plan::drone::LowLevel;
 use crate::plan::settings::{PlanSettings, PlannerKind};
-use crate::plan::space::lattice::{State, StepReach, camera_key, step_reach};
+use crate::plan::space::lattice::{State, StepReach, camera_key, dynamic_turn, step_reach, velocity_grid};
 use crate::world::{MotionModel, World};
 
 /// Bytes per reachable state in value iteration: the state (12, twice for
@@ -47,13 +47,17 @@ struct Motion {
     turns: f64,
     /// Largest heading change of a step either way.
     turn: f64,
+    /// Velocities a state can have (1 off the dynamic lattice).
+    velocities: f64,
 }
 
 fn motion(world: &World, d: usize) -> Motion {
     let l = world.lattice();
     let headings = l.headings as f64;
     match l.motion {
-        MotionModel::OneCell => Motion { reach: 1.0, offsets: 9.0, turns: 3.0_f64.min(headings), turn: 1.0 },
+        MotionModel::OneCell => {
+            Motion { reach: 1.0, offsets: 9.0, turns: 3.0_f64.min(headings), turn: 1.0, velocities: 1.0 }
+        }
         MotionModel::Limits => {
             let sr = step_reach(world, d);
             let (k0, k1) = sr.heading_changes(l.headings);
@@ -61,7 +65,21 @@ fn motion(world: &World, d: usize) -> Motion {
             let (ri, rj) = (ri as f64, rj as f64);
             // ri and rj are at most the reach, floored.
             let turns = f64::from(k1 - k0 + 1);
-            Motion { reach: ri.max(rj), offsets: disc_points(reach, ri, rj), turns, turn: turn as f64 }
+            Motion { reach: ri.max(rj), offsets: disc_points(reach, ri, rj), turns, turn: turn as f64, velocities: 1.0 }
+        }
+        MotionModel::Dynamic => {
+            let g = velocity_grid(world, d);
+            let turn = dynamic_turn(world, d);
+            let (k0, k1) = StepReach { reach: g.reach, turn, ri: 0, rj: 0 }.heading_changes(l.headings);
+            let side = (world.map().nx().max(world.map().ny()) - 1) as f64;
+            let r = g.reach.ceil().min(side);
+            Motion {
+                reach: r,
+                offsets: disc_points(g.reach, r, r),
+                turns: f64::from(k1 - k0 + 1),
+                turn: turn as f64,
+                velocities: g.velocities.len() as f64,
+            }
         }
     }
 }
@@ -187,7 +205,9 @@ pub fn estimate(world: &World, settings: &PlanSettings, horizon: usize) -> Estim
         let mo = motion(world, d);
         let drone = &world.drones()[d];
         let mut w = Estimate::new();
-        let actions = mo.offsets * mo.turns;
+        // On the dynamic lattice each velocity has its own list, of at most
+        // every offset, end velocity and turn.
+        let actions = mo.offsets * mo.turns * mo.velocities * mo.velocities;
         w.add(
             format!("drones[{d}].limits"),
             format!("{} cells and {} headings a step", mo.reach, mo.turn),
@@ -205,6 +225,8 @@ pub fn estimate(world: &World, settings: &PlanSettings, horizon: usize) -> Estim
             );
         }
         let (states, widest) = reachable(world, &mo, horizon, (0.0, 0.0));
+        // Views do not depend on the velocity; states do.
+        let states = states * mo.velocities;
         match low_level {
             LowLevel::ViewSearch(_) => {
                 // Dense per-step tables over every slot: reach, estimate, to-go.
@@ -221,8 +243,11 @@ pub fn estimate(world: &World, settings: &PlanSettings, horizon: usize) -> Estim
                 w.add(
                     f3,
                     &v3,
-                    format!("for the per-step state index ({horizon} steps x {map} cells x {headings} headings x 4 B)"),
-                    h * cells * headings * 4.0,
+                    format!(
+                        "for the per-step state index ({horizon} steps x {map} cells x {headings} headings{} x 4 B)",
+                        if mo.velocities > 1.0 { format!(" x {} velocities", mo.velocities) } else { String::new() }
+                    ),
+                    h * cells * headings * mo.velocities * 4.0,
                 );
             }
         }

@@ -91,6 +91,7 @@ pub fn run(world: &World, settings: &PlanSettings, progress: &mut dyn FnMut(f64)
                         safety_radius: world.drones()[d].safety_radius,
                         poses: path.iter().map(|&s| lattice.pose(s)).collect(),
                         pitch: None,
+                        velocities: lattice.is_dynamic().then(|| path.iter().map(|&s| lattice.velocity(s)).collect()),
                     }
                 })
                 .collect();

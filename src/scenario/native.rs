@@ -29,7 +29,8 @@ use crate::world::{
 impl LimitsFile {
     fn to_limits(self) -> MotionLimits {
         let l = MotionLimits::new(self.max_speed, self.max_yaw_rate);
-        self.max_acceleration.map_or(l, |a| l.with_acceleration(a))
+        let l = self.max_acceleration.map_or(l, |a| l.with_acceleration(a));
+        self.max_yaw_acceleration.map_or(l, |a| l.with_yaw_acceleration(a))
     }
 }
 
@@ -398,6 +399,8 @@ impl ScenarioFile {
             max_yaw_rate: l.max_yaw_rate,
             max_acceleration: (l.max_acceleration != crate::world::DEFAULT_MAX_ACCELERATION)
                 .then_some(l.max_acceleration),
+            max_yaw_acceleration: (l.max_yaw_acceleration != crate::world::DEFAULT_MAX_YAW_ACCELERATION)
+                .then_some(l.max_yaw_acceleration),
         };
         if let Some(src) = &s.source {
             let inline: Vec<MeshFile> = w.set().meshes()[src.scene_meshes..].iter().map(mesh_file).collect();

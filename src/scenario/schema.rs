@@ -267,7 +267,9 @@ pub enum StartHeadingFile {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum MotionFile {
-    /// From the drones' limits.
+    /// Motion primitives within every limit (velocity in the state).
+    Dynamic,
+    /// From the drones' speed and yaw-rate limits.
     #[default]
     Limits,
     /// One cell and one heading step per time step.
@@ -461,6 +463,9 @@ pub struct LimitsFile {
     /// m/s^2; absent: [`crate::world::DEFAULT_MAX_ACCELERATION`].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_acceleration: Option<f64>,
+    /// rad/s^2; absent: [`crate::world::DEFAULT_MAX_YAW_ACCELERATION`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_yaw_acceleration: Option<f64>,
 }
 
 impl From<LatticeSpec> for LatticeFile {
@@ -473,6 +478,7 @@ impl From<LatticeSpec> for LatticeFile {
                 StartHeading::Truncate => StartHeadingFile::Truncate,
             },
             motion: match l.motion {
+                MotionModel::Dynamic => MotionFile::Dynamic,
                 MotionModel::Limits => MotionFile::Limits,
                 MotionModel::OneCell => MotionFile::OneCell,
             },
@@ -490,6 +496,7 @@ impl From<LatticeFile> for LatticeSpec {
                 StartHeadingFile::Truncate => StartHeading::Truncate,
             },
             motion: match l.motion {
+                MotionFile::Dynamic => MotionModel::Dynamic,
                 MotionFile::Limits => MotionModel::Limits,
                 MotionFile::OneCell => MotionModel::OneCell,
             },

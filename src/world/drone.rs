@@ -84,9 +84,17 @@ impl Camera {
 /// quadrotors reach 5 to 10 m/s^2; a smooth shot wants far less).
 pub const DEFAULT_MAX_ACCELERATION: f64 = 3.0;
 
-/// Motion limits. The lattice derives its action set from the speed and
-/// yaw rate (thesis eq. 3.1); the smoothing of plans into flyable
-/// trajectories (`flight::smooth`) keeps them within all three.
+/// The yaw acceleration limit of a drone whose scenario states none,
+/// rad/s^2 (about 115 degrees/s^2): a camera drone's pan that starts and
+/// stops without a jolt in the picture. The dynamic lattice
+/// ([`super::MotionModel::Dynamic`]) turns within it.
+pub const DEFAULT_MAX_YAW_ACCELERATION: f64 = 2.0;
+
+/// Motion limits. The `limits` lattice derives its action set from the
+/// speed and yaw rate (thesis eq. 3.1); the dynamic lattice
+/// ([`super::MotionModel::Dynamic`]) plans within all four; the smoothing
+/// of lattice plans into flyable trajectories (`flight::smooth`) keeps
+/// them within speed, acceleration and yaw rate.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MotionLimits {
     /// Maximum speed in m/s (the smoothed path's 3D speed; plans keep their
@@ -95,15 +103,25 @@ pub struct MotionLimits {
     /// Maximum yaw rate in rad/s.
     pub max_yaw_rate: f64,
     /// Maximum acceleration in m/s^2 (3D); [`DEFAULT_MAX_ACCELERATION`]
-    /// unless the scenario states one. The lattice ignores it: a lattice
-    /// path has no acceleration to speak of until it is smoothed.
+    /// unless the scenario states one. The `limits` and `one_cell`
+    /// lattices ignore it (their paths have no acceleration to speak of
+    /// until they are smoothed); the dynamic lattice plans within it.
     pub max_acceleration: f64,
+    /// Maximum yaw acceleration in rad/s^2;
+    /// [`DEFAULT_MAX_YAW_ACCELERATION`] unless the scenario states one.
+    /// Only the dynamic lattice uses it.
+    pub max_yaw_acceleration: f64,
 }
 
 impl MotionLimits {
     /// Speed and yaw-rate limits, with the default acceleration limit.
     pub const fn new(max_speed: f64, max_yaw_rate: f64) -> Self {
-        MotionLimits { max_speed, max_yaw_rate, max_acceleration: DEFAULT_MAX_ACCELERATION }
+        MotionLimits {
+            max_speed,
+            max_yaw_rate,
+            max_acceleration: DEFAULT_MAX_ACCELERATION,
+            max_yaw_acceleration: DEFAULT_MAX_YAW_ACCELERATION,
+        }
     }
 
     /// These limits with `max_acceleration` instead.
@@ -111,10 +129,16 @@ impl MotionLimits {
         MotionLimits { max_acceleration, ..self }
     }
 
+    /// These limits with `max_yaw_acceleration` instead.
+    pub const fn with_yaw_acceleration(self, max_yaw_acceleration: f64) -> Self {
+        MotionLimits { max_yaw_acceleration, ..self }
+    }
+
     pub(crate) fn validate(&self) -> Result<()> {
         check::non_negative("max_speed", self.max_speed)?;
         check::non_negative("max_yaw_rate", self.max_yaw_rate)?;
         check::positive("max_acceleration", self.max_acceleration)?;
+        check::positive("max_yaw_acceleration", self.max_yaw_acceleration)?;
         Ok(())
     }
 }

@@ -26,7 +26,9 @@ pub use actor::{
     reference_box_corners,
 };
 pub use angle::{unwrap_towards, wrap_angle};
-pub use drone::{Camera, DEFAULT_MAX_ACCELERATION, Drone, DronePose, MAX_IMAGE_SIDE, MotionLimits};
+pub use drone::{
+    Camera, DEFAULT_MAX_ACCELERATION, DEFAULT_MAX_YAW_ACCELERATION, Drone, DronePose, MAX_IMAGE_SIDE, MotionLimits,
+};
 pub use geo::{GeoOrigin, Geodetic};
 pub use heightmap::{CellGrid, HeightMap, MAX_MAP_SIDE, MIN_CELL_SIZE};
 pub use mesh::{MAX_SET_TRIANGLES, SetGeometry, SetMesh};
@@ -73,7 +75,17 @@ pub enum StartHeading {
 /// Which actions the lattice offers per step.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum MotionModel {
-    /// Derived from each drone's motion limits and the step duration.
+    /// A state lattice of motion primitives a drone can fly:
+    /// a state also carries the drone's velocity, and each step is a
+    /// primitive from one lattice state to the next that starts at the
+    /// velocity the last one ended with and stays within the drone's speed,
+    /// acceleration, yaw-rate and yaw-acceleration limits (`vp4d::plan::Segment`
+    /// is one such step). Headings are refined where the yaw limits
+    /// cannot turn by one heading in a step ([`LatticeSpec::refined_for`]).
+    Dynamic,
+    /// Derived from each drone's speed and yaw-rate limits and the step
+    /// duration (the default): hops at full speed and heading jumps, which
+    /// the smoothing must re-time to fly.
     #[default]
     Limits,
     /// dx, dy in {-1, 0, 1} cells and heading -1, 0, +1 step, whatever the
@@ -108,6 +120,10 @@ impl Default for LatticeSpec {
     }
 }
 
+/// The most a dynamic lattice refines the headings (see
+/// [`LatticeSpec::refined_for`]).
+pub const MAX_HEADING_REFINEMENT: u32 = 16;
+
 /// Largest accepted number of lattice headings.
 pub const MAX_HEADINGS: u32 = 3600;
 
@@ -125,6 +141,37 @@ impl LatticeSpec {
             StartHeading::Truncate => steps.trunc(),
         };
         (k as i64).rem_euclid(self.headings as i64) as u32
+    }
+
+    /// The lattice the dynamic model plans on for these drones: the
+    /// headings times the smallest power of two (at most
+    /// [`MAX_HEADING_REFINEMENT`], and [`MAX_HEADINGS`] in all) at which
+    /// every drone can turn by one heading in one step from rest to rest
+    /// within its yaw rate and yaw acceleration (a 45 degree lattice cannot
+    /// be flown by a drone that yaws 46 degrees a second: it would have to
+    /// turn at full rate from the first instant). Unchanged for the other
+    /// motion models, and where the headings already allow it.
+    pub fn refined_for(&self, drones: &[Drone], step: f64) -> LatticeSpec {
+        if self.motion != MotionModel::Dynamic || drones.is_empty() {
+            return *self;
+        }
+        let mut out = *self;
+        // Rest to rest in one step: peak rate 2 dpsi / T, acceleration 4 dpsi / T^2.
+        let turns = |factor: u32| {
+            let dpsi = TAU / (self.headings * factor) as f64;
+            drones.iter().all(|d| {
+                2.0 * dpsi / step <= d.limits.max_yaw_rate * (1.0 + 1e-9)
+                    && 4.0 * dpsi / (step * step) <= d.limits.max_yaw_acceleration * (1.0 + 1e-9)
+            })
+        };
+        // Where no refinement lets them turn, they keep their headings (and
+        // cannot turn): more headings would only cost views.
+        let factor = std::iter::successors(Some(1u32), |f| Some(f * 2))
+            .take_while(|&f| f <= MAX_HEADING_REFINEMENT && self.headings * f <= MAX_HEADINGS)
+            .find(|&f| turns(f))
+            .unwrap_or(1);
+        out.headings = self.headings * factor;
+        out
     }
 
     fn validate(&self) -> Result<()> {
@@ -527,6 +574,7 @@ impl WorldBuilder {
             })
             .collect::<Result<Vec<_>>>()?;
         check_drone_separation(&drones)?;
+        let lattice = lattice.refined_for(&drones, time.step);
         Ok(World { name, profile, map, time, lattice, render_scale, actors, drones, set })
     }
 }

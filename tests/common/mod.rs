@@ -117,7 +117,7 @@ pub fn random_queries(w: &World, n: usize, seed: u64) -> Vec<Query> {
         } else {
             let lattice = Lattice::new(w, d);
             let k = (lcg(&mut seed) * w.lattice().headings as f64) as u16;
-            lattice.pose(vp4d::plan::State { i: i as u16, j: j as u16, k, t: t as u32 })
+            lattice.pose(vp4d::plan::State { i: i as u16, j: j as u16, k, t: t as u32, ..Default::default() })
         };
         out.push(Query { camera: drone.camera, pose, t });
     }

@@ -102,6 +102,7 @@ pub fn summary(s: &Scenario) -> String {
             StartHeading::Truncate => "truncated",
         },
         match l.motion {
+            MotionModel::Dynamic => "dynamic (primitives within every limit)",
             MotionModel::Limits => "from limits",
             MotionModel::OneCell => "one cell",
         },

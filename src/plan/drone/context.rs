@@ -36,38 +36,34 @@ pub struct SinglePlan {
     pub value: f64,
 }
 
-/// The actions in the order ties are broken: standing still first, then
-/// the lattice's sorted order.
-pub(crate) fn ordered_actions(lattice: &Lattice) -> Vec<Action> {
-    let mut a: Vec<Action> = lattice.actions().to_vec();
-    a.sort_by_key(|x| (!x.is_stationary(), *x));
-    a
-}
-
-/// The state action `a` leads to from `s`, if the lattice, the free space
-/// and the other drones (or the drone's constraints) allow it.
+/// The state action `a` (one of [`Lattice::actions_at`]`(s)`) leads to
+/// from `s`, if the lattice, the free space and the other drones (or the
+/// drone's constraints) allow it: on the dynamic lattice along the whole
+/// primitive.
 pub(crate) fn allowed_step(ctx: &Context, lattice: &Lattice, free: &FreeSpace, s: State, a: Action) -> Option<State> {
-    let n = lattice.apply(s, a)?;
-    if !free.allows(n) || (free.checks_moves() && !free.allows_move(s, n)) {
+    let n = lattice.successor(s, a)?;
+    if !free.allows(n) {
+        return None;
+    }
+    if lattice.is_dynamic() {
+        // A hover too: an actor can walk into it between the step times.
+        if !free.allows_segment(&lattice.segment(s, n), s.t) {
+            return None;
+        }
+    } else if free.checks_moves() && !free.allows_move(s, n) {
         return None;
     }
     if let Some(o) = ctx.occupancy
-        && o.conflicts(s, n, &|x| lattice.position(x))
+        && o.conflicts(s, n, lattice)
     {
         return None;
     }
     Some(n)
 }
 
-/// The dense slot of a state's (cell, heading) in per-layer arrays.
-pub(crate) fn state_slot(world: &World, s: &State) -> usize {
-    let headings = world.lattice().headings as usize;
-    (s.i as usize * world.map().ny() + s.j as usize) * headings + s.k as usize
-}
-
 /// The states drone `d` can reach, layer by layer from its start (what the
 /// single-drone planners share), and per layer a dense index from
-/// [`state_slot`] to the state's place in its layer (`u32::MAX`: unreachable).
+/// [`Lattice::slot`] to the state's place in its layer (`u32::MAX`: unreachable).
 /// A step with no reachable state is `Infeasible`.
 #[allow(clippy::type_complexity)]
 pub(crate) fn forward_layers(
@@ -75,24 +71,23 @@ pub(crate) fn forward_layers(
     d: usize,
     lattice: &Lattice,
     free: &FreeSpace,
-    actions: &[Action],
 ) -> Result<(Vec<Vec<State>>, Vec<Vec<u32>>)> {
     let world = ctx.world;
     let horizon = world.time().horizon;
-    let cells = world.map().nx() * world.map().ny() * world.lattice().headings as usize;
+    let cells = lattice.slots();
     let start = lattice.start();
     let mut layers: Vec<Vec<State>> = vec![vec![start]];
     let mut index: Vec<Vec<u32>> = Vec::with_capacity(horizon);
     let mut first = vec![u32::MAX; cells];
-    first[state_slot(world, &start)] = 0;
+    first[lattice.slot(&start)] = 0;
     index.push(first);
     for t in 1..horizon {
         let mut idx = vec![u32::MAX; cells];
         let mut layer = Vec::new();
         for &s in &layers[t - 1] {
-            for &a in actions {
+            for &a in lattice.actions_at(s) {
                 if let Some(n) = allowed_step(ctx, lattice, free, s, a) {
-                    let k = state_slot(world, &n);
+                    let k = lattice.slot(&n);
                     if idx[k] == u32::MAX {
                         idx[k] = layer.len() as u32;
                         layer.push(n);

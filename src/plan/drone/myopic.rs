@@ -17,7 +17,7 @@
 //! taken are rendered.
 
 use crate::error::{Error, Result};
-use crate::plan::drone::context::{Context, SinglePlan, allowed_step, forward_layers, ordered_actions, state_slot};
+use crate::plan::drone::context::{Context, SinglePlan, allowed_step, forward_layers};
 use crate::plan::space::constraints::FreeSpace;
 use crate::plan::space::lattice::{Lattice, State};
 
@@ -27,16 +27,13 @@ pub fn plan(ctx: &Context, d: usize) -> Result<SinglePlan> {
     let world = ctx.world;
     let lattice = Lattice::new(world, d);
     let free = FreeSpace::new(world, d);
-    let actions = ordered_actions(&lattice);
     let horizon = world.time().horizon;
-    let m = world.map();
-    let headings = world.lattice().headings as usize;
-    let cells = m.nx() * m.ny() * headings;
-    let slot = |s: &State| state_slot(world, s);
+    let cells = lattice.slots();
+    let slot = |s: &State| lattice.slot(s);
     let step = |s: State, a| allowed_step(ctx, &lattice, &free, s, a);
 
     // Forward: the reachable layers.
-    let (layers, _) = forward_layers(ctx, d, &lattice, &free, &actions)?;
+    let (layers, _) = forward_layers(ctx, d, &lattice, &free)?;
     let start = layers[0][0];
 
     // Backward: which reachable states still reach the horizon.
@@ -49,7 +46,7 @@ pub fn plan(ctx: &Context, d: usize) -> Result<SinglePlan> {
     for t in (0..horizon - 1).rev() {
         let mut v = vec![false; cells];
         for &s in &layers[t] {
-            v[slot(&s)] = actions.iter().any(|&a| step(s, a).is_some_and(|n| viable[t + 1][slot(&n)]));
+            v[slot(&s)] = lattice.actions_at(s).iter().any(|&a| step(s, a).is_some_and(|n| viable[t + 1][slot(&n)]));
         }
         viable[t] = v;
     }
@@ -63,8 +60,11 @@ pub fn plan(ctx: &Context, d: usize) -> Result<SinglePlan> {
     let mut value = gain;
     let mut s = start;
     for t in 0..horizon - 1 {
-        let candidates: Vec<_> =
-            actions.iter().filter_map(|&a| step(s, a).filter(|n| viable[t + 1][slot(n)]).map(|n| (a, n))).collect();
+        let candidates: Vec<_> = lattice
+            .actions_at(s)
+            .iter()
+            .filter_map(|&a| step(s, a).filter(|n| viable[t + 1][slot(n)]).map(|n| (a, n)))
+            .collect();
         let next: Vec<State> = candidates.iter().map(|&(_, n)| n).collect();
         ctx.cache.prefetch(d, &next)?;
         let mut best: Option<(f64, f64, State)> = None;

@@ -66,9 +66,11 @@
 //! least `lookahead` times what the estimate promised for it, so the
 //! search follows the heuristic's plan and renders alternatives only where
 //! the views fall that far short. At the default `0.8` the plans stay
-//! within a few per cent of value iteration's (on every corpus and bundled
-//! scenario; `tests/search.rs`) while the search renders one to four views
-//! per drone and step. With `gamma = 1` the allowance adds the same
+//! within a few per cent of value iteration's on the hop lattices (every
+//! corpus and bundled scenario; `tests/search.rs`) while the search renders
+//! one to four views per drone and step; on the dynamic lattice, whose
+//! heuristic leaves the velocity out, `0.95` keeps them within 1 % of it at
+//! a few more views. With `gamma = 1` the allowance adds the same
 //! constant to every complete estimate and changes nothing.
 //!
 //! A `budget` bounds the states expanded (for online use): when it runs out
@@ -86,7 +88,7 @@ use rayon::prelude::*;
 use crate::coverage::{DEFAULT_FAR, DEFAULT_NEAR, View};
 use crate::error::{Error, Result};
 use crate::objective::CoverageLedger;
-use crate::plan::drone::context::{Context, SinglePlan, allowed_step, ordered_actions};
+use crate::plan::drone::context::{Context, SinglePlan, allowed_step};
 use crate::plan::space::constraints::FreeSpace;
 use crate::plan::space::lattice::{Action, Lattice, State};
 use crate::world::{Actor, DronePose, HeightMap, SetGeometry, World};
@@ -134,7 +136,9 @@ impl SearchParams {
 
 impl Default for SearchParams {
     /// The undiscounted reward (value iteration's objective), no allowance,
-    /// no budget, lookahead 0.8.
+    /// no budget, lookahead 0.8 (on the dynamic lattice, whose heuristic
+    /// leaves the velocity out, 0.8 falls up to 4 % short of value
+    /// iteration on the bundled scenarios and 0.95 stays within 1 %).
     fn default() -> Self {
         SearchParams { discount: 1.0, allowance: 0.0, budget: None, lookahead: 0.8 }
     }
@@ -172,10 +176,26 @@ pub fn plan(ctx: &Context, d: usize, params: &SearchParams) -> Result<SinglePlan
     params.validate()?;
     let lattice = Lattice::new(ctx.world, d);
     let free = FreeSpace::new(ctx.world, d);
-    let actions: Vec<Action> = ordered_actions(&lattice);
-    let heuristic =
-        if params.lookahead > 0.0 { Some(Heuristic::new(ctx, d, &lattice, &free, &actions, params)?) } else { None };
-    Search { ctx, d, lattice: &lattice, free: &free, actions: &actions, params, heuristic: heuristic.as_ref() }.run()
+    let heuristic = if params.lookahead > 0.0 {
+        Some(Heuristic::new(ctx, d, &lattice, &free, &relaxed_actions(&lattice), params)?)
+    } else {
+        None
+    };
+    Search { ctx, d, lattice: &lattice, free: &free, params, heuristic: heuristic.as_ref() }.run()
+}
+
+/// The moves the heuristic plans with: the lattice's actions without the
+/// velocity (on the dynamic lattice, every cell offset and turn some
+/// velocity allows, from any velocity: a relaxation, so the estimate of
+/// the rest stays optimistic), in tie order.
+fn relaxed_actions(lattice: &Lattice) -> Vec<Action> {
+    if !lattice.is_dynamic() {
+        return lattice.actions_at(lattice.start()).to_vec();
+    }
+    let mut a: Vec<Action> = lattice.actions().iter().map(|a| Action::hop(a.di, a.dj, a.dk)).collect();
+    a.sort_by_key(|x| (!x.is_stationary(), *x));
+    a.dedup();
+    a
 }
 
 /// What the search knows of a state: its best path's key terms, the reward
@@ -202,8 +222,7 @@ struct Search<'a> {
     ctx: &'a Context<'a>,
     d: usize,
     lattice: &'a Lattice<'a>,
-    free: &'a FreeSpace,
-    actions: &'a [Action],
+    free: &'a FreeSpace<'a>,
     params: &'a SearchParams,
     heuristic: Option<&'a Heuristic>,
 }
@@ -262,7 +281,7 @@ impl Search<'_> {
 
     fn successors(&self, s: State) -> Vec<(State, Action)> {
         let mut next = Vec::new();
-        for &a in self.actions {
+        for &a in self.lattice.actions_at(s) {
             if let Some(n) = allowed_step(self.ctx, self.lattice, self.free, s, a) {
                 if self.heuristic.is_none_or(|h| h.togo(n) > f64::NEG_INFINITY) {
                     next.push((n, a));
@@ -475,9 +494,7 @@ impl Heuristic {
         // other drones are left out: a relaxation, the search avoids them).
         let open: Vec<Vec<bool>> = (0..horizon)
             .map(|t| {
-                (0..nx * ny)
-                    .map(|c| free.allows(State { i: (c / ny) as u16, j: (c % ny) as u16, k: 0, t: t as u32 }))
-                    .collect()
+                (0..nx * ny).map(|c| free.allows(State::at((c / ny) as u16, (c % ny) as u16, 0, t as u32))).collect()
             })
             .collect();
         // Mesh walls between free cells, asked outside `child` so that the

@@ -3,7 +3,7 @@
 //! pass over the layers, so the result is the exact optimum of the drone's
 //! marginal reward given the drones fixed before it.
 
-use super::context::{Context, SinglePlan, allowed_step, forward_layers, ordered_actions, state_slot};
+use super::context::{Context, SinglePlan, allowed_step, forward_layers};
 use crate::error::{Error, Result};
 use crate::plan::space::constraints::FreeSpace;
 use crate::plan::space::lattice::{Action, Lattice, State};
@@ -13,13 +13,12 @@ pub fn plan(ctx: &Context, d: usize) -> Result<SinglePlan> {
     let world = ctx.world;
     let lattice = Lattice::new(world, d);
     let free = FreeSpace::new(world, d);
-    let actions = ordered_actions(&lattice);
     let horizon = world.time().horizon;
-    let slot = |s: &State| state_slot(world, s);
+    let slot = |s: &State| lattice.slot(s);
     let step = |s: State, a: Action| allowed_step(ctx, &lattice, &free, s, a);
 
     // Forward: the reachable layers, with a dense index per layer.
-    let (layers, index) = forward_layers(ctx, d, &lattice, &free, &actions)?;
+    let (layers, index) = forward_layers(ctx, d, &lattice, &free)?;
     let start = layers[0][0];
 
     // Views and marginal gains of every reachable state, rendered in batches.
@@ -43,7 +42,7 @@ pub fn plan(ctx: &Context, d: usize) -> Result<SinglePlan> {
         let mut c = Vec::with_capacity(layers[t].len());
         for &s in &layers[t] {
             let mut best = (f64::NEG_INFINITY, u32::MAX);
-            for (ai, &a) in actions.iter().enumerate() {
+            for (ai, &a) in lattice.actions_at(s).iter().enumerate() {
                 let Some(n) = step(s, a) else { continue };
                 let k = next_index[slot(&n)] as usize;
                 let val = next_gain[k] + ctx.bonuses.of(a) + next_value[k];
@@ -67,7 +66,7 @@ pub fn plan(ctx: &Context, d: usize) -> Result<SinglePlan> {
     let mut s = start;
     for t in 0..horizon - 1 {
         let n_idx = index[t][slot(&s)] as usize;
-        let a = actions[choice[t][n_idx] as usize];
+        let a = lattice.actions_at(s)[choice[t][n_idx] as usize];
         s = step(s, a).expect("the chosen action is feasible");
         gain += gains[t + 1][index[t + 1][slot(&s)] as usize];
         states.push(s);

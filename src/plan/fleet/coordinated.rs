@@ -31,7 +31,7 @@ use crate::plan::drone::context::Context;
 use crate::plan::space::cache::ViewCache;
 use crate::plan::space::conflict::{Breach, BreachKind, Fleet};
 use crate::plan::space::constraints::Occupancy;
-use crate::plan::space::lattice::{State, state_position};
+use crate::plan::space::lattice::{Lattice, State, state_position};
 use crate::world::World;
 
 /// Limits of the high-level search.
@@ -81,23 +81,35 @@ pub fn check_focal_weight(field: &str, w: f64) -> Result<f64> {
     if w.is_finite() && w >= 1.0 { Ok(w) } else { Err(Error::invalid(field, w, "must be finite and >= 1")) }
 }
 
-/// The lattice positions of a joint plan and the drones' radii.
-fn positions(world: &World, paths: &[Vec<State>]) -> (Vec<Vec<glam::DVec3>>, Vec<f64>) {
+/// The lattice positions of a joint plan, the drones' radii and (on the
+/// dynamic lattice) their velocities.
+#[allow(clippy::type_complexity)]
+fn positions(world: &World, paths: &[Vec<State>]) -> (Vec<Vec<glam::DVec3>>, Vec<f64>, Vec<Option<Vec<glam::DVec2>>>) {
     let pos = paths.iter().enumerate().map(|(d, p)| p.iter().map(|&s| state_position(world, d, s)).collect()).collect();
-    (pos, world.drones().iter().map(|d| d.safety_radius).collect())
+    let vel = paths
+        .iter()
+        .enumerate()
+        .map(|(d, p)| {
+            let lattice = Lattice::new(world, d);
+            lattice.is_dynamic().then(|| p.iter().map(|&s| lattice.velocity(s)).collect())
+        })
+        .collect();
+    (pos, world.drones().iter().map(|d| d.safety_radius).collect(), vel)
 }
 
 /// The breaches of a joint plan that a planner can resolve (all but those
 /// between the given starts), in time order.
 pub fn breaches(world: &World, paths: &[Vec<State>]) -> Vec<Breach> {
-    let (pos, radii) = positions(world, paths);
-    Fleet { grid: world.map().grid(), positions: &pos, radii: &radii }.all(true).collect()
+    let (pos, radii, vel) = positions(world, paths);
+    let step = world.time().step;
+    Fleet { grid: world.map().grid(), positions: &pos, radii: &radii, velocities: &vel, step }.all(true).collect()
 }
 
 /// The first breach of a joint plan in time order (see [`breaches`]).
 pub fn first_breach(world: &World, paths: &[Vec<State>]) -> Option<Breach> {
-    let (pos, radii) = positions(world, paths);
-    Fleet { grid: world.map().grid(), positions: &pos, radii: &radii }.all(true).next()
+    let (pos, radii, vel) = positions(world, paths);
+    let step = world.time().step;
+    Fleet { grid: world.map().grid(), positions: &pos, radii: &radii, velocities: &vel, step }.all(true).next()
 }
 
 /// A constraint-tree node.

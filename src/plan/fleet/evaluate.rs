@@ -25,6 +25,12 @@ pub struct Trajectory {
     /// [-pi/2, pi/2]; the mount's tilt is pi/2 - pitch), for a gimbal that
     /// moved; `None`: the camera's own tilt throughout.
     pub pitch: Option<Vec<f64>>,
+    /// The horizontal velocity per pose (m/s) of a plan on the dynamic
+    /// lattice: between its poses the drone flies the lattice's primitives
+    /// (two phases of constant acceleration; a rest-to-rest turn), and
+    /// `flight::smooth` flies exactly those. `None`: a lattice of hops,
+    /// which the smoothing shapes and re-times.
+    pub velocities: Option<Vec<DVec2>>,
 }
 
 impl Trajectory {
@@ -122,6 +128,9 @@ pub struct Flown {
     pub poses: Vec<DronePose>,
     /// One gimbal pitch per pose, if it states them.
     pub pitch: Option<Vec<f64>>,
+    /// One horizontal velocity per pose (m/s), for a plan on the dynamic
+    /// lattice ([`Trajectory::velocities`]).
+    pub velocities: Option<Vec<DVec2>>,
 }
 
 impl Trajectory {
@@ -160,6 +169,7 @@ impl Trajectory {
             safety_radius: f.safety_radius.unwrap_or(drone.map_or(0.0, |d| d.safety_radius)),
             poses: f.poses,
             pitch: f.pitch,
+            velocities: f.velocities,
         };
         tr.validate(k, world.time().horizon)?;
         Ok(tr)
@@ -200,7 +210,9 @@ pub fn evaluate(world: &World, engine: &CoverageEngine, trajectories: &[Trajecto
     let mean = per_step.iter().sum::<f64>() / horizon as f64;
     let positions: Vec<Vec<_>> = trajectories.iter().map(|tr| tr.poses.iter().map(position).collect()).collect();
     let radii: Vec<f64> = trajectories.iter().map(|tr| tr.safety_radius).collect();
-    let fleet = Fleet { grid: world.map().grid(), positions: &positions, radii: &radii };
+    let velocities: Vec<Option<Vec<DVec2>>> = trajectories.iter().map(|tr| tr.velocities.clone()).collect();
+    let step = world.time().step;
+    let fleet = Fleet { grid: world.map().grid(), positions: &positions, radii: &radii, velocities: &velocities, step };
     let mut collided = vec![false; trajectories.len()];
     // One event per drone pair and step: a breach at the step or on the move
     // that starts there.

@@ -147,7 +147,7 @@ pub fn plan(
         poses
             .into_iter()
             .enumerate()
-            .map(|(d, poses)| Trajectory { drone: d, camera, safety_radius: 0.0, poses, pitch: None })
+            .map(|(d, poses)| Trajectory { drone: d, camera, safety_radius: 0.0, poses, pitch: None, velocities: None })
             .collect(),
     ))
 }

@@ -11,8 +11,8 @@ use std::sync::{Arc, Mutex};
 
 use crate::coverage::{CoverageEngine, CoverageImage, Query};
 use crate::error::Result;
-use crate::plan::space::lattice::{Lattice, State, camera_key};
-use crate::world::World;
+use crate::plan::space::lattice::{State, camera_key, state_position};
+use crate::world::{DronePose, World};
 
 type Key = ([u64; 7], State);
 
@@ -106,17 +106,19 @@ impl<'a> ViewCache<'a> {
         ViewCache { shared: true, ..ViewCache::new(world, engine) }
     }
 
+    /// Views are keyed without the velocity: it changes nothing the camera sees.
     fn key(&self, drone: usize, s: State) -> Key {
         if self.shared {
-            return ([0; 7], s);
+            return ([0; 7], s.view());
         }
         let d = &self.world.drones()[drone];
-        (camera_key(&d.camera, d.start.z), s)
+        (camera_key(&d.camera, d.start.z), s.view())
     }
 
     fn query(&self, drone: usize, s: State) -> Query {
-        let lattice = Lattice::new(self.world, drone);
-        Query { camera: self.world.drones()[drone].camera, pose: lattice.pose(s), t: s.t as usize }
+        let p = state_position(self.world, drone, s);
+        let pose = DronePose::new(p.x, p.y, p.z, self.world.lattice().yaw_of(s.k as u32));
+        Query { camera: self.world.drones()[drone].camera, pose, t: s.t as usize }
     }
 
     /// The view of `drone` at lattice state `s`, rendered on first use.

@@ -18,9 +18,17 @@
 //!
 //! A radius of 0 makes a drone a point: two points breach only by meeting
 //! (closer than [`MEETING_DISTANCE`]) or by the cell rules.
+//!
+//! On the dynamic lattice a step's move is its motion primitive, not a
+//! straight line: the closest approach is then taken over the two paths
+//! sampled at the primitive's clearance instants, joined by straight
+//! pieces ([`paths_during_move`]); a pair of which only one is curved is
+//! judged the same way, with the straight one as a primitive of constant
+//! velocity.
 
-use glam::DVec3;
+use glam::{DVec2, DVec3};
 
+use super::primitive::Segment;
 use crate::world::{CellGrid, DronePose};
 
 /// Two drones closer than this meet, whatever their radii (a floor for
@@ -113,6 +121,50 @@ pub fn during_move(grid: &CellGrid, a0: DVec3, a1: DVec3, b0: DVec3, b1: DVec3, 
     places_during_move(grid, on(a0), on(a1), on(b0), on(b1), clearance)
 }
 
+/// The straight move `p0 -> p1` at constant speed over `duration`, as a
+/// primitive (what a lattice hop is to the conflict rule).
+pub fn straight(p0: DVec3, p1: DVec3, duration: f64) -> Segment {
+    let v = (p1 - p0).truncate() / duration;
+    Segment::new(p0.truncate(), v, p1.truncate(), v, 0.0, 0.0, p0.z, duration)
+}
+
+/// The closest approach of two drones flying the primitives `a` and `b`
+/// over the same step: over the paths sampled at `a`'s clearance instants
+/// and joined by straight pieces (exact for two straight moves).
+pub fn path_approach(a: &Segment, b: &Segment) -> f64 {
+    let mut best = f64::INFINITY;
+    let mut prev: Option<(DVec3, DVec3)> = None;
+    for tau in a.check_times() {
+        let (pa, pb) = (a.position(tau), DVec3::new(0.0, 0.0, b.z - a.z) + b.position(tau).truncate().extend(a.z));
+        if let Some((qa, qb)) = prev {
+            best = best.min(closest_approach(qa, pa, qb, pb).0);
+        }
+        prev = Some((pa, pb));
+    }
+    best
+}
+
+/// [`places_during_move`] for moves that are primitives: the closest
+/// approach of the two paths ([`path_approach`]) under the clearance, or a
+/// swap of cells.
+pub fn paths_during_move(grid: &CellGrid, ends: [Place; 4], a: &Segment, b: &Segment, clearance: f64) -> bool {
+    let [a0, a1, b0, b1] = ends;
+    path_approach(a, b) < clearance.max(MEETING_DISTANCE)
+        || (a0.cell.is_some()
+            && b0.cell.is_some()
+            && a0.cell != b0.cell
+            && a1.cell == b0.cell
+            && b1.cell == a0.cell
+            && stacked(grid, a0.p.z - b0.p.z, clearance))
+}
+
+/// [`places_into_step`] for moves that are primitives.
+pub fn paths_into_step(grid: &CellGrid, ends: [Place; 4], a: &Segment, b: &Segment, clearance: f64) -> bool {
+    let [a0, a1, b0, b1] = ends;
+    places_at_step(grid, a1, b1, clearance)
+        || (!places_at_step(grid, a0, b0, clearance) && paths_during_move(grid, ends, a, b, clearance))
+}
+
 /// Where a breach happens.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum BreachKind {
@@ -143,6 +195,11 @@ pub struct Fleet<'a> {
     pub positions: &'a [Vec<DVec3>],
     /// Safety radius per drone, metres.
     pub radii: &'a [f64],
+    /// Per drone, its velocity per step where it flies the dynamic
+    /// lattice's primitives (`None`: straight moves); empty: all straight.
+    pub velocities: &'a [Option<Vec<DVec2>>],
+    /// The step's duration, seconds (for the primitives).
+    pub step: f64,
 }
 
 impl Fleet<'_> {
@@ -164,9 +221,25 @@ impl Fleet<'_> {
                 t + 1 < pa.len().min(pb.len())
                     && !at_step(&self.grid, pa[t], pb[t], clearance)
                     && !at_step(&self.grid, pa[t + 1], pb[t + 1], clearance)
-                    && during_move(&self.grid, pa[t], pa[t + 1], pb[t], pb[t + 1], clearance)
+                    && match (self.path(a, t), self.path(b, t)) {
+                        (None, None) => during_move(&self.grid, pa[t], pa[t + 1], pb[t], pb[t + 1], clearance),
+                        (sa, sb) => {
+                            let on = |p| Place::on(&self.grid, p);
+                            let sa = sa.unwrap_or_else(|| straight(pa[t], pa[t + 1], self.step));
+                            let sb = sb.unwrap_or_else(|| straight(pb[t], pb[t + 1], self.step));
+                            let ends = [on(pa[t]), on(pa[t + 1]), on(pb[t]), on(pb[t + 1])];
+                            paths_during_move(&self.grid, ends, &sa, &sb, clearance)
+                        }
+                    }
             }
         }
+    }
+
+    /// Drone `d`'s primitive from step `t`, where it flies one.
+    fn path(&self, d: usize, t: usize) -> Option<Segment> {
+        let v = self.velocities.get(d)?.as_ref()?;
+        let (p0, p1) = (self.positions[d][t], self.positions[d][t + 1]);
+        Some(Segment::new(p0.truncate(), v[t], p1.truncate(), v[t + 1], 0.0, 0.0, p0.z, self.step))
     }
 
     /// Every breach, in time order: the breaches at step t (by drone pair),
@@ -226,6 +299,27 @@ mod tests {
     }
 
     #[test]
+    fn curved_paths_breach_where_their_chords_do_not() {
+        // Two drones one cell apart fly parallel one-cell moves east; the
+        // southern one swings north on the way (it starts heading north-east
+        // and ends heading south-east), coming within 0.4 m of the other.
+        let g = grid();
+        let (a0, a1) = (p(0.5, 1.5), p(1.5, 1.5));
+        let (b0, b1) = (p(0.5, 0.5), p(1.5, 0.5));
+        let sa = straight(a0, a1, 1.0);
+        let sb =
+            Segment::new(b0.truncate(), DVec2::new(1.0, 1.5), b1.truncate(), DVec2::new(1.0, -1.5), 0.0, 0.0, 5.0, 1.0);
+        let on = |x| Place::on(&g, x);
+        let ends = [on(a0), on(a1), on(b0), on(b1)];
+        assert!(!during_move(&g, a0, a1, b0, b1, 0.8), "the chords stay 1 m apart");
+        let gap = path_approach(&sa, &sb);
+        assert!(gap < 0.7, "{gap}");
+        assert!(paths_during_move(&g, ends, &sa, &sb, 0.8));
+        // Two straight primitives give the exact rule's answer.
+        assert!((path_approach(&sa, &straight(b0, b1, 1.0)) - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
     fn one_cell_is_a_breach_only_at_close_altitudes() {
         let g = grid();
         assert!(at_step(&g, p(0.2, 0.2), p(0.8, 0.8), 0.0));
@@ -239,7 +333,7 @@ mod tests {
     fn fleet_lists_breaches_in_time_order() {
         let positions = vec![vec![p(0.5, 0.5), p(1.5, 1.5), p(2.5, 2.5)], vec![p(1.5, 0.5), p(0.5, 1.5), p(2.5, 2.5)]];
         let radii = [0.0, 0.0];
-        let f = Fleet { grid: grid(), positions: &positions, radii: &radii };
+        let f = Fleet { grid: grid(), positions: &positions, radii: &radii, velocities: &[], step: 1.0 };
         let all: Vec<Breach> = f.all(false).collect();
         assert_eq!(
             all,

@@ -17,6 +17,7 @@ use rayon::prelude::*;
 
 use crate::plan::space::conflict::{self, Place};
 use crate::plan::space::lattice::{Lattice, State, state_position};
+use crate::plan::space::primitive::Segment;
 use crate::world::CellGrid;
 use crate::world::World;
 
@@ -40,8 +41,11 @@ type Cell = (u16, u16);
 struct Planned {
     /// Place per step.
     places: Vec<Place>,
-    /// Length of its move from step t to t + 1.
+    /// Length of its move from step t to t + 1 (on the dynamic lattice, how
+    /// far its primitive strays from where it starts).
     moves: Vec<f64>,
+    /// Its primitive per step, on the dynamic lattice.
+    segments: Option<Vec<Segment>>,
     /// Its safety radius, metres.
     radius: f64,
 }
@@ -99,8 +103,14 @@ impl Occupancy {
             .iter()
             .map(|&s| Place { p: state_position(world, e, s), cell: Some((s.i as usize, s.j as usize)) })
             .collect();
-        let moves = places.windows(2).map(|w| w[0].p.distance(w[1].p)).collect();
-        self.planned.push(Planned { places, moves, radius: world.drones()[e].safety_radius });
+        let lattice = Lattice::new(world, e);
+        let (moves, segments) = if lattice.is_dynamic() {
+            let segs: Vec<Segment> = states.windows(2).map(|w| lattice.segment(w[0], w[1])).collect();
+            (segs.iter().map(|g| g.reach_from(g.p0)).collect(), Some(segs))
+        } else {
+            (places.windows(2).map(|w| w[0].p.distance(w[1].p)).collect(), None)
+        };
+        self.planned.push(Planned { places, moves, segments, radius: world.drones()[e].safety_radius });
     }
 
     /// Blocks a cell for the whole horizon.
@@ -118,10 +128,10 @@ impl Occupancy {
         self.moves.push(move_key(t, from, to));
     }
 
-    /// Whether moving from `from` (at t) to `to` (at t + 1) breaches a
-    /// planned drone or a constraint; `position` gives a state's position
-    /// (asked only when there are planned drones).
-    pub fn conflicts(&self, from: State, to: State, position: &dyn Fn(State) -> DVec3) -> bool {
+    /// Whether moving from `from` (at t) to `to` (at t + 1) on `lattice`
+    /// breaches a planned drone or a constraint (on the dynamic lattice the
+    /// move is its primitive).
+    pub fn conflicts(&self, from: State, to: State, lattice: &Lattice) -> bool {
         let (a, b) = ((from.i, from.j), (to.i, to.j));
         if (!self.always.is_empty() && self.always.contains(&cell_key(b)))
             || (!self.cells.is_empty() && self.cells.contains(&step_key(to.t, b)))
@@ -133,23 +143,32 @@ impl Occupancy {
         if self.planned.is_empty() {
             return false;
         }
-        let place = |s: State| Place { p: position(s), cell: Some((s.i as usize, s.j as usize)) };
+        let place = |s: State| Place { p: lattice.position(s), cell: Some((s.i as usize, s.j as usize)) };
         let (pf, pt) = (place(from), place(to));
         let t = from.t as usize;
-        let own_move = pf.p.distance(pt.p);
+        let own = lattice.is_dynamic().then(|| lattice.segment(from, to));
+        let own_move = own.map_or_else(|| pf.p.distance(pt.p), |g| g.reach_from(g.p0));
         self.planned.iter().any(|o| match (o.places.get(t), o.places.get(t + 1)) {
             (Some(&o0), Some(&o1)) => {
                 let clearance = self.radius + o.radius;
                 // Planning checks every move against every planned drone, and
                 // most are far away: no breach is possible when both
                 // relative positions are farther than the largest breach
-                // distance plus the two moves' lengths.
+                // distance plus the two moves' lengths (or how far each
+                // primitive strays from its start).
                 let reach = conflict::reach(grid, clearance) + own_move + o.moves[t];
                 let r2 = reach * reach;
                 if (pt.p - o1.p).length_squared() >= r2 && (pf.p - o0.p).length_squared() >= r2 {
                     return false;
                 }
-                conflict::places_into_step(grid, pf, pt, o0, o1, clearance)
+                let theirs = o.segments.as_ref().map(|g| g[t]);
+                if own.is_none() && theirs.is_none() {
+                    return conflict::places_into_step(grid, pf, pt, o0, o1, clearance);
+                }
+                let step = lattice.segment(from, to).duration;
+                let mine = own.unwrap_or_else(|| conflict::straight(pf.p, pt.p, step));
+                let theirs = theirs.unwrap_or_else(|| conflict::straight(o0.p, o1.p, step));
+                conflict::paths_into_step(grid, [pf, pt, o0, o1], &mine, &theirs, clearance)
             }
             _ => false,
         })
@@ -160,9 +179,16 @@ impl Occupancy {
 /// checked, see [`FreeSpace::checks_moves`]) which
 /// straight moves between cells it may fly, before other drones.
 #[derive(Debug, Clone)]
-pub struct FreeSpace {
+pub struct FreeSpace<'w> {
+    world: &'w World,
+    drone: usize,
     nx: usize,
     ny: usize,
+    /// On the dynamic lattice, per cell: a lower bound of the distance from
+    /// its centre (at the drone's altitude) to the set and the boxes, looked
+    /// for as far as a primitive can stray plus the safety radius (else
+    /// empty): most primitives are proven clear by it without sampling.
+    clear: Vec<f64>,
     /// Cells too close to an obstacle at the drone's altitude (or in one).
     static_blocked: Vec<bool>,
     /// Per step, cells within an actor's safety distance.
@@ -181,9 +207,9 @@ pub struct FreeSpace {
     offsets: usize,
 }
 
-impl FreeSpace {
+impl<'w> FreeSpace<'w> {
     /// The free space of drone `d` of `world`.
-    pub fn new(world: &World, d: usize) -> FreeSpace {
+    pub fn new(world: &'w World, d: usize) -> FreeSpace<'w> {
         let m = world.map();
         let drone = &world.drones()[d];
         let (nx, ny) = (m.nx(), m.ny());
@@ -229,8 +255,11 @@ impl FreeSpace {
             })
             .collect();
         let mut free = FreeSpace {
+            world,
+            drone: d,
             nx,
             ny,
+            clear: Vec::new(),
             static_blocked,
             actor_blocked,
             move_blocked: Vec::new(),
@@ -243,10 +272,94 @@ impl FreeSpace {
         // cell, which can cross a box between two free cells.
         let long_hops = Lattice::new(world, d).actions().iter().any(|a| a.di.abs() > 1 || a.dj.abs() > 1);
         let boxes = (r > 0.0 || long_hops) && m.occluder_count() > 0;
+        let lattice = Lattice::new(world, d);
+        if lattice.is_dynamic() {
+            // Primitives are checked by `allows_segment`, not by the
+            // straight-move table (which the search's heuristic, a
+            // relaxation, still reads).
+            free.add_clearance(world, d);
+        }
         if !world.set().is_empty() || boxes {
             free.add_moves(world, d);
         }
         free
+    }
+
+    /// The per-cell clearance bound of the dynamic lattice (`clear`).
+    fn add_clearance(&mut self, world: &World, d: usize) {
+        let (m, set) = (world.map(), world.set());
+        let drone = &world.drones()[d];
+        let (z, r) = (drone.start.z, drone.safety_radius);
+        let far = r.max(MESH_MIN_CLEARANCE) + drone.limits.max_speed * world.time().step + m.cell_size();
+        let boxes = m.occluder_count() > 0;
+        let ny = self.ny;
+        self.clear = (0..self.nx * ny)
+            .into_par_iter()
+            .map(|c| {
+                let q = m.cell_center(c / ny, c % ny);
+                let p = DVec3::new(q.x, q.y, z);
+                let b = if boxes { m.box_distance(p, far) } else { f64::INFINITY };
+                if set.is_empty() { b } else { b.min(set.distance(p)) }
+            })
+            .collect();
+    }
+
+    /// Whether the primitive `seg` from step `t` keeps the drone's clearance
+    /// (dynamic lattice): on the map, from the height-map boxes and set
+    /// meshes (by the smoothing's clearance rules) and from the actors at
+    /// the same instants, checked at the primitive's clearance instants
+    /// ([`Segment::check_times`]) unless the convex hull of its path proves
+    /// it clear at once. The end states themselves are
+    /// [`FreeSpace::allows`]'s to judge.
+    pub fn allows_segment(&self, seg: &Segment, t: u32) -> bool {
+        let world = self.world;
+        let (m, set) = (world.map(), world.set());
+        let r = world.drones()[self.drone].safety_radius;
+        let Some((i, j)) = m.cell_at(seg.p0.x, seg.p0.y) else { return false };
+        let c = m.cell_center(i, j);
+        let stray = seg.reach_from(c);
+        let need_set = r.max(MESH_MIN_CLEARANCE);
+        let static_clear = self.clear.get(i * self.ny + j).is_none_or(|&d| d - stray >= need_set + 1e-9);
+        if !static_clear {
+            for tau in seg.check_times() {
+                let p = seg.position(tau);
+                if m.cell_at(p.x, p.y).is_none() || m.box_distance(p, r) < r - 1e-9 {
+                    return false;
+                }
+                if !set.is_empty() && set.distance(p) < need_set {
+                    return false;
+                }
+            }
+        } else if seg.hull().iter().any(|p| m.cell_at(p.x, p.y).is_none()) {
+            // Near the map's edge the path may leave it.
+            if seg.check_times().any(|tau| {
+                let p = seg.position(tau);
+                m.cell_at(p.x, p.y).is_none()
+            }) {
+                return false;
+            }
+        }
+        let step = world.time().step;
+        for a in world.actors() {
+            let need = a.safety_radius() + r;
+            if need <= 0.0 {
+                continue;
+            }
+            let tr = a.trajectory();
+            let last = tr.len() - 1;
+            let (q0, q1) = (tr[(t as usize).min(last)], tr[(t as usize + 1).min(last)]);
+            let (q0, q1) = (DVec2::new(q0.x, q0.y), DVec2::new(q1.x, q1.y));
+            if point_segment_distance(c, q0, q1) - stray >= need {
+                continue;
+            }
+            for tau in seg.check_times() {
+                let q = q0 + (q1 - q0) * (tau / step);
+                if seg.position(tau).truncate().distance(q) < need {
+                    return false;
+                }
+            }
+        }
+        true
     }
 
     /// Blocks the cells within the clearance of a set triangle at the
@@ -397,6 +510,14 @@ impl FreeSpace {
         let o = self.offset_index[(di + self.reach) as usize * side + (dj + self.reach) as usize];
         o != u32::MAX && !self.move_blocked[(i * self.ny + j) * self.offsets + o as usize]
     }
+}
+
+/// The distance from `p` to the segment `a b`.
+fn point_segment_distance(p: DVec2, a: DVec2, b: DVec2) -> f64 {
+    let ab = b - a;
+    let l2 = ab.length_squared();
+    let u = if l2 > 0.0 { ((p - a).dot(ab) / l2).clamp(0.0, 1.0) } else { 0.0 };
+    p.distance(a + ab * u)
 }
 
 /// Whether the segment from `a` to `b` (each with its distance to the set)

@@ -1,15 +1,20 @@
 //! The drone lattice (thesis eq. 3.1): states (cell i, cell j, heading k, t),
-//! the action set each drone's motion model allows, and the states reachable
-//! from a drone's start without entering an obstacle.
+//! on the dynamic lattice with the drone's velocity too, the action set each
+//! drone's motion model allows (per velocity on the dynamic lattice, see
+//! [`super::primitive`]), and the states reachable from a drone's start
+//! without entering an obstacle.
 
 use std::collections::HashSet;
 use std::f64::consts::TAU;
 
+use glam::DVec2;
+
+use super::primitive::{LIMIT_SLACK, Segment};
 use crate::world::{DronePose, MotionModel, World};
 
 /// A lattice state. Indices are small: maps up to 16384 cells a side,
 /// 3600 headings and 100000 steps fit.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Default)]
 pub struct State {
     /// Cell index along x.
     pub i: u16,
@@ -19,10 +24,29 @@ pub struct State {
     pub k: u16,
     /// Time step.
     pub t: u32,
+    /// Velocity along x in the drone's velocity units
+    /// ([`Lattice::velocity_unit`]); 0 off the dynamic lattice.
+    pub vi: i8,
+    /// Velocity along y, likewise.
+    pub vj: i8,
 }
 
-/// One step's move: cells along x and y, heading steps.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+impl State {
+    /// A state at rest (every state of the `limits` and `one_cell` lattices).
+    pub const fn at(i: u16, j: u16, k: u16, t: u32) -> State {
+        State { i, j, k, t, vi: 0, vj: 0 }
+    }
+
+    /// The state as its view sees it: the velocity does not change what the
+    /// camera sees, so views are keyed, cached and estimated without it.
+    pub const fn view(self) -> State {
+        State { vi: 0, vj: 0, ..self }
+    }
+}
+
+/// One step's move: cells along x and y, heading steps and, on the dynamic
+/// lattice, the velocity it ends with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Default)]
 pub struct Action {
     /// Cells along x.
     pub di: i32,
@@ -30,11 +54,21 @@ pub struct Action {
     pub dj: i32,
     /// Heading steps (counter-clockwise positive).
     pub dk: i32,
+    /// The velocity along x at the end of the step, in velocity units (0
+    /// off the dynamic lattice).
+    pub vi: i8,
+    /// The velocity along y at the end of the step.
+    pub vj: i8,
 }
 
 impl Action {
     /// Staying put.
-    pub const STAY: Action = Action { di: 0, dj: 0, dk: 0 };
+    pub const STAY: Action = Action { di: 0, dj: 0, dk: 0, vi: 0, vj: 0 };
+
+    /// A move that ends at rest.
+    pub const fn hop(di: i32, dj: i32, dk: i32) -> Action {
+        Action { di, dj, dk, vi: 0, vj: 0 }
+    }
 
     /// Whether the drone neither moves nor turns.
     pub fn is_stationary(&self) -> bool {
@@ -97,12 +131,57 @@ pub(crate) fn step_reach(world: &World, d: usize) -> StepReach {
     StepReach { reach, turn, ri: r.min(m.nx() as i32 - 1), rj: r.min(m.ny() as i32 - 1) }
 }
 
+/// Velocity grid points per cell per step on the dynamic lattice: half a
+/// cell per step, fine enough that a drone can start from rest (to one cell
+/// at one cell per step takes 3 cells/step^2) and hold a diagonal at full
+/// speed.
+pub const VELOCITY_DIVISIONS: f64 = 2.0;
+
+/// The most velocity grid points either way along an axis: a drone that
+/// crosses many cells a step gets a coarser grid instead of a larger state
+/// space.
+pub const MAX_VELOCITY_LEVELS: i32 = 4;
+
+/// The dynamic lattice's tables for one drone.
+#[derive(Debug, Clone)]
+struct Dynamics {
+    /// Cells per step of one velocity unit.
+    unit: f64,
+    /// Velocity units either way along an axis.
+    levels: i32,
+    /// `(vi + levels) * side + (vj + levels)` to the velocity's index in
+    /// `from` (`u32::MAX`: not a velocity of the grid).
+    index: Vec<u32>,
+    /// Per velocity, the actions it allows, in tie order (standing still
+    /// first, then sorted).
+    from: Vec<Vec<Action>>,
+}
+
+impl Dynamics {
+    fn side(&self) -> usize {
+        (2 * self.levels + 1) as usize
+    }
+
+    fn velocity_index(&self, vi: i8, vj: i8) -> Option<usize> {
+        let (l, side) = (self.levels, self.side());
+        let (a, b) = (vi as i32 + l, vj as i32 + l);
+        if a < 0 || b < 0 || a >= side as i32 || b >= side as i32 {
+            return None;
+        }
+        let k = self.index[a as usize * side + b as usize];
+        (k != u32::MAX).then_some(k as usize)
+    }
+}
+
 /// The lattice of one drone: its action set and altitude on a world.
 #[derive(Debug, Clone)]
 pub struct Lattice<'w> {
     world: &'w World,
     drone: usize,
     actions: Vec<Action>,
+    /// `actions` in tie order (standing still first, then sorted).
+    ordered: Vec<Action>,
+    dynamics: Option<Dynamics>,
 }
 
 impl<'w> Lattice<'w> {
@@ -110,12 +189,13 @@ impl<'w> Lattice<'w> {
     pub fn new(world: &'w World, drone: usize) -> Lattice<'w> {
         let l = world.lattice();
         let mut actions = Vec::new();
+        let mut dynamics = None;
         match l.motion {
             MotionModel::OneCell => {
                 for di in -1..=1 {
                     for dj in -1..=1 {
                         for dk in -1..=1 {
-                            actions.push(Action { di, dj, dk });
+                            actions.push(Action::hop(di, dj, dk));
                         }
                     }
                 }
@@ -128,27 +208,95 @@ impl<'w> Lattice<'w> {
                     for dj in -rj..=rj {
                         if ((di * di + dj * dj) as f64).sqrt() <= reach {
                             for dk in k0..=k1 {
-                                actions.push(Action { di, dj, dk });
+                                actions.push(Action::hop(di, dj, dk));
                             }
                         }
                     }
                 }
             }
+            MotionModel::Dynamic => {
+                let d = dynamics_of(world, drone);
+                actions = d.from.iter().flatten().copied().collect();
+                dynamics = Some(d);
+            }
         }
         actions.sort();
         actions.dedup();
-        Lattice { world, drone, actions }
+        let mut ordered = actions.clone();
+        ordered.sort_by_key(|x| (!x.is_stationary(), *x));
+        Lattice { world, drone, actions, ordered, dynamics }
     }
 
-    /// The actions offered at every state (always including [`Action::STAY`]).
+    /// Every action the lattice has (on the dynamic lattice, those of every
+    /// velocity: [`Lattice::actions_at`] gives a state's own), always
+    /// including [`Action::STAY`].
     pub fn actions(&self) -> &[Action] {
         &self.actions
     }
 
-    /// The drone's start state.
+    /// The actions offered at `s`, in tie order (standing still first
+    /// where it is one, then sorted): on the dynamic lattice the primitives
+    /// from `s`'s velocity, elsewhere all of them. Empty for a velocity
+    /// off the grid.
+    pub fn actions_at(&self, s: State) -> &[Action] {
+        match &self.dynamics {
+            Some(d) => d.velocity_index(s.vi, s.vj).map_or(&[][..], |k| &d.from[k]),
+            None => &self.ordered,
+        }
+    }
+
+    /// Whether this is the dynamic lattice (velocity in the state).
+    pub fn is_dynamic(&self) -> bool {
+        self.dynamics.is_some()
+    }
+
+    /// Cells per step of one velocity unit of [`State::vi`] (0 off the
+    /// dynamic lattice).
+    pub fn velocity_unit(&self) -> f64 {
+        self.dynamics.as_ref().map_or(0.0, |d| d.unit)
+    }
+
+    /// The number of velocities a state can have (1 off the dynamic lattice).
+    pub fn velocities(&self) -> usize {
+        self.dynamics.as_ref().map_or(1, |d| d.from.len())
+    }
+
+    /// The dense index of `s`'s velocity, `0..velocities()` (0 off the
+    /// dynamic lattice, or for a velocity off the grid).
+    pub fn velocity_slot(&self, s: State) -> usize {
+        self.dynamics.as_ref().and_then(|d| d.velocity_index(s.vi, s.vj)).unwrap_or(0)
+    }
+
+    /// The velocity of `s` in m/s.
+    pub fn velocity(&self, s: State) -> DVec2 {
+        let per = self.velocity_unit() * self.world.map().cell_size() / self.world.time().step;
+        DVec2::new(s.vi as f64, s.vj as f64) * per
+    }
+
+    /// The flight from `s` to `n` (consecutive states): the primitive on the
+    /// dynamic lattice; elsewhere the same formula between the two states
+    /// at rest, which is the straight move at the end of a step's hop
+    /// (the lattice's abstraction, not a flight; `flight::smooth` flies
+    /// those plans).
+    pub fn segment(&self, s: State, n: State) -> Segment {
+        let (p0, p1) = (self.position(s), self.position(n));
+        let l = self.world.lattice();
+        Segment::new(
+            p0.truncate(),
+            self.velocity(s),
+            p1.truncate(),
+            self.velocity(n),
+            l.yaw_of(s.k as u32),
+            l.yaw_of(n.k as u32),
+            p0.z,
+            self.world.time().step,
+        )
+    }
+
+    /// The drone's start state (at rest).
     pub fn start(&self) -> State {
         let (i, j, k) = self.world.start_state(self.drone);
-        State { i: i as u16, j: j as u16, k: k as u16, t: 0 }
+        State::at(i as u16, j as u16, k as u16, 0)
     }
 
     /// Whether cell `(i, j)` blocks the drone (its top reaches the altitude).
@@ -156,9 +304,20 @@ impl<'w> Lattice<'w> {
         self.world.map().is_obstacle(i, j, self.world.drones()[self.drone].start.z)
     }
 
-    /// The successor of `s` under `a`, if it stays on the map and in free cells
-    /// and before the horizon.
+    /// The successor of `s` under `a`, if `a` is one of `s`'s actions
+    /// ([`Lattice::actions_at`]) and the successor stays on the map and in
+    /// free cells and before the horizon.
     pub fn apply(&self, s: State, a: Action) -> Option<State> {
+        if self.dynamics.is_some() && !self.actions_at(s).contains(&a) {
+            return None;
+        }
+        self.successor(s, a)
+    }
+
+    /// [`Lattice::apply`] for an action taken from [`Lattice::actions_at`]`(s)`
+    /// (the planners' hot loops, which need not look it up again).
+    #[inline]
+    pub(crate) fn successor(&self, s: State, a: Action) -> Option<State> {
         let m = self.world.map();
         let i = s.i as i64 + a.di as i64;
         let j = s.j as i64 + a.dj as i64;
@@ -170,7 +329,21 @@ impl<'w> Lattice<'w> {
         }
         let h = self.world.lattice().headings as i64;
         let k = (s.k as i64 + a.dk as i64).rem_euclid(h);
-        Some(State { i: i as u16, j: j as u16, k: k as u16, t: s.t + 1 })
+        Some(State { i: i as u16, j: j as u16, k: k as u16, t: s.t + 1, vi: a.vi, vj: a.vj })
+    }
+
+    /// The dense slot of a state in per-layer arrays: its cell, heading and
+    /// velocity, `0..slots()`.
+    #[inline]
+    pub(crate) fn slot(&self, s: &State) -> usize {
+        let (ny, headings) = (self.world.map().ny(), self.world.lattice().headings as usize);
+        ((s.i as usize * ny + s.j as usize) * headings + s.k as usize) * self.velocities() + self.velocity_slot(*s)
+    }
+
+    /// The number of dense slots per layer.
+    pub(crate) fn slots(&self) -> usize {
+        let m = self.world.map();
+        m.nx() * m.ny() * self.world.lattice().headings as usize * self.velocities()
     }
 
     /// The position of a state: cell centre at the drone's altitude.
@@ -192,8 +365,8 @@ impl<'w> Lattice<'w> {
         for _ in 1..horizon {
             let mut next: HashSet<State> = HashSet::new();
             for &s in layers.last().expect("non-empty") {
-                for &a in &self.actions {
-                    if let Some(n) = self.apply(s, a) {
+                for &a in self.actions_at(s) {
+                    if let Some(n) = self.successor(s, a) {
                         next.insert(n);
                     }
                 }
@@ -219,6 +392,7 @@ pub fn distinct_views(world: &World) -> Vec<crate::coverage::Query> {
         let key = camera_key(&camera, world.drones()[d].start.z);
         for layer in lattice.reachable() {
             for s in layer {
+                let s = s.view();
                 if seen.insert((key, s)) {
                     out.push(crate::coverage::Query { camera, pose: lattice.pose(s), t: s.t as usize });
                 }
@@ -226,6 +400,103 @@ pub fn distinct_views(world: &World) -> Vec<crate::coverage::Query> {
         }
     }
     out
+}
+
+/// The dynamic lattice's velocity grid for one drone, in cells and steps.
+pub(crate) struct VelocityGrid {
+    /// The speed limit, cells per step.
+    pub reach: f64,
+    /// Cells per step of one velocity unit.
+    pub unit: f64,
+    /// Units either way along an axis.
+    pub levels: i32,
+    /// The grid's velocities (in units) within the speed limit.
+    pub velocities: Vec<(i32, i32)>,
+}
+
+/// [`VelocityGrid`] of drone `d` (the memory estimate sizes the dynamic
+/// lattice from it without building the primitives).
+pub(crate) fn velocity_grid(world: &World, d: usize) -> VelocityGrid {
+    let (drone, step, cell) = (&world.drones()[d], world.time().step, world.map().cell_size());
+    let reach = drone.limits.max_speed * step / cell;
+    let unit = (1.0 / VELOCITY_DIVISIONS).max(reach / MAX_VELOCITY_LEVELS as f64);
+    let within = |x: f64, max: f64| x <= max * (1.0 + LIMIT_SLACK) + LIMIT_SLACK;
+    let levels = if unit > 0.0 { ((reach / unit) * (1.0 + LIMIT_SLACK)).floor() as i32 } else { 0 };
+    let levels = levels.clamp(0, MAX_VELOCITY_LEVELS);
+    let mut velocities = Vec::new();
+    for a in -levels..=levels {
+        for b in -levels..=levels {
+            if within((a as f64).hypot(b as f64) * unit, reach) {
+                velocities.push((a, b));
+            }
+        }
+    }
+    VelocityGrid { reach, unit, levels, velocities }
+}
+
+/// The most heading steps a rest-to-rest turn of drone `d` makes in one
+/// step within its yaw rate and yaw acceleration.
+pub(crate) fn dynamic_turn(world: &World, d: usize) -> i32 {
+    let (lim, step, l) = (world.drones()[d].limits, world.time().step, world.lattice());
+    let dpsi = TAU / l.headings as f64;
+    let within = |x: f64, max: f64| x <= max * (1.0 + LIMIT_SLACK) + LIMIT_SLACK;
+    (0..=l.headings as i32 / 2)
+        .take_while(|&k| {
+            let turn = k as f64 * dpsi;
+            within(2.0 * turn / step, lim.max_yaw_rate) && within(4.0 * turn / (step * step), lim.max_yaw_acceleration)
+        })
+        .last()
+        .unwrap_or(0)
+}
+
+/// The dynamic lattice's velocity grid and primitives for drone `d`: per
+/// grid velocity, every (cell offset, end velocity) the two-phase
+/// primitive flies within the speed and acceleration limits, times every
+/// heading change a rest-to-rest turn makes within the yaw limits.
+fn dynamics_of(world: &World, d: usize) -> Dynamics {
+    let (drone, step, cell) = (&world.drones()[d], world.time().step, world.map().cell_size());
+    let lim = drone.limits;
+    let VelocityGrid { reach, unit, levels, velocities } = velocity_grid(world, d);
+    let side = (2 * levels + 1) as usize;
+    let mut index = vec![u32::MAX; side * side];
+    for (k, &(a, b)) in velocities.iter().enumerate() {
+        index[(a + levels) as usize * side + (b + levels) as usize] = k as u32;
+    }
+    let l = world.lattice();
+    let (k0, k1) = StepReach { reach, turn: dynamic_turn(world, d), ri: 0, rj: 0 }.heading_changes(l.headings);
+    let m = world.map();
+    let r = (reach.ceil() as i32).min(m.nx().max(m.ny()) as i32 - 1).max(0);
+    // Speed and acceleration in cells per step (squared), as the primitive
+    // checks them (the altitude is constant, so both are horizontal).
+    let limits = crate::world::MotionLimits {
+        max_speed: reach,
+        max_acceleration: lim.max_acceleration * step * step / cell,
+        ..crate::world::MotionLimits::new(0.0, 0.0)
+    };
+    let from = velocities
+        .iter()
+        .map(|&(a, b)| {
+            let v0 = DVec2::new(a as f64, b as f64) * unit;
+            let mut out = Vec::new();
+            for di in -r..=r {
+                for dj in -r..=r {
+                    let dp = DVec2::new(di as f64, dj as f64);
+                    for &(c, e) in &velocities {
+                        let v1 = DVec2::new(c as f64, e as f64) * unit;
+                        let seg = Segment::new(DVec2::ZERO, v0, dp, v1, 0.0, 0.0, 0.0, 1.0);
+                        if seg.within(&limits) {
+                            for dk in k0..=k1 {
+                                out.push(Action { di, dj, dk, vi: c as i8, vj: e as i8 });
+                            }
+                        }
+                    }
+                }
+            }
+            out.sort_by_key(|x| (!x.is_stationary(), *x));
+            out
+        })
+        .collect();
+    Dynamics { unit, levels, index, from }
 }
 
 /// Bit pattern of everything that makes a drone's view of a state: camera

@@ -8,3 +8,4 @@ pub(crate) mod cache;
 pub(crate) mod conflict;
 pub(crate) mod constraints;
 pub(crate) mod lattice;
+pub(crate) mod primitive;

@@ -1,0 +1,151 @@
+//! The dynamic lattice (`lattice.motion: dynamic`): plans whose steps are
+//! motion primitives within every limit, flown exactly as planned.
+//!
+//! Oracles: the flight's own dense samples (limits measured on them, not
+//! taken from the planner), the independent scorer (`plan::evaluate`) on
+//! the flown poses, the smoothing's clearance check, and value iteration's
+//! optimum against the view search.
+
+use std::path::{Path, PathBuf};
+
+use vp4d::Scenario;
+use vp4d::flight::smooth::{self, SmoothSettings};
+use vp4d::plan::{Lattice, PlannerKind, SearchParams, Segment};
+use vp4d::world::MotionModel;
+
+/// A bundled scenario with `motion: limits` replaced by `motion: dynamic`.
+fn dynamic(name: &str) -> Scenario {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(root.join("examples/scenarios").join(format!("{name}.yaml"))).unwrap();
+    assert!(text.contains("  motion: limits\n"), "{name} states its motion model");
+    let dir = std::env::temp_dir().join(format!("vp4d-dynamic-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // Map files next to the scenario are referenced relatively: copy them too.
+    for e in std::fs::read_dir(root.join("examples/scenarios")).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_some_and(|x| x == "csv" || x == "npy") {
+            std::fs::copy(&p, dir.join(p.file_name().unwrap())).unwrap();
+        }
+    }
+    let path: PathBuf = dir.join(format!("{name}.yaml"));
+    std::fs::write(&path, text.replace("  motion: limits\n", "  motion: dynamic\n")).unwrap();
+    let s = Scenario::load(&path).unwrap();
+    assert_eq!(s.world.lattice().motion, MotionModel::Dynamic);
+    s
+}
+
+fn settings(s: &Scenario, planner: PlannerKind) -> vp4d::plan::PlanSettings {
+    let mut settings = vp4d::setup::plan_settings_with(s, planner);
+    settings.search = SearchParams { lookahead: 0.95, ..SearchParams::default() };
+    settings
+}
+
+#[test]
+fn headings_are_refined_until_one_heading_is_a_flyable_turn() {
+    // 8 headings (45 degrees) at 0.8 rad/s: a rest-to-rest turn of 45 degrees
+    // in 1 s peaks at 1.57 rad/s, so the lattice plans on 16.
+    let s = dynamic("split");
+    assert_eq!(s.world.lattice().headings, 16);
+    let l = Lattice::new(&s.world, 0);
+    assert!(l.is_dynamic());
+    // Every action of every velocity is a primitive within the limits.
+    let lim = s.world.drones()[0].limits;
+    let start = l.start();
+    assert!(l.actions_at(start).contains(&vp4d::plan::Action::STAY));
+    let (c, t) = (s.world.map().cell_size(), s.world.time().step);
+    let per = l.velocity_unit() * c / t;
+    for a in l.actions() {
+        let v1 = glam::DVec2::new(a.vi as f64, a.vj as f64) * per;
+        assert!(v1.length() <= lim.max_speed * (1.0 + 1e-9), "{a:?}");
+    }
+    // From rest a full hop is not a primitive (it would need 4 m/s^2 and 2 m/s).
+    assert!(!l.actions_at(start).contains(&vp4d::plan::Action::hop(1, 0, 0)));
+}
+
+#[test]
+fn a_dynamic_plan_is_flown_as_planned_within_every_limit() {
+    for name in ["split", "corridor-8"] {
+        let s = dynamic(name);
+        let w = &s.world;
+        let plan = vp4d::plan::run(w, &settings(&s, PlannerKind::ViewSearch), &mut |_| true).unwrap().unwrap();
+        assert!(plan.trajectories.iter().all(|t| t.velocities.is_some()), "{name}: velocities in the plan");
+        let flown = smooth::smooth(w, &plan.trajectories, &SmoothSettings::default()).unwrap();
+        assert!(flown.trajectories.iter().all(|t| t.flies_primitives()), "{name}: no re-timing");
+        assert!(flown.max_lag() <= 1e-9, "{name}: lag {}", flown.max_lag());
+        assert!(flown.is_clear(), "{name}: {:?}", flown.violations.first());
+        // The independent scorer on the flown poses at the step times.
+        let engine = vp4d::coverage::CoverageEngine::new(w, plan.settings.coverage).unwrap();
+        let scored = vp4d::plan::evaluate(w, &engine, &flown.step_trajectories()).unwrap();
+        let planned = plan.evaluation.mean_view_reward;
+        assert!(
+            (scored.mean_view_reward - planned).abs() <= 1e-6 * planned.max(1.0),
+            "{name}: flown {} vs planned {planned}",
+            scored.mean_view_reward
+        );
+        // Limits measured on dense samples of the flight (1 kHz), with the
+        // planner's rounding slack.
+        for (tr, d) in flown.trajectories.iter().zip(w.drones()) {
+            let l = d.limits;
+            let (mut v, mut a, mut y) = (0.0f64, 0.0f64, 0.0f64);
+            for k in 0..=(tr.duration() * 1000.0) as usize {
+                let smp = tr.sample(k as f64 / 1000.0);
+                v = v.max(smp.speed());
+                a = a.max(smp.acceleration());
+                y = y.max(smp.yaw_rate.abs());
+            }
+            assert!(v <= l.max_speed * (1.0 + 1e-6), "{name}: speed {v}");
+            assert!(a <= l.max_acceleration * (1.0 + 1e-6), "{name}: acceleration {a}");
+            assert!(y <= l.max_yaw_rate * (1.0 + 1e-6), "{name}: yaw rate {y}");
+            // Position is continuous through every knot and matches a
+            // finite difference of the samples' velocity.
+            for k in 1..tr.knot_times().len() - 1 {
+                let t = tr.knot_times()[k];
+                let (p0, p1) = (tr.sample(t - 1e-7).position(), tr.sample(t + 1e-7).position());
+                assert!(p0.distance(p1) < 1e-5, "{name}: jump at knot {k}");
+            }
+        }
+        // The plan moves: a hover would pass all of the above.
+        let moved = plan.trajectories.iter().any(|t| t.poses.windows(2).any(|p| p[0] != p[1]));
+        assert!(moved, "{name}: the drones fly");
+    }
+}
+
+#[test]
+fn hops_lag_where_primitives_do_not() {
+    // The same world on the hop lattice: its plan needs re-timing to fly.
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let s = Scenario::load(root.join("examples/scenarios/split.yaml")).unwrap();
+    let mut set = vp4d::setup::plan_settings_with(&s, PlannerKind::ViewSearch);
+    set.coverage.render_scale = Some(0.1);
+    let plan = vp4d::plan::run(&s.world, &set, &mut |_| true).unwrap().unwrap();
+    assert!(plan.trajectories.iter().all(|t| t.velocities.is_none()));
+    let settings = SmoothSettings { on_violation: smooth::OnViolation::Flag, ..SmoothSettings::default() };
+    let flown = smooth::smooth(&s.world, &plan.trajectories, &settings).unwrap();
+    assert!(flown.max_lag() > 1.0, "hops at full speed lag: {}", flown.max_lag());
+}
+
+#[test]
+fn the_view_search_stays_within_one_per_cent_of_value_iteration() {
+    let s = dynamic("corridor-8");
+    let w = &s.world;
+    let vi = vp4d::plan::run(w, &settings(&s, PlannerKind::Sequential), &mut |_| true).unwrap().unwrap();
+    let vs = vp4d::plan::run(w, &settings(&s, PlannerKind::ViewSearch), &mut |_| true).unwrap().unwrap();
+    let (a, b) = (vi.evaluation.mean_view_reward, vs.evaluation.mean_view_reward);
+    // Value iteration is the optimum of each drone given those before it;
+    // sequential planning of two drones can still let the search's first
+    // drone leave more for the second, so only closeness is asserted.
+    assert!(b >= 0.99 * a, "view search {b} vs value iteration {a}");
+    assert!(vs.views_rendered * 10 < vi.views_rendered, "{} vs {}", vs.views_rendered, vi.views_rendered);
+    // Both plans' steps are primitives of their states.
+    for p in [&vi, &vs] {
+        for (d, states) in p.states.as_ref().unwrap().iter().enumerate() {
+            let l = Lattice::new(w, d);
+            for st in states.windows(2) {
+                let ok = l.actions_at(st[0]).iter().any(|&a| l.apply(st[0], a) == Some(st[1]));
+                assert!(ok, "drone {d}: {:?} -> {:?} is not a primitive", st[0], st[1]);
+                let seg: Segment = l.segment(st[0], st[1]);
+                assert!(seg.within(&w.drones()[d].limits));
+            }
+        }
+    }
+}
