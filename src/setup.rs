@@ -6,19 +6,29 @@
 use crate::error::{Error, Result};
 use crate::plan::{Formation, PlanSettings, PlannerKind};
 use crate::scenario::{PlannerMethod, Scenario};
+use crate::world::Profile;
 
 /// The planner a scenario asks for: `planner.method` with
 /// `planner.inter_robot_constraints`; sequential when the file has no
-/// planner block. `optimal` (the joint optimum) is not implemented, and the
+/// planner block. Sequential planning plans each drone by the view search
+/// ([`PlannerKind::ViewSearch`]: within 1 % of value iteration's reward
+/// on every bundled scenario, at a tenth to a hundredth of its time) on
+/// native and glTF worlds, and by value iteration
+/// ([`PlannerKind::Sequential`], the reference's planner) on
+/// GreedyPerspectives worlds, whose tables and replays it reproduces. `optimal` (the joint optimum) is not implemented, and the
 /// myopic baseline always keeps drones apart: both are `Unsupported` errors
 /// naming the field.
 pub fn planner_kind(s: &Scenario) -> Result<PlannerKind> {
+    let sequential = match s.world.profile() {
+        Profile::GreedyPerspectives => PlannerKind::Sequential,
+        Profile::Native => PlannerKind::ViewSearch,
+    };
     let Some(p) = &s.planner else {
-        return Ok(PlannerKind::Sequential);
+        return Ok(sequential);
     };
     match p.method {
         PlannerMethod::Formation => Ok(PlannerKind::Formation),
-        PlannerMethod::Sequential if p.inter_robot_constraints => Ok(PlannerKind::Sequential),
+        PlannerMethod::Sequential if p.inter_robot_constraints => Ok(sequential),
         PlannerMethod::Sequential => Ok(PlannerKind::SequentialUnconstrained),
         PlannerMethod::Myopic if p.inter_robot_constraints => Ok(PlannerKind::Myopic),
         PlannerMethod::Myopic => Err(Error::unsupported(

@@ -6,30 +6,19 @@
 //! the flown poses, the smoothing's clearance check, and value iteration's
 //! optimum against the view search.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use vp4d::Scenario;
 use vp4d::flight::smooth::{self, SmoothSettings};
 use vp4d::plan::{Lattice, PlannerKind, SearchParams, Segment};
 use vp4d::world::MotionModel;
 
-/// A bundled scenario with `motion: limits` replaced by `motion: dynamic`.
+mod common;
+
+/// A bundled scenario, whose lattice is the dynamic one.
 fn dynamic(name: &str) -> Scenario {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let text = std::fs::read_to_string(root.join("examples/scenarios").join(format!("{name}.yaml"))).unwrap();
-    assert!(text.contains("  motion: limits\n"), "{name} states its motion model");
-    let dir = std::env::temp_dir().join(format!("vp4d-dynamic-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    // Map files next to the scenario are referenced relatively: copy them too.
-    for e in std::fs::read_dir(root.join("examples/scenarios")).unwrap() {
-        let p = e.unwrap().path();
-        if p.extension().is_some_and(|x| x == "csv" || x == "npy") {
-            std::fs::copy(&p, dir.join(p.file_name().unwrap())).unwrap();
-        }
-    }
-    let path: PathBuf = dir.join(format!("{name}.yaml"));
-    std::fs::write(&path, text.replace("  motion: limits\n", "  motion: dynamic\n")).unwrap();
-    let s = Scenario::load(&path).unwrap();
+    let s = Scenario::load(root.join("examples/scenarios").join(format!("{name}.yaml"))).unwrap();
     assert_eq!(s.world.lattice().motion, MotionModel::Dynamic);
     s
 }
@@ -113,8 +102,7 @@ fn a_dynamic_plan_is_flown_as_planned_within_every_limit() {
 #[test]
 fn hops_lag_where_primitives_do_not() {
     // The same world on the hop lattice: its plan needs re-timing to fly.
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let s = Scenario::load(root.join("examples/scenarios/split.yaml")).unwrap();
+    let s = common::bundled_on_limits("split.yaml");
     let mut set = vp4d::setup::plan_settings_with(&s, PlannerKind::ViewSearch);
     set.coverage.render_scale = Some(0.1);
     let plan = vp4d::plan::run(&s.world, &set, &mut |_| true).unwrap().unwrap();

@@ -29,8 +29,10 @@ fn corpus_world(exp: &str) -> World {
     vp4d::Scenario::load(common::corpus_dir().join(exp).join("seq.yaml")).unwrap().world
 }
 
+/// On the hop lattice: CPU and GPU agree whatever the lattice, and the hop
+/// lattice keeps these checks as fast as they were.
 fn bundled(name: &str) -> vp4d::Scenario {
-    vp4d::Scenario::load(format!("{}/examples/scenarios/{name}", env!("CARGO_MANIFEST_DIR"))).unwrap()
+    common::bundled_on_limits(name)
 }
 
 /// How far a GPU count may be from the CPU's, in render pixels: hardware
@@ -222,7 +224,8 @@ fn auto_does_not_pick_a_software_adapter() {
 /// runs on Vulkan and on GL: a third of the GPU tests' time in CI.)
 fn split_cut(steps: usize, drones: usize) -> vp4d::Scenario {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/scenarios");
-    let text = std::fs::read_to_string(format!("{dir}/split.yaml")).unwrap();
+    let text =
+        std::fs::read_to_string(format!("{dir}/split.yaml")).unwrap().replace("motion: dynamic", "motion: limits");
     let mut v: serde_json::Value = serde_saphyr::from_str(&text).unwrap();
     v["time"]["horizon"] = steps.into();
     for actor in v["actors"].as_array_mut().unwrap() {

@@ -59,7 +59,7 @@ fn gp_lattice_is_the_one_cell_model() {
 
 #[test]
 fn the_limits_model_on_split_is_the_8_neighbourhood() {
-    let s = vp4d::Scenario::load(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/scenarios/split.yaml")).unwrap();
+    let s = common::bundled_on_limits("split.yaml");
     let l = Lattice::new(&s.world, 0);
     // 1.5 m/s x 1 s on 1 m cells: the 8-neighbourhood; 0.8 rad/s: one heading step.
     assert_eq!(l.actions().len(), 27);

@@ -19,12 +19,12 @@ use vp4d::plan::FreeSpace;
 use vp4d::plan::{Lattice, PlannerKind, Trajectory, evaluate};
 use vp4d::world::{DronePose, Pose2, WindowSpec, World};
 
+/// The replanner plans on the hop lattice (the bundled worlds on `limits`).
 fn world(name: &str) -> World {
-    let path = match name {
-        "split" | "merge" => Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("examples/scenarios/{name}.yaml")),
-        other => common::corpus_dir().join(other),
-    };
-    Scenario::load(&path).unwrap().world
+    match name {
+        "split" | "merge" => common::bundled_on_limits(&format!("{name}.yaml")).world,
+        other => Scenario::load(common::corpus_dir().join(other)).unwrap().world,
+    }
 }
 
 /// The script's poses over the window starting at world step `k`, held at

@@ -6,10 +6,11 @@
 //! 1 m (and at 2 m with the true future), the safety rule counted as the free space states it, and bad
 //! inputs refused by name.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use vp4d::Scenario;
 use vp4d::live::simulate::{
     Mode, Predictor, Simulation, SimulationSettings, actor_safety_violations, simulate, true_actor_poses, true_world,
 };
@@ -20,8 +21,9 @@ fn scenario(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("examples/scenarios/{name}.yaml"))
 }
 
+/// The replanner plans on the hop lattice (the bundled worlds on `limits`).
 fn world(name: &str) -> World {
-    Scenario::load(scenario(name)).unwrap().world
+    common::bundled_on_limits(&format!("{name}.yaml")).world
 }
 
 fn vp4d(args: &[&str]) -> Output {

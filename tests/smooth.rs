@@ -82,12 +82,21 @@ fn flagged(limits: LimitOverrides) -> SmoothSettings {
 }
 
 /// Speed, acceleration and yaw rate by finite differences of the samples
-/// (uniform spacing only), against each trajectory's limits.
+/// (uniform spacing only), against each trajectory's limits: up to the
+/// rounding of the differences (1e-9 relative), since a dynamic plan flies
+/// its primitives, which may touch a limit exactly (a smoothed hop plan
+/// keeps 2 % below).
 fn assert_within_limits(label: &str, sm: &Smoothed) {
     for (k, tr) in sm.trajectories.iter().enumerate() {
         let s: Vec<Sample> = tr.samples(RATE).unwrap();
         let h = 1.0 / RATE;
         let l = tr.limits;
+        let l = vp4d::world::MotionLimits {
+            max_speed: l.max_speed * (1.0 + 1e-9),
+            max_yaw_rate: l.max_yaw_rate * (1.0 + 1e-9),
+            max_acceleration: l.max_acceleration * (1.0 + 1e-9),
+            ..l
+        };
         let uniform = |i: usize| (s[i + 1].t - s[i].t - h).abs() < 1e-9;
         for i in 0..s.len() - 1 {
             if !uniform(i) {

@@ -26,7 +26,7 @@ lattice:
   headings: 8
   heading_zero_yaw: 0.0
   start_heading: nearest
-  motion: limits
+  motion: dynamic
 actors:
   - name: n1
     shape: {type: cylinder, sides: 8, radius: 0.35, height: 1.8}

@@ -595,7 +595,7 @@ def to_yaml(sc):
         "  headings: 8",
         "  heading_zero_yaw: 0.0",
         "  start_heading: nearest",
-        "  motion: limits",
+        "  motion: dynamic",
         "actors:",
     ]
     for a in sc.actors:
@@ -634,7 +634,7 @@ def as_document(sc):
         "profile": "native",
         "time": {"horizon": sc.steps, "step": STEP},
         "height_map": hm,
-        "lattice": {"headings": 8, "heading_zero_yaw": 0.0, "start_heading": "nearest", "motion": "limits"},
+        "lattice": {"headings": 8, "heading_zero_yaw": 0.0, "start_heading": "nearest", "motion": "dynamic"},
         "actors": [dict(a, safety_radius=ACTOR_SAFETY) for a in sc.actors],
         "drones": [dict(d, camera=CAMERA, limits=LIMITS, safety_radius=DRONE_SAFETY) for d in sc.drones],
     }

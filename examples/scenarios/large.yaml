@@ -26,7 +26,7 @@ lattice:
   headings: 8
   heading_zero_yaw: 0.0
   start_heading: nearest
-  motion: limits
+  motion: dynamic
 actors:
   - name: walker0
     shape: {type: box, length: 0.5, width: 0.6, height: 1.8}

@@ -25,7 +25,7 @@ lattice:
   headings: 8
   heading_zero_yaw: 0.0
   start_heading: nearest
-  motion: limits
+  motion: dynamic
 actors:
   - name: northbound
     shape: {type: cylinder, sides: 8, radius: 0.35, height: 1.8}

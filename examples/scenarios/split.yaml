@@ -55,7 +55,7 @@ lattice:
   headings: 8
   heading_zero_yaw: 0.0
   start_heading: nearest
-  motion: limits
+  motion: dynamic
 actors:
   - name: north
     shape: {type: box, length: 0.5, width: 0.6, height: 1.8}

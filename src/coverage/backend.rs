@@ -3,7 +3,7 @@
 //! do not care which.
 
 use std::fmt;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 use rayon::prelude::*;
 
@@ -61,11 +61,36 @@ pub(crate) struct CpuBackend {
     scene: Arc<Scene>,
     renderer: Renderer,
     threads: Threads,
+    /// Render buffers of finished batches, for the next ones: a planner
+    /// asks for a few views at a time, and a fresh full-resolution buffer
+    /// per batch cost more in page faults and zeroing than the rendering
+    /// itself. Freed with the engine.
+    scratch: Mutex<Vec<render::Scratch>>,
+}
+
+/// A render buffer lent from the backend's pool, returned when dropped.
+struct Lent<'a> {
+    scratch: Option<render::Scratch>,
+    pool: &'a Mutex<Vec<render::Scratch>>,
+}
+
+impl Drop for Lent<'_> {
+    fn drop(&mut self) {
+        // A poisoned pool only loses the buffer (never a panic in a destructor).
+        if let (Some(s), Ok(mut pool)) = (self.scratch.take(), self.pool.lock()) {
+            pool.push(s);
+        }
+    }
 }
 
 impl CpuBackend {
     pub fn new(scene: Arc<Scene>, renderer: Renderer, threads: Threads) -> CpuBackend {
-        CpuBackend { scene, renderer, threads }
+        CpuBackend { scene, renderer, threads, scratch: Mutex::new(Vec::new()) }
+    }
+
+    fn lend(&self) -> Lent<'_> {
+        let s = self.scratch.lock().ok().and_then(|mut p| p.pop()).unwrap_or_default();
+        Lent { scratch: Some(s), pool: &self.scratch }
     }
 
     fn render(&self, v: &ViewAt, scratch: &mut render::Scratch, counts: &mut [u32]) {
@@ -93,15 +118,15 @@ impl CoverageBackend for CpuBackend {
             counts
                 .par_chunks_mut(faces)
                 .zip(views.par_iter())
-                .for_each_init(render::Scratch::default, |s, (c, v)| self.render(v, s, c))
+                .for_each_init(|| self.lend(), |s, (c, v)| self.render(v, s.scratch.as_mut().expect("lent"), c))
         };
         match &self.threads {
             Threads::Pool(pool) => pool.install(|| par(counts)),
             Threads::Global => par(counts),
             Threads::Caller => {
-                let mut s = render::Scratch::default();
+                let mut s = self.lend();
                 for (c, v) in counts.chunks_mut(faces).zip(views) {
-                    self.render(v, &mut s, c);
+                    self.render(v, s.scratch.as_mut().expect("lent"), c);
                 }
             }
         }

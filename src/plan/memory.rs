@@ -22,10 +22,10 @@ use crate::plan::settings::{PlanSettings, PlannerKind};
 use crate::plan::space::lattice::{State, StepReach, camera_key, dynamic_turn, step_reach, velocity_grid};
 use crate::world::{MotionModel, World};
 
-/// Bytes per reachable state in value iteration: the state (12, twice for
+/// Bytes per reachable state in value iteration: the state (twice, for
 /// the slack of a layer grown by pushing), its gain, its value (8 each) and
-/// its choice (4).
-const PER_STATE: f64 = (2 * size_of::<State>() + 8 + 8 + 4) as f64;
+/// its choice (an action).
+const PER_STATE: f64 = (2 * size_of::<State>() + 8 + 8 + size_of::<crate::plan::Action>()) as f64;
 
 /// Bytes per view in the view cache beyond its counts: the shared image
 /// (56), and the hash map's slot (a 72-byte key and the pointer) at its
@@ -216,6 +216,14 @@ pub fn estimate(world: &World, settings: &PlanSettings, horizon: usize) -> Estim
         );
         w.add("height_map", &map, "for the obstacle and distance tables", cells * 9.0);
         w.add(f2, &v2, format!("for the actor clearance tables ({horizon} steps x {map} cells)"), h * cells);
+        if drones > 1 {
+            w.add(
+                f2,
+                &v2,
+                format!("for the planned drones' neighbourhoods ({horizon} steps x {map} cells x 2)"),
+                2.0 * h * cells,
+            );
+        }
         if mo.offsets > 1.0 {
             w.add(
                 "height_map",

@@ -268,9 +268,9 @@ pub enum StartHeadingFile {
 #[serde(rename_all = "snake_case")]
 pub enum MotionFile {
     /// Motion primitives within every limit (velocity in the state).
+    #[default]
     Dynamic,
     /// From the drones' speed and yaw-rate limits.
-    #[default]
     Limits,
     /// One cell and one heading step per time step.
     OneCell,

@@ -75,18 +75,18 @@ pub enum StartHeading {
 /// Which actions the lattice offers per step.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum MotionModel {
-    /// A state lattice of motion primitives a drone can fly:
+    /// A state lattice of motion primitives a drone can fly (the default):
     /// a state also carries the drone's velocity, and each step is a
     /// primitive from one lattice state to the next that starts at the
     /// velocity the last one ended with and stays within the drone's speed,
     /// acceleration, yaw-rate and yaw-acceleration limits (`vp4d::plan::Segment`
     /// is one such step). Headings are refined where the yaw limits
     /// cannot turn by one heading in a step ([`LatticeSpec::refined_for`]).
+    #[default]
     Dynamic,
     /// Derived from each drone's speed and yaw-rate limits and the step
-    /// duration (the default): hops at full speed and heading jumps, which
-    /// the smoothing must re-time to fly.
-    #[default]
+    /// duration: hops at full speed and heading jumps, which the smoothing
+    /// must re-time to fly.
     Limits,
     /// dx, dy in {-1, 0, 1} cells and heading -1, 0, +1 step, whatever the
     /// limits (what the GreedyPerspectives code executes).
@@ -115,7 +115,7 @@ impl Default for LatticeSpec {
             headings: 8,
             heading_zero_yaw: 0.0,
             start_heading: StartHeading::Nearest,
-            motion: MotionModel::Limits,
+            motion: MotionModel::Dynamic,
         }
     }
 }

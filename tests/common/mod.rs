@@ -149,3 +149,22 @@ pub fn without_agents(text: &str) -> String {
     let cut = text.find("    agents:").expect("an agents list");
     format!("{}    agents: []\n", &text[..cut])
 }
+
+/// A bundled scenario (`examples/scenarios/<file>`, YAML or JSON) on the hop
+/// lattice (`motion: limits`) instead of its dynamic one: for the tests of
+/// what the motion model does not touch (the replanner, which plans on the
+/// hop lattice until it carries the drones' velocities; the GPU against the
+/// CPU; the hop lattice itself).
+#[allow(dead_code)]
+pub fn bundled_on_limits(file: &str) -> vp4d::Scenario {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/scenarios");
+    let text = std::fs::read_to_string(dir.join(file)).unwrap();
+    let (text, format) = if file.ends_with(".json") {
+        (text.replace("\"motion\": \"dynamic\"", "\"motion\": \"limits\""), vp4d::scenario::Format::Json)
+    } else {
+        (text.replace("  motion: dynamic\n", "  motion: limits\n"), vp4d::scenario::Format::Yaml)
+    };
+    let s = vp4d::Scenario::from_text(&text, format, &dir).unwrap();
+    assert_eq!(s.world.lattice().motion, vp4d::world::MotionModel::Limits, "{file}");
+    s
+}

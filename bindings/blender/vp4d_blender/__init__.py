@@ -25,11 +25,11 @@ from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, Po
 from . import keys, scene
 
 PLANNERS = [
-    ("sequential", "Sequential", "Greedy, one drone after the other, with inter-drone constraints"),
+    ("view_search", "View search", "Sequential with the best-first view search: within 1 % of value iteration, much faster (the default)"),
+    ("sequential", "Sequential (value iteration)", "Greedy, one drone after the other, each by value iteration"),
     ("sequential_unconstrained", "Sequential (unconstrained)", "Greedy, drones may come close to each other"),
     ("coordinated", "Coordinated", "CBS-style coordination of the drones' plans (never below sequential)"),
     ("coordinated_search", "Coordinated (view search)", "Coordinated, with the best-first view search per drone"),
-    ("view_search", "View search", "Sequential with the best-first view search: close to sequential, much faster"),
     ("myopic", "Myopic", "Baseline: each drone takes the best next step only"),
     ("formation", "Formation", "Baseline: drones keep formations around the actors"),
 ]
@@ -41,7 +41,7 @@ def _settings_props(cls):
     if "__annotations__" not in cls.__dict__:  # not a base class's
         cls.__annotations__ = {}
     ann = cls.__annotations__
-    ann["planner"] = EnumProperty(name="Planner", items=PLANNERS, default="sequential", description="vp4d planner")
+    ann["planner"] = EnumProperty(name="Planner", items=PLANNERS, default="view_search", description="vp4d planner")
     ann["frame_step"] = IntProperty(
         name="Frame step", default=12, min=1, soft_max=240, description="Frames per plan step (from the first frame to the last)"
     )

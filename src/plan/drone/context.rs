@@ -61,6 +61,55 @@ pub(crate) fn allowed_step(ctx: &Context, lattice: &Lattice, free: &FreeSpace, s
     Some(n)
 }
 
+/// A cell and a velocity: `(i, j, vi, vj)`.
+type CellVelocity = (u16, u16, i8, i8);
+
+/// Where the allowed moves from the states of one step are looked up: on
+/// the dynamic lattice a primitive's checks (free space along the path,
+/// other drones) do not depend on the heading, so they are made once per
+/// cell and velocity and shared by every heading at it (value iteration
+/// and the forward pass ask every action of every state). Elsewhere every
+/// step is checked as it comes.
+pub(crate) struct StepMoves<'l> {
+    lattice: &'l Lattice<'l>,
+    /// Per (cell, velocity) of this step: each allowed primitive and its end
+    /// state at heading 0.
+    memo: std::collections::HashMap<CellVelocity, Vec<(Action, State)>>,
+}
+
+impl<'l> StepMoves<'l> {
+    /// A memo for one step's states (make one per step).
+    pub(crate) fn new(lattice: &'l Lattice<'l>) -> StepMoves<'l> {
+        StepMoves { lattice, memo: std::collections::HashMap::new() }
+    }
+
+    /// Calls `f(action, successor)` for every action of `s` that
+    /// [`allowed_step`] allows, in the order of [`Lattice::actions_at`].
+    pub(crate) fn for_each(&mut self, ctx: &Context, free: &FreeSpace, s: State, mut f: impl FnMut(Action, State)) {
+        let lattice = self.lattice;
+        let Some((_, turns)) = lattice.moves_at(s) else {
+            for &a in lattice.actions_at(s) {
+                if let Some(n) = allowed_step(ctx, lattice, free, s, a) {
+                    f(a, n);
+                }
+            }
+            return;
+        };
+        let moves = self.memo.entry((s.i, s.j, s.vi, s.vj)).or_insert_with(|| {
+            let base = State { k: 0, ..s };
+            let (moves, _) = lattice.moves_at(base).expect("dynamic");
+            moves.iter().filter_map(|&m| allowed_step(ctx, lattice, free, base, m).map(|n| (m, n))).collect()
+        });
+        let h = ctx.world.lattice().headings as i64;
+        for &(m, n) in moves.iter() {
+            for &dk in turns {
+                let k = (s.k as i64 + dk as i64).rem_euclid(h) as u16;
+                f(Action { dk, ..m }, State { k, ..n });
+            }
+        }
+    }
+}
+
 /// The states drone `d` can reach, layer by layer from its start (what the
 /// single-drone planners share), and per layer a dense index from
 /// [`Lattice::slot`] to the state's place in its layer (`u32::MAX`: unreachable).
@@ -84,16 +133,15 @@ pub(crate) fn forward_layers(
     for t in 1..horizon {
         let mut idx = vec![u32::MAX; cells];
         let mut layer = Vec::new();
+        let mut moves = StepMoves::new(lattice);
         for &s in &layers[t - 1] {
-            for &a in lattice.actions_at(s) {
-                if let Some(n) = allowed_step(ctx, lattice, free, s, a) {
-                    let k = lattice.slot(&n);
-                    if idx[k] == u32::MAX {
-                        idx[k] = layer.len() as u32;
-                        layer.push(n);
-                    }
+            moves.for_each(ctx, free, s, |_, n| {
+                let k = lattice.slot(&n);
+                if idx[k] == u32::MAX {
+                    idx[k] = layer.len() as u32;
+                    layer.push(n);
                 }
-            }
+            });
         }
         if layer.is_empty() {
             return Err(Error::infeasible(

@@ -140,7 +140,7 @@ impl Default for SearchParams {
     /// leaves the velocity out, 0.8 falls up to 4 % short of value
     /// iteration on the bundled scenarios and 0.95 stays within 1 %).
     fn default() -> Self {
-        SearchParams { discount: 1.0, allowance: 0.0, budget: None, lookahead: 0.8 }
+        SearchParams { discount: 1.0, allowance: 0.0, budget: None, lookahead: 0.95 }
     }
 }
 

@@ -3,7 +3,7 @@
 //! pass over the layers, so the result is the exact optimum of the drone's
 //! marginal reward given the drones fixed before it.
 
-use super::context::{Context, SinglePlan, allowed_step, forward_layers};
+use super::context::{Context, SinglePlan, StepMoves, allowed_step, forward_layers};
 use crate::error::{Error, Result};
 use crate::plan::space::constraints::FreeSpace;
 use crate::plan::space::lattice::{Action, Lattice, State};
@@ -21,13 +21,25 @@ pub fn plan(ctx: &Context, d: usize) -> Result<SinglePlan> {
     let (layers, index) = forward_layers(ctx, d, &lattice, &free)?;
     let start = layers[0][0];
 
-    // Views and marginal gains of every reachable state, rendered in batches.
+    // Views and marginal gains of every reachable state, rendered in batches
+    // (once per view: on the dynamic lattice states at other velocities
+    // share it).
     let mut gains: Vec<Vec<f64>> = Vec::with_capacity(horizon);
     for (t, layer) in layers.iter().enumerate() {
         ctx.cache.prefetch(d, layer)?;
         let mut g = Vec::with_capacity(layer.len());
+        let mut seen: std::collections::HashMap<State, f64> = std::collections::HashMap::new();
         for &s in layer {
-            g.push(ctx.ledger.gain(t, &*ctx.cache.get(d, s)?));
+            let v = s.view();
+            let gain = match seen.get(&v) {
+                Some(&x) => x,
+                None => {
+                    let x = ctx.ledger.gain(t, &*ctx.cache.get(d, s)?);
+                    seen.insert(v, x);
+                    x
+                }
+            };
+            g.push(gain);
         }
         gains.push(g);
     }
@@ -35,21 +47,21 @@ pub fn plan(ctx: &Context, d: usize) -> Result<SinglePlan> {
     // Backward: one pass, best action per state (first best in tie order).
     let mut value = vec![vec![0.0f64; 0]; horizon];
     value[horizon - 1] = vec![0.0; layers[horizon - 1].len()];
-    let mut choice: Vec<Vec<u32>> = vec![Vec::new(); horizon];
+    let mut choice: Vec<Vec<Action>> = vec![Vec::new(); horizon];
     for t in (0..horizon - 1).rev() {
         let (next_value, next_gain, next_index) = (&value[t + 1], &gains[t + 1], &index[t + 1]);
         let mut v = Vec::with_capacity(layers[t].len());
         let mut c = Vec::with_capacity(layers[t].len());
+        let mut moves = StepMoves::new(&lattice);
         for &s in &layers[t] {
-            let mut best = (f64::NEG_INFINITY, u32::MAX);
-            for (ai, &a) in lattice.actions_at(s).iter().enumerate() {
-                let Some(n) = step(s, a) else { continue };
+            let mut best = (f64::NEG_INFINITY, Action::STAY);
+            moves.for_each(ctx, &free, s, |a, n| {
                 let k = next_index[slot(&n)] as usize;
                 let val = next_gain[k] + ctx.bonuses.of(a) + next_value[k];
                 if val > best.0 {
-                    best = (val, ai as u32);
+                    best = (val, a);
                 }
-            }
+            });
             v.push(best.0);
             c.push(best.1);
         }
@@ -66,7 +78,7 @@ pub fn plan(ctx: &Context, d: usize) -> Result<SinglePlan> {
     let mut s = start;
     for t in 0..horizon - 1 {
         let n_idx = index[t][slot(&s)] as usize;
-        let a = lattice.actions_at(s)[choice[t][n_idx] as usize];
+        let a = choice[t][n_idx];
         s = step(s, a).expect("the chosen action is feasible");
         gain += gains[t + 1][index[t + 1][slot(&s)] as usize];
         states.push(s);

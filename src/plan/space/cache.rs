@@ -139,8 +139,9 @@ impl<'a> ViewCache<'a> {
     pub fn prefetch(&self, drone: usize, states: &[State]) -> Result<()> {
         let missing: Vec<State> = {
             let views = self.views.lock().expect("no panics while locked");
+            // By view: states at other velocities share one.
             let mut m: Vec<State> =
-                states.iter().copied().filter(|&s| !views.contains_key(&self.key(drone, s))).collect();
+                states.iter().map(|s| s.view()).filter(|&s| !views.contains_key(&self.key(drone, s))).collect();
             m.sort();
             m.dedup();
             m

@@ -70,6 +70,14 @@ pub struct Occupancy {
     cells: Vec<u64>,
     /// Moves forbidden between `t` and `t + 1`: `t << 64 | from << 32 | to`.
     moves: Vec<u128>,
+    /// The longest move the planning drone makes in a step, metres (how far
+    /// a primitive strays from its start), when known.
+    own_reach: Option<f64>,
+    /// Per step t, per cell: whether a drone planned before comes near
+    /// enough that a move from (`near[t].0`) or into (`near[t].1`) the cell
+    /// could breach it; a move with neither is clear of every planned drone
+    /// (planning asks every move of every state, most far from any drone).
+    near: Vec<(Vec<bool>, Vec<bool>)>,
 }
 
 fn cell_key(c: Cell) -> u32 {
@@ -93,7 +101,49 @@ impl Occupancy {
     /// Nothing planned yet for drone `d` of `world` (its radius set for the
     /// drones added later).
     pub fn for_drone(world: &World, d: usize) -> Occupancy {
-        Occupancy { grid: Some(world.map().grid()), radius: world.drones()[d].safety_radius, ..Occupancy::default() }
+        let lattice = Lattice::new(world, d);
+        let own_reach = if lattice.is_dynamic() {
+            world.drones()[d].limits.max_speed * world.time().step
+        } else {
+            let c = world.map().cell_size();
+            lattice.actions().iter().map(|a| (a.di as f64).hypot(a.dj as f64) * c).fold(0.0, f64::max)
+        };
+        Occupancy {
+            grid: Some(world.map().grid()),
+            radius: world.drones()[d].safety_radius,
+            own_reach: Some(own_reach * (1.0 + 1e-9) + 1e-9),
+            ..Occupancy::default()
+        }
+    }
+
+    /// Marks the cells near planned drone `o` in `near` (see there).
+    fn mark_near(&mut self, o: usize) {
+        let (Some(grid), Some(own)) = (self.grid, self.own_reach) else { return };
+        let p = &self.planned[o];
+        let steps = p.places.len().saturating_sub(1);
+        let cells = grid.nx * grid.ny;
+        if self.near.len() < steps {
+            self.near.resize_with(steps, || (vec![false; cells], vec![false; cells]));
+        }
+        let clearance = self.radius + p.radius;
+        for t in 0..steps {
+            // The quick test of `conflicts` with this step's largest move.
+            let r = conflict::reach(&grid, clearance) + own + p.moves[t];
+            let (near_from, near_to) = &mut self.near[t];
+            for (mark, at) in [(near_from, p.places[t].p), (near_to, p.places[t + 1].p)] {
+                let g = grid.cell_size;
+                let lo = |x: f64, o: f64| (((x - r - o) / g).floor().max(0.0)) as usize;
+                let hi = |x: f64, o: f64, n: usize| ((((x + r - o) / g).ceil()) as usize).min(n.saturating_sub(1));
+                for i in lo(at.x, grid.origin.x)..=hi(at.x, grid.origin.x, grid.nx) {
+                    for j in lo(at.y, grid.origin.y)..=hi(at.y, grid.origin.y, grid.ny) {
+                        // Horizontal distance: never more than the 3D one.
+                        if grid.cell_center(i, j).distance(at.truncate()) < r {
+                            mark[i * grid.ny + j] = true;
+                        }
+                    }
+                }
+            }
+        }
     }
 
     /// Adds planned drone `e`'s lattice path.
@@ -111,6 +161,7 @@ impl Occupancy {
             (places.windows(2).map(|w| w[0].p.distance(w[1].p)).collect(), None)
         };
         self.planned.push(Planned { places, moves, segments, radius: world.drones()[e].safety_radius });
+        self.mark_near(self.planned.len() - 1);
     }
 
     /// Blocks a cell for the whole horizon.
@@ -143,9 +194,16 @@ impl Occupancy {
         if self.planned.is_empty() {
             return false;
         }
+        let t = from.t as usize;
+        if let Some((near_from, near_to)) = self.near.get(t) {
+            let ny = grid.ny;
+            let (a, b) = (from.i as usize * ny + from.j as usize, to.i as usize * ny + to.j as usize);
+            if !near_from.get(a).copied().unwrap_or(true) && !near_to.get(b).copied().unwrap_or(true) {
+                return false;
+            }
+        }
         let place = |s: State| Place { p: lattice.position(s), cell: Some((s.i as usize, s.j as usize)) };
         let (pf, pt) = (place(from), place(to));
-        let t = from.t as usize;
         let own = lattice.is_dynamic().then(|| lattice.segment(from, to));
         let own_move = own.map_or_else(|| pf.p.distance(pt.p), |g| g.reach_from(g.p0));
         self.planned.iter().any(|o| match (o.places.get(t), o.places.get(t + 1)) {

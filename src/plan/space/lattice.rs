@@ -152,9 +152,15 @@ struct Dynamics {
     /// `(vi + levels) * side + (vj + levels)` to the velocity's index in
     /// `from` (`u32::MAX`: not a velocity of the grid).
     index: Vec<u32>,
-    /// Per velocity, the actions it allows, in tie order (standing still
-    /// first, then sorted).
+    /// Per velocity, the actions it allows, in tie order: by position
+    /// primitive (`moves`), then by turn (`turns`), so standing still comes
+    /// first.
     from: Vec<Vec<Action>>,
+    /// Per velocity, its position primitives (heading change 0): standing
+    /// still first, then sorted.
+    moves: Vec<Vec<Action>>,
+    /// The heading changes, 0 first, then -1, +1, -2, ...
+    turns: Vec<i32>,
 }
 
 impl Dynamics {
@@ -243,6 +249,16 @@ impl<'w> Lattice<'w> {
             Some(d) => d.velocity_index(s.vi, s.vj).map_or(&[][..], |k| &d.from[k]),
             None => &self.ordered,
         }
+    }
+
+    /// On the dynamic lattice, `s`'s position primitives (heading change 0,
+    /// in tie order) and the heading changes each may be combined with (0
+    /// first): [`Lattice::actions_at`] is their product, primitive-major.
+    /// A primitive's path, and so its clearance, does not depend on the
+    /// heading, which is what value iteration's hot loop uses.
+    pub(crate) fn moves_at(&self, s: State) -> Option<(&[Action], &[i32])> {
+        let d = self.dynamics.as_ref()?;
+        Some((d.velocity_index(s.vi, s.vj).map_or(&[][..], |k| &d.moves[k]), &d.turns))
     }
 
     /// Whether this is the dynamic lattice (velocity in the state).
@@ -473,7 +489,10 @@ fn dynamics_of(world: &World, d: usize) -> Dynamics {
         max_acceleration: lim.max_acceleration * step * step / cell,
         ..crate::world::MotionLimits::new(0.0, 0.0)
     };
-    let from = velocities
+    // 0 first, then -1, +1, ...: standing still is the first action.
+    let mut turns: Vec<i32> = (k0..=k1).collect();
+    turns.sort_by_key(|&k| (k.abs(), k));
+    let moves: Vec<Vec<Action>> = velocities
         .iter()
         .map(|&(a, b)| {
             let v0 = DVec2::new(a as f64, b as f64) * unit;
@@ -483,11 +502,8 @@ fn dynamics_of(world: &World, d: usize) -> Dynamics {
                     let dp = DVec2::new(di as f64, dj as f64);
                     for &(c, e) in &velocities {
                         let v1 = DVec2::new(c as f64, e as f64) * unit;
-                        let seg = Segment::new(DVec2::ZERO, v0, dp, v1, 0.0, 0.0, 0.0, 1.0);
-                        if seg.within(&limits) {
-                            for dk in k0..=k1 {
-                                out.push(Action { di, dj, dk, vi: c as i8, vj: e as i8 });
-                            }
+                        if Segment::new(DVec2::ZERO, v0, dp, v1, 0.0, 0.0, 0.0, 1.0).within(&limits) {
+                            out.push(Action { di, dj, dk: 0, vi: c as i8, vj: e as i8 });
                         }
                     }
                 }
@@ -496,7 +512,11 @@ fn dynamics_of(world: &World, d: usize) -> Dynamics {
             out
         })
         .collect();
-    Dynamics { unit, levels, index, from }
+    let from = moves
+        .iter()
+        .map(|m| m.iter().flat_map(|&a| turns.iter().map(move |&dk| Action { dk, ..a })).collect())
+        .collect();
+    Dynamics { unit, levels, index, from, moves, turns }
 }
 
 /// Bit pattern of everything that makes a drone's view of a state: camera

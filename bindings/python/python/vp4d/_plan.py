@@ -158,7 +158,7 @@ class Plan(Handle):
 
 def plan(
     world: World,
-    planner: str = "sequential",
+    planner: str = "from_file",
     iterations: Optional[int] = 1,
     progress: Optional[ProgressFn] = None,
     threads: int = 0,
