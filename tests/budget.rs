@@ -375,7 +375,12 @@ fn estimates_match_the_peak_a_planning_run_really_allocates() {
             estimate / 1048576.0,
             peak / 1048576.0
         );
-        assert!((0.5..=1.6).contains(&ratio), "{label}: estimate {estimate}, peak {peak}");
+        // The view search's estimate is what it may hold at most (the
+        // states it may label and the views it may render before it
+        // completes greedily), not what a short search holds: it may be
+        // further above its peak.
+        let lowest = if kind == PlannerKind::ViewSearch { 0.25 } else { 0.5 };
+        assert!((lowest..=1.6).contains(&ratio), "{label}: estimate {estimate}, peak {peak}");
     }
 }
 

@@ -137,3 +137,25 @@ fn the_view_search_stays_within_one_per_cent_of_value_iteration() {
         }
     }
 }
+
+#[test]
+fn a_world_whose_drones_cannot_leave_a_cell_from_rest_plans_on_hops() {
+    // street.glb: 0.5 s steps on 1 m cells; from rest at 3 m/s^2 a drone
+    // covers 0.375 m in a step, so the dynamic lattice would hold it in its
+    // start cell for good. It plans on the limits lattice instead, with its
+    // 8 headings, and moves.
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let s = Scenario::load(root.join("examples/scenes/street.glb")).unwrap();
+    assert_eq!(s.world.lattice().motion, MotionModel::Limits);
+    assert_eq!(s.world.lattice().headings, 8);
+    let mut set = vp4d::setup::plan_settings(&s).unwrap();
+    set.coverage.render_scale = Some(0.05);
+    let plan = vp4d::plan::run(&s.world, &set, &mut |_| true).unwrap().unwrap();
+    assert!(plan.trajectories.iter().any(|t| t.poses.windows(2).any(|p| p[0] != p[1])), "the drones fly");
+    // Two seconds a step: the same drones leave a cell from rest, and the
+    // world keeps the dynamic lattice.
+    let l = s.world.lattice();
+    let slow = vp4d::world::LatticeSpec { motion: MotionModel::Dynamic, ..l };
+    assert_eq!(slow.refined_for(s.world.drones(), 2.0, 1.0).motion, MotionModel::Dynamic);
+    assert_eq!(slow.refined_for(s.world.drones(), 0.5, 1.0).motion, MotionModel::Limits);
+}

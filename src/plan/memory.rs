@@ -18,6 +18,7 @@ use crate::budget::Estimate;
 use crate::coverage::CoverageEngine;
 use crate::error::Result;
 use crate::plan::drone::LowLevel;
+use crate::plan::drone::search::{MAX_LABELS, MAX_RENDERS};
 use crate::plan::settings::{PlanSettings, PlannerKind};
 use crate::plan::space::lattice::{State, StepReach, camera_key, dynamic_turn, step_reach, velocity_grid};
 use crate::world::{MotionModel, World};
@@ -26,6 +27,14 @@ use crate::world::{MotionModel, World};
 /// the slack of a layer grown by pushing), its gain, its value (8 each) and
 /// its choice (an action).
 const PER_STATE: f64 = (2 * size_of::<State>() + 8 + 8 + size_of::<crate::plan::Action>()) as f64;
+
+/// Bytes per state the view search labels: the hash map's entry (the
+/// state and its label, at its load factor) and its heap entry.
+const PER_LABEL: f64 = 100.0;
+
+/// Bytes per step and cell of the view search's estimated views beyond
+/// their faces: the cell's lazily built record.
+const PER_ESTIMATED_CELL: f64 = 48.0;
 
 /// Bytes per view in the view cache beyond its counts: the shared image
 /// (56), and the hash map's slot (a 72-byte key and the pointer) at its
@@ -201,8 +210,10 @@ pub fn estimate(world: &World, settings: &PlanSettings, horizon: usize) -> Estim
     let mut worst: Option<(usize, Estimate, f64)> = None;
     // Per camera key: the largest motion and the start cells' bounds.
     let mut views: Vec<([u64; 7], Motion, [f64; 4])> = Vec::new();
+    let mut max_actions = 0.0f64;
     for d in 0..drones {
         let mo = motion(world, d);
+        max_actions = max_actions.max(mo.offsets * mo.turns * mo.velocities);
         let drone = &world.drones()[d];
         let mut w = Estimate::new();
         // On the dynamic lattice each velocity has its own list, of at most
@@ -235,16 +246,24 @@ pub fn estimate(world: &World, settings: &PlanSettings, horizon: usize) -> Estim
         let (states, widest) = reachable(world, &mo, horizon, (0.0, 0.0));
         // Views do not depend on the velocity; states do.
         let states = states * mo.velocities;
+        // What the planner holds per state it labels: value iteration every
+        // reachable state; the view search at most MAX_LABELS of them.
+        let (states, per_state) = match low_level {
+            LowLevel::ViewSearch(_) => (states.min(MAX_LABELS as f64), PER_LABEL),
+            _ => (states, PER_STATE),
+        };
         match low_level {
             LowLevel::ViewSearch(_) => {
-                // Dense per-step tables over every slot: reach, estimate, to-go.
+                // Dense per-step tables over every slot (to-go in f32 and
+                // reach), and the estimated views of each step and cell.
                 w.add(
                     f3,
                     &v3,
                     format!(
-                        "for the view search's tables ({horizon} steps x {map} cells x {headings} headings x 17 B)"
+                        "for the view search's tables ({horizon} steps x {map} cells x {headings} headings x 5 B, and {} B a step and cell)",
+                        PER_ESTIMATED_CELL
                     ),
-                    h * cells * headings * 17.0 + h * cells,
+                    h * cells * headings * 5.0 + h * cells * (PER_ESTIMATED_CELL + 1.0),
                 );
             }
             _ => {
@@ -259,7 +278,7 @@ pub fn estimate(world: &World, settings: &PlanSettings, horizon: usize) -> Estim
                 );
             }
         }
-        w.add(f3, &v3, format!("for the reachable states (up to {})", count(states)), states * PER_STATE);
+        w.add(f3, &v3, format!("for the reachable states (up to {})", count(states)), states * per_state);
         w.add(
             f3,
             &v3,
@@ -291,6 +310,12 @@ pub fn estimate(world: &World, settings: &PlanSettings, horizon: usize) -> Estim
     }
     let view_count: f64 =
         views.iter().map(|(_, m, b)| reachable(world, m, horizon, (b[1] - b[0], b[3] - b[2])).0).sum();
+    // The view search renders at most MAX_RENDERS views a drone, and its
+    // completion a step's children per step.
+    let view_count = match low_level {
+        LowLevel::ViewSearch(_) => view_count.min(drones as f64 * (MAX_RENDERS as f64 + h * max_actions)),
+        _ => view_count,
+    };
     e.add(
         f3,
         &v3,

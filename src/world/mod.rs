@@ -120,6 +120,21 @@ impl Default for LatticeSpec {
     }
 }
 
+/// Whether a drone within `limits` can fly from rest to the next cell (of
+/// `cell` metres) in one step of `step` seconds by the dynamic lattice's
+/// two-phase primitive: some end speed `w <= max_speed` with both phases'
+/// accelerations `(4 cell - w T) / T^2` and `(3 w T - 4 cell) / T^2` and
+/// the middle speed within the limits.
+fn leaves_a_cell_from_rest(limits: &MotionLimits, step: f64, cell: f64) -> bool {
+    let (t, a, v) = (step, limits.max_acceleration * (1.0 + 1e-9), limits.max_speed * (1.0 + 1e-9));
+    (0..=1000).any(|k| {
+        let w = v * k as f64 / 1000.0;
+        let a1 = (4.0 * cell - w * t) / (t * t);
+        let a2 = (3.0 * w * t - 4.0 * cell) / (t * t);
+        a1.abs() <= a && a2.abs() <= a && a1 * t / 2.0 <= v
+    })
+}
+
 /// The most a dynamic lattice refines the headings (see
 /// [`LatticeSpec::refined_for`]).
 pub const MAX_HEADING_REFINEMENT: u32 = 16;
@@ -151,9 +166,18 @@ impl LatticeSpec {
     /// be flown by a drone that yaws 46 degrees a second: it would have to
     /// turn at full rate from the first instant). Unchanged for the other
     /// motion models, and where the headings already allow it.
-    pub fn refined_for(&self, drones: &[Drone], step: f64) -> LatticeSpec {
+    ///
+    /// Where a drone cannot fly from rest to the next cell in one step (a
+    /// short step on fine cells: from rest at 3 m/s^2 a drone covers 0.375 m
+    /// in 0.5 s), the dynamic lattice would hold it in its start cell for
+    /// good; such worlds plan on the `limits` lattice instead (whose plans
+    /// the smoothing re-times), with their headings as given.
+    pub fn refined_for(&self, drones: &[Drone], step: f64, cell: f64) -> LatticeSpec {
         if self.motion != MotionModel::Dynamic || drones.is_empty() {
             return *self;
+        }
+        if !drones.iter().all(|d| leaves_a_cell_from_rest(&d.limits, step, cell)) {
+            return LatticeSpec { motion: MotionModel::Limits, ..*self };
         }
         let mut out = *self;
         // Rest to rest in one step: peak rate 2 dpsi / T, acceleration 4 dpsi / T^2.
@@ -574,7 +598,7 @@ impl WorldBuilder {
             })
             .collect::<Result<Vec<_>>>()?;
         check_drone_separation(&drones)?;
-        let lattice = lattice.refined_for(&drones, time.step);
+        let lattice = lattice.refined_for(&drones, time.step, map.cell_size());
         Ok(World { name, profile, map, time, lattice, render_scale, actors, drones, set })
     }
 }

@@ -93,6 +93,17 @@ use crate::plan::space::constraints::FreeSpace;
 use crate::plan::space::lattice::{Action, Lattice, State};
 use crate::world::{Actor, DronePose, HeightMap, SetGeometry, World};
 
+/// The most states one search labels (about 100 bytes each with its heap
+/// entry): past it the search completes its best partial trajectory, as
+/// when its budget runs out, so that its memory is bounded whatever the
+/// world (`crate::plan::memory` counts on it).
+pub const MAX_LABELS: usize = 4_000_000;
+
+/// The most views one search renders before it completes its best partial
+/// trajectory (likewise; the completion renders at most a step's children
+/// per step more).
+pub const MAX_RENDERS: usize = 50_000;
+
 /// Parameters of [`plan`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SearchParams {
@@ -224,7 +235,7 @@ struct Search<'a> {
     lattice: &'a Lattice<'a>,
     free: &'a FreeSpace<'a>,
     params: &'a SearchParams,
-    heuristic: Option<&'a Heuristic>,
+    heuristic: Option<&'a Heuristic<'a>>,
 }
 
 impl Search<'_> {
@@ -309,6 +320,7 @@ impl Search<'_> {
         let mut expanded = 0usize;
         let mut best_partial = start;
         let mut requested: HashSet<State> = HashSet::new();
+        let mut renders = 0usize;
         let goal = loop {
             let Some(node) = heap.pop() else {
                 return Err(Error::infeasible(format!("drones[{d}]"), "no feasible trajectory over the whole horizon"));
@@ -322,6 +334,7 @@ impl Search<'_> {
                 // Lazy evaluation: render the state now that it is on top and
                 // put it back with its true reward.
                 self.speculate(s, &mut requested)?;
+                renders += 1;
                 let real = self.gain_of(s)?;
                 let delta = real - label.own;
                 order += 1;
@@ -344,7 +357,14 @@ impl Search<'_> {
                 best_partial = s;
             }
             expanded += 1;
-            if self.params.budget.is_some_and(|b| expanded > b) {
+            // The budget, and the memory: past MAX_LABELS states or
+            // MAX_RENDERS views the search completes its best partial
+            // trajectory as a budget would (what the memory estimate counts
+            // on).
+            if self.params.budget.is_some_and(|b| expanded > b)
+                || labels.len() > MAX_LABELS
+                || renders + requested.len() > MAX_RENDERS
+            {
                 return self.complete(&labels, best_partial);
             }
             let weight = self.weight(s.t + 1);
@@ -459,26 +479,30 @@ fn backtrack(labels: &HashMap<State, Label>, goal: State) -> SinglePlan {
 /// which it can finish the horizon), an estimate of its marginal gain that
 /// needs no rendering, and the best discounted key the rest of the horizon
 /// can add on those estimates (one backward pass of value iteration).
-struct Heuristic {
+struct Heuristic<'a> {
     ny: usize,
     headings: usize,
-    /// Per step, per dense slot `(i ny + j) headings + k`: the estimated
-    /// marginal gain (0 where unreachable).
-    estimate: Vec<Vec<f64>>,
-    /// Per step and slot: the best key the rest adds (`-inf` where
-    /// unreachable or the horizon cannot be finished from).
-    togo: Vec<Vec<f64>>,
+    /// The estimated views of the drone's camera, and the ledger the
+    /// marginal gains are taken against: a state's estimate is computed
+    /// when asked (the search asks for few), not kept per slot (a long shot
+    /// has tens of millions).
+    est: std::sync::Arc<Estimates>,
+    ledger: &'a CoverageLedger,
+    /// Per step and dense slot `(i ny + j) headings + k`: the best key the
+    /// rest adds (`-inf` where unreachable or the horizon cannot be
+    /// finished from).
+    togo: Vec<Vec<f32>>,
 }
 
-impl Heuristic {
+impl<'a> Heuristic<'a> {
     fn new(
-        ctx: &Context,
+        ctx: &'a Context,
         d: usize,
         lattice: &Lattice,
         free: &FreeSpace,
         actions: &[Action],
         params: &SearchParams,
-    ) -> Result<Heuristic> {
+    ) -> Result<Heuristic<'a>> {
         let world = ctx.world;
         let horizon = world.time().horizon;
         let m = world.map();
@@ -532,35 +556,31 @@ impl Heuristic {
         }
 
         // Estimated gains of the reachable slots, cell by cell, from the
-        // estimated views the cache keeps for this camera.
+        // estimated views the cache keeps for this camera: one step at a
+        // time, as the backward pass needs them.
         let est = ctx.cache.memo(d, || Estimates::new(world, d));
-        let estimate: Vec<Vec<f64>> = (0..horizon)
-            .map(|t| {
-                let mut e = vec![0.0; slots];
-                e.par_chunks_mut(headings).zip(reach[t].par_chunks(headings)).enumerate().for_each(
-                    |(c, (out, wanted))| {
-                        if wanted.iter().any(|&r| r) {
-                            est.gains(ctx.ledger, t, c, wanted, out);
-                        }
-                    },
-                );
-                e
-            })
-            .collect();
+        let estimate_at = |t: usize| -> Vec<f64> {
+            let mut e = vec![0.0; slots];
+            e.par_chunks_mut(headings).zip(reach[t].par_chunks(headings)).enumerate().for_each(|(c, (out, wanted))| {
+                if wanted.iter().any(|&r| r) {
+                    est.gains(ctx.ledger, t, c, wanted, out);
+                }
+            });
+            e
+        };
 
         // Backward: the best rest of the horizon.
         let bonus: Vec<f64> = actions.iter().map(|&a| ctx.bonuses.of(a) - params.allowance).collect();
-        let mut togo: Vec<Vec<f64>> = vec![vec![f64::NEG_INFINITY; slots]; horizon];
-        for (sl, v) in togo[horizon - 1].iter_mut().enumerate() {
-            if reach[horizon - 1][sl] {
-                *v = 0.0;
-            }
-        }
+        // Kept in f32 (a long shot has tens of millions of slots; an
+        // estimate's precision), each step summed in f64.
+        let mut togo: Vec<Vec<f32>> = vec![Vec::new(); horizon];
+        togo[horizon - 1] = reach[horizon - 1].iter().map(|&r| if r { 0.0 } else { f32::NEG_INFINITY }).collect();
         for t in (0..horizon - 1).rev() {
             let w = params.discount.powi(t as i32 + 1);
-            let (now, later) = togo.split_at_mut(t + 1);
-            let (next_togo, next_est) = (&later[0], &estimate[t + 1]);
-            for (sl, v) in now[t].iter_mut().enumerate() {
+            let next_est = estimate_at(t + 1);
+            let next_togo = &togo[t + 1];
+            let mut now = vec![f64::NEG_INFINITY; slots];
+            for (sl, v) in now.iter_mut().enumerate() {
                 if !reach[t][sl] {
                     continue;
                 }
@@ -569,12 +589,13 @@ impl Heuristic {
                     if let Some(n) = child(t + 1, c / ny, c % ny, k, mv)
                         && !crosses(c, mv)
                     {
-                        *v = v.max(w * (next_est[n] + b) + next_togo[n]);
+                        *v = v.max(w * (next_est[n] + b) + next_togo[n] as f64);
                     }
                 }
             }
+            togo[t] = now.into_iter().map(|v| v as f32).collect();
         }
-        let h = Heuristic { ny, headings, estimate, togo };
+        let h = Heuristic { ny, headings, est, ledger: ctx.ledger, togo };
         if h.togo(start) == f64::NEG_INFINITY {
             return Err(Error::infeasible(format!("drones[{d}]"), "no feasible trajectory over the whole horizon"));
         }
@@ -589,12 +610,17 @@ impl Heuristic {
 
     /// The estimated marginal gain of `s` (0 where unreachable).
     fn estimate(&self, s: State) -> f64 {
-        self.slot(s).map_or(0.0, |(t, sl)| self.estimate[t][sl])
+        let Some((t, sl)) = self.slot(s) else { return 0.0 };
+        if self.togo[t][sl] == f32::NEG_INFINITY {
+            return 0.0;
+        }
+        let (c, k) = (sl / self.headings, sl % self.headings);
+        self.est.gain(self.ledger, t, c, k)
     }
 
     /// The best key the rest of the horizon adds from `s` on the estimates.
     fn togo(&self, s: State) -> f64 {
-        self.slot(s).map_or(f64::NEG_INFINITY, |(t, sl)| self.togo[t][sl])
+        self.slot(s).map_or(f64::NEG_INFINITY, |(t, sl)| self.togo[t][sl] as f64)
     }
 }
 
@@ -661,11 +687,30 @@ pub(crate) struct Estimates {
     cells: Vec<OnceLock<CellEstimate>>,
 }
 
-/// The estimated views of one cell at one step.
+/// The estimated views of one cell at one step. Most cells of a large set
+/// see nothing, and a long shot has millions: those keep no lists, and
+/// PPAs are kept in f32 (an estimate's precision).
 struct CellEstimate {
-    /// `faces[starts[k]..starts[k + 1]]`: heading `k`'s (global face, PPA).
-    starts: Vec<u32>,
-    faces: Vec<(u32, f64)>,
+    /// `faces[starts[k]..starts[k + 1]]`: heading `k`'s (global face, PPA);
+    /// both empty where no heading sees a face.
+    starts: Box<[u32]>,
+    faces: Box<[(u32, f32)]>,
+}
+
+impl CellEstimate {
+    /// The estimated marginal gain of heading `k` against `ledger` at step `t`.
+    fn gain(&self, ledger: &CoverageLedger, t: usize, k: usize) -> f64 {
+        if self.faces.is_empty() {
+            return 0.0;
+        }
+        self.faces[self.starts[k] as usize..self.starts[k + 1] as usize]
+            .iter()
+            .map(|&(f, p)| {
+                let l = ledger.ppa(t, f as usize);
+                (l + p as f64).sqrt() - l.sqrt()
+            })
+            .sum()
+    }
 }
 
 /// Rays per actor for the visibility fraction: points on its axis and
@@ -748,19 +793,22 @@ impl Estimates {
     /// against `ledger`, into `out[k]` for every heading `k` with
     /// `wanted[k]`.
     fn gains(&self, ledger: &CoverageLedger, t: usize, c: usize, wanted: &[bool], out: &mut [f64]) {
-        let cells = self.map.nx() * self.map.ny();
-        let e = self.cells[t * cells + c].get_or_init(|| self.estimate(t, c));
+        let e = self.cell(t, c);
         for (k, o) in out.iter_mut().enumerate() {
             if wanted[k] {
-                *o = e.faces[e.starts[k] as usize..e.starts[k + 1] as usize]
-                    .iter()
-                    .map(|&(f, p)| {
-                        let l = ledger.ppa(t, f as usize);
-                        (l + p).sqrt() - l.sqrt()
-                    })
-                    .sum();
+                *o = e.gain(ledger, t, k);
             }
         }
+    }
+
+    /// [`Estimates::gains`] of heading `k` alone.
+    fn gain(&self, ledger: &CoverageLedger, t: usize, c: usize, k: usize) -> f64 {
+        self.cell(t, c).gain(ledger, t, k)
+    }
+
+    fn cell(&self, t: usize, c: usize) -> &CellEstimate {
+        let cells = self.map.nx() * self.map.ny();
+        self.cells[t * cells + c].get_or_init(|| self.estimate(t, c))
     }
 
     /// Estimates cell `c` at step `t`: per heading, the projected, clipped
@@ -828,13 +876,16 @@ impl Estimates {
                         };
                     }
                     if px > 0.0 && *area > 0.0 {
-                        faces.push((*face as u32, v * px / area));
+                        faces.push((*face as u32, (v * px / area) as f32));
                     }
                 }
             }
             starts.push(faces.len() as u32);
         }
-        CellEstimate { starts, faces }
+        if faces.is_empty() {
+            return CellEstimate { starts: Box::new([]), faces: Box::new([]) };
+        }
+        CellEstimate { starts: starts.into_boxed_slice(), faces: faces.into_boxed_slice() }
     }
 
     /// Whether a sphere may overlap the view frustum (near plane and the
