@@ -76,15 +76,21 @@ pub fn places_at_step(grid: &CellGrid, a: Place, b: Place, clearance: f64) -> bo
         || (a.cell.is_some() && a.cell == b.cell && stacked(grid, a.p.z - b.p.z, clearance))
 }
 
+/// Whether two drones exchange cells in one step at altitudes that share a
+/// cell's space (the swap rule of both move rules).
+fn swapped(grid: &CellGrid, [a0, a1, b0, b1]: [Place; 4], clearance: f64) -> bool {
+    a0.cell.is_some()
+        && b0.cell.is_some()
+        && a0.cell != b0.cell
+        && a1.cell == b0.cell
+        && b1.cell == a0.cell
+        && stacked(grid, a0.p.z - b0.p.z, clearance)
+}
+
 /// [`during_move`] on places.
 pub fn places_during_move(grid: &CellGrid, a0: Place, a1: Place, b0: Place, b1: Place, clearance: f64) -> bool {
     closest_approach(a0.p, a1.p, b0.p, b1.p).0 < clearance.max(MEETING_DISTANCE)
-        || (a0.cell.is_some()
-            && b0.cell.is_some()
-            && a0.cell != b0.cell
-            && a1.cell == b0.cell
-            && b1.cell == a0.cell
-            && stacked(grid, a0.p.z - b0.p.z, clearance))
+        || swapped(grid, [a0, a1, b0, b1], clearance)
 }
 
 /// Whether a drone moving `a0 -> a1` meets one moving `b0 -> b1` in the same
@@ -135,7 +141,7 @@ pub fn path_approach(a: &Segment, b: &Segment) -> f64 {
     let mut best = f64::INFINITY;
     let mut prev: Option<(DVec3, DVec3)> = None;
     for tau in a.check_times() {
-        let (pa, pb) = (a.position(tau), DVec3::new(0.0, 0.0, b.z - a.z) + b.position(tau).truncate().extend(a.z));
+        let (pa, pb) = (a.position(tau), b.position(tau));
         if let Some((qa, qb)) = prev {
             best = best.min(closest_approach(qa, pa, qb, pb).0);
         }
@@ -149,13 +155,7 @@ pub fn path_approach(a: &Segment, b: &Segment) -> f64 {
 /// swap of cells.
 pub fn paths_during_move(grid: &CellGrid, ends: [Place; 4], a: &Segment, b: &Segment, clearance: f64) -> bool {
     let [a0, a1, b0, b1] = ends;
-    path_approach(a, b) < clearance.max(MEETING_DISTANCE)
-        || (a0.cell.is_some()
-            && b0.cell.is_some()
-            && a0.cell != b0.cell
-            && a1.cell == b0.cell
-            && b1.cell == a0.cell
-            && stacked(grid, a0.p.z - b0.p.z, clearance))
+    path_approach(a, b) < clearance.max(MEETING_DISTANCE) || swapped(grid, [a0, a1, b0, b1], clearance)
 }
 
 /// [`places_into_step`] for moves that are primitives.
