@@ -4,8 +4,10 @@
 # through 3 m gaps; three drones start near each actor.
 #
 # Time step 1.0 s; drones at z = 5 m with max_speed 1.5 m/s and max_yaw_rate
-# 0.8 rad/s, i.e. one 1 m cell (1.41 m diagonally) and one of 8 headings per
-# step (the thesis's 0.3 s steps would be under a cell per step on 1 m cells).
+# 0.8 rad/s: on the dynamic lattice (motion: dynamic) a drone flies at most one
+# 1 m cell (1.41 m diagonally) a step within 3 m/s^2, and turns one of 16
+# headings (the 8 refined) a step (the thesis's 0.3 s steps would be under a
+# cell per step on 1 m cells).
 # Camera: focal 2500 px, 4000 x 3000 px, tilt 1.4 rad from straight down.
 # Actors walk 1.0 - 1.5 m/s on free ground, yaw along the walking direction
 # (yaw 0 = +x, counter-clockwise); safety radii: actors 0.5 m, drones 0.4 m.
