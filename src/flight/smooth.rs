@@ -60,7 +60,7 @@ use nalgebra::{Matrix2, Matrix6, Vector2, Vector6};
 
 use crate::error::{Error, Result};
 use crate::plan::fleet::evaluate::Trajectory;
-use crate::plan::space::constraints::MESH_MIN_CLEARANCE;
+use crate::plan::space::constraints::{PointBreach, PointRules, point_breaches};
 use crate::plan::space::primitive::Segment;
 use crate::world::{Camera, DronePose, MotionLimits, World, unwrap_towards};
 
@@ -921,17 +921,6 @@ fn retime_with_catch_up(
     Ok((rounds, scaled))
 }
 
-/// The actor's position at time `t` (linear between its step poses; held
-/// outside them).
-fn actor_at(world: &World, a: usize, t: f64) -> (f64, f64) {
-    let tr = world.actors()[a].trajectory();
-    let u = (t / world.time().step).clamp(0.0, (tr.len() - 1) as f64);
-    let i = (u.floor() as usize).min(tr.len() - 1);
-    let j = (i + 1).min(tr.len() - 1);
-    let f = u - i as f64;
-    (tr[i].x + f * (tr[j].x - tr[i].x), tr[i].y + f * (tr[j].y - tr[i].y))
-}
-
 /// Violations kept in [`Smoothed::violations`]; the rest are counted
 /// ([`Smoothed::violation_count`]), so that a fleet parked in one spot
 /// cannot fill the memory with them.
@@ -942,7 +931,8 @@ pub const MAX_VIOLATIONS_KEPT: usize = 10_000;
 /// Time-major, so that it holds one position per drone at a time.
 fn check(world: &World, trs: &[SmoothTrajectory], interval: f64) -> (Vec<Violation>, usize) {
     let duration = trs.iter().map(SmoothTrajectory::duration).fold(0.0, f64::max);
-    let meshes = !world.set().is_empty();
+    let actors: Vec<usize> = (0..world.actors().len()).collect();
+    let rules = PointRules { set: true, actors: &actors };
     let mut out = Vec::new();
     let mut total = 0usize;
     let mut at = vec![DVec3::ZERO; trs.len()];
@@ -958,35 +948,13 @@ fn check(world: &World, trs: &[SmoothTrajectory], interval: f64) -> (Vec<Violati
                     out.push(Violation { trajectory: d, time: t, kind, distance, required, position: p });
                 }
             };
-            if world.map().cell_at(p.x, p.y).is_none() {
-                push(ViolationKind::Map, 0.0, 0.0);
-            } else {
-                // The planner's rule for boxes: closer than the radius (a
-                // drone of radius 0 may touch, not enter; the slack keeps a
-                // touch that rounds to -1e-16 a touch).
-                let c = world.map().box_distance(p, r);
-                if c < r - 1e-9 {
-                    push(ViolationKind::Set, c, r);
+            point_breaches(world, p, r, t, &rules, |b| match b {
+                PointBreach::Map => push(ViolationKind::Map, 0.0, 0.0),
+                PointBreach::Set { distance, required } => push(ViolationKind::Set, distance, required),
+                PointBreach::Actor { actor, distance, required } => {
+                    push(ViolationKind::Actor(actor), distance, required)
                 }
-            }
-            if meshes {
-                let need = r.max(MESH_MIN_CLEARANCE);
-                let c = world.set().distance(p);
-                if c < need {
-                    push(ViolationKind::Set, c, need);
-                }
-            }
-            for (a, actor) in world.actors().iter().enumerate() {
-                let need = actor.safety_radius() + r;
-                if need <= 0.0 {
-                    continue;
-                }
-                let (ax, ay) = actor_at(world, a, t);
-                let c = (p.x - ax).hypot(p.y - ay);
-                if c < need {
-                    push(ViolationKind::Actor(a), c, need);
-                }
-            }
+            });
             for (e, other) in trs.iter().enumerate().skip(d + 1) {
                 let need = (r + other.safety_radius).max(crate::plan::space::conflict::MEETING_DISTANCE);
                 let c = p.distance(at[e]);

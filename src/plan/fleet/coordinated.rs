@@ -31,8 +31,8 @@ use crate::plan::drone::context::Context;
 use crate::plan::space::cache::ViewCache;
 use crate::plan::space::conflict::{Breach, BreachKind, Fleet};
 use crate::plan::space::constraints::Occupancy;
-use crate::plan::space::lattice::{Lattice, State, state_position};
-use crate::world::World;
+use crate::plan::space::lattice::{State, state_position, state_velocity};
+use crate::world::{MotionModel, World};
 
 /// Limits of the high-level search.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -86,13 +86,11 @@ pub fn check_focal_weight(field: &str, w: f64) -> Result<f64> {
 #[allow(clippy::type_complexity)]
 fn positions(world: &World, paths: &[Vec<State>]) -> (Vec<Vec<glam::DVec3>>, Vec<f64>, Vec<Option<Vec<glam::DVec2>>>) {
     let pos = paths.iter().enumerate().map(|(d, p)| p.iter().map(|&s| state_position(world, d, s)).collect()).collect();
+    let dynamic = world.lattice().motion == MotionModel::Dynamic;
     let vel = paths
         .iter()
         .enumerate()
-        .map(|(d, p)| {
-            let lattice = Lattice::new(world, d);
-            lattice.is_dynamic().then(|| p.iter().map(|&s| lattice.velocity(s)).collect())
-        })
+        .map(|(d, p)| dynamic.then(|| p.iter().map(|&s| state_velocity(world, d, s)).collect()))
         .collect();
     (pos, world.drones().iter().map(|d| d.safety_radius).collect(), vel)
 }

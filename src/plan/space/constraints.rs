@@ -223,7 +223,7 @@ impl Occupancy {
                 if own.is_none() && theirs.is_none() {
                     return conflict::places_into_step(grid, pf, pt, o0, o1, clearance);
                 }
-                let step = lattice.segment(from, to).duration;
+                let step = lattice.step();
                 let mine = own.unwrap_or_else(|| conflict::straight(pf.p, pt.p, step));
                 let theirs = theirs.unwrap_or_else(|| conflict::straight(o0.p, o1.p, step));
                 conflict::paths_into_step(grid, [pf, pt, o0, o1], &mine, &theirs, clearance)
@@ -328,9 +328,9 @@ impl<'w> FreeSpace<'w> {
         // Moves past boxes: for a drone with a radius, any move (a diagonal
         // grazes corners); for one without, the hops over more than one
         // cell, which can cross a box between two free cells.
-        let long_hops = Lattice::new(world, d).actions().iter().any(|a| a.di.abs() > 1 || a.dj.abs() > 1);
-        let boxes = (r > 0.0 || long_hops) && m.occluder_count() > 0;
         let lattice = Lattice::new(world, d);
+        let long_hops = lattice.actions().iter().any(|a| a.di.abs() > 1 || a.dj.abs() > 1);
+        let boxes = (r > 0.0 || long_hops) && m.occluder_count() > 0;
         if lattice.is_dynamic() {
             // Primitives are checked by `allows_segment`, not by the
             // straight-move table (which the search's heuristic, a
@@ -338,7 +338,7 @@ impl<'w> FreeSpace<'w> {
             free.add_clearance(world, d);
         }
         if !world.set().is_empty() || boxes {
-            free.add_moves(world, d);
+            free.add_moves(world, &lattice);
         }
         free
     }
@@ -371,53 +371,36 @@ impl<'w> FreeSpace<'w> {
     /// [`FreeSpace::allows`]'s to judge.
     pub fn allows_segment(&self, seg: &Segment, t: u32) -> bool {
         let world = self.world;
-        let (m, set) = (world.map(), world.set());
+        let m = world.map();
         let r = world.drones()[self.drone].safety_radius;
         let Some((i, j)) = m.cell_at(seg.p0.x, seg.p0.y) else { return false };
         let c = m.cell_center(i, j);
         let stray = seg.reach_from(c);
         let need_set = r.max(MESH_MIN_CLEARANCE);
         let static_clear = self.clear.get(i * self.ny + j).is_none_or(|&d| d - stray >= need_set + 1e-9);
-        if !static_clear {
-            for tau in seg.check_times() {
-                let p = seg.position(tau);
-                if m.cell_at(p.x, p.y).is_none() || m.box_distance(p, r) < r - 1e-9 {
-                    return false;
-                }
-                if !set.is_empty() && set.distance(p) < need_set {
-                    return false;
-                }
-            }
-        } else if seg.hull().iter().any(|p| m.cell_at(p.x, p.y).is_none()) {
-            // Near the map's edge the path may leave it.
-            if seg.check_times().any(|tau| {
-                let p = seg.position(tau);
-                m.cell_at(p.x, p.y).is_none()
-            }) {
-                return false;
-            }
+        let edge = seg.hull().iter().any(|p| m.cell_at(p.x, p.y).is_none());
+        let start = t as f64 * world.time().step;
+        // The actors the hull bound cannot prove clear.
+        let near: Vec<usize> = world
+            .actors()
+            .iter()
+            .enumerate()
+            .filter(|(a, actor)| {
+                let need = actor.safety_radius() + r;
+                let (q0, q1) = (actor_at(world, *a, start), actor_at(world, *a, start + seg.duration));
+                need > 0.0 && point_segment_distance(c, q0, q1) - stray < need
+            })
+            .map(|(a, _)| a)
+            .collect();
+        if static_clear && !edge && near.is_empty() {
+            return true;
         }
-        let step = world.time().step;
-        for a in world.actors() {
-            let need = a.safety_radius() + r;
-            if need <= 0.0 {
-                continue;
-            }
-            let tr = a.trajectory();
-            let last = tr.len() - 1;
-            let (q0, q1) = (tr[(t as usize).min(last)], tr[(t as usize + 1).min(last)]);
-            let (q0, q1) = (DVec2::new(q0.x, q0.y), DVec2::new(q1.x, q1.y));
-            if point_segment_distance(c, q0, q1) - stray >= need {
-                continue;
-            }
-            for tau in seg.check_times() {
-                let q = q0 + (q1 - q0) * (tau / step);
-                if seg.position(tau).truncate().distance(q) < need {
-                    return false;
-                }
-            }
-        }
-        true
+        let rules = PointRules { set: !static_clear || edge, actors: &near };
+        seg.check_times().all(|tau| {
+            let mut clear = true;
+            point_breaches(world, seg.position(tau), r, start + tau, &rules, |_| clear = false);
+            clear
+        })
     }
 
     /// Blocks the cells within the clearance of a set triangle at the
@@ -425,7 +408,8 @@ impl<'w> FreeSpace<'w> {
     /// the clearance of a set triangle or a height-map box. Cell centres
     /// clear of the boxes do not make the move between them clear: a
     /// diagonal move past a box's corner grazes it.
-    fn add_moves(&mut self, world: &World, d: usize) {
+    fn add_moves(&mut self, world: &World, lattice: &Lattice) {
+        let d = lattice.drone();
         let (m, set) = (world.map(), world.set());
         let drone = &world.drones()[d];
         // A drone of radius 0 may touch a box, not enter it: its long hops
@@ -447,7 +431,7 @@ impl<'w> FreeSpace<'w> {
             *b |= dc < r;
         }
         let mut offsets: Vec<(i32, i32)> =
-            Lattice::new(world, d).actions().iter().map(|a| (a.di, a.dj)).filter(|&o| o != (0, 0)).collect();
+            lattice.actions().iter().map(|a| (a.di, a.dj)).filter(|&o| o != (0, 0)).collect();
         offsets.sort();
         offsets.dedup();
         let reach = offsets.iter().map(|o| o.0.abs().max(o.1.abs())).max().unwrap_or(0);
@@ -567,6 +551,81 @@ impl<'w> FreeSpace<'w> {
         let side = (2 * self.reach + 1) as usize;
         let o = self.offset_index[(di + self.reach) as usize * side + (dj + self.reach) as usize];
         o != u32::MAX && !self.move_blocked[(i * self.ny + j) * self.offsets + o as usize]
+    }
+}
+
+/// An actor's position at `time` seconds: linear between its step poses,
+/// held outside them (the planner's and the smoothing's one rule).
+pub(crate) fn actor_at(world: &World, a: usize, time: f64) -> DVec2 {
+    let tr = world.actors()[a].trajectory();
+    let u = (time / world.time().step).clamp(0.0, (tr.len() - 1) as f64);
+    let i = (u.floor() as usize).min(tr.len() - 1);
+    let j = (i + 1).min(tr.len() - 1);
+    let f = u - i as f64;
+    DVec2::new(tr[i].x + f * (tr[j].x - tr[i].x), tr[i].y + f * (tr[j].y - tr[i].y))
+}
+
+/// A point that breaks clearance, and how.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum PointBreach {
+    /// Off the map.
+    Map,
+    /// Closer to a height-map box or a set mesh than `required`.
+    Set { distance: f64, required: f64 },
+    /// Closer to actor `actor` (horizontally) than `required`.
+    Actor { actor: usize, distance: f64, required: f64 },
+}
+
+/// Which of [`point_breaches`]' rules to check.
+pub(crate) struct PointRules<'a> {
+    /// The map's edge, the boxes and the set meshes.
+    pub set: bool,
+    /// These actors.
+    pub actors: &'a [usize],
+}
+
+/// The clearance rules at one point and instant, for a drone of safety
+/// radius `r`: on the map; from the height-map boxes (closer than `r`; a
+/// drone of radius 0 may touch, not enter, and the slack keeps a touch that
+/// rounds to -1e-16 a touch) and the set meshes (closer than `r`, at least
+/// [`MESH_MIN_CLEARANCE`]); from each actor at that instant ([`actor_at`],
+/// horizontally, against the two radii). Every breach is passed to `on`.
+/// The planner's primitives and the smoothing's flights are checked by it.
+pub(crate) fn point_breaches(
+    world: &World,
+    p: DVec3,
+    r: f64,
+    time: f64,
+    rules: &PointRules,
+    mut on: impl FnMut(PointBreach),
+) {
+    let m = world.map();
+    if rules.set {
+        if m.cell_at(p.x, p.y).is_none() {
+            on(PointBreach::Map);
+        } else {
+            let c = m.box_distance(p, r);
+            if c < r - 1e-9 {
+                on(PointBreach::Set { distance: c, required: r });
+            }
+        }
+        if !world.set().is_empty() {
+            let need = r.max(MESH_MIN_CLEARANCE);
+            let c = world.set().distance(p);
+            if c < need {
+                on(PointBreach::Set { distance: c, required: need });
+            }
+        }
+    }
+    for &a in rules.actors {
+        let need = world.actors()[a].safety_radius() + r;
+        if need <= 0.0 {
+            continue;
+        }
+        let c = p.truncate().distance(actor_at(world, a, time));
+        if c < need {
+            on(PointBreach::Actor { actor: a, distance: c, required: need });
+        }
     }
 }
 

@@ -91,6 +91,17 @@ pub fn state_position(world: &World, drone: usize, s: State) -> glam::DVec3 {
     glam::DVec3::new(c.x, c.y, world.drones()[drone].start.z)
 }
 
+/// The velocity of drone `drone` in state `s`, m/s: zero off the dynamic
+/// lattice; like [`state_position`], without building the drone's lattice
+/// (the conflict rule asks it for every state of every plan).
+pub fn state_velocity(world: &World, drone: usize, s: State) -> DVec2 {
+    if world.lattice().motion != MotionModel::Dynamic {
+        return DVec2::ZERO;
+    }
+    let per = velocity_unit(world, drone) * world.map().cell_size() / world.time().step;
+    DVec2::new(s.vi as f64, s.vj as f64) * per
+}
+
 /// Rounding slack when comparing reach with cell distances, so that a limit
 /// of exactly one cell per step allows one cell.
 const REACH_SLACK: f64 = 1e-9;
@@ -283,10 +294,9 @@ impl<'w> Lattice<'w> {
         self.dynamics.as_ref().and_then(|d| d.velocity_index(s.vi, s.vj)).unwrap_or(0)
     }
 
-    /// The velocity of `s` in m/s.
+    /// The velocity of `s` in m/s ([`state_velocity`]).
     pub fn velocity(&self, s: State) -> DVec2 {
-        let per = self.velocity_unit() * self.world.map().cell_size() / self.world.time().step;
-        DVec2::new(s.vi as f64, s.vj as f64) * per
+        state_velocity(self.world, self.drone, s)
     }
 
     /// The flight from `s` to `n` (consecutive states): the primitive on the
@@ -305,8 +315,18 @@ impl<'w> Lattice<'w> {
             l.yaw_of(s.k as u32),
             l.yaw_of(n.k as u32),
             p0.z,
-            self.world.time().step,
+            self.step(),
         )
+    }
+
+    /// The drone this lattice is of.
+    pub fn drone(&self) -> usize {
+        self.drone
+    }
+
+    /// The step's duration, seconds.
+    pub fn step(&self) -> f64 {
+        self.world.time().step
     }
 
     /// The drone's start state (at rest).
@@ -430,12 +450,21 @@ pub(crate) struct VelocityGrid {
     pub velocities: Vec<(i32, i32)>,
 }
 
+/// Drone `d`'s speed limit in cells per step.
+fn speed_reach(world: &World, d: usize) -> f64 {
+    world.drones()[d].limits.max_speed * world.time().step / world.map().cell_size()
+}
+
+/// Cells per step of one velocity unit of drone `d` on the dynamic lattice.
+fn velocity_unit(world: &World, d: usize) -> f64 {
+    (1.0 / VELOCITY_DIVISIONS).max(speed_reach(world, d) / MAX_VELOCITY_LEVELS as f64)
+}
+
 /// [`VelocityGrid`] of drone `d` (the memory estimate sizes the dynamic
 /// lattice from it without building the primitives).
 pub(crate) fn velocity_grid(world: &World, d: usize) -> VelocityGrid {
-    let (drone, step, cell) = (&world.drones()[d], world.time().step, world.map().cell_size());
-    let reach = drone.limits.max_speed * step / cell;
-    let unit = (1.0 / VELOCITY_DIVISIONS).max(reach / MAX_VELOCITY_LEVELS as f64);
+    let reach = speed_reach(world, d);
+    let unit = velocity_unit(world, d);
     let within = |x: f64, max: f64| x <= max * (1.0 + LIMIT_SLACK) + LIMIT_SLACK;
     let levels = if unit > 0.0 { ((reach / unit) * (1.0 + LIMIT_SLACK)).floor() as i32 } else { 0 };
     let levels = levels.clamp(0, MAX_VELOCITY_LEVELS);
