@@ -207,6 +207,36 @@
 #define VP4D_PLANNER_MYOPIC 7
 
 /**
+ * The formation baseline tracked within each drone's limits (what it flies).
+ */
+#define VP4D_PLANNER_FORMATION_FLYABLE 8
+
+/**
+ * Motion models for `vp4d_plan_desc.motion`: the scenario's own
+ * (`lattice.motion`; the default).
+ */
+#define VP4D_MOTION_FROM_FILE 0
+
+/**
+ * The dynamic lattice: velocity in the state, every step a primitive
+ * within the drone's speed, acceleration and yaw limits (what is planned
+ * is what is flown).
+ */
+#define VP4D_MOTION_DYNAMIC 1
+
+/**
+ * Hops at full speed within the speed and yaw-rate limits (the smoothing
+ * re-times them to fly).
+ */
+#define VP4D_MOTION_LIMITS 2
+
+/**
+ * One cell and one heading a step, whatever the limits (the
+ * GreedyPerspectives reference's lattice).
+ */
+#define VP4D_MOTION_ONE_CELL 3
+
+/**
  * `struct_size` of a `vp4d_plan_desc` from a 0.1 header (without the
  * coordinated planners' budgets).
  */
@@ -245,7 +275,7 @@
 /**
  * Minor version.
  */
-#define VP4D_VERSION_MINOR 2
+#define VP4D_VERSION_MINOR 3
 
 /**
  * Patch version.
@@ -310,6 +340,12 @@
  * One per triangle of the sides' split, 12.
  */
 #define VP4D_BOX_FACES_TRIANGLES 1
+
+/**
+ * `struct_size` of a `vp4d_drone_desc` from a header before 0.3.0 (without
+ * `max_yaw_acceleration`).
+ */
+#define VP4D_DRONE_DESC_SIZE_V1 112
 
 /**
  * A pixel-density engine on one world. Opaque; immutable, so one engine
@@ -647,9 +683,10 @@ typedef struct {
    */
   uint32_t coordinated_nodes;
   /**
-   * Reserved, 0.
+   * `VP4D_MOTION_*`: the lattice to plan on; 0 = the file's
+   * (`VP4D_MOTION_FROM_FILE`). Was `reserved` (always 0) before 0.3.0.
    */
-  uint32_t reserved;
+  uint32_t motion;
 } vp4d_plan_desc;
 
 /**
@@ -1225,6 +1262,11 @@ typedef struct {
    * (default 0.5).
    */
   double safety_radius;
+  /**
+   * Yaw-acceleration limit, rad/s^2, > 0 (default 2): with
+   * `max_yaw_rate`, how fast the dynamic lattice turns.
+   */
+  double max_yaw_acceleration;
 } vp4d_drone_desc;
 
 /**
@@ -1864,7 +1906,7 @@ vp4d_status vp4d_set_memory_budget(uint64_t bytes);
 uint64_t vp4d_get_memory_budget(void);
 
 /**
- * The library version as a static NUL-terminated string ("0.2.0").
+ * The library version as a static NUL-terminated string ("0.3.0").
  *
  * The pointer is valid for the life of the process; do not free it. Thread-safe.
  */

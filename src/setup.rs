@@ -65,7 +65,7 @@ pub fn plan_settings_with(s: &Scenario, planner: PlannerKind) -> PlanSettings {
             altitude: f.altitude,
             camera: f.camera.to_camera(),
             orientations: spec.orientation_resolution.unwrap_or(8) as usize,
-            first_actor_only: false,
+            ..settings.formation
         };
     }
     settings

@@ -92,6 +92,20 @@ fn rust_gpu_lines(scenario: &Path) -> (&'static str, String) {
     ("ok", out)
 }
 
+/// The harness's `motion STEPS MEAN` line: the view search on the corpus
+/// world moved to the dynamic lattice (`World::with_motion`), on the CPU.
+fn rust_motion_line(scenario: &Path) -> String {
+    use vp4d::plan::PlannerKind;
+    use vp4d::world::MotionModel;
+    let s = vp4d::Scenario::load(scenario).unwrap();
+    assert_eq!(s.world.lattice().motion, MotionModel::OneCell, "the file's own lattice is another");
+    let moved = vp4d::Scenario { world: s.world.with_motion(MotionModel::Dynamic), ..s };
+    let mut settings = vp4d::setup::plan_settings_with(&moved, PlannerKind::ViewSearch);
+    settings.coverage.backend = vp4d::coverage::Backend::Cpu;
+    let p = vp4d::plan::run(&moved.world, &settings, &mut |_| true).unwrap().unwrap();
+    format!("motion {} {}\n", p.evaluation.view_reward_per_step.len(), c_float(p.evaluation.mean_view_reward))
+}
+
 /// C's `%.17g`, which round-trips a double: compare the values, not the text.
 fn c_float(v: f64) -> String {
     format!("{v:e}")
@@ -160,6 +174,7 @@ fn the_c_harness_passes_linked_both_ways_and_matches_rust() {
     let rpath = format!("-Wl,-rpath,{}", libs.display());
     common::cc::compile("harness.c", &dynamic, &["-L", libs.to_str().unwrap(), "-lvp4d", &rpath]);
     let (gpu_mode, gpu_expected) = rust_gpu_lines(&scenario);
+    let motion_expected = rust_motion_line(&scenario);
     // A copy of the glTF street in the temporary folder (the harness writes
     // a truncated copy beside it).
     let scene = dir.path().join("street.glb");
@@ -177,6 +192,14 @@ fn the_c_harness_passes_linked_both_ways_and_matches_rust() {
         );
         let got = normalise(&std::fs::read_to_string(&out).unwrap());
         assert_output(&exe.display().to_string(), &got, &expected_plan, &expected_smooth);
+        let motion_got: String =
+            stdout.lines().filter(|l| l.starts_with("motion ")).map(|l| format!("{l}\n")).collect();
+        assert_eq!(
+            normalise(&motion_got),
+            normalise(&motion_expected),
+            "{}: C's VP4D_MOTION_DYNAMIC plan",
+            exe.display()
+        );
         let gpu_got: String = stdout.lines().filter(|l| l.starts_with("gpu ")).map(|l| format!("{l}\n")).collect();
         assert_eq!(normalise(&gpu_got), normalise(&gpu_expected), "{}: C GPU counts differ from Rust's", exe.display());
     }

@@ -29,7 +29,7 @@ use std::time::Instant;
 
 use vp4d::coverage::{Backend, CoverageEngine, CoverageOptions, Query};
 use vp4d::plan::PlannerKind;
-use vp4d::world::{DronePose, World};
+use vp4d::world::{DronePose, MotionModel, World};
 
 /// The bits of a double, as the C# program prints them.
 fn b(v: f64) -> String {
@@ -436,6 +436,7 @@ fn rust_corpus(scenario: &Path, planners: &[(&str, PlannerKind)]) -> String {
             drone.start.y,
             drone.start.z,
             drone.start.yaw,
+            drone.limits.max_yaw_acceleration,
         ];
         writeln!(out, "drone {d} {} {} {}", c.width, c.height, values.map(b).join(" ")).unwrap();
     }
@@ -463,6 +464,12 @@ fn rust_corpus(scenario: &Path, planners: &[(&str, PlannerKind)]) -> String {
             first = Some(p.trajectories.iter().map(|t| t.poses.clone()).collect());
             rust_smooth_lines(w, &p, &mut out);
         }
+    }
+    for (code, motion) in [(1, MotionModel::Dynamic), (2, MotionModel::Limits), (3, MotionModel::OneCell)] {
+        let moved = vp4d::Scenario { world: w.with_motion(motion), ..s.clone() };
+        let p = rust_plan(&moved, PlannerKind::ViewSearch);
+        writeln!(out, "motion {code} {} {}", p.evaluation.view_reward_per_step.len(), b(p.evaluation.mean_view_reward))
+            .unwrap();
     }
     let first = first.unwrap();
     for (d, drone) in w.drones().iter().enumerate() {

@@ -159,3 +159,77 @@ fn a_world_whose_drones_cannot_leave_a_cell_from_rest_plans_on_hops() {
     assert_eq!(slow.refined_for(s.world.drones(), 2.0, 1.0).motion, MotionModel::Dynamic);
     assert_eq!(slow.refined_for(s.world.drones(), 0.5, 1.0).motion, MotionModel::Limits);
 }
+
+#[test]
+fn a_host_picks_the_motion_model_over_the_files() {
+    // World::with_motion starts from the lattice the file asked for (8
+    // headings), not the refined one (16): hops on it are the file's
+    // `motion: limits`, and back on the dynamic lattice it is the world
+    // the file loads.
+    let s = dynamic("split");
+    assert_eq!(s.world.requested_lattice().headings, 8);
+    let hops = s.world.with_motion(MotionModel::Limits);
+    assert_eq!(hops, common::bundled_on_limits("split.yaml").world);
+    assert_eq!(hops.lattice().headings, 8);
+    assert_eq!(hops.with_motion(MotionModel::Dynamic), s.world);
+    // The yaw limits decide the refinement: a rest-to-rest turn of dpsi in
+    // 1 s needs 4 dpsi rad/s^2, so at 0.5 one heading is at most 0.125 rad,
+    // which 8 x 8 = 64 headings (0.098 rad) are and 32 (0.196) are not.
+    let text = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/scenarios/split.yaml"))
+        .unwrap()
+        .replace("max_yaw_rate: 0.8}", "max_yaw_rate: 0.8, max_yaw_acceleration: 0.5}");
+    let slow = Scenario::from_text(&text, vp4d::scenario::Format::Yaml, Path::new(env!("CARGO_MANIFEST_DIR"))).unwrap();
+    assert_eq!(slow.world.lattice().headings, 64);
+
+    // The same choice through the C ABI (vp4d_plan_desc.motion) and the
+    // drone descriptor's yaw-acceleration limit.
+    use std::ffi::CString;
+    use vp4d::ffi::*;
+    let path =
+        CString::new(Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/scenarios/split.yaml").to_str().unwrap())
+            .unwrap();
+    let mut w = std::ptr::null_mut();
+    // SAFETY: a NUL-terminated path that outlives the call, and a valid out pointer.
+    assert_eq!(unsafe { vp4d_world_load(path.as_ptr(), &mut w) }, VP4D_STATUS_OK);
+    let mut desc = common::abi::desc_init(vp4d_plan_desc_init);
+    assert_eq!(desc.motion, VP4D_MOTION_FROM_FILE);
+    desc.planner = VP4D_PLANNER_VIEW_SEARCH;
+    desc.backend = VP4D_BACKEND_CPU;
+    let mean = |desc: &vp4d_plan_desc| {
+        let mut p = std::ptr::null_mut();
+        // SAFETY: a live world handle, a filled descriptor and a valid out pointer.
+        assert_eq!(unsafe { vp4d_plan_run(w, desc, &mut p) }, VP4D_STATUS_OK);
+        let mut summary =
+            vp4d_plan_summary { struct_size: size_of::<vp4d_plan_summary>() as u32, ..Default::default() };
+        // SAFETY: a live plan handle and a summary record with its struct_size set.
+        assert_eq!(unsafe { vp4d_plan_get_summary(p, &mut summary) }, VP4D_STATUS_OK);
+        // SAFETY: a handle from vp4d_plan_run, freed once.
+        unsafe { vp4d_plan_free(p) };
+        summary.mean_view_reward
+    };
+    let rust = |world: &vp4d::world::World| {
+        let mut st = settings(&s, PlannerKind::ViewSearch);
+        st.coverage.backend = vp4d::coverage::Backend::Cpu;
+        vp4d::plan::run(world, &st, &mut |_| true).unwrap().unwrap().evaluation.mean_view_reward
+    };
+    let file = mean(&desc);
+    assert_eq!(file, rust(&s.world));
+    desc.motion = VP4D_MOTION_LIMITS;
+    assert_eq!(mean(&desc), rust(&hops));
+    assert_ne!(mean(&desc), file, "hops plan otherwise");
+    desc.motion = VP4D_MOTION_ONE_CELL;
+    assert_eq!(mean(&desc), rust(&s.world.with_motion(MotionModel::OneCell)));
+    desc.motion = 4;
+    let mut p = std::ptr::null_mut();
+    // SAFETY: as above.
+    assert_eq!(unsafe { vp4d_plan_run(w, &desc, &mut p) }, VP4D_STATUS_INVALID_ARGUMENT);
+    // SAFETY: the message is a NUL-terminated string valid until this thread's next vp4d call.
+    let msg = unsafe { std::ffi::CStr::from_ptr(vp4d_last_error_message()) }.to_string_lossy().into_owned();
+    assert!(msg.contains("desc.motion = 4: expected a VP4D_MOTION_* value"), "{msg}");
+    let mut drone = vp4d_drone_desc { struct_size: size_of::<vp4d_drone_desc>() as u32, ..Default::default() };
+    // SAFETY: a live world handle and a drone record with its struct_size set.
+    assert_eq!(unsafe { vp4d_world_get_drone(w, 0, &mut drone) }, VP4D_STATUS_OK);
+    assert_eq!(drone.max_yaw_acceleration, s.world.drones()[0].limits.max_yaw_acceleration);
+    // SAFETY: a handle from vp4d_world_load, freed once.
+    unsafe { vp4d_world_free(w) };
+}

@@ -97,3 +97,66 @@ fn cancelling_stops_the_formation_where_asked() {
         }
     }
 }
+
+#[test]
+fn the_flyable_formation_flies_as_planned_where_the_ideal_one_cannot() {
+    use vp4d::flight::smooth::{self, OnViolation, SmoothSettings};
+    use vp4d::plan::Segment;
+    // Bundled split: the thesis's formation places its drones on their
+    // rings at every step, jumping between orientations at any speed;
+    // flown within the drones' limits it lags and films far less than it
+    // claims. The flyable variant tracks the rings within the limits:
+    // every step a primitive within them, flown as planned.
+    let s = common::bundled("split.yaml");
+    let w = &s.world;
+    let run = |kind| {
+        let mut set = vp4d::setup::plan_settings_with(&s, kind);
+        set.coverage.render_scale = Some(0.25);
+        vp4d::plan::run(w, &set, &mut |_| true).unwrap().unwrap()
+    };
+    let (ideal, flyable) = (run(PlannerKind::Formation), run(PlannerKind::FormationFlyable));
+    assert_eq!(ideal.trajectories.len(), flyable.trajectories.len());
+    let limits = w.drones()[0].limits;
+    let step = w.time().step;
+    for (a, b) in ideal.trajectories.iter().zip(&flyable.trajectories) {
+        assert!(a.velocities.is_none());
+        let v = b.velocities.as_ref().expect("the flyable formation states its velocities");
+        assert_eq!(b.poses[0], a.poses[0], "it starts on its ring");
+        for k in 1..b.poses.len() {
+            let (p, q) = (b.poses[k - 1], b.poses[k]);
+            let seg = Segment::new(
+                glam::DVec2::new(p.x, p.y),
+                v[k - 1],
+                glam::DVec2::new(q.x, q.y),
+                v[k],
+                p.yaw,
+                q.yaw,
+                p.z,
+                step,
+            );
+            assert!(seg.within(&limits), "drone {} step {k}: {seg:?}", b.drone);
+        }
+        // It follows its ring: within the ring's radius of it on average.
+        let off: f64 = a.poses.iter().zip(&b.poses).map(|(x, y)| (x.x - y.x).hypot(x.y - y.y)).sum::<f64>();
+        assert!(
+            off / (a.poses.len() as f64) < 5.0,
+            "drone {}: {} m from its ring",
+            b.drone,
+            off / a.poses.len() as f64
+        );
+    }
+    let engine = vp4d::coverage::CoverageEngine::new(w, flyable.settings.coverage).unwrap();
+    let flag = SmoothSettings { on_violation: OnViolation::Flag, ..SmoothSettings::default() };
+    let flown = smooth::smooth(w, &flyable.trajectories, &flag).unwrap();
+    assert!(flown.trajectories.iter().all(|t| t.flies_primitives()) && flown.max_lag() <= 1e-9);
+    let scored = vp4d::plan::evaluate(w, &engine, &flown.step_trajectories()).unwrap().mean_view_reward;
+    let planned = flyable.evaluation.mean_view_reward;
+    assert!((scored - planned).abs() <= 1e-6 * planned, "flyable: flown {scored} vs planned {planned}");
+    let flown = smooth::smooth(w, &ideal.trajectories, &flag).unwrap();
+    assert!(flown.max_lag() > 1.0, "the ideal formation lags only {} s", flown.max_lag());
+    let scored = vp4d::plan::evaluate(w, &engine, &flown.step_trajectories()).unwrap().mean_view_reward;
+    let claimed = ideal.evaluation.mean_view_reward;
+    assert!(scored < 0.9 * claimed, "ideal: flown {scored} vs claimed {claimed}");
+    // What it claims is more than the flyable one's; what it flies, less.
+    assert!(claimed > planned && scored < planned, "ideal {claimed} / {scored}, flyable {planned}");
+}

@@ -11,18 +11,19 @@ mod common;
 use std::path::Path;
 use std::time::Duration;
 
+use glam::DVec2;
 use vp4d::Scenario;
 use vp4d::coverage::CoverageEngine;
 use vp4d::live::replanner::predict;
 use vp4d::live::{ActorInput, Observation, OnlineSettings, PlanSource, Replanner, TickPlan};
 use vp4d::plan::FreeSpace;
-use vp4d::plan::{Lattice, PlannerKind, Trajectory, evaluate};
-use vp4d::world::{DronePose, Pose2, WindowSpec, World};
+use vp4d::plan::{Lattice, PlannerKind, State, Trajectory, evaluate, state_velocity};
+use vp4d::world::{DronePose, MotionModel, Pose2, WindowSpec, World};
 
-/// The replanner plans on the hop lattice (the bundled worlds on `limits`).
+/// The bundled worlds plan on the dynamic lattice; the corpus's on hops.
 fn world(name: &str) -> World {
     match name {
-        "split" | "merge" => common::bundled_on_limits(&format!("{name}.yaml")).world,
+        "split" | "merge" => common::bundled(&format!("{name}.yaml")).world,
         other => Scenario::load(common::corpus_dir().join(other)).unwrap().world,
     }
 }
@@ -43,7 +44,9 @@ fn obs(w: &World, k: usize, drones: &[DronePose], actors: ActorInput) -> Observa
 /// conflict over the window.
 fn assert_feasible(w: &World, k: usize, drones: &[DronePose], actors: &[Vec<Pose2>], p: &TickPlan) {
     let h = p.states[0].len();
-    let window = w.window(&WindowSpec { first_step: k, horizon: h, actors, drones }).unwrap();
+    // The velocity each drone started the window with is its plan's first.
+    let velocities: Vec<DVec2> = p.states.iter().enumerate().map(|(d, s)| state_velocity(w, d, s[0])).collect();
+    let window = w.window(&WindowSpec { first_step: k, horizon: h, actors, drones, velocities: &velocities }).unwrap();
     for (d, states) in p.states.iter().enumerate() {
         let lattice = Lattice::new(&window, d);
         let free = FreeSpace::new(&window, d);
@@ -53,6 +56,11 @@ fn assert_feasible(w: &World, k: usize, drones: &[DronePose], actors: &[Vec<Pose
             assert!(moved, "drone {d} step {t}: {:?} -> {:?} is no lattice move", pair[0], pair[1]);
             assert!(free.allows(pair[1]), "drone {d} step {}: {:?} is not free", t + 1, pair[1]);
             assert!(!free.checks_moves() || free.allows_move(pair[0], pair[1]));
+            if lattice.is_dynamic() {
+                let seg = lattice.segment(pair[0], pair[1]);
+                assert!(seg.within(&window.drones()[d].limits), "drone {d} step {t}: {seg:?} is beyond the limits");
+                assert!(free.allows_segment(&seg, pair[0].t), "drone {d} step {t}: the segment is not clear");
+            }
         }
         assert_eq!(p.poses[d].len(), h);
         assert_eq!(p.next[d], p.poses[d][1]);
@@ -68,7 +76,7 @@ fn assert_feasible(w: &World, k: usize, drones: &[DronePose], actors: &[Vec<Pose
             safety_radius: window.drones()[d].safety_radius,
             poses: poses.clone(),
             pitch: None,
-            velocities: None,
+            velocities: Some(p.states[d].iter().map(|&s| state_velocity(&window, d, s)).collect()),
         })
         .collect();
     let e = evaluate(&window, &engine, &trs).unwrap();
@@ -114,6 +122,37 @@ fn every_tick_returns_a_feasible_plan_with_or_without_budget() {
             }
         }
     }
+}
+
+#[test]
+fn consecutive_ticks_join_into_one_flight_within_the_limits() {
+    // On the dynamic lattice each tick starts at the velocity the last
+    // tick planned for the state the drone flew to: flying every tick's
+    // first step is one chain of primitives, continuous in velocity and
+    // within the limits. A replanner that planned each window from rest
+    // would break the chain wherever a drone was moving.
+    let w = world("split");
+    assert_eq!(w.lattice().motion, MotionModel::Dynamic);
+    let h = 8;
+    let mut r =
+        Replanner::new(&w, OnlineSettings { horizon: h, ..settings(&w, PlannerKind::ViewSearch, None) }).unwrap();
+    let mut drones: Vec<DronePose> = w.drones().iter().map(|d| d.start).collect();
+    let mut last: Option<TickPlan> = None;
+    let mut moving = 0;
+    for k in 0..w.time().horizon - 1 {
+        let p = r.tick(obs(&w, k, &drones, ActorInput::Predicted(script(&w, k, h))), None).unwrap().clone();
+        for (d, states) in p.states.iter().enumerate() {
+            if let Some(q) = &last {
+                assert_eq!(states[0], State { t: 0, ..q.states[d][1] }, "tick {k}, drone {d}: the flight breaks");
+            }
+            let seg = Lattice::new(&w, d).segment(states[0], states[1]);
+            assert!(seg.within(&w.drones()[d].limits), "tick {k}, drone {d}: {seg:?}");
+            moving += usize::from((states[1].vi, states[1].vj) != (0, 0));
+        }
+        drones = p.next.clone();
+        last = Some(p);
+    }
+    assert!(moving > 0, "the drones fly on at speed between ticks");
 }
 
 #[test]

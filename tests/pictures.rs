@@ -121,6 +121,70 @@ fn plan_out_writes_the_files_and_they_agree_with_the_api() {
     assert_eq!(decode(&again.join("reward.png")).0, 720);
 }
 
+/// How many legend rows `reward.png` has: row `k` is a 14 x 6 swatch in
+/// the `k`-th series colour at (440, 50 + 14 k) (the plot's layout: 70 px
+/// left, 630 px wide, the legend 260 px in from its right end, 50 px down).
+fn reward_legend_rows(rgb: &[u8]) -> usize {
+    let at = |x: usize, y: usize| [rgb[3 * (y * 720 + x)], rgb[3 * (y * 720 + x) + 1], rgb[3 * (y * 720 + x) + 2]];
+    (0..8)
+        .take_while(|&k| {
+            let colour = vp4d::export::palette::drone_colour(k);
+            (440..454).all(|x| (50 + 14 * k..56 + 14 * k).all(|y| at(x, y) == colour))
+        })
+        .count()
+}
+
+#[test]
+fn split_pictures_draw_the_flight_the_dynamic_lattice_plans() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("split-plan");
+    let file = scenario("split.yaml");
+    let o = vp4d(&["plan", &file, "--render-scale", "0.05", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let plan = out.join("plan.json");
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&plan).unwrap()).unwrap();
+    assert!(json["trajectories"][0]["poses"][0]["vx"].is_number(), "split plans on the dynamic lattice");
+
+    // reward.png: the plan and, beside it, the plan as flown (smooth.csv
+    // was written, so the smoothing is clear); on split the two lines
+    // coincide, so the legend is what shows the second. The flown line is
+    // drawn thinner on top of the planned one, so its colour shows too.
+    assert!(out.join("smooth.csv").exists());
+    let (w, h, plot) = decode(&out.join("reward.png"));
+    assert_eq!((w, h), (720, 400));
+    assert_eq!(reward_legend_rows(&plot), 2, "reward.png: planned and flown");
+    let flown = vp4d::export::palette::drone_colour(1);
+    let flown_px = plot.chunks_exact(3).filter(|c| [c[0], c[1], c[2]] == flown).count();
+    assert!(flown_px > 84 + 200, "the flown line is drawn: {flown_px} pixels in its colour");
+
+    // `render` adds the flown series of the plan it reads back too.
+    let again = dir.path().join("again");
+    let o = vp4d(&["render", &file, "--plan", plan.to_str().unwrap(), "--out", again.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert_eq!(reward_legend_rows(&decode(&again.join("reward.png")).2), 2, "render: planned and flown");
+    assert_eq!(std::fs::read(out.join("topdown.png")).unwrap(), std::fs::read(again.join("topdown.png")).unwrap());
+
+    // The same plan without its velocities (a plan of hops to the same
+    // poses) is drawn with straight steps: a different picture, because
+    // the dynamic one follows the curved primitives.
+    let mut hops = json.clone();
+    for tr in hops["trajectories"].as_array_mut().unwrap() {
+        for pose in tr["poses"].as_array_mut().unwrap() {
+            let pose = pose.as_object_mut().unwrap();
+            pose.remove("vx");
+            pose.remove("vy");
+        }
+    }
+    let hops_plan = dir.path().join("hops.json");
+    std::fs::write(&hops_plan, serde_json::to_string(&hops).unwrap()).unwrap();
+    let straight = dir.path().join("straight");
+    let o = vp4d(&["render", &file, "--plan", hops_plan.to_str().unwrap(), "--out", straight.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let (curved, chords) = (decode(&out.join("topdown.png")), decode(&straight.join("topdown.png")));
+    assert_eq!((curved.0, curved.1), (chords.0, chords.1));
+    assert_ne!(curved.2, chords.2, "topdown.png draws the primitives, not the chords between the poses");
+}
+
 #[test]
 fn bad_arguments_are_one_clear_line() {
     let dir = tempfile::tempdir().unwrap();

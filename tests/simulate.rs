@@ -21,9 +21,9 @@ fn scenario(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("examples/scenarios/{name}.yaml"))
 }
 
-/// The replanner plans on the hop lattice (the bundled worlds on `limits`).
+/// A bundled world as it is (the dynamic lattice).
 fn world(name: &str) -> World {
-    common::bundled_on_limits(&format!("{name}.yaml")).world
+    common::bundled(&format!("{name}.yaml")).world
 }
 
 fn vp4d(args: &[&str]) -> Output {
@@ -198,8 +198,12 @@ fn receding_on_split_keeps_clear_of_drones_and_true_actors() {
     // At 2 m they do not: one (drone, step) inside an actor's radius with
     // the observed predictor at seeds 0 and 3 and with the script one at
     // seed 1 (the plan avoids where the actor was predicted to be); with
-    // the true future (oracle) the replanner keeps clear.
-    let w = world("split");
+    // the true future (oracle) the replanner keeps clear. On the hop
+    // lattice: a drone that must brake within its limits keeps clear of
+    // where the actor was predicted, and at 1 m the observed predictor
+    // errs by more than that (seed 0: one breach); keeping clear under
+    // prediction error is issue 30's safety filter.
+    let w = common::bundled_on_limits("split.yaml").world;
     let mut cases: Vec<(f64, u64, Predictor)> = Vec::new();
     for seed in 0..5 {
         cases.push((1.0, seed, Predictor::Observed));

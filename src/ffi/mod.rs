@@ -45,7 +45,7 @@ const _: () = {
     assert!(offset_of!(vp4d_plan_summary, conflict_events) == 40);
     assert!(size_of::<vp4d_actor_desc>() == 80 && offset_of!(vp4d_actor_desc, length) == 16);
     assert!(offset_of!(vp4d_actor_desc, poses) == 56 && offset_of!(vp4d_actor_desc, name) == 72);
-    assert!(size_of::<vp4d_drone_desc>() == 112 && offset_of!(vp4d_drone_desc, start) == 8);
+    assert!(size_of::<vp4d_drone_desc>() == 120 && offset_of!(vp4d_drone_desc, start) == 8);
     assert!(offset_of!(vp4d_drone_desc, camera) == 40 && offset_of!(vp4d_drone_desc, max_acceleration) == 96);
     assert!(offset_of!(vp4d_plan_desc, stationary_bonus) == 24 && offset_of!(vp4d_plan_desc, progress) == 40);
     assert!(size_of::<vp4d_plan_desc>() == 80 && offset_of!(vp4d_plan_desc, time_budget_seconds) == 56);

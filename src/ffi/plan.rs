@@ -7,7 +7,7 @@ use super::world::{vp4d_camera, vp4d_pose, vp4d_world, world_ref};
 use crate::coverage::CoverageEngine;
 use crate::plan::{Flown, Intrinsics};
 use crate::plan::{Plan, PlannerKind, Trajectory, check_focal_weight, check_time_budget};
-use crate::world::DronePose;
+use crate::world::{DronePose, MotionModel};
 
 /// A finished plan. Opaque; immutable, safe to read from many threads.
 pub struct vp4d_plan {
@@ -31,6 +31,34 @@ pub const VP4D_PLANNER_COORDINATED_SEARCH: u32 = 5;
 pub const VP4D_PLANNER_VIEW_SEARCH: u32 = 6;
 /// The myopic baseline: each drone takes the best next step only, drones in order.
 pub const VP4D_PLANNER_MYOPIC: u32 = 7;
+/// The formation baseline tracked within each drone's limits (what it flies).
+pub const VP4D_PLANNER_FORMATION_FLYABLE: u32 = 8;
+
+/// Motion models for `vp4d_plan_desc.motion`: the scenario's own
+/// (`lattice.motion`; the default).
+pub const VP4D_MOTION_FROM_FILE: u32 = 0;
+/// The dynamic lattice: velocity in the state, every step a primitive
+/// within the drone's speed, acceleration and yaw limits (what is planned
+/// is what is flown).
+pub const VP4D_MOTION_DYNAMIC: u32 = 1;
+/// Hops at full speed within the speed and yaw-rate limits (the smoothing
+/// re-times them to fly).
+pub const VP4D_MOTION_LIMITS: u32 = 2;
+/// One cell and one heading a step, whatever the limits (the
+/// GreedyPerspectives reference's lattice).
+pub const VP4D_MOTION_ONE_CELL: u32 = 3;
+
+/// The motion model a `vp4d_plan_desc.motion` code asks for (`None`: the
+/// file's).
+fn motion_of(code: u32) -> Result<Option<MotionModel>, Failure> {
+    Ok(match code {
+        VP4D_MOTION_FROM_FILE => None,
+        VP4D_MOTION_DYNAMIC => Some(MotionModel::Dynamic),
+        VP4D_MOTION_LIMITS => Some(MotionModel::Limits),
+        VP4D_MOTION_ONE_CELL => Some(MotionModel::OneCell),
+        other => return Err(invalid(format!("desc.motion = {other}: expected a VP4D_MOTION_* value"))),
+    })
+}
 
 /// The planner of a `VP4D_PLANNER_*` code other than
 /// `VP4D_PLANNER_FROM_FILE` (which needs the scenario): the one mapping of
@@ -45,6 +73,7 @@ pub(super) fn planner_of(code: u32) -> Result<PlannerKind, Failure> {
         VP4D_PLANNER_COORDINATED_SEARCH => PlannerKind::CoordinatedSearch,
         VP4D_PLANNER_VIEW_SEARCH => PlannerKind::ViewSearch,
         VP4D_PLANNER_MYOPIC => PlannerKind::Myopic,
+        VP4D_PLANNER_FORMATION_FLYABLE => PlannerKind::FormationFlyable,
         VP4D_PLANNER_FROM_FILE => {
             return Err(invalid(format!(
                 "desc.planner = {code} (VP4D_PLANNER_FROM_FILE): not taken here; name the planner"
@@ -98,8 +127,9 @@ pub struct vp4d_plan_desc {
     /// Coordinated planners: most constraint-tree nodes expanded; 0 = the
     /// default (200).
     pub coordinated_nodes: u32,
-    /// Reserved, 0.
-    pub reserved: u32,
+    /// `VP4D_MOTION_*`: the lattice to plan on; 0 = the file's
+    /// (`VP4D_MOTION_FROM_FILE`). Was `reserved` (always 0) before 0.3.0.
+    pub motion: u32,
 }
 
 /// `struct_size` of a `vp4d_plan_desc` from a 0.1 header (without the
@@ -164,7 +194,7 @@ fn default_desc() -> vp4d_plan_desc {
         time_budget_seconds: 0.0,
         focal_weight: 0.0,
         coordinated_nodes: 0,
-        reserved: 0,
+        motion: VP4D_MOTION_FROM_FILE,
     }
 }
 
@@ -299,9 +329,17 @@ pub unsafe extern "C" fn vp4d_plan_run(
             Some(cb) => (unsafe { cb(user, f) }) != 0,
             None => true,
         };
-        let plan = crate::plan::run(&w.scenario.world, &settings, &mut progress)?
+        let moved;
+        let world = match motion_of(d.motion)? {
+            Some(m) if m != w.scenario.world.requested_lattice().motion => {
+                moved = w.scenario.world.with_motion(m);
+                &moved
+            }
+            _ => &w.scenario.world,
+        };
+        let plan = crate::plan::run(world, &settings, &mut progress)?
             .ok_or_else(|| Failure(VP4D_STATUS_CANCELLED, "planning was cancelled by the progress callback".into()))?;
-        let json = crate::export::plan_json::plan_json(&w.scenario.world, &plan);
+        let json = crate::export::plan_json::plan_json(world, &plan);
         new_handle(out, vp4d_plan { plan, json });
         Ok(())
     })

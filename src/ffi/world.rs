@@ -202,7 +202,16 @@ pub struct vp4d_drone_desc {
     /// Radius kept clear of the set, actors and other drones, metres
     /// (default 0.5).
     pub safety_radius: f64,
+    // Added in 0.3.0; a caller built against an older header passes the
+    // shorter struct_size and gets the default.
+    /// Yaw-acceleration limit, rad/s^2, > 0 (default 2): with
+    /// `max_yaw_rate`, how fast the dynamic lattice turns.
+    pub max_yaw_acceleration: f64,
 }
+
+/// `struct_size` of a `vp4d_drone_desc` from a header before 0.3.0 (without
+/// `max_yaw_acceleration`).
+pub const VP4D_DRONE_DESC_SIZE_V1: u32 = 112;
 
 /// Where a world starts (`vp4d_world_builder_new`); fill with
 /// `vp4d_world_builder_desc_init`, then set the map and the horizon.
@@ -244,7 +253,10 @@ unsafe impl StructSize for vp4d_actor_desc {
 // SAFETY: as above.
 unsafe impl StructSize for vp4d_drone_desc {
     const NAME: &'static str = "vp4d_drone_desc";
+    const FIRST_SIZE: usize = VP4D_DRONE_DESC_SIZE_V1 as usize;
 }
+// The first layout ends where the constant says.
+const _: () = assert!(std::mem::offset_of!(vp4d_drone_desc, max_yaw_acceleration) == VP4D_DRONE_DESC_SIZE_V1 as usize);
 // SAFETY: as above.
 unsafe impl StructSize for vp4d_world_builder_desc {
     const NAME: &'static str = "vp4d_world_builder_desc";
@@ -291,6 +303,7 @@ fn default_drone() -> vp4d_drone_desc {
         max_yaw_rate: limits.max_yaw_rate,
         max_acceleration: limits.max_acceleration,
         safety_radius: crate::scenario::gltf::DEFAULT_DRONE_SAFETY_RADIUS,
+        max_yaw_acceleration: limits.max_yaw_acceleration,
     }
 }
 
@@ -488,6 +501,7 @@ pub unsafe extern "C" fn vp4d_world_get_drone(
             max_yaw_rate: d.limits.max_yaw_rate,
             max_acceleration: d.limits.max_acceleration,
             safety_radius: d.safety_radius,
+            max_yaw_acceleration: d.limits.max_yaw_acceleration,
         };
         // SAFETY: `desc` is NULL or a caller-owned vp4d_drone_desc of at
         // least its struct_size bytes, apart from the world (header rules
@@ -656,7 +670,9 @@ pub unsafe extern "C" fn vp4d_world_builder_add_drone(
             name: String::new(),
             start: DronePose::new(d.start.x, d.start.y, d.start.z, d.start.yaw),
             camera,
-            limits: MotionLimits::new(d.max_speed, d.max_yaw_rate).with_acceleration(d.max_acceleration),
+            limits: MotionLimits::new(d.max_speed, d.max_yaw_rate)
+                .with_acceleration(d.max_acceleration)
+                .with_yaw_acceleration(d.max_yaw_acceleration),
             safety_radius: d.safety_radius,
         };
         b.add_drone(drone);

@@ -6,6 +6,9 @@
 //! **Each tick** plans a *window* of the world ([`World::window`]): the
 //! same set, lattice, cameras and limits, `horizon` steps from the tick's
 //! time, actors at their predicted poses, drones starting where they are.
+//! On the dynamic lattice a drone where the last plan put it starts at that
+//! plan's velocity there, so consecutive ticks' first steps join into one
+//! flight within the limits (a displaced drone starts at rest).
 //! The caller gives the predictions (its own predictor), or only the
 //! actors' observed poses, and then the built-in predictor extrapolates
 //! each actor at constant speed and turn rate from its last two
@@ -36,6 +39,8 @@
 
 use std::time::{Duration, Instant};
 
+use glam::DVec2;
+
 use crate::coverage::{CoverageEngine, CoverageOptions};
 use crate::error::{Error, ErrorKind, Result};
 use crate::objective::{Bonuses, CoverageLedger};
@@ -47,7 +52,7 @@ use crate::plan::fleet::coordinated::{self, CoordinatedParams};
 use crate::plan::fleet::sequential::occupancy_of;
 use crate::plan::space::cache::{CacheParts, ViewCache};
 use crate::plan::space::constraints::FreeSpace;
-use crate::plan::space::lattice::{Lattice, State};
+use crate::plan::space::lattice::{Lattice, State, state_velocity};
 use crate::world::{DronePose, Pose2, WindowSpec, World, wrap_angle};
 
 /// How a [`Replanner`] plans.
@@ -336,11 +341,13 @@ impl Replanner {
         let step = self.world.time().step;
         let k = obs.time / step;
         let first_step = ((k - k.round()).abs() < 1e-9).then(|| k.round() as i64);
+        let velocities = carried_velocities(&self.world, self.previous.as_ref(), obs.time, &obs.drones);
         let window = self.world.window(&WindowSpec {
             first_step: first_step.unwrap_or(k.floor() as i64).max(0) as usize,
             horizon: h,
             actors: &actor_poses,
             drones: &obs.drones,
+            velocities: &velocities,
         })?;
         let engine = CoverageEngine::new(&window, self.settings.coverage)?;
         let (parts, reused) = match &self.previous {
@@ -523,6 +530,31 @@ pub fn predict(world: &World, observed: &[(f64, Vec<Pose2>)], h: usize) -> Vec<V
         .collect()
 }
 
+/// Each drone's velocity now, as the last plan flies it: a drone in the
+/// cell that plan has it in at `time` moves at that state's velocity (the
+/// dynamic lattice's segments join there); any other (no plan, off a step,
+/// displaced) is taken to be at rest.
+fn carried_velocities(world: &World, prev: Option<&Previous>, time: f64, drones: &[DronePose]) -> Vec<DVec2> {
+    let step = world.time().step;
+    let at = prev.and_then(|p| {
+        let shift = (time - p.time) / step;
+        ((shift - shift.round()).abs() < 1e-9 && shift >= 0.5).then(|| (p, shift.round() as usize))
+    });
+    drones
+        .iter()
+        .enumerate()
+        .map(|(d, pose)| {
+            let Some((p, shift)) = at else { return DVec2::ZERO };
+            match p.plan.states[d].get(shift) {
+                Some(&s) if world.map().cell_at(pose.x, pose.y) == Some((s.i as usize, s.j as usize)) => {
+                    state_velocity(world, d, s)
+                }
+                _ => DVec2::ZERO,
+            }
+        })
+        .collect()
+}
+
 /// The previous tick's views that are still valid in the new window.
 fn carry_views(prev: &Previous, first_step: Option<i64>, actors: &[Vec<Pose2>], tolerance: f64) -> (CacheParts, usize) {
     let (Some(old), Some(new)) = (prev.first_step, first_step) else {
@@ -585,9 +617,12 @@ fn plan_drone(
         match LowLevel::Myopic.plan(&ctx, d) {
             Ok(p) => Ok(Some((p.states, PlanSource::Myopic))),
             Err(e) if e.kind() == ErrorKind::Infeasible => {
+                // Stopping dead where it is, even from a velocity: the
+                // last resort, not a flight within the limits.
                 let start = Lattice::new(&work.window, d).start();
                 let h = work.window.time().horizon as u32;
-                Ok(Some(((0..h).map(|t| State { t, ..start }).collect(), PlanSource::Hold)))
+                let hold = (0..h).map(|t| if t == 0 { start } else { State { t, vi: 0, vj: 0, ..start } });
+                Ok(Some((hold.collect(), PlanSource::Hold)))
             }
             Err(e) => Err(e),
         }
@@ -647,9 +682,10 @@ fn plan_coordinated(work: &mut Work, settings: &OnlineSettings) -> Result<()> {
 }
 
 /// The previous plan of drone `d` shifted to `time`, held at its last state
-/// to the horizon, if it starts where the drone now is and every step of it
-/// is allowed in the new window (obstacles, actors, the drones planned
-/// before it).
+/// to the horizon (on the dynamic lattice: braking, each added step the
+/// allowed one that ends slowest), if it starts where the drone now is and
+/// every step of it is allowed in the new window (obstacles, actors, the
+/// drones planned before it).
 fn shifted(ctx: &Context, prev: &Previous, time: f64, d: usize) -> Option<Vec<State>> {
     let step = ctx.world.time().step;
     let shift = (time - prev.time) / step;
@@ -668,15 +704,22 @@ fn shifted(ctx: &Context, prev: &Previous, time: f64, d: usize) -> Option<Vec<St
     if states[0] != lattice.start() {
         return None;
     }
-    while states.len() < h {
-        let last = *states.last().expect("non-empty");
-        states.push(State { t: last.t + 1, ..last });
-    }
     for w in states.windows(2) {
         let ok = lattice.actions_at(w[0]).iter().any(|&a| allowed_step(ctx, &lattice, &free, w[0], a) == Some(w[1]));
         if !ok {
             return None;
         }
+    }
+    while states.len() < h {
+        let last = *states.last().expect("non-empty");
+        // Standing still comes first among a resting state's actions; a
+        // moving one brakes as hard as the limits and the window allow.
+        let next = lattice
+            .actions_at(last)
+            .iter()
+            .filter_map(|&a| allowed_step(ctx, &lattice, &free, last, a))
+            .min_by_key(|n| (n.vi as i32).pow(2) + (n.vj as i32).pow(2))?;
+        states.push(next);
     }
     Some(states)
 }

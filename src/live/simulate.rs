@@ -64,6 +64,7 @@
 use std::f64::consts::TAU;
 use std::time::{Duration, Instant};
 
+use glam::DVec2;
 use serde::Serialize;
 
 use crate::coverage::{CoverageEngine, CoverageOptions};
@@ -71,8 +72,8 @@ use crate::error::{Error, ErrorKind, Result};
 use crate::export::plan_json::{TrajectoryJson, trajectories_json};
 use crate::live::replanner::{ActorInput, Observation, OnlineSettings, PlanSource, Replanner};
 use crate::plan::fleet::evaluate::{Evaluation, Trajectory, evaluate};
-use crate::plan::{PlanSettings, PlannerKind};
-use crate::world::{DronePose, Pose2, WindowSpec, World, wrap_angle};
+use crate::plan::{PlanSettings, PlannerKind, state_velocity};
+use crate::world::{DronePose, MotionModel, Pose2, WindowSpec, World, wrap_angle};
 
 /// The schema tag of a simulation's JSON.
 pub const SIMULATION_SCHEMA: &str = "vp4d-simulation/1";
@@ -553,7 +554,7 @@ fn script_ahead(world: &World, true_actors: &[Vec<Pose2>], k: usize, horizon: us
 /// drones at their starts: what the flown trajectories are scored on.
 pub fn true_world(world: &World, actors: &[Vec<Pose2>]) -> Result<World> {
     let starts: Vec<DronePose> = world.drones().iter().map(|d| d.start).collect();
-    world.window(&WindowSpec { first_step: 0, horizon: world.time().horizon, actors, drones: &starts })
+    world.window(&WindowSpec { first_step: 0, horizon: world.time().horizon, actors, drones: &starts, velocities: &[] })
 }
 
 /// The (drone, step) pairs of `trajectories` where the drone is closer to
@@ -665,6 +666,9 @@ pub fn fly_receding(
     let mut replanner = Replanner::new(world, settings.online())?;
     let mut drones: Vec<DronePose> = world.drones().iter().map(|d| d.start).collect();
     let mut flown: Vec<Vec<DronePose>> = vec![Vec::with_capacity(n); drones.len()];
+    // The velocity at each flown pose (the dynamic lattice's, zero on hops
+    // and where a drone held).
+    let mut speeds: Vec<Vec<DVec2>> = vec![Vec::with_capacity(n); drones.len()];
     let mut records = Vec::with_capacity(n - 1);
     for k in 0..n - 1 {
         let obs = Observation {
@@ -694,11 +698,13 @@ pub fn fly_receding(
                         let lattice = crate::plan::Lattice::new(world, d);
                         let start = lattice.pose(lattice.start());
                         f.push(start);
+                        speeds[d].push(DVec2::ZERO);
                         drones[d] = start;
                     }
                 }
-                for (f, &p) in flown.iter_mut().zip(&drones) {
+                for ((f, v), &p) in flown.iter_mut().zip(&mut speeds).zip(&drones) {
                     f.push(p);
+                    v.push(DVec2::ZERO);
                 }
                 records.push(TickRecord {
                     step: k,
@@ -716,13 +722,13 @@ pub fn fly_receding(
             }
             Err(e) => return Err(e.at(&format!("ticks[{k}]"))),
         };
-        if k == 0 {
-            for (f, p) in flown.iter_mut().zip(&plan.poses) {
-                f.push(p[0]);
+        for (d, states) in plan.states.iter().enumerate() {
+            if k == 0 {
+                flown[d].push(plan.poses[d][0]);
+                speeds[d].push(state_velocity(world, d, states[0]));
             }
-        }
-        for (f, &p) in flown.iter_mut().zip(&plan.next) {
-            f.push(p);
+            flown[d].push(plan.next[d]);
+            speeds[d].push(state_velocity(world, d, states[1]));
         }
         drones.clone_from(&plan.next);
         records.push(TickRecord {
@@ -738,16 +744,18 @@ pub fn fly_receding(
             return Ok(None);
         }
     }
+    let dynamic = world.lattice().motion == MotionModel::Dynamic;
     let trajectories = flown
         .into_iter()
+        .zip(speeds)
         .enumerate()
-        .map(|(d, poses)| Trajectory {
+        .map(|(d, (poses, speeds))| Trajectory {
             drone: d,
             camera: world.drones()[d].camera,
             safety_radius: world.drones()[d].safety_radius,
             poses,
             pitch: None,
-            velocities: None,
+            velocities: dynamic.then_some(speeds),
         })
         .collect();
     Ok(Some(Flight { trajectories, ticks: records }))

@@ -18,8 +18,8 @@ use crate::budget::Estimate;
 use crate::coverage::CoverageEngine;
 use crate::error::Result;
 use crate::plan::drone::LowLevel;
-use crate::plan::drone::search::{MAX_LABELS, MAX_RENDERS};
-use crate::plan::settings::{PlanSettings, PlannerKind};
+use crate::plan::drone::search::{ESTIMATE_MEMO_SHARE, MAX_LABELS, MAX_RENDERS};
+use crate::plan::settings::PlanSettings;
 use crate::plan::space::lattice::{State, StepReach, camera_key, dynamic_turn, step_reach, velocity_grid};
 use crate::world::{MotionModel, World};
 
@@ -31,10 +31,6 @@ const PER_STATE: f64 = (2 * size_of::<State>() + 8 + 8 + size_of::<crate::plan::
 /// Bytes per state the view search labels: the hash map's entry (the
 /// state and its label, at its load factor) and its heap entry.
 const PER_LABEL: f64 = 100.0;
-
-/// Bytes per step and cell of the view search's estimated views beyond
-/// their faces: the cell's lazily built record.
-const PER_ESTIMATED_CELL: f64 = 48.0;
 
 /// Bytes per view in the view cache beyond its counts: the shared image
 /// (56), and the hash map's slot (a 72-byte key and the pointer) at its
@@ -186,9 +182,9 @@ pub fn estimate(world: &World, settings: &PlanSettings, horizon: usize) -> Estim
         "horizon",
         horizon,
         format!("for the coverage ledger ({horizon} steps x {faces} faces)"),
-        h * faces * 8.0 * if settings.planner == PlannerKind::Formation { 2.0 } else { 1.0 },
+        h * faces * 8.0 * if settings.planner.is_formation() { 2.0 } else { 1.0 },
     );
-    if settings.planner == PlannerKind::Formation {
+    if settings.planner.is_formation() {
         let f = &settings.formation;
         e.add(
             "formation",
@@ -255,15 +251,26 @@ pub fn estimate(world: &World, settings: &PlanSettings, horizon: usize) -> Estim
         match low_level {
             LowLevel::ViewSearch(_) => {
                 // Dense per-step tables over every slot (to-go in f32 and
-                // reach), and the estimated views of each step and cell.
+                // reach), and the estimated views of each step and cell:
+                // an index, and the records the memo keeps, at least a
+                // count per heading each and at most its share of the budget.
+                let id = if faces <= u8::MAX as f64 {
+                    1.0
+                } else if faces <= u16::MAX as f64 {
+                    2.0
+                } else {
+                    4.0
+                };
+                let cap = crate::budget::memory_budget() as f64 * ESTIMATE_MEMO_SHARE;
                 w.add(
                     f3,
                     &v3,
                     format!(
-                        "for the view search's tables ({horizon} steps x {map} cells x {headings} headings x 5 B, and {} B a step and cell)",
-                        PER_ESTIMATED_CELL
+                        "for the view search's tables ({horizon} steps x {map} cells x {headings} headings x 5 B) and its \
+                         estimated views (4 B a step and cell, and up to {:.0} MB kept)",
+                        cap / 1e6
                     ),
-                    h * cells * headings * 5.0 + h * cells * (PER_ESTIMATED_CELL + 1.0),
+                    h * cells * headings * 5.0 + h * cells * 4.0 + cap.min(h * cells * (4.0 + headings * id)),
                 );
             }
             _ => {

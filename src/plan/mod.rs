@@ -36,5 +36,7 @@ pub use settings::{Plan, PlanSettings, PlannerKind, check_time_budget};
 pub use space::cache::ViewCache;
 pub use space::conflict::BreachKind;
 pub use space::constraints::{FreeSpace, MESH_MIN_CLEARANCE};
-pub use space::lattice::{Action, Lattice, MAX_VELOCITY_LEVELS, State, VELOCITY_DIVISIONS, distinct_views};
+pub use space::lattice::{
+    Action, Lattice, MAX_VELOCITY_LEVELS, State, VELOCITY_DIVISIONS, distinct_views, state_position, state_velocity,
+};
 pub use space::primitive::{CHECK_SPACING, Segment};

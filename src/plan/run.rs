@@ -37,8 +37,9 @@ pub fn run(world: &World, settings: &PlanSettings, progress: &mut dyn FnMut(f64)
     let engine = CoverageEngine::new(world, settings.coverage)?;
     let mut tree = None;
     let (trajectories, states, rendered) = match settings.planner {
-        PlannerKind::Formation => {
-            let Some(t) = formation::plan(world, &engine, &settings.formation, progress)? else {
+        PlannerKind::Formation | PlannerKind::FormationFlyable => {
+            let flyable = settings.planner == PlannerKind::FormationFlyable;
+            let Some(t) = formation::plan(world, &engine, &settings.formation, flyable, progress)? else {
                 return Ok(None);
             };
             (t, None, 0)

@@ -21,6 +21,9 @@ pub enum PlannerKind {
     SequentialUnconstrained,
     /// The actor-formation baseline.
     Formation,
+    /// The formation baseline tracked within the drones' limits
+    /// ([`Formation::limits`]): what the baseline flies.
+    FormationFlyable,
     /// Coordinated (CBS-style) planning, value iteration per drone.
     Coordinated,
     /// Coordinated planning with the best-first view search per drone.
@@ -34,10 +37,11 @@ pub enum PlannerKind {
 
 impl PlannerKind {
     /// Every planner.
-    pub const ALL: [PlannerKind; 7] = [
+    pub const ALL: [PlannerKind; 8] = [
         PlannerKind::Sequential,
         PlannerKind::SequentialUnconstrained,
         PlannerKind::Formation,
+        PlannerKind::FormationFlyable,
         PlannerKind::Coordinated,
         PlannerKind::CoordinatedSearch,
         PlannerKind::ViewSearch,
@@ -50,6 +54,7 @@ impl PlannerKind {
             PlannerKind::Sequential => "sequential",
             PlannerKind::SequentialUnconstrained => "sequential-unconstrained",
             PlannerKind::Formation => "formation",
+            PlannerKind::FormationFlyable => "formation-flyable",
             PlannerKind::Coordinated => "coordinated",
             PlannerKind::CoordinatedSearch => "coordinated-search",
             PlannerKind::ViewSearch => "view-search",
@@ -58,8 +63,8 @@ impl PlannerKind {
     }
 
     /// What a bad planner name is told.
-    pub const EXPECTED: &'static str = "expected sequential, sequential-unconstrained, formation, coordinated, \
-                                        coordinated-search, view-search or myopic";
+    pub const EXPECTED: &'static str = "expected sequential, sequential-unconstrained, formation, \
+                                        formation-flyable, coordinated, coordinated-search, view-search or myopic";
 
     /// The kind of a CLI / JSON name.
     pub fn from_name(name: &str) -> Option<PlannerKind> {
@@ -78,7 +83,8 @@ impl PlannerKind {
             PlannerKind::Sequential
             | PlannerKind::SequentialUnconstrained
             | PlannerKind::Coordinated
-            | PlannerKind::Formation => LowLevel::ValueIteration,
+            | PlannerKind::Formation
+            | PlannerKind::FormationFlyable => LowLevel::ValueIteration,
         }
     }
 
@@ -87,10 +93,15 @@ impl PlannerKind {
         matches!(self, PlannerKind::Coordinated | PlannerKind::CoordinatedSearch)
     }
 
-    /// Whether it plans the world's drones (every planner but formation,
-    /// which makes its own).
+    /// Whether it plans the world's drones (every planner but the
+    /// formations, which make their own).
     pub fn plans_world_drones(self) -> bool {
-        self != PlannerKind::Formation
+        !self.is_formation()
+    }
+
+    /// Whether it is one of the formation baselines.
+    pub fn is_formation(self) -> bool {
+        matches!(self, PlannerKind::Formation | PlannerKind::FormationFlyable)
     }
 }
 
@@ -169,6 +180,7 @@ impl PlanSettings {
                 camera: first.map_or(crate::world::Camera::new(2500.0, 4000, 3000, 1.4), |d| d.camera),
                 orientations: 8,
                 first_actor_only: false,
+                limits: first.map_or(crate::world::DEFAULT_LIMITS, |d| d.limits),
             },
             reference_shared_cache: false,
             search: SearchParams::default(),

@@ -40,7 +40,7 @@ pub const DEFAULT_RENDER_SCALE: f64 = 0.1;
 /// Default image size of a camera drone, pixels (width x height).
 pub const DEFAULT_IMAGE: [u32; 2] = [4000, 3000];
 /// Default motion limits of a camera drone: m/s and rad/s.
-pub const DEFAULT_LIMITS: MotionLimits = MotionLimits::new(2.0, 0.8);
+pub const DEFAULT_LIMITS: MotionLimits = crate::world::DEFAULT_LIMITS;
 /// Default safety radius of a camera drone, metres.
 pub const DEFAULT_DRONE_SAFETY_RADIUS: f64 = 0.5;
 /// Sides of a `faces: cylinder` proxy.

@@ -242,7 +242,7 @@ pub struct LatticeFile {
     pub heading_zero_yaw: f64,
     /// `nearest` or `truncate`.
     pub start_heading: StartHeadingFile,
-    /// `limits` or `one_cell`.
+    /// `dynamic` (the default), `limits` or `one_cell`.
     pub motion: MotionFile,
 }
 

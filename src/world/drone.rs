@@ -113,6 +113,11 @@ pub struct MotionLimits {
     pub max_yaw_acceleration: f64,
 }
 
+/// A camera drone's limits where nothing states them (a glTF scene's
+/// camera, a formation without world drones): 2 m/s, 0.8 rad/s and the
+/// default accelerations.
+pub const DEFAULT_LIMITS: MotionLimits = MotionLimits::new(2.0, 0.8);
+
 impl MotionLimits {
     /// Speed and yaw-rate limits, with the default acceleration limit.
     pub const fn new(max_speed: f64, max_yaw_rate: f64) -> Self {

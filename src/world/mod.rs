@@ -27,7 +27,8 @@ pub use actor::{
 };
 pub use angle::{unwrap_towards, wrap_angle};
 pub use drone::{
-    Camera, DEFAULT_MAX_ACCELERATION, DEFAULT_MAX_YAW_ACCELERATION, Drone, DronePose, MAX_IMAGE_SIDE, MotionLimits,
+    Camera, DEFAULT_LIMITS, DEFAULT_MAX_ACCELERATION, DEFAULT_MAX_YAW_ACCELERATION, Drone, DronePose, MAX_IMAGE_SIDE,
+    MotionLimits,
 };
 pub use geo::{GeoOrigin, Geodetic};
 pub use heightmap::{CellGrid, HeightMap, MAX_MAP_SIDE, MIN_CELL_SIZE};
@@ -35,7 +36,7 @@ pub use mesh::{MAX_SET_TRIANGLES, SetGeometry, SetMesh};
 
 use std::f64::consts::TAU;
 
-use glam::DVec3;
+use glam::{DVec2, DVec3};
 
 use crate::error::{Error, Result};
 
@@ -91,6 +92,32 @@ pub enum MotionModel {
     /// dx, dy in {-1, 0, 1} cells and heading -1, 0, +1 step, whatever the
     /// limits (what the GreedyPerspectives code executes).
     OneCell,
+}
+
+impl MotionModel {
+    /// The names [`MotionModel::from_name`] takes, for messages.
+    pub const EXPECTED: &'static str = "expected dynamic, limits or one-cell";
+
+    /// The model's name as the CLI takes it (a file's `lattice.motion`
+    /// writes `one_cell`).
+    pub fn name(self) -> &'static str {
+        match self {
+            MotionModel::Dynamic => "dynamic",
+            MotionModel::Limits => "limits",
+            MotionModel::OneCell => "one-cell",
+        }
+    }
+
+    /// The model of a name: `dynamic`, `limits`, `one-cell` (or a file's
+    /// `one_cell`).
+    pub fn from_name(name: &str) -> Option<MotionModel> {
+        match name {
+            "dynamic" => Some(MotionModel::Dynamic),
+            "limits" => Some(MotionModel::Limits),
+            "one-cell" | "one_cell" => Some(MotionModel::OneCell),
+            _ => None,
+        }
+    }
 }
 
 /// The planning lattice: drone states are (cell i, cell j, heading k, t) over
@@ -219,9 +246,15 @@ pub struct World {
     map: HeightMap,
     time: TimeGrid,
     lattice: LatticeSpec,
+    /// The lattice as given, before [`LatticeSpec::refined_for`]: another
+    /// motion model starts from it ([`World::with_motion`]).
+    requested: LatticeSpec,
     render_scale: f64,
     actors: Vec<Actor>,
     drones: Vec<Drone>,
+    /// Per drone, its horizontal velocity at step 0 (m/s); empty: all at
+    /// rest, as every world but a live shoot's window starts.
+    start_velocities: Vec<DVec2>,
     set: SetGeometry,
 }
 
@@ -261,6 +294,24 @@ impl World {
         self.lattice
     }
 
+    /// The lattice as the file or the builder gave it: [`World::lattice`]
+    /// is it refined for the drones' yaw limits, or on the `limits` model
+    /// where the dynamic one cannot move them ([`LatticeSpec::refined_for`]).
+    pub fn requested_lattice(&self) -> LatticeSpec {
+        self.requested
+    }
+
+    /// The same world planned on another motion model (a host's choice
+    /// over the file's): the requested lattice with `motion`, refined for
+    /// the drones as a file of that model would be (the set's meshes are
+    /// shared, not copied).
+    pub fn with_motion(&self, motion: MotionModel) -> World {
+        let mut w = self.clone();
+        w.requested = LatticeSpec { motion, ..self.requested };
+        w.lattice = w.requested.refined_for(&self.drones, self.time.step, self.map.cell_size());
+        w
+    }
+
     /// Default render scale for pixel-density queries (1 = full resolution).
     pub fn render_scale(&self) -> f64 {
         self.render_scale
@@ -284,6 +335,12 @@ impl World {
     /// Total number of coverage faces over all actors.
     pub fn face_count(&self) -> usize {
         self.actors.iter().map(|a| a.faces().len()).sum()
+    }
+
+    /// Drone `d`'s horizontal velocity at step 0, m/s: zero but in a live
+    /// shoot's window ([`WindowSpec::velocities`]).
+    pub fn start_velocity(&self, d: usize) -> DVec2 {
+        self.start_velocities.get(d).copied().unwrap_or(DVec2::ZERO)
     }
 
     /// Lattice start state `(i, j, heading)` of drone `d`.
@@ -334,6 +391,10 @@ pub struct WindowSpec<'a> {
     pub actors: &'a [Vec<Pose2>],
     /// Per drone, its pose now (the window's start).
     pub drones: &'a [DronePose],
+    /// Per drone, its horizontal velocity now, m/s (x, y); empty: every
+    /// drone at rest. The dynamic lattice starts from the grid velocity
+    /// nearest to it.
+    pub velocities: &'a [DVec2],
 }
 
 impl World {
@@ -404,6 +465,19 @@ impl World {
             }
             actor.trajectory = poses.clone();
         }
+        if !spec.velocities.is_empty() && spec.velocities.len() != self.drones.len() {
+            return Err(Error::invalid(
+                "velocities",
+                format!("{} velocities", spec.velocities.len()),
+                format!("expected none (at rest) or one per world drone ({})", self.drones.len()),
+            ));
+        }
+        for (d, v) in spec.velocities.iter().enumerate() {
+            for (c, x) in [v.x, v.y].into_iter().enumerate() {
+                check::finite(&format!("velocities[{d}][{c}]"), x)?;
+            }
+        }
+        w.start_velocities = spec.velocities.to_vec();
         for (d, (drone, pose)) in w.drones.iter_mut().zip(spec.drones).enumerate() {
             drone.start = *pose;
             let mut alone = drone.clone();
@@ -598,8 +672,21 @@ impl WorldBuilder {
             })
             .collect::<Result<Vec<_>>>()?;
         check_drone_separation(&drones)?;
+        let requested = lattice;
         let lattice = lattice.refined_for(&drones, time.step, map.cell_size());
-        Ok(World { name, profile, map, time, lattice, render_scale, actors, drones, set })
+        Ok(World {
+            name,
+            profile,
+            map,
+            time,
+            lattice,
+            requested,
+            render_scale,
+            actors,
+            drones,
+            start_velocities: Vec::new(),
+            set,
+        })
     }
 }
 

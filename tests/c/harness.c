@@ -46,7 +46,8 @@ STATIC_ASSERT(offsetof(vp4d_actor_desc, poses) == 56, actor_desc_poses);
 STATIC_ASSERT(offsetof(vp4d_actor_desc, name) == 72, actor_desc_name);
 STATIC_ASSERT(sizeof(vp4d_camera) == 32, camera_size);
 STATIC_ASSERT(offsetof(vp4d_camera, focal_px) == 8, camera_focal);
-STATIC_ASSERT(sizeof(vp4d_drone_desc) == 112, drone_desc_size);
+STATIC_ASSERT(sizeof(vp4d_drone_desc) == 120, drone_desc_size);
+STATIC_ASSERT(offsetof(vp4d_drone_desc, max_yaw_acceleration) == VP4D_DRONE_DESC_SIZE_V1, drone_desc_yaw_acceleration);
 STATIC_ASSERT(offsetof(vp4d_drone_desc, start) == 8, drone_desc_start);
 STATIC_ASSERT(offsetof(vp4d_drone_desc, camera) == 40, drone_desc_camera);
 STATIC_ASSERT(offsetof(vp4d_drone_desc, max_acceleration) == 96, drone_desc_acceleration);
@@ -121,7 +122,7 @@ static void test_versions_and_errors(void) {
     char buf[256];
     size_t len = 0;
     CHECK(vp4d_abi_version() == VP4D_ABI_VERSION);
-    CHECK(strcmp(vp4d_version_string(), "0.2.0") == 0);
+    CHECK(strcmp(vp4d_version_string(), "0.3.0") == 0);
     CHECK(strcmp(vp4d_status_str(VP4D_STATUS_PARSE), "VP4D_STATUS_PARSE") == 0);
     CHECK(strcmp(vp4d_status_str(12345), "VP4D_STATUS_UNKNOWN") == 0);
     /* A panic inside becomes a status with a message; nothing unwinds into C. */
@@ -235,7 +236,7 @@ static void test_builder(void) {
         EXPECT(vp4d_world_get_drone(w, 0, &got), VP4D_STATUS_OK);
         CHECK(got.struct_size == sizeof got && got.camera.width == 640 && got.camera.height == 480);
         CHECK(got.camera.focal_px == 500.0 && got.camera.cx == 320.0 && got.camera.cy == 240.0 && got.tilt == 1.2);
-        CHECK(got.max_acceleration == 3.0);
+        CHECK(got.max_acceleration == 3.0 && got.max_yaw_acceleration == 2.0);
         CHECK(got.start.x == 4.5 && got.start.y == 4.5 && got.start.z == 5.0 && got.start.yaw == -2.3);
         CHECK(got.max_speed == 1.0 && got.max_yaw_rate == 1.0 && got.safety_radius == 0.0);
         EXPECT(vp4d_world_get_drone(w, 1, &got), VP4D_STATUS_OUT_OF_RANGE);
@@ -599,6 +600,22 @@ static void test_plan(const char *path, FILE *out) {
     desc.user = NULL;
     desc.planner = 42;
     EXPECT(vp4d_plan_run(w, &desc, &p), VP4D_STATUS_INVALID_ARGUMENT);
+    /* A motion model over the file's (a corpus file's is one_cell): the
+     * dynamic lattice, whose plan the Rust API must give too. */
+    desc.planner = VP4D_PLANNER_VIEW_SEARCH;
+    desc.backend = VP4D_BACKEND_CPU;
+    desc.motion = 9;
+    EXPECT(vp4d_plan_run(w, &desc, &p), VP4D_STATUS_INVALID_ARGUMENT);
+    CHECK(contains(vp4d_last_error_message(), "desc.motion = 9") && p == NULL);
+    desc.motion = VP4D_MOTION_DYNAMIC;
+    EXPECT(vp4d_plan_run(w, &desc, &p), VP4D_STATUS_OK);
+    summary.struct_size = sizeof summary;
+    EXPECT(vp4d_plan_get_summary(p, &summary), VP4D_STATUS_OK);
+    printf("motion %u %.17g\n", summary.steps, summary.mean_view_reward);
+    vp4d_plan_free(p);
+    p = NULL;
+    desc.motion = VP4D_MOTION_FROM_FILE;
+    desc.backend = VP4D_BACKEND_AUTO;
     /* The coordinated planner with the view search: no breaches. */
     desc.planner = VP4D_PLANNER_COORDINATED_SEARCH;
     EXPECT(vp4d_plan_run(w, &desc, &p), VP4D_STATUS_OK);

@@ -491,7 +491,7 @@ int main(int argc, char **argv) {
     }
 
     output("vp4d_world_info", sizeof(vp4d_world_info), sizeof(vp4d_world_info), world_info, &c);
-    output("vp4d_drone_desc", sizeof(vp4d_drone_desc), sizeof(vp4d_drone_desc), world_drone, &c);
+    output("vp4d_drone_desc", sizeof(vp4d_drone_desc), VP4D_DRONE_DESC_SIZE_V1, world_drone, &c);
     output("vp4d_plan_summary", sizeof(vp4d_plan_summary), VP4D_PLAN_SUMMARY_SIZE_V1, plan_summary, &c);
     output("vp4d_plan_summary", sizeof(vp4d_plan_summary), VP4D_PLAN_SUMMARY_SIZE_V1, evaluate_summary, &c);
     output("vp4d_replanner_info", sizeof(vp4d_replanner_info), sizeof(vp4d_replanner_info), replanner_info, &c);
@@ -502,7 +502,7 @@ int main(int argc, char **argv) {
 
 #define INIT_OUT(name, first) output("vp4d_" #name " (init)", sizeof(vp4d_##name), (first), name##_fill, &c)
     INIT_OUT(world_builder_desc, sizeof(vp4d_world_builder_desc));
-    INIT_OUT(drone_desc, sizeof(vp4d_drone_desc));
+    INIT_OUT(drone_desc, VP4D_DRONE_DESC_SIZE_V1);
     INIT_OUT(actor_desc, sizeof(vp4d_actor_desc));
     INIT_OUT(mesh_actor_desc, sizeof(vp4d_mesh_actor_desc));
     INIT_OUT(coverage_desc, sizeof(vp4d_coverage_desc));
@@ -514,7 +514,7 @@ int main(int argc, char **argv) {
 
     input("vp4d_world_builder_desc", sizeof(vp4d_world_builder_desc), sizeof(vp4d_world_builder_desc),
           init_builder, use_builder, &c);
-    input("vp4d_drone_desc", sizeof(vp4d_drone_desc), sizeof(vp4d_drone_desc), init_drone, use_drone, &c);
+    input("vp4d_drone_desc", sizeof(vp4d_drone_desc), VP4D_DRONE_DESC_SIZE_V1, init_drone, use_drone, &c);
     input("vp4d_actor_desc", sizeof(vp4d_actor_desc), sizeof(vp4d_actor_desc), init_actor, use_actor, &c);
     input("vp4d_mesh_actor_desc", sizeof(vp4d_mesh_actor_desc), sizeof(vp4d_mesh_actor_desc), init_mesh_actor,
           use_mesh_actor, &c);

@@ -150,11 +150,17 @@ pub fn without_agents(text: &str) -> String {
     format!("{}    agents: []\n", &text[..cut])
 }
 
+/// A bundled scenario (`examples/scenarios/<file>`) as it is.
+#[allow(dead_code)]
+pub fn bundled(file: &str) -> vp4d::Scenario {
+    vp4d::Scenario::load(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/scenarios").join(file))
+        .unwrap()
+}
+
 /// A bundled scenario (`examples/scenarios/<file>`, YAML or JSON) on the hop
 /// lattice (`motion: limits`) instead of its dynamic one: for the tests of
-/// what the motion model does not touch (the replanner, which plans on the
-/// hop lattice until it carries the drones' velocities; the GPU against the
-/// CPU; the hop lattice itself).
+/// what the motion model does not touch (the GPU against the CPU, the
+/// simulator's statistics, the hop lattice itself).
 #[allow(dead_code)]
 pub fn bundled_on_limits(file: &str) -> vp4d::Scenario {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/scenarios");

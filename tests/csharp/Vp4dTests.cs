@@ -130,7 +130,8 @@ static class Vp4dTests
                 var dd = world.Drone(d);
                 Console.WriteLine("drone " + d + " " + dd.Width + " " + dd.Height + " " + B(dd.FocalPx) + " " + B(dd.Cx.Value) + " " +
                                   B(dd.Cy.Value) + " " + B(dd.Tilt) + " " + B(dd.MaxSpeed) + " " + B(dd.MaxYawRate) + " " +
-                                  B(dd.MaxAcceleration) + " " + B(dd.SafetyRadius) + " " + B(dd.Start.X) + " " + B(dd.Start.Y) + " " + B(dd.Start.Z) + " " + B(dd.Start.Yaw));
+                                  B(dd.MaxAcceleration) + " " + B(dd.SafetyRadius) + " " + B(dd.Start.X) + " " + B(dd.Start.Y) + " " + B(dd.Start.Z) + " " + B(dd.Start.Yaw) + " " +
+                                  B(dd.MaxYawAcceleration));
             }
             Pose[][] first = null;
             foreach (var name in planners)
@@ -200,6 +201,12 @@ static class Vp4dTests
                         PrintSmoothing(world, plan);
                     }
                 }
+            }
+            // The motion model a host picks over the file's (vp4d_plan_desc.motion).
+            foreach (var motion in new[] { MotionModel.Dynamic, MotionModel.Limits, MotionModel.OneCell })
+            {
+                using (var plan = Planner.Plan(world, new PlanOptions { Planner = PlannerKind.ViewSearch, Backend = Backend.Cpu, Motion = motion }))
+                    Console.WriteLine("motion " + (int)motion + " " + plan.Steps + " " + B(plan.MeanViewReward));
             }
             using (var engine = new Coverage(world, new CoverageOptions { Backend = Backend.Cpu }))
             {

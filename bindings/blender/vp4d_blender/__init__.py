@@ -32,6 +32,7 @@ PLANNERS = [
     ("coordinated_search", "Coordinated (view search)", "Coordinated, with the best-first view search per drone"),
     ("myopic", "Myopic", "Baseline: each drone takes the best next step only"),
     ("formation", "Formation", "Baseline: drones keep formations around the actors"),
+    ("formation_flyable", "Formation (flyable)", "Baseline: the formations tracked within the drones' limits"),
 ]
 
 

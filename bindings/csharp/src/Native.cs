@@ -79,7 +79,7 @@ namespace Vp4d
             public IntPtr progress; // vp4d_progress_fn
             public IntPtr user;
             public double time_budget_seconds, focal_weight;
-            public uint coordinated_nodes, reserved;
+            public uint coordinated_nodes, motion;
         }
 
         [StructLayout(LayoutKind.Sequential)]
@@ -183,7 +183,7 @@ namespace Vp4d
             public uint struct_size, reserved;
             public vp4d_pose start;
             public vp4d_camera camera;
-            public double tilt, max_speed, max_yaw_rate, max_acceleration, safety_radius;
+            public double tilt, max_speed, max_yaw_rate, max_acceleration, safety_radius, max_yaw_acceleration;
         }
 
         [StructLayout(LayoutKind.Sequential)]

@@ -24,6 +24,21 @@ namespace Vp4d
         ViewSearch = 6,
         /// <summary>One-step greedy, the replanner's fallback.</summary>
         Myopic = 7,
+        /// <summary>The formation baseline tracked within each drone's limits: what it flies.</summary>
+        FormationFlyable = 8,
+    }
+
+    /// <summary>Motion models (<c>VP4D_MOTION_*</c>): the lattice a plan is made on.</summary>
+    public enum MotionModel
+    {
+        /// <summary>The scenario's own (<c>lattice.motion</c>).</summary>
+        FromFile = 0,
+        /// <summary>Velocity in the state; every step a flight within the drone's limits (planned = flown).</summary>
+        Dynamic = 1,
+        /// <summary>Hops at full speed within the speed and yaw-rate limits (the smoothing re-times them).</summary>
+        Limits = 2,
+        /// <summary>One cell and one heading a step (the GreedyPerspectives reference).</summary>
+        OneCell = 3,
     }
 
     /// <summary>
@@ -54,6 +69,8 @@ namespace Vp4d
         public double FocalWeight;
         /// <summary>Coordinated planners: most constraint-tree nodes expanded; 0: the default (200).</summary>
         public int CoordinatedNodes;
+        /// <summary>The lattice to plan on (default: the scenario's).</summary>
+        public MotionModel Motion = MotionModel.FromFile;
         /// <summary>
         /// Optional progress and cancel callback, called on the planning
         /// thread during <see cref="Planner.Plan"/> only. The binding keeps it
@@ -195,6 +212,7 @@ namespace Vp4d
             d.time_budget_seconds = options.TimeBudgetSeconds;
             d.focal_weight = options.FocalWeight;
             d.coordinated_nodes = Sizes.Index(options.CoordinatedNodes, "options.CoordinatedNodes");
+            d.motion = (uint)options.Motion;
             PlanHandle h;
             if (options.Progress == null)
             {

@@ -251,6 +251,7 @@ namespace Vp4d
                 MaxSpeed = d.max_speed,
                 MaxYawRate = d.max_yaw_rate,
                 MaxAcceleration = d.max_acceleration,
+                MaxYawAcceleration = d.max_yaw_acceleration,
                 SafetyRadius = d.safety_radius,
             };
         }

@@ -64,7 +64,7 @@ namespace Vp4d
         public double Tilt = 1.2;
         /// <summary>Speed limit, m/s.</summary>
         public double MaxSpeed = 2.0;
-        /// <summary>Acceleration limit, m/s^2 (above 0), for smoothing.</summary>
+        /// <summary>Acceleration limit, m/s^2 (above 0): the dynamic lattice's and the smoothing's.</summary>
         public double MaxAcceleration = 3.0;
         /// <summary>The camera's pitch below the horizon, radians (pi/2 - <see cref="Tilt"/>).</summary>
         public double Pitch
@@ -79,6 +79,8 @@ namespace Vp4d
         }
         /// <summary>Yaw-rate limit, rad/s.</summary>
         public double MaxYawRate = 0.8;
+        /// <summary>Yaw-acceleration limit, rad/s^2 (above 0).</summary>
+        public double MaxYawAcceleration = 2.0;
         /// <summary>Metres.</summary>
         public double SafetyRadius = 0.5;
     }
@@ -214,6 +216,7 @@ namespace Vp4d
             d.max_speed = desc.MaxSpeed;
             d.max_yaw_rate = desc.MaxYawRate;
             d.max_acceleration = desc.MaxAcceleration;
+            d.max_yaw_acceleration = desc.MaxYawAcceleration;
             d.safety_radius = desc.SafetyRadius;
             lock (_gate)
                 Vp4dException.Check(Native.vp4d_world_builder_add_drone(H, ref d));

@@ -27,7 +27,7 @@ def drones():
         dict(start=(2.5, 2.5, 5.0, 0.8), focal_px=500.0, width=640, height=480, tilt=1.3,
              max_speed=1.5, max_yaw_rate=0.8, safety_radius=0.4),
         dict(start=(2.5, 15.5, 5.0, -0.8), focal_px=500.0, width=640, height=480, tilt=1.3,
-             max_speed=1.5, max_yaw_rate=0.8, safety_radius=0.4, max_acceleration=2.5),
+             max_speed=1.5, max_yaw_rate=0.8, safety_radius=0.4, max_acceleration=2.5, max_yaw_acceleration=1.5),
     ]
 
 
@@ -49,7 +49,8 @@ def as_json():
             "start": list(d["start"]),
             "camera": {"focal_px": d["focal_px"], "width": d["width"], "height": d["height"], "tilt": d["tilt"]},
             "limits": {"max_speed": d["max_speed"], "max_yaw_rate": d["max_yaw_rate"],
-                       **({"max_acceleration": d["max_acceleration"]} if "max_acceleration" in d else {})},
+                       **({"max_acceleration": d["max_acceleration"]} if "max_acceleration" in d else {}),
+                       **({"max_yaw_acceleration": d["max_yaw_acceleration"]} if "max_yaw_acceleration" in d else {})},
             "safety_radius": d["safety_radius"],
         }
 
@@ -91,6 +92,8 @@ def test_a_world_gives_back_its_drones_as_add_drone_takes_them():
             assert (mine.max_speed, mine.max_yaw_rate, mine.safety_radius) == (1.5, 0.8, 0.4)
             # add_drone's default acceleration limit is 3 m/s^2, the file's too.
             assert mine.max_acceleration == given.get("max_acceleration", 3.0)
+            # And its yaw-acceleration limit 2 rad/s^2, the file's too.
+            assert mine.max_yaw_acceleration == given.get("max_yaw_acceleration", 2.0)
         with pytest.raises(vp4d.OutOfRangeError, match="drone = 2"):
             a.drone(2)
         # The description is add_drone's keywords: a copy of the world's drone.

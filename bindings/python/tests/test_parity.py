@@ -47,6 +47,25 @@ def test_view_search_and_round_robin_equal_the_cli(cli, corpus):
             assert_plan_equals_cli(vp4d.plan(world, planner=planner, iterations=rounds, backend="cpu"), expected)
 
 
+def test_the_motion_model_chosen_here_is_the_one_the_cli_chooses(cli, examples):
+    path = examples / "split.yaml"
+    means = {}
+    for motion, cli_name in [("dynamic", "dynamic"), ("limits", "limits"), ("one_cell", "one-cell")]:
+        expected = cli.json("plan", path, "--planner", "view-search", "--motion", cli_name, "--backend", "cpu", "--json", "-")
+        with vp4d.World.load(path) as world:
+            plan = vp4d.plan(world, planner="view_search", motion=motion, backend="cpu")
+        assert_plan_equals_cli(plan, expected)
+        means[motion] = plan.summary.mean_view_reward
+    # The file asks for the dynamic lattice; the other two plan otherwise.
+    with vp4d.World.load(path) as world:
+        assert vp4d.plan(world, planner="view_search", backend="cpu").summary.mean_view_reward == means["dynamic"]
+        with pytest.raises(vp4d.InvalidArgumentError, match="motion = 'hops'"):
+            vp4d.plan(world, motion="hops")
+    # At 1.5 m/s and 0.8 rad/s a 1 s hop is one cell and one heading: the
+    # limits lattice is the one-cell one here, and the dynamic one differs.
+    assert means["limits"] == means["one_cell"] != means["dynamic"], means
+
+
 def test_the_gltf_street_plans_as_the_cli_does(cli, street):
     expected = cli.json("plan", street, "--planner", "sequential", "--iterations", 1, "--backend", "cpu", "--json", "-")
     with vp4d.World.load(street) as world:

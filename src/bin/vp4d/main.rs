@@ -131,7 +131,7 @@ enum BenchWhat {
     Plan {
         /// Scenario files.
         files: Vec<PathBuf>,
-        /// sequential | sequential-unconstrained | formation | coordinated | coordinated-search | view-search | myopic.
+        /// sequential | sequential-unconstrained | formation | formation-flyable | coordinated | coordinated-search | view-search | myopic.
         #[arg(long, default_value = "sequential")]
         planner: String,
         /// Runs per file (the best is reported with the mean).

@@ -7,7 +7,8 @@ use std::path::Path;
 
 use vp4d::coverage::{BACKGROUND, CoverageEngine, CoverageOptions, OCCLUDER, View};
 use vp4d::export::palette::{actor_colour, drone_colour};
-use vp4d::plan::{FreeSpace, Trajectory};
+use vp4d::flight::smooth::Smoothed;
+use vp4d::plan::{FreeSpace, Segment, Trajectory, evaluate};
 use vp4d::world::World;
 
 pub(crate) use vp4d::export::palette::Rgb;
@@ -166,23 +167,81 @@ fn footprint(v: &View, reach: f64) -> Vec<(f64, f64)> {
         .collect()
 }
 
+/// Pieces each step of a dynamic-lattice path is drawn in: at the top-down
+/// picture's scale (tens of pixels a metre, a step at most a cell or two)
+/// the polyline then reads as the curve, with no visible kinks.
+const PIECES_PER_STEP: usize = 16;
+
+/// The horizontal path a drone flies, as a polyline through its poses
+/// (pose `k` is point `k * PIECES_PER_STEP` of a dynamic-lattice path, or
+/// point `k` of a path of hops). On the dynamic lattice the drone flies
+/// each step's primitive, which bends where the velocity is not along the
+/// chord, so the chord would misdraw where it goes; hops are flown (and
+/// drawn) straight.
+fn flight_path(world: &World, tr: &Trajectory) -> Vec<(f64, f64)> {
+    let poses = &tr.poses;
+    let Some(v) = tr.velocities.as_ref().filter(|v| v.len() == poses.len()) else {
+        return poses.iter().map(|p| (p.x, p.y)).collect();
+    };
+    let step = world.time().step;
+    let mut out = Vec::with_capacity((poses.len().max(1) - 1) * PIECES_PER_STEP + 1);
+    out.extend(poses.first().map(|p| (p.x, p.y)));
+    for k in 1..poses.len() {
+        let (a, b) = (&poses[k - 1], &poses[k]);
+        let xy = |p: &vp4d::world::DronePose| glam::DVec2::new(p.x, p.y);
+        let seg = Segment::new(xy(a), v[k - 1], xy(b), v[k], a.yaw, b.yaw, a.z, step);
+        for n in 1..PIECES_PER_STEP {
+            let q = seg.position(step * n as f64 / PIECES_PER_STEP as f64);
+            out.push((q.x, q.y));
+        }
+        // The pose itself, not the primitive's end, so that the path meets
+        // the pose markers exactly.
+        out.push((b.x, b.y));
+    }
+    out
+}
+
+/// Where world x, y land on the top-down picture: the map, `margin` pixels
+/// in, north up. Shared with the tests, which look for the paths' pixels.
+#[derive(Debug, Clone, Copy)]
+struct Frame {
+    origin: glam::DVec2,
+    /// The map's extent, metres.
+    size: glam::DVec2,
+    /// Pixels a metre.
+    scale: f64,
+    margin: f64,
+}
+
+impl Frame {
+    fn new(world: &World) -> Frame {
+        let m = world.map();
+        let size = glam::DVec2::new(m.nx() as f64 * m.cell_size(), m.ny() as f64 * m.cell_size());
+        Frame { origin: m.origin(), size, scale: (720.0 / size.x.max(size.y)).max(4.0), margin: 40.0 }
+    }
+
+    fn px(&self, x: f64, y: f64) -> (f64, f64) {
+        (self.margin + (x - self.origin.x) * self.scale, self.margin + (self.origin.y + self.size.y - y) * self.scale)
+    }
+}
+
 /// The top-down plan: the height map shaded by height, the cells that block
 /// flight at the drones' altitude, the set meshes seen from above (shaded by
 /// height; the parts that reach the drones' altitude in the blocking colour,
 /// the parts wholly above it see-through, so that a passage under a bridge
-/// shows), the actors' and drones' paths with start (disc) and end (square)
-/// markers and time ticks, camera footprints at the first and middle step
-/// (cut 8 m out), and a legend.
+/// shows), the actors' and drones' paths (a drone on the dynamic lattice
+/// along the primitives it flies, hops straight) with start (disc) and end
+/// (square) markers and time ticks, camera footprints at the first and
+/// middle step (cut 8 m out), and a legend.
 pub fn topdown(world: &World, trajectories: &[Trajectory]) -> Canvas {
     let m = world.map();
-    let (sx, sy) = (m.nx() as f64 * m.cell_size(), m.ny() as f64 * m.cell_size());
-    let scale = (720.0 / sx.max(sy)).max(4.0);
-    let margin = 40.0;
+    let frame = Frame::new(world);
+    let (sx, sy, scale, margin) = (frame.size.x, frame.size.y, frame.scale, frame.margin);
     let legend = 220;
     let (w, h) = ((sx * scale + 2.0 * margin) as u32 + legend, (sy * scale + 2.0 * margin) as u32 + 20);
     let mut c = Canvas::new(w, h, WHITE);
     let o = m.origin();
-    let to_px = |x: f64, y: f64| (margin + (x - o.x) * scale, margin + (o.y + sy - y) * scale);
+    let to_px = |x: f64, y: f64| frame.px(x, y);
     let max_h =
         (0..m.nx()).flat_map(|i| (0..m.ny()).map(move |j| (i, j))).map(|(i, j)| m.height(i, j)).fold(0.0, f64::max);
     let altitude = world.drones().iter().map(|d| d.start.z).fold(f64::INFINITY, f64::min);
@@ -256,8 +315,9 @@ pub fn topdown(world: &World, trajectories: &[Trajectory]) -> Canvas {
     }
     let horizon = world.time().horizon;
     let tick_every = (horizon / 6).max(1);
-    let path = |c: &mut Canvas, pts: &[(f64, f64)], colour: Rgb, width: f64| {
-        for pair in pts.windows(2) {
+    // `line` is what is flown between the poses `pts` (the markers and ticks).
+    let path = |c: &mut Canvas, line: &[(f64, f64)], pts: &[(f64, f64)], colour: Rgb, width: f64| {
+        for pair in line.windows(2) {
             c.line(to_px(pair[0].0, pair[0].1), to_px(pair[1].0, pair[1].1), width, colour);
         }
         for (t, &(x, y)) in pts.iter().enumerate() {
@@ -295,11 +355,11 @@ pub fn topdown(world: &World, trajectories: &[Trajectory]) -> Canvas {
     c.clip = None;
     for (a, actor) in world.actors().iter().enumerate() {
         let pts: Vec<(f64, f64)> = (0..horizon).map(|t| actor.pose(t)).map(|p| (p.x, p.y)).collect();
-        path(&mut c, &pts, actor_colour(a), 3.0);
+        path(&mut c, &pts, &pts, actor_colour(a), 3.0);
     }
     for tr in trajectories {
         let pts: Vec<(f64, f64)> = tr.poses.iter().map(|p| (p.x, p.y)).collect();
-        path(&mut c, &pts, drone_colour(tr.drone), 2.5);
+        path(&mut c, &flight_path(world, tr), &pts, drone_colour(tr.drone), 2.5);
     }
     // Legend.
     let lx = (sx * scale + 2.0 * margin) as i64 + 10;
@@ -458,6 +518,22 @@ pub fn reward(series: &[(String, Vec<f64>)]) -> Canvas {
     c
 }
 
+/// The reward series of a plan as flown, for `reward.png` beside the
+/// planned one: `smoothed`'s flight scored at the step times by `engine`
+/// (the engine the plan was scored with, so that the two compare), named
+/// "`planner` flown". A plan of hops is re-timed when smoothed, so its
+/// flown views can lag the planned ones; a dynamic plan flies as planned
+/// and the two lines coincide.
+pub(crate) fn flown_series(
+    world: &World,
+    engine: &CoverageEngine,
+    planner: &str,
+    smoothed: &Smoothed,
+) -> vp4d::Result<(String, Vec<f64>)> {
+    let flown = evaluate(world, engine, &smoothed.step_trajectories())?;
+    Ok((format!("{planner} flown"), flown.view_reward_per_step))
+}
+
 /// Writes `topdown.png`, `views.png` and `reward.png` into `dir`.
 pub fn write_all(
     dir: &Path,
@@ -483,5 +559,101 @@ mod tests {
         c.disc(30.0, 10.0, 3.0, [1, 2, 3]);
         assert_eq!(c.px[10 * 40 + 30], [1, 2, 3]);
         c.set(-1, 5, INK); // off the canvas: ignored
+    }
+
+    /// Split (a dynamic-lattice scenario) planned at a low render scale on
+    /// the CPU: a real plan whose steps curve, in well under a second.
+    fn split_plan() -> (World, vp4d::plan::PlanSettings, Vec<Trajectory>) {
+        let s = vp4d::Scenario::load(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/scenarios/split.yaml")).unwrap();
+        let mut settings = vp4d::setup::plan_settings(&s).unwrap();
+        settings.coverage.render_scale = Some(0.05);
+        settings.coverage.backend = vp4d::coverage::Backend::Cpu;
+        let p = vp4d::plan::run(&s.world, &settings, &mut |_| true).unwrap().unwrap();
+        (s.world, settings, p.trajectories)
+    }
+
+    /// Distance from `q` to the segment `a`-`b`.
+    fn off_chord(q: glam::DVec2, a: glam::DVec2, b: glam::DVec2) -> f64 {
+        let ab = b - a;
+        let f = if ab.length_squared() > 0.0 { ((q - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0) } else { 0.0 };
+        (q - (a + ab * f)).length()
+    }
+
+    #[test]
+    fn dynamic_paths_follow_their_primitives_and_hops_stay_straight() {
+        let (world, _, trs) = split_plan();
+        let step = world.time().step;
+        let mut most: f64 = 0.0;
+        for tr in &trs {
+            let v = tr.velocities.as_ref().expect("split plans on the dynamic lattice");
+            let line = flight_path(&world, tr);
+            assert_eq!(line.len(), (tr.poses.len() - 1) * PIECES_PER_STEP + 1);
+            for (k, pair) in tr.poses.windows(2).enumerate() {
+                let (a, b) = (glam::DVec2::new(pair[0].x, pair[0].y), glam::DVec2::new(pair[1].x, pair[1].y));
+                assert_eq!(line[k * PIECES_PER_STEP], (a.x, a.y), "the path passes through pose {k}");
+                let seg = Segment::new(a, v[k], b, v[k + 1], pair[0].yaw, pair[1].yaw, pair[0].z, step);
+                for n in 1..PIECES_PER_STEP {
+                    let q = line[k * PIECES_PER_STEP + n];
+                    let want = seg.position(step * n as f64 / PIECES_PER_STEP as f64);
+                    assert!((q.0 - want.x).abs() < 1e-12 && (q.1 - want.y).abs() < 1e-12, "step {k}, piece {n}");
+                    most = most.max(off_chord(glam::DVec2::new(q.0, q.1), a, b));
+                }
+            }
+            // Without velocities (a plan of hops) the path is the poses.
+            let hops = Trajectory { velocities: None, ..tr.clone() };
+            let poses: Vec<(f64, f64)> = tr.poses.iter().map(|p| (p.x, p.y)).collect();
+            assert_eq!(flight_path(&world, &hops), poses);
+        }
+        // Else the plan flies straight and the test below proves nothing.
+        assert!(most > 0.15, "some step of the plan curves: at most {most:.3} m off its chord");
+    }
+
+    #[test]
+    fn topdown_draws_dynamic_steps_as_curves_not_chords() {
+        let (world, _, trs) = split_plan();
+        let straight: Vec<Trajectory> = trs.iter().map(|t| Trajectory { velocities: None, ..t.clone() }).collect();
+        let (curved_px, chord_px) = (topdown(&world, &trs), topdown(&world, &straight));
+        assert_eq!((curved_px.width, curved_px.height), (chord_px.width, chord_px.height));
+        assert_ne!(curved_px.px, chord_px.px, "velocities change the picture");
+        let frame = Frame::new(&world);
+        let at = |c: &Canvas, (x, y): (f64, f64)| c.px[(y as u32 * c.width + x as u32) as usize];
+        // Points of the curves well off their step's chord (more than the
+        // 2.5 px line and its pose discs reach): drawn in the drone's
+        // colour on the curved picture, not on the chords'.
+        let mut found = 0;
+        for tr in &trs {
+            let colour = drone_colour(tr.drone);
+            let line = flight_path(&world, tr);
+            for (k, pair) in tr.poses.windows(2).enumerate() {
+                let (a, b) = (frame.px(pair[0].x, pair[0].y), frame.px(pair[1].x, pair[1].y));
+                let (a, b) = (glam::DVec2::new(a.0, a.1), glam::DVec2::new(b.0, b.1));
+                for &(x, y) in &line[k * PIECES_PER_STEP + 1..(k + 1) * PIECES_PER_STEP] {
+                    let q = frame.px(x, y);
+                    if off_chord(glam::DVec2::new(q.0, q.1), a, b) > 4.0
+                        && at(&curved_px, q) == colour
+                        && at(&chord_px, q) != colour
+                    {
+                        found += 1;
+                    }
+                }
+            }
+        }
+        assert!(found > 0, "no drone-coloured pixel off a step's chord: the curves are not drawn");
+    }
+
+    #[test]
+    fn the_flown_series_is_the_smoothed_flight_scored_at_the_step_times() {
+        let (world, settings, trs) = split_plan();
+        let engine = CoverageEngine::new(&world, settings.coverage).unwrap();
+        let planned = evaluate(&world, &engine, &trs).unwrap().view_reward_per_step;
+        let sm = vp4d::flight::smooth::smooth(&world, &trs, &Default::default()).unwrap();
+        let (name, flown) = flown_series(&world, &engine, "sequential", &sm).unwrap();
+        assert_eq!(name, "sequential flown");
+        assert_eq!(flown, evaluate(&world, &engine, &sm.step_trajectories()).unwrap().view_reward_per_step);
+        // A dynamic plan flies as planned: the same views at the step times.
+        assert_eq!(flown.len(), planned.len());
+        for (t, (f, p)) in flown.iter().zip(&planned).enumerate() {
+            assert!((f - p).abs() <= 1e-6 * p.abs().max(1.0), "step {t}: flown {f}, planned {p}");
+        }
     }
 }

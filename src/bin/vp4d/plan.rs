@@ -9,19 +9,24 @@ use vp4d::Scenario;
 use vp4d::coverage::CoverageEngine;
 use vp4d::plan::{Evaluation, Plan, PlanSettings, PlannerKind, Trajectory};
 use vp4d::setup::plan_settings_with;
-use vp4d::world::World;
+use vp4d::world::{MotionModel, World};
 
 #[derive(clap::Args)]
 pub struct PlanArgs {
     /// Scenario file.
     file: PathBuf,
-    /// sequential | sequential-unconstrained | formation | coordinated | coordinated-search | view-search | myopic
+    /// sequential | sequential-unconstrained | formation | formation-flyable | coordinated | coordinated-search | view-search | myopic
     /// (default: what the file asks for).
     #[arg(long)]
     planner: Option<String>,
     /// Rounds of sequential planning (> 1: round robin; default: the file's).
     #[arg(long)]
     iterations: Option<u32>,
+    /// The lattice to plan on: dynamic (velocity in the state, flown as
+    /// planned), limits (hops at full speed) or one-cell (default: the
+    /// file's `lattice.motion`).
+    #[arg(long, value_name = "MODEL")]
+    motion: Option<String>,
     /// A GreedyPerspectives starts.csv whose configuration replaces the drone starts.
     #[arg(long, value_name = "CSV")]
     starts: Option<PathBuf>,
@@ -150,6 +155,10 @@ pub fn plan(a: &PlanArgs) -> vp4d::Result<()> {
     if let Some(csv) = &a.starts {
         s = s.with_gp_starts(csv, a.start_index)?;
     }
+    if let Some(m) = &a.motion {
+        let m = MotionModel::from_name(m).ok_or_else(|| vp4d::Error::invalid("--motion", m, MotionModel::EXPECTED))?;
+        s.world = s.world.with_motion(m);
+    }
     let settings = settings_for(&s, a)?;
     let compare = a
         .compare
@@ -189,7 +198,8 @@ pub fn plan(a: &PlanArgs) -> vp4d::Result<()> {
         write_file(&dir.join("trajectories.csv"), &trajectories_csv(&s.world, &p.trajectories))?;
         // The flyable version beside the lattice one; a smoothing that fails
         // its clearance check is not written (`vp4d export --allow-unsafe`
-        // writes it with its violations).
+        // writes it with its violations). Its flight, scored as the plan was
+        // (same render scale), is drawn beside the plan in reward.png.
         let smooth_csv = match vp4d::flight::smooth::smooth(&s.world, &p.trajectories, &Default::default()) {
             Ok(sm) => {
                 say(format!("  {}", crate::export::summary(&sm)));
@@ -201,6 +211,9 @@ pub fn plan(a: &PlanArgs) -> vp4d::Result<()> {
                     s.geo.as_ref(),
                 )?;
                 write_file(&dir.join("smooth.csv"), &csv)?;
+                let engine = CoverageEngine::new(&s.world, settings.coverage)?;
+                // Next to the plan's own line, before any --compare planner.
+                series.insert(1, crate::pictures::flown_series(&s.world, &engine, p.planner.name(), &sm)?);
                 "smooth.csv, "
             }
             Err(e) => {
@@ -224,7 +237,8 @@ pub fn plan(a: &PlanArgs) -> vp4d::Result<()> {
     Ok(())
 }
 
-/// The pictures of a saved plan, its rewards from the file.
+/// The pictures of a saved plan, its rewards from the file, and its flight
+/// (the smoothing of the plan, when it is clear) scored at the step times.
 pub fn render(a: &RenderArgs) -> vp4d::Result<()> {
     let s = Scenario::load(&a.file)?;
     let trs = read_trajectories(&s, &a.plan)?;
@@ -232,17 +246,26 @@ pub fn render(a: &RenderArgs) -> vp4d::Result<()> {
     let value: serde_json::Value =
         serde_json::from_str(&text).map_err(|e| vp4d::Error::parse("plan", e.to_string()).in_file(&a.plan))?;
     let name = value.get("planner").and_then(|v| v.as_str()).unwrap_or("plan").to_string();
+    // The flight is scored at the render scale the plan was scored at, so
+    // that its line compares with the file's rewards.
+    let render_scale = value.pointer("/settings/render_scale").and_then(|v| v.as_f64());
+    let engine =
+        || CoverageEngine::new(&s.world, vp4d::coverage::CoverageOptions { render_scale, ..Default::default() });
     let rewards: Vec<f64> = match value.get("view_reward_per_step") {
         Some(v) => serde_json::from_value(v.clone())
             .map_err(|e| vp4d::Error::parse("view_reward_per_step", e.to_string()).in_file(&a.plan))?,
         // A bare trajectories file: score it.
-        None => {
-            vp4d::plan::evaluate(&s.world, &CoverageEngine::new(&s.world, Default::default())?, &trs)?
-                .view_reward_per_step
-        }
+        None => vp4d::plan::evaluate(&s.world, &engine()?, &trs)?.view_reward_per_step,
     };
+    let mut series = vec![(name, rewards)];
+    // A plan whose smoothing fails its clearance check has no flight to
+    // draw (`vp4d export` says why).
+    if let Ok(sm) = vp4d::flight::smooth::smooth(&s.world, &trs, &Default::default()) {
+        let flown = crate::pictures::flown_series(&s.world, &engine()?, &series[0].0, &sm)?;
+        series.push(flown);
+    }
     output_dir(&a.out)?;
-    crate::pictures::write_all(&a.out, &s.world, &trs, &[(name, rewards)])?;
+    crate::pictures::write_all(&a.out, &s.world, &trs, &series)?;
     println!("wrote {}: topdown.png, views.png, reward.png", a.out.display());
     Ok(())
 }

@@ -80,7 +80,8 @@
 
 use std::cmp::Ordering;
 use std::collections::{BinaryHeap, HashMap, HashSet};
-use std::sync::OnceLock;
+use std::sync::RwLock;
+use std::sync::atomic::{AtomicUsize, Ordering as AtomicOrdering};
 
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
@@ -475,6 +476,10 @@ fn backtrack(labels: &HashMap<State, Label>, goal: State) -> SinglePlan {
     SinglePlan { states, gain: l.gain, value: l.value }
 }
 
+/// A cell offset's heading steps (modulo the headings), each with its
+/// bonus less the allowance.
+type Turns = Vec<(usize, f64)>;
+
 /// The search's heuristic: for every state the drone can reach (and from
 /// which it can finish the horizon), an estimate of its marginal gain that
 /// needs no rendering, and the best discounted key the rest of the horizon
@@ -509,11 +514,36 @@ impl<'a> Heuristic<'a> {
         let (nx, ny) = (m.nx(), m.ny());
         let headings = world.lattice().headings as usize;
         let slots = nx * ny * headings;
-        // Each action as a cell offset and a heading step.
-        let moves: Vec<(i64, i64, usize)> = actions
-            .iter()
-            .map(|a| (a.di as i64, a.dj as i64, (a.dk as i64).rem_euclid(headings as i64) as usize))
-            .collect();
+        // The actions grouped by cell offset: an offset's heading steps and
+        // their bonuses, offsets alike in both sharing one group. The two
+        // passes below then take a state's best move in two stages, heading
+        // steps per target cell and group, then offsets with whole heading
+        // rows at once: the same maximum over the same moves (the product
+        // of offsets and turns it usually is, 3 x 13 on a long shot, costs
+        // 3 + 13 instead of 39 per slot).
+        let mut groups: Vec<Turns> = Vec::new();
+        let mut offsets: Vec<(i64, i64, usize)> = Vec::new();
+        {
+            let mut by_offset: Vec<((i32, i32), Turns)> = Vec::new();
+            for a in actions {
+                let turn = ((a.dk as i64).rem_euclid(headings as i64) as usize, ctx.bonuses.of(*a) - params.allowance);
+                match by_offset.iter_mut().find(|e| e.0 == (a.di, a.dj)) {
+                    Some(e) => e.1.push(turn),
+                    None => by_offset.push(((a.di, a.dj), vec![turn])),
+                }
+            }
+            for ((di, dj), turns) in by_offset {
+                let bits = |v: &[(usize, f64)]| v.iter().map(|&(k, b)| (k, b.to_bits())).collect::<Vec<_>>();
+                let g = match groups.iter().position(|g| bits(g) == bits(&turns)) {
+                    Some(g) => g,
+                    None => {
+                        groups.push(turns);
+                        groups.len() - 1
+                    }
+                };
+                offsets.push((di as i64, dj as i64, g));
+            }
+        }
         // The cells free at each step (obstacles, actors' safety radii;
         // other drones are left out: a relaxation, the search avoids them).
         let open: Vec<Vec<bool>> = (0..horizon)
@@ -521,79 +551,110 @@ impl<'a> Heuristic<'a> {
                 (0..nx * ny).map(|c| free.allows(State::at((c / ny) as u16, (c % ny) as u16, 0, t as u32))).collect()
             })
             .collect();
-        // Mesh walls between free cells, asked outside `child` so that the
-        // height-map loop stays as tight as it was.
+        // Mesh walls between free cells, asked outside the offset loops so
+        // that the height-map loops stay as tight as they were.
         let walls = free.checks_moves();
         let crosses =
-            |c: usize, mv: &(i64, i64, usize)| walls && !free.allows_offset(c / ny, c % ny, mv.0 as i32, mv.1 as i32);
-        // The successor slot of cell (i, j), heading k under move `mv`, if free at step t.
-        let child = |t: usize, i: usize, j: usize, k: usize, mv: &(i64, i64, usize)| -> Option<usize> {
-            let (ci, cj) = (i as i64 + mv.0, j as i64 + mv.1);
-            if ci < 0 || cj < 0 || ci >= nx as i64 || cj >= ny as i64 {
-                return None;
-            }
-            let c = ci as usize * ny + cj as usize;
-            open[t][c].then_some(c * headings + (k + mv.2) % headings)
+            |c: usize, o: &(i64, i64, usize)| walls && !free.allows_offset(c / ny, c % ny, o.0 as i32, o.1 as i32);
+        // The cell at offset `o` from cell `c`, if on the map.
+        let shifted = |c: usize, di: i64, dj: i64| -> Option<usize> {
+            let (ci, cj) = ((c / ny) as i64 + di, (c % ny) as i64 + dj);
+            (ci >= 0 && cj >= 0 && ci < nx as i64 && cj < ny as i64).then(|| ci as usize * ny + cj as usize)
         };
 
-        // Forward: the reachable slots.
+        // Forward: the reachable slots. A free cell's heading k is reached
+        // under group g's offsets when the source cell's heading k was
+        // (and the move crosses no wall), then turned by g's heading steps.
         let start = lattice.start();
         let mut reach: Vec<Vec<bool>> = vec![vec![false; slots]; horizon];
         reach[0][(start.i as usize * ny + start.j as usize) * headings + start.k as usize] = true;
         for t in 1..horizon {
             let (before, after) = reach.split_at_mut(t);
             let (prev, next) = (&before[t - 1], &mut after[0]);
-            for (sl, _) in prev.iter().enumerate().filter(|x| *x.1) {
-                let (c, k) = (sl / headings, sl % headings);
-                for mv in &moves {
-                    if let Some(n) = child(t, c / ny, c % ny, k, mv)
-                        && !crosses(c, mv)
-                    {
-                        next[n] = true;
+            next.par_chunks_mut(headings).enumerate().for_each(|(c, out)| {
+                if !open[t][c] {
+                    return;
+                }
+                let mut from = vec![false; headings];
+                for (g, turns) in groups.iter().enumerate() {
+                    from.fill(false);
+                    for o in offsets.iter().filter(|o| o.2 == g) {
+                        let Some(src) = shifted(c, -o.0, -o.1) else { continue };
+                        if crosses(src, o) {
+                            continue;
+                        }
+                        for (f, &r) in from.iter_mut().zip(&prev[src * headings..(src + 1) * headings]) {
+                            *f |= r;
+                        }
+                    }
+                    for (k, _) in from.iter().enumerate().filter(|x| *x.1) {
+                        for &(dk, _) in turns {
+                            out[(k + dk) % headings] = true;
+                        }
                     }
                 }
-            }
+            });
         }
 
         // Estimated gains of the reachable slots, cell by cell, from the
         // estimated views the cache keeps for this camera: one step at a
         // time, as the backward pass needs them.
         let est = ctx.cache.memo(d, || Estimates::new(world, d));
-        let estimate_at = |t: usize| -> Vec<f64> {
-            let mut e = vec![0.0; slots];
-            e.par_chunks_mut(headings).zip(reach[t].par_chunks(headings)).enumerate().for_each(|(c, (out, wanted))| {
-                if wanted.iter().any(|&r| r) {
-                    est.gains(ctx.ledger, t, c, wanted, out);
-                }
-            });
-            e
-        };
 
-        // Backward: the best rest of the horizon.
-        let bonus: Vec<f64> = actions.iter().map(|&a| ctx.bonuses.of(a) - params.allowance).collect();
+        // Backward: the best rest of the horizon, in the same two stages:
+        // per free target cell, group and source heading k, the best of the
+        // group's heading steps; then per reachable slot the best over its
+        // offsets (each move's key `w (estimate + bonus) + to-go` as one
+        // expression, so the maximum is the one over all moves).
         // Kept in f32 (a long shot has tens of millions of slots; an
         // estimate's precision), each step summed in f64.
         let mut togo: Vec<Vec<f32>> = vec![Vec::new(); horizon];
         togo[horizon - 1] = reach[horizon - 1].iter().map(|&r| if r { 0.0 } else { f32::NEG_INFINITY }).collect();
+        let mut best: Vec<Vec<f64>> = vec![vec![f64::NEG_INFINITY; slots]; groups.len()];
         for t in (0..horizon - 1).rev() {
             let w = params.discount.powi(t as i32 + 1);
-            let next_est = estimate_at(t + 1);
+            let next_est = est.step_gains(ctx.ledger, t + 1, &reach[t + 1]);
+            // Done with: to-go marks the unreachable slots from here on.
+            reach[t + 1] = Vec::new();
             let next_togo = &togo[t + 1];
-            let mut now = vec![f64::NEG_INFINITY; slots];
-            for (sl, v) in now.iter_mut().enumerate() {
-                if !reach[t][sl] {
-                    continue;
+            for (turns, row) in groups.iter().zip(&mut best) {
+                row.par_chunks_mut(headings).enumerate().for_each(|(c, out)| {
+                    if !open[t + 1][c] {
+                        out.fill(f64::NEG_INFINITY);
+                        return;
+                    }
+                    for (k, v) in out.iter_mut().enumerate() {
+                        *v = f64::NEG_INFINITY;
+                        for &(dk, b) in turns {
+                            let n = c * headings + (k + dk) % headings;
+                            *v = v.max(w * (next_est[n] + b) + next_togo[n] as f64);
+                        }
+                    }
+                });
+            }
+            let mut now = vec![f32::NEG_INFINITY; slots];
+            now.par_chunks_mut(headings).enumerate().for_each(|(c, out)| {
+                let here = &reach[t][c * headings..(c + 1) * headings];
+                if !here.iter().any(|&r| r) {
+                    return;
                 }
-                let (c, k) = (sl / headings, sl % headings);
-                for (mv, b) in moves.iter().zip(&bonus) {
-                    if let Some(n) = child(t + 1, c / ny, c % ny, k, mv)
-                        && !crosses(c, mv)
-                    {
-                        *v = v.max(w * (next_est[n] + b) + next_togo[n] as f64);
+                let mut v = vec![f64::NEG_INFINITY; headings];
+                for o in &offsets {
+                    let Some(n) = shifted(c, o.0, o.1) else { continue };
+                    if crosses(c, o) {
+                        continue;
+                    }
+                    for (x, &y) in v.iter_mut().zip(&best[o.2][n * headings..(n + 1) * headings]) {
+                        *x = x.max(y);
                     }
                 }
-            }
-            togo[t] = now.into_iter().map(|v| v as f32).collect();
+                for ((o, x), &r) in out.iter_mut().zip(v).zip(here) {
+                    if r {
+                        *o = x as f32;
+                    }
+                }
+            });
+            togo[t] = now;
         }
         let h = Heuristic { ny, headings, est, ledger: ctx.ledger, togo };
         if h.togo(start) == f64::NEG_INFINITY {
@@ -668,8 +729,11 @@ impl ActorAt {
 /// world: per step and cell, per heading, the PPA the estimate gives each
 /// face the view would see. They do not depend on the ledger, so the view
 /// cache keeps them ([`ViewCache::memo`](crate::plan::space::cache::ViewCache::memo)) for
-/// every drone with that camera and every re-plan; each cell is estimated
-/// the first time a search reaches it.
+/// every drone with that camera and every re-plan, packed, up to
+/// [`ESTIMATE_MEMO_SHARE`] of the memory budget: each cell is estimated the
+/// first time a search reaches it, and past that share estimated again
+/// each time (a long shot's estimates outgrow any budget; estimates are
+/// pure functions of the world, so what is kept changes no result).
 pub(crate) struct Estimates {
     map: HeightMap,
     /// The set meshes (empty on height-map worlds).
@@ -683,33 +747,190 @@ pub(crate) struct Estimates {
     planes: [DVec3; 4],
     /// The camera's full-resolution view at each heading (the eye to be placed).
     headings: Vec<View>,
-    /// `[t * cells + (i ny + j)]`.
-    cells: Vec<OnceLock<CellEstimate>>,
+    /// The kept estimates, per step.
+    memo: Memo,
+    /// Bytes they hold (their share of [`KEPT`]).
+    used: AtomicUsize,
 }
 
-/// The estimated views of one cell at one step. Most cells of a large set
-/// see nothing, and a long shot has millions: those keep no lists, and
-/// PPAs are kept in f32 (an estimate's precision).
+/// The share of the memory budget ([`crate::budget::memory_budget`]) that
+/// the kept estimates of every camera of every plan in the process may
+/// hold together.
+pub(crate) const ESTIMATE_MEMO_SHARE: f64 = 0.125;
+
+/// Bytes all live [`Estimates`] keep.
+static KEPT: AtomicUsize = AtomicUsize::new(0);
+
+impl Drop for Estimates {
+    fn drop(&mut self) {
+        KEPT.fetch_sub(*self.used.get_mut(), AtomicOrdering::Relaxed);
+    }
+}
+
+/// A cell nobody estimated yet, and one that sees nothing (the index's
+/// two values that are not records).
+const NOT_ESTIMATED: u32 = u32::MAX;
+const SEES_NOTHING: u32 = u32::MAX - 1;
+
+/// Face ids and per-heading counts of the kept estimates: u8 where the
+/// world has at most 255 faces (box actors), u16 up to 65535 (most
+/// worlds), else u32: 5, 6 or 8 bytes a face with its PPA.
+trait Packed: Copy + Send + Sync + 'static {
+    fn pack(v: usize) -> Option<Self>;
+    fn unpack(self) -> usize;
+}
+
+impl Packed for u8 {
+    fn pack(v: usize) -> Option<u8> {
+        u8::try_from(v).ok()
+    }
+    fn unpack(self) -> usize {
+        self as usize
+    }
+}
+
+impl Packed for u16 {
+    fn pack(v: usize) -> Option<u16> {
+        u16::try_from(v).ok()
+    }
+    fn unpack(self) -> usize {
+        self as usize
+    }
+}
+
+impl Packed for u32 {
+    fn pack(v: usize) -> Option<u32> {
+        u32::try_from(v).ok()
+    }
+    fn unpack(self) -> usize {
+        self as usize
+    }
+}
+
+/// The kept estimates of every step.
+enum Memo {
+    Tiny(Vec<RwLock<StepMemo<u8>>>),
+    Narrow(Vec<RwLock<StepMemo<u16>>>),
+    Wide(Vec<RwLock<StepMemo<u32>>>),
+}
+
+/// The kept estimates of one step: most cells of a large set see a few
+/// faces at a few headings, and a long shot has millions of cells, so
+/// they share a few arrays instead of a pair of allocations each.
+struct StepMemo<I> {
+    /// Per cell: [`NOT_ESTIMATED`], [`SEES_NOTHING`] or its record.
+    index: Vec<u32>,
+    /// Per record, its first pair in `faces` and `ppa`.
+    first: Vec<u32>,
+    /// Per record and heading, how many pairs the heading sees.
+    counts: Vec<I>,
+    /// The (global face, PPA) pairs, heading by heading.
+    faces: Vec<I>,
+    ppa: Vec<f32>,
+}
+
+/// One cell's estimated views: per heading `counts[k]` (global face, PPA)
+/// pairs, heading by heading (PPAs in f32: an estimate's precision).
+struct CellView<'a, I> {
+    counts: &'a [I],
+    faces: &'a [I],
+    ppa: &'a [f32],
+}
+
+impl<I: Packed> CellView<'_, I> {
+    /// The estimated marginal gains against `ledger` at step `t` into
+    /// `out[k]` for every heading `k` with `wanted[k]` (0 where it sees
+    /// nothing).
+    fn gains(&self, ledger: &CoverageLedger, t: usize, wanted: &[bool], out: &mut [f64]) {
+        let mut at = 0;
+        for (k, o) in out.iter_mut().enumerate() {
+            let n = self.counts.get(k).map_or(0, |c| c.unpack());
+            if wanted[k] {
+                *o = (at..at + n)
+                    .map(|i| {
+                        let l = ledger.ppa(t, self.faces[i].unpack());
+                        (l + self.ppa[i] as f64).sqrt() - l.sqrt()
+                    })
+                    .sum();
+            }
+            at += n;
+        }
+    }
+}
+
+/// A cell's estimate as [`Estimates::estimate`] makes it (empty counts:
+/// it sees nothing).
 struct CellEstimate {
-    /// `faces[starts[k]..starts[k + 1]]`: heading `k`'s (global face, PPA);
-    /// both empty where no heading sees a face.
-    starts: Box<[u32]>,
-    faces: Box<[(u32, f32)]>,
+    counts: Vec<u32>,
+    faces: Vec<u32>,
+    ppa: Vec<f32>,
 }
 
 impl CellEstimate {
-    /// The estimated marginal gain of heading `k` against `ledger` at step `t`.
-    fn gain(&self, ledger: &CoverageLedger, t: usize, k: usize) -> f64 {
-        if self.faces.is_empty() {
-            return 0.0;
+    fn view(&self) -> CellView<'_, u32> {
+        CellView { counts: &self.counts, faces: &self.faces, ppa: &self.ppa }
+    }
+
+    /// Bytes it takes kept (beyond the index), with face ids of `size` bytes.
+    fn kept_bytes(&self, size: usize) -> usize {
+        4 + (self.counts.len() + self.faces.len()) * size + self.ppa.len() * 4
+    }
+}
+
+impl<I: Packed> StepMemo<I> {
+    fn new(cells: usize) -> StepMemo<I> {
+        StepMemo {
+            index: vec![NOT_ESTIMATED; cells],
+            first: Vec::new(),
+            counts: Vec::new(),
+            faces: Vec::new(),
+            ppa: Vec::new(),
         }
-        self.faces[self.starts[k] as usize..self.starts[k + 1] as usize]
-            .iter()
-            .map(|&(f, p)| {
-                let l = ledger.ppa(t, f as usize);
-                (l + p as f64).sqrt() - l.sqrt()
-            })
-            .sum()
+    }
+
+    /// Cell `c`'s kept estimate: `None` if not kept, an empty view if it
+    /// sees nothing.
+    fn get(&self, c: usize) -> Option<CellView<'_, I>> {
+        match self.index[c] {
+            NOT_ESTIMATED => None,
+            SEES_NOTHING => Some(CellView { counts: &[], faces: &[], ppa: &[] }),
+            r => {
+                let (r, headings) = (r as usize, self.counts.len() / self.first.len());
+                let counts = &self.counts[r * headings..(r + 1) * headings];
+                let n: usize = counts.iter().map(|c| c.unpack()).sum();
+                let at = self.first[r] as usize;
+                Some(CellView { counts, faces: &self.faces[at..at + n], ppa: &self.ppa[at..at + n] })
+            }
+        }
+    }
+
+    /// Keeps `e` as cell `c`'s estimate, unless it does not pack (a face id
+    /// or a count past `I`, a step past 4 G pairs): it is then made again
+    /// when asked.
+    fn keep(&mut self, c: usize, e: &CellEstimate) -> bool {
+        if self.index[c] != NOT_ESTIMATED {
+            return false;
+        }
+        if e.counts.is_empty() {
+            self.index[c] = SEES_NOTHING;
+            return true;
+        }
+        let (Ok(first), Ok(record)) = (u32::try_from(self.faces.len()), u32::try_from(self.first.len())) else {
+            return false;
+        };
+        let counts: Option<Vec<I>> = e.counts.iter().map(|&n| I::pack(n as usize)).collect();
+        let faces: Option<Vec<I>> = e.faces.iter().map(|&f| I::pack(f as usize)).collect();
+        let (Some(counts), Some(faces)) = (counts, faces) else { return false };
+        if record >= SEES_NOTHING {
+            return false;
+        }
+        // The index last: a record is whole once the index names it.
+        self.first.push(first);
+        self.counts.extend(counts);
+        self.faces.extend(faces);
+        self.ppa.extend_from_slice(&e.ppa);
+        self.index[c] = record;
+        true
     }
 }
 
@@ -785,30 +1006,120 @@ impl Estimates {
             })
             .collect();
         let m = world.map();
-        let cells = (0..horizon * m.nx() * m.ny()).map(|_| OnceLock::new()).collect();
-        Estimates { map: m.clone(), set: world.set().clone(), z, actors, planes, headings, cells }
-    }
-
-    /// The estimated marginal gains at cell `c` (`i ny + j`) and step `t`
-    /// against `ledger`, into `out[k]` for every heading `k` with
-    /// `wanted[k]`.
-    fn gains(&self, ledger: &CoverageLedger, t: usize, c: usize, wanted: &[bool], out: &mut [f64]) {
-        let e = self.cell(t, c);
-        for (k, o) in out.iter_mut().enumerate() {
-            if wanted[k] {
-                *o = e.gain(ledger, t, k);
-            }
+        let cells = m.nx() * m.ny();
+        let memo = if world.face_count() <= u8::MAX as usize {
+            Memo::Tiny((0..horizon).map(|_| RwLock::new(StepMemo::new(cells))).collect())
+        } else if world.face_count() <= u16::MAX as usize {
+            Memo::Narrow((0..horizon).map(|_| RwLock::new(StepMemo::new(cells))).collect())
+        } else {
+            Memo::Wide((0..horizon).map(|_| RwLock::new(StepMemo::new(cells))).collect())
+        };
+        // The index is there whatever is kept.
+        let index = horizon * cells * 4;
+        KEPT.fetch_add(index, AtomicOrdering::Relaxed);
+        Estimates {
+            map: m.clone(),
+            set: world.set().clone(),
+            z,
+            actors,
+            planes,
+            headings,
+            memo,
+            used: AtomicUsize::new(index),
         }
     }
 
-    /// [`Estimates::gains`] of heading `k` alone.
-    fn gain(&self, ledger: &CoverageLedger, t: usize, c: usize, k: usize) -> f64 {
-        self.cell(t, c).gain(ledger, t, k)
+    /// The estimated marginal gains at step `t` against `ledger` of every
+    /// slot `(i ny + j) headings + k` with `wanted[slot]` (0 elsewhere):
+    /// kept cells from the memo, the others estimated (in parallel) and
+    /// kept while the memo has room.
+    fn step_gains(&self, ledger: &CoverageLedger, t: usize, wanted: &[bool]) -> Vec<f64> {
+        match &self.memo {
+            Memo::Tiny(steps) => self.step_gains_in(&steps[t], ledger, t, wanted),
+            Memo::Narrow(steps) => self.step_gains_in(&steps[t], ledger, t, wanted),
+            Memo::Wide(steps) => self.step_gains_in(&steps[t], ledger, t, wanted),
+        }
     }
 
-    fn cell(&self, t: usize, c: usize) -> &CellEstimate {
-        let cells = self.map.nx() * self.map.ny();
-        self.cells[t * cells + c].get_or_init(|| self.estimate(t, c))
+    fn step_gains_in<I: Packed>(
+        &self,
+        step: &RwLock<StepMemo<I>>,
+        ledger: &CoverageLedger,
+        t: usize,
+        wanted: &[bool],
+    ) -> Vec<f64> {
+        let h = self.headings.len();
+        let mut out = vec![0.0; wanted.len()];
+        let made: Vec<(usize, CellEstimate)> = {
+            let memo = step.read().unwrap_or_else(|e| e.into_inner());
+            out.par_chunks_mut(h)
+                .zip(wanted.par_chunks(h))
+                .enumerate()
+                .filter(|(_, (_, w))| w.iter().any(|&r| r))
+                .filter_map(|(c, (o, w))| match memo.get(c) {
+                    Some(v) => {
+                        v.gains(ledger, t, w, o);
+                        None
+                    }
+                    None => {
+                        let e = self.estimate(t, c);
+                        e.view().gains(ledger, t, w, o);
+                        Some((c, e))
+                    }
+                })
+                .collect()
+        };
+        self.keep(step, made.iter().map(|(c, e)| (*c, e)));
+        out
+    }
+
+    /// The estimated marginal gain of heading `k` at cell `c` and step `t`.
+    fn gain(&self, ledger: &CoverageLedger, t: usize, c: usize, k: usize) -> f64 {
+        match &self.memo {
+            Memo::Tiny(steps) => self.gain_in(&steps[t], ledger, t, c, k),
+            Memo::Narrow(steps) => self.gain_in(&steps[t], ledger, t, c, k),
+            Memo::Wide(steps) => self.gain_in(&steps[t], ledger, t, c, k),
+        }
+    }
+
+    fn gain_in<I: Packed>(
+        &self,
+        step: &RwLock<StepMemo<I>>,
+        ledger: &CoverageLedger,
+        t: usize,
+        c: usize,
+        k: usize,
+    ) -> f64 {
+        let mut wanted = vec![false; self.headings.len()];
+        wanted[k] = true;
+        let mut out = vec![0.0; wanted.len()];
+        if let Some(v) = step.read().unwrap_or_else(|e| e.into_inner()).get(c) {
+            v.gains(ledger, t, &wanted, &mut out);
+            return out[k];
+        }
+        let e = self.estimate(t, c);
+        e.view().gains(ledger, t, &wanted, &mut out);
+        self.keep(step, std::iter::once((c, &e)));
+        out[k]
+    }
+
+    /// Keeps new estimates of one step while the memos have room (in cell
+    /// order, so what one plan keeps does not depend on its threads).
+    fn keep<'e, I: Packed>(&self, step: &RwLock<StepMemo<I>>, made: impl Iterator<Item = (usize, &'e CellEstimate)>) {
+        let size = size_of::<I>();
+        let cap = (crate::budget::memory_budget() as f64 * ESTIMATE_MEMO_SHARE) as usize;
+        let mut memo = None;
+        for (c, e) in made {
+            let bytes = e.kept_bytes(size);
+            if KEPT.load(AtomicOrdering::Relaxed) + bytes > cap {
+                return;
+            }
+            let memo = memo.get_or_insert_with(|| step.write().unwrap_or_else(|e| e.into_inner()));
+            if memo.keep(c, e) {
+                KEPT.fetch_add(bytes, AtomicOrdering::Relaxed);
+                self.used.fetch_add(bytes, AtomicOrdering::Relaxed);
+            }
+        }
     }
 
     /// Estimates cell `c` at step `t`: per heading, the projected, clipped
@@ -844,11 +1155,13 @@ impl Estimates {
                 seen as f64 / RAYS.len() as f64
             })
             .collect();
-        let mut starts = vec![0u32];
+        let mut counts = Vec::with_capacity(views.len());
         let mut faces = Vec::new();
+        let mut ppa = Vec::new();
         let mut cam: Vec<DVec3> = Vec::new();
         let mut image: Vec<Option<DVec2>> = Vec::new();
         for view in &views {
+            let before = faces.len();
             let (w, h) = (view.width as f64, view.height as f64);
             for (a, actor) in actors.iter().enumerate() {
                 let v = fractions[a];
@@ -876,16 +1189,17 @@ impl Estimates {
                         };
                     }
                     if px > 0.0 && *area > 0.0 {
-                        faces.push((*face as u32, (v * px / area) as f32));
+                        faces.push(*face as u32);
+                        ppa.push((v * px / area) as f32);
                     }
                 }
             }
-            starts.push(faces.len() as u32);
+            counts.push((faces.len() - before) as u32);
         }
         if faces.is_empty() {
-            return CellEstimate { starts: Box::new([]), faces: Box::new([]) };
+            counts.clear();
         }
-        CellEstimate { starts: starts.into_boxed_slice(), faces: faces.into_boxed_slice() }
+        CellEstimate { counts, faces, ppa }
     }
 
     /// Whether a sphere may overlap the view frustum (near plane and the
@@ -1069,16 +1383,12 @@ mod tests {
         let lattice = Lattice::new(w, 0);
         let s = lattice.start();
         let est = Estimates::new(w, 0);
-        let headings = w.lattice().headings as usize;
-        let mut wanted = vec![false; headings];
-        wanted[s.k as usize] = true;
         let mut ledger = CoverageLedger::new(2, w.face_count());
         let mut out = [(0.0, 0.0); 2];
         for o in &mut out {
             let ctx = Context { world: w, cache: &cache, ledger: &ledger, occupancy: None, bonuses: Bonuses::NONE };
-            let mut e = vec![0.0; headings];
-            est.gains(ctx.ledger, 0, s.i as usize * w.map().ny() + s.j as usize, &wanted, &mut e);
-            *o = (e[s.k as usize], ledger.gain(0, &cache.get(0, s).unwrap()));
+            let e = est.gain(ctx.ledger, 0, s.i as usize * w.map().ny() + s.j as usize, s.k as usize);
+            *o = (e, ledger.gain(0, &cache.get(0, s).unwrap()));
             ledger.add(0, &cache.get(0, s).unwrap());
         }
         out

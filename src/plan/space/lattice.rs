@@ -188,6 +188,22 @@ impl Dynamics {
         let k = self.index[a as usize * side + b as usize];
         (k != u32::MAX).then_some(k as usize)
     }
+
+    /// The grid velocity nearest to `v` (velocity units; ties to the
+    /// first in (vi, vj) order, so the choice is deterministic).
+    fn nearest(&self, v: DVec2) -> (i8, i8) {
+        let l = self.levels;
+        let mut best = ((0, 0), f64::INFINITY);
+        for a in -l..=l {
+            for b in -l..=l {
+                let d = (a as f64 - v.x).powi(2) + (b as f64 - v.y).powi(2);
+                if self.velocity_index(a as i8, b as i8).is_some() && d < best.1 {
+                    best = ((a as i8, b as i8), d);
+                }
+            }
+        }
+        best.0
+    }
 }
 
 /// The lattice of one drone: its action set and altitude on a world.
@@ -329,10 +345,20 @@ impl<'w> Lattice<'w> {
         self.world.time().step
     }
 
-    /// The drone's start state (at rest).
+    /// The drone's start state: at rest, but on the dynamic lattice at the
+    /// grid velocity nearest to the world's [`World::start_velocity`] (a
+    /// live shoot's window), as its position is the nearest cell centre.
     pub fn start(&self) -> State {
         let (i, j, k) = self.world.start_state(self.drone);
-        State::at(i as u16, j as u16, k as u16, 0)
+        let at = State::at(i as u16, j as u16, k as u16, 0);
+        match &self.dynamics {
+            Some(d) => {
+                let per = d.unit * self.world.map().cell_size() / self.step();
+                let (vi, vj) = d.nearest(self.world.start_velocity(self.drone) / per);
+                State { vi, vj, ..at }
+            }
+            None => at,
+        }
     }
 
     /// Whether cell `(i, j)` blocks the drone (its top reaches the altitude).

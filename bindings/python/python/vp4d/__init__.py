@@ -45,10 +45,10 @@ from ._errors import (
     memory_budget,
     set_memory_budget,
 )
-from ._plan import PLANNERS, TRAJECTORY_COLUMNS, Evaluation, Plan, PlanSummary, evaluate, plan
+from ._plan import MOTIONS, PLANNERS, TRAJECTORY_COLUMNS, Evaluation, Plan, PlanSummary, evaluate, plan
 from ._world import DroneDesc, World, WorldBuilder, WorldInfo
 
-#: The native library's version ("0.2.0").
+#: The native library's version ("0.3.0").
 __version__: str = _ffi.string(_lib.vp4d_version_string()).decode("ascii")
 
 #: The C ABI version the bindings were built for.
@@ -58,6 +58,7 @@ __all__ = [
     "ABI_VERSION",
     "BACKENDS",
     "FACE_COVERAGE_DTYPE",
+    "MOTIONS",
     "PLANNERS",
     "TRAJECTORY_COLUMNS",
     "BufferTooSmallError",

@@ -25,6 +25,18 @@ PLANNERS = {
     "coordinated_search": lib.VP4D_PLANNER_COORDINATED_SEARCH,
     "view_search": lib.VP4D_PLANNER_VIEW_SEARCH,
     "myopic": lib.VP4D_PLANNER_MYOPIC,
+    "formation_flyable": lib.VP4D_PLANNER_FORMATION_FLYABLE,
+}
+
+#: Motion models for :func:`plan` (``VP4D_MOTION_*``): ``from_file`` the
+#: scenario's ``lattice.motion``; ``dynamic`` velocity in the state, every
+#: step a flight within the drone's limits; ``limits`` hops at full speed;
+#: ``one_cell`` the GreedyPerspectives reference's lattice.
+MOTIONS = {
+    "from_file": lib.VP4D_MOTION_FROM_FILE,
+    "dynamic": lib.VP4D_MOTION_DYNAMIC,
+    "limits": lib.VP4D_MOTION_LIMITS,
+    "one_cell": lib.VP4D_MOTION_ONE_CELL,
 }
 
 #: Columns of each array of :attr:`Plan.trajectories`.
@@ -168,6 +180,7 @@ def plan(
     time_budget: Optional[float] = None,
     focal_weight: Optional[float] = None,
     coordinated_nodes: Optional[int] = None,
+    motion: str = "from_file",
 ) -> Plan:
     """Plans the world's drones.
 
@@ -177,7 +190,8 @@ def plan(
     ``render_scale`` None is the world's default; ``stationary_bonus``
     replaces the world's bonuses with one bonus per drone and still step;
     ``time_budget`` (seconds), ``focal_weight`` and ``coordinated_nodes``
-    bound the coordinated planners.
+    bound the coordinated planners. ``motion`` is one of :data:`MOTIONS`:
+    the lattice to plan on (``from_file``: the scenario's).
 
     ``progress(fraction)`` is called on this thread while planning, with
     ``fraction`` in [0, 1]: at the start, after each drone (each round of
@@ -200,6 +214,9 @@ def plan(
         d = A.sized("vp4d_plan_desc")
         check(lib.vp4d_plan_desc_init(d))
         d.planner = PLANNERS[planner]
+        if motion not in MOTIONS:
+            raise InvalidArgumentError(f"motion = {motion!r}: expected one of {', '.join(MOTIONS)}")
+        d.motion = MOTIONS[motion]
         d.iterations = 0 if iterations is None else A.index(iterations, "iterations")
         if iterations is not None and d.iterations == 0:
             raise InvalidArgumentError("iterations = 0: expected at least 1 (None: the file's)")

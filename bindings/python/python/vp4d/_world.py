@@ -64,6 +64,8 @@ class DroneDesc:
     """Radius kept clear of the set, actors and other drones, metres."""
     max_acceleration: float
     """Acceleration limit, m/s^2."""
+    max_yaw_acceleration: float
+    """Yaw-acceleration limit, rad/s^2."""
 
 
 class World(Handle):
@@ -153,6 +155,7 @@ class World(Handle):
                 max_yaw_rate=d.max_yaw_rate,
                 safety_radius=d.safety_radius,
                 max_acceleration=d.max_acceleration,
+                max_yaw_acceleration=d.max_yaw_acceleration,
             )
 
     def __repr__(self) -> str:
@@ -255,6 +258,7 @@ class WorldBuilder(Handle):
         max_yaw_rate: float = 0.8,
         safety_radius: float = 0.5,
         max_acceleration: float = 3.0,
+        max_yaw_acceleration: float = 2.0,
     ) -> "WorldBuilder":
         """Adds a drone starting at ``start`` = (x, y, z, yaw); its camera has
         a focal length of ``focal_px`` pixels, a ``width`` x ``height`` image,
@@ -262,8 +266,8 @@ class WorldBuilder(Handle):
         the top-left corner; (0, 0) also means the centre, as in the C
         ABI), and a mount ``tilt`` (radians from straight down; the default
         1.2 is the GreedyPerspectives mount). Limits: ``max_speed`` m/s,
-        ``max_yaw_rate`` rad/s, ``max_acceleration`` m/s^2;
-        ``safety_radius`` in metres."""
+        ``max_yaw_rate`` rad/s, ``max_acceleration`` m/s^2,
+        ``max_yaw_acceleration`` rad/s^2; ``safety_radius`` in metres."""
         with self._use() as ptr:
             s = A.float_array(start, "start", (4,))
             d = A.sized("vp4d_drone_desc")
@@ -279,6 +283,7 @@ class WorldBuilder(Handle):
             d.max_speed = A.number(max_speed, "max_speed")
             d.max_yaw_rate = A.number(max_yaw_rate, "max_yaw_rate")
             d.max_acceleration = A.number(max_acceleration, "max_acceleration")
+            d.max_yaw_acceleration = A.number(max_yaw_acceleration, "max_yaw_acceleration")
             d.safety_radius = A.number(safety_radius, "safety_radius")
             check(lib.vp4d_world_builder_add_drone(ptr, d))
             return self
