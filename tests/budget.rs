@@ -177,9 +177,9 @@ fn the_issue_world_is_refused_in_microseconds_naming_the_horizon() {
     // headings, 100,000 steps, 32 drones. Planning it used to abort the
     // process after 14 s at 5.9 GB resident.
     let w = world(4000, 0.05, 3600, 100_000, 32, (4000, 3000));
-    // Formation plans no lattice: its ledger and rings fit, and are planned
-    // (slowly) rather than refused.
-    for kind in PlannerKind::ALL.into_iter().filter(|&k| k != PlannerKind::Formation) {
+    // The formations plan no lattice: their ledger and rings fit, and are
+    // planned (slowly) rather than refused.
+    for kind in PlannerKind::ALL.into_iter().filter(|&k| !k.is_formation()) {
         let settings = PlanSettings::new(&w, kind);
         let base = reset_peak();
         let started = std::time::Instant::now();

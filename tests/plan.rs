@@ -510,8 +510,8 @@ fn a_world_without_drones_is_an_error_for_planners_of_its_drones() {
             assert_eq!(e.field(), "drones");
             assert!(e.to_string().contains("no drones") && e.to_string().contains(kind.name()), "{e}");
         } else {
-            assert_eq!(kind, PlannerKind::Formation);
-            assert_eq!(r.unwrap().unwrap().trajectories.len(), 2, "one formation drone per actor");
+            assert!(kind.is_formation(), "{kind:?}");
+            assert_eq!(r.unwrap().unwrap().trajectories.len(), 2, "{kind:?}: one formation drone per actor");
         }
     }
 }

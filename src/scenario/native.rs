@@ -421,7 +421,7 @@ impl ScenarioFile {
                     margin: src.margin,
                     meshes: inline,
                 }),
-                lattice: w.lattice().into(),
+                lattice: w.requested_lattice().into(),
                 render_scale: Some(w.render_scale()),
                 actors: Some(
                     src.actors
@@ -461,7 +461,7 @@ impl ScenarioFile {
             time: Some(TimeFile { horizon: Some(w.time().horizon), step: Some(w.time().step), start: None }),
             height_map: Some(height_map),
             set: (!meshes.is_empty()).then(|| SetFile { meshes, ..SetFile::default() }),
-            lattice: w.lattice().into(),
+            lattice: w.requested_lattice().into(),
             render_scale: Some(w.render_scale()),
             actors: Some(
                 w.actors()
