@@ -681,11 +681,12 @@ fn plan_coordinated(work: &mut Work, settings: &OnlineSettings) -> Result<()> {
     Ok(())
 }
 
-/// The previous plan of drone `d` shifted to `time`, held at its last state
-/// to the horizon (on the dynamic lattice: braking, each added step the
-/// allowed one that ends slowest), if it starts where the drone now is and
-/// every step of it is allowed in the new window (obstacles, actors, the
-/// drones planned before it).
+/// The previous plan of drone `d` shifted to `time` and continued to the
+/// horizon (each added step the allowed one that ends slowest, in tie
+/// order: held where standing still is allowed, braking on the dynamic
+/// lattice), if it starts where the drone now is and every step of it is
+/// allowed in the new window (obstacles, actors, the drones planned before
+/// it).
 fn shifted(ctx: &Context, prev: &Previous, time: f64, d: usize) -> Option<Vec<State>> {
     let step = ctx.world.time().step;
     let shift = (time - prev.time) / step;

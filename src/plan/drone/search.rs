@@ -148,9 +148,10 @@ impl SearchParams {
 
 impl Default for SearchParams {
     /// The undiscounted reward (value iteration's objective), no allowance,
-    /// no budget, lookahead 0.8 (on the dynamic lattice, whose heuristic
+    /// no budget, lookahead 0.95 (on the dynamic lattice, whose heuristic
     /// leaves the velocity out, 0.8 falls up to 4 % short of value
-    /// iteration on the bundled scenarios and 0.95 stays within 1 %).
+    /// iteration on the bundled scenarios and 0.95 stays within 1 % there;
+    /// 1.0 costs 2 to 10 times the views).
     fn default() -> Self {
         SearchParams { discount: 1.0, allowance: 0.0, budget: None, lookahead: 0.95 }
     }
