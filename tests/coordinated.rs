@@ -100,7 +100,13 @@ fn view_search_equals_value_iteration_with_a_full_allowance() {
                 .map(|&s| ledger.gain(s.t as usize, &cache.get(0, s).unwrap()))
                 .fold(0.0, f64::max);
             let max_bonus = lattice.actions().iter().map(|&a| bonuses.of(a)).fold(0.0, f64::max);
-            let exact = SearchParams { discount: 1.0, allowance: max_view + max_bonus, budget: None, lookahead: 0.0 };
+            let exact = SearchParams {
+                discount: 1.0,
+                allowance: max_view + max_bonus,
+                budget: None,
+                lookahead: 0.0,
+                deadline: None,
+            };
             let vs = drone::view_search(&ctx, 0, &exact).unwrap();
             assert!(
                 (vs.value - vi.value).abs() <= 1e-9 * vi.value.max(1.0),

@@ -140,3 +140,42 @@ fn table() {
         println!("{line}");
     }
 }
+
+#[test]
+fn past_its_deadline_the_search_answers_on_its_estimates_without_rendering() {
+    // A deadline already passed: every drone's search completes at once on
+    // the heuristic's estimates, so the run renders only its plan's own
+    // views (one a drone and step, which the ledger of the drones after it
+    // needs); the plan is still a feasible one over the whole horizon, on
+    // the dynamic lattice within the limits. A far deadline changes nothing.
+    let s = load("split.yaml");
+    let at = |deadline| SearchParams { deadline, ..SearchParams::default() };
+    let now = plan(&s, PlannerKind::ViewSearch, at(Some(std::time::Instant::now())), Some(0.1));
+    let free = plan(&s, PlannerKind::ViewSearch, SearchParams::default(), Some(0.1));
+    let far = plan(
+        &s,
+        PlannerKind::ViewSearch,
+        at(Some(std::time::Instant::now() + std::time::Duration::from_secs(3600))),
+        Some(0.1),
+    );
+    assert_eq!(far.trajectories, free.trajectories);
+    assert_eq!(now.evaluation.collisions, 0);
+    let (w, h) = (&s.world, s.world.time().horizon);
+    let states = now.states.as_ref().expect("sequential planners keep their states");
+    for (d, path) in states.iter().enumerate() {
+        assert_eq!(path.len(), h);
+        let lattice = vp4d::plan::Lattice::new(w, d);
+        let space = vp4d::plan::FreeSpace::new(w, d);
+        assert_eq!(path[0], lattice.start());
+        for p in path.windows(2) {
+            assert!(lattice.actions_at(p[0]).iter().any(|&a| lattice.apply(p[0], a) == Some(p[1])), "{p:?}");
+            assert!(space.allows(p[1]));
+            assert!(lattice.segment(p[0], p[1]).within(&w.drones()[d].limits));
+        }
+    }
+    let own = (w.drones().len() * h) as u64;
+    assert!(now.views_rendered <= own, "past the deadline {} views for {own} states", now.views_rendered);
+    assert!(free.views_rendered > own, "without one the search renders more: {}", free.views_rendered);
+    // It still plans something worth having: the estimates steer it.
+    assert!(now.evaluation.mean_view_reward > 0.8 * free.evaluation.mean_view_reward);
+}

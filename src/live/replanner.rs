@@ -599,7 +599,9 @@ fn plan_drone(
             bonuses: settings.bonuses,
         };
         if !late {
-            match settings.planner.low_level(settings.search).plan(&ctx, d) {
+            // The view search answers by the tick's deadline itself.
+            let search = SearchParams { deadline: work.deadline, ..settings.search };
+            match settings.planner.low_level(search).plan(&ctx, d) {
                 Ok(p) => return Ok(Some((p.states, PlanSource::Planned))),
                 // Boxed in by the drones planned before it (or the
                 // predicted actors): the fallbacks below, not an error.

@@ -121,12 +121,18 @@ pub struct SearchParams {
     /// A*, in between the search follows the heuristic's plan more closely
     /// (see the module docs).
     pub lookahead: f64,
+    /// When the search must answer (anytime use: a live tick's budget):
+    /// past it the search completes its best partial trajectory as a
+    /// budget would, and, with a heuristic, on its estimates alone,
+    /// rendering nothing more. `None`: no deadline.
+    pub deadline: Option<std::time::Instant>,
 }
 
 impl SearchParams {
     /// The search as the thesis publishes it (Algorithm 1): discount 0.9, no
     /// lookahead, no budget.
-    pub const THESIS: SearchParams = SearchParams { discount: 0.9, allowance: 0.0, budget: None, lookahead: 0.0 };
+    pub const THESIS: SearchParams =
+        SearchParams { discount: 0.9, allowance: 0.0, budget: None, lookahead: 0.0, deadline: None };
 }
 
 impl SearchParams {
@@ -153,7 +159,7 @@ impl Default for SearchParams {
     /// iteration on the bundled scenarios and 0.95 stays within 1 % there;
     /// 1.0 costs 2 to 10 times the views).
     fn default() -> Self {
-        SearchParams { discount: 1.0, allowance: 0.0, budget: None, lookahead: 0.95 }
+        SearchParams { discount: 1.0, allowance: 0.0, budget: None, lookahead: 0.95, deadline: None }
     }
 }
 
@@ -366,6 +372,7 @@ impl Search<'_> {
             if self.params.budget.is_some_and(|b| expanded > b)
                 || labels.len() > MAX_LABELS
                 || renders + requested.len() > MAX_RENDERS
+                || self.late()
             {
                 return self.complete(&labels, best_partial);
             }
@@ -408,12 +415,21 @@ impl Search<'_> {
         Ok(backtrack(&labels, goal))
     }
 
+    /// Whether the deadline has passed.
+    fn late(&self) -> bool {
+        self.params.deadline.is_some_and(|d| std::time::Instant::now() >= d)
+    }
+
     /// Finishes the best partial trajectory step by step, taking the move
     /// with the largest key: immediate reward plus bonus, plus the
     /// heuristic's estimate of the rest. With a heuristic, children are
     /// rendered in the order of their estimated key until the best rendered
-    /// one beats every estimate left.
+    /// one beats every estimate left (past the deadline: none are, and the
+    /// plan's gain is partly estimated).
     fn complete(&self, labels: &HashMap<State, Label>, from: State) -> Result<SinglePlan> {
+        // Past the deadline the estimates stand for the views (nothing is
+        // rendered); without a heuristic there are none to stand in.
+        let estimates_only = self.heuristic.is_some() && self.late();
         let mut plan = backtrack(labels, from);
         let horizon = self.ctx.world.time().horizon;
         let mut s = from;
@@ -447,7 +463,7 @@ impl Search<'_> {
                         format!("the search budget ran out and step {} has no feasible move", s.t + 1),
                     ));
                 };
-                if cand[b].2 {
+                if cand[b].2 || estimates_only {
                     break b;
                 }
                 let real = self.gain_of(cand[b].3)?;
