@@ -267,6 +267,7 @@ struct DroneIn {
     yaw_rate: Option<Num>,
     acceleration: Option<Num>,
     safety: Option<Num>,
+    yaw_acceleration: Option<Num>,
 }
 
 #[derive(Arbitrary, Debug)]
@@ -329,6 +330,8 @@ struct PlanIn {
     nodes: Option<Count>,
     out_null: bool,
     drone: u8,
+    /// `VP4D_MOTION_*`, and one past them.
+    motion: u8,
     caps: [Option<Count>; 3],
     summary_size: u8,
     smooth: Option<SmoothIn>,
@@ -654,6 +657,7 @@ fn build(inp: &Input, shape: &mut Shape) -> Option<*mut vp4d_world> {
                 max_yaw_rate: num(d.yaw_rate, 1.0),
                 max_acceleration: num(d.acceleration, 3.0),
                 safety_radius: num(d.safety, 0.0),
+                max_yaw_acceleration: num(d.yaw_acceleration, 2.0),
             },
             d.size,
         );
@@ -841,7 +845,7 @@ fn plan(p: &PlanIn, world: *const vp4d_world, shape: &Shape) {
         time_budget_seconds: 0.0,
         focal_weight: 0.0,
         coordinated_nodes: 0,
-        reserved: 0,
+        motion: 0,
     });
     // SAFETY: `desc` is a writable padded struct.
     desc.value.struct_size = std::mem::size_of::<vp4d_plan_desc>() as u32;
@@ -859,7 +863,8 @@ fn plan(p: &PlanIn, world: *const vp4d_world, shape: &Shape) {
         desc.pad[0] = 1;
     }
     let d = &mut desc.value;
-    d.planner = u32::from(p.planner % 9);
+    d.planner = u32::from(p.planner % 10);
+    d.motion = u32::from(p.motion % 5);
     d.iterations = (count(p.iterations, 0) % 3) as u32;
     d.threads = u32::from(p.threads);
     d.has_stationary_bonus = u32::from(p.bonus.is_some());
@@ -868,7 +873,9 @@ fn plan(p: &PlanIn, world: *const vp4d_world, shape: &Shape) {
     d.render_scale = num(p.render_scale, 0.0);
     // The formation planner brings its own cameras (4000 x 3000 by
     // default), which the harness cannot keep small otherwise.
-    if d.planner == VP4D_PLANNER_FORMATION && (d.render_scale == 0.0 || d.render_scale > 0.02) {
+    if (d.planner == VP4D_PLANNER_FORMATION || d.planner == VP4D_PLANNER_FORMATION_FLYABLE)
+        && (d.render_scale == 0.0 || d.render_scale > 0.02)
+    {
         d.render_scale = 0.02;
     }
     // A bad budget is the ABI's to refuse; a good one is kept short.
