@@ -855,22 +855,27 @@ struct CellView<'a, I> {
 }
 
 impl<I: Packed> CellView<'_, I> {
+    /// The estimated marginal gain of heading `k` alone (what the search
+    /// asks for each child it labels: no buffers).
+    fn gain(&self, ledger: &CoverageLedger, t: usize, k: usize) -> f64 {
+        let Some(n) = self.counts.get(k).map(|c| c.unpack()) else { return 0.0 };
+        let at: usize = self.counts[..k].iter().map(|c| c.unpack()).sum();
+        (at..at + n)
+            .map(|i| {
+                let l = ledger.ppa(t, self.faces[i].unpack());
+                (l + self.ppa[i] as f64).sqrt() - l.sqrt()
+            })
+            .sum()
+    }
+
     /// The estimated marginal gains against `ledger` at step `t` into
     /// `out[k]` for every heading `k` with `wanted[k]` (0 where it sees
     /// nothing).
     fn gains(&self, ledger: &CoverageLedger, t: usize, wanted: &[bool], out: &mut [f64]) {
-        let mut at = 0;
         for (k, o) in out.iter_mut().enumerate() {
-            let n = self.counts.get(k).map_or(0, |c| c.unpack());
             if wanted[k] {
-                *o = (at..at + n)
-                    .map(|i| {
-                        let l = ledger.ppa(t, self.faces[i].unpack());
-                        (l + self.ppa[i] as f64).sqrt() - l.sqrt()
-                    })
-                    .sum();
+                *o = self.gain(ledger, t, k);
             }
-            at += n;
         }
     }
 }
@@ -1107,17 +1112,13 @@ impl Estimates {
         c: usize,
         k: usize,
     ) -> f64 {
-        let mut wanted = vec![false; self.headings.len()];
-        wanted[k] = true;
-        let mut out = vec![0.0; wanted.len()];
         if let Some(v) = step.read().unwrap_or_else(|e| e.into_inner()).get(c) {
-            v.gains(ledger, t, &wanted, &mut out);
-            return out[k];
+            return v.gain(ledger, t, k);
         }
         let e = self.estimate(t, c);
-        e.view().gains(ledger, t, &wanted, &mut out);
+        let g = e.view().gain(ledger, t, k);
         self.keep(step, std::iter::once((c, &e)));
-        out[k]
+        g
     }
 
     /// Keeps new estimates of one step while the memos have room (in cell
