@@ -40,6 +40,7 @@ fn bench(c: &mut Criterion) {
                 let obs = Observation {
                     time: k as f64 * w.time().step,
                     drones: drones.clone(),
+                    velocities: Vec::new(),
                     actors: ActorInput::Observed(seen),
                 };
                 let p = r.tick(obs, None).unwrap();

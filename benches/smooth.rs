@@ -27,7 +27,14 @@ fn bench(c: &mut Criterion) {
         split.actors().iter().map(|a| (0..20).map(|t| a.pose(t.min(a.trajectory().len() - 1))).collect()).collect();
     let starts: Vec<DronePose> = split.drones().iter().map(|d| d.start).collect();
     let split20 = split
-        .window(&WindowSpec { first_step: 0, horizon: 20, actors: &actors, drones: &starts, velocities: &[] })
+        .window(&WindowSpec {
+            first_step: 0,
+            horizon: 20,
+            actors: &actors,
+            drones: &starts,
+            velocities: &[],
+            margins: &[],
+        })
         .expect("window");
     let merge = vp4d::Scenario::load(corpus.join("merge/seq.yaml")).expect("merge").world;
     let street = vp4d::Scenario::load(root.join("examples/scenes/street.glb")).expect("street").world;

@@ -32,6 +32,7 @@ fn run() -> vp4d::Result<()> {
         let obs = Observation {
             time: k as f64 * step,
             drones: drones.clone(),
+            velocities: Vec::new(),
             // The actors' poses now; the replanner's built-in predictor
             // extrapolates them (`ActorInput::Predicted` gives your own).
             actors: ActorInput::Observed(world.actors().iter().map(|a| a.pose(k)).collect()),

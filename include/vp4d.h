@@ -248,6 +248,24 @@
 #define VP4D_PLAN_SUMMARY_SIZE_V1 40
 
 /**
+ * `struct_size` of a `vp4d_replanner_desc` from a header before 0.4.0
+ * (without `keep_out_sigmas`, `safety_filter` and `reserved`).
+ */
+#define VP4D_REPLANNER_DESC_SIZE_V1 48
+
+/**
+ * `vp4d_replanner_desc.predictor`: the script ahead plus the observed
+ * offset and its trend, fading (the default).
+ */
+#define VP4D_PREDICTOR_SCRIPT 0
+
+/**
+ * `vp4d_replanner_desc.predictor`: a CTRV Kalman filter on the observed
+ * poses alone, its noise estimated from its own errors.
+ */
+#define VP4D_PREDICTOR_OBSERVED 1
+
+/**
  * What a failed clearance check came too close to (`vp4d_violation.kind`).
  */
 #define VP4D_VIOLATION_MAP 0
@@ -275,7 +293,7 @@
 /**
  * Minor version.
  */
-#define VP4D_VERSION_MINOR 3
+#define VP4D_VERSION_MINOR 4
 
 /**
  * Patch version.
@@ -849,9 +867,13 @@ typedef struct {
    */
   uint32_t threads;
   /**
-   * Reserved, 0.
+   * The built-in predictor of observed actors: `VP4D_PREDICTOR_SCRIPT`
+   * (0, the default: the script ahead plus the observed offset and its
+   * trend, fading) or `VP4D_PREDICTOR_OBSERVED` (a constant turn-rate
+   * and velocity Kalman filter on the observations alone). This field
+   * was `reserved` (0) before 0.4.0.
    */
-  uint32_t reserved;
+  uint32_t predictor;
   /**
    * Most milliseconds one tick may take (counted from its first
    * `vp4d_replanner_step`, or from `vp4d_replanner_tick`); 0 = no limit
@@ -868,6 +890,23 @@ typedef struct {
    * which a view rendered last tick is still used; 0 = exact (default).
    */
   double reuse_tolerance;
+  /**
+   * Since 0.4.0: how many sigmas of the prediction's uncertainty each
+   * actor's keep-out grows by at each look-ahead step (default 3, at most
+   * 3 m more; 0 = the safety radius alone).
+   */
+  double keep_out_sigmas;
+  /**
+   * Since 0.4.0: 1 (default) to end every tick with the safety filter
+   * (the next segment of each drone checked against the latest
+   * observation and replaced by a braking or evading one when it comes
+   * inside a keep-out), 0 to skip it.
+   */
+  uint32_t safety_filter;
+  /**
+   * Reserved, 0.
+   */
+  uint32_t reserved;
 } vp4d_replanner_desc;
 
 /**
@@ -887,6 +926,83 @@ typedef struct {
    */
   double yaw;
 } vp4d_pose2;
+
+/**
+ * A horizontal vector: metres or m/s.
+ */
+typedef struct {
+  /**
+   * x.
+   */
+  double x;
+  /**
+   * y.
+   */
+  double y;
+} vp4d_vec2;
+
+/**
+ * What a drone is to fly at one instant (`vp4d_replanner_get_command`):
+ * the reference a flight controller tracks. Metres, seconds, radians, z up.
+ */
+typedef struct {
+  /**
+   * `sizeof(vp4d_command)`, set by the caller.
+   */
+  uint32_t struct_size;
+  /**
+   * The drone.
+   */
+  uint32_t drone;
+  /**
+   * Seconds on the world's clock.
+   */
+  double time;
+  /**
+   * Position, metres.
+   */
+  double x;
+  /**
+   * Position, metres.
+   */
+  double y;
+  /**
+   * Position (altitude), metres.
+   */
+  double z;
+  /**
+   * Velocity, m/s.
+   */
+  double vx;
+  /**
+   * Velocity, m/s.
+   */
+  double vy;
+  /**
+   * Velocity, m/s.
+   */
+  double vz;
+  /**
+   * Acceleration, m/s^2.
+   */
+  double ax;
+  /**
+   * Acceleration, m/s^2.
+   */
+  double ay;
+  /**
+   * Acceleration, m/s^2.
+   */
+  double az;
+  /**
+   * Yaw, radians (0 along +x, counter-clockwise).
+   */
+  double yaw;
+  /**
+   * Yaw rate, rad/s.
+   */
+  double yaw_rate;
+} vp4d_command;
 
 /**
  * What the last finished tick did (`vp4d_replanner_get_info`).
@@ -1743,7 +1859,8 @@ vp4d_status vp4d_evaluate_trajectories(const vp4d_world *world, const vp4d_traje
 /**
  * Fills `*desc` (caller-owned; the caller sets `desc->struct_size`, the
  * rest is written, up to that many bytes) with the defaults: 10 steps, the view search, 100 ms, the CPU at render scale
- * 0.1, the calling thread only, exact reuse. Thread-safe.
+ * 0.1, the calling thread only, exact reuse, the script predictor, keep-out
+ * at 3 sigmas, the safety filter on. Thread-safe.
  */
 vp4d_status vp4d_replanner_desc_init(vp4d_replanner_desc *desc);
 
@@ -1761,16 +1878,27 @@ vp4d_status vp4d_replanner_new(const vp4d_world *world, const vp4d_replanner_des
  * observation's): `drone_count` drone poses at `drones` (every drone, in
  * order, where it actually is) and `actor_count` actor ground poses at
  * `actors`, which are either every actor's pose now (`actor_count` = the
- * world's actors; vp4d predicts, at constant speed and turn rate from the
- * last two observations) or every actor's predicted poses at `time` and
+ * world's actors; the replanner's predictor predicts, `desc.predictor`) or
+ * every actor's predicted poses at `time` and
  * the `horizon - 1` steps after it, actor-major (`actors[a * horizon +
- * k]`; `actor_count` = actors x horizon). Everything is copied. A tick
+ * k]`; `actor_count` = actors x horizon). Each drone's velocity is taken
+ * to be the last plan's where the drone is where that plan has it, else
+ * rest (`vp4d_replanner_observe_with_velocities` gives it). Everything is copied. A tick
  * in progress is abandoned. On failure (NaN, wrong counts, time not after
  * the last observation, a drone off the map or in an obstacle, an actor
  * off the map) the message names the field, and the replanner is as it
  * was (its last plan stays). Needs exclusive access.
  */
 vp4d_status vp4d_replanner_observe(vp4d_replanner *replanner, double time, const vp4d_pose *drones, size_t drone_count, const vp4d_pose2 *actors, size_t actor_count);
+
+/**
+ * `vp4d_replanner_observe` with each drone's horizontal velocity now
+ * (m/s): `velocity_count` = the drones, in order (0: as
+ * `vp4d_replanner_observe`). The replanner plans from position and
+ * velocity, so consecutive commands join into one flight within the
+ * limits. Same rules otherwise.
+ */
+vp4d_status vp4d_replanner_observe_with_velocities(vp4d_replanner *replanner, double time, const vp4d_pose *drones, size_t drone_count, const vp4d_vec2 *velocities, size_t velocity_count, const vp4d_pose2 *actors, size_t actor_count);
 
 /**
  * Does up to `max_work` units of the observed tick's work (a unit is one
@@ -1798,6 +1926,18 @@ vp4d_status vp4d_replanner_tick(vp4d_replanner *replanner, double budget_ms);
  * tick has finished. Needs exclusive access (like every replanner call).
  */
 vp4d_status vp4d_replanner_get_plan(vp4d_replanner *replanner, uint32_t drone, vp4d_pose *out, size_t cap, size_t *len);
+
+/**
+ * Fills `*out` (caller-owned; the caller sets `out->struct_size`, the
+ * rest is written on success) with drone `drone`'s command `tau` seconds
+ * after the last finished tick's time: position, velocity, acceleration,
+ * yaw and yaw rate along the planned flight (`0 <= tau <= (horizon - 1) *
+ * step`; up to one step is what to fly until the next tick; on the
+ * dynamic lattice within the drone's limits). OUT_OF_RANGE for a drone
+ * the world lacks or a `tau` outside the plan, INVALID_ARGUMENT before any
+ * tick has finished. Needs exclusive access (like every replanner call).
+ */
+vp4d_status vp4d_replanner_get_command(vp4d_replanner *replanner, uint32_t drone, double tau, vp4d_command *out);
 
 /**
  * Fills `*info` (caller-owned; the caller sets `info->struct_size`, the
@@ -1906,7 +2046,7 @@ vp4d_status vp4d_set_memory_budget(uint64_t bytes);
 uint64_t vp4d_get_memory_budget(void);
 
 /**
- * The library version as a static NUL-terminated string ("0.3.0").
+ * The library version as a static NUL-terminated string ("0.4.0").
  *
  * The pointer is valid for the life of the process; do not free it. Thread-safe.
  */

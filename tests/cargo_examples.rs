@@ -249,6 +249,7 @@ fn replan_gives_one_next_pose_per_drone_and_tick() {
         let obs = Observation {
             time: k as f64 * w.time().step,
             drones: drones.clone(),
+            velocities: Vec::new(),
             actors: ActorInput::Observed(w.actors().iter().map(|a| a.pose(k)).collect()),
         };
         let next = replanner.tick(obs, None).unwrap().next.clone();

@@ -621,7 +621,7 @@ fn rust_replan(scenario: &Path, actors_file: &Path) -> String {
     let p = rust_plan(&s, PlannerKind::Sequential);
     let drones: Vec<DronePose> = p.trajectories.iter().map(|t| t.poses[0]).collect();
     let actors = w.actors().iter().map(|a| a.trajectory()[0]).collect();
-    r.observe(Observation { time: 0.0, drones, actors: ActorInput::Observed(actors) }).unwrap();
+    r.observe(Observation { time: 0.0, drones, velocities: vec![], actors: ActorInput::Observed(actors) }).unwrap();
     while !r.step(1).unwrap() {}
     let tick = r.plan().unwrap();
     let mut out = String::new();

@@ -2,9 +2,11 @@
 //! with a feasible plan (within its budget, or by its fallbacks), a tick on
 //! unchanged observations is never worse than the shifted previous plan,
 //! sliced work gives the one-call plan, views carry over exactly where the
-//! actors' predictions did not change, the predictor extrapolates constant
-//! speed and turn rate, and bad observations are refused with the field
-//! named, leaving the replanner usable.
+//! actors' predictions did not change, the script predictor predicts the
+//! script exactly and its uncertainty grows the keep-out, the safety filter
+//! replaces a segment into an actor by one that keeps clear, commands
+//! follow the plan and join from tick to tick, and bad observations are
+//! refused with the field named, leaving the replanner usable.
 
 mod common;
 
@@ -14,7 +16,6 @@ use std::time::Duration;
 use glam::DVec2;
 use vp4d::Scenario;
 use vp4d::coverage::CoverageEngine;
-use vp4d::live::replanner::predict;
 use vp4d::live::{ActorInput, Observation, OnlineSettings, PlanSource, Replanner, TickPlan};
 use vp4d::plan::FreeSpace;
 use vp4d::plan::{Lattice, PlannerKind, State, Trajectory, evaluate, state_velocity};
@@ -36,7 +37,7 @@ fn script(w: &World, k: usize, h: usize) -> Vec<Vec<Pose2>> {
 }
 
 fn obs(w: &World, k: usize, drones: &[DronePose], actors: ActorInput) -> Observation {
-    Observation { time: k as f64 * w.time().step, drones: drones.to_vec(), actors }
+    Observation { time: k as f64 * w.time().step, drones: drones.to_vec(), velocities: Vec::new(), actors }
 }
 
 /// Checks `p` against the window it was planned on: every step of every
@@ -46,7 +47,9 @@ fn assert_feasible(w: &World, k: usize, drones: &[DronePose], actors: &[Vec<Pose
     let h = p.states[0].len();
     // The velocity each drone started the window with is its plan's first.
     let velocities: Vec<DVec2> = p.states.iter().enumerate().map(|(d, s)| state_velocity(w, d, s[0])).collect();
-    let window = w.window(&WindowSpec { first_step: k, horizon: h, actors, drones, velocities: &velocities }).unwrap();
+    let window = w
+        .window(&WindowSpec { first_step: k, horizon: h, actors, drones, velocities: &velocities, margins: &[] })
+        .unwrap();
     for (d, states) in p.states.iter().enumerate() {
         let lattice = Lattice::new(&window, d);
         let free = FreeSpace::new(&window, d);
@@ -255,40 +258,148 @@ fn views_carry_over_exactly_where_predictions_did_not_change() {
 }
 
 #[test]
-fn the_predictor_extrapolates_constant_speed_and_turn_rate() {
-    if !common::have_corpus() {
-        return;
-    }
+fn the_script_predictor_predicts_the_script_and_errors_grow_the_keep_out() {
     let w = world("split");
     let h = 6;
-    let step = w.time().step;
-    // Two actors: one on a straight line, one on a circle of radius 3 m
-    // about (15, 15), heading along the tangent (counter-clockwise).
-    let omega = 0.2; // rad/s
-    let circle = |t: f64| {
-        let a = omega * t;
-        Pose2::new(15.0 + 3.0 * a.cos(), 15.0 + 3.0 * a.sin(), a + std::f64::consts::FRAC_PI_2)
-    };
-    let line = |t: f64| Pose2::new(5.0 + 0.8 * t, 10.0 - 0.3 * t, (-0.3f64).atan2(0.8));
-    let observed = vec![(2.0, vec![line(2.0), circle(2.0)]), (3.0, vec![line(3.0), circle(3.0)])];
-    let p = predict(&w, &observed, h);
-    for (k, (a, b)) in p[0].iter().zip(&p[1]).enumerate() {
-        let t = 3.0 + k as f64 * step;
-        for (got, want) in [(*a, line(t)), (*b, circle(t))] {
-            assert!((got.x - want.x).abs() < 1e-9 && (got.y - want.y).abs() < 1e-9, "{k}: {got:?} vs {want:?}");
-            assert!((got.yaw - want.yaw).abs() < 1e-9);
+    let mut st = settings(&w, PlannerKind::ViewSearch, None);
+    st.horizon = h;
+    let mut r = Replanner::new(&w, st.clone()).unwrap();
+    let mut drones: Vec<DronePose> = w.drones().iter().map(|d| d.start).collect();
+    // On their marks: the script itself, with no uncertainty.
+    for k in 0..4 {
+        let now: Vec<Pose2> = w.actors().iter().map(|a| a.pose(k)).collect();
+        let p = r.tick(obs(&w, k, &drones, ActorInput::Observed(now)), None).unwrap().clone();
+        assert_eq!(p.predicted, script(&w, k, h), "tick {k}: the script ahead");
+        assert!(p.sigmas.iter().flatten().all(|&s| s == 0.0), "tick {k}: {:?}", p.sigmas);
+        drones.clone_from(&p.next);
+    }
+    // Off them by an offset that changes: the errors are scored and the
+    // uncertainty grows with the look-ahead (never less further ahead).
+    let mut r = Replanner::new(&w, st).unwrap();
+    let mut drones: Vec<DronePose> = w.drones().iter().map(|d| d.start).collect();
+    let mut last = None;
+    for k in 0..6 {
+        let off = 0.6 * (k as f64 * 1.3).sin();
+        let now: Vec<Pose2> = w.actors().iter().map(|a| a.pose(k)).map(|p| Pose2 { x: p.x + off, ..p }).collect();
+        let p = r.tick(obs(&w, k, &drones, ActorInput::Observed(now)), None).unwrap().clone();
+        for s in &p.sigmas {
+            assert_eq!(s[0], 0.0);
+            assert!(s.windows(2).all(|x| x[1] >= x[0]), "{s:?}");
+        }
+        drones.clone_from(&p.next);
+        last = Some(p);
+    }
+    let p = last.unwrap();
+    assert!(p.sigmas.iter().all(|s| s[1] > 0.05), "scored errors: {:?}", p.sigmas);
+    // The keep-out the tick planned with is the safety radius plus 3
+    // sigmas (at most 3 m more): no drone state inside it.
+    for (d, states) in p.states.iter().enumerate() {
+        for (t, s) in states.iter().enumerate().skip(1) {
+            let q = p.poses[d][t];
+            for (a, actor) in w.actors().iter().enumerate() {
+                let c = p.predicted[a][t];
+                let need = actor.safety_radius() + (3.0 * p.sigmas[a][t]).min(3.0) + w.drones()[d].safety_radius;
+                let c0 = (q.x - c.x).hypot(q.y - c.y);
+                let cell = w.map().cell_size();
+                // The free space judges cell centres (the pose is one).
+                assert!(
+                    c0 >= need - 1e-9 || p.stats.sources[d] != PlanSource::Planned,
+                    "drone {d} step {t} {s:?}: {c0} < {need} ({cell})"
+                );
+            }
         }
     }
-    // One observation: the pose is held.
-    let held = predict(&w, &observed[..1], h);
-    assert!(held[1].iter().all(|q| *q == circle(2.0)));
-    // Leaving the map, a prediction stops at its edge.
-    let out = vec![
-        (0.0, vec![Pose2::new(27.0, 15.0, 0.0), circle(0.0)]),
-        (1.0, vec![Pose2::new(29.0, 15.0, 0.0), circle(1.0)]),
-    ];
-    let p = predict(&w, &out, h);
-    assert!(p[0].iter().all(|q| w.map().cell_at(q.x, q.y).is_some()));
+}
+
+#[test]
+fn the_safety_filter_replaces_a_segment_into_an_actor_by_one_that_keeps_clear() {
+    let w = world("split");
+    let h = 5;
+    let st = settings(&w, PlannerKind::ViewSearch, None);
+    let step = w.time().step;
+    let drones: Vec<DronePose> = w.drones().iter().map(|d| d.start).collect();
+    let d0 = drones[0];
+    // Two ticks: the caller's own predictions hold every actor still, but
+    // the observations show actor 0 walking at the first drone (1 m/s,
+    // 2.5 m away at the second tick): its observed velocity says it comes
+    // inside the keep-out within the step.
+    let far: Vec<Pose2> = w.actors().iter().map(|a| a.pose(0)).collect();
+    let toward = |t: f64| Pose2::new(d0.x + 3.5 - t, d0.y, std::f64::consts::PI);
+    for filter in [false, true] {
+        let mut r = Replanner::new(&w, OnlineSettings { horizon: h, safety_filter: filter, ..st.clone() }).unwrap();
+        let mut plan = None;
+        for k in 0..2 {
+            let mut p: Vec<Vec<Pose2>> = far.iter().map(|&q| vec![q; h]).collect();
+            p[0] = vec![toward(k as f64 * step); h];
+            // Held still in the prediction: the planner does not expect it.
+            let o = Observation {
+                time: k as f64 * step,
+                drones: drones.clone(),
+                velocities: Vec::new(),
+                actors: ActorInput::Predicted(p),
+            };
+            plan = Some(r.tick(o, None).unwrap().clone());
+        }
+        let p = plan.unwrap();
+        // Where actor 0 runs over the next step, against the drone's flight.
+        let lattice_r = w.actors()[0].safety_radius() + w.drones()[0].safety_radius;
+        let min_clear = (1..=20)
+            .map(|i| {
+                let tau = step * i as f64 / 20.0;
+                let c = p.command(0, tau).unwrap();
+                let a = toward(step + tau);
+                (c.position.x - a.x).hypot(c.position.y - a.y) - lattice_r
+            })
+            .fold(f64::INFINITY, f64::min);
+        if filter {
+            assert!(p.stats.filtered[0], "the filter replaced drone 0's segment");
+            assert!(min_clear >= 0.0, "the replacement keeps clear of the running actor: {min_clear}");
+        } else {
+            assert!(!p.stats.filtered.iter().any(|&f| f));
+        }
+    }
+}
+
+#[test]
+fn commands_follow_the_plan_and_join_from_tick_to_tick() {
+    let w = world("split");
+    let mut r = Replanner::new(&w, settings(&w, PlannerKind::ViewSearch, None)).unwrap();
+    let step = w.time().step;
+    let mut drones: Vec<DronePose> = w.drones().iter().map(|d| d.start).collect();
+    let mut velocities = vec![DVec2::ZERO; drones.len()];
+    let mut before: Option<Vec<vp4d::live::Command>> = None;
+    for k in 0..5 {
+        let now: Vec<Pose2> = w.actors().iter().map(|a| a.pose(k)).collect();
+        let o = Observation {
+            time: k as f64 * step,
+            drones: drones.clone(),
+            velocities: velocities.clone(),
+            actors: ActorInput::Observed(now),
+        };
+        let p = r.tick(o, None).unwrap().clone();
+        for d in 0..drones.len() {
+            let c0 = p.command(d, 0.0).unwrap();
+            let pose = p.poses[d][0];
+            assert!((c0.position.x - pose.x).abs() < 1e-9 && (c0.position.y - pose.y).abs() < 1e-9);
+            if let Some(b) = &before {
+                // Where the last tick's command ended, at its velocity.
+                assert!((b[d].position - c0.position).length() < 1e-9, "tick {k} drone {d}: position jumps");
+                assert!((b[d].velocity - c0.velocity).length() < 1e-9, "tick {k} drone {d}: velocity jumps");
+            }
+            let lim = w.drones()[d].limits;
+            for i in 0..=20 {
+                let c = p.command(d, step * i as f64 / 20.0).unwrap();
+                assert!(c.velocity.length() <= lim.max_speed * (1.0 + 1e-6), "speed {}", c.velocity.length());
+                assert!(c.acceleration.length() <= lim.max_acceleration * (1.0 + 1e-6));
+                assert!(c.yaw_rate.abs() <= lim.max_yaw_rate * (1.0 + 1e-6));
+            }
+            assert!(p.command(d, -0.1).is_none() && p.command(d, 100.0).is_none());
+        }
+        let ends: Vec<_> = (0..drones.len()).map(|d| p.command(d, step).unwrap()).collect();
+        drones = ends.iter().map(|c| DronePose::new(c.position.x, c.position.y, c.position.z, c.yaw)).collect();
+        velocities = ends.iter().map(|c| c.velocity.truncate()).collect();
+        before = Some(ends);
+    }
 }
 
 #[test]
@@ -304,15 +415,30 @@ fn bad_observations_are_refused_and_the_replanner_goes_on() {
     let now: Vec<Pose2> = script(&w, 1, 1).into_iter().map(|a| a[0]).collect();
     let cases: Vec<(Observation, &str)> = vec![
         (
-            Observation { time: f64::NAN, drones: good.next.clone(), actors: ActorInput::Observed(now.clone()) },
+            Observation {
+                time: f64::NAN,
+                drones: good.next.clone(),
+                velocities: Vec::new(),
+                actors: ActorInput::Observed(now.clone()),
+            },
             "time = NaN",
         ),
         (
-            Observation { time: 0.0, drones: good.next.clone(), actors: ActorInput::Observed(now.clone()) },
+            Observation {
+                time: 0.0,
+                drones: good.next.clone(),
+                velocities: Vec::new(),
+                actors: ActorInput::Observed(now.clone()),
+            },
             "after the last",
         ),
         (
-            Observation { time: 1.0, drones: good.next[..2].to_vec(), actors: ActorInput::Observed(now.clone()) },
+            Observation {
+                time: 1.0,
+                drones: good.next[..2].to_vec(),
+                velocities: Vec::new(),
+                actors: ActorInput::Observed(now.clone()),
+            },
             "drones = 2 poses",
         ),
         (
@@ -323,30 +449,43 @@ fn bad_observations_are_refused_and_the_replanner_goes_on() {
                     d[1].x = f64::NAN;
                     d
                 },
+                velocities: Vec::new(),
                 actors: ActorInput::Observed(now.clone()),
             },
             "drones[1].start[0] = NaN",
         ),
         (
-            Observation { time: 1.0, drones: good.next.clone(), actors: ActorInput::Observed(now[..1].to_vec()) },
+            Observation {
+                time: 1.0,
+                drones: good.next.clone(),
+                velocities: Vec::new(),
+                actors: ActorInput::Observed(now[..1].to_vec()),
+            },
             "actors = 1 poses",
         ),
         (
             Observation {
                 time: 1.0,
                 drones: good.next.clone(),
+                velocities: Vec::new(),
                 actors: ActorInput::Observed(vec![Pose2::new(f64::INFINITY, 1.0, 0.0), now[1]]),
             },
             "actors[0][0] = inf",
         ),
         (
-            Observation { time: 1.0, drones: good.next.clone(), actors: ActorInput::Predicted(script(&w, 1, h - 1)) },
+            Observation {
+                time: 1.0,
+                drones: good.next.clone(),
+                velocities: Vec::new(),
+                actors: ActorInput::Predicted(script(&w, 1, h - 1)),
+            },
             "actors[0].poses = 9 poses",
         ),
         (
             Observation {
                 time: 1.0,
                 drones: good.next.clone(),
+                velocities: Vec::new(),
                 actors: ActorInput::Predicted({
                     let mut s = script(&w, 1, h);
                     s[1][4] = Pose2::new(-50.0, 3.0, 0.0);

@@ -17,9 +17,10 @@ const SUCCESS: &str = "all struct size checks passed";
 fn check_report(stdout: &str) {
     let outs: Vec<&str> = stdout.lines().filter(|l| l.starts_with("out ")).collect();
     // 9 outputs and the 10 _desc_init calls at their own size and 16 bytes
-    // more; the 2 summaries, the plan descriptor's init and the drone
-    // descriptor (out and init) at their first size too.
-    assert_eq!(outs.len(), 19 * 2 + 5, "{stdout}");
+    // more; the 2 summaries, the plan descriptor's init, the drone
+    // descriptor (out and init) and the replanner descriptor's init at their
+    // first size too.
+    assert_eq!(outs.len(), 19 * 2 + 6, "{stdout}");
     for line in &outs {
         assert!(line.ends_with("past the caller's struct 0, past vp4d's own 0"), "{line}");
     }
@@ -34,6 +35,9 @@ fn check_report(stdout: &str) {
     assert_eq!(init, 1, "a 0.1 caller's vp4d_plan_desc_init fills its 56 bytes:\n{stdout}");
     let drone = count("vp4d_drone_desc", "caller 112 bytes, vp4d 120: struct_size after 3 calls 112 112 112");
     assert_eq!(drone, 2, "a caller from before max_yaw_acceleration gets its 112 bytes:\n{stdout}");
+    let replanner =
+        count("vp4d_replanner_desc (init)", "caller  48 bytes, vp4d  64: struct_size after 3 calls 48 48 48");
+    assert_eq!(replanner, 1, "a 0.3 caller's vp4d_replanner_desc_init fills its 48 bytes:\n{stdout}");
     assert_eq!(stdout.lines().filter(|l| l.starts_with("in  ")).count(), 10, "{stdout}");
 }
 

@@ -436,7 +436,7 @@ private:
 /// needs exclusive access (one call at a time, any thread), so its member
 /// functions are not const. Per tick: observe(), then step() until it
 /// returns true (bounded work per call, e.g. one per frame) or tick() for
-/// all of it; then plan(drone) and info().
+/// all of it; then plan(drone), command(drone, tau) and info().
 class Replanner {
 public:
     /// A replanner on `world` (which may die first); `desc` NULL means the
@@ -462,6 +462,14 @@ public:
         check(vp4d_replanner_observe(ptr_, time, drones.data(), drones.size(), actors.data(), actors.size()));
     }
 
+    /// observe() with each drone's horizontal velocity now (m/s), one per
+    /// drone in order (empty: as observe() without velocities).
+    void observe(double time, const std::vector<vp4d_pose>& drones, const std::vector<vp4d_vec2>& velocities,
+                 const std::vector<vp4d_pose2>& actors) {
+        check(vp4d_replanner_observe_with_velocities(ptr_, time, drones.data(), drones.size(), velocities.data(),
+                                                     velocities.size(), actors.data(), actors.size()));
+    }
+
     /// Up to `max_work` units of work; true when the plan is ready.
     bool step(uint32_t max_work = 1) {
         uint32_t done = 0;
@@ -482,6 +490,16 @@ public:
         return detail::fetch<vp4d_pose>([&](vp4d_pose* out, std::size_t cap, std::size_t* len) {
             return vp4d_replanner_get_plan(ptr_, drone, out, cap, len);
         });
+    }
+
+    /// Drone `drone`'s command `tau` seconds after the last finished tick
+    /// (0 <= tau <= (horizon - 1) * step): position, velocity,
+    /// acceleration, yaw and yaw rate along the planned flight.
+    vp4d_command command(uint32_t drone, double tau) {
+        vp4d_command c{};
+        c.struct_size = sizeof(vp4d_command);
+        check(vp4d_replanner_get_command(ptr_, drone, tau, &c));
+        return c;
     }
 
     /// What the last finished tick did.

@@ -1,17 +1,19 @@
 #!/usr/bin/env python3
 """The simulate table of examples/simulate/README.md: `vp4d simulate` on the
 bundled scenarios that have drones, at deviations 0, 0.5, 1 and 2 m, seeds
-0-4, offline and receding with each predictor (`observed`: the replanner's
-built-in one; `script`: the script plus the present deviation, fading;
-`oracle`: the true future, a bound), every run's JSON kept under --keep.
+0-4, offline and receding with each predictor (`script`: the default, the
+script plus the observed offset and its trend, fading; `observed`: a CTRV
+Kalman filter on the observations alone; `oracle`: the true future, a
+bound), every run's JSON kept under --keep.
 
     cargo build --release
     python3 examples/simulate/table.py [--vp4d target/release/vp4d] [--keep out/simulate]
 
 Reward: realized mean view reward on the true actors, mean over the seeds.
 Collisions (drones in inter-drone conflicts) and actor safety violations
-((drone, step) pairs inside an actor's radius plus the drone's): summed over
-the seeds. Ticks: nearest-rank p50 / p99 over all receding ticks of the five
+((drone, instant) pairs at 20 Hz along the flown segments inside a true
+actor's radius plus the drone's): summed over the seeds; "filtered": next
+segments the safety filter replaced (script predictor), summed. Ticks: nearest-rank p50 / p99 over all receding ticks of the five
 seeds, how many ran out of their 100 ms budget, and how many found no
 feasible plan (the drones then held their poses for the step).
 """
@@ -44,20 +46,23 @@ def main():
     ap.add_argument("--vp4d", default="target/release/vp4d")
     ap.add_argument("--keep", default="out/simulate")
     ap.add_argument("--scenarios", default=",".join(SCENARIOS))
+    ap.add_argument("--budget-ms", default="100", help="per tick; inf: none (the runs are then the same on any machine)")
     a = ap.parse_args()
     os.makedirs(a.keep, exist_ok=True)
     print("| scenario | σ (m) | offline | receding (observed) | receding (script) "
           "| receding (oracle) | collisions off/obs/scr/orc | safety violations off/obs/scr/orc "
-          "| ticks p50/p99 ms (observed) | ticks p50/p99 ms (script) | over budget obs/scr | failed obs/scr |")
-    print("| --- | ---: | ---: | ---: | ---: | ---: | :---: | :---: | ---: | ---: | :---: | :---: |")
+          "| ticks p50/p99 ms (observed) | ticks p50/p99 ms (script) | over budget obs/scr | failed obs/scr "
+          "| filtered obs/scr |")
+    print("| --- | ---: | ---: | ---: | ---: | ---: | :---: | :---: | ---: | ---: | :---: | :---: | :---: |")
     for name in a.scenarios.split(","):
         for dev in DEVIATIONS:
-            agg = {k: {"reward": [], "coll": 0, "viol": 0, "ms": [], "over": 0, "failed": 0} for k, _ in RUNS}
+            agg = {k: {"reward": [], "coll": 0, "viol": 0, "ms": [], "over": 0, "failed": 0, "filt": 0}
+                   for k, _ in RUNS}
             for seed in SEEDS:
                 for key, flags in RUNS:
                     out = os.path.join(a.keep, f"{name}-{dev}-{seed}-{key}.json")
                     cmd = [a.vp4d, "simulate", f"examples/scenarios/{name}.yaml", "--deviation", dev,
-                           "--seed", str(seed), *flags, "--json", out]
+                           "--seed", str(seed), *flags, "--budget-ms", a.budget_ms, "--json", out]
                     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
                     v = json.load(open(out))
                     g = agg[key]
@@ -67,6 +72,7 @@ def main():
                     g["ms"] += v["tick_ms"]
                     g["over"] += v["budget_exhausted_ticks"]
                     g["failed"] += len(v["failed_ticks"])
+                    g["filt"] += v.get("safety_filtered_segments", 0)
             mean = {k: sum(g["reward"]) / len(g["reward"]) for k, g in agg.items()}
 
             def rel(k):
@@ -80,7 +86,8 @@ def main():
                   f"| {'/'.join(str(agg[k]['viol']) for k, _ in RUNS)} "
                   f"| {ticks('observed')} | {ticks('script')} "
                   f"| {agg['observed']['over']}/{agg['script']['over']} "
-                  f"| {agg['observed']['failed']}/{agg['script']['failed']} |", flush=True)
+                  f"| {agg['observed']['failed']}/{agg['script']['failed']} "
+                  f"| {agg['observed']['filt']}/{agg['script']['filt']} |", flush=True)
 
 
 if __name__ == "__main__":

@@ -53,7 +53,10 @@ const _: () = {
     assert!(offset_of!(vp4d_trajectory_desc, poses) == 56 && offset_of!(vp4d_trajectory_desc, pitch) == 72);
     assert!(size_of::<vp4d_mesh_actor_desc>() == 88 && offset_of!(vp4d_mesh_actor_desc, vertices) == 8);
     assert!(offset_of!(vp4d_mesh_actor_desc, steps) == 64 && offset_of!(vp4d_mesh_actor_desc, name) == 80);
-    assert!(size_of::<vp4d_replanner_desc>() == 48 && offset_of!(vp4d_replanner_desc, budget_ms) == 24);
+    assert!(size_of::<vp4d_replanner_desc>() == 64 && offset_of!(vp4d_replanner_desc, budget_ms) == 24);
+    assert!(offset_of!(vp4d_replanner_desc, safety_filter) == 56 && offset_of!(vp4d_replanner_desc, predictor) == 20);
+    assert!(size_of::<vp4d_command>() == 104 && offset_of!(vp4d_command, time) == 8);
+    assert!(offset_of!(vp4d_command, yaw_rate) == 96 && size_of::<vp4d_vec2>() == 16);
     assert!(size_of::<vp4d_replanner_info>() == 80 && offset_of!(vp4d_replanner_info, time) == 32);
     assert!(
         offset_of!(vp4d_replanner_info, views_rendered) == 56 && offset_of!(vp4d_replanner_info, view_reward) == 72

@@ -36,8 +36,12 @@ pub struct vp4d_replanner_desc {
     pub backend: u32,
     /// Worker threads for rendering; 0 = only the calling thread.
     pub threads: u32,
-    /// Reserved, 0.
-    pub reserved: u32,
+    /// The built-in predictor of observed actors: `VP4D_PREDICTOR_SCRIPT`
+    /// (0, the default: the script ahead plus the observed offset and its
+    /// trend, fading) or `VP4D_PREDICTOR_OBSERVED` (a constant turn-rate
+    /// and velocity Kalman filter on the observations alone). This field
+    /// was `reserved` (0) before 0.4.0.
+    pub predictor: u32,
     /// Most milliseconds one tick may take (counted from its first
     /// `vp4d_replanner_step`, or from `vp4d_replanner_tick`); 0 = no limit
     /// (default 100).
@@ -48,12 +52,89 @@ pub struct vp4d_replanner_desc {
     /// Largest change of an actor pose (metres; radians of heading) under
     /// which a view rendered last tick is still used; 0 = exact (default).
     pub reuse_tolerance: f64,
+    /// Since 0.4.0: how many sigmas of the prediction's uncertainty each
+    /// actor's keep-out grows by at each look-ahead step (default 3, at most
+    /// 3 m more; 0 = the safety radius alone).
+    pub keep_out_sigmas: f64,
+    /// Since 0.4.0: 1 (default) to end every tick with the safety filter
+    /// (the next segment of each drone checked against the latest
+    /// observation and replaced by a braking or evading one when it comes
+    /// inside a keep-out), 0 to skip it.
+    pub safety_filter: u32,
+    /// Reserved, 0.
+    pub reserved: u32,
 }
+
+/// `struct_size` of a `vp4d_replanner_desc` from a header before 0.4.0
+/// (without `keep_out_sigmas`, `safety_filter` and `reserved`).
+pub const VP4D_REPLANNER_DESC_SIZE_V1: u32 = 48;
+
+/// `vp4d_replanner_desc.predictor`: the script ahead plus the observed
+/// offset and its trend, fading (the default).
+pub const VP4D_PREDICTOR_SCRIPT: u32 = 0;
+/// `vp4d_replanner_desc.predictor`: a CTRV Kalman filter on the observed
+/// poses alone, its noise estimated from its own errors.
+pub const VP4D_PREDICTOR_OBSERVED: u32 = 1;
+
+/// A horizontal vector: metres or m/s.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct vp4d_vec2 {
+    /// x.
+    pub x: f64,
+    /// y.
+    pub y: f64,
+}
+
+/// What a drone is to fly at one instant (`vp4d_replanner_get_command`):
+/// the reference a flight controller tracks. Metres, seconds, radians, z up.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct vp4d_command {
+    /// `sizeof(vp4d_command)`, set by the caller.
+    pub struct_size: u32,
+    /// The drone.
+    pub drone: u32,
+    /// Seconds on the world's clock.
+    pub time: f64,
+    /// Position, metres.
+    pub x: f64,
+    /// Position, metres.
+    pub y: f64,
+    /// Position (altitude), metres.
+    pub z: f64,
+    /// Velocity, m/s.
+    pub vx: f64,
+    /// Velocity, m/s.
+    pub vy: f64,
+    /// Velocity, m/s.
+    pub vz: f64,
+    /// Acceleration, m/s^2.
+    pub ax: f64,
+    /// Acceleration, m/s^2.
+    pub ay: f64,
+    /// Acceleration, m/s^2.
+    pub az: f64,
+    /// Yaw, radians (0 along +x, counter-clockwise).
+    pub yaw: f64,
+    /// Yaw rate, rad/s.
+    pub yaw_rate: f64,
+}
+
+// SAFETY: #[repr(C)], and its first field is `struct_size: u32` (asserted below).
+unsafe impl StructSize for vp4d_command {
+    const NAME: &'static str = "vp4d_command";
+}
+const _: () = assert!(std::mem::offset_of!(vp4d_command, struct_size) == 0);
 
 // SAFETY: #[repr(C)], and its first field is `struct_size: u32` (asserted below).
 unsafe impl StructSize for vp4d_replanner_desc {
     const NAME: &'static str = "vp4d_replanner_desc";
+    const FIRST_SIZE: usize = VP4D_REPLANNER_DESC_SIZE_V1 as usize;
 }
+// The first layout ends where the constant says.
+const _: () =
+    assert!(std::mem::offset_of!(vp4d_replanner_desc, keep_out_sigmas) == VP4D_REPLANNER_DESC_SIZE_V1 as usize);
 
 /// What the last finished tick did (`vp4d_replanner_get_info`).
 #[repr(C)]
@@ -110,16 +191,20 @@ fn default_desc() -> vp4d_replanner_desc {
         planner: super::VP4D_PLANNER_VIEW_SEARCH,
         backend: super::VP4D_BACKEND_CPU,
         threads: 0,
-        reserved: 0,
+        predictor: VP4D_PREDICTOR_SCRIPT,
         budget_ms: 100.0,
         render_scale: 0.0,
         reuse_tolerance: 0.0,
+        keep_out_sigmas: crate::live::KEEP_OUT_SIGMAS,
+        safety_filter: 1,
+        reserved: 0,
     }
 }
 
 /// Fills `*desc` (caller-owned; the caller sets `desc->struct_size`, the
 /// rest is written, up to that many bytes) with the defaults: 10 steps, the view search, 100 ms, the CPU at render scale
-/// 0.1, the calling thread only, exact reuse. Thread-safe.
+/// 0.1, the calling thread only, exact reuse, the script predictor, keep-out
+/// at 3 sigmas, the safety filter on. Thread-safe.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn vp4d_replanner_desc_init(desc: *mut vp4d_replanner_desc) -> vp4d_status {
     guard(|| {
@@ -160,6 +245,24 @@ pub unsafe extern "C" fn vp4d_replanner_new(
         settings.planner = planner;
         settings.budget = (d.budget_ms > 0.0).then(|| Duration::from_secs_f64(d.budget_ms / 1e3));
         settings.reuse_tolerance = d.reuse_tolerance;
+        settings.predictor = match d.predictor {
+            VP4D_PREDICTOR_SCRIPT => crate::live::PredictorKind::Script,
+            VP4D_PREDICTOR_OBSERVED => crate::live::PredictorKind::Observed,
+            other => {
+                return Err(invalid(format!(
+                    "desc.predictor = {other}: expected VP4D_PREDICTOR_SCRIPT (0) or VP4D_PREDICTOR_OBSERVED (1)"
+                )));
+            }
+        };
+        settings.keep_out_sigmas = d.keep_out_sigmas;
+        settings.safety_filter = match d.safety_filter {
+            0 => false,
+            1 => true,
+            other => return Err(invalid(format!("desc.safety_filter = {other}: expected 0 or 1"))),
+        };
+        if d.reserved != 0 {
+            return Err(invalid(format!("desc.reserved = {}: must be 0", d.reserved)));
+        }
         let mut coverage = CoverageOptions { threads: Some(d.threads as usize), ..settings.coverage };
         if d.render_scale != 0.0 {
             coverage.render_scale = Some(d.render_scale);
@@ -188,10 +291,12 @@ unsafe fn replanner_mut<'a>(r: *mut vp4d_replanner) -> Result<&'a mut Replanner,
 /// observation's): `drone_count` drone poses at `drones` (every drone, in
 /// order, where it actually is) and `actor_count` actor ground poses at
 /// `actors`, which are either every actor's pose now (`actor_count` = the
-/// world's actors; vp4d predicts, at constant speed and turn rate from the
-/// last two observations) or every actor's predicted poses at `time` and
+/// world's actors; the replanner's predictor predicts, `desc.predictor`) or
+/// every actor's predicted poses at `time` and
 /// the `horizon - 1` steps after it, actor-major (`actors[a * horizon +
-/// k]`; `actor_count` = actors x horizon). Everything is copied. A tick
+/// k]`; `actor_count` = actors x horizon). Each drone's velocity is taken
+/// to be the last plan's where the drone is where that plan has it, else
+/// rest (`vp4d_replanner_observe_with_velocities` gives it). Everything is copied. A tick
 /// in progress is abandoned. On failure (NaN, wrong counts, time not after
 /// the last observation, a drone off the map or in an obstacle, an actor
 /// off the map) the message names the field, and the replanner is as it
@@ -213,28 +318,72 @@ pub unsafe extern "C" fn vp4d_replanner_observe(
         // elements the host does not change during the call (header rule "in").
         let (ds, xs) =
             unsafe { (slice_arg(drones, drone_count, "drones")?, slice_arg(actors, actor_count, "actors")?) };
-        let n_actors = r.world().actors().len();
-        let h = r.settings().horizon;
-        let poses: Vec<Pose2> = xs.iter().map(|p| Pose2::new(p.x, p.y, p.yaw)).collect();
-        let input = if actor_count == n_actors {
-            ActorInput::Observed(poses)
-        } else if actor_count == n_actors * h {
-            ActorInput::Predicted(poses.chunks(h).map(<[Pose2]>::to_vec).collect())
-        } else {
-            return Err(invalid(format!(
-                "actor_count = {actor_count}: expected the actors' poses now ({n_actors}) or their predictions \
-                 over the horizon ({n_actors} x {h} = {})",
-                n_actors * h
-            )));
-        };
-        let obs = Observation {
-            time,
-            drones: ds.iter().map(|p| DronePose::new(p.x, p.y, p.z, p.yaw)).collect(),
-            actors: input,
-        };
-        r.observe(obs)?;
-        Ok(())
+        observe(r, time, ds, &[], xs)
     })
+}
+
+/// `vp4d_replanner_observe` with each drone's horizontal velocity now
+/// (m/s): `velocity_count` = the drones, in order (0: as
+/// `vp4d_replanner_observe`). The replanner plans from position and
+/// velocity, so consecutive commands join into one flight within the
+/// limits. Same rules otherwise.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn vp4d_replanner_observe_with_velocities(
+    replanner: *mut vp4d_replanner,
+    time: f64,
+    drones: *const vp4d_pose,
+    drone_count: usize,
+    velocities: *const vp4d_vec2,
+    velocity_count: usize,
+    actors: *const vp4d_pose2,
+    actor_count: usize,
+) -> vp4d_status {
+    guard(|| {
+        // SAFETY: `replanner` is NULL or a live replanner handle this call
+        // has to itself (header rule "handle").
+        let r = unsafe { replanner_mut(replanner) }?;
+        // SAFETY: `drones`, `velocities` and `actors` are NULL or point to
+        // that many elements the host does not change during the call
+        // (header rule "in").
+        let (ds, vs, xs) = unsafe {
+            (
+                slice_arg(drones, drone_count, "drones")?,
+                slice_arg(velocities, velocity_count, "velocities")?,
+                slice_arg(actors, actor_count, "actors")?,
+            )
+        };
+        if !vs.is_empty() && vs.len() != ds.len() {
+            return Err(invalid(format!("velocity_count = {}: expected 0 or one per drone ({})", vs.len(), ds.len())));
+        }
+        observe(r, time, ds, vs, xs)
+    })
+}
+
+/// The observation of the two observe calls, converted and handed over.
+fn observe(r: &mut Replanner, time: f64, ds: &[vp4d_pose], vs: &[vp4d_vec2], xs: &[vp4d_pose2]) -> Result<(), Failure> {
+    let n_actors = r.world().actors().len();
+    let h = r.settings().horizon;
+    let actor_count = xs.len();
+    let poses: Vec<Pose2> = xs.iter().map(|p| Pose2::new(p.x, p.y, p.yaw)).collect();
+    let input = if actor_count == n_actors {
+        ActorInput::Observed(poses)
+    } else if actor_count == n_actors * h {
+        ActorInput::Predicted(poses.chunks(h).map(<[Pose2]>::to_vec).collect())
+    } else {
+        return Err(invalid(format!(
+            "actor_count = {actor_count}: expected the actors' poses now ({n_actors}) or their predictions \
+             over the horizon ({n_actors} x {h} = {})",
+            n_actors * h
+        )));
+    };
+    let obs = Observation {
+        time,
+        drones: ds.iter().map(|p| DronePose::new(p.x, p.y, p.z, p.yaw)).collect(),
+        velocities: vs.iter().map(|v| glam::DVec2::new(v.x, v.y)).collect(),
+        actors: input,
+    };
+    r.observe(obs)?;
+    Ok(())
 }
 
 /// Does up to `max_work` units of the observed tick's work (a unit is one
@@ -306,6 +455,58 @@ pub unsafe extern "C" fn vp4d_replanner_get_plan(
         // SAFETY: `out` is NULL or has `cap` writable poses and `len` is a
         // writable size_t, neither overlapping the other (header rule "out").
         unsafe { copy_out(&c, out, cap, len, "poses") }
+    })
+}
+
+/// Fills `*out` (caller-owned; the caller sets `out->struct_size`, the
+/// rest is written on success) with drone `drone`'s command `tau` seconds
+/// after the last finished tick's time: position, velocity, acceleration,
+/// yaw and yaw rate along the planned flight (`0 <= tau <= (horizon - 1) *
+/// step`; up to one step is what to fly until the next tick; on the
+/// dynamic lattice within the drone's limits). OUT_OF_RANGE for a drone
+/// the world lacks or a `tau` outside the plan, INVALID_ARGUMENT before any
+/// tick has finished. Needs exclusive access (like every replanner call).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn vp4d_replanner_get_command(
+    replanner: *mut vp4d_replanner,
+    drone: u32,
+    tau: f64,
+    out: *mut vp4d_command,
+) -> vp4d_status {
+    guard(|| {
+        // SAFETY: `replanner` is NULL or a live replanner handle this call
+        // has to itself (header rule "handle").
+        let r = unsafe { replanner_mut(replanner) }?;
+        // SAFETY: `out` is NULL or a caller-owned vp4d_command of its
+        // struct_size (header rules "out" and "struct_size").
+        unsafe { check_out(out, "out") }?;
+        let plan = r.plan().ok_or_else(|| invalid("replanner: no tick has finished yet".into()))?;
+        if drone as usize >= plan.flights.len() {
+            return Err(out_of_range(format!("drone = {drone}: the world has {} drones", plan.flights.len())));
+        }
+        let end = plan.flights[drone as usize].len() as f64 * plan.step;
+        let c = plan
+            .command(drone as usize, tau)
+            .ok_or_else(|| out_of_range(format!("tau = {tau}: must be within [0, {end}] seconds of the plan")))?;
+        let v = vp4d_command {
+            struct_size: std::mem::size_of::<vp4d_command>() as u32,
+            drone,
+            time: c.time,
+            x: c.position.x,
+            y: c.position.y,
+            z: c.position.z,
+            vx: c.velocity.x,
+            vy: c.velocity.y,
+            vz: c.velocity.z,
+            ax: c.acceleration.x,
+            ay: c.acceleration.y,
+            az: c.acceleration.z,
+            yaw: c.yaw,
+            yaw_rate: c.yaw_rate,
+        };
+        // SAFETY: `out` passed check_out above (header rules "out" and
+        // "struct_size").
+        unsafe { write_out(out, "out", v) }
     })
 }
 

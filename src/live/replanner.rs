@@ -1,21 +1,35 @@
 //! Receding-horizon replanning for live use (the thesis's "online" setting):
-//! every tick the caller reports where the drones are and where the actors
-//! are (or will be), and the [`Replanner`] returns each drone's plan over
-//! the next `horizon` steps and the pose to fly next, within a time budget.
+//! every tick the caller reports where the drones are (and how fast they
+//! move) and where the actors are (or will be), and the [`Replanner`]
+//! returns each drone's plan over the next `horizon` steps and the command
+//! to fly until the next tick ([`TickPlan::command`]: position, velocity,
+//! acceleration, yaw and yaw rate), within a time budget.
 //!
 //! **Each tick** plans a *window* of the world ([`World::window`]): the
 //! same set, lattice, cameras and limits, `horizon` steps from the tick's
-//! time, actors at their predicted poses, drones starting where they are.
-//! On the dynamic lattice a drone where the last plan put it starts at that
-//! plan's velocity there, so consecutive ticks' first steps join into one
-//! flight within the limits (a displaced drone starts at rest).
-//! The caller gives the predictions (its own predictor), or only the
-//! actors' observed poses, and then the built-in predictor extrapolates
-//! each actor at constant speed and turn rate from its last two
-//! observations (a constant turn-rate-and-velocity model: the heading turns
-//! at the observed rate and the velocity turns with it; one observation
-//! holds the pose; a prediction that would leave the map stops at its
-//! edge).
+//! time, actors at their predicted poses, drones starting where they are
+//! at the velocity they have ([`Observation::velocities`]; without it, the
+//! last plan's velocity where the drone is where that plan has it, else
+//! rest), so that consecutive ticks' commands join into one flight within
+//! the limits.
+//!
+//! **Predictions** are the caller's ([`ActorInput::Predicted`]) or the
+//! built-in predictor's from the observed poses
+//! ([`OnlineSettings::predictor`]: by default the script plus the observed
+//! offset; or a CTRV Kalman filter on the observations alone;
+//! [`crate::live::predict`]). Either way every prediction is scored
+//! against the observations that follow, which gives each actor an
+//! uncertainty per look-ahead step, and the actor's keep-out at step `k`
+//! is its safety radius plus [`OnlineSettings::keep_out_sigmas`] sigmas
+//! there (at most [`OnlineSettings::keep_out_cap`] more).
+//!
+//! **The safety filter** ends every tick ([`OnlineSettings::safety_filter`]):
+//! each drone's next segment is checked against the latest observation,
+//! under the prediction and under the actor's observed velocity held, with
+//! a keep-out that grows from the safety radius at the observation to the
+//! step-1 keep-out; a segment that comes inside is replaced by the best
+//! braking or evading primitive from the same state within the limits
+//! ([`TickStats::filtered`]).
 //!
 //! **Planning** is the sequential planner (drones in order, each against
 //! the ledger and the paths of the drones before it; low level the view
@@ -23,13 +37,16 @@
 //! planner. The sequential planner works in slices, one drone per unit of
 //! work ([`Replanner::step`]), so a host can spread a tick over frames.
 //!
-//! **Anytime.** When the budget is spent, the drones not planned yet fly
+//! **Anytime.** Planning stops a tenth of the budget before its end (the
+//! rest is for the fallbacks, the filter and the answer); the view search
+//! answers by then itself, completing its best partial plan on its
+//! estimates. Past that point the drones not planned yet fly
 //! the previous tick's plan shifted to now (the warm start) if it is still
 //! feasible, else the myopic planner's (one step at a time, a few views per
 //! step). A drone that the drones planned before it box in goes first and
 //! the tick's drones start over (once per drone); one boxed in even so
-//! takes the same fallbacks, and last of all stays where it is
-//! ([`PlanSource::Hold`]). A tick therefore always answers.
+//! takes the same fallbacks, and last of all brakes to a stop within its
+//! limits ([`PlanSource::Hold`]). A tick therefore always answers.
 //!
 //! **Reuse.** Rendered views depend on the actor poses at their step; a
 //! view of the previous window is carried over (moved to its step in the
@@ -43,6 +60,7 @@ use glam::DVec2;
 
 use crate::coverage::{CoverageEngine, CoverageOptions};
 use crate::error::{Error, ErrorKind, Result};
+use crate::live::predict::{KEEP_OUT_CAP, KEEP_OUT_SIGMAS, PredictorKind, Predictors};
 use crate::objective::{Bonuses, CoverageLedger};
 use crate::plan::PlannerKind;
 use crate::plan::drone::LowLevel;
@@ -51,9 +69,14 @@ use crate::plan::drone::search::SearchParams;
 use crate::plan::fleet::coordinated::{self, CoordinatedParams};
 use crate::plan::fleet::sequential::occupancy_of;
 use crate::plan::space::cache::{CacheParts, ViewCache};
-use crate::plan::space::constraints::FreeSpace;
+use crate::plan::space::constraints::{FreeSpace, Occupancy};
 use crate::plan::space::lattice::{Lattice, State, state_velocity};
+use crate::plan::space::primitive::Segment;
 use crate::world::{DronePose, Pose2, WindowSpec, World, wrap_angle};
+
+/// The time per drone a tick keeps after planning for its fallbacks and
+/// the safety filter (measured: about 1 ms a drone on bundled `large`).
+const FALLBACK_ALLOWANCE: Duration = Duration::from_micros(1500);
 
 /// How a [`Replanner`] plans.
 #[derive(Debug, Clone, PartialEq)]
@@ -74,6 +97,20 @@ pub struct OnlineSettings {
     /// Largest change of an actor pose (metres, and radians of heading)
     /// under which a view rendered last tick is still used; 0: exact.
     pub reuse_tolerance: f64,
+    /// The built-in predictor of [`ActorInput::Observed`] ticks.
+    pub predictor: PredictorKind,
+    /// The keep-out confidence: each actor is kept this many of its
+    /// prediction's sigmas further away at each step ([`KEEP_OUT_SIGMAS`]);
+    /// 0: the safety radius alone.
+    pub keep_out_sigmas: f64,
+    /// The most metres the keep-out grows by ([`KEEP_OUT_CAP`]): far
+    /// ahead a prediction's uncertainty can exceed any distance a drone
+    /// films from, and a keep-out that large would push the drones off
+    /// their subjects for steps that the next ticks replan anyway (the
+    /// safety filter judges the step flown next).
+    pub keep_out_cap: f64,
+    /// Whether each tick ends with the safety filter (module docs).
+    pub safety_filter: bool,
 }
 
 impl OnlineSettings {
@@ -96,6 +133,10 @@ impl OnlineSettings {
             },
             bonuses: Bonuses::for_world(world),
             reuse_tolerance: 0.0,
+            predictor: PredictorKind::Script,
+            keep_out_sigmas: KEEP_OUT_SIGMAS,
+            keep_out_cap: KEEP_OUT_CAP,
+            safety_filter: true,
         }
     }
 
@@ -119,6 +160,12 @@ impl OnlineSettings {
         if !(self.reuse_tolerance.is_finite() && self.reuse_tolerance >= 0.0) {
             return Err(Error::invalid("reuse_tolerance", self.reuse_tolerance, "must be a finite number >= 0"));
         }
+        if !(self.keep_out_cap.is_finite() && self.keep_out_cap >= 0.0) {
+            return Err(Error::invalid("keep_out_cap", self.keep_out_cap, "must be a finite number of metres >= 0"));
+        }
+        if !(self.keep_out_sigmas.is_finite() && self.keep_out_sigmas >= 0.0) {
+            return Err(Error::invalid("keep_out_sigmas", self.keep_out_sigmas, "must be a finite number >= 0"));
+        }
         self.search.validate()
     }
 }
@@ -126,7 +173,8 @@ impl OnlineSettings {
 /// What the caller knows of the actors at a tick.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ActorInput {
-    /// Each actor's pose now; the built-in predictor extrapolates.
+    /// Each actor's pose now; the built-in predictor
+    /// ([`OnlineSettings::predictor`]) predicts.
     Observed(Vec<Pose2>),
     /// Each actor's poses at the tick's time and the `horizon - 1` steps
     /// after it (the caller's own predictor).
@@ -141,6 +189,9 @@ pub struct Observation {
     pub time: f64,
     /// Each drone's actual pose (it may differ from the last plan).
     pub drones: Vec<DronePose>,
+    /// Each drone's horizontal velocity, m/s; empty: as the last plan flies
+    /// it where the drone is where that plan has it, else at rest.
+    pub velocities: Vec<DVec2>,
     /// The actors.
     pub actors: ActorInput,
 }
@@ -156,11 +207,24 @@ pub enum PlanSource {
     /// the drone boxed in, and the shifted plan was not feasible, or there
     /// was none).
     Myopic,
-    /// Staying where it is, the last resort when no planner finds a
-    /// feasible move (the drones before it, or actors, box it in over the
-    /// window): the only answer left, which may come too close to what
-    /// boxed it in. Rare; counted in [`TickStats::sources`].
+    /// Braking to a stop within the limits, clear of the set, the last
+    /// resort when no planner finds a feasible move (the drones before it,
+    /// or actors, box it in over the window): the only answer left, which
+    /// may come too close to what boxed it in (the safety filter then
+    /// judges its first segment). Rare; counted in [`TickStats::sources`].
     Hold,
+}
+
+impl PlanSource {
+    /// The JSON name.
+    pub fn name(self) -> &'static str {
+        match self {
+            PlanSource::Planned => "planned",
+            PlanSource::Shifted => "shifted",
+            PlanSource::Myopic => "myopic",
+            PlanSource::Hold => "hold",
+        }
+    }
 }
 
 /// What one tick did.
@@ -176,6 +240,27 @@ pub struct TickStats {
     pub sources: Vec<PlanSource>,
     /// Whether the budget ran out before every drone was planned.
     pub budget_exhausted: bool,
+    /// Per drone, whether the safety filter replaced its next segment.
+    pub filtered: Vec<bool>,
+}
+
+/// What a drone is to fly at one instant: the reference a flight
+/// controller tracks (position, velocity and acceleration; yaw and yaw
+/// rate), in metres, seconds and radians, z up.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Command {
+    /// Seconds on the world's clock.
+    pub time: f64,
+    /// Position, metres.
+    pub position: glam::DVec3,
+    /// Velocity, m/s.
+    pub velocity: glam::DVec3,
+    /// Acceleration, m/s^2.
+    pub acceleration: glam::DVec3,
+    /// Yaw, radians (0 = +x, counter-clockwise).
+    pub yaw: f64,
+    /// Yaw rate, rad/s.
+    pub yaw_rate: f64,
 }
 
 /// A tick's answer.
@@ -193,10 +278,48 @@ pub struct TickPlan {
     /// The lattice states behind `poses`.
     pub states: Vec<Vec<State>>,
     /// The view reward of each window step (the objective on the predicted
-    /// actors).
+    /// actors, of the plans as planned: a drone that fell back past the
+    /// deadline is not counted, and a segment the safety filter replaced
+    /// counts as planned).
     pub view_rewards: Vec<f64>,
+    /// Per drone, the flight between consecutive poses (`horizon - 1`
+    /// segments; the first is the one to fly until the next tick). On the
+    /// dynamic lattice the primitives, within the drone's limits; on the
+    /// hop lattices the straight move from rest to rest, the lattice's
+    /// abstraction.
+    pub flights: Vec<Vec<Segment>>,
+    /// Per actor, the poses the tick planned against, one per step.
+    pub predicted: Vec<Vec<Pose2>>,
+    /// Per actor, their uncertainty per step, metres per axis (the keep-out
+    /// grew by [`OnlineSettings::keep_out_sigmas`] of them).
+    pub sigmas: Vec<Vec<f64>>,
     /// What the tick did.
     pub stats: TickStats,
+}
+
+impl TickPlan {
+    /// Drone `d`'s command `tau` seconds after the tick (`0 ..= (horizon -
+    /// 1) * step`; the planned flight, whose first segment is what to fly
+    /// until the next tick), or `None` for a drone or time outside the plan.
+    pub fn command(&self, d: usize, tau: f64) -> Option<Command> {
+        let flight = self.flights.get(d)?;
+        let end = flight.len() as f64 * self.step;
+        if !(tau.is_finite() && tau >= 0.0 && tau <= end + 1e-9) {
+            return None;
+        }
+        let k = ((tau / self.step).floor() as usize).min(flight.len() - 1);
+        let (seg, u) = (&flight[k], (tau - k as f64 * self.step).clamp(0.0, self.step));
+        let v = seg.velocity(u);
+        let a = seg.acceleration(u);
+        Some(Command {
+            time: self.time + tau,
+            position: seg.position(u),
+            velocity: glam::DVec3::new(v.x, v.y, 0.0),
+            acceleration: glam::DVec3::new(a.x, a.y, 0.0),
+            yaw: wrap_angle(seg.yaw(u)),
+            yaw_rate: seg.yaw_rate(u),
+        })
+    }
 }
 
 /// The tick being worked on.
@@ -208,6 +331,11 @@ struct Work {
     engine: CoverageEngine,
     parts: CacheParts,
     actor_poses: Vec<Vec<Pose2>>,
+    /// Per actor, the prediction's uncertainty per step.
+    sigmas: Vec<Vec<f64>>,
+    /// Per actor, its velocity at the last observation (the safety
+    /// filter's second hypothesis).
+    actor_velocities: Vec<DVec2>,
     plans: Vec<Option<Vec<State>>>,
     sources: Vec<PlanSource>,
     ledger: CoverageLedger,
@@ -217,6 +345,9 @@ struct Work {
     /// Drones moved to the front once already (each at most once).
     promoted: Vec<bool>,
     deadline: Option<Instant>,
+    /// When planning stops (a tenth of the budget before the deadline, left
+    /// for the fallbacks, the safety filter and the answer).
+    plan_deadline: Option<Instant>,
     rendered: u64,
     reused: u64,
     millis: f64,
@@ -241,7 +372,7 @@ struct Previous {
 pub struct Replanner {
     world: World,
     settings: OnlineSettings,
-    observed: Vec<(f64, Vec<Pose2>)>,
+    predictors: Predictors,
     work: Option<Work>,
     previous: Option<Previous>,
     last_time: Option<f64>,
@@ -276,8 +407,8 @@ impl Replanner {
         e.check("the replanner")?;
         Ok(Replanner {
             world: world.clone(),
+            predictors: Predictors::new(settings.predictor),
             settings,
-            observed: Vec::new(),
             work: None,
             previous: None,
             last_time: None,
@@ -315,8 +446,8 @@ impl Replanner {
                 format!("expected one per drone ({n_drones})"),
             ));
         }
-        let mut observed = self.observed.clone();
-        let actor_poses = match &obs.actors {
+        let mut predictors = self.predictors.clone();
+        let prediction = match &obs.actors {
             ActorInput::Observed(now) => {
                 if now.len() != n_actors {
                     return Err(Error::invalid(
@@ -330,24 +461,40 @@ impl Replanner {
                         crate::world::check::finite(&format!("actors[{a}][{c}]"), v)?;
                     }
                 }
-                observed.push((obs.time, now.clone()));
-                if observed.len() > 2 {
-                    observed.remove(0);
-                }
-                predict(&self.world, &observed, h)
+                predictors.observe(&self.world, obs.time, now);
+                predictors.predict(&self.world, h)
             }
-            ActorInput::Predicted(p) => p.clone(),
+            ActorInput::Predicted(p) => {
+                // Checked in full by the window below; step 0 is the
+                // observation the past predictions are scored on.
+                if p.len() == n_actors && p.iter().all(|q| !q.is_empty()) {
+                    let now: Vec<Pose2> = p.iter().map(|q| q[0]).collect();
+                    predictors.observe(&self.world, obs.time, &now);
+                }
+                crate::live::predict::Prediction { poses: p.clone(), sigmas: predictors.sigmas_only(n_actors, h) }
+            }
         };
+        let actor_poses = prediction.poses;
+        let sigmas = prediction.sigmas;
+        let margins: Vec<Vec<f64>> = sigmas
+            .iter()
+            .map(|s| s.iter().map(|&v| (self.settings.keep_out_sigmas * v).min(self.settings.keep_out_cap)).collect())
+            .collect();
         let step = self.world.time().step;
         let k = obs.time / step;
         let first_step = ((k - k.round()).abs() < 1e-9).then(|| k.round() as i64);
-        let velocities = carried_velocities(&self.world, self.previous.as_ref(), obs.time, &obs.drones);
+        let velocities = if obs.velocities.is_empty() {
+            carried_velocities(&self.world, self.previous.as_ref(), obs.time, &obs.drones)
+        } else {
+            obs.velocities.clone()
+        };
         let window = self.world.window(&WindowSpec {
             first_step: first_step.unwrap_or(k.floor() as i64).max(0) as usize,
             horizon: h,
             actors: &actor_poses,
             drones: &obs.drones,
             velocities: &velocities,
+            margins: &margins,
         })?;
         let engine = CoverageEngine::new(&window, self.settings.coverage)?;
         let (parts, reused) = match &self.previous {
@@ -360,7 +507,9 @@ impl Replanner {
             first_step,
             engine,
             parts,
+            actor_velocities: predictors.observed_velocities(),
             actor_poses,
+            sigmas,
             plans: vec![None; n_drones],
             sources: vec![PlanSource::Planned; n_drones],
             ledger: CoverageLedger::new(h, faces),
@@ -368,13 +517,15 @@ impl Replanner {
             order: (0..n_drones).collect(),
             promoted: vec![false; n_drones],
             deadline: None,
+            plan_deadline: None,
             rendered: 0,
             reused: reused as u64,
             millis: started.elapsed().as_secs_f64() * 1e3,
             exhausted: false,
             window,
         });
-        self.observed = observed;
+        predictors.keep(obs.time, &self.work.as_ref().expect("just made").actor_poses);
+        self.predictors = predictors;
         self.last_time = Some(obs.time);
         Ok(())
     }
@@ -390,6 +541,14 @@ impl Replanner {
         let started = Instant::now();
         if work.deadline.is_none() {
             work.deadline = deadline;
+            // A tenth of the budget, and at least a little per drone, stays
+            // for the fallbacks, the safety filter and the answer, so that
+            // the tick ends by its deadline.
+            let per_drone = FALLBACK_ALLOWANCE * work.plans.len() as u32;
+            work.plan_deadline = deadline.map(|t| {
+                let left = t.saturating_duration_since(started);
+                t - (left / 10).max(per_drone).min(left)
+            });
         }
         let n = work.plans.len();
         let mut done_units = 0;
@@ -428,7 +587,8 @@ impl Replanner {
         if let Some(prev) = &self.previous {
             keep_the_better(&mut work, &self.settings, prev);
         }
-        let plan = finish(&work);
+        let filtered = if self.settings.safety_filter { safety_filter(&mut work) } else { vec![false; n] };
+        let plan = finish(&work, filtered);
         self.previous = Some(Previous {
             time: work.time,
             first_step: work.first_step,
@@ -475,59 +635,6 @@ impl Replanner {
     pub fn in_progress(&self) -> bool {
         self.work.is_some()
     }
-}
-
-/// The built-in predictor: from the last (up to) two observations `(time,
-/// pose of every actor)`, each actor at constant speed and turn rate, `h`
-/// poses at the last observation's time and every step after it (module
-/// docs). `observed` must not be empty.
-pub fn predict(world: &World, observed: &[(f64, Vec<Pose2>)], h: usize) -> Vec<Vec<Pose2>> {
-    let step = world.time().step;
-    let (t1, now) = observed.last().expect("just pushed");
-    let (lo, hi) = world.map().extent();
-    let inside = |x: f64, y: f64| world.map().cell_at(x, y).is_some();
-    now.iter()
-        .enumerate()
-        .map(|(a, p1)| {
-            let Some((t0, before)) = observed.len().checked_sub(2).map(|i| &observed[i]) else {
-                return vec![*p1; h];
-            };
-            let p0 = before[a];
-            let dt = t1 - t0;
-            let omega = wrap_angle(p1.yaw - p0.yaw) / dt;
-            // On an arc of constant speed and turn rate the chord from p0
-            // to p1 points half the turn past the course at p0 and is
-            // shorter than the arc: undo both, so that a circle continues
-            // exactly.
-            let half = 0.5 * omega * dt;
-            let chord = (p1.y - p0.y).atan2(p1.x - p0.x);
-            let course = chord + half;
-            let arc = if half.abs() < 1e-9 { 1.0 } else { half / half.sin() };
-            let speed = (p1.x - p0.x).hypot(p1.y - p0.y) / dt * arc;
-            let (vx, vy) = (speed * course.cos(), speed * course.sin());
-            let mut out = Vec::with_capacity(h);
-            let mut last = *p1;
-            for k in 0..h {
-                let tau = k as f64 * step;
-                let (x, y) = if omega.abs() < 1e-9 {
-                    (p1.x + vx * tau, p1.y + vy * tau)
-                } else {
-                    let r = speed / omega;
-                    (
-                        p1.x + r * ((course + omega * tau).sin() - course.sin()),
-                        p1.y - r * ((course + omega * tau).cos() - course.cos()),
-                    )
-                };
-                let next = Pose2::new(x, y, p1.yaw + omega * tau);
-                // Past the map's edge the actor stops where it left it.
-                if inside(x, y) && x > lo.x && y > lo.y && x < hi.x && y < hi.y {
-                    last = next;
-                }
-                out.push(last);
-            }
-            out
-        })
-        .collect()
 }
 
 /// Each drone's velocity now, as the last plan flies it: a drone in the
@@ -589,7 +696,7 @@ fn plan_drone(
     let occupancy = occupancy_of(&work.window, &work.plans, d);
     let parts = std::mem::take(&mut work.parts);
     let cache = ViewCache::from_parts(&work.window, &work.engine, parts);
-    let late = work.deadline.is_some_and(|t| Instant::now() >= t);
+    let late = work.plan_deadline.is_some_and(|t| Instant::now() >= t);
     let outcome = (|| -> Result<Option<(Vec<State>, PlanSource)>> {
         let ctx = Context {
             world: &work.window,
@@ -600,7 +707,7 @@ fn plan_drone(
         };
         if !late {
             // The view search answers by the tick's deadline itself.
-            let search = SearchParams { deadline: work.deadline, ..settings.search };
+            let search = SearchParams { deadline: work.plan_deadline, ..settings.search };
             match settings.planner.low_level(search).plan(&ctx, d) {
                 Ok(p) => return Ok(Some((p.states, PlanSource::Planned))),
                 // Boxed in by the drones planned before it (or the
@@ -616,15 +723,27 @@ fn plan_drone(
         if let Some(states) = prev.and_then(|p| shifted(&ctx, p, work.time, d)) {
             return Ok(Some((states, PlanSource::Shifted)));
         }
-        match LowLevel::Myopic.plan(&ctx, d) {
+        // With a budget nothing renders past the search: the myopic planner
+        // renders a few views per step, more than a tick can afford.
+        let myopic = if late || work.deadline.is_some() {
+            Err(Error::infeasible(format!("drones[{d}]"), "past the deadline"))
+        } else {
+            LowLevel::Myopic.plan(&ctx, d)
+        };
+        match myopic {
             Ok(p) => Ok(Some((p.states, PlanSource::Myopic))),
             Err(e) if e.kind() == ErrorKind::Infeasible => {
-                // Stopping dead where it is, even from a velocity: the
-                // last resort, not a flight within the limits.
-                let start = Lattice::new(&work.window, d).start();
-                let h = work.window.time().horizon as u32;
-                let hold = (0..h).map(|t| if t == 0 { start } else { State { t, vi: 0, vj: 0, ..start } });
-                Ok(Some((hold.collect(), PlanSource::Hold)))
+                // Braking to a stop within the limits, clear of the set
+                // (the safety filter then judges the actors).
+                let lattice = Lattice::new(&work.window, d);
+                let h = work.window.time().horizon;
+                // The last plan's next step was clear of everything when
+                // it was made: taken first, where it is apart from the
+                // drones before this one.
+                let start = lattice.start();
+                let prefer = prev.and_then(|p| previous_next(p, work.time, d, start));
+                let states = brake(&work.window, &lattice, Some(&occupancy), prefer, vec![start], h);
+                Ok(Some((states, PlanSource::Hold)))
             }
             Err(e) => Err(e),
         }
@@ -641,8 +760,12 @@ fn plan_drone(
             return Err(e);
         }
     };
-    for (t, &s) in states.iter().enumerate() {
-        work.ledger.add(t, &*cache.get(d, s)?);
+    // Past the deadline the fallback's views are not rendered for the
+    // ledger (the drones after it fall back too).
+    if !late {
+        for (t, &s) in states.iter().enumerate() {
+            work.ledger.add(t, &*cache.get(d, s)?);
+        }
     }
     let (_, renders) = cache.stats();
     work.rendered += renders;
@@ -741,6 +864,12 @@ fn keep_the_better(work: &mut Work, settings: &OnlineSettings, prev: &Previous) 
     let mut ledger = CoverageLedger::new(h, faces);
     let mut ok = true;
     for d in 0..n {
+        // Only while the budget lasts: the shifted plans' views may need
+        // rendering.
+        if work.plan_deadline.is_some_and(|t| Instant::now() >= t) {
+            ok = false;
+            break;
+        }
         let occupancy = occupancy_of(&work.window, &alt, d);
         let ctx = Context {
             world: &work.window,
@@ -772,14 +901,16 @@ fn keep_the_better(work: &mut Work, settings: &OnlineSettings, prev: &Previous) 
 }
 
 /// The finished tick's answer.
-fn finish(work: &Work) -> TickPlan {
+fn finish(work: &Work, filtered: Vec<bool>) -> TickPlan {
     let window = &work.window;
     let mut poses = Vec::new();
     let mut states = Vec::new();
+    let mut flights = Vec::new();
     for (d, p) in work.plans.iter().enumerate() {
         let p = p.clone().expect("every drone planned");
         let lattice = Lattice::new(window, d);
         poses.push(p.iter().map(|&s| lattice.pose(s)).collect::<Vec<_>>());
+        flights.push(p.windows(2).map(|w| lattice.segment(w[0], w[1])).collect());
         states.push(p);
     }
     let next = poses.iter().map(|p| p[1]).collect();
@@ -792,12 +923,170 @@ fn finish(work: &Work) -> TickPlan {
         next,
         states,
         view_rewards,
+        flights,
+        predicted: work.actor_poses.clone(),
+        sigmas: work.sigmas.clone(),
         stats: TickStats {
             views_rendered: work.rendered,
             views_reused: work.reused,
             millis: work.millis,
             sources: work.sources.clone(),
             budget_exhausted: work.exhausted,
+            filtered,
         },
     }
+}
+
+/// The previous plan's state one step after `time` for drone `d`, when at
+/// `time` that plan has the drone at `start`.
+fn previous_next(prev: &Previous, time: f64, d: usize, start: State) -> Option<State> {
+    let shift = (time - prev.time) / prev.plan.step;
+    if (shift - shift.round()).abs() > 1e-9 || shift.round() < 1.0 {
+        return None;
+    }
+    let old = &prev.plan.states[d];
+    let k = shift.round() as usize;
+    let (at, next) = (old.get(k)?, old.get(k + 1)?);
+    (State { t: 0, ..*at } == start).then_some(State { t: 1, ..*next })
+}
+
+/// `states` continued to `h` states, each step braking as hard as the
+/// limits allow and clear of the set: the successor apart from the other
+/// drones (`others`, when given), then `prefer` for the first step added,
+/// then the one that ends slowest, then the one nearest where it was, in
+/// tie order; a drone with no such step stops dead (the last resort: no
+/// flight within the limits is left).
+fn brake(
+    window: &World,
+    lattice: &Lattice,
+    others: Option<&Occupancy>,
+    prefer: Option<State>,
+    mut states: Vec<State>,
+    h: usize,
+) -> Vec<State> {
+    let free = FreeSpace::new(window, lattice.drone());
+    let first = states.len();
+    while states.len() < h {
+        let preferred = if states.len() == first { prefer } else { None };
+        let last = *states.last().expect("non-empty");
+        let next = lattice
+            .actions_at(last)
+            .iter()
+            .filter_map(|&a| lattice.successor(last, a))
+            .filter(|&n| free.allows_segment_static(&lattice.segment(last, n), last.t))
+            .min_by_key(|&n| {
+                (
+                    others.is_some_and(|o| o.conflicts(last, n, lattice)),
+                    Some(n) != preferred,
+                    (n.vi as i32).pow(2) + (n.vj as i32).pow(2),
+                    (n.i as i32 - last.i as i32).abs() + (n.j as i32 - last.j as i32).abs(),
+                )
+            });
+        states.push(next.unwrap_or(State { t: last.t + 1, vi: 0, vj: 0, ..last }));
+    }
+    states
+}
+
+/// How segment `seg` from the window's step 0 keeps clear of the actors,
+/// judged on the latest observation under two hypotheses: the tick's
+/// prediction (positions linear between steps 0 and 1) and the actor's
+/// observed velocity held. Checked at the primitive's clearance instants
+/// after the start (where the drone is, it is). Returns the least
+/// clearance from the safety radii (metres; negative: inside) and the
+/// least share of the keep-out margin kept beyond them (the margin grows
+/// from 0 at the observation to the window's step-1 margin; 1 or more: the
+/// whole keep-out is clear).
+fn actor_clearance(work: &Work, seg: &Segment, r: f64) -> (f64, f64) {
+    let window = &work.window;
+    let step = window.time().step;
+    let (mut bare, mut share) = (f64::INFINITY, f64::INFINITY);
+    for tau in seg.check_times().skip(1) {
+        let p = seg.position(tau).truncate();
+        let f = tau / step;
+        for (a, actor) in window.actors().iter().enumerate() {
+            let poses = &work.actor_poses[a];
+            let (q0, q1) = (poses[0], poses[1.min(poses.len() - 1)]);
+            let need = actor.safety_radius() + r;
+            let margin = actor.keep_out_at(tau, step) - actor.safety_radius();
+            let predicted = DVec2::new(q0.x + f * (q1.x - q0.x), q0.y + f * (q1.y - q0.y));
+            let held = DVec2::new(q0.x, q0.y) + work.actor_velocities.get(a).copied().unwrap_or(DVec2::ZERO) * tau;
+            for c in [predicted, held] {
+                let beyond = p.distance(c) - need;
+                bare = bare.min(beyond);
+                share = share.min(if margin > 0.0 {
+                    beyond / margin
+                } else if beyond >= 0.0 {
+                    f64::INFINITY
+                } else {
+                    f64::NEG_INFINITY
+                });
+            }
+        }
+    }
+    (bare, share)
+}
+
+/// The safety filter at the end of a tick (module docs): each drone's next
+/// segment, checked against the latest observation ([`actor_clearance`]);
+/// one that comes inside a keep-out is replaced by the best primitive from
+/// the same state within the limits and clear of the set: apart from the
+/// other drones' segments, then least inside the bare safety radii, then
+/// keeping the most of the keep-out margin, then ending nearest the
+/// planned state, then slowest; the plan goes on braking from there.
+/// Returns, per drone, whether it was replaced.
+// `d` indexes the plans, the drones and the answer alike.
+#[allow(clippy::needless_range_loop)]
+fn safety_filter(work: &mut Work) -> Vec<bool> {
+    let n = work.plans.len();
+    let h = work.window.time().horizon;
+    let mut filtered = vec![false; n];
+    for d in 0..n {
+        let window = &work.window;
+        let lattice = Lattice::new(window, d);
+        let plan = work.plans[d].as_ref().expect("every drone planned");
+        let (s0, s1) = (plan[0], plan[1]);
+        let r = window.drones()[d].safety_radius;
+        let clear = |(bare, share): (f64, f64)| bare >= 0.0 && share >= 1.0;
+        let occupancy: Occupancy = occupancy_of(window, &work.plans, d);
+        // The other drones' plans may have changed since this one was made
+        // (fallbacks, this filter): their segments are checked again too.
+        if clear(actor_clearance(work, &lattice.segment(s0, s1), r)) && !occupancy.conflicts(s0, s1, &lattice) {
+            continue;
+        }
+        let free = FreeSpace::new(window, d);
+        let target = lattice.position(s1);
+        // Larger is better, in this order: apart from the other drones'
+        // segments; with a next step apart from them too (a drone whose
+        // momentum carries it into another next tick is no escape); least
+        // inside the bare safety radii (what a breach is); the most of the
+        // keep-out margin kept; nearest the plan; slowest.
+        type Key = (bool, bool, f64, f64, f64, i32);
+        let mut best: Option<(Key, State)> = None;
+        for &a in lattice.actions_at(s0) {
+            let Some(c) = lattice.successor(s0, a) else { continue };
+            let seg = lattice.segment(s0, c);
+            if !free.allows_segment_static(&seg, s0.t) {
+                continue;
+            }
+            let (bare, share) = actor_clearance(work, &seg, r);
+            let apart = !occupancy.conflicts(s0, c, &lattice);
+            let onward = lattice.actions_at(c).iter().filter_map(|&b| lattice.successor(c, b)).any(|n| {
+                free.allows_segment_static(&lattice.segment(c, n), c.t) && !occupancy.conflicts(c, n, &lattice)
+            });
+            let speed = (c.vi as i32).pow(2) + (c.vj as i32).pow(2);
+            let key: Key =
+                (apart, onward, bare.min(0.0), share.min(1.0), -lattice.position(c).distance(target), -speed);
+            let better = best.as_ref().is_none_or(|(k, _)| key.partial_cmp(k) == Some(std::cmp::Ordering::Greater));
+            if better {
+                best = Some((key, c));
+            }
+        }
+        let Some((_, c)) = best else { continue };
+        if c == s1 {
+            continue;
+        }
+        work.plans[d] = Some(brake(window, &lattice, Some(&occupancy), None, vec![s0, c], h));
+        filtered[d] = true;
+    }
+    filtered
 }

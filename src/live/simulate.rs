@@ -70,17 +70,18 @@ use serde::Serialize;
 use crate::coverage::{CoverageEngine, CoverageOptions};
 use crate::error::{Error, ErrorKind, Result};
 use crate::export::plan_json::{TrajectoryJson, trajectories_json};
+pub use crate::live::predict::SCRIPT_FADE_SECONDS;
+use crate::live::predict::{KEEP_OUT_SIGMAS, PredictorKind, script_at};
 use crate::live::replanner::{ActorInput, Observation, OnlineSettings, PlanSource, Replanner};
 use crate::plan::fleet::evaluate::{Evaluation, Trajectory, evaluate};
 use crate::plan::{PlanSettings, PlannerKind, state_velocity};
-use crate::world::{DronePose, MotionModel, Pose2, WindowSpec, World, wrap_angle};
+use crate::world::{DronePose, MotionModel, Pose2, WindowSpec, World};
 
 /// The schema tag of a simulation's JSON.
 pub const SIMULATION_SCHEMA: &str = "vp4d-simulation/1";
 
-/// [`Predictor::Script`]: the time constant, seconds, with which the
-/// present deviation fades into the script ahead.
-pub const SCRIPT_FADE_SECONDS: f64 = 2.0;
+/// The rate of the flown samples and of the safety count, per second.
+pub const SAMPLE_RATE: f64 = 20.0;
 
 /// Sinusoids per offset axis.
 const OFFSET_TERMS: usize = 3;
@@ -112,16 +113,14 @@ impl Mode {
 /// Where a receding run's replanner gets the actors' future from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Predictor {
-    /// The replanner's built-in predictor on the observed poses
-    /// ([`ActorInput::Observed`]: constant speed and turn rate).
+    /// The replanner's observation-only predictor
+    /// ([`PredictorKind::Observed`]: a constant turn-rate-and-velocity
+    /// Kalman filter).
     Observed,
-    /// The script ahead, moved by the actor's present deviation from it
-    /// (observed minus scripted position and yaw at the tick's step),
-    /// fading with the time constant [`SCRIPT_FADE_SECONDS`] (the
-    /// deviation has mean zero, so far ahead the script itself is the best
-    /// guess), held at the script's end and kept on the map
-    /// ([`ActorInput::Predicted`]): what a host that knows the blocking can
-    /// predict.
+    /// The replanner's default, script predictor
+    /// ([`PredictorKind::Script`]: the script ahead plus the observed
+    /// offset and its trend, fading): what a host that knows the blocking
+    /// predicts.
     Script,
     /// The true future itself (held at the world's end): no host has it;
     /// it bounds what any predictor could give, so that a run can tell the
@@ -167,6 +166,14 @@ pub struct SimulationSettings {
     pub budget: Option<Duration>,
     /// Receding: the actors' predictions.
     pub predictor: Predictor,
+    /// Receding: the keep-out confidence in sigmas
+    /// ([`OnlineSettings::keep_out_sigmas`]).
+    pub keep_out_sigmas: f64,
+    /// Receding: the most metres the keep-out grows by
+    /// ([`OnlineSettings::keep_out_cap`]).
+    pub keep_out_cap: f64,
+    /// Receding: whether each tick ends with the safety filter.
+    pub safety_filter: bool,
 }
 
 impl SimulationSettings {
@@ -184,7 +191,10 @@ impl SimulationSettings {
             plan,
             horizon: online.horizon,
             budget: online.budget,
-            predictor: Predictor::Observed,
+            predictor: Predictor::Script,
+            keep_out_sigmas: KEEP_OUT_SIGMAS,
+            keep_out_cap: crate::live::predict::KEEP_OUT_CAP,
+            safety_filter: true,
         }
     }
 
@@ -198,6 +208,13 @@ impl SimulationSettings {
             coverage: self.plan.coverage,
             bonuses: self.plan.bonuses,
             reuse_tolerance: 0.0,
+            predictor: match self.predictor {
+                Predictor::Observed => PredictorKind::Observed,
+                Predictor::Script | Predictor::Oracle => PredictorKind::Script,
+            },
+            keep_out_sigmas: self.keep_out_sigmas,
+            keep_out_cap: self.keep_out_cap,
+            safety_filter: self.safety_filter,
         }
     }
 
@@ -237,6 +254,67 @@ pub struct TickRecord {
     /// Why the tick found no feasible plan (an infeasible error: then every
     /// drone held its pose for the step); `None`: it planned.
     pub failure: Option<String>,
+    /// Drones whose next segment the safety filter replaced.
+    pub filtered: usize,
+}
+
+/// One flown instant of a drone.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct FlownSample {
+    /// Seconds on the world's clock.
+    pub time: f64,
+    /// Position, metres.
+    pub x: f64,
+    /// Position, metres.
+    pub y: f64,
+    /// Altitude, metres.
+    pub z: f64,
+    /// Yaw, radians.
+    pub yaw: f64,
+    /// Velocity, m/s.
+    pub vx: f64,
+    /// Velocity, m/s.
+    pub vy: f64,
+    /// Velocity, m/s.
+    pub vz: f64,
+}
+
+/// A trajectory's flight at [`SAMPLE_RATE`] from its first pose to its
+/// last: each step the segment it flies ([`Trajectory::segment`]).
+pub fn flown_samples(tr: &Trajectory, step: f64) -> Vec<FlownSample> {
+    let per = (SAMPLE_RATE * step).round().max(1.0) as usize;
+    let mut out = Vec::with_capacity(tr.poses.len().saturating_sub(1) * per + 1);
+    for k in 0..tr.poses.len().saturating_sub(1) {
+        let seg = tr.segment(k, step).expect("k + 1 is a pose");
+        for i in 0..per {
+            let tau = step * i as f64 / per as f64;
+            let (p, v) = (seg.position(tau), seg.velocity(tau));
+            out.push(FlownSample {
+                time: k as f64 * step + tau,
+                x: p.x,
+                y: p.y,
+                z: p.z,
+                yaw: seg.yaw(tau),
+                vx: v.x,
+                vy: v.y,
+                vz: 0.0,
+            });
+        }
+    }
+    if let Some(last) = tr.poses.last() {
+        let v = tr.velocities.as_ref().and_then(|v| v.last()).copied().unwrap_or(DVec2::ZERO);
+        out.push(FlownSample {
+            time: (tr.poses.len() - 1) as f64 * step,
+            x: last.x,
+            y: last.y,
+            z: last.z,
+            yaw: last.yaw,
+            vx: v.x,
+            vy: v.y,
+            vz: 0.0,
+        });
+    }
+    out
 }
 
 /// A finished simulation.
@@ -250,8 +328,14 @@ pub struct Simulation {
     pub trajectories: Vec<Trajectory>,
     /// Their score on the true actors.
     pub realized: Evaluation,
-    /// (drone, step) pairs closer to a true actor than the safety radii.
+    /// (drone, instant) pairs, at [`SAMPLE_RATE`], closer to a true actor
+    /// than the two safety radii ([`actor_safety_violations`]).
     pub actor_safety_violations: usize,
+    /// The same at the steps only (the count before the samples).
+    pub actor_safety_violations_at_steps: usize,
+    /// (drone pair, instant) pairs, at [`SAMPLE_RATE`], closer than the
+    /// two drones' safety radii.
+    pub drone_separation_violations: usize,
     /// Receding: one record per tick (empty offline).
     pub ticks: Vec<TickRecord>,
     /// Offline: the plan's own score on the script.
@@ -302,6 +386,18 @@ impl Simulation {
             collisions: self.realized.collisions,
             conflict_events: self.realized.conflict_events,
             actor_safety_violations: self.actor_safety_violations,
+            actor_safety_violations_at_steps: self.actor_safety_violations_at_steps,
+            drone_separation_violations: self.drone_separation_violations,
+            sample_rate: SAMPLE_RATE,
+            keep_out_sigmas: match st.mode {
+                Mode::Receding => Some(st.keep_out_sigmas),
+                Mode::Offline => None,
+            },
+            safety_filter: match st.mode {
+                Mode::Receding => Some(st.safety_filter),
+                Mode::Offline => None,
+            },
+            safety_filtered_segments: self.ticks.iter().map(|t| t.filtered).sum(),
             tick_ms_p50: percentile(&ms, 0.5),
             tick_ms_p99: percentile(&ms, 0.99),
             tick_ms_max: ms.iter().copied().fold(0.0, f64::max),
@@ -315,13 +411,19 @@ impl Simulation {
                 .iter()
                 .map(|t| t.sources.iter().filter(|&&s| s != PlanSource::Planned).count())
                 .sum(),
+            sources_per_tick: self.ticks.iter().map(|t| t.sources.iter().map(|s| s.name()).collect()).collect(),
+            filtered_per_tick: self.ticks.iter().map(|t| t.filtered).collect(),
             wall_seconds: self.wall_seconds,
             true_actors: self
                 .true_actors
                 .iter()
                 .map(|poses| poses.iter().map(|p| [p.x, p.y, p.yaw]).collect())
                 .collect(),
-            trajectories: trajectories_json(world, &self.trajectories),
+            trajectories: trajectories_json(world, &self.trajectories)
+                .into_iter()
+                .zip(&self.trajectories)
+                .map(|(base, tr)| SimTrajectoryJson { base, samples: flown_samples(tr, world.time().step) })
+                .collect(),
         };
         serde_json::to_string_pretty(&json).expect("plain data serialises")
     }
@@ -355,7 +457,21 @@ struct SimulationJson<'a> {
     planned_mean_view_reward: Option<f64>,
     collisions: usize,
     conflict_events: usize,
+    /// (drone, instant) pairs at `sample_rate` inside a true actor's radius
+    /// plus the drone's.
     actor_safety_violations: usize,
+    /// The same at the steps only.
+    actor_safety_violations_at_steps: usize,
+    /// (drone pair, instant) pairs at `sample_rate` closer than their radii.
+    drone_separation_violations: usize,
+    /// Samples per second of `trajectories[k].samples` and of the counts.
+    sample_rate: f64,
+    /// Receding: the keep-out confidence, sigmas.
+    keep_out_sigmas: Option<f64>,
+    /// Receding: whether the safety filter ran.
+    safety_filter: Option<bool>,
+    /// Receding: the next segments the safety filter replaced, over all ticks.
+    safety_filtered_segments: usize,
     tick_ms: &'a [f64],
     tick_ms_p50: f64,
     tick_ms_p99: f64,
@@ -368,10 +484,24 @@ struct SimulationJson<'a> {
     failed_ticks: Vec<String>,
     /// Drone plans of all ticks that were a fallback (shifted or myopic).
     fallback_plans: usize,
+    /// Per tick, per drone, where its plan came from (`planned`, `shifted`,
+    /// `myopic`, `hold`).
+    sources_per_tick: Vec<Vec<&'static str>>,
+    /// Per tick, the next segments the safety filter replaced.
+    filtered_per_tick: Vec<usize>,
     wall_seconds: f64,
     /// Per actor, `[x, y, yaw]` per world step.
     true_actors: Vec<Vec<[f64; 3]>>,
-    trajectories: Vec<TrajectoryJson>,
+    trajectories: Vec<SimTrajectoryJson>,
+}
+
+/// A flown trajectory as a plan file has it, and its samples.
+#[derive(Serialize)]
+struct SimTrajectoryJson {
+    #[serde(flatten)]
+    base: TrajectoryJson,
+    /// `{time, x, y, z, yaw, vx, vy, vz}` at `sample_rate`.
+    samples: Vec<FlownSample>,
 }
 
 /// The `q` quantile (0 ..= 1) of `values` by the nearest-rank rule (the
@@ -406,20 +536,6 @@ impl SplitMix64 {
     fn range(&mut self, lo: f64, hi: f64) -> f64 {
         lo + (hi - lo) * self.unit()
     }
-}
-
-/// The script of `poses` (one per step of `step` seconds) at `tau` seconds:
-/// linear between steps, yaw the shortest way, held at the ends.
-fn script_at(poses: &[Pose2], step: f64, tau: f64) -> Pose2 {
-    let last = poses.len() - 1;
-    let u = (tau / step).clamp(0.0, last as f64);
-    let i = (u.floor() as usize).min(last);
-    let f = u - i as f64;
-    if i == last || f == 0.0 {
-        return poses[i];
-    }
-    let (a, b) = (poses[i], poses[i + 1]);
-    Pose2::new(a.x + f * (b.x - a.x), a.y + f * (b.y - a.y), a.yaw + f * wrap_angle(b.yaw - a.yaw))
 }
 
 /// One actor's deviation from its script (the module docs' model).
@@ -519,49 +635,25 @@ pub fn true_actor_poses(world: &World, sigma: f64, seed: u64) -> Result<Vec<Vec<
     Ok(out)
 }
 
-/// [`Predictor::Script`]'s predictions at world step `k`: per actor,
-/// `horizon` poses from `k` on, the script moved by the present deviation
-/// times `exp(-i step / SCRIPT_FADE_SECONDS)` at window step `i`.
-fn script_ahead(world: &World, true_actors: &[Vec<Pose2>], k: usize, horizon: usize) -> Vec<Vec<Pose2>> {
-    let map = world.map();
-    let (lo, hi) = map.extent();
-    let margin = 1e-6 * map.cell_size();
-    world
-        .actors()
-        .iter()
-        .zip(true_actors)
-        .map(|(a, truth)| {
-            let script = a.trajectory();
-            let last = script.len() - 1;
-            let now = script[k.min(last)];
-            let (dx, dy, dyaw) = (truth[k].x - now.x, truth[k].y - now.y, wrap_angle(truth[k].yaw - now.yaw));
-            (0..horizon)
-                .map(|i| {
-                    let p = script[(k + i).min(last)];
-                    let f = (-(i as f64) * world.time().step / SCRIPT_FADE_SECONDS).exp();
-                    Pose2::new(
-                        (p.x + f * dx).clamp(lo.x, hi.x - margin),
-                        (p.y + f * dy).clamp(lo.y, hi.y - margin),
-                        p.yaw + f * dyaw,
-                    )
-                })
-                .collect()
-        })
-        .collect()
-}
-
 /// The world with the actors at `actors` (one pose per world step) and the
 /// drones at their starts: what the flown trajectories are scored on.
 pub fn true_world(world: &World, actors: &[Vec<Pose2>]) -> Result<World> {
     let starts: Vec<DronePose> = world.drones().iter().map(|d| d.start).collect();
-    world.window(&WindowSpec { first_step: 0, horizon: world.time().horizon, actors, drones: &starts, velocities: &[] })
+    world.window(&WindowSpec {
+        first_step: 0,
+        horizon: world.time().horizon,
+        actors,
+        drones: &starts,
+        velocities: &[],
+        margins: &[],
+    })
 }
 
 /// The (drone, step) pairs of `trajectories` where the drone is closer to
 /// an actor of `world` than the actor's safety radius plus the
 /// trajectory's (horizontal distance, strictly less: the free space's rule
-/// for actors, checked at the steps).
-pub fn actor_safety_violations(world: &World, trajectories: &[Trajectory]) -> usize {
+/// for actors), checked at the steps only.
+pub fn actor_safety_violations_at_steps(world: &World, trajectories: &[Trajectory]) -> usize {
     trajectories
         .iter()
         .map(|tr| {
@@ -577,6 +669,51 @@ pub fn actor_safety_violations(world: &World, trajectories: &[Trajectory]) -> us
                 .count()
         })
         .sum()
+}
+
+/// The (drone, instant) pairs, at [`SAMPLE_RATE`] along the flown
+/// segments ([`flown_samples`]), where the drone is closer to an actor of
+/// `world` than the two safety radii (horizontal distance, strictly less),
+/// the actor between its step poses linear (the planner's rule,
+/// `actor_at`).
+pub fn actor_safety_violations(world: &World, trajectories: &[Trajectory]) -> usize {
+    let step = world.time().step;
+    trajectories
+        .iter()
+        .map(|tr| {
+            flown_samples(tr, step)
+                .iter()
+                .filter(|s| {
+                    world.actors().iter().enumerate().any(|(a, actor)| {
+                        let q = crate::plan::space::constraints::actor_at(world, a, s.time);
+                        (s.x - q.x).hypot(s.y - q.y) < actor.safety_radius() + tr.safety_radius
+                    })
+                })
+                .count()
+        })
+        .sum()
+}
+
+/// The (drone pair, instant) pairs, at [`SAMPLE_RATE`], where two drones
+/// are closer (in 3D) than their two safety radii.
+pub fn drone_separation_violations(world: &World, trajectories: &[Trajectory]) -> usize {
+    let step = world.time().step;
+    let samples: Vec<Vec<FlownSample>> = trajectories.iter().map(|t| flown_samples(t, step)).collect();
+    let mut count = 0;
+    for a in 0..trajectories.len() {
+        for b in a + 1..trajectories.len() {
+            let need = trajectories[a].safety_radius + trajectories[b].safety_radius;
+            count += samples[a]
+                .iter()
+                .zip(&samples[b])
+                .filter(|(p, q)| {
+                    let d = ((p.x - q.x).powi(2) + (p.y - q.y).powi(2) + (p.z - q.z).powi(2)).sqrt();
+                    d < need
+                })
+                .count();
+        }
+    }
+    count
 }
 
 /// Runs a simulation of `world` (its actors' trajectories are the script).
@@ -614,12 +751,16 @@ pub fn simulate(
     };
     let realized = evaluate(&truth, &engine, &trajectories)?;
     let violations = actor_safety_violations(&truth, &trajectories);
+    let at_steps = actor_safety_violations_at_steps(&truth, &trajectories);
+    let separation = drone_separation_violations(&truth, &trajectories);
     Ok(Some(Simulation {
         settings: settings.clone(),
         true_actors,
         trajectories,
         realized,
         actor_safety_violations: violations,
+        actor_safety_violations_at_steps: at_steps,
+        drone_separation_violations: separation,
         ticks,
         planned,
         wall_seconds: started.elapsed().as_secs_f64(),
@@ -665,18 +806,20 @@ pub fn fly_receding(
     }
     let mut replanner = Replanner::new(world, settings.online())?;
     let mut drones: Vec<DronePose> = world.drones().iter().map(|d| d.start).collect();
+    let mut velocities: Vec<DVec2> = vec![DVec2::ZERO; drones.len()];
     let mut flown: Vec<Vec<DronePose>> = vec![Vec::with_capacity(n); drones.len()];
-    // The velocity at each flown pose (the dynamic lattice's, zero on hops
-    // and where a drone held).
+    // The velocity at each flown pose (zero where a drone held).
     let mut speeds: Vec<Vec<DVec2>> = vec![Vec::with_capacity(n); drones.len()];
     let mut records = Vec::with_capacity(n - 1);
     for k in 0..n - 1 {
         let obs = Observation {
             time: k as f64 * step,
             drones: drones.clone(),
+            velocities: velocities.clone(),
             actors: match settings.predictor {
-                Predictor::Observed => ActorInput::Observed(true_actors.iter().map(|p| p[k]).collect()),
-                Predictor::Script => ActorInput::Predicted(script_ahead(world, true_actors, k, settings.horizon)),
+                Predictor::Observed | Predictor::Script => {
+                    ActorInput::Observed(true_actors.iter().map(|p| p[k]).collect())
+                }
                 Predictor::Oracle => ActorInput::Predicted(
                     true_actors
                         .iter()
@@ -706,6 +849,7 @@ pub fn fly_receding(
                     f.push(p);
                     v.push(DVec2::ZERO);
                 }
+                velocities.iter_mut().for_each(|v| *v = DVec2::ZERO);
                 records.push(TickRecord {
                     step: k,
                     millis,
@@ -714,6 +858,7 @@ pub fn fly_receding(
                     budget_exhausted: false,
                     sources: Vec::new(),
                     failure: Some(e.at(&format!("ticks[{k}]")).to_string()),
+                    filtered: 0,
                 });
                 if !progress((k + 1) as f64 / (n - 1) as f64) {
                     return Ok(None);
@@ -722,15 +867,19 @@ pub fn fly_receding(
             }
             Err(e) => return Err(e.at(&format!("ticks[{k}]"))),
         };
-        for (d, states) in plan.states.iter().enumerate() {
+        for d in 0..drones.len() {
             if k == 0 {
                 flown[d].push(plan.poses[d][0]);
-                speeds[d].push(state_velocity(world, d, states[0]));
+                speeds[d].push(state_velocity(world, d, plan.states[d][0]));
             }
-            flown[d].push(plan.next[d]);
-            speeds[d].push(state_velocity(world, d, states[1]));
+            // Flying the command until the next tick: where it ends is
+            // where the drone is, at the velocity it ends with.
+            let c = plan.command(d, step).expect("a plan covers its first step");
+            drones[d] = DronePose::new(c.position.x, c.position.y, c.position.z, c.yaw);
+            velocities[d] = c.velocity.truncate();
+            flown[d].push(drones[d]);
+            speeds[d].push(velocities[d]);
         }
-        drones.clone_from(&plan.next);
         records.push(TickRecord {
             step: k,
             millis,
@@ -739,6 +888,7 @@ pub fn fly_receding(
             budget_exhausted: plan.stats.budget_exhausted,
             sources: plan.stats.sources.clone(),
             failure: None,
+            filtered: plan.stats.filtered.iter().filter(|&&f| f).count(),
         });
         if !progress((k + 1) as f64 / (n - 1) as f64) {
             return Ok(None);
@@ -811,16 +961,5 @@ mod tests {
         assert_eq!(percentile(&v, 0.99), 5.0);
         assert_eq!(percentile(&v, 0.0), 1.0);
         assert_eq!(percentile(&[], 0.5), 0.0);
-    }
-
-    #[test]
-    fn script_reads_between_steps_the_short_way() {
-        let p = [Pose2::new(0.0, 0.0, 3.0), Pose2::new(2.0, 4.0, -3.0)];
-        let m = script_at(&p, 1.0, 0.5);
-        assert!((m.x - 1.0).abs() < 1e-12 && (m.y - 2.0).abs() < 1e-12);
-        // 3 -> -3 the short way passes through pi.
-        assert!((wrap_angle(m.yaw - std::f64::consts::PI)).abs() < 1e-12, "{}", m.yaw);
-        assert_eq!(script_at(&p, 1.0, -1.0), p[0]);
-        assert_eq!(script_at(&p, 1.0, 7.0), p[1]);
     }
 }

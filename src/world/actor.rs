@@ -354,6 +354,11 @@ pub struct Actor {
     pub(crate) trajectory: Vec<Pose2>,
     pub(crate) safety_radius: f64,
     pub(crate) placements: Option<Vec<glam::DAffine3>>,
+    /// Per step, metres added to the safety radius (a live window's
+    /// prediction uncertainty, [`WindowSpec::margins`]); empty: none.
+    ///
+    /// [`WindowSpec::margins`]: crate::world::WindowSpec::margins
+    pub(crate) margins: Vec<f64>,
 }
 
 impl Actor {
@@ -385,6 +390,31 @@ impl Actor {
     /// Radius around the actor that drones must not enter, metres.
     pub fn safety_radius(&self) -> f64 {
         self.safety_radius
+    }
+
+    /// The keep-out radius at step `t`: the safety radius plus the step's
+    /// margin (a live window's allowance for prediction error; 0 in a
+    /// scenario's own world). Past the last step, the last margin.
+    pub fn keep_out(&self, t: usize) -> f64 {
+        self.safety_radius + self.margins.get(t).or(self.margins.last()).copied().unwrap_or(0.0)
+    }
+
+    /// The keep-out radius at `time` seconds on a clock of `step` seconds
+    /// per step: linear between the steps' ([`Actor::keep_out`]), as the
+    /// actor's position is.
+    pub fn keep_out_at(&self, time: f64, step: f64) -> f64 {
+        if self.margins.is_empty() {
+            return self.safety_radius;
+        }
+        let u = (time / step).max(0.0);
+        let i = u.floor() as usize;
+        let f = u - i as f64;
+        self.keep_out(i) + f * (self.keep_out(i + 1) - self.keep_out(i))
+    }
+
+    /// The margins added to the safety radius per step (empty: none).
+    pub fn margins(&self) -> &[f64] {
+        &self.margins
     }
 
     /// The full rigid placements, one per step, when the actor has them

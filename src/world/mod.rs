@@ -15,6 +15,7 @@
 mod actor;
 mod angle;
 pub(crate) mod check;
+pub(crate) mod derived;
 mod drone;
 pub mod geo;
 mod heightmap;
@@ -256,6 +257,8 @@ pub struct World {
     /// rest, as every world but a live shoot's window starts.
     start_velocities: Vec<DVec2>,
     set: SetGeometry,
+    /// Tables derived from the fixed parts, shared with every clone.
+    derived: derived::Derived,
 }
 
 const _: () = {
@@ -327,6 +330,12 @@ impl World {
         &self.drones
     }
 
+    /// The tables planners derive from this world's fixed parts, shared
+    /// with its clones (live windows).
+    pub(crate) fn derived(&self) -> &derived::Derived {
+        &self.derived
+    }
+
     /// The static set meshes (occluders and obstacles beside the height map).
     pub fn set(&self) -> &SetGeometry {
         &self.set
@@ -395,6 +404,10 @@ pub struct WindowSpec<'a> {
     /// drone at rest. The dynamic lattice starts from the grid velocity
     /// nearest to it.
     pub velocities: &'a [DVec2],
+    /// Per actor, metres added to its safety radius at each window step (a
+    /// live shoot's allowance for prediction error: the keep-out grows
+    /// with the predictor's uncertainty); empty: none.
+    pub margins: &'a [Vec<f64>],
 }
 
 impl World {
@@ -464,6 +477,27 @@ impl World {
                 );
             }
             actor.trajectory = poses.clone();
+            actor.margins.clear();
+            if let Some(m) = spec.margins.get(a) {
+                if m.len() != spec.horizon {
+                    return Err(at(Error::invalid(
+                        "margins",
+                        format!("{} margins", m.len()),
+                        format!("expected one per window step ({})", spec.horizon),
+                    )));
+                }
+                for (k, &v) in m.iter().enumerate() {
+                    check::non_negative(&format!("margins[{k}]"), v).map_err(at)?;
+                }
+                actor.margins = m.clone();
+            }
+        }
+        if !spec.margins.is_empty() && spec.margins.len() != self.actors.len() {
+            return Err(Error::invalid(
+                "margins",
+                format!("{} margin lists", spec.margins.len()),
+                format!("expected none or one per world actor ({})", self.actors.len()),
+            ));
         }
         if !spec.velocities.is_empty() && spec.velocities.len() != self.drones.len() {
             return Err(Error::invalid(
@@ -685,6 +719,7 @@ impl WorldBuilder {
             actors,
             drones,
             start_velocities: Vec::new(),
+            derived: Default::default(),
             set,
         })
     }
@@ -746,6 +781,7 @@ fn build_actor(a: usize, spec: ActorSpec, map: &HeightMap, horizon: usize) -> Re
         trajectory,
         safety_radius: spec.safety_radius,
         placements,
+        margins: Vec::new(),
     })
 }
 

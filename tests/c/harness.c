@@ -66,7 +66,9 @@ STATIC_ASSERT(sizeof(vp4d_mesh_actor_desc) == 88, mesh_actor_desc_size);
 STATIC_ASSERT(offsetof(vp4d_mesh_actor_desc, vertices) == 8, mesh_actor_desc_vertices);
 STATIC_ASSERT(offsetof(vp4d_mesh_actor_desc, steps) == 64, mesh_actor_desc_steps);
 STATIC_ASSERT(offsetof(vp4d_mesh_actor_desc, name) == 80, mesh_actor_desc_name);
-STATIC_ASSERT(sizeof(vp4d_replanner_desc) == 48, replanner_desc_size);
+STATIC_ASSERT(sizeof(vp4d_replanner_desc) == 64, replanner_desc_size);
+STATIC_ASSERT(offsetof(vp4d_replanner_desc, keep_out_sigmas) == VP4D_REPLANNER_DESC_SIZE_V1, replanner_desc_v1);
+STATIC_ASSERT(sizeof(vp4d_command) == 104 && offsetof(vp4d_command, yaw_rate) == 96, command_layout);
 STATIC_ASSERT(offsetof(vp4d_replanner_desc, budget_ms) == 24, replanner_desc_budget);
 STATIC_ASSERT(sizeof(vp4d_replanner_info) == 80, replanner_info_size);
 STATIC_ASSERT(offsetof(vp4d_replanner_info, time) == 32, replanner_info_time);
@@ -122,7 +124,7 @@ static void test_versions_and_errors(void) {
     char buf[256];
     size_t len = 0;
     CHECK(vp4d_abi_version() == VP4D_ABI_VERSION);
-    CHECK(strcmp(vp4d_version_string(), "0.3.0") == 0);
+    CHECK(strcmp(vp4d_version_string(), "0.4.0") == 0);
     CHECK(strcmp(vp4d_status_str(VP4D_STATUS_PARSE), "VP4D_STATUS_PARSE") == 0);
     CHECK(strcmp(vp4d_status_str(12345), "VP4D_STATUS_UNKNOWN") == 0);
     /* A panic inside becomes a status with a message; nothing unwinds into C. */
@@ -830,6 +832,8 @@ static void test_replanner(void) {
     vp4d_replanner_desc desc;
     vp4d_replanner *one = NULL, *sliced = NULL;
     vp4d_replanner_info info;
+    vp4d_command cmd;
+    vp4d_vec2 vel[2];
     vp4d_pose drones[2], poses[RP_H], other[RP_H], nan_drones[2];
     vp4d_pose2 seen, bad_actor;
     size_t len = 0;
@@ -949,9 +953,31 @@ static void test_replanner(void) {
                       poses[i].y < RP_NY);
                 if (i > 0) CHECK(hypot(poses[i].x - poses[i - 1].x, poses[i].y - poses[i - 1].y) < 1.5);
             }
+            /* The command follows the plan: at the tick its pose 0, one
+             * step on its pose 1. */
+            cmd.struct_size = sizeof cmd;
+            EXPECT(vp4d_replanner_get_command(one, (uint32_t)d, 0.0, &cmd), VP4D_STATUS_OK);
+            CHECK(cmd.drone == (uint32_t)d && cmd.time == time && fabs(cmd.x - poses[0].x) < 1e-9 &&
+                  fabs(cmd.y - poses[0].y) < 1e-9 && cmd.z == 5.0);
+            EXPECT(vp4d_replanner_get_command(one, (uint32_t)d, 0.5, &cmd), VP4D_STATUS_OK);
+            CHECK(fabs(cmd.x - poses[1].x) < 1e-9 && fabs(cmd.y - poses[1].y) < 1e-9 && isfinite(cmd.vx) &&
+                  isfinite(cmd.ax) && isfinite(cmd.yaw_rate));
             drones[d] = poses[1]; /* fly the next pose */
         }
     }
+    cmd.struct_size = sizeof cmd;
+    EXPECT(vp4d_replanner_get_command(one, 0, -1.0, &cmd), VP4D_STATUS_OUT_OF_RANGE);
+    CHECK(contains(vp4d_last_error_message(), "tau = -1"));
+    EXPECT(vp4d_replanner_get_command(one, 9, 0.0, &cmd), VP4D_STATUS_OUT_OF_RANGE);
+    EXPECT(vp4d_replanner_get_command(one, 0, 0.0, NULL), VP4D_STATUS_NULL_ARGUMENT);
+    vel[0].x = vel[0].y = vel[1].x = vel[1].y = 0.0;
+    EXPECT(vp4d_replanner_observe_with_velocities(one, 100.0, drones, 2, vel, 1, &seen, 1),
+           VP4D_STATUS_INVALID_ARGUMENT);
+    CHECK(contains(vp4d_last_error_message(), "velocity_count = 1"));
+    vel[1].x = NAN;
+    EXPECT(vp4d_replanner_observe_with_velocities(one, 100.0, drones, 2, vel, 2, &seen, 1),
+           VP4D_STATUS_INVALID_ARGUMENT);
+    CHECK(contains(vp4d_last_error_message(), "velocities[1]"));
 
     /* Bad observations name the field and leave the replanner usable. */
     EXPECT(vp4d_replanner_observe(one, 1.0, drones, 2, &seen, 1), VP4D_STATUS_INVALID_ARGUMENT);

@@ -508,7 +508,7 @@ int main(int argc, char **argv) {
     INIT_OUT(coverage_desc, sizeof(vp4d_coverage_desc));
     INIT_OUT(plan_desc, VP4D_PLAN_DESC_SIZE_V1);
     INIT_OUT(trajectory_desc, sizeof(vp4d_trajectory_desc));
-    INIT_OUT(replanner_desc, sizeof(vp4d_replanner_desc));
+    INIT_OUT(replanner_desc, VP4D_REPLANNER_DESC_SIZE_V1);
     INIT_OUT(smooth_desc, sizeof(vp4d_smooth_desc));
     INIT_OUT(cluster_desc, sizeof(vp4d_cluster_desc));
 
@@ -523,7 +523,7 @@ int main(int argc, char **argv) {
     input("vp4d_plan_desc", sizeof(vp4d_plan_desc), VP4D_PLAN_DESC_SIZE_V1, init_plan, use_plan, &c);
     input("vp4d_trajectory_desc", sizeof(vp4d_trajectory_desc), sizeof(vp4d_trajectory_desc), init_trajectory,
           use_trajectories, &c);
-    input("vp4d_replanner_desc", sizeof(vp4d_replanner_desc), sizeof(vp4d_replanner_desc), init_replanner,
+    input("vp4d_replanner_desc", sizeof(vp4d_replanner_desc), VP4D_REPLANNER_DESC_SIZE_V1, init_replanner,
           use_replanner, &c);
     input("vp4d_smooth_desc", sizeof(vp4d_smooth_desc), sizeof(vp4d_smooth_desc), init_smooth, use_smooth, &c);
     input("vp4d_cluster_desc", sizeof(vp4d_cluster_desc), sizeof(vp4d_cluster_desc), init_cluster, use_cluster,

@@ -208,6 +208,51 @@ int main(int argc, char** argv) {
             r.observe(20.0, drones, {{5.0, 14.4, 0.0}, {5.0, 15.6, 0.0}});
             r.tick();
             EXPECT(r.info().time == 20.0);
+
+            // Commands: at tau = 0 the plan's pose 0, at tau = step its
+            // pose 1; fed back with their velocities for a few ticks.
+            for (int k = 0; k < 5; ++k) {
+                const vp4d_replanner_info ri = r.info();
+                const double step = ri.step_seconds;
+                EXPECT(step > 0.0);
+                std::vector<vp4d_vec2> velocities;
+                for (uint32_t d = 0; d < 4; ++d) {
+                    const std::vector<vp4d_pose> p = r.plan(d);
+                    const vp4d_command c0 = r.command(d, 0.0);
+                    const vp4d_command c1 = r.command(d, step);
+                    EXPECT(c0.struct_size == sizeof(vp4d_command) && c0.drone == d && c0.time == ri.time);
+                    EXPECT(std::abs(c0.x - p[0].x) <= 1e-9 && std::abs(c0.y - p[0].y) <= 1e-9 &&
+                           std::abs(c0.z - p[0].z) <= 1e-9);
+                    EXPECT(std::abs(c1.x - p[1].x) <= 1e-9 && std::abs(c1.y - p[1].y) <= 1e-9 &&
+                           std::abs(c1.z - p[1].z) <= 1e-9);
+                    EXPECT(std::abs(c1.time - (ri.time + step)) <= 1e-9);
+                    EXPECT(std::isfinite(c1.vx) && std::isfinite(c1.vy) && std::isfinite(c1.vz) &&
+                           std::isfinite(c1.yaw_rate));
+                    drones[d] = vp4d_pose{c1.x, c1.y, c1.z, c1.yaw};
+                    velocities.push_back(vp4d_vec2{c1.vx, c1.vy});
+                }
+                r.observe(ri.time + step, drones, velocities, {{5.0, 14.4, 0.0}, {5.0, 15.6, 0.0}});
+                r.tick();
+            }
+            try {
+                r.command(0, 1e6);
+                expect(false, "a tau past the plan should throw", __LINE__);
+            } catch (const vp4d::Error& e) {
+                EXPECT(e.status() == VP4D_STATUS_OUT_OF_RANGE);
+            }
+            try {
+                r.command(9, 0.0);
+                expect(false, "a drone the world lacks should throw", __LINE__);
+            } catch (const vp4d::Error& e) {
+                EXPECT(e.status() == VP4D_STATUS_OUT_OF_RANGE);
+            }
+            try {
+                r.observe(1e3, drones, std::vector<vp4d_vec2>(3, vp4d_vec2{0.0, 0.0}),
+                          {{5.0, 14.4, 0.0}, {5.0, 15.6, 0.0}});
+                expect(false, "three velocities for four drones should throw", __LINE__);
+            } catch (const vp4d::Error& e) {
+                EXPECT(e.status() == VP4D_STATUS_INVALID_ARGUMENT);
+            }
         }
 
         // A built world with a set mesh (a 2 x 2 m roof at 4 m) and a mesh

@@ -507,6 +507,47 @@ static class Vp4dTests
             rp.Observe(1, drones, ReadActors(actorsFile, info.Actors, 1));
             rp.Tick(0);
             Check(rp.Info.Time == 1, "second tick at t = 1");
+            // Commands: at tau = 0 the plan's pose 0, at tau = step its pose 1;
+            // flown one step and fed back with their velocities.
+            Expect(Status.InvalidArgument, "", () => { using (var fresh = new Replanner(world, new ReplannerOptions { Horizon = 4 })) fresh.Command(0, 0); });
+            for (int k = 0; k < 3; k++)
+            {
+                var ti = rp.Info;
+                var step = ti.StepSeconds;
+                Check(step > 0, "a step of seconds");
+                var next = new Pose[info.Drones];
+                var vel = new Vec2[info.Drones];
+                for (int d = 0; d < info.Drones; d++)
+                {
+                    var p = rp.PlanFor(d);
+                    var c0 = rp.Command(d, 0);
+                    var c1 = rp.Command(d, step);
+                    Check(c0.Drone == d && c0.Time == ti.Time, "the command's drone and time");
+                    Check(Math.Abs(c0.X - p[0].X) <= 1e-9 && Math.Abs(c0.Y - p[0].Y) <= 1e-9 && Math.Abs(c0.Z - p[0].Z) <= 1e-9, "the command at tau = 0 is pose 0");
+                    Check(Math.Abs(c1.X - p[1].X) <= 1e-9 && Math.Abs(c1.Y - p[1].Y) <= 1e-9 && Math.Abs(c1.Z - p[1].Z) <= 1e-9, "the command at tau = step is pose 1");
+                    Check(Math.Abs(c1.Time - (ti.Time + step)) <= 1e-9, "the command's time");
+                    Check(!double.IsNaN(c1.Vx + c1.Vy + c1.Vz + c1.Ax + c1.Ay + c1.Az + c1.YawRate) && !double.IsInfinity(c1.Vx + c1.Vy + c1.Vz), "a finite command");
+                    next[d] = new Pose(c1.X, c1.Y, c1.Z, c1.Yaw);
+                    vel[d] = new Vec2(c1.Vx, c1.Vy);
+                }
+                Expect(Status.OutOfRange, "", () => rp.Command(info.Drones, 0));
+                Expect(Status.OutOfRange, "", () => rp.Command(0, 1e6));
+                Expect(Status.InvalidArgument, "", () => rp.Observe(ti.Time + step, next, vel.Take(1).ToArray(), ReadActors(actorsFile, info.Actors, 1)));
+                rp.Observe(ti.Time + step, next, vel, ReadActors(actorsFile, info.Actors, 1));
+                rp.Tick(0);
+            }
+        }
+        // The 0.4 options reach the native replanner.
+        using (var world = World.Load(scenario))
+        using (var rp = new Replanner(world, new ReplannerOptions { Horizon = 4, Planner = PlannerKind.Sequential, NoBudget = true, Predictor = Predictor.Observed, KeepOutSigmas = 0, SafetyFilter = false }))
+        {
+            var info = world.Info;
+            var drones = Enumerable.Range(0, info.Drones).Select(d => world.Drone(d).Start).ToArray();
+            rp.Observe(0, drones, new Vec2[0], ReadActors(actorsFile, info.Actors, 0));
+            rp.Tick(0);
+            Check(rp.Info.HasPlan, "a tick with the observed predictor");
+            var c = rp.Command(0, 0);
+            Check(Math.Abs(c.X - rp.PlanFor(0)[0].X) <= 1e-9, "its command at tau = 0 is pose 0");
         }
     }
 

@@ -112,14 +112,28 @@ namespace Vp4d
         [StructLayout(LayoutKind.Sequential)]
         internal struct vp4d_replanner_desc
         {
-            public uint struct_size, horizon, planner, backend, threads, reserved;
-            public double budget_ms, render_scale, reuse_tolerance;
+            public uint struct_size, horizon, planner, backend, threads, predictor;
+            public double budget_ms, render_scale, reuse_tolerance, keep_out_sigmas;
+            public uint safety_filter, reserved;
         }
 
         [StructLayout(LayoutKind.Sequential)]
         internal struct vp4d_pose2
         {
             public double x, y, yaw;
+        }
+
+        [StructLayout(LayoutKind.Sequential)]
+        internal struct vp4d_vec2
+        {
+            public double x, y;
+        }
+
+        [StructLayout(LayoutKind.Sequential)]
+        internal struct vp4d_command
+        {
+            public uint struct_size, drone;
+            public double time, x, y, z, vx, vy, vz, ax, ay, az, yaw, yaw_rate;
         }
 
         [StructLayout(LayoutKind.Sequential)]
@@ -276,11 +290,15 @@ namespace Vp4d
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
         internal static extern int vp4d_replanner_observe(ReplannerHandle replanner, double time, [In] vp4d_pose[] drones, UIntPtr drone_count, [In] vp4d_pose2[] actors, UIntPtr actor_count);
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
+        internal static extern int vp4d_replanner_observe_with_velocities(ReplannerHandle replanner, double time, [In] vp4d_pose[] drones, UIntPtr drone_count, [In] vp4d_vec2[] velocities, UIntPtr velocity_count, [In] vp4d_pose2[] actors, UIntPtr actor_count);
+        [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
         internal static extern int vp4d_replanner_step(ReplannerHandle replanner, uint max_work, out uint done);
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
         internal static extern int vp4d_replanner_tick(ReplannerHandle replanner, double budget_ms);
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
         internal static extern int vp4d_replanner_get_plan(ReplannerHandle replanner, uint drone, [Out] vp4d_pose[] @out, UIntPtr cap, out UIntPtr len);
+        [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
+        internal static extern int vp4d_replanner_get_command(ReplannerHandle replanner, uint drone, double tau, ref vp4d_command @out);
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
         internal static extern int vp4d_replanner_get_info(ReplannerHandle replanner, ref vp4d_replanner_info info);
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]

@@ -2,6 +2,73 @@ using System;
 
 namespace Vp4d
 {
+    /// <summary>The replanner's built-in predictor of observed actors (<c>VP4D_PREDICTOR_*</c>).</summary>
+    public enum Predictor
+    {
+        /// <summary>The script ahead plus the observed offset and its trend, fading (the default).</summary>
+        Script = 0,
+        /// <summary>A constant turn-rate and velocity Kalman filter on the observations alone.</summary>
+        Observed = 1,
+    }
+
+    /// <summary>A horizontal vector (<c>vp4d_vec2</c>): metres or m/s.</summary>
+    public struct Vec2
+    {
+        /// <summary>x.</summary>
+        public double X;
+        /// <summary>y.</summary>
+        public double Y;
+
+        /// <summary>A horizontal vector.</summary>
+        public Vec2(double x, double y)
+        {
+            X = x;
+            Y = y;
+        }
+
+        internal static Native.vp4d_vec2[] ToNative(Vec2[] v)
+        {
+            var n = new Native.vp4d_vec2[v.Length];
+            for (int i = 0; i < n.Length; i++)
+                n[i] = new Native.vp4d_vec2 { x = v[i].X, y = v[i].Y };
+            return n;
+        }
+    }
+
+    /// <summary>
+    /// What a drone is to fly at one instant (<c>vp4d_command</c>): the
+    /// reference a flight controller tracks. Metres, seconds, radians, z up.
+    /// </summary>
+    public struct DroneCommand
+    {
+        /// <summary>The drone.</summary>
+        public int Drone;
+        /// <summary>Seconds on the world's clock.</summary>
+        public double Time;
+        /// <summary>Position x, metres.</summary>
+        public double X;
+        /// <summary>Position y, metres.</summary>
+        public double Y;
+        /// <summary>Position z, metres.</summary>
+        public double Z;
+        /// <summary>Velocity along x, m/s.</summary>
+        public double Vx;
+        /// <summary>Velocity along y, m/s.</summary>
+        public double Vy;
+        /// <summary>Velocity along z, m/s.</summary>
+        public double Vz;
+        /// <summary>Acceleration along x, m/s^2.</summary>
+        public double Ax;
+        /// <summary>Acceleration along y, m/s^2.</summary>
+        public double Ay;
+        /// <summary>Acceleration along z, m/s^2.</summary>
+        public double Az;
+        /// <summary>Yaw, radians (0 along +x, counter-clockwise).</summary>
+        public double Yaw;
+        /// <summary>Yaw rate, rad/s.</summary>
+        public double YawRate;
+    }
+
     /// <summary>Options of a <see cref="Replanner"/> (<c>vp4d_replanner_desc</c>); 0 keeps a default.</summary>
     public sealed class ReplannerOptions
     {
@@ -21,6 +88,12 @@ namespace Vp4d
         public double RenderScale;
         /// <summary>Largest actor pose change (metres; radians) under which last tick's views are reused; 0: exact.</summary>
         public double ReuseTolerance;
+        /// <summary>The built-in predictor of observed actors (default Script).</summary>
+        public Predictor Predictor = Predictor.Script;
+        /// <summary>Sigmas of the prediction's uncertainty each actor's keep-out grows by per look-ahead step; null: the default (3); 0: the safety radius alone.</summary>
+        public double? KeepOutSigmas;
+        /// <summary>true (default): end every tick with the safety filter; false: skip it.</summary>
+        public bool SafetyFilter = true;
     }
 
     /// <summary>The last tick's figures (<c>vp4d_replanner_info</c>).</summary>
@@ -56,7 +129,7 @@ namespace Vp4d
 
     /// <summary>
     /// Receding-horizon replanning for live use: each frame (or tick),
-    /// <see cref="Observe"/> where the drones and actors are, then either
+    /// <see cref="Observe(double, Pose[], Pose2[])"/> where the drones and actors are, then either
     /// <see cref="Tick"/> within a time budget or <see cref="Step"/> a little
     /// work per frame until it returns true, and read <see cref="PlanFor"/>.
     /// Calls are serialised by the binding (the native replanner needs one
@@ -102,6 +175,9 @@ namespace Vp4d
             else if (options.BudgetMs != 0) d.budget_ms = options.BudgetMs;
             if (options.RenderScale != 0) d.render_scale = options.RenderScale;
             d.reuse_tolerance = options.ReuseTolerance;
+            d.predictor = (uint)options.Predictor;
+            if (options.KeepOutSigmas.HasValue) d.keep_out_sigmas = options.KeepOutSigmas.Value;
+            d.safety_filter = options.SafetyFilter ? 1u : 0u;
             ReplannerHandle h;
             Vp4dException.Check(Native.vp4d_replanner_new(world.H, ref d, out h));
             return h;
@@ -129,6 +205,26 @@ namespace Vp4d
             var a = Pose2.ToNative(actors);
             lock (_gate)
                 Vp4dException.Check(Native.vp4d_replanner_observe(H, time, d, Sizes.Of(d.Length), a, Sizes.Of(a.Length)));
+        }
+
+        /// <summary>
+        /// <see cref="Observe(double, Pose[], Pose2[])"/> with each drone's
+        /// horizontal velocity now (m/s), one per drone in order (empty: as
+        /// without velocities); consecutive commands then join into one flight.
+        /// </summary>
+        public void Observe(double time, Pose[] drones, Vec2[] velocities, Pose2[] actors)
+        {
+            if (drones == null)
+                throw new ArgumentNullException("drones");
+            if (velocities == null)
+                throw new ArgumentNullException("velocities");
+            if (actors == null)
+                throw new ArgumentNullException("actors");
+            var d = Pose.ToNative(drones);
+            var v = Vec2.ToNative(velocities);
+            var a = Pose2.ToNative(actors);
+            lock (_gate)
+                Vp4dException.Check(Native.vp4d_replanner_observe_with_velocities(H, time, d, Sizes.Of(d.Length), v, Sizes.Of(v.Length), a, Sizes.Of(a.Length)));
         }
 
         /// <summary>
@@ -171,6 +267,28 @@ namespace Vp4d
                     result[i] = Pose.FromNative(raw[i], _pitch[drone]);
                 return result;
             }
+        }
+
+        /// <summary>
+        /// Drone <paramref name="drone"/>'s command <paramref name="tau"/>
+        /// seconds after the last finished tick's time (0 to (horizon - 1) x
+        /// step; up to one step is what to fly until the next tick).
+        /// </summary>
+        public DroneCommand Command(int drone, double tau)
+        {
+            var c = new Native.vp4d_command { struct_size = Sizes.Of<Native.vp4d_command>() };
+            lock (_gate)
+                Vp4dException.Check(Native.vp4d_replanner_get_command(H, Sizes.Index(drone, "drone"), tau, ref c));
+            return new DroneCommand
+            {
+                Drone = (int)c.drone,
+                Time = c.time,
+                X = c.x, Y = c.y, Z = c.z,
+                Vx = c.vx, Vy = c.vy, Vz = c.vz,
+                Ax = c.ax, Ay = c.ay, Az = c.az,
+                Yaw = c.yaw,
+                YawRate = c.yaw_rate,
+            };
         }
 
         /// <summary>The last tick's figures.</summary>

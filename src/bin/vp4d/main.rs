@@ -120,8 +120,9 @@ enum BenchWhat {
         /// sequential | view-search | coordinated | coordinated-search.
         #[arg(long, default_value = "view-search")]
         planner: String,
-        /// observed (the replanner's built-in predictor), script or oracle (`vp4d simulate --predictor`).
-        #[arg(long, default_value = "observed")]
+        /// script (the default: the replanner's script predictor), observed
+        /// (its CTRV Kalman filter) or oracle (`vp4d simulate --predictor`).
+        #[arg(long, default_value = "script")]
         predictor: String,
         /// Render scale in (0, 1].
         #[arg(long, default_value_t = 0.1)]

@@ -33,13 +33,26 @@ pub struct SimulateArgs {
     /// the run is the same on any machine).
     #[arg(long, value_name = "B", default_value = "100")]
     budget_ms: String,
-    /// Receding: how the replanner predicts the actors: observed (its
-    /// built-in constant speed and turn-rate predictor on the observed
-    /// poses), script (the script ahead, moved by the actor's present
-    /// deviation from it, fading with a 2 s time constant) or oracle (the true future: a bound, not a
-    /// predictor a host has).
-    #[arg(long, default_value = "observed")]
+    /// Receding: how the replanner predicts the actors: script (the
+    /// default: the script ahead plus the actor's observed offset from it
+    /// and its trend, fading with a 2 s time constant), observed (a
+    /// constant turn-rate-and-velocity Kalman filter on the observed poses
+    /// alone) or oracle (the true future: a bound, not a predictor a host
+    /// has).
+    #[arg(long, default_value = "script")]
     predictor: String,
+    /// Receding: how many sigmas of the prediction's uncertainty each
+    /// actor's keep-out grows by at each look-ahead step (0: the safety
+    /// radius alone).
+    #[arg(long, value_name = "K", default_value_t = vp4d::live::KEEP_OUT_SIGMAS)]
+    keep_out_sigmas: f64,
+    /// Receding: the most metres an actor's keep-out grows by.
+    #[arg(long, value_name = "M", default_value_t = vp4d::live::KEEP_OUT_CAP)]
+    keep_out_cap: f64,
+    /// Receding: skip the safety filter that ends every tick (to measure
+    /// what it does).
+    #[arg(long)]
+    no_safety_filter: bool,
     /// sequential | view-search | coordinated | coordinated-search (receding
     /// takes these; offline also sequential-unconstrained and myopic).
     #[arg(long, value_name = "P", default_value = "view-search")]
@@ -79,6 +92,12 @@ fn settings(s: &Scenario, a: &SimulateArgs) -> vp4d::Result<SimulationSettings> 
     if !(a.render_scale.is_finite() && a.render_scale > 0.0 && a.render_scale <= 1.0) {
         return Err(vp4d::Error::invalid("--render-scale", a.render_scale, "must be within (0, 1]"));
     }
+    if !(a.keep_out_sigmas.is_finite() && a.keep_out_sigmas >= 0.0) {
+        return Err(vp4d::Error::invalid("--keep-out-sigmas", a.keep_out_sigmas, "must be a number >= 0"));
+    }
+    if !(a.keep_out_cap.is_finite() && a.keep_out_cap >= 0.0) {
+        return Err(vp4d::Error::invalid("--keep-out-cap", a.keep_out_cap, "must be a number of metres >= 0"));
+    }
     if a.horizon < 2 {
         return Err(vp4d::Error::invalid("--horizon", a.horizon, "must be at least 2 steps"));
     }
@@ -103,6 +122,9 @@ fn settings(s: &Scenario, a: &SimulateArgs) -> vp4d::Result<SimulationSettings> 
     st.horizon = a.horizon;
     st.budget = budget;
     st.predictor = predictor;
+    st.keep_out_sigmas = a.keep_out_sigmas;
+    st.keep_out_cap = a.keep_out_cap;
+    st.safety_filter = !a.no_safety_filter;
     Ok(st)
 }
 

@@ -89,7 +89,7 @@ use rayon::prelude::*;
 use crate::coverage::{DEFAULT_FAR, DEFAULT_NEAR, View};
 use crate::error::{Error, Result};
 use crate::objective::CoverageLedger;
-use crate::plan::drone::context::{Context, SinglePlan, allowed_step};
+use crate::plan::drone::context::{Context, SinglePlan, StepMoves};
 use crate::plan::space::constraints::FreeSpace;
 use crate::plan::space::lattice::{Action, Lattice, State};
 use crate::world::{Actor, DronePose, HeightMap, SetGeometry, World};
@@ -200,7 +200,8 @@ pub fn plan(ctx: &Context, d: usize, params: &SearchParams) -> Result<SinglePlan
     } else {
         None
     };
-    Search { ctx, d, lattice: &lattice, free: &free, params, heuristic: heuristic.as_ref() }.run()
+    let moves = std::cell::RefCell::new((0..ctx.world.time().horizon).map(|_| StepMoves::new(&lattice)).collect());
+    Search { ctx, d, lattice: &lattice, free: &free, params, heuristic: heuristic.as_ref(), moves }.run()
 }
 
 /// The moves the heuristic plans with: the lattice's actions without the
@@ -244,6 +245,9 @@ struct Search<'a> {
     free: &'a FreeSpace<'a>,
     params: &'a SearchParams,
     heuristic: Option<&'a Heuristic<'a>>,
+    /// Per step, the allowed moves looked up so far (a primitive's checks
+    /// are shared by every heading at its cell and velocity).
+    moves: std::cell::RefCell<Vec<StepMoves<'a>>>,
 }
 
 impl Search<'_> {
@@ -300,13 +304,12 @@ impl Search<'_> {
 
     fn successors(&self, s: State) -> Vec<(State, Action)> {
         let mut next = Vec::new();
-        for &a in self.lattice.actions_at(s) {
-            if let Some(n) = allowed_step(self.ctx, self.lattice, self.free, s, a) {
-                if self.heuristic.is_none_or(|h| h.togo(n) > f64::NEG_INFINITY) {
-                    next.push((n, a));
-                }
+        let mut moves = self.moves.borrow_mut();
+        moves[s.t as usize].for_each(self.ctx, self.free, s, |a, n| {
+            if self.heuristic.is_none_or(|h| h.togo(n) > f64::NEG_INFINITY) {
+                next.push((n, a));
             }
-        }
+        });
         next
     }
 

@@ -43,6 +43,25 @@ impl Trajectory {
         }
     }
 
+    /// The flight from pose `k` to pose `k + 1`, `step` seconds: the
+    /// dynamic lattice's primitive between the two poses and their
+    /// velocities, or from rest to rest on a lattice of hops (the straight
+    /// move; `flight::smooth` shapes those plans). `None` past the last pose.
+    pub fn segment(&self, k: usize, step: f64) -> Option<crate::plan::space::primitive::Segment> {
+        let (a, b) = (self.poses.get(k)?, self.poses.get(k + 1)?);
+        let v = |t: usize| self.velocities.as_ref().and_then(|v| v.get(t)).copied().unwrap_or(DVec2::ZERO);
+        Some(crate::plan::space::primitive::Segment::new(
+            DVec2::new(a.x, a.y),
+            v(k),
+            DVec2::new(b.x, b.y),
+            v(k + 1),
+            a.yaw,
+            b.yaw,
+            a.z,
+            step,
+        ))
+    }
+
     /// The camera's pitch at step `t` (radians below the horizon): the
     /// pose's own pitch when there is one, else pi/2 less the mount's tilt.
     pub fn pitch_at(&self, t: usize) -> f64 {

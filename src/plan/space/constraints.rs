@@ -1,7 +1,11 @@
 //! Where a drone may be (thesis 3.4.2): the world's obstacles at its
 //! altitude (height-map boxes and set meshes), its safety radius against
 //! them (the boxes by `HeightMap::box_distance`, the meshes by parry), the
-//! actors' safety radii, and the drones already planned.
+//! actors' keep-out radii (their safety radii, plus in a live window the
+//! margin for prediction error at each step, [`Actor::keep_out`]), and the
+//! drones already planned.
+//!
+//! [`Actor::keep_out`]: crate::world::Actor::keep_out
 //!
 //! Set meshes block in full 3D: a cell is blocked when a set triangle comes
 //! within the safety radius of the drone at the cell centre and its
@@ -12,6 +16,8 @@
 //! hops longer than a cell, every straight move between cells is checked
 //! too ([`FreeSpace::allows_move`]).
 
+use std::sync::Arc;
+
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 
@@ -19,7 +25,7 @@ use crate::plan::space::conflict::{self, Place};
 use crate::plan::space::lattice::{Lattice, State, state_position};
 use crate::plan::space::primitive::Segment;
 use crate::world::CellGrid;
-use crate::world::World;
+use crate::world::{LatticeSpec, World};
 
 /// The least clearance a drone keeps from set triangles, metres, when its
 /// safety radius is 0: a drone never sits on a triangle, and a move never
@@ -246,28 +252,158 @@ pub struct FreeSpace<'w> {
     /// its centre (at the drone's altitude) to the set and the boxes, looked
     /// for as far as a primitive can stray plus the safety radius (else
     /// empty): most primitives are proven clear by it without sampling.
-    clear: Vec<f64>,
+    clear: Arc<Vec<f64>>,
     /// Cells too close to an obstacle at the drone's altitude (or in one).
-    static_blocked: Vec<bool>,
-    /// Per step, cells within an actor's safety distance.
+    static_blocked: Arc<Vec<bool>>,
+    /// Per step, cells within an actor's keep-out distance.
     actor_blocked: Vec<Vec<bool>>,
     /// Mesh worlds, and height maps for a drone with a safety radius (else
     /// empty): the straight moves that pass within the clearance of a set
     /// triangle or box, `[cell * offsets + offset]`, for
     /// every move offset of the drone's lattice. Static: independent of the
     /// step and the heading.
-    move_blocked: Vec<bool>,
+    move_blocked: Arc<Vec<bool>>,
     /// The lattice's largest cell offset along either axis.
     reach: i32,
     /// `(di + reach) * (2 reach + 1) + (dj + reach)` to the offset's index
     /// in `move_blocked` (`u32::MAX`: not a move of the lattice).
-    offset_index: Vec<u32>,
+    offset_index: Arc<Vec<u32>>,
     offsets: usize,
+}
+
+/// A free space's parts that do not depend on the actors, shared between
+/// the free spaces of equal [`StaticKey`]s of a world and its clones
+/// (`World::derived`: a live shoot makes one per drone on every tick's
+/// window, and on large maps the boxes' distances take longer than a
+/// tick's search).
+#[derive(Debug, Clone)]
+struct StaticParts {
+    drone: usize,
+    nx: usize,
+    ny: usize,
+    clear: Arc<Vec<f64>>,
+    static_blocked: Arc<Vec<bool>>,
+    move_blocked: Arc<Vec<bool>>,
+    reach: i32,
+    offset_index: Arc<Vec<u32>>,
+    offsets: usize,
+}
+
+impl StaticParts {
+    fn with_world(self, world: &World) -> FreeSpace<'_> {
+        FreeSpace {
+            world,
+            drone: self.drone,
+            nx: self.nx,
+            ny: self.ny,
+            clear: self.clear,
+            static_blocked: self.static_blocked,
+            actor_blocked: Vec::new(),
+            move_blocked: self.move_blocked,
+            reach: self.reach,
+            offset_index: self.offset_index,
+            offsets: self.offsets,
+        }
+    }
+}
+
+/// Everything the static parts of drone `d`'s free space are made from:
+/// the map (its heights by a 64-bit hash, the rest exactly), the set (by
+/// its shared meshes), the drone's altitude, radius and limits, the step
+/// and the lattice.
+#[derive(Debug, Clone, PartialEq)]
+struct StaticKey {
+    heights: u64,
+    map: [u64; 5],
+    set: (usize, usize),
+    drone: [u64; 6],
+    step: u64,
+    lattice: LatticeSpec,
+}
+
+impl StaticKey {
+    fn of(world: &World, d: usize) -> StaticKey {
+        use std::hash::{Hash, Hasher};
+        let m = world.map();
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        for v in m.heights() {
+            v.to_bits().hash(&mut h);
+        }
+        let drone = &world.drones()[d];
+        let lim = drone.limits;
+        StaticKey {
+            heights: h.finish(),
+            map: [
+                m.nx() as u64,
+                m.ny() as u64,
+                m.cell_size().to_bits(),
+                m.origin().x.to_bits(),
+                m.origin().y.to_bits(),
+            ],
+            set: (world.set().meshes().as_ptr() as usize, world.set().triangle_count()),
+            drone: [
+                drone.start.z.to_bits(),
+                drone.safety_radius.to_bits(),
+                lim.max_speed.to_bits(),
+                lim.max_yaw_rate.to_bits(),
+                lim.max_acceleration.to_bits(),
+                lim.max_yaw_acceleration.to_bits(),
+            ],
+            step: world.time().step.to_bits(),
+            lattice: world.lattice(),
+        }
+    }
 }
 
 impl<'w> FreeSpace<'w> {
     /// The free space of drone `d` of `world`.
     pub fn new(world: &'w World, d: usize) -> FreeSpace<'w> {
+        let m = world.map();
+        let drone = &world.drones()[d];
+        let (nx, ny) = (m.nx(), m.ny());
+        let r = drone.safety_radius;
+        let actor_blocked = (0..world.time().horizon)
+            .map(|t| {
+                let mut blocked = vec![false; nx * ny];
+                for a in world.actors() {
+                    let clearance = a.keep_out(t) + r;
+                    if clearance <= 0.0 {
+                        continue;
+                    }
+                    let p = a.pose(t);
+                    for i in 0..nx {
+                        for j in 0..ny {
+                            if (m.cell_center(i, j) - DVec2::new(p.x, p.y)).length() < clearance {
+                                blocked[i * ny + j] = true;
+                            }
+                        }
+                    }
+                }
+                blocked
+            })
+            .collect();
+        let parts = world.derived().get(StaticKey::of(world, d), || FreeSpace::new_static(world, d).stripped());
+        FreeSpace { world, drone: d, actor_blocked, ..StaticParts::clone(&parts).with_world(world) }
+    }
+
+    /// The static parts alone (no actors), with no world attached: what the
+    /// memo keeps. Its arrays are shared with `self`.
+    fn stripped(&self) -> StaticParts {
+        StaticParts {
+            drone: self.drone,
+            nx: self.nx,
+            ny: self.ny,
+            clear: self.clear.clone(),
+            static_blocked: self.static_blocked.clone(),
+            move_blocked: self.move_blocked.clone(),
+            reach: self.reach,
+            offset_index: self.offset_index.clone(),
+            offsets: self.offsets,
+        }
+    }
+
+    /// The free space of drone `d` without actors, computed.
+    fn new_static(world: &'w World, d: usize) -> FreeSpace<'w> {
         let m = world.map();
         let drone = &world.drones()[d];
         let (nx, ny) = (m.nx(), m.ny());
@@ -292,37 +428,17 @@ impl<'w> FreeSpace<'w> {
                 }
             }
         }
-        let actor_blocked = (0..world.time().horizon)
-            .map(|t| {
-                let mut blocked = vec![false; nx * ny];
-                for a in world.actors() {
-                    let clearance = a.safety_radius() + r;
-                    if clearance <= 0.0 {
-                        continue;
-                    }
-                    let p = a.pose(t);
-                    for i in 0..nx {
-                        for j in 0..ny {
-                            if (m.cell_center(i, j) - DVec2::new(p.x, p.y)).length() < clearance {
-                                blocked[i * ny + j] = true;
-                            }
-                        }
-                    }
-                }
-                blocked
-            })
-            .collect();
         let mut free = FreeSpace {
             world,
             drone: d,
             nx,
             ny,
-            clear: Vec::new(),
-            static_blocked,
-            actor_blocked,
-            move_blocked: Vec::new(),
+            clear: Arc::new(Vec::new()),
+            static_blocked: Arc::new(static_blocked),
+            actor_blocked: Vec::new(),
+            move_blocked: Arc::new(Vec::new()),
             reach: 0,
-            offset_index: Vec::new(),
+            offset_index: Arc::new(Vec::new()),
             offsets: 0,
         };
         // Moves past boxes: for a drone with a radius, any move (a diagonal
@@ -351,15 +467,17 @@ impl<'w> FreeSpace<'w> {
         let far = r.max(MESH_MIN_CLEARANCE) + drone.limits.max_speed * world.time().step + m.cell_size();
         let boxes = m.occluder_count() > 0;
         let ny = self.ny;
-        self.clear = (0..self.nx * ny)
-            .into_par_iter()
-            .map(|c| {
-                let q = m.cell_center(c / ny, c % ny);
-                let p = DVec3::new(q.x, q.y, z);
-                let b = if boxes { m.box_distance(p, far) } else { f64::INFINITY };
-                if set.is_empty() { b } else { b.min(set.distance(p)) }
-            })
-            .collect();
+        self.clear = Arc::new(
+            (0..self.nx * ny)
+                .into_par_iter()
+                .map(|c| {
+                    let q = m.cell_center(c / ny, c % ny);
+                    let p = DVec3::new(q.x, q.y, z);
+                    let b = if boxes { m.box_distance(p, far) } else { f64::INFINITY };
+                    if set.is_empty() { b } else { b.min(set.distance(p)) }
+                })
+                .collect(),
+        );
     }
 
     /// Whether the primitive `seg` from step `t` keeps the drone's clearance
@@ -370,6 +488,21 @@ impl<'w> FreeSpace<'w> {
     /// it clear at once. The end states themselves are
     /// [`FreeSpace::allows`]'s to judge.
     pub fn allows_segment(&self, seg: &Segment, t: u32) -> bool {
+        self.segment_clear(seg, t, true)
+    }
+
+    /// [`FreeSpace::allows_segment`] without the actors: the map, the boxes
+    /// and the set meshes only, and [`FreeSpace::allows`] of the cell at
+    /// `seg`'s end without them (a live tick's safety filter judges the
+    /// actors by its own rule).
+    pub fn allows_segment_static(&self, seg: &Segment, t: u32) -> bool {
+        let m = self.world.map();
+        let end = seg.position(seg.duration);
+        let Some((i, j)) = m.cell_at(end.x, end.y) else { return false };
+        !self.static_blocked[i * self.ny + j] && self.segment_clear(seg, t, false)
+    }
+
+    fn segment_clear(&self, seg: &Segment, t: u32, actors: bool) -> bool {
         let world = self.world;
         let m = world.map();
         let r = world.drones()[self.drone].safety_radius;
@@ -386,7 +519,10 @@ impl<'w> FreeSpace<'w> {
             .iter()
             .enumerate()
             .filter(|(a, actor)| {
-                let need = actor.safety_radius() + r;
+                if !actors {
+                    return false;
+                }
+                let need = actor.keep_out(t as usize).max(actor.keep_out(t as usize + 1)) + r;
                 let (q0, q1) = (actor_at(world, *a, start), actor_at(world, *a, start + seg.duration));
                 need > 0.0 && point_segment_distance(c, q0, q1) - stray < need
             })
@@ -427,7 +563,7 @@ impl<'w> FreeSpace<'w> {
             DVec3::new(p.x, p.y, z)
         };
         let dist: Vec<f64> = (0..self.nx * ny).into_par_iter().map(|c| distance(at(c))).collect();
-        for (b, &dc) in self.static_blocked.iter_mut().zip(&dist) {
+        for (b, &dc) in Arc::make_mut(&mut self.static_blocked).iter_mut().zip(&dist) {
             *b |= dc < r;
         }
         let mut offsets: Vec<(i32, i32)> =
@@ -460,9 +596,9 @@ impl<'w> FreeSpace<'w> {
                 *o = !segment_clear(&distance, (at(c), dist[c]), (at(e), dist[e]), r, split);
             }
         });
-        self.move_blocked = move_blocked;
+        self.move_blocked = Arc::new(move_blocked);
         self.reach = reach;
-        self.offset_index = offset_index;
+        self.offset_index = Arc::new(offset_index);
         self.offsets = offsets.len();
     }
 
@@ -618,7 +754,7 @@ pub(crate) fn point_breaches(
         }
     }
     for &a in rules.actors {
-        let need = world.actors()[a].safety_radius() + r;
+        let need = world.actors()[a].keep_out_at(time, world.time().step) + r;
         if need <= 0.0 {
             continue;
         }

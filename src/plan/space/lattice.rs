@@ -172,6 +172,33 @@ struct Dynamics {
     moves: Vec<Vec<Action>>,
     /// The heading changes, 0 first, then -1, +1, -2, ...
     turns: Vec<i32>,
+    /// Every action of every velocity, sorted ([`Lattice::actions`]).
+    actions: Vec<Action>,
+    /// The same in tie order.
+    ordered: Vec<Action>,
+}
+
+/// What [`dynamics_of`] reads: the drone's limits, the step, the cell size,
+/// the map's larger side and the headings (bit patterns).
+type DynamicsKey = [u64; 8];
+
+/// The dynamic lattice's tables of drone `d`, built once per distinct
+/// [`DynamicsKey`] of the world and its clones ([`World::derived`]: a live
+/// shoot makes lattices on every tick's window, and the tables take longer
+/// to build than a tick's search on small maps).
+fn shared_dynamics(world: &World, d: usize) -> std::sync::Arc<Dynamics> {
+    let (lim, m) = (world.drones()[d].limits, world.map());
+    let key: DynamicsKey = [
+        lim.max_speed.to_bits(),
+        lim.max_yaw_rate.to_bits(),
+        lim.max_acceleration.to_bits(),
+        lim.max_yaw_acceleration.to_bits(),
+        world.time().step.to_bits(),
+        m.cell_size().to_bits(),
+        m.nx().max(m.ny()) as u64,
+        world.lattice().headings as u64,
+    ];
+    world.derived().get(key, || dynamics_of(world, d))
 }
 
 impl Dynamics {
@@ -214,7 +241,7 @@ pub struct Lattice<'w> {
     actions: Vec<Action>,
     /// `actions` in tie order (standing still first, then sorted).
     ordered: Vec<Action>,
-    dynamics: Option<Dynamics>,
+    dynamics: Option<std::sync::Arc<Dynamics>>,
 }
 
 impl<'w> Lattice<'w> {
@@ -222,7 +249,7 @@ impl<'w> Lattice<'w> {
     pub fn new(world: &'w World, drone: usize) -> Lattice<'w> {
         let l = world.lattice();
         let mut actions = Vec::new();
-        let mut dynamics = None;
+        let dynamics = None;
         match l.motion {
             MotionModel::OneCell => {
                 for di in -1..=1 {
@@ -248,9 +275,14 @@ impl<'w> Lattice<'w> {
                 }
             }
             MotionModel::Dynamic => {
-                let d = dynamics_of(world, drone);
-                actions = d.from.iter().flatten().copied().collect();
-                dynamics = Some(d);
+                let d = shared_dynamics(world, drone);
+                return Lattice {
+                    world,
+                    drone,
+                    actions: d.actions.clone(),
+                    ordered: d.ordered.clone(),
+                    dynamics: Some(d),
+                };
             }
         }
         actions.sort();
@@ -567,11 +599,16 @@ fn dynamics_of(world: &World, d: usize) -> Dynamics {
             out
         })
         .collect();
-    let from = moves
+    let from: Vec<Vec<Action>> = moves
         .iter()
         .map(|m| m.iter().flat_map(|&a| turns.iter().map(move |&dk| Action { dk, ..a })).collect())
         .collect();
-    Dynamics { unit, levels, index, from, moves, turns }
+    let mut actions: Vec<Action> = from.iter().flatten().copied().collect();
+    actions.sort();
+    actions.dedup();
+    let mut ordered = actions.clone();
+    ordered.sort_by_key(|x| (!x.is_stationary(), *x));
+    Dynamics { unit, levels, index, from, moves, turns, actions, ordered }
 }
 
 /// Bit pattern of everything that makes a drone's view of a state: camera

@@ -46,9 +46,10 @@ from ._errors import (
     set_memory_budget,
 )
 from ._plan import MOTIONS, PLANNERS, TRAJECTORY_COLUMNS, Evaluation, Plan, PlanSummary, evaluate, plan
+from ._replanner import COMMAND_KEYS, PREDICTORS, REPLANNERS, Replanner
 from ._world import DroneDesc, World, WorldBuilder, WorldInfo
 
-#: The native library's version ("0.3.0").
+#: The native library's version ("0.4.0").
 __version__: str = _ffi.string(_lib.vp4d_version_string()).decode("ascii")
 
 #: The C ABI version the bindings were built for.
@@ -57,9 +58,12 @@ ABI_VERSION: int = _lib.VP4D_ABI_VERSION
 __all__ = [
     "ABI_VERSION",
     "BACKENDS",
+    "COMMAND_KEYS",
     "FACE_COVERAGE_DTYPE",
     "MOTIONS",
     "PLANNERS",
+    "PREDICTORS",
+    "REPLANNERS",
     "TRAJECTORY_COLUMNS",
     "BufferTooSmallError",
     "CancelledError",
@@ -78,6 +82,7 @@ __all__ = [
     "ParseError",
     "Plan",
     "PlanSummary",
+    "Replanner",
     "UnsupportedError",
     "World",
     "WorldBuilder",
