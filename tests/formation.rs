@@ -101,7 +101,6 @@ fn cancelling_stops_the_formation_where_asked() {
 #[test]
 fn the_flyable_formation_flies_as_planned_where_the_ideal_one_cannot() {
     use vp4d::flight::smooth::{self, OnViolation, SmoothSettings};
-    use vp4d::plan::Segment;
     // Bundled split: the thesis's formation places its drones on their
     // rings at every step, jumping between orientations at any speed;
     // flown within the drones' limits it lags and films far less than it
@@ -120,20 +119,10 @@ fn the_flyable_formation_flies_as_planned_where_the_ideal_one_cannot() {
     let step = w.time().step;
     for (a, b) in ideal.trajectories.iter().zip(&flyable.trajectories) {
         assert!(a.velocities.is_none());
-        let v = b.velocities.as_ref().expect("the flyable formation states its velocities");
+        assert!(b.velocities.is_some(), "the flyable formation states its velocities");
         assert_eq!(b.poses[0], a.poses[0], "it starts on its ring");
         for k in 1..b.poses.len() {
-            let (p, q) = (b.poses[k - 1], b.poses[k]);
-            let seg = Segment::new(
-                glam::DVec2::new(p.x, p.y),
-                v[k - 1],
-                glam::DVec2::new(q.x, q.y),
-                v[k],
-                p.yaw,
-                q.yaw,
-                p.z,
-                step,
-            );
+            let seg = b.segment(k - 1, step).expect("pose k follows pose k - 1");
             assert!(seg.within(&limits), "drone {} step {k}: {seg:?}", b.drone);
         }
         // It follows its ring: within the ring's radius of it on average.

@@ -107,9 +107,10 @@ pub struct Prediction {
 }
 
 impl Prediction {
-    /// The keep-out margins: [`KEEP_OUT_SIGMAS`] sigmas.
-    pub fn margins(&self) -> Vec<Vec<f64>> {
-        self.sigmas.iter().map(|s| s.iter().map(|&v| KEEP_OUT_SIGMAS * v).collect()).collect()
+    /// The keep-out margins: `sigmas` of them ([`KEEP_OUT_SIGMAS`] by
+    /// default), at most `cap` metres ([`KEEP_OUT_CAP`]).
+    pub fn margins(&self, sigmas: f64, cap: f64) -> Vec<Vec<f64>> {
+        self.sigmas.iter().map(|s| s.iter().map(|&v| (sigmas * v).min(cap)).collect()).collect()
     }
 }
 

@@ -69,7 +69,7 @@ use crate::plan::drone::search::SearchParams;
 use crate::plan::fleet::coordinated::{self, CoordinatedParams};
 use crate::plan::fleet::sequential::occupancy_of;
 use crate::plan::space::cache::{CacheParts, ViewCache};
-use crate::plan::space::constraints::{FreeSpace, Occupancy};
+use crate::plan::space::constraints::{FreeSpace, Occupancy, actor_at};
 use crate::plan::space::lattice::{Lattice, State, state_velocity};
 use crate::plan::space::primitive::Segment;
 use crate::world::{DronePose, Pose2, WindowSpec, World, wrap_angle};
@@ -363,6 +363,15 @@ struct Previous {
     plan: TickPlan,
 }
 
+impl Previous {
+    /// Whole steps (at least one) from this tick to `time`; `None` when
+    /// `time` is not a whole number of steps later.
+    fn steps_since(&self, time: f64) -> Option<usize> {
+        let shift = (time - self.time) / self.plan.step;
+        ((shift - shift.round()).abs() <= 1e-9 && shift.round() >= 1.0).then(|| shift.round() as usize)
+    }
+}
+
 /// Receding-horizon replanning on one world (see the module docs).
 ///
 /// Use: [`Replanner::observe`] then [`Replanner::step`] until it returns
@@ -474,12 +483,8 @@ impl Replanner {
                 crate::live::predict::Prediction { poses: p.clone(), sigmas: predictors.sigmas_only(n_actors, h) }
             }
         };
-        let actor_poses = prediction.poses;
-        let sigmas = prediction.sigmas;
-        let margins: Vec<Vec<f64>> = sigmas
-            .iter()
-            .map(|s| s.iter().map(|&v| (self.settings.keep_out_sigmas * v).min(self.settings.keep_out_cap)).collect())
-            .collect();
+        let margins = prediction.margins(self.settings.keep_out_sigmas, self.settings.keep_out_cap);
+        let (actor_poses, sigmas) = (prediction.poses, prediction.sigmas);
         let step = self.world.time().step;
         let k = obs.time / step;
         let first_step = ((k - k.round()).abs() < 1e-9).then(|| k.round() as i64);
@@ -642,11 +647,7 @@ impl Replanner {
 /// dynamic lattice's segments join there); any other (no plan, off a step,
 /// displaced) is taken to be at rest.
 fn carried_velocities(world: &World, prev: Option<&Previous>, time: f64, drones: &[DronePose]) -> Vec<DVec2> {
-    let step = world.time().step;
-    let at = prev.and_then(|p| {
-        let shift = (time - p.time) / step;
-        ((shift - shift.round()).abs() < 1e-9 && shift >= 0.5).then(|| (p, shift.round() as usize))
-    });
+    let at = prev.and_then(|p| p.steps_since(time).map(|shift| (p, shift)));
     drones
         .iter()
         .enumerate()
@@ -725,7 +726,7 @@ fn plan_drone(
         }
         // With a budget nothing renders past the search: the myopic planner
         // renders a few views per step, more than a tick can afford.
-        let myopic = if late || work.deadline.is_some() {
+        let myopic = if work.deadline.is_some() {
             Err(Error::infeasible(format!("drones[{d}]"), "past the deadline"))
         } else {
             LowLevel::Myopic.plan(&ctx, d)
@@ -742,7 +743,8 @@ fn plan_drone(
                 // drones before this one.
                 let start = lattice.start();
                 let prefer = prev.and_then(|p| previous_next(p, work.time, d, start));
-                let states = brake(&work.window, &lattice, Some(&occupancy), prefer, vec![start], h);
+                let free = FreeSpace::without_actors(&work.window, d);
+                let states = brake(&lattice, &free, Some(&occupancy), prefer, vec![start], h);
                 Ok(Some((states, PlanSource::Hold)))
             }
             Err(e) => Err(e),
@@ -813,12 +815,7 @@ fn plan_coordinated(work: &mut Work, settings: &OnlineSettings) -> Result<()> {
 /// allowed in the new window (obstacles, actors, the drones planned before
 /// it).
 fn shifted(ctx: &Context, prev: &Previous, time: f64, d: usize) -> Option<Vec<State>> {
-    let step = ctx.world.time().step;
-    let shift = (time - prev.time) / step;
-    if (shift - shift.round()).abs() > 1e-9 || shift.round() < 1.0 {
-        return None;
-    }
-    let shift = shift.round() as usize;
+    let shift = prev.steps_since(time)?;
     let old = &prev.plan.states[d];
     if shift >= old.len() {
         return None;
@@ -940,12 +937,8 @@ fn finish(work: &Work, filtered: Vec<bool>) -> TickPlan {
 /// The previous plan's state one step after `time` for drone `d`, when at
 /// `time` that plan has the drone at `start`.
 fn previous_next(prev: &Previous, time: f64, d: usize, start: State) -> Option<State> {
-    let shift = (time - prev.time) / prev.plan.step;
-    if (shift - shift.round()).abs() > 1e-9 || shift.round() < 1.0 {
-        return None;
-    }
+    let k = prev.steps_since(time)?;
     let old = &prev.plan.states[d];
-    let k = shift.round() as usize;
     let (at, next) = (old.get(k)?, old.get(k + 1)?);
     (State { t: 0, ..*at } == start).then_some(State { t: 1, ..*next })
 }
@@ -957,14 +950,13 @@ fn previous_next(prev: &Previous, time: f64, d: usize, start: State) -> Option<S
 /// tie order; a drone with no such step stops dead (the last resort: no
 /// flight within the limits is left).
 fn brake(
-    window: &World,
     lattice: &Lattice,
+    free: &FreeSpace,
     others: Option<&Occupancy>,
     prefer: Option<State>,
     mut states: Vec<State>,
     h: usize,
 ) -> Vec<State> {
-    let free = FreeSpace::new(window, lattice.drone());
     let first = states.len();
     while states.len() < h {
         let preferred = if states.len() == first { prefer } else { None };
@@ -1002,13 +994,11 @@ fn actor_clearance(work: &Work, seg: &Segment, r: f64) -> (f64, f64) {
     let (mut bare, mut share) = (f64::INFINITY, f64::INFINITY);
     for tau in seg.check_times().skip(1) {
         let p = seg.position(tau).truncate();
-        let f = tau / step;
         for (a, actor) in window.actors().iter().enumerate() {
-            let poses = &work.actor_poses[a];
-            let (q0, q1) = (poses[0], poses[1.min(poses.len() - 1)]);
+            let q0 = actor.pose(0);
             let need = actor.safety_radius() + r;
             let margin = actor.keep_out_at(tau, step) - actor.safety_radius();
-            let predicted = DVec2::new(q0.x + f * (q1.x - q0.x), q0.y + f * (q1.y - q0.y));
+            let predicted = actor_at(window, a, tau);
             let held = DVec2::new(q0.x, q0.y) + work.actor_velocities.get(a).copied().unwrap_or(DVec2::ZERO) * tau;
             for c in [predicted, held] {
                 let beyond = p.distance(c) - need;
@@ -1053,7 +1043,7 @@ fn safety_filter(work: &mut Work) -> Vec<bool> {
         if clear(actor_clearance(work, &lattice.segment(s0, s1), r)) && !occupancy.conflicts(s0, s1, &lattice) {
             continue;
         }
-        let free = FreeSpace::new(window, d);
+        let free = FreeSpace::without_actors(window, d);
         let target = lattice.position(s1);
         // Larger is better, in this order: apart from the other drones'
         // segments; with a next step apart from them too (a drone whose
@@ -1085,7 +1075,7 @@ fn safety_filter(work: &mut Work) -> Vec<bool> {
         if c == s1 {
             continue;
         }
-        work.plans[d] = Some(brake(window, &lattice, Some(&occupancy), None, vec![s0, c], h));
+        work.plans[d] = Some(brake(&lattice, &free, Some(&occupancy), None, vec![s0, c], h));
         filtered[d] = true;
     }
     filtered

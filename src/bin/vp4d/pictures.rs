@@ -8,7 +8,7 @@ use std::path::Path;
 use vp4d::coverage::{BACKGROUND, CoverageEngine, CoverageOptions, OCCLUDER, View};
 use vp4d::export::palette::{actor_colour, drone_colour};
 use vp4d::flight::smooth::Smoothed;
-use vp4d::plan::{FreeSpace, Segment, Trajectory, evaluate};
+use vp4d::plan::{FreeSpace, Trajectory, evaluate};
 use vp4d::world::World;
 
 pub(crate) use vp4d::export::palette::Rgb;
@@ -180,16 +180,14 @@ const PIECES_PER_STEP: usize = 16;
 /// drawn) straight.
 fn flight_path(world: &World, tr: &Trajectory) -> Vec<(f64, f64)> {
     let poses = &tr.poses;
-    let Some(v) = tr.velocities.as_ref().filter(|v| v.len() == poses.len()) else {
+    if tr.velocities.as_ref().is_none_or(|v| v.len() != poses.len()) {
         return poses.iter().map(|p| (p.x, p.y)).collect();
-    };
+    }
     let step = world.time().step;
     let mut out = Vec::with_capacity((poses.len().max(1) - 1) * PIECES_PER_STEP + 1);
     out.extend(poses.first().map(|p| (p.x, p.y)));
-    for k in 1..poses.len() {
-        let (a, b) = (&poses[k - 1], &poses[k]);
-        let xy = |p: &vp4d::world::DronePose| glam::DVec2::new(p.x, p.y);
-        let seg = Segment::new(xy(a), v[k - 1], xy(b), v[k], a.yaw, b.yaw, a.z, step);
+    for (k, b) in poses.iter().enumerate().skip(1) {
+        let seg = tr.segment(k - 1, step).expect("pose k follows pose k - 1");
         for n in 1..PIECES_PER_STEP {
             let q = seg.position(step * n as f64 / PIECES_PER_STEP as f64);
             out.push((q.x, q.y));
@@ -549,6 +547,7 @@ pub fn write_all(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use vp4d::plan::Segment;
 
     #[test]
     fn text_and_shapes_land_where_asked() {

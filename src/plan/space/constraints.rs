@@ -359,9 +359,8 @@ impl<'w> FreeSpace<'w> {
     /// The free space of drone `d` of `world`.
     pub fn new(world: &'w World, d: usize) -> FreeSpace<'w> {
         let m = world.map();
-        let drone = &world.drones()[d];
         let (nx, ny) = (m.nx(), m.ny());
-        let r = drone.safety_radius;
+        let r = world.drones()[d].safety_radius;
         let actor_blocked = (0..world.time().horizon)
             .map(|t| {
                 let mut blocked = vec![false; nx * ny];
@@ -382,8 +381,16 @@ impl<'w> FreeSpace<'w> {
                 blocked
             })
             .collect();
+        FreeSpace { actor_blocked, ..FreeSpace::without_actors(world, d) }
+    }
+
+    /// The free space of drone `d` of `world` for the static checks alone
+    /// ([`FreeSpace::allows_segment_static`]): the actors' cells are not
+    /// worked out, so [`FreeSpace::allows`] and the other checks ignore
+    /// the actors.
+    pub fn without_actors(world: &'w World, d: usize) -> FreeSpace<'w> {
         let parts = world.derived().get(StaticKey::of(world, d), || FreeSpace::new_static(world, d).stripped());
-        FreeSpace { world, drone: d, actor_blocked, ..StaticParts::clone(&parts).with_world(world) }
+        FreeSpace { drone: d, ..StaticParts::clone(&parts).with_world(world) }
     }
 
     /// The static parts alone (no actors), with no world attached: what the

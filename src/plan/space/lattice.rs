@@ -174,8 +174,6 @@ struct Dynamics {
     turns: Vec<i32>,
     /// Every action of every velocity, sorted ([`Lattice::actions`]).
     actions: Vec<Action>,
-    /// The same in tie order.
-    ordered: Vec<Action>,
 }
 
 /// What [`dynamics_of`] reads: the drone's limits, the step, the cell size,
@@ -238,6 +236,8 @@ impl Dynamics {
 pub struct Lattice<'w> {
     world: &'w World,
     drone: usize,
+    /// The hop lattices' actions (empty on the dynamic lattice, whose
+    /// shared tables hold them).
     actions: Vec<Action>,
     /// `actions` in tie order (standing still first, then sorted).
     ordered: Vec<Action>,
@@ -276,13 +276,8 @@ impl<'w> Lattice<'w> {
             }
             MotionModel::Dynamic => {
                 let d = shared_dynamics(world, drone);
-                return Lattice {
-                    world,
-                    drone,
-                    actions: d.actions.clone(),
-                    ordered: d.ordered.clone(),
-                    dynamics: Some(d),
-                };
+                // The shared tables hold the actions: nothing to copy.
+                return Lattice { world, drone, actions: Vec::new(), ordered: Vec::new(), dynamics: Some(d) };
             }
         }
         actions.sort();
@@ -296,7 +291,10 @@ impl<'w> Lattice<'w> {
     /// velocity: [`Lattice::actions_at`] gives a state's own), always
     /// including [`Action::STAY`].
     pub fn actions(&self) -> &[Action] {
-        &self.actions
+        match &self.dynamics {
+            Some(d) => &d.actions,
+            None => &self.actions,
+        }
     }
 
     /// The actions offered at `s`, in tie order (standing still first
@@ -606,9 +604,7 @@ fn dynamics_of(world: &World, d: usize) -> Dynamics {
     let mut actions: Vec<Action> = from.iter().flatten().copied().collect();
     actions.sort();
     actions.dedup();
-    let mut ordered = actions.clone();
-    ordered.sort_by_key(|x| (!x.is_stationary(), *x));
-    Dynamics { unit, levels, index, from, moves, turns, actions, ordered }
+    Dynamics { unit, levels, index, from, moves, turns, actions }
 }
 
 /// Bit pattern of everything that makes a drone's view of a state: camera
