@@ -538,10 +538,26 @@ impl<'w> FreeSpace<'w> {
         if static_clear && !edge && near.is_empty() {
             return true;
         }
-        let rules = PointRules { set: !static_clear || edge, actors: &near };
+        let sample_set = !static_clear || edge;
+        let z = world.drones()[self.drone].start.z;
+        let with_set = PointRules { set: true, actors: &near };
+        let without_set = PointRules { set: false, actors: &near };
         seg.check_times().all(|tau| {
+            let p = seg.position(tau);
+            // The distance to the set and the boxes is 1-Lipschitz, so the
+            // bound at the point's own cell centre, less the way to it,
+            // proves most samples clear without scanning the boxes around
+            // them; the others are checked in full.
+            let proven = !sample_set
+                || m.cell_at(p.x, p.y).is_some_and(|(i, j)| {
+                    self.clear.get(i * self.ny + j).is_some_and(|&d| {
+                        let q = m.cell_center(i, j);
+                        d - p.distance(DVec3::new(q.x, q.y, z)) >= need_set + 1e-9
+                    })
+                });
+            let rules = if proven { &without_set } else { &with_set };
             let mut clear = true;
-            point_breaches(world, seg.position(tau), r, start + tau, &rules, |_| clear = false);
+            point_breaches(world, p, r, start + tau, rules, |_| clear = false);
             clear
         })
     }
