@@ -366,6 +366,12 @@
 #define VP4D_DRONE_DESC_SIZE_V1 112
 
 /**
+ * `struct_size` of a `vp4d_mesh_actor_desc` from a header before 0.5.0
+ * (without `frames`, `face_names` and `face_count`).
+ */
+#define VP4D_MESH_ACTOR_DESC_SIZE_V1 88
+
+/**
  * A pixel-density engine on one world. Opaque; immutable, so one engine
  * may be queried from many threads at once.
  */
@@ -1544,6 +1550,25 @@ typedef struct {
    * NUL-terminated UTF-8 display name; NULL: `actor<index>`.
    */
   const char *name;
+  /**
+   * NULL: a rigid mesh (`vertices`). Else a mesh the host deformed (a
+   * skinned or morphing character): `3 * vertex_count * steps` doubles,
+   * the `vertex_count` vertices of step 0 in the local frame (placed by
+   * that step's pose or placement), then step 1's, and so on; `vertices`
+   * must then be NULL. The same triangles and faces at every step; each
+   * step's face areas are its own. Since 0.5.0.
+   */
+  const double *frames;
+  /**
+   * NULL, or `face_count` NUL-terminated UTF-8 names, one per face in
+   * face id order (a character's body parts); needs `face_ids`, or one
+   * name per triangle without them. Only with `frames`. Since 0.5.0.
+   */
+  const char *const *face_names;
+  /**
+   * Number of `face_names`.
+   */
+  size_t face_count;
 } vp4d_mesh_actor_desc;
 
 /**

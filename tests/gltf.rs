@@ -351,7 +351,7 @@ fn a_world_built_in_code_with_meshes_and_placements_round_trips() {
         })
         .build()
         .unwrap();
-    let s = Scenario { world, planner: None, source: None, geo: None };
+    let s = Scenario { world, planner: None, source: None, geo: None, warnings: Vec::new() };
     for format in [Format::Yaml, Format::Json, Format::Toml] {
         let text = s.to_native(format).unwrap();
         let back = Scenario::from_text(&text, format, Path::new(".")).unwrap_or_else(|e| panic!("{e}\n{text}"));
@@ -360,7 +360,7 @@ fn a_world_built_in_code_with_meshes_and_placements_round_trips() {
 }
 
 #[test]
-fn a_skinned_mesh_becomes_a_box_fitted_to_its_deformed_bounds() {
+fn a_skinned_mesh_is_deformed_exactly_into_body_part_faces_or_a_box_when_asked() {
     let mut g = Gltf::new();
     let q = ground_quad(&mut g);
     g.node(json!({"name": "Ground", "mesh": q}));
@@ -383,8 +383,32 @@ fn a_skinned_mesh_becomes_a_box_fitted_to_its_deformed_bounds() {
     let (_d, s) = load(&g, "skin");
     let a = &s.world.actors()[0];
     assert_eq!(a.name(), "Body");
-    // Base x spans [-0.5, 0.5] + 2 t, the apex stays at x = 0: bounds x
-    // [-0.5, 0.5], [0, 1.5], [0, 2.5]; y [-0.5, 0.5]; z [0, 2].
+    // By default the mesh itself, deformed per step, in body parts: every
+    // triangle has more of its weight on Bone (the base) than on Root.
+    assert!(a.deforms());
+    assert_eq!(a.faces().len(), 1);
+    assert_eq!(a.face_name(0), Some("Bone"));
+    // The base follows Bone 2 m per second (0.5 s steps), the apex stays.
+    for t in 0..3 {
+        let v: Vec<DVec3> = a.world_triangles(0, t).flatten().collect();
+        let apex = v.iter().copied().fold(DVec3::ZERO, |m, p| if p.z > m.z { p } else { m });
+        assert!(close(apex, DVec3::new(0.0, 0.0, 2.0), 1e-9), "t = {t}: apex {apex:?}");
+        let base_max = v.iter().filter(|p| p.z < 1e-9).map(|p| p.x).fold(f64::NEG_INFINITY, f64::max);
+        assert!((base_max - (0.5 + t as f64)).abs() < 1e-9, "t = {t}: base reaches x = {base_max}");
+    }
+    // With `faces: box`, a box fitted to the deformed bounds. Base x spans
+    // [-0.5, 0.5] + 2 t, the apex stays at x = 0: bounds x [-0.5, 0.5],
+    // [0, 1.5], [0, 2.5]; y [-0.5, 0.5]; z [0, 2].
+    let dir = tempfile::tempdir().unwrap();
+    g.write_glb(dir.path(), "skin");
+    let yaml = dir.path().join("s.yaml");
+    std::fs::write(
+        &yaml,
+        "format: vp4d-scenario\nversion: 1\nset: {file: skin.glb}\nactors: [{node: Body, faces: box}]\n",
+    )
+    .unwrap();
+    let s = Scenario::load(&yaml).unwrap_or_else(|e| panic!("{e}"));
+    let a = &s.world.actors()[0];
     match a.shape() {
         ActorShape::Box { length, width, height, .. } => {
             assert!(
@@ -399,22 +423,19 @@ fn a_skinned_mesh_becomes_a_box_fitted_to_its_deformed_bounds() {
     for (x, want) in xs.iter().zip([0.0, 0.75, 1.25]) {
         assert!((x - want).abs() < 1e-6, "{xs:?}");
     }
-    // A rigid mesh of a skinned node is refused, naming the choice.
-    let dir = tempfile::tempdir().unwrap();
-    g.write_glb(dir.path(), "skin");
-    let yaml = dir.path().join("s.yaml");
+    // Parts need a skin.
     std::fs::write(
         &yaml,
-        "format: vp4d-scenario\nversion: 1\nset: {file: skin.glb}\nactors: [{node: Body, faces: mesh}]\n",
+        "format: vp4d-scenario\nversion: 1\nset: {file: skin.glb}\nactors: [{node: Ground, faces: parts}]\n",
     )
     .unwrap();
     let e = Scenario::load(&yaml).unwrap_err();
     assert_eq!(e.field(), "actors[0].faces", "{e}");
-    assert!(e.message().contains("not rigid"), "{e}");
+    assert!(e.message().contains("not skinned"), "{e}");
 }
 
 #[test]
-fn a_morphing_mesh_becomes_a_box_over_its_morphed_bounds() {
+fn a_morphing_mesh_is_deformed_by_its_weights_at_every_step() {
     let mut g = Gltf::new();
     let q = ground_quad(&mut g);
     g.node(json!({"name": "Ground", "mesh": q}));
@@ -428,10 +449,33 @@ fn a_morphing_mesh_becomes_a_box_over_its_morphed_bounds() {
     let (_d, s) = load(&g, "morph");
     let a = &s.world.actors()[0];
     assert_eq!(a.name(), "Blob");
-    // Heights 2, 3, 4 m over the steps: the box is 4 m high; it stands on the
-    // ground at the node's position, glTF (0, 0, -3) = vp4d (0, 3, 0).
-    match a.shape() {
-        ActorShape::Box { height, .. } => assert!((height - 4.0).abs() < 1e-6, "{:?}", a.shape()),
+    // The mesh itself, one face per triangle: the apex at heights 2, 3, 4 m
+    // over the steps, at the node's position, glTF (0, 0, -3) = vp4d (0, 3, 0);
+    // the side faces' areas grow with it (base edge 1 m wide at y = 3.5).
+    assert!(a.deforms());
+    assert_eq!(a.faces().len(), 4);
+    for (t, h) in [2.0, 3.0, 4.0].into_iter().enumerate() {
+        let top = (0..4).flat_map(|f| a.world_triangles(f, t)).flatten().fold(f64::NEG_INFINITY, |m, p| m.max(p.z));
+        assert!((top - h).abs() < 1e-9, "t = {t}: apex at {top}");
+        let apex = (0..4).flat_map(|f| a.world_triangles(f, t)).flatten().find(|p| p.z > 1.0).unwrap();
+        assert!(close(apex, DVec3::new(0.0, 3.0, h), 1e-9), "{apex:?}");
+        // Face 1: base (-0.5, 0.5) .. (0.5, 0.5) in the local frame, apex
+        // over (0, 0): area = 0.5 * 1 * sqrt(0.5^2 + h^2).
+        let want = 0.5 * (0.25f64 + h * h).sqrt();
+        assert!((a.face_area(1, t) - want).abs() < 1e-9, "t = {t}: area {} vs {want}", a.face_area(1, t));
+    }
+    // A box over the morphed bounds when asked: 4 m high.
+    let dir = tempfile::tempdir().unwrap();
+    g.write_glb(dir.path(), "morph");
+    let yaml = dir.path().join("s.yaml");
+    std::fs::write(
+        &yaml,
+        "format: vp4d-scenario\nversion: 1\nset: {file: morph.glb}\nactors: [{node: Blob, faces: box}]\n",
+    )
+    .unwrap();
+    let s = Scenario::load(&yaml).unwrap_or_else(|e| panic!("{e}"));
+    match s.world.actors()[0].shape() {
+        ActorShape::Box { height, .. } => assert!((height - 4.0).abs() < 1e-6, "{:?}", s.world.actors()[0].shape()),
         other => panic!("{other:?}"),
     }
     for p in origins(&s, 0) {
@@ -491,11 +535,19 @@ fn strips_fans_and_embedded_buffers_are_read() {
     let set = s.world.set();
     assert_eq!(set.meshes()[0].triangles, [[0, 1, 2], [2, 1, 3]]);
     assert_eq!(set.meshes()[1].triangles, [[1, 3, 0], [3, 2, 0]]);
-    // Orthographic cameras are refused by name.
+    // An orthographic camera is no drone: skipped with a warning by
+    // default, refused by name when a scenario asks for it.
     g.cameras
         .push(json!({"type": "orthographic", "orthographic": {"xmag": 1.0, "ymag": 1.0, "znear": 0.1, "zfar": 100.0}}));
     g.node(json!({"name": "Ortho", "camera": 0, "translation": [0.0, 10.0, 0.0]}));
-    let e = Scenario::load(g.write_glb(dir.path(), "ortho")).unwrap_err();
+    let s = Scenario::load(g.write_glb(dir.path(), "ortho")).unwrap_or_else(|e| panic!("{e}"));
+    assert!(s.world.drones().is_empty());
+    assert_eq!(s.warnings.len(), 1, "{:?}", s.warnings);
+    assert!(s.warnings[0].contains("\"Ortho\"") && s.warnings[0].contains("orthographic"), "{:?}", s.warnings);
+    let yaml = dir.path().join("o.yaml");
+    std::fs::write(&yaml, "format: vp4d-scenario\nversion: 1\nset: {file: ortho.glb}\ndrones: [{camera: Ortho}]\n")
+        .unwrap();
+    let e = Scenario::load(&yaml).unwrap_err();
     assert_eq!(e.field(), "drones[0].camera", "{e}");
     assert!(e.message().contains("\"Ortho\"") && e.message().contains("orthographic"), "{e}");
 }
@@ -751,4 +803,78 @@ fn references_to_missing_objects_are_errors_not_panics() {
     // An animation channel aimed at a node the file does not have.
     let p = write("target", &|v| v["animations"][0]["channels"][0]["target"]["node"] = json!(9));
     expect_error(&p, "animations[0].channels[0].target.node", &["target.gltf", "no such node"]);
+}
+
+/// A tetrahedron skinned to a two-joint skin: `joints` and `weights` per
+/// vertex, `ibm` inverse bind matrices (two is right), and whether joint 1
+/// is in the scene.
+fn skinned(joints: [[u8; 4]; 4], weights: [[f32; 4]; 4], ibm: usize, joint_in_scene: bool) -> Gltf {
+    let mut g = Gltf::new();
+    let m = g.mesh(&TETRA, &TETRA_TRIS, TRIANGLES);
+    let ja = g.raw(&joints.concat(), 5121, 4, "VEC4");
+    let wa = g.floats(&weights.concat(), "VEC4");
+    g.meshes[m]["primitives"][0]["attributes"]["JOINTS_0"] = json!(ja);
+    g.meshes[m]["primitives"][0]["attributes"]["WEIGHTS_0"] = json!(wa);
+    let j1 = g.node(json!({"name": "Bone"}));
+    let j0 = g.node(if joint_in_scene { json!({"name": "Root", "children": [j1]}) } else { json!({"name": "Root"}) });
+    let mats: Vec<f32> = vec![glam::Mat4::IDENTITY.to_cols_array(); ibm].concat();
+    let ibm = g.floats(&mats, "MAT4");
+    g.skins.push(json!({"joints": [j0, j1], "inverseBindMatrices": ibm}));
+    let body = g.node(json!({"name": "Body", "mesh": m, "skin": 0}));
+    g.animate(j0, "translation", "LINEAR", &[0.0, 1.0], &[0.0, 0.0, 0.0, 1.0, 0.0, 0.0]);
+    // Without the parent link, Bone is nobody's child and no root: outside the scene.
+    g.roots = Some(vec![j0, body]);
+    g
+}
+
+#[test]
+fn bad_skins_give_one_clear_error_each() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let ok_joints = [[0u8, 1, 0, 0]; 4];
+    let ok_weights = [[0.5f32, 0.5, 0.0, 0.0]; 4];
+    // The good one loads, deformed, in parts.
+    let s =
+        Scenario::load(skinned(ok_joints, ok_weights, 2, true).write_glb(d, "ok")).unwrap_or_else(|e| panic!("{e}"));
+    assert!(s.world.actors()[0].deforms());
+    assert!(s.warnings.is_empty(), "{:?}", s.warnings);
+    // Weights that do not sum to 1 are normalised, and said.
+    let s = Scenario::load(skinned(ok_joints, [[0.25, 0.25, 0.0, 0.0]; 4], 2, true).write_glb(d, "half"))
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert!(s.warnings.iter().any(|w| w.contains("4 vertices' skin weights do not sum to 1")), "{:?}", s.warnings);
+    let (a, b) = (&s.world.actors()[0], {
+        let s = Scenario::load(d.join("ok.glb")).unwrap();
+        s.world.actors()[0].clone()
+    });
+    for t in 0..a.trajectory().len() {
+        let p: Vec<DVec3> = a.world_triangles(0, t).flatten().collect();
+        let q: Vec<DVec3> = b.world_triangles(0, t).flatten().collect();
+        assert!(p.iter().zip(&q).all(|(x, y)| close(*x, *y, 1e-9)), "normalised halves deform like the whole");
+    }
+    let mut far = ok_joints;
+    far[2] = [0, 7, 0, 0];
+    expect_error(
+        &skinned(far, ok_weights, 2, true).write_glb(d, "far"),
+        "JOINTS_0[2]",
+        &["joint index out of range", "2 joints"],
+    );
+    let mut negative = ok_weights;
+    negative[1] = [1.5, -0.5, 0.0, 0.0];
+    expect_error(&skinned(ok_joints, negative, 2, true).write_glb(d, "neg"), "WEIGHTS_0[1][1]", &["-0.5", ">= 0"]);
+    let mut nan = ok_weights;
+    nan[3] = [f32::NAN, 0.5, 0.0, 0.0];
+    expect_error(&skinned(ok_joints, nan, 2, true).write_glb(d, "nan"), "WEIGHTS_0[3][0]", &["NaN", "finite"]);
+    let mut zero = ok_weights;
+    zero[0] = [0.0; 4];
+    expect_error(&skinned(ok_joints, zero, 2, true).write_glb(d, "zero"), "WEIGHTS_0[0]", &["sum to 0"]);
+    expect_error(
+        &skinned(ok_joints, ok_weights, 3, true).write_glb(d, "ibm"),
+        "inverseBindMatrices",
+        &["one MAT4 per joint"],
+    );
+    expect_error(
+        &skinned(ok_joints, ok_weights, 2, false).write_glb(d, "orphan"),
+        "skins[0].joints",
+        &["not in the scene"],
+    );
 }

@@ -147,9 +147,14 @@ fn a_mesh_world_built_through_c_plans_and_counts_as_in_rust() {
     assert_eq!((info.set_triangles, info.actors, info.faces, info.steps), (12, 1, 5, STEPS as u32));
 
     // The plan: trajectories and rewards equal, and the drone passes under the deck.
-    let mut settings =
-        vp4d::setup::plan_settings(&vp4d::Scenario { world: rw.clone(), planner: None, source: None, geo: None })
-            .unwrap();
+    let mut settings = vp4d::setup::plan_settings(&vp4d::Scenario {
+        world: rw.clone(),
+        planner: None,
+        source: None,
+        geo: None,
+        warnings: Vec::new(),
+    })
+    .unwrap();
     settings.planner = PlannerKind::Sequential;
     let rp = vp4d::plan::run(&rw, &settings, &mut |_| true).unwrap().unwrap();
     let mut desc = common::abi::desc_init(vp4d_plan_desc_init);

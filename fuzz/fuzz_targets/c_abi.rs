@@ -605,11 +605,26 @@ fn build(inp: &Input, shape: &mut Shape) -> Option<*mut vp4d_world> {
         // the count (placements: 7 * steps overflows).
         let steps = if steps == usize::MAX && lp.is_null() { honest } else { steps };
         let name = cstring(&a.name);
+        // Every other actor deforms (its vertices at every step, the mesh's
+        // own moved a little per step), where the step count is the one
+        // the frames were made for.
+        let deform = a.motion & 32 != 0 && steps == honest;
+        let frames: Vec<f64> = if deform {
+            (0..steps).flat_map(|k| v.iter().map(move |c| c + 0.01 * k as f64)).collect()
+        } else {
+            Vec::new()
+        };
+        let names: Vec<CString> =
+            (0..face_ids.as_ref().map_or(tc, |f| f.iter().map(|&i| i as usize + 1).max().unwrap_or(0)))
+                .map(|k| CString::new(format!("part{k}")).expect("no NUL"))
+                .collect();
+        let name_ptrs: Vec<*const c_char> = names.iter().map(|c| c.as_ptr()).collect();
+        let named = deform && a.motion & 64 != 0;
         let desc = sized_in(
             vp4d_mesh_actor_desc {
                 struct_size: 0,
                 reserved: 0,
-                vertices: v.as_ptr(),
+                vertices: if deform { null() } else { v.as_ptr() },
                 vertex_count: vc,
                 indices: ix.as_ptr(),
                 triangle_count: tc,
@@ -619,6 +634,9 @@ fn build(inp: &Input, shape: &mut Shape) -> Option<*mut vp4d_world> {
                 steps,
                 safety_radius: num(a.safety, 0.0),
                 name: name.as_ref().map_or(null(), |c| c.as_ptr()),
+                frames: if deform { frames.as_ptr() } else { null() },
+                face_names: if named { name_ptrs.as_ptr() } else { null() },
+                face_count: if named { name_ptrs.len() } else { 0 },
             },
             a.size,
         );

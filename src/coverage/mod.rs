@@ -49,12 +49,18 @@ pub struct FaceLayout {
 }
 
 impl FaceLayout {
-    /// The layout of a world's faces.
+    /// The layout of a world's faces (their areas at step 0).
     pub fn new(world: &World) -> FaceLayout {
+        FaceLayout::at(world, 0)
+    }
+
+    /// The layout of a world's faces with their areas at step `t` (a
+    /// deforming actor's faces change area with its pose).
+    pub fn at(world: &World, t: usize) -> FaceLayout {
         let mut offsets = vec![0];
         let mut areas = Vec::new();
         for a in world.actors() {
-            areas.extend(a.faces().iter().map(|f| f.area()));
+            areas.extend((0..a.faces().len()).map(|f| a.face_area(f, t)));
             offsets.push(areas.len());
         }
         FaceLayout { offsets, areas }
@@ -190,7 +196,9 @@ pub struct IdImage {
 #[derive(Debug)]
 pub struct CoverageEngine {
     scene: Arc<scene::Scene>,
-    layout: Arc<FaceLayout>,
+    /// Per step when an actor deforms (its faces' areas change), else one
+    /// for every step.
+    layouts: Vec<Arc<FaceLayout>>,
     options: CoverageOptions,
     scale: f64,
     horizon: usize,
@@ -223,14 +231,12 @@ impl CoverageEngine {
         }
         let scene = Arc::new(scene::Scene::new(world));
         let backend = Self::backend_for(&scene, &options)?;
-        Ok(CoverageEngine {
-            scene,
-            layout: Arc::new(FaceLayout::new(world)),
-            options,
-            scale,
-            horizon: world.time().horizon,
-            backend,
-        })
+        let layouts = if world.actors().iter().any(|a| a.deforms()) {
+            (0..world.time().horizon).map(|t| Arc::new(FaceLayout::at(world, t))).collect()
+        } else {
+            vec![Arc::new(FaceLayout::new(world))]
+        };
+        Ok(CoverageEngine { scene, layouts, options, scale, horizon: world.time().horizon, backend })
     }
 
     /// The memory an engine for `world` holds (the actors' triangles at
@@ -267,7 +273,8 @@ impl CoverageEngine {
         // A copy of each triangle, and the culling tree's leaves and inner
         // nodes (two boxes per triangle).
         e.add("set", format!("{set} triangles"), "for the set triangles and their tree", set * (72.0 + 2.0 * 64.0));
-        e.add("faces", world.face_count(), "for the face layout", world.face_count() as f64 * 16.0);
+        let layouts = if world.actors().iter().any(|a| a.deforms()) { horizon as f64 } else { 1.0 };
+        e.add("faces", world.face_count(), "for the face layouts", layouts * world.face_count() as f64 * 16.0);
         let frame = world.drones().iter().map(|d| frame_pixels(&d.camera, scale)).fold(0.0f64, f64::max);
         let workers = Self::workers(options) as f64;
         e.add(
@@ -372,9 +379,14 @@ impl CoverageEngine {
         self.backend.info()
     }
 
-    /// The face indexing of its images.
+    /// The face indexing of its images (the areas at step 0).
     pub fn layout(&self) -> &FaceLayout {
-        &self.layout
+        &self.layouts[0]
+    }
+
+    /// The face indexing of its images of step `t`, with that step's areas.
+    pub fn layout_at(&self, t: usize) -> &Arc<FaceLayout> {
+        &self.layouts[t.min(self.layouts.len() - 1)]
     }
 
     /// The view a query renders.
@@ -421,7 +433,7 @@ impl CoverageEngine {
             .map(|(k, v)| CoverageImage {
                 counts: counts[k * faces..(k + 1) * faces].to_vec(),
                 pixel_weight: v.view.pixel_weight,
-                layout: self.layout.clone(),
+                layout: self.layout_at(v.t).clone(),
             })
             .collect())
     }

@@ -135,6 +135,9 @@ impl Setup {
             centroid += p;
         }
         centroid /= n as f64;
+        // The pixel centres the bounds hold, before the edges are set up:
+        // most triangles of a distant, finely meshed character hold none.
+        let (rows, cols) = centre_bounds(min, max, width, height)?;
         let mut edges = [Edge::default(); MAX_EDGES];
         for k in 0..n {
             let (p, q) = (s[k], s[(k + 1) % n]);
@@ -155,15 +158,6 @@ impl Setup {
         });
         let n_left = edges[..n].iter().filter(|e| e.a > 0.0).count();
         let n_right = edges[..n].iter().filter(|e| e.a < 0.0).count();
-        let lo = |v: f64| (v - 0.5).ceil().max(-1.0);
-        let hi = |v: f64, n: u32| (v - 0.5).floor().min(n as f64);
-        let rows = (lo(min.y) as i32, hi(max.y, height) as i32);
-        let cols = (lo(min.x) as i32, hi(max.x, width) as i32);
-        let rows = (rows.0.max(0), rows.1.min(height as i32 - 1));
-        let cols = (cols.0.max(0), cols.1.min(width as i32 - 1));
-        if rows.0 > rows.1 || cols.0 > cols.1 {
-            return None;
-        }
         Some(Setup { edges, n, n_left, n_right, depth, rows, cols, nearest, farthest })
     }
 
@@ -239,6 +233,22 @@ impl Setup {
         let (x, y) = (i as f64 + 0.5, j as f64 + 0.5);
         self.edges[..self.n].iter().all(|e| e.inside(x, e.b * y + e.c))
     }
+}
+
+/// The rows and columns of the pixel centres within the screen box
+/// `min`..`max` on a `width` x `height` image, `None` when it holds none
+/// (then no polygon inside the box covers a pixel).
+#[inline]
+pub(crate) fn centre_bounds(min: DVec2, max: DVec2, width: u32, height: u32) -> Option<((i32, i32), (i32, i32))> {
+    // Clamped into the i32 range first (an off-image bound stays off it),
+    // then rounded without the library call: ceil(x) = -floor(-x).
+    let lo = |v: f64, n: u32| -(-(v - 0.5).clamp(-2.0, n as f64 + 1.0)).floor_fast();
+    let hi = |v: f64, n: u32| (v - 0.5).clamp(-2.0, n as f64 + 1.0).floor_fast().min(n as i32);
+    let rows = (lo(min.y, height), hi(max.y, height));
+    let cols = (lo(min.x, width), hi(max.x, width));
+    let rows = (rows.0.max(0), rows.1.min(height as i32 - 1));
+    let cols = (cols.0.max(0), cols.1.min(width as i32 - 1));
+    (rows.0 <= rows.1 && cols.0 <= cols.1).then_some((rows, cols))
 }
 
 /// The point where the segment `p`–`q` meets the plane `z = plane`; the

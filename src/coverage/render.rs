@@ -12,7 +12,7 @@ use glam::{DVec2, DVec3};
 
 use super::bvh::Plane;
 use super::camera::View;
-use super::raster::{Setup, setup_camera_polygon};
+use super::raster::{Setup, centre_bounds, setup_camera_polygon};
 use super::scene::{ActorBounds, Cell, Scene, cell_quads, faces_eye};
 use crate::world::CellGrid;
 
@@ -161,6 +161,9 @@ pub(crate) fn reference(scene: &Scene, view: &View, t: usize) -> Vec<u32> {
 #[derive(Debug, Default)]
 pub(crate) struct Scratch {
     setups: Vec<(Setup, u32)>,
+    /// An indexed actor's vertices in the camera, and on the image when
+    /// inside the depth range.
+    cam: Vec<(DVec3, Option<DVec2>)>,
     actors: Vec<Footprint>,
     buf: Vec<u64>,
     extents: Vec<Extent>,
@@ -256,15 +259,37 @@ pub(crate) fn fast(scene: &Scene, view: &View, t: usize, scratch: &mut Scratch, 
             farthest: f64::INFINITY,
             ext,
         };
-        for tri in &step.tris[bounds.start..bounds.end] {
-            if faces_eye(&tri.v, view.eye) {
-                setup_camera_polygon(view, &to_camera(view, &tri.v), |st| {
-                    fp.farthest = fp.farthest.min(st.farthest);
-                    fp.rows = (fp.rows.0.min(st.rows.0), fp.rows.1.max(st.rows.1));
-                    fp.cols = (fp.cols.0.min(st.cols.0), fp.cols.1.max(st.cols.1));
-                    s.setups.push((st, tri.face));
-                });
+        // An indexed actor's vertices go into the camera once each, and
+        // onto the image when inside the depth range; a triangle whose
+        // image box holds no pixel centre is then passed over without its
+        // setup (which would find the same: nothing to draw).
+        let (v0, v1) = bounds.verts;
+        s.cam.clear();
+        s.cam.extend(step.verts[v0..v1].iter().map(|&p| {
+            let c = view.to_camera(p);
+            (c, (c.z >= view.near && c.z <= view.far).then(|| view.project(c)))
+        }));
+        for (k, tri) in step.tris[bounds.start..bounds.end].iter().enumerate() {
+            if !faces_eye(&tri.v, view.eye) {
+                continue;
             }
+            let cam = if v1 > v0 {
+                let ix = step.idx[bounds.start + k].map(|i| i as usize - v0);
+                if let [Some(a), Some(b), Some(c)] = ix.map(|i| s.cam[i].1) {
+                    if centre_bounds(a.min(b).min(c), a.max(b).max(c), view.width, view.height).is_none() {
+                        continue;
+                    }
+                }
+                ix.map(|i| s.cam[i].0)
+            } else {
+                to_camera(view, &tri.v)
+            };
+            setup_camera_polygon(view, &cam, |st| {
+                fp.farthest = fp.farthest.min(st.farthest);
+                fp.rows = (fp.rows.0.min(st.rows.0), fp.rows.1.max(st.rows.1));
+                fp.cols = (fp.cols.0.min(st.cols.0), fp.cols.1.max(st.cols.1));
+                s.setups.push((st, tri.face));
+            });
         }
         fp.end = s.setups.len();
         if fp.end > start {

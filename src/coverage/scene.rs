@@ -16,6 +16,10 @@ pub(crate) struct ActorTri {
 }
 
 /// Where an actor is at one time step, for culling.
+///
+/// A deforming actor's triangles also share their vertices
+/// (`Step::verts[verts.0..verts.1]`, indexed by `Step::idx`), so that a
+/// renderer moves each vertex into the camera once, not once per corner.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct ActorBounds {
     /// Position on the ground.
@@ -28,6 +32,9 @@ pub(crate) struct ActorBounds {
     /// Its triangles: `tris[start..end]` of the step.
     pub start: usize,
     pub end: usize,
+    /// Its shared vertices, `Step::verts[verts.0..verts.1]` (empty: its
+    /// triangles are not indexed).
+    pub verts: (usize, usize),
 }
 
 /// All actor geometry at one time step.
@@ -35,6 +42,12 @@ pub(crate) struct ActorBounds {
 pub(crate) struct Step {
     pub tris: Vec<ActorTri>,
     pub actors: Vec<ActorBounds>,
+    /// The indexed actors' vertices, world coordinates.
+    pub verts: Vec<DVec3>,
+    /// Per triangle of an indexed actor (`tris[k]` is `idx[k]`, the
+    /// actor's first triangle at `idx[start]`), its corners in `verts`;
+    /// `tris` holds the same points.
+    pub idx: Vec<[u32; 3]>,
 }
 
 /// A height-map cell with a non-zero height: a box from z = 0 to `h`.
@@ -92,11 +105,29 @@ impl Scene {
                 for actor in world.actors() {
                     let pose = actor.pose(t);
                     let start = step.tris.len();
-                    for f in 0..actor.faces().len() {
-                        for v in actor.world_triangles(f, t) {
-                            step.tris.push(ActorTri { v, face });
+                    let v0 = step.verts.len();
+                    match actor.world_mesh(t) {
+                        Some((verts, faces)) => {
+                            // The idx entries line up with tris from the
+                            // first indexed actor on: pad the rigid ones before.
+                            step.idx.resize(start, [0; 3]);
+                            for tris in faces {
+                                for tri in tris {
+                                    step.tris.push(ActorTri { v: tri.map(|i| verts[i as usize]), face });
+                                    step.idx.push(tri.map(|i| i + v0 as u32));
+                                }
+                                face += 1;
+                            }
+                            step.verts.extend(verts);
                         }
-                        face += 1;
+                        None => {
+                            for f in 0..actor.faces().len() {
+                                for v in actor.world_triangles(f, t) {
+                                    step.tris.push(ActorTri { v, face });
+                                }
+                                face += 1;
+                            }
+                        }
                     }
                     // Bounds from the placed triangles themselves, whatever the shape.
                     let center = DVec2::new(pose.x, pose.y);
@@ -106,7 +137,8 @@ impl Scene {
                         bottom = bottom.min(v.z);
                         top = top.max(v.z);
                     }
-                    step.actors.push(ActorBounds { center, radius, bottom, top, start, end: step.tris.len() });
+                    let verts = (v0, step.verts.len());
+                    step.actors.push(ActorBounds { center, radius, bottom, top, start, end: step.tris.len(), verts });
                 }
                 step
             })

@@ -51,7 +51,7 @@ const _: () = {
     assert!(size_of::<vp4d_plan_desc>() == 80 && offset_of!(vp4d_plan_desc, time_budget_seconds) == 56);
     assert!(size_of::<vp4d_trajectory_desc>() == 80 && offset_of!(vp4d_trajectory_desc, camera) == 16);
     assert!(offset_of!(vp4d_trajectory_desc, poses) == 56 && offset_of!(vp4d_trajectory_desc, pitch) == 72);
-    assert!(size_of::<vp4d_mesh_actor_desc>() == 88 && offset_of!(vp4d_mesh_actor_desc, vertices) == 8);
+    assert!(size_of::<vp4d_mesh_actor_desc>() == 112 && offset_of!(vp4d_mesh_actor_desc, vertices) == 8);
     assert!(offset_of!(vp4d_mesh_actor_desc, steps) == 64 && offset_of!(vp4d_mesh_actor_desc, name) == 80);
     assert!(size_of::<vp4d_replanner_desc>() == 64 && offset_of!(vp4d_replanner_desc, budget_ms) == 24);
     assert!(offset_of!(vp4d_replanner_desc, safety_filter) == 56 && offset_of!(vp4d_replanner_desc, predictor) == 20);

@@ -9,8 +9,9 @@ use glam::{DAffine3, DQuat, DVec2, DVec3};
 use super::status::*;
 use crate::scenario::{Format, Scenario};
 use crate::world::{
-    ActorShape, ActorSpec, BoxFaces, Camera, Drone, DronePose, HeightMap, MAX_MESH_TRIANGLES, MAX_SET_TRIANGLES,
-    MotionLimits, Pose2, SetMesh, TimeGrid, TrajectoryExtend, World, WorldBuilder, check, placement_pose,
+    ActorShape, ActorSpec, BoxFaces, Camera, DeformingMesh, Drone, DronePose, HeightMap, MAX_MESH_TRIANGLES,
+    MAX_SET_TRIANGLES, MotionLimits, Pose2, SetMesh, TimeGrid, TrajectoryExtend, World, WorldBuilder, check,
+    placement_pose,
 };
 
 /// An immutable world (and the planner settings of its file). Opaque.
@@ -722,14 +723,34 @@ pub struct vp4d_mesh_actor_desc {
     pub safety_radius: f64,
     /// NUL-terminated UTF-8 display name; NULL: `actor<index>`.
     pub name: *const c_char,
+    /// NULL: a rigid mesh (`vertices`). Else a mesh the host deformed (a
+    /// skinned or morphing character): `3 * vertex_count * steps` doubles,
+    /// the `vertex_count` vertices of step 0 in the local frame (placed by
+    /// that step's pose or placement), then step 1's, and so on; `vertices`
+    /// must then be NULL. The same triangles and faces at every step; each
+    /// step's face areas are its own. Since 0.5.0.
+    pub frames: *const f64,
+    /// NULL, or `face_count` NUL-terminated UTF-8 names, one per face in
+    /// face id order (a character's body parts); needs `face_ids`, or one
+    /// name per triangle without them. Only with `frames`. Since 0.5.0.
+    pub face_names: *const *const c_char,
+    /// Number of `face_names`.
+    pub face_count: usize,
 }
+
+/// `struct_size` of a `vp4d_mesh_actor_desc` from a header before 0.5.0
+/// (without `frames`, `face_names` and `face_count`).
+pub const VP4D_MESH_ACTOR_DESC_SIZE_V1: u32 = 88;
 
 // SAFETY: #[repr(C)], its first field is `struct_size: u32` (asserted
 // below), and its fields are integers, floats and nullable pointers.
 unsafe impl StructSize for vp4d_mesh_actor_desc {
     const NAME: &'static str = "vp4d_mesh_actor_desc";
+    const FIRST_SIZE: usize = VP4D_MESH_ACTOR_DESC_SIZE_V1 as usize;
 }
 const _: () = assert!(std::mem::offset_of!(vp4d_mesh_actor_desc, struct_size) == 0);
+// The first layout ends where the constant says.
+const _: () = assert!(std::mem::offset_of!(vp4d_mesh_actor_desc, frames) == VP4D_MESH_ACTOR_DESC_SIZE_V1 as usize);
 
 /// Most vertices of one mesh passed in.
 const MAX_VERTICES: usize = 3 * MAX_SET_TRIANGLES;
@@ -848,6 +869,9 @@ fn default_mesh_actor() -> vp4d_mesh_actor_desc {
         steps: 0,
         safety_radius: 0.0,
         name: std::ptr::null(),
+        frames: std::ptr::null(),
+        face_names: std::ptr::null(),
+        face_count: 0,
     }
 }
 
@@ -939,9 +963,24 @@ pub unsafe extern "C" fn vp4d_world_builder_add_mesh_actor(
         let d = unsafe { read_desc(desc, "desc", default_mesh_actor()) }?;
         // SAFETY: the desc's arrays are NULL or hold the lengths it states,
         // unchanged during the call (header rule "in").
+        if !d.frames.is_null() && !d.vertices.is_null() {
+            return Err(invalid(
+                "desc.vertices and desc.frames are both set: a deforming mesh gives frames only".into(),
+            ));
+        }
+        let deforming = !d.frames.is_null();
+        // A deforming mesh's triangles are checked against its first frame
+        // here, its other frames below.
+        // SAFETY: the arrays are NULL or hold the lengths the desc states
+        // (header rule "in"); `frames` starts with step 0's 3 * vertex_count
+        // doubles.
         let (vertices, triangles) = unsafe {
             mesh_arrays(
-                (d.vertices, d.vertex_count, "desc.vertices"),
+                if deforming {
+                    (d.frames, d.vertex_count, "desc.frames")
+                } else {
+                    (d.vertices, d.vertex_count, "desc.vertices")
+                },
                 (d.indices, d.triangle_count, "desc.indices"),
                 MAX_MESH_TRIANGLES,
             )
@@ -985,9 +1024,22 @@ pub unsafe extern "C" fn vp4d_world_builder_add_mesh_actor(
         // SAFETY: `name` is NULL or a NUL-terminated string the host does
         // not change during the call (header rule "string").
         let name = unsafe { opt_name(d.name, "desc.name") }?;
+        let shape = if deforming {
+            // SAFETY: `frames` points to 3 * vertex_count * steps doubles and
+            // `face_names` is NULL or points to face_count strings, unchanged
+            // during the call (header rules "in" and "string").
+            unsafe { deforming_shape(&d, triangles, faces) }?
+        } else {
+            if !d.face_names.is_null() {
+                return Err(invalid(
+                    "desc.face_names is set without desc.frames: only deforming meshes name faces".into(),
+                ));
+            }
+            ActorShape::Mesh { vertices, triangles, faces }
+        };
         b.add_actor(ActorSpec {
             name,
-            shape: ActorShape::Mesh { vertices, triangles, faces },
+            shape,
             trajectory,
             extend: TrajectoryExtend::Exact,
             safety_radius: d.safety_radius,
@@ -995,6 +1047,72 @@ pub unsafe extern "C" fn vp4d_world_builder_add_mesh_actor(
         });
         Ok(())
     })
+}
+
+/// The deforming mesh of a `vp4d_mesh_actor_desc` with `frames`: every
+/// step's vertices (refused by their count against the memory budget before
+/// they are copied; finite), the faces and their names.
+///
+/// # Safety
+///
+/// `d.frames` points to `3 * d.vertex_count * d.steps` doubles and
+/// `d.face_names` is NULL or points to `d.face_count` NUL-terminated
+/// strings, none of which the host changes during the call.
+unsafe fn deforming_shape(
+    d: &vp4d_mesh_actor_desc,
+    triangles: Vec<[u32; 3]>,
+    faces: Option<Vec<Vec<u32>>>,
+) -> Result<ActorShape, Failure> {
+    let n =
+        d.vertex_count.checked_mul(3).and_then(|v| v.checked_mul(d.steps)).ok_or_else(|| {
+            invalid(format!("desc.steps = {}: too many frames of {} vertices", d.steps, d.vertex_count))
+        })?;
+    crate::budget::check_one(
+        "copying the deformed frames",
+        "desc.frames",
+        format!("{} steps x {} vertices", d.steps, d.vertex_count),
+        "of deformed vertices",
+        n as f64 * 8.0,
+    )?;
+    // SAFETY: `frames` holds n doubles (this function's contract).
+    let raw = unsafe { slice_arg(d.frames, n, "desc.frames") }?;
+    if let Some(k) = raw.iter().position(|c| !c.is_finite()) {
+        let per = 3 * d.vertex_count;
+        return Err(invalid(format!(
+            "desc.frames[{k}] = {}: must be finite (step {}, vertex {})",
+            raw[k],
+            k / per,
+            (k % per) / 3
+        )));
+    }
+    let frames: Vec<Vec<DVec3>> = raw
+        .chunks_exact(3 * d.vertex_count)
+        .map(|f| f.chunks_exact(3).map(|c| DVec3::new(c[0], c[1], c[2])).collect())
+        .collect();
+    let faces = faces.unwrap_or_else(|| (0..triangles.len() as u32).map(|t| vec![t]).collect());
+    let face_names = if d.face_names.is_null() {
+        Vec::new()
+    } else {
+        if d.face_count != faces.len() {
+            return Err(invalid(format!(
+                "desc.face_count = {}: expected one name per face ({})",
+                d.face_count,
+                faces.len()
+            )));
+        }
+        // SAFETY: `face_names` points to face_count pointers (this function's contract).
+        let names = unsafe { slice_arg(d.face_names, d.face_count, "desc.face_names") }?;
+        names
+            .iter()
+            .enumerate()
+            .map(|(k, &p)| {
+                // SAFETY: each is a NUL-terminated string (this function's contract).
+                let name = unsafe { opt_name(p, &format!("desc.face_names[{k}]")) }?;
+                name.ok_or_else(|| Failure(VP4D_STATUS_NULL_ARGUMENT, format!("desc.face_names[{k}] is NULL")))
+            })
+            .collect::<Result<Vec<_>, _>>()?
+    };
+    Ok(ActorShape::Deforming(std::sync::Arc::new(DeformingMesh { frames, triangles, faces, face_names })))
 }
 
 /// Validates everything and builds the world into `*out` (owned by the
@@ -1015,7 +1133,10 @@ pub unsafe extern "C" fn vp4d_world_builder_build(
         let b = unsafe { mut_arg(builder, "builder") }?;
         let inner = b.inner.take().ok_or_else(|| invalid("builder was already built".into()))?;
         let world = inner.build()?;
-        new_handle(out, vp4d_world { scenario: Scenario { world, planner: None, source: None, geo: None } });
+        new_handle(
+            out,
+            vp4d_world { scenario: Scenario { world, planner: None, source: None, geo: None, warnings: Vec::new() } },
+        );
         Ok(())
     })
 }

@@ -76,12 +76,19 @@ pub enum Role {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum FacesMode {
-    /// The mesh itself, one face per triangle (rigid meshes; the default).
+    /// The mesh itself, one face per triangle (the default of rigid and
+    /// morphing meshes; a morphing one is deformed at every step).
     #[default]
     Mesh,
-    /// The mesh itself, coplanar triangles grouped into one face.
+    /// The mesh itself, coplanar triangles grouped into one face (coplanar
+    /// in the first step's pose for a deforming mesh).
     MeshGrouped,
-    /// A box fitted to the mesh's bounds (the default of skinned or morphing meshes).
+    /// Body parts (skinned meshes; their default): each triangle belongs to
+    /// the joint with the largest summed weight over its three vertices, one
+    /// face per joint that has triangles, named after the joint's node
+    /// (`joint<i>` when nameless), deformed at every step.
+    Parts,
+    /// A box fitted to the mesh's bounds.
     Box,
     /// A 12-sided cylinder fitted to the mesh's bounds.
     Cylinder,
@@ -94,8 +101,8 @@ pub struct ActorRole {
     pub name: Option<String>,
     /// The node's name.
     pub node: String,
-    /// Face mode; `None` picks [`FacesMode::Mesh`] for rigid meshes and
-    /// [`FacesMode::Box`] for skinned or morphing ones.
+    /// Face mode; `None` picks [`FacesMode::Parts`] for skinned meshes and
+    /// [`FacesMode::Mesh`] for the others.
     pub faces: Option<FacesMode>,
     /// Metres drones keep clear of.
     pub safety_radius: f64,
@@ -133,6 +140,20 @@ pub struct SceneOptions {
     pub drones: Option<Vec<DroneRole>>,
 }
 
+/// How [`Scene::clip_actor`] plays a character in another world.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Clip<'a> {
+    /// The world's steps.
+    pub time: TimeGrid,
+    /// The clip's time at step 0, seconds.
+    pub offset: f64,
+    /// Whether the clip repeats (first to last keyframe).
+    pub looped: bool,
+    /// One ground pose per step placing the character, or `None` to keep
+    /// its own glTF world positions.
+    pub path: Option<&'a [Pose2]>,
+}
+
 /// A scene turned into world parts, with the resolved roles that reproduce it.
 #[derive(Debug, Clone)]
 pub struct SceneWorld {
@@ -154,7 +175,15 @@ pub struct SceneWorld {
     pub drone_roles: Vec<DroneRole>,
     /// Planning-grid cell size from the scene's extras, when it has one.
     pub extras_cell_size: Option<f64>,
+    /// What the scene had that the world leaves out or changes, one line
+    /// each (cameras that are not drones, camera roll, skin weights
+    /// normalised), for `validate` and the loaders' warnings.
+    pub warnings: Vec<String>,
 }
+
+/// Skin weights within this of 1 in sum are used as stored (a normalised
+/// set rounded to f32); the others are divided by their sum.
+const WEIGHT_SUM_TOLERANCE: f64 = 1e-6;
 
 #[derive(Debug, Clone, Copy)]
 enum Local {
@@ -1034,7 +1063,24 @@ impl Scene {
             }
             for i in 0..nv {
                 joints.push([0, 1, 2, 3].map(|k| cj.get(i, k) as u32));
-                weights.push([wv[4 * i], wv[4 * i + 1], wv[4 * i + 2], wv[4 * i + 3]]);
+                let w = [wv[4 * i], wv[4 * i + 1], wv[4 * i + 2], wv[4 * i + 3]];
+                for (k, &x) in w.iter().enumerate() {
+                    if !(x.is_finite() && x >= 0.0) {
+                        return Err(Error::invalid(
+                            format!("{fw}[{i}][{k}]"),
+                            x,
+                            "a skin weight must be finite and >= 0",
+                        ));
+                    }
+                }
+                if w.iter().sum::<f64>() <= 0.0 {
+                    return Err(Error::invalid(
+                        format!("{fw}[{i}]"),
+                        format!("{w:?}"),
+                        "the vertex's skin weights sum to 0: it belongs to no joint",
+                    ));
+                }
+                weights.push(w);
             }
         }
         Ok(Prim { positions, triangles, targets, joints, weights })
@@ -1054,6 +1100,13 @@ impl Scene {
                 let ibm: Vec<DMat4> = match skin.inverse_bind_matrices() {
                     None => vec![DMat4::IDENTITY; joints.len()],
                     Some(acc) => {
+                        if acc.count() != joints.len() {
+                            return Err(Error::invalid(
+                                field,
+                                format!("count {}", acc.count()),
+                                format!("expected one MAT4 per joint ({} joints)", joints.len()),
+                            ));
+                        }
                         let (v, nc) = self.read_floats(&acc, &field, joints.len())?;
                         if nc != 16 || v.len() != 16 * joints.len() {
                             return Err(Error::invalid(
@@ -1085,8 +1138,10 @@ impl Scene {
                     None => world[n].transform_point3(v),
                     Some(m) => {
                         let mut acc = DVec3::ZERO;
+                        let sum: f64 = p.weights[i].iter().sum();
+                        let norm = if (sum - 1.0).abs() > WEIGHT_SUM_TOLERANCE { sum } else { 1.0 };
                         for (k, &j) in p.joints[i].iter().enumerate() {
-                            let wk = p.weights[i][k];
+                            let wk = p.weights[i][k] / norm;
                             if wk == 0.0 {
                                 continue;
                             }
@@ -1111,7 +1166,14 @@ impl Scene {
         Ok(out)
     }
 
-    fn camera_drone(&self, n: usize, role: &DroneRole, world: &[DMat4], field: &str) -> Result<Drone> {
+    fn camera_drone(
+        &self,
+        n: usize,
+        role: &DroneRole,
+        world: &[DMat4],
+        field: &str,
+        warnings: &mut Vec<String>,
+    ) -> Result<Drone> {
         let cam = self.doc.cameras().nth(self.nodes[n].camera.expect("camera node")).expect("validated index");
         let gltf::camera::Projection::Perspective(p) = cam.projection() else {
             return Err(Error::unsupported(
@@ -1130,6 +1192,17 @@ impl Scene {
         let horiz = if dir.truncate().length() > 1e-9 { dir.truncate() } else { up.truncate() * dir.z.signum() * -1.0 };
         let yaw = if horiz.length() > 1e-12 { horiz.y.atan2(horiz.x) } else { 0.0 };
         let tilt = (-dir.z).clamp(-1.0, 1.0).acos();
+        // A drone's camera is level (its image rows horizontal): a rolled
+        // camera is flown without its roll, said once.
+        let right = m.transform_vector3(DVec3::X).normalize_or_zero();
+        let roll = right.z.clamp(-1.0, 1.0).asin();
+        if roll.abs() > 1e-6 && dir.truncate().length() > 1e-9 {
+            warnings.push(format!(
+                "{} rolls its camera by {:.2} deg: drones fly level, the roll is dropped",
+                node_field(&self.nodes, n),
+                roll.to_degrees()
+            ));
+        }
         let yfov = p.yfov() as f64;
         check::in_range(&format!("{field}.yfov"), yfov, 1e-6, std::f64::consts::PI - 1e-6)?;
         let [w, h] = match role.image {
@@ -1229,6 +1302,7 @@ impl Scene {
         };
         let camera_nodes: Vec<usize> =
             self.order_in_file().into_iter().filter(|&n| self.nodes[n].camera.is_some()).collect();
+        let mut warnings = Vec::new();
         let drone_roles: Vec<(usize, DroneRole)> = match &opts.drones {
             Some(list) => list
                 .iter()
@@ -1246,6 +1320,18 @@ impl Scene {
                 .iter()
                 .copied()
                 .filter(|&n| matches!(self.role_of(n), None | Some(Role::Drone)))
+                .filter(|&n| {
+                    let cam = self.doc.cameras().nth(self.nodes[n].camera.expect("camera node"));
+                    let perspective =
+                        cam.is_some_and(|c| matches!(c.projection(), gltf::camera::Projection::Perspective(_)));
+                    if !perspective {
+                        warnings.push(format!(
+                            "{} has an orthographic camera: not a drone, skipped",
+                            node_field(&self.nodes, n)
+                        ));
+                    }
+                    perspective
+                })
                 .map(|n| {
                     (
                         n,
@@ -1312,8 +1398,11 @@ impl Scene {
                 None => self.decode_mesh(*n, &mut held)?,
             };
             let deforms = self.nodes[*n].skin.is_some() || prims.iter().any(|p| !p.targets.is_empty());
-            let faces = role.faces.unwrap_or(if deforms { FacesMode::Box } else { FacesMode::Mesh });
-            let (spec, seen) = self.actor(*n, &prims, role, faces, deforms, &worlds, &times).map_err(|e| {
+            let faces = role.faces.unwrap_or(self.default_faces(*n));
+            if let Some(w) = self.weight_warning(*n, &prims) {
+                warnings.push(w);
+            }
+            let (spec, seen) = self.actor(*n, &prims, role, faces, deforms, &worlds, &times, None).map_err(|e| {
                 if e.field().starts_with("nodes[") || e.field().starts_with("skins[") { e } else { e.at(&field) }
             })?;
             if let Some((lo, hi)) = seen {
@@ -1327,7 +1416,7 @@ impl Scene {
         let mut drones = Vec::new();
         let mut resolved_drones = Vec::new();
         for (d, (n, role)) in drone_roles.iter().enumerate() {
-            let drone = self.camera_drone(*n, role, &worlds[0], &format!("drones[{d}].camera"))?;
+            let drone = self.camera_drone(*n, role, &worlds[0], &format!("drones[{d}].camera"), &mut warnings)?;
             grow(DVec3::new(drone.start.x, drone.start.y, 0.0));
             resolved_drones.push(DroneRole { image: Some([drone.camera.width, drone.camera.height]), ..role.clone() });
             drones.push(drone);
@@ -1343,7 +1432,83 @@ impl Scene {
             actor_roles: resolved_actors,
             drone_roles: resolved_drones,
             extras_cell_size: self.cell_size,
+            warnings,
         })
+    }
+
+    /// An actor from this file placed in another scenario's world (a
+    /// character in its own file): node `node` (or the file's one skinned
+    /// mesh node, else its one mesh node), its clip sampled at
+    /// `clip.offset + k * step` for the world's steps (looped over the
+    /// first to last keyframe when `clip.looped`, else held at the ends),
+    /// and on `clip.path` its vertices at step `k` are `Rz(yaw_k)` applied
+    /// to their vp4d-mapped glTF world position, plus `(x_k, y_k, 0)`.
+    /// Returns the actor, the role as resolved (node and faces filled in)
+    /// and the warnings.
+    pub fn clip_actor(
+        &self,
+        node: Option<&str>,
+        role: &ActorRole,
+        clip: &Clip,
+    ) -> Result<(ActorSpec, ActorRole, Vec<String>)> {
+        let n = match node {
+            Some(name) => {
+                let n = self.find(name, "node", "mesh")?;
+                if self.nodes[n].mesh.is_none() {
+                    return Err(Error::invalid("node", name, "the node has no mesh"));
+                }
+                n
+            }
+            None => {
+                let meshes: Vec<usize> =
+                    self.order_in_file().into_iter().filter(|&n| self.nodes[n].mesh.is_some()).collect();
+                let skinned: Vec<usize> = meshes.iter().copied().filter(|&n| self.nodes[n].skin.is_some()).collect();
+                match (skinned.as_slice(), meshes.as_slice()) {
+                    ([n], _) | ([], [n]) => *n,
+                    _ => {
+                        let names: Vec<&str> = meshes.iter().map(|&n| self.nodes[n].name.as_str()).collect();
+                        return Err(Error::invalid(
+                            "node",
+                            "absent",
+                            format!("the file has several mesh nodes ({names:?}): name one"),
+                        ));
+                    }
+                }
+            }
+        };
+        let TimeGrid { horizon, step } = clip.time;
+        check::finite("time_offset", clip.offset)?;
+        if let Some(p) = clip.path
+            && p.len() != horizon
+        {
+            return Err(Error::invalid(
+                "trajectory",
+                format!("{} poses", p.len()),
+                format!("expected one [x, y, yaw] per step ({horizon})"),
+            ));
+        }
+        let mut estimate = Estimate::new();
+        estimate.add(
+            "time.horizon",
+            horizon,
+            "of node transforms per step",
+            horizon as f64 * self.nodes.len() as f64 * 128.0,
+        );
+        estimate.check("sampling the actor's clip")?;
+        let (lo, hi) = self.time_range();
+        let times: Vec<f64> = (0..horizon)
+            .map(|k| {
+                let t = clip.offset + k as f64 * step;
+                if clip.looped && hi > lo { lo + (t - lo).rem_euclid(hi - lo) } else { t }
+            })
+            .collect();
+        let worlds: Vec<Vec<DMat4>> = times.iter().map(|&t| self.world_at(t)).collect();
+        let prims = self.decode_mesh(n, &mut Estimate::new())?;
+        let deforms = self.nodes[n].skin.is_some() || prims.iter().any(|p| !p.targets.is_empty());
+        let faces = role.faces.unwrap_or(self.default_faces(n));
+        let (spec, _) = self.actor(n, &prims, role, faces, deforms, &worlds, &times, clip.path)?;
+        let warnings = self.weight_warning(n, &prims).into_iter().collect();
+        Ok((spec, ActorRole { node: self.nodes[n].name.clone(), faces: Some(faces), ..role.clone() }, warnings))
     }
 
     fn order_in_file(&self) -> Vec<usize> {
@@ -1364,6 +1529,7 @@ impl Scene {
         deforms: bool,
         worlds: &[Vec<DMat4>],
         times: &[f64],
+        path: Option<&[Pose2]>,
     ) -> Result<(ActorSpec, Option<(DVec3, DVec3)>)> {
         let node = node_field(&self.nodes, n);
         let name = role.name.clone().unwrap_or_else(|| self.nodes[n].name.clone());
@@ -1386,16 +1552,17 @@ impl Scene {
         // could be far more than the scene's size.
         let mut seen: Option<(DVec3, DVec3)> = None;
         let mut see = |lo: DVec3, hi: DVec3| seen = Some(seen.map_or((lo, hi), |(a, b)| (a.min(lo), b.max(hi))));
+        if faces == FacesMode::Parts && self.nodes[n].skin.is_none() {
+            return Err(Error::invalid("faces", "parts", format!("{node} is not skinned: parts are its joints")));
+        }
+        let mesh_faces = matches!(faces, FacesMode::Mesh | FacesMode::MeshGrouped | FacesMode::Parts);
+        if mesh_faces && (deforms || self.has_animated_scale(n) || path.is_some()) {
+            return self.deforming_actor(n, prims, role, faces, worlds, times, path, &tris);
+        }
+        if let Some(path) = path {
+            return self.proxy_on_path(n, prims, role, faces, worlds, times, path);
+        }
         if deforms || self.has_animated_scale(n) {
-            if matches!(faces, FacesMode::Mesh | FacesMode::MeshGrouped) {
-                return Err(Error::invalid(
-                    "faces",
-                    format!("{faces:?}"),
-                    format!(
-                        "{node} is skinned, morphs or has animated scale: it is not rigid, use faces: box or cylinder"
-                    ),
-                ));
-            }
             // Proxy fitted to the deformed world bounds at each step.
             let mut per_step = Vec::new();
             for (k, w) in worlds.iter().enumerate() {
@@ -1483,6 +1650,196 @@ impl Scene {
                 proxy_shape(faces, hi - lo, radius, &node)?
             }
         };
+        Ok((spec(name, shape, placements, role.safety_radius), seen))
+    }
+
+    /// How many of skinned node `n`'s vertices have weights that do not
+    /// sum to 1, said in a line (`None`: all do, or it is not skinned).
+    fn weight_warning(&self, n: usize, prims: &[Prim]) -> Option<String> {
+        let sums: Vec<f64> = prims.iter().flat_map(|p| p.weights.iter().map(|w| w.iter().sum::<f64>())).collect();
+        let off: Vec<f64> = sums.into_iter().filter(|s| (s - 1.0).abs() > WEIGHT_SUM_TOLERANCE).collect();
+        (!off.is_empty()).then(|| {
+            format!(
+                "{}: {} vertices' skin weights do not sum to 1 (from {:.3} to {:.3}): normalised",
+                node_field(&self.nodes, n),
+                off.len(),
+                off.iter().copied().fold(f64::INFINITY, f64::min),
+                off.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            )
+        })
+    }
+
+    /// The face mode a node's actor takes when the scenario names none.
+    fn default_faces(&self, n: usize) -> FacesMode {
+        if self.nodes[n].skin.is_some() { FacesMode::Parts } else { FacesMode::Mesh }
+    }
+
+    /// A deforming mesh actor: node `n` skinned and morphed at every step.
+    /// On a `path` (one `[x, y, yaw]` per step) the glTF world positions
+    /// are the local frame and the path places them; without one, each
+    /// step's vertices are placed at their own bounds' ground centre.
+    #[allow(clippy::too_many_arguments)]
+    fn deforming_actor(
+        &self,
+        n: usize,
+        prims: &[Prim],
+        role: &ActorRole,
+        faces: FacesMode,
+        worlds: &[Vec<DMat4>],
+        times: &[f64],
+        path: Option<&[Pose2]>,
+        tris: &[[u32; 3]],
+    ) -> Result<(ActorSpec, Option<(DVec3, DVec3)>)> {
+        let node = node_field(&self.nodes, n);
+        let name = role.name.clone().unwrap_or_else(|| self.nodes[n].name.clone());
+        let nv: usize = prims.iter().map(|p| p.positions.len()).sum();
+        crate::budget::check_one(
+            "deforming the actor",
+            "time.horizon",
+            format!("{} steps x {nv} vertices", worlds.len()),
+            "of deformed vertices",
+            crate::world::DeformingMesh::frame_bytes(nv, worlds.len()),
+        )?;
+        let mut frames = Vec::with_capacity(worlds.len());
+        let mut placements = Vec::with_capacity(worlds.len());
+        let mut seen: Option<(DVec3, DVec3)> = None;
+        for (k, w) in worlds.iter().enumerate() {
+            let mut v = self.deformed_world(n, prims, w, times[k])?;
+            let place = match path {
+                Some(p) => {
+                    let q = p[k];
+                    DAffine3::from_rotation_translation(DQuat::from_rotation_z(q.yaw), DVec3::new(q.x, q.y, 0.0))
+                }
+                None => {
+                    let (lo, hi) = bounds(&v);
+                    let c = DVec3::new(0.5 * (lo.x + hi.x), 0.5 * (lo.y + hi.y), lo.z);
+                    v.iter_mut().for_each(|p| *p -= c);
+                    DAffine3::from_translation(c)
+                }
+            };
+            let (lo, hi) = bounds(&v.iter().map(|&p| place.transform_point3(p)).collect::<Vec<_>>());
+            seen = Some(seen.map_or((lo, hi), |(a, b)| (a.min(lo), b.max(hi))));
+            frames.push(v);
+            placements.push(place);
+        }
+        // Triangles of zero area in every step (common in DCC exports) cover nothing.
+        let area = |t: &[u32; 3], f: &[DVec3]| {
+            let [a, b, c] = t.map(|i| f[i as usize]);
+            (b - a).cross(c - a).length()
+        };
+        let kept: Vec<[u32; 3]> = tris.iter().copied().filter(|t| frames.iter().any(|f| area(t, f) > 1e-12)).collect();
+        if kept.is_empty() {
+            return Err(Error::invalid(
+                format!("{node}.mesh"),
+                "0 triangles",
+                "the actor's mesh has no triangle of non-zero area",
+            ));
+        }
+        let (face_tris, face_names) = match faces {
+            FacesMode::Mesh => ((0..kept.len() as u32).map(|t| vec![t]).collect(), Vec::new()),
+            FacesMode::MeshGrouped => (coplanar_groups(&frames[0], &kept), Vec::new()),
+            _ => self.part_faces(n, prims, &kept)?,
+        };
+        let mesh = crate::world::DeformingMesh { frames, triangles: kept, faces: face_tris, face_names };
+        let shape = ActorShape::Deforming(std::sync::Arc::new(mesh));
+        let trajectory: Vec<Pose2> = match path {
+            Some(p) => p.to_vec(),
+            None => placements.iter().map(placement_pose).collect(),
+        };
+        let spec = ActorSpec {
+            name: Some(name),
+            shape,
+            trajectory,
+            extend: TrajectoryExtend::Exact,
+            safety_radius: role.safety_radius,
+            placements: path.is_none().then_some(placements),
+        };
+        Ok((spec, seen))
+    }
+
+    /// Body-part faces of skinned node `n`'s triangles `tris`: each goes to
+    /// the joint with the largest summed (normalised) weight over its three
+    /// vertices (the lowest joint index on a tie); one face per joint with
+    /// triangles, in joint order, named after the joint's node.
+    fn part_faces(&self, n: usize, prims: &[Prim], tris: &[[u32; 3]]) -> Result<(Vec<Vec<u32>>, Vec<String>)> {
+        let s = self.nodes[n].skin.expect("checked: skinned");
+        let joints: Vec<usize> =
+            self.doc.skins().nth(s).expect("validated index").joints().map(|j| j.index()).collect();
+        let mut influence: Vec<Vec<(u32, f64)>> = Vec::new();
+        for p in prims {
+            for (j, w) in p.joints.iter().zip(&p.weights) {
+                let sum: f64 = w.iter().sum();
+                influence.push(j.iter().zip(w).filter(|(_, x)| **x > 0.0).map(|(&j, &x)| (j, x / sum)).collect());
+            }
+        }
+        let mut by_joint: Vec<Vec<u32>> = vec![Vec::new(); joints.len()];
+        for (t, tri) in tris.iter().enumerate() {
+            let mut sums = vec![0.0; joints.len()];
+            for &v in tri {
+                for &(j, x) in &influence[v as usize] {
+                    let Some(slot) = sums.get_mut(j as usize) else {
+                        return Err(Error::invalid(
+                            format!("{}.mesh.attributes.JOINTS_0[{v}]", node_field(&self.nodes, n)),
+                            j,
+                            format!("joint index out of range (the skin has {} joints)", joints.len()),
+                        ));
+                    };
+                    *slot += x;
+                }
+            }
+            let best = (0..sums.len()).fold(0, |b, j| if sums[j] > sums[b] { j } else { b });
+            by_joint[best].push(t as u32);
+        }
+        let mut faces = Vec::new();
+        let mut names = Vec::new();
+        for (j, tris) in by_joint.into_iter().enumerate() {
+            if tris.is_empty() {
+                continue;
+            }
+            let named = self.doc.nodes().nth(joints[j]).and_then(|n| n.name()).filter(|n| !n.is_empty());
+            names.push(named.map_or_else(|| format!("joint{j}"), str::to_string));
+            faces.push(tris);
+        }
+        Ok((faces, names))
+    }
+
+    /// A box or cylinder proxy on a `path`: fitted to the bounds of every
+    /// step's glTF world positions, which the path then places.
+    #[allow(clippy::too_many_arguments)]
+    fn proxy_on_path(
+        &self,
+        n: usize,
+        prims: &[Prim],
+        role: &ActorRole,
+        faces: FacesMode,
+        worlds: &[Vec<DMat4>],
+        times: &[f64],
+        path: &[Pose2],
+    ) -> Result<(ActorSpec, Option<(DVec3, DVec3)>)> {
+        let node = node_field(&self.nodes, n);
+        let name = role.name.clone().unwrap_or_else(|| self.nodes[n].name.clone());
+        let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+        for (k, w) in worlds.iter().enumerate() {
+            let (a, b) = bounds(&self.deformed_world(n, prims, w, times[k])?);
+            lo = lo.min(a);
+            hi = hi.max(b);
+        }
+        let c = DVec3::new(0.5 * (lo.x + hi.x), 0.5 * (lo.y + hi.y), lo.z);
+        let radius = 0.5 * (hi.truncate() - lo.truncate()).length();
+        let shape = proxy_shape(faces, hi - lo, radius, &node)?;
+        let placements: Vec<DAffine3> = path
+            .iter()
+            .map(|q| {
+                DAffine3::from_rotation_translation(DQuat::from_rotation_z(q.yaw), DVec3::new(q.x, q.y, 0.0))
+                    * DAffine3::from_translation(c)
+            })
+            .collect();
+        let mut seen: Option<(DVec3, DVec3)> = None;
+        for p in &placements {
+            let q = p.translation;
+            let r = DVec3::new(radius, radius, hi.z - lo.z);
+            seen = Some(seen.map_or((q - r, q + r), |(a, b)| (a.min(q - r), b.max(q + r))));
+        }
         Ok((spec(name, shape, placements, role.safety_radius), seen))
     }
 

@@ -304,7 +304,7 @@ pub fn from_text(text: &str, format: Format, base_dir: &Path, name: String) -> R
         let field = gp_field(&crate::error::join_path("planner", e.field()));
         e.with_field(field)
     })?;
-    Ok(Scenario { world, planner: Some(planner), source: None, geo: None })
+    Ok(Scenario { world, planner: Some(planner), source: None, geo: None, warnings: Vec::new() })
 }
 
 /// The reference's actor: a 1 x 1 x 2.5 m box of the reference's 12
@@ -430,7 +430,7 @@ impl Scenario {
         })?;
         // New starts no longer come from the scene's cameras: written back, the
         // world is spelled out in full rather than by roles.
-        Ok(Scenario { world, planner: self.planner.clone(), source: None, geo: self.geo })
+        Ok(Scenario { world, planner: self.planner.clone(), source: None, geo: self.geo, warnings: Vec::new() })
     }
 }
 

@@ -26,6 +26,10 @@ pub struct Scenario {
     /// validated; `None` for files without it, GreedyPerspectives files and
     /// glTF scenes alone.
     pub geo: Option<GeoOrigin>,
+    /// What loading left out or changed, one line each (a scene's cameras
+    /// that are not drones, camera roll, skin weights normalised): the CLI
+    /// prints them as warnings and `validate` lists them.
+    pub warnings: Vec<String>,
 }
 
 /// Which family a scenario file belongs to.
@@ -57,4 +61,10 @@ pub struct SceneSource {
     pub height_map: bool,
     /// How many of the world's set meshes come from the scene (the rest were inline).
     pub scene_meshes: usize,
+    /// Per world actor, whether it is one of the scene's roles (`actors`
+    /// in order; the others came from their own files or inline blocks).
+    pub scene_actors: Vec<bool>,
+    /// Per world drone, whether it is a scene camera (`drones` in order;
+    /// the others are native blocks).
+    pub scene_drones: Vec<bool>,
 }

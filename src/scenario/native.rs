@@ -22,8 +22,8 @@ pub use super::schema::{
 };
 use crate::error::{Error, ErrorKind, Result};
 use crate::world::{
-    ActorShape, ActorSpec, BoxFaces, Drone, DronePose, GeoOrigin, HeightMap, MotionLimits, Pose2, Profile, SetMesh,
-    TimeGrid, TrajectoryExtend, World, check, placement_pose,
+    ActorShape, ActorSpec, BoxFaces, DeformingMesh, Drone, DronePose, GeoOrigin, HeightMap, MotionLimits, Pose2,
+    Profile, SetMesh, TimeGrid, TrajectoryExtend, World, check, placement_pose,
 };
 
 impl LimitsFile {
@@ -142,71 +142,44 @@ impl ScenarioFile {
         for m in inline {
             b = b.mesh(m);
         }
+        let time = TimeGrid { horizon, step };
+        let mut files = SceneFiles::default();
+        let mut warnings = Vec::new();
         for (i, a) in actors.into_iter().enumerate() {
             let field = format!("actors[{i}]");
+            if a.file.is_some() {
+                let (spec, w) = files.actor(base_dir, &field, &a, time)?;
+                warnings.extend(w);
+                b = b.actor(spec);
+                continue;
+            }
             for (key, given) in [("node", a.node.is_some()), ("faces", a.faces.is_some())] {
                 if given {
                     return Err(Error::invalid(
                         format!("{field}.{key}"),
                         "given",
-                        "names a scene node: needs `set.file`",
+                        "names a scene node: needs `set.file` or the actor's own `file`",
                     ));
                 }
             }
-            let shape = a.shape.ok_or_else(|| missing(&field, "shape"))?;
-            let placements = match &a.placements {
-                None => None,
-                Some(rows) => Some(
-                    rows.iter()
-                        .enumerate()
-                        .map(|(k, r)| placement_of(&format!("{field}.placements[{k}]"), r))
-                        .collect::<Result<Vec<_>>>()?,
-                ),
-            };
-            let trajectory = match (a.trajectory, &placements) {
-                (Some(t), _) => t.iter().map(|&[x, y, yaw]| Pose2::new(x, y, yaw)).collect(),
-                (None, Some(p)) => p.iter().map(placement_pose).collect(),
-                (None, None) => return Err(missing(&field, "trajectory")),
-            };
-            b = b.actor(ActorSpec {
-                name: a.name,
-                shape: shape.into_shape(),
-                trajectory,
-                extend: match a.extend {
-                    ExtendFile::Exact => TrajectoryExtend::Exact,
-                    ExtendFile::HoldLast => TrajectoryExtend::HoldLast,
-                },
-                safety_radius: a.safety_radius,
-                placements,
-            });
+            b = b.actor(inline_actor(&field, a)?);
         }
         for (i, d) in drones.into_iter().enumerate() {
             let field = format!("drones[{i}]");
-            let CameraRef::Intrinsics(camera) = d.camera else {
+            if matches!(d.camera, CameraRef::Node(_)) {
                 return Err(Error::invalid(
                     format!("{field}.camera"),
                     "a node name",
                     "names a scene camera: needs `set.file`",
                 ));
-            };
-            if d.image.is_some() {
-                return Err(Error::invalid(format!("{field}.image"), "given", "only applies to a scene camera"));
             }
-            let [x, y, z, yaw] = d.start.ok_or_else(|| missing(&field, "start"))?;
-            let limits = d.limits.ok_or_else(|| missing(&field, "limits"))?;
-            b = b.drone(Drone {
-                name: d.name.unwrap_or_default(),
-                start: DronePose::new(x, y, z, yaw),
-                camera: camera.to_camera(),
-                limits: limits.to_limits(),
-                safety_radius: d.safety_radius.unwrap_or(0.0),
-            });
+            b = b.drone(native_drone(&field, d)?);
         }
         let world = b.build()?;
         if let Some(p) = &self.planner {
             p.validate().map_err(|e| e.at("planner"))?;
         }
-        Ok(Scenario { world, planner: self.planner, source: None, geo })
+        Ok(Scenario { world, planner: self.planner, source: None, geo, warnings })
     }
 
     fn into_scene_scenario(
@@ -220,24 +193,31 @@ impl ScenarioFile {
         let path = base_dir.join(file);
         let scene = gltf::Scene::load(&path)?;
         let time = self.time.unwrap_or_default();
+        // The entries that are the set file's nodes and cameras become its
+        // roles; the others (actors from their own files or inline, native
+        // drones) are added after the scene is sampled, in the list's order.
+        let own = |a: &ActorFile| a.file.is_some() || a.shape.is_some();
         let actors = match &self.actors {
             None => None,
             Some(list) => Some(
                 list.iter()
                     .enumerate()
+                    .filter(|(_, a)| !own(a))
                     .map(|(i, a)| {
                         let field = format!("actors[{i}]");
                         for (key, given) in [
-                            ("shape", a.shape.is_some()),
                             ("trajectory", a.trajectory.is_some()),
                             ("placements", a.placements.is_some()),
                             ("extend", a.extend != ExtendFile::Exact),
+                            ("time_offset", a.time_offset.is_some()),
+                            ("loop", a.looped),
                         ] {
                             if given {
                                 return Err(Error::invalid(
                                     format!("{field}.{key}"),
                                     "given",
-                                    "a scene actor's geometry and motion come from its node",
+                                    "a set-file actor's geometry and motion come from its node (give the actor its \
+                                     own `file` to place it on a trajectory)",
                                 ));
                             }
                         }
@@ -258,15 +238,12 @@ impl ScenarioFile {
             Some(list) => Some(
                 list.iter()
                     .enumerate()
-                    .map(|(i, d)| {
+                    .filter_map(|(i, d)| match &d.camera {
+                        CameraRef::Node(camera) => Some((i, d, camera)),
+                        CameraRef::Intrinsics(_) => None,
+                    })
+                    .map(|(i, d, camera)| {
                         let field = format!("drones[{i}]");
-                        let CameraRef::Node(camera) = &d.camera else {
-                            return Err(Error::invalid(
-                                format!("{field}.camera"),
-                                "a camera block",
-                                "with `set.file`, a drone names a scene camera node",
-                            ));
-                        };
                         if d.start.is_some() {
                             return Err(Error::invalid(
                                 format!("{field}.start"),
@@ -321,7 +298,8 @@ impl ScenarioFile {
                 HeightMap::new(nx, ny, cell, lo, vec![0.0; nx * ny]).map_err(|e| e.at("set"))?
             }
         };
-        if sw.actors.is_empty() {
+        let own_actors = self.actors.as_ref().is_some_and(|l| l.iter().any(own));
+        if sw.actors.is_empty() && !own_actors {
             return Err(Error::invalid(
                 "actors",
                 "[]",
@@ -341,11 +319,52 @@ impl ScenarioFile {
         for m in sw.meshes.into_iter().chain(inline) {
             b = b.mesh(m);
         }
-        for a in sw.actors {
-            b = b.actor(a);
+        let mut warnings: Vec<String> = sw.warnings.iter().map(|w| format!("{}: {w}", path.display())).collect();
+        let (mut scene_actors, mut scene_drones) = (Vec::new(), Vec::new());
+        match self.actors {
+            None => {
+                scene_actors = vec![true; sw.actors.len()];
+                for a in sw.actors {
+                    b = b.actor(a);
+                }
+            }
+            Some(list) => {
+                let mut from_scene = sw.actors.into_iter();
+                let mut files = SceneFiles::default();
+                for (i, a) in list.into_iter().enumerate() {
+                    let field = format!("actors[{i}]");
+                    scene_actors.push(!own(&a));
+                    b = b.actor(if a.file.is_some() {
+                        let (spec, w) = files.actor(base_dir, &field, &a, sw.time)?;
+                        warnings.extend(w);
+                        spec
+                    } else if a.shape.is_some() {
+                        inline_actor(&field, a)?
+                    } else {
+                        from_scene.next().expect("one scene actor per scene role")
+                    });
+                }
+            }
         }
-        for d in sw.drones {
-            b = b.drone(d);
+        match self.drones {
+            None => {
+                scene_drones = vec![true; sw.drones.len()];
+                for d in sw.drones {
+                    b = b.drone(d);
+                }
+            }
+            Some(list) => {
+                let mut from_scene = sw.drones.into_iter();
+                for (i, d) in list.into_iter().enumerate() {
+                    let scene = matches!(d.camera, CameraRef::Node(_));
+                    scene_drones.push(scene);
+                    b = b.drone(if scene {
+                        from_scene.next().expect("one scene drone per scene role")
+                    } else {
+                        native_drone(&format!("drones[{i}]"), d)?
+                    });
+                }
+            }
         }
         let world = b.build()?;
         if let Some(p) = &self.planner {
@@ -360,8 +379,10 @@ impl ScenarioFile {
             drones: sw.drone_roles,
             height_map: self.height_map.is_some(),
             scene_meshes,
+            scene_actors,
+            scene_drones,
         };
-        Ok(Scenario { world, planner: self.planner, source: Some(source), geo })
+        Ok(Scenario { world, planner: self.planner, source: Some(source), geo, warnings })
     }
 
     /// The file for a scenario, with the height map inline (self-contained);
@@ -423,31 +444,41 @@ impl ScenarioFile {
                 }),
                 lattice: w.requested_lattice().into(),
                 render_scale: Some(w.render_scale()),
-                actors: Some(
-                    src.actors
+                actors: Some({
+                    let mut roles = src.actors.iter();
+                    w.actors()
                         .iter()
-                        .map(|r| ActorFile {
-                            name: r.name.clone(),
-                            node: Some(r.node.clone()),
-                            faces: r.faces,
-                            safety_radius: r.safety_radius,
-                            ..ActorFile::default()
+                        .zip(&src.scene_actors)
+                        .map(|(a, &scene)| match if scene { roles.next() } else { None } {
+                            Some(r) => ActorFile {
+                                name: r.name.clone(),
+                                node: Some(r.node.clone()),
+                                faces: r.faces,
+                                safety_radius: r.safety_radius,
+                                ..ActorFile::default()
+                            },
+                            None => inline_actor_file(a),
                         })
-                        .collect(),
-                ),
-                drones: Some(
-                    src.drones
+                        .collect()
+                }),
+                drones: Some({
+                    let mut roles = src.drones.iter();
+                    w.drones()
                         .iter()
-                        .map(|r| DroneFile {
-                            name: r.name.clone(),
-                            start: None,
-                            camera: CameraRef::Node(r.camera.clone()),
-                            image: r.image,
-                            limits: Some(limits(&r.limits)),
-                            safety_radius: Some(r.safety_radius),
+                        .zip(&src.scene_drones)
+                        .map(|(d, &scene)| match if scene { roles.next() } else { None } {
+                            Some(r) => DroneFile {
+                                name: r.name.clone(),
+                                start: None,
+                                camera: CameraRef::Node(r.camera.clone()),
+                                image: r.image,
+                                limits: Some(limits(&r.limits)),
+                                safety_radius: Some(r.safety_radius),
+                            },
+                            None => native_drone_file(d, &limits),
                         })
-                        .collect(),
-                ),
+                        .collect()
+                }),
                 planner: s.planner.clone(),
                 geo: s.geo.map(GeoFile::from),
             };
@@ -463,32 +494,8 @@ impl ScenarioFile {
             set: (!meshes.is_empty()).then(|| SetFile { meshes, ..SetFile::default() }),
             lattice: w.requested_lattice().into(),
             render_scale: Some(w.render_scale()),
-            actors: Some(
-                w.actors()
-                    .iter()
-                    .map(|a| ActorFile {
-                        name: Some(a.name().to_string()),
-                        shape: Some(ShapeFile::from_shape(a.shape())),
-                        trajectory: Some(a.trajectory().iter().map(|p| [p.x, p.y, p.yaw]).collect()),
-                        placements: a.placements().map(|p| p.iter().map(placement_row).collect()),
-                        safety_radius: a.safety_radius(),
-                        ..ActorFile::default()
-                    })
-                    .collect(),
-            ),
-            drones: Some(
-                w.drones()
-                    .iter()
-                    .map(|d| DroneFile {
-                        name: Some(d.name.clone()),
-                        start: Some([d.start.x, d.start.y, d.start.z, d.start.yaw]),
-                        camera: CameraRef::Intrinsics(CameraFile::from_camera(&d.camera)),
-                        image: None,
-                        limits: Some(limits(&d.limits)),
-                        safety_radius: (d.safety_radius != 0.0).then_some(d.safety_radius),
-                    })
-                    .collect(),
-            ),
+            actors: Some(w.actors().iter().map(inline_actor_file).collect()),
+            drones: Some(w.drones().iter().map(|d| native_drone_file(d, &limits)).collect()),
             planner: s.planner.clone(),
             geo: s.geo.map(GeoFile::from),
         }
@@ -534,6 +541,147 @@ fn relative_path(target: &Path, dir: Option<&Path>) -> String {
     rel.to_string_lossy().replace('\\', "/")
 }
 
+/// An actor written out whole (its shape inline).
+fn inline_actor_file(a: &crate::world::Actor) -> ActorFile {
+    ActorFile {
+        name: Some(a.name().to_string()),
+        shape: Some(ShapeFile::from_shape(a.shape())),
+        trajectory: Some(a.trajectory().iter().map(|p| [p.x, p.y, p.yaw]).collect()),
+        placements: a.placements().map(|p| p.iter().map(placement_row).collect()),
+        safety_radius: a.safety_radius(),
+        ..ActorFile::default()
+    }
+}
+
+/// A drone written out as a native block.
+fn native_drone_file(d: &Drone, limits: &dyn Fn(&MotionLimits) -> LimitsFile) -> DroneFile {
+    DroneFile {
+        name: Some(d.name.clone()),
+        start: Some([d.start.x, d.start.y, d.start.z, d.start.yaw]),
+        camera: CameraRef::Intrinsics(CameraFile::from_camera(&d.camera)),
+        image: None,
+        limits: Some(limits(&d.limits)),
+        safety_radius: (d.safety_radius != 0.0).then_some(d.safety_radius),
+    }
+}
+
+/// A native actor block (`shape`, `trajectory` or `placements`).
+fn inline_actor(field: &str, a: ActorFile) -> Result<ActorSpec> {
+    for (key, given) in [("time_offset", a.time_offset.is_some()), ("loop", a.looped)] {
+        if given {
+            return Err(Error::invalid(
+                format!("{field}.{key}"),
+                "given",
+                "only applies to an actor with its own `file`",
+            ));
+        }
+    }
+    let shape = a.shape.ok_or_else(|| missing(field, "shape"))?;
+    let placements = match &a.placements {
+        None => None,
+        Some(rows) => Some(
+            rows.iter()
+                .enumerate()
+                .map(|(k, r)| placement_of(&format!("{field}.placements[{k}]"), r))
+                .collect::<Result<Vec<_>>>()?,
+        ),
+    };
+    let trajectory = match (a.trajectory, &placements) {
+        (Some(t), _) => t.iter().map(|&[x, y, yaw]| Pose2::new(x, y, yaw)).collect(),
+        (None, Some(p)) => p.iter().map(placement_pose).collect(),
+        (None, None) => return Err(missing(field, "trajectory")),
+    };
+    Ok(ActorSpec {
+        name: a.name,
+        shape: shape.into_shape(),
+        trajectory,
+        extend: match a.extend {
+            ExtendFile::Exact => TrajectoryExtend::Exact,
+            ExtendFile::HoldLast => TrajectoryExtend::HoldLast,
+        },
+        safety_radius: a.safety_radius,
+        placements,
+    })
+}
+
+/// A native drone block (`start`, `camera` intrinsics, `limits`).
+fn native_drone(field: &str, d: DroneFile) -> Result<Drone> {
+    let CameraRef::Intrinsics(camera) = d.camera else { unreachable!("callers pass camera blocks only") };
+    if d.image.is_some() {
+        return Err(Error::invalid(format!("{field}.image"), "given", "only applies to a scene camera"));
+    }
+    let [x, y, z, yaw] = d.start.ok_or_else(|| missing(field, "start"))?;
+    let limits = d.limits.ok_or_else(|| missing(field, "limits"))?;
+    Ok(Drone {
+        name: d.name.unwrap_or_default(),
+        start: DronePose::new(x, y, z, yaw),
+        camera: camera.to_camera(),
+        limits: limits.to_limits(),
+        safety_radius: d.safety_radius.unwrap_or(0.0),
+    })
+}
+
+/// The glTF files a scenario's actors come from, each loaded once.
+#[derive(Default)]
+struct SceneFiles(std::collections::HashMap<PathBuf, gltf::Scene>);
+
+impl SceneFiles {
+    /// Actor `a` from its own `file` over the world's steps `time`, and the
+    /// file's warnings about it.
+    fn actor(
+        &mut self,
+        base_dir: &Path,
+        field: &str,
+        a: &ActorFile,
+        time: TimeGrid,
+    ) -> Result<(ActorSpec, Vec<String>)> {
+        for (key, given) in [("shape", a.shape.is_some()), ("placements", a.placements.is_some())] {
+            if given {
+                return Err(Error::invalid(
+                    format!("{field}.{key}"),
+                    "given",
+                    "an actor from its own `file` takes its geometry from the file (and its path from `trajectory`)",
+                ));
+            }
+        }
+        check::non_negative(&format!("{field}.safety_radius"), a.safety_radius)?;
+        let path = base_dir.join(a.file.as_deref().expect("an actor with a file"));
+        let scene = match self.0.entry(path.clone()) {
+            std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
+            std::collections::hash_map::Entry::Vacant(e) => e.insert(gltf::Scene::load(&path)?),
+        };
+        let mut trajectory: Option<Vec<Pose2>> =
+            a.trajectory.as_ref().map(|t| t.iter().map(|&[x, y, yaw]| Pose2::new(x, y, yaw)).collect());
+        if let Some(t) = &mut trajectory
+            && a.extend == ExtendFile::HoldLast
+            && !t.is_empty()
+            && t.len() < time.horizon
+        {
+            let last = *t.last().expect("non-empty");
+            t.resize(time.horizon, last);
+        }
+        let role = gltf::ActorRole {
+            name: a.name.clone(),
+            node: String::new(),
+            faces: a.faces,
+            safety_radius: a.safety_radius,
+        };
+        let clip =
+            gltf::Clip { time, offset: a.time_offset.unwrap_or(0.0), looped: a.looped, path: trajectory.as_deref() };
+        let (spec, _, warnings) = scene.clip_actor(a.node.as_deref(), &role, &clip).map_err(|e| {
+            if e.file().is_some() {
+                e
+            } else if e.field().starts_with("nodes[") || e.field().starts_with("skins[") {
+                e.in_file(&path)
+            } else {
+                e.at(field)
+            }
+        })?;
+        let shown = path.display();
+        Ok((spec, warnings.into_iter().map(|w| format!("{shown}: {w}")).collect()))
+    }
+}
+
 impl ShapeFile {
     fn into_shape(self) -> ActorShape {
         match self {
@@ -550,6 +698,14 @@ impl ShapeFile {
             ShapeFile::Cylinder { sides, radius, height } => ActorShape::Cylinder { sides, radius, height },
             ShapeFile::Mesh { vertices, triangles, faces } => {
                 ActorShape::Mesh { vertices: vertices.into_iter().map(DVec3::from_array).collect(), triangles, faces }
+            }
+            ShapeFile::DeformingMesh { frames, triangles, faces, face_names } => {
+                ActorShape::Deforming(std::sync::Arc::new(DeformingMesh {
+                    frames: frames.into_iter().map(|f| f.into_iter().map(DVec3::from_array).collect()).collect(),
+                    triangles,
+                    faces,
+                    face_names,
+                }))
             }
         }
     }
@@ -573,6 +729,12 @@ impl ShapeFile {
                 vertices: vertices.iter().map(|v| v.to_array()).collect(),
                 triangles: triangles.clone(),
                 faces: faces.clone(),
+            },
+            ActorShape::Deforming(m) => ShapeFile::DeformingMesh {
+                frames: m.frames.iter().map(|f| f.iter().map(|v| v.to_array()).collect()).collect(),
+                triangles: m.triangles.clone(),
+                faces: m.faces.clone(),
+                face_names: m.face_names.clone(),
             },
         }
     }

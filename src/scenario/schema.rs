@@ -283,9 +283,22 @@ pub struct ActorFile {
     /// Display name.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub name: Option<String>,
-    /// The scene node this actor is (with `set.file`).
+    /// A `.gltf` or `.glb` file the actor comes from (its own, not the
+    /// set's), relative to the scenario file: a character placed in the
+    /// scenario by `trajectory`, its clip played from `time_offset`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub file: Option<String>,
+    /// The scene node this actor is (in `file`, else in `set.file`; in
+    /// `file` it may be left out when the file has one skinned mesh node,
+    /// or one mesh node).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub node: Option<String>,
+    /// With `file`: the clip's time at step 0, seconds (default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub time_offset: Option<f64>,
+    /// With `file`: play the clip over and over (its first to last keyframe).
+    #[serde(default, rename = "loop", skip_serializing_if = "is_default")]
+    pub looped: bool,
     /// How a scene node's mesh becomes faces (with `node`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub faces: Option<FacesMode>,
@@ -359,6 +372,22 @@ pub enum ShapeFile {
         /// Triangle indices per face; one face per triangle when absent.
         #[serde(default, skip_serializing_if = "Option::is_none", serialize_with = "flow_rows_opt")]
         faces: Option<Vec<Vec<u32>>>,
+    },
+    /// Triangle mesh deformed per step (a skinned or morphing character as
+    /// loaded, written out whole): one vertex list per trajectory pose,
+    /// local frame.
+    DeformingMesh {
+        /// Per step, `[x, y, z]` per vertex.
+        frames: Vec<Vec<[f64; 3]>>,
+        /// Vertex indices per triangle.
+        #[serde(serialize_with = "flow_rows")]
+        triangles: Vec<[u32; 3]>,
+        /// Triangle indices per face.
+        #[serde(serialize_with = "flow_rows")]
+        faces: Vec<Vec<u32>>,
+        /// One name per face (body parts), or none.
+        #[serde(default, skip_serializing_if = "Vec::is_empty")]
+        face_names: Vec<String>,
     },
 }
 

@@ -1,5 +1,9 @@
-//! Actors: the people being filmed. Each is a rigid shape whose faces are the
-//! coverage units of the objective, moved along a known trajectory.
+//! Actors: the people being filmed. Each is a shape whose faces are the
+//! coverage units of the objective, moved along a known trajectory: rigid,
+//! or a mesh whose vertices move from step to step (a skinned or morphing
+//! character, [`DeformingMesh`]).
+
+use std::sync::Arc;
 
 use glam::{DVec2, DVec3};
 
@@ -137,6 +141,131 @@ pub enum ActorShape {
         /// Faces as lists of triangle indices; `None` makes each triangle a face.
         faces: Option<Vec<Vec<u32>>>,
     },
+    /// A triangle mesh whose vertices move from step to step (a skinned or
+    /// morphing character, deformed once per step by its loader). Shared:
+    /// a live shoot's windows copy the world every tick.
+    Deforming(Arc<DeformingMesh>),
+}
+
+/// A mesh with one vertex array per step: the same triangles and faces,
+/// vertices in the actor's local frame at each step (placed by the step's
+/// placement or pose like any shape).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DeformingMesh {
+    /// `frames[k][v]`: vertex `v` at the actor's `k`-th step (one frame per
+    /// trajectory pose; a trajectory completed by `hold_last` holds the
+    /// last frame too).
+    pub frames: Vec<Vec<DVec3>>,
+    /// Vertex indices, three per triangle, counter-clockwise seen from outside.
+    pub triangles: Vec<[u32; 3]>,
+    /// Faces as lists of triangle indices: every triangle in exactly one.
+    pub faces: Vec<Vec<u32>>,
+    /// One name per face (a body part's joint), or empty.
+    pub face_names: Vec<String>,
+}
+
+impl DeformingMesh {
+    /// The vertices of a frame (clamped to the last).
+    pub fn frame(&self, k: usize) -> &[DVec3] {
+        &self.frames[k.min(self.frames.len() - 1)]
+    }
+
+    /// Face `f`'s area in frame `k`, m².
+    pub fn face_area(&self, f: usize, k: usize) -> f64 {
+        let v = self.frame(k);
+        self.faces[f]
+            .iter()
+            .map(|&t| {
+                let [a, b, c] = self.triangles[t as usize].map(|i| v[i as usize]);
+                0.5 * (b - a).cross(c - a).length()
+            })
+            .sum()
+    }
+
+    /// The bytes its frames hold (for the memory budget).
+    pub fn frame_bytes(vertices: usize, frames: usize) -> f64 {
+        vertices as f64 * frames as f64 * std::mem::size_of::<DVec3>() as f64
+    }
+
+    fn validate(&self) -> Result<()> {
+        if self.triangles.is_empty() {
+            return Err(Error::invalid("triangles", "[]", "a mesh needs at least one triangle"));
+        }
+        if self.triangles.len() > MAX_MESH_TRIANGLES {
+            return Err(Error::invalid(
+                "triangles",
+                format!("{} triangles", self.triangles.len()),
+                format!("at most {MAX_MESH_TRIANGLES} are accepted"),
+            ));
+        }
+        let Some(first) = self.frames.first() else {
+            return Err(Error::invalid("frames", "[]", "a deforming mesh needs one frame per step"));
+        };
+        let n = first.len();
+        for (k, frame) in self.frames.iter().enumerate() {
+            if frame.len() != n {
+                return Err(Error::invalid(
+                    format!("frames[{k}]"),
+                    format!("{} vertices", frame.len()),
+                    format!("expected {n} like frames[0]"),
+                ));
+            }
+            for (v, p) in frame.iter().enumerate() {
+                for (a, c) in p.to_array().iter().enumerate() {
+                    check::finite(&format!("frames[{k}][{v}][{a}]"), *c)?;
+                }
+            }
+        }
+        for (k, t) in self.triangles.iter().enumerate() {
+            for (a, &i) in t.iter().enumerate() {
+                if i as usize >= n {
+                    return Err(Error::invalid(
+                        format!("triangles[{k}][{a}]"),
+                        i,
+                        format!("vertex index out of range (the mesh has {n} vertices)"),
+                    ));
+                }
+            }
+        }
+        check_partition(&self.faces, self.triangles.len())?;
+        if !self.face_names.is_empty() && self.face_names.len() != self.faces.len() {
+            return Err(Error::invalid(
+                "face_names",
+                format!("{} names", self.face_names.len()),
+                format!("expected none or one per face ({})", self.faces.len()),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Checks that `faces` (lists of triangle indices) put each of `triangles`
+/// triangles in exactly one face.
+fn check_partition(faces: &[Vec<u32>], triangles: usize) -> Result<()> {
+    let mut owner = vec![usize::MAX; triangles];
+    for (f, tris) in faces.iter().enumerate() {
+        if tris.is_empty() {
+            return Err(Error::invalid(format!("faces[{f}]"), "[]", "a face needs at least one triangle"));
+        }
+        for (k, &t) in tris.iter().enumerate() {
+            let field = format!("faces[{f}][{k}]");
+            let Some(slot) = owner.get_mut(t as usize) else {
+                return Err(Error::invalid(
+                    field,
+                    t,
+                    format!("triangle index out of range (the mesh has {triangles} triangles)"),
+                ));
+            };
+            if *slot != usize::MAX {
+                return Err(Error::invalid(field, t, format!("triangle already belongs to faces[{}]", *slot)));
+            }
+            *slot = f;
+        }
+    }
+    if let Some(t) = owner.iter().position(|&o| o == usize::MAX) {
+        return Err(Error::invalid("faces", format!("triangle {t}"), "every triangle must belong to exactly one face"));
+    }
+    Ok(())
 }
 
 /// Largest accepted cylinder side count / mesh triangle count; far above any
@@ -235,43 +364,10 @@ impl ActorShape {
                     }
                 }
                 if let Some(faces) = faces {
-                    let mut owner = vec![usize::MAX; triangles.len()];
-                    for (f, tris) in faces.iter().enumerate() {
-                        if tris.is_empty() {
-                            return Err(Error::invalid(
-                                format!("faces[{f}]"),
-                                "[]",
-                                "a face needs at least one triangle",
-                            ));
-                        }
-                        for (k, &t) in tris.iter().enumerate() {
-                            let field = format!("faces[{f}][{k}]");
-                            let Some(slot) = owner.get_mut(t as usize) else {
-                                return Err(Error::invalid(
-                                    field,
-                                    t,
-                                    format!("triangle index out of range (the mesh has {} triangles)", triangles.len()),
-                                ));
-                            };
-                            if *slot != usize::MAX {
-                                return Err(Error::invalid(
-                                    field,
-                                    t,
-                                    format!("triangle already belongs to faces[{}]", *slot),
-                                ));
-                            }
-                            *slot = f;
-                        }
-                    }
-                    if let Some(t) = owner.iter().position(|&o| o == usize::MAX) {
-                        return Err(Error::invalid(
-                            "faces",
-                            format!("triangle {t}"),
-                            "every triangle must belong to exactly one face",
-                        ));
-                    }
+                    check_partition(faces, triangles.len())?;
                 }
             }
+            ActorShape::Deforming(m) => m.validate()?,
         }
         Ok(())
     }
@@ -309,6 +405,15 @@ impl ActorShape {
                         .collect(),
                 }
             }
+            // The first frame's: the areas and triangles of the other
+            // frames come from `Actor::face_area` and `Actor::world_triangles`.
+            ActorShape::Deforming(m) => {
+                let v = &m.frames[0];
+                m.faces
+                    .iter()
+                    .map(|f| Face::new(f.iter().map(|&t| m.triangles[t as usize].map(|i| v[i as usize])).collect()))
+                    .collect()
+            }
         }
     }
 
@@ -319,6 +424,7 @@ impl ActorShape {
             ActorShape::Box { length, width, .. } => 0.5 * length.hypot(*width),
             ActorShape::Cylinder { radius, .. } => *radius,
             ActorShape::Mesh { vertices, .. } => vertices.iter().map(|v| v.truncate().length()).fold(0.0, f64::max),
+            ActorShape::Deforming(m) => m.frames.iter().flatten().map(|v| v.truncate().length()).fold(0.0, f64::max),
         }
     }
 
@@ -327,6 +433,7 @@ impl ActorShape {
         match self {
             ActorShape::Box { height, .. } | ActorShape::Cylinder { height, .. } => *height,
             ActorShape::Mesh { vertices, .. } => vertices.iter().map(|v| v.z).fold(f64::NEG_INFINITY, f64::max),
+            ActorShape::Deforming(m) => m.frames.iter().flatten().map(|v| v.z).fold(f64::NEG_INFINITY, f64::max),
         }
     }
 }
@@ -359,6 +466,10 @@ pub struct Actor {
     ///
     /// [`WindowSpec::margins`]: crate::world::WindowSpec::margins
     pub(crate) margins: Vec<f64>,
+    /// A deforming actor's frame at each step (its shape's
+    /// [`DeformingMesh::frames`] index); empty for rigid shapes. A live
+    /// window re-indexes it as it does the placements.
+    pub(crate) frames: Vec<u32>,
 }
 
 impl Actor {
@@ -431,9 +542,61 @@ impl Actor {
         }
     }
 
-    /// Face `f`'s triangles in the world at step `t`.
+    /// The deforming mesh and its frame at step `t`, for deforming actors.
+    fn deformed(&self, t: usize) -> Option<(&DeformingMesh, &[DVec3])> {
+        match &self.shape {
+            ActorShape::Deforming(m) => {
+                let k = self.frames.get(t).or(self.frames.last()).map_or(0, |&k| k as usize);
+                Some((m, m.frame(k)))
+            }
+            _ => None,
+        }
+    }
+
+    /// Face `f`'s triangles in the world at step `t` (a deforming actor's
+    /// as deformed at that step).
     pub fn world_triangles(&self, f: usize, t: usize) -> impl Iterator<Item = [DVec3; 3]> + '_ {
-        self.faces[f].triangles.iter().map(move |tri| tri.map(|p| self.place(t, p)))
+        let deformed = self.deformed(t);
+        let rigid = deformed.is_none().then(|| self.faces[f].triangles.iter()).into_iter().flatten();
+        let moved = deformed
+            .into_iter()
+            .flat_map(move |(m, v)| m.faces[f].iter().map(move |&k| m.triangles[k as usize].map(|i| v[i as usize])));
+        rigid.copied().chain(moved).map(move |tri| tri.map(|p| self.place(t, p)))
+    }
+
+    /// A deforming actor at step `t` as one indexed mesh: its vertices in
+    /// the world (each placed once) and, per face, its triangles' vertex
+    /// indices; the points equal [`Actor::world_triangles`]'. `None` for
+    /// rigid actors.
+    pub fn world_mesh(&self, t: usize) -> Option<(Vec<DVec3>, impl Iterator<Item = Vec<[u32; 3]>> + '_)> {
+        let (m, v) = self.deformed(t)?;
+        let placed = v.iter().map(|&p| self.place(t, p)).collect();
+        Some((placed, m.faces.iter().map(move |f| f.iter().map(|&k| m.triangles[k as usize]).collect())))
+    }
+
+    /// Face `f`'s area at step `t`, m² (a deforming actor's changes with its
+    /// frame; a rigid one's is [`Face::area`]).
+    pub fn face_area(&self, f: usize, t: usize) -> f64 {
+        match &self.shape {
+            ActorShape::Deforming(m) => {
+                let k = self.frames.get(t).or(self.frames.last()).map_or(0, |&k| k as usize);
+                m.face_area(f, k)
+            }
+            _ => self.faces[f].area,
+        }
+    }
+
+    /// Whether its vertices move from step to step.
+    pub fn deforms(&self) -> bool {
+        matches!(self.shape, ActorShape::Deforming(_))
+    }
+
+    /// Face `f`'s name (a body part), when its shape names its faces.
+    pub fn face_name(&self, f: usize) -> Option<&str> {
+        match &self.shape {
+            ActorShape::Deforming(m) => m.face_names.get(f).map(String::as_str),
+            _ => None,
+        }
     }
 }
 

@@ -23,8 +23,8 @@ mod mesh;
 mod solid;
 
 pub use actor::{
-    Actor, ActorShape, BoxFaces, Face, MAX_CYLINDER_SIDES, MAX_MESH_TRIANGLES, Pose2, REFERENCE_BOX_TRIANGLES,
-    reference_box_corners,
+    Actor, ActorShape, BoxFaces, DeformingMesh, Face, MAX_CYLINDER_SIDES, MAX_MESH_TRIANGLES, Pose2,
+    REFERENCE_BOX_TRIANGLES, reference_box_corners,
 };
 pub use angle::{unwrap_towards, wrap_angle};
 pub use drone::{
@@ -476,6 +476,10 @@ impl World {
                         .collect(),
                 );
             }
+            if !actor.frames.is_empty() {
+                let last = actor.frames.len() - 1;
+                actor.frames = (0..spec.horizon).map(|k| actor.frames[(spec.first_step + k).min(last)]).collect();
+            }
             actor.trajectory = poses.clone();
             actor.margins.clear();
             if let Some(m) = spec.margins.get(a) {
@@ -681,6 +685,17 @@ impl WorldBuilder {
         let tris: usize = meshes.iter().map(|m| m.triangles.len()).sum();
         need.add("set", format!("{tris} triangles"), "for the set's distance structure", tris as f64 * 250.0);
         let per_step: f64 = actors.iter().map(|a| if a.placements.is_some() { 24.0 + 96.0 } else { 24.0 }).sum();
+        for (a, spec) in actors.iter().enumerate() {
+            if let ActorShape::Deforming(m) = &spec.shape {
+                let n = m.frames.first().map_or(0, Vec::len);
+                need.add(
+                    format!("actors[{a}].shape"),
+                    format!("{n} vertices x {} frames", m.frames.len()),
+                    "for the deformed vertices",
+                    DeformingMesh::frame_bytes(n, m.frames.len()),
+                );
+            }
+        }
         need.add(
             "time.horizon",
             time.horizon,
@@ -736,6 +751,7 @@ fn build_actor(a: usize, spec: ActorSpec, map: &HeightMap, horizon: usize) -> Re
         }
     }
     let mut trajectory = spec.trajectory;
+    let spec_len = trajectory.len();
     if trajectory.is_empty() {
         return Err(Error::invalid("trajectory", "[]", format!("needs one pose per time step ({horizon})")));
     }
@@ -774,6 +790,19 @@ fn build_actor(a: usize, spec: ActorSpec, map: &HeightMap, horizon: usize) -> Re
         }
     }
     check::non_negative("safety_radius", spec.safety_radius)?;
+    let frames = match &spec.shape {
+        ActorShape::Deforming(m) => {
+            if m.frames.len() != spec_len {
+                return Err(Error::invalid(
+                    "shape.frames",
+                    format!("{} frames", m.frames.len()),
+                    format!("must match the trajectory ({spec_len} poses)"),
+                ));
+            }
+            (0..horizon).map(|t| t.min(spec_len - 1) as u32).collect()
+        }
+        _ => Vec::new(),
+    };
     Ok(Actor {
         name: spec.name.unwrap_or_else(|| format!("actor{a}")),
         faces: spec.shape.faces(),
@@ -782,6 +811,7 @@ fn build_actor(a: usize, spec: ActorSpec, map: &HeightMap, horizon: usize) -> Re
         safety_radius: spec.safety_radius,
         placements,
         margins: Vec::new(),
+        frames,
     })
 }
 

@@ -368,6 +368,89 @@ for d in range(2):
     assert all(p > 0 for p in seen[d]), (d, seen[d])
 step(f"each planned camera sees the actor at all {T} steps (vp4d query at the keyed poses)")
 
+# ------------------------------- 6b. an armature-deformed character in parts
+
+# A 1.8 m figure of two vertex groups, "Lower" and "Upper", on a two-bone
+# armature; the upper bone bends 80 degrees over the frame range. The
+# add-on reads its evaluated mesh at every step frame, in those two parts.
+fig_mesh = bpy.data.meshes.new("Figure")
+verts = [(x, y, z) for z in (0.0, 0.6, 1.2, 1.8) for y in (-0.2, 0.2) for x in (-0.2, 0.2)]
+quads = []
+for level in range(3):
+    b0 = 4 * level
+    ring = [b0 + 0, b0 + 1, b0 + 3, b0 + 2]
+    for k in range(4):
+        a, b = ring[k], ring[(k + 1) % 4]
+        quads.append((a, b, b + 4, a + 4))
+quads += [(0, 2, 3, 1), (12, 13, 15, 14)]
+fig_mesh.from_pydata(verts, [], quads)
+fig_mesh.update()
+figure = bpy.data.objects.new("Figure", fig_mesh)
+figure.location = (0.0, -5.0, 0.0)
+actors.objects.link(figure)
+arm_data = bpy.data.armatures.new("Rig")
+rig = bpy.data.objects.new("Rig", arm_data)
+rig.location = figure.location
+scene.collection.objects.link(rig)
+bpy.context.view_layer.objects.active = rig
+bpy.ops.object.mode_set(mode="EDIT")
+lower_bone = arm_data.edit_bones.new("Lower")
+lower_bone.head, lower_bone.tail = (0, 0, 0), (0, 0, 0.9)
+upper_bone = arm_data.edit_bones.new("Upper")
+upper_bone.head, upper_bone.tail = (0, 0, 0.9), (0, 0, 1.8)
+upper_bone.parent = lower_bone
+bpy.ops.object.mode_set(mode="OBJECT")
+lower_group, upper_group = figure.vertex_groups.new(name="Lower"), figure.vertex_groups.new(name="Upper")
+for i, (_, _, z) in enumerate(verts):
+    (upper_group if z > 0.9 else lower_group).add([i], 1.0, "REPLACE")
+mod = figure.modifiers.new("Armature", "ARMATURE")
+mod.object = rig
+figure.parent = rig
+figure.location = (0.0, 0.0, 0.0)
+pb = rig.pose.bones["Upper"]
+pb.rotation_mode = "XYZ"
+pb.rotation_euler = (0.0, 0.0, 0.0)
+pb.keyframe_insert("rotation_euler", frame=FRAME_START)
+pb.rotation_euler = (math.radians(80), 0.0, 0.0)
+pb.keyframe_insert("rotation_euler", frame=FRAME_END)
+scene.frame_set(FRAME_START)
+
+data2 = scene_mod.read_scene(bpy.context, settings)
+assert not [w for w in data2.warnings if "deforms" in w], data2.warnings
+fig = next(a for a in data2.actors if a.name == "Figure")
+assert fig.frames is not None and fig.frames.shape == (T, len(verts), 3), None if fig.frames is None else fig.frames.shape
+assert fig.face_names == ["Lower", "Upper"], fig.face_names
+# Each frame is Blender's own evaluated mesh at that step frame (world
+# space), less the placement.
+worst_vertex = 0.0
+for t, frame in enumerate(frames):
+    scene.frame_set(frame)
+    ev = figure.evaluated_get(bpy.context.evaluated_depsgraph_get())
+    mesh = ev.to_mesh()
+    blender = [ev.matrix_world @ v.co for v in mesh.vertices]
+    ev.to_mesh_clear()
+    for v, b in zip(fig.frames[t], blender):
+        worst_vertex = max(worst_vertex, *(abs(v[i] + fig.placements[t][i] - b[i]) for i in range(3)))
+assert worst_vertex < 1e-5, worst_vertex
+# The top of the figure comes down as the upper bone bends.
+tops = [float((fig.frames[t][:, 2] + fig.placements[t][2]).max()) for t in range(T)]
+assert tops[0] > 1.79 and tops[-1] < 1.6, tops
+with scene_mod.build_world(data2, settings) as world2:
+    assert (world2.info.actors, world2.info.faces) == (2, 6 + 2), world2.info
+    with vp4d.Coverage(world2, render_scale=settings.render_scale) as cov2:
+        # From 7 m west, level with the figure's middle: its upper part is
+        # seen less once it bends away from the camera's view of its side.
+        upper = []
+        for t in range(T):
+            rows = cov2.query(0, t, (-7.0, -5.0, 1.2, 0.0))
+            upper.append(float(rows["pixels"][(rows["actor"] == 1) & (rows["face"] == 1)].sum()))
+        print(f"figure: pixels on its upper part per step {[round(p) for p in upper]}")
+        assert upper[0] > 0 and len(set(round(p) for p in upper)) > 1, upper
+bpy.data.objects.remove(figure)
+bpy.data.objects.remove(rig)
+scene.frame_set(FRAME_START)
+step(f"an armature-deformed figure is read per step in its vertex groups' parts (largest vertex difference {worst_vertex:.1e})")
+
 # ------------------------------------------------- 7. re-run, errors, Esc
 
 result = bpy.ops.vp4d.plan_drone_cameras(planner="view_search", frame_step=FRAME_STEP)

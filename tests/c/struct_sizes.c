@@ -504,7 +504,7 @@ int main(int argc, char **argv) {
     INIT_OUT(world_builder_desc, sizeof(vp4d_world_builder_desc));
     INIT_OUT(drone_desc, VP4D_DRONE_DESC_SIZE_V1);
     INIT_OUT(actor_desc, sizeof(vp4d_actor_desc));
-    INIT_OUT(mesh_actor_desc, sizeof(vp4d_mesh_actor_desc));
+    INIT_OUT(mesh_actor_desc, VP4D_MESH_ACTOR_DESC_SIZE_V1);
     INIT_OUT(coverage_desc, sizeof(vp4d_coverage_desc));
     INIT_OUT(plan_desc, VP4D_PLAN_DESC_SIZE_V1);
     INIT_OUT(trajectory_desc, sizeof(vp4d_trajectory_desc));
@@ -516,7 +516,7 @@ int main(int argc, char **argv) {
           init_builder, use_builder, &c);
     input("vp4d_drone_desc", sizeof(vp4d_drone_desc), VP4D_DRONE_DESC_SIZE_V1, init_drone, use_drone, &c);
     input("vp4d_actor_desc", sizeof(vp4d_actor_desc), sizeof(vp4d_actor_desc), init_actor, use_actor, &c);
-    input("vp4d_mesh_actor_desc", sizeof(vp4d_mesh_actor_desc), sizeof(vp4d_mesh_actor_desc), init_mesh_actor,
+    input("vp4d_mesh_actor_desc", sizeof(vp4d_mesh_actor_desc), VP4D_MESH_ACTOR_DESC_SIZE_V1, init_mesh_actor,
           use_mesh_actor, &c);
     input("vp4d_coverage_desc", sizeof(vp4d_coverage_desc), sizeof(vp4d_coverage_desc), init_coverage,
           use_coverage, &c);

@@ -13,9 +13,12 @@ Which object is what (first rule that applies):
 
 The set is evaluated at the first frame with its modifiers applied and handed
 to vp4d in world space (triangles occlude and keep drones away). An actor is
-a rigid mesh: its evaluated mesh at the first frame with the object's scale
+a rigid mesh (its evaluated mesh at the first frame with the object's scale
 baked in, placed at every step frame by the object's world translation and
-rotation. A drone starts where its camera is at the first frame, with the
+rotation), or, when it deforms (an Armature modifier, shape keys), its
+evaluated mesh at every step frame in world space, in body parts: each
+triangle belongs to the vertex group with the largest summed weight over
+its three vertices, one face per group, named after it. A drone starts where its camera is at the first frame, with the
 camera's intrinsics and its pitch at that frame as the mount tilt.
 
 Reading touches bpy data, so it runs on Blender's main thread; the result
@@ -79,12 +82,17 @@ class MeshData:
 
 @dataclass
 class ActorData:
-    """A rigid mesh actor: its mesh in its local frame (scale baked in) and
-    one placement per step (x, y, z, qx, qy, qz, qw)."""
+    """A mesh actor: its mesh in its local frame (scale baked in) and one
+    placement per step (x, y, z, qx, qy, qz, qw). A deforming one has
+    `frames` (T, V, 3) instead: its vertices at every step relative to that
+    step's placement (a translation to their ground centre), with body-part
+    faces (`mesh.face_ids`) named `face_names`."""
 
     name: str
     mesh: MeshData
     placements: np.ndarray  # (T, 7)
+    frames: Optional[np.ndarray] = None
+    face_names: Optional[list[str]] = None
 
 
 @dataclass
@@ -167,6 +175,63 @@ def _triangles(obj_eval, name: str) -> MeshData:
     finally:
         obj_eval.to_mesh_clear()
     return MeshData(name, verts.reshape(nv, 3).astype(np.float64), tris.reshape(nt, 3).astype(np.uint32), polys.astype(np.uint32))
+
+
+def deforms(obj) -> bool:
+    """Whether the object's mesh changes shape over time: an enabled
+    Armature modifier or shape keys."""
+    armature = any(mod.type == "ARMATURE" and mod.show_render for mod in obj.modifiers)
+    return armature or obj.data.shape_keys is not None
+
+
+def part_faces(weights: np.ndarray, triangles: np.ndarray, groups: list[str]) -> tuple[np.ndarray, list[str]]:
+    """Body parts: `weights` (V, G) per vertex and vertex group; each
+    triangle goes to the group with the largest summed weight over its three
+    vertices (each vertex's weights normalised; the lower group index on a
+    tie; triangles of no group to a face "(no group)"). Returns the face id
+    of every triangle (0 .. F-1, in group order) and the faces' names."""
+    sums = weights.sum(axis=1, keepdims=True)
+    norm = np.divide(weights, sums, out=np.zeros_like(weights), where=sums > 0)
+    per_tri = norm[triangles.astype(np.int64)].sum(axis=1)  # (F, G)
+    best = np.argmax(per_tri, axis=1) if per_tri.shape[1] else np.zeros(len(triangles), dtype=np.int64)
+    best = np.where(per_tri.max(axis=1, initial=0.0) > 0, best, len(groups))
+    used = sorted(set(best.tolist()))
+    ids = np.searchsorted(np.array(used), best).astype(np.uint32)
+    names = [groups[g] if g < len(groups) else "(no group)" for g in used]
+    return ids, names
+
+
+def _vertex_weights(obj) -> tuple[np.ndarray, list[str]]:
+    """(V, G) weights of the object's mesh vertices in its vertex groups."""
+    groups = [g.name for g in obj.vertex_groups]
+    w = np.zeros((len(obj.data.vertices), len(groups)))
+    for v in obj.data.vertices:
+        for g in v.groups:
+            if g.group < len(groups):
+                w[v.index, g.group] = g.weight
+    return w, groups
+
+
+def _deformed_frames(context, obj, frames: list[int], triangles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The object's evaluated mesh at every step frame in world space,
+    relative to the ground centre of its bounds there: (T, V, 3) and the
+    (T, 7) placements (that centre, no rotation). Its topology must not
+    change from frame to frame."""
+    scene = context.scene
+    out = []
+    placements = np.zeros((len(frames), 7))
+    for t, frame in enumerate(frames):
+        scene.frame_set(frame)
+        ev = obj.evaluated_get(context.evaluated_depsgraph_get())
+        m = _triangles(ev, obj.name)
+        if m.triangles.shape != triangles.shape or np.any(m.triangles != triangles):
+            raise SceneError(f'actor "{obj.name}" changes topology at frame {frame}: vp4d needs the same triangles at every step')
+        world = _transform(m.vertices, ev.matrix_world)
+        lo, hi = world.min(axis=0), world.max(axis=0)
+        centre = np.array([(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, 0.0])
+        placements[t] = (*centre, 0.0, 0.0, 0.0, 1.0)
+        out.append(world - centre)
+    return np.array(out), placements
 
 
 def _drop_degenerate(m: MeshData) -> MeshData:
@@ -288,16 +353,18 @@ def read_scene(context, settings: Settings) -> SceneInput:
         set_meshes += _instanced_set(depsgraph, warnings)
 
         actor_meshes = []
+        deforming = []
         for obj in objs["actor"]:
             ev = obj.evaluated_get(depsgraph)
             _, _, scale = ev.matrix_world.decompose()
             m = _triangles(ev, obj.name)
+            if deforms(obj):
+                deforming.append((obj, m))
+                continue
             m.vertices = m.vertices * np.array(scale, dtype=np.float64)
             m = _drop_degenerate(m)
             if len(m.triangles) == 0:
                 raise SceneError(f'actor "{obj.name}" has no triangles with area')
-            if any(mod.type == "ARMATURE" for mod in obj.modifiers) or (obj.data.shape_keys is not None):
-                warnings.append(f'actor "{obj.name}" deforms: vp4d takes it as a rigid mesh in its shape at frame {frames[0]}')
             actor_meshes.append((obj, m, tuple(scale)))
 
         drones = []
@@ -323,6 +390,22 @@ def read_scene(context, settings: Settings) -> SceneInput:
                         warnings.append(msg)
                 placements[obj.name][t] = (loc.x, loc.y, loc.z, rot.x, rot.y, rot.z, rot.w)
         actors = [ActorData(obj.name, m, placements[obj.name]) for obj, m, _ in actor_meshes]
+        # Deforming actors: their evaluated mesh at every step frame, in
+        # the parts of their vertex groups (the evaluated mesh of an
+        # Armature modifier keeps the vertices of the object's own mesh).
+        for obj, m in deforming:
+            fr, place = _deformed_frames(context, obj, frames, m.triangles)
+            if fr.shape[1] != len(obj.data.vertices):
+                raise SceneError(f'actor "{obj.name}": its modifiers change the vertex count, so its vertex groups cannot name parts')
+            w, groups = _vertex_weights(obj)
+            p = fr[:, m.triangles.astype(np.int64)]
+            area = 0.5 * np.linalg.norm(np.cross(p[..., 1, :] - p[..., 0, :], p[..., 2, :] - p[..., 0, :]), axis=-1)
+            keep = (area > MIN_TRIANGLE_AREA).any(axis=0)
+            if not keep.any():
+                raise SceneError(f'actor "{obj.name}" has no triangles with area')
+            ids, names = part_faces(w, m.triangles[keep], groups)
+            mesh = MeshData(obj.name, fr[0], m.triangles[keep], ids)
+            actors.append(ActorData(obj.name, mesh, place, frames=fr, face_names=names))
         for obj, _, _ in actor_meshes:
             if len(frames) > 1 and np.ptp(placements[obj.name], axis=0).max() == 0.0:
                 ad = obj.animation_data
@@ -343,7 +426,8 @@ def ground_bounds(data: SceneInput) -> tuple[float, float, float, float]:
         xs.append(m.vertices[:, 0])
         ys.append(m.vertices[:, 1])
     for a in data.actors:
-        reach = float(np.max(np.linalg.norm(a.mesh.vertices, axis=1)))
+        verts = a.frames.reshape(-1, 3) if a.frames is not None else a.mesh.vertices
+        reach = float(np.max(np.linalg.norm(verts, axis=1)))
         xs.append(np.concatenate([a.placements[:, 0] - reach, a.placements[:, 0] + reach]))
         ys.append(np.concatenate([a.placements[:, 1] - reach, a.placements[:, 1] + reach]))
     xs.append(np.array([d.start[0] for d in data.drones]))
@@ -389,7 +473,18 @@ def build_world(data: SceneInput, settings: Settings):
     for m in data.set_meshes:
         b.add_mesh(m.vertices, m.triangles, name=m.name)
     for a in data.actors:
-        b.add_mesh_actor(a.mesh.vertices, a.mesh.triangles, placements=a.placements, face_ids=a.mesh.face_ids, name=a.name)
+        if a.frames is not None:
+            b.add_mesh_actor(
+                None,
+                a.mesh.triangles,
+                placements=a.placements,
+                face_ids=a.mesh.face_ids,
+                name=a.name,
+                frames=a.frames,
+                face_names=a.face_names,
+            )
+        else:
+            b.add_mesh_actor(a.mesh.vertices, a.mesh.triangles, placements=a.placements, face_ids=a.mesh.face_ids, name=a.name)
     for d in data.drones:
         i = d.intrinsics
         b.add_drone(

@@ -222,6 +222,9 @@ namespace Vp4d
             public UIntPtr steps;
             public double safety_radius;
             public IntPtr name; // const char*
+            public IntPtr frames; // const double*: a deforming mesh's vertices per step (0.5.0)
+            public IntPtr face_names; // const char* const*
+            public UIntPtr face_count;
         }
 
         // Image models and clustering (chapter 2).

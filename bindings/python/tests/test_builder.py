@@ -214,3 +214,46 @@ def test_limits_are_checked_naming_the_field():
     c = vp4d.WorldBuilder(np.zeros((NX, NY)), cell_size=1.0, horizon=2, step=1.0)
     with pytest.raises(vp4d.InvalidArgumentError, match="NUL"):
         c.add_actor([[5.5, 5.5, 0.0]] * 2, name="a\0b")
+
+
+def test_a_deforming_mesh_actor_renders_each_steps_own_vertices():
+    # The box given as the same frame at every step renders like the rigid
+    # box; squashed to a quarter of its height at odd steps, it is seen less
+    # there and the same at even steps.
+    av, at = box_mesh(-0.25, 0.25, -0.3, 0.3, 0.0, 1.8)
+    path = actor_path(STEPS, 5.0)
+
+    def world(frames, names=None):
+        b = vp4d.WorldBuilder(np.zeros((NX, NY)), cell_size=1.0, horizon=STEPS, step=1.0)
+        if frames is None:
+            b.add_mesh_actor(av, at, poses=path, face_ids=np.arange(12) // 2)
+        else:
+            b.add_mesh_actor(None, at, poses=path, face_ids=np.arange(12) // 2, frames=frames, face_names=names)
+        b.add_drone(**drones()[0])
+        return b.build()
+
+    squashed = np.array([av * ([1, 1, 0.25] if t % 2 else [1, 1, 1]) for t in range(STEPS)])
+    names = ["bottom", "top", "south", "north", "west", "east"]
+    with world(None) as rigid, world(np.array([av] * STEPS)) as same, world(squashed, names) as squat:
+        assert squat.info.faces == 6
+        cr, cs, cq = vp4d.Coverage(rigid), vp4d.Coverage(same), vp4d.Coverage(squat)
+        fewer = seen = 0
+        for t in range(STEPS):
+            x, y, _ = path[t]
+            pose = (x - 5, y - 2, 4.0, 0.4)
+            r = cr.query(0, t, pose)
+            assert cs.query(0, t, pose).tolist() == r.tolist()
+            q = cq.query(0, t, pose)
+            if t % 2 == 0:
+                assert q.tolist() == r.tolist()
+            elif len(r):
+                seen += 1
+                fewer += q["pixels"].sum() < r["pixels"].sum()
+        assert seen > 0 and fewer == seen
+    b = vp4d.WorldBuilder(np.zeros((NX, NY)), cell_size=1.0, horizon=STEPS, step=1.0)
+    with pytest.raises(vp4d.InvalidArgumentError, match="one frame per step"):
+        b.add_mesh_actor(None, at, poses=path, frames=np.array([av] * (STEPS - 1)))
+    with pytest.raises(vp4d.InvalidArgumentError, match="exactly one of vertices and frames"):
+        b.add_mesh_actor(av, at, poses=path, frames=np.array([av] * STEPS))
+    with pytest.raises(vp4d.InvalidArgumentError, match="face_count"):
+        b.add_mesh_actor(None, at, poses=path, face_ids=np.arange(12) // 2, frames=np.array([av] * STEPS), face_names=["a"])

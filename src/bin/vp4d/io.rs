@@ -89,6 +89,9 @@ pub(crate) struct StartsArgs {
 /// Loads a scenario file with the start configuration `starts` asks for.
 pub(crate) fn load(file: &Path, starts: &StartsArgs) -> vp4d::Result<Scenario> {
     let s = Scenario::load(file)?;
+    for w in &s.warnings {
+        eprintln!("warning: {w}");
+    }
     match &starts.starts {
         Some(csv) => s.with_gp_starts(csv, starts.start_set),
         None => Ok(s),

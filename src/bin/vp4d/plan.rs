@@ -290,6 +290,18 @@ struct EvaluationJson<'a> {
     mean_view_reward_per_drone: f64,
     collisions: usize,
     conflict_events: usize,
+    /// Per actor face, its share of the mean view reward.
+    faces: Vec<FaceRewardJson>,
+}
+
+#[derive(Serialize)]
+struct FaceRewardJson {
+    actor: usize,
+    face: usize,
+    /// The face's name (a body part of a skinned character), when it has one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    name: Option<String>,
+    mean_reward: f64,
 }
 
 pub fn evaluate(a: &EvaluateArgs) -> vp4d::Result<()> {
@@ -314,6 +326,19 @@ pub fn evaluate(a: &EvaluateArgs) -> vp4d::Result<()> {
             mean_view_reward_per_drone: e.mean_view_reward_per_drone,
             collisions: e.collisions,
             conflict_events: e.conflict_events,
+            faces: w
+                .actors()
+                .iter()
+                .enumerate()
+                .flat_map(|(a, actor)| (0..actor.faces().len()).map(move |f| (a, f, actor)))
+                .zip(&e.face_reward)
+                .map(|((actor, face, x), &mean_reward)| FaceRewardJson {
+                    actor,
+                    face,
+                    name: x.face_name(face).map(str::to_string),
+                    mean_reward,
+                })
+                .collect(),
         };
         write_json(out, &serde_json::to_string_pretty(&json).expect("plain data"))?;
     }

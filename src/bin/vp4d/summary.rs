@@ -58,6 +58,9 @@ pub fn summary(s: &Scenario) -> String {
                 format!("{sides}-sided cylinder r {radius} m, h {height} m")
             }
             ActorShape::Mesh { triangles, .. } => format!("mesh of {} triangles", triangles.len()),
+            ActorShape::Deforming(m) => {
+                format!("deforming mesh of {} triangles x {} frames", m.triangles.len(), m.frames.len())
+            }
         };
         let (p0, p1) = (a.pose(0), a.pose(t.horizon - 1));
         let _ = writeln!(
@@ -70,6 +73,9 @@ pub fn summary(s: &Scenario) -> String {
             p1.x,
             p1.y
         );
+    }
+    for w in &s.warnings {
+        let _ = writeln!(out, "warning   {w}");
     }
     let _ = writeln!(out, "drones    {}", w.drones().len());
     for (d, drone) in w.drones().iter().enumerate() {

@@ -989,7 +989,7 @@ impl Estimates {
                             .map(|f| {
                                 (
                                     off + f,
-                                    a.faces()[f].area(),
+                                    a.face_area(f, t),
                                     a.world_triangles(f, t).map(|tri| tri.map(&mut id)).collect(),
                                 )
                             })

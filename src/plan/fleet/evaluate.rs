@@ -208,6 +208,11 @@ pub struct Evaluation {
     pub collisions: usize,
     /// Conflicting (pair, step) events.
     pub conflict_events: usize,
+    /// Per global face, its term of the view reward (sqrt of its summed
+    /// PPA) averaged over the steps: they sum to `mean_view_reward`. A
+    /// skinned character's faces are its body parts, so this says which
+    /// part the plan films how well.
+    pub face_reward: Vec<f64>,
 }
 
 /// Scores trajectories on `world`, rendering with `engine`.
@@ -226,6 +231,9 @@ pub fn evaluate(world: &World, engine: &CoverageEngine, trajectories: &[Trajecto
         ledger.add(n % horizon, img);
     }
     let per_step: Vec<f64> = (0..horizon).map(|t| ledger.view_reward(t)).collect();
+    let face_reward: Vec<f64> = (0..world.face_count())
+        .map(|g| (0..horizon).map(|t| ledger.ppa(t, g).sqrt()).sum::<f64>() / horizon as f64)
+        .collect();
     let mean = per_step.iter().sum::<f64>() / horizon as f64;
     let positions: Vec<Vec<_>> = trajectories.iter().map(|tr| tr.poses.iter().map(position).collect()).collect();
     let radii: Vec<f64> = trajectories.iter().map(|tr| tr.safety_radius).collect();
@@ -248,5 +256,6 @@ pub fn evaluate(world: &World, engine: &CoverageEngine, trajectories: &[Trajecto
         view_reward_per_step: per_step,
         collisions: collided.iter().filter(|&&c| c).count(),
         conflict_events: events,
+        face_reward,
     })
 }

@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import dataclasses
 import os
-from typing import Any, Optional, Tuple, Union
+from typing import Any, Optional, Sequence, Tuple, Union
+
+import numpy as np
 
 from . import _arrays as A
 from ._errors import InvalidArgumentError, check
@@ -301,30 +303,50 @@ class WorldBuilder(Handle):
 
     def add_mesh_actor(
         self,
-        vertices: A.ArrayLike,
+        vertices: Optional[A.ArrayLike],
         triangles: A.ArrayLike,
         poses: Optional[A.ArrayLike] = None,
         placements: Optional[A.ArrayLike] = None,
         face_ids: Optional[A.ArrayLike] = None,
         safety_radius: float = 0.0,
         name: Optional[str] = None,
+        frames: Optional[A.ArrayLike] = None,
+        face_names: Optional[Sequence[str]] = None,
     ) -> "WorldBuilder":
         """Adds a mesh actor: ``vertices`` (V, 3) in its local frame (x
         forward, y left, z up, base on z = 0), ``triangles`` (F, 3), and per
         step either ``poses`` (steps, 3) ground poses (x, y, yaw) or
         ``placements`` (steps, 7) rigid placements (x, y, z, qx, qy, qz, qw;
         a unit quaternion, scalar last). ``face_ids`` (F,) groups triangles
-        into coverage faces 0 .. F'-1 (default: one face per triangle)."""
+        into coverage faces 0 .. F'-1 (default: one face per triangle).
+
+        A mesh that deforms (a skinned or morphing character, deformed by
+        the caller) gives ``frames`` (steps, V, 3) instead of ``vertices``
+        (pass ``None``): its vertices in the local frame at every step,
+        placed by that step's pose or placement; ``face_names`` names its
+        faces (one per face id), e.g. after the body parts."""
         with self._use() as ptr:
             if (poses is None) == (placements is None):
                 raise InvalidArgumentError("give exactly one of poses and placements")
-            v = A.float_array(vertices, "vertices", (None, 3))
+            if (vertices is None) == (frames is None):
+                raise InvalidArgumentError("give exactly one of vertices and frames")
             t = A.index_array(triangles, "triangles", (None, 3))
             d = A.sized("vp4d_mesh_actor_desc")
             check(lib.vp4d_mesh_actor_desc_init(d))
-            d.vertices, d.vertex_count = A.doubles(v), len(v)
+            if frames is not None:
+                fr = A.float_array(frames, "frames", (None, None, 3))
+                v = np.ascontiguousarray(fr.reshape(-1, 3))
+                d.frames, d.vertex_count = A.doubles(v), fr.shape[1]
+            else:
+                v = A.float_array(vertices, "vertices", (None, 3))
+                d.vertices, d.vertex_count = A.doubles(v), len(v)
             d.indices, d.triangle_count = A.uint32s(t), len(t)
             keep = [v, t]
+            if face_names is not None:
+                names = [A.c_string(str(n), f"face_names[{k}]") for k, n in enumerate(face_names)]
+                arr = ffi.new("const char *[]", names) if names else ffi.NULL
+                keep += [names, arr]
+                d.face_names, d.face_count = arr, len(names)
             if face_ids is not None:
                 f = A.index_array(face_ids, "face_ids", (len(t),))
                 keep.append(f)
@@ -340,6 +362,9 @@ class WorldBuilder(Handle):
                 keep.append(p)
                 d.placements = A.doubles(p)
                 d.steps = len(p)
+            if frames is not None and fr.shape[0] != d.steps:
+                # C reads steps frames: a shorter array must not reach it.
+                raise InvalidArgumentError(f"frames: expected one frame per step ({d.steps}), got {fr.shape[0]}")
             d.safety_radius = A.number(safety_radius, "safety_radius")
             c_name = A.c_string(name, "name")
             d.name = c_name
