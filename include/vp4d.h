@@ -293,7 +293,7 @@
 /**
  * Minor version.
  */
-#define VP4D_VERSION_MINOR 4
+#define VP4D_VERSION_MINOR 5
 
 /**
  * Patch version.
@@ -2071,7 +2071,7 @@ vp4d_status vp4d_set_memory_budget(uint64_t bytes);
 uint64_t vp4d_get_memory_budget(void);
 
 /**
- * The library version as a static NUL-terminated string ("0.4.0").
+ * The library version as a static NUL-terminated string ("0.5.0").
  *
  * The pointer is valid for the life of the process; do not free it. Thread-safe.
  */

@@ -429,3 +429,24 @@ fn the_child_run_check_fails_for_the_reasons_it_names() {
             .contains("no `test result:`")
     );
 }
+
+/// A skinned character (the Khronos CesiumMan, in body parts, walking a
+/// path in `examples/characters/walk.yaml`) on both GPU paths: its
+/// deformed triangles of every step reach the GPU like the CPU's.
+#[test]
+fn gpu_counts_match_the_cpu_on_a_skinned_character() {
+    let walk = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/characters/walk.yaml");
+    if common::khronos_assets().is_none() {
+        return;
+    }
+    let w = vp4d::Scenario::load(walk).unwrap().world;
+    assert!(w.actors()[0].deforms());
+    for path in PATHS {
+        let Some(gpu) = common::gl::gpu_engine_on(&w, 0.1, path) else { return };
+        let queries = common::random_queries(&w, 80, 0x5c1a);
+        let cpu = cpu_engine(&w, 0.1).query_many(&queries).unwrap();
+        let (total, diff, _) = compare("walk", &queries, &cpu, &gpu.query_many(&queries).unwrap());
+        assert!(total > 5_000, "the views see the character ({total} px)");
+        assert!(diff as f64 <= 2e-3 * total as f64 + 4.0, "walk ({path:?}): {diff} of {total} px differ");
+    }
+}

@@ -204,3 +204,120 @@ fn a_mesh_world_built_through_c_plans_and_counts_as_in_rust() {
         vp4d_world_free(cw);
     }
 }
+
+/// The pyramid deforming through the C ABI (`frames`: its apex rising
+/// 0.1 m a step, named faces): the world counts pixels per face as the
+/// same deforming actor built in Rust, and bad frames are refused by name.
+#[test]
+fn a_deforming_mesh_actor_through_c_counts_as_in_rust_and_bad_frames_are_refused() {
+    let (pv, pix, ids) = pyramid();
+    let frames: Vec<f64> = (0..STEPS)
+        .flat_map(|k| {
+            let mut v = pv.clone();
+            v[14] += 0.1 * k as f64;
+            v
+        })
+        .collect();
+    let raw: Vec<f64> = raw_placements().concat();
+    let names = [c"side0", c"side1", c"side2", c"side3", c"base"];
+    let name_ptrs: Vec<*const std::ffi::c_char> = names.iter().map(|c| c.as_ptr()).collect();
+    let d = drone();
+    let heights = [0.0f64; 36];
+    let build = |frames: &[f64], vertices: bool, face_count: usize| -> (i32, String, *mut vp4d_world) {
+        let mut b: *mut vp4d_world_builder = null_mut();
+        let mut w: *mut vp4d_world = null_mut();
+        // SAFETY: every array outlives the calls and holds the length
+        // passed with it (frames: 5 vertices x STEPS steps); `b` is this
+        // thread's and freed once.
+        unsafe {
+            let mut bd = common::abi::desc_init(vp4d_world_builder_desc_init);
+            (bd.map_nx, bd.map_ny, bd.steps, bd.heights) = (12, 3, STEPS as u32, heights.as_ptr());
+            assert_eq!(vp4d_world_builder_new(&bd, &mut b), 0);
+            let mut a = common::abi::desc_init(vp4d_mesh_actor_desc_init);
+            a.frames = frames.as_ptr();
+            a.vertices = if vertices { pv.as_ptr() } else { null() };
+            a.vertex_count = 5;
+            a.indices = pix.as_ptr();
+            a.triangle_count = 6;
+            a.face_ids = ids.as_ptr();
+            a.face_names = name_ptrs.as_ptr();
+            a.face_count = face_count;
+            a.placements = raw.as_ptr();
+            a.steps = STEPS;
+            let s = vp4d_world_builder_add_mesh_actor(b, &a);
+            let msg = std::ffi::CStr::from_ptr(vp4d_last_error_message()).to_string_lossy().into_owned();
+            if s == 0 {
+                let mut dd = common::abi::desc_init(vp4d_drone_desc_init);
+                dd.start = vp4d_pose { x: d.start.x, y: d.start.y, z: d.start.z, yaw: d.start.yaw };
+                dd.camera = vp4d_camera { width: 640, height: 480, focal_px: 500.0, cx: 0.0, cy: 0.0 };
+                (dd.tilt, dd.max_speed, dd.max_yaw_rate, dd.safety_radius) = (1.2, 1.5, 1.6, 0.4);
+                assert_eq!(vp4d_world_builder_add_drone(b, &dd), 0);
+                assert_eq!(vp4d_world_builder_build(b, &mut w), 0);
+            }
+            vp4d_world_builder_free(b);
+            (s, msg, w)
+        }
+    };
+    let (s, msg, cw) = build(&frames, false, 5);
+    assert_eq!(s, 0, "{msg}");
+    // The same actor in Rust.
+    let rust_frames: Vec<Vec<DVec3>> =
+        frames.chunks_exact(15).map(|f| f.chunks_exact(3).map(|c| DVec3::new(c[0], c[1], c[2])).collect()).collect();
+    let tris: Vec<[u32; 3]> = pix.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+    let faces: Vec<Vec<u32>> = (0..5).map(|f| (0..6u32).filter(|&t| ids[t as usize] == f).collect()).collect();
+    let mesh = vp4d::world::DeformingMesh {
+        frames: rust_frames,
+        triangles: tris,
+        faces,
+        face_names: ["side0", "side1", "side2", "side3", "base"].map(String::from).to_vec(),
+    };
+    let rw = World::builder(HeightMap::flat(12, 3, 1.0).unwrap(), TimeGrid { horizon: STEPS, step: 1.0 })
+        .actor(ActorSpec {
+            name: None,
+            shape: ActorShape::Deforming(std::sync::Arc::new(mesh)),
+            trajectory: placements().iter().map(placement_pose).collect(),
+            extend: TrajectoryExtend::Exact,
+            safety_radius: 0.0,
+            placements: Some(placements()),
+        })
+        .drone(drone())
+        .build()
+        .unwrap();
+    assert_eq!(rw.actors()[0].face_name(4), Some("base"));
+    let engine = CoverageEngine::new(&rw, CoverageOptions::default()).unwrap();
+    let mut cov: *mut vp4d_coverage = null_mut();
+    // SAFETY: a live world, NULL desc (the defaults), a writable out.
+    assert_eq!(unsafe { vp4d_coverage_new(cw, null(), &mut cov) }, 0);
+    let (mut seen, mut len) = (0, 0usize);
+    for (t, x) in [(0usize, 8.0), (5, 8.5), (11, 7.0)] {
+        let pose = DronePose::new(x, 1.5, 3.0, 0.0);
+        let img = engine.query(&rw.drones()[0].camera, &pose, t).unwrap();
+        let want: Vec<(u32, u32, f64, f64)> =
+            img.faces().filter(|f| f.pixels > 0.0).map(|f| (f.actor as u32, f.face as u32, f.pixels, f.ppa)).collect();
+        let mut out = vec![vp4d_face_coverage { actor: 0, face: 0, pixels: 0.0, ppa: 0.0 }; 16];
+        let cp = vp4d_pose { x, y: 1.5, z: 3.0, yaw: 0.0 };
+        // SAFETY: a live engine, an initialised pose, a 16-record buffer.
+        assert_eq!(unsafe { vp4d_coverage_query(cov, 0, t as u32, &cp, out.as_mut_ptr(), 16, &mut len) }, 0);
+        let got: Vec<(u32, u32, f64, f64)> = out[..len].iter().map(|f| (f.actor, f.face, f.pixels, f.ppa)).collect();
+        assert_eq!(got, want, "t {t}, x {x}");
+        seen += want.len();
+    }
+    assert!(seen > 0, "the views see the actor");
+    // SAFETY: both live, freed once.
+    unsafe {
+        vp4d_coverage_free(cov);
+        vp4d_world_free(cw);
+    }
+    // Refused, naming the field.
+    let mut nan = frames.clone();
+    nan[15 * 3 + 7] = f64::NAN;
+    let (s, msg, _) = build(&nan, false, 5);
+    assert_eq!(s, VP4D_STATUS_INVALID_ARGUMENT);
+    assert!(msg.contains("desc.frames[52]") && msg.contains("step 3, vertex 2"), "{msg}");
+    let (s, msg, _) = build(&frames, true, 5);
+    assert_eq!(s, VP4D_STATUS_INVALID_ARGUMENT);
+    assert!(msg.contains("desc.vertices and desc.frames"), "{msg}");
+    let (s, msg, _) = build(&frames, false, 4);
+    assert_eq!(s, VP4D_STATUS_INVALID_ARGUMENT);
+    assert!(msg.contains("desc.face_count = 4") && msg.contains("(5)"), "{msg}");
+}

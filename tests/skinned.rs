@@ -22,19 +22,7 @@ use vp4d::coverage::{BACKGROUND, CoverageEngine, CoverageOptions, OCCLUDER, Rend
 use vp4d::world::{Camera, DronePose};
 
 fn assets() -> Option<PathBuf> {
-    let dir = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/assets/khronos"));
-    if dir.join("CesiumMan.gltf").is_file() {
-        return Some(dir);
-    }
-    let test = std::thread::current().name().unwrap_or("this test").to_string();
-    assert_ne!(
-        std::env::var("VP4D_REQUIRE_ASSETS").as_deref(),
-        Ok("1"),
-        "{test}: VP4D_REQUIRE_ASSETS=1 but the Khronos assets are not at {}",
-        dir.display()
-    );
-    common::skip_note(&format!("skipped {test}: no Khronos glTF assets at {}", dir.display()));
-    None
+    common::khronos_assets()
 }
 
 // ------------------------------------------------------------ the oracle's glTF
@@ -508,13 +496,23 @@ fn check_character(name: &str) {
             for (renderer, engine) in &engines {
                 let img = engine.query(&cam, &pose, t).unwrap();
                 let mut off = 0usize;
+                let show = std::env::var_os("VP4D_SHOW_PARTS").is_some();
                 for (f, part) in names.iter().enumerate() {
                     let ours = (img.face_pixels(0, f) / img.pixel_weight()).round() as usize;
                     let theirs = oracle.iter().find(|p| &p.0 == part).map_or(0, |p| p.1);
                     off += ours.abs_diff(theirs);
+                    if show && (ours > 0 || theirs > 0) {
+                        eprintln!(
+                            "{name} {renderer:?} t={t} pose=({:.2},{:.2},{:.2}) {part}: vp4d {ours} oracle {theirs}",
+                            pose.x, pose.y, pose.z
+                        );
+                    }
+                }
+                if show {
+                    eprintln!("{name} {renderer:?} t={t}: {seen} px, {off} differ, {unsure} too close to call");
                 }
                 assert!(
-                    off <= unsure + seen / 100,
+                    off <= unsure,
                     "{name} {renderer:?} t = {t} pose {pose:?}: {off} pixels differ from the ray cast over {seen} \
                      ({unsure} too close to call)"
                 );

@@ -254,11 +254,24 @@ impl CoverageEngine {
         let mut e = Estimate::new();
         let tris: usize =
             world.actors().iter().map(|a| a.faces().iter().map(|f| f.triangles().len()).sum::<usize>()).sum();
+        // A deforming actor's triangles are indexed too: their vertices
+        // and three indices each.
+        let indexed: f64 = world
+            .actors()
+            .iter()
+            .filter_map(|a| match a.shape() {
+                crate::world::ActorShape::Deforming(m) => {
+                    Some(m.frames[0].len() as f64 * 24.0 + m.triangles.len() as f64 * 12.0)
+                }
+                _ => None,
+            })
+            .sum();
         e.add(
             "horizon",
             horizon,
             format!("for the actors' triangles at every step ({horizon} steps x {tris} triangles)"),
-            horizon as f64 * (tris as f64 * size_of::<scene::ActorTri>() as f64 + world.actors().len() as f64 * 64.0),
+            horizon as f64
+                * (tris as f64 * size_of::<scene::ActorTri>() as f64 + indexed + world.actors().len() as f64 * 64.0),
         );
         let m = world.map();
         let cells = m.nx() as f64 * m.ny() as f64;

@@ -52,7 +52,7 @@ pub const VP4D_STATUS_TOO_LARGE: vp4d_status = 12;
 /// Major version of this header (checked against Cargo.toml by the tests).
 pub const VP4D_VERSION_MAJOR: u32 = 0;
 /// Minor version.
-pub const VP4D_VERSION_MINOR: u32 = 4;
+pub const VP4D_VERSION_MINOR: u32 = 5;
 /// Patch version.
 pub const VP4D_VERSION_PATCH: u32 = 0;
 /// Version of the binary interface: bumped on any incompatible change.
@@ -574,7 +574,7 @@ pub extern "C" fn vp4d_get_memory_budget() -> u64 {
     crate::budget::memory_budget()
 }
 
-/// The library version as a static NUL-terminated string ("0.4.0").
+/// The library version as a static NUL-terminated string ("0.5.0").
 ///
 /// The pointer is valid for the life of the process; do not free it. Thread-safe.
 #[unsafe(no_mangle)]

@@ -224,6 +224,20 @@ struct Channel {
     width: usize,
 }
 
+/// What [`Scene::actor`] and its helpers need of one actor: its node, the
+/// node's decoded mesh, its role and face mode, whether it deforms, and the
+/// scene sampled at the actor's steps (world matrices and times).
+#[derive(Clone, Copy)]
+struct ActorJob<'a> {
+    n: usize,
+    prims: &'a [Prim],
+    role: &'a ActorRole,
+    faces: FacesMode,
+    deforms: bool,
+    worlds: &'a [Vec<DMat4>],
+    times: &'a [f64],
+}
+
 #[derive(Debug, Clone)]
 struct Prim {
     positions: Vec<DVec3>,
@@ -1402,7 +1416,8 @@ impl Scene {
             if let Some(w) = self.weight_warning(*n, &prims) {
                 warnings.push(w);
             }
-            let (spec, seen) = self.actor(*n, &prims, role, faces, deforms, &worlds, &times, None).map_err(|e| {
+            let job = ActorJob { n: *n, prims: &prims, role, faces, deforms, worlds: &worlds, times: &times };
+            let (spec, seen) = self.actor(&job, None).map_err(|e| {
                 if e.field().starts_with("nodes[") || e.field().starts_with("skins[") { e } else { e.at(&field) }
             })?;
             if let Some((lo, hi)) = seen {
@@ -1506,7 +1521,8 @@ impl Scene {
         let prims = self.decode_mesh(n, &mut Estimate::new())?;
         let deforms = self.nodes[n].skin.is_some() || prims.iter().any(|p| !p.targets.is_empty());
         let faces = role.faces.unwrap_or(self.default_faces(n));
-        let (spec, _) = self.actor(n, &prims, role, faces, deforms, &worlds, &times, clip.path)?;
+        let job = ActorJob { n, prims: &prims, role, faces, deforms, worlds: &worlds, times: &times };
+        let (spec, _) = self.actor(&job, clip.path)?;
         let warnings = self.weight_warning(n, &prims).into_iter().collect();
         Ok((spec, ActorRole { node: self.nodes[n].name.clone(), faces: Some(faces), ..role.clone() }, warnings))
     }
@@ -1519,18 +1535,8 @@ impl Scene {
 
     /// One actor: its spec and the bounds of every world position it takes
     /// (for the grid; `None` without vertices).
-    #[allow(clippy::too_many_arguments)]
-    fn actor(
-        &self,
-        n: usize,
-        prims: &[Prim],
-        role: &ActorRole,
-        faces: FacesMode,
-        deforms: bool,
-        worlds: &[Vec<DMat4>],
-        times: &[f64],
-        path: Option<&[Pose2]>,
-    ) -> Result<(ActorSpec, Option<(DVec3, DVec3)>)> {
+    fn actor(&self, job: &ActorJob, path: Option<&[Pose2]>) -> Result<(ActorSpec, Option<(DVec3, DVec3)>)> {
+        let ActorJob { n, prims, role, faces, deforms, worlds, times } = *job;
         let node = node_field(&self.nodes, n);
         let name = role.name.clone().unwrap_or_else(|| self.nodes[n].name.clone());
         let mut local: Vec<DVec3> = prims.iter().flat_map(|p| p.positions.iter().copied()).collect();
@@ -1557,10 +1563,10 @@ impl Scene {
         }
         let mesh_faces = matches!(faces, FacesMode::Mesh | FacesMode::MeshGrouped | FacesMode::Parts);
         if mesh_faces && (deforms || self.has_animated_scale(n) || path.is_some()) {
-            return self.deforming_actor(n, prims, role, faces, worlds, times, path, &tris);
+            return self.deforming_actor(job, path, &tris);
         }
         if let Some(path) = path {
-            return self.proxy_on_path(n, prims, role, faces, worlds, times, path);
+            return self.proxy_on_path(job, path);
         }
         if deforms || self.has_animated_scale(n) {
             // Proxy fitted to the deformed world bounds at each step.
@@ -1678,18 +1684,13 @@ impl Scene {
     /// On a `path` (one `[x, y, yaw]` per step) the glTF world positions
     /// are the local frame and the path places them; without one, each
     /// step's vertices are placed at their own bounds' ground centre.
-    #[allow(clippy::too_many_arguments)]
     fn deforming_actor(
         &self,
-        n: usize,
-        prims: &[Prim],
-        role: &ActorRole,
-        faces: FacesMode,
-        worlds: &[Vec<DMat4>],
-        times: &[f64],
+        job: &ActorJob,
         path: Option<&[Pose2]>,
         tris: &[[u32; 3]],
     ) -> Result<(ActorSpec, Option<(DVec3, DVec3)>)> {
+        let ActorJob { n, prims, role, faces, worlds, times, .. } = *job;
         let node = node_field(&self.nodes, n);
         let name = role.name.clone().unwrap_or_else(|| self.nodes[n].name.clone());
         let nv: usize = prims.iter().map(|p| p.positions.len()).sum();
@@ -1805,17 +1806,8 @@ impl Scene {
 
     /// A box or cylinder proxy on a `path`: fitted to the bounds of every
     /// step's glTF world positions, which the path then places.
-    #[allow(clippy::too_many_arguments)]
-    fn proxy_on_path(
-        &self,
-        n: usize,
-        prims: &[Prim],
-        role: &ActorRole,
-        faces: FacesMode,
-        worlds: &[Vec<DMat4>],
-        times: &[f64],
-        path: &[Pose2],
-    ) -> Result<(ActorSpec, Option<(DVec3, DVec3)>)> {
+    fn proxy_on_path(&self, job: &ActorJob, path: &[Pose2]) -> Result<(ActorSpec, Option<(DVec3, DVec3)>)> {
+        let ActorJob { n, prims, role, faces, worlds, times, .. } = *job;
         let node = node_field(&self.nodes, n);
         let name = role.name.clone().unwrap_or_else(|| self.nodes[n].name.clone());
         let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));

@@ -62,7 +62,7 @@ STATIC_ASSERT(sizeof(vp4d_trajectory_desc) == 80, trajectory_desc_size);
 STATIC_ASSERT(offsetof(vp4d_trajectory_desc, camera) == 16, trajectory_desc_camera);
 STATIC_ASSERT(offsetof(vp4d_trajectory_desc, poses) == 56, trajectory_desc_poses);
 STATIC_ASSERT(offsetof(vp4d_world_info, set_triangles) == 28, world_info_set_triangles);
-STATIC_ASSERT(sizeof(vp4d_mesh_actor_desc) == 88, mesh_actor_desc_size);
+STATIC_ASSERT(sizeof(vp4d_mesh_actor_desc) == 112 && offsetof(vp4d_mesh_actor_desc, frames) == VP4D_MESH_ACTOR_DESC_SIZE_V1, mesh_actor_desc_size);
 STATIC_ASSERT(offsetof(vp4d_mesh_actor_desc, vertices) == 8, mesh_actor_desc_vertices);
 STATIC_ASSERT(offsetof(vp4d_mesh_actor_desc, steps) == 64, mesh_actor_desc_steps);
 STATIC_ASSERT(offsetof(vp4d_mesh_actor_desc, name) == 80, mesh_actor_desc_name);
@@ -124,7 +124,7 @@ static void test_versions_and_errors(void) {
     char buf[256];
     size_t len = 0;
     CHECK(vp4d_abi_version() == VP4D_ABI_VERSION);
-    CHECK(strcmp(vp4d_version_string(), "0.4.0") == 0);
+    CHECK(strcmp(vp4d_version_string(), "0.5.0") == 0);
     CHECK(strcmp(vp4d_status_str(VP4D_STATUS_PARSE), "VP4D_STATUS_PARSE") == 0);
     CHECK(strcmp(vp4d_status_str(12345), "VP4D_STATUS_UNKNOWN") == 0);
     /* A panic inside becomes a status with a message; nothing unwinds into C. */

@@ -59,6 +59,28 @@ pub fn have_corpus() -> bool {
     false
 }
 
+/// The Khronos glTF samples (`../shared/assets/khronos`, beside the
+/// repository) when they are there; else, like [`have_corpus`], a skip line
+/// on stderr and `None`, or a failure when `VP4D_REQUIRE_ASSETS=1` (CI).
+pub fn khronos_assets() -> Option<PathBuf> {
+    let dir = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/assets/khronos"));
+    if dir.join("CesiumMan.gltf").is_file() {
+        return Some(dir);
+    }
+    let test = std::thread::current().name().unwrap_or("this test").to_string();
+    assert_ne!(
+        std::env::var("VP4D_REQUIRE_ASSETS").as_deref(),
+        Ok("1"),
+        "{test}: VP4D_REQUIRE_ASSETS=1 but the Khronos glTF assets are not at {}",
+        dir.display()
+    );
+    skip_note(&format!(
+        "skipped {test}: no Khronos glTF assets at {} (put ../shared/assets/khronos beside the repository to run it)",
+        dir.display()
+    ));
+    None
+}
+
 /// Writes `line` to the process's stderr, past libtest's capture (which
 /// hides a passing test's `eprintln!`): a skipped test must say so in the
 /// output of a plain `cargo test`.

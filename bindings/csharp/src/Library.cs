@@ -16,7 +16,7 @@ namespace Vp4d
             get { return Native.vp4d_abi_version(); }
         }
 
-        /// <summary>The loaded library's version ("0.4.0").</summary>
+        /// <summary>The loaded library's version ("0.5.0").</summary>
         public static string Version
         {
             get { return Utf8.FromPointer(Native.vp4d_version_string()); }

@@ -95,7 +95,7 @@ def test_results_are_numpy_and_read_only(corpus):
 
 
 def test_version_and_exports():
-    assert vp4d.__version__ == "0.4.0"
+    assert vp4d.__version__ == "0.5.0"
     assert vp4d.ABI_VERSION == 2
     for name in vp4d.__all__:
         assert getattr(vp4d, name).__doc__ or not callable(getattr(vp4d, name)), name

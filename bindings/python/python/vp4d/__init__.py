@@ -49,7 +49,7 @@ from ._plan import MOTIONS, PLANNERS, TRAJECTORY_COLUMNS, Evaluation, Plan, Plan
 from ._replanner import COMMAND_KEYS, PREDICTORS, REPLANNERS, Replanner
 from ._world import DroneDesc, World, WorldBuilder, WorldInfo
 
-#: The native library's version ("0.4.0").
+#: The native library's version ("0.5.0").
 __version__: str = _ffi.string(_lib.vp4d_version_string()).decode("ascii")
 
 #: The C ABI version the bindings were built for.
