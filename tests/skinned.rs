@@ -594,6 +594,12 @@ fn a_scene_composed_from_a_set_file_a_character_file_and_native_drones_round_tri
     assert!(w.actors()[0].deforms());
     assert_eq!(w.actors()[0].faces().len(), 19, "CesiumMan's 19 joints all have triangles");
     assert_eq!(w.drones().iter().map(|d| d.name.as_str()).collect::<Vec<_>>(), ["node1", "native"]);
+    // The file's other camera (node2) is no drone here: said once. CesiumMan's
+    // weights are said too.
+    let cams: Vec<&String> = sc.warnings.iter().filter(|w| w.contains("camera")).collect();
+    assert_eq!(cams.len(), 1, "{:?}", sc.warnings);
+    assert!(cams[0].contains("nodes[2]") && cams[0].contains("do not name"), "{:?}", sc.warnings);
+    assert!(sc.warnings.iter().any(|w| w.contains("210 vertices' skin weights")), "{:?}", sc.warnings);
     for (k, pose) in w.actors()[0].trajectory().iter().enumerate() {
         assert!((pose.x - traj[k][0]).abs() < 1e-12 && (pose.y - traj[k][1]).abs() < 1e-12);
     }

@@ -1361,6 +1361,17 @@ impl Scene {
                 .collect(),
         };
 
+        // A scenario that lists its drones leaves the file's other cameras out: said, one line each.
+        if opts.drones.is_some() {
+            for &n in &camera_nodes {
+                if !drone_roles.iter().any(|(d, _)| *d == n) && self.role_of(n) != Some(Role::Ignore) {
+                    warnings.push(format!(
+                        "{} is a camera the scenario's drones do not name: skipped",
+                        node_field(&self.nodes, n)
+                    ));
+                }
+            }
+        }
         let mut decoded: HashMap<usize, Vec<Prim>> = HashMap::new();
         let mut ground: Option<(DVec2, DVec2)> = None;
         let mut grow = |p: DVec3| {

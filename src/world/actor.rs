@@ -210,8 +210,10 @@ impl DeformingMesh {
                     format!("expected {n} like frames[0]"),
                 ));
             }
-            for (v, p) in frame.iter().enumerate() {
-                for (a, c) in p.to_array().iter().enumerate() {
+            // Named only when one is bad: a character has thousands of
+            // vertices a step.
+            if let Some(v) = frame.iter().position(|p| !p.is_finite()) {
+                for (a, c) in frame[v].to_array().iter().enumerate() {
                     check::finite(&format!("frames[{k}][{v}][{a}]"), *c)?;
                 }
             }
