@@ -98,6 +98,27 @@ fn rust_world() -> World {
         .unwrap()
 }
 
+/// Adds [`drone`] to the builder through the C ABI and builds the world.
+///
+/// # Safety
+///
+/// `b` is a live builder that this thread alone uses.
+unsafe fn add_drone_and_build(b: *mut vp4d_world_builder) -> *mut vp4d_world {
+    let d = drone();
+    let mut w: *mut vp4d_world = null_mut();
+    let mut dd = common::abi::desc_init(vp4d_drone_desc_init);
+    dd.start = vp4d_pose { x: d.start.x, y: d.start.y, z: d.start.z, yaw: d.start.yaw };
+    dd.camera = vp4d_camera { width: 640, height: 480, focal_px: 500.0, cx: 0.0, cy: 0.0 };
+    (dd.tilt, dd.max_speed, dd.max_yaw_rate, dd.safety_radius) = (1.2, 1.5, 1.6, 0.4);
+    // SAFETY: `b` is live and this thread's (this function's contract);
+    // `dd` and `w` are valid for the calls.
+    unsafe {
+        assert_eq!(vp4d_world_builder_add_drone(b, &dd), 0);
+        assert_eq!(vp4d_world_builder_build(b, &mut w), 0);
+    }
+    w
+}
+
 /// The same world through the C ABI (as tests/c/harness.c builds it).
 fn c_world() -> *mut vp4d_world {
     let (dv, dix) = deck();
@@ -105,9 +126,8 @@ fn c_world() -> *mut vp4d_world {
     let raw: Vec<f64> = raw_placements().concat();
     let name = c"deck";
     let actor_name = c"pyramid";
-    let d = drone();
     let mut b: *mut vp4d_world_builder = null_mut();
-    let mut w: *mut vp4d_world = null_mut();
+    let w: *mut vp4d_world;
     let heights = [0.0f64; 36];
     // SAFETY: every array outlives the calls that read it and holds the
     // length passed with it; `b` is used by this thread alone and freed once.
@@ -126,12 +146,7 @@ fn c_world() -> *mut vp4d_world {
         a.steps = STEPS;
         a.name = actor_name.as_ptr();
         assert_eq!(vp4d_world_builder_add_mesh_actor(b, &a), 0);
-        let mut dd = common::abi::desc_init(vp4d_drone_desc_init);
-        dd.start = vp4d_pose { x: d.start.x, y: d.start.y, z: d.start.z, yaw: d.start.yaw };
-        dd.camera = vp4d_camera { width: 640, height: 480, focal_px: 500.0, cx: 0.0, cy: 0.0 };
-        (dd.tilt, dd.max_speed, dd.max_yaw_rate, dd.safety_radius) = (1.2, 1.5, 1.6, 0.4);
-        assert_eq!(vp4d_world_builder_add_drone(b, &dd), 0);
-        assert_eq!(vp4d_world_builder_build(b, &mut w), 0);
+        w = add_drone_and_build(b);
         vp4d_world_builder_free(b);
     }
     w
@@ -179,30 +194,7 @@ fn a_mesh_world_built_through_c_plans_and_counts_as_in_rust() {
     assert!(poses.iter().any(|p| (4.0..8.0).contains(&p.x)), "under the deck: {poses:?}");
 
     // Pixel counts per face at a few poses and steps.
-    let engine = CoverageEngine::new(&rw, CoverageOptions::default()).unwrap();
-    let mut cov: *mut vp4d_coverage = null_mut();
-    // SAFETY: a live world, NULL desc (the defaults), a writable out.
-    assert_eq!(unsafe { vp4d_coverage_new(cw, null(), &mut cov) }, 0);
-    let mut seen = 0;
-    for (t, x) in [(0usize, 6.5), (5, 8.5), (11, 9.0)] {
-        let pose = DronePose::new(x, 1.5, 3.0, 0.0);
-        let img = engine.query(&rw.drones()[0].camera, &pose, t).unwrap();
-        let want: Vec<(u32, u32, f64)> =
-            img.faces().filter(|f| f.pixels > 0.0).map(|f| (f.actor as u32, f.face as u32, f.pixels)).collect();
-        let mut out = vec![vp4d_face_coverage { actor: 0, face: 0, pixels: 0.0, ppa: 0.0 }; 16];
-        let cp = vp4d_pose { x, y: 1.5, z: 3.0, yaw: 0.0 };
-        // SAFETY: a live engine, an initialised pose, a 16-record buffer.
-        assert_eq!(unsafe { vp4d_coverage_query(cov, 0, t as u32, &cp, out.as_mut_ptr(), 16, &mut len) }, 0);
-        let got: Vec<(u32, u32, f64)> = out[..len].iter().map(|f| (f.actor, f.face, f.pixels)).collect();
-        assert_eq!(got, want, "t {t}, x {x}");
-        seen += want.len();
-    }
-    assert!(seen > 0, "the views see the actor");
-    // SAFETY: each handle is live, freed once, and not used afterwards.
-    unsafe {
-        vp4d_coverage_free(cov);
-        vp4d_world_free(cw);
-    }
+    assert_c_counts_as_rust(cw, &rw, &[(0, 6.5), (5, 8.5), (11, 9.0)]);
 }
 
 /// The pyramid deforming through the C ABI (`frames`: its apex rising
@@ -221,7 +213,6 @@ fn a_deforming_mesh_actor_through_c_counts_as_in_rust_and_bad_frames_are_refused
     let raw: Vec<f64> = raw_placements().concat();
     let names = [c"side0", c"side1", c"side2", c"side3", c"base"];
     let name_ptrs: Vec<*const std::ffi::c_char> = names.iter().map(|c| c.as_ptr()).collect();
-    let d = drone();
     let heights = [0.0f64; 36];
     let build = |frames: &[f64], vertices: bool, face_count: usize| -> (i32, String, *mut vp4d_world) {
         let mut b: *mut vp4d_world_builder = null_mut();
@@ -247,12 +238,7 @@ fn a_deforming_mesh_actor_through_c_counts_as_in_rust_and_bad_frames_are_refused
             let s = vp4d_world_builder_add_mesh_actor(b, &a);
             let msg = std::ffi::CStr::from_ptr(vp4d_last_error_message()).to_string_lossy().into_owned();
             if s == 0 {
-                let mut dd = common::abi::desc_init(vp4d_drone_desc_init);
-                dd.start = vp4d_pose { x: d.start.x, y: d.start.y, z: d.start.z, yaw: d.start.yaw };
-                dd.camera = vp4d_camera { width: 640, height: 480, focal_px: 500.0, cx: 0.0, cy: 0.0 };
-                (dd.tilt, dd.max_speed, dd.max_yaw_rate, dd.safety_radius) = (1.2, 1.5, 1.6, 0.4);
-                assert_eq!(vp4d_world_builder_add_drone(b, &dd), 0);
-                assert_eq!(vp4d_world_builder_build(b, &mut w), 0);
+                w = add_drone_and_build(b);
             }
             vp4d_world_builder_free(b);
             (s, msg, w)
@@ -284,12 +270,31 @@ fn a_deforming_mesh_actor_through_c_counts_as_in_rust_and_bad_frames_are_refused
         .build()
         .unwrap();
     assert_eq!(rw.actors()[0].face_name(4), Some("base"));
-    let engine = CoverageEngine::new(&rw, CoverageOptions::default()).unwrap();
+    assert_c_counts_as_rust(cw, &rw, &[(0, 8.0), (5, 8.5), (11, 7.0)]);
+    // Refused, naming the field.
+    let mut nan = frames.clone();
+    nan[15 * 3 + 7] = f64::NAN;
+    let (s, msg, _) = build(&nan, false, 5);
+    assert_eq!(s, VP4D_STATUS_INVALID_ARGUMENT);
+    assert!(msg.contains("desc.frames[52]") && msg.contains("step 3, vertex 2"), "{msg}");
+    let (s, msg, _) = build(&frames, true, 5);
+    assert_eq!(s, VP4D_STATUS_INVALID_ARGUMENT);
+    assert!(msg.contains("desc.vertices and desc.frames"), "{msg}");
+    let (s, msg, _) = build(&frames, false, 4);
+    assert_eq!(s, VP4D_STATUS_INVALID_ARGUMENT);
+    assert!(msg.contains("desc.face_count = 4") && msg.contains("(5)"), "{msg}");
+}
+
+/// The C world `cw` (freed here) and the Rust world `rw` give the same
+/// pixels and PPA per face at `views`: (step, x) from (x, 1.5, 3.0)
+/// looking along +x; and some view sees the actor.
+fn assert_c_counts_as_rust(cw: *mut vp4d_world, rw: &World, views: &[(usize, f64)]) {
+    let engine = CoverageEngine::new(rw, CoverageOptions::default()).unwrap();
     let mut cov: *mut vp4d_coverage = null_mut();
     // SAFETY: a live world, NULL desc (the defaults), a writable out.
     assert_eq!(unsafe { vp4d_coverage_new(cw, null(), &mut cov) }, 0);
     let (mut seen, mut len) = (0, 0usize);
-    for (t, x) in [(0usize, 8.0), (5, 8.5), (11, 7.0)] {
+    for &(t, x) in views {
         let pose = DronePose::new(x, 1.5, 3.0, 0.0);
         let img = engine.query(&rw.drones()[0].camera, &pose, t).unwrap();
         let want: Vec<(u32, u32, f64, f64)> =
@@ -303,21 +308,9 @@ fn a_deforming_mesh_actor_through_c_counts_as_in_rust_and_bad_frames_are_refused
         seen += want.len();
     }
     assert!(seen > 0, "the views see the actor");
-    // SAFETY: both live, freed once.
+    // SAFETY: each handle is live, freed once, and not used afterwards.
     unsafe {
         vp4d_coverage_free(cov);
         vp4d_world_free(cw);
     }
-    // Refused, naming the field.
-    let mut nan = frames.clone();
-    nan[15 * 3 + 7] = f64::NAN;
-    let (s, msg, _) = build(&nan, false, 5);
-    assert_eq!(s, VP4D_STATUS_INVALID_ARGUMENT);
-    assert!(msg.contains("desc.frames[52]") && msg.contains("step 3, vertex 2"), "{msg}");
-    let (s, msg, _) = build(&frames, true, 5);
-    assert_eq!(s, VP4D_STATUS_INVALID_ARGUMENT);
-    assert!(msg.contains("desc.vertices and desc.frames"), "{msg}");
-    let (s, msg, _) = build(&frames, false, 4);
-    assert_eq!(s, VP4D_STATUS_INVALID_ARGUMENT);
-    assert!(msg.contains("desc.face_count = 4") && msg.contains("(5)"), "{msg}");
 }

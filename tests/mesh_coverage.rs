@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::pinhole::Pinhole;
+use common::pinhole::{EDGE, Pinhole, ray_triangle as hit};
 
 use common::lcg;
 use glam::{DVec2, DVec3};
@@ -344,28 +344,6 @@ fn a_camera_inside_a_closed_mesh_sees_its_inner_faces() {
 
 // ---------------------------------------------------------------- ray-cast oracle
 
-/// Möller–Trumbore: the ray parameter of the hit and the smallest of its
-/// three barycentric coordinates (negative: outside; within `EDGE` of zero:
-/// too close to an edge to call).
-fn hit(o: DVec3, d: DVec3, t: &[DVec3; 3]) -> Option<(f64, f64)> {
-    let (e1, e2) = (t[1] - t[0], t[2] - t[0]);
-    let p = d.cross(e2);
-    let det = e1.dot(p);
-    if det.abs() < 1e-14 {
-        return None;
-    }
-    let s = o - t[0];
-    let u = s.dot(p) / det;
-    let q = s.cross(e1);
-    let v = d.dot(q) / det;
-    let min = u.min(v).min(1.0 - u - v);
-    if min < -EDGE {
-        return None;
-    }
-    Some((e2.dot(q) / det, min))
-}
-
-const EDGE: f64 = 1e-9;
 const NEAR: f64 = vp4d::coverage::DEFAULT_NEAR;
 
 /// Per pixel: the owner the ray cast finds (a global face, `OCCLUDER` or

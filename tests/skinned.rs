@@ -14,7 +14,7 @@ mod common;
 
 use std::path::PathBuf;
 
-use common::pinhole::Pinhole;
+use common::pinhole::{Pinhole, ray_triangle as hit};
 use glam::{DMat4, DQuat, DVec3, DVec4};
 use serde_json::{Value, json};
 use vp4d::Scenario;
@@ -299,21 +299,6 @@ fn character(doc: &Doc, times: &[f64], path: &[[f64; 3]]) -> Character {
 }
 
 // ------------------------------------------------------------ the ray cast
-
-fn hit(o: DVec3, d: DVec3, t: &[DVec3; 3]) -> Option<(f64, f64)> {
-    let (e1, e2) = (t[1] - t[0], t[2] - t[0]);
-    let p = d.cross(e2);
-    let det = e1.dot(p);
-    if det.abs() < 1e-14 {
-        return None;
-    }
-    let s = o - t[0];
-    let u = s.dot(p) / det;
-    let q = s.cross(e1);
-    let v = d.dot(q) / det;
-    let min = u.min(v).min(1.0 - u - v);
-    (min >= -1e-9).then(|| (e2.dot(q) / det, min))
-}
 
 /// The twelve triangles of an axis-aligned box.
 fn cuboid(lo: DVec3, hi: DVec3) -> Vec<[DVec3; 3]> {

@@ -61,3 +61,26 @@ impl Pinhole {
         self.forward + self.right * u + self.down * v
     }
 }
+
+/// How far outside a triangle (in barycentric terms) a ray may pass and
+/// still count as a hit to [`ray_triangle`]: a hit this close to an edge is
+/// too close to call, and the oracles mark it so.
+pub const EDGE: f64 = 1e-9;
+
+/// Möller–Trumbore: the ray parameter of the hit of `o + s d` on triangle
+/// `t` and the smallest of its three barycentric coordinates (negative:
+/// just outside, down to `-EDGE`; near zero: too close to an edge to call).
+pub fn ray_triangle(o: DVec3, d: DVec3, t: &[DVec3; 3]) -> Option<(f64, f64)> {
+    let (e1, e2) = (t[1] - t[0], t[2] - t[0]);
+    let p = d.cross(e2);
+    let det = e1.dot(p);
+    if det.abs() < 1e-14 {
+        return None;
+    }
+    let s = o - t[0];
+    let u = s.dot(p) / det;
+    let q = s.cross(e1);
+    let v = d.dot(q) / det;
+    let min = u.min(v).min(1.0 - u - v);
+    (min >= -EDGE).then(|| (e2.dot(q) / det, min))
+}
