@@ -18,7 +18,7 @@ use common::pinhole::{Pinhole, ray_triangle as hit};
 use glam::{DMat4, DQuat, DVec3, DVec4};
 use serde_json::{Value, json};
 use vp4d::Scenario;
-use vp4d::coverage::{BACKGROUND, CoverageEngine, CoverageOptions, OCCLUDER, Renderer};
+use vp4d::coverage::{CoverageEngine, CoverageOptions, Renderer};
 use vp4d::world::{Camera, DronePose};
 
 fn assets() -> Option<PathBuf> {
@@ -509,11 +509,18 @@ fn check_character(name: &str) {
                     (area - oracle_area).abs() < 1e-6 * oracle_area,
                     "{name}: deformed area {area} vs {oracle_area}"
                 );
-                assert!(img.layout().areas.iter().sum::<f64>() > 0.0);
-                let ppa = img.ppa(0);
-                let want = img.face_pixels(0, 0) / actor.face_area(0, t);
-                assert!((ppa - want).abs() <= 1e-9 * want.max(1.0), "{name}: PPA over the step's own area");
-                let _ = (BACKGROUND, OCCLUDER);
+                // PPA divides by the step's own deformed area, not step 0's:
+                // checked on every face this view sees.
+                // (Some of those faces' areas differ from step 0's by far
+                // more than the tolerance, so step 0's areas would fail it.)
+                let mut stretched = 0;
+                for f in (0..names.len()).filter(|&f| img.face_pixels(0, f) > 0.0) {
+                    let want = img.face_pixels(0, f) / actor.face_area(f, t);
+                    assert!((img.ppa(f) - want).abs() <= 1e-12 * want, "{name} t = {t}: PPA of face {f}");
+                    let (a, a0) = (actor.face_area(f, t), actor.face_area(f, 0));
+                    stretched += ((a - a0).abs() > 1e-6 * a0) as usize;
+                }
+                assert!(stretched > 0, "{name} t = {t}: some seen part changes area with the pose");
             }
         }
     }

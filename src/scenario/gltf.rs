@@ -1729,7 +1729,12 @@ impl Scene {
                     DAffine3::from_translation(c)
                 }
             };
-            let (lo, hi) = bounds(&v.iter().map(|&p| place.transform_point3(p)).collect::<Vec<_>>());
+            let (lo, hi) = v
+                .iter()
+                .map(|&p| place.transform_point3(p))
+                .fold((DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)), |(lo, hi), p| {
+                    (lo.min(p), hi.max(p))
+                });
             seen = Some(seen.map_or((lo, hi), |(a, b)| (a.min(lo), b.max(hi))));
             frames.push(v);
             placements.push(place);
