@@ -376,3 +376,91 @@ fn a_camera_inside_a_wall_sees_nothing() {
     let outside = DronePose::new(-3.0, 0.5, 1.5, 0.0);
     assert!(e.query(&camera(FRAC_PI_2), &outside, 0).unwrap().total_pixels() > 0.0);
 }
+
+/// A finely meshed sphere that breathes and sways from step to step, as a
+/// deforming actor: about 2,000 triangles, most of them smaller than a pixel
+/// from a few metres at a tenth of the resolution.
+fn breathing_sphere(steps: usize) -> ActorShape {
+    let (rings, segments) = (26u32, 40u32);
+    let (mut triangles, mut faces) = (Vec::new(), vec![Vec::new(), Vec::new()]);
+    let at = |r: u32, s: u32| r * segments + s % segments;
+    for r in 0..rings - 1 {
+        for s in 0..segments {
+            let (a, b, c, d) = (at(r, s), at(r, s + 1), at(r + 1, s + 1), at(r + 1, s));
+            for tri in [[a, c, b], [a, d, c]] {
+                // Two faces: the upper and the lower half.
+                faces[(r >= rings / 2) as usize].push(triangles.len() as u32);
+                triangles.push(tri);
+            }
+        }
+    }
+    let frames = (0..steps)
+        .map(|k| {
+            let (breath, sway) = (1.0 + 0.1 * (k as f64).sin(), 0.15 * (k as f64 * 0.7).cos());
+            (0..rings)
+                .flat_map(|r| {
+                    let polar = PI * (r as f64 + 0.5) / rings as f64;
+                    (0..segments).map(move |s| {
+                        let azimuth = 2.0 * PI * s as f64 / segments as f64;
+                        let z = 0.9 + 0.8 * breath * polar.cos();
+                        let x = 0.4 * polar.sin() * azimuth.cos() + sway * (z - 0.1);
+                        DVec3::new(x, 0.4 * polar.sin() * azimuth.sin(), z)
+                    })
+                })
+                .collect()
+        })
+        .collect();
+    let mesh = vp4d::world::DeformingMesh { frames, triangles, faces, face_names: vec!["top".into(), "bottom".into()] };
+    ActorShape::Deforming(std::sync::Arc::new(mesh))
+}
+
+#[test]
+fn fast_path_equals_the_reference_on_a_finely_meshed_deforming_actor() {
+    // The fast renderer sets up a deforming actor's triangles from shared
+    // projected vertices and draws those of few pixel centres pixel by
+    // pixel; the reference sets up every one from its corners. Views from
+    // 0.5 m (triangles cut by the near plane) to 30 m (most smaller than a
+    // pixel), partly behind walls.
+    let steps = 5;
+    let mut b =
+        World::builder(set(&[(14, 20, 1.1), (15, 21, 2.0), (22, 17, 1.4)]), TimeGrid { horizon: steps, step: 1.0 });
+    let trajectory = (0..steps).map(|k| Pose2::new(0.5 + 0.3 * k as f64, 0.5, 0.4 * k as f64)).collect();
+    let spec = ActorSpec { trajectory, ..actor(0.0, 0.0, 0.0, breathing_sphere(steps)) };
+    b = b.actor(spec);
+    let start = DronePose::new(-15.5, -15.5, 5.0, 0.0);
+    let drone = Drone {
+        name: String::new(),
+        start,
+        camera: camera(FRAC_PI_2),
+        limits: MotionLimits::new(1.0, 1.0),
+        safety_radius: 0.0,
+    };
+    let w = b.drone(drone).build().unwrap();
+    let mut seed = 0x5eedu64;
+    let mut next = move || {
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let queries: Vec<Query> = (0..400)
+        .map(|n| {
+            let t = n % steps;
+            let centre = w.actors()[0].pose(t);
+            let distance = 0.5 + 29.5 * next().powi(2);
+            let bearing = 2.0 * PI * next();
+            let (x, y) = (centre.x + distance * bearing.cos(), centre.y + distance * bearing.sin());
+            let yaw = bearing + PI + 0.3 * (next() - 0.5);
+            let tilt = FRAC_PI_2 + 0.4 * (next() - 0.5);
+            Query { camera: camera(tilt), pose: DronePose::new(x, y, 0.3 + 2.5 * next(), yaw), t }
+        })
+        .collect();
+    for scale in [0.1, 0.25] {
+        let fast = engine(&w, scale, Renderer::Fast).query_many(&queries).unwrap();
+        let reference = engine(&w, scale, Renderer::Reference).query_many(&queries).unwrap();
+        let mut seen = 0;
+        for (k, (a, b)) in fast.iter().zip(&reference).enumerate() {
+            assert_eq!(a.raw_counts(), b.raw_counts(), "scale {scale}: query {k} {:?}", queries[k]);
+            seen += (a.total_pixels() > 0.0) as usize;
+        }
+        assert!(seen > 200, "scale {scale}: most views see the sphere ({seen} of {})", queries.len());
+    }
+}

@@ -12,7 +12,9 @@ use glam::{DVec2, DVec3};
 
 use super::bvh::Plane;
 use super::camera::View;
-use super::raster::{Setup, centre_bounds, setup_camera_polygon};
+use super::raster::{
+    CentreRange, Projected, SMALL_CENTRES, Setup, setup_camera_polygon, setup_projected, small_triangle,
+};
 use super::scene::{ActorBounds, Cell, Scene, cell_quads, faces_eye};
 use crate::world::CellGrid;
 
@@ -163,8 +165,12 @@ pub(crate) struct Scratch {
     setups: Vec<(Setup, u32)>,
     /// An indexed actor's vertices in the camera, and on the image when
     /// inside the depth range.
-    cam: Vec<(DVec3, Option<DVec2>)>,
+    cam: Vec<Projected>,
+    ranges: Vec<CentreRange>,
+    /// The indexed actor's triangles that hold a pixel centre.
+    live: Vec<u32>,
     actors: Vec<Footprint>,
+    pixels: Vec<Pixel>,
     buf: Vec<u64>,
     extents: Vec<Extent>,
     rows: Vec<Extent>,
@@ -198,6 +204,29 @@ struct Footprint {
     farthest: f64,
     /// Its per-row column extents: `extents[ext..ext + rows]`.
     ext: usize,
+    /// Its small triangles' pixels: `pixels[pixels_start..pixels_end]`.
+    pixels_start: usize,
+    pixels_end: usize,
+}
+
+impl Footprint {
+    /// Grows the bounds over a drawn primitive's.
+    #[inline]
+    fn take(&mut self, rows: (i32, i32), cols: (i32, i32), farthest: f64) {
+        self.farthest = self.farthest.min(farthest);
+        self.rows = (self.rows.0.min(rows.0), self.rows.1.max(rows.1));
+        self.cols = (self.cols.0.min(cols.0), self.cols.1.max(cols.1));
+    }
+}
+
+/// A covered pixel of a small actor triangle ([`small_triangle`]): its
+/// column, row, inverse depth and face.
+#[derive(Debug, Clone, Copy)]
+struct Pixel {
+    i: i32,
+    j: i32,
+    w: f64,
+    face: u32,
 }
 
 /// Slack for the conservative culling tests, metres: far above rounding
@@ -241,6 +270,7 @@ pub(crate) fn fast(scene: &Scene, view: &View, t: usize, scratch: &mut Scratch, 
     let step = &scene.steps[t];
     let s = scratch;
     s.setups.clear();
+    s.pixels.clear();
     s.actors.clear();
     let mut ext = 0;
     for (a, bounds) in step.actors.iter().enumerate() {
@@ -258,41 +288,79 @@ pub(crate) fn fast(scene: &Scene, view: &View, t: usize, scratch: &mut Scratch, 
             cols: (i32::MAX, i32::MIN),
             farthest: f64::INFINITY,
             ext,
+            pixels_start: s.pixels.len(),
+            pixels_end: s.pixels.len(),
         };
         // An indexed actor's vertices go into the camera once each, and
-        // onto the image when inside the depth range; a triangle whose
-        // image box holds no pixel centre is then passed over without its
-        // setup (which would find the same: nothing to draw).
+        // onto the image when inside the depth range. A triangle of three
+        // such vertices is set up from them (as it would be from its camera
+        // coordinates), and passed over when its image box holds no pixel
+        // centre (its setup would find the same: nothing to draw), which
+        // is most of a distant, finely meshed character's, before its
+        // facing is tested.
         let (v0, v1) = bounds.verts;
         s.cam.clear();
-        s.cam.extend(step.verts[v0..v1].iter().map(|&p| {
-            let c = view.to_camera(p);
-            (c, (c.z >= view.near && c.z <= view.far).then(|| view.project(c)))
-        }));
-        for (k, tri) in step.tris[bounds.start..bounds.end].iter().enumerate() {
+        s.ranges.clear();
+        for &p in &step.verts[v0..v1] {
+            let (v, range) = Projected::new(view, view.to_camera(p));
+            s.cam.push(v);
+            s.ranges.push(range);
+        }
+        let setups = &mut s.setups;
+        let mut add = |fp: &mut Footprint, st: Setup, face: u32| {
+            fp.take(st.rows, st.cols, st.farthest);
+            setups.push((st, face));
+        };
+        let tris = &step.tris[bounds.start..bounds.end];
+        if v1 == v0 {
+            for tri in tris {
+                if faces_eye(&tri.v, view.eye) {
+                    setup_camera_polygon(view, &to_camera(view, &tri.v), |st| add(&mut fp, st, tri.face));
+                }
+            }
+        }
+        // First, without a branch to mispredict, the triangles whose image
+        // box holds a pixel centre (a vertex outside the depth range holds
+        // every centre): well under half of a distant character's.
+        let idx: &[[u32; 3]] = if v1 > v0 { &step.idx[bounds.start..bounds.end] } else { &[] };
+        s.live.resize(idx.len(), 0);
+        let mut live = 0;
+        for (k, tri) in idx.iter().enumerate() {
+            let range = CentreRange::triangle(tri.map(|i| s.ranges[i as usize - v0]));
+            s.live[live] = k as u32;
+            live += range.holds_centre(view.width, view.height) as usize;
+        }
+        for &k in &s.live[..live] {
+            let (tri, k) = (&tris[k as usize], k as usize);
             if !faces_eye(&tri.v, view.eye) {
                 continue;
             }
-            let cam = if v1 > v0 {
-                let ix = step.idx[bounds.start + k].map(|i| i as usize - v0);
-                if let [Some(a), Some(b), Some(c)] = ix.map(|i| s.cam[i].1) {
-                    if centre_bounds(a.min(b).min(c), a.max(b).max(c), view.width, view.height).is_none() {
-                        continue;
-                    }
+            let ix = idx[k].map(|i| i as usize - v0);
+            let range = CentreRange::triangle(ix.map(|i| s.ranges[i]));
+            let on_image = range.clamped(view.width, view.height).expect("a live triangle holds a centre");
+            let v = ix.map(|i| &s.cam[i]);
+            if !v.iter().all(|v| v.in_range) {
+                setup_camera_polygon(view, &v.map(|v| v.cam), |st| add(&mut fp, st, tri.face));
+                continue;
+            }
+            let ((top, bottom), (left, right)) = on_image;
+            if (bottom - top + 1) * (right - left + 1) > SMALL_CENTRES {
+                if let Some(st) = setup_projected(view, v, on_image) {
+                    add(&mut fp, st, tri.face);
                 }
-                ix.map(|i| s.cam[i].0)
-            } else {
-                to_camera(view, &tri.v)
-            };
-            setup_camera_polygon(view, &cam, |st| {
-                fp.farthest = fp.farthest.min(st.farthest);
-                fp.rows = (fp.rows.0.min(st.rows.0), fp.rows.1.max(st.rows.1));
-                fp.cols = (fp.cols.0.min(st.cols.0), fp.cols.1.max(st.cols.1));
-                s.setups.push((st, tri.face));
+                continue;
+            }
+            // A triangle of few centres goes in as its pixels, with the
+            // farthest point its setup would have.
+            let farthest = v.iter().fold(f64::INFINITY, |f, v| f.min(v.inv_z));
+            small_triangle(view, v, on_image, |i, j, w| {
+                fp.take((j, j), (i, i), farthest);
+                s.pixels.push(Pixel { i, j, w, face: tri.face });
             });
         }
+        fp.pixels_end = s.pixels.len();
         fp.end = s.setups.len();
-        if fp.end > start {
+        if fp.end > start || fp.pixels_end > fp.pixels_start {
             ext += (fp.rows.1 - fp.rows.0 + 1) as usize;
             s.actors.push(fp);
         }
@@ -326,6 +394,12 @@ pub(crate) fn fast(scene: &Scene, view: &View, t: usize, scratch: &mut Scratch, 
                     *px = (*px).max(key(st.depth_at(i, k), rank));
                 }
             }
+        }
+        for p in &s.pixels[fp.pixels_start..fp.pixels_end] {
+            let e = &mut s.extents[fp.ext + (p.j - fp.rows.0) as usize];
+            *e = Extent { lo: e.lo.min(p.i), hi: e.hi.max(p.i), farthest: e.farthest.min(p.w) };
+            let px = &mut s.buf[(p.j - r0) as usize * bw + (p.i - c0) as usize];
+            *px = (*px).max(key(p.w, face_rank(p.face)));
         }
     }
 
