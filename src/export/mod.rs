@@ -1,13 +1,16 @@
 //! Plans and flights written for other programs: the plan as JSON
 //! (`vp4d-plan/1`, and its trajectories read back; [`plan_json`]) and the
 //! flown samples as CSV, JSON, QGroundControl missions and KML
-//! ([`samples`]), in the colours of [`palette`], which the CLI's pictures
-//! use too. Pure functions from values to text: nothing here reads or
+//! ([`samples`]), and as a USD stage ([`usd`]) or glTF ([`gltf`]) of
+//! cameras, in the colours of
+//! [`palette`], which the CLI's pictures use too. Pure functions from values to text: nothing here reads or
 //! writes files, and nothing plans.
 
+pub mod gltf;
 pub mod palette;
 pub mod plan_json;
 pub mod samples;
+pub mod usd;
 
 /// The formats a flight is written in (`vp4d export --format NAME`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -20,12 +23,22 @@ pub enum ExportFormat {
     QgcPlan,
     /// A Google Earth path per drone (needs a geo origin).
     Kml,
+    /// A USD stage (`.usda`): a camera per drone on its trajectory, optionally the scene.
+    Usd,
+    /// glTF 2.0 (`.gltf`, or binary `.glb`): animated camera nodes, optionally the scene.
+    Gltf,
 }
 
 impl ExportFormat {
     /// Every format.
-    pub const ALL: [ExportFormat; 4] =
-        [ExportFormat::Csv, ExportFormat::Json, ExportFormat::QgcPlan, ExportFormat::Kml];
+    pub const ALL: [ExportFormat; 6] = [
+        ExportFormat::Csv,
+        ExportFormat::Json,
+        ExportFormat::QgcPlan,
+        ExportFormat::Kml,
+        ExportFormat::Usd,
+        ExportFormat::Gltf,
+    ];
 
     /// The name a user gives (`--format`).
     pub fn name(self) -> &'static str {
@@ -34,6 +47,8 @@ impl ExportFormat {
             ExportFormat::Json => "json",
             ExportFormat::QgcPlan => "qgc-plan",
             ExportFormat::Kml => "kml",
+            ExportFormat::Usd => "usd",
+            ExportFormat::Gltf => "gltf",
         }
     }
 

@@ -1248,8 +1248,11 @@ impl Scene {
             Some(h) => h,
             None => {
                 // In floating point first: keys far apart over a tiny step
-                // give a count that no integer holds.
-                let steps = ((hi - start) / step + 1e-9).floor().max(0.0) + 1.0;
+                // give a count that no integer holds. Key times are f32 in
+                // glTF: a last key a float's rounding short of a step's
+                // time (4.2 s stored as 4.1999998) still reaches it.
+                let span = (hi - start) / step;
+                let steps = (span + 1e-9 + 1e-6 * span.abs()).floor().max(0.0) + 1.0;
                 if !steps.is_finite() || steps > crate::world::MAX_HORIZON as f64 {
                     let shown = if steps < 1e15 { format!("{steps}") } else { format!("{steps:e}") };
                     return Err(Error::invalid(

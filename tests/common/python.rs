@@ -17,6 +17,22 @@ pub fn blender_python() -> Option<PathBuf> {
     candidates.into_iter().find(|p| imports(p, "bpy"))
 }
 
+/// A Python with Pixar's USD (PyPI `usd-core`: `pxr`): `VP4D_PYTHON`, else
+/// the Blender one's environment (`.ci/run` installs it there).
+pub fn usd_python() -> Option<PathBuf> {
+    let candidates = std::env::var_os("VP4D_PYTHON")
+        .map(PathBuf::from)
+        .into_iter()
+        .chain(std::env::var_os("VP4D_BLENDER_PYTHON").map(PathBuf::from))
+        .chain(std::env::var_os("HOME").map(|h| Path::new(&h).join(".cache/vp4d/py311/bin/python")));
+    candidates.into_iter().find(|p| imports(p, "pxr.Usd"))
+}
+
+/// CI sets `VP4D_REQUIRE_USD=1`: a missing `pxr` then fails the USD tests.
+pub fn usd_required() -> bool {
+    std::env::var("VP4D_REQUIRE_USD").is_ok_and(|v| v == "1")
+}
+
 /// Whether `python` runs and can import `module`.
 pub fn imports(python: &Path, module: &str) -> bool {
     Command::new(python).args(["-c", &format!("import {module}")]).output().is_ok_and(|o| o.status.success())

@@ -6,7 +6,9 @@ use std::path::{Path, PathBuf};
 use vp4d::Scenario;
 use vp4d::coverage::CoverageEngine;
 use vp4d::export::ExportFormat;
+use vp4d::export::gltf::{self, GltfDrone};
 use vp4d::export::samples::{self, ExportDrone, QgcOptions};
+use vp4d::export::usd::{self, UsdDrone, UsdOptions};
 use vp4d::flight::smooth::{self, LimitOverrides, OnViolation, SmoothSettings, Smoothed};
 use vp4d::plan::{Trajectory, evaluate};
 use vp4d::world::World;
@@ -29,7 +31,7 @@ pub struct ExportArgs {
     /// The plan (as `vp4d plan --json` writes it, or just its `trajectories`).
     #[arg(long, value_name = "PLAN.json")]
     plan: PathBuf,
-    /// Output format: csv, json, qgc-plan or kml.
+    /// Output format: csv, json, qgc-plan, kml, usd or gltf (`.glb` out: binary glTF).
     #[arg(long, value_parser = parse_format)]
     format: ExportFormat,
     /// Sample rate, Hz (default 20; qgc-plan: one waypoint per plan step unless given).
@@ -59,6 +61,9 @@ pub struct ExportArgs {
     /// Skip scoring the lattice and the smoothed trajectories.
     #[arg(long)]
     no_score: bool,
+    /// usd, gltf: write the actors (animated meshes) and the set too.
+    #[arg(long)]
+    with_scene: bool,
     /// Write the smoothing report (and the scores) as JSON here (`-` for standard output).
     #[arg(long, value_name = "OUT")]
     json: Option<PathBuf>,
@@ -174,6 +179,13 @@ pub fn run(a: &ExportArgs) -> vp4d::Result<bool> {
             return Err(vp4d::Error::invalid("--rate", r, "must be within (0, 1000] Hz"));
         }
     }
+    if a.with_scene && !matches!(a.format, ExportFormat::Usd | ExportFormat::Gltf) {
+        return Err(vp4d::Error::invalid(
+            "--with-scene",
+            a.format.name(),
+            "only the usd and gltf formats carry the scene",
+        ));
+    }
     let needs_geo = a.format.needs_geo();
     let to_stdout = a.out == Path::new("-");
     if a.format == ExportFormat::QgcPlan && to_stdout && trs.len() > 1 {
@@ -252,6 +264,25 @@ pub fn run(a: &ExportArgs) -> vp4d::Result<bool> {
         ExportFormat::Kml => {
             let Some(g) = geo.as_ref() else { unreachable!("checked above") };
             write_out(&a.out, &samples::kml(&drones, g, w.name()))?;
+            vec![a.out.clone()]
+        }
+        ExportFormat::Usd => {
+            let cameras: Vec<UsdDrone> =
+                drones.iter().map(|d| UsdDrone { drone: *d, camera: w.drones()[d.drone].camera }).collect();
+            let options = UsdOptions { rate, scene: a.with_scene };
+            write_out(&a.out, &usd::usda(w, &cameras, &options))?;
+            vec![a.out.clone()]
+        }
+        ExportFormat::Gltf => {
+            let cameras: Vec<GltfDrone> =
+                drones.iter().map(|d| GltfDrone { drone: *d, camera: w.drones()[d.drone].camera }).collect();
+            let (doc, bytes) = gltf::gltf(w, &cameras, a.with_scene);
+            let binary = a.out.extension().is_some_and(|e| e.eq_ignore_ascii_case("glb"));
+            if binary {
+                std::fs::write(&a.out, gltf::to_glb(&doc, &bytes)).map_err(|e| vp4d::Error::io(&a.out, e))?;
+            } else {
+                write_out(&a.out, &gltf::to_gltf_text(doc, &bytes))?;
+            }
             vec![a.out.clone()]
         }
         ExportFormat::QgcPlan => {
