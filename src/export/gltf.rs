@@ -122,10 +122,17 @@ pub fn gltf(world: &World, drones: &[GltfDrone], scene: bool) -> (Value, Vec<u8>
         let times: Vec<f32> = samples.iter().map(|s| s.t as f32).collect();
         let input = buf.floats(&times, 1, "SCALAR", true);
         let positions: Vec<f32> = samples.iter().flat_map(|s| to_gltf(s.position())).collect();
+        // q and -q are the same rotation: each key takes the sign nearer
+        // the last, so that an interpolating reader turns the short way.
+        let mut last = DQuat::IDENTITY;
         let rotations: Vec<f32> = samples
             .iter()
             .flat_map(|s| {
-                let q = camera_rotation(s);
+                let mut q = camera_rotation(s);
+                if q.dot(last) < 0.0 {
+                    q = -q;
+                }
+                last = q;
                 [q.x as f32, q.y as f32, q.z as f32, q.w as f32]
             })
             .collect();
@@ -225,13 +232,15 @@ pub fn to_gltf_text(mut doc: Value, bytes: &[u8]) -> String {
     serde_json::to_string_pretty(&doc).expect("plain data") + "\n"
 }
 
-/// A `.glb`: the binary container (header, JSON chunk, BIN chunk).
-pub fn to_glb(doc: &Value, bytes: &[u8]) -> Vec<u8> {
+/// A `.glb`: the binary container (header, JSON chunk, BIN chunk); `None`
+/// past the 4 GiB its 32-bit lengths can say (a `.gltf` has no such limit).
+pub fn to_glb(doc: &Value, bytes: &[u8]) -> Option<Vec<u8>> {
     let mut json = serde_json::to_vec(doc).expect("plain data");
     while !json.len().is_multiple_of(4) {
         json.push(b' ');
     }
     let total = 12 + 8 + json.len() + if bytes.is_empty() { 0 } else { 8 + bytes.len() };
+    u32::try_from(total).ok()?;
     let mut out = Vec::with_capacity(total);
     out.extend_from_slice(b"glTF");
     out.extend_from_slice(&2u32.to_le_bytes());
@@ -244,7 +253,7 @@ pub fn to_glb(doc: &Value, bytes: &[u8]) -> Vec<u8> {
         out.extend_from_slice(b"BIN\0");
         out.extend_from_slice(bytes);
     }
-    out
+    Some(out)
 }
 
 /// Standard base64 with padding (RFC 4648).
@@ -287,5 +296,21 @@ mod tests {
         }
         assert!((q * DVec3::Y).y > 0.0, "the image's up is up (glTF +Y)");
         assert!((q * DVec3::X).y.abs() < 1e-12, "level: no roll");
+    }
+
+    #[test]
+    fn a_glb_is_a_header_a_json_chunk_and_a_bin_chunk() {
+        let glb = to_glb(&json!({"asset": {"version": "2.0"}}), &[1, 2, 3, 4]).unwrap();
+        let word = |at: usize| u32::from_le_bytes(glb[at..at + 4].try_into().unwrap()) as usize;
+        assert_eq!(&glb[..4], b"glTF");
+        assert_eq!((word(4), word(8)), (2, glb.len()));
+        let json_len = word(12);
+        assert_eq!(&glb[16..20], b"JSON");
+        assert!(json_len.is_multiple_of(4));
+        let doc: Value = serde_json::from_slice(&glb[20..20 + json_len]).unwrap();
+        assert_eq!(doc["asset"]["version"], "2.0");
+        let bin = 20 + json_len;
+        assert_eq!((word(bin), &glb[bin + 4..bin + 8]), (4, &b"BIN\0"[..]));
+        assert_eq!(&glb[bin + 8..], &[1, 2, 3, 4]);
     }
 }

@@ -279,7 +279,10 @@ pub fn run(a: &ExportArgs) -> vp4d::Result<bool> {
             let (doc, bytes) = gltf::gltf(w, &cameras, a.with_scene);
             let binary = a.out.extension().is_some_and(|e| e.eq_ignore_ascii_case("glb"));
             if binary {
-                std::fs::write(&a.out, gltf::to_glb(&doc, &bytes)).map_err(|e| vp4d::Error::io(&a.out, e))?;
+                let glb = gltf::to_glb(&doc, &bytes).ok_or_else(|| {
+                    vp4d::Error::invalid("--out", a.out.display(), "over the 4 GiB a .glb holds: write a .gltf")
+                })?;
+                std::fs::write(&a.out, glb).map_err(|e| vp4d::Error::io(&a.out, e))?;
             } else {
                 write_out(&a.out, &gltf::to_gltf_text(doc, &bytes))?;
             }
