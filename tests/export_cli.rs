@@ -177,3 +177,47 @@ fn plan_out_writes_smooth_csv() {
     assert!(csv.starts_with("drone,t,x,y,z,yaw,pitch,vx,vy,vz\n"));
     assert_eq!(csv.lines().count() - 1, sm.trajectories[0].samples(20.0).unwrap().len());
 }
+
+#[test]
+fn litchi_missions_put_a_waypoint_on_every_step_pose_above_take_off() {
+    let dir = tempfile::tempdir().unwrap();
+    let (plan, _, sm, _) = planned(dir.path());
+    let (file, plan) = (tiny().to_str().unwrap().to_string(), plan.to_str().unwrap().to_string());
+    let out = dir.path().join("m.csv");
+    let g = "47.3769,8.5417,408.0,30";
+    let o = vp4d(&["export", &file, "--plan", &plan, "--format", "litchi", "--geo", g, "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let geo = GeoOrigin { latitude: 47.3769, longitude: 8.5417, altitude: 408.0, heading: 30.0 };
+    let body = std::fs::read_to_string(&out).unwrap();
+    let mut lines = body.lines();
+    // Litchi Mission Hub's column list, written out here independently.
+    let mut want = String::from(
+        "latitude,longitude,altitude(m),heading(deg),curvesize(m),rotationdir,gimbalmode,gimbalpitchangle",
+    );
+    for k in 1..=15 {
+        want.push_str(&format!(",actiontype{k},actionparam{k}"));
+    }
+    want.push_str(
+        ",altitudemode,speed(m/s),poi_latitude,poi_longitude,poi_altitude(m),poi_altitudemode,photo_timeinterval,photo_distinterval",
+    );
+    assert_eq!(lines.next(), Some(want.as_str()));
+    let knots = sm.trajectories[0].knot_samples();
+    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
+    assert_eq!(rows.len(), knots.len(), "a waypoint per step pose");
+    let home = geo.to_geodetic(DVec3::new(knots[0].x, knots[0].y, 0.0));
+    for (r, k) in rows.iter().zip(&knots) {
+        assert_eq!(r.len(), 8 + 30 + 8, "every column");
+        // Altitude above take-off: the geodetic altitude over the ground below the first pose.
+        let local = geo.to_local(&Geodetic { latitude: r[0], longitude: r[1], altitude: home.altitude + r[2] });
+        assert!(local.distance(DVec3::new(k.x, k.y, k.z)) < 1e-3, "{local} vs {k:?}");
+        assert!((r[2] - k.z).abs() < 1e-3, "about the pose's height above the ground at this range");
+        let bearing = geo.bearing_of_yaw(k.yaw).rem_euclid(360.0);
+        assert!((r[3] - bearing).abs() < 1e-9 && (0.0..360.0).contains(&r[3]), "compass heading");
+        assert_eq!((r[4], r[5], r[6]), (0.0, 0.0, 2.0), "straight passes, gimbal interpolated");
+        assert!((r[7] + k.pitch.to_degrees()).abs() < 1e-9, "gimbal pitch negative down");
+        assert!(r[8..38].chunks(2).all(|a| a == [-1.0, 0.0]), "no actions");
+        assert_eq!(r[38], 0.0, "altitude mode: above take-off");
+        assert!(r[39] >= 0.1, "a speed Litchi flies (0 would mean its cruise speed)");
+        assert_eq!(&r[44..], &[-1.0, -1.0], "no photo intervals");
+    }
+}

@@ -27,17 +27,20 @@ pub enum ExportFormat {
     Usd,
     /// glTF 2.0 (`.gltf`, or binary `.glb`): animated camera nodes, optionally the scene.
     Gltf,
+    /// A Litchi mission CSV per drone (needs a geo origin).
+    Litchi,
 }
 
 impl ExportFormat {
     /// Every format.
-    pub const ALL: [ExportFormat; 6] = [
+    pub const ALL: [ExportFormat; 7] = [
         ExportFormat::Csv,
         ExportFormat::Json,
         ExportFormat::QgcPlan,
         ExportFormat::Kml,
         ExportFormat::Usd,
         ExportFormat::Gltf,
+        ExportFormat::Litchi,
     ];
 
     /// The name a user gives (`--format`).
@@ -49,6 +52,7 @@ impl ExportFormat {
             ExportFormat::Kml => "kml",
             ExportFormat::Usd => "usd",
             ExportFormat::Gltf => "gltf",
+            ExportFormat::Litchi => "litchi",
         }
     }
 
@@ -59,7 +63,7 @@ impl ExportFormat {
 
     /// Whether it is written in WGS84 coordinates, so needs a geo origin.
     pub fn needs_geo(self) -> bool {
-        matches!(self, ExportFormat::QgcPlan | ExportFormat::Kml)
+        matches!(self, ExportFormat::QgcPlan | ExportFormat::Kml | ExportFormat::Litchi)
     }
 }
 

@@ -1,5 +1,5 @@
 //! Writing sampled trajectories for drone and DCC tools: CSV, JSON,
-//! QGroundControl `.plan` missions and KML.
+//! QGroundControl `.plan` missions, Litchi mission CSV and KML.
 //!
 //! Every writer is a pure function from samples to text (or a JSON value):
 //! the samples arrive at the rate wanted ([`crate::flight::smooth()`] makes
@@ -391,6 +391,91 @@ pub fn qgc_plan(drone: &ExportDrone, geo: &GeoOrigin, options: &QgcOptions) -> S
     });
     // A Value always serialises.
     serde_json::to_string_pretty(&plan).unwrap_or_default() + "\n"
+}
+
+/// The header of a Litchi mission CSV ([`litchi`]): Litchi's columns, in
+/// its order (15 action pairs, then altitude mode, speed, point of
+/// interest and photo intervals).
+pub fn litchi_header() -> String {
+    let mut cols: Vec<String> = [
+        "latitude",
+        "longitude",
+        "altitude(m)",
+        "heading(deg)",
+        "curvesize(m)",
+        "rotationdir",
+        "gimbalmode",
+        "gimbalpitchangle",
+    ]
+    .map(String::from)
+    .to_vec();
+    for k in 1..=15 {
+        cols.push(format!("actiontype{k}"));
+        cols.push(format!("actionparam{k}"));
+    }
+    for c in [
+        "altitudemode",
+        "speed(m/s)",
+        "poi_latitude",
+        "poi_longitude",
+        "poi_altitude(m)",
+        "poi_altitudemode",
+        "photo_timeinterval",
+        "photo_distinterval",
+    ] {
+        cols.push(c.into());
+    }
+    cols.join(",")
+}
+
+/// Litchi's `gimbalmode` that interpolates the gimbal pitch between waypoints.
+const LITCHI_GIMBAL_INTERPOLATE: u32 = 2;
+/// Litchi's `altitudemode` for altitudes above the take-off point.
+const LITCHI_ALTITUDE_TAKEOFF: u32 = 0;
+
+/// One drone's samples as a Litchi mission CSV (Litchi Mission Hub's
+/// import format): the header [`litchi_header`], then a waypoint per
+/// sample with its latitude and longitude, its altitude above the take-off
+/// point (`altitudemode` 0: the ground point below the first sample, local
+/// z = 0; the difference of geodetic altitudes, as for `.plan` missions),
+/// the compass bearing of its yaw, a straight pass (`curvesize` 0), the
+/// gimbal pitch in Litchi's sign (negative down: minus the pitch below the
+/// horizon) interpolated towards the next waypoint (`gimbalmode` 2), no
+/// actions (-1, 0), and the speed of the leg that starts there (its
+/// horizontal chord over its time, at least [`QGC_MIN_SPEED`]; the last
+/// waypoint repeats the last leg's), no point of interest and no photo
+/// intervals (-1).
+pub fn litchi(drone: &ExportDrone, geo: &GeoOrigin) -> String {
+    let samples = drone.samples;
+    let mut out = litchi_header();
+    out.push('\n');
+    let Some(first) = samples.first() else { return out };
+    let home = geo.to_geodetic(DVec3::new(first.x, first.y, 0.0));
+    let leg = |i: usize| -> Option<f64> {
+        let (a, b) = (samples.get(i)?, samples.get(i + 1)?);
+        let dt = b.t - a.t;
+        (dt > 0.0).then(|| ((b.x - a.x).hypot(b.y - a.y) / dt).max(QGC_MIN_SPEED))
+    };
+    let mut speed = QGC_MIN_SPEED;
+    for (i, s) in samples.iter().enumerate() {
+        let g = geo.to_geodetic(position(s));
+        speed = leg(i).unwrap_or(speed);
+        let heading = geo.bearing_of_yaw(s.yaw).rem_euclid(360.0);
+        let _ = write!(
+            out,
+            "{},{},{},{},0,0,{LITCHI_GIMBAL_INTERPOLATE},{}",
+            g.latitude,
+            g.longitude,
+            g.altitude - home.altitude,
+            heading,
+            -s.pitch.to_degrees()
+        );
+        for _ in 0..15 {
+            out.push_str(",-1,0");
+        }
+        let _ = writeln!(out, ",{LITCHI_ALTITUDE_TAKEOFF},{speed},0,0,0,0,-1,-1");
+    }
+    out
 }
 
 /// The drones' paths as KML 2.2 (`http://www.opengis.net/kml/2.2`): a

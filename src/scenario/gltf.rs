@@ -1251,8 +1251,9 @@ impl Scene {
                 // give a count that no integer holds. Key times are f32 in
                 // glTF: a last key a float's rounding short of a step's
                 // time (4.2 s stored as 4.1999998) still reaches it.
+                // (At most half a step: a count too large to hold changes not.)
                 let span = (hi - start) / step;
-                let steps = (span + 1e-9 + 1e-6 * span.abs()).floor().max(0.0) + 1.0;
+                let steps = (span + (1e-9 + 1e-6 * span.abs()).min(0.5)).floor().max(0.0) + 1.0;
                 if !steps.is_finite() || steps > crate::world::MAX_HORIZON as f64 {
                     let shown = if steps < 1e15 { format!("{steps}") } else { format!("{steps:e}") };
                     return Err(Error::invalid(

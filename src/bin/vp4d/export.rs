@@ -31,13 +31,13 @@ pub struct ExportArgs {
     /// The plan (as `vp4d plan --json` writes it, or just its `trajectories`).
     #[arg(long, value_name = "PLAN.json")]
     plan: PathBuf,
-    /// Output format: csv, json, qgc-plan, kml, usd or gltf (`.glb` out: binary glTF).
+    /// Output format: csv, json, qgc-plan, litchi, kml, usd or gltf (`.glb` out: binary glTF).
     #[arg(long, value_parser = parse_format)]
     format: ExportFormat,
-    /// Sample rate, Hz (default 20; qgc-plan: one waypoint per plan step unless given).
+    /// Sample rate, Hz (default 20; qgc-plan, litchi: one waypoint per plan step unless given).
     #[arg(long, value_name = "HZ")]
     rate: Option<f64>,
-    /// Output file (`-`: standard output; qgc-plan with several drones writes FILE's stem + `-d<drone>` per drone).
+    /// Output file (`-`: standard output; qgc-plan and litchi with several drones write FILE's stem + `-d<drone>` per drone).
     #[arg(long, value_name = "FILE")]
     out: PathBuf,
     /// Geo origin `LAT,LON,ALT[,HEADING]` (degrees, metres, degrees), replacing the scenario's `geo`.
@@ -188,11 +188,15 @@ pub fn run(a: &ExportArgs) -> vp4d::Result<bool> {
     }
     let needs_geo = a.format.needs_geo();
     let to_stdout = a.out == Path::new("-");
-    if a.format == ExportFormat::QgcPlan && to_stdout && trs.len() > 1 {
+    if matches!(a.format, ExportFormat::QgcPlan | ExportFormat::Litchi) && to_stdout && trs.len() > 1 {
         return Err(vp4d::Error::invalid(
             "--out",
             "-",
-            format!("qgc-plan writes one mission file per drone, and the plan has {}: give a file name", trs.len()),
+            format!(
+                "{} writes one mission file per drone, and the plan has {}: give a file name",
+                a.format.name(),
+                trs.len()
+            ),
         ));
     }
     if needs_geo && geo.is_none() {
@@ -245,7 +249,7 @@ pub fn run(a: &ExportArgs) -> vp4d::Result<bool> {
         .iter()
         .map(|t| match (a.format, a.rate) {
             // A mission's waypoints: the step poses on the smooth path.
-            (ExportFormat::QgcPlan, None) => Ok(t.knot_samples()),
+            (ExportFormat::QgcPlan | ExportFormat::Litchi, None) => Ok(t.knot_samples()),
             _ => t.samples(rate),
         })
         .collect::<vp4d::Result<Vec<_>>>()?;
@@ -288,12 +292,16 @@ pub fn run(a: &ExportArgs) -> vp4d::Result<bool> {
             }
             vec![a.out.clone()]
         }
-        ExportFormat::QgcPlan => {
+        ExportFormat::QgcPlan | ExportFormat::Litchi => {
             let Some(g) = geo.as_ref() else { unreachable!("checked above") };
             let mut paths = Vec::new();
             for d in &drones {
                 let path = if drones.len() == 1 || to_stdout { a.out.clone() } else { per_drone(&a.out, d.drone) };
-                write_out(&path, &samples::qgc_plan(d, g, &QgcOptions::default()))?;
+                let text = match a.format {
+                    ExportFormat::Litchi => samples::litchi(d, g),
+                    _ => samples::qgc_plan(d, g, &QgcOptions::default()),
+                };
+                write_out(&path, &text)?;
                 paths.push(path);
             }
             paths
