@@ -167,6 +167,74 @@
 #define VP4D_BACKEND_GPU_RASTER 4
 
 /**
+ * Formats for `vp4d_export_desc.format`: `drone,t,x,y,z,yaw,pitch,vx,vy,vz`
+ * CSV (geo columns appended with a geo origin).
+ */
+#define VP4D_EXPORT_CSV 1
+
+/**
+ * JSON samples (`vp4d-samples/1`) with the smoothing report.
+ */
+#define VP4D_EXPORT_JSON 2
+
+/**
+ * A QGroundControl `.plan` mission (one drone; needs a geo origin).
+ */
+#define VP4D_EXPORT_QGC_PLAN 3
+
+/**
+ * A KML path per drone (needs a geo origin).
+ */
+#define VP4D_EXPORT_KML 4
+
+/**
+ * A USD stage (`.usda` text): a camera per drone, optionally the scene.
+ */
+#define VP4D_EXPORT_USD 5
+
+/**
+ * glTF 2.0 (`.gltf` text, or `.glb` with `binary`): camera nodes, optionally the scene.
+ */
+#define VP4D_EXPORT_GLTF 6
+
+/**
+ * A Litchi mission CSV (one drone; needs a geo origin).
+ */
+#define VP4D_EXPORT_LITCHI 7
+
+/**
+ * A DJI WPML mission `.kmz` (one drone; needs a geo origin; binary).
+ */
+#define VP4D_EXPORT_WPML 8
+
+/**
+ * Altitude references for `vp4d_export_desc.altitude`: the format's
+ * default (ellipsoid for CSV, JSON and KML; take-off for the missions).
+ */
+#define VP4D_ALTITUDE_DEFAULT 0
+
+/**
+ * Above the take-off point (the ground below the drone's first waypoint).
+ */
+#define VP4D_ALTITUDE_TAKEOFF 1
+
+/**
+ * Geodetic: above the WGS84 ellipsoid.
+ */
+#define VP4D_ALTITUDE_ELLIPSOID 2
+
+/**
+ * Above the height map under the drone.
+ */
+#define VP4D_ALTITUDE_GROUND 3
+
+/**
+ * `vp4d_export_desc.drone`: every trajectory (for the one-drone formats,
+ * only when the smoothing has one).
+ */
+#define VP4D_EXPORT_ALL_DRONES 4294967295
+
+/**
  * Planners for `vp4d_plan_desc.planner`.
  */
 #define VP4D_PLANNER_SEQUENTIAL 0
@@ -635,6 +703,67 @@ typedef struct {
    */
   double ppa;
 } vp4d_face_coverage;
+
+/**
+ * Options of `vp4d_smooth_export`; fill with `vp4d_export_desc_init`.
+ */
+typedef struct {
+  /**
+   * `sizeof(vp4d_export_desc)`.
+   */
+  uint32_t struct_size;
+  /**
+   * A `VP4D_EXPORT_*` format (default CSV).
+   */
+  uint32_t format;
+  /**
+   * A `VP4D_ALTITUDE_*` reference (default: the format's).
+   */
+  uint32_t altitude;
+  /**
+   * 1: USD and glTF carry the actors and the set too (default 0).
+   */
+  uint32_t with_scene;
+  /**
+   * 1: glTF as binary `.glb` (default 0: `.gltf` text with the buffer inline).
+   */
+  uint32_t binary;
+  /**
+   * The trajectory to write (its index in the smoothing), or
+   * `VP4D_EXPORT_ALL_DRONES` (the default).
+   */
+  uint32_t drone;
+  /**
+   * 0 (default): the world's geo origin (a scenario file's `geo`; a built
+   * world has none); 1: `geo_latitude` ... `geo_heading`.
+   */
+  uint32_t use_geo;
+  /**
+   * Reserved, 0.
+   */
+  uint32_t reserved;
+  /**
+   * Sample rate, Hz, within (0, 1000]; 0 (default): 20 Hz, and for the
+   * missions (QGC, Litchi, WPML) a waypoint per plan step.
+   */
+  double rate;
+  /**
+   * Degrees north, within [-90, 90] (with `use_geo` 1).
+   */
+  double geo_latitude;
+  /**
+   * Degrees east, within [-180, 180].
+   */
+  double geo_longitude;
+  /**
+   * Metres: the geodetic altitude of the ground plane z = 0 at the origin.
+   */
+  double geo_altitude;
+  /**
+   * Compass degrees of the local +y axis.
+   */
+  double geo_heading;
+} vp4d_export_desc;
 
 /**
  * Progress callback: `fraction` in [0, 1]; return 0 to cancel, non-zero to
@@ -1785,6 +1914,36 @@ vp4d_status vp4d_coverage_query(const vp4d_coverage *engine, uint32_t drone, uin
  * on a shared engine.
  */
 vp4d_status vp4d_coverage_query_batch(const vp4d_coverage *engine, uint32_t drone, const vp4d_pose *poses, const uint32_t *steps, size_t n, double *pixels, size_t cap, size_t *len);
+
+/**
+ * Fills `*desc` (caller-owned; the caller sets `desc->struct_size`, the
+ * rest is written, up to that many bytes) with the defaults: CSV of every
+ * drone at 20 Hz, the world's geo origin, the format's altitude
+ * reference. Thread-safe.
+ */
+vp4d_status vp4d_export_desc_init(vp4d_export_desc *desc);
+
+/**
+ * Writes `smooth` (made from `world`'s plan) as `desc` asks (NULL: the
+ * defaults) into `out` (caller-owned, `cap` bytes; NULL when `cap` is 0):
+ * the bytes of the file `vp4d export --format ...` writes, without a NUL
+ * (text formats are UTF-8; `.glb` and `.kmz` are binary). `*len` = bytes
+ * needed; BUFFER_TOO_SMALL when `cap` is less. The file is made on each
+ * call, so a length query costs one export: a caller that knows a bound
+ * passes a buffer that large at once.
+ *
+ * The one-drone formats (QGC, Litchi, WPML) write one trajectory:
+ * `desc->drone`, or the only one. The JSON's `smoothing` is the
+ * smoothing's report (the CLI adds the plans' scores, which need a
+ * coverage engine). INVALID_ARGUMENT (naming the desc field) for a bad
+ * code, a rate out of range, a format that needs a geo origin without
+ * one, an altitude reference the format cannot state, `with_scene` for a
+ * format without a scene, a drone the smoothing does not have; TOO_LARGE
+ * past what a `.glb` or `.kmz` holds (4 GiB). Blocks the calling thread
+ * (milliseconds for a 4-drone, 20-step plan at 20 Hz); thread-safe on a
+ * shared world and smoothing.
+ */
+vp4d_status vp4d_smooth_export(const vp4d_world *world, const vp4d_smooth *smooth, const vp4d_export_desc *desc, uint8_t *out, size_t cap, size_t *len);
 
 /**
  * Fills `*desc` (caller-owned; the caller sets `desc->struct_size`, the

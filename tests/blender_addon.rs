@@ -3,7 +3,9 @@
 //! zip around the vp4d wheel, installs it as a user does (Blender itself
 //! installs the bundled wheels), builds a scene with bpy, runs the operator
 //! "Plan drone cameras" and checks the keyframed cameras against the plan
-//! and against vp4d's own renderer. Its docstring lists the checks.
+//! and against vp4d's own renderer, and the flyable keys at 10 instants
+//! between every two steps against an independent smoothing within 0.1 mm.
+//! Its docstring lists the checks.
 //!
 //! The Python with `bpy` is `VP4D_BLENDER_PYTHON`, else the virtual
 //! environment `.ci/run` makes (`~/.cache/vp4d/py311`). Without one (or
@@ -30,7 +32,7 @@ fn show(text: &str) {
 }
 
 #[test]
-fn the_blender_add_on_plans_keyframed_cameras_that_see_the_actor() {
+fn the_blender_add_on_keys_cameras_that_fly_the_trajectory_and_see_the_actor() {
     let Some(python) = blender_python() else {
         assert!(!blender_required(), "VP4D_REQUIRE_BLENDER=1 but no Python with bpy (set VP4D_BLENDER_PYTHON)");
         eprintln!("skipped: no Python with bpy (set VP4D_BLENDER_PYTHON, or run .ci/run once)");

@@ -257,7 +257,7 @@ fn csharp_types(c: &str, function: &str) -> Vec<String> {
         "int32_t" | "vp4d_status" => "Int32",
         "double" => "Double",
         "size_t" => "UIntPtr",
-        "char" => "Byte",
+        "char" | "uint8_t" => "Byte",
         "void" => "IntPtr",
         other => other,
     };
@@ -412,6 +412,42 @@ fn rust_smooth_lines(w: &World, p: &vp4d::plan::Plan, out: &mut String) {
         let mid = &s[s.len() / 2];
         writeln!(out, "samples {d} {} {} {} {}", s.len(), b(mid.x), b(mid.pitch), b(s[s.len() - 1].t)).unwrap();
     }
+    use vp4d::export::altitude::AltitudeReference;
+    use vp4d::export::{ExportFormat, ExportRequest, export_files};
+    let geo = Some(vp4d::world::GeoOrigin { latitude: 47.3769, longitude: 8.5417, altitude: 408.0, heading: 30.0 });
+    let base = ExportRequest::new;
+    // The C# side's ExportFormat numbers (VP4D_EXPORT_*).
+    let requests = [
+        (
+            1,
+            ExportRequest {
+                geo,
+                altitude: Some(AltitudeReference::Ground),
+                rate: Some(7.5),
+                ..base(ExportFormat::Csv)
+            },
+        ),
+        (8, ExportRequest { geo, drone: Some(0), ..base(ExportFormat::Wpml) }),
+        (5, ExportRequest { with_scene: true, ..base(ExportFormat::Usd) }),
+        (6, ExportRequest { with_scene: true, binary: true, ..base(ExportFormat::Gltf) }),
+        (7, ExportRequest { geo, drone: Some(0), ..base(ExportFormat::Litchi) }),
+        (
+            3,
+            ExportRequest {
+                geo,
+                drone: Some(1),
+                altitude: Some(AltitudeReference::Ellipsoid),
+                ..base(ExportFormat::QgcPlan)
+            },
+        ),
+    ];
+    for (code, req) in &requests {
+        let files = export_files(w, &sm, req).unwrap();
+        let bytes = &files[0].bytes;
+        let fnv =
+            bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &x| (h ^ x as u64).wrapping_mul(0x0000_0100_0000_01b3));
+        writeln!(out, "export {code} {} {fnv:016x}", bytes.len()).unwrap();
+    }
 }
 
 /// What the corpus mode prints, computed with the Rust API.
@@ -492,8 +528,10 @@ fn rust_corpus(scenario: &Path, planners: &[(&str, PlannerKind)]) -> String {
     out
 }
 
-const CORPUS_KINDS: [&str; 12] =
-    ["info", "drone", "plan", "reward", "pose", "evaluate", "query", "face", "batch", "smooth", "knot", "samples"];
+const CORPUS_KINDS: [&str; 13] = [
+    "info", "drone", "plan", "reward", "pose", "evaluate", "query", "face", "batch", "smooth", "knot", "samples",
+    "export",
+];
 
 fn check_corpus(built: &Built, calls: &mut BTreeMap<String, BTreeMap<String, usize>>, times: &mut Vec<String>) {
     let corpus = common::corpus_dir();

@@ -8,6 +8,7 @@ use std::f64::consts::PI;
 
 use glam::DVec3;
 use serde_json::Value;
+use vp4d::export::altitude::{AltitudeReference, GeoFrame};
 use vp4d::export::samples::{self, CSV_HEADER, ExportDrone, GEO_COLUMNS, JSON_SCHEMA, QgcFirmware, QgcOptions};
 use vp4d::flight::smooth::Sample;
 use vp4d::world::{GeoOrigin, Geodetic};
@@ -123,7 +124,7 @@ fn csv_header_is_the_contract_and_every_value_reads_back_exactly() {
 fn csv_with_geo_appends_latitude_longitude_altitude_heading() {
     let (c, l) = (circle(), line());
     for geo in origins() {
-        let text = samples::csv(&drones(&c, &l), Some(&geo));
+        let text = samples::csv(&drones(&c, &l), Some(&GeoFrame::new(&geo, AltitudeReference::Ellipsoid)));
         assert_eq!(text.lines().next().unwrap(), format!("{CSV_HEADER},latitude,longitude,altitude,heading"));
         let mut reader = csv::Reader::from_reader(text.as_bytes());
         let rows: Vec<csv::StringRecord> = reader.records().map(Result::unwrap).collect();
@@ -163,7 +164,7 @@ fn json_has_the_schema_columns_geo_and_samples() {
     assert_eq!(list[1]["drone"], 1);
 
     let geo = origins()[1];
-    let mut with_geo = samples::json(&drones(&c, &l), Some(&geo));
+    let mut with_geo = samples::json(&drones(&c, &l), Some(&GeoFrame::new(&geo, AltitudeReference::Ellipsoid)));
     let columns: Vec<&str> = with_geo["columns"].as_array().unwrap().iter().map(|c| c.as_str().unwrap()).collect();
     assert_eq!(columns[9..], GEO_COLUMNS);
     assert_eq!(num(&with_geo["geo"]["latitude"]), geo.latitude);
@@ -204,7 +205,7 @@ fn qgc_plan_has_the_format_and_waypoints_land_on_the_samples() {
             QgcOptions::default(),
             QgcOptions { acceptance_radius: 1.5, speed_step: 0.5, firmware: QgcFirmware::ArduPilot },
         ]) {
-            let text = samples::qgc_plan(d, &geo, &options);
+            let text = samples::qgc_plan(d, &GeoFrame::new(&geo, AltitudeReference::Takeoff), &options);
             let plan: Value = serde_json::from_str(&text).unwrap();
             assert_eq!(plan["fileType"], "Plan");
             assert_eq!(plan["version"], 1);
@@ -292,7 +293,12 @@ fn qgc_altitudes_above_home_are_z_up_to_the_earths_curvature() {
     let l = line();
     let geo = origins()[0];
     let d = ExportDrone { drone: 1, name: "liner", samples: &l };
-    let plan: Value = serde_json::from_str(&samples::qgc_plan(&d, &geo, &QgcOptions::default())).unwrap();
+    let plan: Value = serde_json::from_str(&samples::qgc_plan(
+        &d,
+        &GeoFrame::new(&geo, AltitudeReference::Takeoff),
+        &QgcOptions::default(),
+    ))
+    .unwrap();
     let waypoints: Vec<f64> =
         plan_items(&plan).iter().filter(|i| i["command"] == 16).map(|i| num(&i["params"][6])).collect();
     let first = DVec3::new(l[0].x, l[0].y, 0.0);
@@ -310,7 +316,7 @@ fn qgc_plan_of_no_samples_has_no_items() {
     let geo = origins()[0];
     let plan: Value = serde_json::from_str(&samples::qgc_plan(
         &ExportDrone { drone: 0, name: "idle", samples: &[] },
-        &geo,
+        &GeoFrame::new(&geo, AltitudeReference::Takeoff),
         &QgcOptions::default(),
     ))
     .unwrap();
@@ -327,7 +333,8 @@ fn kml_child<'a, 'i>(node: roxmltree::Node<'a, 'i>, name: &str) -> roxmltree::No
 fn kml_parses_and_its_coordinates_land_on_the_samples() {
     let (c, l) = (circle(), line());
     for geo in origins() {
-        let text = samples::kml(&drones(&c, &l), &geo, "shoot 1");
+        let text =
+            samples::kml(&drones(&c, &l), &GeoFrame::new(&geo, AltitudeReference::Ellipsoid), "shoot 1").unwrap();
         let doc = roxmltree::Document::parse(&text).unwrap();
         let root = doc.root_element();
         assert!(root.has_tag_name((KML_NS, "kml")), "the KML 2.2 namespace");
@@ -366,7 +373,7 @@ fn names_are_escaped() {
     let (c, l) = (circle(), line());
     let name = "cam <1> & \"B\" 'roll'";
     let d = [ExportDrone { drone: 0, name, samples: &c }, ExportDrone { drone: 1, name: "a\u{1}b", samples: &l[..1] }];
-    let text = samples::kml(&d, &origins()[0], "<&>");
+    let text = samples::kml(&d, &GeoFrame::new(&origins()[0], AltitudeReference::Ellipsoid), "<&>").unwrap();
     assert!(!text.contains("<1>") && !text.contains("<&>"), "raw markup in the output");
     let doc = roxmltree::Document::parse(&text).unwrap();
     let names: Vec<&str> =
@@ -375,7 +382,12 @@ fn names_are_escaped() {
     // One sample still makes a line (its point twice); no samples, a bare Placemark.
     let coords = doc.descendants().filter(|n| n.has_tag_name((KML_NS, "coordinates"))).nth(1).unwrap();
     assert_eq!(coords.text().unwrap().split_whitespace().count(), 2);
-    let empty = samples::kml(&[ExportDrone { drone: 0, name: "idle", samples: &[] }], &origins()[0], "x");
+    let empty = samples::kml(
+        &[ExportDrone { drone: 0, name: "idle", samples: &[] }],
+        &GeoFrame::new(&origins()[0], AltitudeReference::Ellipsoid),
+        "x",
+    )
+    .unwrap();
     let doc = roxmltree::Document::parse(&empty).unwrap();
     assert_eq!(doc.descendants().filter(|n| n.has_tag_name((KML_NS, "Placemark"))).count(), 1);
     // JSON and the plan carry names as JSON strings.
@@ -398,7 +410,7 @@ fn qgc_plan_holds_hovers_and_keeps_the_leg_timing() {
     let geo = GeoOrigin { latitude: 47.0, longitude: 8.0, altitude: 400.0, heading: 0.0 };
     let plan: Value = serde_json::from_str(&samples::qgc_plan(
         &ExportDrone { drone: 0, name: "d", samples: &samples },
-        &geo,
+        &GeoFrame::new(&geo, AltitudeReference::Takeoff),
         &QgcOptions::default(),
     ))
     .unwrap();

@@ -79,7 +79,7 @@ fn the_wheel_installs_in_a_fresh_venv_and_its_tests_pass() {
     assert!(!summary.contains("skipped") && !summary.contains("failed"), "nothing may skip: {summary}\n{text}");
     let passed: usize =
         summary.trim_start_matches('=').split_whitespace().next().and_then(|n| n.parse().ok()).unwrap_or(0);
-    assert!(passed >= 39, "the whole suite ran: {summary}");
+    assert!(passed >= 89, "the whole suite ran: {summary}");
     eprintln!("venv + install {installed:.1?}; pytest: {summary} ({:.1?})", started.elapsed());
 }
 

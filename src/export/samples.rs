@@ -7,22 +7,24 @@
 //! [`GeoOrigin`] is given, as WGS84 positions converted exactly
 //! ([`crate::world::geo`]). Nothing here reads or writes files.
 //!
-//! Altitudes: the CSV and JSON `altitude`, the KML coordinates and the
-//! `.plan` home are the geodetic altitude of the point, above the WGS84
-//! ellipsoid when `geo.altitude` is ellipsoidal, above mean sea level when
-//! it is AMSL. KML's `absolute` altitudes and QGroundControl's home are
-//! read as AMSL, so for those give `geo.altitude` as AMSL. The `.plan`
-//! waypoints themselves use altitudes relative to home, which the choice
-//! does not change.
+//! Altitudes are measured in the [`GeoFrame`]'s reference
+//! ([`crate::export::altitude`]): the CSV and JSON `altitude`, the KML
+//! coordinates, the `.plan` and Litchi waypoints. `ellipsoid` is the
+//! geodetic altitude of the point, above the WGS84 ellipsoid when
+//! `geo.altitude` is ellipsoidal, above mean sea level when it is AMSL.
+//! KML's `absolute` altitudes, MAVLink's `MAV_FRAME_GLOBAL` and
+//! QGroundControl's home are read as AMSL, so for those give
+//! `geo.altitude` as AMSL. A format that cannot state a reference refuses
+//! it with an error naming `--altitude` ([`crate::export::ExportFormat::altitudes`]).
 
 use std::fmt::Write as _;
 
-use glam::DVec3;
 use serde_json::{Map, Value, json};
 
+use crate::export::altitude::{AltitudeReference, GeoFrame};
 use crate::export::palette::drone_colour;
 use crate::flight::smooth::Sample;
-use crate::world::{GeoOrigin, Geodetic};
+use crate::{Error, Result};
 
 /// One drone's samples for a writer.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -53,14 +55,16 @@ fn row(s: &Sample) -> [f64; 9] {
     [s.t, s.x, s.y, s.z, s.yaw, s.pitch, s.vx, s.vy, s.vz]
 }
 
-fn position(s: &Sample) -> DVec3 {
-    DVec3::new(s.x, s.y, s.z)
+/// Latitude, longitude, altitude (in the frame's reference; `first` is
+/// the drone's first sample) and compass heading of a sample.
+fn geo_row(geo: &GeoFrame, first: &Sample, s: &Sample) -> [f64; 4] {
+    let g = geo.geodetic(s);
+    [g.latitude, g.longitude, geo.altitude_of(first, s), geo.origin.bearing_of_yaw(s.yaw)]
 }
 
-/// Latitude, longitude, geodetic altitude and compass heading of a sample.
-fn geo_row(geo: &GeoOrigin, s: &Sample) -> [f64; 4] {
-    let g = geo.to_geodetic(position(s));
-    [g.latitude, g.longitude, g.altitude, geo.bearing_of_yaw(s.yaw)]
+/// The error of a writer asked for an altitude reference its format cannot state.
+fn unsupported(format: &str, r: AltitudeReference, why: &str) -> Error {
+    Error::invalid("--altitude", r.name(), format!("{format} cannot state it: {why}"))
 }
 
 /// The samples as CSV: the header [`CSV_HEADER`] (then [`GEO_COLUMNS`]
@@ -72,7 +76,7 @@ fn geo_row(geo: &GeoOrigin, s: &Sample) -> [f64; 4] {
 /// that reads back as the same double, so every value round-trips exactly
 /// (positions and degrees to the last bit, far below a nanometre); never
 /// in exponent notation, which some CSV readers do not take.
-pub fn csv(drones: &[ExportDrone], geo: Option<&GeoOrigin>) -> String {
+pub fn csv(drones: &[ExportDrone], geo: Option<&GeoFrame>) -> String {
     let mut out = String::from(CSV_HEADER);
     if geo.is_some() {
         for c in GEO_COLUMNS {
@@ -89,7 +93,7 @@ pub fn csv(drones: &[ExportDrone], geo: Option<&GeoOrigin>) -> String {
                 let _ = write!(out, ",{v}");
             }
             if let Some(geo) = geo {
-                for v in geo_row(geo, s) {
+                for v in geo_row(geo, &d.samples[0], s) {
                     let _ = write!(out, ",{v}");
                 }
             }
@@ -101,11 +105,11 @@ pub fn csv(drones: &[ExportDrone], geo: Option<&GeoOrigin>) -> String {
 
 /// The samples as a JSON object: `schema` ([`JSON_SCHEMA`]), `columns`
 /// (`t, x, y, z, yaw, pitch, vx, vy, vz`, then [`GEO_COLUMNS`] with
-/// `geo`), `geo` (the origin, when given) and `drones`, each `{drone,
+/// `geo`), `geo` (the origin, when given, with its `altitude_reference`) and `drones`, each `{drone,
 /// name, samples}` with one array per sample in the order of `columns`.
 /// Always a `Value::Object`, so that a caller can add keys (the CLI adds
 /// its smoothing settings).
-pub fn json(drones: &[ExportDrone], geo: Option<&GeoOrigin>) -> Value {
+pub fn json(drones: &[ExportDrone], geo: Option<&GeoFrame>) -> Value {
     let mut columns: Vec<&str> = COLUMNS.to_vec();
     if geo.is_some() {
         columns.extend(GEO_COLUMNS);
@@ -119,7 +123,7 @@ pub fn json(drones: &[ExportDrone], geo: Option<&GeoOrigin>) -> Value {
                 .map(|s| {
                     let mut r: Vec<f64> = row(s).to_vec();
                     if let Some(geo) = geo {
-                        r.extend(geo_row(geo, s));
+                        r.extend(geo_row(geo, &d.samples[0], s));
                     }
                     json!(r)
                 })
@@ -130,10 +134,12 @@ pub fn json(drones: &[ExportDrone], geo: Option<&GeoOrigin>) -> Value {
     let mut obj = Map::new();
     obj.insert("schema".into(), json!(JSON_SCHEMA));
     obj.insert("columns".into(), json!(columns));
-    if let Some(g) = geo {
+    if let Some(f) = geo {
+        let g = f.origin;
         obj.insert(
             "geo".into(),
-            json!({"latitude": g.latitude, "longitude": g.longitude, "altitude": g.altitude, "heading": g.heading}),
+            json!({"latitude": g.latitude, "longitude": g.longitude, "altitude": g.altitude, "heading": g.heading,
+                   "altitude_reference": f.altitude.name()}),
         );
     }
     obj.insert("drones".into(), Value::Array(drones));
@@ -203,10 +209,30 @@ const MOUNT_MODE_MAVLINK_TARGETING: u32 = 2;
 const FRAME_MISSION: u32 = 2;
 /// `MAV_FRAME_GLOBAL_RELATIVE_ALT`: latitude, longitude, metres above home.
 const FRAME_GLOBAL_RELATIVE_ALT: u32 = 3;
+/// `MAV_FRAME_GLOBAL`: latitude, longitude, metres above mean sea level.
+const FRAME_GLOBAL: u32 = 0;
+/// `MAV_FRAME_GLOBAL_TERRAIN_ALT`: latitude, longitude, metres above the terrain.
+const FRAME_GLOBAL_TERRAIN_ALT: u32 = 10;
 /// `MAV_TYPE_QUADROTOR`, the `.plan`'s `vehicleType`.
 const VEHICLE_QUADROTOR: u32 = 2;
-/// QGroundControl's altitude mode "relative to launch" (`AltitudeModeRelative`).
+/// QGroundControl's altitude modes (`QGroundControlQmlGlobal::AltMode`):
+/// "relative to launch" (`AltitudeModeRelative`, with
+/// `MAV_FRAME_GLOBAL_RELATIVE_ALT`), AMSL (`AltitudeModeAbsolute`, with
+/// `MAV_FRAME_GLOBAL`) and "terrain frame" (`AltitudeModeTerrainFrame`,
+/// with `MAV_FRAME_GLOBAL_TERRAIN_ALT`, the autopilot following its own
+/// terrain data).
 const QGC_ALTITUDE_RELATIVE: u32 = 1;
+const QGC_ALTITUDE_ABSOLUTE: u32 = 2;
+const QGC_ALTITUDE_TERRAIN_FRAME: u32 = 4;
+
+/// The MAVLink frame and QGroundControl altitude mode of a reference.
+fn qgc_altitude(r: AltitudeReference) -> (u32, u32) {
+    match r {
+        AltitudeReference::Takeoff => (FRAME_GLOBAL_RELATIVE_ALT, QGC_ALTITUDE_RELATIVE),
+        AltitudeReference::Ellipsoid => (FRAME_GLOBAL, QGC_ALTITUDE_ABSOLUTE),
+        AltitudeReference::Ground => (FRAME_GLOBAL_TERRAIN_ALT, QGC_ALTITUDE_TERRAIN_FRAME),
+    }
+}
 
 /// The slowest speed a `MAV_CMD_DO_CHANGE_SPEED` asks for, m/s: autopilots
 /// read 0 as "stop" or refuse it (ArduPilot Rover needs at least 0.1),
@@ -229,9 +255,12 @@ const PITCH_EPSILON_DEG: f64 = 1e-6;
 /// sample (local z = 0), with its geodetic altitude. The items, each a
 /// `SimpleItem` with `doJumpId` 1, 2, ...:
 /// - `MAV_CMD_NAV_TAKEOFF` to the first sample's position;
-/// - per sample, a `MAV_CMD_NAV_WAYPOINT` in `MAV_FRAME_GLOBAL_RELATIVE_ALT`
-///   with params `[hold, acceptance radius, 0 pass radius, compass
-///   bearing of the yaw, latitude, longitude, altitude above home]`; samples
+/// - per sample, a `MAV_CMD_NAV_WAYPOINT` with params `[hold, acceptance
+///   radius, 0 pass radius, compass bearing of the yaw, latitude,
+///   longitude, altitude]` in the frame of `geo.altitude`:
+///   `MAV_FRAME_GLOBAL_RELATIVE_ALT` above home (`takeoff`, QGroundControl's
+///   altitude mode 1), `MAV_FRAME_GLOBAL` (`ellipsoid`, mode 2; read as
+///   AMSL), or `MAV_FRAME_GLOBAL_TERRAIN_ALT` (`ground`, mode 4); samples
 ///   at one place with the same yaw and pitch (a hover) are one waypoint
 ///   whose hold is the time they span, and a waypoint at the last one's
 ///   place with another yaw or pitch (a turn on the spot) holds for the
@@ -254,10 +283,11 @@ const PITCH_EPSILON_DEG: f64 = 1e-6;
 /// fastest leg speed (QGroundControl's time estimates use them).
 /// A drone without samples gives a mission without items, which
 /// QGroundControl refuses to open.
-pub fn qgc_plan(drone: &ExportDrone, geo: &GeoOrigin, options: &QgcOptions) -> String {
+pub fn qgc_plan(drone: &ExportDrone, geo: &GeoFrame, options: &QgcOptions) -> String {
     let samples = drone.samples;
     let first = samples.first().copied().unwrap_or_default();
-    let home = geo.to_geodetic(DVec3::new(first.x, first.y, 0.0));
+    let home = geo.take_off(&first);
+    let (frame, altitude_mode) = qgc_altitude(geo.altitude);
     // A leg's speed is its horizontal chord over its time: what the
     // autopilot, flying straight from waypoint to waypoint, must hold to
     // keep the smoothed timing (the speed at a waypoint is 0 wherever the
@@ -276,7 +306,7 @@ pub fn qgc_plan(drone: &ExportDrone, geo: &GeoOrigin, options: &QgcOptions) -> S
         if let Some(alt) = altitude {
             item.insert("AMSLAltAboveTerrain".into(), Value::Null);
             item.insert("Altitude".into(), json!(alt));
-            item.insert("AltitudeMode".into(), json!(QGC_ALTITUDE_RELATIVE));
+            item.insert("AltitudeMode".into(), json!(altitude_mode));
         }
         item.insert("autoContinue".into(), json!(true));
         item.insert("command".into(), json!(command));
@@ -286,19 +316,15 @@ pub fn qgc_plan(drone: &ExportDrone, geo: &GeoOrigin, options: &QgcOptions) -> S
         item.insert("type".into(), json!("SimpleItem"));
         items.push(Value::Object(item));
     };
-    // Latitude, longitude, altitude above home and compass bearing.
-    let place = |s: &Sample| -> (Geodetic, f64, f64) {
-        let g = geo.to_geodetic(position(s));
-        let above_home = g.altitude - home.altitude;
-        (g, above_home, geo.bearing_of_yaw(s.yaw))
-    };
+    // Latitude, longitude, altitude and compass bearing.
+    let place = |s: &Sample| (geo.geodetic(s), geo.altitude_of(&first, s), geo.origin.bearing_of_yaw(s.yaw));
 
     if let Some(s) = samples.first() {
         let (g, alt, bearing) = place(s);
         push(
             &mut items,
             NAV_TAKEOFF,
-            FRAME_GLOBAL_RELATIVE_ALT,
+            frame,
             [json!(0), json!(0), json!(0), json!(bearing), json!(g.latitude), json!(g.longitude), json!(alt)],
             Some(alt),
         );
@@ -313,7 +339,7 @@ pub fn qgc_plan(drone: &ExportDrone, geo: &GeoOrigin, options: &QgcOptions) -> S
         if let Some((item, j)) = last_waypoint {
             let prev = &samples[j];
             let still = (s.x - prev.x).hypot(s.y - prev.y) <= HOLD_DISTANCE && (s.z - prev.z).abs() <= HOLD_DISTANCE;
-            let same_view = (geo.bearing_of_yaw(prev.yaw) - bearing).abs() < PITCH_EPSILON_DEG
+            let same_view = (geo.origin.bearing_of_yaw(prev.yaw) - bearing).abs() < PITCH_EPSILON_DEG
                 && last_pitch.is_some_and(|p| (p - mount).abs() <= PITCH_EPSILON_DEG);
             if still && same_view {
                 // A hover: one waypoint that holds for the time it lasts.
@@ -358,7 +384,7 @@ pub fn qgc_plan(drone: &ExportDrone, geo: &GeoOrigin, options: &QgcOptions) -> S
         push(
             &mut items,
             NAV_WAYPOINT,
-            FRAME_GLOBAL_RELATIVE_ALT,
+            frame,
             [
                 json!(hold),
                 json!(options.acceptance_radius),
@@ -380,7 +406,7 @@ pub fn qgc_plan(drone: &ExportDrone, geo: &GeoOrigin, options: &QgcOptions) -> S
             "version": 2,
             "firmwareType": options.firmware.mav_autopilot(),
             "vehicleType": VEHICLE_QUADROTOR,
-            "globalPlanAltitudeMode": QGC_ALTITUDE_RELATIVE,
+            "globalPlanAltitudeMode": altitude_mode,
             "cruiseSpeed": top_speed,
             "hoverSpeed": top_speed,
             "plannedHomePosition": [home.latitude, home.longitude, home.altitude],
@@ -432,25 +458,34 @@ pub fn litchi_header() -> String {
 const LITCHI_GIMBAL_INTERPOLATE: u32 = 2;
 /// Litchi's `altitudemode` for altitudes above the take-off point.
 const LITCHI_ALTITUDE_TAKEOFF: u32 = 0;
+/// Litchi's `altitudemode` for altitudes above the ground (Litchi's own
+/// elevation data under each waypoint).
+const LITCHI_ALTITUDE_GROUND: u32 = 1;
 
 /// One drone's samples as a Litchi mission CSV (Litchi Mission Hub's
 /// import format): the header [`litchi_header`], then a waypoint per
 /// sample with its latitude and longitude, its altitude above the take-off
 /// point (`altitudemode` 0: the ground point below the first sample, local
-/// z = 0; the difference of geodetic altitudes, as for `.plan` missions),
+/// z = 0; the difference of geodetic altitudes, as for `.plan` missions)
+/// or, with `ground`, above the height map (`altitudemode` 1),
 /// the compass bearing of its yaw, a straight pass (`curvesize` 0), the
 /// gimbal pitch in Litchi's sign (negative down: minus the pitch below the
 /// horizon) interpolated towards the next waypoint (`gimbalmode` 2), no
 /// actions (-1, 0), and the speed of the leg that starts there (its
 /// horizontal chord over its time, at least [`QGC_MIN_SPEED`]; the last
 /// waypoint repeats the last leg's), no point of interest and no photo
-/// intervals (-1).
-pub fn litchi(drone: &ExportDrone, geo: &GeoOrigin) -> String {
+/// intervals (-1). Litchi has no ellipsoidal altitudes: `ellipsoid` is an
+/// error naming `--altitude`.
+pub fn litchi(drone: &ExportDrone, geo: &GeoFrame) -> Result<String> {
+    let mode = match geo.altitude {
+        AltitudeReference::Takeoff => LITCHI_ALTITUDE_TAKEOFF,
+        AltitudeReference::Ground => LITCHI_ALTITUDE_GROUND,
+        r => return Err(unsupported("litchi", r, "its altitudes are above take-off or above ground")),
+    };
     let samples = drone.samples;
     let mut out = litchi_header();
     out.push('\n');
-    let Some(first) = samples.first() else { return out };
-    let home = geo.to_geodetic(DVec3::new(first.x, first.y, 0.0));
+    let Some(first) = samples.first() else { return Ok(out) };
     let leg = |i: usize| -> Option<f64> {
         let (a, b) = (samples.get(i)?, samples.get(i + 1)?);
         let dt = b.t - a.t;
@@ -458,37 +493,45 @@ pub fn litchi(drone: &ExportDrone, geo: &GeoOrigin) -> String {
     };
     let mut speed = QGC_MIN_SPEED;
     for (i, s) in samples.iter().enumerate() {
-        let g = geo.to_geodetic(position(s));
+        let g = geo.geodetic(s);
         speed = leg(i).unwrap_or(speed);
-        let heading = geo.bearing_of_yaw(s.yaw).rem_euclid(360.0);
+        let heading = geo.origin.bearing_of_yaw(s.yaw).rem_euclid(360.0);
         let _ = write!(
             out,
             "{},{},{},{},0,0,{LITCHI_GIMBAL_INTERPOLATE},{}",
             g.latitude,
             g.longitude,
-            g.altitude - home.altitude,
+            geo.altitude_of(first, s),
             heading,
             -s.pitch.to_degrees()
         );
         for _ in 0..15 {
             out.push_str(",-1,0");
         }
-        let _ = writeln!(out, ",{LITCHI_ALTITUDE_TAKEOFF},{speed},0,0,0,0,-1,-1");
+        let _ = writeln!(out, ",{mode},{speed},0,0,0,0,-1,-1");
     }
-    out
+    Ok(out)
 }
 
 /// The drones' paths as KML 2.2 (`http://www.opengis.net/kml/2.2`): a
 /// `Document` named `document_name` with one `Style` per drone (its line
 /// colour, `aabbggrr`, distinct hues) and one `Placemark` per drone, named
-/// after it, holding a `LineString` of its samples with `altitudeMode`
-/// `absolute` and `lon,lat,alt` coordinates (the geodetic altitude; KML
-/// reads it as AMSL, see the module docs). Degrees are written with 10
+/// after it, holding a `LineString` of its samples with `lon,lat,alt`
+/// coordinates: `altitudeMode` `absolute` with the geodetic altitude
+/// (`ellipsoid`; KML reads it as AMSL, see the module docs) or
+/// `relativeToGround` with the altitude above the height map (`ground`;
+/// Google Earth measures it from its own terrain). KML has no take-off
+/// reference: `takeoff` is an error naming `--altitude`. Degrees are written with 10
 /// decimals (11 micrometres), altitudes with 6. A drone with one sample
 /// repeats it (a line needs two points); one without samples gets a
 /// Placemark without geometry. Names are escaped; characters XML 1.0
 /// cannot hold become U+FFFD.
-pub fn kml(drones: &[ExportDrone], geo: &GeoOrigin, document_name: &str) -> String {
+pub fn kml(drones: &[ExportDrone], geo: &GeoFrame, document_name: &str) -> Result<String> {
+    let mode = match geo.altitude {
+        AltitudeReference::Ellipsoid => "absolute",
+        AltitudeReference::Ground => "relativeToGround",
+        r => return Err(unsupported("kml", r, "its altitudes are above sea level or above ground")),
+    };
     let mut out = String::new();
     out.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
     out.push_str("<kml xmlns=\"http://www.opengis.net/kml/2.2\">\n<Document>\n");
@@ -505,10 +548,11 @@ pub fn kml(drones: &[ExportDrone], geo: &GeoOrigin, document_name: &str) -> Stri
         let _ = writeln!(out, "    <name>{}</name>", xml_escape(d.name));
         let _ = writeln!(out, "    <styleUrl>#drone-{i}</styleUrl>");
         if !d.samples.is_empty() {
-            out.push_str("    <LineString>\n      <altitudeMode>absolute</altitudeMode>\n      <coordinates>\n");
+            let _ = write!(out, "    <LineString>\n      <altitudeMode>{mode}</altitudeMode>\n      <coordinates>\n");
+            let first = &d.samples[0];
             let point = |s: &Sample| {
-                let g = geo.to_geodetic(position(s));
-                format!("        {:.10},{:.10},{:.6}\n", g.longitude, g.latitude, g.altitude)
+                let g = geo.geodetic(s);
+                format!("        {:.10},{:.10},{:.6}\n", g.longitude, g.latitude, geo.altitude_of(first, s))
             };
             for s in d.samples {
                 out.push_str(&point(s));
@@ -521,7 +565,7 @@ pub fn kml(drones: &[ExportDrone], geo: &GeoOrigin, document_name: &str) -> Stri
         out.push_str("  </Placemark>\n");
     }
     out.push_str("</Document>\n</kml>\n");
-    out
+    Ok(out)
 }
 
 /// Opaque KML colour (`aabbggrr`) of drone `i`: its colour in the
@@ -532,7 +576,7 @@ fn kml_colour(i: usize) -> String {
 }
 
 /// `s` as XML character data or attribute text.
-fn xml_escape(s: &str) -> String {
+pub(crate) fn xml_escape(s: &str) -> String {
     let mut out = String::with_capacity(s.len());
     for c in s.chars() {
         match c {

@@ -16,6 +16,7 @@
 
 mod cluster;
 mod coverage;
+mod export;
 mod plan;
 mod replanner;
 mod smooth;
@@ -24,6 +25,7 @@ mod world;
 
 pub use cluster::*;
 pub use coverage::*;
+pub use export::*;
 pub use plan::*;
 pub use replanner::*;
 pub use smooth::*;

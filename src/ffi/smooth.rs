@@ -12,6 +12,13 @@ pub struct vp4d_smooth {
     sample_rate: f64,
 }
 
+impl vp4d_smooth {
+    /// The smoothing, for the calls that write it out.
+    pub(super) fn smoothed(&self) -> &Smoothed {
+        &self.smoothed
+    }
+}
+
 /// Options of `vp4d_plan_smooth`; fill with `vp4d_smooth_desc_init`.
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]
@@ -301,7 +308,7 @@ pub unsafe extern "C" fn vp4d_plan_smooth(
 /// # Safety
 ///
 /// `s` is NULL or a live smoothing handle (header rule "handle").
-unsafe fn smooth_ref<'a>(s: *const vp4d_smooth) -> Result<&'a vp4d_smooth, Failure> {
+pub(super) unsafe fn smooth_ref<'a>(s: *const vp4d_smooth) -> Result<&'a vp4d_smooth, Failure> {
     // SAFETY: a non-NULL `s` is a live handle from vp4d_plan_smooth, never
     // written after it was made (this function's contract).
     unsafe { ref_arg(s, "smooth") }

@@ -14,7 +14,8 @@ Steps, each timed:
    two by an Array modifier, one a collection instance), an animated actor
    "Walker" in "Actors", two
    cameras in "Drones" (one with AUTO, one with VERTICAL sensor fit);
-4. run the operator "Plan drone cameras" (background mode: synchronous);
+4. run the operator "Plan drone cameras" (background mode: synchronous),
+   keying the step poses;
 5. check the output: the "vp4d plan" collection, names, custom properties,
    the report, the plan JSON; each camera's F-curves (through Blender 5's
    channelbags) and its world matrix at every step frame equal the plan's
@@ -24,6 +25,19 @@ Steps, each timed:
    the world gives back (`World.drone`), with the settings' limits (the
    acceleration limit too); the set's triangle count is the evaluated
    (modifier-applied) one;
+5c. run it with the default keys, the flyable trajectory: the report gives
+   the smoothing's duration, lag and clearance; every location and rotation
+   F-curve has a Bezier key per frame of the flight with FREE handles; at
+   10 instants between every two steps (fractional frames, set with
+   `frame_set(frame, subframe=...)`) each camera's world matrix is the
+   trajectory of an independent `Plan.smooth` at 240 Hz (those instants are
+   its samples) within 0.1 mm and 0.01 degree, level; at the knot times it
+   is the plan's step pose; once more with a drone turned away that turns
+   140 degrees (the yaw keys); the keyed cameras' fields of view are the
+   drones' within 0.01 degree, also for cameras the add-on makes without a
+   source camera (the lens from the intrinsics), and the lens mapping
+   inverts the scene reader's for every sensor fit; a flight that fails its
+   clearance check is summarised as UNSAFE, its first failure in words;
 6. render every planned camera through vp4d's own `Coverage.query` at the
    pose read back from its keys: it sees the actor at every step;
 7. a second run replaces the collection; a scene without drones, and one
@@ -46,6 +60,8 @@ import sys
 import time
 import types
 from pathlib import Path
+
+import numpy as np
 
 WHEEL = Path(sys.argv[1]).resolve()
 WORK = Path(sys.argv[2]).resolve()
@@ -95,6 +111,7 @@ ADDON = "bl_ext.user_default.vp4d"
 assert ADDON in bpy.context.preferences.addons, list(bpy.context.preferences.addons.keys())
 addon = importlib.import_module(ADDON)
 conventions = importlib.import_module(ADDON + ".conventions")
+keys_mod = importlib.import_module(ADDON + ".keys")
 scene_mod = importlib.import_module(ADDON + ".scene")
 import vp4d  # noqa: E402
 
@@ -214,9 +231,11 @@ step("built the scene (ground, 4 buildings, actor Walker, cameras Cam.A and Cam.
 # ------------------------------------------------------------ 4. operator
 
 t_plan = time.perf_counter()
-result = bpy.ops.vp4d.plan_drone_cameras(planner="sequential", frame_step=FRAME_STEP)
+# First the step poses (the keys that are exactly the plan); the flyable
+# trajectory, the default, is checked in 5c.
+result = bpy.ops.vp4d.plan_drone_cameras(planner="sequential", frame_step=FRAME_STEP, keying="STEPS")
 assert result == {"FINISHED"}, result
-step("ran the operator Plan drone cameras (sequential)")
+step("ran the operator Plan drone cameras (sequential, step poses)")
 
 # ---------------------------------------------------------------- 5. checks
 
@@ -353,6 +372,165 @@ with vp4d.plan(world, planner="sequential", render_scale=settings.render_scale) 
             p = trajs[d]["poses"][t]
             assert max(abs(a - b) for a, b in zip(again.trajectories[d][t][:5], [p[k] for k in ("x", "y", "z", "yaw", "pitch")])) < 1e-9
 step("intrinsics, set triangles and a re-plan agree")
+
+# ------------------------------------- 5c. the flyable trajectory (default)
+
+# The oracle: the add-on's plan (equal to an independent plan of the
+# scene's world) smoothed by vp4d at 240 Hz, with the add-on's options (the
+# drones' own limits). The instants checked are 10 per step interval,
+# (j - 0.5) / 10 of the way, over the whole flight: multiples of 1/40 s, so
+# 240 Hz samples, and fractional frames (at 24 fps) between the add-on's
+# keys. Where the flight is smooth, the Bezier keys are its cubic Hermite
+# curve between frames, within float32 rounding and the cubic's error of
+# micrometres; linear keys at every frame would be 0.6 mm off in this
+# scene, flat handles 1.3 mm: the bound is 0.1 mm (the issue asks 1 mm).
+ORACLE_RATE = 240.0
+STEP_SECONDS = FRAME_STEP / FPS
+REPORT_RE = (
+    r"vp4d: planned 2 drones over (\d+) steps, mean view reward ([0-9.]+); flyable trajectory ([0-9.]+) s \(plan ([0-9.]+) s\), "
+    r"max lag ([0-9.]+) s, (\d+) of (\d+) segments re-timed, clearance checks passed"
+)
+
+
+def check_flight(planner: str, scene_world, **limits):
+    """Runs the operator with `planner` (default keys: flyable) and checks
+    the keyed cameras against the oracle, smoothed on `scene_world` (the
+    world of the scene as it is); returns the plan, the oracle smoothing
+    and the largest yaw turn of a drone. `limits` go to the operator (and
+    must be those of `scene_world`)."""
+    result = bpy.ops.vp4d.plan_drone_cameras(planner=planner, frame_step=FRAME_STEP, **limits)
+    assert result == {"FINISHED"}, result
+    keyed_plan = json.loads(bpy.data.texts["vp4d plan.json"].as_string())["trajectories"]
+    own = vp4d.plan(scene_world, planner=planner, render_scale=settings.render_scale)
+    assert json.loads(own.to_json())["trajectories"] == keyed_plan, "an independent plan is the add-on's"
+    oracle = own.smooth(scene_world, sample_rate=ORACLE_RATE, allow_violations=True)
+    info = oracle.info
+    report = scene["vp4d_report"]
+    m = re.fullmatch(REPORT_RE, report)
+    assert m and int(m.group(1)) == T and info.clear, (report, info)
+    assert abs(float(m.group(3)) - info.duration) < 0.0051 and abs(float(m.group(5)) - info.max_lag) < 0.0051, (report, info)
+    assert (int(m.group(6)), int(m.group(7))) == (info.retimed_segments, info.segments), (report, info)
+    assert scene["vp4d_keying"] == "flyable" and scene["vp4d_flight"] in report
+    print(report)
+    planned = {o.name: o for o in bpy.data.collections["vp4d plan"].objects if o.type == "CAMERA"}
+    worst_mm, worst_deg, worst_knot_mm, instants, turn = 0.0, 0.0, 0.0, 0, 0.0
+    for d, name in enumerate(["vp4d Cam.A", "vp4d Cam.B"]):
+        obj = planned[name]
+        assert obj["vp4d_keying"] == "flyable"
+        fc = fcurves(obj)
+        for path in ("location", "rotation_euler"):
+            for i in range(3):
+                points = fc[(path, i)].keyframe_points
+                # A key per frame over the whole flight (24 fps, 24 Hz keys).
+                assert len(points) == math.ceil(info.duration * FPS - 1e-9) + 1, (name, path, len(points), info.duration)
+                assert all(k.interpolation == "BEZIER" and k.handle_left_type == k.handle_right_type == "FREE" for k in points)
+        samples = oracle.samples(d)
+        for k in range(math.ceil(info.duration / STEP_SECONDS - 1e-9)):
+            for j in range(1, 11):
+                index = round((k + (j - 0.5) / 10) * STEP_SECONDS * ORACLE_RATE)
+                if index >= len(samples) - 1:
+                    continue  # past the flight's end (its last sample may come early)
+                t, x, y, z, yaw, pitch = samples[index][:6]
+                assert abs(t - index / ORACLE_RATE) < 1e-12, (t, index)
+                frame = FRAME_START + t * FPS
+                scene.frame_set(math.floor(frame), subframe=frame - math.floor(frame))
+                mw = obj.matrix_world
+                kx, ky, kz, kyaw, kpitch = pose_of_matrix(mw)
+                mm = 1000 * math.sqrt((kx - x) ** 2 + (ky - y) ** 2 + (kz - z) ** 2)
+                deg = math.degrees(max(angle_diff(kyaw, yaw), abs(kpitch - pitch)))
+                roll = math.degrees(abs(conventions.roll_of_matrix(mw)))
+                assert mm <= 0.1 and deg <= 0.01 and roll <= 1e-4, (planner, name, t, frame, mm, deg, roll)
+                worst_mm, worst_deg, instants = max(worst_mm, mm), max(worst_deg, deg), instants + 1
+        turn = max(turn, float(samples[:, 4].max() - samples[:, 4].min()))
+        # At the knot times the camera passes the plan's step poses.
+        for k, tk in enumerate(oracle.knot_times):
+            frame = FRAME_START + tk * FPS
+            scene.frame_set(math.floor(frame), subframe=frame - math.floor(frame))
+            p = keyed_plan[d]["poses"][k]
+            kx, ky, kz, kyaw, _ = pose_of_matrix(obj.matrix_world)
+            mm = 1000 * math.sqrt((kx - p["x"]) ** 2 + (ky - p["y"]) ** 2 + (kz - p["z"]) ** 2)
+            assert mm <= 0.1 and math.degrees(angle_diff(kyaw, p["yaw"])) <= 0.01, (planner, name, k, mm)
+            worst_knot_mm = max(worst_knot_mm, mm)
+    assert instants >= 2 * 10 * (T - 1), instants
+    step(
+        f"{planner}: the keyed flyable cameras at {instants} instants between steps are the trajectory within "
+        f"{worst_mm:.4f} mm and {worst_deg:.5f} deg, and at the knots the plan's poses within {worst_knot_mm:.4f} mm "
+        f"(yaw turns up to {math.degrees(turn):.0f} deg)"
+    )
+    return own, oracle, turn
+
+
+# The drones fly the street without turning (at 0.8 rad/s a drone cannot
+# turn by one of the lattice's 45 degree headings in a 0.5 s step); turned
+# away from it at the start and allowed 2 rad/s, Cam.B turns towards the
+# walker, which exercises the yaw keys.
+cam_b.rotation_euler[2] = math.radians(15) - math.pi / 2
+agile = scene_mod.Settings(frame_step=FRAME_STEP, max_yaw_rate=2.0)
+with scene_mod.build_world(scene_mod.read_scene(bpy.context, agile), agile) as turned_world:
+    _, _, turn = check_flight("sequential", turned_world, max_yaw_rate=2.0)
+assert math.degrees(turn) > 30, math.degrees(turn)
+cam_b.rotation_euler[2] = math.radians(195) - math.pi / 2
+fly_plan, oracle, _ = check_flight("sequential", world)
+
+def blender_fov(cam_obj):
+    """(horizontal, vertical) angle of view of a Blender camera, degrees,
+    from its frame at the scene's render size (Blender's own geometry)."""
+    tr, br, bl, tl = cam_obj.data.view_frame(scene=scene)
+    z = -tr.z
+    return (math.degrees(math.atan(tr.x / z) - math.atan(tl.x / z)), math.degrees(math.atan(tl.y / z) - math.atan(bl.y / z)))
+
+
+def drone_fov(desc):
+    """(horizontal, vertical) angle of view of a vp4d drone's pinhole, degrees."""
+    (cx, cy), f = desc.principal_point, desc.focal_px
+    return (
+        math.degrees(math.atan(cx / f) + math.atan((desc.width - cx) / f)),
+        math.degrees(math.atan(cy / f) + math.atan((desc.height - cy) / f)),
+    )
+
+
+# The keyed cameras frame what the drones see: their field of view is the
+# drone's (the lens is set from the drone's intrinsics) ...
+planned = {o.name: o for o in bpy.data.collections["vp4d plan"].objects if o.type == "CAMERA"}
+for d, name in enumerate(["vp4d Cam.A", "vp4d Cam.B"]):
+    got, want = blender_fov(planned[name]), drone_fov(world.drone(d))
+    assert max(abs(a - b) for a, b in zip(got, want)) <= 0.01, (name, got, want)
+# ... also where there is no source camera to copy: the add-on's own camera
+# (Blender's default 50 mm lens, 36 mm AUTO sensor) gets the drone's lens.
+orphans = scene_mod.SceneInput(
+    data.frames, data.step_seconds, data.set_meshes, data.actors,
+    [scene_mod.DroneData("Gone." + dd.name, dd.start, dd.pitch, dd.intrinsics) for dd in data.drones], [], data.frame_rate,
+)
+made = keys_mod.write_plan(bpy.context, orphans, keys_mod.PlanResult.from_plan(fly_plan, "sequential"), draw_paths=False)
+for d, cam in enumerate(made):
+    assert cam.data.sensor_fit == "AUTO" and cam.data.lens != 50.0, (cam.name, cam.data.lens)
+    got, want = blender_fov(cam), drone_fov(world.drone(d))
+    assert max(abs(a - b) for a, b in zip(got, want)) <= 0.01, (cam.name, got, want)
+# The forward mapping inverts the scene reader's for every sensor fit, shifted or not.
+for fit in ("AUTO", "HORIZONTAL", "VERTICAL"):
+    for size in ((1600, 1200), (900, 1600)):
+        intr = conventions.Intrinsics(1234.5, size[0], size[1], (size[0] / 2 + 37.25, size[1] / 2 - 81.5))
+        lens = conventions.lens_from_intrinsics(intr, fit, 36.0, 24.0)
+        back = conventions.intrinsics(lens.lens_mm, fit, 36.0, 24.0, size[0], size[1], lens.shift_x, lens.shift_y)
+        assert abs(back.focal_px - intr.focal_px) < 1e-9 and (back.width, back.height) == size, (fit, size, back)
+        assert max(abs(a - b) for a, b in zip(back.principal_point, intr.principal_point)) < 1e-9, (fit, size, back)
+scene.frame_set(FRAME_START)
+step("the keyed cameras' fields of view are the drones' (within 0.01 deg), with or without a source camera")
+
+# A flight that fails its clearance check is reported in words, naming the
+# cameras: two drones without safety radii sharing a start (the builder
+# accepts it; the smoothing flags it).
+b = vp4d.WorldBuilder(np.zeros((8, 8)), 1.0, horizon=6, step=1.0)
+b.add_actor([(6.5, 2.5 + 0.5 * k, math.pi / 2) for k in range(6)], length=0.5, width=0.6, height=1.8)
+for _ in range(2):
+    b.add_drone(start=(1.5, 1.5, 4.0, 0.0), focal_px=250.0, width=400, height=300, tilt=1.2, safety_radius=0.0)
+with b.build() as twin_world, vp4d.plan(twin_world) as twin_plan:
+    with twin_plan.smooth(twin_world, allow_violations=True) as twin:
+        unsafe = keys_mod.Flight.from_smoothed(twin, ["Cam.X", "Cam.Y"])
+        assert not unsafe.clear and unsafe.violations == twin.info.violations >= 1, unsafe
+assert unsafe.summary().endswith(f"UNSAFE: {unsafe.violations} failed clearance checks"), unsafe.summary()
+assert unsafe.first_violation.startswith('camera "Cam.X" at t = 0.00 s is 0.00 m from camera "Cam.Y"'), unsafe.first_violation
+step(f"an unsafe flight is reported: {unsafe.first_violation}")
 
 # ------------------------------------------- 6. the planned cameras see him
 

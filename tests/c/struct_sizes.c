@@ -239,6 +239,7 @@ INIT_FILL(plan_desc)
 INIT_FILL(trajectory_desc)
 INIT_FILL(replanner_desc)
 INIT_FILL(smooth_desc)
+INIT_FILL(export_desc)
 INIT_FILL(cluster_desc)
 
 /* Inputs: each init fills a valid descriptor, each use passes it. */
@@ -381,6 +382,19 @@ static vp4d_status use_smooth(void *v, void *d) {
     vp4d_smooth_free(s);
     return st;
 }
+static void init_export(void *v, void *d) {
+    (void)v;
+    INIT(vp4d_export_desc_init, (vp4d_export_desc *)d);
+    ((vp4d_export_desc *)d)->format = VP4D_EXPORT_JSON;
+    ((vp4d_export_desc *)d)->rate = 5.0;
+}
+static vp4d_status use_export(void *v, void *d) {
+    CTX(v);
+    size_t len = 0;
+    /* The length query: it validates the whole desc and writes nothing but len. */
+    vp4d_status s = vp4d_smooth_export(c->world, c->smooth, d, NULL, 0, &len);
+    return s == VP4D_STATUS_BUFFER_TOO_SMALL && len > 0 ? VP4D_STATUS_OK : s;
+}
 static void init_cluster(void *v, void *d) {
     (void)v;
     INIT(vp4d_cluster_desc_init, (vp4d_cluster_desc *)d);
@@ -510,6 +524,7 @@ int main(int argc, char **argv) {
     INIT_OUT(trajectory_desc, sizeof(vp4d_trajectory_desc));
     INIT_OUT(replanner_desc, VP4D_REPLANNER_DESC_SIZE_V1);
     INIT_OUT(smooth_desc, sizeof(vp4d_smooth_desc));
+    INIT_OUT(export_desc, sizeof(vp4d_export_desc));
     INIT_OUT(cluster_desc, sizeof(vp4d_cluster_desc));
 
     input("vp4d_world_builder_desc", sizeof(vp4d_world_builder_desc), sizeof(vp4d_world_builder_desc),
@@ -526,6 +541,7 @@ int main(int argc, char **argv) {
     input("vp4d_replanner_desc", sizeof(vp4d_replanner_desc), VP4D_REPLANNER_DESC_SIZE_V1, init_replanner,
           use_replanner, &c);
     input("vp4d_smooth_desc", sizeof(vp4d_smooth_desc), sizeof(vp4d_smooth_desc), init_smooth, use_smooth, &c);
+    input("vp4d_export_desc", sizeof(vp4d_export_desc), sizeof(vp4d_export_desc), init_export, use_export, &c);
     input("vp4d_cluster_desc", sizeof(vp4d_cluster_desc), sizeof(vp4d_cluster_desc), init_cluster, use_cluster,
           &c);
 

@@ -250,7 +250,40 @@ static class Vp4dTests
                 Console.WriteLine("samples " + d + " " + s.Length + " " + B(s[s.Length / 2].X) + " " + B(s[s.Length / 2].Pitch) +
                                   " " + B(s[s.Length - 1].T));
             }
+            // The hand-off formats: length and FNV-1a hash of each file, which the Rust side repeats.
+            var geo = new GeoOrigin { Latitude = 47.3769, Longitude = 8.5417, Altitude = 408, Heading = 30 };
+            var exports = new[]
+            {
+                new ExportOptions { Format = ExportFormat.Csv, Geo = geo, Altitude = AltitudeReference.Ground, Rate = 7.5 },
+                new ExportOptions { Format = ExportFormat.Wpml, Geo = geo, Drone = 0 },
+                new ExportOptions { Format = ExportFormat.Usd, WithScene = true },
+                new ExportOptions { Format = ExportFormat.Gltf, WithScene = true, Binary = true },
+                new ExportOptions { Format = ExportFormat.Litchi, Geo = geo, Drone = 0 },
+                new ExportOptions { Format = ExportFormat.QgcPlan, Geo = geo, Drone = 1, Altitude = AltitudeReference.Ellipsoid },
+            };
+            foreach (var o in exports)
+            {
+                var bytes = sm.Export(world, o);
+                Console.WriteLine("export " + (int)o.Format + " " + bytes.Length + " " + Fnv1a(bytes));
+            }
+            Expect(Status.InvalidArgument, "desc.altitude = ellipsoid",
+                   () => sm.Export(world, new ExportOptions { Format = ExportFormat.Litchi, Geo = geo, Drone = 0, Altitude = AltitudeReference.Ellipsoid }));
+            Expect(Status.InvalidArgument, "desc.drone = VP4D_EXPORT_ALL_DRONES",
+                   () => sm.Export(world, new ExportOptions { Format = ExportFormat.Wpml, Geo = geo }));
+            Expect(Status.InvalidArgument, "desc.use_geo = kml", () => sm.Export(world, new ExportOptions { Format = ExportFormat.Kml }));
         }
+    }
+
+    // FNV-1a, 64 bits: a file's fingerprint both sides compute.
+    static string Fnv1a(byte[] bytes)
+    {
+        ulong h = 14695981039346656037UL;
+        foreach (var b in bytes)
+        {
+            h ^= b;
+            h *= 1099511628211UL;
+        }
+        return h.ToString("x16");
     }
 
     static void Expect(Status status, string fragment, Action call)

@@ -3,8 +3,9 @@
 The operator "Plan drone cameras" (`bpy.ops.vp4d.plan_drone_cameras`) reads
 the open scene (see `scene`: the set, the actors in "Actors", the cameras in
 "Drones"), plans through the vp4d Python package bundled with the
-extension, and writes one keyframed camera per drone into the collection
-"vp4d plan" (see `keys`). The panel is in the 3D view's sidebar, tab "vp4d".
+extension, smooths the plan into the trajectories the drones can fly, and
+writes one keyframed camera per drone into the collection "vp4d plan" (see
+`keys`). The panel is in the 3D view's sidebar, tab "vp4d".
 
 Interactively the planner runs in a background thread behind a modal
 operator, with Blender's progress indicator, and Esc cancels; in background
@@ -23,6 +24,11 @@ import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, PointerProperty
 
 from . import keys, scene
+
+KEYINGS = [
+    ("FLYABLE", "Flyable trajectory", "Key the trajectory the drones can fly within their limits (smoothed, re-timed, checked for clearance), as Bezier keys at every frame"),
+    ("STEPS", "Step poses", "Key the plan's poses at the step frames with linear moves between them"),
+]
 
 PLANNERS = [
     ("view_search", "View search", "Sequential with the best-first view search: within 1 % of value iteration, much faster (the default)"),
@@ -70,6 +76,7 @@ def _settings_props(cls):
         max=1.0,
         description="Fraction of each camera's resolution vp4d renders its candidate views at (0.1: 400 x 300 of 4000 x 3000)",
     )
+    ann["keying"] = EnumProperty(name="Keys", items=KEYINGS, default="FLYABLE", description="What the cameras' keys follow")
     ann["draw_paths"] = BoolProperty(name="Draw paths", default=True, description="Add each drone's path as a curve")
     return cls
 
@@ -85,6 +92,7 @@ SETTING_NAMES = (
     "cell_size",
     "margin",
     "render_scale",
+    "keying",
     "draw_paths",
 )
 
@@ -99,12 +107,20 @@ class PlanJob:
     callback on the thread that plans (that background thread): it only
     stores the fraction and reads the cancel flag, and touches no bpy data.
     vp4d reports progress after each drone, so Esc takes effect at the next
-    drone (the last drone's plan always finishes)."""
+    drone (the last drone's plan always finishes).
 
-    def __init__(self, world, planner: str, render_scale: float):
+    With `sample_rate` (Hz) the plan is then smoothed into the flyable
+    trajectory sampled at that rate (milliseconds; no progress), with the
+    drones' own limits; a flight that fails its clearance check is kept
+    and reported, since it is what the drones would fly. `drone_names`
+    name the drones in that report."""
+
+    def __init__(self, world, planner: str, render_scale: float, sample_rate: Optional[float] = None, drone_names=()):
         self.world = world
         self.planner = planner
         self.render_scale = render_scale
+        self.sample_rate = sample_rate
+        self.drone_names = list(drone_names)
         self.fraction = 0.0
         self.cancel = threading.Event()
         self.done = threading.Event()
@@ -123,7 +139,11 @@ class PlanJob:
             with vp4d.plan(
                 self.world, planner=self.planner, render_scale=self.render_scale, progress=self.progress
             ) as plan:
-                self.result = keys.PlanResult.from_plan(plan, self.planner)
+                result = keys.PlanResult.from_plan(plan, self.planner)
+                if self.sample_rate is not None:
+                    with plan.smooth(self.world, sample_rate=self.sample_rate, allow_violations=True) as smoothed:
+                        result.flight = keys.Flight.from_smoothed(smoothed, self.drone_names)
+                self.result = result
         except BaseException as e:  # reported on the main thread
             self.error = e
         finally:
@@ -199,7 +219,8 @@ class VP4D_OT_plan_drone_cameras(bpy.types.Operator):
             return None
         for w in self._data.warnings:
             self.report({"WARNING"}, f"vp4d: {w}")
-        return PlanJob(world, settings.planner, settings.render_scale)
+        rate = keys.flight_sample_rate(self._data.frame_rate) if self.keying == "FLYABLE" else None
+        return PlanJob(world, settings.planner, settings.render_scale, rate, [d.name for d in self._data.drones])
 
     def _finish(self, context, job: PlanJob) -> set:
         import vp4d
@@ -215,8 +236,12 @@ class VP4D_OT_plan_drone_cameras(bpy.types.Operator):
             f"vp4d: planned {len(r.trajectories)} drones over {self._data.horizon} steps, "
             f"mean view reward {r.mean_view_reward:.1f}"
         )
+        if r.flight is not None:
+            line += f"; {r.flight.summary()}"
         keys.write_plan(context, self._data, r, draw_paths=self.draw_paths, report=line)
         self.report({"INFO"}, line)
+        if r.flight is not None and not r.flight.clear:
+            self.report({"WARNING"}, f"vp4d: the keyed flight fails its clearance check, first: {r.flight.first_violation}")
         return {"FINISHED"}
 
     def execute(self, context):

@@ -113,3 +113,27 @@ def intrinsics(
     cx = width_px / 2 - shift_x * side_px
     cy = height_px / 2 + shift_y * side_px
     return Intrinsics(focal_px, int(width_px), int(height_px), (cx, cy))
+
+
+class Lens(NamedTuple):
+    """A Blender perspective camera's lens settings (`Camera.lens`,
+    `shift_x`, `shift_y`) for a given sensor fit and size."""
+
+    lens_mm: float
+    shift_x: float
+    shift_y: float
+
+
+def lens_from_intrinsics(intr: Intrinsics, sensor_fit: str, sensor_width: float, sensor_height: float) -> Lens:
+    """The lens and shift that give a Blender camera with this sensor fit
+    and size, rendering `intr.width` x `intr.height` pixels, the pinhole
+    `intr`: the inverse of `intrinsics` (its docstring has the shift's
+    signs), so the keyed camera has the field of view vp4d planned with."""
+    sensor_mm, side_px = sensor_fit_size(sensor_fit, sensor_width, sensor_height, intr.width, intr.height)
+    cx, cy = intr.principal_point
+    return Lens(
+        intr.focal_px * sensor_mm / side_px,
+        (intr.width / 2 - cx) / side_px,
+        (cy - intr.height / 2) / side_px,
+    )
+

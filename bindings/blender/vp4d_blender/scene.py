@@ -115,6 +115,7 @@ class SceneInput:
     actors: list[ActorData]
     drones: list[DroneData]
     warnings: list[str] = field(default_factory=list)
+    frame_rate: float = 0.0  # frames per second (fps / fps_base); 0: the scene's when the keys are written
 
     @property
     def horizon(self) -> int:
@@ -414,7 +415,7 @@ def read_scene(context, settings: Settings) -> SceneInput:
                 warnings.append(f'actor "{obj.name}" does not move over the frame range{why}')
     finally:
         scene.frame_set(frame_before[0], subframe=frame_before[1])
-    return SceneInput(frames, step_seconds, set_meshes, actors, drones, warnings)
+    return SceneInput(frames, step_seconds, set_meshes, actors, drones, warnings, scene.render.fps / scene.render.fps_base)
 
 
 def ground_bounds(data: SceneInput) -> tuple[float, float, float, float]:

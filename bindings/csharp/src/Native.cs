@@ -154,6 +154,13 @@ namespace Vp4d
         }
 
         [StructLayout(LayoutKind.Sequential)]
+        internal struct vp4d_export_desc
+        {
+            public uint struct_size, format, altitude, with_scene, binary, drone, use_geo, reserved;
+            public double rate, geo_latitude, geo_longitude, geo_altitude, geo_heading;
+        }
+
+        [StructLayout(LayoutKind.Sequential)]
         internal struct vp4d_smooth_info
         {
             public uint struct_size, drones, segments, retimed_segments, fallback_segments, clear;
@@ -320,6 +327,10 @@ namespace Vp4d
         internal static extern int vp4d_smooth_get_knot_times(SmoothHandle smooth, [Out] double[] @out, UIntPtr cap, out UIntPtr len);
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
         internal static extern int vp4d_smooth_get_violation(SmoothHandle smooth, ulong index, ref vp4d_violation violation);
+        [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
+        internal static extern int vp4d_export_desc_init(ref vp4d_export_desc desc);
+        [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
+        internal static extern int vp4d_smooth_export(WorldHandle world, SmoothHandle smooth, ref vp4d_export_desc desc, [Out] byte[] @out, UIntPtr cap, out UIntPtr len);
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
         internal static extern void vp4d_smooth_free(IntPtr smooth);
 

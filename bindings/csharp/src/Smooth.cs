@@ -121,6 +121,72 @@ namespace Vp4d
         public double SampleRate { get; internal set; }
     }
 
+    /// <summary>The hand-off formats of <see cref="Smoothing.Export"/> (<c>VP4D_EXPORT_*</c>; the CLI's <c>--format</c>).</summary>
+    public enum ExportFormat
+    {
+        /// <summary><c>drone,t,x,y,z,yaw,pitch,vx,vy,vz</c> CSV (geo columns appended with a geo origin).</summary>
+        Csv = 1,
+        /// <summary>JSON samples (<c>vp4d-samples/1</c>) with the smoothing report.</summary>
+        Json = 2,
+        /// <summary>A QGroundControl <c>.plan</c> mission (one drone; needs a geo origin).</summary>
+        QgcPlan = 3,
+        /// <summary>A KML path per drone (needs a geo origin).</summary>
+        Kml = 4,
+        /// <summary>A USD stage (<c>.usda</c>): a camera per drone, optionally the scene.</summary>
+        Usd = 5,
+        /// <summary>glTF 2.0 (<c>.gltf</c>, or <c>.glb</c> with <see cref="ExportOptions.Binary"/>).</summary>
+        Gltf = 6,
+        /// <summary>A Litchi mission CSV (one drone; needs a geo origin).</summary>
+        Litchi = 7,
+        /// <summary>A DJI WPML mission <c>.kmz</c> (one drone; needs a geo origin).</summary>
+        Wpml = 8,
+    }
+
+    /// <summary>What written altitudes are measured from (<c>VP4D_ALTITUDE_*</c>; the CLI's <c>--altitude</c>).</summary>
+    public enum AltitudeReference
+    {
+        /// <summary>The format's default: ellipsoid for CSV, JSON and KML, take-off for the missions.</summary>
+        Default = 0,
+        /// <summary>Above the take-off point (the ground below the first waypoint).</summary>
+        Takeoff = 1,
+        /// <summary>Geodetic: above the WGS84 ellipsoid.</summary>
+        Ellipsoid = 2,
+        /// <summary>Above the height map under the drone.</summary>
+        Ground = 3,
+    }
+
+    /// <summary>A WGS84 origin of the local frame: degrees, metres, compass degrees of +y.</summary>
+    public sealed class GeoOrigin
+    {
+        /// <summary>Degrees north.</summary>
+        public double Latitude;
+        /// <summary>Degrees east.</summary>
+        public double Longitude;
+        /// <summary>Geodetic altitude of the ground plane z = 0 at the origin, metres.</summary>
+        public double Altitude;
+        /// <summary>Compass heading of the local +y axis, degrees.</summary>
+        public double Heading;
+    }
+
+    /// <summary>Options of <see cref="Smoothing.Export"/> (<c>vp4d_export_desc</c>).</summary>
+    public sealed class ExportOptions
+    {
+        /// <summary>The format (default CSV).</summary>
+        public ExportFormat Format = ExportFormat.Csv;
+        /// <summary>What altitudes are measured from.</summary>
+        public AltitudeReference Altitude = AltitudeReference.Default;
+        /// <summary>USD and glTF: the actors and the set too.</summary>
+        public bool WithScene;
+        /// <summary>glTF as binary <c>.glb</c>.</summary>
+        public bool Binary;
+        /// <summary>Only this trajectory; -1 (default): every one (the one-drone formats need one then).</summary>
+        public int Drone = -1;
+        /// <summary>Sample rate, Hz, within (0, 1000]; 0: 20 Hz, and for the missions a waypoint per plan step.</summary>
+        public double Rate;
+        /// <summary>The geo origin; null: the world's (its scenario file's).</summary>
+        public GeoOrigin Geo;
+    }
+
     /// <summary>
     /// Smooth, time-parameterised trajectories through a plan's poses
     /// (minimum-jerk, within the limits, checked for clearance): what a
@@ -154,6 +220,41 @@ namespace Vp4d
         private SmoothHandle H
         {
             get { CheckAlive(); return (SmoothHandle)Handle; }
+        }
+
+        /// <summary>
+        /// The smoothing as <c>vp4d export</c> writes it (<c>vp4d_smooth_export</c>): the file's bytes,
+        /// UTF-8 text or binary (<c>.glb</c>, <c>.kmz</c>). <paramref name="world"/> is the world the plan
+        /// was made on. A request the format cannot take throws <see cref="Vp4dException"/> with
+        /// <see cref="Status.InvalidArgument"/>, naming the desc field.
+        /// </summary>
+        public byte[] Export(World world, ExportOptions options)
+        {
+            if (world == null)
+                throw new ArgumentNullException("world");
+            if (options == null)
+                options = new ExportOptions();
+            var d = new Native.vp4d_export_desc();
+            d.struct_size = Sizes.Of<Native.vp4d_export_desc>();
+            Vp4dException.Check(Native.vp4d_export_desc_init(ref d));
+            d.format = (uint)options.Format;
+            d.altitude = (uint)options.Altitude;
+            d.with_scene = options.WithScene ? 1u : 0u;
+            d.binary = options.Binary ? 1u : 0u;
+            if (options.Drone != -1)
+                d.drone = Sizes.Index(options.Drone, "drone");
+            d.rate = options.Rate;
+            if (options.Geo != null)
+            {
+                d.use_geo = 1;
+                d.geo_latitude = options.Geo.Latitude;
+                d.geo_longitude = options.Geo.Longitude;
+                d.geo_altitude = options.Geo.Altitude;
+                d.geo_heading = options.Geo.Heading;
+            }
+            var h = H;
+            var w = world.H;
+            return Sizes.Fetch((byte[] b, UIntPtr c, out UIntPtr l) => Native.vp4d_smooth_export(w, h, ref d, b, c, out l));
         }
 
         /// <summary>The smoothing's figures.</summary>

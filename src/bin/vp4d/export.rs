@@ -5,12 +5,11 @@ use std::path::{Path, PathBuf};
 
 use vp4d::Scenario;
 use vp4d::coverage::CoverageEngine;
-use vp4d::export::ExportFormat;
-use vp4d::export::gltf::{self, GltfDrone};
-use vp4d::export::samples::{self, ExportDrone, QgcOptions};
-use vp4d::export::usd::{self, UsdDrone, UsdOptions};
+use vp4d::export::altitude::AltitudeReference;
+use vp4d::export::request::request_samples;
+use vp4d::export::{ExportFormat, ExportRequest, export_files};
 use vp4d::flight::smooth::{self, LimitOverrides, OnViolation, SmoothSettings, Smoothed};
-use vp4d::plan::{Trajectory, evaluate};
+use vp4d::plan::evaluate;
 use vp4d::world::World;
 use vp4d::world::geo::GeoOrigin;
 
@@ -24,6 +23,14 @@ fn parse_format(name: &str) -> Result<ExportFormat, String> {
     })
 }
 
+/// `--altitude NAME`: one of [`AltitudeReference`]'s names.
+fn parse_altitude(name: &str) -> Result<AltitudeReference, String> {
+    AltitudeReference::from_name(name).ok_or_else(|| {
+        let names: Vec<&str> = AltitudeReference::ALL.iter().map(|r| r.name()).collect();
+        format!("expected {}", names.join(", "))
+    })
+}
+
 #[derive(clap::Args)]
 pub struct ExportArgs {
     /// Scenario file.
@@ -31,13 +38,17 @@ pub struct ExportArgs {
     /// The plan (as `vp4d plan --json` writes it, or just its `trajectories`).
     #[arg(long, value_name = "PLAN.json")]
     plan: PathBuf,
-    /// Output format: csv, json, qgc-plan, litchi, kml, usd or gltf (`.glb` out: binary glTF).
+    /// Output format: csv, json, qgc-plan, litchi, wpml (DJI .kmz), kml, usd or gltf (`.glb` out: binary glTF).
     #[arg(long, value_parser = parse_format)]
     format: ExportFormat,
-    /// Sample rate, Hz (default 20; qgc-plan, litchi: one waypoint per plan step unless given).
+    /// What altitudes are measured from: takeoff (the ground below the first waypoint), ellipsoid (WGS84) or
+    /// ground (the height map under the drone). Default: ellipsoid for csv, json and kml, takeoff for the missions.
+    #[arg(long, value_parser = parse_altitude, value_name = "takeoff|ellipsoid|ground")]
+    altitude: Option<AltitudeReference>,
+    /// Sample rate, Hz (default 20; qgc-plan, litchi, wpml: one waypoint per plan step unless given).
     #[arg(long, value_name = "HZ")]
     rate: Option<f64>,
-    /// Output file (`-`: standard output; qgc-plan and litchi with several drones write FILE's stem + `-d<drone>` per drone).
+    /// Output file (`-`: standard output; qgc-plan, litchi and wpml with several drones write FILE's stem + `-d<drone>` per drone).
     #[arg(long, value_name = "FILE")]
     out: PathBuf,
     /// Geo origin `LAT,LON,ALT[,HEADING]` (degrees, metres, degrees), replacing the scenario's `geo`.
@@ -103,54 +114,36 @@ pub(crate) fn summary(sm: &Smoothed) -> String {
     )
 }
 
-/// The names of the trajectories' drones (`drone<k>` for drones the world does not have).
-fn names(world: &World, trs: &[Trajectory]) -> Vec<String> {
-    trs.iter()
-        .map(|t| {
-            world
-                .drones()
-                .get(t.drone)
-                .map(|d| d.name.clone())
-                .filter(|n| !n.is_empty())
-                .unwrap_or_else(|| format!("drone{}", t.drone))
-        })
-        .collect()
-}
-
-/// What the writers take: each trajectory with its name and samples.
-fn export_drones<'a>(
-    sm: &Smoothed,
-    names: &'a [String],
-    samples: &'a [Vec<vp4d::flight::smooth::Sample>],
-) -> Vec<ExportDrone<'a>> {
-    sm.trajectories
-        .iter()
-        .zip(names)
-        .zip(samples)
-        .map(|((t, n), s)| ExportDrone { drone: t.drone, name: n, samples: s })
-        .collect()
-}
-
 /// The CSV of a smoothing at `rate` Hz, geo columns with `geo`.
-pub(crate) fn smooth_csv(
-    world: &World,
-    trs: &[Trajectory],
-    sm: &Smoothed,
-    rate: f64,
-    geo: Option<&GeoOrigin>,
-) -> vp4d::Result<String> {
-    let names = names(world, trs);
-    let samples = sm.trajectories.iter().map(|t| t.samples(rate)).collect::<vp4d::Result<Vec<_>>>()?;
-    let drones = export_drones(sm, &names, &samples);
-    Ok(samples::csv(&drones, geo))
+pub(crate) fn smooth_csv(world: &World, sm: &Smoothed, rate: f64, geo: Option<&GeoOrigin>) -> vp4d::Result<String> {
+    let req = ExportRequest { rate: Some(rate), geo: geo.copied(), ..ExportRequest::new(ExportFormat::Csv) };
+    let files = export_files(world, sm, &req)?;
+    Ok(files.into_iter().next().map(|f| String::from_utf8_lossy(&f.bytes).into_owned()).unwrap_or_default())
 }
 
-fn write_out(out: &Path, text: &str) -> vp4d::Result<()> {
+fn write_out(out: &Path, bytes: impl AsRef<[u8]>) -> vp4d::Result<()> {
     if out == Path::new("-") {
-        print!("{text}");
-        return Ok(());
+        use std::io::Write as _;
+        let mut stdout = std::io::stdout().lock();
+        return stdout.write_all(bytes.as_ref()).and_then(|()| stdout.flush()).map_err(|e| vp4d::Error::io(out, e));
     }
-    std::fs::write(out, text).map_err(|e| vp4d::Error::io(out, e))
+    std::fs::write(out, bytes).map_err(|e| vp4d::Error::io(out, e))
+}
+
+/// A request's error with the flag that set the field (`--altitude`
+/// for `altitude`), so that the message names what the user typed.
+fn flagged(e: vp4d::Error) -> vp4d::Error {
+    match e.field() {
+        f @ ("altitude" | "rate" | "geo" | "with_scene" | "binary") => {
+            let flag = match f {
+                "geo" => "--format".to_string(),
+                "binary" => "--out".to_string(),
+                f => format!("--{}", f.replace('_', "-")),
+            };
+            e.with_field(flag)
+        }
+        _ => e,
+    }
 }
 
 /// `FILE` with `-d<drone>` before its extension.
@@ -174,21 +167,17 @@ pub fn run(a: &ExportArgs) -> vp4d::Result<bool> {
         Some(text) => Some(parse_geo(text)?),
         None => s.geo,
     };
-    if let Some(r) = a.rate {
-        if !(r.is_finite() && r > 0.0 && r <= 1000.0) {
-            return Err(vp4d::Error::invalid("--rate", r, "must be within (0, 1000] Hz"));
-        }
-    }
-    if a.with_scene && !matches!(a.format, ExportFormat::Usd | ExportFormat::Gltf) {
-        return Err(vp4d::Error::invalid(
-            "--with-scene",
-            a.format.name(),
-            "only the usd and gltf formats carry the scene",
-        ));
-    }
-    let needs_geo = a.format.needs_geo();
     let to_stdout = a.out == Path::new("-");
-    if matches!(a.format, ExportFormat::QgcPlan | ExportFormat::Litchi) && to_stdout && trs.len() > 1 {
+    let mut req = ExportRequest {
+        rate: a.rate,
+        geo,
+        altitude: a.altitude,
+        with_scene: a.with_scene,
+        binary: a.format == ExportFormat::Gltf && a.out.extension().is_some_and(|e| e.eq_ignore_ascii_case("glb")),
+        ..ExportRequest::new(a.format)
+    };
+    req.check().map_err(flagged)?;
+    if a.format.per_drone() && to_stdout && trs.len() > 1 {
         return Err(vp4d::Error::invalid(
             "--out",
             "-",
@@ -197,13 +186,6 @@ pub fn run(a: &ExportArgs) -> vp4d::Result<bool> {
                 a.format.name(),
                 trs.len()
             ),
-        ));
-    }
-    if needs_geo && geo.is_none() {
-        return Err(vp4d::Error::invalid(
-            "--format",
-            a.format.name(),
-            "needs a geo origin: add `geo: {latitude, longitude, altitude, heading}` to the scenario, or pass --geo LAT,LON,ALT[,HEADING]",
         ));
     }
     let settings = SmoothSettings {
@@ -242,78 +224,28 @@ pub fn run(a: &ExportArgs) -> vp4d::Result<bool> {
         report["smoothed_mean_view_reward"] = smoothed.mean_view_reward.into();
         report["smoothed_view_reward_per_step"] = smoothed.view_reward_per_step.clone().into();
     }
-    let names = names(w, &trs);
-    let rate = a.rate.unwrap_or(smooth::DEFAULT_SAMPLE_RATE);
-    let samples = sm
-        .trajectories
-        .iter()
-        .map(|t| match (a.format, a.rate) {
-            // A mission's waypoints: the step poses on the smooth path.
-            (ExportFormat::QgcPlan | ExportFormat::Litchi, None) => Ok(t.knot_samples()),
-            _ => t.samples(rate),
-        })
-        .collect::<vp4d::Result<Vec<_>>>()?;
-    let drones = export_drones(&sm, &names, &samples);
-    let written = match a.format {
-        ExportFormat::Csv => {
-            write_out(&a.out, &samples::csv(&drones, geo.as_ref()))?;
-            vec![a.out.clone()]
-        }
-        ExportFormat::Json => {
-            let mut v = samples::json(&drones, geo.as_ref());
-            v["smoothing"] = report.clone();
-            write_out(&a.out, &(serde_json::to_string_pretty(&v).expect("plain data") + "\n"))?;
-            vec![a.out.clone()]
-        }
-        ExportFormat::Kml => {
-            let Some(g) = geo.as_ref() else { unreachable!("checked above") };
-            write_out(&a.out, &samples::kml(&drones, g, w.name()))?;
-            vec![a.out.clone()]
-        }
-        ExportFormat::Usd => {
-            let cameras: Vec<UsdDrone> =
-                drones.iter().map(|d| UsdDrone { drone: *d, camera: w.drones()[d.drone].camera }).collect();
-            let options = UsdOptions { rate, scene: a.with_scene };
-            write_out(&a.out, &usd::usda(w, &cameras, &options))?;
-            vec![a.out.clone()]
-        }
-        ExportFormat::Gltf => {
-            let cameras: Vec<GltfDrone> =
-                drones.iter().map(|d| GltfDrone { drone: *d, camera: w.drones()[d.drone].camera }).collect();
-            let (doc, bytes) = gltf::gltf(w, &cameras, a.with_scene);
-            let binary = a.out.extension().is_some_and(|e| e.eq_ignore_ascii_case("glb"));
-            if binary {
-                let glb = gltf::to_glb(&doc, &bytes).ok_or_else(|| {
-                    vp4d::Error::invalid("--out", a.out.display(), "over the 4 GiB a .glb holds: write a .gltf")
-                })?;
-                std::fs::write(&a.out, glb).map_err(|e| vp4d::Error::io(&a.out, e))?;
-            } else {
-                write_out(&a.out, &gltf::to_gltf_text(doc, &bytes))?;
-            }
-            vec![a.out.clone()]
-        }
-        ExportFormat::QgcPlan | ExportFormat::Litchi => {
-            let Some(g) = geo.as_ref() else { unreachable!("checked above") };
-            let mut paths = Vec::new();
-            for d in &drones {
-                let path = if drones.len() == 1 || to_stdout { a.out.clone() } else { per_drone(&a.out, d.drone) };
-                let text = match a.format {
-                    ExportFormat::Litchi => samples::litchi(d, g),
-                    _ => samples::qgc_plan(d, g, &QgcOptions::default()),
-                };
-                write_out(&path, &text)?;
-                paths.push(path);
-            }
-            paths
-        }
-    };
+    req.report = Some(&report);
+    let files = export_files(w, &sm, &req).map_err(flagged)?;
+    let mut written = Vec::new();
+    for f in &files {
+        let path = match f.drone {
+            Some(d) if files.len() > 1 => per_drone(&a.out, d),
+            _ => a.out.clone(),
+        };
+        write_out(&path, &f.bytes)?;
+        written.push(path);
+    }
     if let Some(out) = &a.json {
         write_json(out, &serde_json::to_string_pretty(&report).expect("plain data"))?;
     }
     if !to_stdout {
-        let n: usize = samples.iter().map(Vec::len).sum();
+        let n: usize = request_samples(&sm, &req)?.iter().map(Vec::len).sum();
         let list: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
-        say(format!("wrote {} ({n} samples)", list.join(", ")));
+        let altitudes = match (&req.geo, req.altitude_reference()?) {
+            (Some(_), Some(r)) => format!(", altitudes: {}", r.name()),
+            _ => String::new(),
+        };
+        say(format!("wrote {} ({n} samples{altitudes})", list.join(", ")));
     }
     if !sm.is_clear() {
         eprintln!(

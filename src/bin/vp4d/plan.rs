@@ -205,7 +205,6 @@ pub fn plan(a: &PlanArgs) -> vp4d::Result<()> {
                 say(format!("  {}", crate::export::summary(&sm)));
                 let csv = crate::export::smooth_csv(
                     &s.world,
-                    &p.trajectories,
                     &sm,
                     vp4d::flight::smooth::DEFAULT_SAMPLE_RATE,
                     s.geo.as_ref(),

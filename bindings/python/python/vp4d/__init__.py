@@ -2,7 +2,8 @@
 
 A thin, typed layer over vp4d's stable C ABI (``include/vp4d.h``), loaded
 through cffi: worlds (files, text, or numpy arrays), per-face pixel density
-queries, planners and evaluation. Units are metres, radians and seconds,
+queries, planners and evaluation, flyable trajectories (:func:`smooth`) and
+image clustering (:func:`cluster`). Units are metres, radians and seconds,
 z up, yaw 0 along +x counter-clockwise.
 
 >>> import vp4d
@@ -27,6 +28,7 @@ if _lib.vp4d_abi_version() != _ABI or _lib.VP4D_ABI_VERSION != _ABI:  # pragma: 
         f"the bindings expect {_ABI}"
     )
 
+from ._cluster import CLUSTER_METHODS, MODEL_SOURCES, Grouping, GroupingInfo, ImageModel, ImageModelInfo, cluster
 from ._coverage import BACKENDS, FACE_COVERAGE_DTYPE, Coverage
 from ._errors import (
     BufferTooSmallError,
@@ -45,8 +47,10 @@ from ._errors import (
     memory_budget,
     set_memory_budget,
 )
+from ._export import ALTITUDE_REFERENCES, EXPORT_FORMATS, PER_DRONE_FORMATS, export
 from ._plan import MOTIONS, PLANNERS, TRAJECTORY_COLUMNS, Evaluation, Plan, PlanSummary, evaluate, plan
 from ._replanner import COMMAND_KEYS, PREDICTORS, REPLANNERS, Replanner
+from ._smooth import SAMPLE_COLUMNS, SAMPLE_DTYPE, VIOLATION_KINDS, SmoothInfo, Smoothed, Violation, smooth
 from ._world import DroneDesc, World, WorldBuilder, WorldInfo
 
 #: The native library's version ("0.5.0").
@@ -57,14 +61,22 @@ ABI_VERSION: int = _lib.VP4D_ABI_VERSION
 
 __all__ = [
     "ABI_VERSION",
+    "ALTITUDE_REFERENCES",
     "BACKENDS",
+    "CLUSTER_METHODS",
     "COMMAND_KEYS",
+    "EXPORT_FORMATS",
     "FACE_COVERAGE_DTYPE",
+    "MODEL_SOURCES",
     "MOTIONS",
+    "PER_DRONE_FORMATS",
     "PLANNERS",
     "PREDICTORS",
     "REPLANNERS",
+    "SAMPLE_COLUMNS",
+    "SAMPLE_DTYPE",
     "TRAJECTORY_COLUMNS",
+    "VIOLATION_KINDS",
     "BufferTooSmallError",
     "CancelledError",
     "ClosedError",
@@ -72,6 +84,10 @@ __all__ = [
     "DroneDesc",
     "Error",
     "Evaluation",
+    "Grouping",
+    "GroupingInfo",
+    "ImageModel",
+    "ImageModelInfo",
     "InfeasibleError",
     "InvalidArgumentError",
     "IoError",
@@ -83,12 +99,18 @@ __all__ = [
     "Plan",
     "PlanSummary",
     "Replanner",
+    "SmoothInfo",
+    "Smoothed",
     "UnsupportedError",
+    "Violation",
     "World",
     "WorldBuilder",
     "WorldInfo",
+    "cluster",
     "evaluate",
+    "export",
     "memory_budget",
     "plan",
     "set_memory_budget",
+    "smooth",
 ]

@@ -91,6 +91,16 @@ class Handle:
             if free_now:
                 self._free()
 
+    def _cached(self, key: Any, make: Callable[[Any], Any]) -> Any:
+        """``make(ptr)`` once per ``key`` for the immutable objects (plans,
+        smoothings, groupings): their results never change, so each C copy
+        is made once and shared."""
+        with self._use() as ptr:
+            cache = self.__dict__.setdefault("_cache", {})
+            if key not in cache:
+                cache[key] = make(ptr)
+            return cache[key]
+
     def __enter__(self: T) -> T:
         with self._use():
             pass

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
-from typing import Any, Callable, Dict, List, Optional, Sequence, cast
+from typing import TYPE_CHECKING, Any, Callable, List, Optional, Sequence, cast
 
 import numpy as np
 
@@ -14,6 +14,9 @@ from ._errors import CancelledError, InvalidArgumentError, check, check_len, las
 from ._handle import Handle, from_struct
 from ._native import ffi, lib
 from ._world import World
+
+if TYPE_CHECKING:  # pragma: no cover - types only (_smooth imports this module)
+    from ._smooth import Smoothed
 
 #: Planner names for :func:`plan` (``VP4D_PLANNER_*``).
 PLANNERS = {
@@ -91,13 +94,6 @@ class Plan(Handle):
     def __init__(self, _ptr: Any) -> None:
         """Internal: made by :func:`plan`."""
         self._own(_ptr, lib.vp4d_plan_free)
-        self._cache: Dict[str, Any] = {}
-
-    def _cached(self, key: str, make: Callable[[Any], Any]) -> Any:
-        with self._use() as ptr:
-            if key not in self._cache:
-                self._cache[key] = make(ptr)
-            return self._cache[key]
 
     @property
     def summary(self) -> PlanSummary:
@@ -160,6 +156,35 @@ class Plan(Handle):
             return out
 
         return list(self._cached("trajectories", make))
+
+    def smooth(
+        self,
+        world: World,
+        *,
+        sample_rate: float = 20.0,
+        max_speed: Optional[float] = None,
+        max_acceleration: Optional[float] = None,
+        max_yaw_rate: Optional[float] = None,
+        check_interval: float = 0.05,
+        allow_violations: bool = False,
+        catch_up: bool = True,
+    ) -> Smoothed:
+        """This plan smoothed on ``world`` (the world it was made on) into
+        flyable trajectories, a :class:`vp4d.Smoothed`: :func:`vp4d.smooth`
+        ``(world, self, ...)``, which documents the options."""
+        from ._smooth import smooth  # _smooth imports this module
+
+        return smooth(
+            world,
+            self,
+            sample_rate=sample_rate,
+            max_speed=max_speed,
+            max_acceleration=max_acceleration,
+            max_yaw_rate=max_yaw_rate,
+            check_interval=check_interval,
+            allow_violations=allow_violations,
+            catch_up=catch_up,
+        )
 
     def __repr__(self) -> str:
         if self.closed:
