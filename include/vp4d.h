@@ -2303,6 +2303,30 @@ vp4d_status vp4d_world_load(const char *path, vp4d_world **out);
 vp4d_status vp4d_world_load_from_memory(const char *text, size_t len, uint32_t format, vp4d_world **out);
 
 /**
+ * `*count` = the start configurations in a GreedyPerspectives
+ * `starts.csv` (`starts_csv`, a NUL-terminated UTF-8 path read during the
+ * call only: rows `x,y,z,theta`, a header optional, one row per drone,
+ * configuration after configuration) for `world`'s drones. IO or PARSE for
+ * an unreadable or malformed file, INVALID_ARGUMENT for rows that are not
+ * a whole number of configurations, each naming the file. Thread-safe on a
+ * shared world.
+ */
+vp4d_status vp4d_world_start_configurations(const vp4d_world *world, const char *starts_csv, uint32_t *count);
+
+/**
+ * A new world, `world` with its drones starting at configuration `k` (from
+ * 0) of the GreedyPerspectives `starts_csv` (as for
+ * `vp4d_world_start_configurations`), into `*out` (free it with
+ * `vp4d_world_free`; `*out` is untouched on failure). The copy plans as
+ * the scenario file would with those starts (`vp4d reproduce table-3.2`'s
+ * runs); `world` is unchanged. OUT_OF_RANGE for a `k` the file does not
+ * have; INVALID_ARGUMENT for a start the world cannot take (off the map,
+ * in an obstacle), naming the set, the drone and the CSV row. Thread-safe
+ * on a shared world.
+ */
+vp4d_status vp4d_world_with_starts(const vp4d_world *world, const char *starts_csv, uint32_t k, vp4d_world **out);
+
+/**
  * Frees a world. NULL is a no-op. No other call may use the world during
  * or after this call (engines and plans made from it stay valid: they
  * hold what they need).

@@ -21,7 +21,7 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use common::python::{blender_python, blender_required as required};
+use common::python::blender_python_or_skip;
 
 use vp4d::Scenario;
 use vp4d::coverage::{BACKGROUND, CoverageEngine, CoverageOptions, OCCLUDER};
@@ -33,11 +33,7 @@ struct Exported {
 }
 
 fn export() -> Option<Exported> {
-    let Some(python) = blender_python() else {
-        assert!(!required(), "VP4D_REQUIRE_BLENDER=1 but no Python with bpy (set VP4D_BLENDER_PYTHON)");
-        eprintln!("skipped: no Python with bpy (set VP4D_BLENDER_PYTHON, or run .ci/run once)");
-        return None;
-    };
+    let python = blender_python_or_skip()?;
     let dir = tempfile::tempdir().unwrap();
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/blender/export_scene.py");
     let out = Command::new(&python).arg(&script).arg(dir.path()).output().unwrap();

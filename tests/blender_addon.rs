@@ -21,7 +21,7 @@ use std::path::Path;
 use std::process::Command;
 use std::time::Instant;
 
-use common::python::{blender_python, blender_required, run_ok, wheel};
+use common::python::{blender_python_or_skip, run_ok, wheel};
 
 /// Writes straight to the process's stderr, past the test harness's
 /// capture, so that CI's log shows the steps and their timing.
@@ -33,11 +33,7 @@ fn show(text: &str) {
 
 #[test]
 fn the_blender_add_on_keys_cameras_that_fly_the_trajectory_and_see_the_actor() {
-    let Some(python) = blender_python() else {
-        assert!(!blender_required(), "VP4D_REQUIRE_BLENDER=1 but no Python with bpy (set VP4D_BLENDER_PYTHON)");
-        eprintln!("skipped: no Python with bpy (set VP4D_BLENDER_PYTHON, or run .ci/run once)");
-        return;
-    };
+    let Some(python) = blender_python_or_skip() else { return };
     let started = Instant::now();
     let Some(wheel) = wheel() else { return };
     show(&format!(

@@ -501,6 +501,18 @@ fn rust_corpus(scenario: &Path, planners: &[(&str, PlannerKind)]) -> String {
             rust_smooth_lines(w, &p, &mut out);
         }
     }
+    let starts_csv = scenario.with_file_name("starts.csv");
+    if starts_csv.is_file() {
+        let n = vp4d::scenario::gp::start_configurations(&starts_csv, w.drones().len()).unwrap().len();
+        let moved = s.with_gp_starts(&starts_csv, n - 1).unwrap();
+        let mut settings = vp4d::setup::plan_settings_with(&moved, PlannerKind::Sequential);
+        settings.coverage.threads = Some(0);
+        settings.coverage.backend = Backend::Cpu;
+        settings.coverage.render_scale = Some(0.05);
+        let p = vp4d::plan::run(&moved.world, &settings, &mut |_| true).unwrap().unwrap();
+        let start = moved.world.drones()[0].start;
+        writeln!(out, "starts {n} {} {} {}", b(start.x), b(start.yaw), b(p.evaluation.mean_view_reward)).unwrap();
+    }
     for (code, motion) in [(1, MotionModel::Dynamic), (2, MotionModel::Limits), (3, MotionModel::OneCell)] {
         let moved = vp4d::Scenario { world: w.with_motion(motion), ..s.clone() };
         let p = rust_plan(&moved, PlannerKind::ViewSearch);
@@ -528,9 +540,9 @@ fn rust_corpus(scenario: &Path, planners: &[(&str, PlannerKind)]) -> String {
     out
 }
 
-const CORPUS_KINDS: [&str; 13] = [
+const CORPUS_KINDS: [&str; 14] = [
     "info", "drone", "plan", "reward", "pose", "evaluate", "query", "face", "batch", "smooth", "knot", "samples",
-    "export",
+    "export", "starts",
 ];
 
 fn check_corpus(built: &Built, calls: &mut BTreeMap<String, BTreeMap<String, usize>>, times: &mut Vec<String>) {

@@ -13,7 +13,7 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use common::python::{blender_python, blender_required, run_ok};
+use common::python::{blender_python_or_skip, run_ok};
 use serde_json::Value;
 
 struct Export {
@@ -86,11 +86,7 @@ fn vp4d_reads_its_gltf_export_back_as_the_same_drones_actors_and_set() {
 
 #[test]
 fn blenders_gltf_importer_keys_the_cameras_on_the_trajectory() {
-    let Some(python) = blender_python() else {
-        assert!(!blender_required(), "VP4D_REQUIRE_BLENDER=1 but no Python with bpy (set VP4D_BLENDER_PYTHON)");
-        eprintln!("skipped: no Python with bpy (set VP4D_BLENDER_PYTHON, or run .ci/run once)");
-        return;
-    };
+    let Some(python) = blender_python_or_skip() else { return };
     let e = export("plan.gltf", &[], "1.0");
     let drones = e.flight["drones"].as_array().unwrap();
     // Ten sample instants between the steps (every 19th sample is off the

@@ -32,6 +32,11 @@ fn wheel_contents(python: &Path, wheel: &Path) -> String {
     run_ok(Command::new(python).args(["-c", script]).arg(wheel))
 }
 
+/// A `file://` URL of `path`, for a pip requirement (`name[extra] @ URL`).
+fn url_of(path: &Path) -> String {
+    format!("file://{}", path.canonicalize().expect("the wheel exists").display())
+}
+
 #[test]
 fn the_wheel_installs_in_a_fresh_venv_and_its_tests_pass() {
     if !common::have_corpus() {
@@ -44,13 +49,18 @@ fn the_wheel_installs_in_a_fresh_venv_and_its_tests_pass() {
         assert!(listing.lines().any(|l| l == part), "the wheel holds {part}:\n{listing}");
     }
     let requires: Vec<&str> = listing.lines().filter(|l| l.starts_with("Requires-Dist:")).collect();
-    assert_eq!(requires.len(), 2, "cffi and numpy only: {requires:?}");
-    assert!(requires.iter().any(|r| r.contains("cffi")) && requires.iter().any(|r| r.contains("numpy")));
+    // The sweep's YAML and Parquet readers are an extra (`vp4d[sweep]`), not a need.
+    let (extra, needed): (Vec<&str>, Vec<&str>) = requires.iter().partition(|r| r.contains("extra =="));
+    assert_eq!(needed.len(), 2, "cffi and numpy only: {requires:?}");
+    assert!(needed.iter().any(|r| r.contains("cffi")) && needed.iter().any(|r| r.contains("numpy")));
+    assert!(extra.iter().any(|r| r.contains("pyyaml")) && extra.iter().any(|r| r.contains("pyarrow")), "{requires:?}");
     assert!(listing.contains("Requires-Python: >=3.9"), "{listing}");
 
     let dir = tempfile::tempdir().unwrap();
     let started = Instant::now();
-    let py = venv(&python, &dir.path().join("venv"), &[wheel.to_str().unwrap(), "pytest", "vermin"]);
+    // The wheel with its `sweep` and `ray` extras, as `pip install vp4d[sweep,ray]` installs it.
+    let with_sweep = format!("vp4d[sweep,ray] @ {}", url_of(&wheel));
+    let py = venv(&python, &dir.path().join("venv"), &[&with_sweep, "pytest", "vermin"]);
     let installed = started.elapsed();
     // The tests import the installed package, never the source tree.
     let where_from =
@@ -79,7 +89,7 @@ fn the_wheel_installs_in_a_fresh_venv_and_its_tests_pass() {
     assert!(!summary.contains("skipped") && !summary.contains("failed"), "nothing may skip: {summary}\n{text}");
     let passed: usize =
         summary.trim_start_matches('=').split_whitespace().next().and_then(|n| n.parse().ok()).unwrap_or(0);
-    assert!(passed >= 89, "the whole suite ran: {summary}");
+    assert!(passed >= 104, "the whole suite ran: {summary}");
     eprintln!("venv + install {installed:.1?}; pytest: {summary} ({:.1?})", started.elapsed());
 }
 

@@ -16,7 +16,7 @@ mod common;
 use std::path::Path;
 use std::process::Command;
 
-use common::python::{run_ok, usd_python, usd_required};
+use common::python::{run_ok, usd_python_or_skip};
 use serde_json::Value;
 
 fn vp4d(args: &[&str], dir: &Path) {
@@ -25,11 +25,7 @@ fn vp4d(args: &[&str], dir: &Path) {
 
 #[test]
 fn usd_core_reads_the_cameras_on_their_trajectories_and_the_scene() {
-    let Some(python) = usd_python() else {
-        assert!(!usd_required(), "VP4D_REQUIRE_USD=1 but no Python with pxr (pip install usd-core)");
-        eprintln!("skipped: no Python with Pixar's USD (pip install usd-core, or run .ci/run once)");
-        return;
-    };
+    let Some(python) = usd_python_or_skip() else { return };
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let scenario = root.join("examples/scenarios/split.yaml");
     let sc = scenario.to_str().unwrap();

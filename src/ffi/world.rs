@@ -381,12 +381,11 @@ pub unsafe extern "C" fn vp4d_world_load(path: *const c_char, out: *mut *mut vp4
     guard(|| {
         // SAFETY: `path` is NULL or a NUL-terminated string the host does not
         // change during the call (header rule "string").
-        let path = unsafe { cstr_arg(path, "path") }?;
+        let path = unsafe { utf8_path_arg(path, "path") }?;
         // SAFETY: `out` is NULL or valid for writing one pointer, apart from
         // `path` (header rule "out").
         let out = unsafe { out_arg(out, "out") }?;
-        let path = path.to_str().map_err(|_| invalid("path is not UTF-8".into()))?;
-        let s = Scenario::load(Path::new(path))?;
+        let s = Scenario::load(path)?;
         new_handle(out, vp4d_world { scenario: s });
         Ok(())
     })
@@ -422,6 +421,83 @@ pub unsafe extern "C" fn vp4d_world_load_from_memory(
         let text =
             std::str::from_utf8(bytes).map_err(|e| Failure(VP4D_STATUS_PARSE, format!("text is not UTF-8: {e}")))?;
         let s = Scenario::from_text(text, format, Path::new("."))?;
+        new_handle(out, vp4d_world { scenario: s });
+        Ok(())
+    })
+}
+
+/// The path argument `name` as UTF-8 text.
+///
+/// # Safety
+///
+/// `p` is NULL or a NUL-terminated string the host does not change during
+/// the call (header rule "string").
+unsafe fn utf8_path_arg<'a>(p: *const c_char, name: &str) -> Result<&'a Path, Failure> {
+    // SAFETY: this function's contract is cstr_arg's.
+    let c = unsafe { cstr_arg(p, name) }?;
+    c.to_str().map(Path::new).map_err(|_| invalid(format!("{name} is not UTF-8")))
+}
+
+/// `*count` = the start configurations in a GreedyPerspectives
+/// `starts.csv` (`starts_csv`, a NUL-terminated UTF-8 path read during the
+/// call only: rows `x,y,z,theta`, a header optional, one row per drone,
+/// configuration after configuration) for `world`'s drones. IO or PARSE for
+/// an unreadable or malformed file, INVALID_ARGUMENT for rows that are not
+/// a whole number of configurations, each naming the file. Thread-safe on a
+/// shared world.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn vp4d_world_start_configurations(
+    world: *const vp4d_world,
+    starts_csv: *const c_char,
+    count: *mut u32,
+) -> vp4d_status {
+    guard(|| {
+        // SAFETY: `world` is NULL or a live world handle (header rule "handle").
+        let w = unsafe { ref_arg(world, "world") }?;
+        // SAFETY: `starts_csv` is NULL or a NUL-terminated string (header rule "string").
+        let path = unsafe { utf8_path_arg(starts_csv, "starts_csv") }?;
+        // SAFETY: `count` is NULL or writable for a uint32_t (header rule "out").
+        let count = unsafe { out_arg(count, "count") }?;
+        let sets = crate::scenario::gp::start_configurations(path, w.scenario.world.drones().len())?;
+        let n = u32::try_from(sets.len())
+            .map_err(|_| invalid(format!("starts_csv: {} configurations: more than a uint32_t counts", sets.len())))?;
+        count.write(n);
+        Ok(())
+    })
+}
+
+/// A new world, `world` with its drones starting at configuration `k` (from
+/// 0) of the GreedyPerspectives `starts_csv` (as for
+/// `vp4d_world_start_configurations`), into `*out` (free it with
+/// `vp4d_world_free`; `*out` is untouched on failure). The copy plans as
+/// the scenario file would with those starts (`vp4d reproduce table-3.2`'s
+/// runs); `world` is unchanged. OUT_OF_RANGE for a `k` the file does not
+/// have; INVALID_ARGUMENT for a start the world cannot take (off the map,
+/// in an obstacle), naming the set, the drone and the CSV row. Thread-safe
+/// on a shared world.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn vp4d_world_with_starts(
+    world: *const vp4d_world,
+    starts_csv: *const c_char,
+    k: u32,
+    out: *mut *mut vp4d_world,
+) -> vp4d_status {
+    guard(|| {
+        // SAFETY: `world` is NULL or a live world handle (header rule "handle").
+        let w = unsafe { ref_arg(world, "world") }?;
+        // SAFETY: `starts_csv` is NULL or a NUL-terminated string (header rule "string").
+        let path = unsafe { utf8_path_arg(starts_csv, "starts_csv") }?;
+        // SAFETY: `out` is NULL or valid for writing one pointer (header rule "out").
+        let out = unsafe { out_arg(out, "out") }?;
+        let drones = w.scenario.world.drones().len();
+        let sets = crate::scenario::gp::start_configurations(path, drones)?.len();
+        if k as usize >= sets {
+            return Err(out_of_range(format!(
+                "k = {k}: {} has {sets} start configurations of {drones} drones",
+                path.display()
+            )));
+        }
+        let s = w.scenario.with_gp_starts(path, k as usize)?;
         new_handle(out, vp4d_world { scenario: s });
         Ok(())
     })

@@ -33,6 +33,28 @@ pub fn usd_required() -> bool {
     std::env::var("VP4D_REQUIRE_USD").is_ok_and(|v| v == "1")
 }
 
+/// The Python with `bpy` for a test, or `None` after the line saying the
+/// test is skipped; a failure instead when `VP4D_REQUIRE_BLENDER=1`.
+pub fn blender_python_or_skip() -> Option<PathBuf> {
+    let python = blender_python();
+    if python.is_none() {
+        assert!(!blender_required(), "VP4D_REQUIRE_BLENDER=1 but no Python with bpy (set VP4D_BLENDER_PYTHON)");
+        eprintln!("skipped: no Python with bpy (set VP4D_BLENDER_PYTHON, or run .ci/run once)");
+    }
+    python
+}
+
+/// The Python with Pixar's USD for a test, or `None` after the line saying
+/// the test is skipped; a failure instead when `VP4D_REQUIRE_USD=1`.
+pub fn usd_python_or_skip() -> Option<PathBuf> {
+    let python = usd_python();
+    if python.is_none() {
+        assert!(!usd_required(), "VP4D_REQUIRE_USD=1 but no Python with pxr (pip install usd-core)");
+        eprintln!("skipped: no Python with Pixar's USD (pip install usd-core, or run .ci/run once)");
+    }
+    python
+}
+
 /// Whether `python` runs and can import `module`.
 pub fn imports(python: &Path, module: &str) -> bool {
     Command::new(python).args(["-c", &format!("import {module}")]).output().is_ok_and(|o| o.status.success())

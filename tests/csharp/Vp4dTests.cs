@@ -202,6 +202,17 @@ static class Vp4dTests
                     }
                 }
             }
+            // A GreedyPerspectives start configuration (vp4d_world_with_starts): the last one, planned coarsely.
+            var startsCsv = Path.Combine(Path.GetDirectoryName(scenario), "starts.csv");
+            if (File.Exists(startsCsv))
+            {
+                int n = world.StartConfigurations(startsCsv);
+                using (var moved = world.WithStarts(startsCsv, n - 1))
+                using (var plan = Planner.Plan(moved, new PlanOptions { Planner = PlannerKind.Sequential, Backend = Backend.Cpu, RenderScale = 0.05 }))
+                    Console.WriteLine("starts " + n + " " + B(moved.Drone(0).Start.X) + " " + B(moved.Drone(0).Start.Yaw) + " " + B(plan.MeanViewReward));
+                Expect(Status.OutOfRange, "k = " + n, () => world.WithStarts(startsCsv, n).Dispose());
+                Expect(Status.Io, "nowhere.csv", () => world.StartConfigurations(startsCsv + ".nowhere.csv"));
+            }
             // The motion model a host picks over the file's (vp4d_plan_desc.motion).
             foreach (var motion in new[] { MotionModel.Dynamic, MotionModel.Limits, MotionModel.OneCell })
             {

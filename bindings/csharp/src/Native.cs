@@ -354,6 +354,10 @@ namespace Vp4d
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
         internal static extern int vp4d_world_load(byte[] path, out WorldHandle @out);
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
+        internal static extern int vp4d_world_start_configurations(WorldHandle world, byte[] starts_csv, out uint count);
+        [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
+        internal static extern int vp4d_world_with_starts(WorldHandle world, byte[] starts_csv, uint k, out WorldHandle @out);
+        [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
         internal static extern int vp4d_world_load_from_memory(byte[] text, UIntPtr len, uint format, out WorldHandle @out);
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
         internal static extern void vp4d_world_free(IntPtr world);

@@ -211,6 +211,32 @@ namespace Vp4d
         }
 
         /// <summary>
+        /// How many start configurations a GreedyPerspectives <c>starts.csv</c>
+        /// (rows <c>x,y,z,theta</c>, one per drone) holds for this world's drones.
+        /// </summary>
+        public int StartConfigurations(string startsCsv)
+        {
+            var bytes = Utf8.ToNulTerminated(startsCsv, "startsCsv");
+            uint n;
+            Vp4dException.Check(Native.vp4d_world_start_configurations(H, bytes, out n));
+            return (int)n;
+        }
+
+        /// <summary>
+        /// A new world: this one with its drones at start configuration
+        /// <paramref name="k"/> (from 0) of <paramref name="startsCsv"/>, as
+        /// <c>vp4d reproduce table-3.2</c> plans it; this world is unchanged.
+        /// </summary>
+        public World WithStarts(string startsCsv, int k)
+        {
+            var bytes = Utf8.ToNulTerminated(startsCsv, "startsCsv");
+            var index = Sizes.Index(k, "k");
+            WorldHandle h;
+            Vp4dException.Check(Native.vp4d_world_with_starts(H, bytes, index, out h));
+            return new World(h);
+        }
+
+        /// <summary>
         /// Builds a world from scenario text; relative files it names are
         /// resolved from the current directory.
         /// </summary>

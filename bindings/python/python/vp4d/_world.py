@@ -96,6 +96,33 @@ class World(Handle):
         check(lib.vp4d_world_load(c_path, out))
         return cls(out[0])
 
+    def start_configurations(self, starts_csv: PathLike) -> int:
+        """How many start configurations a GreedyPerspectives ``starts.csv``
+        (rows ``x,y,z,theta``, one per drone, configuration after
+        configuration) holds for this world's drones. :class:`IoError` or
+        :class:`ParseError` for an unreadable or malformed file,
+        :class:`InvalidArgumentError` for rows that are not whole
+        configurations, each naming the file."""
+        c_path = A.c_string(os.fspath(starts_csv), "starts_csv")
+        n = ffi.new("uint32_t *")
+        with self._use() as w:
+            check(lib.vp4d_world_start_configurations(w, c_path, n))
+        return int(n[0])
+
+    def with_starts(self, starts_csv: PathLike, k: int) -> "World":
+        """A new world: this one with its drones at start configuration
+        ``k`` (from 0) of ``starts_csv`` (see :meth:`start_configurations`),
+        as ``vp4d reproduce table-3.2`` plans it. This world is unchanged.
+        :class:`OutOfRangeError` for a ``k`` the file does not have,
+        :class:`InvalidArgumentError` for a start the world cannot take
+        (naming the set, the drone and the CSV row)."""
+        c_path = A.c_string(os.fspath(starts_csv), "starts_csv")
+        index = A.index(k, "k")
+        out = ffi.new("vp4d_world **")
+        with self._use() as w:
+            check(lib.vp4d_world_with_starts(w, c_path, index, out))
+        return type(self)(out[0])
+
     @classmethod
     def from_text(cls, text: str, format: str = "yaml") -> "World":
         """Loads a native scenario from text; ``format`` is ``"yaml"``,
