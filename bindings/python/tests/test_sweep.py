@@ -113,7 +113,7 @@ def test_progress_and_the_command_line(tmp_path, spec):
         text=True,
     )
     assert run.returncode == 1, run.stderr  # one scenario failed
-    assert "| scenario | planner | tasks | failed | mean view reward | spread (sd) |" in run.stdout
+    assert "| scenario | planner | tasks | failed | mean view reward | sd | per drone | sd |" in run.stdout
     assert (tmp_path / "c.parquet").is_file() and (tmp_path / "c.csv").is_file()
     bad = subprocess.run([sys.executable, "-m", "vp4d.sweep", str(path), "--out", str(tmp_path / "c.txt")], capture_output=True, text=True)
     assert bad.returncode == 2 and "expected a .parquet or .csv file" in bad.stderr

@@ -317,8 +317,15 @@ def _parse(column: str, text: str) -> Any:
         return float(text)
 
 
+#: The most seconds between two rewrites of a sweep's Parquet file.
+PARQUET_EVERY = 2.0
+
+
 class _Writer:
-    """Appends rows to the CSV as they come, and rewrites the Parquet file."""
+    """Appends rows to the CSV as they come, and rewrites the Parquet file
+    (Parquet cannot be appended to) at most every :data:`PARQUET_EVERY`
+    seconds and at the end, so that a long sweep does not spend its time
+    rewriting its results."""
 
     def __init__(self, out: pathlib.Path, cols: List[str], kept: List[Dict[str, Any]]) -> None:
         self.out, self.cols, self.rows = out, cols, list(kept)
@@ -341,9 +348,15 @@ class _Writer:
         self.rows.append(row)
         with self.csv.open("a", newline="", encoding="utf-8") as f:
             csv.writer(f).writerow([_cell(row.get(c)) for c in self.cols])
+        if time.monotonic() - self.written >= PARQUET_EVERY:
+            self._write_parquet()
+
+    def close(self) -> None:
+        """Writes the Parquet file with every row."""
         self._write_parquet()
 
     def _write_parquet(self) -> None:
+        self.written = time.monotonic()
         if self.parquet is None:
             return
         import pyarrow as pa
@@ -493,28 +506,43 @@ def run(
     bar = _Progress(len(todo), stream, stream.isatty() if progress is None else progress)
     bar.show(min(n, len(todo)))
     results = _local(todo, n, memory_budget) if engine == "local" else _ray(todo, n, memory_budget, address)
-    for running, row in results:
-        writer.add(row)
-        bar.done += 1
-        bar.failed += 0 if row.get("ok") else 1
-        bar.show(running)
+    try:
+        for running, row in results:
+            writer.add(row)
+            bar.done += 1
+            bar.failed += 0 if row.get("ok") else 1
+            bar.show(running)
+    finally:
+        # Interrupted too: the Parquet file holds every row the CSV has.
+        writer.close()
     order = {t["key"]: i for i, t in enumerate(task_list)}
     return sorted(writer.rows, key=lambda r: order.get(r.get("key"), len(order)))
 
 
 def summary(rows: Sequence[Mapping[str, Any]]) -> str:
-    """A table of the mean view reward per scenario and planner: tasks,
-    failures, mean and standard deviation over the settings (and starts)."""
+    """A table per scenario and planner: tasks, failures, and the mean view
+    reward's mean and spread (population standard deviation, as `vp4d
+    reproduce` gives it) over the starts and settings, in all and per drone
+    (Table 3.2's figure)."""
     groups: Dict[Tuple[str, str], List[Mapping[str, Any]]] = {}
     for r in rows:
         groups.setdefault((str(r.get("scenario")), str(r.get("planner"))), []).append(r)
-    lines = ["| scenario | planner | tasks | failed | mean view reward | spread (sd) |", "| --- | --- | --- | --- | --- | --- |"]
+    lines = [
+        "| scenario | planner | tasks | failed | mean view reward | sd | per drone | sd |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+
+    def stats(rs: List[Mapping[str, Any]], column: str) -> Tuple[str, str]:
+        values = [float(r[column]) for r in rs if r.get("ok") and r.get(column) is not None]
+        if not values:
+            return "-", "-"
+        return f"{statistics.fmean(values):.1f}", f"{statistics.pstdev(values):.1f}"
+
     for (scenario, planner), rs in sorted(groups.items()):
-        values = [float(r["mean_view_reward"]) for r in rs if r.get("ok") and r.get("mean_view_reward") is not None]
-        mean = f"{statistics.fmean(values):.1f}" if values else "-"
-        sd = f"{statistics.stdev(values):.1f}" if len(values) > 1 else "-"
         failed = sum(1 for r in rs if not r.get("ok"))
-        lines.append(f"| {os.path.relpath(scenario)} | {planner} | {len(rs)} | {failed} | {mean} | {sd} |")
+        mean, sd = stats(rs, "mean_view_reward")
+        per, per_sd = stats(rs, "mean_view_reward_per_drone")
+        lines.append(f"| {os.path.relpath(scenario)} | {planner} | {len(rs)} | {failed} | {mean} | {sd} | {per} | {per_sd} |")
     return "\n".join(lines)
 
 
