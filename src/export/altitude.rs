@@ -99,15 +99,39 @@ impl<'a> GeoFrame<'a> {
     /// The altitude of sample `s`, of a drone whose first sample is
     /// `first`, in this frame's reference.
     pub fn altitude_of(&self, first: &Sample, s: &Sample) -> f64 {
-        let g = self.geodetic(s);
-        match self.altitude {
+        self.altimeter(first).place(s).1
+    }
+
+    /// The altimeter of a drone whose first sample is `first`: its
+    /// take-off point found once for all its samples.
+    pub fn altimeter(&self, first: &Sample) -> Altimeter<'_, 'a> {
+        Altimeter { frame: self, take_off: self.take_off(first).altitude }
+    }
+}
+
+/// One drone's altitudes in a [`GeoFrame`] ([`GeoFrame::altimeter`]).
+#[derive(Debug, Clone, Copy)]
+pub struct Altimeter<'f, 'a> {
+    frame: &'f GeoFrame<'a>,
+    /// The take-off point's geodetic altitude.
+    take_off: f64,
+}
+
+impl Altimeter<'_, '_> {
+    /// A sample's geodetic position and its altitude in the frame's
+    /// reference.
+    pub fn place(&self, s: &Sample) -> (Geodetic, f64) {
+        let f = self.frame;
+        let g = f.geodetic(s);
+        let altitude = match f.altitude {
             AltitudeReference::Ellipsoid => g.altitude,
-            AltitudeReference::Takeoff => g.altitude - self.take_off(first).altitude,
+            AltitudeReference::Takeoff => g.altitude - self.take_off,
             AltitudeReference::Ground => {
-                let below = self.origin.to_geodetic(DVec3::new(s.x, s.y, self.ground_height(s.x, s.y)));
+                let below = f.origin.to_geodetic(DVec3::new(s.x, s.y, f.ground_height(s.x, s.y)));
                 g.altitude - below.altitude
             }
-        }
+        };
+        (g, altitude)
     }
 }
 

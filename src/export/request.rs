@@ -142,6 +142,8 @@ pub struct ExportFile {
     pub drone: Option<usize>,
     /// The file's bytes (UTF-8 text, or `.glb` and `.kmz` binary).
     pub bytes: Vec<u8>,
+    /// The samples (waypoints for the missions) it holds.
+    pub samples: usize,
 }
 
 /// The names of the trajectories' drones (`drone<k>` for drones the world
@@ -161,7 +163,7 @@ pub fn drone_names(world: &World, sm: &Smoothed) -> Vec<String> {
 }
 
 /// The samples a request writes for each chosen trajectory.
-pub fn request_samples(sm: &Smoothed, req: &ExportRequest) -> Result<Vec<Vec<Sample>>> {
+fn request_samples(sm: &Smoothed, req: &ExportRequest) -> Result<Vec<Vec<Sample>>> {
     sm.trajectories
         .iter()
         .enumerate()
@@ -189,7 +191,8 @@ pub fn export_files(world: &World, sm: &Smoothed, req: &ExportRequest) -> Result
         .collect();
     let cameras = || chosen.iter().map(|&i| sm.trajectories[i].camera);
     let frame = req.geo.as_ref().map(|g| GeoFrame::new(g, reference).over(world.map()));
-    let one = |bytes: Vec<u8>| Ok(vec![ExportFile { drone: None, bytes }]);
+    let total = samples.iter().map(Vec::len).sum();
+    let one = |bytes: Vec<u8>| Ok(vec![ExportFile { drone: None, bytes, samples: total }]);
     match req.format {
         ExportFormat::Csv => one(samples::csv(&drones, frame.as_ref()).into_bytes()),
         ExportFormat::Json => {
@@ -235,7 +238,7 @@ pub fn export_files(world: &World, sm: &Smoothed, req: &ExportRequest) -> Result
                         })?,
                         _ => samples::qgc_plan(d, g, &QgcOptions::default()).into_bytes(),
                     };
-                    Ok(ExportFile { drone: Some(d.drone), bytes })
+                    Ok(ExportFile { drone: Some(d.drone), bytes, samples: d.samples.len() })
                 })
                 .collect()
         }

@@ -21,7 +21,7 @@ use std::fmt::Write as _;
 
 use serde_json::{Map, Value, json};
 
-use crate::export::altitude::{AltitudeReference, GeoFrame};
+use crate::export::altitude::{Altimeter, AltitudeReference, GeoFrame};
 use crate::export::palette::drone_colour;
 use crate::flight::smooth::Sample;
 use crate::{Error, Result};
@@ -55,11 +55,11 @@ fn row(s: &Sample) -> [f64; 9] {
     [s.t, s.x, s.y, s.z, s.yaw, s.pitch, s.vx, s.vy, s.vz]
 }
 
-/// Latitude, longitude, altitude (in the frame's reference; `first` is
-/// the drone's first sample) and compass heading of a sample.
-fn geo_row(geo: &GeoFrame, first: &Sample, s: &Sample) -> [f64; 4] {
-    let g = geo.geodetic(s);
-    [g.latitude, g.longitude, geo.altitude_of(first, s), geo.origin.bearing_of_yaw(s.yaw)]
+/// Latitude, longitude, altitude (in the frame's reference, by the
+/// drone's altimeter) and compass heading of a sample.
+fn geo_row(geo: &GeoFrame, altimeter: &Altimeter, s: &Sample) -> [f64; 4] {
+    let (g, altitude) = altimeter.place(s);
+    [g.latitude, g.longitude, altitude, geo.origin.bearing_of_yaw(s.yaw)]
 }
 
 /// The error of a writer asked for an altitude reference its format cannot state.
@@ -86,14 +86,15 @@ pub fn csv(drones: &[ExportDrone], geo: Option<&GeoFrame>) -> String {
     }
     out.push('\n');
     for d in drones {
+        let altimeter = geo.zip(d.samples.first()).map(|(g, first)| g.altimeter(first));
         for s in d.samples {
             // Writing to a String cannot fail.
             let _ = write!(out, "{}", d.drone);
             for v in row(s) {
                 let _ = write!(out, ",{v}");
             }
-            if let Some(geo) = geo {
-                for v in geo_row(geo, &d.samples[0], s) {
+            if let (Some(geo), Some(a)) = (geo, &altimeter) {
+                for v in geo_row(geo, a, s) {
                     let _ = write!(out, ",{v}");
                 }
             }
@@ -117,13 +118,14 @@ pub fn json(drones: &[ExportDrone], geo: Option<&GeoFrame>) -> Value {
     let drones: Vec<Value> = drones
         .iter()
         .map(|d| {
+            let altimeter = geo.zip(d.samples.first()).map(|(g, first)| g.altimeter(first));
             let samples: Vec<Value> = d
                 .samples
                 .iter()
                 .map(|s| {
                     let mut r: Vec<f64> = row(s).to_vec();
-                    if let Some(geo) = geo {
-                        r.extend(geo_row(geo, &d.samples[0], s));
+                    if let (Some(geo), Some(a)) = (geo, &altimeter) {
+                        r.extend(geo_row(geo, a, s));
                     }
                     json!(r)
                 })
@@ -317,7 +319,11 @@ pub fn qgc_plan(drone: &ExportDrone, geo: &GeoFrame, options: &QgcOptions) -> St
         items.push(Value::Object(item));
     };
     // Latitude, longitude, altitude and compass bearing.
-    let place = |s: &Sample| (geo.geodetic(s), geo.altitude_of(&first, s), geo.origin.bearing_of_yaw(s.yaw));
+    let altimeter = geo.altimeter(&first);
+    let place = |s: &Sample| {
+        let (g, altitude) = altimeter.place(s);
+        (g, altitude, geo.origin.bearing_of_yaw(s.yaw))
+    };
 
     if let Some(s) = samples.first() {
         let (g, alt, bearing) = place(s);
@@ -492,8 +498,9 @@ pub fn litchi(drone: &ExportDrone, geo: &GeoFrame) -> Result<String> {
         (dt > 0.0).then(|| ((b.x - a.x).hypot(b.y - a.y) / dt).max(QGC_MIN_SPEED))
     };
     let mut speed = QGC_MIN_SPEED;
+    let altimeter = geo.altimeter(first);
     for (i, s) in samples.iter().enumerate() {
-        let g = geo.geodetic(s);
+        let (g, altitude) = altimeter.place(s);
         speed = leg(i).unwrap_or(speed);
         let heading = geo.origin.bearing_of_yaw(s.yaw).rem_euclid(360.0);
         let _ = write!(
@@ -501,7 +508,7 @@ pub fn litchi(drone: &ExportDrone, geo: &GeoFrame) -> Result<String> {
             "{},{},{},{},0,0,{LITCHI_GIMBAL_INTERPOLATE},{}",
             g.latitude,
             g.longitude,
-            geo.altitude_of(first, s),
+            altitude,
             heading,
             -s.pitch.to_degrees()
         );
@@ -549,10 +556,10 @@ pub fn kml(drones: &[ExportDrone], geo: &GeoFrame, document_name: &str) -> Resul
         let _ = writeln!(out, "    <styleUrl>#drone-{i}</styleUrl>");
         if !d.samples.is_empty() {
             let _ = write!(out, "    <LineString>\n      <altitudeMode>{mode}</altitudeMode>\n      <coordinates>\n");
-            let first = &d.samples[0];
+            let altimeter = geo.altimeter(&d.samples[0]);
             let point = |s: &Sample| {
-                let g = geo.geodetic(s);
-                format!("        {:.10},{:.10},{:.6}\n", g.longitude, g.latitude, geo.altitude_of(first, s))
+                let (g, altitude) = altimeter.place(s);
+                format!("        {:.10},{:.10},{:.6}\n", g.longitude, g.latitude, altitude)
             };
             for s in d.samples {
                 out.push_str(&point(s));

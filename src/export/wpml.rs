@@ -105,7 +105,8 @@ struct Waypoint {
 
 fn waypoints(samples: &[Sample], frame: &GeoFrame) -> Vec<Waypoint> {
     let Some(first) = samples.first() else { return Vec::new() };
-    let take_off = frame.take_off(first);
+    let take_off = frame.take_off(first).altitude;
+    let altimeter = frame.altimeter(first);
     let leg = |i: usize| -> Option<f64> {
         let (a, b) = (samples.get(i)?, samples.get(i + 1)?);
         let dt = b.t - a.t;
@@ -117,14 +118,14 @@ fn waypoints(samples: &[Sample], frame: &GeoFrame) -> Vec<Waypoint> {
         .iter()
         .enumerate()
         .map(|(i, s)| {
-            let g = frame.geodetic(s);
+            let (g, height) = altimeter.place(s);
             speed = leg(i).unwrap_or(speed);
             let bearing = frame.origin.bearing_of_yaw(s.yaw).rem_euclid(360.0);
             Waypoint {
                 longitude: g.longitude,
                 latitude: g.latitude,
-                height: frame.altitude_of(first, s),
-                above_take_off: g.altitude - take_off.altitude,
+                height,
+                above_take_off: g.altitude - take_off,
                 ellipsoid: g.altitude,
                 speed,
                 heading: if bearing > 180.0 { bearing - 360.0 } else { bearing },
@@ -256,6 +257,19 @@ fn action_group(
     );
 }
 
+/// A waypoint's `Placemark` up to its index: its point and index.
+fn placemark_head(out: &mut String, w: &Waypoint, i: usize) {
+    let _ = write!(
+        out,
+        "      <Placemark>\n\
+         \x20       <Point>\n\
+         \x20         <coordinates>{},{}</coordinates>\n\
+         \x20       </Point>\n\
+         \x20       <wpml:index>{i}</wpml:index>\n",
+        w.longitude, w.latitude
+    );
+}
+
 fn header(out: &mut String, name: &str) {
     out.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
     let _ = writeln!(out, "<kml xmlns=\"http://www.opengis.net/kml/2.2\" xmlns:wpml=\"{WPML_NAMESPACE}\">");
@@ -297,16 +311,8 @@ pub fn waylines(drone: &ExportDrone, frame: &GeoFrame, options: &WpmlOptions) ->
         height_modes(frame.altitude).0
     );
     for (i, w) in wps.iter().enumerate() {
-        let _ = write!(
-            out,
-            "      <Placemark>\n\
-             \x20       <Point>\n\
-             \x20         <coordinates>{},{}</coordinates>\n\
-             \x20       </Point>\n\
-             \x20       <wpml:index>{i}</wpml:index>\n\
-             \x20       <wpml:executeHeight>{}</wpml:executeHeight>\n",
-            w.longitude, w.latitude, w.height
-        );
+        placemark_head(&mut out, w, i);
+        let _ = writeln!(out, "        <wpml:executeHeight>{}</wpml:executeHeight>", w.height);
         waypoint_body(&mut out, &wps, i, options);
         out.push_str("      </Placemark>\n");
     }
@@ -351,22 +357,16 @@ pub fn template(drone: &ExportDrone, frame: &GeoFrame, options: &WpmlOptions) ->
         wps.first().map_or(0.0, height)
     );
     for (i, w) in wps.iter().enumerate() {
+        placemark_head(&mut out, w, i);
         let _ = write!(
             out,
-            "      <Placemark>\n\
-             \x20       <Point>\n\
-             \x20         <coordinates>{},{}</coordinates>\n\
-             \x20       </Point>\n\
-             \x20       <wpml:index>{i}</wpml:index>\n\
-             \x20       <wpml:ellipsoidHeight>{}</wpml:ellipsoidHeight>\n\
+            "        <wpml:ellipsoidHeight>{}</wpml:ellipsoidHeight>\n\
              \x20       <wpml:height>{}</wpml:height>\n\
              \x20       <wpml:useGlobalHeight>0</wpml:useGlobalHeight>\n\
              \x20       <wpml:useGlobalSpeed>0</wpml:useGlobalSpeed>\n\
              \x20       <wpml:useGlobalHeadingParam>0</wpml:useGlobalHeadingParam>\n\
              \x20       <wpml:useGlobalTurnParam>0</wpml:useGlobalTurnParam>\n\
              \x20       <wpml:gimbalPitchAngle>{}</wpml:gimbalPitchAngle>\n",
-            w.longitude,
-            w.latitude,
             w.ellipsoid,
             height(w),
             w.gimbal_pitch

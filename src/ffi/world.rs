@@ -490,14 +490,15 @@ pub unsafe extern "C" fn vp4d_world_with_starts(
         // SAFETY: `out` is NULL or valid for writing one pointer (header rule "out").
         let out = unsafe { out_arg(out, "out") }?;
         let drones = w.scenario.world.drones().len();
-        let sets = crate::scenario::gp::start_configurations(path, drones)?.len();
-        if k as usize >= sets {
+        let sets = crate::scenario::gp::start_configurations(path, drones)?;
+        if k as usize >= sets.len() {
             return Err(out_of_range(format!(
-                "k = {k}: {} has {sets} start configurations of {drones} drones",
-                path.display()
+                "k = {k}: {} has {} start configurations of {drones} drones",
+                path.display(),
+                sets.len()
             )));
         }
-        let s = w.scenario.with_gp_starts(path, k as usize)?;
+        let s = w.scenario.with_start_configuration(&sets, k as usize, path)?;
         new_handle(out, vp4d_world { scenario: s });
         Ok(())
     })

@@ -401,6 +401,12 @@ impl Scenario {
     /// The scenario with start configuration `k` of a `starts.csv` applied.
     pub fn with_gp_starts(&self, starts_csv: &Path, k: usize) -> Result<Scenario> {
         let sets = start_configurations(starts_csv, self.world.drones().len())?;
+        self.with_start_configuration(&sets, k, starts_csv)
+    }
+
+    /// The scenario with configuration `k` of `sets` (read from
+    /// `starts_csv` by [`start_configurations`], which errors name) applied.
+    pub fn with_start_configuration(&self, sets: &[Vec<DronePose>], k: usize, starts_csv: &Path) -> Result<Scenario> {
         let set = sets.get(k).ok_or_else(|| {
             Error::invalid(
                 "start set",

@@ -6,7 +6,6 @@ use std::path::{Path, PathBuf};
 use vp4d::Scenario;
 use vp4d::coverage::CoverageEngine;
 use vp4d::export::altitude::AltitudeReference;
-use vp4d::export::request::request_samples;
 use vp4d::export::{ExportFormat, ExportRequest, export_files};
 use vp4d::flight::smooth::{self, LimitOverrides, OnViolation, SmoothSettings, Smoothed};
 use vp4d::plan::evaluate;
@@ -239,7 +238,7 @@ pub fn run(a: &ExportArgs) -> vp4d::Result<bool> {
         write_json(out, &serde_json::to_string_pretty(&report).expect("plain data"))?;
     }
     if !to_stdout {
-        let n: usize = request_samples(&sm, &req)?.iter().map(Vec::len).sum();
+        let n: usize = files.iter().map(|f| f.samples).sum();
         let list: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
         let altitudes = match (&req.geo, req.altitude_reference()?) {
             (Some(_), Some(r)) => format!(", altitudes: {}", r.name()),
