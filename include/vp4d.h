@@ -334,6 +334,24 @@
 #define VP4D_PREDICTOR_OBSERVED 1
 
 /**
+ * `vp4d_simulate_desc.mode`: replan every step from the observed actors
+ * (the default).
+ */
+#define VP4D_SIMULATE_RECEDING 0
+
+/**
+ * `vp4d_simulate_desc.mode`: plan once on the script and fly it unchanged.
+ */
+#define VP4D_SIMULATE_OFFLINE 1
+
+/**
+ * `vp4d_simulate_desc.predictor` (beside `VP4D_PREDICTOR_SCRIPT` and
+ * `VP4D_PREDICTOR_OBSERVED`): the true future itself. No host has it; a
+ * simulation with it bounds what any predictor could give.
+ */
+#define VP4D_PREDICTOR_ORACLE 2
+
+/**
  * What a failed clearance check came too close to (`vp4d_violation.kind`).
  */
 #define VP4D_VIOLATION_MAP 0
@@ -469,6 +487,12 @@ typedef struct vp4d_plan vp4d_plan;
  * access (one call at a time; it may move between threads).
  */
 typedef struct vp4d_replanner vp4d_replanner;
+
+/**
+ * A finished simulation. Opaque and immutable: any number of threads may
+ * read one at once.
+ */
+typedef struct vp4d_simulation vp4d_simulation;
 
 /**
  * A smoothed plan. Opaque; immutable, safe to read from many threads.
@@ -1203,6 +1227,179 @@ typedef struct {
    */
   double view_reward;
 } vp4d_replanner_info;
+
+/**
+ * What `vp4d_simulate` runs; fill with `vp4d_simulate_desc_init`. The
+ * planner and its settings come separately, in a `vp4d_plan_desc`.
+ */
+typedef struct {
+  /**
+   * `sizeof(vp4d_simulate_desc)`.
+   */
+  uint32_t struct_size;
+  /**
+   * `VP4D_SIMULATE_RECEDING` (default) or `VP4D_SIMULATE_OFFLINE`.
+   */
+  uint32_t mode;
+  /**
+   * Receding: where the replanner gets the actors' future from:
+   * `VP4D_PREDICTOR_SCRIPT` (default), `VP4D_PREDICTOR_OBSERVED` or
+   * `VP4D_PREDICTOR_ORACLE`.
+   */
+  uint32_t predictor;
+  /**
+   * Receding: steps per tick's plan, at least 2 (default 10).
+   */
+  uint32_t horizon;
+  /**
+   * Receding: 1 (default) to end every tick with the safety filter, 0
+   * to skip it.
+   */
+  uint32_t safety_filter;
+  /**
+   * Reserved, 0.
+   */
+  uint32_t reserved;
+  /**
+   * Seeds the actors' deviation: runs with the same seed and deviation
+   * see the same true actors (default 0).
+   */
+  uint64_t seed;
+  /**
+   * How far the true actors stray from the script, metres (the RMS of a
+   * smooth offset per axis, and the scale of a time warp), >= 0
+   * (default 0: the script).
+   */
+  double deviation;
+  /**
+   * Receding: most milliseconds per tick; 0 or infinity = no limit, and
+   * then the run is the same on any machine (default 100).
+   */
+  double budget_ms;
+  /**
+   * Receding: how many sigmas of the prediction's uncertainty each
+   * actor's keep-out grows by at each look-ahead step, >= 0 (default 3).
+   */
+  double keep_out_sigmas;
+  /**
+   * Receding: the most metres an actor's keep-out grows by, >= 0
+   * (default 3).
+   */
+  double keep_out_cap;
+} vp4d_simulate_desc;
+
+/**
+ * What a simulation measured (`vp4d_simulation_get_info`): the figures of
+ * `vp4d simulate --json` (its field names are these).
+ */
+typedef struct {
+  /**
+   * `sizeof(vp4d_simulation_info)`, set by the caller.
+   */
+  uint32_t struct_size;
+  /**
+   * `VP4D_SIMULATE_*`.
+   */
+  uint32_t mode;
+  /**
+   * `VP4D_PREDICTOR_*` (receding; the desc's value offline).
+   */
+  uint32_t predictor;
+  /**
+   * Flown trajectories (the world's drones).
+   */
+  uint32_t drones;
+  /**
+   * Steps of the world.
+   */
+  uint32_t steps;
+  /**
+   * Receding ticks (0 offline).
+   */
+  uint32_t ticks;
+  /**
+   * Drones in at least one inter-drone conflict, on the true actors.
+   */
+  uint32_t collisions;
+  /**
+   * Conflicting (drone pair, step) events.
+   */
+  uint32_t conflict_events;
+  /**
+   * (drone, instant) pairs at 20 Hz along the flown segments closer to a
+   * true actor than the two safety radii.
+   */
+  uint32_t actor_safety_violations;
+  /**
+   * The same at the steps only.
+   */
+  uint32_t actor_safety_violations_at_steps;
+  /**
+   * (drone pair, instant) pairs at 20 Hz closer than their safety radii.
+   */
+  uint32_t drone_separation_violations;
+  /**
+   * Ticks whose budget ran out before every drone was planned.
+   */
+  uint32_t budget_exhausted_ticks;
+  /**
+   * Ticks that found no feasible plan (every drone held its pose).
+   */
+  uint32_t failed_ticks;
+  /**
+   * Next segments the safety filter replaced, summed over the ticks.
+   */
+  uint32_t safety_filtered_segments;
+  /**
+   * Drone plans that came from a fallback, summed over the ticks.
+   */
+  uint32_t fallback_plans;
+  /**
+   * 1 offline: `planned_mean_view_reward` is the plan's score on the
+   * script; 0 receding.
+   */
+  uint32_t has_planned;
+  /**
+   * The seed.
+   */
+  uint64_t seed;
+  /**
+   * The deviation, metres.
+   */
+  double deviation;
+  /**
+   * Mean over steps of the view reward on the true actors.
+   */
+  double realized_mean_view_reward;
+  /**
+   * The same divided by the number of drones.
+   */
+  double realized_mean_view_reward_per_drone;
+  /**
+   * Offline: the plan's mean view reward on the script (0 receding).
+   */
+  double planned_mean_view_reward;
+  /**
+   * Nearest-rank median of the ticks' wall times, milliseconds (0 offline).
+   */
+  double tick_ms_p50;
+  /**
+   * Nearest-rank 99th percentile of the same.
+   */
+  double tick_ms_p99;
+  /**
+   * The longest tick.
+   */
+  double tick_ms_max;
+  /**
+   * Views rendered, summed over the ticks.
+   */
+  uint64_t views_rendered;
+  /**
+   * Wall time of the whole run, seconds.
+   */
+  double wall_seconds;
+} vp4d_simulation_info;
 
 /**
  * Options of `vp4d_plan_smooth`; fill with `vp4d_smooth_desc_init`.
@@ -2135,6 +2332,69 @@ vp4d_status vp4d_replanner_get_info(vp4d_replanner *replanner, vp4d_replanner_in
  * replanner during or after this call.
  */
 void vp4d_replanner_free(vp4d_replanner *replanner);
+
+/**
+ * Fills `*desc` (caller-owned; the caller sets `desc->struct_size`, the
+ * rest is written, up to that many bytes) with the defaults of `vp4d
+ * simulate`: receding, the script predictor, a 10-step horizon, 100 ms
+ * per tick, the safety filter, keep-outs of 3 sigmas up to 3 m, no
+ * deviation, seed 0. Thread-safe.
+ */
+vp4d_status vp4d_simulate_desc_init(vp4d_simulate_desc *desc);
+
+/**
+ * Simulates `world` into `*out` (owned by the caller, free with
+ * `vp4d_simulation_free`): its actors' trajectories are the script, the
+ * true actors deviate from it as `desc` says, and the drones fly the plan
+ * made once on the script (offline) or replan every step (receding); both
+ * are scored on the true actors. This is `vp4d simulate`: with the same
+ * settings and no tick budget its figures and JSON are the CLI's.
+ *
+ * `desc` may be NULL for the defaults (`vp4d_simulate_desc_init`).
+ * `plan` may be NULL for the simulator's planner, the view search at
+ * render scale 0.1; else it is read as `vp4d_plan_run` reads it (offline
+ * runs exactly it; receding takes its planner, which must be sequential,
+ * view search or a coordinated one, its coverage options, bonuses and
+ * search settings), except that its render scale 0 means 0.1. Its
+ * `progress` callback is called during the call only, on the calling
+ * thread, with `plan->user`; returning 0 cancels (CANCELLED). Errors
+ * name the field (`desc.*`, `plan.*`); a world without drones is
+ * INVALID_ARGUMENT. Blocks the calling thread; the world may be shared
+ * with other threads meanwhile, and the simulation does not depend on it
+ * afterwards. Both descs are read during the call only.
+ */
+vp4d_status vp4d_simulate(const vp4d_world *world, const vp4d_simulate_desc *desc, const vp4d_plan_desc *plan, vp4d_simulation **out);
+
+/**
+ * Frees a simulation. NULL is a no-op. No other call may use it during or
+ * after this call.
+ */
+void vp4d_simulation_free(vp4d_simulation *simulation);
+
+/**
+ * What the simulation measured into `*info` (caller-owned; the caller
+ * sets `info->struct_size`; vp4d writes that many bytes at most).
+ * Thread-safe on a shared simulation.
+ */
+vp4d_status vp4d_simulation_get_info(const vp4d_simulation *simulation, vp4d_simulation_info *info);
+
+/**
+ * The view reward on the true actors at every step (the JSON's
+ * `realized_view_reward_per_step`) into `out` (caller-owned, capacity
+ * `cap` doubles; NULL when `cap` is 0); `*len` = number of steps;
+ * BUFFER_TOO_SMALL if `cap` is less. Thread-safe on a shared simulation.
+ */
+vp4d_status vp4d_simulation_get_view_rewards(const vp4d_simulation *simulation, double *out, size_t cap, size_t *len);
+
+/**
+ * The simulation as JSON (schema `vp4d-simulation/1`, as `vp4d simulate
+ * --json` writes it: the figures, every tick's record, the flown
+ * trajectories and the true actors), NUL-terminated, into `buf`
+ * (caller-owned, `cap` bytes; NULL when `cap` is 0); `*len` = bytes needed
+ * including the NUL; BUFFER_TOO_SMALL if `cap` is less. Thread-safe on a
+ * shared simulation.
+ */
+vp4d_status vp4d_simulation_to_json(const vp4d_simulation *simulation, char *buf, size_t cap, size_t *len);
 
 /**
  * Fills `*desc` (caller-owned; the caller sets `desc->struct_size`, the

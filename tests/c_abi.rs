@@ -106,6 +106,34 @@ fn rust_motion_line(scenario: &Path) -> String {
     format!("motion {} {}\n", p.evaluation.view_reward_per_step.len(), c_float(p.evaluation.mean_view_reward))
 }
 
+/// The harness's `simulate MODE STEPS MEAN COLLISIONS VIOLATIONS` lines:
+/// the view search at render scale 0.05 on the CPU, the actors 0.5 m off
+/// their script (seed 7), offline and then receding over 3 steps without a
+/// tick budget, as `vp4d_simulate` runs them.
+fn rust_simulate_lines(scenario: &Path) -> String {
+    use vp4d::live::simulate::{Mode, SimulationSettings, simulate};
+    use vp4d::plan::PlannerKind;
+    let s = vp4d::Scenario::load(scenario).unwrap();
+    let mut out = String::new();
+    for mode in [Mode::Offline, Mode::Receding] {
+        let mut st = SimulationSettings::new(&s.world, mode);
+        st.plan = vp4d::setup::plan_settings_with(&s, PlannerKind::ViewSearch);
+        st.plan.coverage.render_scale = Some(0.05);
+        st.plan.coverage.backend = vp4d::coverage::Backend::Cpu;
+        (st.deviation, st.seed, st.horizon, st.budget) = (0.5, 7, 3, None);
+        let sim = simulate(&s.world, &st, &mut |_| true).unwrap().unwrap();
+        out += &format!(
+            "simulate {} {} {} {} {}\n",
+            mode.name(),
+            sim.realized.view_reward_per_step.len(),
+            c_float(sim.realized.mean_view_reward),
+            sim.realized.collisions,
+            sim.actor_safety_violations
+        );
+    }
+    out
+}
+
 /// C's `%.17g`, which round-trips a double: compare the values, not the text.
 fn c_float(v: f64) -> String {
     format!("{v:e}")
@@ -175,6 +203,7 @@ fn the_c_harness_passes_linked_both_ways_and_matches_rust() {
     common::cc::compile("harness.c", &dynamic, &["-L", libs.to_str().unwrap(), "-lvp4d", &rpath]);
     let (gpu_mode, gpu_expected) = rust_gpu_lines(&scenario);
     let motion_expected = rust_motion_line(&scenario);
+    let simulate_expected = rust_simulate_lines(&scenario);
     // A copy of the glTF street in the temporary folder (the harness writes
     // a truncated copy beside it).
     let scene = dir.path().join("street.glb");
@@ -200,6 +229,9 @@ fn the_c_harness_passes_linked_both_ways_and_matches_rust() {
             "{}: C's VP4D_MOTION_DYNAMIC plan",
             exe.display()
         );
+        let simulate_got: String =
+            stdout.lines().filter(|l| l.starts_with("simulate ")).map(|l| format!("{l}\n")).collect();
+        assert_eq!(normalise(&simulate_got), normalise(&simulate_expected), "{}: C's simulations", exe.display());
         let gpu_got: String = stdout.lines().filter(|l| l.starts_with("gpu ")).map(|l| format!("{l}\n")).collect();
         assert_eq!(normalise(&gpu_got), normalise(&gpu_expected), "{}: C GPU counts differ from Rust's", exe.display());
     }

@@ -9,7 +9,8 @@
 //! - The corpus: plans (rewards and poses, pitch included) of six planners,
 //!   single and batch queries, and a smoothing equal the Rust API's, bit
 //!   for bit; a world from the C# builder, a replanner tick and image
-//!   groupings equal the same calls made from Rust.
+//!   groupings equal the same calls made from Rust, and simulations (offline
+//!   and receding) equal `live::simulate`'s, bit for bit.
 //! - The errors: a missing file, bad syntax, bad indices, NaN, a bad option,
 //!   cancelling, a throwing callback, use after Dispose and the memory
 //!   budget raise the right exception with vp4d's message.
@@ -231,12 +232,13 @@ fn header_functions(header: &str) -> Vec<(String, String, Vec<String>)> {
 /// The C# type a C parameter must be declared as (P/Invoke's view:
 /// `T&` is `ref`/`out`, `T[]` an array, handles their SafeHandle class).
 fn csharp_types(c: &str, function: &str) -> Vec<String> {
-    const HANDLES: [(&str, &str); 8] = [
+    const HANDLES: [(&str, &str); 9] = [
         ("vp4d_world", "WorldHandle"),
         ("vp4d_world_builder", "WorldBuilderHandle"),
         ("vp4d_coverage", "CoverageHandle"),
         ("vp4d_plan", "PlanHandle"),
         ("vp4d_replanner", "ReplannerHandle"),
+        ("vp4d_simulation", "SimulationHandle"),
         ("vp4d_smooth", "SmoothHandle"),
         ("vp4d_image_model", "ImageModelHandle"),
         ("vp4d_grouping", "GroupingHandle"),
@@ -682,6 +684,66 @@ fn rust_replan(scenario: &Path, actors_file: &Path) -> String {
     out
 }
 
+// -------------------------------------------------------------- simulate
+
+/// The simulate mode's runs with the Rust API, with the settings
+/// `vp4d_simulate` makes of the C# options: the view search on the CPU on
+/// the calling thread at render scale 0.1 (a plan desc's 0), the actors
+/// 0.5 m off their script (seed 7); offline, then receding with a 4-step
+/// horizon, no tick budget and the oracle predictor; then offline with no
+/// plan desc (the simulator's planner).
+fn rust_simulate(scenario: &Path) -> String {
+    use vp4d::live::simulate::{Mode, Predictor, SimulationSettings, simulate};
+    let s = vp4d::Scenario::load(scenario).unwrap();
+    let w = &s.world;
+    let settings = |mode, plan: Option<Backend>| {
+        let mut st = SimulationSettings::new(w, mode);
+        st.plan = vp4d::setup::plan_settings_with(&s, PlannerKind::ViewSearch);
+        if let Some(backend) = plan {
+            st.plan.coverage.threads = Some(0);
+            st.plan.coverage.backend = backend;
+        }
+        st.plan.coverage.render_scale = Some(0.1);
+        st
+    };
+    let mut out = String::new();
+    for (name, mode) in [("offline", Mode::Offline), ("receding", Mode::Receding)] {
+        let mut st = settings(mode, Some(Backend::Cpu));
+        (st.deviation, st.seed) = (0.5, 7);
+        if mode == Mode::Receding {
+            (st.horizon, st.budget, st.predictor) = (4, None, Predictor::Oracle);
+        }
+        let sim = simulate(w, &st, &mut |_| true).unwrap().unwrap();
+        let e = &sim.realized;
+        let filtered: usize = sim.ticks.iter().map(|t| t.filtered).sum();
+        let fallbacks: usize =
+            sim.ticks.iter().map(|t| t.sources.iter().filter(|&&k| k != vp4d::live::PlanSource::Planned).count()).sum();
+        let planned = sim.planned.as_ref().map_or("none".to_string(), |p| b(p.mean_view_reward));
+        writeln!(
+            out,
+            "simulation {name} {} {} {} {} {} {} {} {} {filtered} {fallbacks} {} {} {planned}",
+            sim.trajectories.len(),
+            e.view_reward_per_step.len(),
+            sim.ticks.len(),
+            e.collisions,
+            e.conflict_events,
+            sim.actor_safety_violations,
+            sim.actor_safety_violations_at_steps,
+            sim.drone_separation_violations,
+            b(e.mean_view_reward),
+            b(e.mean_view_reward_per_drone)
+        )
+        .unwrap();
+        for (t, r) in e.view_reward_per_step.iter().enumerate() {
+            writeln!(out, "simreward {name} {t} {}", b(*r)).unwrap();
+        }
+    }
+    let sim = simulate(w, &settings(Mode::Offline, None), &mut |_| true).unwrap().unwrap();
+    let planned = sim.planned.as_ref().unwrap().mean_view_reward;
+    writeln!(out, "simdefault {} {}", b(sim.realized.mean_view_reward), b(planned)).unwrap();
+    out
+}
+
 // --------------------------------------------------------------- cluster
 
 /// 12 cameras on a circle of radius 10, 5 m up, each looking at a point
@@ -791,6 +853,22 @@ fn the_csharp_binding_matches_the_header_and_the_rust_api() {
     let run = mono(&built.tests, &["replanner", split, actors_file.to_str().unwrap()], "replanner passed");
     merge(&mut calls, &run.calls);
     assert_lines("the replanner's first tick", &lines(&run.stdout, &["replan"]), &lines(&rust, &["replan"]));
+
+    let t0 = Instant::now();
+    let run = mono(&built.tests, &["simulate", split], "simulate passed");
+    times.push(format!("simulate: {:.1} s", t0.elapsed().as_secs_f64()));
+    merge(&mut calls, &run.calls);
+    for want in [
+        "error InvalidArgument desc.horizon = 1",
+        "error InvalidArgument desc.deviation = NaN",
+        "error InvalidArgument plan.planner",
+        "error Cancelled ",
+        "managed ObjectDisposedException Simulation.Info after Dispose",
+    ] {
+        assert!(run.stdout.lines().any(|l| l.starts_with(want)), "no '{want}' in:\n{}", run.stdout);
+    }
+    let kinds = ["simulation", "simreward", "simdefault"];
+    assert_lines("the simulations", &lines(&run.stdout, &kinds), &lines(&rust_simulate(Path::new(split)), &kinds));
 
     let csv = built.dir.path().join("model.csv");
     write_csv_model(&csv);

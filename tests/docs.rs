@@ -42,3 +42,68 @@ fn architecture_names_every_module_folder() {
         }
     }
 }
+
+/// The byte size of each C ABI struct, by its C name.
+macro_rules! sizes {
+    ($($t:ident),* $(,)?) => {
+        [$((stringify!($t), std::mem::size_of::<vp4d::ffi::$t>())),*]
+    };
+}
+
+#[test]
+fn readme_s_struct_table_has_every_struct_of_the_header_at_its_size() {
+    let sizes = sizes![
+        vp4d_image_model_info,
+        vp4d_cluster_desc,
+        vp4d_grouping_info,
+        vp4d_coverage_desc,
+        vp4d_pose,
+        vp4d_face_coverage,
+        vp4d_export_desc,
+        vp4d_plan_desc,
+        vp4d_plan_summary,
+        vp4d_camera,
+        vp4d_trajectory_desc,
+        vp4d_replanner_desc,
+        vp4d_pose2,
+        vp4d_vec2,
+        vp4d_command,
+        vp4d_replanner_info,
+        vp4d_simulate_desc,
+        vp4d_simulation_info,
+        vp4d_smooth_desc,
+        vp4d_smooth_info,
+        vp4d_sample,
+        vp4d_violation,
+        vp4d_actor_desc,
+        vp4d_drone_desc,
+        vp4d_world_builder_desc,
+        vp4d_world_info,
+        vp4d_mesh_actor_desc,
+    ];
+    // The list above is the header's: a struct added there must be added here.
+    let header = read("include/vp4d.h");
+    let mut declared: Vec<&str> = header
+        .lines()
+        .filter_map(|l| l.strip_prefix("} ")?.strip_suffix(';'))
+        .filter(|n| n.starts_with("vp4d_"))
+        .collect();
+    let mut listed: Vec<&str> = sizes.iter().map(|s| s.0).collect();
+    declared.sort_unstable();
+    listed.sort_unstable();
+    assert_eq!(declared, listed, "the header's structs");
+    let readme = read("README.md");
+    for (name, size) in sizes {
+        // A row of the table (`| `name` | direction | bytes | ...`), or the
+        // plain records' line (`name` bytes).
+        let row = readme.lines().find(|l| l.starts_with(&format!("| `{name}` |")));
+        let stated = match row {
+            Some(row) => row.split('|').nth(3).unwrap().trim().to_string(),
+            None => {
+                let at = readme.find(&format!("`{name}` ")).unwrap_or_else(|| panic!("README.md lists {name}"));
+                readme[at + name.len() + 3..].split([',', ' ']).next().unwrap().to_string()
+            }
+        };
+        assert_eq!(stated, size.to_string(), "README.md's size of {name}");
+    }
+}

@@ -1,14 +1,15 @@
 //! The Python package (`bindings/python`): maturin builds the wheel from the
 //! crate's cdylib and header, it installs into a fresh virtual environment
 //! with only its declared dependencies, and its pytest suite passes there,
-//! comparing against this build's `vp4d` program bit for bit. A second test
-//! installs it the way a user does, `pip install ./bindings/python`.
+//! comparing against this build's `vp4d` program bit for bit, and
+//! `mypy --strict` passes on its sources. A second test installs it the way
+//! a user does, `pip install ./bindings/python`.
 //!
 //! The Python with maturin is `VP4D_PYTHON`, else the one with `bpy` that
 //! `.ci/run` makes. Without one the tests say so and pass, unless
 //! `VP4D_REQUIRE_PYTHON=1` or `VP4D_REQUIRE_BLENDER=1` (CI), which makes
-//! them fail instead. They need PyPI (cffi, numpy, pytest; maturin for the
-//! source install), through pip's cache.
+//! them fail instead. They need PyPI (cffi, numpy, pytest, mypy; maturin for
+//! the source install), through pip's cache.
 
 mod common;
 
@@ -60,7 +61,7 @@ fn the_wheel_installs_in_a_fresh_venv_and_its_tests_pass() {
     let started = Instant::now();
     // The wheel with its `sweep` and `ray` extras, as `pip install vp4d[sweep,ray]` installs it.
     let with_sweep = format!("vp4d[sweep,ray] @ {}", url_of(&wheel));
-    let py = venv(&python, &dir.path().join("venv"), &[&with_sweep, "pytest", "vermin"]);
+    let py = venv(&python, &dir.path().join("venv"), &[&with_sweep, "pytest", "vermin", "mypy", "types-PyYAML"]);
     let installed = started.elapsed();
     // The tests import the installed package, never the source tree.
     let where_from =
@@ -73,6 +74,19 @@ fn the_wheel_installs_in_a_fresh_venv_and_its_tests_pass() {
     let package = root().join("bindings/python/python");
     let vermin = py.parent().expect("the venv's bin folder").join("vermin");
     run_ok(Command::new(vermin).args(["--target=3.9-", "--violations", "--no-tips"]).arg(&package));
+
+    // The package is typed (`py.typed`): `mypy --strict` passes on its
+    // sources, with pyproject.toml's `[tool.mypy]` (run in its folder); it
+    // reads the generated `vp4d._native` from the installed wheel.
+    let mypy = py.parent().expect("the venv's bin folder").join("mypy");
+    run_ok(
+        Command::new(mypy)
+            .arg("--strict")
+            .arg("--cache-dir")
+            .arg(dir.path().join("mypy-cache"))
+            .arg(package.join("vp4d"))
+            .current_dir(root().join("bindings/python")),
+    );
 
     let started = Instant::now();
     let out = Command::new(&py)
@@ -89,7 +103,7 @@ fn the_wheel_installs_in_a_fresh_venv_and_its_tests_pass() {
     assert!(!summary.contains("skipped") && !summary.contains("failed"), "nothing may skip: {summary}\n{text}");
     let passed: usize =
         summary.trim_start_matches('=').split_whitespace().next().and_then(|n| n.parse().ok()).unwrap_or(0);
-    assert!(passed >= 104, "the whole suite ran: {summary}");
+    assert!(passed >= 134, "the whole suite ran: {summary}");
     eprintln!("venv + install {installed:.1?}; pytest: {summary} ({:.1?})", started.elapsed());
 }
 

@@ -16,11 +16,11 @@ const SUCCESS: &str = "all struct size checks passed";
 /// call wrote back: the caller's size when smaller, the library's otherwise.
 fn check_report(stdout: &str) {
     let outs: Vec<&str> = stdout.lines().filter(|l| l.starts_with("out ")).collect();
-    // 9 outputs and the 11 _desc_init calls at their own size and 16 bytes
+    // 10 outputs and the 12 _desc_init calls at their own size and 16 bytes
     // more; the 2 summaries, the plan descriptor's init, the drone
     // descriptor (out and init), the replanner descriptor's init and the
     // mesh actor descriptor's init at their first size too.
-    assert_eq!(outs.len(), 20 * 2 + 7, "{stdout}");
+    assert_eq!(outs.len(), 22 * 2 + 7, "{stdout}");
     for line in &outs {
         assert!(line.ends_with("past the caller's struct 0, past vp4d's own 0"), "{line}");
     }
@@ -41,7 +41,7 @@ fn check_report(stdout: &str) {
     let mesh_actor =
         count("vp4d_mesh_actor_desc (init)", "caller  88 bytes, vp4d 112: struct_size after 3 calls 88 88 88");
     assert_eq!(mesh_actor, 1, "a 0.4 caller's vp4d_mesh_actor_desc_init fills its 88 bytes:\n{stdout}");
-    assert_eq!(stdout.lines().filter(|l| l.starts_with("in  ")).count(), 11, "{stdout}");
+    assert_eq!(stdout.lines().filter(|l| l.starts_with("in  ")).count(), 12, "{stdout}");
 }
 
 #[test]

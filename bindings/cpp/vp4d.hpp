@@ -1,6 +1,6 @@
 // vp4d.hpp: a header-only C++17 RAII wrapper over the vp4d C ABI (vp4d.h).
 //
-// Ownership: every handle class (World, WorldBuilder, Coverage, Plan, Replanner, Smooth) owns exactly one
+// Ownership: every handle class (World, WorldBuilder, Coverage, Plan, Replanner, Smooth, Simulation) owns exactly one
 // vp4d object from the call that created it until its destructor, which
 // calls the matching vp4d_*_free. The classes are move-only; a moved-from
 // object holds NULL (and freeing NULL is a no-op in vp4d). get() lends the
@@ -11,7 +11,7 @@
 // and a copy of vp4d_last_error_message() taken on the failing thread right
 // after the call (so the message survives later vp4d calls).
 //
-// Threads: worlds, coverage engines, plans and smoothings are immutable; their const
+// Threads: worlds, coverage engines, plans, smoothings and simulations are immutable; their const
 // member functions may be called on one object from many threads at once.
 // Moving or destroying an object needs exclusive access, as usual in C++.
 
@@ -86,6 +86,15 @@ inline vp4d_drone_desc drone_desc() {
     vp4d_drone_desc d;
     d.struct_size = sizeof d;  // the init fills up to the caller's size
     check(vp4d_drone_desc_init(&d));
+    return d;
+}
+
+/// A vp4d_simulate_desc with its defaults (vp4d_simulate_desc_init): receding,
+/// the script predictor, a 10-step horizon, 100 ms per tick.
+inline vp4d_simulate_desc simulate_desc() {
+    vp4d_simulate_desc d;
+    d.struct_size = sizeof d;  // the init fills up to the caller's size
+    check(vp4d_simulate_desc_init(&d));
     return d;
 }
 
@@ -515,6 +524,69 @@ public:
 
 private:
     vp4d_replanner* ptr_ = nullptr;
+};
+
+/// A finished simulation (vp4d_simulate, what `vp4d simulate` runs): the
+/// world's actors stray from their script as the desc says, and the drones
+/// fly the plan made once on the script (offline) or replan every step
+/// (receding), scored on the true actors. Owns a vp4d_simulation*;
+/// immutable, readable from many threads, and independent of the World it
+/// was made from.
+class Simulation {
+public:
+    /// Simulates `world` (blocking). `desc` NULL means the defaults
+    /// (vp4d_simulate_desc_init); `plan` NULL means the simulator's planner
+    /// (the view search at render scale 0.1), else it is read as
+    /// vp4d_plan_run reads it (its render scale 0 meaning 0.1). Throws Error
+    /// naming the field (`desc.*`, `plan.*`), or CANCELLED.
+    static Simulation run(const World& world, const vp4d_simulate_desc* desc = nullptr,
+                          const vp4d_plan_desc* plan = nullptr) {
+        vp4d_simulation* s = nullptr;
+        check(vp4d_simulate(world.get(), desc, plan, &s));
+        return Simulation(s);
+    }
+
+    explicit Simulation(vp4d_simulation* owned) noexcept : ptr_(owned) {}
+    Simulation(Simulation&& other) noexcept : ptr_(std::exchange(other.ptr_, nullptr)) {}
+    Simulation& operator=(Simulation&& other) noexcept {
+        if (this != &other) {
+            vp4d_simulation_free(ptr_);
+            ptr_ = std::exchange(other.ptr_, nullptr);
+        }
+        return *this;
+    }
+    Simulation(const Simulation&) = delete;
+    Simulation& operator=(const Simulation&) = delete;
+    ~Simulation() { vp4d_simulation_free(ptr_); }
+
+    /// What the simulation measured.
+    vp4d_simulation_info info() const {
+        vp4d_simulation_info i{};
+        i.struct_size = sizeof(vp4d_simulation_info);
+        check(vp4d_simulation_get_info(ptr_, &i));
+        return i;
+    }
+
+    /// The view reward on the true actors at every step.
+    std::vector<double> view_rewards() const {
+        return detail::fetch<double>([&](double* out, std::size_t cap, std::size_t* len) {
+            return vp4d_simulation_get_view_rewards(ptr_, out, cap, len);
+        });
+    }
+
+    /// The simulation as JSON (schema vp4d-simulation/1, as `vp4d simulate
+    /// --json` writes it), without the trailing NUL.
+    std::string to_json() const {
+        return detail::fetch_string([&](char* out, std::size_t cap, std::size_t* len) {
+            return vp4d_simulation_to_json(ptr_, out, cap, len);
+        });
+    }
+
+    /// The raw handle, still owned by this object.
+    const vp4d_simulation* get() const noexcept { return ptr_; }
+
+private:
+    vp4d_simulation* ptr_ = nullptr;
 };
 
 }  // namespace vp4d

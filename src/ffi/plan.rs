@@ -179,7 +179,8 @@ const _: () = {
     assert!(std::mem::offset_of!(vp4d_plan_summary, conflict_events) == VP4D_PLAN_SUMMARY_SIZE_V1 as usize);
 };
 
-fn default_desc() -> vp4d_plan_desc {
+/// The defaults of `vp4d_plan_desc_init`.
+pub(super) fn default_plan_desc() -> vp4d_plan_desc {
     vp4d_plan_desc {
         struct_size: std::mem::size_of::<vp4d_plan_desc>() as u32,
         planner: VP4D_PLANNER_FROM_FILE,
@@ -246,7 +247,7 @@ pub unsafe extern "C" fn vp4d_plan_desc_init(desc: *mut vp4d_plan_desc) -> vp4d_
     guard(|| {
         // SAFETY: `desc` is NULL or a caller-owned vp4d_plan_desc of its struct_size
         // bytes (header rules "out" and "struct_size").
-        unsafe { write_out(desc, "desc", default_desc()) }
+        unsafe { write_out(desc, "desc", default_plan_desc()) }
     })
 }
 
@@ -283,66 +284,81 @@ pub unsafe extern "C" fn vp4d_plan_run(
         // SAFETY: `desc` is NULL or a vp4d_plan_desc of its struct_size
         // bytes, unchanged during the call (header rules "in" and
         // "struct_size"; its callback: rule "callback").
-        let d = unsafe { opt_read_desc(desc, "desc", default_desc()) }?;
-        let planner = match d.planner {
-            VP4D_PLANNER_FROM_FILE => crate::setup::planner_kind(&w.scenario)?,
-            code => planner_of(code)?,
-        };
-        let mut settings = crate::setup::plan_settings_with(&w.scenario, planner);
-        if d.iterations > 0 {
-            settings.iterations = d.iterations;
-        }
-        if d.has_stationary_bonus != 0 {
-            if !(d.stationary_bonus.is_finite() && d.stationary_bonus >= 0.0) {
-                return Err(invalid(format!(
-                    "desc.stationary_bonus = {}: must be finite and >= 0",
-                    d.stationary_bonus
-                )));
-            }
-            settings.bonuses =
-                crate::objective::Bonuses { stationary: d.stationary_bonus, ..crate::objective::Bonuses::NONE };
-        }
-        if d.render_scale != 0.0 {
-            settings.coverage.render_scale = Some(d.render_scale);
-        }
-        settings.coverage.threads = Some(d.threads as usize);
-        super::coverage::apply_backend(d.backend, &mut settings.coverage)?;
-        check_time_budget("desc.time_budget_seconds", d.time_budget_seconds)?;
-        if d.time_budget_seconds > 0.0 {
-            settings.time_budget = Some(d.time_budget_seconds);
-        }
-        if d.focal_weight != 0.0 {
-            settings.focal_weight = check_focal_weight("desc.focal_weight", d.focal_weight)?;
-        }
-        if d.coordinated_nodes > 0 {
-            settings.coordinated_nodes = d.coordinated_nodes as usize;
-        }
-        let (callback, user) = (d.progress, d.user);
-        // The closure holds `user`, a raw pointer, so it is neither Send nor
-        // Sync: plan::run can only call it on this thread, during this call.
-        let mut progress = |f: f64| match callback {
-            // SAFETY: `cb` is a function of vp4d_progress_fn's signature, and
-            // the host asked for it to be called with `user`, on the calling
-            // thread during vp4d_plan_run, which is when and where this runs
-            // (header rule "callback"). An unwinding callback would abort
-            // (extern "C"), never unwind through Rust.
-            Some(cb) => (unsafe { cb(user, f) }) != 0,
-            None => true,
-        };
-        let moved;
-        let world = match motion_of(d.motion)? {
-            Some(m) if m != w.scenario.world.requested_lattice().motion => {
-                moved = w.scenario.world.with_motion(m);
-                &moved
-            }
-            _ => &w.scenario.world,
-        };
+        let d = unsafe { opt_read_desc(desc, "desc", default_plan_desc()) }?;
+        let settings = plan_settings_of(w, &d)?;
+        let mut progress = progress_of(&d);
+        let moved = moved_world(w, &d)?;
+        let world = moved.as_ref().unwrap_or(&w.scenario.world);
         let plan = crate::plan::run(world, &settings, &mut progress)?
             .ok_or_else(|| Failure(VP4D_STATUS_CANCELLED, "planning was cancelled by the progress callback".into()))?;
         let json = crate::export::plan_json::plan_json(world, &plan);
         new_handle(out, vp4d_plan { plan, json });
         Ok(())
     })
+}
+
+/// The planning settings `d` asks for on `w` (its planner, rounds, bonuses,
+/// render scale, threads, backend and the coordinated planners' budgets),
+/// each field checked and named.
+pub(super) fn plan_settings_of(w: &vp4d_world, d: &vp4d_plan_desc) -> Result<crate::plan::PlanSettings, Failure> {
+    let planner = match d.planner {
+        VP4D_PLANNER_FROM_FILE => crate::setup::planner_kind(&w.scenario)?,
+        code => planner_of(code)?,
+    };
+    let mut settings = crate::setup::plan_settings_with(&w.scenario, planner);
+    if d.iterations > 0 {
+        settings.iterations = d.iterations;
+    }
+    if d.has_stationary_bonus != 0 {
+        if !(d.stationary_bonus.is_finite() && d.stationary_bonus >= 0.0) {
+            return Err(invalid(format!("desc.stationary_bonus = {}: must be finite and >= 0", d.stationary_bonus)));
+        }
+        settings.bonuses =
+            crate::objective::Bonuses { stationary: d.stationary_bonus, ..crate::objective::Bonuses::NONE };
+    }
+    if d.render_scale != 0.0 {
+        settings.coverage.render_scale = Some(d.render_scale);
+    }
+    settings.coverage.threads = Some(d.threads as usize);
+    super::coverage::apply_backend(d.backend, &mut settings.coverage)?;
+    check_time_budget("desc.time_budget_seconds", d.time_budget_seconds)?;
+    if d.time_budget_seconds > 0.0 {
+        settings.time_budget = Some(d.time_budget_seconds);
+    }
+    if d.focal_weight != 0.0 {
+        settings.focal_weight = check_focal_weight("desc.focal_weight", d.focal_weight)?;
+    }
+    if d.coordinated_nodes > 0 {
+        settings.coordinated_nodes = d.coordinated_nodes as usize;
+    }
+    Ok(settings)
+}
+
+/// `w`'s world on the lattice `d.motion` names, when that is not the
+/// world's own (`None`: plan on `w` as it is).
+pub(super) fn moved_world(w: &vp4d_world, d: &vp4d_plan_desc) -> Result<Option<crate::world::World>, Failure> {
+    Ok(match motion_of(d.motion)? {
+        Some(m) if m != w.scenario.world.requested_lattice().motion => Some(w.scenario.world.with_motion(m)),
+        _ => None,
+    })
+}
+
+/// `d`'s progress callback as the planners take it: true goes on.
+///
+/// The closure holds `d.user`, a raw pointer, so it is neither Send nor
+/// Sync: a planner can only call it on the calling thread, during the call
+/// that read `d`.
+pub(super) fn progress_of(d: &vp4d_plan_desc) -> impl FnMut(f64) -> bool {
+    let (callback, user) = (d.progress, d.user);
+    move |f: f64| match callback {
+        // SAFETY: `cb` is a function of vp4d_progress_fn's signature, and
+        // the host asked for it to be called with `user`, on the calling
+        // thread during the call that passed the desc, which is when and
+        // where this runs (header rule "callback"). An unwinding callback
+        // would abort (extern "C"), never unwind through Rust.
+        Some(cb) => (unsafe { cb(user, f) }) != 0,
+        None => true,
+    }
 }
 
 /// Frees a plan. NULL is a no-op. No other call may use the plan during or

@@ -1,4 +1,6 @@
-/* The C harness of vp4d's ABI: every entry point, its negative cases, struct
+/* The C harness of vp4d's ABI: the entry points and their negative cases
+ * (image clustering is tests/c/cluster.c's, the export and start
+ * configurations are tests/export_abi.rs's and tests/csharp.rs's), struct
  * layouts, 8 threads on one world. Built by tests/c_abi.rs with
  * cc -std=c99 -Wall -Wextra -Wpedantic -Werror, linked statically and
  * dynamically. Usage: harness SCENARIO.yaml OUT.txt
@@ -74,6 +76,14 @@ STATIC_ASSERT(sizeof(vp4d_replanner_info) == 80, replanner_info_size);
 STATIC_ASSERT(offsetof(vp4d_replanner_info, time) == 32, replanner_info_time);
 STATIC_ASSERT(offsetof(vp4d_replanner_info, views_rendered) == 56, replanner_info_views);
 STATIC_ASSERT(offsetof(vp4d_replanner_info, view_reward) == 72, replanner_info_reward);
+STATIC_ASSERT(sizeof(vp4d_simulate_desc) == 64, simulate_desc_size);
+STATIC_ASSERT(offsetof(vp4d_simulate_desc, seed) == 24, simulate_desc_seed);
+STATIC_ASSERT(offsetof(vp4d_simulate_desc, keep_out_cap) == 56, simulate_desc_keep_out_cap);
+STATIC_ASSERT(sizeof(vp4d_simulation_info) == 144, simulation_info_size);
+STATIC_ASSERT(offsetof(vp4d_simulation_info, seed) == 64, simulation_info_seed);
+STATIC_ASSERT(offsetof(vp4d_simulation_info, realized_mean_view_reward) == 80, simulation_info_reward);
+STATIC_ASSERT(offsetof(vp4d_simulation_info, views_rendered) == 128, simulation_info_views);
+STATIC_ASSERT(offsetof(vp4d_simulation_info, wall_seconds) == 136, simulation_info_wall);
 STATIC_ASSERT(sizeof(vp4d_smooth_desc) == 56, smooth_desc_size);
 STATIC_ASSERT(offsetof(vp4d_smooth_desc, max_speed) == 16, smooth_desc_max_speed);
 STATIC_ASSERT(offsetof(vp4d_smooth_desc, sample_rate) == 48, smooth_desc_sample_rate);
@@ -1464,6 +1474,83 @@ static void test_smooth_unsafe(void) {
     vp4d_world_free(w);
 }
 
+/* The simulator: an offline and a receding run (no tick budget, so the
+ * same on any machine) print `simulate MODE STEPS MEAN COLLISIONS
+ * VIOLATIONS` for the Rust side; the info agrees with the view rewards and
+ * the JSON; bad descs name their field and leave the output; NULLs. */
+static void test_simulate(const char *path) {
+    vp4d_world *w = NULL;
+    vp4d_simulation *sim = NULL;
+    vp4d_simulate_desc desc;
+    vp4d_plan_desc plan;
+    vp4d_simulation_info info;
+    double rewards[64], sum;
+    size_t len = 0, k;
+    char tiny[8];
+    char *json;
+    int cancelled = 0, run;
+    EXPECT(vp4d_world_load(path, &w), VP4D_STATUS_OK);
+    EXPECT(INIT(vp4d_simulate_desc_init, &desc), VP4D_STATUS_OK);
+    CHECK(desc.mode == VP4D_SIMULATE_RECEDING && desc.horizon == 10 && desc.budget_ms == 100.0 && desc.safety_filter == 1);
+    EXPECT(INIT(vp4d_plan_desc_init, &plan), VP4D_STATUS_OK);
+    plan.planner = VP4D_PLANNER_VIEW_SEARCH;
+    plan.backend = VP4D_BACKEND_CPU;
+    plan.render_scale = 0.05;
+    desc.deviation = 0.5;
+    desc.seed = 7;
+    desc.budget_ms = 0.0;
+    desc.horizon = 3;
+    for (run = 0; run < 2; run++) {
+        desc.mode = run == 0 ? VP4D_SIMULATE_OFFLINE : VP4D_SIMULATE_RECEDING;
+        EXPECT(vp4d_simulate(w, &desc, &plan, &sim), VP4D_STATUS_OK);
+        memset(&info, 0, sizeof info);
+        info.struct_size = (uint32_t)sizeof info;
+        EXPECT(vp4d_simulation_get_info(sim, &info), VP4D_STATUS_OK);
+        EXPECT(vp4d_simulation_get_view_rewards(sim, rewards, 64, &len), VP4D_STATUS_OK);
+        CHECK(len == info.steps && info.steps == 15 && info.drones == 4 && info.mode == desc.mode);
+        CHECK(info.has_planned == (run == 0) && (run == 0 ? info.ticks == 0 : info.ticks == 14));
+        for (sum = 0.0, k = 0; k < len; k++) sum += rewards[k];
+        CHECK(fabs(sum / (double)len - info.realized_mean_view_reward) <= 1e-9 * fabs(sum));
+        EXPECT(vp4d_simulation_to_json(sim, tiny, sizeof tiny, &len), VP4D_STATUS_BUFFER_TOO_SMALL);
+        json = malloc(len);
+        CHECK(json != NULL);
+        EXPECT(vp4d_simulation_to_json(sim, json, len, &len), VP4D_STATUS_OK);
+        CHECK(contains(json, "\"schema\": \"vp4d-simulation/1\"") && strlen(json) + 1 == len);
+        CHECK(contains(json, run == 0 ? "\"mode\": \"offline\"" : "\"mode\": \"receding\""));
+        free(json);
+        printf("simulate %s %u %.17g %u %u\n", run == 0 ? "offline" : "receding", info.steps,
+               info.realized_mean_view_reward, info.collisions, info.actor_safety_violations);
+        vp4d_simulation_free(sim);
+        sim = NULL;
+    }
+    /* Bad descs: the field and its value, and no output. */
+    desc.horizon = 1;
+    sim = (vp4d_simulation *)0x1;
+    EXPECT(vp4d_simulate(w, &desc, &plan, &sim), VP4D_STATUS_INVALID_ARGUMENT);
+    CHECK(contains(vp4d_last_error_message(), "desc.horizon = 1") && sim == (vp4d_simulation *)0x1);
+    desc.horizon = 3;
+    desc.deviation = -1.0;
+    EXPECT(vp4d_simulate(w, &desc, &plan, &sim), VP4D_STATUS_INVALID_ARGUMENT);
+    CHECK(contains(vp4d_last_error_message(), "desc.deviation = -1"));
+    desc.deviation = 0.5;
+    plan.planner = VP4D_PLANNER_FORMATION;
+    EXPECT(vp4d_simulate(w, &desc, &plan, &sim), VP4D_STATUS_INVALID_ARGUMENT);
+    CHECK(contains(vp4d_last_error_message(), "plan.planner"));
+    plan.planner = VP4D_PLANNER_VIEW_SEARCH;
+    plan.progress = cancel_progress;
+    plan.user = &cancelled;
+    EXPECT(vp4d_simulate(w, &desc, &plan, &sim), VP4D_STATUS_CANCELLED);
+    CHECK(cancelled == 1 && sim == (vp4d_simulation *)0x1);
+    /* NULLs. */
+    EXPECT(vp4d_simulate(NULL, &desc, NULL, &sim), VP4D_STATUS_NULL_ARGUMENT);
+    EXPECT(vp4d_simulate(w, &desc, NULL, NULL), VP4D_STATUS_NULL_ARGUMENT);
+    EXPECT(vp4d_simulation_get_info(NULL, &info), VP4D_STATUS_NULL_ARGUMENT);
+    EXPECT(vp4d_simulation_get_view_rewards(NULL, rewards, 64, &len), VP4D_STATUS_NULL_ARGUMENT);
+    EXPECT(vp4d_simulation_to_json(NULL, tiny, sizeof tiny, &len), VP4D_STATUS_NULL_ARGUMENT);
+    vp4d_simulation_free(NULL);
+    vp4d_world_free(w);
+}
+
 int main(int argc, char **argv) {
     FILE *out;
     if (argc != 3) {
@@ -1485,6 +1572,7 @@ int main(int argc, char **argv) {
     test_smooth(argv[1], out);
     test_smooth_unsafe();
     test_replanner();
+    test_simulate(argv[1]);
     fclose(out);
     if (failures > 0) {
         fprintf(stderr, "%d checks failed\n", failures);

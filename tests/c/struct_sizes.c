@@ -176,6 +176,7 @@ struct ctx {
     vp4d_plan *plan;
     vp4d_smooth *smooth;
     vp4d_replanner *replanner;
+    vp4d_simulation *simulation;
     vp4d_image_model *model;
     vp4d_grouping *grouping;
     vp4d_pose2 script[4];
@@ -215,6 +216,10 @@ static vp4d_status smooth_violation(void *v, void *out) {
     CTX(v);
     return vp4d_smooth_get_violation(c->smooth, 0, out);
 }
+static vp4d_status simulation_info(void *v, void *out) {
+    CTX(v);
+    return vp4d_simulation_get_info(c->simulation, out);
+}
 static vp4d_status model_info(void *v, void *out) {
     CTX(v);
     return vp4d_image_model_get_info(c->model, out);
@@ -238,6 +243,7 @@ INIT_FILL(coverage_desc)
 INIT_FILL(plan_desc)
 INIT_FILL(trajectory_desc)
 INIT_FILL(replanner_desc)
+INIT_FILL(simulate_desc)
 INIT_FILL(smooth_desc)
 INIT_FILL(export_desc)
 INIT_FILL(cluster_desc)
@@ -370,6 +376,33 @@ static vp4d_status use_replanner(void *v, void *d) {
     vp4d_replanner_free(r);
     return s;
 }
+/* A receding simulation with no tick budget, planned by the sequential
+ * planner on the CPU (init_plan's). */
+static void init_simulate(void *v, void *d) {
+    vp4d_simulate_desc *x = d;
+    (void)v;
+    INIT(vp4d_simulate_desc_init, (vp4d_simulate_desc *)x);
+    x->horizon = 3;
+    x->budget_ms = 0.0;
+    x->deviation = 0.2;
+    x->seed = 3;
+}
+static vp4d_status use_simulate(void *v, void *d) {
+    CTX(v);
+    vp4d_plan_desc pd;
+    vp4d_simulation *sim = NULL;
+    vp4d_status s;
+    init_plan(NULL, &pd);
+    s = vp4d_simulate(c->world, d, &pd, &sim);
+    if (s == VP4D_STATUS_OK) {
+        vp4d_simulation_info si;
+        si.struct_size = sizeof si;
+        EXPECT(vp4d_simulation_get_info(sim, &si), VP4D_STATUS_OK);
+        CHECK(si.mode == VP4D_SIMULATE_RECEDING && si.steps == 4 && si.ticks == 3 && si.seed == 3);
+    }
+    vp4d_simulation_free(sim);
+    return s;
+}
 static void init_smooth(void *v, void *d) {
     (void)v;
     INIT(vp4d_smooth_desc_init, (vp4d_smooth_desc *)d);
@@ -484,6 +517,13 @@ int main(int argc, char **argv) {
         EXPECT(vp4d_replanner_observe(c.replanner, 0.0, now, 2, c.script, 1), VP4D_STATUS_OK);
         EXPECT(vp4d_replanner_tick(c.replanner, 0.0), VP4D_STATUS_OK);
     }
+    {
+        vp4d_simulate_desc sd;
+        vp4d_plan_desc pd;
+        init_simulate(NULL, &sd);
+        init_plan(NULL, &pd);
+        EXPECT(vp4d_simulate(c.world, &sd, &pd, &c.simulation), VP4D_STATUS_OK);
+    }
     snprintf(csv, sizeof csv, "%s/poses.csv", argv[1]);
     f = fopen(csv, "w");
     if (f == NULL) {
@@ -511,6 +551,8 @@ int main(int argc, char **argv) {
     output("vp4d_replanner_info", sizeof(vp4d_replanner_info), sizeof(vp4d_replanner_info), replanner_info, &c);
     output("vp4d_smooth_info", sizeof(vp4d_smooth_info), sizeof(vp4d_smooth_info), smooth_info, &c);
     output("vp4d_violation", sizeof(vp4d_violation), sizeof(vp4d_violation), smooth_violation, &c);
+    output("vp4d_simulation_info", sizeof(vp4d_simulation_info), sizeof(vp4d_simulation_info), simulation_info,
+           &c);
     output("vp4d_image_model_info", sizeof(vp4d_image_model_info), sizeof(vp4d_image_model_info), model_info, &c);
     output("vp4d_grouping_info", sizeof(vp4d_grouping_info), sizeof(vp4d_grouping_info), grouping_info, &c);
 
@@ -523,6 +565,7 @@ int main(int argc, char **argv) {
     INIT_OUT(plan_desc, VP4D_PLAN_DESC_SIZE_V1);
     INIT_OUT(trajectory_desc, sizeof(vp4d_trajectory_desc));
     INIT_OUT(replanner_desc, VP4D_REPLANNER_DESC_SIZE_V1);
+    INIT_OUT(simulate_desc, sizeof(vp4d_simulate_desc));
     INIT_OUT(smooth_desc, sizeof(vp4d_smooth_desc));
     INIT_OUT(export_desc, sizeof(vp4d_export_desc));
     INIT_OUT(cluster_desc, sizeof(vp4d_cluster_desc));
@@ -540,6 +583,8 @@ int main(int argc, char **argv) {
           use_trajectories, &c);
     input("vp4d_replanner_desc", sizeof(vp4d_replanner_desc), VP4D_REPLANNER_DESC_SIZE_V1, init_replanner,
           use_replanner, &c);
+    input("vp4d_simulate_desc", sizeof(vp4d_simulate_desc), sizeof(vp4d_simulate_desc), init_simulate,
+          use_simulate, &c);
     input("vp4d_smooth_desc", sizeof(vp4d_smooth_desc), sizeof(vp4d_smooth_desc), init_smooth, use_smooth, &c);
     input("vp4d_export_desc", sizeof(vp4d_export_desc), sizeof(vp4d_export_desc), init_export, use_export, &c);
     input("vp4d_cluster_desc", sizeof(vp4d_cluster_desc), sizeof(vp4d_cluster_desc), init_cluster, use_cluster,
@@ -547,6 +592,7 @@ int main(int argc, char **argv) {
 
     vp4d_grouping_free(c.grouping);
     vp4d_image_model_free(c.model);
+    vp4d_simulation_free(c.simulation);
     vp4d_replanner_free(c.replanner);
     vp4d_smooth_free(c.smooth);
     vp4d_plan_free(c.plan);

@@ -24,6 +24,10 @@ static_assert(!std::is_copy_constructible_v<vp4d::Smooth>, "Smooth is move-only"
 static_assert(!std::is_copy_assignable_v<vp4d::Smooth>, "Smooth is move-only");
 static_assert(std::is_nothrow_move_constructible_v<vp4d::Smooth>, "Smooth moves");
 static_assert(std::is_nothrow_move_assignable_v<vp4d::Smooth>, "Smooth moves");
+static_assert(!std::is_copy_constructible_v<vp4d::Simulation>, "Simulation is move-only");
+static_assert(!std::is_copy_assignable_v<vp4d::Simulation>, "Simulation is move-only");
+static_assert(std::is_nothrow_move_constructible_v<vp4d::Simulation>, "Simulation moves");
+static_assert(std::is_nothrow_move_assignable_v<vp4d::Simulation>, "Simulation moves");
 static_assert(!std::is_copy_constructible_v<vp4d::WorldBuilder>, "WorldBuilder is move-only");
 static_assert(std::is_nothrow_move_constructible_v<vp4d::WorldBuilder>, "WorldBuilder moves");
 
@@ -252,6 +256,74 @@ int main(int argc, char** argv) {
                 expect(false, "three velocities for four drones should throw", __LINE__);
             } catch (const vp4d::Error& e) {
                 EXPECT(e.status() == VP4D_STATUS_INVALID_ARGUMENT);
+            }
+        }
+
+        // Simulations with the actors 0.5 m off their script: offline with
+        // the sequential planner on the CPU, and receding (the simulator's
+        // own planner, a 4-step horizon, no tick budget, the oracle).
+        {
+            vp4d_plan_desc pd;
+            pd.struct_size = sizeof pd;
+            check_ok(vp4d_plan_desc_init(&pd));
+            pd.planner = VP4D_PLANNER_SEQUENTIAL;
+            pd.backend = VP4D_BACKEND_CPU;
+            vp4d_simulate_desc sd = vp4d::simulate_desc();
+            EXPECT(sd.mode == VP4D_SIMULATE_RECEDING && sd.horizon == 10 && sd.budget_ms == 100.0 &&
+                   sd.safety_filter == 1 && sd.predictor == VP4D_PREDICTOR_SCRIPT);
+            sd.deviation = 0.5;
+            sd.seed = 7;
+            for (uint32_t mode : {VP4D_SIMULATE_OFFLINE, VP4D_SIMULATE_RECEDING}) {
+                sd.mode = mode;
+                sd.horizon = 4;
+                sd.budget_ms = 0.0;
+                sd.predictor = VP4D_PREDICTOR_ORACLE;
+                const vp4d::Simulation sim =
+                    vp4d::Simulation::run(moved, &sd, mode == VP4D_SIMULATE_OFFLINE ? &pd : nullptr);
+                const vp4d_simulation_info si = sim.info();
+                const std::vector<double> rewards = sim.view_rewards();
+                EXPECT(si.struct_size == sizeof(vp4d_simulation_info) && si.mode == mode && si.drones == 4);
+                EXPECT(si.steps == 15 && rewards.size() == si.steps);
+                EXPECT(si.ticks == (mode == VP4D_SIMULATE_OFFLINE ? 0u : si.steps - 1));
+                EXPECT(si.has_planned == (mode == VP4D_SIMULATE_OFFLINE ? 1u : 0u));
+                EXPECT(si.seed == 7 && si.deviation == 0.5 && si.budget_exhausted_ticks == 0);
+                double sum = 0.0;
+                for (double r : rewards) {
+                    EXPECT(r >= 0.0);
+                    sum += r;
+                }
+                const double mean = sum / static_cast<double>(rewards.size());
+                EXPECT(si.realized_mean_view_reward > 0.0 &&
+                       std::abs(mean - si.realized_mean_view_reward) <= 1e-9 * si.realized_mean_view_reward);
+                EXPECT(std::abs(si.realized_mean_view_reward_per_drone * 4.0 - si.realized_mean_view_reward) <=
+                       1e-9 * si.realized_mean_view_reward);
+                const std::string json = sim.to_json();
+                EXPECT(json.find("\"schema\": \"vp4d-simulation/1\"") != std::string::npos);
+                EXPECT(json.find(mode == VP4D_SIMULATE_OFFLINE ? "\"mode\": \"offline\"" : "\"mode\": \"receding\"") !=
+                       std::string::npos);
+                EXPECT(json.find(mode == VP4D_SIMULATE_OFFLINE ? "\"planner\": \"sequential\"" : "\"planner\": \"view-search\"") !=
+                       std::string::npos);
+            }
+            // A move leaves one owner.
+            vp4d::Simulation a = vp4d::Simulation::run(moved, nullptr, &pd);
+            vp4d::Simulation b = std::move(a);
+            EXPECT(a.get() == nullptr && b.get() != nullptr && b.info().steps == 15);
+            sd.horizon = 1;
+            try {
+                (void)vp4d::Simulation::run(moved, &sd, &pd);
+                expect(false, "a 1-step horizon should throw", __LINE__);
+            } catch (const vp4d::Error& e) {
+                EXPECT(e.status() == VP4D_STATUS_INVALID_ARGUMENT);
+                EXPECT(e.message().find("desc.horizon = 1") != std::string::npos);
+            }
+            sd.horizon = 4;
+            pd.planner = VP4D_PLANNER_FORMATION;
+            try {
+                (void)vp4d::Simulation::run(moved, &sd, &pd);
+                expect(false, "the formation planner should throw", __LINE__);
+            } catch (const vp4d::Error& e) {
+                EXPECT(e.status() == VP4D_STATUS_INVALID_ARGUMENT);
+                EXPECT(e.message().find("plan.planner") != std::string::npos);
             }
         }
 

@@ -25,6 +25,7 @@ static class Vp4dTests
                 case "errors": Errors(args[1], args[2]); FromText(args[3]); break;
                 case "builder": Builder(); break;
                 case "replanner": Replan(args[1], args[2]); break;
+                case "simulate": Simulate(args[1]); break;
                 case "cluster": Cluster(args[1]); break;
                 case "threads": Threads(args[1]); break;
                 case "bench": Bench(args[1], int.Parse(args[2])); break;
@@ -592,6 +593,76 @@ static class Vp4dTests
             Check(rp.Info.HasPlan, "a tick with the observed predictor");
             var c = rp.Command(0, 0);
             Check(Math.Abs(c.X - rp.PlanFor(0)[0].X) <= 1e-9, "its command at tau = 0 is pose 0");
+        }
+    }
+
+    // An offline and a receding simulation (no tick budget, so the same on
+    // any machine) with the actors 0.5 m off their script, planned by the
+    // view search on the CPU; then the simulator's own planner (no plan
+    // options) and the refusals.
+    static void Simulate(string scenario)
+    {
+        using (var world = World.Load(scenario))
+        {
+            var wi = world.Info;
+            var runs = new[]
+            {
+                new SimulateOptions { Mode = SimulationMode.Offline, Deviation = 0.5, Seed = 7 },
+                new SimulateOptions { Mode = SimulationMode.Receding, Horizon = 4, NoBudget = true, Predictor = Predictor.Oracle, Deviation = 0.5, Seed = 7 },
+            };
+            foreach (var o in runs)
+            {
+                var name = o.Mode == SimulationMode.Offline ? "offline" : "receding";
+                var fractions = new List<double>();
+                var plan = new PlanOptions
+                {
+                    Planner = PlannerKind.ViewSearch,
+                    Backend = Backend.Cpu,
+                    Progress = f => { fractions.Add(f); return true; },
+                };
+                using (var sim = Simulation.Run(world, o, plan))
+                {
+                    var si = sim.Info;
+                    var r = sim.ViewRewards;
+                    Check(fractions.Count > 0 && fractions.Last() <= 1.0, name + ": progress was reported");
+                    for (int i = 1; i < fractions.Count; i++)
+                        Check(fractions[i] >= fractions[i - 1], name + ": progress never goes back");
+                    Check(si.Mode == o.Mode && si.Drones == wi.Drones && si.Steps == wi.Horizon, name + ": the info's mode, drones and steps");
+                    Check(r.Length == si.Steps, name + ": one view reward per step");
+                    Check(Math.Abs(r.Average() - si.RealizedMeanViewReward) <= 1e-9 * Math.Abs(si.RealizedMeanViewReward), name + ": the mean of the view rewards");
+                    Check(si.Seed == 7 && si.Deviation == 0.5 && si.Predictor == o.Predictor, name + ": the seed, deviation and predictor");
+                    Check(si.PlannedMeanViewReward.HasValue == (o.Mode == SimulationMode.Offline), name + ": a planned reward offline only");
+                    Check(si.Ticks == (o.Mode == SimulationMode.Offline ? 0 : wi.Horizon - 1), name + ": ticks " + si.Ticks);
+                    Check(si.BudgetExhaustedTicks == 0 && si.WallSeconds > 0, name + ": no budget ran out");
+                    Check(o.Mode == SimulationMode.Offline ? si.TickMsMax == 0 && si.ViewsRendered == 0 : si.TickMsP50 > 0 && si.TickMsP50 <= si.TickMsP99 && si.TickMsP99 <= si.TickMsMax && si.ViewsRendered > 0,
+                          name + ": the tick times and views");
+                    var json = sim.ToJson();
+                    Check(json.Contains("\"schema\": \"vp4d-simulation/1\"") && json.Contains("\"mode\": \"" + name + "\""), name + ": the JSON's schema and mode");
+                    Console.WriteLine("simulation " + name + " " + si.Drones + " " + si.Steps + " " + si.Ticks + " " + si.Collisions + " " + si.ConflictEvents + " " +
+                                      si.ActorSafetyViolations + " " + si.ActorSafetyViolationsAtSteps + " " + si.DroneSeparationViolations + " " +
+                                      si.SafetyFilteredSegments + " " + si.FallbackPlans + " " + B(si.RealizedMeanViewReward) + " " +
+                                      B(si.RealizedMeanViewRewardPerDrone) + " " + (si.PlannedMeanViewReward.HasValue ? B(si.PlannedMeanViewReward.Value) : "none"));
+                    for (int t = 0; t < r.Length; t++)
+                        Console.WriteLine("simreward " + name + " " + t + " " + B(r[t]));
+                    Expect<ObjectDisposedException>("Simulation.Info after Dispose", () => { sim.Dispose(); var i = sim.Info; });
+                }
+            }
+            // No plan options: the simulator's view search at render scale 0.1.
+            using (var sim = Simulation.Run(world, new SimulateOptions { Mode = SimulationMode.Offline }))
+            {
+                var si = sim.Info;
+                Check(si.Steps == wi.Horizon && si.Deviation == 0 && si.PlannedMeanViewReward.HasValue, "the default planner's offline run");
+                Console.WriteLine("simdefault " + B(si.RealizedMeanViewReward) + " " + B(si.PlannedMeanViewReward.Value));
+            }
+            Expect(Status.InvalidArgument, "desc.horizon = 1", () => Simulation.Run(world, new SimulateOptions { Horizon = 1 }).Dispose());
+            Expect(Status.InvalidArgument, "desc.deviation = NaN", () => Simulation.Run(world, new SimulateOptions { Deviation = double.NaN }).Dispose());
+            Expect(Status.InvalidArgument, "desc.budget_ms", () => Simulation.Run(world, new SimulateOptions { BudgetMs = -1 }).Dispose());
+            Expect(Status.InvalidArgument, "plan.planner",
+                   () => Simulation.Run(world, new SimulateOptions { Mode = SimulationMode.Offline }, new PlanOptions { Planner = PlannerKind.Formation }).Dispose());
+            Expect(Status.Cancelled, "",
+                   () => Simulation.Run(world, new SimulateOptions { Mode = SimulationMode.Offline }, new PlanOptions { Backend = Backend.Cpu, Progress = f => false }).Dispose());
+            Expect(Status.InvalidArgument, "desc.predictor", () => new Replanner(world, new ReplannerOptions { Predictor = Predictor.Oracle }).Dispose());
+            Expect<ArgumentNullException>("Simulation.Run(null)", () => Simulation.Run(null));
         }
     }
 

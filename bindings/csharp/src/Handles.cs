@@ -43,6 +43,11 @@ namespace Vp4d
         protected override bool ReleaseHandle() { Native.vp4d_replanner_free(handle); return true; }
     }
 
+    internal sealed class SimulationHandle : Vp4dHandle
+    {
+        protected override bool ReleaseHandle() { Native.vp4d_simulation_free(handle); return true; }
+    }
+
     internal sealed class SmoothHandle : Vp4dHandle
     {
         protected override bool ReleaseHandle() { Native.vp4d_smooth_free(handle); return true; }

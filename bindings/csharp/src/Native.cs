@@ -147,6 +147,27 @@ namespace Vp4d
         }
 
         [StructLayout(LayoutKind.Sequential)]
+        internal struct vp4d_simulate_desc
+        {
+            public uint struct_size, mode, predictor, horizon, safety_filter, reserved;
+            public ulong seed;
+            public double deviation, budget_ms, keep_out_sigmas, keep_out_cap;
+        }
+
+        [StructLayout(LayoutKind.Sequential)]
+        internal struct vp4d_simulation_info
+        {
+            public uint struct_size, mode, predictor, drones, steps, ticks, collisions, conflict_events,
+                actor_safety_violations, actor_safety_violations_at_steps, drone_separation_violations,
+                budget_exhausted_ticks, failed_ticks, safety_filtered_segments, fallback_plans, has_planned;
+            public ulong seed;
+            public double deviation, realized_mean_view_reward, realized_mean_view_reward_per_drone,
+                planned_mean_view_reward, tick_ms_p50, tick_ms_p99, tick_ms_max;
+            public ulong views_rendered;
+            public double wall_seconds;
+        }
+
+        [StructLayout(LayoutKind.Sequential)]
         internal struct vp4d_smooth_desc
         {
             public uint struct_size, allow_violations, catch_up, reserved;
@@ -313,6 +334,21 @@ namespace Vp4d
         internal static extern int vp4d_replanner_get_info(ReplannerHandle replanner, ref vp4d_replanner_info info);
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
         internal static extern void vp4d_replanner_free(IntPtr replanner);
+
+        // Simulation.
+        [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
+        internal static extern int vp4d_simulate_desc_init(ref vp4d_simulate_desc desc);
+        // plan: null (NULL) or one desc.
+        [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
+        internal static extern int vp4d_simulate(WorldHandle world, ref vp4d_simulate_desc desc, [In] vp4d_plan_desc[] plan, out SimulationHandle @out);
+        [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
+        internal static extern void vp4d_simulation_free(IntPtr simulation);
+        [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
+        internal static extern int vp4d_simulation_get_info(SimulationHandle simulation, ref vp4d_simulation_info info);
+        [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
+        internal static extern int vp4d_simulation_get_view_rewards(SimulationHandle simulation, [Out] double[] @out, UIntPtr cap, out UIntPtr len);
+        [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]
+        internal static extern int vp4d_simulation_to_json(SimulationHandle simulation, [Out] byte[] buf, UIntPtr cap, out UIntPtr len);
 
         // Smoothing.
         [DllImport(Lib, CallingConvention = CallingConvention.Cdecl)]

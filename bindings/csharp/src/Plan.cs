@@ -73,10 +73,10 @@ namespace Vp4d
         public MotionModel Motion = MotionModel.FromFile;
         /// <summary>
         /// Optional progress and cancel callback, called on the planning
-        /// thread during <see cref="Planner.Plan"/> only. The binding keeps it
-        /// alive for the call (a pinned handle, freed when the call returns),
-        /// so a lambda is fine. An exception it throws cancels planning and is
-        /// rethrown from <see cref="Planner.Plan"/>.
+        /// thread during <see cref="Planner.Plan"/> (or <see cref="Simulation.Run"/>)
+        /// only. The binding keeps it alive for the call (a pinned handle,
+        /// freed when the call returns), so a lambda is fine. An exception it
+        /// throws cancels planning and is rethrown from the call.
         /// </summary>
         public ProgressCallback Progress;
     }
@@ -199,6 +199,14 @@ namespace Vp4d
                 throw new ArgumentNullException("world");
             if (options == null)
                 options = new PlanOptions();
+            var h = ProgressCall.Run(options.Progress, Desc(options),
+                (Native.vp4d_plan_desc d, out PlanHandle p) => Native.vp4d_plan_run(world.H, ref d, out p));
+            return new Plan(h);
+        }
+
+        /// <summary>The <c>vp4d_plan_desc</c> of <paramref name="options"/>, without its callback.</summary>
+        internal static Native.vp4d_plan_desc Desc(PlanOptions options)
+        {
             var d = new Native.vp4d_plan_desc();
             d.struct_size = Sizes.Of<Native.vp4d_plan_desc>(); // the init fills up to the caller's size
             Vp4dException.Check(Native.vp4d_plan_desc_init(ref d));
@@ -213,33 +221,7 @@ namespace Vp4d
             d.focal_weight = options.FocalWeight;
             d.coordinated_nodes = Sizes.Index(options.CoordinatedNodes, "options.CoordinatedNodes");
             d.motion = (uint)options.Motion;
-            PlanHandle h;
-            if (options.Progress == null)
-            {
-                Vp4dException.Check(Native.vp4d_plan_run(world.H, ref d, out h));
-                return new Plan(h);
-            }
-            var call = new ProgressCall(options.Progress);
-            var gc = GCHandle.Alloc(call);
-            int status;
-            try
-            {
-                d.progress = ProgressCall.Pointer;
-                d.user = GCHandle.ToIntPtr(gc);
-                status = Native.vp4d_plan_run(world.H, ref d, out h);
-            }
-            finally
-            {
-                gc.Free();
-            }
-            if (call.Error != null)
-            {
-                if (h != null)
-                    h.Dispose();
-                call.Error.Throw();
-            }
-            Vp4dException.Check(status);
-            return new Plan(h);
+            return d;
         }
 
         /// <summary>
@@ -346,6 +328,46 @@ namespace Vp4d
         internal ProgressCall(ProgressCallback callback)
         {
             _callback = callback;
+        }
+
+        /// <summary>A native call that reads a plan desc and makes a handle.</summary>
+        internal delegate int DescCall<H>(Native.vp4d_plan_desc desc, out H handle) where H : SafeHandle;
+
+        /// <summary>
+        /// Makes <paramref name="call"/> with <paramref name="d"/>, its
+        /// callback set to <paramref name="progress"/> when there is one,
+        /// kept alive for the call. An exception the callback threw is
+        /// rethrown (the handle, if any, freed), else a failure's status.
+        /// </summary>
+        internal static H Run<H>(ProgressCallback progress, Native.vp4d_plan_desc d, DescCall<H> call) where H : SafeHandle
+        {
+            H h;
+            if (progress == null)
+            {
+                Vp4dException.Check(call(d, out h));
+                return h;
+            }
+            var state = new ProgressCall(progress);
+            var gc = GCHandle.Alloc(state);
+            int status;
+            try
+            {
+                d.progress = Pointer;
+                d.user = GCHandle.ToIntPtr(gc);
+                status = call(d, out h);
+            }
+            finally
+            {
+                gc.Free();
+            }
+            if (state.Error != null)
+            {
+                if (h != null)
+                    h.Dispose();
+                state.Error.Throw();
+            }
+            Vp4dException.Check(status);
+            return h;
         }
 
         [MonoPInvokeCallback(typeof(Native.vp4d_progress_fn))]

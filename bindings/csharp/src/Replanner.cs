@@ -2,13 +2,19 @@ using System;
 
 namespace Vp4d
 {
-    /// <summary>The replanner's built-in predictor of observed actors (<c>VP4D_PREDICTOR_*</c>).</summary>
+    /// <summary>The built-in predictor of observed actors of a replanner or a simulation (<c>VP4D_PREDICTOR_*</c>).</summary>
     public enum Predictor
     {
         /// <summary>The script ahead plus the observed offset and its trend, fading (the default).</summary>
         Script = 0,
         /// <summary>A constant turn-rate and velocity Kalman filter on the observations alone.</summary>
         Observed = 1,
+        /// <summary>
+        /// The true future itself, for a <see cref="Simulation"/> only (a
+        /// <see cref="Replanner"/> refuses it: no host has it): it bounds
+        /// what any predictor could give.
+        /// </summary>
+        Oracle = 2,
     }
 
     /// <summary>A horizontal vector (<c>vp4d_vec2</c>): metres or m/s.</summary>
@@ -88,7 +94,7 @@ namespace Vp4d
         public double RenderScale;
         /// <summary>Largest actor pose change (metres; radians) under which last tick's views are reused; 0: exact.</summary>
         public double ReuseTolerance;
-        /// <summary>The built-in predictor of observed actors (default Script).</summary>
+        /// <summary>The built-in predictor of observed actors (default Script; Oracle is refused).</summary>
         public Predictor Predictor = Predictor.Script;
         /// <summary>Sigmas of the prediction's uncertainty each actor's keep-out grows by per look-ahead step; null: the default (3); 0: the safety radius alone.</summary>
         public double? KeepOutSigmas;

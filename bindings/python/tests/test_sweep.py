@@ -1,7 +1,8 @@
 """``vp4d.sweep`` on local worker processes: every row is the plan ``vp4d
 plan`` makes for its scenario, start, planner and settings, bit for bit,
-with one worker or two; ``resume`` plans only what is missing; a failing
-task is a row, never the sweep's end; bad specs are refused naming the key."""
+with one worker or two, and every simulation row is ``vp4d simulate``'s;
+``resume`` plans only what is missing; a failing task is a row, never the
+sweep's end; bad specs are refused naming the key."""
 
 import io
 import json
@@ -13,7 +14,7 @@ import pytest
 import vp4d
 from vp4d import sweep
 
-VARYING = ("wall_seconds", "worker")
+VARYING = sweep.VARYING_COLUMNS
 
 
 @pytest.fixture(scope="module")
@@ -128,7 +129,13 @@ def test_progress_and_the_command_line(tmp_path, spec):
         ({"settings": {"render_scale": 0.1}}, "settings.render_scale = 0.1: expected a non-empty list"),
         ({"starts": "some"}, "starts = 'some'"),
         ({"starts": "all"}, "has no starts.csv beside it"),
-        ({"simulate": {"mode": ["receding"]}}, "simulate: simulation sweeps are not in this version"),
+        ({"simulate": ["receding"]}, "simulate = ['receding']: expected a mapping of lists"),
+        ({"simulate": {"modes": ["receding"]}}, "simulate.modes: not a simulation key"),
+        ({"simulate": {"mode": ["online"]}}, "simulate.mode: 'online' is not a mode"),
+        ({"simulate": {"predictor": ["kalman"]}}, "simulate.predictor: 'kalman' is not a predictor"),
+        ({"simulate": {"deviation": []}}, "simulate.deviation = []: expected a non-empty list"),
+        ({"simulate": {"seeds": [0.5]}}, "simulate.seeds: 0.5 is not a number"),
+        ({"simulate": {"budget_ms": [0]}}, "simulate.budget_ms: 0 is not a number of milliseconds > 0"),
         ({"scenarios": ["nothing/*.yaml"]}, "matches no file"),
     ],
 )
@@ -158,3 +165,65 @@ def test_start_configurations_through_the_world(corpus):
             world.with_starts(csv_path, 10)
         with pytest.raises(vp4d.IoError, match="nowhere.csv"):
             world.start_configurations(corpus / "nowhere.csv")
+
+
+@pytest.fixture(scope="module")
+def simulations(examples):
+    # split at 0 and 1 m, two seeds, offline and receding with two
+    # predictors, unbudgeted: 12 simulations; and a failing start.
+    return {
+        "scenarios": [str(examples / "split.yaml")],
+        "planners": ["view_search"],
+        "simulate": {
+            "mode": ["offline", "receding"],
+            "predictor": ["observed", "script"],
+            "deviation": [0, 1],
+            "seeds": [2, 4],
+            "budget_ms": [".inf"],
+        },
+    }
+
+
+def test_simulation_rows_are_the_cli_s_bit_for_bit(cli, tmp_path, simulations, examples):
+    rows = sweep.run(simulations, out=tmp_path / "s.parquet", workers=2)
+    assert len(rows) == 2 * 2 * 3 and all(r["ok"] for r in rows), [r["error"] for r in rows]
+    # In task order: deviation, seed, then offline and each predictor.
+    assert [(r["deviation"], r["seed"], r["mode"], r["predictor"]) for r in rows[:4]] == [
+        (0.0, 2, "offline", None), (0.0, 2, "receding", "observed"), (0.0, 2, "receding", "script"),
+        (0.0, 4, "offline", None)]
+    for r in rows:
+        flags = ["--mode", r["mode"], "--deviation", repr(r["deviation"]), "--seed", str(r["seed"]), "--budget-ms", "inf"]
+        if r["predictor"]:
+            flags += ["--predictor", r["predictor"]]
+        theirs = cli.json("simulate", r["scenario"], *flags, "--json", "-")
+        assert r["realized_mean_view_reward"] == theirs["realized_mean_view_reward"], r
+        assert r["realized_mean_view_reward_per_drone"] == theirs["realized_mean_view_reward_per_drone"]
+        assert r["mean_view_reward"] == theirs["planned_mean_view_reward"]  # None receding
+        for c in ("collisions", "actor_safety_violations", "actor_safety_violations_at_steps",
+                  "drone_separation_violations", "safety_filtered_segments", "budget_exhausted_ticks"):
+            assert r[c] == theirs[c], c
+        assert r["failed_ticks"] == len(theirs["failed_ticks"]) and r["budget_ms"] is None
+    # The deviation is the true actors': at 1 m they differ from the script.
+    assert rows[0]["realized_mean_view_reward"] != rows[6]["realized_mean_view_reward"]
+    # The Parquet file and the CSV agree; a resumed run finds nothing to do.
+    table = pq.read_table(tmp_path / "s.parquet").to_pylist()
+    assert list(table[0]) == sweep.columns(sweep.tasks(simulations, tmp_path))
+    assert {"predictor", "realized_mean_view_reward", "tick_ms_p99"} <= set(table[0])
+    assert same(sorted(table, key=lambda r: r["key"])) == same(sorted(sweep.read_rows(tmp_path / "s.csv"), key=lambda r: r["key"]))
+    log = io.StringIO()
+    again = sweep.run(simulations, out=tmp_path / "s.parquet", resume=True, stream=log)
+    assert log.getvalue().splitlines()[0] == "12 done, 0 to run" and same(again) == same(rows)
+    text = sweep.summary(rows)
+    assert "| realized mean view reward | sd | collisions | actor safety violations |" in text
+    offline_1m = [r["realized_mean_view_reward"] for r in rows if r["deviation"] == 1.0 and r["mode"] == "offline"]
+    assert f"| 1 | offline | 2 | 0 | {sum(offline_1m) / 2:.1f} |" in text, text
+
+
+def test_a_failing_simulation_is_a_row(tmp_path, simulations, corpus):
+    spec = {**simulations, "scenarios": [{"path": str(corpus / "split/seq.yaml"), "starts": [99]}],
+            "simulate": {"mode": ["offline"]}}
+    (row,) = sweep.run(spec, out=tmp_path / "f.csv", workers=1)
+    assert not row["ok"] and "k = 99" in row["error"] and row["mode"] == "offline"
+    spec = {**simulations, "planners": ["formation"], "simulate": {"mode": ["receding"]}}
+    (row,) = sweep.run(spec, out=tmp_path / "g.csv", workers=1)
+    assert not row["ok"] and "plan.planner = formation" in row["error"], row

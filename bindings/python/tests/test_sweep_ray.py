@@ -16,7 +16,7 @@ from vp4d import sweep
 
 # Ray binds 127.0.0.1 only with these (otherwise it picks the machine's other address).
 RAY_ENV = {"RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER": "0", "RAY_USAGE_STATS_ENABLED": "0"}
-VARYING = ("wall_seconds", "worker")
+VARYING = sweep.VARYING_COLUMNS
 
 
 def _free_port() -> int:
@@ -109,3 +109,15 @@ def test_the_command_line_finds_the_cluster_through_ray_address(tmp_path, cluste
     rows = sweep.read_rows(tmp_path / "r.csv")
     assert len(rows) == 4 and all(r["ok"] for r in rows)
     assert "| sequential | 2 | 0 |" in run.stdout
+
+
+def test_simulations_run_on_the_cluster_as_on_local_workers(tmp_path, cluster, examples):
+    spec = {
+        "scenarios": [str(examples / "split.yaml")],
+        "planners": ["view_search"],
+        "simulate": {"mode": ["offline", "receding"], "deviation": [1], "seeds": [0, 1], "budget_ms": ["inf"]},
+    }
+    rows = sweep.run(spec, out=tmp_path / "s.csv", engine="ray", address=cluster)
+    assert len(rows) == 4 and all(r["ok"] for r in rows), [r["error"] for r in rows]
+    assert {r["mode"] for r in rows} == {"offline", "receding"}
+    assert same(rows) == same(sweep.run(spec, out=tmp_path / "l.csv", engine="local", workers=2))

@@ -2,8 +2,8 @@
 
 A thin, typed layer over vp4d's stable C ABI (``include/vp4d.h``), loaded
 through cffi: worlds (files, text, or numpy arrays), per-face pixel density
-queries, planners and evaluation, flyable trajectories (:func:`smooth`) and
-image clustering (:func:`cluster`). Units are metres, radians and seconds,
+queries, planners and evaluation, flyable trajectories (:func:`smooth`), simulated shoots
+(:func:`simulate`) and image clustering (:func:`cluster`). Units are metres, radians and seconds,
 z up, yaw 0 along +x counter-clockwise.
 
 >>> import vp4d
@@ -50,6 +50,7 @@ from ._errors import (
 from ._export import ALTITUDE_REFERENCES, EXPORT_FORMATS, PER_DRONE_FORMATS, export
 from ._plan import MOTIONS, PLANNERS, TRAJECTORY_COLUMNS, Evaluation, Plan, PlanSummary, evaluate, plan
 from ._replanner import COMMAND_KEYS, PREDICTORS, REPLANNERS, Replanner
+from ._simulate import SIMULATION_MODES, SIMULATION_PREDICTORS, Simulation, SimulationInfo, simulate
 from ._smooth import SAMPLE_COLUMNS, SAMPLE_DTYPE, VIOLATION_KINDS, SmoothInfo, Smoothed, Violation, smooth
 from ._world import DroneDesc, World, WorldBuilder, WorldInfo
 
@@ -75,6 +76,8 @@ __all__ = [
     "REPLANNERS",
     "SAMPLE_COLUMNS",
     "SAMPLE_DTYPE",
+    "SIMULATION_MODES",
+    "SIMULATION_PREDICTORS",
     "TRAJECTORY_COLUMNS",
     "VIOLATION_KINDS",
     "BufferTooSmallError",
@@ -99,6 +102,8 @@ __all__ = [
     "Plan",
     "PlanSummary",
     "Replanner",
+    "Simulation",
+    "SimulationInfo",
     "SmoothInfo",
     "Smoothed",
     "UnsupportedError",
@@ -112,5 +117,6 @@ __all__ = [
     "memory_budget",
     "plan",
     "set_memory_budget",
+    "simulate",
     "smooth",
 ]

@@ -135,7 +135,7 @@ class GroupingInfo:
     there was none)."""
 
 
-def _ids(make: Callable[[Any, Any, int, Any], int]) -> np.ndarray:
+def _ids(make: Callable[[Any, int, Any], int]) -> np.ndarray:
     """A read-only uint32 array from a C call filling image ids (asked for
     their count first)."""
     n = ffi.new("size_t *")
@@ -171,7 +171,7 @@ class Grouping(Handle):
                 mean_shared_points=s.mean_shared_points if s.has_shared_points else None,
                 mean_view_angle_deg=s.mean_view_angle_deg,
                 mean_footprint_overlap=s.mean_footprint_overlap if s.has_footprint_overlap else None,
-                ground=tuple(s.ground) if s.has_ground else None,  # type: ignore[arg-type]
+                ground=cast(Tuple[float, float, float, float], tuple(s.ground)) if s.has_ground else None,
             )
 
         return cast(GroupingInfo, self._cached("info", make))
@@ -182,8 +182,11 @@ class Grouping(Handle):
         (read-only) per group."""
 
         def make(ptr: Any) -> List[np.ndarray]:
+            def group(i: int) -> np.ndarray:
+                return _ids(lambda ids, cap, n: lib.vp4d_grouping_get_group(ptr, i, ids, cap, n))
+
             count = self.info.groups
-            return [_ids(lambda ids, cap, n, i=i: lib.vp4d_grouping_get_group(ptr, i, ids, cap, n)) for i in range(count)]
+            return [group(i) for i in range(count)]
 
         return list(self._cached("groups", make))
 

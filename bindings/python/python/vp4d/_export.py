@@ -7,7 +7,7 @@ import math
 import numbers
 import os
 import pathlib
-from typing import Any, List, Mapping, Optional, Sequence, Union
+from typing import Any, List, Mapping, Optional, Sequence, Tuple, Union
 
 from . import _arrays as A
 from ._errors import InvalidArgumentError, check, check_len
@@ -40,7 +40,7 @@ PER_DRONE_FORMATS = ("qgc-plan", "litchi", "wpml")
 Geo = Union[Sequence[float], Mapping[str, float]]
 
 
-def _geo(geo: Geo) -> tuple:
+def _geo(geo: Geo) -> Tuple[float, ...]:
     """``(latitude, longitude, altitude[, heading])`` or a mapping of those names."""
     if isinstance(geo, Mapping):
         missing = [k for k in ("latitude", "longitude", "altitude") if k not in geo]

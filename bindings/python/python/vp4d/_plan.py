@@ -234,64 +234,109 @@ def plan(
     if not isinstance(world, World):
         raise InvalidArgumentError(f"world: expected a vp4d.World, got {type(world).__name__}")
     with world._use() as w:
-        if planner not in PLANNERS:
-            raise InvalidArgumentError(f"planner = {planner!r}: expected one of {', '.join(PLANNERS)}")
-        d = A.sized("vp4d_plan_desc")
-        check(lib.vp4d_plan_desc_init(d))
-        d.planner = PLANNERS[planner]
-        if motion not in MOTIONS:
-            raise InvalidArgumentError(f"motion = {motion!r}: expected one of {', '.join(MOTIONS)}")
-        d.motion = MOTIONS[motion]
-        d.iterations = 0 if iterations is None else A.index(iterations, "iterations")
-        if iterations is not None and d.iterations == 0:
-            raise InvalidArgumentError("iterations = 0: expected at least 1 (None: the file's)")
-        d.threads = A.index(threads, "threads")
-        d.backend = backend_code(backend)
-        if render_scale is not None:
-            d.render_scale = A.number(render_scale, "render_scale")
-        if stationary_bonus is not None:
-            d.has_stationary_bonus, d.stationary_bonus = 1, A.number(stationary_bonus, "stationary_bonus")
-        if time_budget is not None:
-            d.time_budget_seconds = A.number(time_budget, "time_budget")
-        if focal_weight is not None:
-            d.focal_weight = A.number(focal_weight, "focal_weight")
-        if coordinated_nodes is not None:
-            d.coordinated_nodes = A.index(coordinated_nodes, "coordinated_nodes")
-            if d.coordinated_nodes == 0:
-                raise InvalidArgumentError("coordinated_nodes = 0: expected at least 1 (None: the default)")
-
+        d = plan_desc(
+            planner,
+            iterations=iterations,
+            threads=threads,
+            backend=backend,
+            render_scale=render_scale,
+            stationary_bonus=stationary_bonus,
+            time_budget=time_budget,
+            focal_weight=focal_weight,
+            coordinated_nodes=coordinated_nodes,
+            motion=motion,
+        )
         raised: List[BaseException] = []
-        callback: Any = ffi.NULL
-        if progress is not None:
-            if not callable(progress):
-                raise InvalidArgumentError(f"progress = {progress!r}: expected a callable")
-
-            def on_progress(_user: Any, fraction: float) -> int:
-                # Nothing may unwind through the C frames below: keep the
-                # exception, ask vp4d to stop, and raise it after the call.
-                try:
-                    return 0 if progress(fraction) is False else 1
-                except BaseException as e:  # noqa: B036 - KeyboardInterrupt too
-                    raised.append(e)
-                    return 0
-
-            callback = ffi.callback("vp4d_progress_fn", on_progress)
-            d.progress = callback
+        callback = progress_callback(progress, raised)
+        d.progress = callback
         out = ffi.new("vp4d_plan **")
         status = lib.vp4d_plan_run(w, d, out)
         # Owned at once: nothing (a KeyboardInterrupt) may come between.
         result = Plan(out[0]) if status == lib.VP4D_STATUS_OK else None
         message = last_error_message()
         del callback
-        if raised:
-            if result is not None:
-                result.close()
-            raise raised[0]
-        if status == lib.VP4D_STATUS_CANCELLED:
-            raise CancelledError(message or "the progress callback returned False: planning cancelled", status)
-        if result is None:
-            raise_status(status)
-        return result
+        settle(status, result, raised, message, "planning cancelled")
+        return cast(Plan, result)
+
+
+def plan_desc(
+    planner: str,
+    *,
+    iterations: Optional[int],
+    threads: int,
+    backend: str,
+    render_scale: Optional[float],
+    stationary_bonus: Optional[float],
+    time_budget: Optional[float],
+    focal_weight: Optional[float],
+    coordinated_nodes: Optional[int],
+    motion: str,
+) -> Any:
+    """A ``vp4d_plan_desc`` with :func:`plan`'s options (their docs are
+    there), each checked and named."""
+    if planner not in PLANNERS:
+        raise InvalidArgumentError(f"planner = {planner!r}: expected one of {', '.join(PLANNERS)}")
+    d = A.sized("vp4d_plan_desc")
+    check(lib.vp4d_plan_desc_init(d))
+    d.planner = PLANNERS[planner]
+    if motion not in MOTIONS:
+        raise InvalidArgumentError(f"motion = {motion!r}: expected one of {', '.join(MOTIONS)}")
+    d.motion = MOTIONS[motion]
+    d.iterations = 0 if iterations is None else A.index(iterations, "iterations")
+    if iterations is not None and d.iterations == 0:
+        raise InvalidArgumentError("iterations = 0: expected at least 1 (None: the file's)")
+    d.threads = A.index(threads, "threads")
+    d.backend = backend_code(backend)
+    if render_scale is not None:
+        d.render_scale = A.number(render_scale, "render_scale")
+    if stationary_bonus is not None:
+        d.has_stationary_bonus, d.stationary_bonus = 1, A.number(stationary_bonus, "stationary_bonus")
+    if time_budget is not None:
+        d.time_budget_seconds = A.number(time_budget, "time_budget")
+    if focal_weight is not None:
+        d.focal_weight = A.number(focal_weight, "focal_weight")
+    if coordinated_nodes is not None:
+        d.coordinated_nodes = A.index(coordinated_nodes, "coordinated_nodes")
+        if d.coordinated_nodes == 0:
+            raise InvalidArgumentError("coordinated_nodes = 0: expected at least 1 (None: the default)")
+    return d
+
+
+def settle(status: int, result: Optional[Handle], raised: List[BaseException], message: str, what: str) -> None:
+    """Raises what a call with a progress callback ended in: the callback's
+    exception (closing the call's ``result``), :class:`CancelledError`
+    (``what`` says what stopped), or the status's error; returns when it
+    succeeded. ``message`` is vp4d's, read right after the call."""
+    if raised:
+        if result is not None:
+            result.close()
+        raise raised[0]
+    if status == lib.VP4D_STATUS_CANCELLED:
+        raise CancelledError(message or f"the progress callback returned False: {what}", status)
+    if result is None:
+        raise_status(status)
+
+
+def progress_callback(progress: Optional[ProgressFn], raised: List[BaseException]) -> Any:
+    """``progress`` as a ``vp4d_progress_fn`` (NULL for None). An exception
+    it raises is appended to ``raised`` and stops the call (the callback
+    returns 0); the caller re-raises it once the C call has returned. Keep
+    the result alive through the call."""
+    if progress is None:
+        return ffi.NULL
+    if not callable(progress):
+        raise InvalidArgumentError(f"progress = {progress!r}: expected a callable")
+
+    def on_progress(_user: Any, fraction: float) -> int:
+        # Nothing may unwind through the C frames below: keep the
+        # exception, ask vp4d to stop, and raise it after the call.
+        try:
+            return 0 if progress(fraction) is False else 1
+        except BaseException as e:  # noqa: B036 - KeyboardInterrupt too
+            raised.append(e)
+            return 0
+
+    return ffi.callback("vp4d_progress_fn", on_progress)
 
 
 @dataclasses.dataclass(frozen=True)

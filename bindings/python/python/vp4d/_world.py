@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import os
-from typing import Any, Optional, Sequence, Tuple, Union
+from typing import Any, List, Optional, Sequence, Tuple, Union, cast
 
 import numpy as np
 
@@ -365,10 +365,11 @@ class WorldBuilder(Handle):
                 v = np.ascontiguousarray(fr.reshape(-1, 3))
                 d.frames, d.vertex_count = A.doubles(v), fr.shape[1]
             else:
-                v = A.float_array(vertices, "vertices", (None, 3))
+                # Not None: exactly one of vertices and frames was given.
+                v = A.float_array(cast(A.ArrayLike, vertices), "vertices", (None, 3))
                 d.vertices, d.vertex_count = A.doubles(v), len(v)
             d.indices, d.triangle_count = A.uint32s(t), len(t)
-            keep = [v, t]
+            keep: List[Any] = [v, t]
             if face_names is not None:
                 names = [A.c_string(str(n), f"face_names[{k}]") for k, n in enumerate(face_names)]
                 arr = ffi.new("const char *[]", names) if names else ffi.NULL

@@ -26,13 +26,28 @@ the worker. A task that fails (a bad file, a refusal over the memory
 budget) is a row with ``ok`` False and vp4d's message, never a crash of the
 sweep; a worker process that dies fails only the tasks it was running.
 
+With ``simulate``, each task simulates instead (:func:`vp4d.simulate`,
+``vp4d simulate``) and the grid grows by its lists::
+
+    simulate:
+      mode: [offline, receding]        # default [receding]
+      predictor: [observed, script]    # receding only (offline runs once); default [script]
+      deviation: [0, 0.5, 1, 2]        # metres; default [0]
+      seeds: [0, 1, 2, 3, 4]           # default [0]
+      budget_ms: [.inf]                # per tick; .inf or null: no limit (default 100)
+      horizon: [10]                    # also keep_out_sigmas, keep_out_cap, safety_filter
+
+A row is then ``vp4d simulate FILE --planner P --mode M --predictor X
+--deviation D --seed S ...``; with no tick budget, bit for bit. Its
+columns add ``predictor`` and the simulation's figures
+(:data:`SIMULATION_COLUMNS`) to the plan sweep's.
+
 Rows go to a CSV beside the output as each task finishes (so an interrupted
 sweep keeps what it did) and to the Parquet file (pyarrow) as well;
 ``--resume`` keeps the rows already written, runs the rest and first
 prints ``N done, M to run``. The engine is local worker processes (one per
 core by default), or a Ray cluster (``--engine ray``: one Ray task per
-row, retried when its worker dies). Simulation sweeps (``simulate``) are
-not in this version, and a spec that asks for one is refused saying so.
+row, retried when its worker dies).
 
 Needs PyYAML for the spec and pyarrow for Parquet
 (``pip install pyyaml pyarrow``); a CSV output needs neither pyarrow nor,
@@ -55,7 +70,7 @@ import socket
 import statistics
 import sys
 import time
-from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, Union, cast
 
 #: The settings a spec may sweep: keyword arguments of :func:`vp4d.plan`.
 SETTINGS = ("render_scale", "iterations", "time_budget", "stationary_bonus", "focal_weight", "coordinated_nodes", "motion")
@@ -79,6 +94,42 @@ RESULT_COLUMNS = (
 )
 
 SPEC_KEYS = ("scenarios", "starts", "planners", "settings", "simulate")
+
+#: The lists a spec's ``simulate`` may give: :func:`vp4d.simulate`'s
+#: keyword arguments (``seeds``: its ``seed``).
+SIMULATE_KEYS = (
+    "mode",
+    "predictor",
+    "deviation",
+    "seeds",
+    "budget_ms",
+    "horizon",
+    "keep_out_sigmas",
+    "keep_out_cap",
+    "safety_filter",
+)
+
+#: Columns a simulation sweep adds: the predictor after ``seed``, and these
+#: figures of ``vp4d simulate --json`` before ``wall_seconds``.
+SIMULATION_COLUMNS = (
+    "realized_mean_view_reward_per_drone",
+    "planned_mean_view_reward",
+    "actor_safety_violations_at_steps",
+    "drone_separation_violations",
+    "safety_filtered_segments",
+    "budget_exhausted_ticks",
+    "failed_ticks",
+    "tick_ms_p50",
+    "tick_ms_p99",
+)
+
+#: The columns that hang on the machine and the moment (times, the worker),
+#: not on the task: rows of two runs of a sweep agree in every other column.
+VARYING_COLUMNS = ("wall_seconds", "worker", "tick_ms_p50", "tick_ms_p99")
+
+#: The simulate lists a task row carries as columns of their own (beside
+#: mode, deviation, seed and predictor), when the spec gives them.
+_SIMULATE_SETTINGS = ("budget_ms", "horizon", "keep_out_sigmas", "keep_out_cap", "safety_filter")
 
 
 class SpecError(ValueError):
@@ -109,18 +160,18 @@ def load_spec(spec: Union[str, "os.PathLike[str]", Mapping[str, Any]]) -> Tuple[
     return data, path.resolve().parent
 
 
-def _list(spec: Mapping[str, Any], key: str) -> list:
+def _list(spec: Mapping[str, Any], key: str, where: str = "") -> List[Any]:
     value = spec.get(key)
     if isinstance(value, (str, int, float)):
         return [value]
     if not isinstance(value, list) or not value:
-        raise SpecError(f"{key} = {value!r}: expected a non-empty list")
+        raise SpecError(f"{where}{key} = {value!r}: expected a non-empty list")
     return value
 
 
 def _starts_of(value: Any, where: str) -> Union[None, str, List[int]]:
     if value is None or value == "all":
-        return value
+        return cast(Optional[str], value)
     values = value if isinstance(value, list) else [value]
     if not values or any(isinstance(k, bool) or not isinstance(k, int) or k < 0 for k in values):
         raise SpecError(f"{where} = {value!r}: expected all, a list of start configurations (0, 1, ...) or nothing")
@@ -152,7 +203,7 @@ def _scenarios(spec: Mapping[str, Any], base: pathlib.Path) -> List[Scenario]:
     """Every scenario file of the spec with the starts it runs at and its planners."""
     default_starts = _starts_of(spec.get("starts"), "starts")
     default_planners = _planners(spec.get("planners"), "planners") if "planners" in spec else None
-    out = []
+    out: List[Scenario] = []
     for i, entry in enumerate(_list(spec, "scenarios")):
         starts, planners = default_starts, default_planners
         if isinstance(entry, dict):
@@ -183,7 +234,7 @@ def _start_indices(scenario: str, starts: Union[None, str, List[int]]) -> List[O
     """The start configurations a scenario runs at (None: the file's own)."""
     if starts is None:
         return [None]
-    if starts != "all":
+    if not isinstance(starts, str):
         return list(starts)  # a k the file lacks is that task's failed row
     import vp4d
 
@@ -203,8 +254,7 @@ def tasks(spec: Mapping[str, Any], base: pathlib.Path) -> List[Task]:
     unknown = [k for k in spec if k not in SPEC_KEYS]
     if unknown:
         raise SpecError(f"{unknown[0]}: not a spec key (expected {', '.join(SPEC_KEYS)})")
-    if spec.get("simulate") is not None:
-        raise SpecError("simulate: simulation sweeps are not in this version of vp4d.sweep (plan sweeps are)")
+    runs = _simulations(spec["simulate"]) if spec.get("simulate") is not None else [{}]
     scenarios = _scenarios(spec, base)
     settings = spec.get("settings") or {}
     if not isinstance(settings, dict):
@@ -218,12 +268,62 @@ def tasks(spec: Mapping[str, Any], base: pathlib.Path) -> List[Task]:
     out = []
     for scenario, starts, planners in scenarios:
         for start, planner in itertools.product(_start_indices(scenario, starts), planners):
-            for values in itertools.product(*(settings[k] for k in names)):
+            for values, sim in itertools.product(itertools.product(*(settings[k] for k in names)), runs):
                 task: Task = {"scenario": scenario, "planner": planner, "start": start}
                 task.update(zip(names, values))
+                task.update(sim)
                 task["key"] = json.dumps(task, sort_keys=True)
                 out.append(task)
     return out
+
+
+def _simulations(value: Any) -> List[Task]:
+    """The simulations of a spec's ``simulate``, in order: each deviation,
+    seed and the other lists' grid, then offline and each receding
+    predictor (an offline run does not depend on the predictor)."""
+    if not isinstance(value, dict):
+        raise SpecError(f"simulate = {value!r}: expected a mapping of lists ({', '.join(SIMULATE_KEYS)})")
+    for k in value:
+        if k not in SIMULATE_KEYS:
+            raise SpecError(f"simulate.{k}: not a simulation key (expected {', '.join(SIMULATE_KEYS)})")
+    lists = {k: _list(value, k, "simulate.") if k in value else None for k in SIMULATE_KEYS}
+    from ._simulate import SIMULATION_MODES, SIMULATION_PREDICTORS
+
+    modes = lists["mode"] or ["receding"]
+    predictors = lists["predictor"] or ["script"]
+    for m in modes:
+        if m not in SIMULATION_MODES:
+            raise SpecError(f"simulate.mode: {m!r} is not a mode (expected {', '.join(SIMULATION_MODES)})")
+    for p in predictors:
+        if p not in SIMULATION_PREDICTORS:
+            raise SpecError(f"simulate.predictor: {p!r} is not a predictor (expected {', '.join(SIMULATION_PREDICTORS)})")
+    runs: List[Tuple[str, Optional[str]]] = []
+    for m in modes:
+        runs.extend([("offline", None)] if m == "offline" else [("receding", p) for p in predictors])
+    numbers = {"deviation": lists["deviation"] or [0.0], "seed": lists["seeds"] or [0]}
+    for k, vs in numbers.items():
+        for v in vs:
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or (k == "seed" and not isinstance(v, int)):
+                raise SpecError(f"simulate.{'seeds' if k == 'seed' else k}: {v!r} is not a number")
+    extra = [k for k in _SIMULATE_SETTINGS if lists[k] is not None]
+    out: List[Task] = []
+    grid: Iterable[Tuple[Any, ...]] = itertools.product(numbers["deviation"], numbers["seed"], *(lists[k] for k in extra))
+    for deviation, seed, *values in grid:
+        for mode, predictor in runs:
+            sim: Task = {"mode": mode, "deviation": float(deviation), "seed": seed, "predictor": predictor}
+            sim.update((k, _budget(v) if k == "budget_ms" else v) for k, v in zip(extra, values))
+            out.append(sim)
+    return out
+
+
+def _budget(v: Any) -> Optional[float]:
+    """A tick budget of the spec: milliseconds, or None for no limit
+    (YAML's ``.inf``, the text ``inf`` or null)."""
+    if v is None or (isinstance(v, str) and v.lower() in ("inf", ".inf")) or v == math.inf:
+        return None
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not v > 0:
+        raise SpecError(f"simulate.budget_ms: {v!r} is not a number of milliseconds > 0, .inf or null")
+    return float(v)
 
 
 # One world per scenario file per worker process: worlds are immutable and
@@ -231,15 +331,25 @@ def tasks(spec: Mapping[str, Any], base: pathlib.Path) -> List[Task]:
 _WORLDS: Dict[str, Any] = {}
 
 
-def run_task(task: Task, memory_budget: Optional[int] = None) -> Dict[str, Any]:
+def run_task(task: Task, memory_budget: Optional[int] = None, threads: Optional[int] = None) -> Dict[str, Any]:
     """Plans one task in this process; its row. Never raises for a failing
-    task: the row has ``ok`` False and the error."""
+    task: the row has ``ok`` False and the error. ``threads`` sizes the
+    process's pool of planning threads (``RAYON_NUM_THREADS``, unless the
+    environment sets it) before its first task: the sweep's workers share
+    the machine's cores instead of each starting a thread per core. The
+    rows do not depend on it (vp4d plans the same whatever the thread
+    count)."""
+    if threads is not None:
+        os.environ.setdefault("RAYON_NUM_THREADS", str(threads))
     import vp4d
 
     started = time.perf_counter()
     row: Dict[str, Any] = {k: v for k, v in task.items() if not k.startswith("_")}
-    row.update({c: None for c in RESULT_COLUMNS if c != "key"})
-    row["mode"] = "plan"
+    row.update({c: None for c in RESULT_COLUMNS if c not in task and c != "key"})
+    if "mode" in task:
+        row.update({c: None for c in SIMULATION_COLUMNS})
+    else:
+        row["mode"] = "plan"
     row["worker"] = f"{socket.gethostname()}:{os.getpid()}"
     try:
         if memory_budget is not None:
@@ -250,15 +360,17 @@ def run_task(task: Task, memory_budget: Optional[int] = None) -> Dict[str, Any]:
         moved = None if task.get("start") is None else world.with_starts(_starts_csv(task["scenario"]), task["start"])
         options = {k: task[k] for k in SETTINGS if k in task}
         try:
-            with vp4d.plan(moved or world, planner=task["planner"], backend="cpu", **options) as plan:
-                s = plan.summary
-                row.update(
-                    mean_view_reward=s.mean_view_reward,
-                    mean_view_reward_per_drone=s.mean_view_reward_per_drone,
-                    collisions=s.collisions,
-                    ok=True,
-                    error="",
-                )
+            if "mode" in task:
+                row.update(_simulate_row(moved or world, task, options))
+            else:
+                with vp4d.plan(moved or world, planner=task["planner"], backend="cpu", **options) as plan:
+                    s = plan.summary
+                    row.update(
+                        mean_view_reward=s.mean_view_reward,
+                        mean_view_reward_per_drone=s.mean_view_reward_per_drone,
+                        collisions=s.collisions,
+                    )
+            row.update(ok=True, error="")
         finally:
             if moved is not None:
                 moved.close()
@@ -270,13 +382,48 @@ def run_task(task: Task, memory_budget: Optional[int] = None) -> Dict[str, Any]:
     return row
 
 
+def _simulate_row(world: Any, task: Task, options: Dict[str, Any]) -> Dict[str, Any]:
+    """The figures of one simulation task (:func:`vp4d.simulate` on the CPU
+    renderer)."""
+    import vp4d
+
+    sim_options = {k: task[k] for k in _SIMULATE_SETTINGS if k in task}
+    with vp4d.simulate(
+        world,
+        task["mode"],
+        deviation=task["deviation"],
+        seed=task["seed"],
+        predictor=task["predictor"] or "script",
+        planner=task["planner"],
+        backend="cpu",
+        **sim_options,
+        **options,
+    ) as sim:
+        i = sim.info
+        return {
+            "mean_view_reward": i.planned_mean_view_reward,
+            "mean_view_reward_per_drone": None
+            if i.planned_mean_view_reward is None
+            else i.planned_mean_view_reward / max(i.drones, 1),
+            "realized_mean_view_reward": i.realized_mean_view_reward,
+            "collisions": i.collisions,
+            "actor_safety_violations": i.actor_safety_violations,
+            **{c: getattr(i, c) for c in SIMULATION_COLUMNS},
+        }
+
+
 def columns(task_list: Sequence[Task]) -> List[str]:
     """The result columns: the keys, the swept settings (in the spec's
     order), then the results."""
     settings: List[str] = []
     for t in task_list:
-        settings.extend(k for k in t if k in SETTINGS and k not in settings)
-    return [*KEY_COLUMNS, *settings, *RESULT_COLUMNS]
+        settings.extend(k for k in t if k in (*SETTINGS, *_SIMULATE_SETTINGS) and k not in settings)
+    results = list(RESULT_COLUMNS)
+    if any("mode" in t for t in task_list):
+        results.insert(results.index("seed") + 1, "predictor")
+        at = results.index("wall_seconds")
+        results[at:at] = SIMULATION_COLUMNS
+    return [*KEY_COLUMNS, *settings, *results]
 
 
 def _csv_path(out: pathlib.Path) -> pathlib.Path:
@@ -307,9 +454,9 @@ def read_rows(out: pathlib.Path) -> List[Dict[str, Any]]:
 def _parse(column: str, text: str) -> Any:
     if text == "" and column not in ("error",):
         return None
-    if column in ("scenario", "planner", "mode", "worker", "error", "key", "motion"):
+    if column in ("scenario", "planner", "mode", "predictor", "worker", "error", "key", "motion"):
         return text
-    if column == "ok":
+    if column in ("ok", "safety_filter"):
         return text == "True"
     try:
         return int(text)
@@ -389,6 +536,14 @@ class _Progress:
         self.stream.flush()
 
 
+def _failed_row(task: Task, error: str) -> Dict[str, Any]:
+    """The row of a task that no worker finished."""
+    row = {k: v for k, v in task.items() if not k.startswith("_")}
+    row.setdefault("mode", "plan")
+    row.update(ok=False, error=error)
+    return row
+
+
 def _local(todo: List[Task], workers: int, memory_budget: Optional[int]) -> Iterable[Tuple[int, Dict[str, Any]]]:
     """Runs the tasks on local worker processes; yields (running, row) as
     each finishes. A worker that dies fails the tasks it had; the pool is
@@ -397,7 +552,9 @@ def _local(todo: List[Task], workers: int, memory_budget: Optional[int]) -> Iter
     context = multiprocessing.get_context("spawn")
     while pending:
         with cf.ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
-            futures = {pool.submit(run_task, t, memory_budget): t for t in pending}
+            # The cores shared out among the workers, at least one each.
+            threads = max(1, (os.cpu_count() or 1) // workers)
+            futures = {pool.submit(run_task, t, memory_budget, threads): t for t in pending}
             pending = []
             for fut in cf.as_completed(futures):
                 task = futures[fut]
@@ -410,8 +567,7 @@ def _local(todo: List[Task], workers: int, memory_budget: Optional[int]) -> Iter
                     if not task.get("_retried"):
                         pending.append({**task, "_retried": True})
                         continue
-                    row = {k: v for k, v in task.items() if not k.startswith("_")}
-                    row.update(mode="plan", ok=False, error="the worker process died running it, twice")
+                    row = _failed_row(task, "the worker process died running it, twice")
                 yield sum(1 for f in futures if not f.done()), row
 
 
@@ -439,7 +595,8 @@ def _ray(
             started_here = True
     try:
         remote = ray.remote(num_cpus=1, max_retries=RAY_RETRIES)(run_task)
-        refs = {remote.remote(t, memory_budget): t for t in todo}
+        # One CPU per task, so one planning thread.
+        refs = {remote.remote(t, memory_budget, 1): t for t in todo}
         cpus = max(1, int(ray.cluster_resources().get("CPU", 1)))
         pending = list(refs)
         while pending:
@@ -449,9 +606,7 @@ def _ray(
                     row = ray.get(ref)
                 except ray.exceptions.RayError as e:
                     # Its worker died more often than the retries, or Ray lost it.
-                    task = refs[ref]
-                    row = {k: v for k, v in task.items() if not k.startswith("_")}
-                    row.update(mode="plan", ok=False, error=f"ray: {type(e).__name__}: {e}")
+                    row = _failed_row(refs[ref], f"ray: {type(e).__name__}: {e}")
                 yield min(len(pending), cpus), row
     finally:
         if started_here:
@@ -523,14 +678,11 @@ def summary(rows: Sequence[Mapping[str, Any]]) -> str:
     """A table per scenario and planner: tasks, failures, and the mean view
     reward's mean and spread (population standard deviation, as `vp4d
     reproduce` gives it) over the starts and settings, in all and per drone
-    (Table 3.2's figure)."""
-    groups: Dict[Tuple[str, str], List[Mapping[str, Any]]] = {}
-    for r in rows:
-        groups.setdefault((str(r.get("scenario")), str(r.get("planner"))), []).append(r)
-    lines = [
-        "| scenario | planner | tasks | failed | mean view reward | sd | per drone | sd |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- |",
-    ]
+    (Table 3.2's figure). Simulations get a row per scenario, planner,
+    deviation, mode and predictor instead: the realized mean view reward's
+    mean and spread over the seeds, and the collisions and actor safety
+    violations summed. Groups come in the order of their first row (the
+    spec's, for :func:`run`'s rows)."""
 
     def stats(rs: List[Mapping[str, Any]], column: str) -> Tuple[str, str]:
         values = [float(r[column]) for r in rs if r.get("ok") and r.get(column) is not None]
@@ -538,18 +690,54 @@ def summary(rows: Sequence[Mapping[str, Any]]) -> str:
             return "-", "-"
         return f"{statistics.fmean(values):.1f}", f"{statistics.pstdev(values):.1f}"
 
-    for (scenario, planner), rs in sorted(groups.items()):
-        failed = sum(1 for r in rs if not r.get("ok"))
-        mean, sd = stats(rs, "mean_view_reward")
-        per, per_sd = stats(rs, "mean_view_reward_per_drone")
-        lines.append(f"| {os.path.relpath(scenario)} | {planner} | {len(rs)} | {failed} | {mean} | {sd} | {per} | {per_sd} |")
+    def total(rs: List[Mapping[str, Any]], column: str) -> int:
+        return sum(int(r[column]) for r in rs if r.get("ok") and r.get(column) is not None)
+
+    simulated = [r for r in rows if r.get("mode") not in (None, "plan")]
+    planned = [r for r in rows if r.get("mode") in (None, "plan")]
+    lines = []
+    if planned:
+        groups: Dict[Tuple[str, str], List[Mapping[str, Any]]] = {}
+        for r in planned:
+            groups.setdefault((str(r.get("scenario")), str(r.get("planner"))), []).append(r)
+        lines += [
+            "| scenario | planner | tasks | failed | mean view reward | sd | per drone | sd |",
+            "| --- | --- | --- | --- | --- | --- | --- | --- |",
+        ]
+        for (scenario, planner), rs in groups.items():
+            failed = sum(1 for r in rs if not r.get("ok"))
+            mean, sd = stats(rs, "mean_view_reward")
+            per, per_sd = stats(rs, "mean_view_reward_per_drone")
+            lines.append(
+                f"| {os.path.relpath(scenario)} | {planner} | {len(rs)} | {failed} | {mean} | {sd} | {per} | {per_sd} |"
+            )
+    if simulated:
+        runs: Dict[Tuple[str, str, float, str], List[Mapping[str, Any]]] = {}
+        for r in simulated:
+            run = str(r.get("mode")) if r.get("mode") == "offline" else f"{r.get('mode')} ({r.get('predictor')})"
+            key = (str(r.get("scenario")), str(r.get("planner")), float(r.get("deviation") or 0.0), run)
+            runs.setdefault(key, []).append(r)
+        if lines:
+            lines.append("")
+        lines += [
+            "| scenario | planner | deviation (m) | run | tasks | failed | realized mean view reward | sd "
+            "| collisions | actor safety violations |",
+            "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+        ]
+        for (scenario, planner, deviation, run), rs in runs.items():
+            failed = sum(1 for r in rs if not r.get("ok"))
+            mean, sd = stats(rs, "realized_mean_view_reward")
+            lines.append(
+                f"| {os.path.relpath(scenario)} | {planner} | {deviation:g} | {run} | {len(rs)} | {failed} "
+                f"| {mean} | {sd} | {total(rs, 'collisions')} | {total(rs, 'actor_safety_violations')} |"
+            )
     return "\n".join(lines)
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """``python -m vp4d.sweep``: exit code 0 when every task ran, 1 when some
     failed (their rows say why), 2 for a spec or an option that cannot run."""
-    p = argparse.ArgumentParser(prog="python -m vp4d.sweep", description="Plan every combination of a sweep spec.")
+    p = argparse.ArgumentParser(prog="python -m vp4d.sweep", description="Plan or simulate every combination of a sweep spec.")
     p.add_argument("spec", help="the sweep spec (YAML)")
     p.add_argument("--out", required=True, help="results: .parquet (with a .csv beside it) or .csv")
     p.add_argument(
