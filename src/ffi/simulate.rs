@@ -245,11 +245,11 @@ fn settings_of(
     if let Some(p) = plan {
         st.plan = plan_settings_of(w, p).map_err(in_plan_arg)?;
         if p.render_scale == 0.0 {
-            st.plan.coverage.render_scale = Some(SIMULATION_RENDER_SCALE);
+            st.plan.coverage.render_scale = Some(crate::live::LIVE_RENDER_SCALE);
         }
     } else {
         st.plan = crate::setup::plan_settings_with(&w.scenario, PlannerKind::ViewSearch);
-        st.plan.coverage.render_scale = Some(SIMULATION_RENDER_SCALE);
+        st.plan.coverage.render_scale = Some(crate::live::LIVE_RENDER_SCALE);
     }
     st.deviation = deviation;
     st.seed = d.seed;
@@ -261,10 +261,6 @@ fn settings_of(
     st.safety_filter = safety_filter;
     Ok(st)
 }
-
-/// The render scale a simulation plans and scores at unless its plan desc
-/// names one: `vp4d simulate`'s default (400 x 300 of a 4000 x 3000 camera).
-const SIMULATION_RENDER_SCALE: f64 = 0.1;
 
 /// A failure about the plan desc, which `vp4d_simulate` calls `plan`: the
 /// plan helpers name its fields `desc.*`.

@@ -10,4 +10,6 @@ pub mod replanner;
 pub mod simulate;
 
 pub use predict::{KEEP_OUT_CAP, KEEP_OUT_SIGMAS, Prediction, PredictorKind};
-pub use replanner::{ActorInput, Command, Observation, OnlineSettings, PlanSource, Replanner, TickPlan, TickStats};
+pub use replanner::{
+    ActorInput, Command, LIVE_RENDER_SCALE, Observation, OnlineSettings, PlanSource, Replanner, TickPlan, TickStats,
+};

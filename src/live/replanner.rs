@@ -78,6 +78,10 @@ use crate::world::{DronePose, Pose2, WindowSpec, World, wrap_angle};
 /// the safety filter (measured: about 1 ms a drone on bundled `large`).
 const FALLBACK_ALLOWANCE: Duration = Duration::from_micros(1500);
 
+/// The render scale live use plans (and the simulator scores) at by
+/// default: 400 x 300 of a 4000 x 3000 camera, what a tick can afford.
+pub const LIVE_RENDER_SCALE: f64 = 0.1;
+
 /// How a [`Replanner`] plans.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OnlineSettings {
@@ -127,7 +131,7 @@ impl OnlineSettings {
             // The CPU: each tick makes an engine on its window, and a GPU
             // engine's setup and upload would cost more than the tick.
             coverage: CoverageOptions {
-                render_scale: Some(world.render_scale().min(0.1)),
+                render_scale: Some(world.render_scale().min(LIVE_RENDER_SCALE)),
                 backend: crate::coverage::Backend::Cpu,
                 ..Default::default()
             },

@@ -59,7 +59,7 @@ pub struct SimulateArgs {
     planner: String,
     /// Render scale in (0, 1] for planning and scoring (0.1: 400 x 300 of a
     /// 4000 x 3000 camera).
-    #[arg(long, value_name = "R", default_value_t = 0.1)]
+    #[arg(long, value_name = "R", default_value_t = vp4d::live::LIVE_RENDER_SCALE)]
     render_scale: f64,
     /// Write the result as JSON here (`-` for standard output, and the
     /// human lines go to standard error).
