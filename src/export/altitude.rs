@@ -105,7 +105,7 @@ impl<'a> GeoFrame<'a> {
     /// The altimeter of a drone whose first sample is `first`: its
     /// take-off point found once for all its samples.
     pub fn altimeter(&self, first: &Sample) -> Altimeter<'_, 'a> {
-        Altimeter { frame: self, take_off: self.take_off(first).altitude }
+        Altimeter { frame: self, take_off: self.take_off(first) }
     }
 }
 
@@ -113,11 +113,15 @@ impl<'a> GeoFrame<'a> {
 #[derive(Debug, Clone, Copy)]
 pub struct Altimeter<'f, 'a> {
     frame: &'f GeoFrame<'a>,
-    /// The take-off point's geodetic altitude.
-    take_off: f64,
+    take_off: Geodetic,
 }
 
 impl Altimeter<'_, '_> {
+    /// The drone's take-off point ([`GeoFrame::take_off`]).
+    pub fn take_off(&self) -> Geodetic {
+        self.take_off
+    }
+
     /// A sample's geodetic position and its altitude in the frame's
     /// reference.
     pub fn place(&self, s: &Sample) -> (Geodetic, f64) {
@@ -125,7 +129,7 @@ impl Altimeter<'_, '_> {
         let g = f.geodetic(s);
         let altitude = match f.altitude {
             AltitudeReference::Ellipsoid => g.altitude,
-            AltitudeReference::Takeoff => g.altitude - self.take_off,
+            AltitudeReference::Takeoff => g.altitude - self.take_off.altitude,
             AltitudeReference::Ground => {
                 let below = f.origin.to_geodetic(DVec3::new(s.x, s.y, f.ground_height(s.x, s.y)));
                 g.altitude - below.altitude

@@ -288,7 +288,8 @@ const PITCH_EPSILON_DEG: f64 = 1e-6;
 pub fn qgc_plan(drone: &ExportDrone, geo: &GeoFrame, options: &QgcOptions) -> String {
     let samples = drone.samples;
     let first = samples.first().copied().unwrap_or_default();
-    let home = geo.take_off(&first);
+    let altimeter = geo.altimeter(&first);
+    let home = altimeter.take_off();
     let (frame, altitude_mode) = qgc_altitude(geo.altitude);
     // A leg's speed is its horizontal chord over its time: what the
     // autopilot, flying straight from waypoint to waypoint, must hold to
@@ -319,7 +320,6 @@ pub fn qgc_plan(drone: &ExportDrone, geo: &GeoFrame, options: &QgcOptions) -> St
         items.push(Value::Object(item));
     };
     // Latitude, longitude, altitude and compass bearing.
-    let altimeter = geo.altimeter(&first);
     let place = |s: &Sample| {
         let (g, altitude) = altimeter.place(s);
         (g, altitude, geo.origin.bearing_of_yaw(s.yaw))

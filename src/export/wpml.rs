@@ -105,8 +105,8 @@ struct Waypoint {
 
 fn waypoints(samples: &[Sample], frame: &GeoFrame) -> Vec<Waypoint> {
     let Some(first) = samples.first() else { return Vec::new() };
-    let take_off = frame.take_off(first).altitude;
     let altimeter = frame.altimeter(first);
+    let take_off = altimeter.take_off().altitude;
     let leg = |i: usize| -> Option<f64> {
         let (a, b) = (samples.get(i)?, samples.get(i + 1)?);
         let dt = b.t - a.t;
