@@ -210,6 +210,16 @@ const _: () = {
     assert_send_sync::<CoverageEngine>();
 };
 
+/// Refuses a render scale outside (0, 1] (field `render_scale`), as
+/// [`CoverageEngine::new`] does: for settings checked before any engine is made.
+pub fn check_render_scale(scale: f64) -> Result<()> {
+    if scale.is_finite() && scale > 0.0 && scale <= 1.0 {
+        Ok(())
+    } else {
+        Err(Error::invalid("render_scale", scale, "must be within (0, 1]"))
+    }
+}
+
 impl CoverageEngine {
     /// Prepares `world` for queries. With [`Backend::Gpu`] this opens the GPU
     /// (once per process) and uploads the world's geometry; it fails with
@@ -217,9 +227,7 @@ impl CoverageEngine {
     /// adapter is found.
     pub fn new(world: &World, options: CoverageOptions) -> Result<CoverageEngine> {
         let scale = options.render_scale.unwrap_or(world.render_scale());
-        if !(scale.is_finite() && scale > 0.0 && scale <= 1.0) {
-            return Err(Error::invalid("render_scale", scale, "must be within (0, 1]"));
-        }
+        check_render_scale(scale)?;
         Self::memory_estimate(world, &options).check("the coverage engine")?;
         check::positive("near", options.near)?;
         if !(options.far.is_finite() && options.far > options.near) {

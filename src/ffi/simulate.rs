@@ -10,7 +10,7 @@ use super::plan::{moved_world, plan_settings_of, progress_of, vp4d_plan_desc};
 use super::replanner::{VP4D_PREDICTOR_OBSERVED, VP4D_PREDICTOR_SCRIPT};
 use super::status::*;
 use super::world::vp4d_world;
-use crate::live::simulate::{Mode, Predictor, Simulation, SimulationSettings, percentile, simulate};
+use crate::live::simulate::{Mode, Predictor, Simulation, SimulationSettings, simulate};
 use crate::plan::PlannerKind;
 
 /// A finished simulation. Opaque and immutable: any number of threads may
@@ -202,15 +202,6 @@ fn predictor_code(p: Predictor) -> u32 {
     }
 }
 
-/// A finite number >= 0 in the desc field `name`.
-fn non_negative(name: &str, v: f64, unit: &str) -> Result<f64, Failure> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(v)
-    } else {
-        Err(invalid(format!("desc.{name} = {v}: must be a finite number{unit} >= 0")))
-    }
-}
-
 /// The simulation settings the two descs ask for on `w` (the plan desc's
 /// fields as `vp4d_plan_run` reads them, except that a render scale of 0
 /// is 0.1, the simulator's).
@@ -223,10 +214,6 @@ fn settings_of(
         return Err(invalid(format!("desc.reserved = {}: must be 0", d.reserved)));
     }
     let mode = mode_of(d.mode)?;
-    let deviation = non_negative("deviation", d.deviation, " of metres")?;
-    if d.horizon < 2 {
-        return Err(invalid(format!("desc.horizon = {}: must be at least 2 steps", d.horizon)));
-    }
     let budget = match d.budget_ms {
         ms if ms == 0.0 || ms == f64::INFINITY => None,
         ms if ms.is_finite() && ms > 0.0 => Some(Duration::from_secs_f64(ms / 1e3)),
@@ -251,13 +238,13 @@ fn settings_of(
         st.plan = crate::setup::plan_settings_with(&w.scenario, PlannerKind::ViewSearch);
         st.plan.coverage.render_scale = Some(crate::live::LIVE_RENDER_SCALE);
     }
-    st.deviation = deviation;
+    st.deviation = d.deviation;
     st.seed = d.seed;
     st.horizon = d.horizon as usize;
     st.budget = budget;
     st.predictor = predictor_of(d.predictor)?;
-    st.keep_out_sigmas = non_negative("keep_out_sigmas", d.keep_out_sigmas, "")?;
-    st.keep_out_cap = non_negative("keep_out_cap", d.keep_out_cap, " of metres")?;
+    st.keep_out_sigmas = d.keep_out_sigmas;
+    st.keep_out_cap = d.keep_out_cap;
     st.safety_filter = safety_filter;
     Ok(st)
 }
@@ -324,15 +311,17 @@ pub unsafe extern "C" fn vp4d_simulate(
             Some(p) => Box::new(progress_of(p)) as Box<dyn FnMut(f64) -> bool>,
             None => Box::new(|_| true),
         };
-        // The simulator checks the planner and the plan's settings; the
-        // rest was checked above, by their desc fields.
+        // The simulator checks its settings (numbers, and the planner
+        // against the mode); its errors are renamed to the desc fields
+        // they came from.
         let sim = simulate(world, &settings, &mut progress)
-            .map_err(|e| match e.field() {
-                f @ ("planner" | "render_scale") => {
-                    let field = format!("plan.{f}");
-                    Failure::from(e.with_field(field))
-                }
-                _ => Failure::from(e),
+            .map_err(|e| {
+                let field = match e.field() {
+                    f @ ("planner" | "render_scale") => format!("plan.{f}"),
+                    f @ ("deviation" | "horizon" | "keep_out_sigmas" | "keep_out_cap") => format!("desc.{f}"),
+                    _ => return Failure::from(e),
+                };
+                Failure::from(e.with_field(field))
             })?
             .ok_or_else(|| {
                 Failure(VP4D_STATUS_CANCELLED, "the simulation was cancelled by the progress callback".into())
@@ -366,8 +355,7 @@ unsafe fn simulation_ref<'a>(s: *const vp4d_simulation) -> Result<&'a vp4d_simul
 
 fn info_of(s: &Simulation) -> vp4d_simulation_info {
     let st = &s.settings;
-    let ms = s.tick_ms();
-    let count = |f: &dyn Fn(&crate::live::simulate::TickRecord) -> usize| s.ticks.iter().map(f).sum::<usize>() as u32;
+    let t = s.tick_totals();
     vp4d_simulation_info {
         struct_size: std::mem::size_of::<vp4d_simulation_info>() as u32,
         mode: match st.mode {
@@ -377,26 +365,26 @@ fn info_of(s: &Simulation) -> vp4d_simulation_info {
         predictor: predictor_code(st.predictor),
         drones: s.trajectories.len() as u32,
         steps: s.realized.view_reward_per_step.len() as u32,
-        ticks: s.ticks.len() as u32,
+        ticks: t.ticks as u32,
         collisions: s.realized.collisions as u32,
         conflict_events: s.realized.conflict_events as u32,
         actor_safety_violations: s.actor_safety_violations as u32,
         actor_safety_violations_at_steps: s.actor_safety_violations_at_steps as u32,
         drone_separation_violations: s.drone_separation_violations as u32,
-        budget_exhausted_ticks: count(&|t| t.budget_exhausted as usize),
-        failed_ticks: count(&|t| t.failure.is_some() as usize),
-        safety_filtered_segments: count(&|t| t.filtered),
-        fallback_plans: count(&|t| t.sources.iter().filter(|&&k| k != crate::live::PlanSource::Planned).count()),
+        budget_exhausted_ticks: t.budget_exhausted as u32,
+        failed_ticks: t.failed as u32,
+        safety_filtered_segments: t.filtered as u32,
+        fallback_plans: t.fallback_plans as u32,
         has_planned: s.planned.is_some() as u32,
         seed: st.seed,
         deviation: st.deviation,
         realized_mean_view_reward: s.realized.mean_view_reward,
         realized_mean_view_reward_per_drone: s.realized.mean_view_reward_per_drone,
         planned_mean_view_reward: s.planned.as_ref().map_or(0.0, |e| e.mean_view_reward),
-        tick_ms_p50: percentile(&ms, 0.5),
-        tick_ms_p99: percentile(&ms, 0.99),
-        tick_ms_max: ms.iter().copied().fold(0.0, f64::max),
-        views_rendered: s.ticks.iter().map(|t| t.views_rendered).sum(),
+        tick_ms_p50: t.ms_p50,
+        tick_ms_p99: t.ms_p99,
+        tick_ms_max: t.ms_max,
+        views_rendered: t.views_rendered,
         wall_seconds: s.wall_seconds,
     }
 }

@@ -218,7 +218,10 @@ impl SimulationSettings {
         }
     }
 
-    fn validate(&self) -> Result<()> {
+    /// Checks every setting, naming the field (`deviation`, `planner`,
+    /// `horizon`, `render_scale`, `keep_out_sigmas`, `keep_out_cap`, the
+    /// plan's fields).
+    pub fn validate(&self) -> Result<()> {
         if !(self.deviation.is_finite() && self.deviation >= 0.0) {
             return Err(Error::invalid("deviation", self.deviation, "must be a finite number of metres >= 0"));
         }
@@ -229,8 +232,16 @@ impl SimulationSettings {
                 "the simulator flies the world's drones; the formation baseline makes its own",
             ));
         }
-        if self.mode == Mode::Receding && self.horizon < 2 {
+        if self.horizon < 2 {
             return Err(Error::invalid("horizon", self.horizon, "must be at least 2 steps"));
+        }
+        if let Some(scale) = self.plan.coverage.render_scale {
+            crate::coverage::check_render_scale(scale)?;
+        }
+        for (name, v) in [("keep_out_sigmas", self.keep_out_sigmas), ("keep_out_cap", self.keep_out_cap)] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(Error::invalid(name, v, "must be a finite number >= 0"));
+            }
         }
         self.plan.validate()
     }
@@ -317,6 +328,30 @@ pub fn flown_samples(tr: &Trajectory, step: f64) -> Vec<FlownSample> {
     out
 }
 
+/// Totals over a simulation's receding ticks ([`Simulation::tick_totals`];
+/// all 0 offline).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct TickTotals {
+    /// Ticks.
+    pub ticks: usize,
+    /// Ticks whose budget ran out before every drone was planned.
+    pub budget_exhausted: usize,
+    /// Ticks that found no feasible plan.
+    pub failed: usize,
+    /// Next segments the safety filter replaced.
+    pub filtered: usize,
+    /// Drone plans that came from a fallback (shifted, myopic or holding).
+    pub fallback_plans: usize,
+    /// Views rendered.
+    pub views_rendered: u64,
+    /// Nearest-rank median of the ticks' wall times, milliseconds.
+    pub ms_p50: f64,
+    /// Nearest-rank 99th percentile of the same.
+    pub ms_p99: f64,
+    /// The longest tick, milliseconds.
+    pub ms_max: f64,
+}
+
 /// A finished simulation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Simulation {
@@ -350,11 +385,33 @@ impl Simulation {
         self.ticks.iter().map(|t| t.millis).collect()
     }
 
+    /// Totals over the ticks: what the JSON, the C ABI's info record and
+    /// the CLI's summary line report of them.
+    pub fn tick_totals(&self) -> TickTotals {
+        let ms = self.tick_ms();
+        TickTotals {
+            ticks: self.ticks.len(),
+            budget_exhausted: self.ticks.iter().filter(|t| t.budget_exhausted).count(),
+            failed: self.ticks.iter().filter(|t| t.failure.is_some()).count(),
+            filtered: self.ticks.iter().map(|t| t.filtered).sum(),
+            fallback_plans: self
+                .ticks
+                .iter()
+                .map(|t| t.sources.iter().filter(|&&s| s != PlanSource::Planned).count())
+                .sum(),
+            views_rendered: self.ticks.iter().map(|t| t.views_rendered).sum(),
+            ms_p50: percentile(&ms, 0.5),
+            ms_p99: percentile(&ms, 0.99),
+            ms_max: ms.iter().copied().fold(0.0, f64::max),
+        }
+    }
+
     /// The simulation as a pretty-printed JSON object (schema
     /// [`SIMULATION_SCHEMA`]; `trajectories` as a plan file has them).
     /// `world` is the scenario's world.
     pub fn to_json(&self, world: &World) -> String {
         let ms = self.tick_ms();
+        let totals = self.tick_totals();
         let st = &self.settings;
         let json = SimulationJson {
             schema: SIMULATION_SCHEMA,
@@ -397,20 +454,16 @@ impl Simulation {
                 Mode::Receding => Some(st.safety_filter),
                 Mode::Offline => None,
             },
-            safety_filtered_segments: self.ticks.iter().map(|t| t.filtered).sum(),
-            tick_ms_p50: percentile(&ms, 0.5),
-            tick_ms_p99: percentile(&ms, 0.99),
-            tick_ms_max: ms.iter().copied().fold(0.0, f64::max),
+            safety_filtered_segments: totals.filtered,
+            tick_ms_p50: totals.ms_p50,
+            tick_ms_p99: totals.ms_p99,
+            tick_ms_max: totals.ms_max,
             tick_ms: &ms,
             views_rendered_per_tick: self.ticks.iter().map(|t| t.views_rendered).collect(),
             views_reused_per_tick: self.ticks.iter().map(|t| t.views_reused).collect(),
-            budget_exhausted_ticks: self.ticks.iter().filter(|t| t.budget_exhausted).count(),
+            budget_exhausted_ticks: totals.budget_exhausted,
             failed_ticks: self.ticks.iter().filter_map(|t| t.failure.clone()).collect(),
-            fallback_plans: self
-                .ticks
-                .iter()
-                .map(|t| t.sources.iter().filter(|&&s| s != PlanSource::Planned).count())
-                .sum(),
+            fallback_plans: totals.fallback_plans,
             sources_per_tick: self.ticks.iter().map(|t| t.sources.iter().map(|s| s.name()).collect()).collect(),
             filtered_per_tick: self.ticks.iter().map(|t| t.filtered).collect(),
             wall_seconds: self.wall_seconds,

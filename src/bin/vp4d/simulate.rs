@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use vp4d::Scenario;
-use vp4d::live::simulate::{Mode, Predictor, Simulation, SimulationSettings, percentile, simulate};
+use vp4d::live::simulate::{Mode, Predictor, Simulation, SimulationSettings, simulate};
 use vp4d::plan::PlannerKind;
 use vp4d::world::World;
 
@@ -86,21 +86,6 @@ fn settings(s: &Scenario, a: &SimulateArgs) -> vp4d::Result<SimulationSettings> 
         .ok_or_else(|| vp4d::Error::invalid("--planner", &a.planner, PlannerKind::EXPECTED))?;
     let predictor = Predictor::from_name(&a.predictor)
         .ok_or_else(|| vp4d::Error::invalid("--predictor", &a.predictor, "expected observed, script or oracle"))?;
-    if !(a.deviation.is_finite() && a.deviation >= 0.0) {
-        return Err(vp4d::Error::invalid("--deviation", a.deviation, "must be a number of metres >= 0"));
-    }
-    if !(a.render_scale.is_finite() && a.render_scale > 0.0 && a.render_scale <= 1.0) {
-        return Err(vp4d::Error::invalid("--render-scale", a.render_scale, "must be within (0, 1]"));
-    }
-    if !(a.keep_out_sigmas.is_finite() && a.keep_out_sigmas >= 0.0) {
-        return Err(vp4d::Error::invalid("--keep-out-sigmas", a.keep_out_sigmas, "must be a number >= 0"));
-    }
-    if !(a.keep_out_cap.is_finite() && a.keep_out_cap >= 0.0) {
-        return Err(vp4d::Error::invalid("--keep-out-cap", a.keep_out_cap, "must be a number of metres >= 0"));
-    }
-    if a.horizon < 2 {
-        return Err(vp4d::Error::invalid("--horizon", a.horizon, "must be at least 2 steps"));
-    }
     let budget = match a.budget_ms.trim() {
         "inf" | "none" => None,
         text => match text.parse::<f64>() {
@@ -125,6 +110,14 @@ fn settings(s: &Scenario, a: &SimulateArgs) -> vp4d::Result<SimulationSettings> 
     st.keep_out_sigmas = a.keep_out_sigmas;
     st.keep_out_cap = a.keep_out_cap;
     st.safety_filter = !a.no_safety_filter;
+    // The simulator's own checks, named by the flags that set the fields.
+    st.validate().map_err(|e| match e.field() {
+        f @ ("deviation" | "horizon" | "keep_out_sigmas" | "keep_out_cap" | "render_scale") => {
+            let flag = format!("--{}", f.replace('_', "-"));
+            e.with_field(flag)
+        }
+        _ => e,
+    })?;
     Ok(st)
 }
 
@@ -135,16 +128,13 @@ fn run_one(world: &World, st: &SimulationSettings) -> vp4d::Result<Simulation> {
 
 fn summary(world: &World, sim: &Simulation) -> String {
     let e = &sim.realized;
-    let ms = sim.tick_ms();
-    let ticks = if ms.is_empty() {
+    let t = sim.tick_totals();
+    let ticks = if t.ticks == 0 {
         String::new()
     } else {
         format!(
             ", ticks p50 {:.1} ms p99 {:.1} ms ({} over budget, {} without a feasible plan)",
-            percentile(&ms, 0.5),
-            percentile(&ms, 0.99),
-            sim.ticks.iter().filter(|t| t.budget_exhausted).count(),
-            sim.ticks.iter().filter(|t| t.failure.is_some()).count()
+            t.ms_p50, t.ms_p99, t.budget_exhausted, t.failed
         )
     };
     format!(
