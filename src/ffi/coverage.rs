@@ -115,7 +115,7 @@ pub unsafe extern "C" fn vp4d_coverage_new(
         let d = unsafe { opt_read_desc(desc, "desc", default_desc()) }?;
         let render_scale = if d.render_scale == 0.0 { None } else { Some(d.render_scale) };
         let mut options = CoverageOptions { render_scale, threads: Some(d.threads as usize), ..Default::default() };
-        apply_backend(d.backend, &mut options)?;
+        apply_backend(d.backend, "desc", &mut options)?;
         let engine = CoverageEngine::new(w, options)?;
         let l = engine.layout();
         let faces_of = (0..l.areas.len()).map(|g| l.locate(g)).map(|(a, f)| (a as u32, f as u32)).collect();
@@ -127,14 +127,14 @@ pub unsafe extern "C" fn vp4d_coverage_new(
 }
 
 /// Sets the backend, CPU renderer and GPU path of a `VP4D_BACKEND_*` value.
-pub(crate) fn apply_backend(code: u32, o: &mut CoverageOptions) -> Result<(), Failure> {
+pub(crate) fn apply_backend(code: u32, arg: &str, o: &mut CoverageOptions) -> Result<(), Failure> {
     (o.backend, o.renderer, o.gpu_path) = match code {
         VP4D_BACKEND_AUTO => (Backend::Auto, Renderer::Fast, GpuPath::Compute),
         VP4D_BACKEND_CPU => (Backend::Cpu, Renderer::Fast, GpuPath::Compute),
         VP4D_BACKEND_GPU => (Backend::Gpu, Renderer::Fast, GpuPath::Compute),
         VP4D_BACKEND_CPU_REFERENCE => (Backend::Cpu, Renderer::Reference, GpuPath::Compute),
         VP4D_BACKEND_GPU_RASTER => (Backend::Gpu, Renderer::Fast, GpuPath::Raster),
-        other => return Err(invalid(format!("desc.backend = {other}: expected a VP4D_BACKEND_* value"))),
+        other => return Err(invalid(format!("{arg}.backend = {other}: expected a VP4D_BACKEND_* value"))),
     };
     Ok(())
 }

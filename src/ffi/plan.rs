@@ -50,13 +50,13 @@ pub const VP4D_MOTION_ONE_CELL: u32 = 3;
 
 /// The motion model a `vp4d_plan_desc.motion` code asks for (`None`: the
 /// file's).
-fn motion_of(code: u32) -> Result<Option<MotionModel>, Failure> {
+fn motion_of(code: u32, arg: &str) -> Result<Option<MotionModel>, Failure> {
     Ok(match code {
         VP4D_MOTION_FROM_FILE => None,
         VP4D_MOTION_DYNAMIC => Some(MotionModel::Dynamic),
         VP4D_MOTION_LIMITS => Some(MotionModel::Limits),
         VP4D_MOTION_ONE_CELL => Some(MotionModel::OneCell),
-        other => return Err(invalid(format!("desc.motion = {other}: expected a VP4D_MOTION_* value"))),
+        other => return Err(invalid(format!("{arg}.motion = {other}: expected a VP4D_MOTION_* value"))),
     })
 }
 
@@ -64,7 +64,7 @@ fn motion_of(code: u32) -> Result<Option<MotionModel>, Failure> {
 /// `VP4D_PLANNER_FROM_FILE` (which needs the scenario): the one mapping of
 /// the codes, for plans and replanners alike (which planners a replanner
 /// takes is `OnlineSettings::validate`'s to say).
-pub(super) fn planner_of(code: u32) -> Result<PlannerKind, Failure> {
+pub(super) fn planner_of(code: u32, arg: &str) -> Result<PlannerKind, Failure> {
     Ok(match code {
         VP4D_PLANNER_SEQUENTIAL => PlannerKind::Sequential,
         VP4D_PLANNER_SEQUENTIAL_UNCONSTRAINED => PlannerKind::SequentialUnconstrained,
@@ -76,10 +76,10 @@ pub(super) fn planner_of(code: u32) -> Result<PlannerKind, Failure> {
         VP4D_PLANNER_FORMATION_FLYABLE => PlannerKind::FormationFlyable,
         VP4D_PLANNER_FROM_FILE => {
             return Err(invalid(format!(
-                "desc.planner = {code} (VP4D_PLANNER_FROM_FILE): not taken here; name the planner"
+                "{arg}.planner = {code} (VP4D_PLANNER_FROM_FILE): not taken here; name the planner"
             )));
         }
-        other => return Err(invalid(format!("desc.planner = {other}: expected a VP4D_PLANNER_* value"))),
+        other => return Err(invalid(format!("{arg}.planner = {other}: expected a VP4D_PLANNER_* value"))),
     })
 }
 
@@ -285,9 +285,9 @@ pub unsafe extern "C" fn vp4d_plan_run(
         // bytes, unchanged during the call (header rules "in" and
         // "struct_size"; its callback: rule "callback").
         let d = unsafe { opt_read_desc(desc, "desc", default_plan_desc()) }?;
-        let settings = plan_settings_of(w, &d)?;
+        let settings = plan_settings_of(w, &d, "desc")?;
         let mut progress = progress_of(&d);
-        let moved = moved_world(w, &d)?;
+        let moved = moved_world(w, &d, "desc")?;
         let world = moved.as_ref().unwrap_or(&w.scenario.world);
         let plan = crate::plan::run(world, &settings, &mut progress)?
             .ok_or_else(|| Failure(VP4D_STATUS_CANCELLED, "planning was cancelled by the progress callback".into()))?;
@@ -299,11 +299,15 @@ pub unsafe extern "C" fn vp4d_plan_run(
 
 /// The planning settings `d` asks for on `w` (its planner, rounds, bonuses,
 /// render scale, threads, backend and the coordinated planners' budgets),
-/// each field checked and named.
-pub(super) fn plan_settings_of(w: &vp4d_world, d: &vp4d_plan_desc) -> Result<crate::plan::PlanSettings, Failure> {
+/// each field checked and named after the argument `arg` (`desc.planner`).
+pub(super) fn plan_settings_of(
+    w: &vp4d_world,
+    d: &vp4d_plan_desc,
+    arg: &str,
+) -> Result<crate::plan::PlanSettings, Failure> {
     let planner = match d.planner {
         VP4D_PLANNER_FROM_FILE => crate::setup::planner_kind(&w.scenario)?,
-        code => planner_of(code)?,
+        code => planner_of(code, arg)?,
     };
     let mut settings = crate::setup::plan_settings_with(&w.scenario, planner);
     if d.iterations > 0 {
@@ -311,7 +315,7 @@ pub(super) fn plan_settings_of(w: &vp4d_world, d: &vp4d_plan_desc) -> Result<cra
     }
     if d.has_stationary_bonus != 0 {
         if !(d.stationary_bonus.is_finite() && d.stationary_bonus >= 0.0) {
-            return Err(invalid(format!("desc.stationary_bonus = {}: must be finite and >= 0", d.stationary_bonus)));
+            return Err(invalid(format!("{arg}.stationary_bonus = {}: must be finite and >= 0", d.stationary_bonus)));
         }
         settings.bonuses =
             crate::objective::Bonuses { stationary: d.stationary_bonus, ..crate::objective::Bonuses::NONE };
@@ -320,13 +324,13 @@ pub(super) fn plan_settings_of(w: &vp4d_world, d: &vp4d_plan_desc) -> Result<cra
         settings.coverage.render_scale = Some(d.render_scale);
     }
     settings.coverage.threads = Some(d.threads as usize);
-    super::coverage::apply_backend(d.backend, &mut settings.coverage)?;
-    check_time_budget("desc.time_budget_seconds", d.time_budget_seconds)?;
+    super::coverage::apply_backend(d.backend, arg, &mut settings.coverage)?;
+    check_time_budget(&format!("{arg}.time_budget_seconds"), d.time_budget_seconds)?;
     if d.time_budget_seconds > 0.0 {
         settings.time_budget = Some(d.time_budget_seconds);
     }
     if d.focal_weight != 0.0 {
-        settings.focal_weight = check_focal_weight("desc.focal_weight", d.focal_weight)?;
+        settings.focal_weight = check_focal_weight(&format!("{arg}.focal_weight"), d.focal_weight)?;
     }
     if d.coordinated_nodes > 0 {
         settings.coordinated_nodes = d.coordinated_nodes as usize;
@@ -335,9 +339,14 @@ pub(super) fn plan_settings_of(w: &vp4d_world, d: &vp4d_plan_desc) -> Result<cra
 }
 
 /// `w`'s world on the lattice `d.motion` names, when that is not the
-/// world's own (`None`: plan on `w` as it is).
-pub(super) fn moved_world(w: &vp4d_world, d: &vp4d_plan_desc) -> Result<Option<crate::world::World>, Failure> {
-    Ok(match motion_of(d.motion)? {
+/// world's own (`None`: plan on `w` as it is); a bad code names
+/// `arg.motion`.
+pub(super) fn moved_world(
+    w: &vp4d_world,
+    d: &vp4d_plan_desc,
+    arg: &str,
+) -> Result<Option<crate::world::World>, Failure> {
+    Ok(match motion_of(d.motion, arg)? {
         Some(m) if m != w.scenario.world.requested_lattice().motion => Some(w.scenario.world.with_motion(m)),
         _ => None,
     })

@@ -236,7 +236,7 @@ pub unsafe extern "C" fn vp4d_replanner_new(
         let d = unsafe { opt_read_desc(desc, "desc", default_desc()) }?;
         // Planners the replanner does not take (formation, myopic, ...) are
         // refused by Replanner::new, as `desc.planner`.
-        let planner = super::plan::planner_of(d.planner)?;
+        let planner = super::plan::planner_of(d.planner, "desc")?;
         if !(d.budget_ms.is_finite() && d.budget_ms >= 0.0) {
             return Err(invalid(format!("desc.budget_ms = {}: must be a finite number >= 0", d.budget_ms)));
         }
@@ -267,7 +267,7 @@ pub unsafe extern "C" fn vp4d_replanner_new(
         if d.render_scale != 0.0 {
             coverage.render_scale = Some(d.render_scale);
         }
-        apply_backend(d.backend, &mut coverage)?;
+        apply_backend(d.backend, "desc", &mut coverage)?;
         settings.coverage = coverage;
         let r = Replanner::new(w, settings).map_err(|e| Failure::from(e.at("desc")))?;
         new_handle(out, vp4d_replanner { inner: r });

@@ -230,7 +230,7 @@ fn settings_of(
     };
     let mut st = SimulationSettings::new(&w.scenario.world, mode);
     if let Some(p) = plan {
-        st.plan = plan_settings_of(w, p).map_err(in_plan_arg)?;
+        st.plan = plan_settings_of(w, p, "plan")?;
         if p.render_scale == 0.0 {
             st.plan.coverage.render_scale = Some(crate::live::LIVE_RENDER_SCALE);
         }
@@ -247,15 +247,6 @@ fn settings_of(
     st.keep_out_cap = d.keep_out_cap;
     st.safety_filter = safety_filter;
     Ok(st)
-}
-
-/// A failure about the plan desc, which `vp4d_simulate` calls `plan`: the
-/// plan helpers name its fields `desc.*`.
-fn in_plan_arg(f: Failure) -> Failure {
-    match f.1.strip_prefix("desc.") {
-        Some(rest) => Failure(f.0, format!("plan.{rest}")),
-        None => f,
-    }
 }
 
 /// Simulates `world` into `*out` (owned by the caller, free with
@@ -303,7 +294,7 @@ pub unsafe extern "C" fn vp4d_simulate(
         };
         let settings = settings_of(w, &d, p.as_ref())?;
         let moved = match &p {
-            Some(p) => moved_world(w, p).map_err(in_plan_arg)?,
+            Some(p) => moved_world(w, p, "plan")?,
             None => None,
         };
         let world = moved.as_ref().unwrap_or(&w.scenario.world);
